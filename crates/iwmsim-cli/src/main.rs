@@ -1,0 +1,210 @@
+//! `iwmsim`: simulate the braking of an in-wheel-motor EV corner from a scenario file.
+//!
+//! Exit codes: 0 success, 2 bad input or a failed run.
+
+mod input;
+mod output;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use iwmsim_core::{IsoClass, IsoLevel, PARAMS, SURFACES, Scenario, Structure, Suspension, columns};
+
+use crate::input::{PRESETS, Source};
+use crate::output::{CsvRecorder, write_atomic};
+
+#[derive(Parser)]
+#[command(name = "iwmsim", version, about = "Coupled longitudinal-vertical braking dynamics of an in-wheel-motor EV corner")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario (the embedded default if none is given) and write its results.
+    Run {
+        /// Scenario file (TOML).
+        scenario: Option<PathBuf>,
+        /// Run an embedded preset instead of a file (see `iwmsim presets`).
+        #[arg(long, conflicts_with = "scenario")]
+        preset: Option<String>,
+        /// Override a field: --set manoeuvre.speed_kmh=60 (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Do not write the time series, only summary.json.
+        #[arg(long)]
+        no_timeseries: bool,
+        /// Print nothing on success.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Validate a scenario and explain every error, without running it.
+    Check {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Override a field (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+    },
+    /// List the named presets: surfaces, road classes, structures, scenarios.
+    Presets,
+    /// List every scenario parameter with its unit, default and source.
+    Params,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn dispatch(command: Command) -> Result<()> {
+    match command {
+        Command::Run { scenario, preset, sets, out, no_timeseries, quiet } => {
+            let source = match (&scenario, &preset) {
+                (Some(p), _) => Source::File(p),
+                (None, Some(name)) => Source::Preset(name),
+                (None, None) => Source::Default,
+            };
+            run(source, &sets, out, !no_timeseries, quiet)
+        }
+        Command::Check { scenario, sets } => check(&scenario, &sets),
+        Command::Presets => {
+            presets();
+            Ok(())
+        }
+        Command::Params => params(),
+    }
+}
+
+fn run(source: Source<'_>, sets: &[String], out: Option<PathBuf>, timeseries: bool, quiet: bool) -> Result<()> {
+    let scenario = input::load(source, sets)?;
+    let resolved = scenario.resolve().context("invalid scenario")?;
+    let mut sim = resolved.build().context("invalid scenario")?;
+    let out = out.unwrap_or_else(|| Path::new("out").join(sanitize(&resolved.name)));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output folder {}", out.display()))?;
+
+    let started = Instant::now();
+    let structure = sim.corner.suspension.structure();
+    let (outcome, series) = if timeseries {
+        let mut rec = CsvRecorder::new(&out.join("timeseries.csv"), columns(structure))?;
+        let outcome = sim.run(&mut rec).context("the run failed")?;
+        (outcome, Some(rec.finish()?))
+    } else {
+        (sim.run(&mut iwmsim_core::NoRecorder).context("the run failed")?, None)
+    };
+    let wall = started.elapsed().as_secs_f64();
+
+    let summary = serde_json::json!({
+        "iwmsim_version": env!("CARGO_PKG_VERSION"),
+        "seed": resolved.seed,
+        "status": "ok",
+        "stop_reason": outcome.stop.as_str(),
+        "metrics": outcome.metrics,
+        "model": model_facts(&sim.corner.suspension, sim.corner.mass(), sim.corner.static_load(), &resolved),
+        "run": { "steps": outcome.steps, "dt_s": resolved.simulation.dt, "wall_time_s": wall },
+        "scenario": resolved,
+    });
+    let json = serde_json::to_string_pretty(&summary)? + "\n";
+    if let Some(series) = series {
+        series.commit()?;
+    }
+    write_atomic(&out.join("summary.json"), json.as_bytes())?;
+    if !quiet {
+        print_summary(&resolved, &outcome, wall, &out);
+    }
+    Ok(())
+}
+
+fn model_facts(s: &Suspension, mass: f64, f_z0: f64, sc: &Scenario) -> serde_json::Value {
+    let friction = sc.road.friction.expect("resolved");
+    serde_json::json!({
+        "structure": s.structure(),
+        "total_mass_kg": mass,
+        "static_tire_load_n": f_z0,
+        "natural_frequencies_hz": s.natural_frequencies(),
+        "surface_peak_slip": friction.peak_slip(),
+        "surface_peak_mu": friction.peak_mu(),
+    })
+}
+
+fn sanitize(name: &str) -> String {
+    let s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
+    if s.is_empty() { "run".into() } else { s }
+}
+
+fn print_summary(sc: &Scenario, o: &iwmsim_core::Outcome, wall: f64, out: &Path) {
+    let m = &o.metrics;
+    let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
+    println!("scenario        {} ({})", sc.name, o.stop.as_str());
+    println!("structure       {:?}, surface {}, v0 {:.1} km/h", sc.suspension.structure, sc.road.surface, sc.manoeuvre.speed_kmh());
+    println!("braking         distance {} m, duration {} s, mean decel {} m/s^2", opt(m.braking_distance_m, 1.0, 3), opt(m.braking_duration_s, 1.0, 3), opt(m.mean_deceleration_m_s2, 1.0, 2));
+    println!("vs ideal        {} x v0^2/(2 mu_p g)", opt(m.braking_distance_ratio, 1.0, 4));
+    println!("slip            peak {:.3}, ABS mean {}, target {}", m.peak_slip, opt(m.abs_mean_slip, 1.0, 3), opt(m.target_slip, 1.0, 3));
+    println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", m.sma_rms_m_s2, m.rs_rms_m * 1e3, m.td_rms_m * 1e3);
+    println!("run             {} steps in {:.3} s -> {}", o.steps, wall, out.display());
+}
+
+fn check(path: &Path, sets: &[String]) -> Result<()> {
+    let scenario = input::load(Source::File(path), sets)?;
+    let resolved = scenario.resolve().context("invalid scenario")?;
+    resolved.build().context("invalid scenario")?;
+    println!("{}: ok ({:?}, {}, {:.1} km/h)", path.display(), resolved.suspension.structure, resolved.road.surface, resolved.manoeuvre.speed_kmh());
+    Ok(())
+}
+
+fn presets() {
+    println!("Surfaces (road.surface; paper Table 1 with MODEL-NOTES E1-E3):");
+    println!("  {:<16} {:>6} {:>7} {:>6} {:>9} {:>8} {:>6}  source", "name", "c1", "c2", "c3", "lambda*", "lambda_p", "mu_p");
+    for s in SURFACES {
+        let c = s.coefficients;
+        println!("  {:<16} {:>6.2} {:>7.2} {:>6.2} {:>9.2} {:>8.4} {:>6.3}  {}", s.name, c.c1, c.c2, c.c3, s.printed_target_slip, c.peak_slip(), c.peak_mu(), s.source);
+    }
+    println!("\nISO 8608 classes (road.profile.class), G_d(n0) [1e-6 m^3] at n0 = 0.1 cycles/m:");
+    println!("  {:<6} {:>14} {:>12}", "class", "geometric_mean", "upper_limit");
+    for c in IsoClass::ALL {
+        println!("  {:<6} {:>14.0} {:>12.0}", format!("{c:?}"), c.level(IsoLevel::GeometricMean) * 1e6, c.level(IsoLevel::UpperLimit) * 1e6);
+    }
+    println!("\nStructures (suspension.structure), paper Table 2:");
+    let d = Scenario::default();
+    for st in [Structure::Traditional, Structure::Dvas] {
+        let s = Suspension::new(st, d.quarter_car, d.suspension.traditional, d.suspension.dvas);
+        let f: Vec<String> = s.natural_frequencies().iter().map(|f| format!("{f:.2}")).collect();
+        println!("  {:<12} mass {:.0} kg, undamped natural frequencies [Hz]: {}", format!("{st:?}").to_lowercase(), s.total_mass(), f.join(", "));
+    }
+    println!("\nScenario presets (iwmsim run --preset NAME; files in scenarios/):");
+    for p in PRESETS {
+        let desc = input::parse(p.text, &[]).map(|s| s.description).unwrap_or_default();
+        println!("  {:<28} {}", p.name, desc);
+    }
+}
+
+fn params() -> Result<()> {
+    let value = toml::Value::try_from(Scenario::default().resolve()?)?;
+    println!("{:<40} {:<10} {:<9} {:<22} {:<48} source", "path", "symbol", "unit", "default", "meaning");
+    for p in PARAMS {
+        let default = lookup(&value, p.path).map_or("-".to_string(), |v| match v {
+            toml::Value::String(s) => s.clone(),
+            other => other.to_string(),
+        });
+        println!("{:<40} {:<10} {:<9} {:<22} {:<48} {}", p.path, p.symbol, p.unit, default, p.description, p.source);
+    }
+    Ok(())
+}
+
+/// Looks a dotted path up in a TOML value.
+fn lookup<'a>(v: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
+    path.split('.').try_fold(v, |node, key| node.get(key))
+}

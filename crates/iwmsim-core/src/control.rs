@@ -1,0 +1,294 @@
+//! Sampled controllers and the hydraulic brake actuator.
+//!
+//! Controllers run outside the derivative, each at its own sample period (an integer number of
+//! integration steps); their outputs are held over the steps in between (zero-order hold). This
+//! is the synchronize/advance split of Chrono::Vehicle.
+//!
+//! # Slip-tracking PID (paper Eq. 17, signed as in MODEL-NOTES E17)
+//!
+//! ```text
+//! e_k   = λ_k − λ*
+//! d_k   = d_{k−1} + T_s/(T_f + T_s) · ((e_k − e_{k−1})/T_s − d_{k−1})     (filtered derivative)
+//! T_k   = clamp(T_{k−1} + g(v_k) · [K_P (e_k − e_{k−1}) + K_I T_s e_k + K_D (d_k − d_{k−1})], −T_max, 0)
+//! ```
+//!
+//! This is Eq. (17) in incremental (velocity) form: with `g ≡ 1` and no saturation,
+//! `T_k = K_P e_k + K_I Σ e_j T_s + K_D d_k` exactly. `T` is the signed wheel torque (negative
+//! brakes) in `J ω̇ = T_wheel − R_e F_x`: too much slip (`e > 0`) raises `T` towards zero, so
+//! positive gains stabilise. Clamping the accumulated output is the anti-windup. `g(v) = 1` gives
+//! the paper's constant gains; below `gain_rolloff_speed` v_g, `g(v) = v / v_g`, which keeps the
+//! loop gain bounded at low speed, where the slip dynamics speed up like `1/v`; the incremental
+//! form keeps the accumulated torque when `g` changes. Below `handover_speed` the ABS hands over to plain
+//! braking: the command is held at its last value (MODEL-NOTES E21).
+//!
+//! # Hydraulic actuator
+//!
+//! A first-order lag `τ Ṫ_hyd = T_cmd − T_hyd` (a plant state, integrated with the vehicle). The
+//! torque it applies to the wheel is a friction torque that opposes rotation:
+//! `T_brake = T_hyd · clamp(ω/ω_ε, −1, 1)` with `T_hyd ≤ 0`, so a locked wheel stays locked
+//! instead of spinning backwards.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, check_positive, check_range};
+
+/// The hydraulic brake actuator (MODEL-NOTES §2: τ = 10 ms, |T| ≤ 3000 N·m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Actuator {
+    /// τ — first-order lag time constant [s]; 0 makes the actuator ideal. Assumption (default: 0.01).
+    pub tau: f64,
+    /// T_max — largest brake torque magnitude [N·m]. Assumption (default: 3000).
+    pub torque_max: f64,
+}
+
+impl Default for Actuator {
+    fn default() -> Self {
+        Self { tau: 0.01, torque_max: 3000.0 }
+    }
+}
+
+impl Actuator {
+    /// Validates; errors named under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_range(&format!("{prefix}.tau"), self.tau, 0.0, 1.0)?;
+        check_range(&format!("{prefix}.torque_max"), self.torque_max, 1.0, 1e5)
+    }
+}
+
+/// Gains and settings of the slip PID (paper Eq. 17).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SlipPidParams {
+    /// K_P — proportional gain [N·m per unit slip]. Tuned, docs/MODEL.md.
+    pub kp: f64,
+    /// K_I — integral gain [N·m/s per unit slip]. Tuned, docs/MODEL.md.
+    pub ki: f64,
+    /// K_D — derivative gain [N·m·s per unit slip]. Tuned, docs/MODEL.md.
+    pub kd: f64,
+    /// T_f — derivative filter time constant [s].
+    pub derivative_filter: f64,
+    /// T_s — sample period [s]. MODEL-NOTES §2 (default: 0.001).
+    pub sample_period: f64,
+    /// λ* — target slip [–]; `None` takes the surface preset's λ* (paper Table 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_slip: Option<f64>,
+    /// Speed below which the ABS hands over to plain braking (command held) [m/s].
+    pub handover_speed: f64,
+    /// v_g — below this speed the gains are scaled by v / v_g, which keeps the loop gain bounded
+    /// as the slip dynamics speed up like 1/v; 0 keeps the paper's constant gains [m/s].
+    pub gain_rolloff_speed: f64,
+}
+
+impl Default for SlipPidParams {
+    fn default() -> Self {
+        Self {
+            kp: 10_000.0,
+            ki: 2.0e5,
+            kd: 0.0,
+            derivative_filter: 0.005,
+            sample_period: 0.001,
+            target_slip: None,
+            handover_speed: 0.3,
+            gain_rolloff_speed: 5.0,
+        }
+    }
+}
+
+impl SlipPidParams {
+    /// Validates; errors named under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_range(&format!("{prefix}.kp"), self.kp, 0.0, 1e8)?;
+        check_range(&format!("{prefix}.ki"), self.ki, 0.0, 1e10)?;
+        check_range(&format!("{prefix}.kd"), self.kd, 0.0, 1e6)?;
+        check_positive(&format!("{prefix}.derivative_filter"), self.derivative_filter)?;
+        check_range(&format!("{prefix}.sample_period"), self.sample_period, 1e-6, 0.1)?;
+        if let Some(l) = self.target_slip {
+            check_range(&format!("{prefix}.target_slip"), l, 0.01, 1.0)?;
+        }
+        check_range(&format!("{prefix}.handover_speed"), self.handover_speed, 0.0, 50.0)?;
+        check_range(&format!("{prefix}.gain_rolloff_speed"), self.gain_rolloff_speed, 0.0, 50.0)
+    }
+}
+
+/// The brake controller of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum BrakeControllerSpec {
+    /// No hydraulic braking.
+    None,
+    /// Open-loop constant brake torque from the brake onset (e.g. locked-wheel braking).
+    Constant {
+        /// |T| — brake torque magnitude [N·m] (clamped to the actuator limit).
+        torque: f64,
+    },
+    /// Slip-tracking PID ABS (paper Eq. 17).
+    AbsPid(SlipPidParams),
+}
+
+impl Default for BrakeControllerSpec {
+    fn default() -> Self {
+        BrakeControllerSpec::AbsPid(SlipPidParams::default())
+    }
+}
+
+/// What a controller can measure at a sample instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Measurements {
+    /// t — time [s] (0 at the brake onset).
+    pub t: f64,
+    /// v — vehicle speed [m/s].
+    pub v: f64,
+    /// ω — wheel speed [rad/s].
+    pub omega: f64,
+    /// λ — slip ratio [–].
+    pub slip: f64,
+}
+
+/// Inputs held over a step (zero-order hold), written by the controllers.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Inputs {
+    /// T_cmd — commanded hydraulic brake torque [N·m], ≤ 0.
+    pub brake_torque_cmd: f64,
+    /// T_m — motor torque on the wheel [N·m], signed (negative brakes). Zero until the motor
+    /// model drives it.
+    pub motor_torque: f64,
+    /// F_sr — stator–rotor vertical force [N] (+ on the rotor). Zero until the motor model
+    /// drives it.
+    pub stator_rotor_force: f64,
+    /// Whether the longitudinal motion is prescribed (constant speed: lead-in, cruise).
+    pub hold_speed: bool,
+}
+
+/// A sampled controller: it reads measurements and writes the inputs it owns.
+pub trait Controller {
+    /// Runs one sample.
+    fn sample(&mut self, m: &Measurements, u: &mut Inputs);
+}
+
+/// Slip PID state (paper Eq. 17), in incremental (velocity) form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlipPid {
+    p: SlipPidParams,
+    target: f64,
+    torque_max: f64,
+    prev_error: f64,
+    deriv: f64,
+    started: bool,
+    output: f64,
+}
+
+impl SlipPid {
+    /// A PID tracking `target` slip with output limit `torque_max` [N·m].
+    pub fn new(p: SlipPidParams, target: f64, torque_max: f64) -> Self {
+        Self { p, target, torque_max, prev_error: 0.0, deriv: 0.0, started: false, output: 0.0 }
+    }
+
+    /// The target slip λ*.
+    pub fn target(&self) -> f64 {
+        self.target
+    }
+
+    /// Whether the ABS is active at speed `v` (above the hand-over speed).
+    pub fn active(&self, v: f64) -> bool {
+        v >= self.p.handover_speed
+    }
+}
+
+impl Controller for SlipPid {
+    fn sample(&mut self, m: &Measurements, u: &mut Inputs) {
+        if !self.active(m.v) {
+            u.brake_torque_cmd = self.output;
+            return;
+        }
+        let ts = self.p.sample_period;
+        let e = m.slip - self.target;
+        // The first sample starts from e_{-1} = 0 and T_{-1} = 0, which makes the incremental
+        // form equal to the positional form of Eq. (17) from the very first sample.
+        let de = if self.started { (e - self.prev_error) / ts } else { 0.0 };
+        let deriv = self.deriv + ts / (self.p.derivative_filter + ts) * (de - self.deriv);
+        let g = if m.v < self.p.gain_rolloff_speed { m.v / self.p.gain_rolloff_speed } else { 1.0 };
+        let increment = g * (self.p.kp * (e - self.prev_error) + self.p.ki * ts * e + self.p.kd * (deriv - self.deriv));
+        // Clamping the accumulated output is the anti-windup of the incremental form.
+        self.output = (self.output + increment).clamp(-self.torque_max, 0.0);
+        self.prev_error = e;
+        self.deriv = deriv;
+        self.started = true;
+        u.brake_torque_cmd = self.output;
+    }
+}
+
+/// Open-loop constant brake command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantBrake {
+    /// Signed command [N·m], ≤ 0.
+    pub command: f64,
+}
+
+impl Controller for ConstantBrake {
+    fn sample(&mut self, _m: &Measurements, u: &mut Inputs) {
+        u.brake_torque_cmd = self.command;
+    }
+}
+
+/// A built brake controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BrakeController {
+    /// No hydraulic brake.
+    None,
+    /// Open loop.
+    Constant(ConstantBrake),
+    /// ABS.
+    AbsPid(SlipPid),
+}
+
+impl Controller for BrakeController {
+    fn sample(&mut self, m: &Measurements, u: &mut Inputs) {
+        match self {
+            BrakeController::None => u.brake_torque_cmd = 0.0,
+            BrakeController::Constant(c) => c.sample(m, u),
+            BrakeController::AbsPid(c) => c.sample(m, u),
+        }
+    }
+}
+
+/// A controller with its sample period expressed as a whole number of integration steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sampled<C> {
+    /// The controller.
+    pub controller: C,
+    /// It samples every `every` steps (≥ 1), starting at the first step of its phase.
+    pub every: u64,
+}
+
+impl<C: Controller> Sampled<C> {
+    /// Wraps `controller` sampled at `period` [s] on a loop of step `dt` [s]; the period must be
+    /// a whole multiple of the step. `name` is used in the error.
+    pub fn new(controller: C, period: f64, dt: f64, name: &str) -> Result<Self> {
+        Ok(Self { controller, every: whole_steps(period, dt, name)? })
+    }
+
+    /// Samples if `step` (counted from the start of the controller's phase) is a sample instant.
+    #[inline]
+    pub fn tick(&mut self, step: u64, m: &Measurements, u: &mut Inputs) {
+        if step.is_multiple_of(self.every) {
+            self.controller.sample(m, u);
+        }
+    }
+}
+
+/// The number of steps of size `dt` [s] in `period` [s], which must be a whole multiple (≥ 1) of
+/// the step; `name` is the parameter named in the error.
+pub fn whole_steps(period: f64, dt: f64, name: &str) -> Result<u64> {
+    let ratio = period / dt;
+    let every = ratio.round();
+    if every >= 1.0 && (ratio - every).abs() <= 1e-6 * ratio.max(1.0) {
+        Ok(every as u64)
+    } else {
+        Err(crate::Error::InvalidParameter {
+            name: name.to_string(),
+            value: format!("{period}"),
+            expected: format!("a whole multiple (>= 1) of simulation.dt = {dt} s"),
+        })
+    }
+}

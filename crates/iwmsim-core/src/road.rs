@@ -1,0 +1,433 @@
+//! Road: ISO 8608 random profiles generated in the spatial domain, deterministic profiles, and
+//! the road slope.
+//!
+//! # Equations
+//!
+//! ISO 8608 displacement PSD, with `n` the spatial frequency [cycles/m], `n0 = 0.1` cycles/m and
+//! waviness `w = 2`:
+//!
+//! ```text
+//! G_d(n) = G_d(n0) · (n / n0)^(−w)
+//! ```
+//!
+//! Harmonic superposition in space (paper Eq. 6 generalised to varying speed, MODEL-NOTES E18):
+//!
+//! ```text
+//! q(x) = Σ_{k=1..M} sqrt(2 G_d(n_k) Δn) · sin(2π n_k x + φ_k),   Δn = (n2 − n1)/M,
+//! n_k = n1 + (k − ½) Δn,   φ_k ~ U(0, 2π) from a seeded ChaCha8 stream.
+//! ```
+//!
+//! At constant speed `v` this is exactly Eq. (6) with `f = n·v` and `G_q(f) = G_d(n)/v`. The
+//! variance of the profile is `σ² = Σ G_d(n_k) Δn ≈ G_d(n0) n0² (1/n1 − 1/n2)` for `w = 2`.
+//!
+//! The profile is generated once, lazily in fixed chunks of the grid as the vehicle advances, onto
+//! a uniform grid of step `grid_step`, and linearly interpolated in the loop (the hot loop never
+//! sums 2000 sines). Each chunk restarts its sine recurrences from exact `sin`/`cos` values, so
+//! the profile does not depend on how far ahead it was generated.
+//!
+//! Class levels `G_d(n0)` [10⁻⁶ m³]: geometric means A 16, B 64, C 256, D 1024, E 4096, F 16384,
+//! G 65536, H 262144 (default), or the class upper limits, twice those.
+
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, check_positive, check_range};
+
+/// ISO 8608 roughness class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub enum IsoClass {
+    A,
+    B,
+    C,
+    D,
+    E,
+    F,
+    G,
+    H,
+}
+
+impl IsoClass {
+    /// All classes, best to worst.
+    pub const ALL: [IsoClass; 8] = [
+        IsoClass::A,
+        IsoClass::B,
+        IsoClass::C,
+        IsoClass::D,
+        IsoClass::E,
+        IsoClass::F,
+        IsoClass::G,
+        IsoClass::H,
+    ];
+
+    /// Geometric-mean class level G_d(n0) [m³] (ISO 8608).
+    pub fn geometric_mean(self) -> f64 {
+        let index = self as i32;
+        16e-6 * 4f64.powi(index)
+    }
+
+    /// G_d(n0) [m³] under the chosen level convention.
+    pub fn level(self, convention: IsoLevel) -> f64 {
+        match convention {
+            IsoLevel::GeometricMean => self.geometric_mean(),
+            IsoLevel::UpperLimit => 2.0 * self.geometric_mean(),
+        }
+    }
+}
+
+/// Which value of the class range is used as G_d(n0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IsoLevel {
+    /// The class's geometric mean (ISO 8608 table; default).
+    GeometricMean,
+    /// The class's upper limit (twice the geometric mean), used by many public generators.
+    UpperLimit,
+}
+
+/// Reference spatial frequency of ISO 8608, n0 [cycles/m].
+pub const N0: f64 = 0.1;
+
+/// A road profile as given in a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ProfileSpec {
+    /// A perfectly flat road.
+    Flat,
+    /// ISO 8608 random road (module docs).
+    Iso8608 {
+        /// Roughness class A–H.
+        #[serde(default = "default_class")]
+        class: IsoClass,
+        /// Class-level convention (default: geometric mean).
+        #[serde(default = "default_level")]
+        level: IsoLevel,
+        /// n1 — lowest spatial frequency [cycles/m] (default: 0.011).
+        #[serde(default = "default_n_min")]
+        n_min: f64,
+        /// n2 — highest spatial frequency [cycles/m] (default: 2.83).
+        #[serde(default = "default_n_max")]
+        n_max: f64,
+        /// M — number of harmonics (default: 2000).
+        #[serde(default = "default_harmonics")]
+        harmonics: usize,
+        /// Δx — grid step of the generated profile [m] (default: 0.005).
+        #[serde(default = "default_grid_step")]
+        grid_step: f64,
+        /// Waviness w (default: 2, the ISO 8608 value).
+        #[serde(default = "default_waviness")]
+        waviness: f64,
+    },
+    /// A single raised-cosine bump: `q = h/2 (1 − cos(2π (x − x0)/L))` on `[x0, x0 + L]`.
+    Bump {
+        /// h — bump height [m] (default: 0.05).
+        #[serde(default = "default_bump_height")]
+        height: f64,
+        /// L — bump length [m] (default: 0.5).
+        #[serde(default = "default_bump_length")]
+        length: f64,
+        /// x0 — bump start, from the start of the run [m] (default: 5).
+        #[serde(default = "default_bump_start")]
+        start: f64,
+    },
+    /// A sine: `q = a sin(2π x / λ)`.
+    Sine {
+        /// a — amplitude [m] (default: 0.01).
+        #[serde(default = "default_sine_amplitude")]
+        amplitude: f64,
+        /// λ — wavelength [m] (default: 2).
+        #[serde(default = "default_sine_wavelength")]
+        wavelength: f64,
+    },
+}
+
+fn default_class() -> IsoClass {
+    IsoClass::A
+}
+fn default_level() -> IsoLevel {
+    IsoLevel::GeometricMean
+}
+fn default_n_min() -> f64 {
+    0.011
+}
+fn default_n_max() -> f64 {
+    2.83
+}
+fn default_harmonics() -> usize {
+    2000
+}
+fn default_grid_step() -> f64 {
+    0.005
+}
+fn default_waviness() -> f64 {
+    2.0
+}
+fn default_bump_height() -> f64 {
+    0.05
+}
+fn default_bump_length() -> f64 {
+    0.5
+}
+fn default_bump_start() -> f64 {
+    5.0
+}
+fn default_sine_amplitude() -> f64 {
+    0.01
+}
+fn default_sine_wavelength() -> f64 {
+    2.0
+}
+
+impl Default for ProfileSpec {
+    fn default() -> Self {
+        ProfileSpec::iso(IsoClass::A)
+    }
+}
+
+impl ProfileSpec {
+    /// An ISO 8608 road of the given class with every other setting at its default.
+    pub fn iso(class: IsoClass) -> Self {
+        ProfileSpec::Iso8608 {
+            class,
+            level: default_level(),
+            n_min: default_n_min(),
+            n_max: default_n_max(),
+            harmonics: default_harmonics(),
+            grid_step: default_grid_step(),
+            waviness: default_waviness(),
+        }
+    }
+
+    /// Validates the parameters; errors name the field under `prefix` (e.g. `road.profile`).
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        match *self {
+            ProfileSpec::Flat => Ok(()),
+            ProfileSpec::Iso8608 { n_min, n_max, harmonics, grid_step, waviness, .. } => {
+                check_range(&format!("{prefix}.n_min"), n_min, 1e-4, 100.0)?;
+                check_range(&format!("{prefix}.n_max"), n_max, n_min * (1.0 + 1e-9), 100.0).map_err(|_| {
+                    crate::Error::InvalidParameter {
+                        name: format!("{prefix}.n_max"),
+                        value: format!("{n_max}"),
+                        expected: format!("a finite number in ({n_min}, 100] (above n_min)"),
+                    }
+                })?;
+                if !(1..=100_000).contains(&harmonics) {
+                    return Err(crate::Error::InvalidParameter {
+                        name: format!("{prefix}.harmonics"),
+                        value: harmonics.to_string(),
+                        expected: "an integer in [1, 100000]".into(),
+                    });
+                }
+                check_range(&format!("{prefix}.grid_step"), grid_step, 1e-5, 0.1)?;
+                // Nyquist: at least 4 grid points per shortest wavelength.
+                if grid_step * n_max > 0.25 {
+                    return Err(crate::Error::InvalidParameter {
+                        name: format!("{prefix}.grid_step"),
+                        value: format!("{grid_step}"),
+                        expected: format!("at most 1/(4 n_max) = {} m so the shortest wavelength has 4 grid points", 0.25 / n_max),
+                    });
+                }
+                check_range(&format!("{prefix}.waviness"), waviness, 0.5, 4.0)
+            }
+            ProfileSpec::Bump { height, length, start } => {
+                check_range(&format!("{prefix}.height"), height, -0.5, 0.5)?;
+                check_positive(&format!("{prefix}.length"), length)?;
+                check_range(&format!("{prefix}.start"), start, 0.0, 1e6)
+            }
+            ProfileSpec::Sine { amplitude, wavelength } => {
+                check_range(&format!("{prefix}.amplitude"), amplitude, -0.5, 0.5)?;
+                check_range(&format!("{prefix}.wavelength"), wavelength, 0.05, 1e4)
+            }
+        }
+    }
+
+    /// Builds the profile; `seed` drives the random phases of an ISO road.
+    pub fn build(&self, seed: u64) -> Road {
+        match *self {
+            ProfileSpec::Flat => Road::Flat,
+            ProfileSpec::Iso8608 { class, level, n_min, n_max, harmonics, grid_step, waviness } => {
+                Road::Iso(IsoRoad::new(class.level(level), waviness, n_min, n_max, harmonics, grid_step, seed))
+            }
+            ProfileSpec::Bump { height, length, start } => Road::Bump { height, length, start },
+            ProfileSpec::Sine { amplitude, wavelength } => Road::Sine { amplitude, wavelength },
+        }
+    }
+}
+
+/// A built road profile, sampled by the simulation.
+#[derive(Debug, Clone)]
+pub enum Road {
+    /// q ≡ 0.
+    Flat,
+    /// ISO 8608 random road.
+    Iso(IsoRoad),
+    /// Raised-cosine bump.
+    Bump {
+        /// height [m]
+        height: f64,
+        /// length [m]
+        length: f64,
+        /// start [m]
+        start: f64,
+    },
+    /// Sine profile.
+    Sine {
+        /// amplitude [m]
+        amplitude: f64,
+        /// wavelength [m]
+        wavelength: f64,
+    },
+}
+
+impl Road {
+    /// Road height q(x) [m] and slope dq/dx [–] at position `x` [m]. For a generated road, `x`
+    /// must lie inside what [`Road::ensure`] has generated.
+    #[inline]
+    pub fn sample(&self, x: f64) -> (f64, f64) {
+        use std::f64::consts::PI;
+        match self {
+            Road::Flat => (0.0, 0.0),
+            Road::Iso(r) => r.sample(x),
+            Road::Bump { height, length, start } => {
+                let s = x - start;
+                if s <= 0.0 || s >= *length {
+                    (0.0, 0.0)
+                } else {
+                    let k = 2.0 * PI / length;
+                    (0.5 * height * (1.0 - (k * s).cos()), 0.5 * height * k * (k * s).sin())
+                }
+            }
+            Road::Sine { amplitude, wavelength } => {
+                let k = 2.0 * PI / wavelength;
+                (amplitude * (k * x).sin(), amplitude * k * (k * x).cos())
+            }
+        }
+    }
+
+    /// Makes sure the profile is generated up to position `x` [m] (a no-op for closed forms).
+    #[inline]
+    pub fn ensure(&mut self, x: f64) {
+        if let Road::Iso(r) = self {
+            r.ensure(x);
+        }
+    }
+}
+
+/// Points per generated chunk of an ISO road.
+const CHUNK: usize = 1024;
+
+/// An ISO 8608 road generated lazily onto a uniform grid (module docs).
+#[derive(Debug, Clone)]
+pub struct IsoRoad {
+    /// Amplitudes sqrt(2 G_d(n_k) Δn) [m].
+    amplitude: Vec<f64>,
+    /// Angular spatial frequencies 2π n_k [rad/m].
+    wavenumber: Vec<f64>,
+    /// Phases φ_k [rad].
+    phase: Vec<f64>,
+    /// Grid step [m].
+    grid_step: f64,
+    /// Heights at the grid points generated so far [m].
+    heights: Vec<f64>,
+    /// Scratch for the recurrences (sin, cos per harmonic, and the step rotation).
+    scratch: Vec<[f64; 4]>,
+}
+
+impl IsoRoad {
+    /// Builds the harmonic set; heights are generated on demand.
+    pub fn new(g_n0: f64, waviness: f64, n_min: f64, n_max: f64, harmonics: usize, grid_step: f64, seed: u64) -> Self {
+        use std::f64::consts::TAU;
+        let dn = (n_max - n_min) / harmonics as f64;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut amplitude = Vec::with_capacity(harmonics);
+        let mut wavenumber = Vec::with_capacity(harmonics);
+        let mut phase = Vec::with_capacity(harmonics);
+        for k in 0..harmonics {
+            let n = n_min + (k as f64 + 0.5) * dn;
+            let g = g_n0 * (n / N0).powf(-waviness);
+            amplitude.push((2.0 * g * dn).sqrt());
+            wavenumber.push(TAU * n);
+            // 53 random bits → uniform in [0, 1).
+            let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+            phase.push(TAU * u);
+        }
+        let scratch = wavenumber.iter().map(|w| [0.0, 0.0, (w * grid_step).sin(), (w * grid_step).cos()]).collect();
+        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), scratch }
+    }
+
+    /// Variance of the harmonic set, Σ a_k²/2 [m²].
+    pub fn variance(&self) -> f64 {
+        self.amplitude.iter().map(|a| 0.5 * a * a).sum()
+    }
+
+    /// Grid step [m].
+    pub fn grid_step(&self) -> f64 {
+        self.grid_step
+    }
+
+    /// The exact harmonic sum at `x` (slow; for tests and checks).
+    pub fn exact(&self, x: f64) -> f64 {
+        self.amplitude
+            .iter()
+            .zip(&self.wavenumber)
+            .zip(&self.phase)
+            .map(|((a, w), p)| a * (w * x + p).sin())
+            .sum()
+    }
+
+    /// Generates whole chunks until the grid covers `x` plus one point.
+    pub fn ensure(&mut self, x: f64) {
+        let needed = (x.max(0.0) / self.grid_step) as usize + 2;
+        while self.heights.len() < needed {
+            self.generate_chunk();
+        }
+    }
+
+    fn generate_chunk(&mut self) {
+        let start = self.heights.len();
+        let x0 = start as f64 * self.grid_step;
+        for ((s, w), p) in self.scratch.iter_mut().zip(&self.wavenumber).zip(&self.phase) {
+            let arg = w * x0 + p;
+            s[0] = arg.sin();
+            s[1] = arg.cos();
+        }
+        self.heights.reserve(CHUNK);
+        for _ in 0..CHUNK {
+            let mut q = 0.0;
+            for (s, a) in self.scratch.iter_mut().zip(&self.amplitude) {
+                q += a * s[0];
+                let (sn, cs) = (s[0] * s[3] + s[1] * s[2], s[1] * s[3] - s[0] * s[2]);
+                s[0] = sn;
+                s[1] = cs;
+            }
+            self.heights.push(q);
+        }
+    }
+
+    /// Heights generated so far [m] at x = i·grid_step.
+    pub fn heights(&self) -> &[f64] {
+        &self.heights
+    }
+
+    #[inline]
+    fn sample(&self, x: f64) -> (f64, f64) {
+        let u = x.max(0.0) / self.grid_step;
+        let i = u as usize;
+        let n = self.heights.len();
+        if i + 1 >= n {
+            // Outside the generated range: the loop calls `ensure` before every step, so this
+            // only happens for a caller that did not; hold the last value.
+            return (self.heights.last().copied().unwrap_or(0.0), 0.0);
+        }
+        let f = u - i as f64;
+        let (a, b) = (self.heights[i], self.heights[i + 1]);
+        (a + f * (b - a), (b - a) / self.grid_step)
+    }
+}
+
+/// Theoretical variance of an ISO 8608 road with waviness 2 band-limited to [n1, n2]:
+/// σ² = G_d(n0) n0² (1/n1 − 1/n2) [m²].
+pub fn iso_variance_w2(g_n0: f64, n_min: f64, n_max: f64) -> f64 {
+    g_n0 * N0 * N0 * (1.0 / n_min - 1.0 / n_max)
+}

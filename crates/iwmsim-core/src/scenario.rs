@@ -1,0 +1,315 @@
+//! Scenarios: the serde structs a scenario file deserialises into (unknown keys rejected, model
+//! tags such as `structure = "dvas"`), their validation with field-named errors, and the step
+//! from a validated scenario to a runnable [`Simulation`].
+//!
+//! Three stages, no half-built objects: raw [`Scenario`] (serde, every field defaulted to the
+//! paper's values) → [`Scenario::resolve`] (every default and preset filled in, validated) →
+//! [`Scenario::build`] (a [`Simulation`] ready to run).
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Sampled, SlipPid, whole_steps};
+use crate::error::{Error, Result, check_range};
+use crate::road::ProfileSpec;
+use crate::sim::{Plan, Simulation, Window};
+use crate::suspension::{DvasParams, QuarterCar, Structure, Suspension, TraditionalParams};
+use crate::tire::{Burckhardt, SURFACES, surface_preset};
+use crate::units::{deg_to_rad, kmh_to_ms};
+use crate::vehicle::{Aero, Corner, TireParams};
+
+/// A complete scenario. Every field has a default (the embedded default scenario: dry asphalt,
+/// ISO-A, 40 km/h emergency braking, traditional structure, paper Table 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// A short name, used in summaries.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// Seed of every random quantity (road phases).
+    pub seed: u64,
+    /// What the vehicle does.
+    pub manoeuvre: Manoeuvre,
+    /// Road profile, surface and slope.
+    pub road: RoadConfig,
+    /// Parameters shared by both structures (paper Table 2).
+    pub quarter_car: QuarterCar,
+    /// The vertical structure and the parameters of each.
+    pub suspension: SuspensionConfig,
+    /// Tire settings.
+    pub tire: TireParams,
+    /// Air drag.
+    pub aero: Aero,
+    /// Hydraulic brake: controller and actuator.
+    pub brake: BrakeConfig,
+    /// Time step, output rate, limits.
+    pub simulation: SimulationConfig,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            name: "default".into(),
+            description: "Emergency braking from 40 km/h on dry asphalt, ISO 8608 class A, traditional structure, paper Table 2.".into(),
+            seed: 1,
+            manoeuvre: Manoeuvre::default(),
+            road: RoadConfig::default(),
+            quarter_car: QuarterCar::default(),
+            suspension: SuspensionConfig::default(),
+            tire: TireParams::default(),
+            aero: Aero::default(),
+            brake: BrakeConfig::default(),
+            simulation: SimulationConfig::default(),
+        }
+    }
+}
+
+/// The manoeuvre.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Manoeuvre {
+    /// Cruise at `speed_kmh` for `lead_in_s`, then brake (the paper's case).
+    EmergencyBraking {
+        /// v0 — initial speed [km/h] (default: 40).
+        #[serde(default = "default_speed_kmh")]
+        speed_kmh: f64,
+        /// Constant-speed lead-in before the brake onset [s] (default: 2).
+        #[serde(default = "default_lead_in_s")]
+        lead_in_s: f64,
+    },
+    /// Constant speed (ride analysis, no braking) for a duration or a distance.
+    Cruise {
+        /// v — speed [km/h] (default: 40).
+        #[serde(default = "default_speed_kmh")]
+        speed_kmh: f64,
+        /// Length of the window [s]; give this or `distance_m`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        duration_s: Option<f64>,
+        /// Length of the window [m]; give this or `duration_s`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f64>,
+        /// Constant-speed lead-in before the window [s] (default: 2).
+        #[serde(default = "default_lead_in_s")]
+        lead_in_s: f64,
+    },
+}
+
+fn default_speed_kmh() -> f64 {
+    40.0
+}
+fn default_lead_in_s() -> f64 {
+    2.0
+}
+
+impl Default for Manoeuvre {
+    fn default() -> Self {
+        Manoeuvre::EmergencyBraking { speed_kmh: default_speed_kmh(), lead_in_s: default_lead_in_s() }
+    }
+}
+
+impl Manoeuvre {
+    /// Initial speed [km/h].
+    pub fn speed_kmh(&self) -> f64 {
+        match *self {
+            Manoeuvre::EmergencyBraking { speed_kmh, .. } | Manoeuvre::Cruise { speed_kmh, .. } => speed_kmh,
+        }
+    }
+
+    /// Lead-in [s].
+    pub fn lead_in_s(&self) -> f64 {
+        match *self {
+            Manoeuvre::EmergencyBraking { lead_in_s, .. } | Manoeuvre::Cruise { lead_in_s, .. } => lead_in_s,
+        }
+    }
+}
+
+/// Road: profile, surface friction and slope.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RoadConfig {
+    /// Vertical profile (default: ISO 8608 class A).
+    pub profile: ProfileSpec,
+    /// Surface preset name (paper Table 1, corrected): see `iwmsim presets` (default: dry_asphalt).
+    pub surface: String,
+    /// Burckhardt coefficients overriding the preset's; filled in from the preset when resolved.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<Burckhardt>,
+    /// α — road slope [deg], uphill positive (default: 0).
+    pub slope_deg: f64,
+}
+
+impl Default for RoadConfig {
+    fn default() -> Self {
+        Self { profile: ProfileSpec::default(), surface: "dry_asphalt".into(), friction: None, slope_deg: 0.0 }
+    }
+}
+
+/// The vertical structure and both parameter sets (only the selected one is used).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SuspensionConfig {
+    /// `traditional` (paper Eq. 1) or `dvas` (paper Eq. 3) (default: traditional).
+    pub structure: Structure,
+    /// Traditional structure parameters (paper Table 2).
+    pub traditional: TraditionalParams,
+    /// DVAS parameters (paper Table 2).
+    pub dvas: DvasParams,
+}
+
+impl Default for SuspensionConfig {
+    fn default() -> Self {
+        Self { structure: Structure::Traditional, traditional: TraditionalParams::default(), dvas: DvasParams::default() }
+    }
+}
+
+/// Hydraulic brake.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct BrakeConfig {
+    /// Controller (default: the slip PID of paper Eq. 17).
+    pub controller: BrakeControllerSpec,
+    /// Actuator lag and limit.
+    pub actuator: Actuator,
+}
+
+/// Numerics.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationConfig {
+    /// Δt — fixed RK4 step [s] (default: 1e-5; see the convergence study in docs/MODEL.md).
+    pub dt: f64,
+    /// Interval between recorded samples [s]; a whole multiple of dt (default: 1e-3).
+    pub output_interval: f64,
+    /// Longest measurement window [s] (default: 20).
+    pub t_max: f64,
+    /// v_stop — speed that ends a braking run [m/s] (MODEL-NOTES E21) (default: 0.1).
+    pub v_stop: f64,
+}
+
+impl Default for SimulationConfig {
+    fn default() -> Self {
+        Self { dt: 1e-5, output_interval: 1e-3, t_max: 20.0, v_stop: 0.1 }
+    }
+}
+
+fn invalid(name: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
+    Error::InvalidParameter { name: name.into(), value: value.to_string(), expected: expected.into() }
+}
+
+impl Scenario {
+    /// Fills in every preset-derived default (surface coefficients, ABS target slip) and
+    /// validates every field. The result serialises to the fully resolved scenario.
+    pub fn resolve(&self) -> Result<Scenario> {
+        let mut s = self.clone();
+        let preset = surface_preset(&s.road.surface).ok_or_else(|| {
+            let names: Vec<&str> = SURFACES.iter().map(|p| p.name).collect();
+            invalid("road.surface", format!("\"{}\"", s.road.surface), format!("one of {}", names.join(", ")))
+        })?;
+        let friction = s.road.friction.unwrap_or(preset.coefficients);
+        s.road.friction = Some(friction);
+        if let BrakeControllerSpec::AbsPid(p) = &mut s.brake.controller
+            && p.target_slip.is_none()
+        {
+            p.target_slip = Some(if s.road.friction == Some(preset.coefficients) {
+                preset.printed_target_slip
+            } else {
+                friction.peak_slip()
+            });
+        }
+        s.validate()?;
+        Ok(s)
+    }
+
+    fn validate(&self) -> Result<()> {
+        match self.manoeuvre {
+            Manoeuvre::EmergencyBraking { speed_kmh, lead_in_s } => {
+                check_range("manoeuvre.speed_kmh", speed_kmh, 1.0, 300.0)?;
+                check_range("manoeuvre.lead_in_s", lead_in_s, 0.0, 60.0)?;
+            }
+            Manoeuvre::Cruise { speed_kmh, duration_s, distance_m, lead_in_s } => {
+                check_range("manoeuvre.speed_kmh", speed_kmh, 1.0, 300.0)?;
+                check_range("manoeuvre.lead_in_s", lead_in_s, 0.0, 60.0)?;
+                match (duration_s, distance_m) {
+                    (Some(d), None) => check_range("manoeuvre.duration_s", d, 1e-3, 3600.0)?,
+                    (None, Some(d)) => check_range("manoeuvre.distance_m", d, 1e-3, 1e5)?,
+                    _ => {
+                        return Err(invalid(
+                            "manoeuvre",
+                            "cruise",
+                            "exactly one of `duration_s` and `distance_m` for a cruise",
+                        ));
+                    }
+                }
+            }
+        }
+        self.road.profile.validate("road.profile")?;
+        if let Some(f) = &self.road.friction {
+            check_range("road.friction.c1", f.c1, 0.0, 3.0)?;
+            check_range("road.friction.c2", f.c2, 0.01, 1000.0)?;
+            check_range("road.friction.c3", f.c3, 0.0, 3.0)?;
+            if f.peak_mu() <= 0.0 {
+                return Err(invalid("road.friction", format!("{f:?}"), "coefficients with a positive friction peak"));
+            }
+        }
+        check_range("road.slope_deg", self.road.slope_deg, -30.0, 30.0)?;
+        self.quarter_car.validate("quarter_car")?;
+        self.suspension.traditional.validate("suspension.traditional")?;
+        self.suspension.dvas.validate("suspension.dvas")?;
+        self.tire.validate("tire")?;
+        self.aero.validate("aero")?;
+        self.brake.actuator.validate("brake.actuator")?;
+        match self.brake.controller {
+            BrakeControllerSpec::None => {}
+            BrakeControllerSpec::Constant { torque } => check_range("brake.controller.torque", torque, 0.0, 1e5)?,
+            BrakeControllerSpec::AbsPid(p) => p.validate("brake.controller")?,
+        }
+        let sim = &self.simulation;
+        check_range("simulation.dt", sim.dt, 1e-7, 1e-3)?;
+        check_range("simulation.output_interval", sim.output_interval, sim.dt, 10.0)
+            .map_err(|_| invalid("simulation.output_interval", sim.output_interval, format!("a whole multiple of simulation.dt = {} s, up to 10 s", sim.dt)))?;
+        check_range("simulation.t_max", sim.t_max, 1e-3, 3600.0)?;
+        let v0 = kmh_to_ms(self.manoeuvre.speed_kmh());
+        check_range("simulation.v_stop", sim.v_stop, 1e-3, 0.5 * v0)
+            .map_err(|_| invalid("simulation.v_stop", sim.v_stop, format!("a finite number in [0.001, {:.3}] m/s (half the initial speed)", 0.5 * v0)))?;
+        Ok(())
+    }
+
+    /// Resolves, validates and builds a runnable simulation.
+    pub fn build(&self) -> Result<Simulation> {
+        let s = self.resolve()?;
+        let friction = s.road.friction.expect("resolved");
+        let suspension = Suspension::new(s.suspension.structure, s.quarter_car, s.suspension.traditional, s.suspension.dvas);
+        let road = s.road.profile.build(s.seed);
+        let corner = Corner::new(suspension, road, friction, s.tire, s.aero, s.brake.actuator, deg_to_rad(s.road.slope_deg));
+        let dt = s.simulation.dt;
+        let torque_max = s.brake.actuator.torque_max;
+        let (controller, period, period_name) = match s.brake.controller {
+            BrakeControllerSpec::None => (BrakeController::None, dt, "simulation.dt"),
+            BrakeControllerSpec::Constant { torque } => {
+                (BrakeController::Constant(ConstantBrake { command: -torque.min(torque_max) }), dt, "simulation.dt")
+            }
+            BrakeControllerSpec::AbsPid(p) => (
+                BrakeController::AbsPid(SlipPid::new(p, p.target_slip.expect("resolved"), torque_max)),
+                p.sample_period,
+                "brake.controller.sample_period",
+            ),
+        };
+        let brake = Sampled::new(controller, period, dt, period_name)?;
+        let output_every = whole_steps(s.simulation.output_interval, dt, "simulation.output_interval")?;
+        let lead_in_steps = (s.manoeuvre.lead_in_s() / dt).round() as u64;
+        let window = match s.manoeuvre {
+            Manoeuvre::EmergencyBraking { .. } => Window::Braking,
+            Manoeuvre::Cruise { duration_s, distance_m, .. } => Window::Cruise { duration: duration_s, distance: distance_m },
+        };
+        let plan = Plan {
+            dt,
+            output_every,
+            lead_in_steps,
+            v0: kmh_to_ms(s.manoeuvre.speed_kmh()),
+            window,
+            v_stop: s.simulation.v_stop,
+            t_max: s.simulation.t_max,
+        };
+        Ok(Simulation { corner, brake, plan })
+    }
+}

@@ -1,0 +1,86 @@
+//! The time-series columns: one metadata table (name, unit, meaning, accessor) that feeds the
+//! CSV header and its values, so a header can never disagree with its column.
+
+use crate::sim::Sample;
+use crate::suspension::{DvasState, Structure, TraditionalState, VERTICAL_LEN};
+
+/// One column of the time series.
+#[derive(Debug, Clone, Copy)]
+pub struct Column {
+    /// Column name.
+    pub name: &'static str,
+    /// SI unit (ASCII).
+    pub unit: &'static str,
+    /// Meaning.
+    pub description: &'static str,
+    get: Get,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Get {
+    Fixed(fn(&Sample) -> f64),
+    Vertical(usize),
+}
+
+impl Column {
+    /// The column's value in `s`.
+    #[inline]
+    pub fn value(&self, s: &Sample) -> f64 {
+        match self.get {
+            Get::Fixed(f) => f(s),
+            Get::Vertical(i) => s.state.vertical[i],
+        }
+    }
+
+    /// `name [unit]`, as written in the CSV header.
+    pub fn header(&self) -> String {
+        format!("{} [{}]", self.name, self.unit)
+    }
+}
+
+const fn c(name: &'static str, unit: &'static str, description: &'static str, f: fn(&Sample) -> f64) -> Column {
+    Column { name, unit, description, get: Get::Fixed(f) }
+}
+
+const FIXED_HEAD: &[Column] = &[
+    c("t", "s", "time, 0 at the brake onset", |s| s.t),
+    c("x", "m", "distance from the start of the run", |s| s.state.x),
+    c("v", "m/s", "vehicle speed", |s| s.state.v),
+    c("omega", "rad/s", "wheel angular speed", |s| s.state.omega),
+    c("theta", "rad", "wheel angle", |s| s.state.theta),
+    c("slip", "-", "slip ratio", |s| s.outputs.slip),
+    c("mu", "-", "friction coefficient in use", |s| s.outputs.mu),
+    c("f_x", "N", "longitudinal tire force, forward positive", |s| s.outputs.f_x),
+    c("f_z", "N", "normal tire load", |s| s.outputs.vertical.f_z),
+    c("f_roll", "N", "rolling resistance", |s| s.outputs.f_roll),
+    c("f_air", "N", "air drag", |s| s.outputs.f_air),
+    c("accel", "m/s^2", "longitudinal acceleration", |s| s.outputs.accel),
+    c("brake_torque_cmd", "N*m", "commanded hydraulic brake torque", |s| s.inputs.brake_torque_cmd),
+    c("brake_torque_hyd", "N*m", "hydraulic actuator torque", |s| s.state.brake_torque),
+    c("brake_torque", "N*m", "brake torque acting on the wheel", |s| s.outputs.brake_torque),
+    c("motor_torque", "N*m", "motor torque on the wheel", |s| s.inputs.motor_torque),
+    c("wheel_torque", "N*m", "total torque on the wheel", |s| s.outputs.wheel_torque),
+    c("road_z", "m", "road height under the tire", |s| s.outputs.road_z),
+];
+
+const FIXED_TAIL: &[Column] = &[
+    c("sma", "m/s^2", "sprung-mass acceleration", |s| s.outputs.vertical.sprung_accel),
+    c("rs", "m", "rattle space (suspension deflection)", |s| s.outputs.vertical.rattle),
+    c("td", "m", "tire deflection", |s| s.outputs.vertical.tire_deflection),
+    c("eps_y", "m", "vertical air-gap eccentricity z_stator - z_rotor", |s| s.outputs.vertical.eps_y),
+    c("f_sr", "N", "stator-rotor vertical force (+ on the rotor)", |s| s.inputs.stator_rotor_force),
+];
+
+/// Every column for a run of the given structure, in CSV order.
+pub fn columns(structure: Structure) -> Vec<Column> {
+    let (names, units, used): (&[&'static str; VERTICAL_LEN], &[&'static str; VERTICAL_LEN], &[usize]) = match structure {
+        Structure::Traditional => (&TraditionalState::NAMES, &TraditionalState::UNITS, &[0, 1, 2, 4, 5, 6]),
+        Structure::Dvas => (&DvasState::NAMES, &DvasState::UNITS, &[0, 1, 2, 3, 4, 5, 6, 7]),
+    };
+    let mut cols = FIXED_HEAD.to_vec();
+    for &i in used {
+        cols.push(Column { name: names[i], unit: units[i], description: "vertical state, from static equilibrium", get: Get::Vertical(i) });
+    }
+    cols.extend_from_slice(FIXED_TAIL);
+    cols
+}

@@ -1,0 +1,249 @@
+//! The time loop: controllers sample, inputs are held over the step (zero-order hold), the plant
+//! advances by one fixed RK4 step, a recorder receives samples at the output rate, stop
+//! conditions end the run, and the metrics accumulate on the fly.
+//!
+//! Time `t` is 0 at the brake onset (the start of the measurement window); an optional lead-in
+//! at constant speed runs before it, at negative times, so the suspension enters the window in
+//! its stationary random response rather than at rest.
+
+use crate::control::{BrakeController, Inputs, Sampled};
+use crate::error::{Error, Result};
+use crate::integrate::rk4_step;
+use crate::metrics::{Accumulator, BrakingWindow, Metrics};
+use crate::suspension::VERTICAL_LEN;
+use crate::vehicle::{Corner, Outputs, STATE_LEN, State};
+
+/// Receives recorded samples.
+pub trait Recorder {
+    /// One sample at time `t` [s]: state, outputs of the same evaluation, and held inputs.
+    fn record(&mut self, t: f64, s: &State, o: &Outputs, u: &Inputs);
+}
+
+/// Discards every sample.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NoRecorder;
+
+impl Recorder for NoRecorder {
+    fn record(&mut self, _t: f64, _s: &State, _o: &Outputs, _u: &Inputs) {}
+}
+
+/// One recorded sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// t [s].
+    pub t: f64,
+    /// State.
+    pub state: State,
+    /// Outputs.
+    pub outputs: Outputs,
+    /// Inputs.
+    pub inputs: Inputs,
+}
+
+/// Keeps every sample in memory.
+#[derive(Debug, Default, Clone)]
+pub struct VecRecorder {
+    /// The samples, in time order.
+    pub samples: Vec<Sample>,
+}
+
+impl Recorder for VecRecorder {
+    fn record(&mut self, t: f64, s: &State, o: &Outputs, u: &Inputs) {
+        self.samples.push(Sample { t, state: *s, outputs: *o, inputs: *u });
+    }
+}
+
+/// What the measurement window of a run is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Window {
+    /// Brake from the onset until the speed falls below `v_stop`.
+    Braking,
+    /// Hold the speed for a duration [s] or a distance [m], whichever is given.
+    Cruise {
+        /// Window length [s].
+        duration: Option<f64>,
+        /// Window length [m].
+        distance: Option<f64>,
+    },
+}
+
+/// Time grid and stop rules of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    /// Δt — integration step [s].
+    pub dt: f64,
+    /// Record every this many steps.
+    pub output_every: u64,
+    /// Steps of constant-speed lead-in before the window.
+    pub lead_in_steps: u64,
+    /// v0 — initial speed [m/s].
+    pub v0: f64,
+    /// The window.
+    pub window: Window,
+    /// v_stop — speed that ends a braking run [m/s].
+    pub v_stop: f64,
+    /// Longest window [s]; a braking run that has not stopped by then ends with
+    /// [`StopReason::TimeLimit`].
+    pub t_max: f64,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The speed fell below v_stop.
+    Stopped,
+    /// The cruise window was complete.
+    WindowComplete,
+    /// The time limit was reached first.
+    TimeLimit,
+}
+
+impl StopReason {
+    /// Lower-case name for summaries.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::Stopped => "stopped",
+            StopReason::WindowComplete => "window_complete",
+            StopReason::TimeLimit => "time_limit",
+        }
+    }
+}
+
+/// Result of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Metrics over the window.
+    pub metrics: Metrics,
+    /// Why it ended.
+    pub stop: StopReason,
+    /// Final state.
+    pub final_state: State,
+    /// Integration steps taken (lead-in included).
+    pub steps: u64,
+}
+
+/// A model ready to run: the corner, its controllers and the plan.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// The plant.
+    pub corner: Corner,
+    /// The brake controller.
+    pub brake: Sampled<BrakeController>,
+    /// The time grid and window.
+    pub plan: Plan,
+}
+
+/// Bounds past which a state counts as diverged.
+fn state_limit(index: usize) -> f64 {
+    match index {
+        0 => 1e7,  // x [m]
+        1 => 1e3,  // v [m/s]
+        2 => 1e5,  // ω [rad/s]
+        3 => 1e9,  // θ [rad]
+        4 => 1e6,  // T_hyd [N·m]
+        i if i < 5 + VERTICAL_LEN / 2 => 1.0, // positions [m]
+        _ => 1e3,  // vertical velocities [m/s]
+    }
+}
+
+impl Simulation {
+    /// ABS target slip, if the brake is an ABS.
+    pub fn abs_target(&self) -> Option<f64> {
+        match &self.brake.controller {
+            BrakeController::AbsPid(p) => Some(p.target()),
+            _ => None,
+        }
+    }
+
+    /// Runs to the end of the window, sending samples to `rec`.
+    pub fn run(&mut self, rec: &mut impl Recorder) -> Result<Outcome> {
+        let plan = self.plan;
+        let dt = plan.dt;
+        let braking = matches!(plan.window, Window::Braking);
+        let t0 = -(plan.lead_in_steps as f64) * dt;
+        let mut s = self.corner.initial_state(plan.v0);
+        let mut u = Inputs { hold_speed: true, ..Default::default() };
+        let mut acc = Accumulator::default();
+        let peak_mu = self.corner.friction.peak_mu();
+        let target = self.abs_target();
+        let names = self.corner.suspension.state_names();
+        let mut x_onset = 0.0;
+        let mut n: u64 = 0;
+        let mut ds = State::default();
+        let (stop, braking_window, t_end) = loop {
+            let t = t0 + n as f64 * dt;
+            let in_window = n >= plan.lead_in_steps;
+            if n == plan.lead_in_steps {
+                x_onset = s.x;
+            }
+            u.hold_speed = !in_window || !braking;
+            self.corner.road.ensure(s.x + 4.0 * dt * s.v.abs() + 1.0);
+            let m = self.corner.measure(t, &s);
+            if in_window && braking {
+                self.brake.tick(n - plan.lead_in_steps, &m, &mut u);
+            }
+            if self.corner.actuator.tau == 0.0 {
+                s.brake_torque = u.brake_torque_cmd;
+            }
+            let out = self.corner.derivative(&s, &u, &mut ds);
+            if n.is_multiple_of(plan.output_every) {
+                rec.record(t, &s, &out, &u);
+            }
+            if in_window {
+                let abs_on = match &self.brake.controller {
+                    BrakeController::AbsPid(p) if braking && p.active(s.v) => Some(p.target()),
+                    _ => None,
+                };
+                acc.add(dt, &out, abs_on);
+            }
+
+            let prev = s;
+            let mut x = s.to_array();
+            let k1 = ds.to_array();
+            let corner = &self.corner;
+            let held = u;
+            rk4_step::<STATE_LEN>(&mut x, dt, &k1, |y, dy| {
+                let st = State::from_array(y);
+                let mut d = State::default();
+                corner.derivative(&st, &held, &mut d);
+                *dy = d.to_array();
+            });
+            n += 1;
+            let t_new = t0 + n as f64 * dt;
+            for (i, value) in x.iter().enumerate() {
+                let limit = state_limit(i);
+                if !value.is_finite() || value.abs() > limit {
+                    let state = if i < 5 { State::LONGITUDINAL_NAMES[i] } else { names[i - 5] };
+                    return Err(Error::Diverged { t: t_new, state, value: *value, limit });
+                }
+            }
+            s = State::from_array(&x);
+
+            if !in_window {
+                continue;
+            }
+            if braking && s.v < plan.v_stop {
+                // Interpolate the crossing inside the step.
+                let frac = ((prev.v - plan.v_stop) / (prev.v - s.v)).clamp(0.0, 1.0);
+                let duration = t_new - dt * (1.0 - frac);
+                let distance = prev.x + frac * (s.x - prev.x) - x_onset;
+                let bw = BrakingWindow { v_stop: plan.v_stop, duration, distance, peak_mu, slope: self.corner.slope };
+                break (StopReason::Stopped, Some(bw), t_new);
+            }
+            if let Window::Cruise { duration, distance } = plan.window {
+                let done_t = duration.is_some_and(|d| t_new >= d - 0.5 * dt);
+                let done_x = distance.is_some_and(|d| s.x - x_onset >= d);
+                if done_t || done_x {
+                    break (StopReason::WindowComplete, None, t_new);
+                }
+            }
+            if t_new >= plan.t_max - 0.5 * dt {
+                break (StopReason::TimeLimit, None, t_new);
+            }
+        };
+        let out = self.corner.derivative(&s, &u, &mut ds);
+        rec.record(t_end, &s, &out, &u);
+        let distance = braking_window.map_or(s.x - x_onset, |b| b.distance);
+        Ok(Outcome { metrics: acc.finish(plan.v0, distance, braking_window, target), stop, final_state: s, steps: n })
+    }
+}

@@ -1,0 +1,519 @@
+//! Vertical dynamics of the in-wheel-motor corner: the traditional 3-mass structure (paper Eq. 1,
+//! rows 3–5) and the dynamic vibration absorbing system, DVAS, with 4 masses (paper Eq. 3).
+//!
+//! # Frames and signs
+//!
+//! `z` is up; every displacement is measured from static equilibrium (so gravity and the static
+//! spring preloads cancel, MODEL-NOTES E14). The road height under the tire is `z_r`. The
+//! stator–rotor force `F_sr` (the vertical UEMF `F_uv` once the motor is modelled, MODEL-NOTES
+//! E12) acts `+F_sr` on the rotor body and `−F_sr` on the stator body, which is the sign of `F_d`
+//! in paper Eq. (1). The air-gap eccentricity is `ε_y = z_stator − z_rotor`.
+//!
+//! # Traditional structure (paper Eq. 1, rows 3–5)
+//!
+//! ```text
+//! m_b  z̈_b  = −k_s (z_b − z_sa) − c_s (ż_b − ż_sa)
+//! m_sa z̈_sa = −k_s (z_sa − z_b) − c_s (ż_sa − ż_b) − k_sa (z_sa − z_wa) − c_sa (ż_sa − ż_wa) − F_sr
+//! m_wa z̈_wa = F_t − k_sa (z_wa − z_sa) − c_sa (ż_wa − ż_sa) + F_sr
+//! ```
+//!
+//! `m_sa` is the stator + axle + wheel-carrier mass, `m_wa` the rotor + tire mass; the tire acts
+//! on `m_wa`. `F_t` is the dynamic tire force of [`crate::tire::tire_forces`] (`k_t (z_r − z_wa)`
+//! while in contact, as in Eq. 1). The bearing damping `c_sa` is absent from Eq. (1); it is a
+//! parameter defaulting to 0.
+//!
+//! # DVAS (paper Eq. 3)
+//!
+//! ```text
+//! m_b  z̈_b  = −k_s (z_b − z_s1) − c_s (ż_b − ż_s1)
+//! m_r  z̈_r  = −k_b (z_r − z_s) − c_b (ż_r − ż_s) + F_sr
+//! m_s  z̈_s  = −k_d (z_s − z_s1) − c_d (ż_s − ż_s1) − k_b (z_s − z_r) − c_b (ż_s − ż_r) − F_sr
+//! m_s1 z̈_s1 = F_t − k_s (z_s1 − z_b) − c_s (ż_s1 − ż_b) − k_d (z_s1 − z_s) − c_d (ż_s1 − ż_s)
+//! ```
+//!
+//! `m_s1` is knuckle + axle + tire (the tire acts on it), `m_s` the stator suspended on the DVAS
+//! spring/damper `k_d, c_d`, `m_r` the rotor on the bearing `k_b, c_b` (c_b is not given by the
+//! paper: MODEL-NOTES E13, default 500 N·s/m).
+//!
+//! # Ride outputs
+//!
+//! Sprung-mass acceleration SMA = `z̈_b`; rattle space RS = `z_b − z_sa` (traditional) or
+//! `z_b − z_s1` (DVAS); tire deflection TD = `z_w − z_r` with `z_w` the body the tire acts on.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, check_range};
+use crate::tire::{TireLoad, tire_forces};
+
+/// Number of vertical state slots (positions and velocities of up to four bodies).
+pub const VERTICAL_LEN: usize = 8;
+
+/// Parameters shared by both structures (paper Table 2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct QuarterCar {
+    /// m_b — sprung mass [kg]. Paper Table 2 (default: 332).
+    pub m_b: f64,
+    /// k_s — suspension stiffness [N/m]. Paper Table 2 (default: 15 800).
+    pub k_s: f64,
+    /// c_s — suspension damping [N·s/m]. Paper Table 2 (default: 1270).
+    pub c_s: f64,
+    /// k_t — tire vertical stiffness [N/m]. Paper Table 2 (default: 220 000).
+    pub k_t: f64,
+    /// c_t — tire vertical damping [N·s/m]. Not in the paper (default: 0).
+    pub c_t: f64,
+    /// R_e — tire effective rolling radius [m]. Paper Table 2 (default: 0.316).
+    pub r_e: f64,
+    /// J — wheel (and rotor) moment of inertia [kg·m²]. Paper Table 2 (default: 0.9).
+    pub j_wheel: f64,
+}
+
+impl Default for QuarterCar {
+    fn default() -> Self {
+        Self { m_b: 332.0, k_s: 15_800.0, c_s: 1270.0, k_t: 220_000.0, c_t: 0.0, r_e: 0.316, j_wheel: 0.9 }
+    }
+}
+
+/// Parameters of the traditional structure (paper Table 2, Eq. 1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TraditionalParams {
+    /// m_sa — stator + axle + wheel-carrier mass [kg]. Paper Table 2 (default: 70).
+    pub m_sa: f64,
+    /// m_wa — rotor + tire mass [kg]. Paper Table 2 (default: 40).
+    pub m_wa: f64,
+    /// k_sa — motor bearing stiffness [N/m]. Paper Table 2 (default: 1.4e7).
+    pub k_sa: f64,
+    /// c_sa — motor bearing damping [N·s/m]. Not in Eq. 1 (default: 0).
+    pub c_sa: f64,
+}
+
+impl Default for TraditionalParams {
+    fn default() -> Self {
+        Self { m_sa: 70.0, m_wa: 40.0, k_sa: 1.4e7, c_sa: 0.0 }
+    }
+}
+
+/// Parameters of the DVAS structure (paper Table 2, Eq. 3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DvasParams {
+    /// m_s1 — knuckle + axle + tire mass [kg]. Paper Table 2 (default: 25).
+    pub m_s1: f64,
+    /// m_s — stator mass [kg]. Paper Table 2, printed "m_c" (MODEL-NOTES E4) (default: 20).
+    pub m_s: f64,
+    /// m_r — rotor + disc mass [kg]. Paper Table 2 (default: 25).
+    pub m_r: f64,
+    /// k_d — DVAS absorber stiffness [N/m]. Paper Table 2 (default: 53 000).
+    pub k_d: f64,
+    /// c_d — DVAS absorber damping [N·s/m]. Paper Table 2 (default: 1900).
+    pub c_d: f64,
+    /// k_b — motor bearing stiffness [N/m]. Paper Table 2 (default: 1.4e7).
+    pub k_b: f64,
+    /// c_b — motor bearing damping [N·s/m]. Not in the paper: MODEL-NOTES E13 (default: 500).
+    pub c_b: f64,
+}
+
+impl Default for DvasParams {
+    fn default() -> Self {
+        Self { m_s1: 25.0, m_s: 20.0, m_r: 25.0, k_d: 53_000.0, c_d: 1900.0, k_b: 1.4e7, c_b: 500.0 }
+    }
+}
+
+impl QuarterCar {
+    /// Validates; errors are named under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_range(&format!("{prefix}.m_b"), self.m_b, 1.0, 1e5)?;
+        check_range(&format!("{prefix}.k_s"), self.k_s, 1.0, 1e8)?;
+        check_range(&format!("{prefix}.c_s"), self.c_s, 0.0, 1e6)?;
+        check_range(&format!("{prefix}.k_t"), self.k_t, 1e3, 1e8)?;
+        check_range(&format!("{prefix}.c_t"), self.c_t, 0.0, 1e5)?;
+        check_range(&format!("{prefix}.r_e"), self.r_e, 0.05, 2.0)?;
+        check_range(&format!("{prefix}.j_wheel"), self.j_wheel, 1e-3, 100.0)
+    }
+}
+
+impl TraditionalParams {
+    /// Validates; errors are named under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_range(&format!("{prefix}.m_sa"), self.m_sa, 0.1, 1e4)?;
+        check_range(&format!("{prefix}.m_wa"), self.m_wa, 0.1, 1e4)?;
+        check_range(&format!("{prefix}.k_sa"), self.k_sa, 1e3, 1e10)?;
+        check_range(&format!("{prefix}.c_sa"), self.c_sa, 0.0, 1e6)
+    }
+}
+
+impl DvasParams {
+    /// Validates; errors are named under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_range(&format!("{prefix}.m_s1"), self.m_s1, 0.1, 1e4)?;
+        check_range(&format!("{prefix}.m_s"), self.m_s, 0.1, 1e4)?;
+        check_range(&format!("{prefix}.m_r"), self.m_r, 0.1, 1e4)?;
+        check_range(&format!("{prefix}.k_d"), self.k_d, 1.0, 1e9)?;
+        check_range(&format!("{prefix}.c_d"), self.c_d, 0.0, 1e6)?;
+        check_range(&format!("{prefix}.k_b"), self.k_b, 1e3, 1e10)?;
+        check_range(&format!("{prefix}.c_b"), self.c_b, 0.0, 1e6)
+    }
+}
+
+/// Which suspension structure a scenario uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Structure {
+    /// Paper Eq. (1): motor stator on the axle, rotor on the wheel, 3 masses.
+    Traditional,
+    /// Paper Eq. (3): motor suspended as a dynamic vibration absorber, 4 masses.
+    Dvas,
+}
+
+/// Named state of the traditional structure (from static equilibrium).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[allow(missing_docs)]
+pub struct TraditionalState {
+    pub z_b: f64,
+    pub z_sa: f64,
+    pub z_wa: f64,
+    pub vz_b: f64,
+    pub vz_sa: f64,
+    pub vz_wa: f64,
+}
+
+impl TraditionalState {
+    /// State names, in slot order.
+    pub const NAMES: [&'static str; VERTICAL_LEN] = ["z_b", "z_sa", "z_wa", "unused_0", "vz_b", "vz_sa", "vz_wa", "unused_1"];
+    /// Units, in slot order.
+    pub const UNITS: [&'static str; VERTICAL_LEN] = ["m", "m", "m", "-", "m/s", "m/s", "m/s", "-"];
+
+    /// From the vertical slots.
+    #[inline]
+    pub fn from_slots(y: &[f64; VERTICAL_LEN]) -> Self {
+        Self { z_b: y[0], z_sa: y[1], z_wa: y[2], vz_b: y[4], vz_sa: y[5], vz_wa: y[6] }
+    }
+
+    /// Into the vertical slots (unused slots zero).
+    #[inline]
+    pub fn to_slots(&self) -> [f64; VERTICAL_LEN] {
+        [self.z_b, self.z_sa, self.z_wa, 0.0, self.vz_b, self.vz_sa, self.vz_wa, 0.0]
+    }
+}
+
+/// Named state of the DVAS structure (from static equilibrium).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[allow(missing_docs)]
+pub struct DvasState {
+    pub z_b: f64,
+    pub z_s1: f64,
+    pub z_s: f64,
+    pub z_r: f64,
+    pub vz_b: f64,
+    pub vz_s1: f64,
+    pub vz_s: f64,
+    pub vz_r: f64,
+}
+
+impl DvasState {
+    /// State names, in slot order.
+    pub const NAMES: [&'static str; VERTICAL_LEN] = ["z_b", "z_s1", "z_s", "z_r", "vz_b", "vz_s1", "vz_s", "vz_r"];
+    /// Units, in slot order.
+    pub const UNITS: [&'static str; VERTICAL_LEN] = ["m", "m", "m", "m", "m/s", "m/s", "m/s", "m/s"];
+
+    /// From the vertical slots.
+    #[inline]
+    pub fn from_slots(y: &[f64; VERTICAL_LEN]) -> Self {
+        Self { z_b: y[0], z_s1: y[1], z_s: y[2], z_r: y[3], vz_b: y[4], vz_s1: y[5], vz_s: y[6], vz_r: y[7] }
+    }
+
+    /// Into the vertical slots.
+    #[inline]
+    pub fn to_slots(&self) -> [f64; VERTICAL_LEN] {
+        [self.z_b, self.z_s1, self.z_s, self.z_r, self.vz_b, self.vz_s1, self.vz_s, self.vz_r]
+    }
+}
+
+/// What the vertical dynamics report alongside the derivative.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct VerticalOutputs {
+    /// F_z — normal tire load [N] (the static load in `static` mode).
+    pub f_z: f64,
+    /// z̈_b — sprung-mass acceleration [m/s²].
+    pub sprung_accel: f64,
+    /// Rattle space (suspension deflection) [m].
+    pub rattle: f64,
+    /// Tire deflection z_w − z_r [m].
+    pub tire_deflection: f64,
+    /// ε_y = z_stator − z_rotor — dynamic vertical air-gap eccentricity [m].
+    pub eps_y: f64,
+    /// dε_y/dt [m/s].
+    pub eps_y_rate: f64,
+}
+
+/// Road input under the tire.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RoadInput {
+    /// z_r — road height [m].
+    pub z: f64,
+    /// ż_r — its time derivative [m/s].
+    pub vz: f64,
+}
+
+/// The traditional structure, ready to run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Traditional {
+    /// Shared quarter-car parameters.
+    pub car: QuarterCar,
+    /// Structure parameters.
+    pub p: TraditionalParams,
+}
+
+/// The DVAS structure, ready to run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dvas {
+    /// Shared quarter-car parameters.
+    pub car: QuarterCar,
+    /// Structure parameters.
+    pub p: DvasParams,
+}
+
+/// A suspension structure (an enum of concrete structs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Suspension {
+    /// Paper Eq. (1).
+    Traditional(Traditional),
+    /// Paper Eq. (3).
+    Dvas(Dvas),
+}
+
+/// Potential energy of the tire spring [J] for compression `d` = z_r − z_w, consistent with the
+/// force law of [`tire_forces`] (with lift-off the force saturates at −F_z0).
+fn tire_potential(load: TireLoad, f_z0: f64, k_t: f64, d: f64) -> f64 {
+    match load {
+        TireLoad::Static => 0.5 * k_t * d * d,
+        TireLoad::Dynamic => {
+            let d_lift = -f_z0 / k_t;
+            if d >= d_lift {
+                0.5 * k_t * d * d
+            } else {
+                0.5 * k_t * d_lift * d_lift - f_z0 * (d - d_lift)
+            }
+        }
+    }
+}
+
+impl Suspension {
+    /// Builds the structure.
+    pub fn new(structure: Structure, car: QuarterCar, traditional: TraditionalParams, dvas: DvasParams) -> Self {
+        match structure {
+            Structure::Traditional => Suspension::Traditional(Traditional { car, p: traditional }),
+            Structure::Dvas => Suspension::Dvas(Dvas { car, p: dvas }),
+        }
+    }
+
+    /// The structure's tag.
+    pub fn structure(&self) -> Structure {
+        match self {
+            Suspension::Traditional(_) => Structure::Traditional,
+            Suspension::Dvas(_) => Structure::Dvas,
+        }
+    }
+
+    /// Shared quarter-car parameters.
+    pub fn car(&self) -> &QuarterCar {
+        match self {
+            Suspension::Traditional(s) => &s.car,
+            Suspension::Dvas(s) => &s.car,
+        }
+    }
+
+    /// Total mass of the quarter car [kg]: the translating mass of paper Eq. (1), row 1.
+    pub fn total_mass(&self) -> f64 {
+        match self {
+            Suspension::Traditional(s) => s.car.m_b + s.p.m_sa + s.p.m_wa,
+            Suspension::Dvas(s) => s.car.m_b + s.p.m_s1 + s.p.m_s + s.p.m_r,
+        }
+    }
+
+    /// Number of bodies (3 or 4).
+    pub fn bodies(&self) -> usize {
+        match self {
+            Suspension::Traditional(_) => 3,
+            Suspension::Dvas(_) => 4,
+        }
+    }
+
+    /// State names in slot order (unused slots of the traditional structure included).
+    pub fn state_names(&self) -> &'static [&'static str; VERTICAL_LEN] {
+        match self {
+            Suspension::Traditional(_) => &TraditionalState::NAMES,
+            Suspension::Dvas(_) => &DvasState::NAMES,
+        }
+    }
+
+    /// Initial slots for a rigid offset `z0` of every body (static equilibrium over a road of
+    /// height `z0`).
+    pub fn rigid_offset(&self, z0: f64) -> [f64; VERTICAL_LEN] {
+        let mut y = [0.0; VERTICAL_LEN];
+        for slot in y.iter_mut().take(self.bodies()) {
+            *slot = z0;
+        }
+        y
+    }
+
+    /// Vertical derivative (module docs). `f_sr` is the stator–rotor force [N] (+ on the rotor),
+    /// `f_z0` the static tire load [N]. Writes `dy` and returns the ride outputs.
+    #[inline]
+    pub fn derivative(
+        &self,
+        y: &[f64; VERTICAL_LEN],
+        road: RoadInput,
+        f_sr: f64,
+        load: TireLoad,
+        f_z0: f64,
+        dy: &mut [f64; VERTICAL_LEN],
+    ) -> VerticalOutputs {
+        match self {
+            Suspension::Traditional(s) => {
+                let (c, p) = (&s.car, &s.p);
+                let x = TraditionalState::from_slots(y);
+                let (f_z, f_t) = tire_forces(load, f_z0, c.k_t, c.c_t, road.z - x.z_wa, road.vz - x.vz_wa);
+                let f_susp = c.k_s * (x.z_b - x.z_sa) + c.c_s * (x.vz_b - x.vz_sa);
+                let f_bear = p.k_sa * (x.z_sa - x.z_wa) + p.c_sa * (x.vz_sa - x.vz_wa);
+                let a_b = -f_susp / c.m_b;
+                let a_sa = (f_susp - f_bear - f_sr) / p.m_sa;
+                let a_wa = (f_t + f_bear + f_sr) / p.m_wa;
+                *dy = [x.vz_b, x.vz_sa, x.vz_wa, 0.0, a_b, a_sa, a_wa, 0.0];
+                VerticalOutputs {
+                    f_z,
+                    sprung_accel: a_b,
+                    rattle: x.z_b - x.z_sa,
+                    tire_deflection: x.z_wa - road.z,
+                    eps_y: x.z_sa - x.z_wa,
+                    eps_y_rate: x.vz_sa - x.vz_wa,
+                }
+            }
+            Suspension::Dvas(s) => {
+                let (c, p) = (&s.car, &s.p);
+                let x = DvasState::from_slots(y);
+                let (f_z, f_t) = tire_forces(load, f_z0, c.k_t, c.c_t, road.z - x.z_s1, road.vz - x.vz_s1);
+                let f_susp = c.k_s * (x.z_b - x.z_s1) + c.c_s * (x.vz_b - x.vz_s1);
+                let f_dvas = p.k_d * (x.z_s - x.z_s1) + p.c_d * (x.vz_s - x.vz_s1);
+                let f_bear = p.k_b * (x.z_r - x.z_s) + p.c_b * (x.vz_r - x.vz_s);
+                let a_b = -f_susp / c.m_b;
+                let a_r = (-f_bear + f_sr) / p.m_r;
+                let a_s = (-f_dvas + f_bear - f_sr) / p.m_s;
+                let a_s1 = (f_t + f_susp + f_dvas) / p.m_s1;
+                *dy = [x.vz_b, x.vz_s1, x.vz_s, x.vz_r, a_b, a_s1, a_s, a_r];
+                VerticalOutputs {
+                    f_z,
+                    sprung_accel: a_b,
+                    rattle: x.z_b - x.z_s1,
+                    tire_deflection: x.z_s1 - road.z,
+                    eps_y: x.z_s - x.z_r,
+                    eps_y_rate: x.vz_s - x.vz_r,
+                }
+            }
+        }
+    }
+
+    /// Undamped mass (diagonal) and stiffness matrices in body order (tire in contact).
+    pub fn mass_stiffness(&self) -> ([f64; 4], [[f64; 4]; 4]) {
+        match self {
+            Suspension::Traditional(s) => {
+                let (c, p) = (&s.car, &s.p);
+                let m = [c.m_b, p.m_sa, p.m_wa, 0.0];
+                let k = [
+                    [c.k_s, -c.k_s, 0.0, 0.0],
+                    [-c.k_s, c.k_s + p.k_sa, -p.k_sa, 0.0],
+                    [0.0, -p.k_sa, p.k_sa + c.k_t, 0.0],
+                    [0.0; 4],
+                ];
+                (m, k)
+            }
+            Suspension::Dvas(s) => {
+                let (c, p) = (&s.car, &s.p);
+                // Body order: b, s1, s, r.
+                let m = [c.m_b, p.m_s1, p.m_s, p.m_r];
+                let k = [
+                    [c.k_s, -c.k_s, 0.0, 0.0],
+                    [-c.k_s, c.k_s + c.k_t + p.k_d, -p.k_d, 0.0],
+                    [0.0, -p.k_d, p.k_d + p.k_b, -p.k_b],
+                    [0.0, 0.0, -p.k_b, p.k_b],
+                ];
+                (m, k)
+            }
+        }
+    }
+
+    /// Undamped natural frequencies [Hz], ascending, from the eigenvalues of M^{-1/2} K M^{-1/2}.
+    pub fn natural_frequencies(&self) -> Vec<f64> {
+        let n = self.bodies();
+        let (m, k) = self.mass_stiffness();
+        let mut a = [[0.0; 4]; 4];
+        for i in 0..n {
+            for j in 0..n {
+                a[i][j] = k[i][j] / (m[i] * m[j]).sqrt();
+            }
+        }
+        crate::linalg::symmetric_eigenvalues(a, n)
+            .into_iter()
+            .map(|l| l.max(0.0).sqrt() / std::f64::consts::TAU)
+            .collect()
+    }
+
+    /// Mechanical energy stored in the vertical system [J]: kinetic energy plus spring potentials
+    /// (tire potential consistent with lift-off), from static equilibrium.
+    pub fn stored_energy(&self, y: &[f64; VERTICAL_LEN], road_z: f64, load: TireLoad, f_z0: f64) -> f64 {
+        match self {
+            Suspension::Traditional(s) => {
+                let (c, p) = (&s.car, &s.p);
+                let x = TraditionalState::from_slots(y);
+                0.5 * (c.m_b * x.vz_b * x.vz_b + p.m_sa * x.vz_sa * x.vz_sa + p.m_wa * x.vz_wa * x.vz_wa)
+                    + 0.5 * c.k_s * (x.z_b - x.z_sa).powi(2)
+                    + 0.5 * p.k_sa * (x.z_sa - x.z_wa).powi(2)
+                    + tire_potential(load, f_z0, c.k_t, road_z - x.z_wa)
+            }
+            Suspension::Dvas(s) => {
+                let (c, p) = (&s.car, &s.p);
+                let x = DvasState::from_slots(y);
+                0.5 * (c.m_b * x.vz_b * x.vz_b
+                    + p.m_s1 * x.vz_s1 * x.vz_s1
+                    + p.m_s * x.vz_s * x.vz_s
+                    + p.m_r * x.vz_r * x.vz_r)
+                    + 0.5 * c.k_s * (x.z_b - x.z_s1).powi(2)
+                    + 0.5 * p.k_d * (x.z_s - x.z_s1).powi(2)
+                    + 0.5 * p.k_b * (x.z_r - x.z_s).powi(2)
+                    + tire_potential(load, f_z0, c.k_t, road_z - x.z_s1)
+            }
+        }
+    }
+
+    /// Power dissipated by the dampers (suspension, absorber, bearing; the tire damper `c_t` is
+    /// not included) [W], ≥ 0.
+    pub fn damper_power(&self, y: &[f64; VERTICAL_LEN]) -> f64 {
+        match self {
+            Suspension::Traditional(s) => {
+                let x = TraditionalState::from_slots(y);
+                s.car.c_s * (x.vz_b - x.vz_sa).powi(2) + s.p.c_sa * (x.vz_sa - x.vz_wa).powi(2)
+            }
+            Suspension::Dvas(s) => {
+                let x = DvasState::from_slots(y);
+                s.car.c_s * (x.vz_b - x.vz_s1).powi(2)
+                    + s.p.c_d * (x.vz_s - x.vz_s1).powi(2)
+                    + s.p.c_b * (x.vz_r - x.vz_s).powi(2)
+            }
+        }
+    }
+
+    /// Validates a structure's parameters.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            Suspension::Traditional(s) => {
+                s.car.validate("quarter_car")?;
+                s.p.validate("suspension.traditional")
+            }
+            Suspension::Dvas(s) => {
+                s.car.validate("quarter_car")?;
+                s.p.validate("suspension.dvas")
+            }
+        }
+    }
+}

@@ -1,0 +1,194 @@
+//! Tire: slip ratio, Burckhardt friction μ(λ), and the vertical tire force with lift-off.
+//!
+//! # Equations
+//!
+//! Slip ratio, paper Eq. (2), regularised near standstill (MODEL-NOTES E21):
+//!
+//! ```text
+//! braking (ωR_e ≤ v):   λ = (v − ωR_e) / max(v, v_min)        ∈ [0, 1]
+//! traction (ωR_e > v):  λ = (v − ωR_e) / max(ωR_e, v_min)     ∈ [−1, 0)
+//! ```
+//!
+//! The braking branch is the paper's definition; the traction branch is the usual SAE one and is
+//! only used while cruising. Both are clamped to [−1, 1].
+//!
+//! Burckhardt friction, paper Eq. (5), extended as an odd function for traction slip:
+//!
+//! ```text
+//! μ(λ) = sign(λ) · [c1 (1 − e^{−c2 |λ|}) − c3 |λ|]
+//! ```
+//!
+//! Longitudinal tire force on the vehicle (x forward): `F_x = −μ(λ) F_z`, so braking slip gives a
+//! rearward force (paper Eq. (4), `F_x = μ F_Z`, written with the sign of our frame).
+//!
+//! Peak slip (MODEL-NOTES E3): `dμ/dλ = c1 c2 e^{−c2 λ} − c3 = 0` ⇒ `λ_p = ln(c1 c2 / c3) / c2`,
+//! clamped to (0, 1]; with `c3 = 0` (ice, E2) the curve is monotone and the maximum on [0, 1] is
+//! at λ = 1.
+//!
+//! Vertical tire force (MODEL-NOTES E7): `F_z = max(0, F_z0 + k_t (z_r − z_w) + c_t (ż_r − ż_w))`,
+//! displacements measured from static equilibrium, `F_z0` the static load. With lift-off the
+//! force is zero, never negative.
+//!
+//! | symbol | field | unit |
+//! |---|---|---|
+//! | c1, c2, c3 | [`Burckhardt::c1`] … | –, –, – |
+//! | λ | `slip` | – |
+//! | v_min | `tire.slip_v_min` | m/s |
+
+use serde::{Deserialize, Serialize};
+
+/// Burckhardt friction coefficients, paper Eq. (5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Burckhardt {
+    /// c1 — maximum friction asymptote [–]. Paper Table 1.
+    pub c1: f64,
+    /// c2 — friction curve shape [–]. Paper Table 1.
+    pub c2: f64,
+    /// c3 — friction decrease with slip [–]. Paper Table 1.
+    pub c3: f64,
+}
+
+impl Burckhardt {
+    /// μ(λ) for braking slip λ ∈ [0, 1]; odd extension for λ < 0; |λ| clamped to 1.
+    #[inline]
+    pub fn mu(&self, slip: f64) -> f64 {
+        let a = slip.abs().min(1.0);
+        let m = self.c1 * (1.0 - (-self.c2 * a).exp()) - self.c3 * a;
+        m.copysign(slip)
+    }
+
+    /// dμ/dλ at braking slip λ ≥ 0.
+    #[inline]
+    pub fn dmu_dslip(&self, slip: f64) -> f64 {
+        let a = slip.abs().min(1.0);
+        self.c1 * self.c2 * (-self.c2 * a).exp() - self.c3
+    }
+
+    /// Slip of maximum friction on [0, 1] (closed form, MODEL-NOTES E3).
+    pub fn peak_slip(&self) -> f64 {
+        if self.c3 <= 0.0 {
+            return 1.0;
+        }
+        let arg = self.c1 * self.c2 / self.c3;
+        if arg <= 1.0 {
+            // μ'(0) ≤ 0: friction never rises; the peak is at the origin.
+            return 0.0;
+        }
+        (arg.ln() / self.c2).min(1.0)
+    }
+
+    /// Maximum friction coefficient μ_p = μ(λ_p).
+    pub fn peak_mu(&self) -> f64 {
+        self.mu(self.peak_slip())
+    }
+}
+
+/// A road surface preset: Burckhardt coefficients and the paper's reference slip λ*.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfacePreset {
+    /// Identifier used in scenario files (`surface = "dry_asphalt"`).
+    pub name: &'static str,
+    /// Description as in the paper's Table 1.
+    pub label: &'static str,
+    /// Coefficients.
+    pub coefficients: Burckhardt,
+    /// λ* as printed in Table 1 (rounded; the default ABS target).
+    pub printed_target_slip: f64,
+    /// Where the numbers come from.
+    pub source: &'static str,
+}
+
+/// Paper Table 1 with the corrections of MODEL-NOTES E1 (the dry-concrete and dry-cobblestone
+/// coefficient rows swapped back) and E2 (ice c3 printed "Ω" read as 0).
+pub const SURFACES: &[SurfacePreset] = &[
+    SurfacePreset {
+        name: "dry_asphalt",
+        label: "Dry asphalt",
+        coefficients: Burckhardt { c1: 1.28, c2: 23.99, c3: 0.52 },
+        printed_target_slip: 0.17,
+        source: "paper Table 1",
+    },
+    SurfacePreset {
+        name: "wet_asphalt",
+        label: "Wet asphalt",
+        coefficients: Burckhardt { c1: 0.86, c2: 33.82, c3: 0.35 },
+        printed_target_slip: 0.12,
+        source: "paper Table 1",
+    },
+    SurfacePreset {
+        name: "dry_concrete",
+        label: "Dry concrete",
+        coefficients: Burckhardt { c1: 1.20, c2: 25.17, c3: 0.54 },
+        printed_target_slip: 0.16,
+        source: "paper Table 1, coefficient row swapped with dry cobblestone (MODEL-NOTES E1)",
+    },
+    SurfacePreset {
+        name: "wet_cobblestone",
+        label: "Cobble wet",
+        coefficients: Burckhardt { c1: 0.40, c2: 33.71, c3: 0.12 },
+        printed_target_slip: 0.12,
+        source: "paper Table 1",
+    },
+    SurfacePreset {
+        name: "dry_cobblestone",
+        label: "Cobble dry",
+        coefficients: Burckhardt { c1: 1.37, c2: 6.46, c3: 0.67 },
+        printed_target_slip: 0.40,
+        source: "paper Table 1, coefficient row swapped with dry concrete (MODEL-NOTES E1)",
+    },
+    SurfacePreset {
+        name: "snow",
+        label: "Snow",
+        coefficients: Burckhardt { c1: 0.19, c2: 94.13, c3: 0.06 },
+        printed_target_slip: 0.07,
+        source: "paper Table 1",
+    },
+    SurfacePreset {
+        name: "ice",
+        label: "Ice",
+        coefficients: Burckhardt { c1: 0.05, c2: 306.39, c3: 0.0 },
+        printed_target_slip: 0.04,
+        source: "paper Table 1, c3 printed \"Ω\" read as 0 (MODEL-NOTES E2)",
+    },
+];
+
+/// Looks a surface preset up by name.
+pub fn surface_preset(name: &str) -> Option<&'static SurfacePreset> {
+    SURFACES.iter().find(|s| s.name == name)
+}
+
+/// Slip ratio λ from vehicle speed `v` [m/s] and wheel circumferential speed `omega_r` = ωR_e
+/// [m/s] (module docs). Result in [−1, 1].
+#[inline]
+pub fn slip_ratio(v: f64, omega_r: f64, v_min: f64) -> f64 {
+    let diff = v - omega_r;
+    let den = if omega_r <= v { v.max(v_min) } else { omega_r.max(v_min) };
+    (diff / den).clamp(-1.0, 1.0)
+}
+
+/// How the normal load used by the friction force is computed (MODEL-NOTES E7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TireLoad {
+    /// `F_z = F_z0` (paper Eq. 4) for the friction force; the vertical tire spring is linear and
+    /// can pull (paper Eq. 1).
+    Static,
+    /// `F_z = max(0, F_z0 + k_t·deflection + c_t·rate)` for both the friction force and the
+    /// vertical dynamics: the load varies and the wheel can lift off.
+    Dynamic,
+}
+
+/// Normal tire force [N] and the dynamic part that acts on the wheel body in equilibrium
+/// coordinates [N] (module docs). `compression` = z_r − z_w [m], `rate` its time derivative.
+#[inline]
+pub fn tire_forces(load: TireLoad, f_z0: f64, k_t: f64, c_t: f64, compression: f64, rate: f64) -> (f64, f64) {
+    let linear = k_t * compression + c_t * rate;
+    match load {
+        TireLoad::Static => (f_z0, linear),
+        TireLoad::Dynamic => {
+            let f_z = (f_z0 + linear).max(0.0);
+            (f_z, f_z - f_z0)
+        }
+    }
+}

@@ -1,0 +1,259 @@
+//! The coupled corner: longitudinal dynamics (paper Eq. 1, rows 1–2), the tire, the brake
+//! actuator and the vertical structure composed into one derivative `f(t, x, u) → ẋ`, with the
+//! outputs (forces, slip, ride quantities) computed in the same evaluation.
+//!
+//! # Longitudinal equations (paper Eq. 1, rows 1–2)
+//!
+//! ```text
+//! M v̇   = F_x − F_roll − F_air − M g sin α
+//! J ω̇   = T_wheel − R_e F_x,          T_wheel = T_brake + T_m
+//! ẋ     = v,   θ̇ = ω,   τ Ṫ_hyd = T_cmd − T_hyd
+//! F_x   = −μ(λ) F_z                    (braking slip gives a rearward force)
+//! F_roll = f_r F_z clamp(v / v_roll, −1, 1)
+//! F_air  = ½ ρ C_d A v |v|
+//! ```
+//!
+//! `M` is the total corner mass (`m_b + m_sa + m_wa`, or `m_b + m_s1 + m_s + m_r` for the DVAS),
+//! `α` the road slope (uphill positive), `F_z0 = M g cos α` the static tire load,
+//! `T_brake = T_hyd · clamp(ω/ω_ε, −1, 1)` (see [`crate::control`]), and `T_m` the motor torque
+//! (zero until the motor model drives it). With `hold_speed` (lead-in and cruise) the
+//! longitudinal motion is prescribed: `v̇ = ω̇ = 0` with the wheel free rolling.
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::{Actuator, Inputs, Measurements};
+use crate::error::{Result, check_range};
+use crate::road::Road;
+use crate::suspension::{RoadInput, Suspension, VERTICAL_LEN, VerticalOutputs};
+use crate::tire::{Burckhardt, TireLoad, slip_ratio};
+use crate::units::G;
+
+/// Air drag per corner (MODEL-NOTES §2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Aero {
+    /// ρ — air density [kg/m³]. Assumption (default: 1.18).
+    pub rho: f64,
+    /// C_d — drag coefficient [–]. Assumption (default: 0.30).
+    pub cd: f64,
+    /// A — frontal area carried by this corner [m²]: a quarter of 2.2 m² (default: 0.55).
+    pub area: f64,
+}
+
+impl Default for Aero {
+    fn default() -> Self {
+        Self { rho: 1.18, cd: 0.30, area: 0.55 }
+    }
+}
+
+impl Aero {
+    /// Validates; errors named under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_range(&format!("{prefix}.rho"), self.rho, 0.0, 10.0)?;
+        check_range(&format!("{prefix}.cd"), self.cd, 0.0, 5.0)?;
+        check_range(&format!("{prefix}.area"), self.area, 0.0, 20.0)
+    }
+}
+
+/// Tire settings beyond the quarter-car stiffness.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TireParams {
+    /// Normal load model (MODEL-NOTES E7) (default: dynamic).
+    pub load: TireLoad,
+    /// f_r — rolling resistance coefficient [–]. Assumption (default: 0.013).
+    pub rolling_resistance: f64,
+    /// v_min — smallest slip denominator [m/s] (MODEL-NOTES E21) (default: 0.1).
+    pub slip_v_min: f64,
+    /// v_roll — speed over which rolling resistance fades in from zero [m/s] (default: 0.1).
+    pub rolling_v_eps: f64,
+    /// ω_ε — wheel speed over which the brake friction torque builds up [rad/s] (default: 0.05).
+    pub brake_omega_eps: f64,
+}
+
+impl Default for TireParams {
+    fn default() -> Self {
+        Self { load: TireLoad::Dynamic, rolling_resistance: 0.013, slip_v_min: 0.1, rolling_v_eps: 0.1, brake_omega_eps: 0.05 }
+    }
+}
+
+impl TireParams {
+    /// Validates; errors named under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_range(&format!("{prefix}.rolling_resistance"), self.rolling_resistance, 0.0, 0.5)?;
+        check_range(&format!("{prefix}.slip_v_min"), self.slip_v_min, 1e-3, 10.0)?;
+        check_range(&format!("{prefix}.rolling_v_eps"), self.rolling_v_eps, 1e-4, 10.0)?;
+        check_range(&format!("{prefix}.brake_omega_eps"), self.brake_omega_eps, 1e-4, 10.0)
+    }
+}
+
+/// Length of the full state vector.
+pub const STATE_LEN: usize = 5 + VERTICAL_LEN;
+
+/// The full state of the corner.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct State {
+    /// x — distance travelled since the start of the run [m].
+    pub x: f64,
+    /// v — vehicle speed [m/s].
+    pub v: f64,
+    /// ω — wheel (and rotor) angular speed [rad/s].
+    pub omega: f64,
+    /// θ — wheel (and rotor) angle [rad].
+    pub theta: f64,
+    /// T_hyd — hydraulic brake torque [N·m], ≤ 0.
+    pub brake_torque: f64,
+    /// Vertical slots, interpreted by the structure ([`Suspension::state_names`]).
+    pub vertical: [f64; VERTICAL_LEN],
+}
+
+impl State {
+    /// Names of the longitudinal states, in vector order (the vertical names follow).
+    pub const LONGITUDINAL_NAMES: [&'static str; 5] = ["x", "v", "omega", "theta", "brake_torque"];
+    /// Their units.
+    pub const LONGITUDINAL_UNITS: [&'static str; 5] = ["m", "m/s", "rad/s", "rad", "N·m"];
+
+    /// As a flat vector.
+    #[inline]
+    pub fn to_array(&self) -> [f64; STATE_LEN] {
+        let mut a = [0.0; STATE_LEN];
+        a[0] = self.x;
+        a[1] = self.v;
+        a[2] = self.omega;
+        a[3] = self.theta;
+        a[4] = self.brake_torque;
+        a[5..].copy_from_slice(&self.vertical);
+        a
+    }
+
+    /// From a flat vector.
+    #[inline]
+    pub fn from_array(a: &[f64; STATE_LEN]) -> Self {
+        let mut vertical = [0.0; VERTICAL_LEN];
+        vertical.copy_from_slice(&a[5..]);
+        Self { x: a[0], v: a[1], omega: a[2], theta: a[3], brake_torque: a[4], vertical }
+    }
+}
+
+/// Everything the derivative computes besides ẋ.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Outputs {
+    /// λ — slip ratio [–].
+    pub slip: f64,
+    /// μ — friction coefficient in use [–].
+    pub mu: f64,
+    /// F_x — longitudinal tire force on the vehicle, forward positive [N].
+    pub f_x: f64,
+    /// F_roll — rolling resistance [N].
+    pub f_roll: f64,
+    /// F_air — air drag [N].
+    pub f_air: f64,
+    /// T_brake — hydraulic brake torque on the wheel [N·m].
+    pub brake_torque: f64,
+    /// T_wheel — total torque on the wheel from brake and motor [N·m].
+    pub wheel_torque: f64,
+    /// v̇ — longitudinal acceleration [m/s²].
+    pub accel: f64,
+    /// z_r — road height under the tire [m].
+    pub road_z: f64,
+    /// Vertical outputs (F_z, SMA, RS, TD, ε_y).
+    pub vertical: VerticalOutputs,
+}
+
+/// The coupled corner model, ready to run.
+#[derive(Debug, Clone)]
+pub struct Corner {
+    /// Vertical structure.
+    pub suspension: Suspension,
+    /// Road profile.
+    pub road: Road,
+    /// Friction curve.
+    pub friction: Burckhardt,
+    /// Tire settings.
+    pub tire: TireParams,
+    /// Air drag.
+    pub aero: Aero,
+    /// Hydraulic actuator.
+    pub actuator: Actuator,
+    /// α — road slope [rad], uphill positive.
+    pub slope: f64,
+    mass: f64,
+    f_z0: f64,
+}
+
+impl Corner {
+    /// Composes the corner.
+    pub fn new(suspension: Suspension, road: Road, friction: Burckhardt, tire: TireParams, aero: Aero, actuator: Actuator, slope: f64) -> Self {
+        let mass = suspension.total_mass();
+        let f_z0 = mass * G * slope.cos();
+        Self { suspension, road, friction, tire, aero, actuator, slope, mass, f_z0 }
+    }
+
+    /// M — total translating mass [kg].
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+
+    /// F_z0 — static tire load [N].
+    pub fn static_load(&self) -> f64 {
+        self.f_z0
+    }
+
+    /// The state at the start of a run at speed `v0`: free-rolling wheel, every body in static
+    /// equilibrium over the road height at x = 0.
+    pub fn initial_state(&mut self, v0: f64) -> State {
+        self.road.ensure(0.0);
+        let (q0, _) = self.road.sample(0.0);
+        State {
+            x: 0.0,
+            v: v0,
+            omega: v0 / self.suspension.car().r_e,
+            theta: 0.0,
+            brake_torque: 0.0,
+            vertical: self.suspension.rigid_offset(q0),
+        }
+    }
+
+    /// Measurements available to the controllers at state `s` and time `t`.
+    #[inline]
+    pub fn measure(&self, t: f64, s: &State) -> Measurements {
+        let r_e = self.suspension.car().r_e;
+        Measurements { t, v: s.v, omega: s.omega, slip: slip_ratio(s.v, s.omega * r_e, self.tire.slip_v_min) }
+    }
+
+    /// The derivative: writes `ds` and returns the outputs. Allocation-free and infallible.
+    #[inline]
+    pub fn derivative(&self, s: &State, u: &Inputs, ds: &mut State) -> Outputs {
+        let car = self.suspension.car();
+        let (q, dq_dx) = self.road.sample(s.x);
+        let road = RoadInput { z: q, vz: dq_dx * s.v };
+        let mut dvert = [0.0; VERTICAL_LEN];
+        let vert = self.suspension.derivative(&s.vertical, road, u.stator_rotor_force, self.tire.load, self.f_z0, &mut dvert);
+        ds.vertical = dvert;
+
+        let slip = slip_ratio(s.v, s.omega * car.r_e, self.tire.slip_v_min);
+        let mu = self.friction.mu(slip);
+        let f_z = vert.f_z;
+        let f_x = -mu * f_z;
+        let f_roll = self.tire.rolling_resistance * f_z * (s.v / self.tire.rolling_v_eps).clamp(-1.0, 1.0);
+        let f_air = 0.5 * self.aero.rho * self.aero.cd * self.aero.area * s.v * s.v.abs();
+        let f_grade = self.mass * G * self.slope.sin();
+        let brake = s.brake_torque * (s.omega / self.tire.brake_omega_eps).clamp(-1.0, 1.0);
+        let wheel_torque = brake + u.motor_torque;
+
+        ds.x = s.v;
+        ds.theta = s.omega;
+        ds.brake_torque = if self.actuator.tau > 0.0 { (u.brake_torque_cmd - s.brake_torque) / self.actuator.tau } else { 0.0 };
+        let accel;
+        if u.hold_speed {
+            accel = 0.0;
+            ds.v = 0.0;
+            ds.omega = 0.0;
+        } else {
+            accel = (f_x - f_roll - f_air - f_grade) / self.mass;
+            ds.v = accel;
+            ds.omega = (wheel_torque - car.r_e * f_x) / car.j_wheel;
+        }
+        Outputs { slip, mu, f_x, f_roll, f_air, brake_torque: brake, wheel_torque, accel, road_z: q, vertical: vert }
+    }
+}
