@@ -245,7 +245,7 @@ impl Scenario {
         self.road.profile.validate("road.profile")?;
         if let Some(f) = &self.road.friction {
             check_range("road.friction.c1", f.c1, 0.0, 3.0)?;
-            check_range("road.friction.c2", f.c2, 0.01, 1000.0)?;
+            check_range("road.friction.c2", f.c2, 0.01, 10000.0)?;
             check_range("road.friction.c3", f.c3, 0.0, 3.0)?;
             if f.peak_mu() <= 0.0 {
                 return Err(invalid("road.friction", format!("{f:?}"), "coefficients with a positive friction peak"));

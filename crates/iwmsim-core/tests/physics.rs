@@ -1,0 +1,564 @@
+//! Physics tests of the core: closed-form cases, physical invariants and full runs.
+//! Every reference value says where it comes from.
+
+use iwmsim_core::*;
+
+fn braking(surface: &str, speed_kmh: f64) -> Scenario {
+    let mut s = Scenario::default();
+    s.road.surface = surface.into();
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh, lead_in_s: 0.5 };
+    s
+}
+
+fn run(s: &Scenario) -> Outcome {
+    s.build().expect("valid scenario").run(&mut NoRecorder).expect("run completes")
+}
+
+// ---------------------------------------------------------------- friction (paper Table 1)
+
+/// The closed-form peak λ_p = ln(c1 c2 / c3)/c2 is where a dense numerical search finds the
+/// maximum of μ(λ), and it matches the λ* column of Table 1 once E1 (rows swapped) is applied.
+#[test]
+fn burckhardt_peaks_match_closed_form_and_table_1() {
+    for s in SURFACES {
+        let c = s.coefficients;
+        let (mut best_l, mut best_mu) = (0.0, f64::MIN);
+        for i in 0..=200_000 {
+            let l = i as f64 / 200_000.0;
+            if c.mu(l) > best_mu {
+                best_mu = c.mu(l);
+                best_l = l;
+            }
+        }
+        assert!((c.peak_mu() - best_mu).abs() < 1e-9, "{}", s.name);
+        if c.c3 > 0.0 {
+            assert!((c.peak_slip() - best_l).abs() < 1e-4, "{}: closed form {} vs search {}", s.name, c.peak_slip(), best_l);
+            // Table 1 rounds λ*; the largest differences are wet cobblestone (0.140 vs 0.12) and
+            // wet asphalt (0.131 vs 0.12). A swapped row (E1) would be off by 0.24.
+            assert!((c.peak_slip() - s.printed_target_slip).abs() < 0.025, "{}: λ_p {} vs Table 1 λ* {}", s.name, c.peak_slip(), s.printed_target_slip);
+        } else {
+            // Ice (c3 = 0, E2): monotone, so the maximum on [0, 1] is at λ = 1.
+            assert_eq!(c.peak_slip(), 1.0);
+            assert!((0..1000).all(|i| c.mu(i as f64 / 1000.0) <= c.mu((i + 1) as f64 / 1000.0)));
+        }
+    }
+    // E1: dry cobblestone is the curve that peaks at 0.40 (hand computation: ln(1.37·6.46/0.67)/6.46 = 0.3995).
+    let cobble = surface_preset("dry_cobblestone").unwrap().coefficients;
+    assert!((cobble.peak_slip() - 0.3995).abs() < 1e-4);
+}
+
+#[test]
+fn friction_is_odd_and_zero_at_zero_slip() {
+    let c = surface_preset("dry_asphalt").unwrap().coefficients;
+    assert_eq!(c.mu(0.0), 0.0);
+    for l in [0.01, 0.1, 0.5, 1.0] {
+        assert_eq!(c.mu(-l), -c.mu(l));
+    }
+    assert_eq!(c.mu(2.0), c.mu(1.0), "|λ| clamps to 1");
+}
+
+#[test]
+fn slip_is_bounded_and_finite_at_standstill() {
+    for (v, wr) in [(0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (1e-9, 0.0), (5.0, 4.0), (4.0, 5.0), (0.05, 0.01)] {
+        let l = slip_ratio(v, wr, 0.1);
+        assert!(l.is_finite() && (-1.0..=1.0).contains(&l), "λ({v}, {wr}) = {l}");
+    }
+    assert_eq!(slip_ratio(10.0, 8.0, 0.1), 0.2, "paper Eq. (2)");
+    assert_eq!(slip_ratio(10.0, 0.0, 0.1), 1.0, "locked wheel");
+    assert_eq!(slip_ratio(0.05, 0.0, 0.1), 0.5, "regularised below v_min: 0.05/0.1");
+}
+
+// ---------------------------------------------------------------- road (ISO 8608, Eq. 6)
+
+fn iso_road(class: IsoClass, harmonics: usize, grid_step: f64, seed: u64) -> IsoRoad {
+    IsoRoad::new(class.geometric_mean(), 2.0, 0.011, 2.83, harmonics, grid_step, seed)
+}
+
+/// σ² = G_d(n0)·n0²·(1/n1 − 1/n2) (closed-form integral of the ISO PSD with w = 2) against the
+/// harmonic set and against the sample variance of a long generated profile.
+#[test]
+fn road_variance_matches_iso_integral() {
+    let class = IsoClass::C;
+    let sigma2 = iso_variance_w2(class.geometric_mean(), 0.011, 2.83);
+    let mut road = iso_road(class, 2000, 0.05, 42);
+    assert!((road.variance() / sigma2 - 1.0).abs() < 0.01, "harmonic set {} vs {}", road.variance(), sigma2);
+    let length = 30_000.0;
+    road.ensure(length);
+    let h = &road.heights()[..(length / 0.05) as usize];
+    let mean = h.iter().sum::<f64>() / h.len() as f64;
+    let var = h.iter().map(|q| (q - mean).powi(2)).sum::<f64>() / h.len() as f64;
+    assert!((var / sigma2 - 1.0).abs() < 0.05, "sample variance {var} vs {sigma2}");
+}
+
+/// The Welch PSD of a generated profile falls with slope −w = −2 and sits at G_d(n0) at n0.
+#[test]
+fn road_psd_slope_and_level() {
+    use realfft::RealFftPlanner;
+    let dx = 0.05;
+    let seg = 1 << 14; // 819 m per segment → Δn = 0.0012 cycles/m
+    let nseg = 24;
+    let class = IsoClass::B;
+    let mut road = iso_road(class, 2000, dx, 7);
+    road.ensure(seg as f64 * dx * nseg as f64 + 10.0);
+    let h = road.heights();
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(seg);
+    let window: Vec<f64> = (0..seg).map(|i| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / seg as f64).cos()).collect();
+    let wpow: f64 = window.iter().map(|w| w * w).sum();
+    let mut psd = vec![0.0; seg / 2 + 1];
+    let mut count = 0;
+    for k in 0..(2 * nseg - 1) {
+        let start = k * seg / 2;
+        let mut buf: Vec<f64> = (0..seg).map(|i| h[start + i] * window[i]).collect();
+        let mut spec = fft.make_output_vec();
+        fft.process(&mut buf, &mut spec).unwrap();
+        for (p, c) in psd.iter_mut().zip(&spec) {
+            *p += 2.0 * c.norm_sqr() * dx / wpow; // one-sided PSD [m³]
+        }
+        count += 1;
+    }
+    let dn = 1.0 / (seg as f64 * dx);
+    let (mut sx, mut sy, mut sxx, mut sxy, mut m) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (i, p) in psd.iter().enumerate() {
+        let n = i as f64 * dn;
+        if (0.05..=2.0).contains(&n) {
+            let (x, y) = (n.ln(), (p / count as f64).ln());
+            sx += x;
+            sy += y;
+            sxx += x * x;
+            sxy += x * y;
+            m += 1.0;
+        }
+    }
+    let slope = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+    let intercept = (sy - slope * sx) / m;
+    assert!((slope + 2.0).abs() < 0.1, "PSD slope {slope}");
+    let level = (intercept + slope * N0.ln()).exp();
+    assert!((level / class.geometric_mean() - 1.0).abs() < 0.15, "G_d(n0) {level} vs {}", class.geometric_mean());
+}
+
+/// The interpolated grid agrees with the exact harmonic sum, and lazy chunked generation does not
+/// depend on how far ahead the profile was generated.
+#[test]
+fn road_grid_matches_exact_sum_and_is_chunk_independent() {
+    let mut a = iso_road(IsoClass::A, 2000, 0.005, 3);
+    a.ensure(60.0);
+    let sigma = a.variance().sqrt();
+    let r = Road::Iso(a.clone());
+    for i in 0..500 {
+        let x = 0.1173 * i as f64;
+        let (q, _) = r.sample(x);
+        assert!((q - a.exact(x)).abs() < 2e-3 * sigma, "x = {x}: grid {q} vs exact {}", a.exact(x));
+    }
+    let mut b = iso_road(IsoClass::A, 2000, 0.005, 3);
+    for step in 0..600 {
+        b.ensure(0.1 * step as f64);
+    }
+    let n = b.heights().len().min(a.heights().len());
+    assert!(n > 10_000);
+    assert_eq!(&a.heights()[..n], &b.heights()[..n], "bitwise identical");
+    let c = iso_road(IsoClass::A, 2000, 0.005, 4);
+    assert_ne!(a.exact(1.0), c.exact(1.0), "another seed gives another road");
+}
+
+// ---------------------------------------------------------------- vertical structures
+
+fn structures() -> [Suspension; 2] {
+    let d = Scenario::default();
+    [Structure::Traditional, Structure::Dvas].map(|st| Suspension::new(st, d.quarter_car, d.suspension.traditional, d.suspension.dvas))
+}
+
+/// Natural frequencies: (a) the crate's Jacobi solver against nalgebra on mass and stiffness
+/// matrices written here by hand from Eq. (1) and Eq. (3); (b) the eigenvalues of the numerically
+/// linearised, undamped derivative against the same reference.
+#[test]
+fn natural_frequencies_match_eigen_analysis() {
+    use nalgebra::DMatrix;
+    let d = Scenario::default();
+    let (c, t, v) = (d.quarter_car, d.suspension.traditional, d.suspension.dvas);
+    // Traditional, bodies (b, sa, wa), paper Eq. (1).
+    let m_t = [c.m_b, t.m_sa, t.m_wa];
+    let k_t = DMatrix::from_row_slice(3, 3, &[c.k_s, -c.k_s, 0.0, -c.k_s, c.k_s + t.k_sa, -t.k_sa, 0.0, -t.k_sa, t.k_sa + c.k_t]);
+    // DVAS, bodies (b, s1, s, r), paper Eq. (3).
+    let m_d = [c.m_b, v.m_s1, v.m_s, v.m_r];
+    #[rustfmt::skip]
+    let k_d = DMatrix::from_row_slice(4, 4, &[
+        c.k_s, -c.k_s, 0.0, 0.0,
+        -c.k_s, c.k_s + c.k_t + v.k_d, -v.k_d, 0.0,
+        0.0, -v.k_d, v.k_d + v.k_b, -v.k_b,
+        0.0, 0.0, -v.k_b, v.k_b,
+    ]);
+    let reference = |m: &[f64], k: &DMatrix<f64>| {
+        let n = m.len();
+        let a = DMatrix::from_fn(n, n, |i, j| k[(i, j)] / (m[i] * m[j]).sqrt());
+        let mut f: Vec<f64> = a.symmetric_eigenvalues().iter().map(|l| l.sqrt() / std::f64::consts::TAU).collect();
+        f.sort_by(f64::total_cmp);
+        f
+    };
+    let refs = [reference(&m_t, &k_t), reference(&m_d, &k_d)];
+    for (s, r) in structures().iter().zip(&refs) {
+        let f = s.natural_frequencies();
+        for (a, b) in f.iter().zip(r) {
+            assert!((a / b - 1.0).abs() < 1e-9, "{:?}: {f:?} vs {r:?}", s.structure());
+        }
+        // Linearise the derivative (dampers off) by central differences: ÿ = −A y.
+        let undamped = match *s {
+            Suspension::Traditional(mut x) => {
+                x.car.c_s = 0.0;
+                x.p.c_sa = 0.0;
+                Suspension::Traditional(x)
+            }
+            Suspension::Dvas(mut x) => {
+                x.car.c_s = 0.0;
+                x.p.c_d = 0.0;
+                x.p.c_b = 0.0;
+                Suspension::Dvas(x)
+            }
+        };
+        let n = s.bodies();
+        let mut a = DMatrix::zeros(n, n);
+        for j in 0..n {
+            let h = 1e-7;
+            let mut acc = [[0.0; VERTICAL_LEN]; 2];
+            for (side, sign) in [1.0, -1.0].iter().enumerate() {
+                let mut y = [0.0; VERTICAL_LEN];
+                y[j] = sign * h;
+                undamped.derivative(&y, RoadInput::default(), 0.0, TireLoad::Dynamic, 4000.0, &mut acc[side]);
+            }
+            for i in 0..n {
+                a[(i, j)] = -(acc[0][4 + i] - acc[1][4 + i]) / (2.0 * h);
+            }
+        }
+        let mut f: Vec<f64> = a.complex_eigenvalues().iter().map(|l| l.re.sqrt() / std::f64::consts::TAU).collect();
+        f.sort_by(f64::total_cmp);
+        for (a, b) in f.iter().zip(r) {
+            assert!((a / b - 1.0).abs() < 1e-5, "linearised derivative {f:?} vs {r:?}");
+        }
+    }
+    // Body bounce near 1 Hz and the bearing mode near 120 Hz for the traditional structure.
+    let f = structures()[0].natural_frequencies();
+    assert!((0.8..1.3).contains(&f[0]) && (100.0..140.0).contains(&f[2]), "{f:?}");
+}
+
+/// Static equilibrium is a fixed point: zero derivative, and a flat-road cruise stays at rest.
+#[test]
+fn static_equilibrium_is_a_fixed_point() {
+    for s in structures() {
+        let mut dy = [1.0; VERTICAL_LEN];
+        let out = s.derivative(&[0.0; VERTICAL_LEN], RoadInput::default(), 0.0, TireLoad::Dynamic, 4000.0, &mut dy);
+        assert!(dy.iter().all(|d| *d == 0.0), "{dy:?}");
+        assert_eq!(out.f_z, 4000.0);
+    }
+    for structure in [Structure::Traditional, Structure::Dvas] {
+        let mut sc = Scenario::default();
+        sc.suspension.structure = structure;
+        sc.road.profile = ProfileSpec::Flat;
+        sc.manoeuvre = Manoeuvre::Cruise { speed_kmh: 50.0, duration_s: Some(1.0), distance_m: None, lead_in_s: 0.0 };
+        let o = run(&sc);
+        assert!(o.final_state.vertical.iter().all(|y| *y == 0.0));
+        assert_eq!(o.metrics.sma_rms_m_s2, 0.0);
+        assert!((o.final_state.v - 50.0 / 3.6).abs() < 1e-12, "cruise holds the speed");
+        assert!((o.metrics.window_distance_m - 50.0 / 3.6).abs() < 1e-6);
+    }
+}
+
+/// The passive vertical system's energy balance closes: stored energy now = stored energy at
+/// the start + work done by the road through the tire − energy dissipated by the dampers, with
+/// the integrals taken by the trapezoid rule over a bump crossing (lift-off included).
+#[test]
+fn passive_energy_balance_closes() {
+    for s in structures() {
+        for load in [TireLoad::Static, TireLoad::Dynamic] {
+            let f_z0 = s.total_mass() * G;
+            let road = Road::Bump { height: 0.08, length: 0.4, start: 1.0 };
+            let v = 15.0;
+            let dt = 2e-6;
+            let mut y = [0.0; VERTICAL_LEN];
+            let power = |y: &[f64; VERTICAL_LEN], t: f64| {
+                let (q, dq) = road.sample(v * t);
+                let mut dy = [0.0; VERTICAL_LEN];
+                let out = s.derivative(y, RoadInput { z: q, vz: dq * v }, 0.0, load, f_z0, &mut dy);
+                let f_t = match load {
+                    TireLoad::Static => s.car().k_t * (-out.tire_deflection),
+                    TireLoad::Dynamic => out.f_z - f_z0,
+                };
+                (f_t * dq * v, s.damper_power(y), out.f_z)
+            };
+            let e0 = s.stored_energy(&y, 0.0, load, f_z0);
+            let (mut w_road, mut w_damp, mut min_fz) = (0.0, 0.0, f64::INFINITY);
+            let steps = (0.5 / dt) as usize;
+            let mut e_peak: f64 = 0.0;
+            for k in 0..steps {
+                let t = k as f64 * dt;
+                let (p0, d0, fz) = power(&y, t);
+                min_fz = min_fz.min(fz);
+                let f = |yy: &[f64; VERTICAL_LEN], dd: &mut [f64; VERTICAL_LEN], tt: f64| {
+                    let (q, dq) = road.sample(v * tt);
+                    s.derivative(yy, RoadInput { z: q, vz: dq * v }, 0.0, load, f_z0, dd);
+                };
+                let mut k1 = [0.0; VERTICAL_LEN];
+                f(&y, &mut k1, t);
+                // Stages at t + dt/2 and t + dt: the road moves with time inside the step.
+                let mut stage = 0;
+                rk4_step(&mut y, dt, &k1, |yy, dd| {
+                    stage += 1;
+                    f(yy, dd, t + if stage < 3 { 0.5 * dt } else { dt });
+                });
+                let (p1, d1, _) = power(&y, t + dt);
+                w_road += 0.5 * (p0 + p1) * dt;
+                w_damp += 0.5 * (d0 + d1) * dt;
+                e_peak = e_peak.max(s.stored_energy(&y, road.sample(v * (t + dt)).0, load, f_z0));
+            }
+            let e1 = s.stored_energy(&y, road.sample(v * steps as f64 * dt).0, load, f_z0);
+            let residual = e1 - (e0 + w_road - w_damp);
+            assert!(e_peak > 1.0, "the bump must excite the system");
+            assert!(residual.abs() < 1e-4 * e_peak, "{:?} {load:?}: residual {residual} J of {e_peak} J", s.structure());
+            if load == TireLoad::Dynamic {
+                assert!(min_fz == 0.0, "an 8 cm bump at 15 m/s lifts the wheel off");
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------- braking
+
+/// Constant friction (Burckhardt with c3 = 0 and a steep c2: μ = 0.8 for λ > 0.01), a locked
+/// wheel, an ideal actuator, no drag, no rolling resistance, static load: the stop must match
+/// S = (v0² − v_s²)/(2 μ g) and t = (v0 − v_s)/(μ g).
+#[test]
+fn constant_friction_stop_matches_closed_form() {
+    let mu = 0.8;
+    for v0_kmh in [30.0, 60.0, 90.0] {
+        let mut s = Scenario::default();
+        s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: v0_kmh, lead_in_s: 0.0 };
+        s.road.profile = ProfileSpec::Flat;
+        s.road.friction = Some(Burckhardt { c1: mu, c2: 2000.0, c3: 0.0 });
+        s.tire.load = TireLoad::Static;
+        s.tire.rolling_resistance = 0.0;
+        s.aero.cd = 0.0;
+        s.brake.controller = BrakeControllerSpec::Constant { torque: 3000.0 };
+        s.brake.actuator.tau = 0.0;
+        let o = run(&s);
+        let (v0, vs) = (v0_kmh / 3.6, s.simulation.v_stop);
+        let dist = (v0 * v0 - vs * vs) / (2.0 * mu * G);
+        let dur = (v0 - vs) / (mu * G);
+        let m = &o.metrics;
+        assert_eq!(o.stop, StopReason::Stopped);
+        assert!((m.braking_distance_m.unwrap() / dist - 1.0).abs() < 2e-3, "{v0_kmh}: {} vs {dist}", m.braking_distance_m.unwrap());
+        assert!((m.braking_duration_s.unwrap() / dur - 1.0).abs() < 5e-3, "{v0_kmh}: {} vs {dur}", m.braking_duration_s.unwrap());
+        assert!(m.peak_slip > 0.99, "the wheel locks");
+    }
+}
+
+/// The slip PID tracks λ* and stops within 3 % of the ideal bound v0²/(2 μ_p g) on dry asphalt
+/// and dry cobblestone (paper Fig. 7), at 40, 60 and 80 km/h.
+#[test]
+fn abs_tracks_target_slip_and_stops_near_ideal_bound() {
+    for surface in ["dry_asphalt", "dry_cobblestone"] {
+        let target = surface_preset(surface).unwrap().printed_target_slip;
+        for v in [40.0, 60.0, 80.0] {
+            let o = run(&braking(surface, v));
+            let m = &o.metrics;
+            let mean = m.abs_mean_slip.unwrap();
+            assert!((mean - target).abs() < 0.02, "{surface} {v}: mean slip {mean} vs λ* {target}");
+            assert!(m.abs_slip_error_rms.unwrap() < 0.06, "{surface} {v}: tracking error {:?}", m.abs_slip_error_rms);
+            let ratio = m.braking_distance_ratio.unwrap();
+            assert!(ratio < 1.03, "{surface} {v}: {ratio} of the ideal bound");
+            assert!(ratio > 0.95, "{surface} {v}: drag cannot explain {ratio}");
+            assert!(m.abs_peak_slip.unwrap() < 0.6, "{surface} {v}: ABS let the wheel lock");
+        }
+    }
+}
+
+/// Over 20–80 km/h the braking duration grows linearly with v0 and the distance quadratically:
+/// t/v0 and S/v0² stay nearly constant (paper Figs. 8–9).
+#[test]
+fn duration_linear_and_distance_quadratic_in_speed() {
+    let speeds = [20.0, 40.0, 60.0, 80.0];
+    let res: Vec<(f64, f64, f64)> = speeds
+        .iter()
+        .map(|&v| {
+            let m = run(&braking("dry_asphalt", v)).metrics;
+            (v / 3.6, m.braking_duration_s.unwrap(), m.braking_distance_m.unwrap())
+        })
+        .collect();
+    let t_per_v: Vec<f64> = res.iter().map(|(v, t, _)| t / v).collect();
+    let s_per_v2: Vec<f64> = res.iter().map(|(v, _, s)| s / (v * v)).collect();
+    let spread = |x: &[f64]| {
+        let (lo, hi) = x.iter().fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+        hi / lo - 1.0
+    };
+    assert!(spread(&t_per_v) < 0.08, "t/v0 {t_per_v:?}");
+    assert!(spread(&s_per_v2) < 0.08, "S/v0² {s_per_v2:?}");
+    for w in res.windows(2) {
+        assert!(w[1].1 > w[0].1 && w[1].2 > w[0].2, "monotone in v0");
+    }
+}
+
+/// Speed never rises during braking, the load is never negative, slip stays in [0, 1].
+#[test]
+fn braking_invariants_hold_at_every_sample() {
+    let mut s = braking("dry_asphalt", 60.0);
+    s.road.profile = ProfileSpec::iso(IsoClass::D);
+    let mut rec = VecRecorder::default();
+    s.build().unwrap().run(&mut rec).unwrap();
+    let braking: Vec<&Sample> = rec.samples.iter().filter(|x| x.t >= 0.0).collect();
+    assert!(braking.len() > 100);
+    for w in braking.windows(2) {
+        assert!(w[1].state.v <= w[0].state.v + 1e-9, "speed rose at t = {}", w[1].t);
+    }
+    for x in &braking {
+        assert!(x.outputs.vertical.f_z >= 0.0);
+        assert!((0.0..=1.0).contains(&x.outputs.slip), "slip {} at {}", x.outputs.slip, x.t);
+        assert!(x.inputs.brake_torque_cmd <= 0.0 && x.inputs.brake_torque_cmd >= -3000.0);
+    }
+}
+
+/// Bitwise determinism for a seed; another seed changes the ride metrics.
+#[test]
+fn runs_are_bitwise_deterministic() {
+    let collect = |seed: u64| {
+        let mut s = braking("dry_asphalt", 60.0);
+        s.seed = seed;
+        let mut rec = VecRecorder::default();
+        let o = s.build().unwrap().run(&mut rec).unwrap();
+        (o, rec.samples)
+    };
+    let (a, sa) = collect(5);
+    let (b, sb) = collect(5);
+    assert_eq!(a, b);
+    assert_eq!(sa.len(), sb.len());
+    for (x, y) in sa.iter().zip(&sb) {
+        assert_eq!(x.state.to_array().map(f64::to_bits), y.state.to_array().map(f64::to_bits));
+    }
+    let (c, _) = collect(6);
+    assert_ne!(a.metrics.sma_rms_m_s2, c.metrics.sma_rms_m_s2);
+}
+
+/// A rougher road gives larger ride responses (paper Table 3a vs 3d) and the DVAS lowers SMA
+/// against the traditional structure on the same road (Table 5).
+#[test]
+fn rougher_road_worse_ride_and_dvas_lowers_sma() {
+    let ride = |class: IsoClass, structure: Structure| {
+        let mut s = Scenario::default();
+        s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 60.0, duration_s: Some(4.0), distance_m: None, lead_in_s: 1.0 };
+        s.road.profile = ProfileSpec::iso(class);
+        s.suspension.structure = structure;
+        s.brake.controller = BrakeControllerSpec::None;
+        run(&s).metrics
+    };
+    let a = ride(IsoClass::A, Structure::Traditional);
+    let c = ride(IsoClass::C, Structure::Traditional);
+    assert!(c.sma_rms_m_s2 > 3.0 * a.sma_rms_m_s2 && c.td_rms_m > 3.0 * a.td_rms_m, "ISO-C ×4 amplitude of ISO-A");
+    let d = ride(IsoClass::C, Structure::Dvas);
+    assert!(d.sma_rms_m_s2 < c.sma_rms_m_s2, "DVAS SMA {} vs traditional {}", d.sma_rms_m_s2, c.sma_rms_m_s2);
+}
+
+// ---------------------------------------------------------------- loop and numerics
+
+/// Halving the step changes the braking metrics by less than 0.1 %.
+#[test]
+fn metrics_converge_with_the_step() {
+    let metric = |dt: f64| {
+        let mut s = braking("dry_asphalt", 60.0);
+        s.simulation.dt = dt;
+        s.simulation.output_interval = 1e-3;
+        run(&s).metrics
+    };
+    let (a, b) = (metric(2e-5), metric(1e-5));
+    for (x, y) in [
+        (a.braking_distance_m.unwrap(), b.braking_distance_m.unwrap()),
+        (a.braking_duration_s.unwrap(), b.braking_duration_s.unwrap()),
+        (a.sma_rms_m_s2, b.sma_rms_m_s2),
+        (a.td_rms_m, b.td_rms_m),
+    ] {
+        assert!((x / y - 1.0).abs() < 1e-3, "{x} vs {y}");
+    }
+}
+
+/// A step far too large for a stiff bearing diverges, and the error names the state and time.
+#[test]
+fn divergence_is_detected_and_named() {
+    let mut s = braking("dry_asphalt", 40.0);
+    s.suspension.traditional.k_sa = 1e10; // bearing mode ≈ 3 kHz: RK4 at 1 ms is unstable
+    s.simulation.dt = 1e-3;
+    s.brake.controller = BrakeControllerSpec::AbsPid(SlipPidParams { sample_period: 1e-3, ..Default::default() });
+    let err = s.build().unwrap().run(&mut NoRecorder).unwrap_err();
+    match err {
+        Error::Diverged { t, state, .. } => {
+            assert!(t > -0.5 && t < 1.0, "t = {t}");
+            assert!(["z_sa", "z_wa", "vz_sa", "vz_wa", "z_b", "vz_b"].contains(&state), "state {state}");
+        }
+        other => panic!("expected divergence, got {other}"),
+    }
+}
+
+/// The ABS samples at 1 kHz: its command changes only on sample instants (zero-order hold).
+#[test]
+fn abs_command_is_held_between_samples() {
+    let mut s = braking("dry_asphalt", 40.0);
+    s.simulation.output_interval = 1e-5;
+    s.simulation.t_max = 0.05;
+    let mut rec = VecRecorder::default();
+    s.build().unwrap().run(&mut rec).unwrap();
+    let mut changes = 0;
+    for w in rec.samples.windows(2) {
+        if w[1].inputs.brake_torque_cmd != w[0].inputs.brake_torque_cmd {
+            changes += 1;
+            let k = (w[1].t / 1e-3).round();
+            assert!((w[1].t - k * 1e-3).abs() < 1e-9, "command changed off-sample at t = {}", w[1].t);
+        }
+    }
+    assert!(changes > 30, "{changes} changes in 50 ms");
+}
+
+/// Wheel lift-off: crossing a large bump fast gives F_z = 0 for a while, never below.
+#[test]
+fn lift_off_is_reported() {
+    let mut s = Scenario::default();
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 60.0, duration_s: Some(1.5), distance_m: None, lead_in_s: 0.0 };
+    s.road.profile = ProfileSpec::Bump { height: 0.08, length: 0.4, start: 5.0 };
+    s.brake.controller = BrakeControllerSpec::None;
+    let m = run(&s).metrics;
+    assert_eq!(m.min_tire_load_n, 0.0);
+    assert!(m.liftoff_duration_s > 0.005, "{}", m.liftoff_duration_s);
+    s.tire.load = TireLoad::Static;
+    let m = run(&s).metrics;
+    assert!(m.liftoff_duration_s == 0.0, "static load never lifts off");
+}
+
+// ---------------------------------------------------------------- validation errors
+
+fn err_of(s: &Scenario) -> (String, String) {
+    match s.build().unwrap_err() {
+        Error::InvalidParameter { name, expected, .. } => (name, expected),
+        other => panic!("expected InvalidParameter, got {other}"),
+    }
+}
+
+#[test]
+fn invalid_parameters_are_named() {
+    let mut s = Scenario::default();
+    s.quarter_car.m_b = -1.0;
+    assert_eq!(err_of(&s).0, "quarter_car.m_b");
+    let mut s = Scenario::default();
+    s.suspension.dvas.k_d = f64::NAN;
+    assert_eq!(err_of(&s).0, "suspension.dvas.k_d");
+    let mut s = Scenario::default();
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 0.0, lead_in_s: 0.0 };
+    assert_eq!(err_of(&s).0, "manoeuvre.speed_kmh");
+    let mut s = Scenario::default();
+    s.road.surface = "gravel".into();
+    let (name, expected) = err_of(&s);
+    assert_eq!(name, "road.surface");
+    assert!(expected.contains("dry_asphalt"));
+    let mut s = Scenario::default();
+    s.simulation.output_interval = 1.5e-5;
+    assert_eq!(err_of(&s).0, "simulation.output_interval");
+    let mut s = Scenario::default();
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 40.0, duration_s: None, distance_m: None, lead_in_s: 0.0 };
+    assert_eq!(err_of(&s).0, "manoeuvre");
+    let mut s = Scenario::default();
+    s.road.profile = ProfileSpec::Iso8608 { class: IsoClass::A, level: IsoLevel::GeometricMean, n_min: 0.011, n_max: 2.83, harmonics: 2000, grid_step: 0.2, waviness: 2.0 };
+    assert_eq!(err_of(&s).0, "road.profile.grid_step");
+}
