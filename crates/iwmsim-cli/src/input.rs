@@ -74,9 +74,20 @@ fn apply_set(table: &mut toml::Table, set: &str) -> Result<()> {
         .and_then(|mut t| t.remove("v"))
         .unwrap_or_else(|| toml::Value::String(raw.to_string()));
     let keys: Vec<&str> = path.split('.').collect();
+    // A table that --set creates gets the default's `kind` tag, so `--set manoeuvre.speed_kmh=60`
+    // works on a file without a [manoeuvre] table.
+    let defaults = toml::Value::try_from(Scenario::default())?;
+    let mut default_node = Some(&defaults);
     let mut node = table;
     for key in &keys[..keys.len() - 1] {
-        let entry = node.entry(key.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        default_node = default_node.and_then(|d| d.get(key));
+        let entry = node.entry(key.to_string()).or_insert_with(|| {
+            let mut t = toml::Table::new();
+            if let Some(kind) = default_node.and_then(|d| d.get("kind")) {
+                t.insert("kind".into(), kind.clone());
+            }
+            toml::Value::Table(t)
+        });
         node = entry.as_table_mut().ok_or_else(|| anyhow!("--set `{set}`: `{key}` is a value, not a table"))?;
     }
     node.insert(keys[keys.len() - 1].to_string(), value);
@@ -90,7 +101,7 @@ fn explain(message: &str) -> String {
             let rest = &message[start + marker.len()..];
             let Some(end) = rest.find('`') else { continue };
             let unknown = &rest[..end];
-            let expected: Vec<&str> = rest[end..].split('`').skip(1).step_by(2).collect();
+            let expected: Vec<&str> = rest[end..].split('`').skip(2).step_by(2).collect();
             let hint = suggestion(unknown, &expected);
             if !hint.is_empty() {
                 return format!("{message}\nhelp: unknown {kind} `{unknown}`{hint}");
@@ -102,6 +113,9 @@ fn explain(message: &str) -> String {
 
 /// ", did you mean `x`?" for the closest candidate, or "".
 pub fn suggestion(word: &str, candidates: &[&str]) -> String {
+    if word.chars().count() < 3 {
+        return String::new();
+    }
     let best = candidates
         .iter()
         .map(|c| (levenshtein(word, c), *c))
