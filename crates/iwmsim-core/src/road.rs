@@ -330,8 +330,15 @@ pub struct IsoRoad {
     grid_step: f64,
     /// Heights at the grid points generated so far [m].
     heights: Vec<f64>,
-    /// Scratch for the recurrences (sin, cos per harmonic, and the step rotation).
-    scratch: Vec<[f64; 4]>,
+    /// The sine recurrences of the generator.
+    rec: Recurrence,
+}
+
+/// Per-harmonic rotation of the recurrence sin/cos(k x + φ) → sin/cos(k (x + Δx) + φ).
+#[derive(Debug, Clone)]
+struct Recurrence {
+    sin_step: Vec<f64>,
+    cos_step: Vec<f64>,
 }
 
 impl IsoRoad {
@@ -352,8 +359,11 @@ impl IsoRoad {
             let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
             phase.push(TAU * u);
         }
-        let scratch = wavenumber.iter().map(|w| [0.0, 0.0, (w * grid_step).sin(), (w * grid_step).cos()]).collect();
-        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), scratch }
+        let rec = Recurrence {
+            sin_step: wavenumber.iter().map(|w| (w * grid_step).sin()).collect(),
+            cos_step: wavenumber.iter().map(|w| (w * grid_step).cos()).collect(),
+        };
+        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), rec }
     }
 
     /// Variance of the harmonic set, Σ a_k²/2 [m²].
@@ -387,22 +397,43 @@ impl IsoRoad {
     fn generate_chunk(&mut self) {
         let start = self.heights.len();
         let x0 = start as f64 * self.grid_step;
-        for ((s, w), p) in self.scratch.iter_mut().zip(&self.wavenumber).zip(&self.phase) {
-            let arg = w * x0 + p;
-            s[0] = arg.sin();
-            s[1] = arg.cos();
-        }
-        self.heights.reserve(CHUNK);
-        for _ in 0..CHUNK {
-            let mut q = 0.0;
-            for (s, a) in self.scratch.iter_mut().zip(&self.amplitude) {
-                q += a * s[0];
-                let (sn, cs) = (s[0] * s[3] + s[1] * s[2], s[1] * s[3] - s[0] * s[2]);
-                s[0] = sn;
-                s[1] = cs;
+        let r = &self.rec;
+        // Blocks of harmonics run across the whole chunk: the block's recurrences are
+        // independent (instruction-level parallelism) and the chunk buffer stays in L1. The
+        // summation order is fixed, so the result is deterministic.
+        let mut out = [0.0f64; CHUNK];
+        const B: usize = 8;
+        let n = self.amplitude.len();
+        let mut k0 = 0;
+        while k0 < n {
+            let m = B.min(n - k0);
+            let mut sn = [0.0; B];
+            let mut cs = [0.0; B];
+            let mut ss = [0.0; B];
+            let mut cc = [0.0; B];
+            let mut a = [0.0; B];
+            for l in 0..m {
+                // Exact values at the chunk start bound the recurrence's rounding drift.
+                let arg = self.wavenumber[k0 + l] * x0 + self.phase[k0 + l];
+                sn[l] = arg.sin();
+                cs[l] = arg.cos();
             }
-            self.heights.push(q);
+            ss[..m].copy_from_slice(&r.sin_step[k0..k0 + m]);
+            cc[..m].copy_from_slice(&r.cos_step[k0..k0 + m]);
+            a[..m].copy_from_slice(&self.amplitude[k0..k0 + m]);
+            for q in out.iter_mut() {
+                let mut sum = 0.0;
+                for l in 0..B {
+                    sum += a[l] * sn[l];
+                    let next_sin = sn[l] * cc[l] + cs[l] * ss[l];
+                    cs[l] = cs[l] * cc[l] - sn[l] * ss[l];
+                    sn[l] = next_sin;
+                }
+                *q += sum;
+            }
+            k0 += m;
         }
+        self.heights.extend_from_slice(&out);
     }
 
     /// Heights generated so far [m] at x = i·grid_step.
