@@ -1,6 +1,8 @@
 //! Small dense linear algebra: the symmetric eigenvalue problem by cyclic Jacobi rotations.
 //! Used for natural frequencies (4×4 at most); not in any hot loop.
 
+// Index loops mirror the textbook rotation formulas.
+#[allow(clippy::needless_range_loop)]
 /// Eigenvalues of the symmetric `n×n` matrix `a` (row-major, `a[i][j]`), ascending.
 pub fn symmetric_eigenvalues<const N: usize>(mut a: [[f64; N]; N], n: usize) -> Vec<f64> {
     for _sweep in 0..100 {

@@ -1,6 +1,8 @@
 //! Physics tests of the core: closed-form cases, physical invariants and full runs.
 //! Every reference value says where it comes from.
 
+#![allow(clippy::field_reassign_with_default)]
+
 use iwmsim_core::*;
 
 fn braking(surface: &str, speed_kmh: f64) -> Scenario {
