@@ -125,6 +125,12 @@ fn run(source: Source<'_>, sets: &[String], out: Option<PathBuf>, timeseries: bo
     if !quiet {
         print_summary(&resolved, &outcome, wall, &out);
     }
+    if outcome.stop == iwmsim_core::StopReason::TimeLimit {
+        eprintln!(
+            "warning: the window ended at simulation.t_max = {} s before the manoeuvre completed (v = {:.3} m/s); braking metrics are absent. Raise simulation.t_max.",
+            resolved.simulation.t_max, outcome.final_state.v
+        );
+    }
     Ok(())
 }
 

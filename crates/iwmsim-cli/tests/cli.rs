@@ -175,6 +175,17 @@ fn bad_set_and_missing_file_are_errors() {
 }
 
 #[test]
+fn an_unfinished_stop_warns_and_has_no_braking_metrics() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["run", "--out", "r", "--no-timeseries", "--set", "road.surface=ice", "--set", "simulation.t_max=2"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("simulation.t_max"), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["stop_reason"], "time_limit");
+    assert!(summary["metrics"]["braking_distance_m"].is_null());
+}
+
+#[test]
 fn a_failed_run_keeps_the_previous_results() {
     let tmp = tempfile::tempdir().unwrap();
     let o = iwmsim(&["run", "--out", "res", "--quiet"], tmp.path());

@@ -268,6 +268,16 @@ impl Scenario {
         check_range("simulation.output_interval", sim.output_interval, sim.dt, 10.0)
             .map_err(|_| invalid("simulation.output_interval", sim.output_interval, format!("a whole multiple of simulation.dt = {} s, up to 10 s", sim.dt)))?;
         check_range("simulation.t_max", sim.t_max, 1e-3, 3600.0)?;
+        if let Manoeuvre::Cruise { speed_kmh, duration_s, distance_m, .. } = self.manoeuvre {
+            let needed = duration_s.unwrap_or(0.0).max(distance_m.unwrap_or(0.0) / kmh_to_ms(speed_kmh));
+            if needed > sim.t_max {
+                return Err(invalid(
+                    "simulation.t_max",
+                    sim.t_max,
+                    format!("at least the cruise window, {needed:.3} s (raise t_max or shorten the cruise)"),
+                ));
+            }
+        }
         let v0 = kmh_to_ms(self.manoeuvre.speed_kmh());
         check_range("simulation.v_stop", sim.v_stop, 1e-3, 0.5 * v0)
             .map_err(|_| invalid("simulation.v_stop", sim.v_stop, format!("a finite number in [0.001, {:.3}] m/s (half the initial speed)", 0.5 * v0)))?;

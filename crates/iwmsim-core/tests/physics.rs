@@ -352,6 +352,31 @@ fn constant_friction_stop_matches_closed_form() {
     }
 }
 
+/// On a slope α the same locked-wheel stop obeys S = (v0² − v_s²)/(2 g (μ cos α + sin α)):
+/// uphill shortens it, downhill lengthens it.
+#[test]
+fn slope_changes_the_stop_as_in_closed_form() {
+    let mu = 0.8;
+    for slope_deg in [-8.0f64, 5.0] {
+        let mut s = Scenario::default();
+        s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 60.0, lead_in_s: 0.0 };
+        s.road.profile = ProfileSpec::Flat;
+        s.road.friction = Some(Burckhardt { c1: mu, c2: 2000.0, c3: 0.0 });
+        s.road.slope_deg = slope_deg;
+        s.tire.load = TireLoad::Static;
+        s.tire.rolling_resistance = 0.0;
+        s.aero.cd = 0.0;
+        s.brake.controller = BrakeControllerSpec::Constant { torque: 3000.0 };
+        s.brake.actuator.tau = 0.0;
+        let m = run(&s).metrics;
+        let a = slope_deg.to_radians();
+        let (v0, vs) = (60.0 / 3.6, s.simulation.v_stop);
+        let dist = (v0 * v0 - vs * vs) / (2.0 * G * (mu * a.cos() + a.sin()));
+        assert!((m.braking_distance_m.unwrap() / dist - 1.0).abs() < 2e-3, "{slope_deg}°: {} vs {dist}", m.braking_distance_m.unwrap());
+        assert!((m.braking_distance_ratio.unwrap() - m.braking_distance_m.unwrap() / dist).abs() < 1e-9, "ideal bound includes the slope");
+    }
+}
+
 /// The slip PID tracks λ* and stops within 3 % of the ideal bound v0²/(2 μ_p g) on dry asphalt
 /// and dry cobblestone (paper Fig. 7), at 40, 60 and 80 km/h.
 #[test]
@@ -563,4 +588,9 @@ fn invalid_parameters_are_named() {
     let mut s = Scenario::default();
     s.road.profile = ProfileSpec::Iso8608 { class: IsoClass::A, level: IsoLevel::GeometricMean, n_min: 0.011, n_max: 2.83, harmonics: 2000, grid_step: 0.2, waviness: 2.0 };
     assert_eq!(err_of(&s).0, "road.profile.grid_step");
+    let mut s = Scenario::default();
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 36.0, duration_s: None, distance_m: Some(500.0), lead_in_s: 0.0 };
+    let (name, expected) = err_of(&s);
+    assert_eq!(name, "simulation.t_max");
+    assert!(expected.contains("50.000 s"), "500 m at 10 m/s: {expected}");
 }
