@@ -16,9 +16,6 @@ pub enum Error {
         /// What is allowed.
         expected: String,
     },
-    /// Two parameters are individually valid but inconsistent with each other.
-    #[error("inconsistent parameters: {0}")]
-    Inconsistent(String),
     /// A state became non-finite or left its physical bounds during a run.
     #[error("the simulation diverged at t = {t:.6} s: state `{state}` = {value:e} (limit ±{limit:e})")]
     Diverged {

@@ -108,8 +108,8 @@ impl Accumulator {
         }
     }
 
-    /// The metrics. `braking` carries `(v0, v_stop, t_bra, S_bra, μ_p, slope)` for a completed
-    /// braking run; `target` the ABS target slip if any.
+    /// The metrics: `v0` the initial speed [m/s], `window_distance` the distance covered in the
+    /// window [m], `braking` the completed stop if there was one, `target` the ABS target slip.
     pub fn finish(&self, v0: f64, window_distance: f64, braking: Option<BrakingWindow>, target: Option<f64>) -> Metrics {
         let rms = |s: f64| if self.time > 0.0 { (s / self.time).sqrt() } else { 0.0 };
         let mut m = Metrics {

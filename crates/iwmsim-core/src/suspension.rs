@@ -502,18 +502,4 @@ impl Suspension {
             }
         }
     }
-
-    /// Validates a structure's parameters.
-    pub fn validate(&self) -> Result<()> {
-        match self {
-            Suspension::Traditional(s) => {
-                s.car.validate("quarter_car")?;
-                s.p.validate("suspension.traditional")
-            }
-            Suspension::Dvas(s) => {
-                s.car.validate("quarter_car")?;
-                s.p.validate("suspension.dvas")
-            }
-        }
-    }
 }

@@ -179,6 +179,7 @@ pub struct Corner {
     pub slope: f64,
     mass: f64,
     f_z0: f64,
+    f_grade: f64,
 }
 
 impl Corner {
@@ -186,7 +187,8 @@ impl Corner {
     pub fn new(suspension: Suspension, road: Road, friction: Burckhardt, tire: TireParams, aero: Aero, actuator: Actuator, slope: f64) -> Self {
         let mass = suspension.total_mass();
         let f_z0 = mass * G * slope.cos();
-        Self { suspension, road, friction, tire, aero, actuator, slope, mass, f_z0 }
+        let f_grade = mass * G * slope.sin();
+        Self { suspension, road, friction, tire, aero, actuator, slope, mass, f_z0, f_grade }
     }
 
     /// M — total translating mass [kg].
@@ -237,7 +239,6 @@ impl Corner {
         let f_x = -mu * f_z;
         let f_roll = self.tire.rolling_resistance * f_z * (s.v / self.tire.rolling_v_eps).clamp(-1.0, 1.0);
         let f_air = 0.5 * self.aero.rho * self.aero.cd * self.aero.area * s.v * s.v.abs();
-        let f_grade = self.mass * G * self.slope.sin();
         let brake = s.brake_torque * (s.omega / self.tire.brake_omega_eps).clamp(-1.0, 1.0);
         let wheel_torque = brake + u.motor_torque;
 
@@ -250,7 +251,7 @@ impl Corner {
             ds.v = 0.0;
             ds.omega = 0.0;
         } else {
-            accel = (f_x - f_roll - f_air - f_grade) / self.mass;
+            accel = (f_x - f_roll - f_air - self.f_grade) / self.mass;
             ds.v = accel;
             ds.omega = (wheel_torque - car.r_e * f_x) / car.j_wheel;
         }
