@@ -52,16 +52,17 @@ pub fn parse(text: &str, sets: &[String]) -> Result<Scenario> {
         text.to_string()
     } else {
         let mut table: toml::Table = toml::from_str(text).map_err(|e| anyhow!("{}", explain(&e.to_string())))?;
+        let defaults = toml::Value::try_from(Scenario::default())?;
         for set in sets {
-            apply_set(&mut table, set)?;
+            apply_set(&mut table, set, &defaults)?;
         }
         toml::to_string(&table)?
     };
     toml::from_str::<Scenario>(&text).map_err(|e| anyhow!("{}", explain(&e.to_string())))
 }
 
-/// Applies one `path=value` override to a TOML table.
-fn apply_set(table: &mut toml::Table, set: &str) -> Result<()> {
+/// Applies one `path=value` override to a TOML table; `defaults` is the default scenario.
+fn apply_set(table: &mut toml::Table, set: &str, defaults: &toml::Value) -> Result<()> {
     let (path, raw) = set.split_once('=').ok_or_else(|| anyhow!("--set `{set}`: expected path=value, e.g. manoeuvre.speed_kmh=60"))?;
     let path = path.trim();
     if path.is_empty() || path.split('.').any(str::is_empty) {
@@ -76,8 +77,7 @@ fn apply_set(table: &mut toml::Table, set: &str) -> Result<()> {
     let keys: Vec<&str> = path.split('.').collect();
     // A table that --set creates gets the default's `kind` tag, so `--set manoeuvre.speed_kmh=60`
     // works on a file without a [manoeuvre] table.
-    let defaults = toml::Value::try_from(Scenario::default())?;
-    let mut default_node = Some(&defaults);
+    let mut default_node = Some(defaults);
     let mut node = table;
     for key in &keys[..keys.len() - 1] {
         default_node = default_node.and_then(|d| d.get(key));

@@ -330,13 +330,8 @@ pub struct IsoRoad {
     grid_step: f64,
     /// Heights at the grid points generated so far [m].
     heights: Vec<f64>,
-    /// The sine recurrences of the generator.
-    rec: Recurrence,
-}
-
-/// Per-harmonic rotation of the recurrence sin/cos(k x + φ) → sin/cos(k (x + Δx) + φ).
-#[derive(Debug, Clone)]
-struct Recurrence {
+    /// sin(2π n_k Δx) and cos(2π n_k Δx): the per-harmonic rotation of the recurrence
+    /// sin/cos(k x + φ) → sin/cos(k (x + Δx) + φ).
     sin_step: Vec<f64>,
     cos_step: Vec<f64>,
 }
@@ -359,11 +354,9 @@ impl IsoRoad {
             let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
             phase.push(TAU * u);
         }
-        let rec = Recurrence {
-            sin_step: wavenumber.iter().map(|w| (w * grid_step).sin()).collect(),
-            cos_step: wavenumber.iter().map(|w| (w * grid_step).cos()).collect(),
-        };
-        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), rec }
+        let sin_step = wavenumber.iter().map(|w| (w * grid_step).sin()).collect();
+        let cos_step = wavenumber.iter().map(|w| (w * grid_step).cos()).collect();
+        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), sin_step, cos_step }
     }
 
     /// Variance of the harmonic set, Σ a_k²/2 [m²].
@@ -397,7 +390,6 @@ impl IsoRoad {
     fn generate_chunk(&mut self) {
         let start = self.heights.len();
         let x0 = start as f64 * self.grid_step;
-        let r = &self.rec;
         // Blocks of harmonics run across the whole chunk: the block's recurrences are
         // independent (instruction-level parallelism) and the chunk buffer stays in L1. The
         // summation order is fixed, so the result is deterministic.
@@ -418,8 +410,8 @@ impl IsoRoad {
                 sn[l] = arg.sin();
                 cs[l] = arg.cos();
             }
-            ss[..m].copy_from_slice(&r.sin_step[k0..k0 + m]);
-            cc[..m].copy_from_slice(&r.cos_step[k0..k0 + m]);
+            ss[..m].copy_from_slice(&self.sin_step[k0..k0 + m]);
+            cc[..m].copy_from_slice(&self.cos_step[k0..k0 + m]);
             a[..m].copy_from_slice(&self.amplitude[k0..k0 + m]);
             for q in out.iter_mut() {
                 let mut sum = 0.0;
