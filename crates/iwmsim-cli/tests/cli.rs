@@ -193,7 +193,7 @@ fn a_failed_run_keeps_the_previous_results() {
     let before = std::fs::read(tmp.path().join("res/summary.json")).unwrap();
     // A step far too large for a stiff bearing diverges mid-run.
     let o = iwmsim(
-        &["run", "--out", "res", "--set", "suspension.traditional.k_sa=1e10", "--set", "simulation.dt=1e-3"],
+        &["run", "--out", "res", "--set", "suspension.traditional.k_sa=1e10", "--set", "simulation.dt=1e-3", "--set", "motor.enabled=false"],
         tmp.path(),
     );
     assert_eq!(o.status.code(), Some(2));

@@ -1,7 +1,7 @@
 //! Benchmarks: the derivative of the coupled model, and whole braking runs.
 //! Run with `cargo bench -p iwmsim-core`.
 
-use iwmsim_core::{Inputs, Manoeuvre, NoRecorder, Scenario, State, Structure};
+use iwmsim_core::{Inputs, Manoeuvre, NoRecorder, PhaseSwitch, Scenario, State, Structure};
 
 fn main() {
     divan::main();
@@ -13,14 +13,16 @@ fn corner(structure: Structure) -> (iwmsim_core::Corner, State) {
     let mut sim = s.build().unwrap();
     let mut st = sim.corner.initial_state(80.0 / 3.6);
     st.vertical[0] += 1e-3;
+    st.vertical[1] += 2e-6;
     st.omega *= 0.85;
+    st.theta = 0.3;
     sim.corner.road.ensure(50.0);
     (sim.corner, st)
 }
 
-/// One evaluation of f(t, x, u) with its outputs.
+/// One evaluation of f(t, x, u) with its outputs, motor de-energised (the lead-in).
 #[divan::bench(args = [Structure::Traditional, Structure::Dvas])]
-fn derivative(bencher: divan::Bencher, structure: Structure) {
+fn derivative_motor_off(bencher: divan::Bencher, structure: Structure) {
     let (c, st) = corner(structure);
     let u = Inputs { brake_torque_cmd: -1500.0, ..Default::default() };
     bencher.bench_local(|| {
@@ -30,8 +32,29 @@ fn derivative(bencher: divan::Bencher, structure: Structure) {
     });
 }
 
-/// A whole 80 km/h ABS stop on ISO-A at dt = 10 µs (lead-in 2 s + ≈ 2 s braking, road
-/// generation included), metrics only.
+/// One evaluation of the full coupled model while braking: three phases conducting at
+/// 20–23 A (the chopping steady state), UEMF from ε_y and a static ε_x.
+#[divan::bench(args = [Structure::Traditional, Structure::Dvas])]
+fn derivative_full(bencher: divan::Bencher, structure: Structure) {
+    let (mut c, mut st) = corner(structure);
+    if let Some(m) = &mut c.motor {
+        m.eccentricity.static_x = 0.4;
+    }
+    st.currents = [23.0, 0.0, 21.0, 22.5];
+    let u = Inputs {
+        brake_torque_cmd: -1500.0,
+        phase_switch: [PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On],
+        ..Default::default()
+    };
+    bencher.bench_local(|| {
+        let mut ds = State::default();
+        let o = c.derivative(divan::black_box(&st), &u, &mut ds);
+        divan::black_box((ds, o))
+    });
+}
+
+/// A whole 80 km/h ABS stop on ISO-A at dt = 10 µs with the full SRM model (lead-in 2 s +
+/// ≈ 2 s braking, road generation included), metrics only.
 #[divan::bench(args = [Structure::Traditional, Structure::Dvas], sample_count = 10)]
 fn braking_run_80kmh(structure: Structure) -> f64 {
     let mut s = Scenario::default();
@@ -39,4 +62,26 @@ fn braking_run_80kmh(structure: Structure) -> f64 {
     s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s: 2.0 };
     let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
     o.metrics.braking_distance_m.unwrap()
+}
+
+/// The four phase points of the Fourier magnetics (ψ, ∂ψ/∂i, ∂ψ/∂θ, W′, T).
+#[divan::bench]
+fn magnetics_point(bencher: divan::Bencher) {
+    let m = iwmsim_core::Magnetics::new(&iwmsim_core::MagneticsSpec::default());
+    let angles = [0.6, 0.34, 0.08, 0.86];
+    let (c, s) = (angles.map(|a: f64| (6.0 * a).cos()), angles.map(|a: f64| (6.0 * a).sin()));
+    bencher.bench_local(|| m.eval4(divan::black_box(&angles), &c, &s, divan::black_box(&[22.7, 0.0, 21.0, 23.2])));
+}
+
+/// The motor part of the derivative alone (three phases conducting).
+#[divan::bench]
+fn motor_derivative(bencher: divan::Bencher) {
+    let srm = iwmsim_core::Srm::new(&iwmsim_core::SrmParams::default(), iwmsim_core::Eccentricity { static_x: 0.4, ..Default::default() }, iwmsim_core::LongitudinalUemf::Paper);
+    let i = [23.0, 0.0, 21.0, 22.5];
+    let sw = [PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On];
+    bencher.bench_local(|| {
+        let mut d = [0.0; 4];
+        let o = srm.derivative(divan::black_box(0.3), divan::black_box(60.0), divan::black_box(&i), &sw, divan::black_box(1e-6), &mut d);
+        divan::black_box((d, o))
+    });
 }

@@ -31,6 +31,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, check_positive, check_range};
+use crate::motor::{N_PHASES, PhaseSwitch};
 
 /// The hydraulic brake actuator (MODEL-NOTES §2: τ = 10 ms, |T| ≤ 3000 N·m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -143,6 +144,10 @@ pub struct Measurements {
     pub omega: f64,
     /// λ — slip ratio [–].
     pub slip: f64,
+    /// θ — wheel (rotor) angle [rad].
+    pub theta: f64,
+    /// i_k — motor phase currents [A].
+    pub currents: [f64; N_PHASES],
 }
 
 /// Inputs held over a step (zero-order hold), written by the controllers.
@@ -150,12 +155,8 @@ pub struct Measurements {
 pub struct Inputs {
     /// T_cmd — commanded hydraulic brake torque [N·m], ≤ 0.
     pub brake_torque_cmd: f64,
-    /// T_m — motor torque on the wheel [N·m], signed (negative brakes). Zero until the motor
-    /// model drives it.
-    pub motor_torque: f64,
-    /// F_sr — stator–rotor vertical force [N] (+ on the rotor). Zero until the motor model
-    /// drives it.
-    pub stator_rotor_force: f64,
+    /// Converter state of each motor phase, set by the current chopper.
+    pub phase_switch: [PhaseSwitch; N_PHASES],
     /// Whether the longitudinal motion is prescribed (constant speed: lead-in, cruise).
     pub hold_speed: bool,
 }

@@ -28,6 +28,21 @@ pub enum Error {
         /// The bound it crossed.
         limit: f64,
     },
+    /// The stator–rotor air gap closed: the rotor touched the stator (a physical failure of the
+    /// configuration, not a numerical one).
+    #[error(
+        "the motor air gap closed at t = {t:.6} s: {axis} eccentricity {eccentricity:e} m reached the {air_gap:e} m gap (rotor against stator). The UEMF negative stiffness overcame the bearing; see the stability check in docs/MODEL.md"
+    )]
+    AirGapClosed {
+        /// Simulation time [s].
+        t: f64,
+        /// `x` or `y`.
+        axis: &'static str,
+        /// The eccentricity [m].
+        eccentricity: f64,
+        /// The nominal gap l_g [m].
+        air_gap: f64,
+    },
 }
 
 /// Result alias of the core.

@@ -4,7 +4,9 @@
 //! in-wheel-motor electric-vehicle corner (quarter car), after *Study of Longitudinal–Vertical
 //! Dynamics for In-Wheel Motor-Driven Electric Vehicles*: the traditional 3-mass suspension
 //! (paper Eq. 1) and the dynamic vibration absorbing system (DVAS, Eq. 3), Burckhardt friction
-//! (Table 1), ISO 8608 roads (Eq. 6), and the slip-tracking PID of the hydraulic brake (Eq. 17).
+//! (Table 1), ISO 8608 roads (Eq. 6), the switched reluctance in-wheel motor with current
+//! chopping control and the unbalanced electromagnetic force from air-gap eccentricity
+//! (Eq. 7–16, [`Srm`]), and the slip-tracking PID of the hydraulic brake (Eq. 17).
 //!
 //! No file formats, no printing: the CLI (`iwmsim`) and later bindings do the I/O.
 //!
@@ -19,12 +21,13 @@
 //! ```
 //! use iwmsim_core::{NoRecorder, Scenario};
 //!
-//! let mut scenario = Scenario::default();          // 40 km/h, dry asphalt, ISO-A
-//! scenario.simulation.dt = 1e-4;                    // coarse step for a quick doc test
+//! let scenario = Scenario::default();   // 40 km/h, dry asphalt, ISO-A, SRM on, 10 µs step
 //! let mut sim = scenario.build().expect("valid scenario");
 //! let outcome = sim.run(&mut NoRecorder).expect("run");
-//! let distance = outcome.metrics.braking_distance_m.expect("the vehicle stopped");
+//! let m = &outcome.metrics;
+//! let distance = m.braking_distance_m.expect("the vehicle stopped");
 //! assert!(distance > 5.0 && distance < 7.0, "{distance}");
+//! assert!(m.motor_braking_energy_j > 0.0, "the in-wheel motor brakes too");
 //! ```
 #![deny(missing_docs)]
 
@@ -32,7 +35,9 @@ mod control;
 mod error;
 mod integrate;
 mod linalg;
+mod math;
 mod metrics;
+mod motor;
 mod params;
 mod road;
 mod scenario;
@@ -50,7 +55,12 @@ pub use control::{
 pub use error::{Error, Result};
 pub use integrate::rk4_step;
 pub use linalg::symmetric_eigenvalues;
-pub use metrics::{Accumulator, BrakingWindow, Metrics, ideal_braking_distance};
+pub use metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, ideal_braking_distance};
+pub use motor::{
+    Chopping, ChoppingParams, CurrentChopper, Eccentricity, FluxTable, FourierMagnetics, LongitudinalUemf, Magnetics, MagneticsSpec,
+    MAX_FLUX_TERMS, MotorConfig, MotorOutputs, N_PHASES, POLE_PITCH, PhasePoint, PhasePoints, PhaseSwitch, ROTOR_POLES, STROKE, Srm, SrmParams, TorqueStats,
+    constant_speed_torque, phase_angles, stability_ratio,
+};
 pub use params::{PARAMS, ParamInfo};
 pub use road::{IsoClass, IsoLevel, IsoRoad, N0, ProfileSpec, Road, iso_variance_w2};
 pub use scenario::{BrakeConfig, Manoeuvre, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
@@ -62,4 +72,4 @@ pub use suspension::{
 };
 pub use tire::{Burckhardt, SURFACES, SurfacePreset, TireLoad, slip_ratio, surface_preset, tire_forces};
 pub use units::{G, deg_to_rad, kmh_to_ms, ms_to_kmh};
-pub use vehicle::{Aero, Corner, Outputs, STATE_LEN, State, TireParams};
+pub use vehicle::{Aero, Corner, HEAD_LEN, Outputs, STATE_LEN, State, TireParams};

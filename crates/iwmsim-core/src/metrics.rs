@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::units::G;
-use crate::vehicle::Outputs;
+use crate::vehicle::{Outputs, State};
 
 /// The metrics of one run (all SI; `None` where a metric does not apply to the manoeuvre).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -56,6 +56,43 @@ pub struct Metrics {
     pub window_duration_s: f64,
     /// Distance covered in the window [m].
     pub window_distance_m: f64,
+    /// RMS of the vertical UEMF F_uv [N].
+    pub uemf_vertical_rms_n: f64,
+    /// Largest |F_uv| [N].
+    pub uemf_vertical_peak_n: f64,
+    /// RMS of the longitudinal UEMF F_ul [N].
+    pub uemf_longitudinal_rms_n: f64,
+    /// Mean of F_ul [N].
+    pub uemf_longitudinal_mean_n: f64,
+    /// Largest |F_ul| [N].
+    pub uemf_longitudinal_peak_n: f64,
+    /// RMS of the vertical eccentricity ε_y in use [m].
+    pub eps_y_rms_m: f64,
+    /// Smallest air gap seen, l_g − max(|ε_x|, |ε_y|) [m] (None without a motor).
+    pub min_air_gap_m: Option<f64>,
+    /// Mean motor torque on the wheel [N·m] (negative brakes).
+    pub motor_torque_mean_n_m: f64,
+    /// Largest phase current [A].
+    pub peak_phase_current_a: f64,
+    /// −∫ T_m ω dt — mechanical energy the motor took from the wheel [J].
+    pub motor_braking_energy_j: f64,
+    /// −∫ Σ U_k i_k dt — electrical energy returned to the DC bus [J].
+    pub recovered_energy_j: f64,
+    /// ∫ R Σ i_k² dt — copper loss [J].
+    pub copper_loss_j: f64,
+    /// −∫ T_brake ω dt — energy dissipated by the hydraulic brake [J].
+    pub hydraulic_brake_energy_j: f64,
+}
+
+/// Energy integrals of the motor over the window (differences of the energy states) [J].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MotorEnergy {
+    /// ∫ Σ U i dt.
+    pub electrical: f64,
+    /// ∫ R Σ i² dt.
+    pub copper: f64,
+    /// ∫ T_m ω dt.
+    pub mechanical: f64,
 }
 
 /// Running sums for [`Metrics`].
@@ -76,13 +113,23 @@ pub struct Accumulator {
     abs_err2: f64,
     abs_peak: f64,
     started: bool,
+    fuv2: f64,
+    fuv_peak: f64,
+    ful: f64,
+    ful2: f64,
+    ful_peak: f64,
+    eps_y2: f64,
+    eps_peak: f64,
+    motor_torque: f64,
+    peak_current: f64,
+    hydraulic: f64,
 }
 
 impl Accumulator {
     /// Adds one step of length `dt` with the outputs at its start. `abs_target` is `Some(λ*)`
     /// while the ABS is active.
     #[inline]
-    pub fn add(&mut self, dt: f64, o: &Outputs, abs_target: Option<f64>) {
+    pub fn add(&mut self, dt: f64, o: &Outputs, s: &State, abs_target: Option<f64>) {
         if !self.started {
             self.started = true;
             self.min_load = f64::INFINITY;
@@ -100,6 +147,17 @@ impl Accumulator {
         if v.f_z <= 0.0 {
             self.liftoff += dt;
         }
+        let m = &o.motor;
+        self.fuv2 += m.f_uv * m.f_uv * dt;
+        self.fuv_peak = self.fuv_peak.max(m.f_uv.abs());
+        self.ful += m.f_ul * dt;
+        self.ful2 += m.f_ul * m.f_ul * dt;
+        self.ful_peak = self.ful_peak.max(m.f_ul.abs());
+        self.eps_y2 += m.eps_y * m.eps_y * dt;
+        self.eps_peak = self.eps_peak.max(m.eps_y.abs()).max(m.eps_x.abs());
+        self.motor_torque += m.torque * dt;
+        self.peak_current = s.currents.iter().fold(self.peak_current, |a, &i| a.max(i));
+        self.hydraulic -= o.brake_torque * s.omega * dt;
         if let Some(target) = abs_target {
             self.abs_time += dt;
             self.abs_slip += o.slip * dt;
@@ -110,7 +168,16 @@ impl Accumulator {
 
     /// The metrics: `v0` the initial speed [m/s], `window_distance` the distance covered in the
     /// window [m], `braking` the completed stop if there was one, `target` the ABS target slip.
-    pub fn finish(&self, v0: f64, window_distance: f64, braking: Option<BrakingWindow>, target: Option<f64>) -> Metrics {
+    /// `air_gap` is the motor's l_g (None without a motor) and `energy` its energy integrals.
+    pub fn finish(
+        &self,
+        v0: f64,
+        window_distance: f64,
+        braking: Option<BrakingWindow>,
+        target: Option<f64>,
+        air_gap: Option<f64>,
+        energy: MotorEnergy,
+    ) -> Metrics {
         let rms = |s: f64| if self.time > 0.0 { (s / self.time).sqrt() } else { 0.0 };
         let mut m = Metrics {
             initial_speed_m_s: v0,
@@ -126,6 +193,19 @@ impl Accumulator {
             liftoff_duration_s: self.liftoff,
             window_duration_s: self.time,
             window_distance_m: window_distance,
+            uemf_vertical_rms_n: rms(self.fuv2),
+            uemf_vertical_peak_n: self.fuv_peak,
+            uemf_longitudinal_rms_n: rms(self.ful2),
+            uemf_longitudinal_mean_n: if self.time > 0.0 { self.ful / self.time } else { 0.0 },
+            uemf_longitudinal_peak_n: self.ful_peak,
+            eps_y_rms_m: rms(self.eps_y2),
+            min_air_gap_m: air_gap.map(|g| g - self.eps_peak),
+            motor_torque_mean_n_m: if self.time > 0.0 { self.motor_torque / self.time } else { 0.0 },
+            peak_phase_current_a: self.peak_current,
+            motor_braking_energy_j: -energy.mechanical,
+            recovered_energy_j: -energy.electrical,
+            copper_loss_j: energy.copper,
+            hydraulic_brake_energy_j: self.hydraulic,
             ..Default::default()
         };
         if self.abs_time > 0.0 {

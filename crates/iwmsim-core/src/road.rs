@@ -21,8 +21,11 @@
 //! variance of the profile is `σ² = Σ G_d(n_k) Δn ≈ G_d(n0) n0² (1/n1 − 1/n2)` for `w = 2`.
 //!
 //! The profile is generated once, lazily in fixed chunks of the grid as the vehicle advances, onto
-//! a uniform grid of step `grid_step`, and linearly interpolated in the loop (the hot loop never
-//! sums 2000 sines). Each chunk restarts its sine recurrences from exact `sin`/`cos` values, so
+//! a uniform grid of step `grid_step` (default 25 mm, 14 points per shortest wavelength), with
+//! its exact height and slope at every grid point, and interpolated by cubic Hermite in the loop
+//! (the hot loop never sums 2000 sines). The interpolant is C¹ (the slope, which drives the tire
+//! damping and the road velocity `ż_r = v dq/dx`, is continuous) and its error is O(Δx⁴):
+//! relative to the shortest harmonic's amplitude, `(k Δx)⁴/384 ≈ 1e-4` at the default grid. Each chunk restarts its sine recurrences from exact `sin`/`cos` values, so
 //! the profile does not depend on how far ahead it was generated.
 //!
 //! Class levels `G_d(n0)` [10⁻⁶ m³]: geometric means A 16, B 64, C 256, D 1024, E 4096, F 16384,
@@ -112,7 +115,7 @@ pub enum ProfileSpec {
         /// M — number of harmonics (default: 2000).
         #[serde(default = "default_harmonics")]
         harmonics: usize,
-        /// Δx — grid step of the generated profile [m] (default: 0.005).
+        /// Δx — grid step of the generated profile [m] (default: 0.025).
         #[serde(default = "default_grid_step")]
         grid_step: f64,
         /// Waviness w (default: 2, the ISO 8608 value).
@@ -158,7 +161,7 @@ fn default_harmonics() -> usize {
     2000
 }
 fn default_grid_step() -> f64 {
-    0.005
+    0.025
 }
 fn default_waviness() -> f64 {
     2.0
@@ -330,6 +333,8 @@ pub struct IsoRoad {
     grid_step: f64,
     /// Heights at the grid points generated so far [m].
     heights: Vec<f64>,
+    /// Slopes dq/dx at the grid points generated so far [–].
+    slopes: Vec<f64>,
     /// sin(2π n_k Δx) and cos(2π n_k Δx): the per-harmonic rotation of the recurrence
     /// sin/cos(k x + φ) → sin/cos(k (x + Δx) + φ).
     sin_step: Vec<f64>,
@@ -356,7 +361,7 @@ impl IsoRoad {
         }
         let sin_step = wavenumber.iter().map(|w| (w * grid_step).sin()).collect();
         let cos_step = wavenumber.iter().map(|w| (w * grid_step).cos()).collect();
-        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), sin_step, cos_step }
+        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), slopes: Vec::new(), sin_step, cos_step }
     }
 
     /// Variance of the harmonic set, Σ a_k²/2 [m²].
@@ -394,6 +399,7 @@ impl IsoRoad {
         // independent (instruction-level parallelism) and the chunk buffer stays in L1. The
         // summation order is fixed, so the result is deterministic.
         let mut out = [0.0f64; CHUNK];
+        let mut out_slope = [0.0f64; CHUNK];
         const B: usize = 8;
         let n = self.amplitude.len();
         let mut k0 = 0;
@@ -404,6 +410,7 @@ impl IsoRoad {
             let mut ss = [0.0; B];
             let mut cc = [0.0; B];
             let mut a = [0.0; B];
+            let mut ak = [0.0; B];
             for l in 0..m {
                 // Exact values at the chunk start bound the recurrence's rounding drift.
                 let arg = self.wavenumber[k0 + l] * x0 + self.phase[k0 + l];
@@ -413,19 +420,26 @@ impl IsoRoad {
             ss[..m].copy_from_slice(&self.sin_step[k0..k0 + m]);
             cc[..m].copy_from_slice(&self.cos_step[k0..k0 + m]);
             a[..m].copy_from_slice(&self.amplitude[k0..k0 + m]);
-            for q in out.iter_mut() {
+            for l in 0..m {
+                ak[l] = a[l] * self.wavenumber[k0 + l];
+            }
+            for (q, dq) in out.iter_mut().zip(out_slope.iter_mut()) {
                 let mut sum = 0.0;
+                let mut dsum = 0.0;
                 for l in 0..B {
                     sum += a[l] * sn[l];
+                    dsum += ak[l] * cs[l];
                     let next_sin = sn[l] * cc[l] + cs[l] * ss[l];
                     cs[l] = cs[l] * cc[l] - sn[l] * ss[l];
                     sn[l] = next_sin;
                 }
                 *q += sum;
+                *dq += dsum;
             }
             k0 += m;
         }
         self.heights.extend_from_slice(&out);
+        self.slopes.extend_from_slice(&out_slope);
     }
 
     /// Heights generated so far [m] at x = i·grid_step.
@@ -443,9 +457,16 @@ impl IsoRoad {
             // only happens for a caller that did not; hold the last value.
             return (self.heights.last().copied().unwrap_or(0.0), 0.0);
         }
-        let f = u - i as f64;
-        let (a, b) = (self.heights[i], self.heights[i + 1]);
-        (a + f * (b - a), (b - a) / self.grid_step)
+        // Cubic Hermite on the exact heights and slopes of the two neighbouring grid points.
+        let h = self.grid_step;
+        let t = u - i as f64;
+        let (q0, q1) = (self.heights[i], self.heights[i + 1]);
+        let (s0, s1) = (self.slopes[i], self.slopes[i + 1]);
+        let t2 = t * t;
+        let t3 = t2 * t;
+        let q = (2.0 * t3 - 3.0 * t2 + 1.0) * q0 + (t3 - 2.0 * t2 + t) * h * s0 + (3.0 * t2 - 2.0 * t3) * q1 + (t3 - t2) * h * s1;
+        let dq = 6.0 * (t2 - t) / h * (q0 - q1) + (3.0 * t2 - 4.0 * t + 1.0) * s0 + (3.0 * t2 - 2.0 * t) * s1;
+        (q, dq)
     }
 }
 

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Sampled, SlipPid, whole_steps};
 use crate::error::{Error, Result, check_range};
+use crate::motor::{CurrentChopper, MotorConfig, Srm, stability_ratio};
 use crate::road::ProfileSpec;
 use crate::sim::{Plan, Simulation, Window};
 use crate::suspension::{DvasParams, QuarterCar, Structure, Suspension, TraditionalParams};
@@ -42,6 +43,8 @@ pub struct Scenario {
     pub aero: Aero,
     /// Hydraulic brake: controller and actuator.
     pub brake: BrakeConfig,
+    /// The switched reluctance in-wheel motor, its control and eccentricity.
+    pub motor: MotorConfig,
     /// Time step, output rate, limits.
     pub simulation: SimulationConfig,
 }
@@ -59,6 +62,7 @@ impl Default for Scenario {
             tire: TireParams::default(),
             aero: Aero::default(),
             brake: BrakeConfig::default(),
+            motor: MotorConfig::default(),
             simulation: SimulationConfig::default(),
         }
     }
@@ -184,11 +188,16 @@ pub struct SimulationConfig {
     pub t_max: f64,
     /// v_stop — speed that ends a braking run [m/s] (MODEL-NOTES E21) (default: 0.1).
     pub v_stop: f64,
+    /// Step of the constant-speed lead-in [s], a whole multiple of dt (brake released, motor
+    /// de-energised: the motor-free model, converged at 100 µs, docs/MODEL.md). Default: the
+    /// largest multiple of dt not above 1e-4 s, filled in when resolved.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lead_in_dt: Option<f64>,
 }
 
 impl Default for SimulationConfig {
     fn default() -> Self {
-        Self { dt: 1e-5, output_interval: 1e-3, t_max: 20.0, v_stop: 0.1 }
+        Self { dt: 1e-5, output_interval: 1e-3, t_max: 20.0, v_stop: 0.1, lead_in_dt: None }
     }
 }
 
@@ -215,6 +224,10 @@ impl Scenario {
             } else {
                 friction.peak_slip()
             });
+        }
+        if s.simulation.lead_in_dt.is_none() && s.simulation.dt.is_finite() && s.simulation.dt > 0.0 {
+            let dt = s.simulation.dt;
+            s.simulation.lead_in_dt = Some(dt * (1e-4 / dt * (1.0 + 1e-9)).floor().max(1.0));
         }
         s.validate()?;
         Ok(s)
@@ -263,11 +276,16 @@ impl Scenario {
             BrakeControllerSpec::Constant { torque } => check_range("brake.controller.torque", torque, 0.0, 1e5)?,
             BrakeControllerSpec::AbsPid(p) => p.validate("brake.controller")?,
         }
+        self.motor.validate("motor")?;
         let sim = &self.simulation;
         check_range("simulation.dt", sim.dt, 1e-7, 1e-3)?;
         check_range("simulation.output_interval", sim.output_interval, sim.dt, 10.0)
             .map_err(|_| invalid("simulation.output_interval", sim.output_interval, format!("a whole multiple of simulation.dt = {} s, up to 10 s", sim.dt)))?;
         check_range("simulation.t_max", sim.t_max, 1e-3, 3600.0)?;
+        if let Some(h) = sim.lead_in_dt {
+            check_range("simulation.lead_in_dt", h, sim.dt, 1e-3)
+                .map_err(|_| invalid("simulation.lead_in_dt", h, format!("a whole multiple of simulation.dt = {} s, up to 1e-3 s", sim.dt)))?;
+        }
         if let Manoeuvre::Cruise { speed_kmh, duration_s, distance_m, .. } = self.manoeuvre {
             let needed = duration_s.unwrap_or(0.0).max(distance_m.unwrap_or(0.0) / kmh_to_ms(speed_kmh));
             if needed > sim.t_max {
@@ -290,8 +308,30 @@ impl Scenario {
         let friction = s.road.friction.expect("resolved");
         let suspension = Suspension::new(s.suspension.structure, s.quarter_car, s.suspension.traditional, s.suspension.dvas);
         let road = s.road.profile.build(s.seed);
-        let corner = Corner::new(suspension, road, friction, s.tire, s.aero, s.brake.actuator, deg_to_rad(s.road.slope_deg));
         let dt = s.simulation.dt;
+        let (motor, chopper, ratio) = if s.motor.enabled {
+            let srm = Srm::new(&s.motor.srm, s.motor.eccentricity, s.motor.longitudinal_uemf);
+            let ratio = stability_ratio(&srm, &s.motor.control, suspension.bearing_stiffness());
+            if ratio >= 1.0 && !s.motor.allow_unstable {
+                return Err(Error::InvalidParameter {
+                    name: "motor".into(),
+                    value: format!(
+                        "a peak linearised UEMF stiffness {:.3e} N/m = {:.2} × the bearing stiffness {} = {:.3e} N/m",
+                        ratio * suspension.bearing_stiffness(),
+                        ratio,
+                        suspension.bearing_stiffness_name(),
+                        suspension.bearing_stiffness()
+                    ),
+                    expected: "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale or motor.control.current_limit, stiffen the bearing, or set motor.allow_unstable = true to run it anyway".into(),
+                });
+            }
+            let chopper = CurrentChopper::new(s.motor.control, srm.initial_angle, s.quarter_car.r_e);
+            let sampled = Sampled::new(chopper, s.motor.control.sample_period, dt, "motor.control.sample_period")?;
+            (Some(srm), Some(sampled), Some(ratio))
+        } else {
+            (None, None, None)
+        };
+        let corner = Corner::new(suspension, road, friction, s.tire, s.aero, s.brake.actuator, deg_to_rad(s.road.slope_deg), motor);
         let torque_max = s.brake.actuator.torque_max;
         let (controller, period, period_name) = match s.brake.controller {
             BrakeControllerSpec::None => (BrakeController::None, dt, "simulation.dt"),
@@ -306,7 +346,14 @@ impl Scenario {
         };
         let brake = Sampled::new(controller, period, dt, period_name)?;
         let output_every = whole_steps(s.simulation.output_interval, dt, "simulation.output_interval")?;
-        let lead_in_steps = (s.manoeuvre.lead_in_s() / dt).round() as u64;
+        let lead_in_dt = s.simulation.lead_in_dt.expect("resolved");
+        whole_steps(lead_in_dt, dt, "simulation.lead_in_dt")?;
+        let lead_in_steps = (s.manoeuvre.lead_in_s() / lead_in_dt).round() as u64;
+        let lead_in_output_every = if s.simulation.output_interval <= lead_in_dt {
+            1
+        } else {
+            whole_steps(s.simulation.output_interval, lead_in_dt, "simulation.output_interval")?
+        };
         let window = match s.manoeuvre {
             Manoeuvre::EmergencyBraking { .. } => Window::Braking,
             Manoeuvre::Cruise { duration_s, distance_m, .. } => Window::Cruise { duration: duration_s, distance: distance_m },
@@ -315,11 +362,13 @@ impl Scenario {
             dt,
             output_every,
             lead_in_steps,
+            lead_in_dt,
+            lead_in_output_every,
             v0: kmh_to_ms(s.manoeuvre.speed_kmh()),
             window,
             v_stop: s.simulation.v_stop,
             t_max: s.simulation.t_max,
         };
-        Ok(Simulation { corner, brake, plan })
+        Ok(Simulation { corner, brake, chopper, uemf_stability_ratio: ratio, plan })
     }
 }

@@ -58,7 +58,7 @@ const FIXED_HEAD: &[Column] = &[
     c("brake_torque_cmd", "N*m", "commanded hydraulic brake torque", |s| s.inputs.brake_torque_cmd),
     c("brake_torque_hyd", "N*m", "hydraulic actuator torque", |s| s.state.brake_torque),
     c("brake_torque", "N*m", "brake torque acting on the wheel", |s| s.outputs.brake_torque),
-    c("motor_torque", "N*m", "motor torque on the wheel", |s| s.inputs.motor_torque),
+    c("motor_torque", "N*m", "SRM torque on the wheel (negative brakes)", |s| s.outputs.motor.torque),
     c("wheel_torque", "N*m", "total torque on the wheel", |s| s.outputs.wheel_torque),
     c("road_z", "m", "road height under the tire", |s| s.outputs.road_z),
 ];
@@ -68,7 +68,20 @@ const FIXED_TAIL: &[Column] = &[
     c("rs", "m", "rattle space (suspension deflection)", |s| s.outputs.vertical.rattle),
     c("td", "m", "tire deflection", |s| s.outputs.vertical.tire_deflection),
     c("eps_y", "m", "vertical air-gap eccentricity z_stator - z_rotor", |s| s.outputs.vertical.eps_y),
-    c("f_sr", "N", "stator-rotor vertical force (+ on the rotor)", |s| s.inputs.stator_rotor_force),
+    c("eps_x", "m", "longitudinal air-gap eccentricity in use", |s| s.outputs.motor.eps_x),
+    c("f_uv", "N", "vertical UEMF (+ on the rotor, - on the stator)", |s| s.outputs.motor.f_uv),
+    c("f_ul", "N", "longitudinal UEMF", |s| s.outputs.motor.f_ul),
+    c("i_1", "A", "phase 1 current", |s| s.state.currents[0]),
+    c("i_2", "A", "phase 2 current", |s| s.state.currents[1]),
+    c("i_3", "A", "phase 3 current", |s| s.state.currents[2]),
+    c("i_4", "A", "phase 4 current", |s| s.state.currents[3]),
+    c("u_1", "V", "phase 1 voltage", |s| s.outputs.motor.phase_voltage[0]),
+    c("u_2", "V", "phase 2 voltage", |s| s.outputs.motor.phase_voltage[1]),
+    c("u_3", "V", "phase 3 voltage", |s| s.outputs.motor.phase_voltage[2]),
+    c("u_4", "V", "phase 4 voltage", |s| s.outputs.motor.phase_voltage[3]),
+    c("p_electrical", "W", "electrical power drawn from the DC bus (negative: recovered)", |s| s.outputs.motor.power_electrical),
+    c("p_mechanical", "W", "motor mechanical power on the wheel (negative when braking)", |s| s.outputs.motor.power_mechanical),
+    c("energy_recovered", "J", "electrical energy returned to the bus since the start of the run", |s| -s.state.energy_electrical),
 ];
 
 /// Every column for a run of the given structure, in CSV order.

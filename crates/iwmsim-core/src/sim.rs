@@ -9,9 +9,10 @@
 use crate::control::{BrakeController, Inputs, Sampled};
 use crate::error::{Error, Result};
 use crate::integrate::rk4_step;
-use crate::metrics::{Accumulator, BrakingWindow, Metrics};
+use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy};
+use crate::motor::CurrentChopper;
 use crate::suspension::VERTICAL_LEN;
-use crate::vehicle::{Corner, Outputs, STATE_LEN, State};
+use crate::vehicle::{Corner, HEAD_LEN, Outputs, STATE_LEN, State};
 
 /// Receives recorded samples.
 pub trait Recorder {
@@ -76,6 +77,12 @@ pub struct Plan {
     pub output_every: u64,
     /// Steps of constant-speed lead-in before the window.
     pub lead_in_steps: u64,
+    /// Step of the lead-in [s], a whole multiple of `dt`: the lead-in runs at constant speed
+    /// with the brake released and the motor de-energised, the motor-free model, which is
+    /// converged at a coarser step (docs/MODEL.md).
+    pub lead_in_dt: f64,
+    /// Record every this many lead-in steps.
+    pub lead_in_output_every: u64,
     /// v0 — initial speed [m/s].
     pub v0: f64,
     /// The window.
@@ -129,6 +136,11 @@ pub struct Simulation {
     pub corner: Corner,
     /// The brake controller.
     pub brake: Sampled<BrakeController>,
+    /// The motor's current chopper (with the motor modelled).
+    pub chopper: Option<Sampled<CurrentChopper>>,
+    /// Static UEMF stability ratio: peak linearised UEMF stiffness over the bearing stiffness
+    /// (with the motor modelled; ≥ 1 is statically unstable).
+    pub uemf_stability_ratio: Option<f64>,
     /// The time grid and window.
     pub plan: Plan,
 }
@@ -141,7 +153,9 @@ fn state_limit(index: usize) -> f64 {
         2 => 1e5,  // ω [rad/s]
         3 => 1e9,  // θ [rad]
         4 => 1e6,  // T_hyd [N·m]
-        i if i < 5 + VERTICAL_LEN / 2 => 1.0, // positions [m]
+        5..=8 => 1e4,   // phase currents [A]
+        9..=11 => 1e10, // energies [J]
+        i if i < HEAD_LEN + VERTICAL_LEN / 2 => 1.0, // positions [m]
         _ => 1e3,  // vertical velocities [m/s]
     }
 }
@@ -158,35 +172,42 @@ impl Simulation {
     /// Runs to the end of the window, sending samples to `rec`.
     pub fn run(&mut self, rec: &mut impl Recorder) -> Result<Outcome> {
         let plan = self.plan;
-        let dt = plan.dt;
         let braking = matches!(plan.window, Window::Braking);
-        let t0 = -(plan.lead_in_steps as f64) * dt;
+        let lead = plan.lead_in_steps;
+        let t0 = -(lead as f64) * plan.lead_in_dt;
         let mut s = self.corner.initial_state(plan.v0);
         let mut u = Inputs { hold_speed: true, ..Default::default() };
         let mut acc = Accumulator::default();
         let peak_mu = self.corner.friction.peak_mu();
         let target = self.abs_target();
         let names = self.corner.suspension.state_names();
+        let limits: [f64; STATE_LEN] = std::array::from_fn(state_limit);
         let mut x_onset = 0.0;
+        let mut e_onset = s;
         let mut n: u64 = 0;
         let mut ds = State::default();
         let (stop, braking_window, t_end) = loop {
-            let t = t0 + n as f64 * dt;
-            let in_window = n >= plan.lead_in_steps;
-            if n == plan.lead_in_steps {
+            let in_window = n >= lead;
+            let (t, dt) = if in_window { ((n - lead) as f64 * plan.dt, plan.dt) } else { (t0 + n as f64 * plan.lead_in_dt, plan.lead_in_dt) };
+            if n == lead {
                 x_onset = s.x;
+                e_onset = s;
             }
             u.hold_speed = !in_window || !braking;
             self.corner.road.ensure(s.x + 4.0 * dt * s.v.abs() + 1.0);
             let m = self.corner.measure(t, &s);
             if in_window && braking {
                 self.brake.tick(n - plan.lead_in_steps, &m, &mut u);
+                if let Some(c) = &mut self.chopper {
+                    c.tick(n - plan.lead_in_steps, &m, &mut u);
+                }
             }
             if self.corner.actuator.tau == 0.0 {
                 s.brake_torque = u.brake_torque_cmd;
             }
             let out = self.corner.derivative(&s, &u, &mut ds);
-            if n.is_multiple_of(plan.output_every) {
+            let record = if in_window { (n - lead).is_multiple_of(plan.output_every) } else { n.is_multiple_of(plan.lead_in_output_every) };
+            if record {
                 rec.record(t, &s, &out, &u);
             }
             if in_window {
@@ -194,7 +215,7 @@ impl Simulation {
                     BrakeController::AbsPid(p) if braking && p.active(s.v) => Some(p.target()),
                     _ => None,
                 };
-                acc.add(dt, &out, abs_on);
+                acc.add(dt, &out, &s, abs_on);
             }
 
             let prev = s;
@@ -209,15 +230,33 @@ impl Simulation {
                 *dy = d.to_array();
             });
             n += 1;
-            let t_new = t0 + n as f64 * dt;
-            for (i, value) in x.iter().enumerate() {
-                let limit = state_limit(i);
-                if !value.is_finite() || value.abs() > limit {
-                    let state = if i < 5 { State::LONGITUDINAL_NAMES[i] } else { names[i - 5] };
-                    return Err(Error::Diverged { t: t_new, state, value: *value, limit });
+            let t_new = t + dt;
+            // The air gap first: a closing gap is the physical cause of any blow-up that follows.
+            let next = State::from_array(&x);
+            if let Some(motor) = &self.corner.motor {
+                let (ex, ey) = motor.eccentricities(self.corner.suspension.eps_y(&next.vertical));
+                for (axis, e) in [("y", ey), ("x", ex)] {
+                    if e.abs() >= motor.air_gap {
+                        return Err(Error::AirGapClosed { t: t_new, axis, eccentricity: e, air_gap: motor.air_gap });
+                    }
                 }
             }
-            s = State::from_array(&x);
+            // Branch-free check (NaN fails `<=`); the offending state is looked up only on failure.
+            let mut ok = true;
+            for i in 0..STATE_LEN {
+                ok &= x[i].abs() <= limits[i];
+            }
+            if !ok {
+                let i = (0..STATE_LEN).find(|&i| !(x[i].abs() <= limits[i])).expect("a state failed the check");
+                let state = if i < HEAD_LEN { State::HEAD_NAMES[i] } else { names[i - HEAD_LEN] };
+                return Err(Error::Diverged { t: t_new, state, value: x[i], limit: limits[i] });
+            }
+            s = next;
+            // The diodes block a reverse current: a step that ends a demagnetisation overshoots
+            // zero by at most one step's decay, which is removed here.
+            for i in s.currents.iter_mut() {
+                *i = i.max(0.0);
+            }
 
             if !in_window {
                 continue;
@@ -244,6 +283,13 @@ impl Simulation {
         let out = self.corner.derivative(&s, &u, &mut ds);
         rec.record(t_end, &s, &out, &u);
         let distance = braking_window.map_or(s.x - x_onset, |b| b.distance);
-        Ok(Outcome { metrics: acc.finish(plan.v0, distance, braking_window, target), stop, final_state: s, steps: n })
+        let energy = MotorEnergy {
+            electrical: s.energy_electrical - e_onset.energy_electrical,
+            copper: s.energy_copper - e_onset.energy_copper,
+            mechanical: s.energy_mechanical - e_onset.energy_mechanical,
+        };
+        let air_gap = self.corner.motor.as_ref().map(|m| m.air_gap);
+        let metrics = acc.finish(plan.v0, distance, braking_window, target, air_gap, energy);
+        Ok(Outcome { metrics, stop, final_state: s, steps: n })
     }
 }

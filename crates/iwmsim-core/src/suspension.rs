@@ -348,6 +348,31 @@ impl Suspension {
         }
     }
 
+    /// ε_y = z_stator − z_rotor — the dynamic vertical air-gap eccentricity [m] at slots `y`.
+    #[inline]
+    pub fn eps_y(&self, y: &[f64; VERTICAL_LEN]) -> f64 {
+        match self {
+            Suspension::Traditional(_) => y[1] - y[2],
+            Suspension::Dvas(_) => y[2] - y[3],
+        }
+    }
+
+    /// The bearing stiffness between stator and rotor, k_sa or k_b [N/m].
+    pub fn bearing_stiffness(&self) -> f64 {
+        match self {
+            Suspension::Traditional(s) => s.p.k_sa,
+            Suspension::Dvas(s) => s.p.k_b,
+        }
+    }
+
+    /// Name of the bearing stiffness parameter in a scenario.
+    pub fn bearing_stiffness_name(&self) -> &'static str {
+        match self {
+            Suspension::Traditional(_) => "suspension.traditional.k_sa",
+            Suspension::Dvas(_) => "suspension.dvas.k_b",
+        }
+    }
+
     /// Initial slots for a rigid offset `z0` of every body (static equilibrium over a road of
     /// height `z0`).
     pub fn rigid_offset(&self, z0: f64) -> [f64; VERTICAL_LEN] {

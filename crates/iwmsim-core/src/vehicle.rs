@@ -5,7 +5,7 @@
 //! # Longitudinal equations (paper Eq. 1, rows 1–2)
 //!
 //! ```text
-//! M v̇   = F_x − F_roll − F_air − M g sin α
+//! M v̇   = F_x − F_roll − F_air − M g sin α (+ F_ul in the `paper` UEMF mode, MODEL-NOTES E16)
 //! J ω̇   = T_wheel − R_e F_x,          T_wheel = T_brake + T_m
 //! ẋ     = v,   θ̇ = ω,   τ Ṫ_hyd = T_cmd − T_hyd
 //! F_x   = −μ(λ) F_z                    (braking slip gives a rearward force)
@@ -15,14 +15,16 @@
 //!
 //! `M` is the total corner mass (`m_b + m_sa + m_wa`, or `m_b + m_s1 + m_s + m_r` for the DVAS),
 //! `α` the road slope (uphill positive), `F_z0 = M g cos α` the static tire load,
-//! `T_brake = T_hyd · clamp(ω/ω_ε, −1, 1)` (see [`crate::control`]), and `T_m` the motor torque
-//! (zero until the motor model drives it). With `hold_speed` (lead-in and cruise) the
+//! `T_brake = T_hyd · clamp(ω/ω_ε, −1, 1)` (see [`crate::control`]), and `T_m = Σ T_k` the SRM
+//! torque ([`crate::motor`]), whose phase currents and energy integrals are part of the state;
+//! the vertical UEMF `F_uv` acts between the structure's stator and rotor bodies. With `hold_speed` (lead-in and cruise) the
 //! longitudinal motion is prescribed: `v̇ = ω̇ = 0` with the wheel free rolling.
 
 use serde::{Deserialize, Serialize};
 
 use crate::control::{Actuator, Inputs, Measurements};
 use crate::error::{Result, check_range};
+use crate::motor::{LongitudinalUemf, MotorOutputs, N_PHASES, Srm};
 use crate::road::Road;
 use crate::suspension::{RoadInput, Suspension, VERTICAL_LEN, VerticalOutputs};
 use crate::tire::{Burckhardt, TireLoad, slip_ratio};
@@ -87,8 +89,10 @@ impl TireParams {
     }
 }
 
+/// Number of leading (non-vertical) states.
+pub const HEAD_LEN: usize = 12;
 /// Length of the full state vector.
-pub const STATE_LEN: usize = 5 + VERTICAL_LEN;
+pub const STATE_LEN: usize = HEAD_LEN + VERTICAL_LEN;
 
 /// The full state of the corner.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -103,15 +107,36 @@ pub struct State {
     pub theta: f64,
     /// T_hyd — hydraulic brake torque [N·m], ≤ 0.
     pub brake_torque: f64,
+    /// i_k — motor phase currents [A], ≥ 0.
+    pub currents: [f64; N_PHASES],
+    /// ∫ Σ U_k i_k dt — electrical energy drawn from the bus [J] (negative: recovered).
+    pub energy_electrical: f64,
+    /// ∫ R Σ i_k² dt — copper loss [J].
+    pub energy_copper: f64,
+    /// ∫ T_m ω dt — mechanical work of the motor on the wheel [J] (negative when braking).
+    pub energy_mechanical: f64,
     /// Vertical slots, interpreted by the structure ([`Suspension::state_names`]).
     pub vertical: [f64; VERTICAL_LEN],
 }
 
 impl State {
-    /// Names of the longitudinal states, in vector order (the vertical names follow).
-    pub const LONGITUDINAL_NAMES: [&'static str; 5] = ["x", "v", "omega", "theta", "brake_torque"];
+    /// Names of the leading states, in vector order (the vertical names follow).
+    pub const HEAD_NAMES: [&'static str; HEAD_LEN] = [
+        "x",
+        "v",
+        "omega",
+        "theta",
+        "brake_torque",
+        "i_1",
+        "i_2",
+        "i_3",
+        "i_4",
+        "energy_electrical",
+        "energy_copper",
+        "energy_mechanical",
+    ];
     /// Their units.
-    pub const LONGITUDINAL_UNITS: [&'static str; 5] = ["m", "m/s", "rad/s", "rad", "N·m"];
+    pub const HEAD_UNITS: [&'static str; HEAD_LEN] = ["m", "m/s", "rad/s", "rad", "N·m", "A", "A", "A", "A", "J", "J", "J"];
 
     /// As a flat vector.
     #[inline]
@@ -122,7 +147,11 @@ impl State {
         a[2] = self.omega;
         a[3] = self.theta;
         a[4] = self.brake_torque;
-        a[5..].copy_from_slice(&self.vertical);
+        a[5..9].copy_from_slice(&self.currents);
+        a[9] = self.energy_electrical;
+        a[10] = self.energy_copper;
+        a[11] = self.energy_mechanical;
+        a[HEAD_LEN..].copy_from_slice(&self.vertical);
         a
     }
 
@@ -130,8 +159,21 @@ impl State {
     #[inline]
     pub fn from_array(a: &[f64; STATE_LEN]) -> Self {
         let mut vertical = [0.0; VERTICAL_LEN];
-        vertical.copy_from_slice(&a[5..]);
-        Self { x: a[0], v: a[1], omega: a[2], theta: a[3], brake_torque: a[4], vertical }
+        vertical.copy_from_slice(&a[HEAD_LEN..]);
+        let mut currents = [0.0; N_PHASES];
+        currents.copy_from_slice(&a[5..9]);
+        Self {
+            x: a[0],
+            v: a[1],
+            omega: a[2],
+            theta: a[3],
+            brake_torque: a[4],
+            currents,
+            energy_electrical: a[9],
+            energy_copper: a[10],
+            energy_mechanical: a[11],
+            vertical,
+        }
     }
 }
 
@@ -158,6 +200,8 @@ pub struct Outputs {
     pub road_z: f64,
     /// Vertical outputs (F_z, SMA, RS, TD, ε_y).
     pub vertical: VerticalOutputs,
+    /// Motor outputs (torque, UEMF, phase voltages, powers); zero without a motor.
+    pub motor: MotorOutputs,
 }
 
 /// The coupled corner model, ready to run.
@@ -177,6 +221,8 @@ pub struct Corner {
     pub actuator: Actuator,
     /// α — road slope [rad], uphill positive.
     pub slope: f64,
+    /// The in-wheel SRM, if modelled.
+    pub motor: Option<Srm>,
     mass: f64,
     f_z0: f64,
     f_grade: f64,
@@ -184,11 +230,21 @@ pub struct Corner {
 
 impl Corner {
     /// Composes the corner.
-    pub fn new(suspension: Suspension, road: Road, friction: Burckhardt, tire: TireParams, aero: Aero, actuator: Actuator, slope: f64) -> Self {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        suspension: Suspension,
+        road: Road,
+        friction: Burckhardt,
+        tire: TireParams,
+        aero: Aero,
+        actuator: Actuator,
+        slope: f64,
+        motor: Option<Srm>,
+    ) -> Self {
         let mass = suspension.total_mass();
         let f_z0 = mass * G * slope.cos();
         let f_grade = mass * G * slope.sin();
-        Self { suspension, road, friction, tire, aero, actuator, slope, mass, f_z0, f_grade }
+        Self { suspension, road, friction, tire, aero, actuator, slope, motor, mass, f_z0, f_grade }
     }
 
     /// M — total translating mass [kg].
@@ -210,9 +266,8 @@ impl Corner {
             x: 0.0,
             v: v0,
             omega: v0 / self.suspension.car().r_e,
-            theta: 0.0,
-            brake_torque: 0.0,
             vertical: self.suspension.rigid_offset(q0),
+            ..State::default()
         }
     }
 
@@ -220,17 +275,40 @@ impl Corner {
     #[inline]
     pub fn measure(&self, t: f64, s: &State) -> Measurements {
         let r_e = self.suspension.car().r_e;
-        Measurements { t, v: s.v, omega: s.omega, slip: slip_ratio(s.v, s.omega * r_e, self.tire.slip_v_min) }
+        Measurements {
+            t,
+            v: s.v,
+            omega: s.omega,
+            slip: slip_ratio(s.v, s.omega * r_e, self.tire.slip_v_min),
+            theta: s.theta,
+            currents: s.currents,
+        }
     }
 
     /// The derivative: writes `ds` and returns the outputs. Allocation-free and infallible.
-    #[inline]
+    /// Always inlined: where the outputs are unused (the inner RK4 stages) the compiler drops
+    /// their computation.
+    #[inline(always)]
     pub fn derivative(&self, s: &State, u: &Inputs, ds: &mut State) -> Outputs {
         let car = self.suspension.car();
         let (q, dq_dx) = self.road.sample(s.x);
         let road = RoadInput { z: q, vz: dq_dx * s.v };
+        let motor = match &self.motor {
+            Some(m) => m.derivative(s.theta, s.omega, &s.currents, &u.phase_switch, self.suspension.eps_y(&s.vertical), &mut ds.currents),
+            None => {
+                ds.currents = [0.0; N_PHASES];
+                MotorOutputs::default()
+            }
+        };
+        ds.energy_electrical = motor.power_electrical;
+        ds.energy_copper = motor.power_copper;
+        ds.energy_mechanical = motor.power_mechanical;
+        let f_ul_vehicle = match &self.motor {
+            Some(m) if m.longitudinal == LongitudinalUemf::Paper => motor.f_ul,
+            _ => 0.0,
+        };
         let mut dvert = [0.0; VERTICAL_LEN];
-        let vert = self.suspension.derivative(&s.vertical, road, u.stator_rotor_force, self.tire.load, self.f_z0, &mut dvert);
+        let vert = self.suspension.derivative(&s.vertical, road, motor.f_uv, self.tire.load, self.f_z0, &mut dvert);
         ds.vertical = dvert;
 
         let slip = slip_ratio(s.v, s.omega * car.r_e, self.tire.slip_v_min);
@@ -240,7 +318,7 @@ impl Corner {
         let f_roll = self.tire.rolling_resistance * f_z * (s.v / self.tire.rolling_v_eps).clamp(-1.0, 1.0);
         let f_air = 0.5 * self.aero.rho * self.aero.cd * self.aero.area * s.v * s.v.abs();
         let brake = s.brake_torque * (s.omega / self.tire.brake_omega_eps).clamp(-1.0, 1.0);
-        let wheel_torque = brake + u.motor_torque;
+        let wheel_torque = brake + motor.torque;
 
         ds.x = s.v;
         ds.theta = s.omega;
@@ -251,10 +329,10 @@ impl Corner {
             ds.v = 0.0;
             ds.omega = 0.0;
         } else {
-            accel = (f_x - f_roll - f_air - self.f_grade) / self.mass;
+            accel = (f_x - f_roll - f_air - self.f_grade + f_ul_vehicle) / self.mass;
             ds.v = accel;
             ds.omega = (wheel_torque - car.r_e * f_x) / car.j_wheel;
         }
-        Outputs { slip, mu, f_x, f_roll, f_air, brake_torque: brake, wheel_torque, accel, road_z: q, vertical: vert }
+        Outputs { slip, mu, f_x, f_roll, f_air, brake_torque: brake, wheel_torque, accel, road_z: q, vertical: vert, motor }
     }
 }

@@ -139,27 +139,36 @@ fn road_psd_slope_and_level() {
     assert!((level / class.geometric_mean() - 1.0).abs() < 0.15, "G_d(n0) {level} vs {}", class.geometric_mean());
 }
 
-/// The interpolated grid agrees with the exact harmonic sum, and lazy chunked generation does not
-/// depend on how far ahead the profile was generated.
+/// The Hermite-interpolated grid agrees with the exact harmonic sum in height and slope, and lazy
+/// chunked generation does not depend on how far ahead the profile was generated.
 #[test]
 fn road_grid_matches_exact_sum_and_is_chunk_independent() {
-    let mut a = iso_road(IsoClass::A, 2000, 0.005, 3);
-    a.ensure(60.0);
+    let mut a = iso_road(IsoClass::A, 2000, 0.025, 3);
+    a.ensure(260.0);
     let sigma = a.variance().sqrt();
     let r = Road::Iso(a.clone());
-    for i in 0..500 {
+    let mut slope_ms = 0.0;
+    let mut slope_err = 0.0f64;
+    for i in 0..2000 {
         let x = 0.1173 * i as f64;
-        let (q, _) = r.sample(x);
-        assert!((q - a.exact(x)).abs() < 2e-3 * sigma, "x = {x}: grid {q} vs exact {}", a.exact(x));
+        let (q, dq) = r.sample(x);
+        assert!((q - a.exact(x)).abs() < 1e-4 * sigma, "x = {x}: grid {q} vs exact {}", a.exact(x));
+        // Central difference of the exact sum (h = 0.1 mm: truncation ~1e-9 relative).
+        let h = 1e-4;
+        let exact_slope = (a.exact(x + h) - a.exact(x - h)) / (2.0 * h);
+        slope_ms += exact_slope * exact_slope;
+        slope_err = slope_err.max((dq - exact_slope).abs());
     }
-    let mut b = iso_road(IsoClass::A, 2000, 0.005, 3);
+    let slope_rms = (slope_ms / 2000.0).sqrt();
+    assert!(slope_err < 1e-2 * slope_rms, "slope error {slope_err:e} vs RMS slope {slope_rms:e}");
+    let mut b = iso_road(IsoClass::A, 2000, 0.025, 3);
     for step in 0..600 {
         b.ensure(0.1 * step as f64);
     }
     let n = b.heights().len().min(a.heights().len());
-    assert!(n > 10_000);
+    assert!(n > 2_000);
     assert_eq!(&a.heights()[..n], &b.heights()[..n], "bitwise identical");
-    let c = iso_road(IsoClass::A, 2000, 0.005, 4);
+    let c = iso_road(IsoClass::A, 2000, 0.025, 4);
     assert_ne!(a.exact(1.0), c.exact(1.0), "another seed gives another road");
 }
 
@@ -422,11 +431,12 @@ fn duration_linear_and_distance_quadratic_in_speed() {
     }
 }
 
-/// Speed never rises during braking, the load is never negative, slip stays in [0, 1].
+/// Speed never rises during braking, the load is never negative, slip stays in [0, 1], on the
+/// paper's roughest road (ISO-C) with the full motor model.
 #[test]
 fn braking_invariants_hold_at_every_sample() {
     let mut s = braking("dry_asphalt", 60.0);
-    s.road.profile = ProfileSpec::iso(IsoClass::D);
+    s.road.profile = ProfileSpec::iso(IsoClass::C);
     let mut rec = VecRecorder::default();
     s.build().unwrap().run(&mut rec).unwrap();
     let braking: Vec<&Sample> = rec.samples.iter().filter(|x| x.t >= 0.0).collect();
@@ -483,7 +493,8 @@ fn rougher_road_worse_ride_and_dvas_lowers_sma() {
 
 // ---------------------------------------------------------------- loop and numerics
 
-/// Halving the step changes the braking metrics by less than 0.1 %.
+/// Halving the step (10 → 5 µs, the chopper still sampling at 100 kHz) changes the braking
+/// metrics of the full coupled model by less than 0.1 %.
 #[test]
 fn metrics_converge_with_the_step() {
     let metric = |dt: f64| {
@@ -492,7 +503,7 @@ fn metrics_converge_with_the_step() {
         s.simulation.output_interval = 1e-3;
         run(&s).metrics
     };
-    let (a, b) = (metric(2e-5), metric(1e-5));
+    let (a, b) = (metric(1e-5), metric(5e-6));
     for (x, y) in [
         (a.braking_distance_m.unwrap(), b.braking_distance_m.unwrap()),
         (a.braking_duration_s.unwrap(), b.braking_duration_s.unwrap()),
@@ -510,6 +521,7 @@ fn divergence_is_detected_and_named() {
     s.suspension.traditional.k_sa = 1e10; // bearing mode ≈ 3 kHz: RK4 at 1 ms is unstable
     s.simulation.dt = 1e-3;
     s.brake.controller = BrakeControllerSpec::AbsPid(SlipPidParams { sample_period: 1e-3, ..Default::default() });
+    s.motor.enabled = false; // the chopper cannot sample at 100 kHz on a 1 ms step
     let err = s.build().unwrap().run(&mut NoRecorder).unwrap_err();
     match err {
         Error::Diverged { t, state, .. } => {
@@ -546,6 +558,9 @@ fn lift_off_is_reported() {
     s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 60.0, duration_s: Some(1.5), distance_m: None, lead_in_s: 0.0 };
     s.road.profile = ProfileSpec::Bump { height: 0.08, length: 0.4, start: 5.0 };
     s.brake.controller = BrakeControllerSpec::None;
+    // Vertical only: with the motor modelled this bump closes the 0.8 mm air gap of the
+    // traditional structure (`a_large_bump_closes_the_air_gap` in tests/motor.rs).
+    s.motor.enabled = false;
     let m = run(&s).metrics;
     assert_eq!(m.min_tire_load_n, 0.0);
     assert!(m.liftoff_duration_s > 0.005, "{}", m.liftoff_duration_s);
