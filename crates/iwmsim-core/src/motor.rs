@@ -296,7 +296,7 @@ impl FourierMagnetics {
     /// The aligned (`curve = 0`) or midway (`1`) flux curve (ψ, dψ/di, ∫ψ di) at `i` [A], odd in i.
     pub fn curve(&self, curve: usize, i: f64) -> (f64, f64, f64) {
         let [p, dp, w] = self.curves(&[i.abs(); N_PHASES])[curve];
-        (p[0].copysign(i), dp[0], w[0])
+        (if i < 0.0 { -p[0] } else { p[0] }, dp[0], w[0])
     }
 }
 
@@ -351,13 +351,15 @@ impl FluxTable {
         table
     }
 
-    /// Node value with the ghost rules: odd below i = 0, linear beyond i_max.
+    /// Node value with the ghost rules: quadratic extrapolation below i = 0 (exact for the
+    /// i and i² terms of a flux curve, so the first segment is as accurate as the others;
+    /// negative currents are handled by odd symmetry, not by this node), linear beyond i_max.
     #[inline]
     fn node(&self, r: usize, m: isize) -> f64 {
         let row = &self.flux[r];
         let n = row.len() as isize;
         if m < 0 {
-            -row[(-m) as usize]
+            3.0 * row[0] - 3.0 * row[1] + row[2]
         } else if m >= n {
             let last = row[(n - 1) as usize];
             last + (m - n + 1) as f64 * (last - row[(n - 2) as usize])
@@ -425,8 +427,11 @@ impl FluxTable {
         }
         pt.dpsi_dtheta *= sign;
         pt.torque *= sign;
-        pt.psi = pt.psi.copysign(i);
-        pt.dpsi_dtheta = pt.dpsi_dtheta.copysign(i);
+        // ψ and ∂ψ/∂θ are odd in i, the rest even.
+        if i < 0.0 {
+            pt.psi = -pt.psi;
+            pt.dpsi_dtheta = -pt.dpsi_dtheta;
+        }
         pt
     }
 }
@@ -458,8 +463,10 @@ impl Magnetics {
             Magnetics::Fourier(f) => {
                 let (s, c) = (ROTOR_POLES * theta_k).sin_cos();
                 let mut p = f.eval4(&[c; N_PHASES], &[s; N_PHASES], &[i.abs(); N_PHASES]).lane(0);
-                p.psi = p.psi.copysign(i);
-                p.dpsi_dtheta = p.dpsi_dtheta.copysign(i);
+                if i < 0.0 {
+                    p.psi = -p.psi;
+                    p.dpsi_dtheta = -p.dpsi_dtheta;
+                }
                 p
             }
             Magnetics::Table(t) => t.eval(theta_k, i),
