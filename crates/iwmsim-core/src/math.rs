@@ -7,13 +7,34 @@ use std::f64::consts::FRAC_PI_2;
 const PIO2_HI: f64 = 1.570_796_326_734_125_614_166_259_765_625;
 const PIO2_LO: f64 = 6.077_100_506_506_192_249_853_029_847_145_080_566_406_25e-11;
 
+/// max(a, b) for finite numbers: one `maxsd`, without the NaN handling of `f64::max` (a NaN
+/// state is caught by the loop's divergence check, not here).
+#[inline(always)]
+pub fn fmax(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// min(a, b) for finite numbers (see [`fmax`]).
+#[inline(always)]
+pub fn fmin(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// clamp(x, lo, hi) for finite numbers with lo ≤ hi (see [`fmax`]).
+#[inline(always)]
+pub fn fclamp(x: f64, lo: f64, hi: f64) -> f64 {
+    fmin(fmax(x, lo), hi)
+}
+
 /// (sin x, cos x), agreeing with the standard library to a few ulp for |x| < 1e6 (tested), in
 /// a fraction of its time: one Cody–Waite reduction to |r| ≤ π/4 and two Taylor polynomials to
 /// r¹⁷ and r¹⁶ (truncation below 1e-18). The rotor angle of a run stays far inside that range
 /// (1e6 rad is ≈ 2000 km of travel).
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    let k = (x * (1.0 / FRAC_PI_2)).round_ties_even();
+    // Round to nearest by the 1.5·2⁵² trick (one add and one subtract; exact for |x| < 2⁵⁰).
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let k = (x * (1.0 / FRAC_PI_2) + SHIFTER) - SHIFTER;
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let r2 = r * r;
     // sin r = r (1 − r²/3! + r⁴/5! − …), cos r = 1 − r²/2! + r⁴/4! − …
@@ -40,9 +61,62 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// e^x for x ≤ 0 (the Burckhardt friction curve's e^{−c₂λ}), agreeing with the standard library
+/// to a few ulp (tested) in a fraction of its time: x = k ln 2 + r with |r| ≤ ln 2 / 2, a Taylor
+/// polynomial to r¹³ (truncation below 2e-17), and 2^k put into the exponent bits. Below −708
+/// (where e^x is subnormal) it returns 0.
+#[inline]
+pub fn exp_neg(x: f64) -> f64 {
+    const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    if x < -708.0 {
+        return 0.0;
+    }
+    let k = (x * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    // 1/n! for n = 13 down to 0 (evaluated at compile time).
+    const C: [f64; 14] = [
+        1.0 / 6_227_020_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ];
+    let mut p = C[0];
+    for c in &C[1..] {
+        p = p * r + c;
+    }
+    let scale = f64::from_bits(((k as i64 + 1023) as u64) << 52);
+    p * scale
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Against the standard library over the range the friction curve uses and beyond.
+    #[test]
+    fn exp_neg_matches_std() {
+        let mut worst = 0.0f64;
+        for n in 0..400_000 {
+            let x = -(n as f64) * 1.7e-3 - (n % 11) as f64 * 1e-7;
+            let (a, b) = (exp_neg(x), x.exp());
+            worst = worst.max(((a - b) / b.max(1e-300)).abs());
+        }
+        assert!(worst < 4e-16, "worst relative error {worst:e}");
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert_eq!(exp_neg(-800.0), 0.0);
+    }
 
     /// Against the standard library over the range a run's rotor angle can take.
     #[test]

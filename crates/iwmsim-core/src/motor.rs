@@ -72,7 +72,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{Controller, Inputs, Measurements};
 use crate::error::{Error, Result, check_range};
-use crate::math::sin_cos;
+use crate::math::{fclamp, fmax, fmin, sin_cos};
 use crate::units::deg_to_rad;
 
 /// Number of phases.
@@ -244,7 +244,7 @@ impl FourierMagnetics {
     fn curves_n<const N: usize>(&self, i: &[f64; N_PHASES]) -> [[[f64; N_PHASES]; 3]; 2] {
         let mut ic = [0.0; N_PHASES];
         for k in 0..N_PHASES {
-            ic[k] = i[k].min(self.i_fit);
+            ic[k] = fmin(i[k], self.i_fit);
         }
         let mut out = [[[0.0; N_PHASES]; 3]; 2];
         for (curve, o) in out.iter_mut().enumerate() {
@@ -285,9 +285,9 @@ impl FourierMagnetics {
             let lu_i = self.l_u * i[k];
             let wu = 0.5 * self.l_u * i[k] * i[k];
             o.psi[k] = a * pa[k] + b * pm[k] + cc * lu_i;
+            o.coenergy[k] = a * wa[k] + b * wm[k] + cc * wu;
             o.dpsi_di[k] = a * dpa[k] + b * dpm[k] + cc * self.l_u;
             o.dpsi_dtheta[k] = da * pa[k] + db * pm[k] + dcc * lu_i;
-            o.coenergy[k] = a * wa[k] + b * wm[k] + cc * wu;
             o.torque[k] = da * wa[k] + db * wm[k] + dcc * wu;
         }
         o
@@ -860,7 +860,7 @@ pub fn phase_angles(theta: f64) -> [f64; N_PHASES] {
     if base < 0.0 {
         base += POLE_PITCH;
     }
-    let base = base.clamp(0.0, POLE_PITCH);
+    let base = fclamp(base, 0.0, POLE_PITCH);
     let mut a = [0.0; N_PHASES];
     for (k, ak) in a.iter_mut().enumerate() {
         let x = base - k as f64 * STROKE;
@@ -902,7 +902,7 @@ impl Srm {
     /// δ — pole overlap [rad] at electrical position `theta_k` ∈ [0, 60°).
     #[inline]
     pub fn overlap(&self, theta_k: f64) -> f64 {
-        (self.half_arc_sum - (theta_k - 0.5 * POLE_PITCH).abs()).clamp(0.0, self.min_arc)
+        fclamp(self.half_arc_sum - (theta_k - 0.5 * POLE_PITCH).abs(), 0.0, self.min_arc)
     }
 
     /// cos β_k and sin β_k.
@@ -939,6 +939,7 @@ impl Srm {
     /// `switches` the held converter states, `eps_y_dyn` the suspension's ε_y.
     #[inline(always)]
     pub fn derivative(&self, theta: f64, omega: f64, currents: &[f64; N_PHASES], switches: &[PhaseSwitch; N_PHASES], eps_y_dyn: f64, di: &mut [f64; N_PHASES]) -> MotorOutputs {
+
         let mut o = MotorOutputs::default();
         let (eps_x, eps_y) = self.eccentricities(eps_y_dyn);
         o.eps_x = eps_x;
@@ -950,7 +951,7 @@ impl Srm {
         let mut u = [0.0; N_PHASES];
         let mut on = [0.0; N_PHASES];
         for k in 0..N_PHASES {
-            i[k] = currents[k].max(0.0);
+            i[k] = fmax(currents[k], 0.0);
             u[k] = match switches[k] {
                 PhaseSwitch::On => self.dc_voltage,
                 PhaseSwitch::Freewheel => 0.0,
@@ -968,32 +969,35 @@ impl Srm {
         let s = [s1, -c1, -s1, c1];
         let angles = phase_angles(th);
         let p = self.magnetics.eval4(&angles, &c, &s, &i);
-        let lg = self.air_gap;
-        let lg2 = lg * lg;
+        let lg2 = self.air_gap * self.air_gap;
         // Floor the gap products so the force stays finite; the loop reports a closed gap.
         let floor = 1e-6 * lg2;
+        // Branch-free passes over the four lanes (they vectorise).
+        let mut uk = [0.0; N_PHASES];
+        let mut g = [0.0; N_PHASES];
+        let mut fy = [0.0; N_PHASES];
+        let mut fx = [0.0; N_PHASES];
         for k in 0..N_PHASES {
-            let uk = u[k] * on[k];
-            di[k] = on[k] * (uk - self.resistance * i[k] - omega * p.dpsi_dtheta[k]) / p.dpsi_di[k];
-            o.phase_torque[k] = p.torque[k];
-            o.phase_voltage[k] = uk;
-            o.phase_flux[k] = p.psi[k];
+            uk[k] = u[k] * on[k];
+            di[k] = on[k] * (uk[k] - self.resistance * i[k] - omega * p.dpsi_dtheta[k]) / p.dpsi_di[k];
+            // Eq. (14)–(16) with |T_k| (E11): 1/(l_g + e) − 1/(l_g − e) = −2e/(l_g² − e²).
+            g[k] = self.uemf_scale * p.torque[k].abs() * self.overlap(angles[k]);
+            let ey = eps_y * self.cos_beta[k];
+            let ex = eps_x * self.sin_beta[k];
+            fy[k] = -2.0 * g[k] * ey * self.cos_beta[k] / fmax(lg2 - ey * ey, floor);
+            fx[k] = 2.0 * g[k] * ex * self.sin_beta[k] / fmax(lg2 - ex * ex, floor);
+        }
+        for k in 0..N_PHASES {
             o.torque += p.torque[k];
-            o.power_electrical += uk * i[k];
+            o.power_electrical += uk[k] * i[k];
             o.power_copper += self.resistance * i[k] * i[k];
             o.magnetic_energy += p.psi[k] * i[k] - p.coenergy[k];
-            // Eq. (14)–(16) with |T_k| (E11): 1/(l_g + e) − 1/(l_g − e) = −2e/(l_g² − e²).
-            let g = self.uemf_scale * p.torque[k].abs() * self.overlap(angles[k]);
-            let (cb, sb) = (self.cos_beta[k], self.sin_beta[k]);
-            let ey = eps_y * cb;
-            let ex = eps_x * sb;
-            if eps_y != 0.0 {
-                o.f_uv -= g * 2.0 * ey * cb / (lg2 - ey * ey).max(floor);
-            }
-            if eps_x != 0.0 {
-                o.f_ul += g * 2.0 * ex * sb / (lg2 - ex * ex).max(floor);
-            }
+            o.f_uv += fy[k];
+            o.f_ul += fx[k];
         }
+        o.phase_torque = p.torque;
+        o.phase_voltage = uk;
+        o.phase_flux = p.psi;
         o.power_mechanical = o.torque * omega;
         o
     }

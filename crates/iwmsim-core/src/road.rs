@@ -449,7 +449,7 @@ impl IsoRoad {
 
     #[inline]
     fn sample(&self, x: f64) -> (f64, f64) {
-        let u = x.max(0.0) / self.grid_step;
+        let u = crate::math::fmax(x, 0.0) / self.grid_step;
         let i = u as usize;
         let n = self.heights.len();
         if i + 1 >= n {

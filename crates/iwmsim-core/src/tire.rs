@@ -35,6 +35,7 @@
 //! | λ | `slip` | – |
 //! | v_min | `tire.slip_v_min` | m/s |
 
+use crate::math::{exp_neg, fclamp, fmax, fmin};
 use serde::{Deserialize, Serialize};
 
 /// Burckhardt friction coefficients, paper Eq. (5).
@@ -53,9 +54,9 @@ impl Burckhardt {
     /// μ(λ) for braking slip λ ∈ [0, 1]; odd extension for λ < 0; |λ| clamped to 1.
     #[inline]
     pub fn mu(&self, slip: f64) -> f64 {
-        let a = slip.abs().min(1.0);
-        let m = self.c1 * (1.0 - (-self.c2 * a).exp()) - self.c3 * a;
-        m.copysign(slip)
+        let a = fmin(slip.abs(), 1.0);
+        let m = self.c1 * (1.0 - exp_neg(-self.c2 * a)) - self.c3 * a;
+        if slip < 0.0 { -m } else { m }
     }
 
     /// dμ/dλ at braking slip λ ≥ 0.
@@ -163,8 +164,8 @@ pub fn surface_preset(name: &str) -> Option<&'static SurfacePreset> {
 #[inline]
 pub fn slip_ratio(v: f64, omega_r: f64, v_min: f64) -> f64 {
     let diff = v - omega_r;
-    let den = if omega_r <= v { v.max(v_min) } else { omega_r.max(v_min) };
-    (diff / den).clamp(-1.0, 1.0)
+    let den = if omega_r <= v { fmax(v, v_min) } else { fmax(omega_r, v_min) };
+    fclamp(diff / den, -1.0, 1.0)
 }
 
 /// How the normal load used by the friction force is computed (MODEL-NOTES E7).
@@ -187,7 +188,7 @@ pub fn tire_forces(load: TireLoad, f_z0: f64, k_t: f64, c_t: f64, compression: f
     match load {
         TireLoad::Static => (f_z0, linear),
         TireLoad::Dynamic => {
-            let f_z = (f_z0 + linear).max(0.0);
+            let f_z = fmax(f_z0 + linear, 0.0);
             (f_z, f_z - f_z0)
         }
     }

@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{Actuator, Inputs, Measurements};
 use crate::error::{Result, check_range};
+use crate::math::fclamp;
 use crate::motor::{LongitudinalUemf, MotorOutputs, N_PHASES, Srm};
 use crate::road::Road;
 use crate::suspension::{RoadInput, Suspension, VERTICAL_LEN, VerticalOutputs};
@@ -290,6 +291,7 @@ impl Corner {
     /// their computation.
     #[inline(always)]
     pub fn derivative(&self, s: &State, u: &Inputs, ds: &mut State) -> Outputs {
+
         let car = self.suspension.car();
         let (q, dq_dx) = self.road.sample(s.x);
         let road = RoadInput { z: q, vz: dq_dx * s.v };
@@ -315,9 +317,9 @@ impl Corner {
         let mu = self.friction.mu(slip);
         let f_z = vert.f_z;
         let f_x = -mu * f_z;
-        let f_roll = self.tire.rolling_resistance * f_z * (s.v / self.tire.rolling_v_eps).clamp(-1.0, 1.0);
+        let f_roll = self.tire.rolling_resistance * f_z * fclamp(s.v / self.tire.rolling_v_eps, -1.0, 1.0);
         let f_air = 0.5 * self.aero.rho * self.aero.cd * self.aero.area * s.v * s.v.abs();
-        let brake = s.brake_torque * (s.omega / self.tire.brake_omega_eps).clamp(-1.0, 1.0);
+        let brake = s.brake_torque * fclamp(s.omega / self.tire.brake_omega_eps, -1.0, 1.0);
         let wheel_torque = brake + motor.torque;
 
         ds.x = s.v;
