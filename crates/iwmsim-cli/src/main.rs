@@ -4,6 +4,8 @@
 
 mod input;
 mod output;
+mod plot;
+mod srm_map;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -53,6 +55,27 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         sets: Vec<String>,
     },
+    /// The SRM's static characteristics (paper Fig. 3) and θ_on/θ_off braking map (Fig. 5) for
+    /// the motor of a scenario (the default if none is given), as CSV and SVG/PNG plots.
+    SrmMap {
+        /// Scenario file (TOML) whose `[motor]` section is mapped.
+        scenario: Option<PathBuf>,
+        /// Override a field (repeatable), e.g. --set motor.control.current_limit=20.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+        /// Output folder.
+        #[arg(long, default_value = "out/srm-map")]
+        out: PathBuf,
+        /// Vehicle speed of the Fig. 5 map [km/h]; the paper's trends show at low speed.
+        #[arg(long, default_value_t = 10.0)]
+        speed_kmh: f64,
+        /// RK4 step of the Fig. 5 runs [s].
+        #[arg(long, default_value_t = 1e-5)]
+        dt: f64,
+        /// Print nothing on success.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// List the named presets: surfaces, road classes, structures, scenarios.
     Presets,
     /// List every scenario parameter with its unit, default and source.
@@ -81,6 +104,7 @@ fn dispatch(command: Command) -> Result<()> {
             run(source, &sets, out, !no_timeseries, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
+        Command::SrmMap { scenario, sets, out, speed_kmh, dt, quiet } => srm_map_cmd(scenario.as_deref(), &sets, &out, speed_kmh, dt, quiet),
         Command::Presets => {
             presets();
             Ok(())
@@ -113,7 +137,7 @@ fn run(source: Source<'_>, sets: &[String], out: Option<PathBuf>, timeseries: bo
         "status": "ok",
         "stop_reason": outcome.stop.as_str(),
         "metrics": outcome.metrics,
-        "model": model_facts(&sim.corner.suspension, sim.corner.mass(), sim.corner.static_load(), &resolved),
+        "model": model_facts(&sim, &resolved),
         "run": { "steps": outcome.steps, "dt_s": resolved.simulation.dt, "wall_time_s": wall },
         "scenario": resolved,
     });
@@ -134,15 +158,21 @@ fn run(source: Source<'_>, sets: &[String], out: Option<PathBuf>, timeseries: bo
     Ok(())
 }
 
-fn model_facts(s: &Suspension, mass: f64, f_z0: f64, sc: &Scenario) -> serde_json::Value {
+fn model_facts(sim: &iwmsim_core::Simulation, sc: &Scenario) -> serde_json::Value {
     let friction = sc.road.friction.expect("resolved");
+    let s = &sim.corner.suspension;
     serde_json::json!({
         "structure": s.structure(),
-        "total_mass_kg": mass,
-        "static_tire_load_n": f_z0,
+        "total_mass_kg": sim.corner.mass(),
+        "static_tire_load_n": sim.corner.static_load(),
         "natural_frequencies_hz": s.natural_frequencies(),
         "surface_peak_slip": friction.peak_slip(),
         "surface_peak_mu": friction.peak_mu(),
+        "motor": sc.motor.enabled,
+        "eccentricity_case": if sc.motor.enabled { Some(sc.motor.eccentricity.case()) } else { None },
+        "longitudinal_uemf_mode": if sc.motor.enabled { Some(sc.motor.longitudinal_uemf) } else { None },
+        "uemf_stability_ratio": sim.uemf_stability_ratio,
+        "lead_in_dt_s": sc.simulation.lead_in_dt,
     })
 }
 
@@ -160,14 +190,71 @@ fn print_summary(sc: &Scenario, o: &iwmsim_core::Outcome, wall: f64, out: &Path)
     println!("vs ideal        {} x v0^2/(2 mu_p g)", opt(m.braking_distance_ratio, 1.0, 4));
     println!("slip            peak {:.3}, ABS mean {}, target {}", m.peak_slip, opt(m.abs_mean_slip, 1.0, 3), opt(m.target_slip, 1.0, 3));
     println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", m.sma_rms_m_s2, m.rs_rms_m * 1e3, m.td_rms_m * 1e3);
+    if sc.motor.enabled {
+        println!(
+            "motor           mean torque {:.1} N*m, peak current {:.1} A, braking energy {:.0} J, recovered {:.0} J",
+            m.motor_torque_mean_n_m, m.peak_phase_current_a, m.motor_braking_energy_j, m.recovered_energy_j
+        );
+        println!(
+            "UEMF            vertical RMS {:.1} N (peak {:.0}), longitudinal mean {:.1} N (peak {:.0}), eccentricity {}, F_ul path {:?}",
+            m.uemf_vertical_rms_n,
+            m.uemf_vertical_peak_n,
+            m.uemf_longitudinal_mean_n,
+            m.uemf_longitudinal_peak_n,
+            sc.motor.eccentricity.case(),
+            sc.motor.longitudinal_uemf
+        );
+    }
     println!("run             {} steps in {:.3} s -> {}", o.steps, wall, out.display());
 }
 
 fn check(path: &Path, sets: &[String]) -> Result<()> {
     let scenario = input::load(Source::File(path), sets)?;
     let resolved = scenario.resolve().context("invalid scenario")?;
-    resolved.build().context("invalid scenario")?;
+    let sim = resolved.build().context("invalid scenario")?;
     println!("{}: ok ({:?}, {}, {:.1} km/h)", path.display(), resolved.suspension.structure, resolved.road.surface, resolved.manoeuvre.speed_kmh());
+    if let Some(r) = sim.uemf_stability_ratio {
+        println!(
+            "motor: SRM on, eccentricity {}, F_ul path {:?}; static UEMF stiffness {:.2} x the bearing's (stable below 1)",
+            resolved.motor.eccentricity.case(),
+            resolved.motor.longitudinal_uemf,
+            r
+        );
+    }
+    Ok(())
+}
+
+fn srm_map_cmd(scenario: Option<&Path>, sets: &[String], out: &Path, speed_kmh: f64, dt: f64, quiet: bool) -> Result<()> {
+    let source = scenario.map_or(Source::Default, Source::File);
+    let resolved = input::load(source, sets)?.resolve().context("invalid scenario")?;
+    if !(speed_kmh.is_finite() && (1.0..=300.0).contains(&speed_kmh)) {
+        anyhow::bail!("invalid --speed-kmh {speed_kmh}: expected a speed in [1, 300] km/h");
+    }
+    if !(dt.is_finite() && (1e-7..=1e-4).contains(&dt)) {
+        anyhow::bail!("invalid --dt {dt}: expected a step in [1e-7, 1e-4] s");
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create the output folder {}", out.display()))?;
+    let started = Instant::now();
+    let magnetics = iwmsim_core::Magnetics::new(&resolved.motor.srm.magnetics);
+    let mut files = srm_map::write_fig3(&magnetics, out, "")?;
+    let settings = srm_map::MapSettings { speed_kmh, r_e: resolved.quarter_car.r_e, dt, warmup: 2, measure: 4 };
+    let (ons, offs) = srm_map::fig5_grid();
+    let cells = srm_map::fig5_map(&resolved.motor, settings, &ons, &offs);
+    files.extend(srm_map::write_fig5(&cells, settings, out, "")?);
+    let strongest = cells.iter().min_by(|a, b| a.stats.mean.total_cmp(&b.stats.mean)).expect("non-empty grid");
+    let smoothest = cells.iter().min_by(|a, b| a.stats.std.total_cmp(&b.stats.std)).expect("non-empty grid");
+    if !quiet {
+        println!("srm-map         Fig. 3 and Fig. 5 at {speed_kmh} km/h ({} cells) in {:.2} s -> {}", cells.len(), started.elapsed().as_secs_f64(), out.display());
+        println!(
+            "strongest       theta_on {} deg, theta_off {} deg: T_b-mean {:.2} N*m, T_b-std {:.2} N*m",
+            strongest.theta_on_deg, strongest.theta_off_deg, strongest.stats.mean, strongest.stats.std
+        );
+        println!(
+            "smoothest       theta_on {} deg, theta_off {} deg: T_b-mean {:.2} N*m, T_b-std {:.2} N*m",
+            smoothest.theta_on_deg, smoothest.theta_off_deg, smoothest.stats.mean, smoothest.stats.std
+        );
+        println!("files           {}", files.join(", "));
+    }
     Ok(())
 }
 

@@ -201,3 +201,103 @@ fn a_failed_run_keeps_the_previous_results() {
     assert_eq!(std::fs::read(tmp.path().join("res/summary.json")).unwrap(), before, "old summary intact");
     assert_eq!(files_in(&tmp.path().join("res")), ["summary.json", "timeseries.csv"], "no partial files");
 }
+
+/// Reads a CSV written by iwmsim: header with units, then rows of numbers.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("{}: `{v}` is not a number", path.display()))).collect())
+        .collect();
+    for r in &rows {
+        assert_eq!(r.len(), header.len(), "{}: ragged row", path.display());
+    }
+    (header, rows)
+}
+
+/// A figure file is a real, non-empty image: an SVG document, or a PNG that decodes.
+fn assert_figure(path: &Path) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg") => {
+            let text = String::from_utf8(bytes).unwrap();
+            assert!(text.contains("<svg") && text.trim_end().ends_with("</svg>") && text.contains("<polyline"), "{}", path.display());
+        }
+        Some("png") => {
+            let img = image::load_from_memory(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert_eq!((img.width(), img.height()), (900, 560));
+            let rgb = img.to_rgb8();
+            let dark = rgb.pixels().filter(|p| p.0.iter().all(|&c| c < 100)).count();
+            assert!(dark > 2000, "{}: text and axes drawn ({dark} dark pixels)", path.display());
+        }
+        other => panic!("unexpected figure type {other:?}"),
+    }
+}
+
+#[test]
+fn srm_map_writes_fig3_and_fig5_tables_and_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["srm-map", "--out", "map", "--speed-kmh", "10"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("strongest       theta_on 28 deg, theta_off 60 deg"), "the paper's 28°/60° choice at 10 km/h: {stdout}");
+    let dir = tmp.path().join("map");
+    let files = files_in(&dir);
+    for stem in ["fig3a_flux_linkage", "fig3b_inductance", "fig3c_static_torque", "fig5a_mean_braking_torque", "fig5b_braking_torque_std"] {
+        for ext in ["svg", "png"] {
+            let f = format!("{stem}.{ext}");
+            assert!(files.contains(&f), "{f} in {files:?}");
+            assert_figure(&dir.join(f));
+        }
+    }
+    assert!(files.iter().all(|f| !f.contains(".tmp")), "{files:?}");
+    // Fig. 3a: ψ(0 A) = 0, unaligned linear at L_u = 5 mH, aligned 0.478 Wb at 23 A.
+    let (h, rows) = read_csv(&dir.join("fig3a_flux_linkage.csv"));
+    assert_eq!(h, ["i [A]", "psi_unaligned [Wb]", "psi_midway [Wb]", "psi_aligned [Wb]"]);
+    let at23 = rows.iter().find(|r| r[0] == 23.0).unwrap();
+    assert!((at23[1] - 0.115).abs() < 1e-9 && (at23[3] - 0.478).abs() < 0.005, "{at23:?}");
+    // Fig. 3c: torque positive before aligned, negative after.
+    let (_, rows) = read_csv(&dir.join("fig3c_static_torque.csv"));
+    assert!(rows.iter().filter(|r| r[0] > 1.0 && r[0] < 29.0).all(|r| r[1..].iter().all(|t| *t > 0.0)));
+    assert!(rows.iter().filter(|r| r[0] > 31.0 && r[0] < 59.0).all(|r| r[1..].iter().all(|t| *t < 0.0)));
+    // Fig. 5: the whole 13 × 9 grid, every cell braking.
+    let (h, rows) = read_csv(&dir.join("fig5_theta_on_off_map.csv"));
+    assert_eq!(h[2], "T_b_mean [N*m]");
+    assert_eq!(rows.len(), 13 * 9);
+    assert!(rows.iter().all(|r| r[2] < 0.0 && r[3] > 0.0));
+}
+
+#[test]
+fn run_summary_reports_the_motor() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["run", "--out", "r", "--set", "motor.eccentricity.static_x=0.4"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("UEMF") && stdout.contains("recovered"), "{stdout}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/summary.json")).unwrap()).unwrap();
+    let m = &summary["metrics"];
+    for key in ["uemf_vertical_rms_n", "uemf_longitudinal_mean_n", "uemf_longitudinal_peak_n", "motor_braking_energy_j", "recovered_energy_j", "copper_loss_j"] {
+        assert!(m[key].as_f64().is_some_and(|v| v > 0.0), "{key}: {}", m[key]);
+    }
+    assert_eq!(summary["model"]["eccentricity_case"], "mixed");
+    assert_eq!(summary["model"]["longitudinal_uemf_mode"], "paper");
+    assert!(summary["model"]["uemf_stability_ratio"].as_f64().is_some_and(|r| r > 0.0 && r < 1.0));
+    // The time series carries the phase currents and voltages, F_uv and F_ul.
+    let (h, rows) = read_csv(&tmp.path().join("r/timeseries.csv"));
+    for col in ["i_1 [A]", "u_4 [V]", "f_uv [N]", "f_ul [N]", "motor_torque [N*m]", "p_electrical [W]"] {
+        assert!(h.iter().any(|c| c == col), "{col}");
+    }
+    let i1 = h.iter().position(|c| c == "i_1 [A]").unwrap();
+    assert!(rows.iter().map(|r| r[i1]).fold(0.0, f64::max) > 22.0, "phase 1 reaches the chopping band");
+}
+
+#[test]
+fn an_unstable_motor_is_refused_unless_allowed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sets = ["--set", "motor.srm.uemf_scale=1.3", "--set", "motor.control.current_limit=30"];
+    let o = iwmsim(&[&["run", "--out", "u"][..], &sets[..]].concat(), tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("motor.allow_unstable") && stderr(&o).contains("suspension.traditional.k_sa"), "{}", stderr(&o));
+    assert!(!tmp.path().join("u").exists());
+}

@@ -12,8 +12,7 @@ const SPEEDS_KMH: [f64; 4] = [20.0, 40.0, 60.0, 80.0];
 const TARGET: f64 = 0.24;
 
 fn distance(k_u: f64, speed_kmh: f64, eps_x: f64) -> f64 {
-    let mut s = Scenario::default();
-    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh, lead_in_s: 2.0 };
+    let mut s = Scenario { manoeuvre: Manoeuvre::EmergencyBraking { speed_kmh, lead_in_s: 2.0 }, ..Default::default() };
     s.motor.srm.uemf_scale = k_u;
     s.motor.eccentricity.static_x = eps_x;
     s.motor.allow_unstable = true;

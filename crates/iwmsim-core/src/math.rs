@@ -67,8 +67,9 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// (where e^x is subnormal) it returns 0.
 #[inline]
 pub fn exp_neg(x: f64) -> f64 {
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    // ln 2 split (fdlibm): the high part's low 32 bits are zero, so k·LN2_HI is exact.
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     const SHIFTER: f64 = 6_755_399_441_055_744.0;
     if x < -708.0 {
         return 0.0;

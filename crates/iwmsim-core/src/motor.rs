@@ -438,6 +438,7 @@ impl FluxTable {
 
 /// The built magnetics of one phase.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // the hot loop reads the Fourier data in place, no pointer chase
 pub enum Magnetics {
     /// Paper Eq. (9).
     Fourier(FourierMagnetics),
@@ -540,7 +541,7 @@ impl MagneticsSpec {
             for k in 1..=60 {
                 let i = i_max * 1.5 * k as f64 / 60.0;
                 let p = m.eval(th, i);
-                if !(p.dpsi_di > 0.0) || !(p.psi > 0.0) {
+                if p.dpsi_di.is_nan() || p.psi.is_nan() || p.dpsi_di <= 0.0 || p.psi <= 0.0 {
                     return Err(invalid(
                         prefix,
                         format!("ψ = {:.4e} Wb, ∂ψ/∂i = {:.4e} H at θ = {:.1}°, i = {i:.2} A", p.psi, p.dpsi_di, a as f64 * 0.5),
@@ -926,10 +927,9 @@ impl Srm {
         let lg = self.air_gap;
         let mut f_uv = 0.0;
         let mut f_ul = 0.0;
-        for k in 0..N_PHASES {
-            let (cb, sb) = (self.cos_beta[k], self.sin_beta[k]);
-            f_uv += (-g[k] / (lg - eps_y * cb) + g[k] / (lg + eps_y * cb)) * cb;
-            f_ul += (g[k] / (lg - eps_x * sb) - g[k] / (lg + eps_x * sb)) * sb;
+        for ((gk, cb), sb) in g.iter().zip(self.cos_beta).zip(self.sin_beta) {
+            f_uv += (-gk / (lg - eps_y * cb) + gk / (lg + eps_y * cb)) * cb;
+            f_ul += (gk / (lg - eps_x * sb) - gk / (lg + eps_x * sb)) * sb;
         }
         (f_uv, f_ul)
     }

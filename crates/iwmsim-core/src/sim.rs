@@ -247,7 +247,7 @@ impl Simulation {
                 ok &= x[i].abs() <= limits[i];
             }
             if !ok {
-                let i = (0..STATE_LEN).find(|&i| !(x[i].abs() <= limits[i])).expect("a state failed the check");
+                let i = (0..STATE_LEN).find(|&i| x[i].is_nan() || x[i].abs() > limits[i]).expect("a state failed the check");
                 let state = if i < HEAD_LEN { State::HEAD_NAMES[i] } else { names[i - HEAD_LEN] };
                 return Err(Error::Diverged { t: t_new, state, value: x[i], limit: limits[i] });
             }

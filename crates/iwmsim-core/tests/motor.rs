@@ -328,11 +328,9 @@ fn linearised_uemf_stiffness_is_the_force_slope() {
         let m = srm(Eccentricity::default());
         let k = m.uemf_stiffness(theta, &cur);
         let e = 1e-8;
-        let mut d = [0.0; 4];
-        let f = |eps: f64| m.derivative(theta, 0.0, &cur, &sw, eps, &mut d.clone()).f_uv;
+        let f = |eps: f64| m.derivative(theta, 0.0, &cur, &sw, eps, &mut [0.0; 4]).f_uv;
         let slope = (f(e) - f(-e)) / (2.0 * e);
         assert!((slope + k).abs() < 1e-6 * k.max(1.0), "{a}°: slope {slope} vs −{k}");
-        d[0] = 0.0;
     }
 }
 

@@ -1,0 +1,157 @@
+//! `iwmsim srm-map`: the SRM's static characteristics (paper Fig. 3) and its θ_on/θ_off braking
+//! map (Fig. 5), as CSV tables and SVG/PNG plots.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Result;
+use iwmsim_core::{ChoppingParams, Magnetics, MotorConfig, Srm, TorqueStats, constant_speed_torque, kmh_to_ms};
+use rayon::prelude::*;
+
+use crate::output::write_atomic;
+use crate::plot::{Chart, Legend, Series, render};
+
+/// Currents of the inductance and torque families [A].
+pub const FAMILY_CURRENTS: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 23.0, 25.0];
+
+/// The θ_on / θ_off grid of paper Fig. 5 [deg].
+pub fn fig5_grid() -> (Vec<f64>, Vec<f64>) {
+    ((22..=34).map(f64::from).collect(), (52..=60).map(f64::from).collect())
+}
+
+/// Settings of a Fig. 5 map.
+#[derive(Debug, Clone, Copy)]
+pub struct MapSettings {
+    /// Vehicle speed [km/h] (the rotor turns at v / R_e).
+    pub speed_kmh: f64,
+    /// R_e [m].
+    pub r_e: f64,
+    /// RK4 step [s].
+    pub dt: f64,
+    /// Electrical periods before and during the measurement.
+    pub warmup: u32,
+    pub measure: u32,
+}
+
+/// One cell of the map.
+#[derive(Debug, Clone, Copy)]
+pub struct MapCell {
+    pub theta_on_deg: f64,
+    pub theta_off_deg: f64,
+    pub stats: TorqueStats,
+}
+
+/// Runs the Fig. 5 grid in parallel (each cell is independent; the result does not depend on
+/// the number of threads).
+pub fn fig5_map(motor: &MotorConfig, settings: MapSettings, ons: &[f64], offs: &[f64]) -> Vec<MapCell> {
+    let srm = Srm::new(&motor.srm, Default::default(), motor.longitudinal_uemf);
+    let omega = kmh_to_ms(settings.speed_kmh) / settings.r_e;
+    let cells: Vec<(f64, f64)> = ons.iter().flat_map(|&on| offs.iter().map(move |&off| (on, off))).collect();
+    cells
+        .par_iter()
+        .map(|&(on, off)| {
+            let c = ChoppingParams { theta_on_deg: on, theta_off_deg: off, ..motor.control };
+            MapCell { theta_on_deg: on, theta_off_deg: off, stats: constant_speed_torque(&srm, &c, omega, settings.dt, settings.warmup, settings.measure) }
+        })
+        .collect()
+}
+
+/// Writes Fig. 3 (a–c) into `dir` as CSV + SVG + PNG; returns the file names written.
+pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>> {
+    let mut files = Vec::new();
+    let deg = |x: f64| x.to_radians();
+    // (a) flux linkage against current at unaligned (0°), midway (15°) and aligned (30°).
+    let currents: Vec<f64> = (0..=120).map(|k| 0.25 * k as f64).collect();
+    let positions = [("unaligned 0 deg", 0.0), ("midway 15 deg", 15.0), ("aligned 30 deg", 30.0)];
+    let mut csv = String::from("i [A],psi_unaligned [Wb],psi_midway [Wb],psi_aligned [Wb]\n");
+    for &i in &currents {
+        let _ = writeln!(csv, "{i},{},{},{}", m.eval(0.0, i).psi, m.eval(deg(15.0), i).psi, m.eval(deg(30.0), i).psi);
+    }
+    let stem_a = format!("{prefix}fig3a_flux_linkage");
+    files.push(csv_file(dir, &stem_a, &csv)?);
+    let series = positions.iter().map(|&(name, a)| Series::new(name, currents.iter().map(|&i| (i, m.eval(deg(a), i).psi)).collect())).collect();
+    let chart = Chart::new("Fig. 3a  Flux linkage vs current", "phase current i [A]", "flux linkage psi [Wb]", series).legend(Legend::LowerRight);
+    files.extend(render(&chart, &dir.join(&stem_a))?);
+
+    // (b) inductance ψ/i and (c) static torque against rotor angle, one line per current.
+    let angles: Vec<f64> = (0..=240).map(|k| 0.25 * k as f64).collect();
+    let mut csv_b = String::from("theta [deg]");
+    let mut csv_c = String::from("theta [deg]");
+    for i in FAMILY_CURRENTS {
+        let _ = write!(csv_b, ",L_{i}A [H]");
+        let _ = write!(csv_c, ",T_{i}A [N*m]");
+    }
+    csv_b.push('\n');
+    csv_c.push('\n');
+    for &a in &angles {
+        let th = deg(a).min(iwmsim_core::POLE_PITCH * (1.0 - 1e-12));
+        let _ = write!(csv_b, "{a}");
+        let _ = write!(csv_c, "{a}");
+        for i in FAMILY_CURRENTS {
+            let p = m.eval(th, i);
+            let _ = write!(csv_b, ",{}", p.psi / i);
+            let _ = write!(csv_c, ",{}", p.torque);
+        }
+        csv_b.push('\n');
+        csv_c.push('\n');
+    }
+    let stem_b = format!("{prefix}fig3b_inductance");
+    let stem_c = format!("{prefix}fig3c_static_torque");
+    files.push(csv_file(dir, &stem_b, &csv_b)?);
+    files.push(csv_file(dir, &stem_c, &csv_c)?);
+    let fam = |f: &dyn Fn(f64, f64) -> f64| -> Vec<Series> {
+        FAMILY_CURRENTS
+            .iter()
+            .map(|&i| Series::new(format!("{i} A"), angles.iter().map(|&a| (a, f(deg(a).min(iwmsim_core::POLE_PITCH * (1.0 - 1e-12)), i))).collect()))
+            .collect()
+    };
+    let chart_b = Chart::new(
+        "Fig. 3b  Phase inductance psi/i vs rotor angle (0 deg unaligned, 30 deg aligned)",
+        "rotor angle theta_k [deg]",
+        "inductance psi/i [mH]",
+        fam(&|th, i| 1e3 * m.eval(th, i).psi / i),
+    );
+    files.extend(render(&chart_b, &dir.join(&stem_b))?);
+    let chart_c = Chart::new("Fig. 3c  Static phase torque vs rotor angle", "rotor angle theta_k [deg]", "phase torque T_k [N*m]", fam(&|th, i| m.eval(th, i).torque));
+    files.extend(render(&chart_c, &dir.join(&stem_c))?);
+    Ok(files)
+}
+
+fn csv_file(dir: &Path, stem: &str, text: &str) -> Result<String> {
+    let name = format!("{stem}.csv");
+    write_atomic(&dir.join(&name), text.as_bytes())?;
+    Ok(name)
+}
+
+/// Writes Fig. 5 (a: mean braking torque, b: its standard deviation) into `dir`; returns the
+/// file names written. The CSV holds the whole grid; the plots a line every 2° of θ_off.
+pub fn write_fig5(cells: &[MapCell], settings: MapSettings, dir: &Path, prefix: &str) -> Result<Vec<String>> {
+    let mut csv = String::from("theta_on [deg],theta_off [deg],T_b_mean [N*m],T_b_std [N*m],peak_current [A]\n");
+    for c in cells {
+        let _ = writeln!(csv, "{},{},{},{},{}", c.theta_on_deg, c.theta_off_deg, c.stats.mean, c.stats.std, c.stats.peak_current);
+    }
+    let stem = format!("{prefix}fig5_theta_on_off_map");
+    let mut files = vec![csv_file(dir, &stem, &csv)?];
+    let mut offs: Vec<f64> = cells.iter().map(|c| c.theta_off_deg).collect();
+    offs.sort_by(f64::total_cmp);
+    offs.dedup();
+    let last = offs.last().copied().unwrap_or_default();
+    offs.retain(|o| ((last - o) / 2.0).fract() == 0.0);
+    let lines = |f: &dyn Fn(&TorqueStats) -> f64| -> Vec<Series> {
+        offs.iter()
+            .map(|&off| {
+                let pts = cells.iter().filter(|c| c.theta_off_deg == off).map(|c| (c.theta_on_deg, f(&c.stats))).collect();
+                Series::new(format!("theta_off {off} deg"), pts)
+            })
+            .collect()
+    };
+    let a = format!("{prefix}fig5a_mean_braking_torque");
+    let b = format!("{prefix}fig5b_braking_torque_std");
+    let at = format!("at {} km/h, current chopping at the scenario's limit", settings.speed_kmh);
+    let chart_a = Chart::new(format!("Fig. 5a  Mean braking torque T_b-mean {at}"), "turn-on angle theta_on [deg]", "T_b-mean [N*m] (negative brakes)", lines(&|s| s.mean))
+        .legend(Legend::LowerRight);
+    files.extend(render(&chart_a, &dir.join(&a))?);
+    let chart_b = Chart::new(format!("Fig. 5b  Braking torque ripple T_b-std {at}"), "turn-on angle theta_on [deg]", "T_b-std [N*m]", lines(&|s| s.std));
+    files.extend(render(&chart_b, &dir.join(&b))?);
+    Ok(files)
+}
