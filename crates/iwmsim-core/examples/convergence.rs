@@ -1,40 +1,59 @@
-//! Time-step convergence study behind `simulation.dt` (docs/MODEL.md): the default scenario at
-//! 80 km/h (ISO-A, dry asphalt, both structures) for dt = 100, 50, 25, 10 and 5 µs; each metric's
-//! change against the 5 µs reference.
+//! Time-step convergence study behind `simulation.dt` and `simulation.lead_in_dt`
+//! (docs/MODEL.md §8): the default scenario at 80 km/h (ISO-A, dry asphalt, full SRM model,
+//! static ε_x = 0.4 so the longitudinal UEMF acts too), both structures.
+//!
+//! 1. The braking step dt = 10, 5 and 2.5 µs with the chopper sampling at 100 kHz throughout;
+//!    each metric's change against 2.5 µs.
+//! 2. The lead-in step (motor de-energised) 100 µs against 10 µs at dt = 10 µs.
 //!
 //! Run: `cargo run --release -p iwmsim-core --example convergence`
 
 use iwmsim_core::{Manoeuvre, Metrics, NoRecorder, Scenario, Structure};
 
+fn run(structure: Structure, dt: f64, lead_in_dt: f64) -> Metrics {
+    let mut s = Scenario::default();
+    s.suspension.structure = structure;
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s: 2.0 };
+    s.motor.eccentricity.static_x = 0.4;
+    s.simulation.dt = dt;
+    s.simulation.lead_in_dt = Some(lead_in_dt);
+    s.build().unwrap().run(&mut NoRecorder).unwrap().metrics
+}
+
+fn row(label: &str, m: &Metrics, r: &Metrics) {
+    let rel = |a: f64, b: f64| format!("{:.1e}", (a / b - 1.0).abs());
+    println!(
+        "| {label} | {:.4} | {} | {:.4} | {} | {:.4} | {} | {:.4} | {} | {:.4} | {} | {:.2} | {} |",
+        m.braking_distance_m.unwrap(),
+        rel(m.braking_distance_m.unwrap(), r.braking_distance_m.unwrap()),
+        m.braking_duration_s.unwrap(),
+        rel(m.braking_duration_s.unwrap(), r.braking_duration_s.unwrap()),
+        m.sma_rms_m_s2,
+        rel(m.sma_rms_m_s2, r.sma_rms_m_s2),
+        m.rs_rms_m * 1e3,
+        rel(m.rs_rms_m, r.rs_rms_m),
+        m.td_rms_m * 1e3,
+        rel(m.td_rms_m, r.td_rms_m),
+        m.uemf_vertical_rms_n,
+        rel(m.uemf_vertical_rms_n, r.uemf_vertical_rms_n),
+    );
+}
+
 fn main() {
+    let header = "| S_bra [m] | ΔS_bra | t_bra [s] | Δt_bra | SMA RMS [m/s²] | ΔSMA | RS RMS [mm] | ΔRS | TD RMS [mm] | ΔTD | F_uv RMS [N] | ΔF_uv |";
     for structure in [Structure::Traditional, Structure::Dvas] {
-        let run = |dt: f64| -> Metrics {
-            let mut s = Scenario::default();
-            s.suspension.structure = structure;
-            s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s: 2.0 };
-            s.simulation.dt = dt;
-            s.build().unwrap().run(&mut NoRecorder).unwrap().metrics
-        };
-        let reference = run(5e-6);
-        println!("{structure:?}: relative change against dt = 5 µs");
-        println!("| dt [µs] | S_bra [m] | ΔS_bra | t_bra [s] | Δt_bra | SMA RMS [m/s²] | ΔSMA | RS RMS [mm] | ΔRS | TD RMS [mm] | ΔTD |");
-        println!("|---|---|---|---|---|---|---|---|---|---|---|");
-        for dt_us in [100.0, 50.0, 25.0, 10.0, 5.0] {
-            let m = run(dt_us * 1e-6);
-            let rel = |a: f64, b: f64| format!("{:.1e}", (a / b - 1.0).abs());
-            println!(
-                "| {dt_us} | {:.4} | {} | {:.4} | {} | {:.4} | {} | {:.4} | {} | {:.4} | {} |",
-                m.braking_distance_m.unwrap(),
-                rel(m.braking_distance_m.unwrap(), reference.braking_distance_m.unwrap()),
-                m.braking_duration_s.unwrap(),
-                rel(m.braking_duration_s.unwrap(), reference.braking_duration_s.unwrap()),
-                m.sma_rms_m_s2,
-                rel(m.sma_rms_m_s2, reference.sma_rms_m_s2),
-                m.rs_rms_m * 1e3,
-                rel(m.rs_rms_m, reference.rs_rms_m),
-                m.td_rms_m * 1e3,
-                rel(m.td_rms_m, reference.td_rms_m),
-            );
+        let reference = run(structure, 2.5e-6, 1e-4);
+        println!("\n{structure:?}, braking step (lead-in 100 µs), against dt = 2.5 µs");
+        println!("| dt [µs] {header}");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        for dt_us in [10.0, 5.0, 2.5] {
+            row(&format!("{dt_us}"), &run(structure, dt_us * 1e-6, 1e-4), &reference);
         }
+        let fine = run(structure, 1e-5, 1e-5);
+        println!("\n{structure:?}, lead-in step at dt = 10 µs, against a 10 µs lead-in");
+        println!("| lead-in dt [µs] {header}");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        row("100", &run(structure, 1e-5, 1e-4), &fine);
+        row("10", &fine, &fine);
     }
 }
