@@ -4,8 +4,10 @@
 
 mod input;
 mod output;
+mod paper;
 mod plot;
 mod srm_map;
+mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -54,6 +56,39 @@ enum Command {
         /// Override a field (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         sets: Vec<String>,
+    },
+    /// Run a grid of scenario variants × road seeds in parallel into one results table
+    /// (resumable: a re-run skips the cases already done).
+    Sweep {
+        /// Sweep file (TOML): base scenario, `[set]` overrides, `[grid]` values, `seeds`.
+        sweep: PathBuf,
+        /// Output folder (default: out/<sweep name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Print nothing on success.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Regenerate the paper's study: Figs. 3, 5, 7–11 and Tables 3–5, with an index page.
+    Paper {
+        /// Output folder.
+        #[arg(long, default_value = "out/paper")]
+        out: PathBuf,
+        /// Road seeds per configuration (mean ± std over seeds 1..=N).
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// A reduced study (2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid) for a quick look.
+        #[arg(long)]
+        quick: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Print nothing on success.
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// The SRM's static characteristics (paper Fig. 3) and θ_on/θ_off braking map (Fig. 5) for
     /// the motor of a scenario (the default if none is given), as CSV and SVG/PNG plots.
@@ -104,6 +139,11 @@ fn dispatch(command: Command) -> Result<()> {
             run(source, &sets, out, !no_timeseries, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
+        Command::Sweep { sweep, out, jobs, quiet } => sweep::command(&sweep, out, jobs, quiet),
+        Command::Paper { out, seeds, quick, jobs, quiet } => {
+            let settings = if quick { paper::Settings::quick() } else { paper::Settings::full(seeds) };
+            paper::command(&out, &settings, jobs, quiet)
+        }
         Command::SrmMap { scenario, sets, out, speed_kmh, dt, quiet } => srm_map_cmd(scenario.as_deref(), &sets, &out, speed_kmh, dt, quiet),
         Command::Presets => {
             presets();
@@ -130,17 +170,7 @@ fn run(source: Source<'_>, sets: &[String], out: Option<PathBuf>, timeseries: bo
         (sim.run(&mut iwmsim_core::NoRecorder).context("the run failed")?, None)
     };
     let wall = started.elapsed().as_secs_f64();
-
-    let summary = serde_json::json!({
-        "iwmsim_version": env!("CARGO_PKG_VERSION"),
-        "seed": resolved.seed,
-        "status": "ok",
-        "stop_reason": outcome.stop.as_str(),
-        "metrics": outcome.metrics,
-        "model": model_facts(&sim, &resolved),
-        "run": { "steps": outcome.steps, "dt_s": resolved.simulation.dt, "wall_time_s": wall },
-        "scenario": resolved,
-    });
+    let summary = summary_json(&resolved, &sim, &outcome, wall);
     let json = serde_json::to_string_pretty(&summary)? + "\n";
     if let Some(series) = series {
         series.commit()?;
@@ -156,6 +186,21 @@ fn run(source: Source<'_>, sets: &[String], out: Option<PathBuf>, timeseries: bo
         );
     }
     Ok(())
+}
+
+/// The summary of one run: version, seed, status, metrics, model facts, run facts and the fully
+/// resolved scenario.
+pub(crate) fn summary_json(resolved: &Scenario, sim: &iwmsim_core::Simulation, outcome: &iwmsim_core::Outcome, wall: f64) -> serde_json::Value {
+    serde_json::json!({
+        "iwmsim_version": env!("CARGO_PKG_VERSION"),
+        "seed": resolved.seed,
+        "status": "ok",
+        "stop_reason": outcome.stop.as_str(),
+        "metrics": outcome.metrics,
+        "model": model_facts(sim, resolved),
+        "run": { "steps": outcome.steps, "dt_s": resolved.simulation.dt, "wall_time_s": wall },
+        "scenario": resolved,
+    })
 }
 
 fn model_facts(sim: &iwmsim_core::Simulation, sc: &Scenario) -> serde_json::Value {

@@ -56,6 +56,7 @@ pub enum Legend {
     #[default]
     UpperRight,
     LowerRight,
+    UpperLeft,
 }
 
 impl Chart {
@@ -129,6 +130,7 @@ where
             .position(match chart.legend {
                 Legend::UpperRight => SeriesLabelPosition::UpperRight,
                 Legend::LowerRight => SeriesLabelPosition::LowerRight,
+                Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
             })
             .draw()
             .map_err(e)?;

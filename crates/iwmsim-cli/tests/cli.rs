@@ -301,3 +301,208 @@ fn an_unstable_motor_is_refused_unless_allowed() {
     assert!(stderr(&o).contains("motor.allow_unstable") && stderr(&o).contains("suspension.traditional.k_sa"), "{}", stderr(&o));
     assert!(!tmp.path().join("u").exists());
 }
+
+/// Splits one CSV line, honouring double-quoted cells (RFC 4180).
+fn split_csv(line: &str) -> Vec<String> {
+    let mut cells = vec![String::new()];
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if quoted && chars.peek() == Some(&'"') => {
+                cells.last_mut().unwrap().push('"');
+                chars.next();
+            }
+            '"' => quoted = !quoted,
+            ',' if !quoted => cells.push(String::new()),
+            c => cells.last_mut().unwrap().push(c),
+        }
+    }
+    cells
+}
+
+/// Reads a CSV with text columns: header and rows of cells.
+fn read_table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header: Vec<String> = split_csv(lines.next().unwrap());
+    let rows: Vec<Vec<String>> = lines.map(split_csv).collect();
+    for r in &rows {
+        assert_eq!(r.len(), header.len(), "{}: ragged row {r:?}", path.display());
+    }
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("column `{name}` in {header:?}"))
+}
+
+const SMALL_SWEEP: &str = r#"
+name = "small"
+preset = "default"
+seeds = [1, 2]
+[set]
+"manoeuvre.lead_in_s" = 0.2
+[grid]
+"manoeuvre.speed_kmh" = [20.0, 30.0]
+"motor.eccentricity.static_x" = [0.0, 0.4]
+"#;
+
+#[test]
+fn a_parallel_sweep_equals_the_same_cases_run_one_at_a_time() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("s.toml"), SMALL_SWEEP).unwrap();
+    let a = iwmsim(&["sweep", "s.toml", "--out", "par", "--jobs", "2", "-q"], tmp.path());
+    assert!(a.status.success(), "{}", stderr(&a));
+    let b = iwmsim(&["sweep", "s.toml", "--out", "ser", "--jobs", "1", "-q"], tmp.path());
+    assert!(b.status.success(), "{}", stderr(&b));
+    let par = std::fs::read_to_string(tmp.path().join("par/results.csv")).unwrap();
+    let ser = std::fs::read_to_string(tmp.path().join("ser/results.csv")).unwrap();
+    assert_eq!(par, ser, "bit-identical tables");
+    let (h, rows) = read_table(&tmp.path().join("par/results.csv"));
+    assert_eq!(rows.len(), 8, "2 speeds × 2 eccentricities × 2 seeds");
+    let (v, e, seed, status, dist) = (col(&h, "manoeuvre.speed_kmh"), col(&h, "motor.eccentricity.static_x"), col(&h, "seed"), col(&h, "status"), col(&h, "braking_distance_m"));
+    assert!(rows.iter().all(|r| r[status] == "ok"));
+    // The last grid path varies fastest, seeds innermost.
+    let order: Vec<(String, String, String)> = rows.iter().map(|r| (r[v].clone(), r[e].clone(), r[seed].clone())).collect();
+    assert_eq!(order[0], ("20.0".into(), "0.0".into(), "1".into()));
+    assert_eq!(order[1], ("20.0".into(), "0.0".into(), "2".into()));
+    assert_eq!(order[2], ("20.0".into(), "0.4".into(), "1".into()));
+    assert_eq!(order[7], ("30.0".into(), "0.4".into(), "2".into()));
+    let d: Vec<f64> = rows.iter().map(|r| r[dist].parse().unwrap()).collect();
+    assert!(d[2] > 1.1 * d[0] && d[6] > 1.1 * d[4], "static eccentricity lengthens the stop: {d:?}");
+}
+
+#[test]
+fn an_interrupted_sweep_resumes_and_completes_every_case_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = SMALL_SWEEP.replace("[20.0, 30.0]", "[40.0, 50.0, 60.0]").replace("seeds = [1, 2]", "seeds = [1, 2, 3]");
+    std::fs::write(tmp.path().join("s.toml"), &sweep).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_iwmsim"))
+        .args(["sweep", "s.toml", "--out", "res", "--jobs", "1", "-q"])
+        .current_dir(tmp.path())
+        .spawn()
+        .unwrap();
+    let first = tmp.path().join("res/cases/c0001/summary.json");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while !first.exists() && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    let done_before = files_in(&tmp.path().join("res/cases")).iter().filter(|c| tmp.path().join("res/cases").join(c).join("summary.json").exists()).count();
+    if !status.success() {
+        assert!(!tmp.path().join("res/results.csv").exists(), "an interrupted sweep leaves no results table");
+        assert!((1..18).contains(&done_before), "{done_before} cases were done when it was stopped");
+    }
+    // Every record on disk is complete (written under a temporary name and renamed).
+    for c in files_in(&tmp.path().join("res/cases")) {
+        let record = tmp.path().join("res/cases").join(&c).join("summary.json");
+        if let Ok(text) = std::fs::read_to_string(&record) {
+            let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{c}: a half-written record: {e}"));
+            assert_eq!(v["status"], "ok", "{c}");
+        }
+    }
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res", "--jobs", "2"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains(&format!("({} run, {done_before} already done)", 18 - done_before)), "{out}");
+    for c in files_in(&tmp.path().join("res/cases")) {
+        assert!(files_in(&tmp.path().join("res/cases").join(&c)).iter().all(|f| !f.ends_with(".tmp")), "stale temporary files are cleared in {c}");
+    }
+    let (h, rows) = read_table(&tmp.path().join("res/results.csv"));
+    let ids: Vec<&String> = rows.iter().map(|r| &r[0]).collect();
+    let expected: Vec<String> = (1..=18).map(|k| format!("c{k:04}")).collect();
+    assert_eq!(ids, expected.iter().collect::<Vec<_>>(), "every case exactly once, in order");
+    assert!(rows.iter().all(|r| r[col(&h, "status")] == "ok"));
+    // The resumed table equals a fresh one.
+    let fresh = iwmsim(&["sweep", "s.toml", "--out", "fresh", "-q"], tmp.path());
+    assert!(fresh.status.success());
+    assert_eq!(std::fs::read_to_string(tmp.path().join("res/results.csv")).unwrap(), std::fs::read_to_string(tmp.path().join("fresh/results.csv")).unwrap());
+}
+
+#[test]
+fn a_failing_case_is_recorded_and_does_not_stop_the_others() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = SMALL_SWEEP.replace("[20.0, 30.0]", "[20.0, 900.0]").replace("seeds = [1, 2]", "seeds = [1]");
+    std::fs::write(tmp.path().join("s.toml"), &sweep).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 case(s) failed"), "{}", stderr(&o));
+    let (h, rows) = read_table(&tmp.path().join("res/results.csv"));
+    let (status, error) = (col(&h, "status"), col(&h, "error"));
+    assert_eq!(rows.iter().filter(|r| r[status] == "ok").count(), 2);
+    for r in rows.iter().filter(|r| r[status] == "failed") {
+        assert!(r[error].contains("manoeuvre.speed_kmh") && r[error].contains("900"), "{}", r[error]);
+    }
+    let bad = "name = \"x\"\n[grid]\n\"manoeuvre.speed_kmh\" = 40\n";
+    std::fs::write(tmp.path().join("b.toml"), bad).unwrap();
+    let o = iwmsim(&["sweep", "b.toml", "--out", "b"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("grid.\"manoeuvre.speed_kmh\"") && stderr(&o).contains("array"), "{}", stderr(&o));
+}
+
+#[test]
+fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["paper", "--quick", "--out", "p"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let p = tmp.path().join("p");
+    let figures = [
+        "fig3a_flux_linkage",
+        "fig3b_inductance",
+        "fig3c_static_torque",
+        "fig5a_mean_braking_torque",
+        "fig5b_braking_torque_std",
+        "fig7a_braking_torque",
+        "fig7b_slip_tracking",
+        "fig8_braking_distance",
+        "fig9_braking_duration",
+        "fig10a_longitudinal_static",
+        "fig10b_longitudinal_dynamic",
+        "fig10c_vertical_dynamic",
+        "fig11_sma",
+    ];
+    let index = std::fs::read_to_string(p.join("index.md")).unwrap();
+    for f in figures {
+        for ext in ["svg", "png"] {
+            assert_figure(&p.join("figures").join(format!("{f}.{ext}")));
+        }
+        assert!(index.contains(&format!("figures/{f}.png")), "{f} on the index page");
+    }
+    for t in ["table3_traditional_dry_asphalt", "table4_traditional_dry_cobblestone", "table5_dvas_iso_c", "fig8_9_braking"] {
+        assert!(p.join("tables").join(format!("{t}.md")).exists());
+        let (_, rows) = read_table(&p.join("tables").join(format!("{t}.csv")));
+        assert!(!rows.is_empty(), "{t}");
+    }
+    assert!(index.contains("| 20 |") && index.contains("±"), "tables inline");
+    // Trends (paper Figs. 8–9, Tables 3 and 5) from the tables, 20 and 40 km/h.
+    let (h, rows) = read_table(&p.join("tables/fig8_9_braking.csv"));
+    let get = |surface: &str, ecc: &str, v: &str, c: &str| -> f64 {
+        rows.iter().find(|r| r[0] == surface && r[1] == ecc && r[2] == v).map(|r| r[col(&h, c)].parse().unwrap()).unwrap()
+    };
+    for surface in ["dry_asphalt", "dry_cobblestone"] {
+        let (t20, t40) = (get(surface, "eps_x = 0", "20", "t_bra mean [s]"), get(surface, "eps_x = 0", "40", "t_bra mean [s]"));
+        let (s20, s40) = (get(surface, "eps_x = 0", "20", "S_bra mean [m]"), get(surface, "eps_x = 0", "40", "S_bra mean [m]"));
+        assert!((t40 / t20 - 2.0).abs() < 0.15, "{surface}: t_bra ∝ v0: {t20} {t40}");
+        assert!((s40 / s20 - 4.0).abs() < 0.4, "{surface}: S_bra ≈ ∝ v0²: {s20} {s40}");
+        for v in ["20", "40"] {
+            assert!(get(surface, "eps_x = 0.4", v, "dS [-]") > 0.1, "{surface} {v}: static eccentricity lengthens the stop");
+            assert!(get(surface, "eps_x(D)", v, "dS [-]").abs() < 0.01, "{surface} {v}: ε_x(D) barely changes it");
+        }
+    }
+    let (h3, r3) = read_table(&p.join("tables/table3_traditional_dry_asphalt.csv"));
+    let t3 = |part: &str, v: &str, c: &str| -> f64 { r3.iter().find(|r| r[0] == part && r[2] == v).map(|r| r[col(&h3, c)].parse().unwrap()).unwrap() };
+    for v in ["20", "40"] {
+        for m in ["SMA [m/s^2] mean", "TD [mm] mean", "RS [mm] mean"] {
+            assert!(t3("d", v, m) > 2.0 * t3("a", v, m), "ISO-C above ISO-A: {m} at {v}");
+        }
+    }
+    let (h5, r5) = read_table(&p.join("tables/table5_dvas_iso_c.csv"));
+    let t5 = |part: &str, v: &str, c: &str| -> f64 { r5.iter().find(|r| r[0] == part && r[2] == v).map(|r| r[col(&h5, c)].parse().unwrap()).unwrap() };
+    for v in ["20", "40"] {
+        assert!(t5("a", v, "SMA [m/s^2] mean") < t5("3d", v, "SMA [m/s^2] mean"), "DVAS lowers SMA at {v}");
+        assert!(t5("a", v, "TD [mm] mean") < t5("3d", v, "TD [mm] mean"), "DVAS lowers TD at {v}");
+        assert!((t5("a", v, "S_bra [m] mean") / t5("3d", v, "S_bra [m] mean") - 1.0).abs() < 0.03, "the DVAS leaves the stop practically unchanged");
+    }
+}

@@ -583,8 +583,8 @@ pub struct SrmParams {
     /// θ_0 — rotor angle at the start of the run [deg]; it shifts the UEMF phase (default: 0).
     pub initial_angle_deg: f64,
     /// k_u — UEMF strength factor on Eq. (14) [–]; 1 is the paper's equation. The one
-    /// calibrated parameter: 0.626 makes ε_x = 0.4 lengthen the dry-asphalt stop by the paper's
-    /// 24 % (docs/MODEL.md, `examples/uemf_calibration.rs`) (default: 0.626).
+    /// calibrated parameter: 0.643 makes ε_x = 0.4 lengthen the dry-asphalt stop by the paper's
+    /// 24 % (docs/MODEL.md, `examples/uemf_calibration.rs`) (default: 0.643).
     pub uemf_scale: f64,
 }
 
@@ -599,7 +599,7 @@ impl Default for SrmParams {
             rotor_pole_arc_deg: 23.0,
             phase_structure_deg: [0.0, 45.0, 90.0, 135.0],
             initial_angle_deg: 0.0,
-            uemf_scale: 0.626,
+            uemf_scale: 0.643,
         }
     }
 }

@@ -55,7 +55,7 @@ pub const PARAMS: &[ParamInfo] = &[
     p("suspension.traditional.m_sa", "m_sa", "kg", "stator + axle + wheel-carrier mass", "paper Table 2"),
     p("suspension.traditional.m_wa", "m_wa", "kg", "rotor + tire mass", "paper Table 2"),
     p("suspension.traditional.k_sa", "k_sa", "N/m", "motor bearing stiffness", "paper Table 2"),
-    p("suspension.traditional.c_sa", "c_sa", "N*s/m", "motor bearing damping", "assumption (absent from Eq. 1)"),
+    p("suspension.traditional.c_sa", "c_sa", "N*s/m", "motor bearing damping", "assumption (absent from Eq. 1; E13's c_b)"),
     p("suspension.dvas.m_s1", "m_s1", "kg", "knuckle + axle + tire mass", "paper Table 2"),
     p("suspension.dvas.m_s", "m_s", "kg", "stator mass", "paper Table 2 (printed m_c, E4)"),
     p("suspension.dvas.m_r", "m_r", "kg", "rotor + disc mass", "paper Table 2"),

@@ -19,8 +19,10 @@
 //!
 //! `m_sa` is the stator + axle + wheel-carrier mass, `m_wa` the rotor + tire mass; the tire acts
 //! on `m_wa`. `F_t` is the dynamic tire force of [`crate::tire::tire_forces`] (`k_t (z_r − z_wa)`
-//! while in contact, as in Eq. 1). The bearing damping `c_sa` is absent from Eq. (1); it is a
-//! parameter defaulting to 0.
+//! while in contact, as in Eq. 1). The bearing damping `c_sa` is absent from Eq. (1); it defaults
+//! to the 500 N·s/m assumed for the DVAS bearing (MODEL-NOTES E13), a 1.3 % damping ratio: without
+//! it the UEMF's negative stiffness, modulated by the commutation, closes the air gap on rough
+//! roads (docs/MODEL.md §11). `c_sa = 0` is Eq. (1) as printed.
 //!
 //! # DVAS (paper Eq. 3)
 //!
@@ -84,13 +86,14 @@ pub struct TraditionalParams {
     pub m_wa: f64,
     /// k_sa — motor bearing stiffness [N/m]. Paper Table 2 (default: 1.4e7).
     pub k_sa: f64,
-    /// c_sa — motor bearing damping [N·s/m]. Not in Eq. 1 (default: 0).
+    /// c_sa — motor bearing damping [N·s/m]. Not in Eq. 1; the E13 value of c_b, docs/MODEL.md
+    /// §11 (default: 500).
     pub c_sa: f64,
 }
 
 impl Default for TraditionalParams {
     fn default() -> Self {
-        Self { m_sa: 70.0, m_wa: 40.0, k_sa: 1.4e7, c_sa: 0.0 }
+        Self { m_sa: 70.0, m_wa: 40.0, k_sa: 1.4e7, c_sa: 500.0 }
     }
 }
 

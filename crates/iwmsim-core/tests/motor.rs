@@ -275,7 +275,7 @@ fn uemf_matches_the_two_fraction_form_of_eq_15_16() {
         let eps_dyn = 1.3e-4;
         let o = m.derivative(theta, 30.0, &cur, &sw, eps_dyn, &mut d);
         let angles = phase_angles(theta);
-        let g: [f64; 4] = std::array::from_fn(|k| 0.626 * o.phase_torque[k].abs() * m.overlap(angles[k]));
+        let g: [f64; 4] = std::array::from_fn(|k| m.uemf_scale * o.phase_torque[k].abs() * m.overlap(angles[k]));
         let (fuv, ful) = m.uemf(&g, 0.4 * 8e-4, 0.1 * 8e-4 + eps_dyn);
         assert!((o.f_uv - fuv).abs() < 1e-9 * (1.0 + fuv.abs()) && (o.f_ul - ful).abs() < 1e-9 * (1.0 + ful.abs()), "{a}°: {} {} vs {fuv} {ful}", o.f_uv, o.f_ul);
     }
@@ -337,12 +337,13 @@ fn linearised_uemf_stiffness_is_the_force_slope() {
 // ---------------------------------------------------------------- full coupled runs
 
 /// The air gap closing is a physical failure, reported loudly: the paper's own UEMF strength
-/// (k_u = 1) makes the undamped traditional bearing parametrically unstable at 40 km/h
-/// (MODEL-NOTES §4), though the static check passes.
+/// (k_u = 1) makes the undamped traditional bearing of Eq. (1) (c_sa = 0) parametrically unstable
+/// at 40 km/h (MODEL-NOTES §4), though the static check passes.
 #[test]
 fn an_unstable_bearing_closes_the_air_gap_and_is_reported() {
     let mut s = Scenario::default();
     s.motor.srm.uemf_scale = 1.0;
+    s.suspension.traditional.c_sa = 0.0;
     let mut sim = s.build().unwrap();
     assert!(sim.uemf_stability_ratio.unwrap() < 1.0, "statically stable");
     match sim.run(&mut NoRecorder).unwrap_err() {

@@ -1,0 +1,557 @@
+//! `iwmsim paper`: regenerates the paper's study (Figs. 3, 5, 7–11, Tables 3–5) into one folder
+//! with CSV + Markdown tables, SVG + PNG figures and an index page.
+//!
+//! Every value that depends on the random road is the mean ± standard deviation over road seeds
+//! 1..=N (default 10), beside the seed-1 value. The ensemble runs go through the sweep engine
+//! (`runs/cases/`), so an interrupted `paper` resumes and a re-run only redoes what changed.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use iwmsim_core::{Magnetics, Sample, VecRecorder};
+
+use crate::output::write_atomic;
+use crate::plot::{Chart, Legend, Series, render};
+use crate::srm_map;
+use crate::sweep::{self, Base, Case, CaseResult};
+
+/// The three eccentricity cases of the paper (§4.2.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Ecc {
+    /// ε_x = 0 (the dynamic ε_y from the suspension is always on).
+    Zero,
+    /// ε_x(D): zero-mean, the variance of ε_y (MODEL-NOTES E15).
+    Dynamic,
+    /// Static ε_x = 0.4.
+    Static,
+}
+
+impl Ecc {
+    const ALL: [Ecc; 3] = [Ecc::Zero, Ecc::Dynamic, Ecc::Static];
+
+    fn label(self) -> &'static str {
+        match self {
+            Ecc::Zero => "eps_x = 0",
+            Ecc::Dynamic => "eps_x(D)",
+            Ecc::Static => "eps_x = 0.4",
+        }
+    }
+
+    fn sets(self) -> Vec<String> {
+        match self {
+            Ecc::Zero => vec!["motor.eccentricity.static_x=0.0".into(), "motor.eccentricity.dynamic_x=false".into()],
+            Ecc::Dynamic => vec!["motor.eccentricity.static_x=0.0".into(), "motor.eccentricity.dynamic_x=true".into()],
+            Ecc::Static => vec!["motor.eccentricity.static_x=0.4".into(), "motor.eccentricity.dynamic_x=false".into()],
+        }
+    }
+}
+
+/// One configuration of the study, run at every speed and seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Config {
+    dvas: bool,
+    class: &'static str,
+    surface: &'static str,
+    ecc: Ecc,
+}
+
+impl Config {
+    fn sets(&self, speed: f64, seed: u64) -> Vec<String> {
+        let mut s = vec![
+            format!("suspension.structure=\"{}\"", if self.dvas { "dvas" } else { "traditional" }),
+            format!("road.profile.class=\"{}\"", self.class),
+            format!("road.surface=\"{}\"", self.surface),
+            format!("manoeuvre.speed_kmh={speed:?}"),
+            format!("seed={seed}"),
+        ];
+        s.extend(self.ecc.sets());
+        s
+    }
+
+    fn describe(&self) -> String {
+        format!("{}, ISO-{}, {}, {}", if self.dvas { "DVAS" } else { "traditional" }, self.class, self.surface.replace('_', " "), self.ecc.label())
+    }
+}
+
+/// Settings of a paper run.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Road seeds 1..=seeds.
+    pub seeds: u64,
+    /// Initial speeds [km/h].
+    pub speeds: Vec<f64>,
+    /// θ_on / θ_off grid of Fig. 5 [deg].
+    pub fig5_on: Vec<f64>,
+    pub fig5_off: Vec<f64>,
+    /// Speed of the Fig. 5 map [km/h].
+    pub fig5_speed_kmh: f64,
+}
+
+impl Settings {
+    /// The full study: 10 seeds, 20–80 km/h, the 1° Fig. 5 grid.
+    pub fn full(seeds: u64) -> Self {
+        let (on, off) = srm_map::fig5_grid();
+        Self { seeds, speeds: vec![20.0, 40.0, 60.0, 80.0], fig5_on: on, fig5_off: off, fig5_speed_kmh: 10.0 }
+    }
+
+    /// A reduced study for tests: 2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid.
+    pub fn quick() -> Self {
+        Self { seeds: 2, speeds: vec![20.0, 40.0], fig5_on: vec![22.0, 26.0, 28.0, 30.0, 34.0], fig5_off: vec![52.0, 56.0, 60.0], fig5_speed_kmh: 10.0 }
+    }
+}
+
+/// The paper's Table 3 (SMA m/s², RS mm, TD mm) for 20, 40, 60, 80 km/h, parts a–d.
+const PAPER_TABLE3: [[[f64; 3]; 4]; 4] = [
+    [[0.15, 1.32, 0.39], [0.21, 2.51, 0.57], [0.26, 2.85, 0.65], [0.29, 2.98, 0.80]],
+    [[0.15, 1.32, 0.39], [0.21, 2.51, 0.57], [0.26, 2.85, 0.65], [0.29, 2.98, 0.80]],
+    [[0.15, 1.08, 0.41], [0.22, 2.18, 0.59], [0.25, 2.87, 0.62], [0.31, 3.24, 0.88]],
+    [[0.86, 6.61, 3.24], [0.91, 6.66, 3.23], [0.92, 7.29, 3.56], [1.13, 8.70, 4.33]],
+];
+
+fn paper_table3(part: usize, speed: f64) -> Option<[f64; 3]> {
+    [20.0, 40.0, 60.0, 80.0].iter().position(|v| *v == speed).map(|k| PAPER_TABLE3[part][k])
+}
+
+/// Statistics of one metric over the seeds.
+#[derive(Debug, Clone, Copy, Default)]
+struct Stat {
+    mean: f64,
+    std: f64,
+    first: f64,
+    n: usize,
+}
+
+impl Stat {
+    fn of(values: &[(u64, f64)]) -> Stat {
+        let n = values.len();
+        if n == 0 {
+            return Stat { mean: f64::NAN, std: f64::NAN, first: f64::NAN, n };
+        }
+        let mean = values.iter().map(|v| v.1).sum::<f64>() / n as f64;
+        let var = if n > 1 { values.iter().map(|v| (v.1 - mean).powi(2)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
+        let first = values.iter().min_by_key(|v| v.0).map_or(f64::NAN, |v| v.1);
+        Stat { mean, std: var.sqrt(), first, n }
+    }
+
+    fn md(&self, scale: f64, digits: usize) -> String {
+        format!("{:.*} ± {:.*} ({:.*})", digits, self.mean * scale, digits, self.std * scale, digits, self.first * scale)
+    }
+}
+
+/// The ensemble: every (config, speed, seed) case and its record.
+struct Ensemble {
+    cases: Vec<(Config, f64, u64)>,
+    results: Vec<CaseResult>,
+}
+
+impl Ensemble {
+    fn stat(&self, config: &Config, speed: f64, metric: &str) -> Stat {
+        let values: Vec<(u64, f64)> = self
+            .cases
+            .iter()
+            .zip(&self.results)
+            .filter(|((c, v, _), r)| c == config && *v == speed && r.status == "ok")
+            .filter_map(|((_, _, seed), r)| r.metrics[metric].as_f64().map(|x| (*seed, x)))
+            .collect();
+        Stat::of(&values)
+    }
+
+    fn failures(&self) -> Vec<String> {
+        self.cases
+            .iter()
+            .zip(&self.results)
+            .filter(|(_, r)| r.status != "ok")
+            .map(|((c, v, s), r)| format!("{} at {v} km/h, seed {s}: {}", c.describe(), r.error.as_deref().unwrap_or("?")))
+            .collect()
+    }
+}
+
+fn configs() -> Vec<Config> {
+    let mut v = Vec::new();
+    for surface in ["dry_asphalt", "dry_cobblestone"] {
+        for ecc in Ecc::ALL {
+            v.push(Config { dvas: false, class: "A", surface, ecc });
+        }
+    }
+    v.push(Config { dvas: false, class: "C", surface: "dry_asphalt", ecc: Ecc::Zero });
+    for ecc in Ecc::ALL {
+        v.push(Config { dvas: true, class: "C", surface: "dry_asphalt", ecc });
+    }
+    v
+}
+
+/// A time-series run of the default scenario with `sets`, recorded every `interval` seconds.
+fn series_run(sets: &[String], interval: f64) -> Result<Vec<Sample>> {
+    let mut sets = sets.to_vec();
+    sets.push(format!("simulation.output_interval={interval:?}"));
+    let resolved = sweep::resolve(&Base::Default, &sets)?;
+    let mut sim = resolved.build()?;
+    let mut rec = VecRecorder::default();
+    sim.run(&mut rec).with_context(|| format!("time-series run {sets:?}"))?;
+    Ok(rec.samples.into_iter().filter(|s| s.t >= 0.0).collect())
+}
+
+fn write_series_csv(path: &Path, header: &[&str], rows: impl Iterator<Item = Vec<f64>>) -> Result<String> {
+    let mut text = header.join(",");
+    text.push('\n');
+    for r in rows {
+        let cells: Vec<String> = r.iter().map(|x| x.to_string()).collect();
+        text.push_str(&cells.join(","));
+        text.push('\n');
+    }
+    write_atomic(path, text.as_bytes())?;
+    Ok(path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default())
+}
+
+/// What the index page shows, in order.
+enum Item {
+    Heading(String),
+    Figure { file: String, caption: String },
+    Table { markdown: String },
+    Text(String),
+}
+
+/// `iwmsim paper`.
+pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool) -> Result<()> {
+    if settings.seeds == 0 {
+        bail!("invalid --seeds 0: expected at least 1 road seed");
+    }
+    let started = Instant::now();
+    let fig = out.join("figures");
+    let tab = out.join("tables");
+    for d in [&fig, &tab] {
+        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
+    let mut items = Vec::new();
+    let mut files: Vec<PathBuf> = Vec::new();
+
+    // ---- the ensemble (Figs. 8–9, Tables 3–5)
+    let mut cases = Vec::new();
+    let mut runs = Vec::new();
+    for config in configs() {
+        for &speed in &settings.speeds {
+            for seed in 1..=settings.seeds {
+                runs.push(Case { index: runs.len(), values: Vec::new(), seed: Some(seed), sets: config.sets(speed, seed) });
+                cases.push((config, speed, seed));
+            }
+        }
+    }
+    let results = sweep::run_all(&Base::Default, &runs, &out.join("runs"), jobs, false, quiet)?;
+    let ens = Ensemble { cases, results };
+    let failures = ens.failures();
+
+    // ---- Fig. 3 and Fig. 5
+    let default = sweep::resolve(&Base::Default, &[])?;
+    items.push(Item::Heading("Fig. 3 — SRM static characteristics".into()));
+    let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics), &fig, "")?;
+    for (stem, caption) in [
+        ("fig3a_flux_linkage", "Fig. 3a: flux linkage against current at the unaligned (0°), midway (15°) and aligned (30°) positions (Eq. 9 with the MODEL-NOTES §2 polynomials)."),
+        ("fig3b_inductance", "Fig. 3b: secant phase inductance ψ/i against rotor angle for 5–25 A."),
+        ("fig3c_static_torque", "Fig. 3c: static phase torque T = ∂W′/∂θ against rotor angle: motoring from unaligned to aligned, braking after."),
+    ] {
+        items.push(Item::Figure { file: format!("figures/{stem}.png"), caption: caption.into() });
+    }
+    files.extend(f3.iter().map(|f| fig.join(f)));
+    let map_settings = srm_map::MapSettings { speed_kmh: settings.fig5_speed_kmh, r_e: default.quarter_car.r_e, dt: 1e-5, warmup: 2, measure: 4 };
+    let cells = srm_map::fig5_map(&default.motor, map_settings, &settings.fig5_on, &settings.fig5_off);
+    files.extend(srm_map::write_fig5(&cells, map_settings, &fig, "")?.iter().map(|f| fig.join(f)));
+    let best = cells.iter().min_by(|a, b| a.stats.mean.total_cmp(&b.stats.mean)).expect("grid");
+    items.push(Item::Heading("Fig. 5 — θ_on / θ_off braking-torque map".into()));
+    items.push(Item::Figure {
+        file: "figures/fig5a_mean_braking_torque.png".into(),
+        caption: format!(
+            "Fig. 5a: mean braking torque T_b-mean over θ_on, one line per θ_off, at {} km/h under current chopping at 23 A. Strongest: θ_on {}°, θ_off {}° ({:.2} N·m).",
+            settings.fig5_speed_kmh, best.theta_on_deg, best.theta_off_deg, best.stats.mean
+        ),
+    });
+    items.push(Item::Figure { file: "figures/fig5b_braking_torque_std.png".into(), caption: "Fig. 5b: its standard deviation T_b-std (ripple).".into() });
+
+    // ---- Fig. 7: braking torque and slip tracking, dry cobblestone, 40 km/h
+    let base7 = Config { dvas: false, class: "A", surface: "dry_cobblestone", ecc: Ecc::Zero };
+    let s7 = series_run(&base7.sets(40.0, 1), 1e-3)?;
+    let target = 0.40;
+    files.push(tab.join(write_series_csv(
+        &tab.join("fig7_braking_torque_and_slip.csv"),
+        &["t [s]", "brake_torque_hyd [N*m]", "motor_torque [N*m]", "wheel_torque [N*m]", "slip [-]", "target_slip [-]"],
+        s7.iter().map(|s| vec![s.t, s.outputs.brake_torque, s.outputs.motor.torque, s.outputs.wheel_torque, s.outputs.slip, target]),
+    )?));
+    let pts = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> { s7.iter().map(|s| (s.t, f(s))).collect() };
+    items.push(Item::Heading("Fig. 7 — braking torque and slip tracking (dry cobblestone, 40 km/h)".into()));
+    for (stem, chart, caption) in [
+        (
+            "fig7a_braking_torque",
+            Chart::new(
+                "Fig. 7a  Braking torque, dry cobblestone, 40 km/h, ISO-A, traditional",
+                "time since brake onset [s]",
+                "torque on the wheel [N*m]",
+                vec![Series::new("hydraulic brake T_b", pts(&|s| s.outputs.brake_torque)), Series::new("SRM T_m x 10", pts(&|s| 10.0 * s.outputs.motor.torque))],
+            )
+            .legend(Legend::LowerRight),
+            "Fig. 7a: the hydraulic brake torque synthesised by the slip PID (Eq. 17), and the SRM's braking torque (scaled ×10 to be visible).",
+        ),
+        (
+            "fig7b_slip_tracking",
+            Chart::new(
+                "Fig. 7b  Slip ratio tracking, dry cobblestone, 40 km/h",
+                "time since brake onset [s]",
+                "slip ratio [-]",
+                vec![Series::new("slip", pts(&|s| s.outputs.slip)), Series::new("target 0.40", pts(&|_| target))],
+            )
+            .legend(Legend::LowerRight),
+            "Fig. 7b: the slip ratio tracks λ* = 0.40 (the final rise is the hand-over to plain braking below 0.3 m/s, MODEL-NOTES E21).",
+        ),
+    ] {
+        files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
+        items.push(Item::Figure { file: format!("figures/{stem}.png"), caption: caption.into() });
+    }
+
+    // ---- Figs. 8–9 and the braking table
+    items.push(Item::Heading("Figs. 8–9 — braking distance and duration (ISO-A)".into()));
+    let mut md = String::from("| surface | eccentricity | v0 [km/h] | S_bra [m] | ΔS vs ε_x = 0 | t_bra [s] | Δt vs ε_x = 0 | mean F_ul [N] |\n|---|---|---|---|---|---|---|---|\n");
+    let mut csv = String::from("surface,eccentricity,v0 [km/h],S_bra mean [m],S_bra std [m],S_bra seed1 [m],t_bra mean [s],t_bra std [s],t_bra seed1 [s],dS [-],dt [-],F_ul mean [N]\n");
+    let mut incr = Vec::new();
+    for surface in ["dry_asphalt", "dry_cobblestone"] {
+        for ecc in Ecc::ALL {
+            let c = Config { dvas: false, class: "A", surface, ecc };
+            let z = Config { ecc: Ecc::Zero, ..c };
+            let (mut ds_sum, mut dt_sum) = (0.0, 0.0);
+            for &v in &settings.speeds {
+                let (s, t, f) = (ens.stat(&c, v, "braking_distance_m"), ens.stat(&c, v, "braking_duration_s"), ens.stat(&c, v, "uemf_longitudinal_mean_n"));
+                let (s0, t0) = (ens.stat(&z, v, "braking_distance_m"), ens.stat(&z, v, "braking_duration_s"));
+                let (ds, dt) = (s.mean / s0.mean - 1.0, t.mean / t0.mean - 1.0);
+                ds_sum += ds;
+                dt_sum += dt;
+                let _ = writeln!(md, "| {} | {} | {v} | {} | {:+.1} % | {} | {:+.1} % | {:.0} |", surface.replace('_', " "), ecc.label(), s.md(1.0, 3), 100.0 * ds, t.md(1.0, 3), 100.0 * dt, f.mean);
+                let _ = writeln!(csv, "{surface},{},{v},{},{},{},{},{},{},{ds},{dt},{}", ecc.label(), s.mean, s.std, s.first, t.mean, t.std, t.first, f.mean);
+            }
+            let n = settings.speeds.len() as f64;
+            incr.push((surface, ecc, ds_sum / n, dt_sum / n));
+        }
+    }
+    write_atomic(&tab.join("fig8_9_braking.csv"), csv.as_bytes())?;
+    write_atomic(&tab.join("fig8_9_braking.md"), md.as_bytes())?;
+    files.push(tab.join("fig8_9_braking.csv"));
+    files.push(tab.join("fig8_9_braking.md"));
+    for (stem, metric, title, ylabel) in [
+        ("fig8_braking_distance", "braking_distance_m", "Fig. 8  Braking distance, ISO-A (mean over seeds)", "braking distance S_bra [m]"),
+        ("fig9_braking_duration", "braking_duration_s", "Fig. 9  Braking duration, ISO-A (mean over seeds)", "braking duration t_bra [s]"),
+    ] {
+        let mut series = Vec::new();
+        for surface in ["dry_asphalt", "dry_cobblestone"] {
+            for ecc in Ecc::ALL {
+                let c = Config { dvas: false, class: "A", surface, ecc };
+                let pts = settings.speeds.iter().map(|&v| (v, ens.stat(&c, v, metric).mean)).collect();
+                series.push(Series::new(format!("{}, {}", surface.replace("dry_", ""), ecc.label()), pts));
+            }
+        }
+        let chart = Chart::new(title, "initial speed v0 [km/h]", ylabel, series).legend(Legend::UpperLeft);
+        files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
+        items.push(Item::Figure {
+            file: format!("figures/{stem}.png"),
+            caption: format!("{}: dry asphalt and dry cobblestone, ε_x ∈ {{0, ε_x(D), 0.4}}, traditional structure, mean over {} road seeds.", &title[..6], settings.seeds),
+        });
+    }
+    let mut summary = String::from("| surface | eccentricity | mean ΔS_bra (ours) | paper | mean Δt_bra (ours) | paper |\n|---|---|---|---|---|---|\n");
+    for (surface, ecc, ds, dt) in &incr {
+        if *ecc == Ecc::Zero {
+            continue;
+        }
+        let (ps, pt) = match (*surface, ecc) {
+            ("dry_asphalt", Ecc::Static) => ("+24 %", "+26 %"),
+            ("dry_cobblestone", Ecc::Static) => ("+18 %", "+23 %"),
+            _ => ("≈ 0", "≈ 0"),
+        };
+        let _ = writeln!(summary, "| {} | {} | {:+.1} % | {ps} | {:+.1} % | {pt} |", surface.replace('_', " "), ecc.label(), 100.0 * ds, 100.0 * dt);
+    }
+    write_atomic(&tab.join("eccentricity_effect.md"), summary.as_bytes())?;
+    files.push(tab.join("eccentricity_effect.md"));
+    items.push(Item::Text(format!(
+        "Effect of eccentricity on the stop, averaged over {} km/h (k_u = 0.643 was calibrated on the dry-asphalt ΔS_bra; every other cell is a prediction):",
+        settings.speeds.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", ")
+    )));
+    items.push(Item::Table { markdown: summary });
+    items.push(Item::Text("Per speed: mean ± std over seeds (seed 1 in brackets).".into()));
+    items.push(Item::Table { markdown: md });
+
+    // ---- Fig. 10: UEMF at 40 and 60 km/h
+    items.push(Item::Heading("Fig. 10 — longitudinal and vertical UEMF (ISO-A, dry asphalt)".into()));
+    let runs10: Vec<(Ecc, f64, Vec<Sample>)> = [(Ecc::Static, 40.0), (Ecc::Static, 60.0), (Ecc::Dynamic, 40.0), (Ecc::Dynamic, 60.0)]
+        .iter()
+        .map(|&(e, v)| series_run(&Config { dvas: false, class: "A", surface: "dry_asphalt", ecc: e }.sets(v, 1), 1e-4).map(|s| (e, v, s)))
+        .collect::<Result<_>>()?;
+    let mut csv10 = String::from("eccentricity,v0 [km/h],t [s],f_ul [N],f_uv [N]\n");
+    for (e, v, s) in &runs10 {
+        for x in s {
+            let _ = writeln!(csv10, "{},{v},{},{},{}", e.label(), x.t, x.outputs.motor.f_ul, x.outputs.motor.f_uv);
+        }
+    }
+    write_atomic(&tab.join("fig10_uemf.csv"), csv10.as_bytes())?;
+    files.push(tab.join("fig10_uemf.csv"));
+    for (stem, ecc, vertical, title, caption) in [
+        ("fig10a_longitudinal_static", Ecc::Static, false, "Fig. 10a  Longitudinal UEMF F_ul, eps_x = 0.4", "Fig. 10a: longitudinal UEMF under static ε_x = 0.4 at 40 and 60 km/h: the same pulse amplitude, faster pulses at 60 km/h."),
+        ("fig10b_longitudinal_dynamic", Ecc::Dynamic, false, "Fig. 10b  Longitudinal UEMF F_ul, eps_x(D)", "Fig. 10b: longitudinal UEMF under ε_x(D): zero mean, and larger at the higher speed (more road excitation)."),
+        ("fig10c_vertical_dynamic", Ecc::Dynamic, true, "Fig. 10c  Vertical UEMF F_uv, eps_x(D)", "Fig. 10c: vertical UEMF F_uv (from ε_y) in the same runs."),
+    ] {
+        let series = runs10
+            .iter()
+            .filter(|(e, _, _)| *e == ecc)
+            .map(|(_, v, s)| Series::new(format!("{v} km/h"), s.iter().map(|x| (x.t, if vertical { x.outputs.motor.f_uv } else { x.outputs.motor.f_ul })).collect()))
+            .collect();
+        let chart = Chart::new(title, "time since brake onset [s]", if vertical { "F_uv [N]" } else { "F_ul [N]" }, series);
+        files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
+        items.push(Item::Figure { file: format!("figures/{stem}.png"), caption: caption.into() });
+    }
+
+    // ---- Tables 3, 4, 5
+    items.push(Item::Heading("Tables 3–5 — vertical responses".into()));
+    let ride = |title: &str, parts: &[(&str, Config, Option<usize>)], with_braking: bool, stem: &str, files: &mut Vec<PathBuf>, items: &mut Vec<Item>| -> Result<()> {
+        let mut md = String::new();
+        let mut csv = String::from("part,configuration,v0 [km/h],n_seeds");
+        for m in ["S_bra [m]", "t_bra [s]", "SMA [m/s^2]", "RS [mm]", "TD [mm]"] {
+            let _ = write!(csv, ",{m} mean,{m} std,{m} seed1");
+        }
+        csv.push_str(",paper SMA [m/s^2],paper RS [mm],paper TD [mm]\n");
+        for (part, config, paper) in parts {
+            let _ = writeln!(md, "\n**({part}) {}**\n", config.describe());
+            if with_braking {
+                md.push_str("| v0 [km/h] | S_bra [m] | t_bra [s] | SMA [m/s²] | RS [mm] | TD [mm] |\n|---|---|---|---|---|---|\n");
+            } else {
+                md.push_str("| v0 [km/h] | SMA [m/s²] | RS [mm] | TD [mm] | paper SMA / RS / TD |\n|---|---|---|---|---|\n");
+            }
+            for &v in &settings.speeds {
+                let st = |m: &str| ens.stat(config, v, m);
+                let (s, t, a, r, d) = (st("braking_distance_m"), st("braking_duration_s"), st("sma_rms_m_s2"), st("rs_rms_m"), st("td_rms_m"));
+                let p = paper.and_then(|k| paper_table3(k, v));
+                if with_braking {
+                    let _ = writeln!(md, "| {v} | {} | {} | {} | {} | {} |", s.md(1.0, 3), t.md(1.0, 3), a.md(1.0, 3), r.md(1e3, 2), d.md(1e3, 2));
+                } else {
+                    let ptxt = p.map_or("–".to_string(), |p| format!("{} / {} / {}", p[0], p[1], p[2]));
+                    let _ = writeln!(md, "| {v} | {} | {} | {} | {ptxt} |", a.md(1.0, 3), r.md(1e3, 2), d.md(1e3, 2));
+                }
+                let _ = write!(csv, "{part},{},{v},{}", config.describe().replace(',', ";"), a.n);
+                for (x, scale) in [(s, 1.0), (t, 1.0), (a, 1.0), (r, 1e3), (d, 1e3)] {
+                    let _ = write!(csv, ",{},{},{}", x.mean * scale, x.std * scale, x.first * scale);
+                }
+                match p {
+                    Some(p) => {
+                        let _ = writeln!(csv, ",{},{},{}", p[0], p[1], p[2]);
+                    }
+                    None => csv.push_str(",,,\n"),
+                }
+            }
+        }
+        write_atomic(&tab.join(format!("{stem}.csv")), csv.as_bytes())?;
+        write_atomic(&tab.join(format!("{stem}.md")), md.as_bytes())?;
+        files.push(tab.join(format!("{stem}.csv")));
+        files.push(tab.join(format!("{stem}.md")));
+        items.push(Item::Text(format!("{title} Mean ± std over {} seeds (seed 1 in brackets).", settings.seeds)));
+        items.push(Item::Table { markdown: md });
+        Ok(())
+    };
+    let t = |surface, class, ecc| Config { dvas: false, class, surface, ecc };
+    ride(
+        "**Table 3** — traditional structure, dry asphalt, RMS over the braking window.",
+        &[
+            ("a", t("dry_asphalt", "A", Ecc::Zero), Some(0)),
+            ("b", t("dry_asphalt", "A", Ecc::Dynamic), Some(1)),
+            ("c", t("dry_asphalt", "A", Ecc::Static), Some(2)),
+            ("d", t("dry_asphalt", "C", Ecc::Zero), Some(3)),
+        ],
+        false,
+        "table3_traditional_dry_asphalt",
+        &mut files,
+        &mut items,
+    )?;
+    ride(
+        "**Table 4** — traditional structure, dry cobblestone (the paper's numbers were lost in its text extraction).",
+        &[
+            ("a", t("dry_cobblestone", "A", Ecc::Zero), None),
+            ("b", t("dry_cobblestone", "A", Ecc::Dynamic), None),
+            ("c", t("dry_cobblestone", "A", Ecc::Static), None),
+        ],
+        false,
+        "table4_traditional_dry_cobblestone",
+        &mut files,
+        &mut items,
+    )?;
+    let d = |ecc| Config { dvas: true, class: "C", surface: "dry_asphalt", ecc };
+    ride(
+        "**Table 5** — DVAS, ISO-C, dry asphalt, with the braking distance and duration (compare part a with Table 3d; the paper's numbers were lost).",
+        &[("a", d(Ecc::Zero), None), ("b", d(Ecc::Dynamic), None), ("c", d(Ecc::Static), None), ("3d", t("dry_asphalt", "C", Ecc::Zero), None)],
+        true,
+        "table5_dvas_iso_c",
+        &mut files,
+        &mut items,
+    )?;
+
+    // ---- Fig. 11: SMA, traditional vs DVAS, dry asphalt, 60 km/h
+    let s11t = series_run(&t("dry_asphalt", "C", Ecc::Zero).sets(60.0, 1), 1e-3)?;
+    let s11d = series_run(&d(Ecc::Zero).sets(60.0, 1), 1e-3)?;
+    let n = s11t.len().min(s11d.len());
+    files.push(tab.join(write_series_csv(
+        &tab.join("fig11_sma.csv"),
+        &["t [s]", "sma_traditional [m/s^2]", "sma_dvas [m/s^2]"],
+        (0..n).map(|k| vec![s11t[k].t, s11t[k].outputs.vertical.sprung_accel, s11d[k].outputs.vertical.sprung_accel]),
+    )?));
+    let chart = Chart::new(
+        "Fig. 11  Sprung-mass acceleration, dry asphalt, 60 km/h, ISO-C",
+        "time since brake onset [s]",
+        "SMA [m/s^2]",
+        vec![
+            Series::new("traditional", s11t.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
+            Series::new("DVAS", s11d.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
+        ],
+    );
+    files.extend(render(&chart, &fig.join("fig11_sma"))?.iter().map(|f| fig.join(f)));
+    items.push(Item::Heading("Fig. 11 — SMA, traditional against DVAS".into()));
+    items.push(Item::Figure { file: "figures/fig11_sma.png".into(), caption: "Fig. 11: sprung-mass acceleration from the brake onset to the stop, same road (seed 1), traditional against DVAS.".into() });
+
+    // ---- index
+    let mut index = format!(
+        "# iwmsim: the paper's study\n\nRegenerated by `iwmsim paper` (iwmsim {}), {} road seeds, speeds {} km/h. Every random-road value is mean ± standard deviation over seeds 1–{} with the seed-1 value in brackets. Model choices: docs/MODEL.md; discussion against the paper: docs/VALIDATION.md. Longitudinal UEMF path: `paper` (MODEL-NOTES E16); dynamic load (E7); ε_x(D) = ε_y (E15).\n",
+        env!("CARGO_PKG_VERSION"),
+        settings.seeds,
+        settings.speeds.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", "),
+        settings.seeds
+    );
+    if !failures.is_empty() {
+        let _ = writeln!(index, "\n**{} run(s) failed and are left out of the statistics:**\n", failures.len());
+        for f in &failures {
+            let _ = writeln!(index, "- {f}");
+        }
+    }
+    for item in &items {
+        match item {
+            Item::Heading(h) => {
+                let _ = writeln!(index, "\n## {h}\n");
+            }
+            Item::Figure { file, caption } => {
+                let svg = file.replace(".png", ".svg");
+                let _ = writeln!(index, "![{caption}]({file})\n\n*{caption}* ([SVG]({svg}))\n");
+            }
+            Item::Table { markdown } => {
+                let _ = writeln!(index, "{markdown}");
+            }
+            Item::Text(t) => {
+                let _ = writeln!(index, "{t}\n");
+            }
+        }
+    }
+    write_atomic(&out.join("index.md"), index.as_bytes())?;
+    if !quiet {
+        println!(
+            "paper           {} runs ({} seeds) + figures in {:.1} s -> {}",
+            ens.results.len(),
+            settings.seeds,
+            started.elapsed().as_secs_f64(),
+            out.join("index.md").display()
+        );
+        println!("files           {} tables and figures", files.len());
+    }
+    if !failures.is_empty() {
+        eprintln!("warning: {} run(s) failed; listed in index.md", failures.len());
+    }
+    Ok(())
+}
