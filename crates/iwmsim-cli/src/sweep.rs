@@ -387,3 +387,40 @@ pub fn command(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bo
 pub fn resolve(base: &Base, sets: &[String]) -> Result<Scenario> {
     Ok(input::load(base.source(), sets)?.resolve()?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shipped example sweeps parse and expand to the documented case count, and every case
+    /// is a valid scenario.
+    #[test]
+    fn shipped_sweeps_expand_into_valid_cases() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sweeps");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let spec: SweepFile = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let cases = expand(&spec).unwrap();
+            let base = spec.preset.clone().map_or(Base::Default, Base::Preset);
+            for c in &cases {
+                resolve(&base, &c.sets).unwrap_or_else(|e| panic!("{}: {}: {e:#}", path.display(), c.id()));
+            }
+            if path.ends_with("eccentricity-vs-speed.toml") {
+                assert_eq!(cases.len(), 40);
+            }
+            n += 1;
+        }
+        assert!(n >= 1);
+    }
+
+    #[test]
+    fn expansion_order_and_sets() {
+        let spec: SweepFile = toml::from_str("seeds = [7, 8]\n[set]\n\"road.surface\" = \"snow\"\n[grid]\n\"b\" = [1, 2]\n\"a\" = [true]\n").unwrap();
+        let cases = expand(&spec).unwrap();
+        assert_eq!(cases.len(), 4);
+        assert_eq!(cases[0].sets, ["road.surface=\"snow\"", "a=true", "b=1", "seed=7"]);
+        assert_eq!(cases[3].sets, ["road.surface=\"snow\"", "a=true", "b=2", "seed=8"]);
+        assert_eq!(cases[3].id(), "c0004");
+    }
+}
