@@ -982,10 +982,19 @@ impl Srm {
             di[k] = on[k] * (uk[k] - self.resistance * i[k] - omega * p.dpsi_dtheta[k]) / p.dpsi_di[k];
             // Eq. (14)–(16) with |T_k| (E11): 1/(l_g + e) − 1/(l_g − e) = −2e/(l_g² − e²).
             g[k] = self.uemf_scale * p.torque[k].abs() * self.overlap(angles[k]);
-            let ey = eps_y * self.cos_beta[k];
-            let ex = eps_x * self.sin_beta[k];
-            fy[k] = -2.0 * g[k] * ey * self.cos_beta[k] / fmax(lg2 - ey * ey, floor);
-            fx[k] = 2.0 * g[k] * ex * self.sin_beta[k] / fmax(lg2 - ex * ex, floor);
+        }
+        // Each axis only when it has an eccentricity (no static ε_x and no ε_x(D) is the default).
+        if eps_y != 0.0 {
+            for k in 0..N_PHASES {
+                let ey = eps_y * self.cos_beta[k];
+                fy[k] = -2.0 * g[k] * ey * self.cos_beta[k] / fmax(lg2 - ey * ey, floor);
+            }
+        }
+        if eps_x != 0.0 {
+            for k in 0..N_PHASES {
+                let ex = eps_x * self.sin_beta[k];
+                fx[k] = 2.0 * g[k] * ex * self.sin_beta[k] / fmax(lg2 - ex * ex, floor);
+            }
         }
         for k in 0..N_PHASES {
             o.torque += p.torque[k];

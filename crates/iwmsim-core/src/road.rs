@@ -462,10 +462,12 @@ impl IsoRoad {
         let t = u - i as f64;
         let (q0, q1) = (self.heights[i], self.heights[i + 1]);
         let (s0, s1) = (self.slopes[i], self.slopes[i + 1]);
-        let t2 = t * t;
-        let t3 = t2 * t;
-        let q = (2.0 * t3 - 3.0 * t2 + 1.0) * q0 + (t3 - 2.0 * t2 + t) * h * s0 + (3.0 * t2 - 2.0 * t3) * q1 + (t3 - t2) * h * s1;
-        let dq = 6.0 * (t2 - t) / h * (q0 - q1) + (3.0 * t2 - 4.0 * t + 1.0) * s0 + (3.0 * t2 - 2.0 * t) * s1;
+        // The cubic in power form, q = a + t (b + t (c + t d)), with t ∈ [0, 1] along the cell.
+        let b = h * s0;
+        let c = 3.0 * (q1 - q0) - h * (2.0 * s0 + s1);
+        let d = 2.0 * (q0 - q1) + h * (s0 + s1);
+        let q = q0 + t * (b + t * (c + t * d));
+        let dq = (b + t * (2.0 * c + 3.0 * t * d)) / h;
         (q, dq)
     }
 }
