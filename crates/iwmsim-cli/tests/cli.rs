@@ -202,17 +202,13 @@ fn a_failed_run_keeps_the_previous_results() {
     assert_eq!(files_in(&tmp.path().join("res")), ["summary.json", "timeseries.csv"], "no partial files");
 }
 
-/// Reads a CSV written by iwmsim: header with units, then rows of numbers.
+/// Reads a CSV written by iwmsim whose cells are all numbers: header with units, then rows.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("{}: `{v}` is not a number", path.display()))).collect())
+    let (header, rows) = read_table(path);
+    let rows = rows
+        .iter()
+        .map(|r| r.iter().map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("{}: `{v}` is not a number", path.display()))).collect())
         .collect();
-    for r in &rows {
-        assert_eq!(r.len(), header.len(), "{}: ragged row", path.display());
-    }
     (header, rows)
 }
 

@@ -72,6 +72,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{Controller, Inputs, Measurements};
 use crate::error::{Error, Result, check_range};
+use crate::integrate::rk4_step;
 use crate::math::{fclamp, fmax, fmin, sin_cos};
 use crate::units::deg_to_rad;
 
@@ -1130,7 +1131,7 @@ pub struct TorqueStats {
 }
 
 /// Runs the motor alone at constant wheel speed `omega` [rad/s] under current chopping, with
-/// RK4 steps `dt` [s] (the controller sampling every `sample_every` steps), for `warmup` and
+/// RK4 steps `dt` [s] (the controller sampling at `control.sample_period`), for `warmup` and
 /// then `measure` electrical periods (60° of rotor angle each), and returns the torque
 /// statistics over the measured periods (the braking torque of paper Fig. 5).
 pub fn constant_speed_torque(srm: &Srm, control: &ChoppingParams, omega: f64, dt: f64, warmup: u32, measure: u32) -> TorqueStats {
@@ -1140,44 +1141,36 @@ pub fn constant_speed_torque(srm: &Srm, control: &ChoppingParams, omega: f64, dt
     let steps_warm = (warmup as f64 * period / dt).round() as u64;
     let steps_meas = (measure as f64 * period / dt).round().max(1.0) as u64;
     let every = (control.sample_period / dt).round().max(1.0) as u64;
-    let mut i = [0.0; N_PHASES];
+    // The state is the four currents and the rotor angle, which advances at constant speed.
+    let mut y = [0.0; N_PHASES + 1];
+    y[N_PHASES] = -srm.initial_angle;
     let mut sw = [PhaseSwitch::Off; N_PHASES];
     let (mut sum, mut sum2, mut peak) = (0.0, 0.0, 0.0f64);
-    let mut d = [0.0; N_PHASES];
+    let f = |y: &[f64; N_PHASES + 1], dy: &mut [f64; N_PHASES + 1], sw: &[PhaseSwitch; N_PHASES]| -> f64 {
+        let mut d = [0.0; N_PHASES];
+        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
+        let o = srm.derivative(y[N_PHASES], omega, &i, sw, 0.0, &mut d);
+        dy[..N_PHASES].copy_from_slice(&d);
+        dy[N_PHASES] = omega;
+        o.torque
+    };
     for n in 0..steps_warm + steps_meas {
-        let theta = omega * n as f64 * dt - srm.initial_angle;
+        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
         if n.is_multiple_of(every) {
-            sw = chopper.decide(theta, omega, &i);
+            sw = chopper.decide(y[N_PHASES], omega, &i);
         }
-        let o = srm.derivative(theta, omega, &i, &sw, 0.0, &mut d);
+        let mut k1 = [0.0; N_PHASES + 1];
+        let torque = f(&y, &mut k1, &sw);
         if n >= steps_warm {
-            sum += o.torque;
-            sum2 += o.torque * o.torque;
+            sum += torque;
+            sum2 += torque * torque;
             peak = peak.max(i.iter().copied().fold(0.0, f64::max));
         }
-        // RK4 on the currents with the angle advancing at constant speed.
-        let k1 = d;
-        let f = |th: f64, y: &[f64; N_PHASES], out: &mut [f64; N_PHASES]| {
-            srm.derivative(th, omega, y, &sw, 0.0, out);
-        };
-        let mut tmp = [0.0; N_PHASES];
-        let mut k2 = [0.0; N_PHASES];
-        let mut k3 = [0.0; N_PHASES];
-        let mut k4 = [0.0; N_PHASES];
-        for q in 0..N_PHASES {
-            tmp[q] = i[q] + 0.5 * dt * k1[q];
-        }
-        f(theta + 0.5 * dt * omega, &tmp, &mut k2);
-        for q in 0..N_PHASES {
-            tmp[q] = i[q] + 0.5 * dt * k2[q];
-        }
-        f(theta + 0.5 * dt * omega, &tmp, &mut k3);
-        for q in 0..N_PHASES {
-            tmp[q] = i[q] + dt * k3[q];
-        }
-        f(theta + dt * omega, &tmp, &mut k4);
-        for q in 0..N_PHASES {
-            i[q] = (i[q] + dt / 6.0 * (k1[q] + 2.0 * (k2[q] + k3[q]) + k4[q])).max(0.0);
+        rk4_step(&mut y, dt, &k1, |yy, dy| {
+            f(yy, dy, &sw);
+        });
+        for current in &mut y[..N_PHASES] {
+            *current = current.max(0.0);
         }
     }
     let n = steps_meas as f64;
