@@ -5,7 +5,7 @@
 //!
 //! `z` is up; every displacement is measured from static equilibrium (so gravity and the static
 //! spring preloads cancel, MODEL-NOTES E14). The road height under the tire is `z_r`. The
-//! stator–rotor force `F_sr` (the vertical UEMF `F_uv` once the motor is modelled, MODEL-NOTES
+//! stator–rotor force `F_sr` (the vertical UEMF `F_uv` of the motor model, MODEL-NOTES
 //! E12) acts `+F_sr` on the rotor body and `−F_sr` on the stator body, which is the sign of `F_d`
 //! in paper Eq. (1). The air-gap eccentricity is `ε_y = z_stator − z_rotor`.
 //!
