@@ -80,6 +80,9 @@ enum Command {
         /// Road seeds per configuration (mean ± std over seeds 1..=N).
         #[arg(long, default_value_t = 10)]
         seeds: u64,
+        /// Initial speeds of the ensemble [km/h], comma-separated (default: the paper's 20,40,60,80).
+        #[arg(long, value_delimiter = ',')]
+        speeds: Option<Vec<f64>>,
         /// A reduced study (2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid) for a quick look.
         #[arg(long)]
         quick: bool,
@@ -140,8 +143,14 @@ fn dispatch(command: Command) -> Result<()> {
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
         Command::Sweep { sweep, out, jobs, quiet } => sweep::command(&sweep, out, jobs, quiet),
-        Command::Paper { out, seeds, quick, jobs, quiet } => {
-            let settings = if quick { paper::Settings::quick() } else { paper::Settings::full(seeds) };
+        Command::Paper { out, seeds, speeds, quick, jobs, quiet } => {
+            let mut settings = if quick { paper::Settings::quick() } else { paper::Settings::full(seeds) };
+            if let Some(speeds) = speeds {
+                if let Some(bad) = speeds.iter().find(|v| !(v.is_finite() && (5.0..=200.0).contains(*v))) {
+                    anyhow::bail!("invalid --speeds value {bad}: expected speeds in [5, 200] km/h, e.g. --speeds 20,40,60,80");
+                }
+                settings.speeds = speeds;
+            }
             paper::command(&out, &settings, jobs, quiet)
         }
         Command::SrmMap { scenario, sets, out, speed_kmh, dt, quiet } => srm_map_cmd(scenario.as_deref(), &sets, &out, speed_kmh, dt, quiet),
