@@ -243,9 +243,14 @@ impl FourierMagnetics {
 
     #[inline(always)]
     fn curves_n<const N: usize>(&self, i: &[f64; N_PHASES]) -> [[[f64; N_PHASES]; 3]; 2] {
-        let mut ic = [0.0; N_PHASES];
-        for k in 0..N_PHASES {
-            ic[k] = fmin(i[k], self.i_fit);
+        // Inside the fitted range (always, in practice: the chopping limit is below it) the
+        // polynomials alone; beyond it, the tangent continuation.
+        let beyond = i.iter().any(|&x| x > self.i_fit);
+        let mut ic = *i;
+        if beyond {
+            for x in &mut ic {
+                *x = fmin(*x, self.i_fit);
+            }
         }
         let mut out = [[[0.0; N_PHASES]; 3]; 2];
         for (curve, o) in out.iter_mut().enumerate() {
@@ -261,10 +266,13 @@ impl FourierMagnetics {
             for k in 0..N_PHASES {
                 p[k] *= ic[k];
                 w[k] *= ic[k] * ic[k];
-                // Tangent continuation beyond the fitted range (d = 0 inside it).
-                let d = i[k] - ic[k];
-                w[k] += p[k] * d + 0.5 * dp[k] * d * d;
-                p[k] += dp[k] * d;
+            }
+            if beyond {
+                for k in 0..N_PHASES {
+                    let d = i[k] - ic[k];
+                    w[k] += p[k] * d + 0.5 * dp[k] * d * d;
+                    p[k] += dp[k] * d;
+                }
             }
         }
         out

@@ -60,8 +60,8 @@ fn torque_is_the_co_energy_derivative() {
         let mut worst = [0.0f64; 4];
         for a in 0..60 {
             let th = deg(0.37 + a as f64 * 0.99);
-            for k in 1..=14 {
-                let i = 2.13 * k as f64; // up to 29.8 A, and one point past the fit for Fourier
+            for k in 1..=16 {
+                let i = 2.13 * k as f64; // up to 34.1 A: two points past the 30 A fit (the tangent)
                 let p = m.eval(th, i);
                 let (pp, pm) = (m.eval(th + h_th, i), m.eval(th - h_th, i));
                 let (ip, im) = (m.eval(th, i + h_i), m.eval(th, i - h_i));
