@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use iwmsim_core::{IsoClass, IsoLevel, PARAMS, SURFACES, Scenario, Structure, Suspension, columns};
+use iwmsim_core::{IsoClass, IsoLevel, PARAMS, SURFACES, Scenario, Structure, Suspension, columns, kmh_to_ms};
 
 use crate::input::{PRESETS, Source};
 use crate::output::{CsvRecorder, write_atomic};
@@ -114,6 +114,30 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Floquet stability of the motor's stator–rotor gap over a speed range (parametric
+    /// resonance of the bearing with the commutated UEMF), as a table, CSV and plot.
+    Stability {
+        /// Scenario file (TOML) whose structure and motor are analysed (default: the embedded one).
+        scenario: Option<PathBuf>,
+        /// Override a field (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+        /// Lowest speed [km/h].
+        #[arg(long, default_value_t = 20.0)]
+        from_kmh: f64,
+        /// Highest speed [km/h].
+        #[arg(long, default_value_t = 80.0)]
+        to_kmh: f64,
+        /// Speed step [km/h]: resonance bands can be 1–2 km/h wide.
+        #[arg(long, default_value_t = 0.5)]
+        step_kmh: f64,
+        /// Output folder.
+        #[arg(long, default_value = "out/stability")]
+        out: PathBuf,
+        /// Print nothing on success.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// List the named presets: surfaces, road classes, structures, scenarios.
     Presets,
     /// List every scenario parameter with its unit, default and source.
@@ -154,6 +178,9 @@ fn dispatch(command: Command) -> Result<()> {
             paper::command(&out, &settings, jobs, quiet)
         }
         Command::SrmMap { scenario, sets, out, speed_kmh, dt, quiet } => srm_map_cmd(scenario.as_deref(), &sets, &out, speed_kmh, dt, quiet),
+        Command::Stability { scenario, sets, from_kmh, to_kmh, step_kmh, out, quiet } => {
+            stability_cmd(scenario.as_deref(), &sets, (from_kmh, to_kmh, step_kmh), &out, quiet)
+        }
         Command::Presets => {
             presets();
             Ok(())
@@ -308,6 +335,70 @@ fn srm_map_cmd(scenario: Option<&Path>, sets: &[String], out: &Path, speed_kmh: 
             smoothest.theta_on_deg, smoothest.theta_off_deg, smoothest.stats.mean, smoothest.stats.std
         );
         println!("files           {}", files.join(", "));
+    }
+    Ok(())
+}
+
+fn stability_cmd(scenario: Option<&Path>, sets: &[String], (from, to, step): (f64, f64, f64), out: &Path, quiet: bool) -> Result<()> {
+    use std::fmt::Write as _;
+    if !(from.is_finite() && to.is_finite() && (5.0..=300.0).contains(&from) && (from..=300.0).contains(&to)) {
+        anyhow::bail!("invalid speed range --from-kmh {from} --to-kmh {to}: expected 5 <= from <= to <= 300 km/h");
+    }
+    if !(step.is_finite() && step >= 0.05) {
+        anyhow::bail!("invalid --step-kmh {step}: expected a step of at least 0.05 km/h");
+    }
+    let source = scenario.map_or(Source::Default, Source::File);
+    let resolved = input::load(source, sets)?.resolve().context("invalid scenario")?;
+    if !resolved.motor.enabled {
+        anyhow::bail!("the scenario has no motor (motor.enabled = false): nothing to analyse");
+    }
+    let mut sc = resolved.clone();
+    sc.motor.allow_unstable = true; // analyse it even if the static check would refuse it
+    let sim = sc.build().context("invalid scenario")?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create the output folder {}", out.display()))?;
+    let n = ((to - from) / step).floor() as usize + 1;
+    let speeds: Vec<f64> = (0..n).map(|k| from + k as f64 * step).collect();
+    use rayon::prelude::*;
+    let results: Vec<iwmsim_core::Floquet> = speeds.par_iter().map(|v| sim.floquet(kmh_to_ms(*v)).expect("a motor")).collect();
+    let mut csv = String::from("v [km/h],multiplier [-],growth_rate [1/s],period [s],mean_stiffness_ratio [-],peak_stiffness_ratio [-]\n");
+    for (v, f) in speeds.iter().zip(&results) {
+        let _ = writeln!(csv, "{v},{},{},{},{},{}", f.multiplier, f.growth_rate, f.period, f.mean_stiffness_ratio, f.peak_stiffness_ratio);
+    }
+    write_atomic(&out.join("stability.csv"), csv.as_bytes())?;
+    let chart = plot::Chart::new(
+        format!("Floquet growth rate of the stator-rotor gap, {:?}", resolved.suspension.structure),
+        "speed [km/h]",
+        "growth rate ln(rho)/T [1/s] (> 0 unstable)",
+        vec![plot::Series::new("growth rate", speeds.iter().zip(&results).map(|(v, f)| (*v, f.growth_rate)).collect())],
+    );
+    plot::render(&chart, &out.join("stability"))?;
+    // Contiguous unstable bands.
+    let mut bands: Vec<(f64, f64, f64)> = Vec::new();
+    for (v, f) in speeds.iter().zip(&results) {
+        if f.growth_rate > 0.0 {
+            match bands.last_mut() {
+                Some(b) if (*v - b.1 - step).abs() < 1e-9 => {
+                    b.1 = *v;
+                    b.2 = b.2.max(f.growth_rate);
+                }
+                _ => bands.push((*v, *v, f.growth_rate)),
+            }
+        }
+    }
+    if !quiet {
+        let worst = results.iter().map(|f| f.growth_rate).fold(f64::NEG_INFINITY, f64::max);
+        println!(
+            "stability       {:?}, {from}-{to} km/h every {step} km/h ({} speeds): largest growth rate {worst:+.2} 1/s -> {}",
+            resolved.suspension.structure,
+            speeds.len(),
+            out.join("stability.csv").display()
+        );
+        if bands.is_empty() {
+            println!("unstable bands  none: every small stator-rotor offset decays");
+        }
+        for (a, b, g) in &bands {
+            println!("unstable band   {a}-{b} km/h, growth up to {g:+.2} 1/s (e-folding in {:.3} s)", 1.0 / g);
+        }
     }
     Ok(())
 }

@@ -502,3 +502,25 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
         assert!((t5("a", v, "S_bra [m] mean") / t5("3d", v, "S_bra [m] mean") - 1.0).abs() < 0.03, "the DVAS leaves the stop practically unchanged");
     }
 }
+
+#[test]
+fn stability_maps_the_resonance_bands() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The paper's undamped bearing and Eq. (14) strength: unstable bands inside 20–80 km/h.
+    let o = iwmsim(&["stability", "--set", "suspension.traditional.c_sa=0", "--set", "motor.srm.uemf_scale=1", "--out", "s", "--step-kmh", "1"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("unstable band   59-65 km/h"), "{out}");
+    let (h, rows) = read_csv(&tmp.path().join("s/stability.csv"));
+    assert_eq!(rows.len(), 61);
+    let g = col(&h, "growth_rate [1/s]");
+    assert!(rows.iter().any(|r| r[g] > 10.0) && rows.iter().any(|r| r[g] < 0.0));
+    assert_figure(&tmp.path().join("s/stability.svg"));
+    assert_figure(&tmp.path().join("s/stability.png"));
+    // The DVAS with the defaults has none.
+    let o = iwmsim(&["stability", "--set", "suspension.structure=dvas", "--out", "d"], tmp.path());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("unstable bands  none"), "{}", String::from_utf8_lossy(&o.stdout));
+    let o = iwmsim(&["stability", "--from-kmh", "50", "--to-kmh", "40", "--out", "x"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--from-kmh 50 --to-kmh 40"), "{}", stderr(&o));
+}

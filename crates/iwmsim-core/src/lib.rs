@@ -43,6 +43,7 @@ mod road;
 mod scenario;
 mod series;
 mod sim;
+mod stability;
 mod suspension;
 mod tire;
 mod units;
@@ -65,6 +66,7 @@ pub use params::{PARAMS, ParamInfo};
 pub use road::{IsoClass, IsoLevel, IsoRoad, N0, ProfileSpec, Road, iso_variance_w2};
 pub use scenario::{BrakeConfig, Manoeuvre, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
 pub use series::{Column, columns};
+pub use stability::Floquet;
 pub use sim::{NoRecorder, Outcome, Plan, Recorder, Sample, Simulation, StopReason, VecRecorder, Window};
 pub use suspension::{
     Dvas, DvasParams, DvasState, QuarterCar, RoadInput, Structure, Suspension, Traditional, TraditionalParams, TraditionalState,

@@ -446,3 +446,51 @@ fn a_disabled_motor_contributes_nothing() {
     let m = sim.run(&mut NoRecorder).unwrap().metrics;
     assert_eq!((m.motor_braking_energy_j, m.uemf_vertical_rms_n, m.peak_phase_current_a, m.min_air_gap_m), (0.0, 0.0, 0.0, None));
 }
+
+// ---------------------------------------------------------------- Floquet stability
+
+/// Without UEMF (k_u = 0) the vertical system is time-invariant, so the largest Floquet
+/// multiplier is max |e^{λ T}| over the eigenvalues λ of its state matrix (closed form; the
+/// state matrix from the linear vertical derivative, eigenvalues by nalgebra).
+#[test]
+fn floquet_without_uemf_is_the_exponential_of_the_state_matrix() {
+    for structure in [Structure::Traditional, Structure::Dvas] {
+        let mut s = Scenario::default();
+        s.suspension.structure = structure;
+        s.motor.srm.uemf_scale = 0.0;
+        let sim = s.build().unwrap();
+        let f = sim.floquet(50.0 / 3.6).unwrap();
+        let susp = &sim.corner.suspension;
+        let used: Vec<usize> = if structure == Structure::Traditional { vec![0, 1, 2, 4, 5, 6] } else { (0..8).collect() };
+        let m = used.len();
+        let a = nalgebra::DMatrix::from_fn(m, m, |i, j| {
+            let mut y = [0.0; VERTICAL_LEN];
+            y[used[j]] = 1.0;
+            let mut dy = [0.0; VERTICAL_LEN];
+            susp.derivative(&y, RoadInput::default(), 0.0, TireLoad::Static, sim.corner.static_load(), &mut dy);
+            dy[used[i]]
+        });
+        let expected = a.complex_eigenvalues().iter().map(|l| (l.re * f.period).exp()).fold(0.0, f64::max);
+        assert!((f.multiplier / expected - 1.0).abs() < 1e-7, "{structure:?}: ρ {} vs {expected}", f.multiplier);
+        assert!(f.growth_rate < 0.0);
+    }
+}
+
+/// Gelfand's formula gives the spectral radius of the monodromy matrix (checked against its
+/// eigenvalues by nalgebra) in a parametric resonance: the paper's undamped bearing and Eq. (14)
+/// strength at 62 km/h, where the full model's braking runs close the gap.
+#[test]
+fn floquet_finds_the_parametric_resonance_of_the_undamped_bearing() {
+    let mut s = Scenario::default();
+    s.suspension.traditional.c_sa = 0.0;
+    s.motor.srm.uemf_scale = 1.0;
+    let sim = s.build().unwrap();
+    let f = sim.floquet(62.0 / 3.6).unwrap();
+    let m = f.monodromy.len();
+    let phi = nalgebra::DMatrix::from_fn(m, m, |i, j| f.monodromy[i][j]);
+    let rho = phi.complex_eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max);
+    assert!((f.multiplier / rho - 1.0).abs() < 1e-6, "Gelfand {} vs eigenvalues {rho}", f.multiplier);
+    assert!(f.growth_rate > 10.0, "unstable: growth {} 1/s", f.growth_rate);
+    // The defaults (c_sa = 500 N·s/m, k_u = 0.643) are stable there.
+    assert!(Scenario::default().build().unwrap().floquet(62.0 / 3.6).unwrap().growth_rate < 0.0);
+}

@@ -1,0 +1,169 @@
+//! Floquet stability of the stator–rotor gap at constant speed (MODEL-NOTES §4b).
+//!
+//! At constant speed under current chopping the phase currents settle into a pattern that repeats
+//! every rotor pole pitch (60° of rotor angle, period `T = (π/3)/ω`), and with them the linearised
+//! UEMF stiffness `k_u(t) = (2/l_g²) Σ k_u |T_k| δ_k cos² β_k` (docs/MODEL.md §11), which pulls the
+//! stator and rotor apart: `F_uv ≈ −k_u(t) ε_y`. The vertical structure with this periodic
+//! negative stiffness is a linear periodic system `ẏ = A(t) y`. Its monodromy matrix `Φ(T)` (the
+//! state after one period from each unit initial state) has eigenvalues, the Floquet multipliers;
+//! the largest modulus ρ decides: ρ < 1 every small stator–rotor offset dies out, ρ > 1 it grows
+//! (parametric resonance) until the gap closes. A static check of the peak stiffness cannot see
+//! this; a Floquet analysis can, without a braking run.
+//!
+//! Method: the motor alone runs at ω under the scenario's chopping for a few periods to settle
+//! (RK4 at the scenario step), then `k_u(t)` is sampled over one period; the vertical derivative
+//! of the scenario's structure (road flat, tire in contact) is integrated over the period with
+//! `F_sr = −k_u(t) ε_y` by RK4 on a step of twice the motor's (so every stage lands on a sample),
+//! from each unit vector; ρ is the spectral radius of Φ by Gelfand's formula
+//! `ρ = lim ‖Φⁿ‖^{1/n}`, with n = 2³⁰ periods by repeated squaring (its error in ln ρ falls like
+//! 1/n; tested against the eigenvalues of Φ). The growth rate is `ln ρ / T`
+//! [1/s]: positive is unstable.
+
+use crate::integrate::rk4_step;
+use crate::motor::{CurrentChopper, N_PHASES, POLE_PITCH, PhaseSwitch, Srm};
+use crate::sim::Simulation;
+use crate::suspension::{RoadInput, VERTICAL_LEN};
+use crate::tire::TireLoad;
+
+/// The Floquet analysis at one speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Floquet {
+    /// Vehicle speed [m/s].
+    pub speed: f64,
+    /// T — period of the UEMF stiffness pattern, one rotor pole pitch [s].
+    pub period: f64,
+    /// ρ — largest Floquet multiplier modulus [–]; above 1 is unstable.
+    pub multiplier: f64,
+    /// ln ρ / T — growth rate of the least stable mode [1/s]; positive is unstable.
+    pub growth_rate: f64,
+    /// Mean of k_u(t) over the period against the bearing stiffness [–].
+    pub mean_stiffness_ratio: f64,
+    /// Peak of k_u(t) over the period against the bearing stiffness [–].
+    pub peak_stiffness_ratio: f64,
+    /// Φ(T) — the monodromy matrix over the structure's used vertical slots (row-major; the
+    /// slots in state order, the traditional structure's two unused slots left out).
+    pub monodromy: Vec<Vec<f64>>,
+}
+
+impl Simulation {
+    /// Floquet analysis of the stator–rotor gap at constant speed `speed` [m/s] (module docs),
+    /// with the scenario's motor, chopping, structure and step. `None` without a motor.
+    pub fn floquet(&self, speed: f64) -> Option<Floquet> {
+        let srm = self.corner.motor.as_ref()?;
+        let chopper = self.chopper.as_ref()?;
+        let dt = self.plan.dt;
+        let suspension = &self.corner.suspension;
+        let r_e = suspension.car().r_e;
+        let omega = speed / r_e;
+        let period = POLE_PITCH / omega;
+        let k_bearing = suspension.bearing_stiffness();
+
+        // 1. The chopping steady state, then k_u(t) at every motor step over one period.
+        // An even number of motor steps per period, each within rounding of the scenario's step.
+        let n = 2 * ((period / dt / 2.0).round().max(1.0) as usize);
+        let h = period / n as f64;
+        let samples = stiffness_over_period(srm, chopper.controller, omega, h, n, chopper.every);
+        let mean = samples.iter().sum::<f64>() / samples.len() as f64;
+        let peak = samples.iter().copied().fold(0.0, f64::max);
+
+        // 2. Monodromy of the linear periodic vertical system over the used slots.
+        let used: Vec<usize> = match suspension.bodies() {
+            3 => vec![0, 1, 2, 4, 5, 6],
+            _ => (0..VERTICAL_LEN).collect(),
+        };
+        let m = used.len();
+        let f_z0 = self.corner.static_load();
+        let f = |y: &[f64; VERTICAL_LEN], k: f64, dy: &mut [f64; VERTICAL_LEN]| {
+            let f_sr = -k * suspension.eps_y(y);
+            suspension.derivative(y, RoadInput::default(), f_sr, TireLoad::Static, f_z0, dy);
+        };
+        let mut phi = vec![vec![0.0; m]; m];
+        for (col, &j) in used.iter().enumerate() {
+            let mut y = [0.0; VERTICAL_LEN];
+            y[j] = 1.0;
+            // RK4 with step 2h: the stages at t, t + h, t + 2h are sample instants.
+            let steps = n / 2;
+            for s in 0..steps {
+                let (k0, k1, k2) = (samples[2 * s], samples[2 * s + 1], samples[(2 * s + 2) % n]);
+                let mut d1 = [0.0; VERTICAL_LEN];
+                f(&y, k0, &mut d1);
+                let mut stage = 0;
+                rk4_step(&mut y, 2.0 * h, &d1, |yy, dd| {
+                    stage += 1;
+                    f(yy, if stage < 3 { k1 } else { k2 }, dd);
+                });
+            }
+            for (row, &i) in used.iter().enumerate() {
+                phi[row][col] = y[i];
+            }
+        }
+
+        // 3. Spectral radius by repeated squaring with rescaling (Gelfand's formula).
+        let squarings = 30;
+        let monodromy = phi.clone();
+        let mut a = phi;
+        let mut log_scale = 0.0;
+        for _ in 0..squarings {
+            let mut b = vec![vec![0.0; m]; m];
+            for (bi, ai) in b.iter_mut().zip(&a) {
+                for (aik, ak) in ai.iter().zip(&a) {
+                    for (bij, akj) in bi.iter_mut().zip(ak) {
+                        *bij += aik * akj;
+                    }
+                }
+            }
+            let norm = b.iter().flatten().fold(0.0f64, |x, v| x.max(v.abs()));
+            if norm == 0.0 || !norm.is_finite() {
+                break;
+            }
+            for v in b.iter_mut().flatten() {
+                *v /= norm;
+            }
+            log_scale = 2.0 * log_scale + norm.ln();
+            a = b;
+        }
+        let ln_rho = log_scale / f64::from(1u32 << squarings);
+        Some(Floquet {
+            speed,
+            period,
+            multiplier: ln_rho.exp(),
+            growth_rate: ln_rho / period,
+            mean_stiffness_ratio: mean / k_bearing,
+            peak_stiffness_ratio: peak / k_bearing,
+            monodromy,
+        })
+    }
+}
+
+/// k_u(t) at `n` instants spaced `h` over one period, after the chopping has settled for
+/// three periods; the chopper samples every `every` steps.
+fn stiffness_over_period(srm: &Srm, mut chopper: CurrentChopper, omega: f64, h: f64, n: usize, every: u64) -> Vec<f64> {
+    let mut y = [0.0; N_PHASES + 1];
+    y[N_PHASES] = -srm.initial_angle;
+    let mut sw = [PhaseSwitch::Off; N_PHASES];
+    let f = |y: &[f64; N_PHASES + 1], dy: &mut [f64; N_PHASES + 1], sw: &[PhaseSwitch; N_PHASES]| {
+        let mut d = [0.0; N_PHASES];
+        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
+        srm.derivative(y[N_PHASES], omega, &i, sw, 0.0, &mut d);
+        dy[..N_PHASES].copy_from_slice(&d);
+        dy[N_PHASES] = omega;
+    };
+    let warm = 3 * n;
+    let mut samples = Vec::with_capacity(n);
+    for step in 0..warm + n {
+        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
+        if (step as u64).is_multiple_of(every) {
+            sw = chopper.decide(y[N_PHASES], omega, &i);
+        }
+        if step >= warm {
+            samples.push(srm.uemf_stiffness(y[N_PHASES], &i));
+        }
+        let mut k1 = [0.0; N_PHASES + 1];
+        f(&y, &mut k1, &sw);
+        rk4_step(&mut y, h, &k1, |yy, dy| f(yy, dy, &sw));
+        for current in &mut y[..N_PHASES] {
+            *current = current.max(0.0);
+        }
+    }
+    samples
+}
