@@ -3,8 +3,10 @@
 //! conditions end the run, and the metrics accumulate on the fly.
 //!
 //! Time `t` is 0 at the brake onset (the start of the measurement window); an optional lead-in
-//! at constant speed runs before it, at negative times, so the suspension enters the window in
-//! its stationary random response rather than at rest.
+//! at constant speed runs before it, at negative times and at its own step `lead_in_dt` (the brake
+//! released and the motor de-energised), so the suspension enters the window in its stationary
+//! random response rather than at rest. After every step the phase currents are clamped at zero
+//! (the diodes), the air gap is checked, then every state for divergence.
 
 use crate::control::{BrakeController, Inputs, Sampled};
 use crate::error::{Error, Result};
