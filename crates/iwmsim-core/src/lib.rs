@@ -60,7 +60,7 @@ pub use metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, ideal_brakin
 pub use motor::{
     Chopping, ChoppingParams, CurrentChopper, Eccentricity, FluxTable, FourierMagnetics, LongitudinalUemf, Magnetics, MagneticsSpec,
     MAX_FLUX_TERMS, MotorConfig, MotorOutputs, N_PHASES, POLE_PITCH, PhasePoint, PhasePoints, PhaseSwitch, ROTOR_POLES, STROKE, Srm, SrmParams, TorqueStats,
-    constant_speed_torque, phase_angles, stability_ratio,
+    constant_speed_torque, phase_angles, run_constant_speed, stability_ratio,
 };
 pub use params::{PARAMS, ParamInfo};
 pub use road::{IsoClass, IsoLevel, IsoRoad, N0, ProfileSpec, Road, iso_variance_w2};

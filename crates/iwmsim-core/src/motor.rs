@@ -1138,6 +1138,49 @@ pub struct TorqueStats {
     pub peak_current: f64,
 }
 
+/// Runs the motor alone at constant wheel speed `omega` [rad/s] under `chopper` (sampling every
+/// `every` steps) for `steps` RK4 steps of `h` [s], from zero current at rotor angle 0 (θ_0
+/// included). `visit(step, theta, currents, outputs)` sees the state and the motor outputs at the
+/// start of every step. The shared engine of the Fig. 5 map and the Floquet analysis.
+pub fn run_constant_speed(
+    srm: &Srm,
+    mut chopper: CurrentChopper,
+    omega: f64,
+    h: f64,
+    steps: u64,
+    every: u64,
+    mut visit: impl FnMut(u64, f64, &[f64; N_PHASES], &MotorOutputs),
+) {
+    // The state is the four currents and the rotor angle, which advances at constant speed.
+    let mut y = [0.0; N_PHASES + 1];
+    y[N_PHASES] = -srm.initial_angle;
+    let mut sw = [PhaseSwitch::Off; N_PHASES];
+    let f = |y: &[f64; N_PHASES + 1], dy: &mut [f64; N_PHASES + 1], sw: &[PhaseSwitch; N_PHASES]| -> MotorOutputs {
+        let mut d = [0.0; N_PHASES];
+        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
+        let o = srm.derivative(y[N_PHASES], omega, &i, sw, 0.0, &mut d);
+        dy[..N_PHASES].copy_from_slice(&d);
+        dy[N_PHASES] = omega;
+        o
+    };
+    for n in 0..steps {
+        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
+        if n.is_multiple_of(every.max(1)) {
+            sw = chopper.decide(y[N_PHASES], omega, &i);
+        }
+        let mut k1 = [0.0; N_PHASES + 1];
+        let o = f(&y, &mut k1, &sw);
+        visit(n, y[N_PHASES], &i, &o);
+        rk4_step(&mut y, h, &k1, |yy, dy| {
+            f(yy, dy, &sw);
+        });
+        // The diodes block a reverse current.
+        for current in &mut y[..N_PHASES] {
+            *current = current.max(0.0);
+        }
+    }
+}
+
 /// Runs the motor alone at constant wheel speed `omega` [rad/s] under current chopping, with
 /// RK4 steps `dt` [s] (the controller sampling at `control.sample_period`), for `warmup` and
 /// then `measure` electrical periods (60° of rotor angle each), and returns the torque
@@ -1149,38 +1192,14 @@ pub fn constant_speed_torque(srm: &Srm, control: &ChoppingParams, omega: f64, dt
     let steps_warm = (warmup as f64 * period / dt).round() as u64;
     let steps_meas = (measure as f64 * period / dt).round().max(1.0) as u64;
     let every = (control.sample_period / dt).round().max(1.0) as u64;
-    // The state is the four currents and the rotor angle, which advances at constant speed.
-    let mut y = [0.0; N_PHASES + 1];
-    y[N_PHASES] = -srm.initial_angle;
-    let mut sw = [PhaseSwitch::Off; N_PHASES];
     let (mut sum, mut sum2, mut peak) = (0.0, 0.0, 0.0f64);
-    let f = |y: &[f64; N_PHASES + 1], dy: &mut [f64; N_PHASES + 1], sw: &[PhaseSwitch; N_PHASES]| -> f64 {
-        let mut d = [0.0; N_PHASES];
-        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
-        let o = srm.derivative(y[N_PHASES], omega, &i, sw, 0.0, &mut d);
-        dy[..N_PHASES].copy_from_slice(&d);
-        dy[N_PHASES] = omega;
-        o.torque
-    };
-    for n in 0..steps_warm + steps_meas {
-        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
-        if n.is_multiple_of(every) {
-            sw = chopper.decide(y[N_PHASES], omega, &i);
-        }
-        let mut k1 = [0.0; N_PHASES + 1];
-        let torque = f(&y, &mut k1, &sw);
+    run_constant_speed(srm, chopper, omega, dt, steps_warm + steps_meas, every, |n, _, i, o| {
         if n >= steps_warm {
-            sum += torque;
-            sum2 += torque * torque;
+            sum += o.torque;
+            sum2 += o.torque * o.torque;
             peak = peak.max(i.iter().copied().fold(0.0, f64::max));
         }
-        rk4_step(&mut y, dt, &k1, |yy, dy| {
-            f(yy, dy, &sw);
-        });
-        for current in &mut y[..N_PHASES] {
-            *current = current.max(0.0);
-        }
-    }
+    });
     let n = steps_meas as f64;
     let mean = sum / n;
     TorqueStats { mean, std: (sum2 / n - mean * mean).max(0.0).sqrt(), peak_current: peak }

@@ -20,7 +20,7 @@
 //! [1/s]: positive is unstable.
 
 use crate::integrate::rk4_step;
-use crate::motor::{CurrentChopper, N_PHASES, POLE_PITCH, PhaseSwitch, Srm};
+use crate::motor::{CurrentChopper, POLE_PITCH, Srm, run_constant_speed};
 use crate::sim::Simulation;
 use crate::suspension::{RoadInput, VERTICAL_LEN};
 use crate::tire::TireLoad;
@@ -137,33 +137,13 @@ impl Simulation {
 
 /// k_u(t) at `n` instants spaced `h` over one period, after the chopping has settled for
 /// three periods; the chopper samples every `every` steps.
-fn stiffness_over_period(srm: &Srm, mut chopper: CurrentChopper, omega: f64, h: f64, n: usize, every: u64) -> Vec<f64> {
-    let mut y = [0.0; N_PHASES + 1];
-    y[N_PHASES] = -srm.initial_angle;
-    let mut sw = [PhaseSwitch::Off; N_PHASES];
-    let f = |y: &[f64; N_PHASES + 1], dy: &mut [f64; N_PHASES + 1], sw: &[PhaseSwitch; N_PHASES]| {
-        let mut d = [0.0; N_PHASES];
-        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
-        srm.derivative(y[N_PHASES], omega, &i, sw, 0.0, &mut d);
-        dy[..N_PHASES].copy_from_slice(&d);
-        dy[N_PHASES] = omega;
-    };
-    let warm = 3 * n;
+fn stiffness_over_period(srm: &Srm, chopper: CurrentChopper, omega: f64, h: f64, n: usize, every: u64) -> Vec<f64> {
+    let warm = 3 * n as u64;
     let mut samples = Vec::with_capacity(n);
-    for step in 0..warm + n {
-        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
-        if (step as u64).is_multiple_of(every) {
-            sw = chopper.decide(y[N_PHASES], omega, &i);
-        }
+    run_constant_speed(srm, chopper, omega, h, warm + n as u64, every, |step, theta, i, _| {
         if step >= warm {
-            samples.push(srm.uemf_stiffness(y[N_PHASES], &i));
+            samples.push(srm.uemf_stiffness(theta, i));
         }
-        let mut k1 = [0.0; N_PHASES + 1];
-        f(&y, &mut k1, &sw);
-        rk4_step(&mut y, h, &k1, |yy, dy| f(yy, dy, &sw));
-        for current in &mut y[..N_PHASES] {
-            *current = current.max(0.0);
-        }
-    }
+    });
     samples
 }
