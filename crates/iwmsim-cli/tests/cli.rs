@@ -458,6 +458,7 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
         "fig10b_longitudinal_dynamic",
         "fig10c_vertical_dynamic",
         "fig11_sma",
+        "stability_floquet",
     ];
     let index = std::fs::read_to_string(p.join("index.md")).unwrap();
     for f in figures {
