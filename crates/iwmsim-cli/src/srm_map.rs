@@ -89,7 +89,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
         let _ = write!(csv_c, "{a}");
         for i in FAMILY_CURRENTS {
             let p = m.eval(th, i);
-            let _ = write!(csv_b, ",{}", p.psi / i);
+            let _ = write!(csv_b, ",{}", m.inductance(th, i));
             let _ = write!(csv_c, ",{}", p.torque);
         }
         csv_b.push('\n');
@@ -109,7 +109,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
         "Fig. 3b  Phase inductance psi/i vs rotor angle (0 deg unaligned, 30 deg aligned)",
         "rotor angle theta_k [deg]",
         "inductance psi/i [mH]",
-        fam(&|th, i| 1e3 * m.eval(th, i).psi / i),
+        fam(&|th, i| 1e3 * m.inductance(th, i)),
     );
     files.extend(render(&chart_b, &dir.join(&stem_b))?);
     let chart_c = Chart::new("Fig. 3c  Static phase torque vs rotor angle", "rotor angle theta_k [deg]", "phase torque T_k [N*m]", fam(&|th, i| m.eval(th, i).torque));

@@ -164,7 +164,7 @@ fn fnv1a(text: &str) -> String {
 /// Runs one case into `dir` (its folder) and returns its record. Errors of the case itself
 /// (bad scenario, failed run) are recorded, not returned; only I/O errors are returned.
 fn run_case(base: &Base, case: &Case, dir: &Path, timeseries: bool) -> Result<CaseResult> {
-    let resolved = input::load(base.source(), &case.sets).and_then(|s| s.resolve().map_err(anyhow::Error::from));
+    let resolved = resolve(base, &case.sets);
     let key = match &resolved {
         Ok(s) => fnv1a(&format!("{}{}", env!("CARGO_PKG_VERSION"), serde_json::to_string(s)?)),
         Err(e) => fnv1a(&format!("{}{:#}{:?}", env!("CARGO_PKG_VERSION"), e, case.sets)),

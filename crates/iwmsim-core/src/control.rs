@@ -30,7 +30,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check_positive, check_range};
+use crate::error::{Result, check_positive, check_range, invalid};
 use crate::motor::{N_PHASES, PhaseSwitch};
 
 /// The hydraulic brake actuator (MODEL-NOTES §2: τ = 10 ms, |T| ≤ 3000 N·m).
@@ -286,10 +286,6 @@ pub fn whole_steps(period: f64, dt: f64, name: &str) -> Result<u64> {
     if every >= 1.0 && (ratio - every).abs() <= 1e-6 * ratio.max(1.0) {
         Ok(every as u64)
     } else {
-        Err(crate::Error::InvalidParameter {
-            name: name.to_string(),
-            value: format!("{period}"),
-            expected: format!("a whole multiple (>= 1) of simulation.dt = {dt} s"),
-        })
+        Err(invalid(name, period, format!("a whole multiple (>= 1) of simulation.dt = {dt} s")))
     }
 }

@@ -61,6 +61,11 @@ pub(crate) fn check_range(name: &str, value: f64, lo: f64, hi: f64) -> Result<()
     }
 }
 
+/// An invalid-parameter error naming the field, the value and what is allowed.
+pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
+    Error::InvalidParameter { name: name.into(), value: value.to_string(), expected: expected.into() }
+}
+
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn check_positive(name: &str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {

@@ -71,7 +71,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::{Controller, Inputs, Measurements};
-use crate::error::{Error, Result, check_range};
+use crate::error::{Result, check_range, invalid};
 use crate::integrate::rk4_step;
 use crate::math::{fclamp, fmax, fmin, sin_cos};
 use crate::units::deg_to_rad;
@@ -300,12 +300,6 @@ impl FourierMagnetics {
             o.torque[k] = da * wa[k] + db * wm[k] + dcc * wu;
         }
         o
-    }
-
-    /// The aligned (`curve = 0`) or midway (`1`) flux curve (ψ, dψ/di, ∫ψ di) at `i` [A], odd in i.
-    pub fn curve(&self, curve: usize, i: f64) -> (f64, f64, f64) {
-        let [p, dp, w] = self.curves(&[i.abs(); N_PHASES])[curve];
-        (if i < 0.0 { -p[0] } else { p[0] }, dp[0], w[0])
     }
 }
 
@@ -561,10 +555,6 @@ impl MagneticsSpec {
         }
         Ok(())
     }
-}
-
-fn invalid(name: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
-    Error::InvalidParameter { name: name.into(), value: value.to_string(), expected: expected.into() }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -915,11 +905,6 @@ impl Srm {
         fclamp(self.half_arc_sum - (theta_k - 0.5 * POLE_PITCH).abs(), 0.0, self.min_arc)
     }
 
-    /// cos β_k and sin β_k.
-    pub fn structure_angles(&self) -> ([f64; N_PHASES], [f64; N_PHASES]) {
-        (self.cos_beta, self.sin_beta)
-    }
-
     /// The eccentricities (ε_x, ε_y) [m] given the suspension's dynamic ε_y,dyn.
     #[inline]
     pub fn eccentricities(&self, eps_y_dyn: f64) -> (f64, f64) {
@@ -1083,11 +1068,6 @@ impl CurrentChopper {
             cutoff_omega: p.cutoff_speed / r_e,
             state: [PhaseSwitch::Off; N_PHASES],
         }
-    }
-
-    /// The settings.
-    pub fn params(&self) -> &ChoppingParams {
-        &self.p
     }
 
     /// One decision for rotor angle `theta`, speed `omega` and phase currents `currents`.

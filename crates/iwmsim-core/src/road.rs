@@ -35,7 +35,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check_positive, check_range};
+use crate::error::{Result, check_positive, check_range, invalid};
 
 /// ISO 8608 roughness class.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -208,28 +208,19 @@ impl ProfileSpec {
             ProfileSpec::Flat => Ok(()),
             ProfileSpec::Iso8608 { n_min, n_max, harmonics, grid_step, waviness, .. } => {
                 check_range(&format!("{prefix}.n_min"), n_min, 1e-4, 100.0)?;
-                check_range(&format!("{prefix}.n_max"), n_max, n_min * (1.0 + 1e-9), 100.0).map_err(|_| {
-                    crate::Error::InvalidParameter {
-                        name: format!("{prefix}.n_max"),
-                        value: format!("{n_max}"),
-                        expected: format!("a finite number in ({n_min}, 100] (above n_min)"),
-                    }
-                })?;
+                check_range(&format!("{prefix}.n_max"), n_max, n_min * (1.0 + 1e-9), 100.0)
+                    .map_err(|_| invalid(&format!("{prefix}.n_max"), n_max, format!("a finite number in ({n_min}, 100] (above n_min)")))?;
                 if !(1..=100_000).contains(&harmonics) {
-                    return Err(crate::Error::InvalidParameter {
-                        name: format!("{prefix}.harmonics"),
-                        value: harmonics.to_string(),
-                        expected: "an integer in [1, 100000]".into(),
-                    });
+                    return Err(invalid(&format!("{prefix}.harmonics"), harmonics, "an integer in [1, 100000]"));
                 }
                 check_range(&format!("{prefix}.grid_step"), grid_step, 1e-5, 0.1)?;
                 // Nyquist: at least 4 grid points per shortest wavelength.
                 if grid_step * n_max > 0.25 {
-                    return Err(crate::Error::InvalidParameter {
-                        name: format!("{prefix}.grid_step"),
-                        value: format!("{grid_step}"),
-                        expected: format!("at most 1/(4 n_max) = {} m so the shortest wavelength has 4 grid points", 0.25 / n_max),
-                    });
+                    return Err(invalid(
+                        &format!("{prefix}.grid_step"),
+                        grid_step,
+                        format!("at most 1/(4 n_max) = {} m so the shortest wavelength has 4 grid points", 0.25 / n_max),
+                    ));
                 }
                 check_range(&format!("{prefix}.waviness"), waviness, 0.5, 4.0)
             }

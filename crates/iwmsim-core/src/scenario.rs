@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Sampled, SlipPid, whole_steps};
-use crate::error::{Error, Result, check_range};
+use crate::error::{Result, check_range, invalid};
 use crate::motor::{CurrentChopper, MotorConfig, Srm, stability_ratio};
 use crate::road::ProfileSpec;
 use crate::sim::{Plan, Simulation, Window};
@@ -201,10 +201,6 @@ impl Default for SimulationConfig {
     }
 }
 
-fn invalid(name: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
-    Error::InvalidParameter { name: name.into(), value: value.to_string(), expected: expected.into() }
-}
-
 impl Scenario {
     /// Fills in every preset-derived default (surface coefficients, ABS target slip) and
     /// validates every field. The result serialises to the fully resolved scenario.
@@ -313,17 +309,17 @@ impl Scenario {
             let srm = Srm::new(&s.motor.srm, s.motor.eccentricity, s.motor.longitudinal_uemf);
             let ratio = stability_ratio(&srm, &s.motor.control, suspension.bearing_stiffness());
             if ratio >= 1.0 && !s.motor.allow_unstable {
-                return Err(Error::InvalidParameter {
-                    name: "motor".into(),
-                    value: format!(
+                return Err(invalid(
+                    "motor",
+                    format!(
                         "a peak linearised UEMF stiffness {:.3e} N/m = {:.2} × the bearing stiffness {} = {:.3e} N/m",
                         ratio * suspension.bearing_stiffness(),
                         ratio,
                         suspension.bearing_stiffness_name(),
                         suspension.bearing_stiffness()
                     ),
-                    expected: "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale or motor.control.current_limit, stiffen the bearing, or set motor.allow_unstable = true to run it anyway".into(),
-                });
+                    "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale or motor.control.current_limit, stiffen the bearing, or set motor.allow_unstable = true to run it anyway",
+                ));
             }
             let chopper = CurrentChopper::new(s.motor.control, srm.initial_angle, s.quarter_car.r_e);
             let sampled = Sampled::new(chopper, s.motor.control.sample_period, dt, "motor.control.sample_period")?;
