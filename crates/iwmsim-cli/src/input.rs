@@ -116,10 +116,7 @@ pub fn suggestion(word: &str, candidates: &[&str]) -> String {
     if word.chars().count() < 3 {
         return String::new();
     }
-    let best = candidates
-        .iter()
-        .map(|c| (levenshtein(word, c), *c))
-        .min_by_key(|(d, _)| *d);
+    let best = candidates.iter().map(|c| (levenshtein(word, c), *c)).min_by_key(|(d, _)| *d);
     match best {
         Some((d, c)) if d <= (word.len().max(3) / 2) => format!(", did you mean `{c}`?"),
         _ => String::new(),

@@ -177,7 +177,9 @@ fn dispatch(command: Command) -> Result<()> {
             }
             paper::command(&out, &settings, jobs, quiet)
         }
-        Command::SrmMap { scenario, sets, out, speed_kmh, dt, quiet } => srm_map_cmd(scenario.as_deref(), &sets, &out, speed_kmh, dt, quiet),
+        Command::SrmMap { scenario, sets, out, speed_kmh, dt, quiet } => {
+            srm_map_cmd(scenario.as_deref(), &sets, &out, speed_kmh, dt, quiet)
+        }
         Command::Stability { scenario, sets, from_kmh, to_kmh, step_kmh, out, quiet } => {
             stability_cmd(scenario.as_deref(), &sets, (from_kmh, to_kmh, step_kmh), &out, quiet)
         }
@@ -226,7 +228,12 @@ fn run(source: Source<'_>, sets: &[String], out: Option<PathBuf>, timeseries: bo
 
 /// The summary of one run: version, seed, status, metrics, model facts, run facts and the fully
 /// resolved scenario.
-pub(crate) fn summary_json(resolved: &Scenario, sim: &iwmsim_core::Simulation, outcome: &iwmsim_core::Outcome, wall: f64) -> serde_json::Value {
+pub(crate) fn summary_json(
+    resolved: &Scenario,
+    sim: &iwmsim_core::Simulation,
+    outcome: &iwmsim_core::Outcome,
+    wall: f64,
+) -> serde_json::Value {
     serde_json::json!({
         "iwmsim_version": env!("CARGO_PKG_VERSION"),
         "seed": resolved.seed,
@@ -267,7 +274,12 @@ fn print_summary(sc: &Scenario, o: &iwmsim_core::Outcome, wall: f64, out: &Path)
     let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
     println!("scenario        {} ({})", sc.name, o.stop.as_str());
     println!("structure       {:?}, surface {}, v0 {:.1} km/h", sc.suspension.structure, sc.road.surface, sc.manoeuvre.speed_kmh());
-    println!("braking         distance {} m, duration {} s, mean decel {} m/s^2", opt(m.braking_distance_m, 1.0, 3), opt(m.braking_duration_s, 1.0, 3), opt(m.mean_deceleration_m_s2, 1.0, 2));
+    println!(
+        "braking         distance {} m, duration {} s, mean decel {} m/s^2",
+        opt(m.braking_distance_m, 1.0, 3),
+        opt(m.braking_duration_s, 1.0, 3),
+        opt(m.mean_deceleration_m_s2, 1.0, 2)
+    );
     println!("vs ideal        {} x v0^2/(2 mu_p g)", opt(m.braking_distance_ratio, 1.0, 4));
     println!("slip            peak {:.3}, ABS mean {}, target {}", m.peak_slip, opt(m.abs_mean_slip, 1.0, 3), opt(m.target_slip, 1.0, 3));
     println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", m.sma_rms_m_s2, m.rs_rms_m * 1e3, m.td_rms_m * 1e3);
@@ -293,7 +305,13 @@ fn check(path: &Path, sets: &[String]) -> Result<()> {
     let scenario = input::load(Source::File(path), sets)?;
     let resolved = scenario.resolve().context("invalid scenario")?;
     let sim = resolved.build().context("invalid scenario")?;
-    println!("{}: ok ({:?}, {}, {:.1} km/h)", path.display(), resolved.suspension.structure, resolved.road.surface, resolved.manoeuvre.speed_kmh());
+    println!(
+        "{}: ok ({:?}, {}, {:.1} km/h)",
+        path.display(),
+        resolved.suspension.structure,
+        resolved.road.surface,
+        resolved.manoeuvre.speed_kmh()
+    );
     if let Some(r) = sim.uemf_stability_ratio {
         println!(
             "motor: SRM on, eccentricity {}, F_ul path {:?}; static UEMF stiffness {:.2} x the bearing's (stable below 1)",
@@ -325,7 +343,12 @@ fn srm_map_cmd(scenario: Option<&Path>, sets: &[String], out: &Path, speed_kmh: 
     let strongest = cells.iter().min_by(|a, b| a.stats.mean.total_cmp(&b.stats.mean)).expect("non-empty grid");
     let smoothest = cells.iter().min_by(|a, b| a.stats.std.total_cmp(&b.stats.std)).expect("non-empty grid");
     if !quiet {
-        println!("srm-map         Fig. 3 and Fig. 5 at {speed_kmh} km/h ({} cells) in {:.2} s -> {}", cells.len(), started.elapsed().as_secs_f64(), out.display());
+        println!(
+            "srm-map         Fig. 3 and Fig. 5 at {speed_kmh} km/h ({} cells) in {:.2} s -> {}",
+            cells.len(),
+            started.elapsed().as_secs_f64(),
+            out.display()
+        );
         println!(
             "strongest       theta_on {} deg, theta_off {} deg: T_b-mean {:.2} N*m, T_b-std {:.2} N*m",
             strongest.theta_on_deg, strongest.theta_off_deg, strongest.stats.mean, strongest.stats.std
@@ -408,19 +431,39 @@ fn presets() {
     println!("  {:<16} {:>6} {:>7} {:>6} {:>9} {:>8} {:>6}  source", "name", "c1", "c2", "c3", "lambda*", "lambda_p", "mu_p");
     for s in SURFACES {
         let c = s.coefficients;
-        println!("  {:<16} {:>6.2} {:>7.2} {:>6.2} {:>9.2} {:>8.4} {:>6.3}  {}", s.name, c.c1, c.c2, c.c3, s.printed_target_slip, c.peak_slip(), c.peak_mu(), s.source);
+        println!(
+            "  {:<16} {:>6.2} {:>7.2} {:>6.2} {:>9.2} {:>8.4} {:>6.3}  {}",
+            s.name,
+            c.c1,
+            c.c2,
+            c.c3,
+            s.printed_target_slip,
+            c.peak_slip(),
+            c.peak_mu(),
+            s.source
+        );
     }
     println!("\nISO 8608 classes (road.profile.class), G_d(n0) [1e-6 m^3] at n0 = 0.1 cycles/m:");
     println!("  {:<6} {:>14} {:>12}", "class", "geometric_mean", "upper_limit");
     for c in IsoClass::ALL {
-        println!("  {:<6} {:>14.0} {:>12.0}", format!("{c:?}"), c.level(IsoLevel::GeometricMean) * 1e6, c.level(IsoLevel::UpperLimit) * 1e6);
+        println!(
+            "  {:<6} {:>14.0} {:>12.0}",
+            format!("{c:?}"),
+            c.level(IsoLevel::GeometricMean) * 1e6,
+            c.level(IsoLevel::UpperLimit) * 1e6
+        );
     }
     println!("\nStructures (suspension.structure), paper Table 2:");
     let d = Scenario::default();
     for st in [Structure::Traditional, Structure::Dvas] {
         let s = Suspension::new(st, d.quarter_car, d.suspension.traditional, d.suspension.dvas);
         let f: Vec<String> = s.natural_frequencies().iter().map(|f| format!("{f:.2}")).collect();
-        println!("  {:<12} mass {:.0} kg, undamped natural frequencies [Hz]: {}", format!("{st:?}").to_lowercase(), s.total_mass(), f.join(", "));
+        println!(
+            "  {:<12} mass {:.0} kg, undamped natural frequencies [Hz]: {}",
+            format!("{st:?}").to_lowercase(),
+            s.total_mass(),
+            f.join(", ")
+        );
     }
     println!("\nScenario presets (iwmsim run --preset NAME; files in scenarios/):");
     for p in PRESETS {

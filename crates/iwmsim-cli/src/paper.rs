@@ -71,7 +71,13 @@ impl Config {
     }
 
     fn describe(&self) -> String {
-        format!("{}, ISO-{}, {}, {}", if self.dvas { "DVAS" } else { "traditional" }, self.class, self.surface.replace('_', " "), self.ecc.label())
+        format!(
+            "{}, ISO-{}, {}, {}",
+            if self.dvas { "DVAS" } else { "traditional" },
+            self.class,
+            self.surface.replace('_', " "),
+            self.ecc.label()
+        )
     }
 }
 
@@ -98,7 +104,13 @@ impl Settings {
 
     /// A reduced study for tests: 2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid.
     pub fn quick() -> Self {
-        Self { seeds: 2, speeds: vec![20.0, 40.0], fig5_on: vec![22.0, 26.0, 28.0, 30.0, 34.0], fig5_off: vec![52.0, 56.0, 60.0], fig5_speed_kmh: 10.0 }
+        Self {
+            seeds: 2,
+            speeds: vec![20.0, 40.0],
+            fig5_on: vec![22.0, 26.0, 28.0, 30.0, 34.0],
+            fig5_off: vec![52.0, 56.0, 60.0],
+            fig5_speed_kmh: 10.0,
+        }
     }
 }
 
@@ -247,14 +259,21 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
     items.push(Item::Heading("Fig. 3 — SRM static characteristics".into()));
     let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics), &fig, "")?;
     for (stem, caption) in [
-        ("fig3a_flux_linkage", "Fig. 3a: flux linkage against current at the unaligned (0°), midway (15°) and aligned (30°) positions (Eq. 9 with the MODEL-NOTES §2 polynomials)."),
+        (
+            "fig3a_flux_linkage",
+            "Fig. 3a: flux linkage against current at the unaligned (0°), midway (15°) and aligned (30°) positions (Eq. 9 with the MODEL-NOTES §2 polynomials).",
+        ),
         ("fig3b_inductance", "Fig. 3b: secant phase inductance ψ/i against rotor angle for 5–25 A."),
-        ("fig3c_static_torque", "Fig. 3c: static phase torque T = ∂W′/∂θ against rotor angle: motoring from unaligned to aligned, braking after."),
+        (
+            "fig3c_static_torque",
+            "Fig. 3c: static phase torque T = ∂W′/∂θ against rotor angle: motoring from unaligned to aligned, braking after.",
+        ),
     ] {
         items.push(Item::Figure { file: format!("figures/{stem}.png"), caption: caption.into() });
     }
     files.extend(f3.iter().map(|f| fig.join(f)));
-    let map_settings = srm_map::MapSettings { speed_kmh: settings.fig5_speed_kmh, r_e: default.quarter_car.r_e, dt: 1e-5, warmup: 2, measure: 4 };
+    let map_settings =
+        srm_map::MapSettings { speed_kmh: settings.fig5_speed_kmh, r_e: default.quarter_car.r_e, dt: 1e-5, warmup: 2, measure: 4 };
     let cells = srm_map::fig5_map(&default.motor, map_settings, &settings.fig5_on, &settings.fig5_off);
     files.extend(srm_map::write_fig5(&cells, map_settings, &fig, "")?.iter().map(|f| fig.join(f)));
     let best = cells.iter().min_by(|a, b| a.stats.mean.total_cmp(&b.stats.mean)).expect("grid");
@@ -266,7 +285,10 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
             settings.fig5_speed_kmh, best.theta_on_deg, best.theta_off_deg, best.stats.mean
         ),
     });
-    items.push(Item::Figure { file: "figures/fig5b_braking_torque_std.png".into(), caption: "Fig. 5b: its standard deviation T_b-std (ripple).".into() });
+    items.push(Item::Figure {
+        file: "figures/fig5b_braking_torque_std.png".into(),
+        caption: "Fig. 5b: its standard deviation T_b-std (ripple).".into(),
+    });
 
     // ---- Fig. 7: braking torque and slip tracking, dry cobblestone, 40 km/h
     let base7 = Config { dvas: false, class: "A", surface: "dry_cobblestone", ecc: Ecc::Zero };
@@ -286,7 +308,10 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
                 "Fig. 7a  Braking torque, dry cobblestone, 40 km/h, ISO-A, traditional",
                 "time since brake onset [s]",
                 "torque on the wheel [N*m]",
-                vec![Series::new("hydraulic brake T_b", pts(&|s| s.outputs.brake_torque)), Series::new("SRM T_m x 10", pts(&|s| 10.0 * s.outputs.motor.torque))],
+                vec![
+                    Series::new("hydraulic brake T_b", pts(&|s| s.outputs.brake_torque)),
+                    Series::new("SRM T_m x 10", pts(&|s| 10.0 * s.outputs.motor.torque)),
+                ],
             )
             .legend(Legend::LowerRight),
             "Fig. 7a: the hydraulic brake torque synthesised by the slip PID (Eq. 17), and the SRM's braking torque (scaled ×10 to be visible).",
@@ -309,8 +334,12 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
 
     // ---- Figs. 8–9 and the braking table
     items.push(Item::Heading("Figs. 8–9 — braking distance and duration (ISO-A)".into()));
-    let mut md = String::from("| surface | eccentricity | v0 [km/h] | S_bra [m] | ΔS vs ε_x = 0 | t_bra [s] | Δt vs ε_x = 0 | mean F_ul [N] |\n|---|---|---|---|---|---|---|---|\n");
-    let mut csv = String::from("surface,eccentricity,v0 [km/h],S_bra mean [m],S_bra std [m],S_bra seed1 [m],t_bra mean [s],t_bra std [s],t_bra seed1 [s],dS [-],dt [-],F_ul mean [N]\n");
+    let mut md = String::from(
+        "| surface | eccentricity | v0 [km/h] | S_bra [m] | ΔS vs ε_x = 0 | t_bra [s] | Δt vs ε_x = 0 | mean F_ul [N] |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut csv = String::from(
+        "surface,eccentricity,v0 [km/h],S_bra mean [m],S_bra std [m],S_bra seed1 [m],t_bra mean [s],t_bra std [s],t_bra seed1 [s],dS [-],dt [-],F_ul mean [N]\n",
+    );
     let mut incr = Vec::new();
     for surface in ["dry_asphalt", "dry_cobblestone"] {
         for ecc in Ecc::ALL {
@@ -318,13 +347,38 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
             let z = Config { ecc: Ecc::Zero, ..c };
             let (mut ds_sum, mut dt_sum) = (0.0, 0.0);
             for &v in &settings.speeds {
-                let (s, t, f) = (ens.stat(&c, v, "braking_distance_m"), ens.stat(&c, v, "braking_duration_s"), ens.stat(&c, v, "uemf_longitudinal_mean_n"));
+                let (s, t, f) = (
+                    ens.stat(&c, v, "braking_distance_m"),
+                    ens.stat(&c, v, "braking_duration_s"),
+                    ens.stat(&c, v, "uemf_longitudinal_mean_n"),
+                );
                 let (s0, t0) = (ens.stat(&z, v, "braking_distance_m"), ens.stat(&z, v, "braking_duration_s"));
                 let (ds, dt) = (s.mean / s0.mean - 1.0, t.mean / t0.mean - 1.0);
                 ds_sum += ds;
                 dt_sum += dt;
-                let _ = writeln!(md, "| {} | {} | {v} | {} | {:+.1} % | {} | {:+.1} % | {:.0} |", surface.replace('_', " "), ecc.label(), s.md(1.0, 3), 100.0 * ds, t.md(1.0, 3), 100.0 * dt, f.mean);
-                let _ = writeln!(csv, "{surface},{},{v},{},{},{},{},{},{},{ds},{dt},{}", ecc.label(), s.mean, s.std, s.first, t.mean, t.std, t.first, f.mean);
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {v} | {} | {:+.1} % | {} | {:+.1} % | {:.0} |",
+                    surface.replace('_', " "),
+                    ecc.label(),
+                    s.md(1.0, 3),
+                    100.0 * ds,
+                    t.md(1.0, 3),
+                    100.0 * dt,
+                    f.mean
+                );
+                let _ = writeln!(
+                    csv,
+                    "{surface},{},{v},{},{},{},{},{},{},{ds},{dt},{}",
+                    ecc.label(),
+                    s.mean,
+                    s.std,
+                    s.first,
+                    t.mean,
+                    t.std,
+                    t.first,
+                    f.mean
+                );
             }
             let n = settings.speeds.len() as f64;
             incr.push((surface, ecc, ds_sum / n, dt_sum / n));
@@ -350,10 +404,15 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
         files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
         items.push(Item::Figure {
             file: format!("figures/{stem}.png"),
-            caption: format!("{}: dry asphalt and dry cobblestone, ε_x ∈ {{0, ε_x(D), 0.4}}, traditional structure, mean over {} road seeds.", &title[..6], settings.seeds),
+            caption: format!(
+                "{}: dry asphalt and dry cobblestone, ε_x ∈ {{0, ε_x(D), 0.4}}, traditional structure, mean over {} road seeds.",
+                &title[..6],
+                settings.seeds
+            ),
         });
     }
-    let mut summary = String::from("| surface | eccentricity | mean ΔS_bra (ours) | paper | mean Δt_bra (ours) | paper |\n|---|---|---|---|---|---|\n");
+    let mut summary =
+        String::from("| surface | eccentricity | mean ΔS_bra (ours) | paper | mean Δt_bra (ours) | paper |\n|---|---|---|---|---|---|\n");
     for (surface, ecc, ds, dt) in &incr {
         if *ecc == Ecc::Zero {
             continue;
@@ -363,7 +422,14 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
             ("dry_cobblestone", Ecc::Static) => ("+18 %", "+23 %"),
             _ => ("≈ 0", "≈ 0"),
         };
-        let _ = writeln!(summary, "| {} | {} | {:+.1} % | {ps} | {:+.1} % | {pt} |", surface.replace('_', " "), ecc.label(), 100.0 * ds, 100.0 * dt);
+        let _ = writeln!(
+            summary,
+            "| {} | {} | {:+.1} % | {ps} | {:+.1} % | {pt} |",
+            surface.replace('_', " "),
+            ecc.label(),
+            100.0 * ds,
+            100.0 * dt
+        );
     }
     write_atomic(&tab.join("eccentricity_effect.md"), summary.as_bytes())?;
     files.push(tab.join("eccentricity_effect.md"));
@@ -390,14 +456,37 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
     write_atomic(&tab.join("fig10_uemf.csv"), csv10.as_bytes())?;
     files.push(tab.join("fig10_uemf.csv"));
     for (stem, ecc, vertical, title, caption) in [
-        ("fig10a_longitudinal_static", Ecc::Static, false, "Fig. 10a  Longitudinal UEMF F_ul, eps_x = 0.4", "Fig. 10a: longitudinal UEMF under static ε_x = 0.4 at 40 and 60 km/h: the same pulse amplitude, faster pulses at 60 km/h."),
-        ("fig10b_longitudinal_dynamic", Ecc::Dynamic, false, "Fig. 10b  Longitudinal UEMF F_ul, eps_x(D)", "Fig. 10b: longitudinal UEMF under ε_x(D): zero mean, and larger at the higher speed (more road excitation)."),
-        ("fig10c_vertical_dynamic", Ecc::Dynamic, true, "Fig. 10c  Vertical UEMF F_uv, eps_x(D)", "Fig. 10c: vertical UEMF F_uv (from ε_y) in the same runs."),
+        (
+            "fig10a_longitudinal_static",
+            Ecc::Static,
+            false,
+            "Fig. 10a  Longitudinal UEMF F_ul, eps_x = 0.4",
+            "Fig. 10a: longitudinal UEMF under static ε_x = 0.4 at 40 and 60 km/h: the same pulse amplitude, faster pulses at 60 km/h.",
+        ),
+        (
+            "fig10b_longitudinal_dynamic",
+            Ecc::Dynamic,
+            false,
+            "Fig. 10b  Longitudinal UEMF F_ul, eps_x(D)",
+            "Fig. 10b: longitudinal UEMF under ε_x(D): zero mean, and larger at the higher speed (more road excitation).",
+        ),
+        (
+            "fig10c_vertical_dynamic",
+            Ecc::Dynamic,
+            true,
+            "Fig. 10c  Vertical UEMF F_uv, eps_x(D)",
+            "Fig. 10c: vertical UEMF F_uv (from ε_y) in the same runs.",
+        ),
     ] {
         let series = runs10
             .iter()
             .filter(|(e, _, _)| *e == ecc)
-            .map(|(_, v, s)| Series::new(format!("{v} km/h"), s.iter().map(|x| (x.t, if vertical { x.outputs.motor.f_uv } else { x.outputs.motor.f_ul })).collect()))
+            .map(|(_, v, s)| {
+                Series::new(
+                    format!("{v} km/h"),
+                    s.iter().map(|x| (x.t, if vertical { x.outputs.motor.f_uv } else { x.outputs.motor.f_ul })).collect(),
+                )
+            })
             .collect();
         let chart = Chart::new(title, "time since brake onset [s]", if vertical { "F_uv [N]" } else { "F_ul [N]" }, series);
         files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
@@ -406,7 +495,13 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
 
     // ---- Tables 3, 4, 5
     items.push(Item::Heading("Tables 3–5 — vertical responses".into()));
-    let ride = |title: &str, parts: &[(&str, Config, Option<usize>)], with_braking: bool, stem: &str, files: &mut Vec<PathBuf>, items: &mut Vec<Item>| -> Result<()> {
+    let ride = |title: &str,
+                parts: &[(&str, Config, Option<usize>)],
+                with_braking: bool,
+                stem: &str,
+                files: &mut Vec<PathBuf>,
+                items: &mut Vec<Item>|
+     -> Result<()> {
         let mut md = String::new();
         let mut csv = String::from("part,configuration,v0 [km/h],n_seeds");
         for m in ["S_bra [m]", "t_bra [s]", "SMA [m/s^2]", "RS [mm]", "TD [mm]"] {
@@ -422,10 +517,19 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
             }
             for &v in &settings.speeds {
                 let st = |m: &str| ens.stat(config, v, m);
-                let (s, t, a, r, d) = (st("braking_distance_m"), st("braking_duration_s"), st("sma_rms_m_s2"), st("rs_rms_m"), st("td_rms_m"));
+                let (s, t, a, r, d) =
+                    (st("braking_distance_m"), st("braking_duration_s"), st("sma_rms_m_s2"), st("rs_rms_m"), st("td_rms_m"));
                 let p = paper.and_then(|k| paper_table3(k, v));
                 if with_braking {
-                    let _ = writeln!(md, "| {v} | {} | {} | {} | {} | {} |", s.md(1.0, 3), t.md(1.0, 3), a.md(1.0, 3), r.md(1e3, 2), d.md(1e3, 2));
+                    let _ = writeln!(
+                        md,
+                        "| {v} | {} | {} | {} | {} | {} |",
+                        s.md(1.0, 3),
+                        t.md(1.0, 3),
+                        a.md(1.0, 3),
+                        r.md(1e3, 2),
+                        d.md(1e3, 2)
+                    );
                 } else {
                     let ptxt = p.map_or("–".to_string(), |p| format!("{} / {} / {}", p[0], p[1], p[2]));
                     let _ = writeln!(md, "| {v} | {} | {} | {} | {ptxt} |", a.md(1.0, 3), r.md(1e3, 2), d.md(1e3, 2));
@@ -479,7 +583,12 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
     let d = |ecc| Config { dvas: true, class: "C", surface: "dry_asphalt", ecc };
     ride(
         "**Table 5** — DVAS, ISO-C, dry asphalt, with the braking distance and duration (compare part a with Table 3d; the paper's numbers were lost).",
-        &[("a", d(Ecc::Zero), None), ("b", d(Ecc::Dynamic), None), ("c", d(Ecc::Static), None), ("3d", t("dry_asphalt", "C", Ecc::Zero), None)],
+        &[
+            ("a", d(Ecc::Zero), None),
+            ("b", d(Ecc::Dynamic), None),
+            ("c", d(Ecc::Static), None),
+            ("3d", t("dry_asphalt", "C", Ecc::Zero), None),
+        ],
         true,
         "table5_dvas_iso_c",
         &mut files,
@@ -506,7 +615,10 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
     );
     files.extend(render(&chart, &fig.join("fig11_sma"))?.iter().map(|f| fig.join(f)));
     items.push(Item::Heading("Fig. 11 — SMA, traditional against DVAS".into()));
-    items.push(Item::Figure { file: "figures/fig11_sma.png".into(), caption: "Fig. 11: sprung-mass acceleration from the brake onset to the stop, same road (seed 1), traditional against DVAS.".into() });
+    items.push(Item::Figure {
+        file: "figures/fig11_sma.png".into(),
+        caption: "Fig. 11: sprung-mass acceleration from the brake onset to the stop, same road (seed 1), traditional against DVAS.".into(),
+    });
 
     // ---- Beyond the paper: Floquet stability of the air gap over speed (MODEL-NOTES §4b)
     let speeds_f: Vec<f64> = (0..=120).map(|k| 20.0 + 0.5 * k as f64).collect();
@@ -522,7 +634,12 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
     }
     write_atomic(&tab.join("stability_floquet.csv"), csvf.as_bytes())?;
     files.push(tab.join("stability_floquet.csv"));
-    let chart = Chart::new("Air-gap stability: Floquet growth rate at constant speed (> 0 unstable)", "speed [km/h]", "growth rate ln(rho)/T [1/s]", series);
+    let chart = Chart::new(
+        "Air-gap stability: Floquet growth rate at constant speed (> 0 unstable)",
+        "speed [km/h]",
+        "growth rate ln(rho)/T [1/s]",
+        series,
+    );
     files.extend(render(&chart, &fig.join("stability_floquet"))?.iter().map(|f| fig.join(f)));
     items.push(Item::Heading("Beyond the paper — air-gap stability over speed".into()));
     items.push(Item::Figure {

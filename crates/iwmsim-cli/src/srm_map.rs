@@ -51,7 +51,11 @@ pub fn fig5_map(motor: &MotorConfig, settings: MapSettings, ons: &[f64], offs: &
         .par_iter()
         .map(|&(on, off)| {
             let c = ChoppingParams { theta_on_deg: on, theta_off_deg: off, ..motor.control };
-            MapCell { theta_on_deg: on, theta_off_deg: off, stats: constant_speed_torque(&srm, &c, omega, settings.dt, settings.warmup, settings.measure) }
+            MapCell {
+                theta_on_deg: on,
+                theta_off_deg: off,
+                stats: constant_speed_torque(&srm, &c, omega, settings.dt, settings.warmup, settings.measure),
+            }
         })
         .collect()
 }
@@ -69,8 +73,10 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     }
     let stem_a = format!("{prefix}fig3a_flux_linkage");
     files.push(csv_file(dir, &stem_a, &csv)?);
-    let series = positions.iter().map(|&(name, a)| Series::new(name, currents.iter().map(|&i| (i, m.eval(deg(a), i).psi)).collect())).collect();
-    let chart = Chart::new("Fig. 3a  Flux linkage vs current", "phase current i [A]", "flux linkage psi [Wb]", series).legend(Legend::LowerRight);
+    let series =
+        positions.iter().map(|&(name, a)| Series::new(name, currents.iter().map(|&i| (i, m.eval(deg(a), i).psi)).collect())).collect();
+    let chart =
+        Chart::new("Fig. 3a  Flux linkage vs current", "phase current i [A]", "flux linkage psi [Wb]", series).legend(Legend::LowerRight);
     files.extend(render(&chart, &dir.join(&stem_a))?);
 
     // (b) inductance ψ/i and (c) static torque against rotor angle, one line per current.
@@ -102,7 +108,12 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     let fam = |f: &dyn Fn(f64, f64) -> f64| -> Vec<Series> {
         FAMILY_CURRENTS
             .iter()
-            .map(|&i| Series::new(format!("{i} A"), angles.iter().map(|&a| (a, f(deg(a).min(iwmsim_core::POLE_PITCH * (1.0 - 1e-12)), i))).collect()))
+            .map(|&i| {
+                Series::new(
+                    format!("{i} A"),
+                    angles.iter().map(|&a| (a, f(deg(a).min(iwmsim_core::POLE_PITCH * (1.0 - 1e-12)), i))).collect(),
+                )
+            })
             .collect()
     };
     let chart_b = Chart::new(
@@ -112,7 +123,12 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
         fam(&|th, i| 1e3 * m.inductance(th, i)),
     );
     files.extend(render(&chart_b, &dir.join(&stem_b))?);
-    let chart_c = Chart::new("Fig. 3c  Static phase torque vs rotor angle", "rotor angle theta_k [deg]", "phase torque T_k [N*m]", fam(&|th, i| m.eval(th, i).torque));
+    let chart_c = Chart::new(
+        "Fig. 3c  Static phase torque vs rotor angle",
+        "rotor angle theta_k [deg]",
+        "phase torque T_k [N*m]",
+        fam(&|th, i| m.eval(th, i).torque),
+    );
     files.extend(render(&chart_c, &dir.join(&stem_c))?);
     Ok(files)
 }
@@ -148,10 +164,20 @@ pub fn write_fig5(cells: &[MapCell], settings: MapSettings, dir: &Path, prefix: 
     let a = format!("{prefix}fig5a_mean_braking_torque");
     let b = format!("{prefix}fig5b_braking_torque_std");
     let at = format!("at {} km/h, current chopping at the scenario's limit", settings.speed_kmh);
-    let chart_a = Chart::new(format!("Fig. 5a  Mean braking torque T_b-mean {at}"), "turn-on angle theta_on [deg]", "T_b-mean [N*m] (negative brakes)", lines(&|s| s.mean))
-        .legend(Legend::LowerRight);
+    let chart_a = Chart::new(
+        format!("Fig. 5a  Mean braking torque T_b-mean {at}"),
+        "turn-on angle theta_on [deg]",
+        "T_b-mean [N*m] (negative brakes)",
+        lines(&|s| s.mean),
+    )
+    .legend(Legend::LowerRight);
     files.extend(render(&chart_a, &dir.join(&a))?);
-    let chart_b = Chart::new(format!("Fig. 5b  Braking torque ripple T_b-std {at}"), "turn-on angle theta_on [deg]", "T_b-std [N*m]", lines(&|s| s.std));
+    let chart_b = Chart::new(
+        format!("Fig. 5b  Braking torque ripple T_b-std {at}"),
+        "turn-on angle theta_on [deg]",
+        "T_b-std [N*m]",
+        lines(&|s| s.std),
+    );
     files.extend(render(&chart_b, &dir.join(&b))?);
     Ok(files)
 }

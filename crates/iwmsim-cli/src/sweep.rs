@@ -208,12 +208,24 @@ fn run_case(base: &Base, case: &Case, dir: &Path, timeseries: bool) -> Result<Ca
     });
     let (mut summary, result) = match outcome {
         Ok(summary) => {
-            let r = CaseResult { status: "ok".into(), error: None, metrics: summary["metrics"].clone(), seed: summary["seed"].as_u64(), computed: true };
+            let r = CaseResult {
+                status: "ok".into(),
+                error: None,
+                metrics: summary["metrics"].clone(),
+                seed: summary["seed"].as_u64(),
+                computed: true,
+            };
             (summary, r)
         }
         Err(e) => {
             let msg = format!("{e:#}");
-            let r = CaseResult { status: "failed".into(), error: Some(msg.clone()), metrics: serde_json::Value::Null, seed: case.seed, computed: true };
+            let r = CaseResult {
+                status: "failed".into(),
+                error: Some(msg.clone()),
+                metrics: serde_json::Value::Null,
+                seed: case.seed,
+                computed: true,
+            };
             (serde_json::json!({ "iwmsim_version": env!("CARGO_PKG_VERSION"), "status": "failed", "error": msg, "seed": case.seed }), r)
         }
     };
@@ -353,7 +365,8 @@ pub fn command(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bo
     // Refuse a sweep whose first case does not even parse: a typo in a path would otherwise
     // fail every case.
     input::load(base.source(), &cases[0].sets).context("invalid sweep: its first case is not a valid scenario")?;
-    let name = spec.name.clone().unwrap_or_else(|| file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into()));
+    let name =
+        spec.name.clone().unwrap_or_else(|| file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into()));
     let out = out.unwrap_or_else(|| Path::new("out").join(&name));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output folder {}", out.display()))?;
     let started = Instant::now();
@@ -416,7 +429,8 @@ mod tests {
 
     #[test]
     fn expansion_order_and_sets() {
-        let spec: SweepFile = toml::from_str("seeds = [7, 8]\n[set]\n\"road.surface\" = \"snow\"\n[grid]\n\"b\" = [1, 2]\n\"a\" = [true]\n").unwrap();
+        let spec: SweepFile =
+            toml::from_str("seeds = [7, 8]\n[set]\n\"road.surface\" = \"snow\"\n[grid]\n\"b\" = [1, 2]\n\"a\" = [true]\n").unwrap();
         let cases = expand(&spec).unwrap();
         assert_eq!(cases.len(), 4);
         assert_eq!(cases[0].sets, ["road.surface=\"snow\"", "a=true", "b=1", "seed=7"]);

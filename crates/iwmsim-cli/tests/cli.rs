@@ -16,7 +16,8 @@ fn scenarios_dir() -> PathBuf {
 }
 
 fn files_in(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir).map(|r| r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect()).unwrap_or_default();
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).map(|r| r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect()).unwrap_or_default();
     v.sort();
     v
 }
@@ -86,7 +87,8 @@ fn every_shipped_scenario_checks_and_runs() {
         assert!(o.status.success(), "check {f}: {}", stderr(&o));
         let o = iwmsim(&["run", p, "--out", &f, "--quiet"], tmp.path());
         assert!(o.status.success(), "run {f}: {}", stderr(&o));
-        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join(&f).join("summary.json")).unwrap()).unwrap();
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(tmp.path().join(&f).join("summary.json")).unwrap()).unwrap();
         let stop = summary["stop_reason"].as_str().unwrap();
         assert!(stop == "stopped" || stop == "window_complete", "{f}: {stop}");
     }
@@ -119,7 +121,9 @@ fn params_lists_every_scalar_with_its_default() {
     let mut leaves = Vec::new();
     fn walk(v: &toml::Value, prefix: String, out: &mut Vec<String>) {
         match v {
-            toml::Value::Table(t) => t.iter().for_each(|(k, v)| walk(v, if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") }, out)),
+            toml::Value::Table(t) => {
+                t.iter().for_each(|(k, v)| walk(v, if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") }, out))
+            }
             _ => out.push(prefix),
         }
     }
@@ -193,7 +197,17 @@ fn a_failed_run_keeps_the_previous_results() {
     let before = std::fs::read(tmp.path().join("res/summary.json")).unwrap();
     // A step far too large for a stiff bearing diverges mid-run.
     let o = iwmsim(
-        &["run", "--out", "res", "--set", "suspension.traditional.k_sa=1e10", "--set", "simulation.dt=1e-3", "--set", "motor.enabled=false"],
+        &[
+            "run",
+            "--out",
+            "res",
+            "--set",
+            "suspension.traditional.k_sa=1e10",
+            "--set",
+            "simulation.dt=1e-3",
+            "--set",
+            "motor.enabled=false",
+        ],
         tmp.path(),
     );
     assert_eq!(o.status.code(), Some(2));
@@ -273,7 +287,14 @@ fn run_summary_reports_the_motor() {
     assert!(stdout.contains("UEMF") && stdout.contains("recovered"), "{stdout}");
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/summary.json")).unwrap()).unwrap();
     let m = &summary["metrics"];
-    for key in ["uemf_vertical_rms_n", "uemf_longitudinal_mean_n", "uemf_longitudinal_peak_n", "motor_braking_energy_j", "recovered_energy_j", "copper_loss_j"] {
+    for key in [
+        "uemf_vertical_rms_n",
+        "uemf_longitudinal_mean_n",
+        "uemf_longitudinal_peak_n",
+        "motor_braking_energy_j",
+        "recovered_energy_j",
+        "copper_loss_j",
+    ] {
         assert!(m[key].as_f64().is_some_and(|v| v > 0.0), "{key}: {}", m[key]);
     }
     assert_eq!(summary["model"]["eccentricity_case"], "mixed");
@@ -357,7 +378,13 @@ fn a_parallel_sweep_equals_the_same_cases_run_one_at_a_time() {
     assert_eq!(par, ser, "bit-identical tables");
     let (h, rows) = read_table(&tmp.path().join("par/results.csv"));
     assert_eq!(rows.len(), 8, "2 speeds × 2 eccentricities × 2 seeds");
-    let (v, e, seed, status, dist) = (col(&h, "manoeuvre.speed_kmh"), col(&h, "motor.eccentricity.static_x"), col(&h, "seed"), col(&h, "status"), col(&h, "braking_distance_m"));
+    let (v, e, seed, status, dist) = (
+        col(&h, "manoeuvre.speed_kmh"),
+        col(&h, "motor.eccentricity.static_x"),
+        col(&h, "seed"),
+        col(&h, "status"),
+        col(&h, "braking_distance_m"),
+    );
     assert!(rows.iter().all(|r| r[status] == "ok"));
     // The last grid path varies fastest, seeds innermost.
     let order: Vec<(String, String, String)> = rows.iter().map(|r| (r[v].clone(), r[e].clone(), r[seed].clone())).collect();
@@ -386,7 +413,10 @@ fn an_interrupted_sweep_resumes_and_completes_every_case_once() {
     }
     child.kill().unwrap();
     let status = child.wait().unwrap();
-    let done_before = files_in(&tmp.path().join("res/cases")).iter().filter(|c| tmp.path().join("res/cases").join(c).join("summary.json").exists()).count();
+    let done_before = files_in(&tmp.path().join("res/cases"))
+        .iter()
+        .filter(|c| tmp.path().join("res/cases").join(c).join("summary.json").exists())
+        .count();
     if !status.success() {
         assert!(!tmp.path().join("res/results.csv").exists(), "an interrupted sweep leaves no results table");
         assert!((1..18).contains(&done_before), "{done_before} cases were done when it was stopped");
@@ -404,7 +434,10 @@ fn an_interrupted_sweep_resumes_and_completes_every_case_once() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains(&format!("({} run, {done_before} already done)", 18 - done_before)), "{out}");
     for c in files_in(&tmp.path().join("res/cases")) {
-        assert!(files_in(&tmp.path().join("res/cases").join(&c)).iter().all(|f| !f.ends_with(".tmp")), "stale temporary files are cleared in {c}");
+        assert!(
+            files_in(&tmp.path().join("res/cases").join(&c)).iter().all(|f| !f.ends_with(".tmp")),
+            "stale temporary files are cleared in {c}"
+        );
     }
     let (h, rows) = read_table(&tmp.path().join("res/results.csv"));
     let ids: Vec<&String> = rows.iter().map(|r| &r[0]).collect();
@@ -414,7 +447,10 @@ fn an_interrupted_sweep_resumes_and_completes_every_case_once() {
     // The resumed table equals a fresh one.
     let fresh = iwmsim(&["sweep", "s.toml", "--out", "fresh", "-q"], tmp.path());
     assert!(fresh.status.success());
-    assert_eq!(std::fs::read_to_string(tmp.path().join("res/results.csv")).unwrap(), std::fs::read_to_string(tmp.path().join("fresh/results.csv")).unwrap());
+    assert_eq!(
+        std::fs::read_to_string(tmp.path().join("res/results.csv")).unwrap(),
+        std::fs::read_to_string(tmp.path().join("fresh/results.csv")).unwrap()
+    );
 }
 
 #[test]
@@ -489,18 +525,25 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
         }
     }
     let (h3, r3) = read_table(&p.join("tables/table3_traditional_dry_asphalt.csv"));
-    let t3 = |part: &str, v: &str, c: &str| -> f64 { r3.iter().find(|r| r[0] == part && r[2] == v).map(|r| r[col(&h3, c)].parse().unwrap()).unwrap() };
+    let t3 = |part: &str, v: &str, c: &str| -> f64 {
+        r3.iter().find(|r| r[0] == part && r[2] == v).map(|r| r[col(&h3, c)].parse().unwrap()).unwrap()
+    };
     for v in ["20", "40"] {
         for m in ["SMA [m/s^2] mean", "TD [mm] mean", "RS [mm] mean"] {
             assert!(t3("d", v, m) > 2.0 * t3("a", v, m), "ISO-C above ISO-A: {m} at {v}");
         }
     }
     let (h5, r5) = read_table(&p.join("tables/table5_dvas_iso_c.csv"));
-    let t5 = |part: &str, v: &str, c: &str| -> f64 { r5.iter().find(|r| r[0] == part && r[2] == v).map(|r| r[col(&h5, c)].parse().unwrap()).unwrap() };
+    let t5 = |part: &str, v: &str, c: &str| -> f64 {
+        r5.iter().find(|r| r[0] == part && r[2] == v).map(|r| r[col(&h5, c)].parse().unwrap()).unwrap()
+    };
     for v in ["20", "40"] {
         assert!(t5("a", v, "SMA [m/s^2] mean") < t5("3d", v, "SMA [m/s^2] mean"), "DVAS lowers SMA at {v}");
         assert!(t5("a", v, "TD [mm] mean") < t5("3d", v, "TD [mm] mean"), "DVAS lowers TD at {v}");
-        assert!((t5("a", v, "S_bra [m] mean") / t5("3d", v, "S_bra [m] mean") - 1.0).abs() < 0.03, "the DVAS leaves the stop practically unchanged");
+        assert!(
+            (t5("a", v, "S_bra [m] mean") / t5("3d", v, "S_bra [m] mean") - 1.0).abs() < 0.03,
+            "the DVAS leaves the stop practically unchanged"
+        );
     }
 }
 
@@ -508,7 +551,10 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
 fn stability_maps_the_resonance_bands() {
     let tmp = tempfile::tempdir().unwrap();
     // The paper's undamped bearing and Eq. (14) strength: unstable bands inside 20–80 km/h.
-    let o = iwmsim(&["stability", "--set", "suspension.traditional.c_sa=0", "--set", "motor.srm.uemf_scale=1", "--out", "s", "--step-kmh", "1"], tmp.path());
+    let o = iwmsim(
+        &["stability", "--set", "suspension.traditional.c_sa=0", "--set", "motor.srm.uemf_scale=1", "--out", "s", "--step-kmh", "1"],
+        tmp.path(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("unstable band   59-65 km/h"), "{out}");

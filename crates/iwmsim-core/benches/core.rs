@@ -76,7 +76,11 @@ fn magnetics_point(bencher: divan::Bencher) {
 /// The motor part of the derivative alone (three phases conducting).
 #[divan::bench]
 fn motor_derivative(bencher: divan::Bencher) {
-    let srm = iwmsim_core::Srm::new(&iwmsim_core::SrmParams::default(), iwmsim_core::Eccentricity { static_x: 0.4, ..Default::default() }, iwmsim_core::LongitudinalUemf::Paper);
+    let srm = iwmsim_core::Srm::new(
+        &iwmsim_core::SrmParams::default(),
+        iwmsim_core::Eccentricity { static_x: 0.4, ..Default::default() },
+        iwmsim_core::LongitudinalUemf::Paper,
+    );
     let i = [23.0, 0.0, 21.0, 22.5];
     let sw = [PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On];
     bencher.bench_local(|| {

@@ -7,7 +7,10 @@
 use iwmsim_core::{BrakeControllerSpec, Manoeuvre, NoRecorder, Scenario};
 
 fn main() {
-    println!("{:>7} {:>8} {:>6} | {:>28} | {:>28}", "kp", "ki", "v_g", "dry asphalt S/S_ideal 20/40/60/80", "dry cobble S/S_ideal 20/40/60/80");
+    println!(
+        "{:>7} {:>8} {:>6} | {:>28} | {:>28}",
+        "kp", "ki", "v_g", "dry asphalt S/S_ideal 20/40/60/80", "dry cobble S/S_ideal 20/40/60/80"
+    );
     for (kp, ki) in [(6000.0, 1.0e5), (10_000.0, 2.0e5), (15_000.0, 3.0e5), (20_000.0, 4.0e5)] {
         for v_g in [0.0, 5.0] {
             let mut cells = Vec::new();

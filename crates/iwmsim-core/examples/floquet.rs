@@ -20,7 +20,10 @@ fn main() {
             println!("|---|---|---|---|---|");
             for v in (20..=80).step_by(10) {
                 let f = sim.floquet(v as f64 / 3.6).unwrap();
-                println!("| {v} | {:.5} | {:+.2} | {:.3} | {:.3} |", f.multiplier, f.growth_rate, f.mean_stiffness_ratio, f.peak_stiffness_ratio);
+                println!(
+                    "| {v} | {:.5} | {:+.2} | {:.3} | {:.3} |",
+                    f.multiplier, f.growth_rate, f.mean_stiffness_ratio, f.peak_stiffness_ratio
+                );
             }
         }
     }

@@ -53,11 +53,7 @@ pub(crate) fn check_range(name: &str, value: f64, lo: f64, hi: f64) -> Result<()
     if value.is_finite() && value >= lo && value <= hi {
         Ok(())
     } else {
-        Err(Error::InvalidParameter {
-            name: name.to_string(),
-            value: format!("{value}"),
-            expected: describe_range(lo, hi),
-        })
+        Err(Error::InvalidParameter { name: name.to_string(), value: format!("{value}"), expected: describe_range(lo, hi) })
     }
 }
 
@@ -71,11 +67,7 @@ pub(crate) fn check_positive(name: &str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(Error::InvalidParameter {
-            name: name.to_string(),
-            value: format!("{value}"),
-            expected: "a finite number > 0".to_string(),
-        })
+        Err(Error::InvalidParameter { name: name.to_string(), value: format!("{value}"), expected: "a finite number > 0".to_string() })
     }
 }
 

@@ -50,24 +50,24 @@ mod units;
 mod vehicle;
 
 pub use control::{
-    Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Controller, Inputs, Measurements, Sampled, SlipPid,
-    SlipPidParams, whole_steps,
+    Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Controller, Inputs, Measurements, Sampled, SlipPid, SlipPidParams,
+    whole_steps,
 };
 pub use error::{Error, Result};
 pub use integrate::rk4_step;
 pub use linalg::symmetric_eigenvalues;
 pub use metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, ideal_braking_distance};
 pub use motor::{
-    Chopping, ChoppingParams, CurrentChopper, Eccentricity, FluxTable, FourierMagnetics, LongitudinalUemf, Magnetics, MagneticsSpec,
-    MAX_FLUX_TERMS, MotorConfig, MotorOutputs, N_PHASES, POLE_PITCH, PhasePoint, PhasePoints, PhaseSwitch, ROTOR_POLES, STROKE, Srm, SrmParams, TorqueStats,
-    constant_speed_torque, phase_angles, run_constant_speed, stability_ratio,
+    Chopping, ChoppingParams, CurrentChopper, Eccentricity, FluxTable, FourierMagnetics, LongitudinalUemf, MAX_FLUX_TERMS, Magnetics,
+    MagneticsSpec, MotorConfig, MotorOutputs, N_PHASES, POLE_PITCH, PhasePoint, PhasePoints, PhaseSwitch, ROTOR_POLES, STROKE, Srm,
+    SrmParams, TorqueStats, constant_speed_torque, phase_angles, run_constant_speed, stability_ratio,
 };
 pub use params::{PARAMS, ParamInfo};
 pub use road::{IsoClass, IsoLevel, IsoRoad, N0, ProfileSpec, Road, iso_variance_w2};
 pub use scenario::{BrakeConfig, Manoeuvre, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
 pub use series::{Column, columns};
-pub use stability::Floquet;
 pub use sim::{NoRecorder, Outcome, Plan, Recorder, Sample, Simulation, StopReason, VecRecorder, Window};
+pub use stability::Floquet;
 pub use suspension::{
     Dvas, DvasParams, DvasState, QuarterCar, RoadInput, Structure, Suspension, Traditional, TraditionalParams, TraditionalState,
     VERTICAL_LEN, VerticalOutputs,

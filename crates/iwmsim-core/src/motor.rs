@@ -203,7 +203,13 @@ pub struct PhasePoints {
 impl PhasePoints {
     /// Lane `k` as one point.
     pub fn lane(&self, k: usize) -> PhasePoint {
-        PhasePoint { psi: self.psi[k], dpsi_di: self.dpsi_di[k], dpsi_dtheta: self.dpsi_dtheta[k], coenergy: self.coenergy[k], torque: self.torque[k] }
+        PhasePoint {
+            psi: self.psi[k],
+            dpsi_di: self.dpsi_di[k],
+            dpsi_dtheta: self.dpsi_dtheta[k],
+            coenergy: self.coenergy[k],
+            torque: self.torque[k],
+        }
     }
 }
 
@@ -488,7 +494,8 @@ impl Magnetics {
                 for k in 0..N_PHASES {
                     if i[k] > 0.0 {
                         let p = t.eval(angles[k], i[k]);
-                        (o.psi[k], o.dpsi_di[k], o.dpsi_dtheta[k], o.coenergy[k], o.torque[k]) = (p.psi, p.dpsi_di, p.dpsi_dtheta, p.coenergy, p.torque);
+                        (o.psi[k], o.dpsi_di[k], o.dpsi_dtheta[k], o.coenergy[k], o.torque[k]) =
+                            (p.psi, p.dpsi_di, p.dpsi_dtheta, p.coenergy, p.torque);
                     } else {
                         o.dpsi_di[k] = t.eval(angles[k], 0.0).dpsi_di;
                     }
@@ -515,7 +522,11 @@ impl MagneticsSpec {
                 check_range(&format!("{prefix}.fit_current_max"), *fit_current_max, 0.1, 1e4)?;
                 for (field, c) in [("psi_aligned", psi_aligned), ("psi_midway", psi_midway)] {
                     if c.is_empty() || c.len() > MAX_FLUX_TERMS || c.iter().any(|v| !v.is_finite()) {
-                        return Err(invalid(&format!("{prefix}.{field}"), format!("{c:?}"), "1 to 12 finite polynomial coefficients c_1..c_N"));
+                        return Err(invalid(
+                            &format!("{prefix}.{field}"),
+                            format!("{c:?}"),
+                            "1 to 12 finite polynomial coefficients c_1..c_N",
+                        ));
                     }
                 }
                 (*fit_current_max, "the flux polynomials")
@@ -532,7 +543,11 @@ impl MagneticsSpec {
                 }
                 for (j, row) in flux.iter().enumerate() {
                     if row.iter().any(|v| !v.is_finite()) || row[0] != 0.0 {
-                        return Err(invalid(&format!("{prefix}.flux[{j}]"), format!("{row:?}"), "finite values starting with ψ = 0 at i = 0"));
+                        return Err(invalid(
+                            &format!("{prefix}.flux[{j}]"),
+                            format!("{row:?}"),
+                            "finite values starting with ψ = 0 at i = 0",
+                        ));
                     }
                 }
                 (*current_max, "the flux table")
@@ -673,10 +688,18 @@ impl ChoppingParams {
     pub fn validate(&self, prefix: &str) -> Result<()> {
         check_range(&format!("{prefix}.theta_on_deg"), self.theta_on_deg, 0.0, 60.0)?;
         check_range(&format!("{prefix}.theta_off_deg"), self.theta_off_deg, self.theta_on_deg, 60.0).map_err(|_| {
-            invalid(&format!("{prefix}.theta_off_deg"), self.theta_off_deg, format!("a number in ({}, 60] (after theta_on_deg)", self.theta_on_deg))
+            invalid(
+                &format!("{prefix}.theta_off_deg"),
+                self.theta_off_deg,
+                format!("a number in ({}, 60] (after theta_on_deg)", self.theta_on_deg),
+            )
         })?;
         if self.theta_off_deg <= self.theta_on_deg {
-            return Err(invalid(&format!("{prefix}.theta_off_deg"), self.theta_off_deg, format!("a number in ({}, 60] (after theta_on_deg)", self.theta_on_deg)));
+            return Err(invalid(
+                &format!("{prefix}.theta_off_deg"),
+                self.theta_off_deg,
+                format!("a number in ({}, 60] (after theta_on_deg)", self.theta_on_deg),
+            ));
         }
         check_range(&format!("{prefix}.current_limit"), self.current_limit, 0.0, 1e4)?;
         check_range(&format!("{prefix}.hysteresis_band"), self.hysteresis_band, 0.0, self.current_limit.max(1e-9))?;
@@ -932,8 +955,15 @@ impl Srm {
     /// `theta` and `omega` are the wheel angle and speed, `currents` the phase currents,
     /// `switches` the held converter states, `eps_y_dyn` the suspension's ε_y.
     #[inline(always)]
-    pub fn derivative(&self, theta: f64, omega: f64, currents: &[f64; N_PHASES], switches: &[PhaseSwitch; N_PHASES], eps_y_dyn: f64, di: &mut [f64; N_PHASES]) -> MotorOutputs {
-
+    pub fn derivative(
+        &self,
+        theta: f64,
+        omega: f64,
+        currents: &[f64; N_PHASES],
+        switches: &[PhaseSwitch; N_PHASES],
+        eps_y_dyn: f64,
+        di: &mut [f64; N_PHASES],
+    ) -> MotorOutputs {
         let mut o = MotorOutputs::default();
         let (eps_x, eps_y) = self.eccentricities(eps_y_dyn);
         o.eps_x = eps_x;

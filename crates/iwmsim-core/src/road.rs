@@ -53,16 +53,7 @@ pub enum IsoClass {
 
 impl IsoClass {
     /// All classes, best to worst.
-    pub const ALL: [IsoClass; 8] = [
-        IsoClass::A,
-        IsoClass::B,
-        IsoClass::C,
-        IsoClass::D,
-        IsoClass::E,
-        IsoClass::F,
-        IsoClass::G,
-        IsoClass::H,
-    ];
+    pub const ALL: [IsoClass; 8] = [IsoClass::A, IsoClass::B, IsoClass::C, IsoClass::D, IsoClass::E, IsoClass::F, IsoClass::G, IsoClass::H];
 
     /// Geometric-mean class level G_d(n0) [m³] (ISO 8608).
     pub fn geometric_mean(self) -> f64 {
@@ -367,12 +358,7 @@ impl IsoRoad {
 
     /// The exact harmonic sum at `x` (slow; for tests and checks).
     pub fn exact(&self, x: f64) -> f64 {
-        self.amplitude
-            .iter()
-            .zip(&self.wavenumber)
-            .zip(&self.phase)
-            .map(|((a, w), p)| a * (w * x + p).sin())
-            .sum()
+        self.amplitude.iter().zip(&self.wavenumber).zip(&self.phase).map(|((a, w), p)| a * (w * x + p).sin()).sum()
     }
 
     /// Generates whole chunks until the grid covers `x` plus one point.

@@ -215,11 +215,8 @@ impl Scenario {
         if let BrakeControllerSpec::AbsPid(p) = &mut s.brake.controller
             && p.target_slip.is_none()
         {
-            p.target_slip = Some(if s.road.friction == Some(preset.coefficients) {
-                preset.printed_target_slip
-            } else {
-                friction.peak_slip()
-            });
+            p.target_slip =
+                Some(if s.road.friction == Some(preset.coefficients) { preset.printed_target_slip } else { friction.peak_slip() });
         }
         if s.simulation.lead_in_dt.is_none() && s.simulation.dt.is_finite() && s.simulation.dt > 0.0 {
             let dt = s.simulation.dt;
@@ -242,11 +239,7 @@ impl Scenario {
                     (Some(d), None) => check_range("manoeuvre.duration_s", d, 1e-3, 3600.0)?,
                     (None, Some(d)) => check_range("manoeuvre.distance_m", d, 1e-3, 1e5)?,
                     _ => {
-                        return Err(invalid(
-                            "manoeuvre",
-                            "cruise",
-                            "exactly one of `duration_s` and `distance_m` for a cruise",
-                        ));
+                        return Err(invalid("manoeuvre", "cruise", "exactly one of `duration_s` and `distance_m` for a cruise"));
                     }
                 }
             }
@@ -275,12 +268,18 @@ impl Scenario {
         self.motor.validate("motor")?;
         let sim = &self.simulation;
         check_range("simulation.dt", sim.dt, 1e-7, 1e-3)?;
-        check_range("simulation.output_interval", sim.output_interval, sim.dt, 10.0)
-            .map_err(|_| invalid("simulation.output_interval", sim.output_interval, format!("a whole multiple of simulation.dt = {} s, up to 10 s", sim.dt)))?;
+        check_range("simulation.output_interval", sim.output_interval, sim.dt, 10.0).map_err(|_| {
+            invalid(
+                "simulation.output_interval",
+                sim.output_interval,
+                format!("a whole multiple of simulation.dt = {} s, up to 10 s", sim.dt),
+            )
+        })?;
         check_range("simulation.t_max", sim.t_max, 1e-3, 3600.0)?;
         if let Some(h) = sim.lead_in_dt {
-            check_range("simulation.lead_in_dt", h, sim.dt, 1e-3)
-                .map_err(|_| invalid("simulation.lead_in_dt", h, format!("a whole multiple of simulation.dt = {} s, up to 1e-3 s", sim.dt)))?;
+            check_range("simulation.lead_in_dt", h, sim.dt, 1e-3).map_err(|_| {
+                invalid("simulation.lead_in_dt", h, format!("a whole multiple of simulation.dt = {} s, up to 1e-3 s", sim.dt))
+            })?;
         }
         if let Manoeuvre::Cruise { speed_kmh, duration_s, distance_m, .. } = self.manoeuvre {
             let needed = duration_s.unwrap_or(0.0).max(distance_m.unwrap_or(0.0) / kmh_to_ms(speed_kmh));
@@ -293,8 +292,9 @@ impl Scenario {
             }
         }
         let v0 = kmh_to_ms(self.manoeuvre.speed_kmh());
-        check_range("simulation.v_stop", sim.v_stop, 1e-3, 0.5 * v0)
-            .map_err(|_| invalid("simulation.v_stop", sim.v_stop, format!("a finite number in [0.001, {:.3}] m/s (half the initial speed)", 0.5 * v0)))?;
+        check_range("simulation.v_stop", sim.v_stop, 1e-3, 0.5 * v0).map_err(|_| {
+            invalid("simulation.v_stop", sim.v_stop, format!("a finite number in [0.001, {:.3}] m/s (half the initial speed)", 0.5 * v0))
+        })?;
         Ok(())
     }
 

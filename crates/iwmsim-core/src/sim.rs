@@ -150,15 +150,15 @@ pub struct Simulation {
 /// Bounds past which a state counts as diverged.
 fn state_limit(index: usize) -> f64 {
     match index {
-        0 => 1e7,  // x [m]
-        1 => 1e3,  // v [m/s]
-        2 => 1e5,  // ω [rad/s]
-        3 => 1e9,  // θ [rad]
-        4 => 1e6,  // T_hyd [N·m]
-        5..=8 => 1e4,   // phase currents [A]
-        9..=11 => 1e10, // energies [J]
+        0 => 1e7,                                    // x [m]
+        1 => 1e3,                                    // v [m/s]
+        2 => 1e5,                                    // ω [rad/s]
+        3 => 1e9,                                    // θ [rad]
+        4 => 1e6,                                    // T_hyd [N·m]
+        5..=8 => 1e4,                                // phase currents [A]
+        9..=11 => 1e10,                              // energies [J]
         i if i < HEAD_LEN + VERTICAL_LEN / 2 => 1.0, // positions [m]
-        _ => 1e3,  // vertical velocities [m/s]
+        _ => 1e3,                                    // vertical velocities [m/s]
     }
 }
 
@@ -190,7 +190,8 @@ impl Simulation {
         let mut ds = State::default();
         let (stop, braking_window, t_end) = loop {
             let in_window = n >= lead;
-            let (t, dt) = if in_window { ((n - lead) as f64 * plan.dt, plan.dt) } else { (t0 + n as f64 * plan.lead_in_dt, plan.lead_in_dt) };
+            let (t, dt) =
+                if in_window { ((n - lead) as f64 * plan.dt, plan.dt) } else { (t0 + n as f64 * plan.lead_in_dt, plan.lead_in_dt) };
             if n == lead {
                 x_onset = s.x;
                 e_onset = s;

@@ -293,11 +293,7 @@ fn tire_potential(load: TireLoad, f_z0: f64, k_t: f64, d: f64) -> f64 {
         TireLoad::Static => 0.5 * k_t * d * d,
         TireLoad::Dynamic => {
             let d_lift = -f_z0 / k_t;
-            if d >= d_lift {
-                0.5 * k_t * d * d
-            } else {
-                0.5 * k_t * d_lift * d_lift - f_z0 * (d - d_lift)
-            }
+            if d >= d_lift { 0.5 * k_t * d * d } else { 0.5 * k_t * d_lift * d_lift - f_z0 * (d - d_lift) }
         }
     }
 }
@@ -448,12 +444,7 @@ impl Suspension {
             Suspension::Traditional(s) => {
                 let (c, p) = (&s.car, &s.p);
                 let m = [c.m_b, p.m_sa, p.m_wa, 0.0];
-                let k = [
-                    [c.k_s, -c.k_s, 0.0, 0.0],
-                    [-c.k_s, c.k_s + p.k_sa, -p.k_sa, 0.0],
-                    [0.0, -p.k_sa, p.k_sa + c.k_t, 0.0],
-                    [0.0; 4],
-                ];
+                let k = [[c.k_s, -c.k_s, 0.0, 0.0], [-c.k_s, c.k_s + p.k_sa, -p.k_sa, 0.0], [0.0, -p.k_sa, p.k_sa + c.k_t, 0.0], [0.0; 4]];
                 (m, k)
             }
             Suspension::Dvas(s) => {
@@ -481,10 +472,7 @@ impl Suspension {
                 a[i][j] = k[i][j] / (m[i] * m[j]).sqrt();
             }
         }
-        crate::linalg::symmetric_eigenvalues(a, n)
-            .into_iter()
-            .map(|l| l.max(0.0).sqrt() / std::f64::consts::TAU)
-            .collect()
+        crate::linalg::symmetric_eigenvalues(a, n).into_iter().map(|l| l.max(0.0).sqrt() / std::f64::consts::TAU).collect()
     }
 
     /// Mechanical energy stored in the vertical system [J]: kinetic energy plus spring potentials
@@ -502,10 +490,7 @@ impl Suspension {
             Suspension::Dvas(s) => {
                 let (c, p) = (&s.car, &s.p);
                 let x = DvasState::from_slots(y);
-                0.5 * (c.m_b * x.vz_b * x.vz_b
-                    + p.m_s1 * x.vz_s1 * x.vz_s1
-                    + p.m_s * x.vz_s * x.vz_s
-                    + p.m_r * x.vz_r * x.vz_r)
+                0.5 * (c.m_b * x.vz_b * x.vz_b + p.m_s1 * x.vz_s1 * x.vz_s1 + p.m_s * x.vz_s * x.vz_s + p.m_r * x.vz_r * x.vz_r)
                     + 0.5 * c.k_s * (x.z_b - x.z_s1).powi(2)
                     + 0.5 * p.k_d * (x.z_s - x.z_s1).powi(2)
                     + 0.5 * p.k_b * (x.z_r - x.z_s).powi(2)
@@ -524,9 +509,7 @@ impl Suspension {
             }
             Suspension::Dvas(s) => {
                 let x = DvasState::from_slots(y);
-                s.car.c_s * (x.vz_b - x.vz_s1).powi(2)
-                    + s.p.c_d * (x.vz_s - x.vz_s1).powi(2)
-                    + s.p.c_b * (x.vz_r - x.vz_s).powi(2)
+                s.car.c_s * (x.vz_b - x.vz_s1).powi(2) + s.p.c_d * (x.vz_s - x.vz_s1).powi(2) + s.p.c_b * (x.vz_r - x.vz_s).powi(2)
             }
         }
     }

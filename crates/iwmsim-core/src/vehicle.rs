@@ -122,20 +122,8 @@ pub struct State {
 
 impl State {
     /// Names of the leading states, in vector order (the vertical names follow).
-    pub const HEAD_NAMES: [&'static str; HEAD_LEN] = [
-        "x",
-        "v",
-        "omega",
-        "theta",
-        "brake_torque",
-        "i_1",
-        "i_2",
-        "i_3",
-        "i_4",
-        "energy_electrical",
-        "energy_copper",
-        "energy_mechanical",
-    ];
+    pub const HEAD_NAMES: [&'static str; HEAD_LEN] =
+        ["x", "v", "omega", "theta", "brake_torque", "i_1", "i_2", "i_3", "i_4", "energy_electrical", "energy_copper", "energy_mechanical"];
     /// Their units.
     pub const HEAD_UNITS: [&'static str; HEAD_LEN] = ["m", "m/s", "rad/s", "rad", "N·m", "A", "A", "A", "A", "J", "J", "J"];
 
@@ -263,13 +251,7 @@ impl Corner {
     pub fn initial_state(&mut self, v0: f64) -> State {
         self.road.ensure(0.0);
         let (q0, _) = self.road.sample(0.0);
-        State {
-            x: 0.0,
-            v: v0,
-            omega: v0 / self.suspension.car().r_e,
-            vertical: self.suspension.rigid_offset(q0),
-            ..State::default()
-        }
+        State { x: 0.0, v: v0, omega: v0 / self.suspension.car().r_e, vertical: self.suspension.rigid_offset(q0), ..State::default() }
     }
 
     /// Measurements available to the controllers at state `s` and time `t`.
@@ -291,7 +273,6 @@ impl Corner {
     /// their computation.
     #[inline(always)]
     pub fn derivative(&self, s: &State, u: &Inputs, ds: &mut State) -> Outputs {
-
         let car = self.suspension.car();
         let (q, dq_dx) = self.road.sample(s.x);
         let road = RoadInput { z: q, vz: dq_dx * s.v };

@@ -221,7 +221,10 @@ fn motor_energy_balance_closes() {
     assert!(residual.abs() < 1e-3 * f.energy_mechanical.abs(), "residual {residual} J of {} J", f.energy_mechanical);
     let met = &o.metrics;
     assert!((met.motor_braking_energy_j + f.energy_mechanical).abs() < 1e-9 * met.motor_braking_energy_j, "window is the whole run here");
-    assert!(met.recovered_energy_j > 0.5 * met.motor_braking_energy_j && met.recovered_energy_j < met.motor_braking_energy_j, "regeneration with copper loss");
+    assert!(
+        met.recovered_energy_j > 0.5 * met.motor_braking_energy_j && met.recovered_energy_j < met.motor_braking_energy_j,
+        "regeneration with copper loss"
+    );
 }
 
 // ---------------------------------------------------------------- UEMF (Eq. 14–16)
@@ -242,8 +245,10 @@ fn uemf_is_zero_without_eccentricity_odd_and_attractive() {
             let o = none.derivative(theta, 50.0, &cur, &sw, 1e-4, &mut d);
             assert_eq!((o.f_uv, o.f_ul), (0.0, 0.0), "no eccentricity, no force");
             for e in [0.05, 0.2, 0.4, 0.7] {
-                let plus = srm(Eccentricity { static_x: e, static_y: e, dynamic_y: false, ..Default::default() }).derivative(theta, 50.0, &cur, &sw, 0.0, &mut d);
-                let minus = srm(Eccentricity { static_x: -e, static_y: -e, dynamic_y: false, ..Default::default() }).derivative(theta, 50.0, &cur, &sw, 0.0, &mut d);
+                let plus = srm(Eccentricity { static_x: e, static_y: e, dynamic_y: false, ..Default::default() })
+                    .derivative(theta, 50.0, &cur, &sw, 0.0, &mut d);
+                let minus = srm(Eccentricity { static_x: -e, static_y: -e, dynamic_y: false, ..Default::default() })
+                    .derivative(theta, 50.0, &cur, &sw, 0.0, &mut d);
                 assert!((plus.f_uv + minus.f_uv).abs() <= 1e-9 * plus.f_uv.abs().max(1.0), "F_uv odd");
                 assert!((plus.f_ul + minus.f_ul).abs() <= 1e-9 * plus.f_ul.abs().max(1.0), "F_ul odd");
                 if plus.torque != 0.0 && plus.phase_torque.iter().zip(angles_overlap(theta)).any(|(t, ov)| *t != 0.0 && ov) {
@@ -277,7 +282,12 @@ fn uemf_matches_the_two_fraction_form_of_eq_15_16() {
         let angles = phase_angles(theta);
         let g: [f64; 4] = std::array::from_fn(|k| m.uemf_scale * o.phase_torque[k].abs() * m.overlap(angles[k]));
         let (fuv, ful) = m.uemf(&g, 0.4 * 8e-4, 0.1 * 8e-4 + eps_dyn);
-        assert!((o.f_uv - fuv).abs() < 1e-9 * (1.0 + fuv.abs()) && (o.f_ul - ful).abs() < 1e-9 * (1.0 + ful.abs()), "{a}°: {} {} vs {fuv} {ful}", o.f_uv, o.f_ul);
+        assert!(
+            (o.f_uv - fuv).abs() < 1e-9 * (1.0 + fuv.abs()) && (o.f_ul - ful).abs() < 1e-9 * (1.0 + ful.abs()),
+            "{a}°: {} {} vs {fuv} {ful}",
+            o.f_uv,
+            o.f_ul
+        );
     }
 }
 
@@ -307,7 +317,10 @@ fn stability_check_trips_for_an_oversized_motor() {
         match s.build().unwrap_err() {
             Error::InvalidParameter { name, value, expected } => {
                 assert_eq!(name, "motor");
-                assert!(value.contains(if structure == Structure::Dvas { "suspension.dvas.k_b" } else { "suspension.traditional.k_sa" }), "{value}");
+                assert!(
+                    value.contains(if structure == Structure::Dvas { "suspension.dvas.k_b" } else { "suspension.traditional.k_sa" }),
+                    "{value}"
+                );
                 assert!(expected.contains("allow_unstable"), "{expected}");
             }
             e => panic!("{e}"),

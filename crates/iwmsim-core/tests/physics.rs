@@ -37,7 +37,13 @@ fn burckhardt_peaks_match_closed_form_and_table_1() {
             assert!((c.peak_slip() - best_l).abs() < 1e-4, "{}: closed form {} vs search {}", s.name, c.peak_slip(), best_l);
             // Table 1 rounds λ*; the largest differences are wet cobblestone (0.140 vs 0.12) and
             // wet asphalt (0.131 vs 0.12). A swapped row (E1) would be off by 0.24.
-            assert!((c.peak_slip() - s.printed_target_slip).abs() < 0.025, "{}: λ_p {} vs Table 1 λ* {}", s.name, c.peak_slip(), s.printed_target_slip);
+            assert!(
+                (c.peak_slip() - s.printed_target_slip).abs() < 0.025,
+                "{}: λ_p {} vs Table 1 λ* {}",
+                s.name,
+                c.peak_slip(),
+                s.printed_target_slip
+            );
         } else {
             // Ice (c3 = 0, E2): monotone, so the maximum on [0, 1] is at λ = 1.
             assert_eq!(c.peak_slip(), 1.0);
@@ -601,7 +607,15 @@ fn invalid_parameters_are_named() {
     s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 40.0, duration_s: None, distance_m: None, lead_in_s: 0.0 };
     assert_eq!(err_of(&s).0, "manoeuvre");
     let mut s = Scenario::default();
-    s.road.profile = ProfileSpec::Iso8608 { class: IsoClass::A, level: IsoLevel::GeometricMean, n_min: 0.011, n_max: 2.83, harmonics: 2000, grid_step: 0.2, waviness: 2.0 };
+    s.road.profile = ProfileSpec::Iso8608 {
+        class: IsoClass::A,
+        level: IsoLevel::GeometricMean,
+        n_min: 0.011,
+        n_max: 2.83,
+        harmonics: 2000,
+        grid_step: 0.2,
+        waviness: 2.0,
+    };
     assert_eq!(err_of(&s).0, "road.profile.grid_step");
     let mut s = Scenario::default();
     s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 36.0, duration_s: None, distance_m: Some(500.0), lead_in_s: 0.0 };
