@@ -2,23 +2,19 @@
 //!
 //! Exit codes: 0 success, 2 bad input or a failed run.
 
-mod input;
-mod output;
-mod paper;
-mod plot;
-mod srm_map;
-mod sweep;
+//! Every piece of logic lives in the `iwmsim` library; this binary parses arguments, shows
+//! progress and prints.
 
+use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
-use iwmsim_core::{IsoClass, IsoLevel, PARAMS, SURFACES, Scenario, Structure, Suspension, columns, kmh_to_ms};
-
-use crate::input::{PRESETS, Source};
-use crate::output::{CsvRecorder, write_atomic};
+use iwmsim::core::{IsoClass, IsoLevel, SURFACES, Scenario, Structure, Suspension};
+use iwmsim::sweep::SweepFile;
+use iwmsim::{Override, PRESETS, ResolvedScenario, Source, paper, run, scenario_file, srm_map, stability, sweep};
 
 #[derive(Parser)]
 #[command(name = "iwmsim", version, about = "Coupled longitudinal-vertical braking dynamics of an in-wheel-motor EV corner")]
@@ -155,18 +151,28 @@ fn main() -> ExitCode {
     }
 }
 
+/// The overrides of `--set`, parsed.
+fn overrides(sets: &[String]) -> Result<Vec<Override>> {
+    Ok(sets.iter().map(|s| Override::parse(s)).collect::<iwmsim::Result<_>>()?)
+}
+
+/// Loads, overrides and resolves a scenario.
+fn resolve(source: &Source, sets: &[String]) -> Result<ResolvedScenario> {
+    Ok(scenario_file::resolve(source, &overrides(sets)?)?)
+}
+
 fn dispatch(command: Command) -> Result<()> {
     match command {
         Command::Run { scenario, preset, sets, out, no_timeseries, quiet } => {
-            let source = match (&scenario, &preset) {
+            let source = match (scenario, preset) {
                 (Some(p), _) => Source::File(p),
                 (None, Some(name)) => Source::Preset(name),
                 (None, None) => Source::Default,
             };
-            run(source, &sets, out, !no_timeseries, quiet)
+            run_cmd(&source, &sets, out, !no_timeseries, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
-        Command::Sweep { sweep, out, jobs, quiet } => sweep::command(&sweep, out, jobs, quiet),
+        Command::Sweep { sweep, out, jobs, quiet } => sweep_cmd(&sweep, out, jobs, quiet),
         Command::Paper { out, seeds, speeds, quick, jobs, quiet } => {
             let mut settings = if quick { paper::Settings::quick() } else { paper::Settings::full(seeds) };
             if let Some(speeds) = speeds {
@@ -175,13 +181,64 @@ fn dispatch(command: Command) -> Result<()> {
                 }
                 settings.speeds = speeds;
             }
-            paper::command(&out, &settings, jobs, quiet)
+            let bar = ProgressBar::new(quiet);
+            let report = paper::run(&out, &settings, jobs, &|done, total| bar.show(done, total))?;
+            if !quiet {
+                println!(
+                    "paper           {} runs ({} seeds) + figures in {:.1} s -> {}",
+                    report.runs,
+                    report.seeds,
+                    report.wall_time_s,
+                    report.index.display()
+                );
+                println!("files           {} tables and figures", report.files.len());
+            }
+            if !report.failures.is_empty() {
+                eprintln!("warning: {} run(s) failed; listed in index.md", report.failures.len());
+            }
+            Ok(())
         }
         Command::SrmMap { scenario, sets, out, speed_kmh, dt, quiet } => {
-            srm_map_cmd(scenario.as_deref(), &sets, &out, speed_kmh, dt, quiet)
+            let resolved = resolve(&scenario.map_or(Source::Default, Source::File), &sets)?;
+            let started = Instant::now();
+            let r = srm_map::run(&resolved, speed_kmh, dt, &out)?;
+            if !quiet {
+                println!(
+                    "srm-map         Fig. 3 and Fig. 5 at {speed_kmh} km/h ({} cells) in {:.2} s -> {}",
+                    r.cells.len(),
+                    started.elapsed().as_secs_f64(),
+                    out.display()
+                );
+                for (label, c) in [("strongest", r.strongest), ("smoothest", r.smoothest)] {
+                    println!(
+                        "{label:<15} theta_on {} deg, theta_off {} deg: T_b-mean {:.2} N*m, T_b-std {:.2} N*m",
+                        c.theta_on_deg, c.theta_off_deg, c.stats.mean, c.stats.std
+                    );
+                }
+                println!("files           {}", r.files.join(", "));
+            }
+            Ok(())
         }
         Command::Stability { scenario, sets, from_kmh, to_kmh, step_kmh, out, quiet } => {
-            stability_cmd(scenario.as_deref(), &sets, (from_kmh, to_kmh, step_kmh), &out, quiet)
+            let resolved = resolve(&scenario.map_or(Source::Default, Source::File), &sets)?;
+            let scan = stability::scan(&resolved, (from_kmh, to_kmh, step_kmh))?;
+            let structure = format!("{:?}", resolved.suspension.structure);
+            let csv = stability::write(&scan, &structure, &out)?;
+            if !quiet {
+                println!(
+                    "stability       {structure}, {from_kmh}-{to_kmh} km/h every {step_kmh} km/h ({} speeds): largest growth rate {:+.2} 1/s -> {}",
+                    scan.speeds_kmh.len(),
+                    scan.worst(),
+                    csv.display()
+                );
+                if scan.bands.is_empty() {
+                    println!("unstable bands  none: every small stator-rotor offset decays");
+                }
+                for (a, b, g) in &scan.bands {
+                    println!("unstable band   {a}-{b} km/h, growth up to {g:+.2} 1/s (e-folding in {:.3} s)", 1.0 / g);
+                }
+            }
+            Ok(())
         }
         Command::Presets => {
             presets();
@@ -191,85 +248,24 @@ fn dispatch(command: Command) -> Result<()> {
     }
 }
 
-fn run(source: Source<'_>, sets: &[String], out: Option<PathBuf>, timeseries: bool, quiet: bool) -> Result<()> {
-    let scenario = input::load(source, sets)?;
-    let resolved = scenario.resolve().context("invalid scenario")?;
-    let mut sim = resolved.build().context("invalid scenario")?;
-    let out = out.unwrap_or_else(|| Path::new("out").join(sanitize(&resolved.name)));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output folder {}", out.display()))?;
-
-    let started = Instant::now();
-    let structure = sim.corner.suspension.structure();
-    let (outcome, series) = if timeseries {
-        let mut rec = CsvRecorder::new(&out.join("timeseries.csv"), columns(structure))?;
-        let outcome = sim.run(&mut rec).context("the run failed")?;
-        (outcome, Some(rec.finish()?))
-    } else {
-        (sim.run(&mut iwmsim_core::NoRecorder).context("the run failed")?, None)
-    };
-    let wall = started.elapsed().as_secs_f64();
-    let summary = summary_json(&resolved, &sim, &outcome, wall);
-    let json = serde_json::to_string_pretty(&summary)? + "\n";
-    if let Some(series) = series {
-        series.commit()?;
-    }
-    write_atomic(&out.join("summary.json"), json.as_bytes())?;
+fn run_cmd(source: &Source, sets: &[String], out: Option<PathBuf>, timeseries: bool, quiet: bool) -> Result<()> {
+    let resolved = resolve(source, sets)?;
+    let out = out.unwrap_or_else(|| run::default_out_dir(&resolved));
+    let report = run::run_to_folder(&resolved, &out, timeseries)?;
     if !quiet {
-        print_summary(&resolved, &outcome, wall, &out);
+        print_summary(&resolved, &report);
     }
-    if outcome.stop == iwmsim_core::StopReason::TimeLimit {
+    if run::unfinished(&report.outcome) {
         eprintln!(
             "warning: the window ended at simulation.t_max = {} s before the manoeuvre completed (v = {:.3} m/s); braking metrics are absent. Raise simulation.t_max.",
-            resolved.simulation.t_max, outcome.final_state.v
+            resolved.simulation.t_max, report.outcome.final_state.v
         );
     }
     Ok(())
 }
 
-/// The summary of one run: version, seed, status, metrics, model facts, run facts and the fully
-/// resolved scenario.
-pub(crate) fn summary_json(
-    resolved: &Scenario,
-    sim: &iwmsim_core::Simulation,
-    outcome: &iwmsim_core::Outcome,
-    wall: f64,
-) -> serde_json::Value {
-    serde_json::json!({
-        "iwmsim_version": env!("CARGO_PKG_VERSION"),
-        "seed": resolved.seed,
-        "status": "ok",
-        "stop_reason": outcome.stop.as_str(),
-        "metrics": outcome.metrics,
-        "model": model_facts(sim, resolved),
-        "run": { "steps": outcome.steps, "dt_s": resolved.simulation.dt, "wall_time_s": wall },
-        "scenario": resolved,
-    })
-}
-
-fn model_facts(sim: &iwmsim_core::Simulation, sc: &Scenario) -> serde_json::Value {
-    let friction = sc.road.friction.expect("resolved");
-    let s = &sim.corner.suspension;
-    serde_json::json!({
-        "structure": s.structure(),
-        "total_mass_kg": sim.corner.mass(),
-        "static_tire_load_n": sim.corner.static_load(),
-        "natural_frequencies_hz": s.natural_frequencies(),
-        "surface_peak_slip": friction.peak_slip(),
-        "surface_peak_mu": friction.peak_mu(),
-        "motor": sc.motor.enabled,
-        "eccentricity_case": if sc.motor.enabled { Some(sc.motor.eccentricity.case()) } else { None },
-        "longitudinal_uemf_mode": if sc.motor.enabled { Some(sc.motor.longitudinal_uemf) } else { None },
-        "uemf_stability_ratio": sim.uemf_stability_ratio,
-        "lead_in_dt_s": sc.simulation.lead_in_dt,
-    })
-}
-
-fn sanitize(name: &str) -> String {
-    let s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
-    if s.is_empty() { "run".into() } else { s }
-}
-
-fn print_summary(sc: &Scenario, o: &iwmsim_core::Outcome, wall: f64, out: &Path) {
+fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
+    let o = &r.outcome;
     let m = &o.metrics;
     let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
     println!("scenario        {} ({})", sc.name, o.stop.as_str());
@@ -298,13 +294,12 @@ fn print_summary(sc: &Scenario, o: &iwmsim_core::Outcome, wall: f64, out: &Path)
             sc.motor.longitudinal_uemf
         );
     }
-    println!("run             {} steps in {:.3} s -> {}", o.steps, wall, out.display());
+    println!("run             {} steps in {:.3} s -> {}", o.steps, r.wall_time_s, r.out.display());
 }
 
 fn check(path: &Path, sets: &[String]) -> Result<()> {
-    let scenario = input::load(Source::File(path), sets)?;
-    let resolved = scenario.resolve().context("invalid scenario")?;
-    let sim = resolved.build().context("invalid scenario")?;
+    let resolved = resolve(&Source::File(path.to_path_buf()), sets)?;
+    let sim = resolved.build().map_err(|error| iwmsim::Error::Scenario { origin: path.display().to_string(), error })?;
     println!(
         "{}: ok ({:?}, {}, {:.1} km/h)",
         path.display(),
@@ -312,7 +307,7 @@ fn check(path: &Path, sets: &[String]) -> Result<()> {
         resolved.road.surface,
         resolved.manoeuvre.speed_kmh()
     );
-    if let Some(r) = sim.uemf_stability_ratio {
+    if let Some(r) = sim.uemf_stability_ratio() {
         println!(
             "motor: SRM on, eccentricity {}, F_ul path {:?}; static UEMF stiffness {:.2} x the bearing's (stable below 1)",
             resolved.motor.eccentricity.case(),
@@ -323,111 +318,62 @@ fn check(path: &Path, sets: &[String]) -> Result<()> {
     Ok(())
 }
 
-fn srm_map_cmd(scenario: Option<&Path>, sets: &[String], out: &Path, speed_kmh: f64, dt: f64, quiet: bool) -> Result<()> {
-    let source = scenario.map_or(Source::Default, Source::File);
-    let resolved = input::load(source, sets)?.resolve().context("invalid scenario")?;
-    if !(speed_kmh.is_finite() && (1.0..=300.0).contains(&speed_kmh)) {
-        anyhow::bail!("invalid --speed-kmh {speed_kmh}: expected a speed in [1, 300] km/h");
-    }
-    if !(dt.is_finite() && (1e-7..=1e-4).contains(&dt)) {
-        anyhow::bail!("invalid --dt {dt}: expected a step in [1e-7, 1e-4] s");
-    }
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create the output folder {}", out.display()))?;
-    let started = Instant::now();
-    let magnetics = iwmsim_core::Magnetics::new(&resolved.motor.srm.magnetics);
-    let mut files = srm_map::write_fig3(&magnetics, out, "")?;
-    let settings = srm_map::MapSettings { speed_kmh, r_e: resolved.quarter_car.r_e, dt, warmup: 2, measure: 4 };
-    let (ons, offs) = srm_map::fig5_grid();
-    let cells = srm_map::fig5_map(&resolved.motor, settings, &ons, &offs);
-    files.extend(srm_map::write_fig5(&cells, settings, out, "")?);
-    let strongest = cells.iter().min_by(|a, b| a.stats.mean.total_cmp(&b.stats.mean)).expect("non-empty grid");
-    let smoothest = cells.iter().min_by(|a, b| a.stats.std.total_cmp(&b.stats.std)).expect("non-empty grid");
+fn sweep_cmd(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bool) -> Result<()> {
+    let spec = SweepFile::read(file)?;
+    let base = spec.base(file.parent().unwrap_or(Path::new(".")))?;
+    let name = spec.name.clone().unwrap_or_else(|| file.file_stem().map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned()));
+    let out = out.unwrap_or_else(|| Path::new("out").join(&name));
+    let bar = ProgressBar::new(quiet);
+    let report = sweep::run_sweep(&spec, &base, &name, &out, jobs, &|done, total| bar.show(done, total))?;
+    let failed = report.failed();
     if !quiet {
         println!(
-            "srm-map         Fig. 3 and Fig. 5 at {speed_kmh} km/h ({} cells) in {:.2} s -> {}",
-            cells.len(),
-            started.elapsed().as_secs_f64(),
-            out.display()
+            "sweep           {name}: {} cases ({} run, {} already done), {failed} failed, in {:.2} s -> {}",
+            report.cases.len(),
+            report.computed(),
+            report.cases.len() - report.computed(),
+            report.wall_time_s,
+            out.join("results.csv").display()
         );
-        println!(
-            "strongest       theta_on {} deg, theta_off {} deg: T_b-mean {:.2} N*m, T_b-std {:.2} N*m",
-            strongest.theta_on_deg, strongest.theta_off_deg, strongest.stats.mean, strongest.stats.std
-        );
-        println!(
-            "smoothest       theta_on {} deg, theta_off {} deg: T_b-mean {:.2} N*m, T_b-std {:.2} N*m",
-            smoothest.theta_on_deg, smoothest.theta_off_deg, smoothest.stats.mean, smoothest.stats.std
-        );
-        println!("files           {}", files.join(", "));
+    }
+    if failed > 0 {
+        eprintln!("warning: {failed} case(s) failed; their errors are in results.csv and cases/<id>/summary.json");
     }
     Ok(())
 }
 
-fn stability_cmd(scenario: Option<&Path>, sets: &[String], (from, to, step): (f64, f64, f64), out: &Path, quiet: bool) -> Result<()> {
-    use std::fmt::Write as _;
-    if !(from.is_finite() && to.is_finite() && (5.0..=300.0).contains(&from) && (from..=300.0).contains(&to)) {
-        anyhow::bail!("invalid speed range --from-kmh {from} --to-kmh {to}: expected 5 <= from <= to <= 300 km/h");
+/// A progress line on stderr, drawn only when stderr is a terminal.
+struct ProgressBar {
+    started: Instant,
+    visible: bool,
+}
+
+impl ProgressBar {
+    fn new(quiet: bool) -> Self {
+        Self { started: Instant::now(), visible: !quiet && std::io::stderr().is_terminal() }
     }
-    if !(step.is_finite() && step >= 0.05) {
-        anyhow::bail!("invalid --step-kmh {step}: expected a step of at least 0.05 km/h");
-    }
-    let source = scenario.map_or(Source::Default, Source::File);
-    let resolved = input::load(source, sets)?.resolve().context("invalid scenario")?;
-    if !resolved.motor.enabled {
-        anyhow::bail!("the scenario has no motor (motor.enabled = false): nothing to analyse");
-    }
-    let mut sc = resolved.clone();
-    sc.motor.allow_unstable = true; // analyse it even if the static check would refuse it
-    let sim = sc.build().context("invalid scenario")?;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create the output folder {}", out.display()))?;
-    let n = ((to - from) / step).floor() as usize + 1;
-    let speeds: Vec<f64> = (0..n).map(|k| from + k as f64 * step).collect();
-    use rayon::prelude::*;
-    let results: Vec<iwmsim_core::Floquet> = speeds.par_iter().map(|v| sim.floquet(kmh_to_ms(*v)).expect("a motor")).collect();
-    let mut csv = String::from("v [km/h],multiplier [-],growth_rate [1/s],period [s],mean_stiffness_ratio [-],peak_stiffness_ratio [-]\n");
-    for (v, f) in speeds.iter().zip(&results) {
-        let _ = writeln!(csv, "{v},{},{},{},{},{}", f.multiplier, f.growth_rate, f.period, f.mean_stiffness_ratio, f.peak_stiffness_ratio);
-    }
-    write_atomic(&out.join("stability.csv"), csv.as_bytes())?;
-    let chart = plot::Chart::new(
-        format!("Floquet growth rate of the stator-rotor gap, {:?}", resolved.suspension.structure),
-        "speed [km/h]",
-        "growth rate ln(rho)/T [1/s] (> 0 unstable)",
-        vec![plot::Series::new("growth rate", speeds.iter().zip(&results).map(|(v, f)| (*v, f.growth_rate)).collect())],
-    );
-    plot::render(&chart, &out.join("stability"))?;
-    // Contiguous unstable bands.
-    let mut bands: Vec<(f64, f64, f64)> = Vec::new();
-    for (v, f) in speeds.iter().zip(&results) {
-        if f.growth_rate > 0.0 {
-            match bands.last_mut() {
-                Some(b) if (*v - b.1 - step).abs() < 1e-9 => {
-                    b.1 = *v;
-                    b.2 = b.2.max(f.growth_rate);
-                }
-                _ => bands.push((*v, *v, f.growth_rate)),
-            }
+
+    fn show(&self, done: usize, total: usize) {
+        if !self.visible {
+            return;
+        }
+        let width = 30;
+        let filled = width * done / total.max(1);
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let eta = if done > 0 { elapsed / done as f64 * (total - done) as f64 } else { 0.0 };
+        let mut err = std::io::stderr().lock();
+        let _ =
+            write!(err, "\r[{}{}] {done}/{total} cases, {elapsed:.1} s, ETA {eta:.1} s ", "=".repeat(filled), " ".repeat(width - filled));
+        if done == total {
+            let _ = writeln!(err);
         }
     }
-    if !quiet {
-        let worst = results.iter().map(|f| f.growth_rate).fold(f64::NEG_INFINITY, f64::max);
-        println!(
-            "stability       {:?}, {from}-{to} km/h every {step} km/h ({} speeds): largest growth rate {worst:+.2} 1/s -> {}",
-            resolved.suspension.structure,
-            speeds.len(),
-            out.join("stability.csv").display()
-        );
-        if bands.is_empty() {
-            println!("unstable bands  none: every small stator-rotor offset decays");
-        }
-        for (a, b, g) in &bands {
-            println!("unstable band   {a}-{b} km/h, growth up to {g:+.2} 1/s (e-folding in {:.3} s)", 1.0 / g);
-        }
-    }
-    Ok(())
 }
 
 fn presets() {
-    println!("Surfaces (road.surface; paper Table 1 with MODEL-NOTES E1-E3):");
+    println!(
+        "Surfaces (road.surface; paper Table 1 with the coefficient rows of concrete and dry cobblestone swapped back, docs/MODEL.md §3):"
+    );
     println!("  {:<16} {:>6} {:>7} {:>6} {:>9} {:>8} {:>6}  source", "name", "c1", "c2", "c3", "lambda*", "lambda_p", "mu_p");
     for s in SURFACES {
         let c = s.coefficients;
@@ -467,25 +413,20 @@ fn presets() {
     }
     println!("\nScenario presets (iwmsim run --preset NAME; files in scenarios/):");
     for p in PRESETS {
-        let desc = input::parse(p.text, &[]).map(|s| s.description).unwrap_or_default();
+        let desc = scenario_file::parse(p.text, p.name, &[]).map(|s| s.description).unwrap_or_default();
         println!("  {:<28} {}", p.name, desc);
     }
 }
 
 fn params() -> Result<()> {
-    let value = toml::Value::try_from(Scenario::default().resolve()?)?;
-    println!("{:<40} {:<10} {:<9} {:<22} {:<48} source", "path", "symbol", "unit", "default", "meaning");
-    for p in PARAMS {
-        let default = lookup(&value, p.path).map_or("-".to_string(), |v| match v {
-            toml::Value::String(s) => s.clone(),
-            other => other.to_string(),
-        });
-        println!("{:<40} {:<10} {:<9} {:<22} {:<48} {}", p.path, p.symbol, p.unit, default, p.description, p.source);
+    println!("{:<40} {:<10} {:<9} {:<22} {:<48} {:<40} source", "path", "symbol", "unit", "default", "meaning", "allowed");
+    for (p, default) in iwmsim::params_with_defaults()? {
+        let allowed = p.allowed.describe(p.unit);
+        let meaning = match p.variant {
+            Some(kind) => format!("{} (kind = {kind})", p.description),
+            None => p.description.to_string(),
+        };
+        println!("{:<40} {:<10} {:<9} {:<22} {:<48} {:<40} {}", p.path, p.symbol, p.unit, default, meaning, allowed, p.source);
     }
     Ok(())
-}
-
-/// Looks a dotted path up in a TOML value.
-fn lookup<'a>(v: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
-    path.split('.').try_fold(v, |node, key| node.get(key))
 }

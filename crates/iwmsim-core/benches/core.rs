@@ -10,14 +10,15 @@ fn main() {
 fn corner(structure: Structure) -> (iwmsim_core::Corner, State) {
     let mut s = Scenario::default();
     s.suspension.structure = structure;
-    let mut sim = s.build().unwrap();
-    let mut st = sim.corner.initial_state(80.0 / 3.6);
+    let mut corner = s.build().unwrap().corner().clone();
+    let mut st = corner.initial_state(80.0 / 3.6);
+    // Off equilibrium: the sprung mass up 1 mm, the stator 2 µm off the rotor.
     st.vertical[0] += 1e-3;
     st.vertical[1] += 2e-6;
     st.omega *= 0.85;
     st.theta = 0.3;
-    sim.corner.road.ensure(50.0);
-    (sim.corner, st)
+    corner.road.ensure(50.0);
+    (corner, st)
 }
 
 /// One evaluation of f(t, x, u) with its outputs, motor de-energised (the lead-in).

@@ -30,7 +30,7 @@ fn main() {
                             p.handover_speed = 2.0;
                         }
                     }
-                    match s.build().and_then(|mut sim| sim.run(&mut NoRecorder)) {
+                    match s.build().and_then(|sim| sim.run(&mut NoRecorder)) {
                         Ok(o) => {
                             ratios.push(format!("{:.3}", o.metrics.braking_distance_ratio.unwrap_or(f64::NAN)));
                             worst_err = worst_err.max(o.metrics.abs_slip_error_rms.unwrap_or(0.0));

@@ -30,8 +30,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check_positive, check_range, invalid};
-use crate::motor::{N_PHASES, PhaseSwitch};
+use crate::error::{Result, check, invalid};
+use crate::motor::{CurrentChopper, N_PHASES, PhaseSwitch};
 
 /// The hydraulic brake actuator (MODEL-NOTES §2: τ = 10 ms, |T| ≤ 3000 N·m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -52,8 +52,9 @@ impl Default for Actuator {
 impl Actuator {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_range(&format!("{prefix}.tau"), self.tau, 0.0, 1.0)?;
-        check_range(&format!("{prefix}.torque_max"), self.torque_max, 1.0, 1e5)
+        let Self { tau, torque_max } = *self;
+        check(&format!("{prefix}.tau"), tau)?;
+        check(&format!("{prefix}.torque_max"), torque_max)
     }
 }
 
@@ -99,16 +100,22 @@ impl Default for SlipPidParams {
 impl SlipPidParams {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_range(&format!("{prefix}.kp"), self.kp, 0.0, 1e8)?;
-        check_range(&format!("{prefix}.ki"), self.ki, 0.0, 1e10)?;
-        check_range(&format!("{prefix}.kd"), self.kd, 0.0, 1e6)?;
-        check_positive(&format!("{prefix}.derivative_filter"), self.derivative_filter)?;
-        check_range(&format!("{prefix}.sample_period"), self.sample_period, 1e-6, 0.1)?;
-        if let Some(l) = self.target_slip {
-            check_range(&format!("{prefix}.target_slip"), l, 0.01, 1.0)?;
+        let Self { kp, ki, kd, derivative_filter, sample_period, target_slip, handover_speed, gain_rolloff_speed } = *self;
+        for (key, value) in [
+            ("kp", kp),
+            ("ki", ki),
+            ("kd", kd),
+            ("derivative_filter", derivative_filter),
+            ("sample_period", sample_period),
+            ("handover_speed", handover_speed),
+            ("gain_rolloff_speed", gain_rolloff_speed),
+        ] {
+            check(&format!("{prefix}.{key}"), value)?;
         }
-        check_range(&format!("{prefix}.handover_speed"), self.handover_speed, 0.0, 50.0)?;
-        check_range(&format!("{prefix}.gain_rolloff_speed"), self.gain_rolloff_speed, 0.0, 50.0)
+        match target_slip {
+            Some(l) => check(&format!("{prefix}.target_slip"), l),
+            None => Ok(()),
+        }
     }
 }
 
@@ -125,6 +132,9 @@ pub enum BrakeControllerSpec {
     },
     /// Slip-tracking PID ABS (paper Eq. 17).
     AbsPid(SlipPidParams),
+    /// The command comes from outside, through the stepping API's input `brake_torque_cmd`
+    /// (co-simulation, a controller under test), applied at every step from the brake onset.
+    External,
 }
 
 impl Default for BrakeControllerSpec {
@@ -241,6 +251,8 @@ pub enum BrakeController {
     Constant(ConstantBrake),
     /// ABS.
     AbsPid(SlipPid),
+    /// An external command, written into it between steps by the stepping API.
+    External(ConstantBrake),
 }
 
 impl Controller for BrakeController {
@@ -249,6 +261,7 @@ impl Controller for BrakeController {
             BrakeController::None => u.brake_torque_cmd = 0.0,
             BrakeController::Constant(c) => c.sample(m, u),
             BrakeController::AbsPid(c) => c.sample(m, u),
+            BrakeController::External(c) => c.sample(m, u),
         }
     }
 }
@@ -287,5 +300,11 @@ pub fn whole_steps(period: f64, dt: f64, name: &str) -> Result<u64> {
         Ok(every as u64)
     } else {
         Err(invalid(name, period, format!("a whole multiple (>= 1) of simulation.dt = {dt} s")))
+    }
+}
+
+impl Controller for CurrentChopper {
+    fn sample(&mut self, m: &Measurements, u: &mut Inputs) {
+        u.phase_switch = self.decide(m.theta, m.omega, &m.currents);
     }
 }

@@ -7,12 +7,15 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum Error {
     /// A parameter is outside its allowed range, or not finite.
-    #[error("invalid parameter `{name}` = {value}: expected {expected}")]
+    #[error("invalid parameter `{name}` = {value}{}: expected {expected}", with_space(.unit))]
     InvalidParameter {
         /// Dotted path of the parameter, as in a scenario file (e.g. `suspension.dvas.m_s`).
         name: String,
         /// The offending value, as text.
         value: String,
+        /// Its unit (or, for a dimensionless value, what it is a fraction of), from the
+        /// parameter metadata; empty for text and flags.
+        unit: String,
         /// What is allowed.
         expected: String,
     },
@@ -48,35 +51,17 @@ pub enum Error {
 /// Result alias of the core.
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// Checks that `value` is finite and inside `[lo, hi]`; the error names `name`.
-pub(crate) fn check_range(name: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
-    if value.is_finite() && value >= lo && value <= hi {
-        Ok(())
-    } else {
-        Err(Error::InvalidParameter { name: name.to_string(), value: format!("{value}"), expected: describe_range(lo, hi) })
-    }
+fn with_space(unit: &str) -> String {
+    if unit.is_empty() { String::new() } else { format!(" {unit}") }
 }
 
-/// An invalid-parameter error naming the field, the value and what is allowed.
+/// An invalid-parameter error naming the field, the value (with the field's unit from the
+/// parameter metadata, an index such as `[2]` ignored for the look-up) and what is allowed.
 pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
-    Error::InvalidParameter { name: name.into(), value: value.to_string(), expected: expected.into() }
+    let base = name.split('[').next().unwrap_or(name);
+    let unit = crate::params::param(base).map(|p| p.unit_text()).unwrap_or_default();
+    Error::InvalidParameter { name: name.into(), value: value.to_string(), unit, expected: expected.into() }
 }
 
-/// Checks that `value` is finite and strictly positive.
-pub(crate) fn check_positive(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidParameter { name: name.to_string(), value: format!("{value}"), expected: "a finite number > 0".to_string() })
-    }
-}
-
-/// Human-readable form of an allowed range.
-pub(crate) fn describe_range(lo: f64, hi: f64) -> String {
-    match (lo.is_finite(), hi.is_finite()) {
-        (true, true) => format!("a finite number in [{lo}, {hi}]"),
-        (true, false) => format!("a finite number >= {lo}"),
-        (false, true) => format!("a finite number <= {hi}"),
-        (false, false) => "a finite number".to_string(),
-    }
-}
+/// Checks `value` against the declared range of the parameter `path` (its metadata).
+pub(crate) use crate::params::check;

@@ -31,6 +31,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod analysis;
 mod control;
 mod error;
 mod integrate;
@@ -43,12 +44,12 @@ mod road;
 mod scenario;
 mod series;
 mod sim;
-mod stability;
 mod suspension;
 mod tire;
 mod units;
 mod vehicle;
 
+pub use analysis::{Floquet, TorqueStats, constant_speed_torque, run_constant_speed};
 pub use control::{
     Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Controller, Inputs, Measurements, Sampled, SlipPid, SlipPidParams,
     whole_steps,
@@ -60,14 +61,13 @@ pub use metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, ideal_brakin
 pub use motor::{
     Chopping, ChoppingParams, CurrentChopper, Eccentricity, FluxTable, FourierMagnetics, LongitudinalUemf, MAX_FLUX_TERMS, Magnetics,
     MagneticsSpec, MotorConfig, MotorOutputs, N_PHASES, POLE_PITCH, PhasePoint, PhasePoints, PhaseSwitch, ROTOR_POLES, STROKE, Srm,
-    SrmParams, TorqueStats, constant_speed_torque, phase_angles, run_constant_speed, stability_ratio,
+    SrmParams, phase_angles, stability_ratio,
 };
-pub use params::{PARAMS, ParamInfo};
+pub use params::{Allowed, PARAMS, ParamInfo, param};
 pub use road::{IsoClass, IsoLevel, IsoRoad, N0, ProfileSpec, Road, iso_variance_w2};
-pub use scenario::{BrakeConfig, Manoeuvre, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
-pub use series::{Column, columns};
-pub use sim::{NoRecorder, Outcome, Plan, Recorder, Sample, Simulation, StopReason, VecRecorder, Window};
-pub use stability::Floquet;
+pub use scenario::{BrakeConfig, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
+pub use series::{Column, Variability, columns};
+pub use sim::{ExternalInputs, NoRecorder, Outcome, Plan, Recorder, Sample, Simulation, Stepper, StopReason, VecRecorder, Window};
 pub use suspension::{
     Dvas, DvasParams, DvasState, QuarterCar, RoadInput, Structure, Suspension, Traditional, TraditionalParams, TraditionalState,
     VERTICAL_LEN, VerticalOutputs,

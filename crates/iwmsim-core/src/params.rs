@@ -1,139 +1,484 @@
-//! One metadata table for every scalar scenario parameter: dotted path (as in a scenario file
-//! and `--set`), symbol, unit, meaning and source. It feeds `iwmsim params`; the default value of
-//! each entry is read from [`crate::Scenario::default`], so the table cannot disagree with the
-//! code (a test checks that every path exists and that every scalar of the default scenario has
-//! an entry).
+//! The one metadata declaration of every scalar scenario parameter: dotted path (as in a
+//! scenario file and `--set`), symbol, unit, allowed values, meaning and source.
+//!
+//! Validation reads the allowed range from here ([`check`]), so an error always names the
+//! field, the value, its unit and the range; `iwmsim params`, the overrides, the bindings and the
+//! FMU's variable list read the same table. The default of each entry is not repeated here: it
+//! is read from [`crate::Scenario::default`] (a test checks that every path of the default
+//! scenario has an entry and every entry a path).
+//!
+//! Keys of a tagged section (`manoeuvre`, `road.profile`, `brake.controller`,
+//! `motor.srm.magnetics`) exist only for one `kind`: [`ParamInfo::variant`] names it.
+
+use crate::error::{Error, Result};
+
+/// What values a parameter takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Allowed {
+    /// A finite number in `[lo, hi]`.
+    Range(f64, f64),
+    /// A finite number > 0.
+    Positive,
+    /// A whole number in `[lo, hi]`.
+    Integer(u64, u64),
+    /// A finite number whose bounds depend on other fields; the text states the rule (the
+    /// check is written beside the model's validation).
+    Rule(&'static str),
+    /// One of these names.
+    Choice(&'static [&'static str]),
+    /// `true` or `false`.
+    Flag,
+    /// Free text.
+    Text,
+    /// A list or table of numbers; the text states its shape.
+    Numbers(&'static str),
+}
+
+impl Allowed {
+    /// The allowed values in words, with `unit` after numeric bounds.
+    pub fn describe(&self, unit: &str) -> String {
+        let u = if unit.is_empty() || unit == "-" { String::new() } else { format!(" {unit}") };
+        match *self {
+            Allowed::Range(lo, hi) => match (lo.is_finite(), hi.is_finite()) {
+                (true, true) => format!("a finite number in [{lo}, {hi}]{u}"),
+                (true, false) => format!("a finite number >= {lo}{u}"),
+                (false, true) => format!("a finite number <= {hi}{u}"),
+                (false, false) => "a finite number".to_string(),
+            },
+            Allowed::Positive => format!("a finite number > 0{u}"),
+            Allowed::Integer(lo, hi) => format!("a whole number in [{lo}, {hi}]"),
+            Allowed::Rule(rule) => format!("a finite number{u}: {rule}"),
+            Allowed::Choice(names) => format!("one of {}", names.join(", ")),
+            Allowed::Flag => "true or false".to_string(),
+            Allowed::Text => "text".to_string(),
+            Allowed::Numbers(shape) => shape.to_string(),
+        }
+    }
+}
 
 /// Metadata of one parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParamInfo {
     /// Dotted path in a scenario file.
     pub path: &'static str,
     /// Symbol as in the paper or docs/MODEL.md.
     pub symbol: &'static str,
-    /// SI unit (`-` for dimensionless, `` for text and flags).
+    /// SI unit (`-` for dimensionless, empty for text and flags).
     pub unit: &'static str,
+    /// Allowed values.
+    pub allowed: Allowed,
     /// Meaning.
     pub description: &'static str,
-    /// Where the default comes from.
+    /// Where the default comes from (a section of the repository's docs, or the paper).
     pub source: &'static str,
+    /// For a key of a tagged section: the `kind` it belongs to.
+    pub variant: Option<&'static str>,
 }
 
-const fn p(path: &'static str, symbol: &'static str, unit: &'static str, description: &'static str, source: &'static str) -> ParamInfo {
-    ParamInfo { path, symbol, unit, description, source }
+impl ParamInfo {
+    /// The unit in words for messages: the SI unit, or the meaning of a dimensionless value.
+    pub fn unit_text(&self) -> String {
+        match self.unit {
+            "" => String::new(),
+            "-" => format!("({})", self.description),
+            u => u.to_string(),
+        }
+    }
+
+    /// Checks a numeric value against [`ParamInfo::allowed`] (a rule-bound value only for being
+    /// finite); the error names the path, the value with its unit, and the range.
+    pub fn check(&self, value: f64) -> Result<()> {
+        self.check_as(self.path, value)
+    }
+
+    /// [`ParamInfo::check`] for an element `name` of this parameter (e.g. `phase_structure_deg[2]`).
+    fn check_as(&self, name: &str, value: f64) -> Result<()> {
+        let ok = match self.allowed {
+            Allowed::Range(lo, hi) => value.is_finite() && value >= lo && value <= hi,
+            Allowed::Positive => value.is_finite() && value > 0.0,
+            Allowed::Integer(lo, hi) => value.is_finite() && value.fract() == 0.0 && value >= lo as f64 && value <= hi as f64,
+            _ => value.is_finite(),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::InvalidParameter {
+                name: name.to_string(),
+                value: value.to_string(),
+                unit: self.unit_text(),
+                expected: self.allowed.describe(self.unit),
+            })
+        }
+    }
+
+    /// An invalid-parameter error for this parameter with `value` and what is `expected`.
+    pub fn error(&self, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
+        Error::InvalidParameter { name: self.path.to_string(), value: value.to_string(), unit: self.unit_text(), expected: expected.into() }
+    }
 }
 
-/// Every scalar parameter of a scenario (for the default scenario's variants).
+/// The metadata of `path`, if it is a declared parameter.
+pub fn param(path: &str) -> Option<&'static ParamInfo> {
+    PARAMS.iter().find(|p| p.path == path)
+}
+
+/// Checks `value` against the declared range of `path` (an index such as `[2]` ignored for the
+/// look-up).
+pub(crate) fn check(path: &str, value: f64) -> Result<()> {
+    match param(path.split('[').next().unwrap_or(path)) {
+        Some(p) => p.check_as(path, value),
+        None => Err(Error::InvalidParameter {
+            name: path.to_string(),
+            value: value.to_string(),
+            unit: String::new(),
+            expected: "a declared parameter (an undeclared one is a bug in iwmsim)".into(),
+        }),
+    }
+}
+
+const fn p(
+    path: &'static str,
+    symbol: &'static str,
+    unit: &'static str,
+    allowed: Allowed,
+    description: &'static str,
+    source: &'static str,
+) -> ParamInfo {
+    ParamInfo { path, symbol, unit, allowed, description, source, variant: None }
+}
+
+const fn v(
+    variant: &'static str,
+    path: &'static str,
+    symbol: &'static str,
+    unit: &'static str,
+    allowed: Allowed,
+    description: &'static str,
+    source: &'static str,
+) -> ParamInfo {
+    ParamInfo { path, symbol, unit, allowed, description, source, variant: Some(variant) }
+}
+
+use Allowed::{Choice, Flag, Integer, Numbers, Positive, Range, Rule, Text};
+
+const PAPER_T2: &str = "paper Table 2";
+
+/// Every scalar parameter of a scenario, by model.
 pub const PARAMS: &[ParamInfo] = &[
-    p("name", "", "", "scenario name", "-"),
-    p("description", "", "", "free text", "-"),
-    p("seed", "", "", "seed of the random road phases (ChaCha8)", "-"),
-    p("manoeuvre.kind", "", "", "emergency_braking | cruise", "paper §4"),
-    p("manoeuvre.speed_kmh", "v0", "km/h", "initial (or cruise) speed", "paper §4.2.1"),
-    p("manoeuvre.lead_in_s", "", "s", "constant-speed lead-in before the window", "assumption (stationary ride before braking)"),
-    p("road.profile.kind", "", "", "flat | iso8608 | bump | sine", "-"),
-    p("road.profile.class", "", "", "ISO 8608 roughness class A-H", "paper §4.2.1"),
-    p("road.profile.level", "", "", "geometric_mean | upper_limit", "MODEL-NOTES §2"),
-    p("road.profile.n_min", "n1", "cycles/m", "lowest spatial frequency", "MODEL-NOTES §2"),
-    p("road.profile.n_max", "n2", "cycles/m", "highest spatial frequency", "MODEL-NOTES §2"),
-    p("road.profile.harmonics", "M", "-", "number of harmonics", "MODEL-NOTES §2"),
-    p("road.profile.grid_step", "dx", "m", "grid step of the generated profile", "assumption (interpolation error < 0.2 %)"),
-    p("road.profile.waviness", "w", "-", "PSD exponent", "ISO 8608"),
-    p("road.surface", "", "", "surface preset (paper Table 1, corrected)", "paper Table 1"),
-    p("road.friction.c1", "c1", "-", "Burckhardt c1", "paper Table 1 (from the surface preset)"),
-    p("road.friction.c2", "c2", "-", "Burckhardt c2", "paper Table 1 (from the surface preset)"),
-    p("road.friction.c3", "c3", "-", "Burckhardt c3", "paper Table 1 (from the surface preset)"),
-    p("road.slope_deg", "alpha", "deg", "road slope, uphill positive", "-"),
-    p("quarter_car.m_b", "m_b", "kg", "sprung mass", "paper Table 2"),
-    p("quarter_car.k_s", "k_s", "N/m", "suspension stiffness", "paper Table 2"),
-    p("quarter_car.c_s", "c_s", "N*s/m", "suspension damping", "paper Table 2"),
-    p("quarter_car.k_t", "k_t", "N/m", "tire vertical stiffness", "paper Table 2"),
-    p("quarter_car.c_t", "c_t", "N*s/m", "tire vertical damping", "assumption (absent from Eq. 1)"),
-    p("quarter_car.r_e", "R_e", "m", "effective rolling radius", "paper Table 2"),
-    p("quarter_car.j_wheel", "J", "kg*m^2", "wheel + rotor moment of inertia", "paper Table 2"),
-    p("suspension.structure", "", "", "traditional (Eq. 1) | dvas (Eq. 3)", "paper §2"),
-    p("suspension.traditional.m_sa", "m_sa", "kg", "stator + axle + wheel-carrier mass", "paper Table 2"),
-    p("suspension.traditional.m_wa", "m_wa", "kg", "rotor + tire mass", "paper Table 2"),
-    p("suspension.traditional.k_sa", "k_sa", "N/m", "motor bearing stiffness", "paper Table 2"),
-    p("suspension.traditional.c_sa", "c_sa", "N*s/m", "motor bearing damping", "assumption (absent from Eq. 1; E13's c_b)"),
-    p("suspension.dvas.m_s1", "m_s1", "kg", "knuckle + axle + tire mass", "paper Table 2"),
-    p("suspension.dvas.m_s", "m_s", "kg", "stator mass", "paper Table 2 (printed m_c, E4)"),
-    p("suspension.dvas.m_r", "m_r", "kg", "rotor + disc mass", "paper Table 2"),
-    p("suspension.dvas.k_d", "k_d", "N/m", "DVAS absorber stiffness", "paper Table 2"),
-    p("suspension.dvas.c_d", "c_d", "N*s/m", "DVAS absorber damping", "paper Table 2"),
-    p("suspension.dvas.k_b", "k_b", "N/m", "motor bearing stiffness", "paper Table 2"),
-    p("suspension.dvas.c_b", "c_b", "N*s/m", "motor bearing damping", "MODEL-NOTES E13"),
-    p("tire.load", "", "", "static | dynamic normal load (E7)", "MODEL-NOTES E7"),
-    p("tire.rolling_resistance", "f_r", "-", "rolling resistance coefficient", "MODEL-NOTES §2"),
-    p("tire.slip_v_min", "v_min", "m/s", "smallest slip denominator", "MODEL-NOTES E21"),
-    p("tire.rolling_v_eps", "v_roll", "m/s", "speed over which rolling resistance fades in", "assumption (regularisation)"),
+    // ---- scenario
+    p("name", "", "", Text, "scenario name; the default output folder", "-"),
+    p("description", "", "", Text, "free text", "-"),
+    p("seed", "", "", Integer(0, u64::MAX), "seed of the random road phases (ChaCha8)", "-"),
+    // ---- manoeuvre
+    p("manoeuvre.kind", "", "", Choice(&["emergency_braking", "cruise"]), "what the vehicle does", "paper §4"),
+    p("manoeuvre.speed_kmh", "v0", "km/h", Range(1.0, 300.0), "initial (or cruise) speed", "paper §4.2.1"),
+    p(
+        "manoeuvre.lead_in_s",
+        "",
+        "s",
+        Range(0.0, 60.0),
+        "constant-speed lead-in before the window",
+        "docs/MODEL.md §7 (stationary ride before braking)",
+    ),
+    v("cruise", "manoeuvre.duration_s", "", "s", Range(1e-3, 3600.0), "length of the cruise window (give this or distance_m)", "-"),
+    v("cruise", "manoeuvre.distance_m", "", "m", Range(1e-3, 1e5), "length of the cruise window (give this or duration_s)", "-"),
+    // ---- road
+    p("road.profile.kind", "", "", Choice(&["flat", "iso8608", "bump", "sine", "external"]), "vertical road profile", "paper §2.3"),
+    v(
+        "iso8608",
+        "road.profile.class",
+        "",
+        "",
+        Choice(&["A", "B", "C", "D", "E", "F", "G", "H"]),
+        "ISO 8608 roughness class",
+        "paper §4.2.1",
+    ),
+    v("iso8608", "road.profile.level", "", "", Choice(&["geometric_mean", "upper_limit"]), "class level convention", "docs/MODEL.md §5"),
+    v("iso8608", "road.profile.n_min", "n1", "cycles/m", Range(1e-4, 100.0), "lowest spatial frequency", "docs/MODEL.md §5"),
+    v("iso8608", "road.profile.n_max", "n2", "cycles/m", Rule("above n_min, at most 100"), "highest spatial frequency", "docs/MODEL.md §5"),
+    v("iso8608", "road.profile.harmonics", "M", "-", Integer(1, 100_000), "number of harmonics", "docs/MODEL.md §5"),
+    v(
+        "iso8608",
+        "road.profile.grid_step",
+        "dx",
+        "m",
+        Rule("in [1e-5, 0.1] and at most 1/(4 n_max)"),
+        "grid step of the generated profile",
+        "docs/MODEL.md §5 (interpolation error < 0.2 %)",
+    ),
+    v("iso8608", "road.profile.waviness", "w", "-", Range(0.5, 4.0), "PSD exponent", "ISO 8608"),
+    v("bump", "road.profile.height", "h", "m", Range(-0.5, 0.5), "bump height", "-"),
+    v("bump", "road.profile.length", "L", "m", Positive, "bump length", "-"),
+    v("bump", "road.profile.start", "x0", "m", Range(0.0, 1e6), "bump start from the start of the run", "-"),
+    v("sine", "road.profile.amplitude", "a", "m", Range(-0.5, 0.5), "sine amplitude", "-"),
+    v("sine", "road.profile.wavelength", "lambda_r", "m", Range(0.05, 1e4), "sine wavelength", "-"),
+    p(
+        "road.surface",
+        "",
+        "",
+        Choice(&["dry_asphalt", "wet_asphalt", "dry_concrete", "wet_cobblestone", "dry_cobblestone", "snow", "ice"]),
+        "surface preset (paper Table 1, corrected)",
+        "paper Table 1",
+    ),
+    p("road.friction.c1", "c1", "-", Range(0.0, 3.0), "Burckhardt c1", "paper Table 1 (from the surface preset)"),
+    p("road.friction.c2", "c2", "-", Range(0.01, 10000.0), "Burckhardt c2", "paper Table 1 (from the surface preset)"),
+    p("road.friction.c3", "c3", "-", Range(0.0, 3.0), "Burckhardt c3", "paper Table 1 (from the surface preset)"),
+    p("road.slope_deg", "alpha", "deg", Range(-30.0, 30.0), "road slope, uphill positive", "-"),
+    // ---- quarter car (both structures)
+    p("quarter_car.m_b", "m_b", "kg", Range(1.0, 1e5), "sprung mass", PAPER_T2),
+    p("quarter_car.k_s", "k_s", "N/m", Range(1.0, 1e8), "suspension stiffness", PAPER_T2),
+    p("quarter_car.c_s", "c_s", "N*s/m", Range(0.0, 1e6), "suspension damping", PAPER_T2),
+    p("quarter_car.k_t", "k_t", "N/m", Range(1e3, 1e8), "tire vertical stiffness", PAPER_T2),
+    p("quarter_car.c_t", "c_t", "N*s/m", Range(0.0, 1e5), "tire vertical damping", "docs/MODEL.md §4 (absent from Eq. 1)"),
+    p("quarter_car.r_e", "R_e", "m", Range(0.05, 2.0), "effective rolling radius", "paper Table 2 (printed R_rho)"),
+    p("quarter_car.j_wheel", "J", "kg*m^2", Range(1e-3, 100.0), "wheel + rotor moment of inertia", PAPER_T2),
+    // ---- suspension
+    p("suspension.structure", "", "", Choice(&["traditional", "dvas"]), "traditional (Eq. 1) | dvas (Eq. 3)", "paper §2"),
+    p("suspension.traditional.m_sa", "m_sa", "kg", Range(0.1, 1e4), "stator + axle + wheel-carrier mass", PAPER_T2),
+    p("suspension.traditional.m_wa", "m_wa", "kg", Range(0.1, 1e4), "rotor + tire mass", PAPER_T2),
+    p("suspension.traditional.k_sa", "k_sa", "N/m", Range(1e3, 1e10), "motor bearing stiffness", PAPER_T2),
+    p(
+        "suspension.traditional.c_sa",
+        "c_sa",
+        "N*s/m",
+        Range(0.0, 1e6),
+        "motor bearing damping (a calibration-like assumption, absent from Eq. 1)",
+        "docs/MODEL.md §4 and §11",
+    ),
+    p("suspension.dvas.m_s1", "m_s1", "kg", Range(0.1, 1e4), "knuckle + axle + tire mass", PAPER_T2),
+    p("suspension.dvas.m_s", "m_s", "kg", Range(0.1, 1e4), "stator mass", "paper Table 2 (printed m_c)"),
+    p("suspension.dvas.m_r", "m_r", "kg", Range(0.1, 1e4), "rotor + disc mass", PAPER_T2),
+    p("suspension.dvas.k_d", "k_d", "N/m", Range(1.0, 1e9), "DVAS absorber stiffness", PAPER_T2),
+    p("suspension.dvas.c_d", "c_d", "N*s/m", Range(0.0, 1e6), "DVAS absorber damping", PAPER_T2),
+    p("suspension.dvas.k_b", "k_b", "N/m", Range(1e3, 1e10), "motor bearing stiffness", PAPER_T2),
+    p("suspension.dvas.c_b", "c_b", "N*s/m", Range(0.0, 1e6), "motor bearing damping (not given by the paper)", "docs/MODEL.md §4"),
+    // ---- tire
+    p(
+        "tire.load",
+        "",
+        "",
+        Choice(&["static", "dynamic"]),
+        "normal load model: static (Eq. 4) | dynamic (from the tire deflection)",
+        "docs/MODEL.md §3",
+    ),
+    p("tire.rolling_resistance", "f_r", "-", Range(0.0, 0.5), "rolling resistance coefficient", "docs/MODEL.md §2"),
+    p("tire.slip_v_min", "v_min", "m/s", Range(1e-3, 10.0), "smallest slip denominator", "docs/MODEL.md §2 (slip near standstill)"),
+    p(
+        "tire.rolling_v_eps",
+        "v_roll",
+        "m/s",
+        Range(1e-4, 10.0),
+        "speed over which rolling resistance fades in",
+        "docs/MODEL.md §2 (regularisation)",
+    ),
     p(
         "tire.brake_omega_eps",
         "omega_eps",
         "rad/s",
+        Range(1e-4, 10.0),
         "wheel speed over which the brake friction torque builds up",
-        "assumption (regularisation)",
+        "docs/MODEL.md §6 (regularisation)",
     ),
-    p("aero.rho", "rho", "kg/m^3", "air density", "MODEL-NOTES §2"),
-    p("aero.cd", "C_d", "-", "drag coefficient", "MODEL-NOTES §2"),
-    p("aero.area", "A", "m^2", "frontal area carried by the corner (2.2/4)", "MODEL-NOTES §2"),
-    p("brake.controller.kind", "", "", "abs_pid | constant | none", "paper Eq. 17"),
-    p("brake.controller.kp", "K_P", "N*m", "proportional gain per unit slip", "tuned (docs/MODEL.md)"),
-    p("brake.controller.ki", "K_I", "N*m/s", "integral gain per unit slip", "tuned (docs/MODEL.md)"),
-    p("brake.controller.kd", "K_D", "N*m*s", "derivative gain per unit slip", "tuned (docs/MODEL.md)"),
-    p("brake.controller.derivative_filter", "T_f", "s", "derivative filter time constant", "assumption"),
-    p("brake.controller.sample_period", "T_s", "s", "ABS sample period", "MODEL-NOTES §2"),
-    p("brake.controller.target_slip", "lambda*", "-", "target slip (default: the surface's Table 1 value)", "paper Table 1"),
-    p("brake.controller.handover_speed", "v_h", "m/s", "speed below which the ABS holds its command", "MODEL-NOTES E21"),
-    p(
+    // ---- aero
+    p("aero.rho", "rho", "kg/m^3", Range(0.0, 10.0), "air density", "docs/MODEL.md §2"),
+    p("aero.cd", "C_d", "-", Range(0.0, 5.0), "drag coefficient", "docs/MODEL.md §2"),
+    p("aero.area", "A", "m^2", Range(0.0, 20.0), "frontal area carried by the corner (2.2/4)", "docs/MODEL.md §2"),
+    // ---- brake
+    p("brake.controller.kind", "", "", Choice(&["abs_pid", "constant", "none", "external"]), "hydraulic brake controller", "paper Eq. 17"),
+    v("abs_pid", "brake.controller.kp", "K_P", "N*m", Range(0.0, 1e8), "proportional gain per unit slip", "docs/MODEL.md §6 (tuned)"),
+    v("abs_pid", "brake.controller.ki", "K_I", "N*m/s", Range(0.0, 1e10), "integral gain per unit slip", "docs/MODEL.md §6 (tuned)"),
+    v("abs_pid", "brake.controller.kd", "K_D", "N*m*s", Range(0.0, 1e6), "derivative gain per unit slip", "docs/MODEL.md §6 (tuned)"),
+    v("abs_pid", "brake.controller.derivative_filter", "T_f", "s", Positive, "derivative filter time constant", "docs/MODEL.md §6"),
+    v(
+        "abs_pid",
+        "brake.controller.sample_period",
+        "T_s",
+        "s",
+        Range(1e-6, 0.1),
+        "ABS sample period, a whole multiple of simulation.dt",
+        "docs/MODEL.md §6",
+    ),
+    v(
+        "abs_pid",
+        "brake.controller.target_slip",
+        "lambda*",
+        "-",
+        Range(0.01, 1.0),
+        "target slip (default: the surface's Table 1 value)",
+        "paper Table 1",
+    ),
+    v(
+        "abs_pid",
+        "brake.controller.handover_speed",
+        "v_h",
+        "m/s",
+        Range(0.0, 50.0),
+        "speed below which the ABS holds its command",
+        "docs/MODEL.md §2 (slip near standstill)",
+    ),
+    v(
+        "abs_pid",
         "brake.controller.gain_rolloff_speed",
         "v_g",
         "m/s",
+        Range(0.0, 50.0),
         "below it the gains scale with v / v_g (0: constant gains)",
-        "tuned (docs/MODEL.md)",
+        "docs/MODEL.md §6 (tuned)",
     ),
-    p("brake.controller.torque", "|T|", "N*m", "constant brake torque (kind = constant)", "-"),
-    p("brake.actuator.tau", "tau", "s", "hydraulic actuator lag", "MODEL-NOTES §2"),
-    p("brake.actuator.torque_max", "T_max", "N*m", "largest brake torque magnitude", "MODEL-NOTES §2"),
-    p("motor.enabled", "", "", "model the switched reluctance in-wheel motor", "paper §3"),
-    p("motor.srm.magnetics.kind", "", "", "fourier (Eq. 9) | table (psi(theta, i) from FEA or a measurement)", "paper Eq. 7-9"),
-    p("motor.srm.magnetics.l_u", "L_u", "H", "unaligned inductance", "MODEL-NOTES §2"),
-    p("motor.srm.magnetics.psi_aligned", "c_n", "Wb/A^n", "aligned flux polynomial c_1..c_N", "MODEL-NOTES §2"),
-    p("motor.srm.magnetics.psi_midway", "d_n", "Wb/A^n", "midway flux polynomial d_1..d_N", "MODEL-NOTES §2"),
-    p("motor.srm.magnetics.fit_current_max", "i_fit", "A", "top of the fitted current range (tangent beyond)", "MODEL-NOTES §2"),
-    p("motor.srm.magnetics.current_max", "i_max", "A", "largest current of the flux table (kind = table)", "-"),
-    p("motor.srm.magnetics.flux", "psi", "Wb", "flux table, rows by angle 0..30 deg, columns by current 0..i_max (kind = table)", "-"),
-    p("motor.srm.resistance", "R", "ohm", "phase resistance", "MODEL-NOTES §2"),
-    p("motor.srm.dc_voltage", "V_dc", "V", "DC bus voltage", "MODEL-NOTES §2"),
-    p("motor.srm.air_gap", "l_g", "m", "nominal air gap", "paper §3.2"),
-    p("motor.srm.stator_pole_arc_deg", "beta_s", "deg", "stator pole arc", "MODEL-NOTES §2"),
-    p("motor.srm.rotor_pole_arc_deg", "beta_r", "deg", "rotor pole arc", "MODEL-NOTES §2"),
-    p("motor.srm.phase_structure_deg", "beta_k", "deg", "phase structure angles beta_1..beta_4", "paper §3.2"),
-    p("motor.srm.initial_angle_deg", "theta_0", "deg", "rotor angle at the start of the run", "MODEL-NOTES §2"),
-    p("motor.srm.uemf_scale", "k_u", "-", "UEMF strength factor on Eq. 14 (1 = the paper's equation)", "docs/MODEL.md (calibration)"),
-    p("motor.control.theta_on_deg", "theta_on", "deg", "turn-on angle (0 = unaligned)", "paper §3.3"),
-    p("motor.control.theta_off_deg", "theta_off", "deg", "turn-off angle", "paper §3.3"),
-    p("motor.control.current_limit", "i_ref", "A", "chopping current limit", "paper §3.3"),
-    p("motor.control.hysteresis_band", "", "A", "full width of the hysteresis band", "MODEL-NOTES §2"),
-    p("motor.control.mode", "", "", "hard (-V_dc) | soft (0 V) chopping", "MODEL-NOTES §2"),
-    p("motor.control.sample_period", "", "s", "chopping controller sample period", "MODEL-NOTES §2"),
-    p("motor.control.cutoff_speed", "", "m/s", "wheel surface speed below which the motor stops exciting", "assumption"),
-    p("motor.eccentricity.static_x", "eps_x", "-", "static longitudinal eccentricity, fraction of l_g", "paper §4.2.1"),
-    p("motor.eccentricity.static_y", "", "-", "static vertical eccentricity, fraction of l_g", "-"),
-    p("motor.eccentricity.dynamic_x", "eps_x(D)", "", "dynamic longitudinal eccentricity eps_x = scale * eps_y", "MODEL-NOTES E15"),
-    p("motor.eccentricity.dynamic_x_scale", "", "-", "std of eps_x(D) over std of eps_y", "MODEL-NOTES E15"),
-    p("motor.eccentricity.dynamic_y", "eps_y", "", "vertical eccentricity from the suspension, z_stator - z_rotor", "MODEL-NOTES E12, E14"),
-    p("motor.longitudinal_uemf", "", "", "none | paper: path of F_ul into the longitudinal balance", "MODEL-NOTES E16"),
-    p("motor.allow_unstable", "", "", "run a scenario that fails the static UEMF stability check", "-"),
-    p("simulation.dt", "dt", "s", "fixed RK4 step", "convergence study (docs/MODEL.md)"),
-    p("simulation.output_interval", "", "s", "interval between recorded samples", "-"),
-    p("simulation.t_max", "", "s", "longest measurement window", "-"),
+    v("constant", "brake.controller.torque", "|T|", "N*m", Range(0.0, 1e5), "constant brake torque magnitude from the onset", "-"),
+    p("brake.actuator.tau", "tau", "s", Range(0.0, 1.0), "hydraulic actuator lag (0: ideal)", "docs/MODEL.md §6"),
+    p("brake.actuator.torque_max", "T_max", "N*m", Range(1.0, 1e5), "largest brake torque magnitude", "docs/MODEL.md §6"),
+    // ---- motor
+    p("motor.enabled", "", "", Flag, "model the switched reluctance in-wheel motor", "paper §3"),
+    p(
+        "motor.srm.magnetics.kind",
+        "",
+        "",
+        Choice(&["fourier", "table"]),
+        "fourier (Eq. 9) | table (psi(theta, i) from FEA or a measurement)",
+        "paper Eq. 7-9",
+    ),
+    v("fourier", "motor.srm.magnetics.l_u", "L_u", "H", Range(1e-6, 10.0), "unaligned inductance", "docs/MODEL.md §11"),
+    v(
+        "fourier",
+        "motor.srm.magnetics.psi_aligned",
+        "c_n",
+        "Wb/A^n",
+        Numbers("1 to 8 finite polynomial coefficients c_1..c_N"),
+        "aligned flux polynomial c_1..c_N",
+        "docs/MODEL.md §11",
+    ),
+    v(
+        "fourier",
+        "motor.srm.magnetics.psi_midway",
+        "d_n",
+        "Wb/A^n",
+        Numbers("1 to 8 finite polynomial coefficients d_1..d_N"),
+        "midway flux polynomial d_1..d_N",
+        "docs/MODEL.md §11",
+    ),
+    v(
+        "fourier",
+        "motor.srm.magnetics.fit_current_max",
+        "i_fit",
+        "A",
+        Range(0.1, 1e4),
+        "top of the fitted current range (tangent beyond)",
+        "docs/MODEL.md §11",
+    ),
+    v("table", "motor.srm.magnetics.current_max", "i_max", "A", Range(0.1, 1e4), "largest current of the flux table", "-"),
+    v(
+        "table",
+        "motor.srm.magnetics.flux",
+        "psi",
+        "Wb",
+        Numbers("at least 3 rows (angles 0..30 deg) of at least 3 values (currents 0..current_max), each row starting with 0"),
+        "flux table, rows by angle, columns by current",
+        "-",
+    ),
+    p("motor.srm.resistance", "R", "ohm", Range(0.0, 100.0), "phase resistance", "docs/MODEL.md §11"),
+    p("motor.srm.dc_voltage", "V_dc", "V", Range(1.0, 2000.0), "DC bus voltage", "docs/MODEL.md §11"),
+    p("motor.srm.air_gap", "l_g", "m", Range(1e-5, 0.01), "nominal air gap", "paper §3.2"),
+    p("motor.srm.stator_pole_arc_deg", "beta_s", "deg", Range(1.0, 30.0), "stator pole arc", "docs/MODEL.md §11"),
+    p("motor.srm.rotor_pole_arc_deg", "beta_r", "deg", Range(1.0, 30.0), "rotor pole arc", "docs/MODEL.md §11"),
+    p("motor.srm.phase_structure_deg", "beta_k", "deg", Range(-360.0, 360.0), "phase structure angles beta_1..beta_4 (each)", "paper §3.2"),
+    p("motor.srm.initial_angle_deg", "theta_0", "deg", Range(-360.0, 360.0), "rotor angle at the start of the run", "docs/MODEL.md §11"),
+    p(
+        "motor.srm.uemf_scale",
+        "k_u",
+        "-",
+        Range(0.0, 10.0),
+        "UEMF strength factor on Eq. 14 (1 = the paper's equation; the default is a calibration)",
+        "docs/MODEL.md §11 (calibration)",
+    ),
+    p("motor.control.theta_on_deg", "theta_on", "deg", Range(0.0, 60.0), "turn-on angle (0 = unaligned)", "paper §3.3"),
+    p("motor.control.theta_off_deg", "theta_off", "deg", Rule("after theta_on_deg, at most 60"), "turn-off angle", "paper §3.3"),
+    p("motor.control.current_limit", "i_ref", "A", Range(0.0, 1e4), "chopping current limit", "paper §3.3"),
+    p(
+        "motor.control.hysteresis_band",
+        "",
+        "A",
+        Rule("at least 0, at most current_limit"),
+        "full width of the hysteresis band",
+        "docs/MODEL.md §11",
+    ),
+    p("motor.control.mode", "", "", Choice(&["hard", "soft"]), "hard (-V_dc) | soft (0 V) chopping", "docs/MODEL.md §11"),
+    p(
+        "motor.control.sample_period",
+        "",
+        "s",
+        Range(1e-7, 1e-3),
+        "chopping controller sample period, a whole multiple of simulation.dt",
+        "docs/MODEL.md §11",
+    ),
+    p(
+        "motor.control.cutoff_speed",
+        "",
+        "m/s",
+        Range(0.0, 50.0),
+        "wheel surface speed below which the motor stops exciting",
+        "docs/MODEL.md §11",
+    ),
+    p(
+        "motor.eccentricity.static_x",
+        "eps_x",
+        "-",
+        Range(-0.95, 0.95),
+        "static longitudinal eccentricity, fraction of the air gap l_g",
+        "paper §4.2.1",
+    ),
+    p("motor.eccentricity.static_y", "", "-", Range(-0.95, 0.95), "static vertical eccentricity, fraction of the air gap l_g", "-"),
+    p(
+        "motor.eccentricity.dynamic_x",
+        "eps_x(D)",
+        "",
+        Flag,
+        "dynamic longitudinal eccentricity eps_x = scale * eps_y",
+        "docs/MODEL.md §11 (eps_x(D))",
+    ),
+    p("motor.eccentricity.dynamic_x_scale", "", "-", Range(0.0, 10.0), "std of eps_x(D) over std of eps_y", "docs/MODEL.md §11 (eps_x(D))"),
+    p(
+        "motor.eccentricity.dynamic_y",
+        "eps_y",
+        "",
+        Flag,
+        "vertical eccentricity from the suspension, z_stator - z_rotor",
+        "docs/MODEL.md §4",
+    ),
+    p(
+        "motor.longitudinal_uemf",
+        "",
+        "",
+        Choice(&["none", "paper"]),
+        "path of F_ul: none (internal force) | paper (into the vehicle balance)",
+        "docs/MODEL.md §11",
+    ),
+    p("motor.allow_unstable", "", "", Flag, "run a scenario that fails the static UEMF stability check", "-"),
+    // ---- numerics
+    p("simulation.dt", "dt", "s", Range(1e-7, 1e-3), "fixed RK4 step", "docs/MODEL.md §8 (convergence study)"),
+    p(
+        "simulation.output_interval",
+        "",
+        "s",
+        Rule("a whole multiple of simulation.dt, up to 10 s"),
+        "interval between recorded samples",
+        "-",
+    ),
+    p("simulation.t_max", "", "s", Range(1e-3, 3600.0), "longest measurement window", "-"),
     p(
         "simulation.lead_in_dt",
         "",
         "s",
-        "step of the constant-speed lead-in (motor off); default: largest multiple of dt <= 1e-4",
-        "convergence study (docs/MODEL.md)",
+        Rule("a whole multiple of simulation.dt, up to 1e-3 s (default: the largest not above 1e-4 s)"),
+        "step of the constant-speed lead-in (motor off)",
+        "docs/MODEL.md §8 (convergence study)",
     ),
-    p("simulation.v_stop", "v_stop", "m/s", "speed that ends a braking run", "MODEL-NOTES E21"),
+    p(
+        "simulation.v_stop",
+        "v_stop",
+        "m/s",
+        Rule("in [0.001, half the initial speed]"),
+        "speed that ends a braking run",
+        "docs/MODEL.md §2 (slip near standstill)",
+    ),
 ];

@@ -35,7 +35,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check_positive, check_range, invalid};
+use crate::error::{Result, check, invalid};
+use crate::math::fmax;
 
 /// ISO 8608 roughness class.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -125,6 +126,9 @@ pub enum ProfileSpec {
         #[serde(default = "default_bump_start")]
         start: f64,
     },
+    /// The road height comes from outside, through the stepping API's input `road_z`
+    /// (co-simulation with an external road or a test rig): held over each step, with zero slope.
+    External,
     /// A sine: `q = a sin(2π x / λ)`.
     Sine {
         /// a — amplitude [m] (default: 0.01).
@@ -195,34 +199,37 @@ impl ProfileSpec {
 
     /// Validates the parameters; errors name the field under `prefix` (e.g. `road.profile`).
     pub fn validate(&self, prefix: &str) -> Result<()> {
+        let key = |k: &str| format!("{prefix}.{k}");
         match *self {
-            ProfileSpec::Flat => Ok(()),
-            ProfileSpec::Iso8608 { n_min, n_max, harmonics, grid_step, waviness, .. } => {
-                check_range(&format!("{prefix}.n_min"), n_min, 1e-4, 100.0)?;
-                check_range(&format!("{prefix}.n_max"), n_max, n_min * (1.0 + 1e-9), 100.0)
-                    .map_err(|_| invalid(&format!("{prefix}.n_max"), n_max, format!("a finite number in ({n_min}, 100] (above n_min)")))?;
-                if !(1..=100_000).contains(&harmonics) {
-                    return Err(invalid(&format!("{prefix}.harmonics"), harmonics, "an integer in [1, 100000]"));
+            ProfileSpec::Flat | ProfileSpec::External => Ok(()),
+            // `class` and `level` are enums: serde has already admitted only their variants.
+            ProfileSpec::Iso8608 { class: _, level: _, n_min, n_max, harmonics, grid_step, waviness } => {
+                check(&key("n_min"), n_min)?;
+                if !(n_max.is_finite() && n_max > n_min * (1.0 + 1e-9) && n_max <= 100.0) {
+                    return Err(invalid(&key("n_max"), n_max, format!("a finite number in ({n_min}, 100] cycles/m (above n_min)")));
                 }
-                check_range(&format!("{prefix}.grid_step"), grid_step, 1e-5, 0.1)?;
+                check(&key("harmonics"), harmonics as f64)?;
+                if !(grid_step.is_finite() && (1e-5..=0.1).contains(&grid_step)) {
+                    return Err(invalid(&key("grid_step"), grid_step, "a finite number in [1e-5, 0.1] m"));
+                }
                 // Nyquist: at least 4 grid points per shortest wavelength.
                 if grid_step * n_max > 0.25 {
                     return Err(invalid(
-                        &format!("{prefix}.grid_step"),
+                        &key("grid_step"),
                         grid_step,
                         format!("at most 1/(4 n_max) = {} m so the shortest wavelength has 4 grid points", 0.25 / n_max),
                     ));
                 }
-                check_range(&format!("{prefix}.waviness"), waviness, 0.5, 4.0)
+                check(&key("waviness"), waviness)
             }
             ProfileSpec::Bump { height, length, start } => {
-                check_range(&format!("{prefix}.height"), height, -0.5, 0.5)?;
-                check_positive(&format!("{prefix}.length"), length)?;
-                check_range(&format!("{prefix}.start"), start, 0.0, 1e6)
+                check(&key("height"), height)?;
+                check(&key("length"), length)?;
+                check(&key("start"), start)
             }
             ProfileSpec::Sine { amplitude, wavelength } => {
-                check_range(&format!("{prefix}.amplitude"), amplitude, -0.5, 0.5)?;
-                check_range(&format!("{prefix}.wavelength"), wavelength, 0.05, 1e4)
+                check(&key("amplitude"), amplitude)?;
+                check(&key("wavelength"), wavelength)
             }
         }
     }
@@ -231,6 +238,7 @@ impl ProfileSpec {
     pub fn build(&self, seed: u64) -> Road {
         match *self {
             ProfileSpec::Flat => Road::Flat,
+            ProfileSpec::External => Road::External { z: 0.0 },
             ProfileSpec::Iso8608 { class, level, n_min, n_max, harmonics, grid_step, waviness } => {
                 Road::Iso(IsoRoad::new(class.level(level), waviness, n_min, n_max, harmonics, grid_step, seed))
             }
@@ -247,6 +255,11 @@ pub enum Road {
     Flat,
     /// ISO 8608 random road.
     Iso(IsoRoad),
+    /// An external road height, set between steps ([`Road::set_external`]).
+    External {
+        /// z_r — the current road height [m].
+        z: f64,
+    },
     /// Raised-cosine bump.
     Bump {
         /// height [m]
@@ -266,13 +279,14 @@ pub enum Road {
 }
 
 impl Road {
-    /// Road height q(x) [m] and slope dq/dx [–] at position `x` [m]. For a generated road, `x`
-    /// must lie inside what [`Road::ensure`] has generated.
+    /// Road height q(x) [m] and slope dq/dx [–] at position `x` [m]. A generated road is
+    /// interpolated inside what [`Road::ensure`] has generated and summed exactly beyond it.
     #[inline]
     pub fn sample(&self, x: f64) -> (f64, f64) {
         use std::f64::consts::PI;
         match self {
             Road::Flat => (0.0, 0.0),
+            Road::External { z } => (*z, 0.0),
             Road::Iso(r) => r.sample(x),
             Road::Bump { height, length, start } => {
                 let s = x - start;
@@ -287,6 +301,17 @@ impl Road {
                 let k = 2.0 * PI / wavelength;
                 (amplitude * (k * x).sin(), amplitude * k * (k * x).cos())
             }
+        }
+    }
+
+    /// Sets the height of an external road [m]; false (and no change) for any other profile.
+    pub fn set_external(&mut self, height: f64) -> bool {
+        match self {
+            Road::External { z } => {
+                *z = height;
+                true
+            }
+            _ => false,
         }
     }
 
@@ -358,7 +383,18 @@ impl IsoRoad {
 
     /// The exact harmonic sum at `x` (slow; for tests and checks).
     pub fn exact(&self, x: f64) -> f64 {
-        self.amplitude.iter().zip(&self.wavenumber).zip(&self.phase).map(|((a, w), p)| a * (w * x + p).sin()).sum()
+        self.exact_with_slope(x).0
+    }
+
+    /// The exact harmonic sum and its slope at `x` [m, –] (slow).
+    pub fn exact_with_slope(&self, x: f64) -> (f64, f64) {
+        let (mut q, mut dq) = (0.0, 0.0);
+        for ((a, w), p) in self.amplitude.iter().zip(&self.wavenumber).zip(&self.phase) {
+            let (s, c) = (w * x + p).sin_cos();
+            q += a * s;
+            dq += a * w * c;
+        }
+        (q, dq)
     }
 
     /// Generates whole chunks until the grid covers `x` plus one point.
@@ -426,13 +462,13 @@ impl IsoRoad {
 
     #[inline]
     fn sample(&self, x: f64) -> (f64, f64) {
-        let u = crate::math::fmax(x, 0.0) / self.grid_step;
+        let u = fmax(x, 0.0) / self.grid_step;
         let i = u as usize;
         let n = self.heights.len();
         if i + 1 >= n {
-            // Outside the generated range: the loop calls `ensure` before every step, so this
-            // only happens for a caller that did not; hold the last value.
-            return (self.heights.last().copied().unwrap_or(0.0), 0.0);
+            // Beyond the generated grid (the simulation generates ahead before every step, so
+            // only a caller that did not lands here): the exact sum, slower but never wrong.
+            return self.exact_with_slope(fmax(x, 0.0));
         }
         // Cubic Hermite on the exact heights and slopes of the two neighbouring grid points.
         let h = self.grid_step;

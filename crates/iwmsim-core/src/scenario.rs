@@ -3,13 +3,13 @@
 //! from a validated scenario to a runnable [`Simulation`].
 //!
 //! Three stages, no half-built objects: raw [`Scenario`] (serde, every field defaulted to the
-//! paper's values) → [`Scenario::resolve`] (every default and preset filled in, validated) →
-//! [`Scenario::build`] (a [`Simulation`] ready to run).
+//! paper's values) → [`ResolvedScenario`] ([`Scenario::resolve`]: every default and preset
+//! filled in, validated) → [`Simulation`] ([`ResolvedScenario::build`], ready to run).
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Sampled, SlipPid, whole_steps};
-use crate::error::{Result, check_range, invalid};
+use crate::control::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Sampled, SlipPid, SlipPidParams, whole_steps};
+use crate::error::{Result, check, invalid};
 use crate::motor::{CurrentChopper, MotorConfig, Srm, stability_ratio};
 use crate::road::ProfileSpec;
 use crate::sim::{Plan, Simulation, Window};
@@ -202,9 +202,9 @@ impl Default for SimulationConfig {
 }
 
 impl Scenario {
-    /// Fills in every preset-derived default (surface coefficients, ABS target slip) and
-    /// validates every field. The result serialises to the fully resolved scenario.
-    pub fn resolve(&self) -> Result<Scenario> {
+    /// Fills in every preset-derived default (surface coefficients, ABS target slip, lead-in
+    /// step) and validates every field: the only way to a [`ResolvedScenario`].
+    pub fn resolve(&self) -> Result<ResolvedScenario> {
         let mut s = self.clone();
         let preset = surface_preset(&s.road.surface).ok_or_else(|| {
             let names: Vec<&str> = SURFACES.iter().map(|p| p.name).collect();
@@ -212,96 +212,180 @@ impl Scenario {
         })?;
         let friction = s.road.friction.unwrap_or(preset.coefficients);
         s.road.friction = Some(friction);
-        if let BrakeControllerSpec::AbsPid(p) = &mut s.brake.controller
-            && p.target_slip.is_none()
-        {
-            p.target_slip =
-                Some(if s.road.friction == Some(preset.coefficients) { preset.printed_target_slip } else { friction.peak_slip() });
-        }
-        if s.simulation.lead_in_dt.is_none() && s.simulation.dt.is_finite() && s.simulation.dt > 0.0 {
-            let dt = s.simulation.dt;
-            s.simulation.lead_in_dt = Some(dt * (1e-4 / dt * (1.0 + 1e-9)).floor().max(1.0));
-        }
+        let brake = match &mut s.brake.controller {
+            BrakeControllerSpec::None => ResolvedBrake::None,
+            BrakeControllerSpec::Constant { torque } => ResolvedBrake::Constant { torque: *torque },
+            BrakeControllerSpec::External => ResolvedBrake::External,
+            BrakeControllerSpec::AbsPid(p) => {
+                let target = p.target_slip.unwrap_or(if friction == preset.coefficients {
+                    preset.printed_target_slip
+                } else {
+                    friction.peak_slip()
+                });
+                p.target_slip = Some(target);
+                ResolvedBrake::AbsPid { params: *p, target }
+            }
+        };
+        let dt = s.simulation.dt;
+        check("simulation.dt", dt)?;
+        let lead_in_dt = s.simulation.lead_in_dt.unwrap_or(dt * (1e-4 / dt * (1.0 + 1e-9)).floor().max(1.0));
+        s.simulation.lead_in_dt = Some(lead_in_dt);
         s.validate()?;
-        Ok(s)
+        Ok(ResolvedScenario { scenario: s, friction, brake, lead_in_dt })
     }
 
+    /// Validates every field; destructures each section, so a new field cannot be left out.
     fn validate(&self) -> Result<()> {
-        match self.manoeuvre {
+        let Scenario { name: _, description: _, seed: _, manoeuvre, road, quarter_car, suspension, tire, aero, brake, motor, simulation } =
+            self;
+        match *manoeuvre {
             Manoeuvre::EmergencyBraking { speed_kmh, lead_in_s } => {
-                check_range("manoeuvre.speed_kmh", speed_kmh, 1.0, 300.0)?;
-                check_range("manoeuvre.lead_in_s", lead_in_s, 0.0, 60.0)?;
+                check("manoeuvre.speed_kmh", speed_kmh)?;
+                check("manoeuvre.lead_in_s", lead_in_s)?;
             }
             Manoeuvre::Cruise { speed_kmh, duration_s, distance_m, lead_in_s } => {
-                check_range("manoeuvre.speed_kmh", speed_kmh, 1.0, 300.0)?;
-                check_range("manoeuvre.lead_in_s", lead_in_s, 0.0, 60.0)?;
+                check("manoeuvre.speed_kmh", speed_kmh)?;
+                check("manoeuvre.lead_in_s", lead_in_s)?;
                 match (duration_s, distance_m) {
-                    (Some(d), None) => check_range("manoeuvre.duration_s", d, 1e-3, 3600.0)?,
-                    (None, Some(d)) => check_range("manoeuvre.distance_m", d, 1e-3, 1e5)?,
+                    (Some(d), None) => check("manoeuvre.duration_s", d)?,
+                    (None, Some(d)) => check("manoeuvre.distance_m", d)?,
                     _ => {
                         return Err(invalid("manoeuvre", "cruise", "exactly one of `duration_s` and `distance_m` for a cruise"));
                     }
                 }
             }
         }
-        self.road.profile.validate("road.profile")?;
-        if let Some(f) = &self.road.friction {
-            check_range("road.friction.c1", f.c1, 0.0, 3.0)?;
-            check_range("road.friction.c2", f.c2, 0.01, 10000.0)?;
-            check_range("road.friction.c3", f.c3, 0.0, 3.0)?;
+        let RoadConfig { profile, surface: _, friction, slope_deg } = road;
+        profile.validate("road.profile")?;
+        if let Some(f) = friction {
+            let Burckhardt { c1, c2, c3 } = *f;
+            for (path, value) in [("road.friction.c1", c1), ("road.friction.c2", c2), ("road.friction.c3", c3)] {
+                check(path, value)?;
+            }
             if f.peak_mu() <= 0.0 {
                 return Err(invalid("road.friction", format!("{f:?}"), "coefficients with a positive friction peak"));
             }
         }
-        check_range("road.slope_deg", self.road.slope_deg, -30.0, 30.0)?;
-        self.quarter_car.validate("quarter_car")?;
-        self.suspension.traditional.validate("suspension.traditional")?;
-        self.suspension.dvas.validate("suspension.dvas")?;
-        self.tire.validate("tire")?;
-        self.aero.validate("aero")?;
-        self.brake.actuator.validate("brake.actuator")?;
-        match self.brake.controller {
-            BrakeControllerSpec::None => {}
-            BrakeControllerSpec::Constant { torque } => check_range("brake.controller.torque", torque, 0.0, 1e5)?,
+        check("road.slope_deg", *slope_deg)?;
+        quarter_car.validate("quarter_car")?;
+        let SuspensionConfig { structure: _, traditional, dvas } = suspension;
+        traditional.validate("suspension.traditional")?;
+        dvas.validate("suspension.dvas")?;
+        tire.validate("tire")?;
+        aero.validate("aero")?;
+        let BrakeConfig { controller, actuator } = brake;
+        actuator.validate("brake.actuator")?;
+        match *controller {
+            BrakeControllerSpec::None | BrakeControllerSpec::External => {}
+            BrakeControllerSpec::Constant { torque } => check("brake.controller.torque", torque)?,
             BrakeControllerSpec::AbsPid(p) => p.validate("brake.controller")?,
         }
-        self.motor.validate("motor")?;
-        let sim = &self.simulation;
-        check_range("simulation.dt", sim.dt, 1e-7, 1e-3)?;
-        check_range("simulation.output_interval", sim.output_interval, sim.dt, 10.0).map_err(|_| {
-            invalid(
+        motor.validate("motor")?;
+        let SimulationConfig { dt, output_interval, t_max, v_stop, lead_in_dt } = *simulation;
+        check("simulation.dt", dt)?;
+        if !(output_interval.is_finite() && output_interval >= dt && output_interval <= 10.0) {
+            return Err(invalid(
                 "simulation.output_interval",
-                sim.output_interval,
-                format!("a whole multiple of simulation.dt = {} s, up to 10 s", sim.dt),
-            )
-        })?;
-        check_range("simulation.t_max", sim.t_max, 1e-3, 3600.0)?;
-        if let Some(h) = sim.lead_in_dt {
-            check_range("simulation.lead_in_dt", h, sim.dt, 1e-3).map_err(|_| {
-                invalid("simulation.lead_in_dt", h, format!("a whole multiple of simulation.dt = {} s, up to 1e-3 s", sim.dt))
-            })?;
+                output_interval,
+                format!("a whole multiple of simulation.dt = {dt} s, up to 10 s"),
+            ));
         }
-        if let Manoeuvre::Cruise { speed_kmh, duration_s, distance_m, .. } = self.manoeuvre {
+        check("simulation.t_max", t_max)?;
+        if let Some(h) = lead_in_dt
+            && !(h.is_finite() && h >= dt && h <= 1e-3)
+        {
+            return Err(invalid("simulation.lead_in_dt", h, format!("a whole multiple of simulation.dt = {dt} s, up to 1e-3 s")));
+        }
+        if let Manoeuvre::Cruise { speed_kmh, duration_s, distance_m, .. } = *manoeuvre {
             let needed = duration_s.unwrap_or(0.0).max(distance_m.unwrap_or(0.0) / kmh_to_ms(speed_kmh));
-            if needed > sim.t_max {
+            if needed > t_max {
                 return Err(invalid(
                     "simulation.t_max",
-                    sim.t_max,
+                    t_max,
                     format!("at least the cruise window, {needed:.3} s (raise t_max or shorten the cruise)"),
                 ));
             }
         }
-        let v0 = kmh_to_ms(self.manoeuvre.speed_kmh());
-        check_range("simulation.v_stop", sim.v_stop, 1e-3, 0.5 * v0).map_err(|_| {
-            invalid("simulation.v_stop", sim.v_stop, format!("a finite number in [0.001, {:.3}] m/s (half the initial speed)", 0.5 * v0))
-        })?;
+        let v0 = kmh_to_ms(manoeuvre.speed_kmh());
+        if !(v_stop.is_finite() && (1e-3..=0.5 * v0).contains(&v_stop)) {
+            return Err(invalid(
+                "simulation.v_stop",
+                v_stop,
+                format!("a finite number in [0.001, {:.3}] m/s (half the initial speed)", 0.5 * v0),
+            ));
+        }
         Ok(())
     }
 
-    /// Resolves, validates and builds a runnable simulation.
+    /// Resolves, validates and builds a runnable simulation (`self.resolve()?.build()`).
     pub fn build(&self) -> Result<Simulation> {
-        let s = self.resolve()?;
-        let friction = s.road.friction.expect("resolved");
+        self.resolve()?.build()
+    }
+}
+
+/// A scenario with every default and preset filled in and every field validated: the one
+/// thing that builds a [`Simulation`]. It serialises to the fully resolved scenario (the
+/// `scenario` of a run summary), which resolves again to itself.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResolvedScenario {
+    scenario: Scenario,
+    friction: Burckhardt,
+    brake: ResolvedBrake,
+    lead_in_dt: f64,
+}
+
+/// The brake controller with its target slip decided.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ResolvedBrake {
+    None,
+    Constant { torque: f64 },
+    External,
+    AbsPid { params: SlipPidParams, target: f64 },
+}
+
+impl Serialize for ResolvedScenario {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        self.scenario.serialize(serializer)
+    }
+}
+
+impl std::ops::Deref for ResolvedScenario {
+    type Target = Scenario;
+
+    /// Read access to the resolved scenario's fields.
+    fn deref(&self) -> &Scenario {
+        &self.scenario
+    }
+}
+
+impl ResolvedScenario {
+    /// The resolved scenario (every optional field filled in).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The friction curve in use (the surface preset's, or the scenario's own coefficients).
+    pub fn friction(&self) -> Burckhardt {
+        self.friction
+    }
+
+    /// λ* of the ABS, if the brake is an ABS.
+    pub fn abs_target(&self) -> Option<f64> {
+        match self.brake {
+            ResolvedBrake::AbsPid { target, .. } => Some(target),
+            _ => None,
+        }
+    }
+
+    /// Step of the lead-in [s].
+    pub fn lead_in_dt(&self) -> f64 {
+        self.lead_in_dt
+    }
+
+    /// Builds a runnable simulation. Fails only on what needs the built model: the static UEMF
+    /// stability check and the whole-step rules of the sample periods.
+    pub fn build(&self) -> Result<Simulation> {
+        let s = &self.scenario;
         let suspension = Suspension::new(s.suspension.structure, s.quarter_car, s.suspension.traditional, s.suspension.dvas);
         let road = s.road.profile.build(s.seed);
         let dt = s.simulation.dt;
@@ -323,26 +407,25 @@ impl Scenario {
             }
             let chopper = CurrentChopper::new(s.motor.control, srm.initial_angle, s.quarter_car.r_e);
             let sampled = Sampled::new(chopper, s.motor.control.sample_period, dt, "motor.control.sample_period")?;
-            (Some(srm), Some(sampled), Some(ratio))
+            (Some(srm), Some((sampled, s.motor.control)), Some(ratio))
         } else {
             (None, None, None)
         };
-        let corner = Corner::new(suspension, road, friction, s.tire, s.aero, s.brake.actuator, deg_to_rad(s.road.slope_deg), motor);
+        let corner = Corner::new(suspension, road, self.friction, s.tire, s.aero, s.brake.actuator, deg_to_rad(s.road.slope_deg), motor);
         let torque_max = s.brake.actuator.torque_max;
-        let (controller, period, period_name) = match s.brake.controller {
-            BrakeControllerSpec::None => (BrakeController::None, dt, "simulation.dt"),
-            BrakeControllerSpec::Constant { torque } => {
+        let (controller, period, period_name) = match self.brake {
+            ResolvedBrake::None => (BrakeController::None, dt, "simulation.dt"),
+            ResolvedBrake::Constant { torque } => {
                 (BrakeController::Constant(ConstantBrake { command: -torque.min(torque_max) }), dt, "simulation.dt")
             }
-            BrakeControllerSpec::AbsPid(p) => (
-                BrakeController::AbsPid(SlipPid::new(p, p.target_slip.expect("resolved"), torque_max)),
-                p.sample_period,
-                "brake.controller.sample_period",
-            ),
+            ResolvedBrake::External => (BrakeController::External(ConstantBrake { command: 0.0 }), dt, "simulation.dt"),
+            ResolvedBrake::AbsPid { params, target } => {
+                (BrakeController::AbsPid(SlipPid::new(params, target, torque_max)), params.sample_period, "brake.controller.sample_period")
+            }
         };
         let brake = Sampled::new(controller, period, dt, period_name)?;
         let output_every = whole_steps(s.simulation.output_interval, dt, "simulation.output_interval")?;
-        let lead_in_dt = s.simulation.lead_in_dt.expect("resolved");
+        let lead_in_dt = self.lead_in_dt;
         whole_steps(lead_in_dt, dt, "simulation.lead_in_dt")?;
         let lead_in_steps = (s.manoeuvre.lead_in_s() / lead_in_dt).round() as u64;
         let lead_in_output_every = if s.simulation.output_interval <= lead_in_dt {
@@ -365,6 +448,6 @@ impl Scenario {
             v_stop: s.simulation.v_stop,
             t_max: s.simulation.t_max,
         };
-        Ok(Simulation { corner, brake, chopper, uemf_stability_ratio: ratio, plan })
+        Ok(Simulation::new(corner, brake, chopper, ratio, plan))
     }
 }

@@ -1,8 +1,19 @@
-//! The time-series columns: one metadata table (name, unit, meaning, accessor) that feeds the
-//! CSV header and its values, so a header can never disagree with its column.
+//! The time-series channels: one metadata table (name, unit, meaning, FMI variability,
+//! accessor) that feeds the CSV header and its values, the stepping API's outputs by name and
+//! the bindings, so a header can never disagree with its column.
 
 use crate::sim::Sample;
-use crate::suspension::{DvasState, Structure, TraditionalState, VERTICAL_LEN};
+use crate::suspension::{DvasState, Structure, TraditionalState};
+
+/// How a channel varies in time, as an FMI 2.0 `variability` (every channel has causality
+/// `output`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Changes continuously (a state or a function of the states).
+    Continuous,
+    /// Changes only at controller sample instants (a held input).
+    Discrete,
+}
 
 /// One column of the time series.
 #[derive(Debug, Clone, Copy)]
@@ -13,6 +24,8 @@ pub struct Column {
     pub unit: &'static str,
     /// Meaning.
     pub description: &'static str,
+    /// FMI variability.
+    pub variability: Variability,
     get: Get,
 }
 
@@ -39,7 +52,11 @@ impl Column {
 }
 
 const fn c(name: &'static str, unit: &'static str, description: &'static str, f: fn(&Sample) -> f64) -> Column {
-    Column { name, unit, description, get: Get::Fixed(f) }
+    Column { name, unit, description, variability: Variability::Continuous, get: Get::Fixed(f) }
+}
+
+const fn held(name: &'static str, unit: &'static str, description: &'static str, f: fn(&Sample) -> f64) -> Column {
+    Column { name, unit, description, variability: Variability::Discrete, get: Get::Fixed(f) }
 }
 
 const FIXED_HEAD: &[Column] = &[
@@ -55,8 +72,10 @@ const FIXED_HEAD: &[Column] = &[
     c("f_roll", "N", "rolling resistance", |s| s.outputs.f_roll),
     c("f_air", "N", "air drag", |s| s.outputs.f_air),
     c("accel", "m/s^2", "longitudinal acceleration", |s| s.outputs.accel),
-    c("brake_torque_cmd", "N*m", "commanded hydraulic brake torque", |s| s.inputs.brake_torque_cmd),
-    c("brake_torque_hyd", "N*m", "hydraulic actuator torque", |s| s.state.brake_torque),
+    held("brake_torque_cmd", "N*m", "commanded hydraulic brake torque (signed, <= 0 brakes), held between samples", |s| {
+        s.inputs.brake_torque_cmd
+    }),
+    c("brake_torque_hyd", "N*m", "hydraulic actuator torque T_hyd (signed, <= 0 brakes)", |s| s.state.hydraulic_torque),
     c("brake_torque", "N*m", "brake torque acting on the wheel", |s| s.outputs.brake_torque),
     c("motor_torque", "N*m", "SRM torque on the wheel (negative brakes)", |s| s.outputs.motor.torque),
     c("wheel_torque", "N*m", "total torque on the wheel", |s| s.outputs.wheel_torque),
@@ -67,7 +86,7 @@ const FIXED_TAIL: &[Column] = &[
     c("sma", "m/s^2", "sprung-mass acceleration", |s| s.outputs.vertical.sprung_accel),
     c("rs", "m", "rattle space (suspension deflection)", |s| s.outputs.vertical.rattle),
     c("td", "m", "tire deflection", |s| s.outputs.vertical.tire_deflection),
-    c("eps_y", "m", "vertical air-gap eccentricity z_stator - z_rotor", |s| s.outputs.vertical.eps_y),
+    c("eps_y", "m", "vertical air-gap eccentricity in use (static + z_stator - z_rotor)", |s| s.outputs.motor.eps_y),
     c("eps_x", "m", "longitudinal air-gap eccentricity in use", |s| s.outputs.motor.eps_x),
     c("f_uv", "N", "vertical UEMF (+ on the rotor, - on the stator)", |s| s.outputs.motor.f_uv),
     c("f_ul", "N", "longitudinal UEMF", |s| s.outputs.motor.f_ul),
@@ -86,14 +105,18 @@ const FIXED_TAIL: &[Column] = &[
 
 /// Every column for a run of the given structure, in CSV order.
 pub fn columns(structure: Structure) -> Vec<Column> {
-    let (names, units, used): (&[&'static str; VERTICAL_LEN], &[&'static str; VERTICAL_LEN], &[usize]) = match structure {
-        Structure::Traditional => (&TraditionalState::NAMES, &TraditionalState::UNITS, &[0, 1, 2, 4, 5, 6]),
-        Structure::Dvas => (&DvasState::NAMES, &DvasState::UNITS, &[0, 1, 2, 3, 4, 5, 6, 7]),
+    let vars = match structure {
+        Structure::Traditional => &TraditionalState::VARS[..],
+        Structure::Dvas => &DvasState::VARS[..],
     };
     let mut cols = FIXED_HEAD.to_vec();
-    for &i in used {
-        cols.push(Column { name: names[i], unit: units[i], description: "vertical state, from static equilibrium", get: Get::Vertical(i) });
-    }
+    cols.extend(vars.iter().enumerate().map(|(slot, v)| Column {
+        name: v.name,
+        unit: v.unit,
+        description: v.description,
+        variability: Variability::Continuous,
+        get: Get::Vertical(slot),
+    }));
     cols.extend_from_slice(FIXED_TAIL);
     cols
 }

@@ -44,7 +44,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check_range};
+use crate::error::{Result, check};
 use crate::tire::{TireLoad, tire_forces};
 
 /// Number of vertical state slots (positions and velocities of up to four bodies).
@@ -124,38 +124,35 @@ impl Default for DvasParams {
 }
 
 impl QuarterCar {
-    /// Validates; errors are named under `prefix`.
+    /// Validates against the parameter metadata; errors are named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_range(&format!("{prefix}.m_b"), self.m_b, 1.0, 1e5)?;
-        check_range(&format!("{prefix}.k_s"), self.k_s, 1.0, 1e8)?;
-        check_range(&format!("{prefix}.c_s"), self.c_s, 0.0, 1e6)?;
-        check_range(&format!("{prefix}.k_t"), self.k_t, 1e3, 1e8)?;
-        check_range(&format!("{prefix}.c_t"), self.c_t, 0.0, 1e5)?;
-        check_range(&format!("{prefix}.r_e"), self.r_e, 0.05, 2.0)?;
-        check_range(&format!("{prefix}.j_wheel"), self.j_wheel, 1e-3, 100.0)
+        let Self { m_b, k_s, c_s, k_t, c_t, r_e, j_wheel } = *self;
+        for (key, value) in [("m_b", m_b), ("k_s", k_s), ("c_s", c_s), ("k_t", k_t), ("c_t", c_t), ("r_e", r_e), ("j_wheel", j_wheel)] {
+            check(&format!("{prefix}.{key}"), value)?;
+        }
+        Ok(())
     }
 }
 
 impl TraditionalParams {
-    /// Validates; errors are named under `prefix`.
+    /// Validates against the parameter metadata; errors are named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_range(&format!("{prefix}.m_sa"), self.m_sa, 0.1, 1e4)?;
-        check_range(&format!("{prefix}.m_wa"), self.m_wa, 0.1, 1e4)?;
-        check_range(&format!("{prefix}.k_sa"), self.k_sa, 1e3, 1e10)?;
-        check_range(&format!("{prefix}.c_sa"), self.c_sa, 0.0, 1e6)
+        let Self { m_sa, m_wa, k_sa, c_sa } = *self;
+        for (key, value) in [("m_sa", m_sa), ("m_wa", m_wa), ("k_sa", k_sa), ("c_sa", c_sa)] {
+            check(&format!("{prefix}.{key}"), value)?;
+        }
+        Ok(())
     }
 }
 
 impl DvasParams {
-    /// Validates; errors are named under `prefix`.
+    /// Validates against the parameter metadata; errors are named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_range(&format!("{prefix}.m_s1"), self.m_s1, 0.1, 1e4)?;
-        check_range(&format!("{prefix}.m_s"), self.m_s, 0.1, 1e4)?;
-        check_range(&format!("{prefix}.m_r"), self.m_r, 0.1, 1e4)?;
-        check_range(&format!("{prefix}.k_d"), self.k_d, 1.0, 1e9)?;
-        check_range(&format!("{prefix}.c_d"), self.c_d, 0.0, 1e6)?;
-        check_range(&format!("{prefix}.k_b"), self.k_b, 1e3, 1e10)?;
-        check_range(&format!("{prefix}.c_b"), self.c_b, 0.0, 1e6)
+        let Self { m_s1, m_s, m_r, k_d, c_d, k_b, c_b } = *self;
+        for (key, value) in [("m_s1", m_s1), ("m_s", m_s), ("m_r", m_r), ("k_d", k_d), ("c_d", c_d), ("k_b", k_b), ("c_b", c_b)] {
+            check(&format!("{prefix}.{key}"), value)?;
+        }
+        Ok(())
     }
 }
 
@@ -169,61 +166,108 @@ pub enum Structure {
     Dvas,
 }
 
-/// Named state of the traditional structure (from static equilibrium).
+/// One state variable: name, unit, meaning, and the bound past which it counts as diverged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateVar {
+    /// Name (as in the time series and in errors).
+    pub name: &'static str,
+    /// SI unit.
+    pub unit: &'static str,
+    /// Meaning.
+    pub description: &'static str,
+    /// |value| above this is divergence.
+    pub limit: f64,
+}
+
+const fn pos(name: &'static str, description: &'static str) -> StateVar {
+    StateVar { name, unit: "m", description, limit: 1.0 }
+}
+const fn vel(name: &'static str, description: &'static str) -> StateVar {
+    StateVar { name, unit: "m/s", description, limit: 1e3 }
+}
+
+/// Named state of the traditional structure (from static equilibrium). It occupies the first
+/// six vertical slots; the last two stay zero.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[allow(missing_docs)]
 pub struct TraditionalState {
+    /// z_b — sprung-mass displacement [m].
     pub z_b: f64,
+    /// z_sa — stator, axle and wheel-carrier displacement [m].
     pub z_sa: f64,
+    /// z_wa — rotor and tire displacement [m].
     pub z_wa: f64,
+    /// ż_b [m/s].
     pub vz_b: f64,
+    /// ż_sa [m/s].
     pub vz_sa: f64,
+    /// ż_wa [m/s].
     pub vz_wa: f64,
 }
 
 impl TraditionalState {
-    /// State names, in slot order.
-    pub const NAMES: [&'static str; VERTICAL_LEN] = ["z_b", "z_sa", "z_wa", "unused_0", "vz_b", "vz_sa", "vz_wa", "unused_1"];
-    /// Units, in slot order.
-    pub const UNITS: [&'static str; VERTICAL_LEN] = ["m", "m", "m", "-", "m/s", "m/s", "m/s", "-"];
+    /// The state variables, in slot order.
+    pub const VARS: [StateVar; 6] = [
+        pos("z_b", "sprung-mass displacement from static equilibrium"),
+        pos("z_sa", "stator + axle displacement from static equilibrium"),
+        pos("z_wa", "rotor + tire displacement from static equilibrium"),
+        vel("vz_b", "sprung-mass vertical velocity"),
+        vel("vz_sa", "stator + axle vertical velocity"),
+        vel("vz_wa", "rotor + tire vertical velocity"),
+    ];
 
     /// From the vertical slots.
     #[inline]
     pub fn from_slots(y: &[f64; VERTICAL_LEN]) -> Self {
-        Self { z_b: y[0], z_sa: y[1], z_wa: y[2], vz_b: y[4], vz_sa: y[5], vz_wa: y[6] }
+        let [z_b, z_sa, z_wa, vz_b, vz_sa, vz_wa, _, _] = *y;
+        Self { z_b, z_sa, z_wa, vz_b, vz_sa, vz_wa }
     }
 
-    /// Into the vertical slots (unused slots zero).
+    /// Into the vertical slots (the unused slots zero).
     #[inline]
     pub fn to_slots(&self) -> [f64; VERTICAL_LEN] {
-        [self.z_b, self.z_sa, self.z_wa, 0.0, self.vz_b, self.vz_sa, self.vz_wa, 0.0]
+        [self.z_b, self.z_sa, self.z_wa, self.vz_b, self.vz_sa, self.vz_wa, 0.0, 0.0]
     }
 }
 
-/// Named state of the DVAS structure (from static equilibrium).
+/// Named state of the DVAS structure (from static equilibrium), all eight vertical slots.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[allow(missing_docs)]
 pub struct DvasState {
+    /// z_b — sprung-mass displacement [m].
     pub z_b: f64,
+    /// z_s1 — knuckle, axle and tire displacement [m].
     pub z_s1: f64,
+    /// z_s — stator displacement [m].
     pub z_s: f64,
+    /// z_r — rotor displacement [m].
     pub z_r: f64,
+    /// ż_b [m/s].
     pub vz_b: f64,
+    /// ż_s1 [m/s].
     pub vz_s1: f64,
+    /// ż_s [m/s].
     pub vz_s: f64,
+    /// ż_r [m/s].
     pub vz_r: f64,
 }
 
 impl DvasState {
-    /// State names, in slot order.
-    pub const NAMES: [&'static str; VERTICAL_LEN] = ["z_b", "z_s1", "z_s", "z_r", "vz_b", "vz_s1", "vz_s", "vz_r"];
-    /// Units, in slot order.
-    pub const UNITS: [&'static str; VERTICAL_LEN] = ["m", "m", "m", "m", "m/s", "m/s", "m/s", "m/s"];
+    /// The state variables, in slot order.
+    pub const VARS: [StateVar; 8] = [
+        pos("z_b", "sprung-mass displacement from static equilibrium"),
+        pos("z_s1", "knuckle + axle + tire displacement from static equilibrium"),
+        pos("z_s", "stator displacement from static equilibrium"),
+        pos("z_r", "rotor displacement from static equilibrium"),
+        vel("vz_b", "sprung-mass vertical velocity"),
+        vel("vz_s1", "knuckle + axle + tire vertical velocity"),
+        vel("vz_s", "stator vertical velocity"),
+        vel("vz_r", "rotor vertical velocity"),
+    ];
 
     /// From the vertical slots.
     #[inline]
     pub fn from_slots(y: &[f64; VERTICAL_LEN]) -> Self {
-        Self { z_b: y[0], z_s1: y[1], z_s: y[2], z_r: y[3], vz_b: y[4], vz_s1: y[5], vz_s: y[6], vz_r: y[7] }
+        let [z_b, z_s1, z_s, z_r, vz_b, vz_s1, vz_s, vz_r] = *y;
+        Self { z_b, z_s1, z_s, z_r, vz_b, vz_s1, vz_s, vz_r }
     }
 
     /// Into the vertical slots.
@@ -244,10 +288,9 @@ pub struct VerticalOutputs {
     pub rattle: f64,
     /// Tire deflection z_w − z_r [m].
     pub tire_deflection: f64,
-    /// ε_y = z_stator − z_rotor — dynamic vertical air-gap eccentricity [m].
-    pub eps_y: f64,
-    /// dε_y/dt [m/s].
-    pub eps_y_rate: f64,
+    /// z_stator − z_rotor — the stator–rotor offset the suspension produces [m]: the dynamic
+    /// part of the vertical air-gap eccentricity (the motor adds any static part).
+    pub stator_rotor_offset: f64,
 }
 
 /// Road input under the tire.
@@ -339,20 +382,28 @@ impl Suspension {
         }
     }
 
-    /// State names in slot order (unused slots of the traditional structure included).
-    pub fn state_names(&self) -> &'static [&'static str; VERTICAL_LEN] {
+    /// The structure's state variables, in slot order (the first `2 × bodies` slots; any
+    /// further slot is unused and stays zero).
+    pub fn state_vars(&self) -> &'static [StateVar] {
         match self {
-            Suspension::Traditional(_) => &TraditionalState::NAMES,
-            Suspension::Dvas(_) => &DvasState::NAMES,
+            Suspension::Traditional(_) => &TraditionalState::VARS,
+            Suspension::Dvas(_) => &DvasState::VARS,
         }
     }
 
-    /// ε_y = z_stator − z_rotor — the dynamic vertical air-gap eccentricity [m] at slots `y`.
+    /// z_stator − z_rotor — the stator–rotor offset at slots `y` [m]: the dynamic part of the
+    /// vertical air-gap eccentricity.
     #[inline]
-    pub fn eps_y(&self, y: &[f64; VERTICAL_LEN]) -> f64 {
+    pub fn stator_rotor_offset(&self, y: &[f64; VERTICAL_LEN]) -> f64 {
         match self {
-            Suspension::Traditional(_) => y[1] - y[2],
-            Suspension::Dvas(_) => y[2] - y[3],
+            Suspension::Traditional(_) => {
+                let x = TraditionalState::from_slots(y);
+                x.z_sa - x.z_wa
+            }
+            Suspension::Dvas(_) => {
+                let x = DvasState::from_slots(y);
+                x.z_s - x.z_r
+            }
         }
     }
 
@@ -375,11 +426,10 @@ impl Suspension {
     /// Initial slots for a rigid offset `z0` of every body (static equilibrium over a road of
     /// height `z0`).
     pub fn rigid_offset(&self, z0: f64) -> [f64; VERTICAL_LEN] {
-        let mut y = [0.0; VERTICAL_LEN];
-        for slot in y.iter_mut().take(self.bodies()) {
-            *slot = z0;
+        match self {
+            Suspension::Traditional(_) => TraditionalState { z_b: z0, z_sa: z0, z_wa: z0, ..Default::default() }.to_slots(),
+            Suspension::Dvas(_) => DvasState { z_b: z0, z_s1: z0, z_s: z0, z_r: z0, ..Default::default() }.to_slots(),
         }
-        y
     }
 
     /// Vertical derivative (module docs). `f_sr` is the stator–rotor force [N] (+ on the rotor),
@@ -404,14 +454,13 @@ impl Suspension {
                 let a_b = -f_susp / c.m_b;
                 let a_sa = (f_susp - f_bear - f_sr) / p.m_sa;
                 let a_wa = (f_t + f_bear + f_sr) / p.m_wa;
-                *dy = [x.vz_b, x.vz_sa, x.vz_wa, 0.0, a_b, a_sa, a_wa, 0.0];
+                *dy = TraditionalState { z_b: x.vz_b, z_sa: x.vz_sa, z_wa: x.vz_wa, vz_b: a_b, vz_sa: a_sa, vz_wa: a_wa }.to_slots();
                 VerticalOutputs {
                     f_z,
                     sprung_accel: a_b,
                     rattle: x.z_b - x.z_sa,
                     tire_deflection: x.z_wa - road.z,
-                    eps_y: x.z_sa - x.z_wa,
-                    eps_y_rate: x.vz_sa - x.vz_wa,
+                    stator_rotor_offset: x.z_sa - x.z_wa,
                 }
             }
             Suspension::Dvas(s) => {
@@ -425,14 +474,14 @@ impl Suspension {
                 let a_r = (-f_bear + f_sr) / p.m_r;
                 let a_s = (-f_dvas + f_bear - f_sr) / p.m_s;
                 let a_s1 = (f_t + f_susp + f_dvas) / p.m_s1;
-                *dy = [x.vz_b, x.vz_s1, x.vz_s, x.vz_r, a_b, a_s1, a_s, a_r];
+                *dy = DvasState { z_b: x.vz_b, z_s1: x.vz_s1, z_s: x.vz_s, z_r: x.vz_r, vz_b: a_b, vz_s1: a_s1, vz_s: a_s, vz_r: a_r }
+                    .to_slots();
                 VerticalOutputs {
                     f_z,
                     sprung_accel: a_b,
                     rattle: x.z_b - x.z_s1,
                     tire_deflection: x.z_s1 - road.z,
-                    eps_y: x.z_s - x.z_r,
-                    eps_y_rate: x.vz_s - x.vz_r,
+                    stator_rotor_offset: x.z_s - x.z_r,
                 }
             }
         }

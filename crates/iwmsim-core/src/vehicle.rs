@@ -23,11 +23,12 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::{Actuator, Inputs, Measurements};
-use crate::error::{Result, check_range};
+use crate::error::Error;
+use crate::error::{Result, check};
 use crate::math::fclamp;
 use crate::motor::{LongitudinalUemf, MotorOutputs, N_PHASES, Srm};
 use crate::road::Road;
-use crate::suspension::{RoadInput, Suspension, VERTICAL_LEN, VerticalOutputs};
+use crate::suspension::{RoadInput, StateVar, Suspension, VERTICAL_LEN, VerticalOutputs};
 use crate::tire::{Burckhardt, TireLoad, slip_ratio};
 use crate::units::G;
 
@@ -52,9 +53,11 @@ impl Default for Aero {
 impl Aero {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_range(&format!("{prefix}.rho"), self.rho, 0.0, 10.0)?;
-        check_range(&format!("{prefix}.cd"), self.cd, 0.0, 5.0)?;
-        check_range(&format!("{prefix}.area"), self.area, 0.0, 20.0)
+        let Self { rho, cd, area } = *self;
+        for (key, value) in [("rho", rho), ("cd", cd), ("area", area)] {
+            check(&format!("{prefix}.{key}"), value)?;
+        }
+        Ok(())
     }
 }
 
@@ -83,10 +86,17 @@ impl Default for TireParams {
 impl TireParams {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_range(&format!("{prefix}.rolling_resistance"), self.rolling_resistance, 0.0, 0.5)?;
-        check_range(&format!("{prefix}.slip_v_min"), self.slip_v_min, 1e-3, 10.0)?;
-        check_range(&format!("{prefix}.rolling_v_eps"), self.rolling_v_eps, 1e-4, 10.0)?;
-        check_range(&format!("{prefix}.brake_omega_eps"), self.brake_omega_eps, 1e-4, 10.0)
+        // `load` is an enum: serde has already admitted only its variants.
+        let Self { load: _, rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps } = *self;
+        for (key, value) in [
+            ("rolling_resistance", rolling_resistance),
+            ("slip_v_min", slip_v_min),
+            ("rolling_v_eps", rolling_v_eps),
+            ("brake_omega_eps", brake_omega_eps),
+        ] {
+            check(&format!("{prefix}.{key}"), value)?;
+        }
+        Ok(())
     }
 }
 
@@ -106,8 +116,9 @@ pub struct State {
     pub omega: f64,
     /// θ — wheel (and rotor) angle [rad].
     pub theta: f64,
-    /// T_hyd — hydraulic brake torque [N·m], ≤ 0.
-    pub brake_torque: f64,
+    /// T_hyd — hydraulic actuator torque [N·m], ≤ 0 (the brake torque on the wheel is
+    /// [`Outputs::brake_torque`]).
+    pub hydraulic_torque: f64,
     /// i_k — motor phase currents [A], ≥ 0.
     pub currents: [f64; N_PHASES],
     /// ∫ Σ U_k i_k dt — electrical energy drawn from the bus [J] (negative: recovered).
@@ -116,16 +127,27 @@ pub struct State {
     pub energy_copper: f64,
     /// ∫ T_m ω dt — mechanical work of the motor on the wheel [J] (negative when braking).
     pub energy_mechanical: f64,
-    /// Vertical slots, interpreted by the structure ([`Suspension::state_names`]).
+    /// Vertical slots, interpreted by the structure ([`Suspension::state_vars`]).
     pub vertical: [f64; VERTICAL_LEN],
 }
 
 impl State {
-    /// Names of the leading states, in vector order (the vertical names follow).
-    pub const HEAD_NAMES: [&'static str; HEAD_LEN] =
-        ["x", "v", "omega", "theta", "brake_torque", "i_1", "i_2", "i_3", "i_4", "energy_electrical", "energy_copper", "energy_mechanical"];
-    /// Their units.
-    pub const HEAD_UNITS: [&'static str; HEAD_LEN] = ["m", "m/s", "rad/s", "rad", "N·m", "A", "A", "A", "A", "J", "J", "J"];
+    /// The leading (non-vertical) state variables, in vector order; the structure's
+    /// [`Suspension::state_vars`] follow.
+    pub const HEAD_VARS: [StateVar; HEAD_LEN] = [
+        StateVar { name: "x", unit: "m", description: "distance travelled since the start of the run", limit: 1e7 },
+        StateVar { name: "v", unit: "m/s", description: "vehicle speed", limit: 1e3 },
+        StateVar { name: "omega", unit: "rad/s", description: "wheel (and rotor) angular speed", limit: 1e5 },
+        StateVar { name: "theta", unit: "rad", description: "wheel (and rotor) angle", limit: 1e9 },
+        StateVar { name: "brake_torque_hyd", unit: "N*m", description: "hydraulic actuator torque", limit: 1e6 },
+        StateVar { name: "i_1", unit: "A", description: "phase 1 current", limit: 1e4 },
+        StateVar { name: "i_2", unit: "A", description: "phase 2 current", limit: 1e4 },
+        StateVar { name: "i_3", unit: "A", description: "phase 3 current", limit: 1e4 },
+        StateVar { name: "i_4", unit: "A", description: "phase 4 current", limit: 1e4 },
+        StateVar { name: "energy_electrical", unit: "J", description: "electrical energy drawn from the bus", limit: 1e10 },
+        StateVar { name: "energy_copper", unit: "J", description: "copper loss", limit: 1e10 },
+        StateVar { name: "energy_mechanical", unit: "J", description: "mechanical work of the motor on the wheel", limit: 1e10 },
+    ];
 
     /// As a flat vector.
     #[inline]
@@ -135,7 +157,7 @@ impl State {
         a[1] = self.v;
         a[2] = self.omega;
         a[3] = self.theta;
-        a[4] = self.brake_torque;
+        a[4] = self.hydraulic_torque;
         a[5..9].copy_from_slice(&self.currents);
         a[9] = self.energy_electrical;
         a[10] = self.energy_copper;
@@ -156,7 +178,7 @@ impl State {
             v: a[1],
             omega: a[2],
             theta: a[3],
-            brake_torque: a[4],
+            hydraulic_torque: a[4],
             currents,
             energy_electrical: a[9],
             energy_copper: a[10],
@@ -277,7 +299,14 @@ impl Corner {
         let (q, dq_dx) = self.road.sample(s.x);
         let road = RoadInput { z: q, vz: dq_dx * s.v };
         let motor = match &self.motor {
-            Some(m) => m.derivative(s.theta, s.omega, &s.currents, &u.phase_switch, self.suspension.eps_y(&s.vertical), &mut ds.currents),
+            Some(m) => m.derivative(
+                s.theta,
+                s.omega,
+                &s.currents,
+                &u.phase_switch,
+                self.suspension.stator_rotor_offset(&s.vertical),
+                &mut ds.currents,
+            ),
             None => {
                 ds.currents = [0.0; N_PHASES];
                 MotorOutputs::default()
@@ -300,12 +329,12 @@ impl Corner {
         let f_x = -mu * f_z;
         let f_roll = self.tire.rolling_resistance * f_z * fclamp(s.v / self.tire.rolling_v_eps, -1.0, 1.0);
         let f_air = 0.5 * self.aero.rho * self.aero.cd * self.aero.area * s.v * s.v.abs();
-        let brake = s.brake_torque * fclamp(s.omega / self.tire.brake_omega_eps, -1.0, 1.0);
+        let brake = s.hydraulic_torque * fclamp(s.omega / self.tire.brake_omega_eps, -1.0, 1.0);
         let wheel_torque = brake + motor.torque;
 
         ds.x = s.v;
         ds.theta = s.omega;
-        ds.brake_torque = if self.actuator.tau > 0.0 { (u.brake_torque_cmd - s.brake_torque) / self.actuator.tau } else { 0.0 };
+        ds.hydraulic_torque = if self.actuator.tau > 0.0 { (u.brake_torque_cmd - s.hydraulic_torque) / self.actuator.tau } else { 0.0 };
         let accel;
         if u.hold_speed {
             accel = 0.0;
@@ -317,5 +346,55 @@ impl Corner {
             ds.omega = (wheel_torque - car.r_e * f_x) / car.j_wheel;
         }
         Outputs { slip, mu, f_x, f_roll, f_air, brake_torque: brake, wheel_torque, accel, road_z: q, vertical: vert, motor }
+    }
+
+    /// With an ideal actuator (τ = 0) the hydraulic torque follows the command at once: sets
+    /// `T_hyd = T_cmd` at the start of a step (a lagging actuator integrates instead).
+    #[inline]
+    pub fn apply_ideal_actuator(&self, s: &mut State, u: &Inputs) {
+        if self.actuator.tau == 0.0 {
+            s.hydraulic_torque = u.brake_torque_cmd;
+        }
+    }
+
+    /// The diodes of the half bridges block a reverse current: a step that ends a
+    /// demagnetisation overshoots zero by at most one step's decay, which is removed here.
+    #[inline]
+    pub fn clamp_diodes(&self, s: &mut State) {
+        for i in s.currents.iter_mut() {
+            *i = i.max(0.0);
+        }
+    }
+
+    /// The bound of every state in vector order, past which it counts as diverged.
+    pub fn state_limits(&self) -> [f64; STATE_LEN] {
+        let vars = self.suspension.state_vars();
+        std::array::from_fn(|i| if i < HEAD_LEN { State::HEAD_VARS[i].limit } else { vars.get(i - HEAD_LEN).map_or(0.0, |v| v.limit) })
+    }
+
+    /// The checks after a step that ended at `t` [s] in state `next` (flat vector `x`, bounds
+    /// `limits` from [`Corner::state_limits`]): the air gap first (a closing gap is the physical
+    /// cause of any blow-up that follows), then every state for divergence.
+    #[inline]
+    pub fn check_step(&self, t: f64, next: &State, x: &[f64; STATE_LEN], limits: &[f64; STATE_LEN]) -> Result<()> {
+        if let Some(motor) = &self.motor {
+            let (ex, ey) = motor.eccentricities(self.suspension.stator_rotor_offset(&next.vertical));
+            for (axis, e) in [("y", ey), ("x", ex)] {
+                if e.abs() >= motor.air_gap {
+                    return Err(Error::AirGapClosed { t, axis, eccentricity: e, air_gap: motor.air_gap });
+                }
+            }
+        }
+        // Branch-free check (NaN fails `<=`); the offending state is looked up only on failure.
+        let mut ok = true;
+        for i in 0..STATE_LEN {
+            ok &= x[i].abs() <= limits[i];
+        }
+        if ok {
+            return Ok(());
+        }
+        let i = (0..STATE_LEN).find(|&i| x[i].is_nan() || x[i].abs() > limits[i]).unwrap_or(0);
+        let state = if i < HEAD_LEN { State::HEAD_VARS[i].name } else { self.suspension.state_vars()[i - HEAD_LEN].name };
+        Err(Error::Diverged { t, state, value: x[i], limit: limits[i] })
     }
 }

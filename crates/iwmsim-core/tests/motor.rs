@@ -208,10 +208,10 @@ fn motor_energy_balance_closes() {
     let mut s = Scenario::default();
     s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 60.0, lead_in_s: 0.2 };
     s.motor.eccentricity.static_x = 0.4;
-    let mut sim = s.build().unwrap();
+    let sim = s.build().unwrap();
     let o = sim.run(&mut NoRecorder).unwrap();
     let f = o.final_state;
-    let m = sim.corner.motor.as_ref().unwrap();
+    let m = sim.corner().motor.as_ref().unwrap();
     let angles = phase_angles(f.theta + m.initial_angle);
     let w_mag: f64 = (0..4).map(|k| m.magnetics.eval(angles[k], f.currents[k]).energy(f.currents[k])).sum();
     let residual = f.energy_electrical - f.energy_mechanical - f.energy_copper - w_mag;
@@ -310,12 +310,12 @@ fn stability_check_trips_for_an_oversized_motor() {
     for structure in [Structure::Traditional, Structure::Dvas] {
         let mut s = Scenario::default();
         s.suspension.structure = structure;
-        let ratio = s.build().unwrap().uemf_stability_ratio.unwrap();
+        let ratio = s.build().unwrap().uemf_stability_ratio().unwrap();
         assert!(ratio > 0.3 && ratio < 0.8, "{structure:?}: {ratio}");
         s.motor.srm.uemf_scale = 1.3;
         s.motor.control.current_limit = 30.0;
         match s.build().unwrap_err() {
-            Error::InvalidParameter { name, value, expected } => {
+            Error::InvalidParameter { name, value, expected, .. } => {
                 assert_eq!(name, "motor");
                 assert!(
                     value.contains(if structure == Structure::Dvas { "suspension.dvas.k_b" } else { "suspension.traditional.k_sa" }),
@@ -326,7 +326,7 @@ fn stability_check_trips_for_an_oversized_motor() {
             e => panic!("{e}"),
         }
         s.motor.allow_unstable = true;
-        assert!(s.build().unwrap().uemf_stability_ratio.unwrap() >= 1.0);
+        assert!(s.build().unwrap().uemf_stability_ratio().unwrap() >= 1.0);
     }
 }
 
@@ -357,8 +357,8 @@ fn an_unstable_bearing_closes_the_air_gap_and_is_reported() {
     let mut s = Scenario::default();
     s.motor.srm.uemf_scale = 1.0;
     s.suspension.traditional.c_sa = 0.0;
-    let mut sim = s.build().unwrap();
-    assert!(sim.uemf_stability_ratio.unwrap() < 1.0, "statically stable");
+    let sim = s.build().unwrap();
+    assert!(sim.uemf_stability_ratio().unwrap() < 1.0, "statically stable");
     match sim.run(&mut NoRecorder).unwrap_err() {
         Error::AirGapClosed { axis, air_gap, eccentricity, t } => {
             assert_eq!(axis, "y");
@@ -454,8 +454,8 @@ fn a_disabled_motor_contributes_nothing() {
     let mut s = Scenario::default();
     s.motor.enabled = false;
     s.motor.eccentricity.static_x = 0.4;
-    let mut sim = s.build().unwrap();
-    assert!(sim.corner.motor.is_none() && sim.uemf_stability_ratio.is_none());
+    let sim = s.build().unwrap();
+    assert!(sim.corner().motor.is_none() && sim.uemf_stability_ratio().is_none());
     let m = sim.run(&mut NoRecorder).unwrap().metrics;
     assert_eq!((m.motor_braking_energy_j, m.uemf_vertical_rms_n, m.peak_phase_current_a, m.min_air_gap_m), (0.0, 0.0, 0.0, None));
 }
@@ -473,15 +473,16 @@ fn floquet_without_uemf_is_the_exponential_of_the_state_matrix() {
         s.motor.srm.uemf_scale = 0.0;
         let sim = s.build().unwrap();
         let f = sim.floquet(50.0 / 3.6).unwrap();
-        let susp = &sim.corner.suspension;
-        let used: Vec<usize> = if structure == Structure::Traditional { vec![0, 1, 2, 4, 5, 6] } else { (0..8).collect() };
-        let m = used.len();
+        let susp = &sim.corner().suspension;
+        // The structure's own slots, the first 2 × bodies.
+        let m = susp.state_vars().len();
+        assert_eq!(m, if structure == Structure::Traditional { 6 } else { 8 });
         let a = nalgebra::DMatrix::from_fn(m, m, |i, j| {
             let mut y = [0.0; VERTICAL_LEN];
-            y[used[j]] = 1.0;
+            y[j] = 1.0;
             let mut dy = [0.0; VERTICAL_LEN];
-            susp.derivative(&y, RoadInput::default(), 0.0, TireLoad::Static, sim.corner.static_load(), &mut dy);
-            dy[used[i]]
+            susp.derivative(&y, RoadInput::default(), 0.0, TireLoad::Static, sim.corner().static_load(), &mut dy);
+            dy[i]
         });
         let expected = a.complex_eigenvalues().iter().map(|l| (l.re * f.period).exp()).fold(0.0, f64::max);
         assert!((f.multiplier / expected - 1.0).abs() < 1e-7, "{structure:?}: ρ {} vs {expected}", f.multiplier);

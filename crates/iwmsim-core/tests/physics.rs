@@ -243,7 +243,8 @@ fn natural_frequencies_match_eigen_analysis() {
                 undamped.derivative(&y, RoadInput::default(), 0.0, TireLoad::Dynamic, 4000.0, &mut acc[side]);
             }
             for i in 0..n {
-                a[(i, j)] = -(acc[0][4 + i] - acc[1][4 + i]) / (2.0 * h);
+                // Slots: the n positions, then the n velocities (their derivatives, the accelerations).
+                a[(i, j)] = -(acc[0][n + i] - acc[1][n + i]) / (2.0 * h);
             }
         }
         let mut f: Vec<f64> = a.complex_eigenvalues().iter().map(|l| l.re.sqrt() / std::f64::consts::TAU).collect();

@@ -5,10 +5,10 @@
 use std::path::Path;
 use std::sync::Once;
 
-use anyhow::{Context, Result, anyhow};
 use plotters::prelude::*;
 
-use crate::output::write_atomic;
+use crate::error::{Error, Result};
+use crate::write::write_atomic;
 
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
@@ -29,11 +29,14 @@ const PALETTE: [RGBColor; 8] = [
 /// One named line.
 #[derive(Debug, Clone)]
 pub struct Series {
+    /// Legend text.
     pub label: String,
+    /// (x, y) points in drawing order.
     pub points: Vec<(f64, f64)>,
 }
 
 impl Series {
+    /// A line labelled `label` through `points`.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
         Self { label: label.into(), points }
     }
@@ -42,9 +45,13 @@ impl Series {
 /// A chart: title, axis labels with units, and its lines.
 #[derive(Debug, Clone)]
 pub struct Chart {
+    /// Title above the plot.
     pub title: String,
+    /// x-axis label with its unit.
     pub x_label: String,
+    /// y-axis label with its unit.
     pub y_label: String,
+    /// The lines.
     pub series: Vec<Series>,
     /// Where the legend goes (default: upper right).
     pub legend: Legend,
@@ -53,17 +60,22 @@ pub struct Chart {
 /// Legend corner.
 #[derive(Debug, Clone, Copy, Default)]
 pub enum Legend {
+    /// Upper right (default).
     #[default]
     UpperRight,
+    /// Lower right.
     LowerRight,
+    /// Upper left.
     UpperLeft,
 }
 
 impl Chart {
+    /// A chart with the legend in the upper right.
     pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>, series: Vec<Series>) -> Self {
         Self { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), series, legend: Legend::UpperRight }
     }
 
+    /// The same chart with the legend in `legend`.
     pub fn legend(mut self, legend: Legend) -> Self {
         self.legend = legend;
         self
@@ -96,7 +108,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, chart
 where
     DB::ErrorType: 'static,
 {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("cannot draw `{}`: {x:?}", chart.title);
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| Error::Input(format!("cannot draw `{}`: {x:?}", chart.title));
     root.fill(&WHITE).map_err(e)?;
     let xs = range(chart.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
     let ys = range(chart.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
@@ -148,9 +160,10 @@ pub fn render(chart: &Chart, base: &Path) -> Result<[String; 2]> {
 
     let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
     draw(BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area(), chart)?;
-    let img = image::RgbImage::from_raw(SIZE.0, SIZE.1, rgb).context("bitmap size")?;
+    let img = image::RgbImage::from_raw(SIZE.0, SIZE.1, rgb).ok_or_else(|| Error::Input("the bitmap has the wrong size".into()))?;
     let mut png = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageOutputFormat::Png).context("cannot encode the PNG")?;
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageOutputFormat::Png)
+        .map_err(|e| Error::Input(format!("cannot encode the PNG: {e}")))?;
     write_atomic(&base.with_extension("png"), &png)?;
     let name = |ext: &str| base.with_extension(ext).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     Ok([name("svg"), name("png")])

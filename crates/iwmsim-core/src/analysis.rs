@@ -1,4 +1,8 @@
-//! Floquet stability of the stator–rotor gap at constant speed (MODEL-NOTES §4b).
+//! Constant-speed analyses of the motor and the air gap: the braking-torque characteristics of
+//! paper Fig. 5 and the Floquet stability of the stator–rotor gap. Both run on one engine,
+//! [`run_constant_speed`]: the motor alone at a fixed wheel speed under current chopping.
+//!
+//! # Floquet stability of the stator–rotor gap
 //!
 //! At constant speed under current chopping the phase currents settle into a pattern that repeats
 //! every rotor pole pitch (60° of rotor angle, period `T = (π/3)/ω`), and with them the linearised
@@ -20,7 +24,7 @@
 //! [1/s]: positive is unstable.
 
 use crate::integrate::rk4_step;
-use crate::motor::{CurrentChopper, POLE_PITCH, Srm, run_constant_speed};
+use crate::motor::{ChoppingParams, CurrentChopper, MotorOutputs, N_PHASES, POLE_PITCH, PhaseSwitch, Srm};
 use crate::sim::Simulation;
 use crate::suspension::{RoadInput, VERTICAL_LEN};
 use crate::tire::TireLoad;
@@ -49,10 +53,10 @@ impl Simulation {
     /// Floquet analysis of the stator–rotor gap at constant speed `speed` [m/s] (module docs),
     /// with the scenario's motor, chopping, structure and step. `None` without a motor.
     pub fn floquet(&self, speed: f64) -> Option<Floquet> {
-        let srm = self.corner.motor.as_ref()?;
-        let chopper = self.chopper.as_ref()?;
-        let dt = self.plan.dt;
-        let suspension = &self.corner.suspension;
+        let srm = self.corner().motor.as_ref()?;
+        let chopper = self.chopper()?;
+        let dt = self.plan().dt;
+        let suspension = &self.corner().suspension;
         let r_e = suspension.car().r_e;
         let omega = speed / r_e;
         let period = POLE_PITCH / omega;
@@ -67,20 +71,17 @@ impl Simulation {
         let peak = samples.iter().copied().fold(0.0, f64::max);
 
         // 2. Monodromy of the linear periodic vertical system over the used slots.
-        let used: Vec<usize> = match suspension.bodies() {
-            3 => vec![0, 1, 2, 4, 5, 6],
-            _ => (0..VERTICAL_LEN).collect(),
-        };
-        let m = used.len();
-        let f_z0 = self.corner.static_load();
+        // The structure's own slots (the first 2 × bodies); unused slots stay zero.
+        let m = suspension.state_vars().len();
+        let f_z0 = self.corner().static_load();
         let f = |y: &[f64; VERTICAL_LEN], k: f64, dy: &mut [f64; VERTICAL_LEN]| {
-            let f_sr = -k * suspension.eps_y(y);
+            let f_sr = -k * suspension.stator_rotor_offset(y);
             suspension.derivative(y, RoadInput::default(), f_sr, TireLoad::Static, f_z0, dy);
         };
         let mut phi = vec![vec![0.0; m]; m];
-        for (col, &j) in used.iter().enumerate() {
+        for col in 0..m {
             let mut y = [0.0; VERTICAL_LEN];
-            y[j] = 1.0;
+            y[col] = 1.0;
             // RK4 with step 2h: the stages at t, t + h, t + 2h are sample instants.
             let steps = n / 2;
             for s in 0..steps {
@@ -93,8 +94,8 @@ impl Simulation {
                     f(yy, if stage < 3 { k1 } else { k2 }, dd);
                 });
             }
-            for (row, &i) in used.iter().enumerate() {
-                phi[row][col] = y[i];
+            for (row, yi) in y.iter().take(m).enumerate() {
+                phi[row][col] = *yi;
             }
         }
 
@@ -146,4 +147,81 @@ fn stiffness_over_period(srm: &Srm, chopper: CurrentChopper, omega: f64, h: f64,
         }
     });
     samples
+}
+
+/// Mean and standard deviation of the motor torque at a constant speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorqueStats {
+    /// T_b-mean [N·m].
+    pub mean: f64,
+    /// T_b-std [N·m].
+    pub std: f64,
+    /// Largest phase current [A].
+    pub peak_current: f64,
+}
+
+/// Runs the motor alone at constant wheel speed `omega` [rad/s] under `chopper` (sampling every
+/// `every` steps) for `steps` RK4 steps of `h` [s], from zero current at rotor angle 0 (θ_0
+/// included). `visit(step, theta, currents, outputs)` sees the state and the motor outputs at the
+/// start of every step. The shared engine of the Fig. 5 map and the Floquet analysis.
+pub fn run_constant_speed(
+    srm: &Srm,
+    mut chopper: CurrentChopper,
+    omega: f64,
+    h: f64,
+    steps: u64,
+    every: u64,
+    mut visit: impl FnMut(u64, f64, &[f64; N_PHASES], &MotorOutputs),
+) {
+    // The state is the four currents and the rotor angle, which advances at constant speed.
+    let mut y = [0.0; N_PHASES + 1];
+    y[N_PHASES] = -srm.initial_angle;
+    let mut sw = [PhaseSwitch::Off; N_PHASES];
+    let f = |y: &[f64; N_PHASES + 1], dy: &mut [f64; N_PHASES + 1], sw: &[PhaseSwitch; N_PHASES]| -> MotorOutputs {
+        let mut d = [0.0; N_PHASES];
+        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
+        let o = srm.derivative(y[N_PHASES], omega, &i, sw, 0.0, &mut d);
+        dy[..N_PHASES].copy_from_slice(&d);
+        dy[N_PHASES] = omega;
+        o
+    };
+    for n in 0..steps {
+        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
+        if n.is_multiple_of(every.max(1)) {
+            sw = chopper.decide(y[N_PHASES], omega, &i);
+        }
+        let mut k1 = [0.0; N_PHASES + 1];
+        let o = f(&y, &mut k1, &sw);
+        visit(n, y[N_PHASES], &i, &o);
+        rk4_step(&mut y, h, &k1, |yy, dy| {
+            f(yy, dy, &sw);
+        });
+        // The diodes block a reverse current.
+        for current in &mut y[..N_PHASES] {
+            *current = current.max(0.0);
+        }
+    }
+}
+
+/// Runs the motor alone at constant wheel speed `omega` [rad/s] under current chopping, with
+/// RK4 steps `dt` [s] (the controller sampling at `control.sample_period`), for `warmup` and
+/// then `measure` electrical periods (60° of rotor angle each), and returns the torque
+/// statistics over the measured periods (the braking torque of paper Fig. 5).
+pub fn constant_speed_torque(srm: &Srm, control: &ChoppingParams, omega: f64, dt: f64, warmup: u32, measure: u32) -> TorqueStats {
+    let chopper = CurrentChopper::new(*control, srm.initial_angle, 1.0).without_cutoff();
+    let period = POLE_PITCH / omega;
+    let steps_warm = (warmup as f64 * period / dt).round() as u64;
+    let steps_meas = (measure as f64 * period / dt).round().max(1.0) as u64;
+    let every = (control.sample_period / dt).round().max(1.0) as u64;
+    let (mut sum, mut sum2, mut peak) = (0.0, 0.0, 0.0f64);
+    run_constant_speed(srm, chopper, omega, dt, steps_warm + steps_meas, every, |n, _, i, o| {
+        if n >= steps_warm {
+            sum += o.torque;
+            sum2 += o.torque * o.torque;
+            peak = peak.max(i.iter().copied().fold(0.0, f64::max));
+        }
+    });
+    let n = steps_meas as f64;
+    let mean = sum / n;
+    TorqueStats { mean, std: (sum2 / n - mean * mean).max(0.0).sqrt(), peak_current: peak }
 }

@@ -4,12 +4,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Result;
-use iwmsim_core::{ChoppingParams, Magnetics, MotorConfig, Srm, TorqueStats, constant_speed_torque, kmh_to_ms};
+use iwmsim_core::{ChoppingParams, Magnetics, MotorConfig, ResolvedScenario, Srm, TorqueStats, constant_speed_torque, kmh_to_ms};
 use rayon::prelude::*;
 
-use crate::output::write_atomic;
+use crate::error::{Error, IoContext, Result};
 use crate::plot::{Chart, Legend, Series, render};
+use crate::write::write_atomic;
 
 /// Currents of the inductance and torque families [A].
 pub const FAMILY_CURRENTS: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 23.0, 25.0];
@@ -28,16 +28,20 @@ pub struct MapSettings {
     pub r_e: f64,
     /// RK4 step [s].
     pub dt: f64,
-    /// Electrical periods before and during the measurement.
+    /// Electrical periods before the measurement.
     pub warmup: u32,
+    /// Electrical periods measured.
     pub measure: u32,
 }
 
 /// One cell of the map.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapCell {
+    /// θ_on [deg].
     pub theta_on_deg: f64,
+    /// θ_off [deg].
     pub theta_off_deg: f64,
+    /// The braking torque's mean and ripple.
     pub stats: TorqueStats,
 }
 
@@ -180,4 +184,41 @@ pub fn write_fig5(cells: &[MapCell], settings: MapSettings, dir: &Path, prefix: 
     );
     files.extend(render(&chart_b, &dir.join(&b))?);
     Ok(files)
+}
+
+/// What [`run`] did.
+#[derive(Debug, Clone)]
+pub struct SrmMapReport {
+    /// Every cell of the Fig. 5 map.
+    pub cells: Vec<MapCell>,
+    /// The cell with the largest mean braking torque.
+    pub strongest: MapCell,
+    /// The cell with the least ripple.
+    pub smoothest: MapCell,
+    /// The files written, by name.
+    pub files: Vec<String>,
+}
+
+/// Fig. 3 and the Fig. 5 map of `resolved`'s motor at `speed_kmh` with RK4 steps `dt` [s],
+/// written into `out`.
+pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path) -> Result<SrmMapReport> {
+    if !(speed_kmh.is_finite() && (1.0..=300.0).contains(&speed_kmh)) {
+        return Err(Error::Input(format!("invalid --speed-kmh {speed_kmh}: expected a speed in [1, 300] km/h")));
+    }
+    if !(dt.is_finite() && (1e-7..=1e-4).contains(&dt)) {
+        return Err(Error::Input(format!("invalid --dt {dt}: expected a step in [1e-7, 1e-4] s")));
+    }
+    std::fs::create_dir_all(out).io("create the output folder", out)?;
+    let magnetics = Magnetics::new(&resolved.motor.srm.magnetics);
+    let mut files = write_fig3(&magnetics, out, "")?;
+    let settings = MapSettings { speed_kmh, r_e: resolved.quarter_car.r_e, dt, warmup: 2, measure: 4 };
+    let (ons, offs) = fig5_grid();
+    let cells = fig5_map(&resolved.motor, settings, &ons, &offs);
+    files.extend(write_fig5(&cells, settings, out, "")?);
+    let pick = |key: fn(&MapCell) -> f64| cells.iter().copied().min_by(|a, b| key(a).total_cmp(&key(b)));
+    let (strongest, smoothest) = match (pick(|c| c.stats.mean), pick(|c| c.stats.std)) {
+        (Some(a), Some(b)) => (a, b),
+        _ => return Err(Error::Input("the Fig. 5 grid is empty".into())),
+    };
+    Ok(SrmMapReport { cells, strongest, smoothest, files })
 }

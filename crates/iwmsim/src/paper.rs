@@ -9,13 +9,15 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
 use iwmsim_core::{Magnetics, Sample, VecRecorder};
 
-use crate::output::write_atomic;
+use crate::error::{Error, IoContext, Result};
+use crate::overrides::Override;
 use crate::plot::{Chart, Legend, Series, render};
+use crate::scenario_file::{self, Source};
 use crate::srm_map;
-use crate::sweep::{self, Base, Case, CaseResult};
+use crate::sweep::{self, Case, CaseResult, Progress};
+use crate::write::write_atomic;
 
 /// The three eccentricity cases of the paper (§4.2.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,12 +41,13 @@ impl Ecc {
         }
     }
 
-    fn sets(self) -> Vec<String> {
-        match self {
-            Ecc::Zero => vec!["motor.eccentricity.static_x=0.0".into(), "motor.eccentricity.dynamic_x=false".into()],
-            Ecc::Dynamic => vec!["motor.eccentricity.static_x=0.0".into(), "motor.eccentricity.dynamic_x=true".into()],
-            Ecc::Static => vec!["motor.eccentricity.static_x=0.4".into(), "motor.eccentricity.dynamic_x=false".into()],
-        }
+    fn sets(self) -> Vec<Override> {
+        let (x, dynamic) = match self {
+            Ecc::Zero => (0.0, false),
+            Ecc::Dynamic => (0.0, true),
+            Ecc::Static => (0.4, false),
+        };
+        vec![Override::new("motor.eccentricity.static_x", x), Override::new("motor.eccentricity.dynamic_x", dynamic)]
     }
 }
 
@@ -58,13 +61,13 @@ struct Config {
 }
 
 impl Config {
-    fn sets(&self, speed: f64, seed: u64) -> Vec<String> {
+    fn sets(&self, speed: f64, seed: u64) -> Vec<Override> {
         let mut s = vec![
-            format!("suspension.structure=\"{}\"", if self.dvas { "dvas" } else { "traditional" }),
-            format!("road.profile.class=\"{}\"", self.class),
-            format!("road.surface=\"{}\"", self.surface),
-            format!("manoeuvre.speed_kmh={speed:?}"),
-            format!("seed={seed}"),
+            Override::new("suspension.structure", if self.dvas { "dvas" } else { "traditional" }),
+            Override::new("road.profile.class", self.class),
+            Override::new("road.surface", self.surface),
+            Override::new("manoeuvre.speed_kmh", speed),
+            Override::new("seed", seed as i64),
         ];
         s.extend(self.ecc.sets());
         s
@@ -88,8 +91,9 @@ pub struct Settings {
     pub seeds: u64,
     /// Initial speeds [km/h].
     pub speeds: Vec<f64>,
-    /// θ_on / θ_off grid of Fig. 5 [deg].
+    /// θ_on grid of Fig. 5 [deg].
     pub fig5_on: Vec<f64>,
+    /// θ_off grid of Fig. 5 [deg].
     pub fig5_off: Vec<f64>,
     /// Speed of the Fig. 5 map [km/h].
     pub fig5_speed_kmh: f64,
@@ -195,13 +199,13 @@ fn configs() -> Vec<Config> {
 }
 
 /// A time-series run of the default scenario with `sets`, recorded every `interval` seconds.
-fn series_run(sets: &[String], interval: f64) -> Result<Vec<Sample>> {
+fn series_run(sets: &[Override], interval: f64) -> Result<Vec<Sample>> {
     let mut sets = sets.to_vec();
-    sets.push(format!("simulation.output_interval={interval:?}"));
-    let resolved = sweep::resolve(&Base::Default, &sets)?;
-    let mut sim = resolved.build()?;
+    sets.push(Override::new("simulation.output_interval", interval));
+    let resolved = scenario_file::resolve(&Source::Default, &sets)?;
+    let sim = resolved.build().map_err(|error| Error::Scenario { origin: "a time-series run of the study".into(), error })?;
     let mut rec = VecRecorder::default();
-    sim.run(&mut rec).with_context(|| format!("time-series run {sets:?}"))?;
+    sim.run(&mut rec).map_err(Error::Run)?;
     Ok(rec.samples.into_iter().filter(|s| s.t >= 0.0).collect())
 }
 
@@ -226,15 +230,34 @@ enum Item {
 }
 
 /// `iwmsim paper`.
-pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool) -> Result<()> {
+/// What [`run`] did.
+#[derive(Debug, Clone)]
+pub struct PaperReport {
+    /// Ensemble runs (configurations × speeds × seeds).
+    pub runs: usize,
+    /// Road seeds per configuration.
+    pub seeds: u64,
+    /// Every table and figure written.
+    pub files: Vec<PathBuf>,
+    /// The failed runs, described (left out of the statistics and listed on the index page).
+    pub failures: Vec<String>,
+    /// The index page.
+    pub index: PathBuf,
+    /// Wall time [s].
+    pub wall_time_s: f64,
+}
+
+/// Regenerates the paper's study into `out` on `jobs` threads (all cores if None), telling
+/// `progress` of each finished ensemble run.
+pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progress<'_>) -> Result<PaperReport> {
     if settings.seeds == 0 {
-        bail!("invalid --seeds 0: expected at least 1 road seed");
+        return Err(Error::Input("invalid --seeds 0: expected at least 1 road seed".into()));
     }
     let started = Instant::now();
     let fig = out.join("figures");
     let tab = out.join("tables");
     for d in [&fig, &tab] {
-        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
+        std::fs::create_dir_all(d).io("create", d)?;
     }
     let mut items = Vec::new();
     let mut files: Vec<PathBuf> = Vec::new();
@@ -245,17 +268,17 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
     for config in configs() {
         for &speed in &settings.speeds {
             for seed in 1..=settings.seeds {
-                runs.push(Case { index: runs.len(), values: Vec::new(), seed: Some(seed), sets: config.sets(speed, seed) });
+                runs.push(Case { index: runs.len(), values: Vec::new(), seed: Some(seed), overrides: config.sets(speed, seed) });
                 cases.push((config, speed, seed));
             }
         }
     }
-    let results = sweep::run_all(&Base::Default, &runs, &out.join("runs"), jobs, false, quiet)?;
+    let results = sweep::run_all(&Source::Default, &runs, &out.join("runs"), jobs, false, progress)?;
     let ens = Ensemble { cases, results };
     let failures = ens.failures();
 
     // ---- Fig. 3 and Fig. 5
-    let default = sweep::resolve(&Base::Default, &[])?;
+    let default = scenario_file::resolve(&Source::Default, &[])?;
     items.push(Item::Heading("Fig. 3 — SRM static characteristics".into()));
     let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics), &fig, "")?;
     for (stem, caption) in [
@@ -276,7 +299,10 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
         srm_map::MapSettings { speed_kmh: settings.fig5_speed_kmh, r_e: default.quarter_car.r_e, dt: 1e-5, warmup: 2, measure: 4 };
     let cells = srm_map::fig5_map(&default.motor, map_settings, &settings.fig5_on, &settings.fig5_off);
     files.extend(srm_map::write_fig5(&cells, map_settings, &fig, "")?.iter().map(|f| fig.join(f)));
-    let best = cells.iter().min_by(|a, b| a.stats.mean.total_cmp(&b.stats.mean)).expect("grid");
+    let best = cells
+        .iter()
+        .min_by(|a, b| a.stats.mean.total_cmp(&b.stats.mean))
+        .ok_or_else(|| Error::Input("the Fig. 5 grid is empty: give at least one theta_on and one theta_off".into()))?;
     items.push(Item::Heading("Fig. 5 — θ_on / θ_off braking-torque map".into()));
     items.push(Item::Figure {
         file: "figures/fig5a_mean_braking_torque.png".into(),
@@ -297,7 +323,7 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
     files.push(tab.join(write_series_csv(
         &tab.join("fig7_braking_torque_and_slip.csv"),
         &["t [s]", "brake_torque_hyd [N*m]", "motor_torque [N*m]", "wheel_torque [N*m]", "slip [-]", "target_slip [-]"],
-        s7.iter().map(|s| vec![s.t, s.outputs.brake_torque, s.outputs.motor.torque, s.outputs.wheel_torque, s.outputs.slip, target]),
+        s7.iter().map(|s| vec![s.t, s.state.hydraulic_torque, s.outputs.motor.torque, s.outputs.wheel_torque, s.outputs.slip, target]),
     )?));
     let pts = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> { s7.iter().map(|s| (s.t, f(s))).collect() };
     items.push(Item::Heading("Fig. 7 — braking torque and slip tracking (dry cobblestone, 40 km/h)".into()));
@@ -625,8 +651,13 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
     let mut series = Vec::new();
     let mut csvf = String::from("structure,v [km/h],multiplier [-],growth_rate [1/s]\n");
     for (name, structure) in [("traditional", "traditional"), ("DVAS", "dvas")] {
-        let sim = sweep::resolve(&Base::Default, &[format!("suspension.structure=\"{structure}\"")])?.build()?;
-        let f: Vec<iwmsim_core::Floquet> = speeds_f.iter().map(|v| sim.floquet(v / 3.6).expect("a motor")).collect();
+        let sim = scenario_file::resolve(&Source::Default, &[Override::new("suspension.structure", structure)])?
+            .build()
+            .map_err(|error| Error::Scenario { origin: format!("the {structure} structure"), error })?;
+        let f: Vec<iwmsim_core::Floquet> = speeds_f
+            .iter()
+            .map(|v| sim.floquet(v / 3.6).ok_or_else(|| Error::Input("the study's scenario has no motor (motor.enabled = false)".into())))
+            .collect::<Result<_>>()?;
         for (v, x) in speeds_f.iter().zip(&f) {
             let _ = writeln!(csvf, "{structure},{v},{},{}", x.multiplier, x.growth_rate);
         }
@@ -679,18 +710,12 @@ pub fn command(out: &Path, settings: &Settings, jobs: Option<usize>, quiet: bool
         }
     }
     write_atomic(&out.join("index.md"), index.as_bytes())?;
-    if !quiet {
-        println!(
-            "paper           {} runs ({} seeds) + figures in {:.1} s -> {}",
-            ens.results.len(),
-            settings.seeds,
-            started.elapsed().as_secs_f64(),
-            out.join("index.md").display()
-        );
-        println!("files           {} tables and figures", files.len());
-    }
-    if !failures.is_empty() {
-        eprintln!("warning: {} run(s) failed; listed in index.md", failures.len());
-    }
-    Ok(())
+    Ok(PaperReport {
+        runs: ens.results.len(),
+        seeds: settings.seeds,
+        files,
+        failures,
+        index: out.join("index.md"),
+        wall_time_s: started.elapsed().as_secs_f64(),
+    })
 }

@@ -1,5 +1,5 @@
-//! `iwmsim sweep`: a grid over any scenario fields (cartesian product) times a list of road seeds,
-//! run in parallel into one tidy results table.
+//! Sweeps: a grid over any scenario fields (cartesian product) times a list of road seeds, run
+//! in parallel into one tidy results table (`iwmsim sweep`, and any Rust program).
 //!
 //! Data safety: every case writes `cases/<id>/summary.json` atomically when it ends (ok or
 //! failed, with its error) and that file is the record that the case is done; a re-run of the
@@ -8,21 +8,22 @@
 //! and an edited one recomputes only what changed. `results.csv` is written last, atomically, so
 //! a file of that name is always complete.
 
-use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use anyhow::{Context, Result, anyhow, bail};
-use iwmsim_core::{NoRecorder, Scenario, columns};
+use iwmsim_core::{NoRecorder, ResolvedScenario};
 use rayon::prelude::*;
 use serde::Deserialize;
 
-use crate::input::{self, Source};
-use crate::output::{CsvRecorder, write_atomic};
+use crate::error::{Error, IoContext, Result};
+use crate::overrides::Override;
+use crate::run::summary_json;
+use crate::scenario_file::{self, Source};
+use crate::write::{CsvRecorder, write_atomic};
 
-/// A sweep file.
-#[derive(Debug, Deserialize)]
+/// A sweep file (or the same definition built in code).
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepFile {
     /// Name (default: the file stem); the default output folder is `out/<name>`.
@@ -56,8 +57,8 @@ pub struct Case {
     pub values: Vec<(String, toml::Value)>,
     /// The seed, if the sweep lists seeds.
     pub seed: Option<u64>,
-    /// The `path=value` overrides that make this case (fixed, then swept, then the seed).
-    pub sets: Vec<String>,
+    /// The overrides that make this case (fixed, then swept, then the seed).
+    pub overrides: Vec<Override>,
 }
 
 impl Case {
@@ -67,45 +68,26 @@ impl Case {
     }
 }
 
-/// Where the base scenario of a set of cases comes from.
-#[derive(Debug, Clone)]
-pub enum Base {
-    File(PathBuf),
-    Preset(String),
-    Default,
-}
-
-impl Base {
-    fn source(&self) -> Source<'_> {
-        match self {
-            Base::File(p) => Source::File(p),
-            Base::Preset(n) => Source::Preset(n),
-            Base::Default => Source::Default,
-        }
-    }
-}
-
-/// A TOML value as the literal `--set` accepts.
-fn literal(v: &toml::Value) -> String {
-    v.to_string()
-}
-
 /// Expands a sweep file into its cases: the grid paths in alphabetical order, the last path
 /// varying fastest, seeds innermost.
 pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
-    let fixed: Vec<String> = spec.set.iter().map(|(k, v)| format!("{k}={}", literal(v))).collect();
+    let fixed: Vec<Override> = spec.set.iter().map(|(k, v)| Override::new(k.clone(), v.clone())).collect();
     let mut axes: Vec<(String, Vec<toml::Value>)> = Vec::new();
     for (path, values) in &spec.grid {
         let toml::Value::Array(values) = values else {
-            bail!("invalid sweep: grid.\"{path}\" = {values}: expected a non-empty array of values, e.g. [20, 40, 60]");
+            return Err(Error::Input(format!(
+                "invalid sweep: grid.\"{path}\" = {values}: expected a non-empty array of values, e.g. [20, 40, 60]"
+            )));
         };
         if values.is_empty() {
-            bail!("invalid sweep: grid.\"{path}\" is empty: expected a non-empty array of values");
+            return Err(Error::Input(format!("invalid sweep: grid.\"{path}\" is empty: expected a non-empty array of values")));
         }
         axes.push((path.clone(), values.clone()));
     }
     let seeds: Vec<Option<u64>> = match &spec.seeds {
-        Some(s) if s.is_empty() => bail!("invalid sweep: seeds = []: expected at least one seed, or leave `seeds` out"),
+        Some(s) if s.is_empty() => {
+            return Err(Error::Input("invalid sweep: seeds = []: expected at least one seed, or leave `seeds` out".into()));
+        }
         Some(s) => s.iter().copied().map(Some).collect(),
         None => vec![None],
     };
@@ -125,12 +107,12 @@ pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
     let mut cases = Vec::new();
     for p in points {
         for seed in &seeds {
-            let mut sets = fixed.clone();
-            sets.extend(p.iter().map(|(k, v)| format!("{k}={}", literal(v))));
+            let mut overrides = fixed.clone();
+            overrides.extend(p.iter().map(|(k, v)| Override::new(k.clone(), v.clone())));
             if let Some(s) = seed {
-                sets.push(format!("seed={s}"));
+                overrides.push(Override::new("seed", *s as i64));
             }
-            cases.push(Case { index: cases.len(), values: p.clone(), seed: *seed, sets });
+            cases.push(Case { index: cases.len(), values: p.clone(), seed: *seed, overrides });
         }
     }
     Ok(cases)
@@ -163,11 +145,12 @@ fn fnv1a(text: &str) -> String {
 
 /// Runs one case into `dir` (its folder) and returns its record. Errors of the case itself
 /// (bad scenario, failed run) are recorded, not returned; only I/O errors are returned.
-fn run_case(base: &Base, case: &Case, dir: &Path, timeseries: bool) -> Result<CaseResult> {
-    let resolved = resolve(base, &case.sets);
+fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<CaseResult> {
+    let sets = case.sets();
+    let resolved = scenario_file::resolve(base, &case.overrides);
     let key = match &resolved {
-        Ok(s) => fnv1a(&format!("{}{}", env!("CARGO_PKG_VERSION"), serde_json::to_string(s)?)),
-        Err(e) => fnv1a(&format!("{}{:#}{:?}", env!("CARGO_PKG_VERSION"), e, case.sets)),
+        Ok(s) => fnv1a(&format!("{}{}", env!("CARGO_PKG_VERSION"), serde_json::to_string(s).unwrap_or_default())),
+        Err(e) => fnv1a(&format!("{}{}{:?}", env!("CARGO_PKG_VERSION"), error_chain(e), sets)),
     };
     let record = dir.join("summary.json");
     if let Ok(text) = std::fs::read_to_string(&record)
@@ -182,7 +165,7 @@ fn run_case(base: &Base, case: &Case, dir: &Path, timeseries: bool) -> Result<Ca
             computed: false,
         });
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    std::fs::create_dir_all(dir).io("create", dir)?;
     // A case stopped mid-write (the process killed) leaves only a temporary file: clear it.
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
@@ -193,19 +176,7 @@ fn run_case(base: &Base, case: &Case, dir: &Path, timeseries: bool) -> Result<Ca
     }
     let values: serde_json::Map<String, serde_json::Value> =
         case.values.iter().map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null))).collect();
-    let outcome = resolved.and_then(|resolved| {
-        let mut sim = resolved.build()?;
-        let started = Instant::now();
-        let outcome = if timeseries {
-            let mut rec = CsvRecorder::new(&dir.join("timeseries.csv"), columns(sim.corner.suspension.structure()))?;
-            let o = sim.run(&mut rec)?;
-            rec.finish()?.commit()?;
-            o
-        } else {
-            sim.run(&mut NoRecorder)?
-        };
-        Ok(crate::summary_json(&resolved, &sim, &outcome, started.elapsed().as_secs_f64()))
-    });
+    let outcome = resolved.and_then(|resolved| run_resolved(&resolved, dir, timeseries));
     let (mut summary, result) = match outcome {
         Ok(summary) => {
             let r = CaseResult {
@@ -218,7 +189,7 @@ fn run_case(base: &Base, case: &Case, dir: &Path, timeseries: bool) -> Result<Ca
             (summary, r)
         }
         Err(e) => {
-            let msg = format!("{e:#}");
+            let msg = error_chain(&e);
             let r = CaseResult {
                 status: "failed".into(),
                 error: Some(msg.clone()),
@@ -232,53 +203,77 @@ fn run_case(base: &Base, case: &Case, dir: &Path, timeseries: bool) -> Result<Ca
     summary["case"] = case.id().into();
     summary["case_key"] = key.into();
     summary["values"] = values.into();
-    summary["sets"] = case.sets.clone().into();
-    write_atomic(&record, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())?;
+    summary["sets"] = sets.into();
+    write_atomic(&record, (serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n").as_bytes())?;
     Ok(result)
 }
 
-/// A progress line on stderr, drawn only when stderr is a terminal.
-struct Progress {
-    total: usize,
-    done: AtomicUsize,
-    started: Instant,
-    visible: bool,
+/// Builds and runs one resolved case (its time series into `dir` if asked) and returns its
+/// summary.
+fn run_resolved(resolved: &ResolvedScenario, dir: &Path, timeseries: bool) -> Result<serde_json::Value> {
+    let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
+    let started = Instant::now();
+    let outcome = if timeseries {
+        let mut rec = CsvRecorder::new(&dir.join("timeseries.csv"), sim.columns())?;
+        let o = sim.run(&mut rec).map_err(Error::Run)?;
+        rec.finish()?.commit()?;
+        o
+    } else {
+        sim.run(&mut NoRecorder).map_err(Error::Run)?
+    };
+    Ok(summary_json(resolved, &sim, &outcome, started.elapsed().as_secs_f64()))
 }
 
-impl Progress {
-    fn new(total: usize, quiet: bool) -> Self {
-        Self { total, done: AtomicUsize::new(0), started: Instant::now(), visible: !quiet && std::io::stderr().is_terminal() }
+/// An error with its causes, as one line (the form recorded in a case's summary): a model's
+/// error as the core words it.
+fn error_chain(e: &Error) -> String {
+    use std::error::Error as _;
+    if let Error::Run(core) | Error::Scenario { error: core, .. } = e {
+        return core.to_string();
     }
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
+}
 
-    fn tick(&self) {
-        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-        if !self.visible {
-            return;
-        }
-        let width = 30;
-        let filled = width * done / self.total.max(1);
-        let elapsed = self.started.elapsed().as_secs_f64();
-        let eta = if done > 0 { elapsed / done as f64 * (self.total - done) as f64 } else { 0.0 };
-        eprint!("\r[{}{}] {done}/{} cases, {elapsed:.1} s, ETA {eta:.1} s ", "=".repeat(filled), " ".repeat(width - filled), self.total);
-        if done == self.total {
-            eprintln!();
-        }
+impl Case {
+    /// The overrides in their text form, `path=value`.
+    pub fn sets(&self) -> Vec<String> {
+        self.overrides.iter().map(|o| o.to_string()).collect()
     }
 }
+
+/// Told of each finished case: `(done, total)`. Called from the worker threads.
+pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
 
 /// Runs every case (in parallel on `jobs` threads, all cores if None) into `out/cases/`, and
 /// returns the records in case order.
-pub fn run_all(base: &Base, cases: &[Case], out: &Path, jobs: Option<usize>, timeseries: bool, quiet: bool) -> Result<Vec<CaseResult>> {
+pub fn run_all(
+    base: &Source,
+    cases: &[Case],
+    out: &Path,
+    jobs: Option<usize>,
+    timeseries: bool,
+    progress: Progress<'_>,
+) -> Result<Vec<CaseResult>> {
     let cases_dir = out.join("cases");
-    std::fs::create_dir_all(&cases_dir).with_context(|| format!("cannot create {}", cases_dir.display()))?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs.unwrap_or(0)).build().context("cannot start the worker threads")?;
-    let progress = Progress::new(cases.len(), quiet);
+    std::fs::create_dir_all(&cases_dir).io("create", &cases_dir)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Input(format!("cannot start the worker threads: {e}")))?;
+    let done = AtomicUsize::new(0);
     pool.install(|| {
         cases
             .par_iter()
             .map(|case| {
                 let r = run_case(base, case, &cases_dir.join(case.id()), timeseries);
-                progress.tick();
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len());
                 r
             })
             .collect()
@@ -348,57 +343,83 @@ pub fn write_results(path: &Path, cases: &[Case], results: &[CaseResult]) -> Res
     write_atomic(path, text.as_bytes())
 }
 
-/// `iwmsim sweep SWEEP.toml [--out DIR] [--jobs N]`.
-pub fn command(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bool) -> Result<()> {
-    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read sweep file {}", file.display()))?;
-    let spec: SweepFile = toml::from_str(&text).map_err(|e| anyhow!("invalid sweep file {}: {e}", file.display()))?;
-    if jobs == Some(0) {
-        bail!("invalid --jobs 0: expected at least 1 worker thread");
+/// What [`run_sweep`] did.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    /// The sweep's name.
+    pub name: String,
+    /// The cases, in order.
+    pub cases: Vec<Case>,
+    /// Their records, in case order.
+    pub results: Vec<CaseResult>,
+    /// The folder written (`results.csv`, `sweep.json`, `cases/`).
+    pub out: PathBuf,
+    /// Wall time [s].
+    pub wall_time_s: f64,
+}
+
+impl SweepReport {
+    /// Cases whose record says failed.
+    pub fn failed(&self) -> usize {
+        self.results.iter().filter(|r| r.status != "ok").count()
     }
-    let base = match (&spec.scenario, &spec.preset) {
-        (Some(_), Some(_)) => bail!("invalid sweep file {}: give `scenario` or `preset`, not both", file.display()),
-        (Some(p), None) => Base::File(file.parent().unwrap_or(Path::new(".")).join(p)),
-        (None, Some(n)) => Base::Preset(n.clone()),
-        (None, None) => Base::Default,
-    };
-    let cases = expand(&spec)?;
+
+    /// Cases this invocation computed (the others were read back from earlier records).
+    pub fn computed(&self) -> usize {
+        self.results.iter().filter(|r| r.computed).count()
+    }
+}
+
+impl SweepFile {
+    /// Reads a sweep file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).io("read sweep file", path)?;
+        toml::from_str(&text).map_err(|e| Error::Parse { what: "sweep file", origin: path.display().to_string(), message: e.to_string() })
+    }
+
+    /// The base scenario: `scenario` (relative to `dir`, the sweep file's folder), `preset`, or
+    /// the embedded default.
+    pub fn base(&self, dir: &Path) -> Result<Source> {
+        match (&self.scenario, &self.preset) {
+            (Some(_), Some(_)) => Err(Error::Input("invalid sweep: give `scenario` or `preset`, not both".into())),
+            (Some(p), None) => Ok(Source::File(dir.join(p))),
+            (None, Some(n)) => Ok(Source::Preset(n.clone())),
+            (None, None) => Ok(Source::Default),
+        }
+    }
+}
+
+/// Runs the sweep `spec` on the base scenario `base` into `out` (resumable: a re-run skips
+/// the cases already recorded) on `jobs` threads (all cores if None), and writes
+/// `results.csv` and `sweep.json`. `name` is recorded in `sweep.json`.
+pub fn run_sweep(
+    spec: &SweepFile,
+    base: &Source,
+    name: &str,
+    out: &Path,
+    jobs: Option<usize>,
+    progress: Progress<'_>,
+) -> Result<SweepReport> {
+    if jobs == Some(0) {
+        return Err(Error::Input("invalid --jobs 0: expected at least 1 worker thread".into()));
+    }
+    let cases = expand(spec)?;
     // Refuse a sweep whose first case does not even parse: a typo in a path would otherwise
     // fail every case.
-    input::load(base.source(), &cases[0].sets).context("invalid sweep: its first case is not a valid scenario")?;
-    let name =
-        spec.name.clone().unwrap_or_else(|| file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into()));
-    let out = out.unwrap_or_else(|| Path::new("out").join(&name));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output folder {}", out.display()))?;
+    scenario_file::load(base, &cases[0].overrides)
+        .map_err(|e| Error::Input(format!("invalid sweep: its first case is not a valid scenario: {e}")))?;
+    std::fs::create_dir_all(out).io("create the output folder", out)?;
     let started = Instant::now();
-    let results = run_all(&base, &cases, &out, jobs, spec.timeseries, quiet)?;
+    let results = run_all(base, &cases, out, jobs, spec.timeseries, progress)?;
     write_results(&out.join("results.csv"), &cases, &results)?;
     let sweep_json = serde_json::json!({
         "iwmsim_version": env!("CARGO_PKG_VERSION"),
         "name": name,
         "description": spec.description,
-        "cases": cases.iter().map(|c| serde_json::json!({ "case": c.id(), "sets": c.sets })).collect::<Vec<_>>(),
+        "cases": cases.iter().map(|c| serde_json::json!({ "case": c.id(), "sets": c.sets() })).collect::<Vec<_>>(),
     });
-    write_atomic(&out.join("sweep.json"), (serde_json::to_string_pretty(&sweep_json)? + "\n").as_bytes())?;
-    let failed = results.iter().filter(|r| r.status != "ok").count();
-    let computed = results.iter().filter(|r| r.computed).count();
-    if !quiet {
-        println!(
-            "sweep           {name}: {} cases ({computed} run, {} already done), {failed} failed, in {:.2} s -> {}",
-            cases.len(),
-            cases.len() - computed,
-            started.elapsed().as_secs_f64(),
-            out.join("results.csv").display()
-        );
-    }
-    if failed > 0 {
-        eprintln!("warning: {failed} case(s) failed; their errors are in results.csv and cases/<id>/summary.json");
-    }
-    Ok(())
-}
-
-/// Loads and resolves the base scenario with `sets` applied (the paper study's own runs).
-pub fn resolve(base: &Base, sets: &[String]) -> Result<Scenario> {
-    Ok(input::load(base.source(), sets)?.resolve()?)
+    write_atomic(&out.join("sweep.json"), (serde_json::to_string_pretty(&sweep_json).unwrap_or_default() + "\n").as_bytes())?;
+    Ok(SweepReport { name: name.to_string(), cases, results, out: out.to_path_buf(), wall_time_s: started.elapsed().as_secs_f64() })
 }
 
 #[cfg(test)]
@@ -413,11 +434,11 @@ mod tests {
         let mut n = 0;
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
-            let spec: SweepFile = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let spec = SweepFile::read(&path).unwrap();
             let cases = expand(&spec).unwrap();
-            let base = spec.preset.clone().map_or(Base::Default, Base::Preset);
+            let base = spec.base(&dir).unwrap();
             for c in &cases {
-                resolve(&base, &c.sets).unwrap_or_else(|e| panic!("{}: {}: {e:#}", path.display(), c.id()));
+                scenario_file::resolve(&base, &c.overrides).unwrap_or_else(|e| panic!("{}: {}: {e}", path.display(), c.id()));
             }
             if path.ends_with("eccentricity-vs-speed.toml") {
                 assert_eq!(cases.len(), 40);
@@ -433,8 +454,8 @@ mod tests {
             toml::from_str("seeds = [7, 8]\n[set]\n\"road.surface\" = \"snow\"\n[grid]\n\"b\" = [1, 2]\n\"a\" = [true]\n").unwrap();
         let cases = expand(&spec).unwrap();
         assert_eq!(cases.len(), 4);
-        assert_eq!(cases[0].sets, ["road.surface=\"snow\"", "a=true", "b=1", "seed=7"]);
-        assert_eq!(cases[3].sets, ["road.surface=\"snow\"", "a=true", "b=2", "seed=8"]);
+        assert_eq!(cases[0].sets(), ["road.surface=\"snow\"", "a=true", "b=1", "seed=7"]);
+        assert_eq!(cases[3].sets(), ["road.surface=\"snow\"", "a=true", "b=2", "seed=8"]);
         assert_eq!(cases[3].id(), "c0004");
     }
 }

@@ -1,4 +1,4 @@
-//! Output writers. Every file is written to a temporary name in the output folder and renamed
+//! Writers. Every file is written to a temporary name in the output folder and renamed
 //! into place only when complete, so an interrupted or failed run never leaves a truncated file
 //! that looks complete, and a previous result is replaced only by a complete new one.
 
@@ -6,10 +6,12 @@ use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
 use iwmsim_core::{Column, Inputs, Outputs, Recorder, Sample, State};
 
+use crate::error::{IoContext, Result};
+
 /// A file being written under a temporary name; dropped without `commit`, it is removed.
+#[derive(Debug)]
 pub struct AtomicFile {
     tmp: PathBuf,
     dest: PathBuf,
@@ -21,7 +23,7 @@ impl AtomicFile {
     pub fn create(dest: &Path) -> Result<Self> {
         let name = dest.file_name().and_then(|n| n.to_str()).unwrap_or("output");
         let tmp = dest.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-        let file = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let file = File::create(&tmp).io("create", &tmp)?;
         Ok(Self { tmp, dest: dest.to_path_buf(), writer: Some(BufWriter::new(file)) })
     }
 
@@ -33,9 +35,9 @@ impl AtomicFile {
     /// Flushes, syncs and renames into place.
     pub fn commit(mut self) -> Result<()> {
         let w = self.writer.take().expect("open until committed");
-        let file = w.into_inner().map_err(|e| e.into_error()).with_context(|| format!("cannot write {}", self.tmp.display()))?;
-        file.sync_all().with_context(|| format!("cannot write {}", self.tmp.display()))?;
-        fs::rename(&self.tmp, &self.dest).with_context(|| format!("cannot move {} into place", self.dest.display()))?;
+        let file = w.into_inner().map_err(|e| e.into_error()).io("write", &self.tmp)?;
+        file.sync_all().io("write", &self.tmp)?;
+        fs::rename(&self.tmp, &self.dest).io("move into place", &self.dest)?;
         Ok(())
     }
 }
@@ -51,16 +53,19 @@ impl Drop for AtomicFile {
 /// Writes a whole file atomically.
 pub fn write_atomic(dest: &Path, bytes: &[u8]) -> Result<()> {
     let mut f = AtomicFile::create(dest)?;
-    f.writer().write_all(bytes).with_context(|| format!("cannot write {}", dest.display()))?;
+    f.writer().write_all(bytes).io("write", dest)?;
     f.commit()
 }
 
 /// Streams samples as CSV rows into an [`AtomicFile`].
+#[derive(Debug)]
 pub struct CsvRecorder {
+    dest: PathBuf,
     file: AtomicFile,
     columns: Vec<Column>,
     line: String,
     error: Option<std::io::Error>,
+    /// Rows written so far.
     pub rows: u64,
 }
 
@@ -69,14 +74,14 @@ impl CsvRecorder {
     pub fn new(dest: &Path, columns: Vec<Column>) -> Result<Self> {
         let mut file = AtomicFile::create(dest)?;
         let header: Vec<String> = columns.iter().map(Column::header).collect();
-        writeln!(file.writer(), "{}", header.join(",")).with_context(|| format!("cannot write {}", dest.display()))?;
-        Ok(Self { file, columns, line: String::new(), error: None, rows: 0 })
+        writeln!(file.writer(), "{}", header.join(",")).io("write", dest)?;
+        Ok(Self { dest: dest.to_path_buf(), file, columns, line: String::new(), error: None, rows: 0 })
     }
 
     /// Commits the file, reporting any write error met while recording.
     pub fn finish(self) -> Result<AtomicFile> {
         if let Some(e) = self.error {
-            return Err(e).context("cannot write the time series");
+            return Err(e).io("write the time series", &self.dest);
         }
         Ok(self.file)
     }

@@ -1,0 +1,152 @@
+//! Air-gap eccentricity and the unbalanced electromagnetic force (UEMF).
+//!
+//! # UEMF (Eq. 14–16 with E11, E12)
+//!
+//! ```text
+//! g_k  = k_u |T_k| δ_k                                   (|T_k|: magnetic pull is attractive)
+//! F_uv = Σ g_k [1/(l_g + ε_y cos β_k) − 1/(l_g − ε_y cos β_k)] cos β_k
+//! F_ul = Σ g_k [1/(l_g − ε_x sin β_k) − 1/(l_g + ε_x sin β_k)] sin β_k
+//! ```
+//!
+//! δ_k is the stator/rotor pole overlap [rad]: `clamp((β_s + β_r)/2 − |θ_k − 30°|, 0, min(β_s, β_r))`.
+//! `k_u` is a strength factor (1 = the paper's Eq. 14). `F_uv` acts `+F_uv` on the rotor and
+//! `−F_uv` on the stator (the `F_d` of Eq. 1), with `ε_y = z_stator − z_rotor`: for `ε_y > 0` it
+//! is negative, so it pulls the bodies further apart, a negative stiffness whose linearisation is
+//! `k_u = (2/l_g²) Σ g_k cos² β_k`.
+
+use serde::{Deserialize, Serialize};
+
+use super::{ChoppingParams, N_PHASES, POLE_PITCH, Srm, phase_angles};
+use crate::error::{Result, check};
+use crate::math::fclamp;
+use crate::units::deg_to_rad;
+
+/// Air-gap eccentricity (paper §3.2, MODEL-NOTES E12, E14, E15).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Eccentricity {
+    /// Static ε_x as a fraction of the air gap [–] (the paper's 0.4) (default: 0).
+    pub static_x: f64,
+    /// Static ε_y as a fraction of the air gap [–] (default: 0).
+    pub static_y: f64,
+    /// Dynamic ε_x(D) (MODEL-NOTES E15): `ε_x(t) = static + dynamic_x_scale · ε_y,dyn(t)`, a
+    /// zero-mean signal with the variance of ε_y (scale 1) (default: false).
+    pub dynamic_x: bool,
+    /// Ratio of the std of ε_x(D) to that of ε_y [–] (default: 1).
+    pub dynamic_x_scale: f64,
+    /// Dynamic ε_y from the suspension, z_stator − z_rotor (E12, E14) (default: true).
+    pub dynamic_y: bool,
+}
+
+impl Default for Eccentricity {
+    fn default() -> Self {
+        Self { static_x: 0.0, static_y: 0.0, dynamic_x: false, dynamic_x_scale: 1.0, dynamic_y: true }
+    }
+}
+
+impl Eccentricity {
+    /// Validates; errors named under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        let Self { static_x, static_y, dynamic_x: _, dynamic_x_scale, dynamic_y: _ } = *self;
+        for (key, value) in [("static_x", static_x), ("static_y", static_y), ("dynamic_x_scale", dynamic_x_scale)] {
+            check(&format!("{prefix}.{key}"), value)?;
+        }
+        Ok(())
+    }
+
+    /// The eccentricity case in the paper's words: `none`, `static`, `dynamic` or `mixed`
+    /// (counting the x direction, the one the paper varies; the dynamic ε_y is on by default).
+    pub fn case(&self) -> &'static str {
+        let s = self.static_x != 0.0 || self.static_y != 0.0;
+        let d = self.dynamic_x || self.dynamic_y;
+        match (s, d) {
+            (false, false) => "none",
+            (true, false) => "static",
+            (false, true) => "dynamic",
+            (true, true) => "mixed",
+        }
+    }
+}
+
+/// How the longitudinal UEMF enters the longitudinal balance (MODEL-NOTES E16).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LongitudinalUemf {
+    /// Internal stator–rotor force: reacted in the bearing, no effect on the vehicle speed.
+    None,
+    /// Added to the vehicle's longitudinal force balance (what the paper's results imply):
+    /// `M v̇ = F_x − F_roll − F_air − M g sin α + F_ul` (default).
+    Paper,
+}
+
+impl Srm {
+    /// δ — pole overlap [rad] at electrical position `theta_k` ∈ [0, 60°).
+    #[inline]
+    pub fn overlap(&self, theta_k: f64) -> f64 {
+        fclamp(self.half_arc_sum - (theta_k - 0.5 * POLE_PITCH).abs(), 0.0, self.min_arc)
+    }
+
+    /// The eccentricities (ε_x, ε_y) [m] given the suspension's dynamic ε_y,dyn.
+    #[inline]
+    pub fn eccentricities(&self, eps_y_dyn: f64) -> (f64, f64) {
+        let e = &self.eccentricity;
+        let dyn_y = if e.dynamic_y { eps_y_dyn } else { 0.0 };
+        let dyn_x = if e.dynamic_x { e.dynamic_x_scale * eps_y_dyn } else { 0.0 };
+        (e.static_x * self.air_gap + dyn_x, e.static_y * self.air_gap + dyn_y)
+    }
+
+    /// The UEMF (F_uv, F_ul) [N] of paper Eq. (15)–(16) from the per-phase pull factors
+    /// g_k = k_u |T_k| δ_k [N·m] and the eccentricities [m], in the two-fraction form of the paper
+    /// (a reference for tests; the derivative uses the equivalent `−2e/(l_g² − e²)` form).
+    pub fn uemf(&self, g: &[f64; N_PHASES], eps_x: f64, eps_y: f64) -> (f64, f64) {
+        let lg = self.air_gap;
+        let mut f_uv = 0.0;
+        let mut f_ul = 0.0;
+        for ((gk, cb), sb) in g.iter().zip(self.cos_beta).zip(self.sin_beta) {
+            f_uv += (-gk / (lg - eps_y * cb) + gk / (lg + eps_y * cb)) * cb;
+            f_ul += (gk / (lg - eps_x * sb) - gk / (lg + eps_x * sb)) * sb;
+        }
+        (f_uv, f_ul)
+    }
+
+    /// The linearised vertical UEMF stiffness k_e = (2/l_g²) Σ k_u |T_k| δ_k cos² β_k [N/m]
+    /// (a negative stiffness: it softens the bearing) with phase currents `currents`.
+    pub fn uemf_stiffness(&self, theta: f64, currents: &[f64; N_PHASES]) -> f64 {
+        let angles = phase_angles(theta + self.initial_angle);
+        let lg2 = self.air_gap * self.air_gap;
+        (0..N_PHASES)
+            .map(|k| {
+                let p = self.magnetics.eval(angles[k], currents[k]);
+                2.0 / lg2 * self.uemf_scale * p.torque.abs() * self.overlap(angles[k]) * self.cos_beta[k].powi(2)
+            })
+            .sum()
+    }
+
+    /// The largest linearised UEMF stiffness over a stroke [N/m] when every phase inside the
+    /// conduction window `[θ_on, θ_off)` carries `current` and the others none: a static
+    /// worst case of the chopping controller.
+    pub fn peak_uemf_stiffness(&self, control: &ChoppingParams, current: f64) -> f64 {
+        let (on, off) = (deg_to_rad(control.theta_on_deg), deg_to_rad(control.theta_off_deg));
+        (0..=240)
+            .map(|n| {
+                let theta = POLE_PITCH * n as f64 / 240.0 - self.initial_angle;
+                let angles = phase_angles(theta + self.initial_angle);
+                let mut i = [0.0; N_PHASES];
+                for k in 0..N_PHASES {
+                    if angles[k] >= on && angles[k] < off {
+                        i[k] = current;
+                    }
+                }
+                self.uemf_stiffness(theta, &i)
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Checks the static UEMF stability of a built machine against a bearing stiffness `k_bearing`
+/// [N/m]: returns the ratio of the peak linearised UEMF stiffness (at the top of the chopping
+/// band) to the bearing stiffness. A ratio ≥ 1 means the stator–rotor gap has no static
+/// restoring stiffness left: the model is statically unstable.
+pub fn stability_ratio(srm: &Srm, control: &ChoppingParams, k_bearing: f64) -> f64 {
+    srm.peak_uemf_stiffness(control, control.current_limit + 0.5 * control.hysteresis_band) / k_bearing
+}

@@ -1,0 +1,86 @@
+//! Errors of the study layer. A scenario error keeps the core's structured
+//! [`iwmsim_core::Error`] (field, value, unit, what is allowed), so every shell (CLI, Python,
+//! FMU) can report it in its own way.
+
+use std::path::Path;
+
+use thiserror::Error;
+
+/// An error of the iwmsim study layer.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A scenario that parses but fails validation, or a model that cannot be built.
+    #[error("invalid scenario ({origin}): {error}")]
+    Scenario {
+        /// Where the scenario came from (a file, a preset, the embedded default).
+        origin: String,
+        /// The core's error, naming the field.
+        error: iwmsim_core::Error,
+    },
+    /// A scenario or sweep file that does not parse (bad TOML, an unknown key, a wrong type).
+    #[error("invalid {what} ({origin}): {message}")]
+    Parse {
+        /// `scenario` or `sweep file`.
+        what: &'static str,
+        /// Where it came from.
+        origin: String,
+        /// What is wrong, with a suggestion where there is one.
+        message: String,
+    },
+    /// An override `path = value` that cannot be applied.
+    #[error("--set `{set}`: {message}")]
+    Override {
+        /// The override as the user wrote it.
+        set: String,
+        /// The parameter path.
+        field: String,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+    /// A run that failed (the air gap closed, a state diverged).
+    #[error("the run failed: {0}")]
+    Run(iwmsim_core::Error),
+    /// Reading or writing a file failed.
+    #[error("{what}: {error}")]
+    Io {
+        /// What was being done, with the path.
+        what: String,
+        /// The operating system's error.
+        #[source]
+        error: std::io::Error,
+    },
+    /// Any other bad input (an argument, a sweep definition), with what is allowed.
+    #[error("{0}")]
+    Input(String),
+}
+
+/// Result alias of the study layer.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// An I/O error while doing `what` on `path`.
+    pub fn io(what: &str, path: &Path, error: std::io::Error) -> Self {
+        Error::Io { what: format!("cannot {what} {}", path.display()), error }
+    }
+
+    /// The parameter this error is about, if it is about one: the core's field name, or the
+    /// override's path.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            Error::Scenario { error: iwmsim_core::Error::InvalidParameter { name, .. }, .. } => Some(name),
+            Error::Override { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+}
+
+/// Adds the "while doing what, on which file" to an I/O result.
+pub(crate) trait IoContext<T> {
+    fn io(self, what: &str, path: &Path) -> Result<T>;
+}
+
+impl<T> IoContext<T> for std::io::Result<T> {
+    fn io(self, what: &str, path: &Path) -> Result<T> {
+        self.map_err(|e| Error::io(what, path, e))
+    }
+}

@@ -1,0 +1,64 @@
+//! # iwmsim
+//!
+//! The study layer of iwmsim, the simulator of the coupled longitudinal–vertical dynamics of an
+//! in-wheel-motor electric-vehicle corner after *Study of Longitudinal–Vertical Dynamics for
+//! In-Wheel Motor-Driven Electric Vehicles*. The physics and the simulation loop are in
+//! [`iwmsim_core`] (re-exported as [`core`], with the names a program needs at this crate's
+//! root); this crate adds what a study needs around them:
+//!
+//! - [`scenario_file`]: scenario files (TOML read and write), the embedded presets;
+//! - [`overrides`]: typed `path = value` overrides checked against the parameter metadata;
+//! - [`run`]: one run into a folder, with its summary;
+//! - [`sweep`]: grid × seeds, parallel, resumable, one tidy results table;
+//! - [`paper`]: the paper's whole study; [`srm_map`]: the motor's Fig. 3 and Fig. 5;
+//!   [`stability`]: the air gap's Floquet stability over speed;
+//! - [`write`] and [`plot`]: atomic files, CSV, SVG and PNG figures.
+//!
+//! The `iwmsim` command line, the Python package and the FMU are shells over this crate.
+//!
+//! ```
+//! use iwmsim::{Override, Source, scenario_file};
+//!
+//! let resolved = scenario_file::resolve(&Source::Default, &[Override::new("manoeuvre.speed_kmh", 60.0)])?;
+//! let outcome = resolved.build()?.run(&mut iwmsim::NoRecorder)?;
+//! assert!(outcome.metrics.braking_distance_m.unwrap() > 10.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![deny(missing_docs)]
+
+mod error;
+pub mod overrides;
+pub mod paper;
+pub mod plot;
+pub mod run;
+pub mod scenario_file;
+pub mod srm_map;
+pub mod stability;
+pub mod sweep;
+pub mod write;
+
+pub use error::{Error, Result};
+pub use iwmsim_core as core;
+pub use iwmsim_core::{
+    ExternalInputs, Metrics, NoRecorder, Outcome, PARAMS, ParamInfo, Recorder, ResolvedScenario, Sample, Scenario, Simulation, Stepper,
+    StopReason, VecRecorder,
+};
+pub use overrides::Override;
+pub use scenario_file::{PRESETS, Preset, Source};
+
+/// Every parameter with its default in the resolved default scenario, as text (`-` where the
+/// default scenario has none, e.g. a key of another `kind`): the `iwmsim params` listing.
+pub fn params_with_defaults() -> Result<Vec<(&'static ParamInfo, String)>> {
+    let resolved = Scenario::default().resolve().map_err(|error| Error::Scenario { origin: "the default scenario".into(), error })?;
+    let value = toml::Value::try_from(resolved.scenario()).map_err(|e| Error::Input(format!("cannot list the defaults: {e}")))?;
+    Ok(PARAMS
+        .iter()
+        .map(|p| {
+            let default = p.path.split('.').try_fold(&value, |node, key| node.get(key)).map_or("-".to_string(), |v| match v {
+                toml::Value::String(s) => s.clone(),
+                other => other.to_string(),
+            });
+            (p, default)
+        })
+        .collect())
+}

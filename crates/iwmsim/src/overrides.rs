@@ -1,0 +1,260 @@
+//! Typed overrides: `path = value` applied to a scenario's value tree, each checked against the
+//! parameter metadata ([`iwmsim_core::PARAMS`]) before it is applied, so an error names the
+//! override as it was written, its field, its unit and what is allowed.
+//!
+//! - An unknown path is refused with the nearest known one.
+//! - A key of a tagged section (`road.profile.class`) applies only to its `kind`.
+//! - Setting a `kind` switches the section to that kind with every other key at the new kind's
+//!   defaults (`road.profile.kind = "bump"` drops the ISO keys).
+//! - A table value sets each of its keys (`road.friction = {c1 = 1.2, c2 = 25, c3 = 0.5}`).
+
+use std::fmt;
+
+use iwmsim_core::{Allowed, PARAMS, ParamInfo, param};
+
+use crate::error::{Error, Result};
+use crate::scenario_file::suggestion;
+
+/// One override: a parameter path and a typed value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    path: String,
+    value: toml::Value,
+}
+
+impl Override {
+    /// `path = value`.
+    pub fn new(path: impl Into<String>, value: impl Into<toml::Value>) -> Self {
+        Self { path: path.into(), value: value.into() }
+    }
+
+    /// Parses the command-line form `path=value`: the value is a TOML literal (number,
+    /// boolean, quoted string, array, inline table) or else a bare string.
+    pub fn parse(set: &str) -> Result<Self> {
+        let bad = |message: String| Error::Override { set: set.to_string(), field: String::new(), message };
+        let (path, raw) = set.split_once('=').ok_or_else(|| bad("expected path=value, e.g. manoeuvre.speed_kmh=60".into()))?;
+        let path = path.trim();
+        if path.is_empty() || path.split('.').any(str::is_empty) {
+            return Err(bad(format!("the path `{path}` is not a dotted key such as quarter_car.m_b")));
+        }
+        let raw = raw.trim();
+        let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+        Ok(Self::new(path, value))
+    }
+
+    /// The parameter path.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// The value.
+    pub fn value(&self) -> &toml::Value {
+        &self.value
+    }
+
+    fn error(&self, message: impl Into<String>) -> Error {
+        Error::Override { set: self.to_string(), field: self.path.clone(), message: message.into() }
+    }
+}
+
+/// `path=value`, the value as a TOML literal: the form `--set` accepts, and the form recorded in
+/// sweep records.
+impl fmt::Display for Override {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}={}", self.path, self.value)
+    }
+}
+
+/// Applies `ov` to a scenario's value tree `table`; `defaults` is the default scenario's tree
+/// (for the kind of a section the table does not spell out).
+pub fn apply(table: &mut toml::Table, ov: &Override, defaults: &toml::Value) -> Result<()> {
+    if let toml::Value::Table(sub) = &ov.value
+        && param(&ov.path).is_none()
+    {
+        // A table value sets each of its keys.
+        for (key, value) in sub {
+            apply(table, &Override::new(format!("{}.{key}", ov.path), value.clone()), defaults)?;
+        }
+        return Ok(());
+    }
+    let info = param(&ov.path).ok_or_else(|| {
+        let paths: Vec<&str> = PARAMS.iter().map(|p| p.path).collect();
+        ov.error(format!("unknown parameter `{}`{} (`iwmsim params` lists them all)", ov.path, suggestion(&ov.path, &paths)))
+    })?;
+    let (section, key) = ov.path.rsplit_once('.').map_or(("", ov.path.as_str()), |(s, k)| (s, k));
+    if let Some(variant) = info.variant {
+        let kind = current_kind(table, defaults, section);
+        if kind.as_deref() != Some(variant) {
+            return Err(ov.error(format!(
+                "`{}` applies only when {section}.kind = \"{variant}\" (here it is \"{}\"); set {section}.kind first",
+                ov.path,
+                kind.unwrap_or_default()
+            )));
+        }
+    }
+    check_value(ov, info)?;
+    let keys: Vec<&str> = ov.path.split('.').collect();
+    let mut default_node = Some(defaults);
+    let mut node = table;
+    for k in &keys[..keys.len() - 1] {
+        default_node = default_node.and_then(|d| d.get(k));
+        let entry = node.entry(k.to_string()).or_insert_with(|| {
+            // A table an override creates takes the default's kind.
+            let mut t = toml::Table::new();
+            if let Some(kind) = default_node.and_then(|d| d.get("kind")) {
+                t.insert("kind".into(), kind.clone());
+            }
+            toml::Value::Table(t)
+        });
+        node = entry.as_table_mut().ok_or_else(|| ov.error(format!("`{k}` is a value, not a table")))?;
+    }
+    if key == "kind" && node.get("kind") != Some(&ov.value) {
+        // Switching a kind: every key of the old kind goes, the new kind's defaults apply.
+        node.clear();
+    }
+    node.insert(key.to_string(), ov.value.clone());
+    Ok(())
+}
+
+/// The `kind` of the tagged section at `section`: as the table has it, else the default's.
+fn current_kind(table: &toml::Table, defaults: &toml::Value, section: &str) -> Option<String> {
+    let find = |root: Option<&toml::Value>| -> Option<String> {
+        let node = section.split('.').try_fold(root?, |n, k| n.get(k))?;
+        node.get("kind")?.as_str().map(str::to_string)
+    };
+    let table_value = toml::Value::Table(table.clone());
+    let here = section.split('.').try_fold(&table_value, |n, k| n.get(k));
+    match here {
+        Some(node) if node.get("kind").is_some() => node.get("kind").and_then(|k| k.as_str()).map(str::to_string),
+        _ => find(Some(defaults)),
+    }
+}
+
+/// Checks the type and the range of the value against the metadata.
+fn check_value(ov: &Override, info: &ParamInfo) -> Result<()> {
+    let v = &ov.value;
+    let expected = info.allowed.describe(info.unit);
+    let type_error = || ov.error(format!("expected {expected}, got {}", type_name(v)));
+    let number = |x: &toml::Value| match x {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    };
+    match info.allowed {
+        Allowed::Range(..) | Allowed::Positive | Allowed::Rule(_) => {
+            let values: Vec<f64> = match v {
+                // An array parameter (the phase structure angles): each element.
+                toml::Value::Array(a) => a.iter().map(number).collect::<Option<_>>().ok_or_else(type_error)?,
+                other => vec![number(other).ok_or_else(type_error)?],
+            };
+            for x in values {
+                info.check(x).map_err(|e| ov.error(core_message(&e)))?;
+            }
+            Ok(())
+        }
+        Allowed::Integer(lo, hi) => match v {
+            toml::Value::Integer(i) if *i >= 0 && (*i as u64) >= lo && (*i as u64) <= hi => Ok(()),
+            _ => Err(type_error()),
+        },
+        Allowed::Choice(names) => match v {
+            toml::Value::String(s) if names.contains(&s.as_str()) => Ok(()),
+            toml::Value::String(s) => Err(ov.error(format!("expected {expected}, got \"{s}\"{}", suggestion(s, names)))),
+            _ => Err(type_error()),
+        },
+        Allowed::Flag => match v {
+            toml::Value::Boolean(_) => Ok(()),
+            _ => Err(type_error()),
+        },
+        Allowed::Text => match v {
+            toml::Value::String(_) => Ok(()),
+            _ => Err(type_error()),
+        },
+        Allowed::Numbers(_) => match v {
+            toml::Value::Array(_) => Ok(()),
+            _ => Err(type_error()),
+        },
+    }
+}
+
+/// The core error's "= value unit: expected …" part, for an override message.
+fn core_message(e: &iwmsim_core::Error) -> String {
+    match e {
+        iwmsim_core::Error::InvalidParameter { value, unit, expected, .. } => {
+            let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
+            format!("{value}{unit} is out of range: expected {expected}")
+        }
+        other => other.to_string(),
+    }
+}
+
+fn type_name(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => format!("the text \"{s}\""),
+        toml::Value::Integer(i) => format!("the integer {i}"),
+        toml::Value::Float(f) => format!("the number {f}"),
+        toml::Value::Boolean(b) => format!("the flag {b}"),
+        toml::Value::Datetime(d) => format!("the date {d}"),
+        toml::Value::Array(_) => "an array".into(),
+        toml::Value::Table(_) => "a table".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn defaults() -> toml::Value {
+        toml::Value::try_from(iwmsim_core::Scenario::default()).unwrap()
+    }
+
+    fn apply_all(sets: &[&str]) -> Result<toml::Table> {
+        let mut t = toml::Table::new();
+        let d = defaults();
+        for s in sets {
+            apply(&mut t, &Override::parse(s)?, &d)?;
+        }
+        Ok(t)
+    }
+
+    #[test]
+    fn parse_and_display_round_trip() {
+        let o = Override::parse("manoeuvre.speed_kmh=60.5").unwrap();
+        assert_eq!((o.path(), o.value()), ("manoeuvre.speed_kmh", &toml::Value::Float(60.5)));
+        assert_eq!(o.to_string(), "manoeuvre.speed_kmh=60.5");
+        assert_eq!(Override::parse("road.surface=snow").unwrap().value(), &toml::Value::String("snow".into()));
+        assert!(Override::parse("manoeuvre.speed_kmh").is_err());
+    }
+
+    #[test]
+    fn unknown_paths_wrong_types_and_ranges_name_the_override() {
+        let e = apply_all(&["quarter_car.m_bb=300"]).unwrap_err().to_string();
+        assert!(e.contains("--set `quarter_car.m_bb=300`") && e.contains("did you mean `quarter_car.m_b`"), "{e}");
+        let e = apply_all(&["manoeuvre.speed_kmh=\"fast\""]).unwrap_err().to_string();
+        assert!(e.contains("expected a finite number in [1, 300] km/h") && e.contains("\"fast\""), "{e}");
+        let e = apply_all(&["motor.eccentricity.static_x=40"]).unwrap_err().to_string();
+        assert!(e.contains("fraction of the air gap") && e.contains("[-0.95, 0.95]"), "{e}");
+        let e = apply_all(&["road.surface=snoww"]).unwrap_err().to_string();
+        assert!(e.contains("did you mean `snow`"), "{e}");
+    }
+
+    #[test]
+    fn switching_a_kind_takes_its_defaults_and_variant_keys_need_their_kind() {
+        let t = apply_all(&["road.profile.kind=bump", "road.profile.height=0.1"]).unwrap();
+        let profile = t["road"]["profile"].as_table().unwrap();
+        assert_eq!(profile.len(), 2, "{profile:?}");
+        let e = apply_all(&["road.profile.height=0.1"]).unwrap_err();
+        assert_eq!(e.field(), Some("road.profile.height"));
+        assert!(e.to_string().contains("applies only when road.profile.kind = \"bump\""), "{e}");
+        let e = apply_all(&["brake.controller.kind=none", "brake.controller.kp=5"]).unwrap_err().to_string();
+        assert!(e.contains("applies only when brake.controller.kind = \"abs_pid\""), "{e}");
+    }
+
+    #[test]
+    fn a_table_value_sets_each_key() {
+        let t = apply_all(&["road.friction={c1 = 1.2, c2 = 25.0, c3 = 0.5}"]).unwrap();
+        assert_eq!(t["road"]["friction"]["c2"].as_float(), Some(25.0));
+    }
+}

@@ -1,0 +1,183 @@
+//! Scenario files: the embedded presets; reading a scenario from a file, a preset, TOML text
+//! or the embedded default, with typed [`Override`]s applied; unknown keys reported with a
+//! suggestion; and writing a scenario back as TOML.
+
+use std::path::PathBuf;
+
+use iwmsim_core::{ResolvedScenario, Scenario};
+
+use crate::error::{Error, IoContext, Result};
+use crate::overrides::{Override, apply};
+
+/// An embedded scenario preset: name and TOML text.
+#[derive(Debug, Clone, Copy)]
+pub struct Preset {
+    /// The name `--preset` takes.
+    pub name: &'static str,
+    /// The scenario file.
+    pub text: &'static str,
+}
+
+/// The scenario files shipped in `scenarios/`, embedded so they work on any machine.
+pub const PRESETS: &[Preset] = &[
+    Preset { name: "default", text: include_str!("../../../scenarios/default.toml") },
+    Preset { name: "fig7-cobblestone-40kmh", text: include_str!("../../../scenarios/fig7-cobblestone-40kmh.toml") },
+    Preset { name: "dvas-asphalt-60kmh", text: include_str!("../../../scenarios/dvas-asphalt-60kmh.toml") },
+    Preset { name: "cruise-iso-c-60kmh", text: include_str!("../../../scenarios/cruise-iso-c-60kmh.toml") },
+    Preset { name: "locked-wheel-asphalt-80kmh", text: include_str!("../../../scenarios/locked-wheel-asphalt-80kmh.toml") },
+    Preset { name: "bump-dvas-cruise", text: include_str!("../../../scenarios/bump-dvas-cruise.toml") },
+];
+
+/// Where a scenario comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// A scenario file.
+    File(PathBuf),
+    /// An embedded preset by name.
+    Preset(String),
+    /// TOML text.
+    Text(String),
+    /// The embedded default scenario.
+    Default,
+}
+
+impl Source {
+    /// Where it came from, in words (for messages).
+    pub fn origin(&self) -> String {
+        match self {
+            Source::File(p) => p.display().to_string(),
+            Source::Preset(n) => format!("preset {n}"),
+            Source::Text(_) => "scenario text".into(),
+            Source::Default => "the embedded default scenario".into(),
+        }
+    }
+
+    /// The TOML text.
+    pub fn text(&self) -> Result<String> {
+        match self {
+            Source::File(path) => std::fs::read_to_string(path).io("read scenario file", path),
+            Source::Preset(name) => preset(name).map(|p| p.text.to_string()),
+            Source::Text(t) => Ok(t.clone()),
+            Source::Default => Ok(PRESETS[0].text.to_string()),
+        }
+    }
+}
+
+/// The embedded preset `name`.
+pub fn preset(name: &str) -> Result<&'static Preset> {
+    PRESETS.iter().find(|p| p.name == name).ok_or_else(|| {
+        let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
+        Error::Input(format!("unknown preset `{name}`: expected one of {}{}", names.join(", "), suggestion(name, &names)))
+    })
+}
+
+/// Loads a scenario and applies the overrides in order (not yet validated).
+pub fn load(source: &Source, overrides: &[Override]) -> Result<Scenario> {
+    let text = source.text()?;
+    parse(&text, &source.origin(), overrides)
+}
+
+/// Loads, overrides and resolves (validates) a scenario.
+pub fn resolve(source: &Source, overrides: &[Override]) -> Result<ResolvedScenario> {
+    load(source, overrides)?.resolve().map_err(|error| Error::Scenario { origin: source.origin(), error })
+}
+
+/// Parses TOML text, applies the overrides to its value tree and deserialises. `origin` names
+/// the text in errors.
+pub fn parse(text: &str, origin: &str, overrides: &[Override]) -> Result<Scenario> {
+    let parse_error = |message: String| Error::Parse { what: "scenario", origin: origin.to_string(), message: explain(&message) };
+    if overrides.is_empty() {
+        return toml::from_str::<Scenario>(text).map_err(|e| parse_error(e.to_string()));
+    }
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| parse_error(e.to_string()))?;
+    let defaults = toml::Value::try_from(Scenario::default()).map_err(|e| parse_error(e.to_string()))?;
+    for ov in overrides {
+        apply(&mut table, ov, &defaults)?;
+    }
+    toml::Value::Table(table).try_into::<Scenario>().map_err(|e| {
+        let sets: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+        parse_error(format!("{} (after the overrides {})", e.to_string().trim_end(), sets.join(", ")))
+    })
+}
+
+/// A scenario as a TOML file that [`parse`] reads back to the same scenario.
+pub fn to_toml(scenario: &Scenario) -> Result<String> {
+    toml::to_string(scenario).map_err(|e| Error::Input(format!("cannot write the scenario as TOML: {e}")))
+}
+
+/// Adds a "did you mean" to serde's unknown-field and unknown-variant messages.
+fn explain(message: &str) -> String {
+    for (marker, kind) in [("unknown field `", "field"), ("unknown variant `", "variant")] {
+        if let Some(start) = message.find(marker) {
+            let rest = &message[start + marker.len()..];
+            let Some(end) = rest.find('`') else { continue };
+            let unknown = &rest[..end];
+            let expected: Vec<&str> = rest[end..].split('`').skip(2).step_by(2).collect();
+            let hint = suggestion(unknown, &expected);
+            if !hint.is_empty() {
+                return format!("{message}\nhelp: unknown {kind} `{unknown}`{hint}");
+            }
+        }
+    }
+    message.to_string()
+}
+
+/// ", did you mean `x`?" for the closest candidate, or "".
+pub fn suggestion(word: &str, candidates: &[&str]) -> String {
+    if word.chars().count() < 3 {
+        return String::new();
+    }
+    let best = candidates.iter().map(|c| (levenshtein(word, c), *c)).min_by_key(|(d, _)| *d);
+    match best {
+        Some((d, c)) if d <= (word.len().max(3) / 2) => format!(", did you mean `{c}`?"),
+        _ => String::new(),
+    }
+}
+
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn levenshtein_distances() {
+        assert_eq!(levenshtein("m_bb", "m_b"), 1);
+        assert_eq!(levenshtein("kitten", "sitting"), 3);
+        assert_eq!(levenshtein("", "abc"), 3);
+    }
+
+    #[test]
+    fn suggestion_picks_nearest_and_refuses_far() {
+        assert_eq!(suggestion("m_bb", &["m_b", "k_s"]), ", did you mean `m_b`?");
+        assert_eq!(suggestion("zzzzzzzz", &["m_b", "k_s"]), "");
+    }
+
+    #[test]
+    fn set_overrides_nested_values_and_creates_tables() {
+        let sets = [Override::parse("manoeuvre.speed_kmh=60").unwrap(), Override::parse("road.surface=snow").unwrap()];
+        let s = parse("", "test", &sets).unwrap();
+        assert_eq!(s.manoeuvre.speed_kmh(), 60.0);
+        assert_eq!(s.road.surface, "snow");
+    }
+
+    #[test]
+    fn a_scenario_written_as_toml_reads_back_equal() {
+        let r = resolve(&Source::Preset("dvas-asphalt-60kmh".into()), &[]).unwrap();
+        let text = to_toml(r.scenario()).unwrap();
+        assert_eq!(&parse(&text, "written", &[]).unwrap(), r.scenario());
+    }
+}
