@@ -21,7 +21,7 @@
 //! from each unit vector; ρ is the spectral radius of Φ by Gelfand's formula
 //! `ρ = lim ‖Φⁿ‖^{1/n}`, with n = 2³⁰ periods by repeated squaring (its error in ln ρ falls like
 //! 1/n; tested against the eigenvalues of Φ). The growth rate is `ln ρ / T`
-//! [1/s]: positive is unstable.
+//! \[1/s\]: positive is unstable.
 
 use crate::integrate::rk4_step;
 use crate::motor::{ChoppingParams, CurrentChopper, MotorOutputs, N_PHASES, POLE_PITCH, PhaseSwitch, Srm};
@@ -32,17 +32,17 @@ use crate::tire::TireLoad;
 /// The Floquet analysis at one speed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Floquet {
-    /// Vehicle speed [m/s].
+    /// Vehicle speed \[m/s\].
     pub speed: f64,
-    /// T — period of the UEMF stiffness pattern, one rotor pole pitch [s].
+    /// T — period of the UEMF stiffness pattern, one rotor pole pitch \[s\].
     pub period: f64,
-    /// ρ — largest Floquet multiplier modulus [–]; above 1 is unstable.
+    /// ρ — largest Floquet multiplier modulus \[–\]; above 1 is unstable.
     pub multiplier: f64,
-    /// ln ρ / T — growth rate of the least stable mode [1/s]; positive is unstable.
+    /// ln ρ / T — growth rate of the least stable mode \[1/s\]; positive is unstable.
     pub growth_rate: f64,
-    /// Mean of k_u(t) over the period against the bearing stiffness [–].
+    /// Mean of k_u(t) over the period against the bearing stiffness \[–\].
     pub mean_stiffness_ratio: f64,
-    /// Peak of k_u(t) over the period against the bearing stiffness [–].
+    /// Peak of k_u(t) over the period against the bearing stiffness \[–\].
     pub peak_stiffness_ratio: f64,
     /// Φ(T) — the monodromy matrix over the structure's used vertical slots (row-major; the
     /// slots in state order, the traditional structure's two unused slots left out).
@@ -50,7 +50,7 @@ pub struct Floquet {
 }
 
 impl Simulation {
-    /// Floquet analysis of the stator–rotor gap at constant speed `speed` [m/s] (module docs),
+    /// Floquet analysis of the stator–rotor gap at constant speed `speed` \[m/s\] (module docs),
     /// with the scenario's motor, chopping, structure and step. `None` without a motor.
     pub fn floquet(&self, speed: f64) -> Option<Floquet> {
         let srm = self.corner().motor.as_ref()?;
@@ -152,16 +152,16 @@ fn stiffness_over_period(srm: &Srm, chopper: CurrentChopper, omega: f64, h: f64,
 /// Mean and standard deviation of the motor torque at a constant speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorqueStats {
-    /// T_b-mean [N·m].
+    /// T_b-mean \[N·m\].
     pub mean: f64,
-    /// T_b-std [N·m].
+    /// T_b-std \[N·m\].
     pub std: f64,
-    /// Largest phase current [A].
+    /// Largest phase current \[A\].
     pub peak_current: f64,
 }
 
-/// Runs the motor alone at constant wheel speed `omega` [rad/s] under `chopper` (sampling every
-/// `every` steps) for `steps` RK4 steps of `h` [s], from zero current at rotor angle 0 (θ_0
+/// Runs the motor alone at constant wheel speed `omega` \[rad/s\] under `chopper` (sampling every
+/// `every` steps) for `steps` RK4 steps of `h` \[s\], from zero current at rotor angle 0 (θ_0
 /// included). `visit(step, theta, currents, outputs)` sees the state and the motor outputs at the
 /// start of every step. The shared engine of the Fig. 5 map and the Floquet analysis.
 pub fn run_constant_speed(
@@ -203,8 +203,8 @@ pub fn run_constant_speed(
     }
 }
 
-/// Runs the motor alone at constant wheel speed `omega` [rad/s] under current chopping, with
-/// RK4 steps `dt` [s] (the controller sampling at `control.sample_period`), for `warmup` and
+/// Runs the motor alone at constant wheel speed `omega` \[rad/s\] under current chopping, with
+/// RK4 steps `dt` \[s\] (the controller sampling at `control.sample_period`), for `warmup` and
 /// then `measure` electrical periods (60° of rotor angle each), and returns the torque
 /// statistics over the measured periods (the braking torque of paper Fig. 5).
 pub fn constant_speed_torque(srm: &Srm, control: &ChoppingParams, omega: f64, dt: f64, warmup: u32, measure: u32) -> TorqueStats {

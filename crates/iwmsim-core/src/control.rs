@@ -37,9 +37,9 @@ use crate::motor::{CurrentChopper, N_PHASES, PhaseSwitch};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Actuator {
-    /// τ — first-order lag time constant [s]; 0 makes the actuator ideal. Assumption (default: 0.01).
+    /// τ — first-order lag time constant \[s\]; 0 makes the actuator ideal. Assumption (default: 0.01).
     pub tau: f64,
-    /// T_max — largest brake torque magnitude [N·m]. Assumption (default: 3000).
+    /// T_max — largest brake torque magnitude \[N·m\]. Assumption (default: 3000).
     pub torque_max: f64,
 }
 
@@ -62,23 +62,23 @@ impl Actuator {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SlipPidParams {
-    /// K_P — proportional gain [N·m per unit slip]. Tuned, docs/MODEL.md.
+    /// K_P — proportional gain \[N·m per unit slip\]. Tuned, docs/MODEL.md.
     pub kp: f64,
-    /// K_I — integral gain [N·m/s per unit slip]. Tuned, docs/MODEL.md.
+    /// K_I — integral gain \[N·m/s per unit slip\]. Tuned, docs/MODEL.md.
     pub ki: f64,
-    /// K_D — derivative gain [N·m·s per unit slip]. Tuned, docs/MODEL.md.
+    /// K_D — derivative gain \[N·m·s per unit slip\]. Tuned, docs/MODEL.md.
     pub kd: f64,
-    /// T_f — derivative filter time constant [s].
+    /// T_f — derivative filter time constant \[s\].
     pub derivative_filter: f64,
-    /// T_s — sample period [s]. MODEL-NOTES §2 (default: 0.001).
+    /// T_s — sample period \[s\]. MODEL-NOTES §2 (default: 0.001).
     pub sample_period: f64,
-    /// λ* — target slip [–]; `None` takes the surface preset's λ* (paper Table 1).
+    /// λ* — target slip \[–\]; `None` takes the surface preset's λ* (paper Table 1).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub target_slip: Option<f64>,
-    /// Speed below which the ABS hands over to plain braking (command held) [m/s].
+    /// Speed below which the ABS hands over to plain braking (command held) \[m/s\].
     pub handover_speed: f64,
     /// v_g — below this speed the gains are scaled by v / v_g, which keeps the loop gain bounded
-    /// as the slip dynamics speed up like 1/v; 0 keeps the paper's constant gains [m/s].
+    /// as the slip dynamics speed up like 1/v; 0 keeps the paper's constant gains \[m/s\].
     pub gain_rolloff_speed: f64,
 }
 
@@ -127,7 +127,7 @@ pub enum BrakeControllerSpec {
     None,
     /// Open-loop constant brake torque from the brake onset (e.g. locked-wheel braking).
     Constant {
-        /// |T| — brake torque magnitude [N·m] (clamped to the actuator limit).
+        /// |T| — brake torque magnitude \[N·m\] (clamped to the actuator limit).
         torque: f64,
     },
     /// Slip-tracking PID ABS (paper Eq. 17).
@@ -146,24 +146,24 @@ impl Default for BrakeControllerSpec {
 /// What a controller can measure at a sample instant.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Measurements {
-    /// t — time [s] (0 at the brake onset).
+    /// t — time \[s\] (0 at the brake onset).
     pub t: f64,
-    /// v — vehicle speed [m/s].
+    /// v — vehicle speed \[m/s\].
     pub v: f64,
-    /// ω — wheel speed [rad/s].
+    /// ω — wheel speed \[rad/s\].
     pub omega: f64,
-    /// λ — slip ratio [–].
+    /// λ — slip ratio \[–\].
     pub slip: f64,
-    /// θ — wheel (rotor) angle [rad].
+    /// θ — wheel (rotor) angle \[rad\].
     pub theta: f64,
-    /// i_k — motor phase currents [A].
+    /// i_k — motor phase currents \[A\].
     pub currents: [f64; N_PHASES],
 }
 
 /// Inputs held over a step (zero-order hold), written by the controllers.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Inputs {
-    /// T_cmd — commanded hydraulic brake torque [N·m], ≤ 0.
+    /// T_cmd — commanded hydraulic brake torque \[N·m\], ≤ 0.
     pub brake_torque_cmd: f64,
     /// Converter state of each motor phase, set by the current chopper.
     pub phase_switch: [PhaseSwitch; N_PHASES],
@@ -190,7 +190,7 @@ pub struct SlipPid {
 }
 
 impl SlipPid {
-    /// A PID tracking `target` slip with output limit `torque_max` [N·m].
+    /// A PID tracking `target` slip with output limit `torque_max` \[N·m\].
     pub fn new(p: SlipPidParams, target: f64, torque_max: f64) -> Self {
         Self { p, target, torque_max, prev_error: 0.0, deriv: 0.0, started: false, output: 0.0 }
     }
@@ -232,7 +232,7 @@ impl Controller for SlipPid {
 /// Open-loop constant brake command.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConstantBrake {
-    /// Signed command [N·m], ≤ 0.
+    /// Signed command \[N·m\], ≤ 0.
     pub command: f64,
 }
 
@@ -276,7 +276,7 @@ pub struct Sampled<C> {
 }
 
 impl<C: Controller> Sampled<C> {
-    /// Wraps `controller` sampled at `period` [s] on a loop of step `dt` [s]; the period must be
+    /// Wraps `controller` sampled at `period` \[s\] on a loop of step `dt` \[s\]; the period must be
     /// a whole multiple of the step. `name` is used in the error.
     pub fn new(controller: C, period: f64, dt: f64, name: &str) -> Result<Self> {
         Ok(Self { controller, every: whole_steps(period, dt, name)? })
@@ -291,7 +291,7 @@ impl<C: Controller> Sampled<C> {
     }
 }
 
-/// The number of steps of size `dt` [s] in `period` [s], which must be a whole multiple (≥ 1) of
+/// The number of steps of size `dt` \[s\] in `period` \[s\], which must be a whole multiple (≥ 1) of
 /// the step; `name` is the parameter named in the error.
 pub fn whole_steps(period: f64, dt: f64, name: &str) -> Result<u64> {
     let ratio = period / dt;

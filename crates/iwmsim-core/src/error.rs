@@ -22,7 +22,7 @@ pub enum Error {
     /// A state became non-finite or left its physical bounds during a run.
     #[error("the simulation diverged at t = {t:.6} s: state `{state}` = {value:e} (limit ±{limit:e})")]
     Diverged {
-        /// Simulation time [s].
+        /// Simulation time \[s\].
         t: f64,
         /// Name of the state that diverged.
         state: &'static str,
@@ -37,13 +37,13 @@ pub enum Error {
         "the motor air gap closed at t = {t:.6} s: {axis} eccentricity {eccentricity:e} m reached the {air_gap:e} m gap (rotor against stator). The UEMF negative stiffness overcame the bearing; see the stability check in docs/MODEL.md"
     )]
     AirGapClosed {
-        /// Simulation time [s].
+        /// Simulation time \[s\].
         t: f64,
         /// `x` or `y`.
         axis: &'static str,
-        /// The eccentricity [m].
+        /// The eccentricity \[m\].
         eccentricity: f64,
-        /// The nominal gap l_g [m].
+        /// The nominal gap l_g \[m\].
         air_gap: f64,
     },
 }

@@ -13,7 +13,7 @@
 //! ## Frames and signs (stated once)
 //!
 //! x forward, z up; vertical displacements from static equilibrium; braking slip
-//! λ = (v − ωR_e)/v ∈ [0, 1]; torques on the wheel positive forward (a brake torque is negative);
+//! λ = (v − ωR_e)/v ∈ \[0, 1\]; torques on the wheel positive forward (a brake torque is negative);
 //! the longitudinal tire force on the vehicle is forward positive (negative when braking).
 //!
 //! ## Use

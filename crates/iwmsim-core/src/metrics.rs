@@ -14,77 +14,77 @@ use crate::vehicle::{Outputs, State};
 /// The metrics of one run (all SI; `None` where a metric does not apply to the manoeuvre).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
-    /// v0 — speed at the start of the window [m/s].
+    /// v0 — speed at the start of the window \[m/s\].
     pub initial_speed_m_s: f64,
-    /// S_bra — braking distance, brake onset to v_stop [m].
+    /// S_bra — braking distance, brake onset to v_stop \[m\].
     pub braking_distance_m: Option<f64>,
-    /// t_bra — braking duration, brake onset to v_stop [s].
+    /// t_bra — braking duration, brake onset to v_stop \[s\].
     pub braking_duration_s: Option<f64>,
-    /// (v0 − v_stop) / t_bra [m/s²].
+    /// (v0 − v_stop) / t_bra \[m/s²\].
     pub mean_deceleration_m_s2: Option<f64>,
-    /// Ideal bound (v0² − v_stop²) / (2 μ_p g cos α + 2 g sin α) with μ_p the surface's peak friction [m].
+    /// Ideal bound (v0² − v_stop²) / (2 μ_p g cos α + 2 g sin α) with μ_p the surface's peak friction \[m\].
     pub ideal_braking_distance_m: Option<f64>,
-    /// S_bra / ideal bound [–].
+    /// S_bra / ideal bound \[–\].
     pub braking_distance_ratio: Option<f64>,
-    /// Largest slip ratio in the window [–].
+    /// Largest slip ratio in the window \[–\].
     pub peak_slip: f64,
-    /// Target slip λ* of the ABS [–].
+    /// Target slip λ* of the ABS \[–\].
     pub target_slip: Option<f64>,
-    /// Largest slip while the ABS is active [–].
+    /// Largest slip while the ABS is active \[–\].
     pub abs_peak_slip: Option<f64>,
-    /// Mean slip while the ABS is active [–].
+    /// Mean slip while the ABS is active \[–\].
     pub abs_mean_slip: Option<f64>,
-    /// RMS of λ − λ* while the ABS is active [–].
+    /// RMS of λ − λ* while the ABS is active \[–\].
     pub abs_slip_error_rms: Option<f64>,
-    /// RMS of the sprung-mass acceleration (SMA) [m/s²].
+    /// RMS of the sprung-mass acceleration (SMA) \[m/s²\].
     pub sma_rms_m_s2: f64,
-    /// RMS of the rattle space (RS) [m].
+    /// RMS of the rattle space (RS) \[m\].
     pub rs_rms_m: f64,
-    /// RMS of the tire deflection (TD) [m].
+    /// RMS of the tire deflection (TD) \[m\].
     pub td_rms_m: f64,
-    /// Largest |SMA| [m/s²].
+    /// Largest |SMA| \[m/s²\].
     pub sma_peak_m_s2: f64,
-    /// Largest |RS| [m].
+    /// Largest |RS| \[m\].
     pub rs_peak_m: f64,
-    /// Largest |TD| [m].
+    /// Largest |TD| \[m\].
     pub td_peak_m: f64,
-    /// Smallest normal tire load [N].
+    /// Smallest normal tire load \[N\].
     pub min_tire_load_n: f64,
-    /// Time with the wheel off the ground (F_z = 0) [s].
+    /// Time with the wheel off the ground (F_z = 0) \[s\].
     pub liftoff_duration_s: f64,
-    /// Length of the window [s].
+    /// Length of the window \[s\].
     pub window_duration_s: f64,
-    /// Distance covered in the window [m].
+    /// Distance covered in the window \[m\].
     pub window_distance_m: f64,
-    /// RMS of the vertical UEMF F_uv [N].
+    /// RMS of the vertical UEMF F_uv \[N\].
     pub uemf_vertical_rms_n: f64,
-    /// Largest |F_uv| [N].
+    /// Largest |F_uv| \[N\].
     pub uemf_vertical_peak_n: f64,
-    /// RMS of the longitudinal UEMF F_ul [N].
+    /// RMS of the longitudinal UEMF F_ul \[N\].
     pub uemf_longitudinal_rms_n: f64,
-    /// Mean of F_ul [N].
+    /// Mean of F_ul \[N\].
     pub uemf_longitudinal_mean_n: f64,
-    /// Largest |F_ul| [N].
+    /// Largest |F_ul| \[N\].
     pub uemf_longitudinal_peak_n: f64,
-    /// RMS of the vertical eccentricity ε_y in use [m].
+    /// RMS of the vertical eccentricity ε_y in use \[m\].
     pub eps_y_rms_m: f64,
-    /// Smallest air gap seen, l_g − max(|ε_x|, |ε_y|) [m] (None without a motor).
+    /// Smallest air gap seen, l_g − max(|ε_x|, |ε_y|) \[m\] (None without a motor).
     pub min_air_gap_m: Option<f64>,
-    /// Mean motor torque on the wheel [N·m] (negative brakes).
+    /// Mean motor torque on the wheel \[N·m\] (negative brakes).
     pub motor_torque_mean_n_m: f64,
-    /// Largest phase current [A].
+    /// Largest phase current \[A\].
     pub peak_phase_current_a: f64,
-    /// −∫ T_m ω dt — mechanical energy the motor took from the wheel [J].
+    /// −∫ T_m ω dt — mechanical energy the motor took from the wheel \[J\].
     pub motor_braking_energy_j: f64,
-    /// −∫ Σ U_k i_k dt — electrical energy returned to the DC bus [J].
+    /// −∫ Σ U_k i_k dt — electrical energy returned to the DC bus \[J\].
     pub recovered_energy_j: f64,
-    /// ∫ R Σ i_k² dt — copper loss [J].
+    /// ∫ R Σ i_k² dt — copper loss \[J\].
     pub copper_loss_j: f64,
-    /// −∫ T_brake ω dt — energy dissipated by the hydraulic brake [J].
+    /// −∫ T_brake ω dt — energy dissipated by the hydraulic brake \[J\].
     pub hydraulic_brake_energy_j: f64,
 }
 
-/// Energy integrals of the motor over the window (differences of the energy states) [J].
+/// Energy integrals of the motor over the window (differences of the energy states) \[J\].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct MotorEnergy {
     /// ∫ Σ U i dt.
@@ -166,8 +166,8 @@ impl Accumulator {
         }
     }
 
-    /// The metrics: `v0` the initial speed [m/s], `window_distance` the distance covered in the
-    /// window [m], `braking` the completed stop if there was one, `target` the ABS target slip.
+    /// The metrics: `v0` the initial speed \[m/s\], `window_distance` the distance covered in the
+    /// window \[m\], `braking` the completed stop if there was one, `target` the ABS target slip.
     /// `air_gap` is the motor's l_g (None without a motor) and `energy` its energy integrals.
     pub fn finish(
         &self,
@@ -228,20 +228,20 @@ impl Accumulator {
 /// A completed stop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BrakingWindow {
-    /// Speed at which the stop was declared [m/s].
+    /// Speed at which the stop was declared \[m/s\].
     pub v_stop: f64,
-    /// t_bra [s].
+    /// t_bra \[s\].
     pub duration: f64,
-    /// S_bra [m].
+    /// S_bra \[m\].
     pub distance: f64,
-    /// μ_p of the surface [–].
+    /// μ_p of the surface \[–\].
     pub peak_mu: f64,
-    /// Road slope [rad].
+    /// Road slope \[rad\].
     pub slope: f64,
 }
 
 /// Distance to slow from `v0` to `v_stop` at the friction limit μ_p on slope α (no drag, no
-/// rolling resistance): (v0² − v_stop²) / (2 g (μ_p cos α + sin α)) [m].
+/// rolling resistance): (v0² − v_stop²) / (2 g (μ_p cos α + sin α)) \[m\].
 pub fn ideal_braking_distance(v0: f64, v_stop: f64, peak_mu: f64, slope: f64) -> f64 {
     (v0 * v0 - v_stop * v_stop) / (2.0 * G * (peak_mu * slope.cos() + slope.sin()))
 }

@@ -3,7 +3,7 @@
 //!
 //! # Equations
 //!
-//! ISO 8608 displacement PSD, with `n` the spatial frequency [cycles/m], `n0 = 0.1` cycles/m and
+//! ISO 8608 displacement PSD, with `n` the spatial frequency \[cycles/m\], `n0 = 0.1` cycles/m and
 //! waviness `w = 2`:
 //!
 //! ```text
@@ -28,7 +28,7 @@
 //! relative to the shortest harmonic's amplitude, `(k Δx)⁴/384 ≈ 1e-4` at the default grid. Each chunk restarts its sine recurrences from exact `sin`/`cos` values, so
 //! the profile does not depend on how far ahead it was generated.
 //!
-//! Class levels `G_d(n0)` [10⁻⁶ m³]: geometric means A 16, B 64, C 256, D 1024, E 4096, F 16384,
+//! Class levels `G_d(n0)` \[10⁻⁶ m³\]: geometric means A 16, B 64, C 256, D 1024, E 4096, F 16384,
 //! G 65536, H 262144 (default), or the class upper limits, twice those.
 
 use rand_chacha::ChaCha8Rng;
@@ -56,13 +56,13 @@ impl IsoClass {
     /// All classes, best to worst.
     pub const ALL: [IsoClass; 8] = [IsoClass::A, IsoClass::B, IsoClass::C, IsoClass::D, IsoClass::E, IsoClass::F, IsoClass::G, IsoClass::H];
 
-    /// Geometric-mean class level G_d(n0) [m³] (ISO 8608).
+    /// Geometric-mean class level G_d(n0) \[m³\] (ISO 8608).
     pub fn geometric_mean(self) -> f64 {
         let index = self as i32;
         16e-6 * 4f64.powi(index)
     }
 
-    /// G_d(n0) [m³] under the chosen level convention.
+    /// G_d(n0) \[m³\] under the chosen level convention.
     pub fn level(self, convention: IsoLevel) -> f64 {
         match convention {
             IsoLevel::GeometricMean => self.geometric_mean(),
@@ -81,7 +81,7 @@ pub enum IsoLevel {
     UpperLimit,
 }
 
-/// Reference spatial frequency of ISO 8608, n0 [cycles/m].
+/// Reference spatial frequency of ISO 8608, n0 \[cycles/m\].
 pub const N0: f64 = 0.1;
 
 /// A road profile as given in a scenario.
@@ -98,16 +98,16 @@ pub enum ProfileSpec {
         /// Class-level convention (default: geometric mean).
         #[serde(default = "default_level")]
         level: IsoLevel,
-        /// n1 — lowest spatial frequency [cycles/m] (default: 0.011).
+        /// n1 — lowest spatial frequency \[cycles/m\] (default: 0.011).
         #[serde(default = "default_n_min")]
         n_min: f64,
-        /// n2 — highest spatial frequency [cycles/m] (default: 2.83).
+        /// n2 — highest spatial frequency \[cycles/m\] (default: 2.83).
         #[serde(default = "default_n_max")]
         n_max: f64,
         /// M — number of harmonics (default: 2000).
         #[serde(default = "default_harmonics")]
         harmonics: usize,
-        /// Δx — grid step of the generated profile [m] (default: 0.025).
+        /// Δx — grid step of the generated profile \[m\] (default: 0.025).
         #[serde(default = "default_grid_step")]
         grid_step: f64,
         /// Waviness w (default: 2, the ISO 8608 value).
@@ -116,13 +116,13 @@ pub enum ProfileSpec {
     },
     /// A single raised-cosine bump: `q = h/2 (1 − cos(2π (x − x0)/L))` on `[x0, x0 + L]`.
     Bump {
-        /// h — bump height [m] (default: 0.05).
+        /// h — bump height \[m\] (default: 0.05).
         #[serde(default = "default_bump_height")]
         height: f64,
-        /// L — bump length [m] (default: 0.5).
+        /// L — bump length \[m\] (default: 0.5).
         #[serde(default = "default_bump_length")]
         length: f64,
-        /// x0 — bump start, from the start of the run [m] (default: 5).
+        /// x0 — bump start, from the start of the run \[m\] (default: 5).
         #[serde(default = "default_bump_start")]
         start: f64,
     },
@@ -131,10 +131,10 @@ pub enum ProfileSpec {
     External,
     /// A sine: `q = a sin(2π x / λ)`.
     Sine {
-        /// a — amplitude [m] (default: 0.01).
+        /// a — amplitude \[m\] (default: 0.01).
         #[serde(default = "default_sine_amplitude")]
         amplitude: f64,
-        /// λ — wavelength [m] (default: 2).
+        /// λ — wavelength \[m\] (default: 2).
         #[serde(default = "default_sine_wavelength")]
         wavelength: f64,
     },
@@ -257,29 +257,29 @@ pub enum Road {
     Iso(IsoRoad),
     /// An external road height, set between steps ([`Road::set_external`]).
     External {
-        /// z_r — the current road height [m].
+        /// z_r — the current road height \[m\].
         z: f64,
     },
     /// Raised-cosine bump.
     Bump {
-        /// height [m]
+        /// height \[m\]
         height: f64,
-        /// length [m]
+        /// length \[m\]
         length: f64,
-        /// start [m]
+        /// start \[m\]
         start: f64,
     },
     /// Sine profile.
     Sine {
-        /// amplitude [m]
+        /// amplitude \[m\]
         amplitude: f64,
-        /// wavelength [m]
+        /// wavelength \[m\]
         wavelength: f64,
     },
 }
 
 impl Road {
-    /// Road height q(x) [m] and slope dq/dx [–] at position `x` [m]. A generated road is
+    /// Road height q(x) \[m\] and slope dq/dx \[–\] at position `x` \[m\]. A generated road is
     /// interpolated inside what [`Road::ensure`] has generated and summed exactly beyond it.
     #[inline]
     pub fn sample(&self, x: f64) -> (f64, f64) {
@@ -304,7 +304,7 @@ impl Road {
         }
     }
 
-    /// Sets the height of an external road [m]; false (and no change) for any other profile.
+    /// Sets the height of an external road \[m\]; false (and no change) for any other profile.
     pub fn set_external(&mut self, height: f64) -> bool {
         match self {
             Road::External { z } => {
@@ -315,7 +315,7 @@ impl Road {
         }
     }
 
-    /// Makes sure the profile is generated up to position `x` [m] (a no-op for closed forms).
+    /// Makes sure the profile is generated up to position `x` \[m\] (a no-op for closed forms).
     #[inline]
     pub fn ensure(&mut self, x: f64) {
         if let Road::Iso(r) = self {
@@ -330,17 +330,17 @@ const CHUNK: usize = 1024;
 /// An ISO 8608 road generated lazily onto a uniform grid (module docs).
 #[derive(Debug, Clone)]
 pub struct IsoRoad {
-    /// Amplitudes sqrt(2 G_d(n_k) Δn) [m].
+    /// Amplitudes sqrt(2 G_d(n_k) Δn) \[m\].
     amplitude: Vec<f64>,
-    /// Angular spatial frequencies 2π n_k [rad/m].
+    /// Angular spatial frequencies 2π n_k \[rad/m\].
     wavenumber: Vec<f64>,
-    /// Phases φ_k [rad].
+    /// Phases φ_k \[rad\].
     phase: Vec<f64>,
-    /// Grid step [m].
+    /// Grid step \[m\].
     grid_step: f64,
-    /// Heights at the grid points generated so far [m].
+    /// Heights at the grid points generated so far \[m\].
     heights: Vec<f64>,
-    /// Slopes dq/dx at the grid points generated so far [–].
+    /// Slopes dq/dx at the grid points generated so far \[–\].
     slopes: Vec<f64>,
     /// sin(2π n_k Δx) and cos(2π n_k Δx): the per-harmonic rotation of the recurrence
     /// sin/cos(k x + φ) → sin/cos(k (x + Δx) + φ).
@@ -371,12 +371,12 @@ impl IsoRoad {
         Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), slopes: Vec::new(), sin_step, cos_step }
     }
 
-    /// Variance of the harmonic set, Σ a_k²/2 [m²].
+    /// Variance of the harmonic set, Σ a_k²/2 \[m²\].
     pub fn variance(&self) -> f64 {
         self.amplitude.iter().map(|a| 0.5 * a * a).sum()
     }
 
-    /// Grid step [m].
+    /// Grid step \[m\].
     pub fn grid_step(&self) -> f64 {
         self.grid_step
     }
@@ -386,7 +386,7 @@ impl IsoRoad {
         self.exact_with_slope(x).0
     }
 
-    /// The exact harmonic sum and its slope at `x` [m, –] (slow).
+    /// The exact harmonic sum and its slope at `x` \[m, –\] (slow).
     pub fn exact_with_slope(&self, x: f64) -> (f64, f64) {
         let (mut q, mut dq) = (0.0, 0.0);
         for ((a, w), p) in self.amplitude.iter().zip(&self.wavenumber).zip(&self.phase) {
@@ -455,7 +455,7 @@ impl IsoRoad {
         self.slopes.extend_from_slice(&out_slope);
     }
 
-    /// Heights generated so far [m] at x = i·grid_step.
+    /// Heights generated so far \[m\] at x = i·grid_step.
     pub fn heights(&self) -> &[f64] {
         &self.heights
     }
@@ -485,8 +485,8 @@ impl IsoRoad {
     }
 }
 
-/// Theoretical variance of an ISO 8608 road with waviness 2 band-limited to [n1, n2]:
-/// σ² = G_d(n0) n0² (1/n1 − 1/n2) [m²].
+/// Theoretical variance of an ISO 8608 road with waviness 2 band-limited to \[n1, n2\]:
+/// σ² = G_d(n0) n0² (1/n1 − 1/n2) \[m²\].
 pub fn iso_variance_w2(g_n0: f64, n_min: f64, n_max: f64) -> f64 {
     g_n0 * N0 * N0 * (1.0 / n_min - 1.0 / n_max)
 }

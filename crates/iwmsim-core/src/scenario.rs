@@ -74,25 +74,25 @@ impl Default for Scenario {
 pub enum Manoeuvre {
     /// Cruise at `speed_kmh` for `lead_in_s`, then brake (the paper's case).
     EmergencyBraking {
-        /// v0 — initial speed [km/h] (default: 40).
+        /// v0 — initial speed \[km/h\] (default: 40).
         #[serde(default = "default_speed_kmh")]
         speed_kmh: f64,
-        /// Constant-speed lead-in before the brake onset [s] (default: 2).
+        /// Constant-speed lead-in before the brake onset \[s\] (default: 2).
         #[serde(default = "default_lead_in_s")]
         lead_in_s: f64,
     },
     /// Constant speed (ride analysis, no braking) for a duration or a distance.
     Cruise {
-        /// v — speed [km/h] (default: 40).
+        /// v — speed \[km/h\] (default: 40).
         #[serde(default = "default_speed_kmh")]
         speed_kmh: f64,
-        /// Length of the window [s]; give this or `distance_m`.
+        /// Length of the window \[s\]; give this or `distance_m`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         duration_s: Option<f64>,
-        /// Length of the window [m]; give this or `duration_s`.
+        /// Length of the window \[m\]; give this or `duration_s`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         distance_m: Option<f64>,
-        /// Constant-speed lead-in before the window [s] (default: 2).
+        /// Constant-speed lead-in before the window \[s\] (default: 2).
         #[serde(default = "default_lead_in_s")]
         lead_in_s: f64,
     },
@@ -112,14 +112,14 @@ impl Default for Manoeuvre {
 }
 
 impl Manoeuvre {
-    /// Initial speed [km/h].
+    /// Initial speed \[km/h\].
     pub fn speed_kmh(&self) -> f64 {
         match *self {
             Manoeuvre::EmergencyBraking { speed_kmh, .. } | Manoeuvre::Cruise { speed_kmh, .. } => speed_kmh,
         }
     }
 
-    /// Lead-in [s].
+    /// Lead-in \[s\].
     pub fn lead_in_s(&self) -> f64 {
         match *self {
             Manoeuvre::EmergencyBraking { lead_in_s, .. } | Manoeuvre::Cruise { lead_in_s, .. } => lead_in_s,
@@ -138,7 +138,7 @@ pub struct RoadConfig {
     /// Burckhardt coefficients overriding the preset's; filled in from the preset when resolved.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub friction: Option<Burckhardt>,
-    /// α — road slope [deg], uphill positive (default: 0).
+    /// α — road slope \[deg\], uphill positive (default: 0).
     pub slope_deg: f64,
 }
 
@@ -180,15 +180,15 @@ pub struct BrakeConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationConfig {
-    /// Δt — fixed RK4 step [s] (default: 1e-5; see the convergence study in docs/MODEL.md).
+    /// Δt — fixed RK4 step \[s\] (default: 1e-5; see the convergence study in docs/MODEL.md).
     pub dt: f64,
-    /// Interval between recorded samples [s]; a whole multiple of dt (default: 1e-3).
+    /// Interval between recorded samples \[s\]; a whole multiple of dt (default: 1e-3).
     pub output_interval: f64,
-    /// Longest measurement window [s] (default: 20).
+    /// Longest measurement window \[s\] (default: 20).
     pub t_max: f64,
-    /// v_stop — speed that ends a braking run [m/s] (MODEL-NOTES E21) (default: 0.1).
+    /// v_stop — speed that ends a braking run \[m/s\] (MODEL-NOTES E21) (default: 0.1).
     pub v_stop: f64,
-    /// Step of the constant-speed lead-in [s], a whole multiple of dt (brake released, motor
+    /// Step of the constant-speed lead-in \[s\], a whole multiple of dt (brake released, motor
     /// de-energised: the motor-free model, converged at 100 µs, docs/MODEL.md). Default: the
     /// largest multiple of dt not above 1e-4 s, filled in when resolved.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -377,7 +377,7 @@ impl ResolvedScenario {
         }
     }
 
-    /// Step of the lead-in [s].
+    /// Step of the lead-in \[s\].
     pub fn lead_in_dt(&self) -> f64 {
         self.lead_in_dt
     }

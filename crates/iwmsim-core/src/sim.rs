@@ -34,7 +34,7 @@ use crate::vehicle::{Corner, Outputs, STATE_LEN, State};
 
 /// Receives recorded samples.
 pub trait Recorder {
-    /// One sample at time `t` [s]: state, outputs of the same evaluation, and held inputs.
+    /// One sample at time `t` \[s\]: state, outputs of the same evaluation, and held inputs.
     fn record(&mut self, t: f64, s: &State, o: &Outputs, u: &Inputs);
 }
 
@@ -49,7 +49,7 @@ impl Recorder for NoRecorder {
 /// One recorded sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
-    /// t [s].
+    /// t \[s\].
     pub t: f64,
     /// State.
     pub state: State,
@@ -77,11 +77,11 @@ impl Recorder for VecRecorder {
 pub enum Window {
     /// Brake from the onset until the speed falls below `v_stop`.
     Braking,
-    /// Hold the speed for a duration [s] or a distance [m], whichever is given.
+    /// Hold the speed for a duration \[s\] or a distance \[m\], whichever is given.
     Cruise {
-        /// Window length [s].
+        /// Window length \[s\].
         duration: Option<f64>,
-        /// Window length [m].
+        /// Window length \[m\].
         distance: Option<f64>,
     },
 }
@@ -89,25 +89,25 @@ pub enum Window {
 /// Time grid and stop rules of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plan {
-    /// Δt — integration step [s].
+    /// Δt — integration step \[s\].
     pub dt: f64,
     /// Record every this many steps.
     pub output_every: u64,
     /// Steps of constant-speed lead-in before the window.
     pub lead_in_steps: u64,
-    /// Step of the lead-in [s], a whole multiple of `dt`: the lead-in runs at constant speed
+    /// Step of the lead-in \[s\], a whole multiple of `dt`: the lead-in runs at constant speed
     /// with the brake released and the motor de-energised, the motor-free model, which is
     /// converged at a coarser step (docs/MODEL.md).
     pub lead_in_dt: f64,
     /// Record every this many lead-in steps.
     pub lead_in_output_every: u64,
-    /// v0 — initial speed [m/s].
+    /// v0 — initial speed \[m/s\].
     pub v0: f64,
     /// The window.
     pub window: Window,
-    /// v_stop — speed that ends a braking run [m/s].
+    /// v_stop — speed that ends a braking run \[m/s\].
     pub v_stop: f64,
-    /// Longest window [s]; a braking run that has not stopped by then ends with
+    /// Longest window \[s\]; a braking run that has not stopped by then ends with
     /// [`StopReason::TimeLimit`].
     pub t_max: f64,
 }
@@ -166,17 +166,17 @@ pub struct Simulation {
 /// the scenario asks for it; the others are ignored.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ExternalInputs {
-    /// T_cmd — hydraulic brake torque command [N·m], signed as the wheel torque (≤ 0 brakes),
-    /// clamped to the actuator's [−T_max, 0]. Used when `brake.controller.kind = "external"`,
+    /// T_cmd — hydraulic brake torque command \[N·m\], signed as the wheel torque (≤ 0 brakes),
+    /// clamped to the actuator's \[−T_max, 0\]. Used when `brake.controller.kind = "external"`,
     /// at every step from the brake onset.
     pub brake_torque_cmd: f64,
-    /// θ_on override of the current chopper [deg] (None: the scenario's).
+    /// θ_on override of the current chopper \[deg\] (None: the scenario's).
     pub theta_on_deg: Option<f64>,
-    /// θ_off override of the current chopper [deg] (None: the scenario's).
+    /// θ_off override of the current chopper \[deg\] (None: the scenario's).
     pub theta_off_deg: Option<f64>,
-    /// i_ref override of the current chopper [A] (None: the scenario's).
+    /// i_ref override of the current chopper \[A\] (None: the scenario's).
     pub current_limit: Option<f64>,
-    /// z_r — road height under the tire [m], held over each step. Used when
+    /// z_r — road height under the tire \[m\], held over each step. Used when
     /// `road.profile.kind = "external"`.
     pub road_z: f64,
 }
@@ -266,7 +266,7 @@ impl Simulation {
     }
 }
 
-/// How a run ended: the reason, the completed stop if any, and the end time [s].
+/// How a run ended: the reason, the completed stop if any, and the end time \[s\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct End {
     stop: StopReason,
@@ -297,7 +297,7 @@ pub struct Stepper {
 }
 
 impl Stepper {
-    /// Time of the current state [s] (negative during the lead-in, 0 at the brake onset).
+    /// Time of the current state \[s\] (negative during the lead-in, 0 at the brake onset).
     pub fn time(&self) -> f64 {
         if let Some(end) = self.end {
             return end.t;
@@ -307,7 +307,7 @@ impl Stepper {
         if self.n >= lead { (self.n - lead) as f64 * plan.dt } else { -(lead as f64) * plan.lead_in_dt + self.n as f64 * plan.lead_in_dt }
     }
 
-    /// The step that the next [`Stepper::step`] takes [s].
+    /// The step that the next [`Stepper::step`] takes \[s\].
     pub fn next_step_size(&self) -> f64 {
         if self.n >= self.plan.lead_in_steps { self.plan.dt } else { self.plan.lead_in_dt }
     }
@@ -469,7 +469,7 @@ impl Stepper {
         Ok(())
     }
 
-    /// Steps until the time reaches `t` [s] or the window ends, recording into `rec`. `t` must
+    /// Steps until the time reaches `t` \[s\] or the window ends, recording into `rec`. `t` must
     /// lie on the time grid (a whole number of steps from the start, within a millionth of a
     /// step) and not before the current time; otherwise nothing is done and the error names it.
     pub fn advance_to(&mut self, t: f64, rec: &mut impl Recorder) -> Result<()> {

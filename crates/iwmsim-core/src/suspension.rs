@@ -54,19 +54,19 @@ pub const VERTICAL_LEN: usize = 8;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct QuarterCar {
-    /// m_b — sprung mass [kg]. Paper Table 2 (default: 332).
+    /// m_b — sprung mass \[kg\]. Paper Table 2 (default: 332).
     pub m_b: f64,
-    /// k_s — suspension stiffness [N/m]. Paper Table 2 (default: 15 800).
+    /// k_s — suspension stiffness \[N/m\]. Paper Table 2 (default: 15 800).
     pub k_s: f64,
-    /// c_s — suspension damping [N·s/m]. Paper Table 2 (default: 1270).
+    /// c_s — suspension damping \[N·s/m\]. Paper Table 2 (default: 1270).
     pub c_s: f64,
-    /// k_t — tire vertical stiffness [N/m]. Paper Table 2 (default: 220 000).
+    /// k_t — tire vertical stiffness \[N/m\]. Paper Table 2 (default: 220 000).
     pub k_t: f64,
-    /// c_t — tire vertical damping [N·s/m]. Not in the paper (default: 0).
+    /// c_t — tire vertical damping \[N·s/m\]. Not in the paper (default: 0).
     pub c_t: f64,
-    /// R_e — tire effective rolling radius [m]. Paper Table 2 (default: 0.316).
+    /// R_e — tire effective rolling radius \[m\]. Paper Table 2 (default: 0.316).
     pub r_e: f64,
-    /// J — wheel (and rotor) moment of inertia [kg·m²]. Paper Table 2 (default: 0.9).
+    /// J — wheel (and rotor) moment of inertia \[kg·m²\]. Paper Table 2 (default: 0.9).
     pub j_wheel: f64,
 }
 
@@ -80,13 +80,13 @@ impl Default for QuarterCar {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TraditionalParams {
-    /// m_sa — stator + axle + wheel-carrier mass [kg]. Paper Table 2 (default: 70).
+    /// m_sa — stator + axle + wheel-carrier mass \[kg\]. Paper Table 2 (default: 70).
     pub m_sa: f64,
-    /// m_wa — rotor + tire mass [kg]. Paper Table 2 (default: 40).
+    /// m_wa — rotor + tire mass \[kg\]. Paper Table 2 (default: 40).
     pub m_wa: f64,
-    /// k_sa — motor bearing stiffness [N/m]. Paper Table 2 (default: 1.4e7).
+    /// k_sa — motor bearing stiffness \[N/m\]. Paper Table 2 (default: 1.4e7).
     pub k_sa: f64,
-    /// c_sa — motor bearing damping [N·s/m]. Not in Eq. 1; the E13 value of c_b, docs/MODEL.md
+    /// c_sa — motor bearing damping \[N·s/m\]. Not in Eq. 1; the E13 value of c_b, docs/MODEL.md
     /// §11 (default: 500).
     pub c_sa: f64,
 }
@@ -101,19 +101,19 @@ impl Default for TraditionalParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DvasParams {
-    /// m_s1 — knuckle + axle + tire mass [kg]. Paper Table 2 (default: 25).
+    /// m_s1 — knuckle + axle + tire mass \[kg\]. Paper Table 2 (default: 25).
     pub m_s1: f64,
-    /// m_s — stator mass [kg]. Paper Table 2, printed "m_c" (MODEL-NOTES E4) (default: 20).
+    /// m_s — stator mass \[kg\]. Paper Table 2, printed "m_c" (MODEL-NOTES E4) (default: 20).
     pub m_s: f64,
-    /// m_r — rotor + disc mass [kg]. Paper Table 2 (default: 25).
+    /// m_r — rotor + disc mass \[kg\]. Paper Table 2 (default: 25).
     pub m_r: f64,
-    /// k_d — DVAS absorber stiffness [N/m]. Paper Table 2 (default: 53 000).
+    /// k_d — DVAS absorber stiffness \[N/m\]. Paper Table 2 (default: 53 000).
     pub k_d: f64,
-    /// c_d — DVAS absorber damping [N·s/m]. Paper Table 2 (default: 1900).
+    /// c_d — DVAS absorber damping \[N·s/m\]. Paper Table 2 (default: 1900).
     pub c_d: f64,
-    /// k_b — motor bearing stiffness [N/m]. Paper Table 2 (default: 1.4e7).
+    /// k_b — motor bearing stiffness \[N/m\]. Paper Table 2 (default: 1.4e7).
     pub k_b: f64,
-    /// c_b — motor bearing damping [N·s/m]. Not in the paper: MODEL-NOTES E13 (default: 500).
+    /// c_b — motor bearing damping \[N·s/m\]. Not in the paper: MODEL-NOTES E13 (default: 500).
     pub c_b: f64,
 }
 
@@ -190,17 +190,17 @@ const fn vel(name: &'static str, description: &'static str) -> StateVar {
 /// six vertical slots; the last two stay zero.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct TraditionalState {
-    /// z_b — sprung-mass displacement [m].
+    /// z_b — sprung-mass displacement \[m\].
     pub z_b: f64,
-    /// z_sa — stator, axle and wheel-carrier displacement [m].
+    /// z_sa — stator, axle and wheel-carrier displacement \[m\].
     pub z_sa: f64,
-    /// z_wa — rotor and tire displacement [m].
+    /// z_wa — rotor and tire displacement \[m\].
     pub z_wa: f64,
-    /// ż_b [m/s].
+    /// ż_b \[m/s\].
     pub vz_b: f64,
-    /// ż_sa [m/s].
+    /// ż_sa \[m/s\].
     pub vz_sa: f64,
-    /// ż_wa [m/s].
+    /// ż_wa \[m/s\].
     pub vz_wa: f64,
 }
 
@@ -232,21 +232,21 @@ impl TraditionalState {
 /// Named state of the DVAS structure (from static equilibrium), all eight vertical slots.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct DvasState {
-    /// z_b — sprung-mass displacement [m].
+    /// z_b — sprung-mass displacement \[m\].
     pub z_b: f64,
-    /// z_s1 — knuckle, axle and tire displacement [m].
+    /// z_s1 — knuckle, axle and tire displacement \[m\].
     pub z_s1: f64,
-    /// z_s — stator displacement [m].
+    /// z_s — stator displacement \[m\].
     pub z_s: f64,
-    /// z_r — rotor displacement [m].
+    /// z_r — rotor displacement \[m\].
     pub z_r: f64,
-    /// ż_b [m/s].
+    /// ż_b \[m/s\].
     pub vz_b: f64,
-    /// ż_s1 [m/s].
+    /// ż_s1 \[m/s\].
     pub vz_s1: f64,
-    /// ż_s [m/s].
+    /// ż_s \[m/s\].
     pub vz_s: f64,
-    /// ż_r [m/s].
+    /// ż_r \[m/s\].
     pub vz_r: f64,
 }
 
@@ -280,15 +280,15 @@ impl DvasState {
 /// What the vertical dynamics report alongside the derivative.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct VerticalOutputs {
-    /// F_z — normal tire load [N] (the static load in `static` mode).
+    /// F_z — normal tire load \[N\] (the static load in `static` mode).
     pub f_z: f64,
-    /// z̈_b — sprung-mass acceleration [m/s²].
+    /// z̈_b — sprung-mass acceleration \[m/s²\].
     pub sprung_accel: f64,
-    /// Rattle space (suspension deflection) [m].
+    /// Rattle space (suspension deflection) \[m\].
     pub rattle: f64,
-    /// Tire deflection z_w − z_r [m].
+    /// Tire deflection z_w − z_r \[m\].
     pub tire_deflection: f64,
-    /// z_stator − z_rotor — the stator–rotor offset the suspension produces [m]: the dynamic
+    /// z_stator − z_rotor — the stator–rotor offset the suspension produces \[m\]: the dynamic
     /// part of the vertical air-gap eccentricity (the motor adds any static part).
     pub stator_rotor_offset: f64,
 }
@@ -296,9 +296,9 @@ pub struct VerticalOutputs {
 /// Road input under the tire.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RoadInput {
-    /// z_r — road height [m].
+    /// z_r — road height \[m\].
     pub z: f64,
-    /// ż_r — its time derivative [m/s].
+    /// ż_r — its time derivative \[m/s\].
     pub vz: f64,
 }
 
@@ -329,7 +329,7 @@ pub enum Suspension {
     Dvas(Dvas),
 }
 
-/// Potential energy of the tire spring [J] for compression `d` = z_r − z_w, consistent with the
+/// Potential energy of the tire spring \[J\] for compression `d` = z_r − z_w, consistent with the
 /// force law of [`tire_forces`] (with lift-off the force saturates at −F_z0).
 fn tire_potential(load: TireLoad, f_z0: f64, k_t: f64, d: f64) -> f64 {
     match load {
@@ -366,7 +366,7 @@ impl Suspension {
         }
     }
 
-    /// Total mass of the quarter car [kg]: the translating mass of paper Eq. (1), row 1.
+    /// Total mass of the quarter car \[kg\]: the translating mass of paper Eq. (1), row 1.
     pub fn total_mass(&self) -> f64 {
         match self {
             Suspension::Traditional(s) => s.car.m_b + s.p.m_sa + s.p.m_wa,
@@ -391,7 +391,7 @@ impl Suspension {
         }
     }
 
-    /// z_stator − z_rotor — the stator–rotor offset at slots `y` [m]: the dynamic part of the
+    /// z_stator − z_rotor — the stator–rotor offset at slots `y` \[m\]: the dynamic part of the
     /// vertical air-gap eccentricity.
     #[inline]
     pub fn stator_rotor_offset(&self, y: &[f64; VERTICAL_LEN]) -> f64 {
@@ -407,7 +407,7 @@ impl Suspension {
         }
     }
 
-    /// The bearing stiffness between stator and rotor, k_sa or k_b [N/m].
+    /// The bearing stiffness between stator and rotor, k_sa or k_b \[N/m\].
     pub fn bearing_stiffness(&self) -> f64 {
         match self {
             Suspension::Traditional(s) => s.p.k_sa,
@@ -432,8 +432,8 @@ impl Suspension {
         }
     }
 
-    /// Vertical derivative (module docs). `f_sr` is the stator–rotor force [N] (+ on the rotor),
-    /// `f_z0` the static tire load [N]. Writes `dy` and returns the ride outputs.
+    /// Vertical derivative (module docs). `f_sr` is the stator–rotor force \[N\] (+ on the rotor),
+    /// `f_z0` the static tire load \[N\]. Writes `dy` and returns the ride outputs.
     #[inline]
     pub fn derivative(
         &self,
@@ -511,7 +511,7 @@ impl Suspension {
         }
     }
 
-    /// Undamped natural frequencies [Hz], ascending, from the eigenvalues of M^{-1/2} K M^{-1/2}.
+    /// Undamped natural frequencies \[Hz\], ascending, from the eigenvalues of M^{-1/2} K M^{-1/2}.
     pub fn natural_frequencies(&self) -> Vec<f64> {
         let n = self.bodies();
         let (m, k) = self.mass_stiffness();
@@ -524,7 +524,7 @@ impl Suspension {
         crate::linalg::symmetric_eigenvalues(a, n).into_iter().map(|l| l.max(0.0).sqrt() / std::f64::consts::TAU).collect()
     }
 
-    /// Mechanical energy stored in the vertical system [J]: kinetic energy plus spring potentials
+    /// Mechanical energy stored in the vertical system \[J\]: kinetic energy plus spring potentials
     /// (tire potential consistent with lift-off), from static equilibrium.
     pub fn stored_energy(&self, y: &[f64; VERTICAL_LEN], road_z: f64, load: TireLoad, f_z0: f64) -> f64 {
         match self {
@@ -549,7 +549,7 @@ impl Suspension {
     }
 
     /// Power dissipated by the dampers (suspension, absorber, bearing; the tire damper `c_t` is
-    /// not included) [W], ≥ 0.
+    /// not included) \[W\], ≥ 0.
     pub fn damper_power(&self, y: &[f64; VERTICAL_LEN]) -> f64 {
         match self {
             Suspension::Traditional(s) => {

@@ -10,7 +10,7 @@
 //! ```
 //!
 //! The braking branch is the paper's definition; the traction branch is the usual SAE one and is
-//! only used while cruising. Both are clamped to [−1, 1].
+//! only used while cruising. Both are clamped to \[−1, 1\].
 //!
 //! Burckhardt friction, paper Eq. (5), extended as an odd function for traction slip:
 //!
@@ -22,7 +22,7 @@
 //! rearward force (paper Eq. (4), `F_x = μ F_Z`, written with the sign of our frame).
 //!
 //! Peak slip (MODEL-NOTES E3): `dμ/dλ = c1 c2 e^{−c2 λ} − c3 = 0` ⇒ `λ_p = ln(c1 c2 / c3) / c2`,
-//! clamped to (0, 1]; with `c3 = 0` (ice, E2) the curve is monotone and the maximum on [0, 1] is
+//! clamped to (0, 1]; with `c3 = 0` (ice, E2) the curve is monotone and the maximum on \[0, 1\] is
 //! at λ = 1.
 //!
 //! Vertical tire force (MODEL-NOTES E7): `F_z = max(0, F_z0 + k_t (z_r − z_w) + c_t (ż_r − ż_w))`,
@@ -42,16 +42,16 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Burckhardt {
-    /// c1 — maximum friction asymptote [–]. Paper Table 1.
+    /// c1 — maximum friction asymptote \[–\]. Paper Table 1.
     pub c1: f64,
-    /// c2 — friction curve shape [–]. Paper Table 1.
+    /// c2 — friction curve shape \[–\]. Paper Table 1.
     pub c2: f64,
-    /// c3 — friction decrease with slip [–]. Paper Table 1.
+    /// c3 — friction decrease with slip \[–\]. Paper Table 1.
     pub c3: f64,
 }
 
 impl Burckhardt {
-    /// μ(λ) for braking slip λ ∈ [0, 1]; odd extension for λ < 0; |λ| clamped to 1.
+    /// μ(λ) for braking slip λ ∈ \[0, 1\]; odd extension for λ < 0; |λ| clamped to 1.
     #[inline]
     pub fn mu(&self, slip: f64) -> f64 {
         let a = fmin(slip.abs(), 1.0);
@@ -66,7 +66,7 @@ impl Burckhardt {
         self.c1 * self.c2 * (-self.c2 * a).exp() - self.c3
     }
 
-    /// Slip of maximum friction on [0, 1] (closed form, MODEL-NOTES E3).
+    /// Slip of maximum friction on \[0, 1\] (closed form, MODEL-NOTES E3).
     pub fn peak_slip(&self) -> f64 {
         if self.c3 <= 0.0 {
             return 1.0;
@@ -159,8 +159,8 @@ pub fn surface_preset(name: &str) -> Option<&'static SurfacePreset> {
     SURFACES.iter().find(|s| s.name == name)
 }
 
-/// Slip ratio λ from vehicle speed `v` [m/s] and wheel circumferential speed `omega_r` = ωR_e
-/// [m/s] (module docs). Result in [−1, 1].
+/// Slip ratio λ from vehicle speed `v` \[m/s\] and wheel circumferential speed `omega_r` = ωR_e
+/// \[m/s\] (module docs). Result in \[−1, 1\].
 #[inline]
 pub fn slip_ratio(v: f64, omega_r: f64, v_min: f64) -> f64 {
     let diff = v - omega_r;
@@ -180,8 +180,8 @@ pub enum TireLoad {
     Dynamic,
 }
 
-/// Normal tire force [N] and the dynamic part that acts on the wheel body in equilibrium
-/// coordinates [N] (module docs). `compression` = z_r − z_w [m], `rate` its time derivative.
+/// Normal tire force \[N\] and the dynamic part that acts on the wheel body in equilibrium
+/// coordinates \[N\] (module docs). `compression` = z_r − z_w \[m\], `rate` its time derivative.
 #[inline]
 pub fn tire_forces(load: TireLoad, f_z0: f64, k_t: f64, c_t: f64, compression: f64, rate: f64) -> (f64, f64) {
     let linear = k_t * compression + c_t * rate;

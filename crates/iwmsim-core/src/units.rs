@@ -1,6 +1,6 @@
 //! Physical constants and the few unit conversions done at the boundary.
 
-/// Standard gravity g [m/s²].
+/// Standard gravity g \[m/s²\].
 pub const G: f64 = 9.80665;
 
 /// Converts a speed in km/h to m/s.

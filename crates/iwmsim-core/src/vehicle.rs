@@ -36,11 +36,11 @@ use crate::units::G;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Aero {
-    /// ρ — air density [kg/m³]. Assumption (default: 1.18).
+    /// ρ — air density \[kg/m³\]. Assumption (default: 1.18).
     pub rho: f64,
-    /// C_d — drag coefficient [–]. Assumption (default: 0.30).
+    /// C_d — drag coefficient \[–\]. Assumption (default: 0.30).
     pub cd: f64,
-    /// A — frontal area carried by this corner [m²]: a quarter of 2.2 m² (default: 0.55).
+    /// A — frontal area carried by this corner \[m²\]: a quarter of 2.2 m² (default: 0.55).
     pub area: f64,
 }
 
@@ -67,13 +67,13 @@ impl Aero {
 pub struct TireParams {
     /// Normal load model (MODEL-NOTES E7) (default: dynamic).
     pub load: TireLoad,
-    /// f_r — rolling resistance coefficient [–]. Assumption (default: 0.013).
+    /// f_r — rolling resistance coefficient \[–\]. Assumption (default: 0.013).
     pub rolling_resistance: f64,
-    /// v_min — smallest slip denominator [m/s] (MODEL-NOTES E21) (default: 0.1).
+    /// v_min — smallest slip denominator \[m/s\] (MODEL-NOTES E21) (default: 0.1).
     pub slip_v_min: f64,
-    /// v_roll — speed over which rolling resistance fades in from zero [m/s] (default: 0.1).
+    /// v_roll — speed over which rolling resistance fades in from zero \[m/s\] (default: 0.1).
     pub rolling_v_eps: f64,
-    /// ω_ε — wheel speed over which the brake friction torque builds up [rad/s] (default: 0.05).
+    /// ω_ε — wheel speed over which the brake friction torque builds up \[rad/s\] (default: 0.05).
     pub brake_omega_eps: f64,
 }
 
@@ -108,24 +108,24 @@ pub const STATE_LEN: usize = HEAD_LEN + VERTICAL_LEN;
 /// The full state of the corner.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct State {
-    /// x — distance travelled since the start of the run [m].
+    /// x — distance travelled since the start of the run \[m\].
     pub x: f64,
-    /// v — vehicle speed [m/s].
+    /// v — vehicle speed \[m/s\].
     pub v: f64,
-    /// ω — wheel (and rotor) angular speed [rad/s].
+    /// ω — wheel (and rotor) angular speed \[rad/s\].
     pub omega: f64,
-    /// θ — wheel (and rotor) angle [rad].
+    /// θ — wheel (and rotor) angle \[rad\].
     pub theta: f64,
-    /// T_hyd — hydraulic actuator torque [N·m], ≤ 0 (the brake torque on the wheel is
+    /// T_hyd — hydraulic actuator torque \[N·m\], ≤ 0 (the brake torque on the wheel is
     /// [`Outputs::brake_torque`]).
     pub hydraulic_torque: f64,
-    /// i_k — motor phase currents [A], ≥ 0.
+    /// i_k — motor phase currents \[A\], ≥ 0.
     pub currents: [f64; N_PHASES],
-    /// ∫ Σ U_k i_k dt — electrical energy drawn from the bus [J] (negative: recovered).
+    /// ∫ Σ U_k i_k dt — electrical energy drawn from the bus \[J\] (negative: recovered).
     pub energy_electrical: f64,
-    /// ∫ R Σ i_k² dt — copper loss [J].
+    /// ∫ R Σ i_k² dt — copper loss \[J\].
     pub energy_copper: f64,
-    /// ∫ T_m ω dt — mechanical work of the motor on the wheel [J] (negative when braking).
+    /// ∫ T_m ω dt — mechanical work of the motor on the wheel \[J\] (negative when braking).
     pub energy_mechanical: f64,
     /// Vertical slots, interpreted by the structure ([`Suspension::state_vars`]).
     pub vertical: [f64; VERTICAL_LEN],
@@ -191,23 +191,23 @@ impl State {
 /// Everything the derivative computes besides ẋ.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Outputs {
-    /// λ — slip ratio [–].
+    /// λ — slip ratio \[–\].
     pub slip: f64,
-    /// μ — friction coefficient in use [–].
+    /// μ — friction coefficient in use \[–\].
     pub mu: f64,
-    /// F_x — longitudinal tire force on the vehicle, forward positive [N].
+    /// F_x — longitudinal tire force on the vehicle, forward positive \[N\].
     pub f_x: f64,
-    /// F_roll — rolling resistance [N].
+    /// F_roll — rolling resistance \[N\].
     pub f_roll: f64,
-    /// F_air — air drag [N].
+    /// F_air — air drag \[N\].
     pub f_air: f64,
-    /// T_brake — hydraulic brake torque on the wheel [N·m].
+    /// T_brake — hydraulic brake torque on the wheel \[N·m\].
     pub brake_torque: f64,
-    /// T_wheel — total torque on the wheel from brake and motor [N·m].
+    /// T_wheel — total torque on the wheel from brake and motor \[N·m\].
     pub wheel_torque: f64,
-    /// v̇ — longitudinal acceleration [m/s²].
+    /// v̇ — longitudinal acceleration \[m/s²\].
     pub accel: f64,
-    /// z_r — road height under the tire [m].
+    /// z_r — road height under the tire \[m\].
     pub road_z: f64,
     /// Vertical outputs (F_z, SMA, RS, TD, ε_y).
     pub vertical: VerticalOutputs,
@@ -230,7 +230,7 @@ pub struct Corner {
     pub aero: Aero,
     /// Hydraulic actuator.
     pub actuator: Actuator,
-    /// α — road slope [rad], uphill positive.
+    /// α — road slope \[rad\], uphill positive.
     pub slope: f64,
     /// The in-wheel SRM, if modelled.
     pub motor: Option<Srm>,
@@ -258,12 +258,12 @@ impl Corner {
         Self { suspension, road, friction, tire, aero, actuator, slope, motor, mass, f_z0, f_grade }
     }
 
-    /// M — total translating mass [kg].
+    /// M — total translating mass \[kg\].
     pub fn mass(&self) -> f64 {
         self.mass
     }
 
-    /// F_z0 — static tire load [N].
+    /// F_z0 — static tire load \[N\].
     pub fn static_load(&self) -> f64 {
         self.f_z0
     }
@@ -372,7 +372,7 @@ impl Corner {
         std::array::from_fn(|i| if i < HEAD_LEN { State::HEAD_VARS[i].limit } else { vars.get(i - HEAD_LEN).map_or(0.0, |v| v.limit) })
     }
 
-    /// The checks after a step that ended at `t` [s] in state `next` (flat vector `x`, bounds
+    /// The checks after a step that ended at `t` \[s\] in state `next` (flat vector `x`, bounds
     /// `limits` from [`Corner::state_limits`]): the air gap first (a closing gap is the physical
     /// cause of any blow-up that follows), then every state for divergence.
     #[inline]

@@ -152,7 +152,7 @@ fn locked_rotor_rl_step_response() {
 }
 
 /// Current chopping holds each excited phase in its band (±0.5 A around 23 A, widened by the
-/// largest change one 10 µs sample can make), never conducts outside [θ_on, θ_off + tail],
+/// largest change one 10 µs sample can make), never conducts outside \[θ_on, θ_off + tail\],
 /// and brakes.
 #[test]
 fn chopping_keeps_the_current_in_its_band() {

@@ -438,7 +438,7 @@ fn duration_linear_and_distance_quadratic_in_speed() {
     }
 }
 
-/// Speed never rises during braking, the load is never negative, slip stays in [0, 1], on the
+/// Speed never rises during braking, the load is never negative, slip stays in \[0, 1\], on the
 /// paper's roughest road (ISO-C) with the full motor model.
 #[test]
 fn braking_invariants_hold_at_every_sample() {

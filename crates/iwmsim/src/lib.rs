@@ -12,7 +12,7 @@
 //! - [`sweep`]: grid × seeds, parallel, resumable, one tidy results table;
 //! - [`paper`]: the paper's whole study; [`srm_map`]: the motor's Fig. 3 and Fig. 5;
 //!   [`stability`]: the air gap's Floquet stability over speed;
-//! - [`write`] and [`plot`]: atomic files, CSV, SVG and PNG figures.
+//! - [`write`](mod@write) and [`plot`]: atomic files, CSV, SVG and PNG figures.
 //!
 //! The `iwmsim` command line, the Python package and the FMU are shells over this crate.
 //!

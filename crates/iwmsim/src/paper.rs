@@ -89,13 +89,13 @@ impl Config {
 pub struct Settings {
     /// Road seeds 1..=seeds.
     pub seeds: u64,
-    /// Initial speeds [km/h].
+    /// Initial speeds \[km/h\].
     pub speeds: Vec<f64>,
-    /// θ_on grid of Fig. 5 [deg].
+    /// θ_on grid of Fig. 5 \[deg\].
     pub fig5_on: Vec<f64>,
-    /// θ_off grid of Fig. 5 [deg].
+    /// θ_off grid of Fig. 5 \[deg\].
     pub fig5_off: Vec<f64>,
-    /// Speed of the Fig. 5 map [km/h].
+    /// Speed of the Fig. 5 map \[km/h\].
     pub fig5_speed_kmh: f64,
 }
 
@@ -243,7 +243,7 @@ pub struct PaperReport {
     pub failures: Vec<String>,
     /// The index page.
     pub index: PathBuf,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_time_s: f64,
 }
 

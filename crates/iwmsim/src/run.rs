@@ -17,7 +17,7 @@ pub struct RunReport {
     pub outcome: Outcome,
     /// The summary written to `summary.json`.
     pub summary: serde_json::Value,
-    /// Wall time of the simulation [s].
+    /// Wall time of the simulation \[s\].
     pub wall_time_s: f64,
     /// The folder written.
     pub out: PathBuf,

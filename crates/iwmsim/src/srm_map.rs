@@ -11,10 +11,10 @@ use crate::error::{Error, IoContext, Result};
 use crate::plot::{Chart, Legend, Series, render};
 use crate::write::write_atomic;
 
-/// Currents of the inductance and torque families [A].
+/// Currents of the inductance and torque families \[A\].
 pub const FAMILY_CURRENTS: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 23.0, 25.0];
 
-/// The θ_on / θ_off grid of paper Fig. 5 [deg].
+/// The θ_on / θ_off grid of paper Fig. 5 \[deg\].
 pub fn fig5_grid() -> (Vec<f64>, Vec<f64>) {
     ((22..=34).map(f64::from).collect(), (52..=60).map(f64::from).collect())
 }
@@ -22,11 +22,11 @@ pub fn fig5_grid() -> (Vec<f64>, Vec<f64>) {
 /// Settings of a Fig. 5 map.
 #[derive(Debug, Clone, Copy)]
 pub struct MapSettings {
-    /// Vehicle speed [km/h] (the rotor turns at v / R_e).
+    /// Vehicle speed \[km/h\] (the rotor turns at v / R_e).
     pub speed_kmh: f64,
-    /// R_e [m].
+    /// R_e \[m\].
     pub r_e: f64,
-    /// RK4 step [s].
+    /// RK4 step \[s\].
     pub dt: f64,
     /// Electrical periods before the measurement.
     pub warmup: u32,
@@ -37,9 +37,9 @@ pub struct MapSettings {
 /// One cell of the map.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapCell {
-    /// θ_on [deg].
+    /// θ_on \[deg\].
     pub theta_on_deg: f64,
-    /// θ_off [deg].
+    /// θ_off \[deg\].
     pub theta_off_deg: f64,
     /// The braking torque's mean and ripple.
     pub stats: TorqueStats,
@@ -199,7 +199,7 @@ pub struct SrmMapReport {
     pub files: Vec<String>,
 }
 
-/// Fig. 3 and the Fig. 5 map of `resolved`'s motor at `speed_kmh` with RK4 steps `dt` [s],
+/// Fig. 3 and the Fig. 5 map of `resolved`'s motor at `speed_kmh` with RK4 steps `dt` \[s\],
 /// written into `out`.
 pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path) -> Result<SrmMapReport> {
     if !(speed_kmh.is_finite() && (1.0..=300.0).contains(&speed_kmh)) {

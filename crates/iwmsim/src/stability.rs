@@ -14,16 +14,16 @@ use crate::write::write_atomic;
 /// The analysis over a speed range.
 #[derive(Debug, Clone)]
 pub struct StabilityScan {
-    /// Speeds [km/h].
+    /// Speeds \[km/h\].
     pub speeds_kmh: Vec<f64>,
     /// The analysis at each speed.
     pub results: Vec<Floquet>,
-    /// Contiguous unstable bands: (from [km/h], to [km/h], largest growth rate [1/s]).
+    /// Contiguous unstable bands: (from \[km/h\], to \[km/h\], largest growth rate \[1/s\]).
     pub bands: Vec<(f64, f64, f64)>,
 }
 
 impl StabilityScan {
-    /// The largest growth rate over the range [1/s].
+    /// The largest growth rate over the range \[1/s\].
     pub fn worst(&self) -> f64 {
         self.results.iter().map(|f| f.growth_rate).fold(f64::NEG_INFINITY, f64::max)
     }

@@ -354,7 +354,7 @@ pub struct SweepReport {
     pub results: Vec<CaseResult>,
     /// The folder written (`results.csv`, `sweep.json`, `cases/`).
     pub out: PathBuf,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_time_s: f64,
 }
 

@@ -32,20 +32,20 @@ pub enum Chopping {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ChoppingParams {
-    /// θ_on — turn-on angle [deg], 0° unaligned. Paper §3.3 (default: 28).
+    /// θ_on — turn-on angle \[deg\], 0° unaligned. Paper §3.3 (default: 28).
     pub theta_on_deg: f64,
-    /// θ_off — turn-off angle [deg]. Paper §3.3 (default: 60).
+    /// θ_off — turn-off angle \[deg\]. Paper §3.3 (default: 60).
     pub theta_off_deg: f64,
-    /// i_ref — chopping current limit [A]. Paper §3.3 (default: 23).
+    /// i_ref — chopping current limit \[A\]. Paper §3.3 (default: 23).
     pub current_limit: f64,
-    /// Full width of the hysteresis band around i_ref [A]. MODEL-NOTES §2 (default: 1, i.e. ±0.5).
+    /// Full width of the hysteresis band around i_ref \[A\]. MODEL-NOTES §2 (default: 1, i.e. ±0.5).
     pub hysteresis_band: f64,
     /// Hard (−V_dc) or soft (0 V) chopping (default: hard).
     pub mode: Chopping,
-    /// Sample period of the chopping controller [s]; a whole multiple of simulation.dt
+    /// Sample period of the chopping controller \[s\]; a whole multiple of simulation.dt
     /// (default: 1e-5, 100 kHz).
     pub sample_period: f64,
-    /// Wheel surface speed ω R_e below which the motor stops exciting [m/s], the regenerative
+    /// Wheel surface speed ω R_e below which the motor stops exciting \[m/s\], the regenerative
     /// cut-off of a production drive (≈ 5 km/h): near standstill the SRM's braking torque is a
     /// disturbance the slip PID, whose gains roll off at low speed, cannot reject, and it
     /// locks the wheel (docs/MODEL.md) (default: 1.5).
@@ -107,8 +107,8 @@ pub struct CurrentChopper {
 }
 
 impl CurrentChopper {
-    /// A chopper for a machine with initial angle `initial_angle` [rad] on a wheel of radius
-    /// `r_e` [m].
+    /// A chopper for a machine with initial angle `initial_angle` \[rad\] on a wheel of radius
+    /// `r_e` \[m\].
     pub fn new(p: ChoppingParams, initial_angle: f64, r_e: f64) -> Self {
         Self {
             p,

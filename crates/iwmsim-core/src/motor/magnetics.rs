@@ -45,26 +45,26 @@ pub enum MagneticsSpec {
     /// Paper Eq. (9): the three-position Fourier model from the aligned and midway flux
     /// polynomials and the unaligned inductance (MODEL-NOTES E9, §2).
     Fourier {
-        /// L_u — unaligned inductance [H]. Assumption, MODEL-NOTES §2 (default: 5e-3).
+        /// L_u — unaligned inductance \[H\]. Assumption, MODEL-NOTES §2 (default: 5e-3).
         #[serde(default = "default_l_u")]
         l_u: f64,
-        /// c_1..c_N — aligned flux ψ_a(i) = Σ c_n iⁿ [Wb/Aⁿ]. MODEL-NOTES §2.
+        /// c_1..c_N — aligned flux ψ_a(i) = Σ c_n iⁿ \[Wb/Aⁿ\]. MODEL-NOTES §2.
         #[serde(default = "default_psi_aligned")]
         psi_aligned: Vec<f64>,
-        /// d_1..d_N — midway flux ψ_m(i) = Σ d_n iⁿ [Wb/Aⁿ]. MODEL-NOTES §2.
+        /// d_1..d_N — midway flux ψ_m(i) = Σ d_n iⁿ \[Wb/Aⁿ\]. MODEL-NOTES §2.
         #[serde(default = "default_psi_midway")]
         psi_midway: Vec<f64>,
-        /// Upper end of the fitted current range [A]; above it each curve continues as its
+        /// Upper end of the fitted current range \[A\]; above it each curve continues as its
         /// tangent (default: 30).
         #[serde(default = "default_fit_current")]
         fit_current_max: f64,
     },
-    /// A table ψ(θ_j, i_m) [Wb] on a uniform grid: θ from 0° (unaligned) to 30° (aligned), i from
+    /// A table ψ(θ_j, i_m) \[Wb\] on a uniform grid: θ from 0° (unaligned) to 30° (aligned), i from
     /// 0 to `current_max`; `flux[j][m]`, one row per angle, `flux[j][0] = 0`.
     Table {
-        /// Number of angle rows spanning 0–30° is `flux.len()`; the largest current [A].
+        /// Number of angle rows spanning 0–30° is `flux.len()`; the largest current \[A\].
         current_max: f64,
-        /// ψ [Wb], rows by angle (0..30° uniformly), columns by current (0..current_max uniformly).
+        /// ψ \[Wb\], rows by angle (0..30° uniformly), columns by current (0..current_max uniformly).
         flux: Vec<Vec<f64>>,
     },
 }
@@ -96,20 +96,20 @@ impl Default for MagneticsSpec {
 /// ψ, its partial derivatives, the co-energy and the torque of one phase at one (θ, i).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhasePoint {
-    /// ψ — flux linkage [Wb].
+    /// ψ — flux linkage \[Wb\].
     pub psi: f64,
-    /// ∂ψ/∂i — incremental inductance [H].
+    /// ∂ψ/∂i — incremental inductance \[H\].
     pub dpsi_di: f64,
-    /// ∂ψ/∂θ [Wb/rad].
+    /// ∂ψ/∂θ \[Wb/rad\].
     pub dpsi_dtheta: f64,
-    /// W′ — co-energy [J].
+    /// W′ — co-energy \[J\].
     pub coenergy: f64,
-    /// T = ∂W′/∂θ — phase torque [N·m].
+    /// T = ∂W′/∂θ — phase torque \[N·m\].
     pub torque: f64,
 }
 
 impl PhasePoint {
-    /// W = ψ i − W′ — stored magnetic energy [J].
+    /// W = ψ i − W′ — stored magnetic energy \[J\].
     pub fn energy(&self, i: f64) -> f64 {
         self.psi * i - self.coenergy
     }
@@ -123,9 +123,9 @@ pub const MAX_FLUX_TERMS: usize = 8;
 /// phases in lock-step (four independent Horner chains per coefficient: the phases pipeline).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FourierMagnetics {
-    /// L_u [H].
+    /// L_u \[H\].
     pub l_u: f64,
-    /// Fitted current range [A].
+    /// Fitted current range \[A\].
     pub i_fit: f64,
     n: usize,
     // [aligned, midway] × (c_n, n c_n, c_n/(n+1)), zero-padded to the longer polynomial.
@@ -137,15 +137,15 @@ pub struct FourierMagnetics {
 /// ψ, ∂ψ/∂i, ∂ψ/∂θ, W′ and T of the four phases (structure of arrays).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhasePoints {
-    /// ψ [Wb].
+    /// ψ \[Wb\].
     pub psi: [f64; N_PHASES],
-    /// ∂ψ/∂i [H].
+    /// ∂ψ/∂i \[H\].
     pub dpsi_di: [f64; N_PHASES],
-    /// ∂ψ/∂θ [Wb/rad].
+    /// ∂ψ/∂θ \[Wb/rad\].
     pub dpsi_dtheta: [f64; N_PHASES],
-    /// W′ [J].
+    /// W′ \[J\].
     pub coenergy: [f64; N_PHASES],
-    /// T [N·m].
+    /// T \[N·m\].
     pub torque: [f64; N_PHASES],
 }
 
@@ -163,8 +163,8 @@ impl PhasePoints {
 }
 
 impl FourierMagnetics {
-    /// From the aligned and midway coefficients (each at most [`MAX_FLUX_TERMS`]), L_u [H] and
-    /// the fitted current range [A].
+    /// From the aligned and midway coefficients (each at most [`MAX_FLUX_TERMS`]), L_u \[H\] and
+    /// the fitted current range \[A\].
     pub fn new(l_u: f64, aligned: &[f64], midway: &[f64], i_fit: f64) -> Self {
         let n = aligned.len().max(midway.len()).min(MAX_FLUX_TERMS);
         let mut m = Self { l_u, i_fit, n, c: [[0.0; MAX_FLUX_TERMS]; 2], dc: [[0.0; MAX_FLUX_TERMS]; 2], wc: [[0.0; MAX_FLUX_TERMS]; 2] };
@@ -269,7 +269,7 @@ pub struct FluxTable {
     h_i: f64,
 }
 
-/// Catmull–Rom weights at u ∈ [0, 1] for nodes j−1, j, j+1, j+2: value, d/du, ∫₀ᵘ.
+/// Catmull–Rom weights at u ∈ \[0, 1\] for nodes j−1, j, j+1, j+2: value, d/du, ∫₀ᵘ.
 #[inline]
 fn catmull_rom(u: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let u2 = u * u;
@@ -353,7 +353,7 @@ impl FluxTable {
         (p, dp / self.h_i, self.cum[r][m] + s * self.h_i)
     }
 
-    /// The phase point at electrical position `theta_k` ∈ [0, 60°) [rad] and current `i` [A].
+    /// The phase point at electrical position `theta_k` ∈ [0, 60°) \[rad\] and current `i` \[A\].
     #[inline]
     fn eval(&self, theta_k: f64, i: f64) -> PhasePoint {
         // Mirror 30–60° onto 30–0°: ψ is even about the aligned position.
@@ -415,7 +415,7 @@ impl Magnetics {
         }
     }
 
-    /// The phase point at electrical position `theta_k` ∈ [0, 60°) [rad] and current `i` [A]
+    /// The phase point at electrical position `theta_k` ∈ [0, 60°) \[rad\] and current `i` \[A\]
     /// (ψ and ∂ψ/∂θ odd in i, the rest even).
     pub fn eval(&self, theta_k: f64, i: f64) -> PhasePoint {
         match self {
@@ -432,7 +432,7 @@ impl Magnetics {
         }
     }
 
-    /// The four phase points at electrical positions `angles` [rad] with `c, s = cos, sin(N_r θ_k)`
+    /// The four phase points at electrical positions `angles` \[rad\] with `c, s = cos, sin(N_r θ_k)`
     /// and currents `i` ≥ 0.
     #[inline(always)]
     pub fn eval4(&self, angles: &[f64; N_PHASES], c: &[f64; N_PHASES], s: &[f64; N_PHASES], i: &[f64; N_PHASES]) -> PhasePoints {
@@ -454,7 +454,7 @@ impl Magnetics {
         }
     }
 
-    /// Secant inductance ψ/i at (θ_k, i) [H] (i ≠ 0), as plotted in paper Fig. 3b.
+    /// Secant inductance ψ/i at (θ_k, i) \[H\] (i ≠ 0), as plotted in paper Fig. 3b.
     pub fn inductance(&self, theta_k: f64, i: f64) -> f64 {
         self.eval(theta_k, i).psi / i
     }

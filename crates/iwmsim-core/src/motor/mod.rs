@@ -45,9 +45,9 @@ use crate::units::deg_to_rad;
 pub const N_PHASES: usize = 4;
 /// N_r — rotor poles.
 pub const ROTOR_POLES: f64 = 6.0;
-/// Rotor pole pitch, 360°/N_r [rad].
+/// Rotor pole pitch, 360°/N_r \[rad\].
 pub const POLE_PITCH: f64 = std::f64::consts::TAU / ROTOR_POLES;
-/// Stroke angle, one pole pitch over the four phases [rad].
+/// Stroke angle, one pole pitch over the four phases \[rad\].
 pub const STROKE: f64 = POLE_PITCH / N_PHASES as f64;
 
 /// The machine: magnetics, electrical and geometric data.
@@ -56,21 +56,21 @@ pub const STROKE: f64 = POLE_PITCH / N_PHASES as f64;
 pub struct SrmParams {
     /// Flux linkage model (default: the Fourier model of paper Eq. 9 with MODEL-NOTES §2 data).
     pub magnetics: MagneticsSpec,
-    /// R — phase resistance [Ω]. Assumption, MODEL-NOTES §2 (default: 0.15).
+    /// R — phase resistance \[Ω\]. Assumption, MODEL-NOTES §2 (default: 0.15).
     pub resistance: f64,
-    /// V_dc — DC bus voltage [V]. Assumption, MODEL-NOTES §2 (default: 96).
+    /// V_dc — DC bus voltage \[V\]. Assumption, MODEL-NOTES §2 (default: 96).
     pub dc_voltage: f64,
-    /// l_g — nominal air gap [m]. Paper §3.2 (default: 8e-4).
+    /// l_g — nominal air gap \[m\]. Paper §3.2 (default: 8e-4).
     pub air_gap: f64,
-    /// β_s — stator pole arc [deg]. Assumption, MODEL-NOTES §2 (default: 21).
+    /// β_s — stator pole arc \[deg\]. Assumption, MODEL-NOTES §2 (default: 21).
     pub stator_pole_arc_deg: f64,
-    /// β_r — rotor pole arc [deg]. Assumption, MODEL-NOTES §2 (default: 23).
+    /// β_r — rotor pole arc \[deg\]. Assumption, MODEL-NOTES §2 (default: 23).
     pub rotor_pole_arc_deg: f64,
-    /// β_1..β_4 — phase structure angles [deg]. Paper §3.2 (default: 0, 45, 90, 135).
+    /// β_1..β_4 — phase structure angles \[deg\]. Paper §3.2 (default: 0, 45, 90, 135).
     pub phase_structure_deg: [f64; N_PHASES],
-    /// θ_0 — rotor angle at the start of the run [deg]; it shifts the UEMF phase (default: 0).
+    /// θ_0 — rotor angle at the start of the run \[deg\]; it shifts the UEMF phase (default: 0).
     pub initial_angle_deg: f64,
-    /// k_u — UEMF strength factor on Eq. (14) [–]; 1 is the paper's equation. The one
+    /// k_u — UEMF strength factor on Eq. (14) \[–\]; 1 is the paper's equation. The one
     /// calibrated parameter: 0.643 makes ε_x = 0.4 lengthen the dry-asphalt stop by the paper's
     /// 24 % (docs/MODEL.md, `examples/uemf_calibration.rs`) (default: 0.643).
     pub uemf_scale: f64,
@@ -170,29 +170,29 @@ impl MotorConfig {
 /// Everything the motor computes in one derivative evaluation.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct MotorOutputs {
-    /// T_m — motor torque on the wheel [N·m] (negative brakes).
+    /// T_m — motor torque on the wheel \[N·m\] (negative brakes).
     pub torque: f64,
-    /// T_k — phase torques [N·m].
+    /// T_k — phase torques \[N·m\].
     pub phase_torque: [f64; N_PHASES],
-    /// U_k — phase voltages [V].
+    /// U_k — phase voltages \[V\].
     pub phase_voltage: [f64; N_PHASES],
-    /// ψ_k — phase flux linkages [Wb].
+    /// ψ_k — phase flux linkages \[Wb\].
     pub phase_flux: [f64; N_PHASES],
-    /// F_uv — vertical UEMF [N] (+ on the rotor).
+    /// F_uv — vertical UEMF \[N\] (+ on the rotor).
     pub f_uv: f64,
-    /// F_ul — longitudinal UEMF [N].
+    /// F_ul — longitudinal UEMF \[N\].
     pub f_ul: f64,
-    /// ε_x — longitudinal eccentricity in use [m].
+    /// ε_x — longitudinal eccentricity in use \[m\].
     pub eps_x: f64,
-    /// ε_y — vertical eccentricity in use [m].
+    /// ε_y — vertical eccentricity in use \[m\].
     pub eps_y: f64,
-    /// P_e = Σ U_k i_k — electrical power drawn from the bus [W] (negative: returned).
+    /// P_e = Σ U_k i_k — electrical power drawn from the bus \[W\] (negative: returned).
     pub power_electrical: f64,
-    /// P_cu = R Σ i_k² — copper loss [W].
+    /// P_cu = R Σ i_k² — copper loss \[W\].
     pub power_copper: f64,
-    /// P_m = T_m ω — mechanical power delivered to the wheel [W] (negative when braking).
+    /// P_m = T_m ω — mechanical power delivered to the wheel \[W\] (negative when braking).
     pub power_mechanical: f64,
-    /// W = Σ (ψ_k i_k − W′_k) — stored magnetic energy [J].
+    /// W = Σ (ψ_k i_k − W′_k) — stored magnetic energy \[J\].
     pub magnetic_energy: f64,
 }
 
@@ -201,15 +201,15 @@ pub struct MotorOutputs {
 pub struct Srm {
     /// Magnetics.
     pub magnetics: Magnetics,
-    /// R [Ω].
+    /// R \[Ω\].
     pub resistance: f64,
-    /// V_dc [V].
+    /// V_dc \[V\].
     pub dc_voltage: f64,
-    /// l_g [m].
+    /// l_g \[m\].
     pub air_gap: f64,
-    /// θ_0 [rad].
+    /// θ_0 \[rad\].
     pub initial_angle: f64,
-    /// k_u [–].
+    /// k_u \[–\].
     pub uemf_scale: f64,
     /// Eccentricity settings.
     pub eccentricity: Eccentricity,
@@ -221,7 +221,7 @@ pub struct Srm {
     sin_beta: [f64; N_PHASES],
 }
 
-/// The electrical position θ_k ∈ [0, 60°) [rad] of each phase at rotor angle `theta` (θ_0 included).
+/// The electrical position θ_k ∈ [0, 60°) \[rad\] of each phase at rotor angle `theta` (θ_0 included).
 #[inline]
 pub fn phase_angles(theta: f64) -> [f64; N_PHASES] {
     // One reduction by truncation (neither the slow fmod nor a software floor), then each phase

@@ -8,7 +8,7 @@
 //! F_ul = Σ g_k [1/(l_g − ε_x sin β_k) − 1/(l_g + ε_x sin β_k)] sin β_k
 //! ```
 //!
-//! δ_k is the stator/rotor pole overlap [rad]: `clamp((β_s + β_r)/2 − |θ_k − 30°|, 0, min(β_s, β_r))`.
+//! δ_k is the stator/rotor pole overlap \[rad\]: `clamp((β_s + β_r)/2 − |θ_k − 30°|, 0, min(β_s, β_r))`.
 //! `k_u` is a strength factor (1 = the paper's Eq. 14). `F_uv` acts `+F_uv` on the rotor and
 //! `−F_uv` on the stator (the `F_d` of Eq. 1), with `ε_y = z_stator − z_rotor`: for `ε_y > 0` it
 //! is negative, so it pulls the bodies further apart, a negative stiffness whose linearisation is
@@ -25,14 +25,14 @@ use crate::units::deg_to_rad;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Eccentricity {
-    /// Static ε_x as a fraction of the air gap [–] (the paper's 0.4) (default: 0).
+    /// Static ε_x as a fraction of the air gap \[–\] (the paper's 0.4) (default: 0).
     pub static_x: f64,
-    /// Static ε_y as a fraction of the air gap [–] (default: 0).
+    /// Static ε_y as a fraction of the air gap \[–\] (default: 0).
     pub static_y: f64,
     /// Dynamic ε_x(D) (MODEL-NOTES E15): `ε_x(t) = static + dynamic_x_scale · ε_y,dyn(t)`, a
     /// zero-mean signal with the variance of ε_y (scale 1) (default: false).
     pub dynamic_x: bool,
-    /// Ratio of the std of ε_x(D) to that of ε_y [–] (default: 1).
+    /// Ratio of the std of ε_x(D) to that of ε_y \[–\] (default: 1).
     pub dynamic_x_scale: f64,
     /// Dynamic ε_y from the suspension, z_stator − z_rotor (E12, E14) (default: true).
     pub dynamic_y: bool,
@@ -80,13 +80,13 @@ pub enum LongitudinalUemf {
 }
 
 impl Srm {
-    /// δ — pole overlap [rad] at electrical position `theta_k` ∈ [0, 60°).
+    /// δ — pole overlap \[rad\] at electrical position `theta_k` ∈ [0, 60°).
     #[inline]
     pub fn overlap(&self, theta_k: f64) -> f64 {
         fclamp(self.half_arc_sum - (theta_k - 0.5 * POLE_PITCH).abs(), 0.0, self.min_arc)
     }
 
-    /// The eccentricities (ε_x, ε_y) [m] given the suspension's dynamic ε_y,dyn.
+    /// The eccentricities (ε_x, ε_y) \[m\] given the suspension's dynamic ε_y,dyn.
     #[inline]
     pub fn eccentricities(&self, eps_y_dyn: f64) -> (f64, f64) {
         let e = &self.eccentricity;
@@ -95,8 +95,8 @@ impl Srm {
         (e.static_x * self.air_gap + dyn_x, e.static_y * self.air_gap + dyn_y)
     }
 
-    /// The UEMF (F_uv, F_ul) [N] of paper Eq. (15)–(16) from the per-phase pull factors
-    /// g_k = k_u |T_k| δ_k [N·m] and the eccentricities [m], in the two-fraction form of the paper
+    /// The UEMF (F_uv, F_ul) \[N\] of paper Eq. (15)–(16) from the per-phase pull factors
+    /// g_k = k_u |T_k| δ_k \[N·m\] and the eccentricities \[m\], in the two-fraction form of the paper
     /// (a reference for tests; the derivative uses the equivalent `−2e/(l_g² − e²)` form).
     pub fn uemf(&self, g: &[f64; N_PHASES], eps_x: f64, eps_y: f64) -> (f64, f64) {
         let lg = self.air_gap;
@@ -109,7 +109,7 @@ impl Srm {
         (f_uv, f_ul)
     }
 
-    /// The linearised vertical UEMF stiffness k_e = (2/l_g²) Σ k_u |T_k| δ_k cos² β_k [N/m]
+    /// The linearised vertical UEMF stiffness k_e = (2/l_g²) Σ k_u |T_k| δ_k cos² β_k \[N/m\]
     /// (a negative stiffness: it softens the bearing) with phase currents `currents`.
     pub fn uemf_stiffness(&self, theta: f64, currents: &[f64; N_PHASES]) -> f64 {
         let angles = phase_angles(theta + self.initial_angle);
@@ -122,7 +122,7 @@ impl Srm {
             .sum()
     }
 
-    /// The largest linearised UEMF stiffness over a stroke [N/m] when every phase inside the
+    /// The largest linearised UEMF stiffness over a stroke \[N/m\] when every phase inside the
     /// conduction window `[θ_on, θ_off)` carries `current` and the others none: a static
     /// worst case of the chopping controller.
     pub fn peak_uemf_stiffness(&self, control: &ChoppingParams, current: f64) -> f64 {
@@ -144,7 +144,7 @@ impl Srm {
 }
 
 /// Checks the static UEMF stability of a built machine against a bearing stiffness `k_bearing`
-/// [N/m]: returns the ratio of the peak linearised UEMF stiffness (at the top of the chopping
+/// \[N/m\]: returns the ratio of the peak linearised UEMF stiffness (at the top of the chopping
 /// band) to the bearing stiffness. A ratio ≥ 1 means the stator–rotor gap has no static
 /// restoring stiffness left: the model is statically unstable.
 pub fn stability_ratio(srm: &Srm, control: &ChoppingParams, k_bearing: f64) -> f64 {
