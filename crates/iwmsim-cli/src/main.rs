@@ -12,7 +12,10 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use iwmsim::core::{IsoClass, IsoLevel, SURFACES, Scenario, Structure, Suspension};
+use iwmsim::core::Scenario;
+use iwmsim::core::road::{IsoClass, IsoLevel};
+use iwmsim::core::suspension::{Structure, Suspension};
+use iwmsim::core::tire::SURFACES;
 use iwmsim::sweep::SweepFile;
 use iwmsim::{Override, PRESETS, ResolvedScenario, Source, paper, run, scenario_file, srm_map, stability, sweep};
 

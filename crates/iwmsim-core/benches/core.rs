@@ -1,15 +1,20 @@
 //! Benchmarks: the derivative of the coupled model, and whole braking runs.
 //! Run with `cargo bench -p iwmsim-core`.
 
-use iwmsim_core::{Inputs, Manoeuvre, NoRecorder, PhaseSwitch, Scenario, State, Structure};
+use iwmsim_core::control::Inputs;
+use iwmsim_core::motor::{Eccentricity, LongitudinalUemf, Magnetics, MagneticsSpec, PhaseSwitch, Srm, SrmParams};
+use iwmsim_core::suspension::Structure;
+use iwmsim_core::vehicle::{Corner, State};
+use iwmsim_core::{Manoeuvre, NoRecorder, Scenario};
 
 fn main() {
     divan::main();
 }
 
-fn corner(structure: Structure) -> (iwmsim_core::Corner, State) {
+fn corner(structure: Structure, static_x: f64) -> (Corner, State) {
     let mut s = Scenario::default();
     s.suspension.structure = structure;
+    s.motor.eccentricity.static_x = static_x;
     let mut corner = s.build().unwrap().corner().clone();
     let mut st = corner.initial_state(80.0 / 3.6);
     // Off equilibrium: the sprung mass up 1 mm, the stator 2 µm off the rotor.
@@ -17,14 +22,14 @@ fn corner(structure: Structure) -> (iwmsim_core::Corner, State) {
     st.vertical[1] += 2e-6;
     st.omega *= 0.85;
     st.theta = 0.3;
-    corner.road.ensure(50.0);
+    corner.ensure_road(50.0);
     (corner, st)
 }
 
 /// One evaluation of f(t, x, u) with its outputs, motor de-energised (the lead-in).
 #[divan::bench(args = [Structure::Traditional, Structure::Dvas])]
 fn derivative_motor_off(bencher: divan::Bencher, structure: Structure) {
-    let (c, st) = corner(structure);
+    let (c, st) = corner(structure, 0.0);
     let u = Inputs { brake_torque_cmd: -1500.0, ..Default::default() };
     bencher.bench_local(|| {
         let mut ds = State::default();
@@ -37,10 +42,7 @@ fn derivative_motor_off(bencher: divan::Bencher, structure: Structure) {
 /// 20–23 A (the chopping steady state), UEMF from ε_y and a static ε_x.
 #[divan::bench(args = [Structure::Traditional, Structure::Dvas])]
 fn derivative_full(bencher: divan::Bencher, structure: Structure) {
-    let (mut c, mut st) = corner(structure);
-    if let Some(m) = &mut c.motor {
-        m.eccentricity.static_x = 0.4;
-    }
+    let (c, mut st) = corner(structure, 0.4);
     st.currents = [23.0, 0.0, 21.0, 22.5];
     let u = Inputs {
         brake_torque_cmd: -1500.0,
@@ -68,7 +70,7 @@ fn braking_run_80kmh(structure: Structure) -> f64 {
 /// The four phase points of the Fourier magnetics (ψ, ∂ψ/∂i, ∂ψ/∂θ, W′, T).
 #[divan::bench]
 fn magnetics_point(bencher: divan::Bencher) {
-    let m = iwmsim_core::Magnetics::new(&iwmsim_core::MagneticsSpec::default());
+    let m = Magnetics::new(&MagneticsSpec::default());
     let angles = [0.6, 0.34, 0.08, 0.86];
     let (c, s) = (angles.map(|a: f64| (6.0 * a).cos()), angles.map(|a: f64| (6.0 * a).sin()));
     bencher.bench_local(|| m.eval4(divan::black_box(&angles), &c, &s, divan::black_box(&[22.7, 0.0, 21.0, 23.2])));
@@ -77,11 +79,7 @@ fn magnetics_point(bencher: divan::Bencher) {
 /// The motor part of the derivative alone (three phases conducting).
 #[divan::bench]
 fn motor_derivative(bencher: divan::Bencher) {
-    let srm = iwmsim_core::Srm::new(
-        &iwmsim_core::SrmParams::default(),
-        iwmsim_core::Eccentricity { static_x: 0.4, ..Default::default() },
-        iwmsim_core::LongitudinalUemf::Paper,
-    );
+    let srm = Srm::new(&SrmParams::default(), Eccentricity { static_x: 0.4, ..Default::default() }, LongitudinalUemf::Paper);
     let i = [23.0, 0.0, 21.0, 22.5];
     let sw = [PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On];
     bencher.bench_local(|| {

@@ -4,7 +4,8 @@
 //!
 //! Run: `cargo run --release -p iwmsim-core --example abs_tuning`
 
-use iwmsim_core::{BrakeControllerSpec, Manoeuvre, NoRecorder, Scenario};
+use iwmsim_core::control::BrakeControllerSpec;
+use iwmsim_core::{Manoeuvre, NoRecorder, Scenario};
 
 fn main() {
     println!(

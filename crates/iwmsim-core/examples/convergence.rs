@@ -8,7 +8,8 @@
 //!
 //! Run: `cargo run --release -p iwmsim-core --example convergence`
 
-use iwmsim_core::{Manoeuvre, Metrics, NoRecorder, Scenario, Structure};
+use iwmsim_core::suspension::Structure;
+use iwmsim_core::{Manoeuvre, Metrics, NoRecorder, Scenario};
 
 fn run(structure: Structure, dt: f64, lead_in_dt: f64) -> Metrics {
     let mut s = Scenario::default();

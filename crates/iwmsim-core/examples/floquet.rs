@@ -4,7 +4,8 @@
 //!
 //! Run: `cargo run --release -p iwmsim-core --example floquet`
 
-use iwmsim_core::{Scenario, Structure};
+use iwmsim_core::Scenario;
+use iwmsim_core::suspension::Structure;
 
 fn main() {
     for (label, c_sa, k_u) in [("defaults", 500.0, 0.643), ("c_sa = 0, k_u = 0.643", 0.0, 0.643), ("c_sa = 0, k_u = 1", 0.0, 1.0)] {

@@ -6,9 +6,21 @@
 //! (paper Eq. 1) and the dynamic vibration absorbing system (DVAS, Eq. 3), Burckhardt friction
 //! (Table 1), ISO 8608 roads (Eq. 6), the switched reluctance in-wheel motor with current
 //! chopping control and the unbalanced electromagnetic force from air-gap eccentricity
-//! (Eq. 7–16, [`Srm`]), and the slip-tracking PID of the hydraulic brake (Eq. 17).
+//! (Eq. 7–16, [`motor::Srm`]), and the slip-tracking PID of the hydraulic brake (Eq. 17).
 //!
-//! No file formats, no printing: the CLI (`iwmsim`) and later bindings do the I/O.
+//! No file formats, no printing: the study library `iwmsim` and its shells (the CLI, Python,
+//! the FMU) do the I/O.
+//!
+//! ## Layout
+//!
+//! The root holds the path from a scenario to a result: [`Scenario`] → [`ResolvedScenario`] →
+//! [`Simulation`] → [`Stepper`] or [`Simulation::run`] → [`Outcome`] with its [`Metrics`]; the
+//! parameter metadata ([`PARAMS`]) and the time-series channels ([`columns`]). The models are in
+//! their modules: [`vehicle`] (the coupled corner and its state), [`suspension`] (Eq. 1 and 3),
+//! [`tire`] (slip, Burckhardt friction, normal load), [`road`] (ISO 8608 and closed-form
+//! profiles), [`motor`] (the SRM: magnetics, converter and chopping, UEMF), [`control`] (the slip
+//! PID and the actuator), [`analysis`] (constant-speed characteristics, Floquet stability),
+//! [`metrics`], [`integrate`] (RK4) and [`units`].
 //!
 //! ## Frames and signs (stated once)
 //!
@@ -31,47 +43,30 @@
 //! ```
 #![deny(missing_docs)]
 
-mod analysis;
-mod control;
+pub mod analysis;
+pub mod control;
 mod error;
-mod integrate;
+pub mod integrate;
 mod linalg;
 mod math;
-mod metrics;
-mod motor;
+pub mod metrics;
+pub mod motor;
 mod params;
-mod road;
+pub mod road;
 mod scenario;
 mod series;
 mod sim;
-mod suspension;
-mod tire;
-mod units;
-mod vehicle;
+pub mod suspension;
+pub mod tire;
+pub mod units;
+pub mod vehicle;
 
-pub use analysis::{Floquet, TorqueStats, constant_speed_torque, run_constant_speed};
-pub use control::{
-    Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Controller, Inputs, Measurements, Sampled, SlipPid, SlipPidParams,
-    whole_steps,
-};
+pub use analysis::Floquet;
 pub use error::{Error, Result};
-pub use integrate::rk4_step;
-pub use linalg::symmetric_eigenvalues;
-pub use metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, ideal_braking_distance};
-pub use motor::{
-    Chopping, ChoppingParams, CurrentChopper, Eccentricity, FluxTable, FourierMagnetics, LongitudinalUemf, MAX_FLUX_TERMS, Magnetics,
-    MagneticsSpec, MotorConfig, MotorOutputs, N_PHASES, POLE_PITCH, PhasePoint, PhasePoints, PhaseSwitch, ROTOR_POLES, STROKE, Srm,
-    SrmParams, phase_angles, stability_ratio,
-};
+pub use metrics::Metrics;
 pub use params::{Allowed, PARAMS, ParamInfo, param};
-pub use road::{IsoClass, IsoLevel, IsoRoad, N0, ProfileSpec, Road, iso_variance_w2};
 pub use scenario::{BrakeConfig, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
 pub use series::{Column, Variability, columns};
-pub use sim::{ExternalInputs, NoRecorder, Outcome, Plan, Recorder, Sample, Simulation, Stepper, StopReason, VecRecorder, Window};
-pub use suspension::{
-    Dvas, DvasParams, DvasState, QuarterCar, RoadInput, Structure, Suspension, Traditional, TraditionalParams, TraditionalState,
-    VERTICAL_LEN, VerticalOutputs,
+pub use sim::{
+    ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, Simulation, Stepper, StopReason, VecRecorder, Window,
 };
-pub use tire::{Burckhardt, SURFACES, SurfacePreset, TireLoad, slip_ratio, surface_preset, tire_forces};
-pub use units::{G, deg_to_rad, kmh_to_ms, ms_to_kmh};
-pub use vehicle::{Aero, Corner, HEAD_LEN, Outputs, STATE_LEN, State, TireParams};

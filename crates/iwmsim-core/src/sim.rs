@@ -181,6 +181,41 @@ pub struct ExternalInputs {
     pub road_z: f64,
 }
 
+/// One external input: name (the field of [`ExternalInputs`] and the FMU's input variable),
+/// unit, meaning and when it is used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct InputVar {
+    /// Name.
+    pub name: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// Meaning, and when it is used.
+    pub description: &'static str,
+}
+
+impl ExternalInputs {
+    /// The inputs, declared once (the FMU's input variables).
+    pub const VARS: [InputVar; 5] = [
+        InputVar {
+            name: "brake_torque_cmd",
+            unit: "N*m",
+            description: "hydraulic brake torque command, signed (<= 0 brakes), used when brake.controller.kind = \"external\"",
+        },
+        InputVar {
+            name: "theta_on_deg",
+            unit: "deg",
+            description: "turn-on angle of the current chopper, overriding the scenario's while set",
+        },
+        InputVar {
+            name: "theta_off_deg",
+            unit: "deg",
+            description: "turn-off angle of the current chopper, overriding the scenario's while set",
+        },
+        InputVar { name: "current_limit", unit: "A", description: "chopping current limit, overriding the scenario's while set" },
+        InputVar { name: "road_z", unit: "m", description: "road height under the tire, used when road.profile.kind = \"external\"" },
+    ];
+}
+
 impl Simulation {
     /// Assembles a simulation (from [`crate::ResolvedScenario::build`]).
     pub(crate) fn new(
@@ -353,7 +388,13 @@ impl Stepper {
                 current_limit: inputs.current_limit.unwrap_or(base.current_limit),
                 ..base
             };
-            p.validate("inputs")?;
+            // The scenario's own rules, the error renamed to the input.
+            p.validate("motor.control").map_err(|e| match e {
+                Error::InvalidParameter { name, value, unit, expected } => {
+                    Error::InvalidParameter { name: name.replace("motor.control.", "inputs."), value, unit, expected }
+                }
+                other => other,
+            })?;
             chopper.controller.set_window(&p);
         }
         self.corner.road.set_external(inputs.road_z);

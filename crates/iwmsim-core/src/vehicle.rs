@@ -215,25 +215,18 @@ pub struct Outputs {
     pub motor: MotorOutputs,
 }
 
-/// The coupled corner model, ready to run.
+/// The coupled corner model, ready to run. Its parts are read through accessors: the total
+/// mass, the static load and the grade force are derived from them once, when it is built.
 #[derive(Debug, Clone)]
 pub struct Corner {
-    /// Vertical structure.
-    pub suspension: Suspension,
-    /// Road profile.
-    pub road: Road,
-    /// Friction curve.
-    pub friction: Burckhardt,
-    /// Tire settings.
-    pub tire: TireParams,
-    /// Air drag.
-    pub aero: Aero,
-    /// Hydraulic actuator.
-    pub actuator: Actuator,
-    /// α — road slope \[rad\], uphill positive.
-    pub slope: f64,
-    /// The in-wheel SRM, if modelled.
-    pub motor: Option<Srm>,
+    pub(crate) suspension: Suspension,
+    pub(crate) road: Road,
+    pub(crate) friction: Burckhardt,
+    pub(crate) tire: TireParams,
+    pub(crate) aero: Aero,
+    pub(crate) actuator: Actuator,
+    pub(crate) slope: f64,
+    pub(crate) motor: Option<Srm>,
     mass: f64,
     f_z0: f64,
     f_grade: f64,
@@ -256,6 +249,51 @@ impl Corner {
         let f_z0 = mass * G * slope.cos();
         let f_grade = mass * G * slope.sin();
         Self { suspension, road, friction, tire, aero, actuator, slope, motor, mass, f_z0, f_grade }
+    }
+
+    /// The vertical structure.
+    pub fn suspension(&self) -> &Suspension {
+        &self.suspension
+    }
+
+    /// The road profile.
+    pub fn road(&self) -> &Road {
+        &self.road
+    }
+
+    /// Generates the road profile up to `x` \[m\] (see [`Road::ensure`]).
+    pub fn ensure_road(&mut self, x: f64) {
+        self.road.ensure(x);
+    }
+
+    /// The friction curve.
+    pub fn friction(&self) -> &Burckhardt {
+        &self.friction
+    }
+
+    /// Tire settings.
+    pub fn tire(&self) -> &TireParams {
+        &self.tire
+    }
+
+    /// Air drag.
+    pub fn aero(&self) -> &Aero {
+        &self.aero
+    }
+
+    /// The hydraulic actuator.
+    pub fn actuator(&self) -> &Actuator {
+        &self.actuator
+    }
+
+    /// α — road slope \[rad\], uphill positive.
+    pub fn slope(&self) -> f64 {
+        self.slope
+    }
+
+    /// The in-wheel SRM, if modelled.
+    pub fn motor(&self) -> Option<&Srm> {
+        self.motor.as_ref()
     }
 
     /// M — total translating mass \[kg\].

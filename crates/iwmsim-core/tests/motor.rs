@@ -3,6 +3,13 @@
 
 #![allow(clippy::field_reassign_with_default)]
 
+use iwmsim_core::analysis::*;
+use iwmsim_core::control::*;
+use iwmsim_core::integrate::rk4_step;
+use iwmsim_core::motor::*;
+use iwmsim_core::road::*;
+use iwmsim_core::suspension::*;
+use iwmsim_core::tire::*;
 use iwmsim_core::*;
 
 fn deg(x: f64) -> f64 {
@@ -211,7 +218,7 @@ fn motor_energy_balance_closes() {
     let sim = s.build().unwrap();
     let o = sim.run(&mut NoRecorder).unwrap();
     let f = o.final_state;
-    let m = sim.corner().motor.as_ref().unwrap();
+    let m = sim.corner().motor().unwrap();
     let angles = phase_angles(f.theta + m.initial_angle);
     let w_mag: f64 = (0..4).map(|k| m.magnetics.eval(angles[k], f.currents[k]).energy(f.currents[k])).sum();
     let residual = f.energy_electrical - f.energy_mechanical - f.energy_copper - w_mag;
@@ -455,7 +462,7 @@ fn a_disabled_motor_contributes_nothing() {
     s.motor.enabled = false;
     s.motor.eccentricity.static_x = 0.4;
     let sim = s.build().unwrap();
-    assert!(sim.corner().motor.is_none() && sim.uemf_stability_ratio().is_none());
+    assert!(sim.corner().motor().is_none() && sim.uemf_stability_ratio().is_none());
     let m = sim.run(&mut NoRecorder).unwrap().metrics;
     assert_eq!((m.motor_braking_energy_j, m.uemf_vertical_rms_n, m.peak_phase_current_a, m.min_air_gap_m), (0.0, 0.0, 0.0, None));
 }
@@ -473,7 +480,7 @@ fn floquet_without_uemf_is_the_exponential_of_the_state_matrix() {
         s.motor.srm.uemf_scale = 0.0;
         let sim = s.build().unwrap();
         let f = sim.floquet(50.0 / 3.6).unwrap();
-        let susp = &sim.corner().suspension;
+        let susp = sim.corner().suspension();
         // The structure's own slots, the first 2 × bodies.
         let m = susp.state_vars().len();
         assert_eq!(m, if structure == Structure::Traditional { 6 } else { 8 });

@@ -3,6 +3,12 @@
 
 #![allow(clippy::field_reassign_with_default)]
 
+use iwmsim_core::control::*;
+use iwmsim_core::integrate::rk4_step;
+use iwmsim_core::road::*;
+use iwmsim_core::suspension::*;
+use iwmsim_core::tire::*;
+use iwmsim_core::units::*;
 use iwmsim_core::*;
 
 fn braking(surface: &str, speed_kmh: f64) -> Scenario {
@@ -143,6 +149,27 @@ fn road_psd_slope_and_level() {
     assert!((slope + 2.0).abs() < 0.1, "PSD slope {slope}");
     let level = (intercept + slope * N0.ln()).exp();
     assert!((level / class.geometric_mean() - 1.0).abs() < 0.15, "G_d(n0) {level} vs {}", class.geometric_mean());
+}
+
+/// Beyond the generated grid a road is never held at its last value: it is the exact harmonic
+/// sum, height and slope (the slope against a central difference of the exact height).
+#[test]
+fn a_road_sampled_beyond_its_generated_grid_is_exact() {
+    let mut a = iso_road(IsoClass::C, 500, 0.025, 4);
+    a.ensure(10.0);
+    let r = Road::Iso(a.clone());
+    let covered = (a.heights().len() - 2) as f64 * a.grid_step();
+    let mut last = f64::NAN;
+    for k in 0..50 {
+        let x = covered + 0.5 + 0.37 * k as f64;
+        let (q, dq) = r.sample(x);
+        assert_eq!(q, a.exact(x), "x = {x}");
+        let h = 1e-5;
+        let fd = (a.exact(x + h) - a.exact(x - h)) / (2.0 * h);
+        assert!((dq - fd).abs() < 1e-6 * (1.0 + fd.abs()), "x = {x}: slope {dq} vs {fd}");
+        assert_ne!(q, last, "held at a constant");
+        last = q;
+    }
 }
 
 /// The Hermite-interpolated grid agrees with the exact harmonic sum in height and slope, and lazy

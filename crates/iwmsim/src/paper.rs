@@ -9,7 +9,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use iwmsim_core::{Magnetics, Sample, VecRecorder};
+use iwmsim_core::motor::Magnetics;
+use iwmsim_core::{Sample, VecRecorder};
 
 use crate::error::{Error, IoContext, Result};
 use crate::overrides::Override;

@@ -78,7 +78,7 @@ pub fn summary_json(resolved: &ResolvedScenario, sim: &Simulation, outcome: &Out
 pub fn model_facts(resolved: &ResolvedScenario, sim: &Simulation) -> serde_json::Value {
     let friction = resolved.friction();
     let corner = sim.corner();
-    let s = &corner.suspension;
+    let s = corner.suspension();
     let motor = resolved.motor.enabled;
     serde_json::json!({
         "structure": s.structure(),

@@ -4,7 +4,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use iwmsim_core::{ChoppingParams, Magnetics, MotorConfig, ResolvedScenario, Srm, TorqueStats, constant_speed_torque, kmh_to_ms};
+use iwmsim_core::ResolvedScenario;
+use iwmsim_core::analysis::{TorqueStats, constant_speed_torque};
+use iwmsim_core::motor::{ChoppingParams, Magnetics, MotorConfig, POLE_PITCH, Srm};
+use iwmsim_core::units::kmh_to_ms;
 use rayon::prelude::*;
 
 use crate::error::{Error, IoContext, Result};
@@ -94,7 +97,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     csv_b.push('\n');
     csv_c.push('\n');
     for &a in &angles {
-        let th = deg(a).min(iwmsim_core::POLE_PITCH * (1.0 - 1e-12));
+        let th = deg(a).min(POLE_PITCH * (1.0 - 1e-12));
         let _ = write!(csv_b, "{a}");
         let _ = write!(csv_c, "{a}");
         for i in FAMILY_CURRENTS {
@@ -112,12 +115,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     let fam = |f: &dyn Fn(f64, f64) -> f64| -> Vec<Series> {
         FAMILY_CURRENTS
             .iter()
-            .map(|&i| {
-                Series::new(
-                    format!("{i} A"),
-                    angles.iter().map(|&a| (a, f(deg(a).min(iwmsim_core::POLE_PITCH * (1.0 - 1e-12)), i))).collect(),
-                )
-            })
+            .map(|&i| Series::new(format!("{i} A"), angles.iter().map(|&a| (a, f(deg(a).min(POLE_PITCH * (1.0 - 1e-12)), i))).collect()))
             .collect()
     };
     let chart_b = Chart::new(

@@ -4,7 +4,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use iwmsim_core::{Floquet, ResolvedScenario, kmh_to_ms};
+use iwmsim_core::units::kmh_to_ms;
+use iwmsim_core::{Floquet, ResolvedScenario};
 use rayon::prelude::*;
 
 use crate::error::{Error, IoContext, Result};

@@ -6,7 +6,9 @@ use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use iwmsim_core::{Column, Inputs, Outputs, Recorder, Sample, State};
+use iwmsim_core::control::Inputs;
+use iwmsim_core::vehicle::{Outputs, State};
+use iwmsim_core::{Column, Recorder, Sample};
 
 use crate::error::{IoContext, Result};
 

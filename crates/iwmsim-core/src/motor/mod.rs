@@ -27,9 +27,9 @@
 //! Submodules: [`magnetics`] (ψ, co-energy, torque), [`converter`] (half bridge and current
 //! chopping), [`uemf`] (eccentricity and the unbalanced electromagnetic force).
 
-mod converter;
-mod magnetics;
-mod uemf;
+pub mod converter;
+pub mod magnetics;
+pub mod uemf;
 
 pub use converter::{Chopping, ChoppingParams, CurrentChopper, PhaseSwitch};
 pub use magnetics::{FluxTable, FourierMagnetics, MAX_FLUX_TERMS, Magnetics, MagneticsSpec, PhasePoint, PhasePoints};

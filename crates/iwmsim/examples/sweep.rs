@@ -1,0 +1,48 @@
+//! A sweep from Rust: the DVAS absorber stiffness k_d against the ride on an ISO-C road at
+//! 60 km/h, three road seeds each, run in parallel and resumable in `out/example-sweep/`.
+//!
+//! Run: `cargo run --release -p iwmsim --example sweep`
+
+use std::path::Path;
+
+use iwmsim::Source;
+use iwmsim::sweep::{SweepFile, run_sweep};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let spec: SweepFile = toml::from_str(
+        r#"
+        seeds = [1, 2, 3]
+        [set]
+        "suspension.structure" = "dvas"
+        "road.profile.class" = "C"
+        "manoeuvre.speed_kmh" = 60.0
+        [grid]
+        "suspension.dvas.k_d" = [30000.0, 53000.0, 80000.0]
+        "#,
+    )?;
+    let out = Path::new("out/example-sweep");
+    let report = run_sweep(&spec, &Source::Default, "example-sweep", out, None, &|done, total| eprint!("\r{done}/{total} cases"))?;
+    eprintln!();
+    println!("{:>10} {:>5} {:>12} {:>8} {:>8} {:>10}", "k_d [N/m]", "seed", "SMA [m/s^2]", "RS [mm]", "TD [mm]", "S_bra [m]");
+    for (case, r) in report.cases.iter().zip(&report.results) {
+        let m = &r.metrics;
+        let f = |name: &str, scale: f64| m[name].as_f64().map_or(f64::NAN, |x| x * scale);
+        println!(
+            "{:>10} {:>5} {:>12.3} {:>8.2} {:>8.2} {:>10.3}",
+            case.values[0].1,
+            r.seed.unwrap_or(0),
+            f("sma_rms_m_s2", 1.0),
+            f("rs_rms_m", 1e3),
+            f("td_rms_m", 1e3),
+            f("braking_distance_m", 1.0)
+        );
+    }
+    println!(
+        "{} cases, {} run now, {} failed -> {}",
+        report.cases.len(),
+        report.computed(),
+        report.failed(),
+        out.join("results.csv").display()
+    );
+    Ok(())
+}

@@ -1,0 +1,231 @@
+//! The study library used from Rust with no CLI: runs, the stepping API with an external
+//! controller in the loop, sweeps, and the recorded metrics of every preset.
+
+use std::path::Path;
+
+use iwmsim::core::control::{BrakeControllerSpec, SlipPidParams};
+use iwmsim::core::road::ProfileSpec;
+use iwmsim::core::tire::slip_ratio;
+use iwmsim::core::{Manoeuvre, Window};
+use iwmsim::sweep::{SweepFile, run_sweep};
+use iwmsim::{ExternalInputs, NoRecorder, Override, PRESETS, Source, StopReason, VecRecorder, scenario_file};
+
+fn resolve(sets: &[(&str, toml::Value)]) -> iwmsim::ResolvedScenario {
+    let overrides: Vec<Override> = sets.iter().map(|(p, v)| Override::new(*p, v.clone())).collect();
+    scenario_file::resolve(&Source::Default, &overrides).unwrap()
+}
+
+/// A `Simulation` is not changed by running it: the second run of the default stop equals the
+/// first to the last bit (it once kept the PID's state and stopped 6.7 cm shorter).
+#[test]
+fn running_the_same_simulation_twice_gives_the_same_result() {
+    let sim = resolve(&[]).build().unwrap();
+    let (mut a, mut b) = (VecRecorder::default(), VecRecorder::default());
+    let first = sim.run(&mut a).unwrap();
+    let second = sim.run(&mut b).unwrap();
+    assert_eq!(first, second);
+    assert_eq!(a.samples, b.samples);
+    assert!(first.metrics.braking_distance_m.unwrap() > 5.0);
+}
+
+/// Stepping by hand, one step at a time or in 1 ms communication steps, is the same run as
+/// `run`, sample for sample and metric for metric.
+#[test]
+fn stepping_by_hand_is_the_run() {
+    let sim = resolve(&[("road.profile.class", "C".into())]).build().unwrap();
+    let mut reference = VecRecorder::default();
+    let expected = sim.run(&mut reference).unwrap();
+
+    let mut stepper = sim.start();
+    let mut rec = VecRecorder::default();
+    while !stepper.done() {
+        stepper.step(&mut rec).unwrap();
+    }
+    assert_eq!(stepper.steps(), expected.steps);
+    assert_eq!(stepper.finish(&mut rec), expected);
+    assert_eq!(rec.samples, reference.samples);
+
+    let mut stepper = sim.start();
+    let mut rec = VecRecorder::default();
+    stepper.advance_to(0.0, &mut rec).unwrap();
+    assert_eq!(stepper.time(), 0.0);
+    let mut k = 0;
+    while !stepper.done() {
+        k += 1;
+        stepper.advance_to(k as f64 * 1e-3, &mut rec).unwrap();
+        // Every channel is readable after each communication step, from the same evaluation
+        // the time series records.
+        let s = stepper.sample();
+        assert_eq!(stepper.channel("v"), Some(s.state.v));
+        assert_eq!(stepper.channel("slip"), Some(s.outputs.slip));
+        assert_eq!(stepper.channel("no_such_channel"), None);
+    }
+    assert_eq!(stepper.finish(&mut rec), expected);
+    assert_eq!(rec.samples, reference.samples);
+}
+
+/// `advance_to` takes only times on the step grid, never backwards; bad inputs are refused
+/// with the field named, and nothing changes.
+#[test]
+fn off_grid_times_and_bad_inputs_are_refused() {
+    let sim = resolve(&[]).build().unwrap();
+    let mut st = sim.start();
+    assert_eq!(st.time(), -2.0, "the 2 s lead-in runs at negative times");
+    let e = st.advance_to(0.5e-5, &mut NoRecorder).unwrap_err().to_string();
+    assert!(e.contains("`t`") && e.contains("step grid"), "{e}");
+    st.advance_to(0.01, &mut NoRecorder).unwrap();
+    let e = st.advance_to(0.005, &mut NoRecorder).unwrap_err().to_string();
+    assert!(e.contains("not before the current time"), "{e}");
+    for (inputs, field) in [
+        (ExternalInputs { brake_torque_cmd: f64::NAN, ..Default::default() }, "inputs.brake_torque_cmd"),
+        (ExternalInputs { theta_off_deg: Some(20.0), ..Default::default() }, "inputs.theta_off_deg"),
+        (ExternalInputs { current_limit: Some(-1.0), ..Default::default() }, "inputs.current_limit"),
+    ] {
+        let e = st.set_inputs(inputs).unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+        assert_eq!(st.inputs(), &ExternalInputs::default());
+    }
+}
+
+/// The slip PID of the brake written here, outside the library, with the built-in's gains
+/// and sample period, closes the loop through the `external` brake input, and the stop is the
+/// built-in ABS's stop.
+#[test]
+fn an_external_pid_closes_the_brake_loop_like_the_built_in_one() {
+    let builtin = resolve(&[]);
+    let expected = builtin.build().unwrap().run(&mut NoRecorder).unwrap();
+    let BrakeControllerSpec::AbsPid(p) = builtin.brake.controller else { panic!("the default brake is the ABS") };
+    let target = builtin.abs_target().unwrap();
+    let mut scenario = builtin.scenario().clone();
+    scenario.brake.controller = BrakeControllerSpec::External;
+    let sim = scenario.build().unwrap();
+    let (r_e, v_min) = (scenario.quarter_car.r_e, scenario.tire.slip_v_min);
+
+    /// Eq. (17) in incremental form with the gain roll-off and the hand-over (docs/MODEL.md §6).
+    struct Pid {
+        p: SlipPidParams,
+        target: f64,
+        t_max: f64,
+        prev: f64,
+        deriv: f64,
+        started: bool,
+        out: f64,
+    }
+    impl Pid {
+        fn sample(&mut self, slip: f64, v: f64) -> f64 {
+            if v < self.p.handover_speed {
+                return self.out;
+            }
+            let ts = self.p.sample_period;
+            let e = slip - self.target;
+            let de = if self.started { (e - self.prev) / ts } else { 0.0 };
+            let deriv = self.deriv + ts / (self.p.derivative_filter + ts) * (de - self.deriv);
+            let g = if v < self.p.gain_rolloff_speed { v / self.p.gain_rolloff_speed } else { 1.0 };
+            let inc = g * (self.p.kp * (e - self.prev) + self.p.ki * ts * e + self.p.kd * (deriv - self.deriv));
+            self.out = (self.out + inc).clamp(-self.t_max, 0.0);
+            (self.prev, self.deriv, self.started) = (e, deriv, true);
+            self.out
+        }
+    }
+    let mut pid = Pid { p, target, t_max: scenario.brake.actuator.torque_max, prev: 0.0, deriv: 0.0, started: false, out: 0.0 };
+    let mut st = sim.start();
+    st.advance_to(0.0, &mut NoRecorder).unwrap();
+    let mut k = 0u64;
+    while !st.done() {
+        let s = st.state();
+        let cmd = pid.sample(slip_ratio(s.v, s.omega * r_e, v_min), s.v);
+        st.set_inputs(ExternalInputs { brake_torque_cmd: cmd, ..Default::default() }).unwrap();
+        k += 1;
+        st.advance_to(k as f64 * p.sample_period, &mut NoRecorder).unwrap();
+    }
+    let got = st.finish(&mut NoRecorder);
+    assert_eq!(got.stop, StopReason::Stopped);
+    for (name, a, b) in [
+        ("distance", got.metrics.braking_distance_m.unwrap(), expected.metrics.braking_distance_m.unwrap()),
+        ("duration", got.metrics.braking_duration_s.unwrap(), expected.metrics.braking_duration_s.unwrap()),
+        ("hydraulic energy", got.metrics.hydraulic_brake_energy_j, expected.metrics.hydraulic_brake_energy_j),
+    ] {
+        assert!((a / b - 1.0).abs() < 1e-9, "{name}: external {a} vs built-in {b}");
+    }
+    // Without the loop closed (no command) the car barely slows: the input really brakes.
+    let mut idle = sim.start();
+    idle.advance_to(0.5, &mut NoRecorder).unwrap();
+    assert!(idle.state().v > 0.9 * 40.0 / 3.6, "{}", idle.state().v);
+}
+
+/// The chopper overrides act between steps: a lower current limit lowers the peak current and
+/// the motor's braking torque.
+#[test]
+fn chopper_overrides_change_the_motor_between_steps() {
+    let sim = resolve(&[]).build().unwrap();
+    let run = |limit: Option<f64>| {
+        let mut st = sim.start();
+        st.set_inputs(ExternalInputs { current_limit: limit, ..Default::default() }).unwrap();
+        while !st.done() {
+            st.step(&mut NoRecorder).unwrap();
+        }
+        st.finish(&mut NoRecorder).metrics
+    };
+    let (base, low) = (run(None), run(Some(12.0)));
+    assert!(
+        base.peak_phase_current_a > 22.0 && low.peak_phase_current_a < 13.0,
+        "{} {}",
+        base.peak_phase_current_a,
+        low.peak_phase_current_a
+    );
+    assert!(low.motor_torque_mean_n_m > base.motor_torque_mean_n_m, "less braking torque (negative brakes)");
+}
+
+/// An external road: the corner follows a 10 mm step in the road height set between steps, to
+/// static equilibrium over it.
+#[test]
+fn an_external_road_height_drives_the_corner() {
+    let mut scenario = resolve(&[]).scenario().clone();
+    scenario.road.profile = ProfileSpec::External;
+    scenario.manoeuvre = Manoeuvre::Cruise { speed_kmh: 40.0, duration_s: Some(3.0), distance_m: None, lead_in_s: 0.0 };
+    let sim = scenario.build().unwrap();
+    assert!(matches!(sim.plan().window, Window::Cruise { .. }));
+    let mut st = sim.start();
+    st.set_inputs(ExternalInputs { road_z: 0.01, ..Default::default() }).unwrap();
+    st.advance_to(2.5, &mut NoRecorder).unwrap();
+    let s = st.sample();
+    assert_eq!(s.outputs.road_z, 0.01);
+    for name in ["z_b", "z_sa", "z_wa"] {
+        let z = st.channel(name).unwrap();
+        assert!((z - 0.01).abs() < 2e-4, "{name} = {z}");
+    }
+}
+
+/// A sweep from Rust: the grid × seeds, each case's metrics equal to the same scenario run on
+/// its own, and a second invocation reads every record back.
+#[test]
+fn a_sweep_from_rust_equals_its_cases_run_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec: SweepFile = toml::from_str(
+        "seeds = [1, 2]\n[set]\n\"road.profile.class\" = \"C\"\n\"manoeuvre.lead_in_s\" = 0.5\n[grid]\n\"manoeuvre.speed_kmh\" = [20.0, 30.0]\n",
+    )
+    .unwrap();
+    let report = run_sweep(&spec, &Source::Default, "t", dir.path(), Some(2), &|_, _| {}).unwrap();
+    assert_eq!((report.cases.len(), report.failed(), report.computed()), (4, 0, 4));
+    for (case, result) in report.cases.iter().zip(&report.results) {
+        let alone = scenario_file::resolve(&Source::Default, &case.overrides).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
+        assert_eq!(result.metrics, serde_json::to_value(&alone.metrics).unwrap(), "{}", case.id());
+    }
+    let again = run_sweep(&spec, &Source::Default, "t", dir.path(), Some(1), &|_, _| {}).unwrap();
+    assert_eq!(again.computed(), 0);
+    assert_eq!(std::fs::read_to_string(dir.path().join("results.csv")).unwrap().lines().count(), 5);
+}
+
+/// Every preset reproduces the metrics recorded before the library boundary was drawn, to the
+/// last bit (`tests/baseline/README.md`).
+#[test]
+fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/baseline");
+    for preset in PRESETS {
+        let text = std::fs::read_to_string(dir.join(format!("{}.json", preset.name))).unwrap();
+        let recorded: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let outcome =
+            scenario_file::resolve(&Source::Preset(preset.name.into()), &[]).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
+        assert_eq!(serde_json::to_value(&outcome.metrics).unwrap(), recorded["metrics"], "preset {}", preset.name);
+    }
+}
