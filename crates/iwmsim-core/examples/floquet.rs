@@ -17,7 +17,7 @@ fn main() {
             s.motor.allow_unstable = true;
             let sim = s.build().unwrap();
             println!("\n{structure:?}, {label}");
-            println!("| v [km/h] | rho | growth [1/s] | mean k_u/k_b | peak k_u/k_b |");
+            println!("| v [km/h] | rho | growth [1/s] | mean k_e/k_b | peak k_e/k_b |");
             println!("|---|---|---|---|---|");
             for v in (20..=80).step_by(10) {
                 let f = sim.floquet(v as f64 / 3.6).unwrap();

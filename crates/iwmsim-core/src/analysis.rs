@@ -6,8 +6,8 @@
 //!
 //! At constant speed under current chopping the phase currents settle into a pattern that repeats
 //! every rotor pole pitch (60° of rotor angle, period `T = (π/3)/ω`), and with them the linearised
-//! UEMF stiffness `k_u(t) = (2/l_g²) Σ k_u |T_k| δ_k cos² β_k` (docs/MODEL.md §11), which pulls the
-//! stator and rotor apart: `F_uv ≈ −k_u(t) ε_y`. The vertical structure with this periodic
+//! UEMF stiffness `k_e(t) = (2/l_g²) Σ k_u |T_k| δ_k cos² β_k` (docs/MODEL.md §11), which pulls the
+//! stator and rotor apart: `F_uv ≈ −k_e(t) ε_y`. The vertical structure with this periodic
 //! negative stiffness is a linear periodic system `ẏ = A(t) y`. Its monodromy matrix `Φ(T)` (the
 //! state after one period from each unit initial state) has eigenvalues, the Floquet multipliers;
 //! the largest modulus ρ decides: ρ < 1 every small stator–rotor offset dies out, ρ > 1 it grows
@@ -15,9 +15,9 @@
 //! this; a Floquet analysis can, without a braking run.
 //!
 //! Method: the motor alone runs at ω under the scenario's chopping for a few periods to settle
-//! (RK4 at the scenario step), then `k_u(t)` is sampled over one period; the vertical derivative
+//! (RK4 at the scenario step), then `k_e(t)` is sampled over one period; the vertical derivative
 //! of the scenario's structure (road flat, tire in contact) is integrated over the period with
-//! `F_sr = −k_u(t) ε_y` by RK4 on a step of twice the motor's (so every stage lands on a sample),
+//! `F_sr = −k_e(t) ε_y` by RK4 on a step of twice the motor's (so every stage lands on a sample),
 //! from each unit vector; ρ is the spectral radius of Φ by Gelfand's formula
 //! `ρ = lim ‖Φⁿ‖^{1/n}`, with n = 2³⁰ periods by repeated squaring (its error in ln ρ falls like
 //! 1/n; tested against the eigenvalues of Φ). The growth rate is `ln ρ / T`
@@ -40,9 +40,9 @@ pub struct Floquet {
     pub multiplier: f64,
     /// ln ρ / T — growth rate of the least stable mode \[1/s\]; positive is unstable.
     pub growth_rate: f64,
-    /// Mean of k_u(t) over the period against the bearing stiffness \[–\].
+    /// Mean of k_e(t) over the period against the bearing stiffness \[–\].
     pub mean_stiffness_ratio: f64,
-    /// Peak of k_u(t) over the period against the bearing stiffness \[–\].
+    /// Peak of k_e(t) over the period against the bearing stiffness \[–\].
     pub peak_stiffness_ratio: f64,
     /// Φ(T) — the monodromy matrix over the structure's used vertical slots (row-major; the
     /// slots in state order, the traditional structure's two unused slots left out).
@@ -62,7 +62,7 @@ impl Simulation {
         let period = POLE_PITCH / omega;
         let k_bearing = suspension.bearing_stiffness();
 
-        // 1. The chopping steady state, then k_u(t) at every motor step over one period.
+        // 1. The chopping steady state, then k_e(t) at every motor step over one period.
         // An even number of motor steps per period, each within rounding of the scenario's step.
         let n = 2 * ((period / dt / 2.0).round().max(1.0) as usize);
         let h = period / n as f64;
@@ -136,7 +136,7 @@ impl Simulation {
     }
 }
 
-/// k_u(t) at `n` instants spaced `h` over one period, after the chopping has settled for
+/// k_e(t) at `n` instants spaced `h` over one period, after the chopping has settled for
 /// three periods; the chopper samples every `every` steps.
 fn stiffness_over_period(srm: &Srm, chopper: CurrentChopper, omega: f64, h: f64, n: usize, every: u64) -> Vec<f64> {
     let warm = 3 * n as u64;

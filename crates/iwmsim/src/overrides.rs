@@ -252,6 +252,37 @@ mod tests {
         assert!(e.contains("applies only when brake.controller.kind = \"abs_pid\""), "{e}");
     }
 
+    /// Every declared parameter is a real path of the scenario (of its kind): setting it to a
+    /// valid value is accepted by the override check and by the scenario's own deserialisation,
+    /// which refuses unknown keys.
+    #[test]
+    fn every_declared_parameter_is_a_real_path() {
+        let d = defaults();
+        for p in PARAMS {
+            let mut t = toml::Table::new();
+            if let Some(kind) = p.variant {
+                let section = p.path.rsplit_once('.').unwrap().0;
+                apply(&mut t, &Override::new(format!("{section}.kind"), kind), &d).unwrap();
+            }
+            let value: toml::Value = match p.allowed {
+                Allowed::Range(lo, hi) if p.path.ends_with("phase_structure_deg") => vec![toml::Value::Float(0.5 * (lo + hi)); 4].into(),
+                Allowed::Range(lo, hi) => (0.5 * (lo + hi)).into(),
+                Allowed::Positive | Allowed::Rule(_) => 0.5.into(),
+                Allowed::Integer(lo, _) => (lo.max(1) as i64).into(),
+                Allowed::Choice(names) => names[0].into(),
+                Allowed::Flag => true.into(),
+                Allowed::Text => "x".into(),
+                Allowed::Numbers(_) => vec![toml::Value::Float(0.1)].into(),
+            };
+            apply(&mut t, &Override::new(p.path, value), &d).unwrap_or_else(|e| panic!("{}: {e}", p.path));
+            if let Err(e) = toml::Value::Table(t).try_into::<iwmsim_core::Scenario>() {
+                let e = e.to_string();
+                // A kind switched in alone may miss its other required keys; never an unknown one.
+                assert!(!e.contains("unknown field"), "{}: {e}", p.path);
+            }
+        }
+    }
+
     #[test]
     fn a_table_value_sets_each_key() {
         let t = apply_all(&["road.friction={c1 = 1.2, c2 = 25.0, c3 = 0.5}"]).unwrap();

@@ -12,7 +12,8 @@
 //! `k_u` is a strength factor (1 = the paper's Eq. 14). `F_uv` acts `+F_uv` on the rotor and
 //! `−F_uv` on the stator (the `F_d` of Eq. 1), with `ε_y = z_stator − z_rotor`: for `ε_y > 0` it
 //! is negative, so it pulls the bodies further apart, a negative stiffness whose linearisation is
-//! `k_u = (2/l_g²) Σ g_k cos² β_k`.
+//! `k_e = (2/l_g²) Σ g_k cos² β_k` (k_e, the electromagnetic stiffness; k_u is only the
+//! strength factor).
 
 use serde::{Deserialize, Serialize};
 
