@@ -386,7 +386,10 @@ impl IsoRoad {
         self.exact_with_slope(x).0
     }
 
-    /// The exact harmonic sum and its slope at `x` \[m, –\] (slow).
+    /// The exact harmonic sum and its slope at `x` \[m, –\] (slow; kept out of line so the
+    /// interpolating sampler stays small enough to inline).
+    #[cold]
+    #[inline(never)]
     pub fn exact_with_slope(&self, x: f64) -> (f64, f64) {
         let (mut q, mut dq) = (0.0, 0.0);
         for ((a, w), p) in self.amplitude.iter().zip(&self.wavenumber).zip(&self.phase) {
