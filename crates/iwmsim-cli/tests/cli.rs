@@ -156,13 +156,47 @@ fn bad(scenario: &str, expect: &[&str]) {
 #[test]
 fn bad_scenarios_give_named_errors_and_write_nothing() {
     bad("[quarter_car]\nm_b = -332.0\n", &["quarter_car.m_b", "-332", "[1, 100000]"]);
-    bad("[road.profile]\nkind = \"iso8608\"\nclass = \"Z\"\n", &["unknown variant `Z`", "expected one of `A`", "[road.profile]"]);
-    bad("[quarter_car]\nm_bb = 332.0\n", &["unknown field `m_bb`", "did you mean `m_b`?"]);
+    bad("[road.profile]\nkind = \"iso8608\"\nclass = \"Z\"\n", &["`road.profile.class`", "expected one of A, B, C", "got \"Z\""]);
+    bad("[quarter_car]\nm_bb = 332.0\n", &["`quarter_car.m_bb` is not a parameter", "did you mean `m_b`?"]);
     bad("[quarter_car]\nk_s = nan\n", &["quarter_car.k_s", "NaN"]);
     bad("[manoeuvre]\nkind = \"emergency_braking\"\nspeed_kmh = 0.0\n", &["manoeuvre.speed_kmh", "[1, 300]"]);
     bad("[road]\nsurface = \"dry_asphalt2\"\n", &["road.surface", "dry_asphalt"]);
-    bad("[road.profile]\nkind = \"iso8609\"\n", &["unknown variant `iso8609`", "did you mean `iso8608`?"]);
+    bad("[road.profile]\nkind = \"iso8609\"\n", &["`road.profile.kind`", "did you mean `iso8608`?"]);
+    // Regression (issue 9): a key beside a kind that has no fields was accepted silently.
+    bad(
+        "[road.profile]\nkind = \"flat\"\nclass = \"C\"\n",
+        &["`road.profile.class` is a key of road.profile.kind = \"iso8608\", not of \"flat\""],
+    );
+    // Regression: a type error inside a tagged table did not name the field.
+    bad(
+        "[manoeuvre]\nkind = \"emergency_braking\"\nspeed_kmh = \"fast\"\n",
+        &["`manoeuvre.speed_kmh`", "[1, 300] km/h", "the text \"fast\""],
+    );
+    // Regression: a range error gave no unit.
+    bad("[motor.eccentricity]\nstatic_x = 40.0\n", &["motor.eccentricity.static_x", "fraction of the air gap", "[-0.95, 0.95]"]);
     bad("[manoeuvre]\nkind = \"cruise\"\nspeed_kmh = 40.0\n", &["duration_s", "distance_m"]);
+}
+
+/// Regressions (issue 9): switching a kind through `--set` on the default scenario works and
+/// takes that kind's defaults; a key of a kind the section does not have is refused, named as the
+/// override was written; a `[manoeuvre]` table without `kind` takes the default kind.
+#[test]
+fn kinds_switch_through_set_and_default_when_absent() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (set, check) in [("road.profile.kind=bump", "bump"), ("brake.controller.kind=constant", "constant")] {
+        let o = iwmsim(&["run", "--set", set, "--out", "k", "--no-timeseries", "--quiet"], tmp.path());
+        assert!(o.status.success(), "{set}: {}", stderr(&o));
+        let text = std::fs::read_to_string(tmp.path().join("k/summary.json")).unwrap();
+        assert!(text.contains(&format!("\"kind\": \"{check}\"")), "{set}");
+    }
+    let o = iwmsim(&["run", "--set", "brake.controller.kind=none", "--set", "brake.controller.kpp=5", "--out", "n"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("--set `brake.controller.kpp=5`") && e.contains("unknown parameter"), "{e}");
+    assert!(!e.contains("embedded default") && !e.contains("internally tagged"), "{e}");
+    std::fs::write(tmp.path().join("m.toml"), "[manoeuvre]\nspeed_kmh = 30.0\n").unwrap();
+    let o = iwmsim(&["check", "m.toml"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
 }
 
 #[test]

@@ -127,7 +127,9 @@ pub enum BrakeControllerSpec {
     None,
     /// Open-loop constant brake torque from the brake onset (e.g. locked-wheel braking).
     Constant {
-        /// |T| — brake torque magnitude \[N·m\] (clamped to the actuator limit).
+        /// |T| — brake torque magnitude \[N·m\] (clamped to the actuator limit) (default: 3000,
+        /// the actuator's limit: a locked-wheel stop).
+        #[serde(default = "default_constant_torque")]
         torque: f64,
     },
     /// Slip-tracking PID ABS (paper Eq. 17).
@@ -135,6 +137,10 @@ pub enum BrakeControllerSpec {
     /// The command comes from outside, through the stepping API's input `brake_torque_cmd`
     /// (co-simulation, a controller under test), applied at every step from the brake onset.
     External,
+}
+
+fn default_constant_torque() -> f64 {
+    3000.0
 }
 
 impl Default for BrakeControllerSpec {

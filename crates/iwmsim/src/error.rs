@@ -27,6 +27,16 @@ pub enum Error {
         /// What is wrong, with a suggestion where there is one.
         message: String,
     },
+    /// A key of a scenario that is unknown, of another `kind`, or of the wrong type or range.
+    #[error("invalid scenario ({origin}): `{field}` {message}")]
+    Key {
+        /// Where the scenario came from.
+        origin: String,
+        /// The key, as a dotted path.
+        field: String,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
     /// An override `path = value` that cannot be applied.
     #[error("--set `{set}`: {message}")]
     Override {
@@ -68,7 +78,7 @@ impl Error {
     pub fn field(&self) -> Option<&str> {
         match self {
             Error::Scenario { error: iwmsim_core::Error::InvalidParameter { name, .. }, .. } => Some(name),
-            Error::Override { field, .. } => Some(field),
+            Error::Override { field, .. } | Error::Key { field, .. } => Some(field),
             _ => None,
         }
     }

@@ -135,9 +135,13 @@ fn current_kind(table: &toml::Table, defaults: &toml::Value, section: &str) -> O
 
 /// Checks the type and the range of the value against the metadata.
 fn check_value(ov: &Override, info: &ParamInfo) -> Result<()> {
-    let v = &ov.value;
+    check_leaf(info, &ov.value).map_err(|message| ov.error(message))
+}
+
+/// Checks a value's type and range against its metadata; the error says what is allowed.
+pub(crate) fn check_leaf(info: &ParamInfo, v: &toml::Value) -> std::result::Result<(), String> {
     let expected = info.allowed.describe(info.unit);
-    let type_error = || ov.error(format!("expected {expected}, got {}", type_name(v)));
+    let type_error = || format!("expected {expected}, got {}", type_name(v));
     let number = |x: &toml::Value| match x {
         toml::Value::Float(f) => Some(*f),
         toml::Value::Integer(i) => Some(*i as f64),
@@ -151,7 +155,7 @@ fn check_value(ov: &Override, info: &ParamInfo) -> Result<()> {
                 other => vec![number(other).ok_or_else(type_error)?],
             };
             for x in values {
-                info.check(x).map_err(|e| ov.error(core_message(&e)))?;
+                info.check(x).map_err(|e| core_message(&e))?;
             }
             Ok(())
         }
@@ -161,7 +165,7 @@ fn check_value(ov: &Override, info: &ParamInfo) -> Result<()> {
         },
         Allowed::Choice(names) => match v {
             toml::Value::String(s) if names.contains(&s.as_str()) => Ok(()),
-            toml::Value::String(s) => Err(ov.error(format!("expected {expected}, got \"{s}\"{}", suggestion(s, names)))),
+            toml::Value::String(s) => Err(format!("expected {expected}, got \"{s}\"{}", suggestion(s, names))),
             _ => Err(type_error()),
         },
         Allowed::Flag => match v {
@@ -177,6 +181,73 @@ fn check_value(ov: &Override, info: &ParamInfo) -> Result<()> {
             _ => Err(type_error()),
         },
     }
+}
+
+/// Checks every key of a scenario's value tree against the parameter metadata: an unknown key,
+/// a key of another `kind` than its section's, or a value of the wrong type or range is an
+/// error naming the key (as a dotted path) and what is allowed. A tagged section without a
+/// `kind` is given the default scenario's first.
+pub(crate) fn check_tree(table: &mut toml::Table, defaults: &toml::Value) -> std::result::Result<(), (String, String)> {
+    add_default_kinds(table, defaults, "");
+    walk(table, "")
+}
+
+/// The tagged sections (`manoeuvre`, `road.profile`, …): the sections of every `*.kind` key.
+fn tagged_sections() -> impl Iterator<Item = &'static str> {
+    PARAMS.iter().filter_map(|p| p.path.strip_suffix(".kind"))
+}
+
+fn add_default_kinds(table: &mut toml::Table, defaults: &toml::Value, _prefix: &str) {
+    for section in tagged_sections() {
+        let keys: Vec<&str> = section.split('.').collect();
+        let Some(node) = section_mut(table, &keys) else { continue };
+        if !node.contains_key("kind")
+            && let Some(kind) = keys.iter().try_fold(defaults, |d, k| d.get(*k)).and_then(|d| d.get("kind"))
+        {
+            node.insert("kind".into(), kind.clone());
+        }
+    }
+}
+
+/// The table at `keys` inside `table`, if every level is a table.
+fn section_mut<'a>(table: &'a mut toml::Table, keys: &[&str]) -> Option<&'a mut toml::Table> {
+    match keys.split_first() {
+        None => Some(table),
+        Some((first, rest)) => section_mut(table.get_mut(*first)?.as_table_mut()?, rest),
+    }
+}
+
+fn walk(table: &toml::Table, prefix: &str) -> std::result::Result<(), (String, String)> {
+    let kind = table.get("kind").and_then(|k| k.as_str());
+    for (key, value) in table {
+        let path = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
+        match param(&path) {
+            Some(info) => {
+                if let Some(variant) = info.variant
+                    && kind != Some(variant)
+                {
+                    return Err((
+                        path.clone(),
+                        format!("is a key of {prefix}.kind = \"{variant}\", not of \"{}\"", kind.unwrap_or_default()),
+                    ));
+                }
+                check_leaf(info, value).map_err(|m| (path.clone(), m))?;
+            }
+            None => match value {
+                toml::Value::Table(sub) if PARAMS.iter().any(|p| p.path.starts_with(&format!("{path}."))) => walk(sub, &path)?,
+                _ => {
+                    // Suggest among the keys of the same section (of any kind).
+                    let siblings: Vec<&str> = PARAMS
+                        .iter()
+                        .filter_map(|p| p.path.strip_prefix(&format!("{prefix}.")).or(if prefix.is_empty() { Some(p.path) } else { None }))
+                        .map(|rest| rest.split('.').next().unwrap_or(rest))
+                        .collect();
+                    return Err((path.clone(), format!("is not a parameter{}", suggestion(key, &siblings))));
+                }
+            },
+        }
+    }
+    Ok(())
 }
 
 /// The core error's "= value unit: expected …" part, for an override message.

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use iwmsim_core::{ResolvedScenario, Scenario};
 
 use crate::error::{Error, IoContext, Result};
-use crate::overrides::{Override, apply};
+use crate::overrides::{Override, apply, check_tree};
 
 /// An embedded scenario preset: name and TOML text.
 #[derive(Debug, Clone, Copy)]
@@ -86,18 +86,26 @@ pub fn resolve(source: &Source, overrides: &[Override]) -> Result<ResolvedScenar
 /// the text in errors.
 pub fn parse(text: &str, origin: &str, overrides: &[Override]) -> Result<Scenario> {
     let parse_error = |message: String| Error::Parse { what: "scenario", origin: origin.to_string(), message: explain(&message) };
-    if overrides.is_empty() {
-        return toml::from_str::<Scenario>(text).map_err(|e| parse_error(e.to_string()));
-    }
     let mut table: toml::Table = toml::from_str(text).map_err(|e| parse_error(e.to_string()))?;
     let defaults = toml::Value::try_from(Scenario::default()).map_err(|e| parse_error(e.to_string()))?;
     for ov in overrides {
         apply(&mut table, ov, &defaults)?;
     }
+    // Every key against the metadata first: the error names the key, its unit and range.
+    check_tree(&mut table, &defaults).map_err(|(field, message)| Error::Key { origin: origin.to_string(), field, message })?;
+    if overrides.is_empty() && !added_kind(text, &table) {
+        // Untouched text: serde's own errors point at the line.
+        return toml::from_str::<Scenario>(text).map_err(|e| parse_error(e.to_string()));
+    }
     toml::Value::Table(table).try_into::<Scenario>().map_err(|e| {
         let sets: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
         parse_error(format!("{} (after the overrides {})", e.to_string().trim_end(), sets.join(", ")))
     })
+}
+
+/// Whether the key check filled in a `kind` the text did not have.
+fn added_kind(text: &str, table: &toml::Table) -> bool {
+    toml::from_str::<toml::Table>(text).map(|t| &t != table).unwrap_or(true)
 }
 
 /// A scenario as a TOML file that [`parse`] reads back to the same scenario.
