@@ -38,12 +38,18 @@ enum Command {
         /// Override a field: --set manoeuvre.speed_kmh=60 (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         sets: Vec<String>,
-        /// Output folder (default: out/<scenario name>).
+        /// Output folder (default: out/<scenario name>, or out/<name>-<hash> with --set).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Do not write the time series, only summary.json.
         #[arg(long)]
         no_timeseries: bool,
+        /// Leave the lead-in's rows (negative times) out of the time series.
+        #[arg(long)]
+        no_lead_in: bool,
+        /// Replace the results of a different scenario in the output folder.
+        #[arg(long)]
+        force: bool,
         /// Print nothing on success.
         #[arg(long, short)]
         quiet: bool,
@@ -166,13 +172,14 @@ fn resolve(source: &Source, sets: &[String]) -> Result<ResolvedScenario> {
 
 fn dispatch(command: Command) -> Result<()> {
     match command {
-        Command::Run { scenario, preset, sets, out, no_timeseries, quiet } => {
+        Command::Run { scenario, preset, sets, out, no_timeseries, no_lead_in, force, quiet } => {
             let source = match (scenario, preset) {
                 (Some(p), _) => Source::File(p),
                 (None, Some(name)) => Source::Preset(name),
                 (None, None) => Source::Default,
             };
-            run_cmd(&source, &sets, out, !no_timeseries, quiet)
+            let options = run::RunOptions { timeseries: !no_timeseries, lead_in_rows: !no_lead_in, force };
+            run_cmd(&source, &sets, out, &options, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
         Command::Sweep { sweep, out, jobs, quiet } => sweep_cmd(&sweep, out, jobs, quiet),
@@ -251,10 +258,10 @@ fn dispatch(command: Command) -> Result<()> {
     }
 }
 
-fn run_cmd(source: &Source, sets: &[String], out: Option<PathBuf>, timeseries: bool, quiet: bool) -> Result<()> {
+fn run_cmd(source: &Source, sets: &[String], out: Option<PathBuf>, options: &run::RunOptions, quiet: bool) -> Result<()> {
     let resolved = resolve(source, sets)?;
-    let out = out.unwrap_or_else(|| run::default_out_dir(&resolved));
-    let report = run::run_to_folder(&resolved, &out, timeseries)?;
+    let out = out.unwrap_or_else(|| run::default_out_dir(&resolved, !sets.is_empty()));
+    let report = run::run_to_folder(&resolved, &out, options)?;
     if !quiet {
         print_summary(&resolved, &report);
     }

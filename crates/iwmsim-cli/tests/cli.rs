@@ -184,9 +184,9 @@ fn bad_scenarios_give_named_errors_and_write_nothing() {
 fn kinds_switch_through_set_and_default_when_absent() {
     let tmp = tempfile::tempdir().unwrap();
     for (set, check) in [("road.profile.kind=bump", "bump"), ("brake.controller.kind=constant", "constant")] {
-        let o = iwmsim(&["run", "--set", set, "--out", "k", "--no-timeseries", "--quiet"], tmp.path());
+        let o = iwmsim(&["run", "--set", set, "--out", check, "--no-timeseries", "--quiet"], tmp.path());
         assert!(o.status.success(), "{set}: {}", stderr(&o));
-        let text = std::fs::read_to_string(tmp.path().join("k/summary.json")).unwrap();
+        let text = std::fs::read_to_string(tmp.path().join(check).join("summary.json")).unwrap();
         assert!(text.contains(&format!("\"kind\": \"{check}\"")), "{set}");
     }
     let o = iwmsim(&["run", "--set", "brake.controller.kind=none", "--set", "brake.controller.kpp=5", "--out", "n"], tmp.path());
@@ -241,6 +241,7 @@ fn a_failed_run_keeps_the_previous_results() {
             "simulation.dt=1e-3",
             "--set",
             "motor.enabled=false",
+            "--force",
         ],
         tmp.path(),
     );
@@ -248,6 +249,105 @@ fn a_failed_run_keeps_the_previous_results() {
     assert!(stderr(&o).contains("diverged"), "{}", stderr(&o));
     assert_eq!(std::fs::read(tmp.path().join("res/summary.json")).unwrap(), before, "old summary intact");
     assert_eq!(files_in(&tmp.path().join("res")), ["summary.json", "timeseries.csv"], "no partial files");
+}
+
+/// Regressions (issue 9, data safety): a failed commit leaves no temporary file; a run that
+/// cannot write its summary replaces no file; a run without a time series removes the old one;
+/// a killed run's temporary files are cleared by the next run; a failed run leaves no folder.
+#[test]
+fn a_failed_run_commits_no_file_and_leaves_nothing_behind() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::create_dir_all(d.join("A/timeseries.csv")).unwrap();
+    let o = iwmsim(&["run", "--out", "A", "-q"], d);
+    assert_eq!(o.status.code(), Some(2), "a folder where timeseries.csv goes");
+    assert_eq!(files_in(&d.join("A")), ["timeseries.csv"], "no temporary file and no summary");
+
+    let o = iwmsim(&["run", "--out", "B", "-q"], d);
+    assert!(o.status.success());
+    let series = std::fs::read(d.join("B/timeseries.csv")).unwrap();
+    std::fs::remove_file(d.join("B/summary.json")).unwrap();
+    std::fs::create_dir(d.join("B/summary.json")).unwrap();
+    let o = iwmsim(&["run", "--out", "B", "-q", "--set", "manoeuvre.speed_kmh=30"], d);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read(d.join("B/timeseries.csv")).unwrap(), series, "timeseries.csv not replaced");
+    assert_eq!(files_in(&d.join("B")), ["summary.json", "timeseries.csv"]);
+
+    let o = iwmsim(&["run", "--out", "C", "-q"], d);
+    assert!(o.status.success());
+    // A killed run's temporary file (a process id above the kernel's limit: not running).
+    std::fs::write(d.join("C/.timeseries.csv.4294967.tmp"), "half").unwrap();
+    let o = iwmsim(&["run", "--out", "C", "-q", "--no-timeseries"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(files_in(&d.join("C")), ["summary.json"], "the old series and the stale temporary file are gone");
+
+    let o = iwmsim(
+        &[
+            "run",
+            "--out",
+            "D",
+            "-q",
+            "--set",
+            "suspension.traditional.k_sa=1e10",
+            "--set",
+            "simulation.dt=1e-3",
+            "--set",
+            "motor.enabled=false",
+        ],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!d.join("D").exists(), "a failed run leaves no folder it created");
+}
+
+/// Regression (issue 9): runs no longer overwrite each other silently. A varied run goes to its
+/// own folder; replacing a different scenario's results needs --force.
+#[test]
+fn runs_do_not_overwrite_each_other() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    assert!(iwmsim(&["run", "-q", "--no-timeseries"], d).status.success());
+    let baseline = std::fs::read(d.join("out/default/summary.json")).unwrap();
+    let o = iwmsim(&["run", "--no-timeseries", "--set", "manoeuvre.speed_kmh=60"], d);
+    assert!(o.status.success());
+    let printed = String::from_utf8_lossy(&o.stdout).to_string();
+    let varied: Vec<String> = files_in(&d.join("out")).into_iter().filter(|f| f.starts_with("default-")).collect();
+    assert_eq!(varied.len(), 1, "{varied:?}");
+    assert!(printed.contains(&varied[0]), "the summary says where the results went: {printed}");
+    assert_eq!(std::fs::read(d.join("out/default/summary.json")).unwrap(), baseline, "baseline intact");
+    let o = iwmsim(&["run", "--out", "out/default", "--no-timeseries", "--set", "manoeuvre.speed_kmh=60"], d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("different scenario") && stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(d.join("out/default/summary.json")).unwrap(), baseline);
+    let o = iwmsim(&["run", "--out", "out/default", "--no-timeseries", "--force", "-q", "--set", "manoeuvre.speed_kmh=60"], d);
+    assert!(o.status.success());
+    assert_ne!(std::fs::read(d.join("out/default/summary.json")).unwrap(), baseline);
+}
+
+/// Regressions (issue 9): a sweep folder is locked against a second writer (a stale lock is
+/// taken over), and a case that could not be written is not recorded, so a re-run retries it.
+#[test]
+fn sweep_folders_are_locked_and_io_failures_are_retried() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("s.toml"), SMALL_SWEEP.replace("seeds = [1, 2]", "seeds = [1, 2]\ntimeseries = true")).unwrap();
+    std::fs::create_dir_all(d.join("res")).unwrap();
+    std::fs::write(d.join("res/.iwmsim.lock"), std::process::id().to_string()).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res", "-q"], d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("in use by another iwmsim"), "{}", stderr(&o));
+    std::fs::write(d.join("res/.iwmsim.lock"), "4294967").unwrap();
+    std::fs::create_dir_all(d.join("res/cases/c0002/timeseries.csv")).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res", "-q"], d);
+    assert_eq!(o.status.code(), Some(2), "an I/O failure fails the sweep");
+    assert!(stderr(&o).contains("1 of 8 cases could not be written"), "{}", stderr(&o));
+    assert!(!d.join("res/cases/c0002/summary.json").exists(), "not recorded as a result");
+    assert!(d.join("res/cases/c0001/summary.json").exists() && !d.join("res/results.csv").exists());
+    assert!(!d.join("res/.iwmsim.lock").exists(), "the lock is released");
+    std::fs::remove_dir(d.join("res/cases/c0002/timeseries.csv")).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(1 run, 7 already done)"), "{}", String::from_utf8_lossy(&o.stdout));
 }
 
 /// Reads a CSV written by iwmsim whose cells are all numbers: header with units, then rows.

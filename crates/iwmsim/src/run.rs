@@ -5,10 +5,14 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use iwmsim_core::{NoRecorder, Outcome, ResolvedScenario, Simulation, StopReason};
+use std::io::Write as _;
+
+use iwmsim_core::control::Inputs;
+use iwmsim_core::vehicle::{Outputs, State};
+use iwmsim_core::{NoRecorder, Outcome, Recorder, ResolvedScenario, Simulation, StopReason};
 
 use crate::error::{Error, IoContext, Result};
-use crate::write::{CsvRecorder, write_atomic};
+use crate::write::{AtomicFile, CsvRecorder, commit_all, remove_stale_files};
 
 /// What [`run_to_folder`] did.
 #[derive(Debug, Clone)]
@@ -25,38 +29,113 @@ pub struct RunReport {
     pub timeseries_rows: Option<u64>,
 }
 
-/// The default output folder of a scenario: `out/<name>` with the name made file-safe.
-pub fn default_out_dir(resolved: &ResolvedScenario) -> PathBuf {
-    let s: String = resolved.name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
-    Path::new("out").join(if s.is_empty() { "run".into() } else { s })
+/// How [`run_to_folder`] runs and writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Write `timeseries.csv`.
+    pub timeseries: bool,
+    /// Record the lead-in's rows (negative times) in the time series.
+    pub lead_in_rows: bool,
+    /// Replace the results of a different scenario in the folder.
+    pub force: bool,
 }
 
-/// Builds and runs `resolved`, writing `summary.json` and (with `timeseries`) `timeseries.csv`
-/// into `out`. Each file is written under a temporary name and renamed when complete.
-pub fn run_to_folder(resolved: &ResolvedScenario, out: &Path, timeseries: bool) -> Result<RunReport> {
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self { timeseries: true, lead_in_rows: true, force: false }
+    }
+}
+
+/// A short stable hash of a resolved scenario (FNV-1a 64 of its JSON, 8 hex digits).
+pub fn scenario_hash(resolved: &ResolvedScenario) -> String {
+    let text = serde_json::to_string(resolved).unwrap_or_default();
+    crate::sweep::fnv1a(&text)[..8].to_string()
+}
+
+/// The default output folder of a scenario: `out/<name>` with the name made file-safe, and
+/// `out/<name>-<hash>` when overrides changed it (so a varied run never lands on the
+/// baseline's results).
+pub fn default_out_dir(resolved: &ResolvedScenario, overridden: bool) -> PathBuf {
+    let s: String = resolved.name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
+    let name = if s.is_empty() { "run".to_string() } else { s };
+    Path::new("out").join(if overridden { format!("{name}-{}", scenario_hash(resolved)) } else { name })
+}
+
+/// Refuses to replace the results of a different scenario in `out` unless `force`.
+fn check_replace(resolved: &ResolvedScenario, out: &Path, force: bool) -> Result<()> {
+    let Ok(text) = std::fs::read_to_string(out.join("summary.json")) else { return Ok(()) };
+    let Ok(old) = serde_json::from_str::<serde_json::Value>(&text) else { return Ok(()) };
+    let new = serde_json::to_value(resolved).unwrap_or_default();
+    if force || old.get("scenario") == Some(&new) {
+        return Ok(());
+    }
+    let name = old["scenario"]["name"].as_str().unwrap_or("?");
+    Err(Error::Input(format!(
+        "{} holds the results of a different scenario (\"{name}\"); give another --out, or --force to replace them",
+        out.display()
+    )))
+}
+
+/// Builds and runs `resolved` into `out`: `summary.json` and (with `timeseries`)
+/// `timeseries.csv`, committed together when the run has succeeded. A failed run commits no
+/// file and leaves no folder it created; a run without a time series removes an old one, so
+/// the folder never mixes two runs.
+pub fn run_to_folder(resolved: &ResolvedScenario, out: &Path, options: &RunOptions) -> Result<RunReport> {
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
+    check_replace(resolved, out, options.force)?;
+    let created = !out.exists();
     std::fs::create_dir_all(out).io("create the output folder", out)?;
+    remove_stale_files(out);
+    let result = run_into(resolved, &sim, out, options);
+    if result.is_err() && created {
+        let _ = std::fs::remove_dir(out); // only if empty
+    }
+    result
+}
+
+fn run_into(resolved: &ResolvedScenario, sim: &Simulation, out: &Path, options: &RunOptions) -> Result<RunReport> {
+    let (ts_path, summary_path) = (out.join("timeseries.csv"), out.join("summary.json"));
+    for p in [&ts_path, &summary_path] {
+        if p.is_dir() {
+            return Err(Error::io(
+                "write",
+                p,
+                std::io::Error::new(std::io::ErrorKind::IsADirectory, "a folder stands where the file goes"),
+            ));
+        }
+    }
     let started = Instant::now();
-    let (outcome, series) = if timeseries {
-        let mut rec = CsvRecorder::new(&out.join("timeseries.csv"), sim.columns())?;
-        let outcome = sim.run(&mut rec).map_err(Error::Run)?;
+    let (outcome, series) = if options.timeseries {
+        let mut rec = CsvRecorder::new(&ts_path, sim.columns())?;
+        let outcome = if options.lead_in_rows { sim.run(&mut rec) } else { sim.run(&mut WindowOnly(&mut rec)) }.map_err(Error::Run)?;
         let rows = rec.rows;
         (outcome, Some((rec.finish()?, rows)))
     } else {
         (sim.run(&mut NoRecorder).map_err(Error::Run)?, None)
     };
     let wall_time_s = started.elapsed().as_secs_f64();
-    let summary = summary_json(resolved, &sim, &outcome, wall_time_s);
+    let summary = summary_json(resolved, sim, &outcome, wall_time_s);
     let json = serde_json::to_string_pretty(&summary).map_err(|e| Error::Input(format!("cannot write the summary: {e}")))? + "\n";
-    let timeseries_rows = match series {
-        Some((file, rows)) => {
-            file.commit()?;
-            Some(rows)
-        }
-        None => None,
+    let mut summary_file = AtomicFile::create(&summary_path)?;
+    summary_file.writer().write_all(json.as_bytes()).io("write", &summary_path)?;
+    let (files, remove, timeseries_rows) = match series {
+        Some((file, rows)) => (vec![file, summary_file], vec![], Some(rows)),
+        None => (vec![summary_file], vec![ts_path], None),
     };
-    write_atomic(&out.join("summary.json"), json.as_bytes())?;
+    let remove: Vec<PathBuf> = remove.into_iter().filter(|p| p.exists()).collect();
+    commit_all(files, &remove)?;
     Ok(RunReport { outcome, summary, wall_time_s, out: out.to_path_buf(), timeseries_rows })
+}
+
+/// Passes on only the samples of the measurement window (t ≥ 0).
+struct WindowOnly<'a, R: Recorder>(&'a mut R);
+
+impl<R: Recorder> Recorder for WindowOnly<'_, R> {
+    fn record(&mut self, t: f64, s: &State, o: &Outputs, u: &Inputs) {
+        if t >= 0.0 {
+            self.0.record(t, s, o, u);
+        }
+    }
 }
 
 /// The summary of one run: version, seed, status, metrics, model facts, run facts and the fully

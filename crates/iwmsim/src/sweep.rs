@@ -8,6 +8,7 @@
 //! and an edited one recomputes only what changed. `results.csv` is written last, atomically, so
 //! a file of that name is always complete.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -20,7 +21,7 @@ use crate::error::{Error, IoContext, Result};
 use crate::overrides::Override;
 use crate::run::summary_json;
 use crate::scenario_file::{self, Source};
-use crate::write::{CsvRecorder, write_atomic};
+use crate::write::{AtomicFile, CsvRecorder, commit_all, remove_stale_files, write_atomic};
 
 /// A sweep file (or the same definition built in code).
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -134,7 +135,7 @@ pub struct CaseResult {
 }
 
 /// FNV-1a 64: a stable hash of the case key text.
-fn fnv1a(text: &str) -> String {
+pub(crate) fn fnv1a(text: &str) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
         h ^= u64::from(b);
@@ -166,19 +167,18 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<
         });
     }
     std::fs::create_dir_all(dir).io("create", dir)?;
-    // A case stopped mid-write (the process killed) leaves only a temporary file: clear it.
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            if e.file_name().to_string_lossy().ends_with(".tmp") {
-                let _ = std::fs::remove_file(e.path());
-            }
-        }
-    }
+    // A case stopped mid-write (the process killed) leaves only temporary files: clear them.
+    remove_stale_files(dir);
     let values: serde_json::Map<String, serde_json::Value> =
         case.values.iter().map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null))).collect();
     let outcome = resolved.and_then(|resolved| run_resolved(&resolved, dir, timeseries));
+    let mut series = None;
     let (mut summary, result) = match outcome {
-        Ok(summary) => {
+        // Reading or writing failed: not a property of the case. No record is kept, so a
+        // re-run retries it.
+        Err(e @ Error::Io { .. }) => return Err(e),
+        Ok((summary, staged)) => {
+            series = staged;
             let r = CaseResult {
                 status: "ok".into(),
                 error: None,
@@ -204,24 +204,73 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<
     summary["case_key"] = key.into();
     summary["values"] = values.into();
     summary["sets"] = sets.into();
-    write_atomic(&record, (serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n").as_bytes())?;
+    let mut file = AtomicFile::create(&record)?;
+    file.writer().write_all((serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n").as_bytes()).io("write", &record)?;
+    // The time series and the record land together: a record never lacks its series.
+    commit_all(series.into_iter().chain([file]).collect(), &[])?;
     Ok(result)
 }
 
-/// Builds and runs one resolved case (its time series into `dir` if asked) and returns its
-/// summary.
-fn run_resolved(resolved: &ResolvedScenario, dir: &Path, timeseries: bool) -> Result<serde_json::Value> {
+/// Builds and runs one resolved case and returns its summary and, if asked, its time series
+/// staged in `dir` (committed with the record).
+fn run_resolved(resolved: &ResolvedScenario, dir: &Path, timeseries: bool) -> Result<(serde_json::Value, Option<AtomicFile>)> {
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
     let started = Instant::now();
-    let outcome = if timeseries {
+    let (outcome, staged) = if timeseries {
         let mut rec = CsvRecorder::new(&dir.join("timeseries.csv"), sim.columns())?;
         let o = sim.run(&mut rec).map_err(Error::Run)?;
-        rec.finish()?.commit()?;
-        o
+        (o, Some(rec.finish()?))
     } else {
-        sim.run(&mut NoRecorder).map_err(Error::Run)?
+        (sim.run(&mut NoRecorder).map_err(Error::Run)?, None)
     };
-    Ok(summary_json(resolved, &sim, &outcome, started.elapsed().as_secs_f64()))
+    Ok((summary_json(resolved, &sim, &outcome, started.elapsed().as_secs_f64()), staged))
+}
+
+/// A lock on a sweep folder: one writer at a time. The lock file holds the writer's process
+/// id; a lock whose process no longer runs is taken over.
+#[derive(Debug)]
+pub struct FolderLock {
+    path: PathBuf,
+}
+
+impl FolderLock {
+    /// Takes the lock of `dir` (creating `dir/.iwmsim.lock`), or says who holds it.
+    pub fn acquire(dir: &Path) -> Result<Self> {
+        std::fs::create_dir_all(dir).io("create", dir)?;
+        let path = dir.join(".iwmsim.lock");
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(mut f) => {
+                    f.write_all(std::process::id().to_string().as_bytes()).io("write", &path)?;
+                    return Ok(Self { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                    let pid = holder.trim().parse::<u32>().ok();
+                    let proc = Path::new("/proc");
+                    let stale =
+                        proc.join("self").exists() && pid.is_some_and(|p| p != std::process::id() && !proc.join(p.to_string()).exists());
+                    if !stale {
+                        return Err(Error::Input(format!(
+                            "{} is in use by another iwmsim (process {}): wait for it to finish, or give another --out (if no such process runs, delete {})",
+                            dir.display(),
+                            pid.map_or("?".to_string(), |p| p.to_string()),
+                            path.display()
+                        )));
+                    }
+                    let _ = std::fs::remove_file(&path);
+                }
+                Err(e) => return Err(Error::io("create", &path, e)),
+            }
+        }
+        Err(Error::Input(format!("cannot take the lock {}", path.display())))
+    }
+}
+
+impl Drop for FolderLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
 }
 
 /// An error with its causes, as one line (the form recorded in a case's summary): a model's
@@ -261,6 +310,7 @@ pub fn run_all(
     timeseries: bool,
     progress: Progress<'_>,
 ) -> Result<Vec<CaseResult>> {
+    let _lock = FolderLock::acquire(out)?;
     let cases_dir = out.join("cases");
     std::fs::create_dir_all(&cases_dir).io("create", &cases_dir)?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -268,7 +318,7 @@ pub fn run_all(
         .build()
         .map_err(|e| Error::Input(format!("cannot start the worker threads: {e}")))?;
     let done = AtomicUsize::new(0);
-    pool.install(|| {
+    let records: Vec<Result<CaseResult>> = pool.install(|| {
         cases
             .par_iter()
             .map(|case| {
@@ -277,7 +327,18 @@ pub fn run_all(
                 r
             })
             .collect()
-    })
+    });
+    let failed: Vec<(usize, String)> =
+        records.iter().zip(cases).filter_map(|(r, c)| r.as_ref().err().map(|e| (c.index, e.to_string()))).collect();
+    if let Some((index, first)) = failed.first() {
+        return Err(Error::Input(format!(
+            "{} of {} cases could not be written and were not recorded, so a re-run retries them (the others are kept); the first, case c{:04}: {first}",
+            failed.len(),
+            cases.len(),
+            index + 1
+        )));
+    }
+    Ok(records.into_iter().filter_map(|r| r.ok()).collect())
 }
 
 /// Flattens a metrics object into (name, cell) pairs in a fixed order.
