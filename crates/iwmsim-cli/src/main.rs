@@ -265,7 +265,10 @@ fn run_cmd(source: &Source, sets: &[String], out: Option<PathBuf>, options: &run
     if !quiet {
         print_summary(&resolved, &report);
     }
-    if run::unfinished(&report.outcome) {
+    for w in &report.outcome.warnings {
+        eprintln!("warning: {w}");
+    }
+    if run::unfinished(&report.outcome) && !run::accelerated(&report.outcome) {
         eprintln!(
             "warning: the window ended at simulation.t_max = {} s before the manoeuvre completed (v = {:.3} m/s); braking metrics are absent. Raise simulation.t_max.",
             resolved.simulation.t_max, report.outcome.final_state.v
@@ -324,6 +327,11 @@ fn check(path: &Path, sets: &[String]) -> Result<()> {
             resolved.motor.longitudinal_uemf,
             r
         );
+        if r > 0.8 {
+            println!(
+                "caution: the static margin is thin (above 0.8): the road and the commutation can still close the gap in a run; see `iwmsim stability` and docs/MODEL.md §11"
+            );
+        }
     }
     Ok(())
 }
@@ -348,6 +356,12 @@ fn sweep_cmd(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bool
     }
     if failed > 0 {
         eprintln!("warning: {failed} case(s) failed; their errors are in results.csv and cases/<id>/summary.json");
+    }
+    let flagged = report.results.iter().filter(|r| !r.warnings.is_empty()).count();
+    if flagged > 0 {
+        eprintln!(
+            "warning: {flagged} case(s) are flagged as implausible (the `warnings` column of results.csv; the messages in cases/<id>/summary.json)"
+        );
     }
     Ok(())
 }

@@ -223,6 +223,24 @@ fn an_unfinished_stop_warns_and_has_no_braking_metrics() {
     assert!(summary["metrics"]["braking_distance_m"].is_null());
 }
 
+/// Regression (issue 9): a car that accelerates while braking is named as such, in the summary
+/// and on the console, with the energy the F_ul path injects, and is not told to raise t_max.
+#[test]
+fn a_car_accelerating_under_braking_is_flagged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = iwmsim(
+        &["run", "--out", "r", "--no-timeseries", "--set", "motor.eccentricity.static_x=0.9", "--set", "simulation.t_max=3"],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("accelerated under braking") && e.contains("injected"), "{e}");
+    assert!(!e.contains("Raise simulation.t_max"), "{e}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["warnings"][0]["code"], "accelerated_under_braking");
+    assert!(summary["energy_balance"]["uemf_longitudinal_work_j"].as_f64().unwrap() > 0.0);
+}
+
 #[test]
 fn a_failed_run_keeps_the_previous_results() {
     let tmp = tempfile::tempdir().unwrap();

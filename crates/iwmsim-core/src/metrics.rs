@@ -82,6 +82,11 @@ pub struct Metrics {
     pub copper_loss_j: f64,
     /// −∫ T_brake ω dt — energy dissipated by the hydraulic brake \[J\].
     pub hydraulic_brake_energy_j: f64,
+    /// Largest vehicle speed in the window \[m/s\].
+    pub peak_speed_m_s: f64,
+    /// ∫ F_ul v dt — work of the longitudinal UEMF on the vehicle \[J\] (the `paper` path; 0 in
+    /// `none`): energy no source in the model supplies, positive when it opposes the braking.
+    pub uemf_longitudinal_work_j: f64,
 }
 
 /// Energy integrals of the motor over the window (differences of the energy states) \[J\].
@@ -123,6 +128,8 @@ pub struct Accumulator {
     motor_torque: f64,
     peak_current: f64,
     hydraulic: f64,
+    peak_speed: f64,
+    uemf_work: f64,
 }
 
 impl Accumulator {
@@ -158,6 +165,8 @@ impl Accumulator {
         self.motor_torque += m.torque * dt;
         self.peak_current = s.currents.iter().fold(self.peak_current, |a, &i| a.max(i));
         self.hydraulic -= o.brake_torque * s.omega * dt;
+        self.peak_speed = self.peak_speed.max(s.v);
+        self.uemf_work += o.f_ul_vehicle * s.v * dt;
         if let Some(target) = abs_target {
             self.abs_time += dt;
             self.abs_slip += o.slip * dt;
@@ -206,6 +215,8 @@ impl Accumulator {
             recovered_energy_j: -energy.electrical,
             copper_loss_j: energy.copper,
             hydraulic_brake_energy_j: self.hydraulic,
+            peak_speed_m_s: self.peak_speed,
+            uemf_longitudinal_work_j: self.uemf_work,
             ..Default::default()
         };
         if self.abs_time > 0.0 {
@@ -244,4 +255,58 @@ pub struct BrakingWindow {
 /// rolling resistance): (v0² − v_stop²) / (2 g (μ_p cos α + sin α)) \[m\].
 pub fn ideal_braking_distance(v0: f64, v_stop: f64, peak_mu: f64, slope: f64) -> f64 {
     (v0 * v0 - v_stop * v_stop) / (2.0 * G * (peak_mu * slope.cos() + slope.sin()))
+}
+
+/// A result that is physically implausible or outside a model's validity, flagged with the
+/// outcome (never silently reported).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Warning {
+    /// The vehicle sped up during a braking window.
+    AcceleratedUnderBraking {
+        /// v0 \[m/s\].
+        v0: f64,
+        /// The largest speed reached \[m/s\].
+        peak_speed: f64,
+        /// Mean of F_ul over the window \[N\].
+        f_ul_mean: f64,
+        /// ∫ F_ul v dt over the window \[J\].
+        uemf_work: f64,
+    },
+    /// A phase current left the range the magnetics were fitted over.
+    CurrentBeyondFit {
+        /// The largest phase current \[A\].
+        peak_current: f64,
+        /// The top of the fitted range \[A\].
+        fitted_max: f64,
+    },
+}
+
+impl Warning {
+    /// A short stable code (`accelerated_under_braking`, `current_beyond_fit`).
+    pub fn code(&self) -> &'static str {
+        match self {
+            Warning::AcceleratedUnderBraking { .. } => "accelerated_under_braking",
+            Warning::CurrentBeyondFit { .. } => "current_beyond_fit",
+        }
+    }
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Warning::AcceleratedUnderBraking { v0, peak_speed, f_ul_mean, uemf_work } => write!(
+                f,
+                "the vehicle accelerated under braking, from {v0:.2} to {peak_speed:.2} m/s: the longitudinal UEMF (mean {f_ul_mean:.0} N) \
+                 outweighed the braking force. In the `paper` path F_ul acts on the vehicle as an outside force, and it injected \
+                 {uemf_work:.0} J that no source in the model supplies. This is not a physical stop: lower \
+                 motor.eccentricity.static_x, or set motor.longitudinal_uemf = \"none\" (F_ul as an internal force)"
+            ),
+            Warning::CurrentBeyondFit { peak_current, fitted_max } => write!(
+                f,
+                "a phase current reached {peak_current:.1} A, past the {fitted_max:.1} A the magnetics were fitted over: the flux \
+                 there is the tangent continuation, an extrapolation, so torque and UEMF are uncertain (soft chopping does not \
+                 limit a braking current; consider motor.control.mode = \"hard\" or a lower current limit)"
+            ),
+        }
+    }
 }

@@ -396,13 +396,21 @@ impl ResolvedScenario {
                 return Err(invalid(
                     "motor",
                     format!(
-                        "a peak linearised UEMF stiffness {:.3e} N/m = {:.2} × the bearing stiffness {} = {:.3e} N/m",
+                        "a peak linearised UEMF stiffness {:.3e} N/m = {:.2} × the bearing stiffness {} = {:.3e} N/m{}",
                         ratio * suspension.bearing_stiffness(),
                         ratio,
                         suspension.bearing_stiffness_name(),
-                        suspension.bearing_stiffness()
+                        suspension.bearing_stiffness(),
+                        if s.motor.eccentricity.static_y != 0.0 {
+                            format!(
+                                " at the static equilibrium of the offset motor.eccentricity.static_y = {} (above 1: the pull outgrows the bearing before any equilibrium)",
+                                s.motor.eccentricity.static_y
+                            )
+                        } else {
+                            String::new()
+                        }
                     ),
-                    "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale or motor.control.current_limit, stiffen the bearing, or set motor.allow_unstable = true to run it anyway",
+                    "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale, motor.control.current_limit or the static offset, stiffen the bearing, or set motor.allow_unstable = true to run it anyway",
                 ));
             }
             let chopper = CurrentChopper::new(s.motor.control, srm.initial_angle, s.quarter_car.r_e);

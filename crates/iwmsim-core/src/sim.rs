@@ -27,7 +27,7 @@
 use crate::control::{BrakeController, Inputs, Sampled};
 use crate::error::{Error, Result, invalid};
 use crate::integrate::rk4_step;
-use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy};
+use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
 use crate::motor::{ChoppingParams, CurrentChopper};
 use crate::series::{Column, columns};
 use crate::vehicle::{Corner, Outputs, STATE_LEN, State};
@@ -148,6 +148,8 @@ pub struct Outcome {
     pub final_state: State,
     /// Integration steps taken (lead-in included).
     pub steps: u64,
+    /// What is implausible about this result, if anything.
+    pub warnings: Vec<Warning>,
 }
 
 /// A model ready to run: the corner, its controllers and the plan. Running it does not change
@@ -558,6 +560,24 @@ impl Stepper {
         };
         let air_gap = self.corner.motor.as_ref().map(|m| m.air_gap);
         let metrics = self.acc.finish(self.plan.v0, distance, end.braking, self.target, air_gap, energy);
-        Outcome { metrics, stop: end.stop, final_state: s, steps: self.n }
+        let mut warnings = Vec::new();
+        let v0 = self.plan.v0;
+        // A braking window whose speed rose by more than 1 % of v0 (or 0.05 m/s): the motor's
+        // first milliseconds may lift it by a hair before the brake builds up, never by this.
+        if matches!(self.plan.window, Window::Braking) && metrics.peak_speed_m_s > v0 + (0.01 * v0).max(0.05) {
+            warnings.push(Warning::AcceleratedUnderBraking {
+                v0,
+                peak_speed: metrics.peak_speed_m_s,
+                f_ul_mean: metrics.uemf_longitudinal_mean_n,
+                uemf_work: metrics.uemf_longitudinal_work_j,
+            });
+        }
+        if let Some(motor) = &self.corner.motor {
+            let fitted_max = motor.magnetics.fitted_current_max();
+            if metrics.peak_phase_current_a > fitted_max {
+                warnings.push(Warning::CurrentBeyondFit { peak_current: metrics.peak_phase_current_a, fitted_max });
+            }
+        }
+        Outcome { metrics, stop: end.stop, final_state: s, steps: self.n, warnings }
     }
 }

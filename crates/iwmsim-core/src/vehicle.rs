@@ -201,6 +201,8 @@ pub struct Outputs {
     pub f_roll: f64,
     /// F_air — air drag \[N\].
     pub f_air: f64,
+    /// The longitudinal UEMF acting on the vehicle \[N\]: F_ul in the `paper` path, 0 otherwise.
+    pub f_ul_vehicle: f64,
     /// T_brake — hydraulic brake torque on the wheel \[N·m\].
     pub brake_torque: f64,
     /// T_wheel — total torque on the wheel from brake and motor \[N·m\].
@@ -383,7 +385,7 @@ impl Corner {
             ds.v = accel;
             ds.omega = (wheel_torque - car.r_e * f_x) / car.j_wheel;
         }
-        Outputs { slip, mu, f_x, f_roll, f_air, brake_torque: brake, wheel_torque, accel, road_z: q, vertical: vert, motor }
+        Outputs { slip, mu, f_x, f_roll, f_air, f_ul_vehicle, brake_torque: brake, wheel_torque, accel, road_z: q, vertical: vert, motor }
     }
 
     /// With an ideal actuator (τ = 0) the hydraulic torque follows the command at once: sets

@@ -337,6 +337,34 @@ fn stability_check_trips_for_an_oversized_motor() {
     }
 }
 
+/// Regression (issue 9): a static vertical offset was left out of the static check, which
+/// called static_y = 0.2 stable though every run closed the gap within 50 ms. The offset's
+/// static equilibrium now enters it: 0.2 is refused, the refused scenario run anyway closes the
+/// gap, and without an offset the ratio is the centred one, unchanged.
+#[test]
+fn the_static_check_includes_a_static_vertical_offset() {
+    let ratio = |y: f64| {
+        let mut s = Scenario::default();
+        s.motor.eccentricity.static_y = y;
+        s.motor.allow_unstable = true;
+        s.build().unwrap().uemf_stability_ratio().unwrap()
+    };
+    let centred = ratio(0.0);
+    assert!(centred > 0.4 && centred < 0.7, "{centred}");
+    assert!(ratio(0.05) >= centred && ratio(0.1) > ratio(0.05), "the offset lowers the margin");
+    assert!(ratio(0.2) > 1.0, "{}", ratio(0.2));
+    let mut s = Scenario::default();
+    s.motor.eccentricity.static_y = 0.2;
+    let e = s.build().unwrap_err().to_string();
+    assert!(e.contains("static_y = 0.2") && e.contains("below 1"), "{e}");
+    s.motor.allow_unstable = true;
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 40.0, lead_in_s: 0.2 };
+    match s.build().unwrap().run(&mut NoRecorder) {
+        Err(Error::AirGapClosed { axis: "y", .. }) => {}
+        other => panic!("expected the gap to close: {other:?}"),
+    }
+}
+
 /// The linearised stiffness (2/l_g²) Σ k_u |T_k| δ_k cos² β_k (MODEL-NOTES §2) is the slope of
 /// the vertical UEMF at ε = 0 (central difference of the full nonlinear force).
 #[test]

@@ -147,7 +147,9 @@ pub fn summary_json(resolved: &ResolvedScenario, sim: &Simulation, outcome: &Out
         "status": "ok",
         "stop_reason": outcome.stop.as_str(),
         "metrics": outcome.metrics,
+        "warnings": outcome.warnings.iter().map(|w| serde_json::json!({ "code": w.code(), "message": w.to_string() })).collect::<Vec<_>>(),
         "model": model_facts(resolved, sim),
+        "energy_balance": energy_balance(resolved, sim, outcome),
         "run": { "steps": outcome.steps, "dt_s": resolved.simulation.dt, "wall_time_s": wall_time_s },
         "scenario": resolved,
     })
@@ -172,6 +174,27 @@ pub fn model_facts(resolved: &ResolvedScenario, sim: &Simulation) -> serde_json:
         "uemf_stability_ratio": sim.uemf_stability_ratio(),
         "lead_in_dt_s": resolved.lead_in_dt(),
     })
+}
+
+/// The energies of the window against the kinetic energy at the onset, with what the
+/// longitudinal UEMF's `paper` path injects (an outside force on the vehicle: no source in the
+/// model supplies that work).
+pub fn energy_balance(resolved: &ResolvedScenario, sim: &Simulation, outcome: &Outcome) -> serde_json::Value {
+    let m = &outcome.metrics;
+    let kinetic = 0.5 * sim.corner().mass() * m.initial_speed_m_s * m.initial_speed_m_s;
+    serde_json::json!({
+        "initial_kinetic_energy_j": kinetic,
+        "hydraulic_brake_j": m.hydraulic_brake_energy_j,
+        "motor_braking_j": m.motor_braking_energy_j,
+        "uemf_longitudinal_work_j": m.uemf_longitudinal_work_j,
+        "uemf_work_share_of_kinetic": if kinetic > 0.0 { m.uemf_longitudinal_work_j / kinetic } else { 0.0 },
+        "longitudinal_uemf_mode": if resolved.motor.enabled { Some(resolved.motor.longitudinal_uemf) } else { None },
+    })
+}
+
+/// Whether the run was flagged as accelerating under braking.
+pub fn accelerated(outcome: &Outcome) -> bool {
+    outcome.warnings.iter().any(|w| matches!(w, iwmsim_core::metrics::Warning::AcceleratedUnderBraking { .. }))
 }
 
 /// Whether the window ended at the time limit before the manoeuvre completed.

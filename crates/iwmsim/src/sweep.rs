@@ -132,6 +132,13 @@ pub struct CaseResult {
     pub seed: Option<u64>,
     /// Whether this invocation computed it (false: read back from an earlier run).
     pub computed: bool,
+    /// The codes of the result's warnings (what is implausible about it).
+    pub warnings: Vec<String>,
+}
+
+/// The warning codes of a summary.
+fn warning_codes(summary: &serde_json::Value) -> Vec<String> {
+    summary["warnings"].as_array().map_or_else(Vec::new, |w| w.iter().filter_map(|x| x["code"].as_str().map(str::to_string)).collect())
 }
 
 /// FNV-1a 64: a stable hash of the case key text.
@@ -164,6 +171,7 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<
             metrics: old["metrics"].clone(),
             seed: old["seed"].as_u64(),
             computed: false,
+            warnings: warning_codes(&old),
         });
     }
     std::fs::create_dir_all(dir).io("create", dir)?;
@@ -185,6 +193,7 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<
                 metrics: summary["metrics"].clone(),
                 seed: summary["seed"].as_u64(),
                 computed: true,
+                warnings: warning_codes(&summary),
             };
             (summary, r)
         }
@@ -196,6 +205,7 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<
                 metrics: serde_json::Value::Null,
                 seed: case.seed,
                 computed: true,
+                warnings: Vec::new(),
             };
             (serde_json::json!({ "iwmsim_version": env!("CARGO_PKG_VERSION"), "status": "failed", "error": msg, "seed": case.seed }), r)
         }
@@ -374,7 +384,7 @@ pub fn write_results(path: &Path, cases: &[Case], results: &[CaseResult]) -> Res
         text.push(',');
         text.push_str(&csv_escape(p));
     }
-    text.push_str(",seed,status,error");
+    text.push_str(",seed,status,error,warnings");
     for n in &names {
         text.push(',');
         text.push_str(n);
@@ -395,6 +405,8 @@ pub fn write_results(path: &Path, cases: &[Case], results: &[CaseResult]) -> Res
         text.push_str(&r.status);
         text.push(',');
         text.push_str(&csv_escape(r.error.as_deref().unwrap_or("")));
+        text.push(',');
+        text.push_str(&r.warnings.join(";"));
         for cell in metric_cells(&r.metrics, &names) {
             text.push(',');
             text.push_str(&cell);

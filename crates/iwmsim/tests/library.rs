@@ -217,7 +217,7 @@ fn a_sweep_from_rust_equals_its_cases_run_alone() {
 }
 
 /// Every preset reproduces the metrics recorded before the library boundary was drawn, to the
-/// last bit (`tests/baseline/README.md`).
+/// last bit (`tests/baseline/README.md`); metrics added later are checked elsewhere.
 #[test]
 fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/baseline");
@@ -226,6 +226,40 @@ fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
         let recorded: serde_json::Value = serde_json::from_str(&text).unwrap();
         let outcome =
             scenario_file::resolve(&Source::Preset(preset.name.into()), &[]).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
-        assert_eq!(serde_json::to_value(&outcome.metrics).unwrap(), recorded["metrics"], "preset {}", preset.name);
+        let now = serde_json::to_value(&outcome.metrics).unwrap();
+        // Every recorded metric, to the last bit (metrics added since are not in the record).
+        for (name, value) in recorded["metrics"].as_object().unwrap() {
+            assert_eq!(&now[name], value, "preset {}: {name}", preset.name);
+        }
     }
+}
+
+/// Regressions (issue 9): results that must not pass as valid are flagged. A static ε_x of 0.9
+/// makes the `paper` path's F_ul outweigh the brake, and the "stopping" car speeds up; soft
+/// chopping lets a braking current run far past the fitted flux range. The default stop, and
+/// the paper's ε_x = 0.4, are not flagged.
+#[test]
+fn implausible_results_are_flagged() {
+    use iwmsim::core::metrics::Warning;
+    let run = |sets: &[(&str, toml::Value)]| resolve(sets).build().unwrap().run(&mut NoRecorder).unwrap();
+    let o = run(&[("motor.eccentricity.static_x", 0.9.into()), ("simulation.t_max", 3.0.into())]);
+    match o.warnings.as_slice() {
+        [Warning::AcceleratedUnderBraking { v0, peak_speed, uemf_work, .. }] => {
+            assert!(*peak_speed > 1.2 * v0 && *uemf_work > 0.0, "{peak_speed} {uemf_work}");
+            assert_eq!(*uemf_work, o.metrics.uemf_longitudinal_work_j);
+        }
+        w => panic!("{w:?}"),
+    }
+    let o = run(&[("motor.control.mode", "soft".into())]);
+    assert!(
+        matches!(o.warnings.as_slice(), [Warning::CurrentBeyondFit { peak_current, fitted_max }] if *peak_current > 40.0 && *fitted_max == 30.0),
+        "{:?}",
+        o.warnings
+    );
+    assert!(run(&[]).warnings.is_empty());
+    let o = run(&[("motor.eccentricity.static_x", 0.4.into())]);
+    assert!(o.warnings.is_empty(), "{:?}", o.warnings);
+    assert!(o.metrics.uemf_longitudinal_work_j > 0.0, "the paper path's work is reported");
+    let none = run(&[("motor.eccentricity.static_x", 0.4.into()), ("motor.longitudinal_uemf", "none".into())]);
+    assert_eq!(none.metrics.uemf_longitudinal_work_j, 0.0, "an internal force does no work on the vehicle");
 }

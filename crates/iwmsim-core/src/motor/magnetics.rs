@@ -454,6 +454,15 @@ impl Magnetics {
         }
     }
 
+    /// The top of the current range the magnetics were fitted or tabulated over \[A\]; beyond it
+    /// each flux curve continues along its tangent, an extrapolation.
+    pub fn fitted_current_max(&self) -> f64 {
+        match self {
+            Magnetics::Fourier(f) => f.i_fit,
+            Magnetics::Table(t) => t.h_i * (t.flux[0].len() - 1) as f64,
+        }
+    }
+
     /// Secant inductance ψ/i at (θ_k, i) \[H\] (i ≠ 0), as plotted in paper Fig. 3b.
     pub fn inductance(&self, theta_k: f64, i: f64) -> f64 {
         self.eval(theta_k, i).psi / i

@@ -145,9 +145,83 @@ impl Srm {
 }
 
 /// Checks the static UEMF stability of a built machine against a bearing stiffness `k_bearing`
-/// \[N/m\]: returns the ratio of the peak linearised UEMF stiffness (at the top of the chopping
-/// band) to the bearing stiffness. A ratio ≥ 1 means the stator–rotor gap has no static
-/// restoring stiffness left: the model is statically unstable.
+/// \[N/m\]: returns the ratio of the UEMF stiffness to the bearing stiffness, at the top of the
+/// chopping band, in the worst position of the stroke. A ratio ≥ 1 means the stator–rotor gap
+/// has no static restoring stiffness left: the model is statically unstable.
+///
+/// Without a static vertical offset the ratio is that of the peak linearised stiffness at the
+/// centred gap. With a static offset `e0 = static_y · l_g` the pull is not zero at the
+/// bearing's rest position: the bearing must carry it, and the gap settles at the `e` where
+/// `k_b (e − e0) = G(e)`, `G(e) = Σ 2 g_k e cos²β_k / (l_g² − e² cos²β_k)`, with the pull
+/// factors `g_k` of each rotor position of the stroke (near standstill, where the commutation is
+/// slower than the bearing mode, the gap follows the instantaneous pull). The ratio is then the
+/// largest `G′(e*)/k_b` at those equilibria; where one has none (the pull outgrows the bearing
+/// before the gap closes: snap-through) it is `1 + (the bearing force's shortfall at its closest
+/// approach) / (k_b l_g)`, above 1.
 pub fn stability_ratio(srm: &Srm, control: &ChoppingParams, k_bearing: f64) -> f64 {
-    srm.peak_uemf_stiffness(control, control.current_limit + 0.5 * control.hysteresis_band) / k_bearing
+    let current = control.current_limit + 0.5 * control.hysteresis_band;
+    let centred = srm.peak_uemf_stiffness(control, current) / k_bearing;
+    let e0 = (srm.eccentricity.static_y * srm.air_gap).abs();
+    if e0 == 0.0 {
+        return centred;
+    }
+    centred.max(srm.offset_stability_ratio(control, current, e0, k_bearing))
+}
+
+impl Srm {
+    /// The stability ratio at the static equilibria of a gap offset by `e0` > 0 \[m\], over
+    /// the positions of a stroke ([`stability_ratio`]).
+    fn offset_stability_ratio(&self, control: &ChoppingParams, current: f64, e0: f64, k_bearing: f64) -> f64 {
+        let (on, off) = (deg_to_rad(control.theta_on_deg), deg_to_rad(control.theta_off_deg));
+        let lg2 = self.air_gap * self.air_gap;
+        let mut worst = 0.0f64;
+        for n in 0..=240 {
+            let angles = phase_angles(POLE_PITCH * n as f64 / 240.0);
+            let mut g = [0.0; N_PHASES];
+            for k in 0..N_PHASES {
+                if angles[k] >= on && angles[k] < off {
+                    let p = self.magnetics.eval(angles[k], current);
+                    g[k] = self.uemf_scale * p.torque.abs() * self.overlap(angles[k]);
+                }
+            }
+            let pull = |e: f64| -> (f64, f64) {
+                let (mut f, mut df) = (0.0, 0.0);
+                for (gk, cb) in g.iter().zip(self.cos_beta) {
+                    let c2 = cb * cb;
+                    let d = lg2 - e * e * c2;
+                    f += 2.0 * gk * e * c2 / d;
+                    df += 2.0 * gk * c2 * (lg2 + e * e * c2) / (d * d);
+                }
+                (f, df)
+            };
+            worst = worst.max(equilibrium_ratio(&pull, e0, self.air_gap, k_bearing));
+        }
+        worst
+    }
+}
+
+/// `G′(e*)/k_b` at the first `e* ≥ e0` where the bearing force `k_b (e − e0)` meets the pull
+/// `G(e)` (with its slope, from `pull`), or `1 + shortfall/(k_b l_g)` where it never does before
+/// the gap `l_g` closes.
+fn equilibrium_ratio(pull: &dyn Fn(f64) -> (f64, f64), e0: f64, air_gap: f64, k_bearing: f64) -> f64 {
+    let h = |e: f64| k_bearing * (e - e0) - pull(e).0;
+    let steps = 400;
+    let top = air_gap * (1.0 - 1e-6);
+    let mut shortfall = f64::INFINITY;
+    let mut prev = e0;
+    for s in 1..=steps {
+        let e = e0 + (top - e0) * s as f64 / steps as f64;
+        let he = h(e);
+        if he >= 0.0 {
+            let (mut a, mut b) = (prev, e);
+            for _ in 0..60 {
+                let m = 0.5 * (a + b);
+                if h(m) >= 0.0 { b = m } else { a = m }
+            }
+            return pull(b).1 / k_bearing;
+        }
+        shortfall = shortfall.min(-he);
+        prev = e;
+    }
+    1.0 + shortfall / (k_bearing * air_gap)
 }
