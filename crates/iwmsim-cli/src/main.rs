@@ -82,15 +82,19 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/paper")]
         out: PathBuf,
-        /// Road seeds per configuration (mean ± std over seeds 1..=N).
-        #[arg(long, default_value_t = 10)]
-        seeds: u64,
+        /// Road seeds per configuration (mean ± std over seeds 1..=N) (default: 10, or 2 with --quick).
+        #[arg(long)]
+        seeds: Option<u64>,
         /// Initial speeds of the ensemble [km/h], comma-separated (default: the paper's 20,40,60,80).
         #[arg(long, value_delimiter = ',')]
         speeds: Option<Vec<f64>>,
-        /// A reduced study (2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid) for a quick look.
+        /// A reduced study (2 seeds unless --seeds says otherwise, 20 and 40 km/h, a coarse Fig. 5
+        /// grid) for a quick look.
         #[arg(long)]
         quick: bool,
+        /// Override a field in every run of the study (repeatable), e.g. --set motor.srm.uemf_scale=1.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         jobs: Option<usize>,
@@ -183,8 +187,14 @@ fn dispatch(command: Command) -> Result<()> {
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
         Command::Sweep { sweep, out, jobs, quiet } => sweep_cmd(&sweep, out, jobs, quiet),
-        Command::Paper { out, seeds, speeds, quick, jobs, quiet } => {
-            let mut settings = if quick { paper::Settings::quick() } else { paper::Settings::full(seeds) };
+        Command::Paper { out, seeds, speeds, quick, sets, jobs, quiet } => {
+            let mut settings = if quick { paper::Settings::quick() } else { paper::Settings::full(10) };
+            if let Some(seeds) = seeds {
+                settings.seeds = seeds;
+            }
+            settings.base = overrides(&sets)?;
+            // Refuse a bad override before the study starts.
+            scenario_file::resolve(&Source::Default, &settings.base)?;
             if let Some(speeds) = speeds {
                 if let Some(bad) = speeds.iter().find(|v| !(v.is_finite() && (5.0..=200.0).contains(*v))) {
                     anyhow::bail!("invalid --speeds value {bad}: expected speeds in [5, 200] km/h, e.g. --speeds 20,40,60,80");
@@ -203,8 +213,8 @@ fn dispatch(command: Command) -> Result<()> {
                 );
                 println!("files           {} tables and figures", report.files.len());
             }
-            if !report.failures.is_empty() {
-                eprintln!("warning: {} run(s) failed; listed in index.md", report.failures.len());
+            if let Some(summary) = &report.failure_summary {
+                eprintln!("warning: {summary} They are listed in {}.", report.index.display());
             }
             Ok(())
         }
@@ -305,6 +315,16 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             m.uemf_longitudinal_peak_n,
             sc.motor.eccentricity.case(),
             sc.motor.longitudinal_uemf
+        );
+    }
+    if sc.motor.enabled {
+        let note = |v: f64, default: f64, what: &'static str| if v == default { what } else { "" };
+        println!(
+            "not the paper's k_u = motor.srm.uemf_scale = {}{} on Eq. 14 (paper: 1); c_sa = {} N*s/m{}, bearing damping absent from Eq. 1; docs/MODEL.md",
+            sc.motor.srm.uemf_scale,
+            note(sc.motor.srm.uemf_scale, 0.643, " (calibrated)"),
+            sc.suspension.traditional.c_sa,
+            note(sc.suspension.traditional.c_sa, 500.0, " (assumed)")
         );
     }
     println!("run             {} steps in {:.3} s -> {}", o.steps, r.wall_time_s, r.out.display());

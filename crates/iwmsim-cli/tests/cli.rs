@@ -681,7 +681,7 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
         r3.iter().find(|r| r[0] == part && r[2] == v).map(|r| r[col(&h3, c)].parse().unwrap()).unwrap()
     };
     for v in ["20", "40"] {
-        for m in ["SMA [m/s^2] mean", "TD [mm] mean", "RS [mm] mean"] {
+        for m in ["SMA mean [m/s^2]", "TD mean [mm]", "RS mean [mm]"] {
             assert!(t3("d", v, m) > 2.0 * t3("a", v, m), "ISO-C above ISO-A: {m} at {v}");
         }
     }
@@ -690,13 +690,33 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
         r5.iter().find(|r| r[0] == part && r[2] == v).map(|r| r[col(&h5, c)].parse().unwrap()).unwrap()
     };
     for v in ["20", "40"] {
-        assert!(t5("a", v, "SMA [m/s^2] mean") < t5("3d", v, "SMA [m/s^2] mean"), "DVAS lowers SMA at {v}");
-        assert!(t5("a", v, "TD [mm] mean") < t5("3d", v, "TD [mm] mean"), "DVAS lowers TD at {v}");
+        assert!(t5("a", v, "SMA mean [m/s^2]") < t5("3d", v, "SMA mean [m/s^2]"), "DVAS lowers SMA at {v}");
+        assert!(t5("a", v, "TD mean [mm]") < t5("3d", v, "TD mean [mm]"), "DVAS lowers TD at {v}");
         assert!(
-            (t5("a", v, "S_bra [m] mean") / t5("3d", v, "S_bra [m] mean") - 1.0).abs() < 0.03,
+            (t5("a", v, "S_bra mean [m]") / t5("3d", v, "S_bra mean [m]") - 1.0).abs() < 0.03,
             "the DVAS leaves the stop practically unchanged"
         );
     }
+}
+
+/// Regressions (issue 9): `--quick` no longer overrides `--seeds`; one seed prints no "± 0";
+/// every ensemble run is in one results.csv; `--set` reaches every run and is recorded; the
+/// calibrations are stated on the index page.
+#[test]
+fn paper_reports_its_runs_and_choices_honestly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["paper", "--quick", "--seeds", "1", "--set", "motor.srm.uemf_scale=1.0", "--out", "p"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("20 runs (1 seeds)"), "{}", String::from_utf8_lossy(&o.stdout));
+    let index = std::fs::read_to_string(tmp.path().join("p/index.md")).unwrap();
+    assert!(!index.contains(" ± "), "no spread from one seed");
+    assert!(index.contains("Model choices and calibrations") && index.contains("k_u = motor.srm.uemf_scale = 1 "), "calibrations stated");
+    assert!(index.contains("`motor.srm.uemf_scale=1.0`"), "the override is recorded");
+    let (h, rows) = read_table(&tmp.path().join("p/runs/results.csv"));
+    assert_eq!(rows.len(), 20);
+    assert!(h.contains(&"road.surface".to_string()) && h.contains(&"eccentricity".to_string()), "{h:?}");
+    let o = iwmsim(&["paper", "--set", "quarter_car.m_bb=1", "--out", "q"], tmp.path());
+    assert_eq!(o.status.code(), Some(2), "a bad override is refused before the study starts");
 }
 
 #[test]

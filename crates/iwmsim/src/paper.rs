@@ -98,13 +98,16 @@ pub struct Settings {
     pub fig5_off: Vec<f64>,
     /// Speed of the Fig. 5 map \[km/h\].
     pub fig5_speed_kmh: f64,
+    /// Overrides applied to every run of the study first (the study's own settings, such as
+    /// the structure or the eccentricity of a configuration, come after them).
+    pub base: Vec<Override>,
 }
 
 impl Settings {
     /// The full study: 10 seeds, 20–80 km/h, the 1° Fig. 5 grid.
     pub fn full(seeds: u64) -> Self {
         let (on, off) = srm_map::fig5_grid();
-        Self { seeds, speeds: vec![20.0, 40.0, 60.0, 80.0], fig5_on: on, fig5_off: off, fig5_speed_kmh: 10.0 }
+        Self { seeds, speeds: vec![20.0, 40.0, 60.0, 80.0], fig5_on: on, fig5_off: off, fig5_speed_kmh: 10.0, base: Vec::new() }
     }
 
     /// A reduced study for tests: 2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid.
@@ -115,6 +118,7 @@ impl Settings {
             fig5_on: vec![22.0, 26.0, 28.0, 30.0, 34.0],
             fig5_off: vec![52.0, 56.0, 60.0],
             fig5_speed_kmh: 10.0,
+            base: Vec::new(),
         }
     }
 }
@@ -148,12 +152,19 @@ impl Stat {
         }
         let mean = values.iter().map(|v| v.1).sum::<f64>() / n as f64;
         let var = if n > 1 { values.iter().map(|v| (v.1 - mean).powi(2)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
-        let first = values.iter().min_by_key(|v| v.0).map_or(f64::NAN, |v| v.1);
+        // The value of seed 1 itself: NaN (shown as "–") when seed 1's run failed.
+        let first = values.iter().find(|v| v.0 == 1).map_or(f64::NAN, |v| v.1);
         Stat { mean, std: var.sqrt(), first, n }
     }
 
     fn md(&self, scale: f64, digits: usize) -> String {
-        format!("{:.*} ± {:.*} ({:.*})", digits, self.mean * scale, digits, self.std * scale, digits, self.first * scale)
+        let num = |x: f64| if x.is_finite() { format!("{:.*}", digits, x * scale) } else { "–".to_string() };
+        match self.n {
+            0 => "–".to_string(),
+            // One seed: no spread to report, and the value is seed 1's only if it is seed 1.
+            1 => num(self.mean),
+            _ => format!("{} ± {} ({})", num(self.mean), num(self.std), num(self.first)),
+        }
     }
 }
 
@@ -185,6 +196,45 @@ impl Ensemble {
     }
 }
 
+/// The model choices and calibrations behind every number of the study, in words, with the
+/// values in use (docs/MODEL.md has the reasons).
+pub fn model_choices(resolved: &iwmsim_core::ResolvedScenario) -> String {
+    let m = &resolved.motor;
+    format!(
+        "**Model choices and calibrations.** Two values are not the paper's: the UEMF strength factor on Eq. (14) is k_u = motor.srm.uemf_scale = {} \
+         (the paper's equation is 1; 0.643 was calibrated once, on the +24 % dry-asphalt braking distance at ε_x = 0.4, and every other figure here is a prediction), \
+         and the traditional structure's bearing damping is c_sa = suspension.traditional.c_sa = {} N·s/m (absent from the paper's Eq. 1; without it the commutated UEMF \
+         closes the air gap on rough roads). `iwmsim paper --set motor.srm.uemf_scale=1` (or the preset `paper-equations`) gives the study with the paper's Eq. (14). \
+         The longitudinal UEMF enters the vehicle's force balance (`motor.longitudinal_uemf = {:?}`), as the paper's braking results imply; the tire load is dynamic \
+         (the tire deflection sets it); ε_x(D) is a zero-mean signal with the variance of ε_y; the brake is a slip PID with a 10 ms actuator lag; every choice is in docs/MODEL.md.",
+        m.srm.uemf_scale, resolved.suspension.traditional.c_sa, m.longitudinal_uemf
+    )
+}
+
+/// How the random-road values are summarised, in words.
+fn stat_caption(seeds: u64) -> String {
+    if seeds == 1 {
+        "One road seed (seed 1): each value is that run's, with no spread to report.".into()
+    } else {
+        format!("Every random-road value is the mean ± standard deviation over road seeds 1–{seeds}, with seed 1's value in brackets.")
+    }
+}
+
+/// The time-series runs of the study beside its ensemble (Figs. 7, 10 a–d, 11 × 2).
+const SERIES_RUNS: usize = 7;
+
+/// What the failed runs mean, for a reader new to the study.
+pub fn failure_sentence(failed: usize, total: usize, failures: &[String]) -> String {
+    let closed = failures.iter().filter(|f| f.contains("air gap closed")).count();
+    let mut text = format!("{failed} of {total} runs did not finish and are left out of the means and spreads.");
+    if closed > 0 {
+        text.push_str(&format!(
+            " In {closed} of them the motor's air gap closed: the stator–rotor offset driven by the rough road grew until the rotor touched the stator (the UEMF's negative stiffness overcame the bearing). That is a physical failure of the configuration, not a numerical one, and such a run has no braking result (docs/MODEL.md §11, stability checks)."
+        ));
+    }
+    text
+}
+
 fn configs() -> Vec<Config> {
     let mut v = Vec::new();
     for surface in ["dry_asphalt", "dry_cobblestone"] {
@@ -200,13 +250,18 @@ fn configs() -> Vec<Config> {
 }
 
 /// A time-series run of the default scenario with `sets`, recorded every `interval` seconds.
-fn series_run(sets: &[Override], interval: f64) -> Result<Vec<Sample>> {
-    let mut sets = sets.to_vec();
+/// A time-series run of the default scenario with `base` and `sets`, recorded every
+/// `interval` seconds. A run that fails (the air gap closed) keeps its samples up to the
+/// failure, and `failures` gets a line saying so (`what` names the figure).
+fn series_run(base: &[Override], sets: &[Override], interval: f64, what: &str, failures: &mut Vec<String>) -> Result<Vec<Sample>> {
+    let mut sets = [base, sets].concat();
     sets.push(Override::new("simulation.output_interval", interval));
     let resolved = scenario_file::resolve(&Source::Default, &sets)?;
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: "a time-series run of the study".into(), error })?;
     let mut rec = VecRecorder::default();
-    sim.run(&mut rec).map_err(Error::Run)?;
+    if let Err(e) = sim.run(&mut rec) {
+        failures.push(format!("the time-series run of {what}: {e} (plotted up to that moment)"));
+    }
     Ok(rec.samples.into_iter().filter(|s| s.t >= 0.0).collect())
 }
 
@@ -242,6 +297,8 @@ pub struct PaperReport {
     pub files: Vec<PathBuf>,
     /// The failed runs, described (left out of the statistics and listed on the index page).
     pub failures: Vec<String>,
+    /// What the failures mean, in a sentence (None without failures).
+    pub failure_summary: Option<String>,
     /// The index page.
     pub index: PathBuf,
     /// Wall time \[s\].
@@ -269,17 +326,29 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     for config in configs() {
         for &speed in &settings.speeds {
             for seed in 1..=settings.seeds {
-                runs.push(Case { index: runs.len(), values: Vec::new(), seed: Some(seed), overrides: config.sets(speed, seed) });
+                runs.push(Case {
+                    index: runs.len(),
+                    values: vec![
+                        ("suspension.structure".into(), (if config.dvas { "dvas" } else { "traditional" }).into()),
+                        ("road.profile.class".into(), config.class.into()),
+                        ("road.surface".into(), config.surface.into()),
+                        ("eccentricity".into(), config.ecc.label().into()),
+                        ("manoeuvre.speed_kmh".into(), speed.into()),
+                    ],
+                    seed: Some(seed),
+                    overrides: [settings.base.clone(), config.sets(speed, seed)].concat(),
+                });
                 cases.push((config, speed, seed));
             }
         }
     }
     let results = sweep::run_all(&Source::Default, &runs, &out.join("runs"), jobs, false, progress)?;
+    sweep::write_results(&out.join("runs/results.csv"), &runs, &results)?;
     let ens = Ensemble { cases, results };
-    let failures = ens.failures();
+    let mut failures = ens.failures();
 
     // ---- Fig. 3 and Fig. 5
-    let default = scenario_file::resolve(&Source::Default, &[])?;
+    let default = scenario_file::resolve(&Source::Default, &settings.base)?;
     items.push(Item::Heading("Fig. 3 — SRM static characteristics".into()));
     let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics), &fig, "")?;
     for (stem, caption) in [
@@ -319,7 +388,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
 
     // ---- Fig. 7: braking torque and slip tracking, dry cobblestone, 40 km/h
     let base7 = Config { dvas: false, class: "A", surface: "dry_cobblestone", ecc: Ecc::Zero };
-    let s7 = series_run(&base7.sets(40.0, 1), 1e-3)?;
+    let s7 = series_run(&settings.base, &base7.sets(40.0, 1), 1e-3, "Fig. 7", &mut failures)?;
     let target = 0.40;
     files.push(tab.join(write_series_csv(
         &tab.join("fig7_braking_torque_and_slip.csv"),
@@ -465,14 +534,17 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         settings.speeds.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", ")
     )));
     items.push(Item::Table { markdown: summary });
-    items.push(Item::Text("Per speed: mean ± std over seeds (seed 1 in brackets).".into()));
+    items.push(Item::Text(format!("Per speed. {}", stat_caption(settings.seeds))));
     items.push(Item::Table { markdown: md });
 
     // ---- Fig. 10: UEMF at 40 and 60 km/h
     items.push(Item::Heading("Fig. 10 — longitudinal and vertical UEMF (ISO-A, dry asphalt)".into()));
     let runs10: Vec<(Ecc, f64, Vec<Sample>)> = [(Ecc::Static, 40.0), (Ecc::Static, 60.0), (Ecc::Dynamic, 40.0), (Ecc::Dynamic, 60.0)]
         .iter()
-        .map(|&(e, v)| series_run(&Config { dvas: false, class: "A", surface: "dry_asphalt", ecc: e }.sets(v, 1), 1e-4).map(|s| (e, v, s)))
+        .map(|&(e, v)| {
+            let sets = Config { dvas: false, class: "A", surface: "dry_asphalt", ecc: e }.sets(v, 1);
+            series_run(&settings.base, &sets, 1e-4, "Fig. 10", &mut failures).map(|s| (e, v, s))
+        })
         .collect::<Result<_>>()?;
     let mut csv10 = String::from("eccentricity,v0 [km/h],t [s],f_ul [N],f_uv [N]\n");
     for (e, v, s) in &runs10 {
@@ -531,10 +603,10 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
      -> Result<()> {
         let mut md = String::new();
         let mut csv = String::from("part,configuration,v0 [km/h],n_seeds");
-        for m in ["S_bra [m]", "t_bra [s]", "SMA [m/s^2]", "RS [mm]", "TD [mm]"] {
-            let _ = write!(csv, ",{m} mean,{m} std,{m} seed1");
+        for (m, unit) in [("S_bra", "m"), ("t_bra", "s"), ("SMA", "m/s^2"), ("RS", "mm"), ("TD", "mm")] {
+            let _ = write!(csv, ",{m} mean [{unit}],{m} std [{unit}],{m} seed1 [{unit}]");
         }
-        csv.push_str(",paper SMA [m/s^2],paper RS [mm],paper TD [mm]\n");
+        csv.push_str(",SMA paper [m/s^2],RS paper [mm],TD paper [mm]\n");
         for (part, config, paper) in parts {
             let _ = writeln!(md, "\n**({part}) {}**\n", config.describe());
             if with_braking {
@@ -577,7 +649,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         write_atomic(&tab.join(format!("{stem}.md")), md.as_bytes())?;
         files.push(tab.join(format!("{stem}.csv")));
         files.push(tab.join(format!("{stem}.md")));
-        items.push(Item::Text(format!("{title} Mean ± std over {} seeds (seed 1 in brackets).", settings.seeds)));
+        items.push(Item::Text(format!("{title} {}", stat_caption(settings.seeds))));
         items.push(Item::Table { markdown: md });
         Ok(())
     };
@@ -623,8 +695,8 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     )?;
 
     // ---- Fig. 11: SMA, traditional vs DVAS, dry asphalt, 60 km/h
-    let s11t = series_run(&t("dry_asphalt", "C", Ecc::Zero).sets(60.0, 1), 1e-3)?;
-    let s11d = series_run(&d(Ecc::Zero).sets(60.0, 1), 1e-3)?;
+    let s11t = series_run(&settings.base, &t("dry_asphalt", "C", Ecc::Zero).sets(60.0, 1), 1e-3, "Fig. 11 (traditional)", &mut failures)?;
+    let s11d = series_run(&settings.base, &d(Ecc::Zero).sets(60.0, 1), 1e-3, "Fig. 11 (DVAS)", &mut failures)?;
     let n = s11t.len().min(s11d.len());
     files.push(tab.join(write_series_csv(
         &tab.join("fig11_sma.csv"),
@@ -652,9 +724,12 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     let mut series = Vec::new();
     let mut csvf = String::from("structure,v [km/h],multiplier [-],growth_rate [1/s]\n");
     for (name, structure) in [("traditional", "traditional"), ("DVAS", "dvas")] {
-        let sim = scenario_file::resolve(&Source::Default, &[Override::new("suspension.structure", structure)])?
-            .build()
-            .map_err(|error| Error::Scenario { origin: format!("the {structure} structure"), error })?;
+        let sim = scenario_file::resolve(
+            &Source::Default,
+            &[settings.base.clone(), vec![Override::new("suspension.structure", structure)]].concat(),
+        )?
+        .build()
+        .map_err(|error| Error::Scenario { origin: format!("the {structure} structure"), error })?;
         let f: Vec<iwmsim_core::Floquet> = speeds_f
             .iter()
             .map(|v| sim.floquet(v / 3.6).ok_or_else(|| Error::Input("the study's scenario has no motor (motor.enabled = false)".into())))
@@ -680,15 +755,21 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     });
 
     // ---- index
+    let overrides = if settings.base.is_empty() {
+        String::new()
+    } else {
+        format!(" Overrides applied to every run: `{}`.", settings.base.iter().map(|o| o.to_string()).collect::<Vec<_>>().join("`, `"))
+    };
     let mut index = format!(
-        "# iwmsim: the paper's study\n\nRegenerated by `iwmsim paper` (iwmsim {}), {} road seeds, speeds {} km/h. Every random-road value is mean ± standard deviation over seeds 1–{} with the seed-1 value in brackets. Model choices: docs/MODEL.md; discussion against the paper: docs/VALIDATION.md. Longitudinal UEMF path: `paper` (MODEL-NOTES E16); dynamic load (E7); ε_x(D) = ε_y (E15).\n",
+        "# iwmsim: the paper's study\n\nRegenerated by `iwmsim paper` (iwmsim {}), {} road seeds, speeds {} km/h. {}{overrides} Discussion against the paper: docs/VALIDATION.md.\n\n{}\n",
         env!("CARGO_PKG_VERSION"),
         settings.seeds,
         settings.speeds.iter().map(|v| format!("{v}")).collect::<Vec<_>>().join(", "),
-        settings.seeds
+        stat_caption(settings.seeds),
+        model_choices(&default),
     );
     if !failures.is_empty() {
-        let _ = writeln!(index, "\n**{} run(s) failed and are left out of the statistics:**\n", failures.len());
+        let _ = writeln!(index, "\n**{}**\n", failure_sentence(failures.len(), ens.results.len() + SERIES_RUNS, &failures));
         for f in &failures {
             let _ = writeln!(index, "- {f}");
         }
@@ -715,6 +796,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         runs: ens.results.len(),
         seeds: settings.seeds,
         files,
+        failure_summary: (!failures.is_empty()).then(|| failure_sentence(failures.len(), ens.results.len() + SERIES_RUNS, &failures)),
         failures,
         index: out.join("index.md"),
         wall_time_s: started.elapsed().as_secs_f64(),

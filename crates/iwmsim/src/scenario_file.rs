@@ -26,6 +26,7 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "cruise-iso-c-60kmh", text: include_str!("../../../scenarios/cruise-iso-c-60kmh.toml") },
     Preset { name: "locked-wheel-asphalt-80kmh", text: include_str!("../../../scenarios/locked-wheel-asphalt-80kmh.toml") },
     Preset { name: "bump-dvas-cruise", text: include_str!("../../../scenarios/bump-dvas-cruise.toml") },
+    Preset { name: "paper-equations", text: include_str!("../../../scenarios/paper-equations.toml") },
 ];
 
 /// Where a scenario comes from.
