@@ -57,6 +57,21 @@ fn default_run_writes_series_and_summary() {
     assert!(rows.last().unwrap()[v] < 0.1, "the last row is the stop");
 }
 
+/// The summary carries the git commit of the build, when built from a checkout (as this test
+/// is), so a result names the code that made it.
+#[test]
+fn summary_names_the_commit_it_was_built_from() {
+    let tmp = tempfile::tempdir().unwrap();
+    assert!(iwmsim(&["run", "--out", "r", "-q", "--no-timeseries"], tmp.path()).status.success());
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/summary.json")).unwrap()).unwrap();
+    let head = Command::new("git").args(["rev-parse", "HEAD"]).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap();
+    if head.status.success() {
+        assert_eq!(summary["git_commit"].as_str().unwrap(), String::from_utf8_lossy(&head.stdout).trim());
+    } else {
+        assert!(summary["git_commit"].is_null());
+    }
+}
+
 #[test]
 fn summary_reproduces_the_run() {
     // The resolved scenario written in summary.json, fed back as a scenario, gives the same metrics.
@@ -162,7 +177,7 @@ fn bad_scenarios_give_named_errors_and_write_nothing() {
     bad("[manoeuvre]\nkind = \"emergency_braking\"\nspeed_kmh = 0.0\n", &["manoeuvre.speed_kmh", "[1, 300]"]);
     bad("[road]\nsurface = \"dry_asphalt2\"\n", &["road.surface", "dry_asphalt"]);
     bad("[road.profile]\nkind = \"iso8609\"\n", &["`road.profile.kind`", "did you mean `iso8608`?"]);
-    // Regression (issue 9): a key beside a kind that has no fields was accepted silently.
+    // Regression: a key beside a kind that has no fields was accepted silently.
     bad(
         "[road.profile]\nkind = \"flat\"\nclass = \"C\"\n",
         &["`road.profile.class` is a key of road.profile.kind = \"iso8608\", not of \"flat\""],
@@ -177,7 +192,7 @@ fn bad_scenarios_give_named_errors_and_write_nothing() {
     bad("[manoeuvre]\nkind = \"cruise\"\nspeed_kmh = 40.0\n", &["duration_s", "distance_m"]);
 }
 
-/// Regressions (issue 9): switching a kind through `--set` on the default scenario works and
+/// Regressions: switching a kind through `--set` on the default scenario works and
 /// takes that kind's defaults; a key of a kind the section does not have is refused, named as the
 /// override was written; a `[manoeuvre]` table without `kind` takes the default kind.
 #[test]
@@ -223,7 +238,7 @@ fn an_unfinished_stop_warns_and_has_no_braking_metrics() {
     assert!(summary["metrics"]["braking_distance_m"].is_null());
 }
 
-/// Regression (issue 9): a car that accelerates while braking is named as such, in the summary
+/// Regression: a car that accelerates while braking is named as such, in the summary
 /// and on the console, with the energy the F_ul path injects, and is not told to raise t_max.
 #[test]
 fn a_car_accelerating_under_braking_is_flagged() {
@@ -269,7 +284,7 @@ fn a_failed_run_keeps_the_previous_results() {
     assert_eq!(files_in(&tmp.path().join("res")), ["summary.json", "timeseries.csv"], "no partial files");
 }
 
-/// Regressions (issue 9, data safety): a failed commit leaves no temporary file; a run that
+/// Regressions (data safety): a failed commit leaves no temporary file; a run that
 /// cannot write its summary replaces no file; a run without a time series removes the old one;
 /// a killed run's temporary files are cleared by the next run; a failed run leaves no folder.
 #[test]
@@ -318,7 +333,7 @@ fn a_failed_run_commits_no_file_and_leaves_nothing_behind() {
     assert!(!d.join("D").exists(), "a failed run leaves no folder it created");
 }
 
-/// Regression (issue 9): runs no longer overwrite each other silently. A varied run goes to its
+/// Regression: runs no longer overwrite each other silently. A varied run goes to its
 /// own folder; replacing a different scenario's results needs --force.
 #[test]
 fn runs_do_not_overwrite_each_other() {
@@ -342,7 +357,7 @@ fn runs_do_not_overwrite_each_other() {
     assert_ne!(std::fs::read(d.join("out/default/summary.json")).unwrap(), baseline);
 }
 
-/// Regressions (issue 9): a sweep folder is locked against a second writer (a stale lock is
+/// Regressions: a sweep folder is locked against a second writer (a stale lock is
 /// taken over), and a case that could not be written is not recorded, so a re-run retries it.
 #[test]
 fn sweep_folders_are_locked_and_io_failures_are_retried() {
@@ -699,7 +714,7 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
     }
 }
 
-/// Regressions (issue 9): `--quick` no longer overrides `--seeds`; one seed prints no "± 0";
+/// Regressions: `--quick` no longer overrides `--seeds`; one seed prints no "± 0";
 /// every ensemble run is in one results.csv; `--set` reaches every run and is recorded; the
 /// calibrations are stated on the index page.
 #[test]

@@ -1,7 +1,7 @@
 //! The one calibration of the motor model (docs/MODEL.md, "UEMF strength"): the factor
 //! `motor.srm.uemf_scale` k_u on Eq. (14), chosen so that a static eccentricity ε_x = 0.4
 //! lengthens the dry-asphalt ISO-A stop by the paper's 24 % (Fig. 8, mean over 20–80 km/h),
-//! with the traditional structure and the `paper` path of F_ul (MODEL-NOTES E16). Every other
+//! with the traditional structure and the `paper` path of F_ul (E16). Every other
 //! published figure is then a validation, not a target.
 //!
 //! Run: `cargo run --release -p iwmsim-core --example uemf_calibration`

@@ -4,7 +4,7 @@
 //! integration steps); their outputs are held over the steps in between (zero-order hold). This
 //! is the synchronize/advance split of Chrono::Vehicle.
 //!
-//! # Slip-tracking PID (paper Eq. 17, signed as in MODEL-NOTES E17)
+//! # Slip-tracking PID (paper Eq. 17, signed as in E17)
 //!
 //! ```text
 //! e_k   = λ_k − λ*
@@ -19,7 +19,7 @@
 //! the paper's constant gains; below `gain_rolloff_speed` v_g, `g(v) = v / v_g`, which keeps the
 //! loop gain bounded at low speed, where the slip dynamics speed up like `1/v`; the incremental
 //! form keeps the accumulated torque when `g` changes. Below `handover_speed` the ABS hands over to plain
-//! braking: the command is held at its last value (MODEL-NOTES E21).
+//! braking: the command is held at its last value (E21).
 //!
 //! # Hydraulic actuator
 //!
@@ -33,7 +33,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, check, invalid};
 use crate::motor::{CurrentChopper, N_PHASES, PhaseSwitch};
 
-/// The hydraulic brake actuator (MODEL-NOTES §2: τ = 10 ms, |T| ≤ 3000 N·m).
+/// The hydraulic brake actuator (docs/MODEL.md §0.2: τ = 10 ms, |T| ≤ 3000 N·m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Actuator {
@@ -70,7 +70,7 @@ pub struct SlipPidParams {
     pub kd: f64,
     /// T_f — derivative filter time constant \[s\].
     pub derivative_filter: f64,
-    /// T_s — sample period \[s\]. MODEL-NOTES §2 (default: 0.001).
+    /// T_s — sample period \[s\]. docs/MODEL.md §0.2 (default: 0.001).
     pub sample_period: f64,
     /// λ* — target slip \[–\]; `None` takes the surface preset's λ* (paper Table 1).
     #[serde(skip_serializing_if = "Option::is_none")]

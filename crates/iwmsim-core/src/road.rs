@@ -10,7 +10,7 @@
 //! G_d(n) = G_d(n0) · (n / n0)^(−w)
 //! ```
 //!
-//! Harmonic superposition in space (paper Eq. 6 generalised to varying speed, MODEL-NOTES E18):
+//! Harmonic superposition in space (paper Eq. 6 generalised to varying speed, E18):
 //!
 //! ```text
 //! q(x) = Σ_{k=1..M} sqrt(2 G_d(n_k) Δn) · sin(2π n_k x + φ_k),   Δn = (n2 − n1)/M,

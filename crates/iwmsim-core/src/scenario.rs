@@ -186,7 +186,7 @@ pub struct SimulationConfig {
     pub output_interval: f64,
     /// Longest measurement window \[s\] (default: 20).
     pub t_max: f64,
-    /// v_stop — speed that ends a braking run \[m/s\] (MODEL-NOTES E21) (default: 0.1).
+    /// v_stop — speed that ends a braking run \[m/s\] (E21) (default: 0.1).
     pub v_stop: f64,
     /// Step of the constant-speed lead-in \[s\], a whole multiple of dt (brake released, motor
     /// de-energised: the motor-free model, converged at 100 µs, docs/MODEL.md). Default: the

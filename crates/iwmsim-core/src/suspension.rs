@@ -4,8 +4,8 @@
 //! # Frames and signs
 //!
 //! `z` is up; every displacement is measured from static equilibrium (so gravity and the static
-//! spring preloads cancel, MODEL-NOTES E14). The road height under the tire is `z_r`. The
-//! stator–rotor force `F_sr` (the vertical UEMF `F_uv` of the motor model, MODEL-NOTES
+//! spring preloads cancel, E14). The road height under the tire is `z_r`. The
+//! stator–rotor force `F_sr` (the vertical UEMF `F_uv` of the motor model, docs/MODEL.md §0,
 //! E12) acts `+F_sr` on the rotor body and `−F_sr` on the stator body, which is the sign of `F_d`
 //! in paper Eq. (1). The air-gap eccentricity is `ε_y = z_stator − z_rotor`.
 //!
@@ -20,7 +20,7 @@
 //! `m_sa` is the stator + axle + wheel-carrier mass, `m_wa` the rotor + tire mass; the tire acts
 //! on `m_wa`. `F_t` is the dynamic tire force of [`crate::tire::tire_forces`] (`k_t (z_r − z_wa)`
 //! while in contact, as in Eq. 1). The bearing damping `c_sa` is absent from Eq. (1); it defaults
-//! to the 500 N·s/m assumed for the DVAS bearing (MODEL-NOTES E13), a 1.3 % damping ratio: without
+//! to the 500 N·s/m assumed for the DVAS bearing (E13), a 1.3 % damping ratio: without
 //! it the UEMF's negative stiffness, modulated by the commutation, closes the air gap on rough
 //! roads (docs/MODEL.md §11). `c_sa = 0` is Eq. (1) as printed.
 //!
@@ -35,7 +35,7 @@
 //!
 //! `m_s1` is knuckle + axle + tire (the tire acts on it), `m_s` the stator suspended on the DVAS
 //! spring/damper `k_d, c_d`, `m_r` the rotor on the bearing `k_b, c_b` (c_b is not given by the
-//! paper: MODEL-NOTES E13, default 500 N·s/m).
+//! paper: E13, default 500 N·s/m).
 //!
 //! # Ride outputs
 //!
@@ -103,7 +103,7 @@ impl Default for TraditionalParams {
 pub struct DvasParams {
     /// m_s1 — knuckle + axle + tire mass \[kg\]. Paper Table 2 (default: 25).
     pub m_s1: f64,
-    /// m_s — stator mass \[kg\]. Paper Table 2, printed "m_c" (MODEL-NOTES E4) (default: 20).
+    /// m_s — stator mass \[kg\]. Paper Table 2, printed "m_c" (E4) (default: 20).
     pub m_s: f64,
     /// m_r — rotor + disc mass \[kg\]. Paper Table 2 (default: 25).
     pub m_r: f64,
@@ -113,7 +113,7 @@ pub struct DvasParams {
     pub c_d: f64,
     /// k_b — motor bearing stiffness \[N/m\]. Paper Table 2 (default: 1.4e7).
     pub k_b: f64,
-    /// c_b — motor bearing damping \[N·s/m\]. Not in the paper: MODEL-NOTES E13 (default: 500).
+    /// c_b — motor bearing damping \[N·s/m\]. Not in the paper: E13 (default: 500).
     pub c_b: f64,
 }
 

@@ -2,7 +2,7 @@
 //!
 //! # Equations
 //!
-//! Slip ratio, paper Eq. (2), regularised near standstill (MODEL-NOTES E21):
+//! Slip ratio, paper Eq. (2), regularised near standstill (E21):
 //!
 //! ```text
 //! braking (ωR_e ≤ v):   λ = (v − ωR_e) / max(v, v_min)        ∈ [0, 1]
@@ -21,11 +21,11 @@
 //! Longitudinal tire force on the vehicle (x forward): `F_x = −μ(λ) F_z`, so braking slip gives a
 //! rearward force (paper Eq. (4), `F_x = μ F_Z`, written with the sign of our frame).
 //!
-//! Peak slip (MODEL-NOTES E3): `dμ/dλ = c1 c2 e^{−c2 λ} − c3 = 0` ⇒ `λ_p = ln(c1 c2 / c3) / c2`,
+//! Peak slip (E3): `dμ/dλ = c1 c2 e^{−c2 λ} − c3 = 0` ⇒ `λ_p = ln(c1 c2 / c3) / c2`,
 //! clamped to (0, 1]; with `c3 = 0` (ice, E2) the curve is monotone and the maximum on \[0, 1\] is
 //! at λ = 1.
 //!
-//! Vertical tire force (MODEL-NOTES E7): `F_z = max(0, F_z0 + k_t (z_r − z_w) + c_t (ż_r − ż_w))`,
+//! Vertical tire force (E7): `F_z = max(0, F_z0 + k_t (z_r − z_w) + c_t (ż_r − ż_w))`,
 //! displacements measured from static equilibrium, `F_z0` the static load. With lift-off the
 //! force is zero, never negative.
 //!
@@ -66,7 +66,7 @@ impl Burckhardt {
         self.c1 * self.c2 * (-self.c2 * a).exp() - self.c3
     }
 
-    /// Slip of maximum friction on \[0, 1\] (closed form, MODEL-NOTES E3).
+    /// Slip of maximum friction on \[0, 1\] (closed form, E3).
     pub fn peak_slip(&self) -> f64 {
         if self.c3 <= 0.0 {
             return 1.0;
@@ -100,7 +100,7 @@ pub struct SurfacePreset {
     pub source: &'static str,
 }
 
-/// Paper Table 1 with the corrections of MODEL-NOTES E1 (the dry-concrete and dry-cobblestone
+/// Paper Table 1 with the corrections of E1 (the dry-concrete and dry-cobblestone
 /// coefficient rows swapped back) and E2 (ice c3 printed "Ω" read as 0).
 pub const SURFACES: &[SurfacePreset] = &[
     SurfacePreset {
@@ -122,7 +122,7 @@ pub const SURFACES: &[SurfacePreset] = &[
         label: "Dry concrete",
         coefficients: Burckhardt { c1: 1.20, c2: 25.17, c3: 0.54 },
         printed_target_slip: 0.16,
-        source: "paper Table 1, coefficient row swapped with dry cobblestone (MODEL-NOTES E1)",
+        source: "paper Table 1, coefficient row swapped with dry cobblestone (E1)",
     },
     SurfacePreset {
         name: "wet_cobblestone",
@@ -136,7 +136,7 @@ pub const SURFACES: &[SurfacePreset] = &[
         label: "Cobble dry",
         coefficients: Burckhardt { c1: 1.37, c2: 6.46, c3: 0.67 },
         printed_target_slip: 0.40,
-        source: "paper Table 1, coefficient row swapped with dry concrete (MODEL-NOTES E1)",
+        source: "paper Table 1, coefficient row swapped with dry concrete (E1)",
     },
     SurfacePreset {
         name: "snow",
@@ -150,7 +150,7 @@ pub const SURFACES: &[SurfacePreset] = &[
         label: "Ice",
         coefficients: Burckhardt { c1: 0.05, c2: 306.39, c3: 0.0 },
         printed_target_slip: 0.04,
-        source: "paper Table 1, c3 printed \"Ω\" read as 0 (MODEL-NOTES E2)",
+        source: "paper Table 1, c3 printed \"Ω\" read as 0 (E2)",
     },
 ];
 
@@ -168,7 +168,7 @@ pub fn slip_ratio(v: f64, omega_r: f64, v_min: f64) -> f64 {
     fclamp(diff / den, -1.0, 1.0)
 }
 
-/// How the normal load used by the friction force is computed (MODEL-NOTES E7).
+/// How the normal load used by the friction force is computed (E7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TireLoad {

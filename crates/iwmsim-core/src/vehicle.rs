@@ -5,7 +5,7 @@
 //! # Longitudinal equations (paper Eq. 1, rows 1–2)
 //!
 //! ```text
-//! M v̇   = F_x − F_roll − F_air − M g sin α (+ F_ul in the `paper` UEMF mode, MODEL-NOTES E16)
+//! M v̇   = F_x − F_roll − F_air − M g sin α (+ F_ul in the `paper` UEMF mode, E16)
 //! J ω̇   = T_wheel − R_e F_x,          T_wheel = T_brake + T_m
 //! ẋ     = v,   θ̇ = ω,   τ Ṫ_hyd = T_cmd − T_hyd
 //! F_x   = −μ(λ) F_z                    (braking slip gives a rearward force)
@@ -32,7 +32,7 @@ use crate::suspension::{RoadInput, StateVar, Suspension, VERTICAL_LEN, VerticalO
 use crate::tire::{Burckhardt, TireLoad, slip_ratio};
 use crate::units::G;
 
-/// Air drag per corner (MODEL-NOTES §2).
+/// Air drag per corner (docs/MODEL.md §0.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Aero {
@@ -65,11 +65,11 @@ impl Aero {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TireParams {
-    /// Normal load model (MODEL-NOTES E7) (default: dynamic).
+    /// Normal load model (E7) (default: dynamic).
     pub load: TireLoad,
     /// f_r — rolling resistance coefficient \[–\]. Assumption (default: 0.013).
     pub rolling_resistance: f64,
-    /// v_min — smallest slip denominator \[m/s\] (MODEL-NOTES E21) (default: 0.1).
+    /// v_min — smallest slip denominator \[m/s\] (E21) (default: 0.1).
     pub slip_v_min: f64,
     /// v_roll — speed over which rolling resistance fades in from zero \[m/s\] (default: 0.1).
     pub rolling_v_eps: f64,

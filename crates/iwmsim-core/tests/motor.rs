@@ -34,7 +34,7 @@ fn srm(ecc: Eccentricity) -> Srm {
 // ---------------------------------------------------------------- magnetics (Eq. 7–13)
 
 /// Eq. (9) at its three defining positions: ψ(0°) = L_u i (unaligned), ψ(15°) = ψ_m(i)
-/// (midway), ψ(30°) = ψ_a(i) (aligned), with the MODEL-NOTES §2 polynomials evaluated here by hand.
+/// (midway), ψ(30°) = ψ_a(i) (aligned), with the docs/MODEL.md §0.2 polynomials evaluated here by hand.
 #[test]
 fn flux_at_unaligned_midway_and_aligned() {
     let m = fourier();
@@ -46,7 +46,7 @@ fn flux_at_unaligned_midway_and_aligned() {
         assert!((m.eval(deg(15.0), i).psi - poly(&d, i)).abs() < 1e-12, "midway at {i} A");
         assert!((m.eval(deg(30.0), i).psi - poly(&c, i)).abs() < 1e-12, "aligned at {i} A");
     }
-    // MODEL-NOTES §2: ≈ 0.478 Wb aligned and ≈ 0.305 Wb midway at 23 A.
+    // docs/MODEL.md §0.2: ≈ 0.478 Wb aligned and ≈ 0.305 Wb midway at 23 A.
     assert!((m.eval(deg(30.0), 23.0).psi - 0.478).abs() < 0.005);
     assert!((m.eval(deg(15.0), 23.0).psi - 0.305).abs() < 0.005);
     // Aligned is the maximum of ψ over angle, unaligned the minimum, and ψ is even about both.
@@ -299,7 +299,7 @@ fn uemf_matches_the_two_fraction_form_of_eq_15_16() {
 }
 
 /// Pole overlap δ(θ) from the 21°/23° pole arcs: zero until 8° from unaligned, rising 1:1,
-/// the full 21° within 1° of aligned (MODEL-NOTES §2).
+/// the full 21° within 1° of aligned (docs/MODEL.md §0.2).
 #[test]
 fn pole_overlap_from_the_pole_arcs() {
     let m = srm(Eccentricity::default());
@@ -337,7 +337,7 @@ fn stability_check_trips_for_an_oversized_motor() {
     }
 }
 
-/// Regression (issue 9): a static vertical offset was left out of the static check, which
+/// Regression: a static vertical offset was left out of the static check, which
 /// called static_y = 0.2 stable though every run closed the gap within 50 ms. The offset's
 /// static equilibrium now enters it: 0.2 is refused, the refused scenario run anyway closes the
 /// gap, and without an offset the ratio is the centred one, unchanged.
@@ -365,7 +365,7 @@ fn the_static_check_includes_a_static_vertical_offset() {
     }
 }
 
-/// The linearised stiffness (2/l_g²) Σ k_u |T_k| δ_k cos² β_k (MODEL-NOTES §2) is the slope of
+/// The linearised stiffness (2/l_g²) Σ k_u |T_k| δ_k cos² β_k (docs/MODEL.md §0.2) is the slope of
 /// the vertical UEMF at ε = 0 (central difference of the full nonlinear force).
 #[test]
 fn linearised_uemf_stiffness_is_the_force_slope() {
@@ -386,7 +386,7 @@ fn linearised_uemf_stiffness_is_the_force_slope() {
 
 /// The air gap closing is a physical failure, reported loudly: the paper's own UEMF strength
 /// (k_u = 1) makes the undamped traditional bearing of Eq. (1) (c_sa = 0) parametrically unstable
-/// at 40 km/h (MODEL-NOTES §4), though the static check passes.
+/// at 40 km/h (docs/MODEL.md §11), though the static check passes.
 #[test]
 fn an_unstable_bearing_closes_the_air_gap_and_is_reported() {
     let mut s = Scenario::default();

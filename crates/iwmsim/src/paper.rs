@@ -25,7 +25,7 @@ use crate::write::write_atomic;
 enum Ecc {
     /// ε_x = 0 (the dynamic ε_y from the suspension is always on).
     Zero,
-    /// ε_x(D): zero-mean, the variance of ε_y (MODEL-NOTES E15).
+    /// ε_x(D): zero-mean, the variance of ε_y (E15).
     Dynamic,
     /// Static ε_x = 0.4.
     Static,
@@ -354,7 +354,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     for (stem, caption) in [
         (
             "fig3a_flux_linkage",
-            "Fig. 3a: flux linkage against current at the unaligned (0°), midway (15°) and aligned (30°) positions (Eq. 9 with the MODEL-NOTES §2 polynomials).",
+            "Fig. 3a: flux linkage against current at the unaligned (0°), midway (15°) and aligned (30°) positions (Eq. 9 with the docs/MODEL.md §0.2 polynomials).",
         ),
         ("fig3b_inductance", "Fig. 3b: secant phase inductance ψ/i against rotor angle for 5–25 A."),
         (
@@ -421,7 +421,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
                 vec![Series::new("slip", pts(&|s| s.outputs.slip)), Series::new("target 0.40", pts(&|_| target))],
             )
             .legend(Legend::LowerRight),
-            "Fig. 7b: the slip ratio tracks λ* = 0.40 (the final rise is the hand-over to plain braking below 0.3 m/s, MODEL-NOTES E21).",
+            "Fig. 7b: the slip ratio tracks λ* = 0.40 (the final rise is the hand-over to plain braking below 0.3 m/s, E21).",
         ),
     ] {
         files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
@@ -719,7 +719,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         caption: "Fig. 11: sprung-mass acceleration from the brake onset to the stop, same road (seed 1), traditional against DVAS.".into(),
     });
 
-    // ---- Beyond the paper: Floquet stability of the air gap over speed (MODEL-NOTES §4b)
+    // ---- Beyond the paper: Floquet stability of the air gap over speed (docs/MODEL.md §11)
     let speeds_f: Vec<f64> = (0..=120).map(|k| 20.0 + 0.5 * k as f64).collect();
     let mut series = Vec::new();
     let mut csvf = String::from("structure,v [km/h],multiplier [-],growth_rate [1/s]\n");

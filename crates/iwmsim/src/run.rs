@@ -143,6 +143,7 @@ impl<R: Recorder> Recorder for WindowOnly<'_, R> {
 pub fn summary_json(resolved: &ResolvedScenario, sim: &Simulation, outcome: &Outcome, wall_time_s: f64) -> serde_json::Value {
     serde_json::json!({
         "iwmsim_version": env!("CARGO_PKG_VERSION"),
+        "git_commit": option_env!("IWMSIM_GIT_COMMIT"),
         "seed": resolved.seed,
         "status": "ok",
         "stop_reason": outcome.stop.as_str(),

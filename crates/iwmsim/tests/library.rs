@@ -234,7 +234,7 @@ fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
     }
 }
 
-/// Regressions (issue 9): results that must not pass as valid are flagged. A static ε_x of 0.9
+/// Regressions: results that must not pass as valid are flagged. A static ε_x of 0.9
 /// makes the `paper` path's F_ul outweigh the brake, and the "stopping" car speeds up; soft
 /// chopping lets a braking current run far past the fitted flux range. The default stop, and
 /// the paper's ε_x = 0.4, are not flagged.

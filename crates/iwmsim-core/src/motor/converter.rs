@@ -38,7 +38,7 @@ pub struct ChoppingParams {
     pub theta_off_deg: f64,
     /// i_ref — chopping current limit \[A\]. Paper §3.3 (default: 23).
     pub current_limit: f64,
-    /// Full width of the hysteresis band around i_ref \[A\]. MODEL-NOTES §2 (default: 1, i.e. ±0.5).
+    /// Full width of the hysteresis band around i_ref \[A\]. docs/MODEL.md §0.2 (default: 1, i.e. ±0.5).
     pub hysteresis_band: f64,
     /// Hard (−V_dc) or soft (0 V) chopping (default: hard).
     pub mode: Chopping,

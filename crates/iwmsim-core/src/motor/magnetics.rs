@@ -1,6 +1,6 @@
 //! Magnetics of one SRM phase.
 //!
-//! # Flux linkage (paper Eq. 7–9, parametrised as in MODEL-NOTES E9)
+//! # Flux linkage (paper Eq. 7–9, parametrised as in E9)
 //!
 //! With `x = N_r θ_k`, `c = cos x`, `s = sin x`:
 //!
@@ -43,15 +43,15 @@ use crate::units::deg_to_rad;
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum MagneticsSpec {
     /// Paper Eq. (9): the three-position Fourier model from the aligned and midway flux
-    /// polynomials and the unaligned inductance (MODEL-NOTES E9, §2).
+    /// polynomials and the unaligned inductance (E9, §2).
     Fourier {
-        /// L_u — unaligned inductance \[H\]. Assumption, MODEL-NOTES §2 (default: 5e-3).
+        /// L_u — unaligned inductance \[H\]. Assumption, docs/MODEL.md §0.2 (default: 5e-3).
         #[serde(default = "default_l_u")]
         l_u: f64,
-        /// c_1..c_N — aligned flux ψ_a(i) = Σ c_n iⁿ \[Wb/Aⁿ\]. MODEL-NOTES §2.
+        /// c_1..c_N — aligned flux ψ_a(i) = Σ c_n iⁿ \[Wb/Aⁿ\]. docs/MODEL.md §0.2.
         #[serde(default = "default_psi_aligned")]
         psi_aligned: Vec<f64>,
-        /// d_1..d_N — midway flux ψ_m(i) = Σ d_n iⁿ \[Wb/Aⁿ\]. MODEL-NOTES §2.
+        /// d_1..d_N — midway flux ψ_m(i) = Σ d_n iⁿ \[Wb/Aⁿ\]. docs/MODEL.md §0.2.
         #[serde(default = "default_psi_midway")]
         psi_midway: Vec<f64>,
         /// Upper end of the fitted current range \[A\]; above it each curve continues as its

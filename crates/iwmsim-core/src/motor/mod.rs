@@ -54,17 +54,17 @@ pub const STROKE: f64 = POLE_PITCH / N_PHASES as f64;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SrmParams {
-    /// Flux linkage model (default: the Fourier model of paper Eq. 9 with MODEL-NOTES §2 data).
+    /// Flux linkage model (default: the Fourier model of paper Eq. 9 with docs/MODEL.md §0.2 data).
     pub magnetics: MagneticsSpec,
-    /// R — phase resistance \[Ω\]. Assumption, MODEL-NOTES §2 (default: 0.15).
+    /// R — phase resistance \[Ω\]. Assumption, docs/MODEL.md §0.2 (default: 0.15).
     pub resistance: f64,
-    /// V_dc — DC bus voltage \[V\]. Assumption, MODEL-NOTES §2 (default: 96).
+    /// V_dc — DC bus voltage \[V\]. Assumption, docs/MODEL.md §0.2 (default: 96).
     pub dc_voltage: f64,
     /// l_g — nominal air gap \[m\]. Paper §3.2 (default: 8e-4).
     pub air_gap: f64,
-    /// β_s — stator pole arc \[deg\]. Assumption, MODEL-NOTES §2 (default: 21).
+    /// β_s — stator pole arc \[deg\]. Assumption, docs/MODEL.md §0.2 (default: 21).
     pub stator_pole_arc_deg: f64,
-    /// β_r — rotor pole arc \[deg\]. Assumption, MODEL-NOTES §2 (default: 23).
+    /// β_r — rotor pole arc \[deg\]. Assumption, docs/MODEL.md §0.2 (default: 23).
     pub rotor_pole_arc_deg: f64,
     /// β_1..β_4 — phase structure angles \[deg\]. Paper §3.2 (default: 0, 45, 90, 135).
     pub phase_structure_deg: [f64; N_PHASES],
@@ -137,7 +137,7 @@ pub struct MotorConfig {
     pub control: ChoppingParams,
     /// Air-gap eccentricity.
     pub eccentricity: Eccentricity,
-    /// Path of the longitudinal UEMF (MODEL-NOTES E16) (default: paper).
+    /// Path of the longitudinal UEMF (E16) (default: paper).
     pub longitudinal_uemf: LongitudinalUemf,
     /// Run a scenario that fails the static UEMF stability check (default: false).
     pub allow_unstable: bool,

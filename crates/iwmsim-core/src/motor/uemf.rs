@@ -22,7 +22,7 @@ use crate::error::{Result, check};
 use crate::math::fclamp;
 use crate::units::deg_to_rad;
 
-/// Air-gap eccentricity (paper §3.2, MODEL-NOTES E12, E14, E15).
+/// Air-gap eccentricity (paper §3.2, E12, E14, E15).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Eccentricity {
@@ -30,7 +30,7 @@ pub struct Eccentricity {
     pub static_x: f64,
     /// Static ε_y as a fraction of the air gap \[–\] (default: 0).
     pub static_y: f64,
-    /// Dynamic ε_x(D) (MODEL-NOTES E15): `ε_x(t) = static + dynamic_x_scale · ε_y,dyn(t)`, a
+    /// Dynamic ε_x(D) (E15): `ε_x(t) = static + dynamic_x_scale · ε_y,dyn(t)`, a
     /// zero-mean signal with the variance of ε_y (scale 1) (default: false).
     pub dynamic_x: bool,
     /// Ratio of the std of ε_x(D) to that of ε_y \[–\] (default: 1).
@@ -69,7 +69,7 @@ impl Eccentricity {
     }
 }
 
-/// How the longitudinal UEMF enters the longitudinal balance (MODEL-NOTES E16).
+/// How the longitudinal UEMF enters the longitudinal balance (E16).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LongitudinalUemf {
