@@ -80,6 +80,17 @@ pub struct SlipPidParams {
     /// v_g — below this speed the gains are scaled by v / v_g, which keeps the loop gain bounded
     /// as the slip dynamics speed up like 1/v; 0 keeps the paper's constant gains \[m/s\].
     pub gain_rolloff_speed: f64,
+    /// Pre-fill at the brake onset \[–\]: the accumulated output starts at this fraction of the
+    /// feed-forward torque T_ff = μ(λ*) F_z0 R_e (the torque that holds the target slip on the
+    /// surface in use, at the static load), and the first sample adds no proportional kick; 0
+    /// starts Eq. (17) from zero, as before the pre-fill existed. Tuned, docs/MODEL.md §6: the
+    /// 20 % above T_ff spins the wheel down to the target slip (default: 1.2).
+    pub prefill: f64,
+    /// t_b — for this long after the onset the command carries a second prefill·T_ff on top, a
+    /// pulse that fills the lagging actuator fast (about τ ln 2 to reach the pre-fill torque with
+    /// the default τ = 10 ms, then the slip's spin-down) \[s\]. Tuned, docs/MODEL.md §6
+    /// (default: 0.012).
+    pub prefill_boost_s: f64,
 }
 
 impl Default for SlipPidParams {
@@ -91,8 +102,10 @@ impl Default for SlipPidParams {
             derivative_filter: 0.005,
             sample_period: 0.001,
             target_slip: None,
-            handover_speed: 0.3,
+            handover_speed: 0.5,
             gain_rolloff_speed: 5.0,
+            prefill: 1.2,
+            prefill_boost_s: 0.012,
         }
     }
 }
@@ -100,7 +113,18 @@ impl Default for SlipPidParams {
 impl SlipPidParams {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        let Self { kp, ki, kd, derivative_filter, sample_period, target_slip, handover_speed, gain_rolloff_speed } = *self;
+        let Self {
+            kp,
+            ki,
+            kd,
+            derivative_filter,
+            sample_period,
+            target_slip,
+            handover_speed,
+            gain_rolloff_speed,
+            prefill,
+            prefill_boost_s,
+        } = *self;
         for (key, value) in [
             ("kp", kp),
             ("ki", ki),
@@ -109,6 +133,8 @@ impl SlipPidParams {
             ("sample_period", sample_period),
             ("handover_speed", handover_speed),
             ("gain_rolloff_speed", gain_rolloff_speed),
+            ("prefill", prefill),
+            ("prefill_boost_s", prefill_boost_s),
         ] {
             check(&format!("{prefix}.{key}"), value)?;
         }
@@ -189,16 +215,19 @@ pub struct SlipPid {
     p: SlipPidParams,
     target: f64,
     torque_max: f64,
+    feedforward: f64,
     prev_error: f64,
     deriv: f64,
     started: bool,
+    samples: u64,
     output: f64,
 }
 
 impl SlipPid {
-    /// A PID tracking `target` slip with output limit `torque_max` \[N·m\].
-    pub fn new(p: SlipPidParams, target: f64, torque_max: f64) -> Self {
-        Self { p, target, torque_max, prev_error: 0.0, deriv: 0.0, started: false, output: 0.0 }
+    /// A PID tracking `target` slip with output limit `torque_max` \[N·m\] and feed-forward
+    /// torque `feedforward` = μ(λ*) F_z0 R_e \[N·m\] (a magnitude, for the pre-fill).
+    pub fn new(p: SlipPidParams, target: f64, torque_max: f64, feedforward: f64) -> Self {
+        Self { p, target, torque_max, feedforward, prev_error: 0.0, deriv: 0.0, started: false, samples: 0, output: 0.0 }
     }
 
     /// The target slip λ*.
@@ -220,8 +249,14 @@ impl Controller for SlipPid {
         }
         let ts = self.p.sample_period;
         let e = m.slip - self.target;
-        // The first sample starts from e_{-1} = 0 and T_{-1} = 0, which makes the incremental
-        // form equal to the positional form of Eq. (17) from the very first sample.
+        let prefill = self.p.prefill * self.feedforward;
+        if !self.started && prefill > 0.0 {
+            // Pre-fill: start at the feed-forward torque, with no proportional kick.
+            self.output = -prefill.min(self.torque_max);
+            self.prev_error = e;
+        }
+        // Without pre-fill the first sample starts from e_{-1} = 0 and T_{-1} = 0, which makes
+        // the incremental form equal to the positional form of Eq. (17) from the very first sample.
         let de = if self.started { (e - self.prev_error) / ts } else { 0.0 };
         let deriv = self.deriv + ts / (self.p.derivative_filter + ts) * (de - self.deriv);
         let g = if m.v < self.p.gain_rolloff_speed { m.v / self.p.gain_rolloff_speed } else { 1.0 };
@@ -231,7 +266,10 @@ impl Controller for SlipPid {
         self.prev_error = e;
         self.deriv = deriv;
         self.started = true;
-        u.brake_torque_cmd = self.output;
+        // The pre-fill pulse on the command (not on the accumulated output).
+        let boost = if (self.samples as f64) * ts < self.p.prefill_boost_s - 0.5 * ts { -prefill } else { 0.0 };
+        self.samples += 1;
+        u.brake_torque_cmd = (self.output + boost).clamp(-self.torque_max, 0.0);
     }
 }
 

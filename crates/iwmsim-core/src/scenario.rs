@@ -428,7 +428,13 @@ impl ResolvedScenario {
             }
             ResolvedBrake::External => (BrakeController::External(ConstantBrake { command: 0.0 }), dt, "simulation.dt"),
             ResolvedBrake::AbsPid { params, target } => {
-                (BrakeController::AbsPid(SlipPid::new(params, target, torque_max)), params.sample_period, "brake.controller.sample_period")
+                // T_ff = μ(λ*) F_z0 R_e: the brake torque that holds the target slip on this surface.
+                let feedforward = self.friction.mu(target) * corner.static_load() * s.quarter_car.r_e;
+                (
+                    BrakeController::AbsPid(SlipPid::new(params, target, torque_max, feedforward)),
+                    params.sample_period,
+                    "brake.controller.sample_period",
+                )
             }
         };
         let brake = Sampled::new(controller, period, dt, period_name)?;

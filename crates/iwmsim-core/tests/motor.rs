@@ -386,12 +386,17 @@ fn linearised_uemf_stiffness_is_the_force_slope() {
 
 /// The air gap closing is a physical failure, reported loudly: the paper's own UEMF strength
 /// (k_u = 1) makes the undamped traditional bearing of Eq. (1) (c_sa = 0) parametrically unstable
-/// at 40 km/h (docs/MODEL.md §11), though the static check passes.
+/// at 40 km/h (docs/MODEL.md §11, inside the Floquet band 28.5–65 km/h), though the static check
+/// passes. Held at 40 km/h with the motor braking, the gap closes.
 #[test]
 fn an_unstable_bearing_closes_the_air_gap_and_is_reported() {
     let mut s = Scenario::default();
     s.motor.srm.uemf_scale = 1.0;
     s.suspension.traditional.c_sa = 0.0;
+    // A constant 40 km/h: the motor excites only while braking, so the window is a braking one
+    // whose hydraulic brake is off and whose speed stays in the band for the run's first second.
+    s.brake.controller = BrakeControllerSpec::None;
+    s.simulation.t_max = 2.0;
     let sim = s.build().unwrap();
     assert!(sim.uemf_stability_ratio().unwrap() < 1.0, "statically stable");
     match sim.run(&mut NoRecorder).unwrap_err() {

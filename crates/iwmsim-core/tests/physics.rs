@@ -440,6 +440,44 @@ fn abs_tracks_target_slip_and_stops_near_ideal_bound() {
     }
 }
 
+/// Regression: the ABS lost time at the brake onset (1.025 × the ideal bound at 40 km/h on a flat
+/// road with the motor, drag and rolling resistance off). With the onset pre-fill the 40 and
+/// 80 km/h stops land within 1.02 of the closed-form bound (v0² − v_s²)/(2 μ_p g), the actuator
+/// lag kept, and the slip tracking on ISO-A is no worse than Eq. (17) started from zero.
+#[test]
+fn the_abs_onset_loses_little_against_the_ideal_bound() {
+    let flat = |v: f64, prefill: bool| {
+        let mut s = braking("dry_asphalt", v);
+        s.motor.enabled = false;
+        s.road.profile = ProfileSpec::Flat;
+        s.aero.cd = 0.0;
+        s.tire.rolling_resistance = 0.0;
+        if !prefill {
+            before_prefill(&mut s);
+        }
+        s
+    };
+    for v in [40.0, 80.0] {
+        let ratio = run(&flat(v, true)).metrics.braking_distance_ratio.unwrap();
+        assert!(ratio < 1.02 && ratio > 1.0, "{v} km/h: {ratio} × the ideal bound");
+        let from_zero = run(&flat(v, false)).metrics.braking_distance_ratio.unwrap();
+        assert!(from_zero > ratio, "{v} km/h: the pre-fill gains ({from_zero} before)");
+        let mut iso = braking("dry_asphalt", v);
+        iso.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: v, lead_in_s: 2.0 };
+        let with = run(&iso).metrics.abs_slip_error_rms.unwrap();
+        before_prefill(&mut iso);
+        let without = run(&iso).metrics.abs_slip_error_rms.unwrap();
+        assert!(with <= without, "{v} km/h: slip error {with} with the pre-fill, {without} without");
+    }
+}
+
+/// The ABS as it was before the onset pre-fill: Eq. (17) from zero, hand-over at 0.3 m/s.
+fn before_prefill(s: &mut Scenario) {
+    if let BrakeControllerSpec::AbsPid(p) = &mut s.brake.controller {
+        (p.prefill, p.prefill_boost_s, p.handover_speed) = (0.0, 0.0, 0.3);
+    }
+}
+
 /// Over 20–80 km/h the braking duration grows linearly with v0 and the distance quadratically:
 /// t/v0 and S/v0² stay nearly constant (paper Figs. 8–9).
 #[test]

@@ -421,7 +421,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
                 vec![Series::new("slip", pts(&|s| s.outputs.slip)), Series::new("target 0.40", pts(&|_| target))],
             )
             .legend(Legend::LowerRight),
-            "Fig. 7b: the slip ratio tracks λ* = 0.40 (the final rise is the hand-over to plain braking below 0.3 m/s, E21).",
+            "Fig. 7b: the slip ratio tracks λ* = 0.40 (the final rise is the hand-over to plain braking below 0.5 m/s, E21).",
         ),
     ] {
         files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));

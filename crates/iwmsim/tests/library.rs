@@ -101,14 +101,16 @@ fn an_external_pid_closes_the_brake_loop_like_the_built_in_one() {
     let sim = scenario.build().unwrap();
     let (r_e, v_min) = (scenario.quarter_car.r_e, scenario.tire.slip_v_min);
 
-    /// Eq. (17) in incremental form with the gain roll-off and the hand-over (docs/MODEL.md §6).
+    /// Eq. (17) in incremental form with the onset pre-fill, the gain roll-off and the hand-over
+    /// (docs/MODEL.md §6).
     struct Pid {
         p: SlipPidParams,
         target: f64,
         t_max: f64,
+        prefill: f64,
         prev: f64,
         deriv: f64,
-        started: bool,
+        k: u64,
         out: f64,
     }
     impl Pid {
@@ -118,16 +120,23 @@ fn an_external_pid_closes_the_brake_loop_like_the_built_in_one() {
             }
             let ts = self.p.sample_period;
             let e = slip - self.target;
-            let de = if self.started { (e - self.prev) / ts } else { 0.0 };
+            if self.k == 0 {
+                (self.out, self.prev) = (-self.prefill.min(self.t_max), e);
+            }
+            let de = if self.k > 0 { (e - self.prev) / ts } else { 0.0 };
             let deriv = self.deriv + ts / (self.p.derivative_filter + ts) * (de - self.deriv);
             let g = if v < self.p.gain_rolloff_speed { v / self.p.gain_rolloff_speed } else { 1.0 };
             let inc = g * (self.p.kp * (e - self.prev) + self.p.ki * ts * e + self.p.kd * (deriv - self.deriv));
             self.out = (self.out + inc).clamp(-self.t_max, 0.0);
-            (self.prev, self.deriv, self.started) = (e, deriv, true);
-            self.out
+            (self.prev, self.deriv) = (e, deriv);
+            let pulse = if (self.k as f64) * ts < self.p.prefill_boost_s - 0.5 * ts { -self.prefill } else { 0.0 };
+            self.k += 1;
+            (self.out + pulse).clamp(-self.t_max, 0.0)
         }
     }
-    let mut pid = Pid { p, target, t_max: scenario.brake.actuator.torque_max, prev: 0.0, deriv: 0.0, started: false, out: 0.0 };
+    // The feed-forward torque that holds the target slip at the static load.
+    let prefill = p.prefill * builtin.friction().mu(target) * sim.corner().static_load() * r_e;
+    let mut pid = Pid { p, target, t_max: scenario.brake.actuator.torque_max, prefill, prev: 0.0, deriv: 0.0, k: 0, out: 0.0 };
     let mut st = sim.start();
     st.advance_to(0.0, &mut NoRecorder).unwrap();
     let mut k = 0u64;
@@ -217,15 +226,27 @@ fn a_sweep_from_rust_equals_its_cases_run_alone() {
 }
 
 /// Every preset reproduces the metrics recorded before the library boundary was drawn, to the
-/// last bit (`tests/baseline/README.md`); metrics added later are checked elsewhere.
+/// last bit (`tests/baseline/README.md`), with the ABS onset pre-fill (added since) off; metrics
+/// added later are checked elsewhere.
 #[test]
 fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/baseline");
     for preset in PRESETS {
         let text = std::fs::read_to_string(dir.join(format!("{}.json", preset.name))).unwrap();
         let recorded: serde_json::Value = serde_json::from_str(&text).unwrap();
-        let outcome =
-            scenario_file::resolve(&Source::Preset(preset.name.into()), &[]).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
+        // The records predate the ABS onset pre-fill and the 0.5 m/s hand-over: without them the
+        // model is the recorded one.
+        let before_prefill = [
+            Override::new("brake.controller.prefill", 0.0),
+            Override::new("brake.controller.prefill_boost_s", 0.0),
+            Override::new("brake.controller.handover_speed", 0.3),
+        ];
+        let source = Source::Preset(preset.name.into());
+        let overrides: &[Override] = match scenario_file::load(&source, &[]).unwrap().brake.controller {
+            BrakeControllerSpec::AbsPid(_) => &before_prefill,
+            _ => &[],
+        };
+        let outcome = scenario_file::resolve(&source, overrides).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
         let now = serde_json::to_value(&outcome.metrics).unwrap();
         // Every recorded metric, to the last bit (metrics added since are not in the record).
         for (name, value) in recorded["metrics"].as_object().unwrap() {
