@@ -50,9 +50,20 @@ fn default_run_writes_series_and_summary() {
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header[0], "t [s]");
     assert!(header.contains(&"v [m/s]") && header.contains(&"sma [m/s^2]") && header.contains(&"z_sa [m]"));
+    // Regression: a reader inferring column types from the first rows (polars) took the lead-in's
+    // zeros for integers. Every cell now carries a point or an exponent.
+    let text_rows: Vec<&str> = lines.clone().collect();
+    for cell in text_rows.iter().flat_map(|l| l.split(',')) {
+        assert!(cell.contains('.') || cell.contains('e') || cell == "NaN" || cell.ends_with("inf"), "cell `{cell}` reads as an integer");
+    }
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
     assert!(rows.iter().all(|r| r.len() == header.len()));
     assert!(rows.len() > 2500, "2 s lead-in + ≈ 1 s braking at 1 kHz");
+    assert!(rows[0][0] < 0.0, "the lead-in rows come first, at negative times");
+    let o = iwmsim(&["run", "--out", "res", "--no-lead-in", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(res.join("timeseries.csv")).unwrap();
+    assert!(csv.lines().skip(1).all(|l| !l.starts_with('-')), "--no-lead-in leaves out the negative times");
     let v = header.iter().position(|h| *h == "v [m/s]").unwrap();
     assert!(rows.last().unwrap()[v] < 0.1, "the last row is the stop");
 }
