@@ -267,6 +267,9 @@ fn a_car_accelerating_under_braking_is_flagged() {
     assert!(summary["energy_balance"]["uemf_longitudinal_work_j"].as_f64().unwrap() > 0.0);
 }
 
+/// Overrides that make a run diverge mid-run: a step far too large for a stiff bearing.
+const DIVERGING: [&str; 6] = ["--set", "suspension.traditional.k_sa=1e10", "--set", "simulation.dt=1e-3", "--set", "motor.enabled=false"];
+
 #[test]
 fn a_failed_run_keeps_the_previous_results() {
     let tmp = tempfile::tempdir().unwrap();
@@ -274,21 +277,7 @@ fn a_failed_run_keeps_the_previous_results() {
     assert!(o.status.success());
     let before = std::fs::read(tmp.path().join("res/summary.json")).unwrap();
     // A step far too large for a stiff bearing diverges mid-run.
-    let o = iwmsim(
-        &[
-            "run",
-            "--out",
-            "res",
-            "--set",
-            "suspension.traditional.k_sa=1e10",
-            "--set",
-            "simulation.dt=1e-3",
-            "--set",
-            "motor.enabled=false",
-            "--force",
-        ],
-        tmp.path(),
-    );
+    let o = iwmsim(&[&["run", "--out", "res", "--force"][..], &DIVERGING[..]].concat(), tmp.path());
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("diverged"), "{}", stderr(&o));
     assert_eq!(std::fs::read(tmp.path().join("res/summary.json")).unwrap(), before, "old summary intact");
@@ -325,21 +314,7 @@ fn a_failed_run_commits_no_file_and_leaves_nothing_behind() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(files_in(&d.join("C")), ["summary.json"], "the old series and the stale temporary file are gone");
 
-    let o = iwmsim(
-        &[
-            "run",
-            "--out",
-            "D",
-            "-q",
-            "--set",
-            "suspension.traditional.k_sa=1e10",
-            "--set",
-            "simulation.dt=1e-3",
-            "--set",
-            "motor.enabled=false",
-        ],
-        d,
-    );
+    let o = iwmsim(&[&["run", "--out", "D", "-q"][..], &DIVERGING[..]].concat(), d);
     assert_eq!(o.status.code(), Some(2));
     assert!(!d.join("D").exists(), "a failed run leaves no folder it created");
 }

@@ -147,6 +147,7 @@ const fn p(
     ParamInfo { path, symbol, unit, allowed, description, source, variant: None }
 }
 
+/// A key of the tagged section's `kind` = `variant`.
 const fn v(
     variant: &'static str,
     path: &'static str,
@@ -156,7 +157,7 @@ const fn v(
     description: &'static str,
     source: &'static str,
 ) -> ParamInfo {
-    ParamInfo { path, symbol, unit, allowed, description, source, variant: Some(variant) }
+    ParamInfo { variant: Some(variant), ..p(path, symbol, unit, allowed, description, source) }
 }
 
 use Allowed::{Choice, Flag, Integer, Numbers, Positive, Range, Rule, Text};

@@ -188,7 +188,7 @@ pub(crate) fn check_leaf(info: &ParamInfo, v: &toml::Value) -> std::result::Resu
 /// error naming the key (as a dotted path) and what is allowed. A tagged section without a
 /// `kind` is given the default scenario's first.
 pub(crate) fn check_tree(table: &mut toml::Table, defaults: &toml::Value) -> std::result::Result<(), (String, String)> {
-    add_default_kinds(table, defaults, "");
+    add_default_kinds(table, defaults);
     walk(table, "")
 }
 
@@ -197,7 +197,7 @@ fn tagged_sections() -> impl Iterator<Item = &'static str> {
     PARAMS.iter().filter_map(|p| p.path.strip_suffix(".kind"))
 }
 
-fn add_default_kinds(table: &mut toml::Table, defaults: &toml::Value, _prefix: &str) {
+fn add_default_kinds(table: &mut toml::Table, defaults: &toml::Value) {
     for section in tagged_sections() {
         let keys: Vec<&str> = section.split('.').collect();
         let Some(node) = section_mut(table, &keys) else { continue };
