@@ -1,0 +1,247 @@
+"""iwmsim: coupled longitudinal-vertical dynamics of an in-wheel-motor EV corner.
+
+A thin Python shell over the iwmsim Rust library (the same engine as the ``iwmsim`` command):
+
+- :func:`run` runs a scenario and returns a :class:`Result` (metrics, resolved scenario,
+  warnings, the time series as numpy arrays);
+- :class:`Simulation` steps a run from Python, with external inputs between steps (a
+  controller written in Python closes the brake loop through ``brake_torque_cmd``);
+- :func:`sweep` runs a grid of variants times road seeds in parallel, resumable in ``out``;
+- :func:`params` and :func:`presets` list what can be configured.
+
+A scenario is given as a path to a TOML file, a TOML string or a dict; ``set`` is a dict of
+``path -> value`` overrides, the paths of ``iwmsim run --set`` (``iwmsim.params()`` lists them).
+Bad input raises :class:`ScenarioError`, whose ``.field``, ``.value`` and ``.allowed`` name the
+problem. The GIL is released while the engine runs.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import tempfile
+from typing import Any, Mapping, Optional, Sequence
+
+import numpy as np
+
+from . import _native
+
+__all__ = ["ScenarioError", "Result", "Simulation", "run", "sweep", "params", "presets"]
+
+
+class ScenarioError(ValueError):
+    """An invalid scenario, override or input: ``field`` is the parameter path (empty when the
+    error is not about one field), ``value`` the offending value, ``allowed`` what is allowed."""
+
+    def __init__(self, message: str, field: str = "", value: str = "", allowed: str = ""):
+        super().__init__(message)
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+
+
+def _call(fn, *args, **kwargs):
+    try:
+        return fn(*args, **kwargs)
+    except _native.ScenarioFailure as e:
+        raise ScenarioError(*e.args) from None
+
+
+def _source(scenario: Any, preset: Optional[str]) -> dict:
+    """The native keyword arguments for a scenario given as a path, TOML text or a dict."""
+    if scenario is not None and preset is not None:
+        raise ScenarioError("give a scenario or a preset, not both", "scenario", "", "one of scenario or preset")
+    if scenario is None:
+        return {"preset": preset}
+    if isinstance(scenario, Mapping):
+        return {"json": json.dumps(scenario)}
+    if isinstance(scenario, os.PathLike) or (isinstance(scenario, str) and "\n" not in scenario and os.path.exists(scenario)):
+        return {"file": os.fspath(scenario)}
+    if isinstance(scenario, str):
+        return {"text": scenario}
+    raise ScenarioError(f"scenario must be a path, a TOML string or a dict, not {type(scenario).__name__}", "scenario", repr(scenario), "a path, a TOML string or a dict")
+
+
+def _sets(set: Optional[Mapping[str, Any]]) -> list:
+    return [(str(k), json.dumps(v)) for k, v in (set or {}).items()]
+
+
+class Result:
+    """The result of :func:`run`.
+
+    ``metrics`` (dict, SI units, the names of ``summary.json``), ``scenario`` (the fully resolved
+    scenario as a dict), ``status`` (``"ok"``), ``stop_reason``, ``warnings`` (what is implausible
+    about the result), ``summary`` (the whole summary), ``timeseries`` (dict of numpy arrays by
+    channel name) and ``units`` (dict of units by channel name).
+    """
+
+    def __init__(self, raw: dict):
+        self.summary = json.loads(raw["summary"])
+        self.metrics = self.summary["metrics"]
+        self.scenario = self.summary["scenario"]
+        self.status = self.summary["status"]
+        self.stop_reason = self.summary["stop_reason"]
+        self.warnings = self.summary["warnings"]
+        names, units, rows = raw["columns"], raw["units"], raw["rows"]
+        data = np.frombuffer(raw["data"], dtype=np.float64).reshape(rows, len(names))
+        self.timeseries = {n: data[:, k].copy() for k, n in enumerate(names)}
+        self.units = dict(zip(names, units))
+
+    def to_pandas(self):
+        """The time series as a pandas DataFrame (columns named as in ``timeseries.csv``)."""
+        import pandas as pd
+
+        return pd.DataFrame({f"{n} [{u}]": self.timeseries[n] for n, u in self.units.items()})
+
+    def to_polars(self):
+        """The time series as a polars DataFrame."""
+        import polars as pl
+
+        return pl.DataFrame({f"{n} [{u}]": self.timeseries[n] for n, u in self.units.items()})
+
+    def __repr__(self) -> str:
+        d = self.metrics.get("braking_distance_m")
+        return f"<iwmsim.Result {self.status} stop={self.stop_reason} braking_distance_m={d}>"
+
+
+def run(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, timeseries: bool = True) -> Result:
+    """Runs a scenario (the embedded default if none) and returns its :class:`Result`.
+
+    ``scenario``: a path, a TOML string or a dict; ``preset``: an embedded preset's name
+    (``iwmsim.presets()``); ``set``: overrides ``{"manoeuvre.speed_kmh": 60}``; ``timeseries``:
+    keep the time series (one sample per output interval, lead-in included at negative times).
+    """
+    return Result(_call(_native.run, sets=_sets(set), timeseries=timeseries, **_source(scenario, preset)))
+
+
+def sweep(
+    base: Any = None,
+    *,
+    preset: Optional[str] = None,
+    set: Optional[Mapping[str, Any]] = None,
+    grid: Mapping[str, Sequence[Any]],
+    seeds: Sequence[int] = (1,),
+    jobs: Optional[int] = None,
+    out: Optional[str] = None,
+):
+    """Runs the cartesian product of ``grid`` (``{"path": [values]}``) times ``seeds`` on the
+    base scenario, in parallel on ``jobs`` threads (all cores if None), and returns the table of
+    the CLI's ``results.csv`` as a pandas DataFrame (a dict of numpy arrays without pandas).
+    With ``out`` the sweep is resumable there, exactly like ``iwmsim sweep``."""
+    spec = {"seeds": [int(s) for s in seeds], "set": dict(set or {}), "grid": {k: list(v) for k, v in grid.items()}}
+    text = _toml(spec)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = _call(_native.sweep, text, out or tmp, jobs=jobs, **_source(base, preset))
+        return _read_table(path)
+
+
+def _toml(spec: dict) -> str:
+    lines = [f"seeds = {json.dumps(spec['seeds'])}"]
+    for section in ("set", "grid"):
+        lines.append(f"[{section}]")
+        for k, v in spec[section].items():
+            lines.append(f"{json.dumps(k)} = {_toml_value(v)}")
+    return "\n".join(lines) + "\n"
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, float):
+        return repr(v)
+    return json.dumps(v)
+
+
+def _read_table(path: str):
+    try:
+        import pandas as pd
+
+        return pd.read_csv(path)
+    except ImportError:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+        out = {}
+        for k, name in enumerate(rows[0]):
+            col = [r[k] for r in rows[1:]]
+            try:
+                out[name] = np.array([float(x) if x != "" else np.nan for x in col])
+            except ValueError:
+                out[name] = np.array(col, dtype=object)
+        return out
+
+
+class Simulation:
+    """One run in progress, stepped from Python (co-simulation, a controller in the loop).
+
+    ``step()`` advances one integration step, ``advance_to(t)`` to a time on the step grid
+    (negative times are the constant-speed lead-in; t = 0 is the brake onset). Between steps set
+    ``inputs`` (a dict: ``brake_torque_cmd`` [N*m, <= 0 brakes], used with
+    ``brake.controller.kind = "external"``; ``theta_on_deg``, ``theta_off_deg``,
+    ``current_limit`` override the chopper; ``road_z`` [m] with ``road.profile.kind = "external"``).
+    ``outputs`` has every time-series channel by name; ``time`` and ``done`` say where the run is;
+    ``finish()`` returns the metrics.
+    """
+
+    def __init__(self, scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None):
+        self._sim = _call(_native.Simulation, sets=_sets(set), **_source(scenario, preset))
+        self.scenario = json.loads(self._sim.scenario_json())
+        self.units = dict(self._sim.units)
+
+    def step(self) -> None:
+        """Advances by one integration step."""
+        _call(self._sim.step)
+
+    def advance_to(self, t: float) -> None:
+        """Steps until the time reaches ``t`` [s] (a time on the step grid) or the window ends."""
+        _call(self._sim.advance_to, float(t))
+
+    @property
+    def time(self) -> float:
+        """Time of the current state [s]."""
+        return self._sim.time
+
+    @property
+    def done(self) -> bool:
+        """Whether the window has ended."""
+        return self._sim.done
+
+    @property
+    def outputs(self) -> dict:
+        """Every time-series channel at the current state, by name (SI units, ``units``)."""
+        return dict(self._sim.outputs)
+
+    @property
+    def inputs(self) -> dict:
+        """The external inputs in force; assign a dict (missing keys take their defaults)."""
+        return dict(self._sim.get_inputs())
+
+    @inputs.setter
+    def inputs(self, values: Mapping[str, Any]) -> None:
+        unknown = set(values) - {"brake_torque_cmd", "theta_on_deg", "theta_off_deg", "current_limit", "road_z"}
+        if unknown:
+            name = sorted(unknown)[0]
+            raise ScenarioError(f"unknown input `{name}`", name, "", "brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z")
+        _call(self._sim.set_inputs, **{k: (None if v is None else float(v)) for k, v in values.items()})
+
+    def abs_settings(self) -> Optional[dict]:
+        """The scenario's slip PID settings and target (None if its brake is not the ABS)."""
+        return json.loads(self._sim.brake_json())
+
+    def finish(self) -> dict:
+        """Ends the run; returns ``{"metrics", "stop_reason", "warnings"}``."""
+        return json.loads(_call(self._sim.finish))
+
+
+def params() -> list:
+    """Every scenario parameter: dicts with path, symbol, unit, allowed, description, source,
+    kind (the tagged section's kind it belongs to, or "") and default."""
+    keys = ("path", "symbol", "unit", "allowed", "description", "source", "kind", "default")
+    return [dict(zip(keys, row)) for row in _native.params()]
+
+
+def presets() -> dict:
+    """The embedded scenario presets: name -> description."""
+    return dict(_native.presets())

@@ -1,0 +1,322 @@
+//! `iwmsim._native`: the Python module's native half, a thin shell over the `iwmsim` study
+//! library. Every piece of logic lives in the library; this file converts arguments and results
+//! and releases the GIL while the library works. The Python half (`python/iwmsim/`) gives the
+//! documented API: numpy arrays, pandas frames, `ScenarioError`.
+
+use std::path::PathBuf;
+
+use iwmsim::core::control::BrakeControllerSpec;
+use iwmsim::{ExternalInputs, Override, ResolvedScenario, Source, Stepper, VecRecorder, scenario_file};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+
+pyo3::create_exception!(_native, ScenarioFailure, PyValueError, "A scenario error: args are (message, field, value, allowed).");
+
+/// Steps between checks for Ctrl-C during a run.
+const SIGNAL_EVERY: u64 = 100_000;
+
+/// The library's error as a Python exception: a scenario or override error names its field.
+fn to_py(e: iwmsim::Error) -> PyErr {
+    let message = e.to_string();
+    match &e {
+        iwmsim::Error::Scenario { error: iwmsim::core::Error::InvalidParameter { name, value, expected, .. }, .. } => {
+            ScenarioFailure::new_err((message, name.clone(), value.clone(), expected.clone()))
+        }
+        iwmsim::Error::Override { set, field, message: m } => {
+            let value = set.split_once('=').map_or("", |(_, v)| v).to_string();
+            ScenarioFailure::new_err((message.clone(), field.clone(), value, m.clone()))
+        }
+        iwmsim::Error::Key { field, message: m, .. } => {
+            ScenarioFailure::new_err((message.clone(), field.clone(), String::new(), m.clone()))
+        }
+        iwmsim::Error::Parse { .. } | iwmsim::Error::Input(_) => {
+            ScenarioFailure::new_err((message, String::new(), String::new(), String::new()))
+        }
+        _ => PyRuntimeError::new_err(message),
+    }
+}
+
+/// The scenario source: a file path, TOML text, JSON of a table (a dict), a preset, or the default.
+fn source(file: Option<String>, text: Option<String>, json: Option<String>, preset: Option<String>) -> PyResult<Source> {
+    Ok(match (file, text, json, preset) {
+        (Some(f), ..) => Source::File(PathBuf::from(f)),
+        (None, Some(t), ..) => Source::Text(t),
+        (None, None, Some(j), _) => {
+            let value: serde_json::Value = serde_json::from_str(&j).map_err(|e| PyValueError::new_err(format!("scenario dict: {e}")))?;
+            let table = toml::Value::try_from(value).map_err(|e| PyValueError::new_err(format!("scenario dict: {e}")))?;
+            Source::Text(toml::to_string(&table).map_err(|e| PyValueError::new_err(format!("scenario dict: {e}")))?)
+        }
+        (None, None, None, Some(p)) => Source::Preset(p),
+        (None, None, None, None) => Source::Default,
+    })
+}
+
+/// Overrides from `(path, JSON value)` pairs: typed values, no text round trip.
+fn overrides(sets: Vec<(String, String)>) -> PyResult<Vec<Override>> {
+    sets.into_iter()
+        .map(|(path, json)| {
+            let value: serde_json::Value = serde_json::from_str(&json).map_err(|e| PyValueError::new_err(format!("set {path}: {e}")))?;
+            let value = toml::Value::try_from(value).map_err(|e| {
+                ScenarioFailure::new_err((
+                    format!("set {path}: {e}"),
+                    path.clone(),
+                    json.clone(),
+                    "a number, flag, text or list".to_string(),
+                ))
+            })?;
+            Ok(Override::new(path, value))
+        })
+        .collect()
+}
+
+fn resolve(src: &Source, ovs: &[Override]) -> PyResult<ResolvedScenario> {
+    scenario_file::resolve(src, ovs).map_err(to_py)
+}
+
+/// Steps to the end, checking for Ctrl-C every `SIGNAL_EVERY` steps (the GIL is released).
+fn run_stepper(py: Python<'_>, mut st: Stepper, rec: &mut VecRecorder) -> PyResult<iwmsim::Outcome> {
+    py.detach(|| {
+        while !st.done() {
+            st.step(rec).map_err(|e| to_py(iwmsim::Error::Run(e)))?;
+            if st.steps().is_multiple_of(SIGNAL_EVERY) {
+                Python::attach(|py| py.check_signals())?;
+            }
+        }
+        Ok(st.finish(rec))
+    })
+}
+
+/// Runs a scenario; returns a dict with the summary (JSON text) and the time series as a flat
+/// row-major buffer of f64 with its column names and units.
+#[pyfunction]
+#[pyo3(signature = (file=None, text=None, json=None, preset=None, sets=Vec::new(), timeseries=true))]
+fn run<'py>(
+    py: Python<'py>,
+    file: Option<String>,
+    text: Option<String>,
+    json: Option<String>,
+    preset: Option<String>,
+    sets: Vec<(String, String)>,
+    timeseries: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let resolved = resolve(&source(file, text, json, preset)?, &overrides(sets)?)?;
+    let sim = resolved.build().map_err(|error| to_py(iwmsim::Error::Scenario { origin: resolved.name.clone(), error }))?;
+    let started = std::time::Instant::now();
+    let mut rec = VecRecorder::default();
+    let outcome = run_stepper(py, sim.start(), &mut rec)?;
+    let summary = iwmsim::run::summary_json(&resolved, &sim, &outcome, started.elapsed().as_secs_f64());
+    let out = PyDict::new(py);
+    out.set_item("summary", summary.to_string())?;
+    let columns = sim.columns();
+    out.set_item("columns", columns.iter().map(|c| c.name).collect::<Vec<_>>())?;
+    out.set_item("units", columns.iter().map(|c| c.unit).collect::<Vec<_>>())?;
+    let samples = if timeseries { rec.samples } else { Vec::new() };
+    let mut data = Vec::with_capacity(samples.len() * columns.len() * 8);
+    for s in &samples {
+        for c in &columns {
+            data.extend_from_slice(&c.value(s).to_ne_bytes());
+        }
+    }
+    out.set_item("rows", samples.len())?;
+    out.set_item("data", PyBytes::new(py, &data))?;
+    Ok(out)
+}
+
+/// Runs a sweep file's definition (TOML text) on a base scenario into `out`; returns the path
+/// of `results.csv`.
+#[pyfunction]
+#[pyo3(signature = (spec, out, file=None, text=None, json=None, preset=None, jobs=None))]
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    py: Python<'_>,
+    spec: String,
+    out: String,
+    file: Option<String>,
+    text: Option<String>,
+    json: Option<String>,
+    preset: Option<String>,
+    jobs: Option<usize>,
+) -> PyResult<String> {
+    let spec: iwmsim::sweep::SweepFile = toml::from_str(&spec)
+        .map_err(|e| ScenarioFailure::new_err((format!("sweep: {e}"), String::new(), String::new(), String::new())))?;
+    let base = source(file, text, json, preset)?;
+    let out = PathBuf::from(out);
+    let report = py.detach(|| iwmsim::sweep::run_sweep(&spec, &base, "python", &out, jobs, &|_, _| {})).map_err(to_py)?;
+    Ok(report.out.join("results.csv").display().to_string())
+}
+
+/// One row of the parameter listing: path, symbol, unit, allowed values, meaning, source, kind,
+/// default.
+type ParamRow = (String, String, String, String, String, String, String, String);
+
+/// Every parameter: path, symbol, unit, allowed values, meaning, source, kind, default.
+#[pyfunction]
+fn params() -> PyResult<Vec<ParamRow>> {
+    Ok(iwmsim::params_with_defaults()
+        .map_err(to_py)?
+        .into_iter()
+        .map(|(p, d)| {
+            (
+                p.path.to_string(),
+                p.symbol.to_string(),
+                p.unit.to_string(),
+                p.allowed.describe(p.unit),
+                p.description.to_string(),
+                p.source.to_string(),
+                p.variant.unwrap_or("").to_string(),
+                d,
+            )
+        })
+        .collect())
+}
+
+/// The embedded scenario presets: (name, description).
+#[pyfunction]
+fn presets() -> Vec<(String, String)> {
+    iwmsim::PRESETS
+        .iter()
+        .map(|p| (p.name.to_string(), scenario_file::parse(p.text, p.name, &[]).map(|s| s.description).unwrap_or_default()))
+        .collect()
+}
+
+/// One run in progress, stepped from Python (the library's `Stepper`).
+#[pyclass(module = "iwmsim._native")]
+struct Simulation {
+    stepper: Option<Stepper>,
+    resolved: ResolvedScenario,
+    columns: Vec<iwmsim::core::Column>,
+}
+
+impl Simulation {
+    fn st(&self) -> PyResult<&Stepper> {
+        self.stepper.as_ref().ok_or_else(|| PyRuntimeError::new_err("the simulation was finished"))
+    }
+    fn st_mut(&mut self) -> PyResult<&mut Stepper> {
+        self.stepper.as_mut().ok_or_else(|| PyRuntimeError::new_err("the simulation was finished"))
+    }
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    #[pyo3(signature = (file=None, text=None, json=None, preset=None, sets=Vec::new()))]
+    fn new(
+        file: Option<String>,
+        text: Option<String>,
+        json: Option<String>,
+        preset: Option<String>,
+        sets: Vec<(String, String)>,
+    ) -> PyResult<Self> {
+        let resolved = resolve(&source(file, text, json, preset)?, &overrides(sets)?)?;
+        let sim = resolved.build().map_err(|error| to_py(iwmsim::Error::Scenario { origin: resolved.name.clone(), error }))?;
+        Ok(Self { stepper: Some(sim.start()), columns: sim.columns(), resolved })
+    }
+
+    /// One integration step.
+    fn step(&mut self) -> PyResult<()> {
+        self.st_mut()?.step(&mut iwmsim::NoRecorder).map_err(|e| to_py(iwmsim::Error::Run(e)))
+    }
+
+    /// Steps until the time reaches `t` [s] (on the step grid) or the window ends.
+    fn advance_to(&mut self, py: Python<'_>, t: f64) -> PyResult<()> {
+        let st = self.stepper.as_mut().ok_or_else(|| PyRuntimeError::new_err("the simulation was finished"))?;
+        py.detach(|| st.advance_to(t, &mut iwmsim::NoRecorder)).map_err(|e| match e {
+            iwmsim::core::Error::InvalidParameter { name, value, expected, .. } => {
+                ScenarioFailure::new_err((format!("invalid `{name}` = {value}: expected {expected}"), name, value, expected))
+            }
+            other => to_py(iwmsim::Error::Run(other)),
+        })
+    }
+
+    /// Time of the current state [s].
+    #[getter]
+    fn time(&self) -> PyResult<f64> {
+        Ok(self.st()?.time())
+    }
+
+    /// Whether the window has ended.
+    #[getter]
+    fn done(&self) -> PyResult<bool> {
+        Ok(self.st()?.done())
+    }
+
+    /// Every time-series channel at the current state, by name.
+    #[getter]
+    fn outputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let sample = self.st()?.sample();
+        let d = PyDict::new(py);
+        for c in &self.columns {
+            d.set_item(c.name, c.value(&sample))?;
+        }
+        Ok(d)
+    }
+
+    /// The units of the channels, by name.
+    #[getter]
+    fn units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for c in &self.columns {
+            d.set_item(c.name, c.unit)?;
+        }
+        Ok(d)
+    }
+
+    /// The external inputs in force.
+    fn get_inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let i = self.st()?.inputs();
+        let d = PyDict::new(py);
+        d.set_item("brake_torque_cmd", i.brake_torque_cmd)?;
+        d.set_item("theta_on_deg", i.theta_on_deg)?;
+        d.set_item("theta_off_deg", i.theta_off_deg)?;
+        d.set_item("current_limit", i.current_limit)?;
+        d.set_item("road_z", i.road_z)?;
+        Ok(d)
+    }
+
+    /// Sets the external inputs (each checked; an invalid one changes nothing).
+    #[pyo3(signature = (brake_torque_cmd=0.0, theta_on_deg=None, theta_off_deg=None, current_limit=None, road_z=0.0))]
+    fn set_inputs(
+        &mut self,
+        brake_torque_cmd: f64,
+        theta_on_deg: Option<f64>,
+        theta_off_deg: Option<f64>,
+        current_limit: Option<f64>,
+        road_z: f64,
+    ) -> PyResult<()> {
+        let inputs = ExternalInputs { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z };
+        self.st_mut()?.set_inputs(inputs).map_err(|error| to_py(iwmsim::Error::Scenario { origin: "inputs".into(), error }))
+    }
+
+    /// The resolved scenario, as JSON text.
+    fn scenario_json(&self) -> String {
+        serde_json::to_string(&self.resolved).unwrap_or_default()
+    }
+
+    /// The ABS's slip PID settings and target, if the scenario's brake is (or was) one: JSON text.
+    fn brake_json(&self) -> String {
+        match self.resolved.brake.controller {
+            BrakeControllerSpec::AbsPid(p) => serde_json::json!({ "params": p, "target": self.resolved.abs_target() }).to_string(),
+            _ => "null".into(),
+        }
+    }
+
+    /// Ends the run and returns its metrics and warnings as JSON text.
+    fn finish(&mut self) -> PyResult<String> {
+        let st = self.stepper.take().ok_or_else(|| PyRuntimeError::new_err("the simulation was finished"))?;
+        let o = st.finish(&mut iwmsim::NoRecorder);
+        let warnings: Vec<String> = o.warnings.iter().map(|w| w.to_string()).collect();
+        Ok(serde_json::json!({ "metrics": o.metrics, "stop_reason": o.stop.as_str(), "warnings": warnings }).to_string())
+    }
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(params, m)?)?;
+    m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_class::<Simulation>()?;
+    m.add("ScenarioFailure", m.py().get_type::<ScenarioFailure>())?;
+    Ok(())
+}

@@ -1,0 +1,148 @@
+"""The Python package against the command line and against the built-in controller: the same
+engine gives the same numbers, bit for bit."""
+
+import json
+import math
+import os
+import subprocess
+
+import pytest
+
+import iwmsim
+
+BIN = os.environ.get("IWMSIM_BIN", "iwmsim")
+
+
+def cli(*args, cwd):
+    done = subprocess.run([BIN, *args], cwd=cwd, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return done
+
+
+@pytest.mark.parametrize("preset", ["default", "fig7-cobblestone-40kmh", "dvas-asphalt-60kmh"])
+def test_run_equals_the_cli_summary_bit_for_bit(preset, tmp_path):
+    cli("run", "--preset", preset, "--out", "r", "-q", "--no-timeseries", cwd=tmp_path)
+    with open(tmp_path / "r" / "summary.json") as f:
+        summary = json.load(f)
+    r = iwmsim.run(preset=preset)
+    assert r.metrics == summary["metrics"]
+    assert r.scenario == summary["scenario"]
+    assert r.status == "ok" and r.stop_reason == summary["stop_reason"]
+
+
+def test_run_takes_a_dict_a_toml_string_and_a_path(tmp_path):
+    base = iwmsim.run(set={"manoeuvre.speed_kmh": 30.0}, timeseries=False).metrics
+    text = "[manoeuvre]\nspeed_kmh = 30.0\n"
+    (tmp_path / "s.toml").write_text(text)
+    assert iwmsim.run(text, timeseries=False).metrics == base
+    assert iwmsim.run(str(tmp_path / "s.toml"), timeseries=False).metrics == base
+    assert iwmsim.run({"manoeuvre": {"speed_kmh": 30.0}}, timeseries=False).metrics == base
+
+
+def test_timeseries_are_numpy_arrays_with_units():
+    r = iwmsim.run()
+    t, v = r.timeseries["t"], r.timeseries["v"]
+    assert t.shape == v.shape and t.shape[0] > 2500
+    assert t[0] < 0 and v[-1] < 0.1, "lead-in first, the stop last"
+    assert r.units["v"] == "m/s" and r.units["sma"] == "m/s^2"
+    df = r.to_pandas()
+    assert list(df.columns)[:2] == ["t [s]", "x [m]"]
+
+
+@pytest.mark.parametrize(
+    "overrides, field",
+    [
+        ({"quarter_car.m_b": -3.0}, "quarter_car.m_b"),
+        ({"quarter_car.m_bb": 3.0}, "quarter_car.m_bb"),
+        ({"road.profile.height": 0.1}, "road.profile.height"),
+        ({"motor.eccentricity.static_x": 40.0}, "motor.eccentricity.static_x"),
+    ],
+)
+def test_a_bad_set_raises_scenario_error_naming_the_field(overrides, field):
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        iwmsim.run(set=overrides)
+    assert e.value.field == field
+    assert isinstance(e.value, ValueError) and e.value.allowed
+
+
+def test_a_python_pid_closes_the_brake_loop_like_the_built_in_one():
+    """The slip PID of the library (Eq. 17 in incremental form, with its onset pre-fill, gain
+    roll-off and hand-over; docs/MODEL.md §6) written here in Python, with the built-in's gains
+    and sample period, drives the `external` brake: the stop is the built-in one within 1e-9."""
+    builtin = iwmsim.run(timeseries=False)
+    sim = iwmsim.Simulation(set={"brake.controller.kind": "external"})
+    ref = iwmsim.Simulation()
+    pid = ref.abs_settings()
+    p, target = pid["params"], pid["target"]
+    sc = builtin.scenario
+    c = sc["road"]["friction"]
+    mu = c["c1"] * (1.0 - math.exp(-c["c2"] * target)) - c["c3"] * target
+    prefill = p["prefill"] * mu * builtin.summary["model"]["static_tire_load_n"] * sc["quarter_car"]["r_e"]
+    t_max, ts = sc["brake"]["actuator"]["torque_max"], p["sample_period"]
+    out = prev = deriv = 0.0
+    k = 0
+    sim.advance_to(0.0)
+    while not sim.done:
+        o = sim.outputs
+        slip, v = o["slip"], o["v"]
+        if v >= p["handover_speed"]:
+            e = slip - target
+            if k == 0:
+                out, prev = -min(prefill, t_max), e
+            de = (e - prev) / ts if k > 0 else 0.0
+            d = deriv + ts / (p["derivative_filter"] + ts) * (de - deriv)
+            g = v / p["gain_rolloff_speed"] if v < p["gain_rolloff_speed"] else 1.0
+            out = min(0.0, max(-t_max, out + g * (p["kp"] * (e - prev) + p["ki"] * ts * e + p["kd"] * (d - deriv))))
+            prev, deriv = e, d
+            pulse = -prefill if k * ts < p["prefill_boost_s"] - 0.5 * ts else 0.0
+            k += 1
+            cmd = min(0.0, max(-t_max, out + pulse))
+        else:
+            cmd = out
+        sim.inputs = {"brake_torque_cmd": cmd}
+        sim.advance_to(round(sim.time / ts) * ts + ts)
+    got = sim.finish()["metrics"]
+    for name in ["braking_distance_m", "braking_duration_s", "hydraulic_brake_energy_j"]:
+        assert abs(got[name] / builtin.metrics[name] - 1.0) < 1e-9, name
+
+
+def test_a_simulation_refuses_off_grid_times_and_bad_inputs():
+    sim = iwmsim.Simulation()
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        sim.advance_to(0.5e-5)
+    assert e.value.field == "t"
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        sim.inputs = {"theta_off_deg": 10.0}
+    assert e.value.field == "inputs.theta_off_deg"
+    with pytest.raises(iwmsim.ScenarioError):
+        sim.inputs = {"no_such_input": 1.0}
+
+
+def test_sweep_equals_the_cli_sweep(tmp_path):
+    spec = '[set]\n"manoeuvre.lead_in_s" = 0.2\n[grid]\n"manoeuvre.speed_kmh" = [20.0, 30.0]\n"motor.eccentricity.static_x" = [0.0, 0.4]\n'
+    (tmp_path / "s.toml").write_text("seeds = [1, 2]\n" + spec)
+    cli("sweep", "s.toml", "--out", "cli", "-q", cwd=tmp_path)
+    import pandas as pd
+
+    expected = pd.read_csv(tmp_path / "cli" / "results.csv")
+    got = iwmsim.sweep(
+        set={"manoeuvre.lead_in_s": 0.2},
+        grid={"manoeuvre.speed_kmh": [20.0, 30.0], "motor.eccentricity.static_x": [0.0, 0.4]},
+        seeds=[1, 2],
+        out=str(tmp_path / "py"),
+    )
+    pd.testing.assert_frame_equal(got, expected)
+    again = iwmsim.sweep(
+        set={"manoeuvre.lead_in_s": 0.2},
+        grid={"manoeuvre.speed_kmh": [20.0, 30.0], "motor.eccentricity.static_x": [0.0, 0.4]},
+        seeds=[1, 2],
+        out=str(tmp_path / "py"),
+    )
+    pd.testing.assert_frame_equal(again, expected)
+
+
+def test_params_and_presets_list_the_library_tables():
+    rows = {p["path"]: p for p in iwmsim.params()}
+    assert rows["quarter_car.m_b"]["unit"] == "kg" and rows["quarter_car.m_b"]["default"] == "332.0"
+    assert rows["road.profile.height"]["kind"] == "bump"
+    assert "paper-equations" in iwmsim.presets()
