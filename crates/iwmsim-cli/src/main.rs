@@ -27,6 +27,23 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
+enum SweepAction {
+    /// Join the shards of one sweep (folders written by `iwmsim sweep --shard K/N`) into one
+    /// folder with every case and one results table; refuses folders of different sweeps.
+    Merge {
+        /// The shards' output folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The merged folder (may be one of the shards').
+        #[arg(long)]
+        out: PathBuf,
+        /// Print nothing on success.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+}
+
+#[derive(Subcommand)]
 enum Command {
     /// Run a scenario (the embedded default if none is given) and write its results.
     Run {
@@ -64,15 +81,24 @@ enum Command {
     },
     /// Run a grid of scenario variants × road seeds in parallel into one results table
     /// (resumable: a re-run skips the cases already done).
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Sweep {
+        /// `merge DIRS... --out DIR` joins the shards of one sweep.
+        #[command(subcommand)]
+        action: Option<SweepAction>,
         /// Sweep file (TOML): base scenario, `[set]` overrides, `[grid]` values, `seeds`.
-        sweep: PathBuf,
+        #[arg(required = true)]
+        sweep: Option<PathBuf>,
         /// Output folder (default: out/<sweep name>).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Run only shard K of N (1-based), e.g. --shard 3/10 in a SLURM job array; join the
+        /// shards' folders with `iwmsim sweep merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
         /// Print nothing on success.
         #[arg(long, short)]
         quiet: bool,
@@ -186,7 +212,23 @@ fn dispatch(command: Command) -> Result<()> {
             run_cmd(&source, &sets, out, &options, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
-        Command::Sweep { sweep, out, jobs, quiet } => sweep_cmd(&sweep, out, jobs, quiet),
+        Command::Sweep { action: Some(SweepAction::Merge { dirs, out, quiet }), .. } => {
+            let report = sweep::merge(&dirs, &out)?;
+            if !quiet {
+                println!(
+                    "merge           {}: {} cases from {} folders -> {}",
+                    report.name,
+                    report.cases.len(),
+                    dirs.len(),
+                    out.join("results.csv").display()
+                );
+            }
+            Ok(())
+        }
+        Command::Sweep { action: None, sweep, out, jobs, shard, quiet } => {
+            let shard = shard.map(|s| parse_shard(&s)).transpose()?;
+            sweep_cmd(&sweep.unwrap_or_default(), out, sweep::SweepOptions { jobs, shard }, quiet)
+        }
         Command::Paper { out, seeds, speeds, quick, sets, jobs, quiet } => {
             let mut settings = if quick { paper::Settings::quick() } else { paper::Settings::full(10) };
             if let Some(seeds) = seeds {
@@ -202,7 +244,10 @@ fn dispatch(command: Command) -> Result<()> {
                 settings.speeds = speeds;
             }
             let bar = ProgressBar::new(quiet);
-            let report = paper::run(&out, &settings, jobs, &|done, total| bar.show(done, total))?;
+            let report = paper::run(&out, &settings, jobs, &|done, total| {
+                bar.show(done, total);
+                true
+            })?;
             if !quiet {
                 println!(
                     "paper           {} runs ({} seeds) + figures in {:.1} s -> {}",
@@ -356,13 +401,27 @@ fn check(path: &Path, sets: &[String]) -> Result<()> {
     Ok(())
 }
 
-fn sweep_cmd(file: &Path, out: Option<PathBuf>, jobs: Option<usize>, quiet: bool) -> Result<()> {
+/// `K/N` as a 1-based shard.
+fn parse_shard(text: &str) -> Result<(usize, usize)> {
+    let bad = || anyhow::anyhow!("invalid --shard `{text}`: expected K/N with 1 <= K <= N, e.g. --shard 2/8");
+    let (k, n) = text.split_once('/').ok_or_else(bad)?;
+    let (k, n) = (k.trim().parse::<usize>().map_err(|_| bad())?, n.trim().parse::<usize>().map_err(|_| bad())?);
+    if k == 0 || n == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+fn sweep_cmd(file: &Path, out: Option<PathBuf>, options: sweep::SweepOptions, quiet: bool) -> Result<()> {
     let spec = SweepFile::read(file)?;
     let base = spec.base(file.parent().unwrap_or(Path::new(".")))?;
     let name = spec.name.clone().unwrap_or_else(|| file.file_stem().map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned()));
     let out = out.unwrap_or_else(|| Path::new("out").join(&name));
     let bar = ProgressBar::new(quiet);
-    let report = sweep::run_sweep(&spec, &base, &name, &out, jobs, &|done, total| bar.show(done, total))?;
+    let report = sweep::run_sweep(&spec, &base, &name, &out, &options, &|done, total| {
+        bar.show(done, total);
+        true
+    })?;
     let failed = report.failed();
     if !quiet {
         println!(

@@ -4,6 +4,7 @@
 //! documented API: numpy arrays, pandas frames, `ScenarioError`.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use iwmsim::core::control::BrakeControllerSpec;
 use iwmsim::{ExternalInputs, Override, ResolvedScenario, Source, Stepper, VecRecorder, scenario_file};
@@ -30,6 +31,7 @@ fn to_py(e: iwmsim::Error) -> PyErr {
         iwmsim::Error::Key { field, message: m, .. } => {
             ScenarioFailure::new_err((message.clone(), field.clone(), String::new(), m.clone()))
         }
+        iwmsim::Error::Interrupted => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
         iwmsim::Error::Parse { .. } | iwmsim::Error::Input(_) => {
             ScenarioFailure::new_err((message, String::new(), String::new(), String::new()))
         }
@@ -138,12 +140,160 @@ fn sweep(
     preset: Option<String>,
     jobs: Option<usize>,
 ) -> PyResult<String> {
-    let spec: iwmsim::sweep::SweepFile = toml::from_str(&spec)
-        .map_err(|e| ScenarioFailure::new_err((format!("sweep: {e}"), String::new(), String::new(), String::new())))?;
+    let spec = sweep_spec(&spec)?;
     let base = source(file, text, json, preset)?;
     let out = PathBuf::from(out);
-    let report = py.detach(|| iwmsim::sweep::run_sweep(&spec, &base, "python", &out, jobs, &|_, _| {})).map_err(to_py)?;
-    Ok(report.out.join("results.csv").display().to_string())
+    let options = iwmsim::sweep::SweepOptions { jobs, shard: None };
+    // The sweep runs on its own thread; this (the Python main) thread watches for Ctrl-C and
+    // tells the sweep to stop, which it does after the cases in progress (all recorded).
+    let cancel = AtomicBool::new(false);
+    let mut interrupt = None;
+    let report = py.detach(|| {
+        std::thread::scope(|scope| {
+            let worker =
+                scope.spawn(|| iwmsim::sweep::run_sweep(&spec, &base, "python", &out, &options, &|_, _| !cancel.load(Ordering::Relaxed)));
+            while !worker.is_finished() {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+                if let Err(e) = Python::attach(|py| py.check_signals()) {
+                    cancel.store(true, Ordering::Relaxed);
+                    interrupt = Some(e);
+                }
+            }
+            worker.join().unwrap_or_else(|_| Err(iwmsim::Error::Input("the sweep thread panicked".into())))
+        })
+    });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    Ok(report.map_err(to_py)?.out.join("results.csv").display().to_string())
+}
+
+fn sweep_spec(spec: &str) -> PyResult<iwmsim::sweep::SweepFile> {
+    toml::from_str(spec).map_err(|e| ScenarioFailure::new_err((format!("sweep: {e}"), String::new(), String::new(), String::new())))
+}
+
+/// The number of cases of a sweep definition.
+#[pyfunction]
+fn sweep_size(spec: String) -> PyResult<usize> {
+    Ok(iwmsim::sweep::expand(&sweep_spec(&spec)?).map_err(to_py)?.len())
+}
+
+/// Runs case `index` of a sweep alone into `out`, recorded exactly as the local sweep records it
+/// (a worker of `iwmsim.dask.sweep`); returns its status.
+#[pyfunction]
+#[pyo3(signature = (spec, out, index, file=None, text=None, json=None, preset=None))]
+#[allow(clippy::too_many_arguments)]
+fn sweep_case(
+    py: Python<'_>,
+    spec: String,
+    out: String,
+    index: usize,
+    file: Option<String>,
+    text: Option<String>,
+    json: Option<String>,
+    preset: Option<String>,
+) -> PyResult<String> {
+    let spec = sweep_spec(&spec)?;
+    let base = source(file, text, json, preset)?;
+    let out = PathBuf::from(out);
+    let r = py.detach(|| iwmsim::sweep::run_one(&spec, &base, index, &out)).map_err(to_py)?;
+    Ok(r.status)
+}
+
+/// Regenerates the paper's study into `out`; returns the report as a dict.
+#[pyfunction]
+#[pyo3(signature = (out, seeds=None, speeds=None, quick=false, sets=Vec::new(), jobs=None))]
+fn paper<'py>(
+    py: Python<'py>,
+    out: String,
+    seeds: Option<u64>,
+    speeds: Option<Vec<f64>>,
+    quick: bool,
+    sets: Vec<(String, String)>,
+    jobs: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut settings = if quick { iwmsim::paper::Settings::quick() } else { iwmsim::paper::Settings::full(10) };
+    if let Some(s) = seeds {
+        settings.seeds = s;
+    }
+    if let Some(v) = speeds {
+        settings.speeds = v;
+    }
+    settings.base = overrides(sets)?;
+    resolve(&Source::Default, &settings.base)?;
+    let out = PathBuf::from(out);
+    let report = py.detach(|| iwmsim::paper::run(&out, &settings, jobs, &|_, _| true)).map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("index", report.index.display().to_string())?;
+    d.set_item("runs", report.runs)?;
+    d.set_item("seeds", report.seeds)?;
+    d.set_item("files", report.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>())?;
+    d.set_item("failures", report.failures)?;
+    d.set_item("failure_summary", report.failure_summary)?;
+    Ok(d)
+}
+
+/// The motor's Fig. 3 and Fig. 5 into `out`; returns the map's cells and the files.
+#[pyfunction]
+#[pyo3(signature = (out, file=None, text=None, json=None, preset=None, sets=Vec::new(), speed_kmh=10.0, dt=1e-5))]
+#[allow(clippy::too_many_arguments)]
+fn srm_map<'py>(
+    py: Python<'py>,
+    out: String,
+    file: Option<String>,
+    text: Option<String>,
+    json: Option<String>,
+    preset: Option<String>,
+    sets: Vec<(String, String)>,
+    speed_kmh: f64,
+    dt: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let resolved = resolve(&source(file, text, json, preset)?, &overrides(sets)?)?;
+    let out = PathBuf::from(out);
+    let r = py.detach(|| iwmsim::srm_map::run(&resolved, speed_kmh, dt, &out)).map_err(to_py)?;
+    let d = PyDict::new(py);
+    let cells: Vec<(f64, f64, f64, f64, f64)> =
+        r.cells.iter().map(|c| (c.theta_on_deg, c.theta_off_deg, c.stats.mean, c.stats.std, c.stats.peak_current)).collect();
+    d.set_item("cells", cells)?;
+    d.set_item("strongest", (r.strongest.theta_on_deg, r.strongest.theta_off_deg))?;
+    d.set_item("smoothest", (r.smoothest.theta_on_deg, r.smoothest.theta_off_deg))?;
+    d.set_item("files", r.files)?;
+    Ok(d)
+}
+
+/// The Floquet stability of the air gap over a speed range; returns speeds, growth rates,
+/// multipliers and the unstable bands, and writes the table and plot into `out`.
+#[pyfunction]
+#[pyo3(signature = (out, file=None, text=None, json=None, preset=None, sets=Vec::new(), from_kmh=20.0, to_kmh=80.0, step_kmh=0.5))]
+#[allow(clippy::too_many_arguments)]
+fn stability<'py>(
+    py: Python<'py>,
+    out: String,
+    file: Option<String>,
+    text: Option<String>,
+    json: Option<String>,
+    preset: Option<String>,
+    sets: Vec<(String, String)>,
+    from_kmh: f64,
+    to_kmh: f64,
+    step_kmh: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let resolved = resolve(&source(file, text, json, preset)?, &overrides(sets)?)?;
+    let out = PathBuf::from(out);
+    let structure = format!("{:?}", resolved.suspension.structure);
+    let scan = py
+        .detach(|| {
+            let scan = iwmsim::stability::scan(&resolved, (from_kmh, to_kmh, step_kmh))?;
+            iwmsim::stability::write(&scan, &structure, &out)?;
+            Ok::<_, iwmsim::Error>(scan)
+        })
+        .map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("speeds_kmh", scan.speeds_kmh.clone())?;
+    d.set_item("growth_rate", scan.results.iter().map(|f| f.growth_rate).collect::<Vec<_>>())?;
+    d.set_item("multiplier", scan.results.iter().map(|f| f.multiplier).collect::<Vec<_>>())?;
+    d.set_item("bands", scan.bands.clone())?;
+    Ok(d)
 }
 
 /// One row of the parameter listing: path, symbol, unit, allowed values, meaning, source, kind,
@@ -314,6 +464,11 @@ impl Simulation {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_size, m)?)?;
+    m.add_function(wrap_pyfunction!(paper, m)?)?;
+    m.add_function(wrap_pyfunction!(srm_map, m)?)?;
+    m.add_function(wrap_pyfunction!(stability, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_case, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_class::<Simulation>()?;

@@ -146,3 +146,77 @@ def test_params_and_presets_list_the_library_tables():
     assert rows["quarter_car.m_b"]["unit"] == "kg" and rows["quarter_car.m_b"]["default"] == "332.0"
     assert rows["road.profile.height"]["kind"] == "bump"
     assert "paper-equations" in iwmsim.presets()
+
+
+SHARD_SWEEP = 'name = "shards"\nseeds = [1, 2]\n[set]\n"manoeuvre.lead_in_s" = 0.2\n[grid]\n"manoeuvre.speed_kmh" = [20.0, 30.0]\n"motor.eccentricity.static_x" = [0.0, 0.4]\n'
+
+
+def test_three_shards_merged_equal_the_unsharded_sweep(tmp_path):
+    (tmp_path / "s.toml").write_text(SHARD_SWEEP)
+    cli("sweep", "s.toml", "--out", "whole", "-q", cwd=tmp_path)
+    for k in (1, 2, 3):
+        cli("sweep", "s.toml", "--shard", f"{k}/3", "--out", f"shard{k}", "-q", cwd=tmp_path)
+    cli("sweep", "merge", "shard1", "shard2", "shard3", "--out", "merged", "-q", cwd=tmp_path)
+    whole = (tmp_path / "whole" / "results.csv").read_text()
+    assert (tmp_path / "merged" / "results.csv").read_text() == whole
+    # Idempotent: merging again, into one of the shards, gives the same table.
+    cli("sweep", "merge", "shard1", "shard2", "shard3", "--out", "merged", "-q", cwd=tmp_path)
+    assert (tmp_path / "merged" / "results.csv").read_text() == whole
+    # A different sweep is refused.
+    (tmp_path / "t.toml").write_text(SHARD_SWEEP.replace("[1, 2]", "[1, 3]"))
+    cli("sweep", "t.toml", "--shard", "1/3", "--out", "other", "-q", cwd=tmp_path)
+    done = subprocess.run([BIN, "sweep", "merge", "shard1", "other", "--out", "bad"], cwd=tmp_path, capture_output=True, text=True)
+    assert done.returncode == 2 and "not shards of one sweep" in done.stderr
+
+
+def test_a_dask_sweep_on_a_local_cluster_equals_the_local_sweep(tmp_path):
+    import distributed
+    import iwmsim.dask
+
+    grid = {"manoeuvre.speed_kmh": [20.0, 30.0], "motor.eccentricity.static_x": [0.0, 0.4]}
+    overrides = {"manoeuvre.lead_in_s": 0.2}
+    local = iwmsim.sweep(set=overrides, grid=grid, seeds=[1, 2], out=str(tmp_path / "local"))
+    assert len(local) == 8
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            remote = iwmsim.dask.sweep(client, set=overrides, grid=grid, seeds=[1, 2], out=str(tmp_path / "dask"))
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(remote, local)
+    for c in ("c0001", "c0008"):
+        a = json.loads((tmp_path / "local" / "cases" / c / "summary.json").read_text())
+        b = json.loads((tmp_path / "dask" / "cases" / c / "summary.json").read_text())
+        for key in ("case_key", "metrics", "scenario", "sets", "status"):
+            assert a[key] == b[key], (c, key)
+
+
+def test_paper_srm_map_and_stability_run_from_python(tmp_path):
+    s = iwmsim.stability(out=str(tmp_path / "stab"), from_kmh=60.0, to_kmh=70.0, step_kmh=0.5)
+    assert len(s["speeds_kmh"]) == 21 and len(s["growth_rate"]) == 21
+    assert (tmp_path / "stab" / "stability.csv").exists()
+    m = iwmsim.srm_map(out=str(tmp_path / "map"))
+    assert m["strongest"] == (28.0, 60.0), "the paper's choice at 10 km/h"
+    p = iwmsim.paper(str(tmp_path / "paper"), quick=True, seeds=1)
+    assert p["runs"] == 20 and os.path.exists(p["index"])
+
+
+def test_ctrl_c_stops_a_long_run_cleanly(tmp_path):
+    """A 10-minute cruise interrupted after a second raises KeyboardInterrupt in a few seconds."""
+    import signal
+    import time
+
+    code = "import iwmsim\ntry:\n    iwmsim.run(set={'manoeuvre.kind': 'cruise', 'manoeuvre.duration_s': 600.0, 'simulation.t_max': 700.0}, timeseries=False)\nexcept KeyboardInterrupt:\n    print('interrupted')\n"
+    proc = subprocess.Popen([os.sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    time.sleep(1.5)
+    started = time.time()
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    assert "interrupted" in out and time.time() - started < 10
+
+
+def test_the_examples_run(tmp_path):
+    here = os.path.dirname(os.path.abspath(__file__))
+    example = os.path.join(here, "..", "..", "..", "examples", "python", "abs_controller.py")
+    done = subprocess.run([os.sys.executable, example], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "braking_distance_m" in done.stdout

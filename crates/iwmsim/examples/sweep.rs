@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use iwmsim::Source;
-use iwmsim::sweep::{SweepFile, run_sweep};
+use iwmsim::sweep::{SweepFile, SweepOptions, run_sweep};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let spec: SweepFile = toml::from_str(
@@ -21,7 +21,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "#,
     )?;
     let out = Path::new("out/example-sweep");
-    let report = run_sweep(&spec, &Source::Default, "example-sweep", out, None, &|done, total| eprint!("\r{done}/{total} cases"))?;
+    let report = run_sweep(&spec, &Source::Default, "example-sweep", out, &SweepOptions::default(), &|done, total| {
+        eprint!("\r{done}/{total} cases");
+        true
+    })?;
     eprintln!();
     println!("{:>10} {:>5} {:>12} {:>8} {:>8} {:>10}", "k_d [N/m]", "seed", "SMA [m/s^2]", "RS [mm]", "TD [mm]", "S_bra [m]");
     for (case, r) in report.cases.iter().zip(&report.results) {

@@ -59,6 +59,9 @@ pub enum Error {
         #[source]
         error: std::io::Error,
     },
+    /// Stopped from outside before it finished (Ctrl-C, a progress callback saying stop).
+    #[error("interrupted")]
+    Interrupted,
     /// Any other bad input (an argument, a sweep definition), with what is allowed.
     #[error("{0}")]
     Input(String),

@@ -10,7 +10,7 @@
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use iwmsim_core::{NoRecorder, ResolvedScenario};
@@ -24,7 +24,7 @@ use crate::scenario_file::{self, Source};
 use crate::write::{AtomicFile, CsvRecorder, commit_all, remove_stale_files, write_atomic};
 
 /// A sweep file (or the same definition built in code).
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepFile {
     /// Name (default: the file stem); the default output folder is `out/<name>`.
@@ -307,8 +307,19 @@ impl Case {
     }
 }
 
-/// Told of each finished case: `(done, total)`. Called from the worker threads.
-pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
+/// Told of each finished case: `(done, total)`; returning false stops the sweep (the cases not
+/// yet started are skipped, unrecorded, so a re-run resumes them). Called from the worker threads.
+pub type Progress<'a> = &'a (dyn Fn(usize, usize) -> bool + Sync);
+
+/// How [`run_sweep`] runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SweepOptions {
+    /// Worker threads (all cores if None).
+    pub jobs: Option<usize>,
+    /// Run only shard `k` of `n` (1-based): the cases whose position modulo n is k − 1, for
+    /// batch schedulers (a SLURM job array); [`merge`] joins the shards.
+    pub shard: Option<(usize, usize)>,
+}
 
 /// Runs every case (in parallel on `jobs` threads, all cores if None) into `out/cases/`, and
 /// returns the records in case order.
@@ -328,16 +339,29 @@ pub fn run_all(
         .build()
         .map_err(|e| Error::Input(format!("cannot start the worker threads: {e}")))?;
     let done = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
     let records: Vec<Result<CaseResult>> = pool.install(|| {
         cases
             .par_iter()
             .map(|case| {
+                if stop.load(Ordering::Relaxed) {
+                    return Err(Error::Interrupted);
+                }
                 let r = run_case(base, case, &cases_dir.join(case.id()), timeseries);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len());
+                if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
+                    stop.store(true, Ordering::Relaxed);
+                }
                 r
             })
             .collect()
     });
+    if stop.load(Ordering::Relaxed) {
+        let recorded = records.iter().filter(|r| r.is_ok()).count();
+        return Err(Error::Input(format!(
+            "the sweep was stopped after {recorded} of {} cases; every finished case is recorded, so a re-run resumes",
+            cases.len()
+        )));
+    }
     let failed: Vec<(usize, String)> =
         records.iter().zip(cases).filter_map(|(r, c)| r.as_ref().err().map(|e| (c.index, e.to_string()))).collect();
     if let Some((index, first)) = failed.first() {
@@ -470,13 +494,24 @@ pub fn run_sweep(
     base: &Source,
     name: &str,
     out: &Path,
-    jobs: Option<usize>,
+    options: &SweepOptions,
     progress: Progress<'_>,
 ) -> Result<SweepReport> {
+    let SweepOptions { jobs, shard } = *options;
     if jobs == Some(0) {
         return Err(Error::Input("invalid --jobs 0: expected at least 1 worker thread".into()));
     }
-    let cases = expand(spec)?;
+    let all = expand(spec)?;
+    let cases: Vec<Case> = match shard {
+        Some((k, n)) if n == 0 || k == 0 || k > n => {
+            return Err(Error::Input(format!("invalid --shard {k}/{n}: expected K/N with 1 <= K <= N")));
+        }
+        Some((k, n)) => all.iter().filter(|c| c.index % n == k - 1).cloned().collect(),
+        None => all.clone(),
+    };
+    if cases.is_empty() {
+        return Err(Error::Input(format!("shard {shard:?} of a sweep of {} cases has no case", all.len())));
+    }
     // Refuse a sweep whose first case does not even parse: a typo in a path would otherwise
     // fail every case.
     scenario_file::load(base, &cases[0].overrides)
@@ -485,14 +520,116 @@ pub fn run_sweep(
     let started = Instant::now();
     let results = run_all(base, &cases, out, jobs, spec.timeseries, progress)?;
     write_results(&out.join("results.csv"), &cases, &results)?;
-    let sweep_json = serde_json::json!({
+    let mut sweep_json = serde_json::json!({
         "iwmsim_version": env!("CARGO_PKG_VERSION"),
         "name": name,
         "description": spec.description,
-        "cases": cases.iter().map(|c| serde_json::json!({ "case": c.id(), "sets": c.sets() })).collect::<Vec<_>>(),
+        "cases": all.iter().map(|c| serde_json::json!({ "case": c.id(), "sets": c.sets() })).collect::<Vec<_>>(),
+        "spec": toml::to_string(spec).unwrap_or_default(),
     });
+    if let Some((k, n)) = shard {
+        sweep_json["shard"] = serde_json::json!([k, n]);
+    }
     write_atomic(&out.join("sweep.json"), (serde_json::to_string_pretty(&sweep_json).unwrap_or_default() + "\n").as_bytes())?;
     Ok(SweepReport { name: name.to_string(), cases, results, out: out.to_path_buf(), wall_time_s: started.elapsed().as_secs_f64() })
+}
+
+/// Runs case `index` of `spec` alone into `out/cases/<id>/` and records it exactly as a sweep
+/// does (a worker of a distributed sweep; [`run_sweep`] on the same `out` then reads every
+/// record back and writes the table). Takes no folder lock: the cases of one sweep are
+/// independent, each written atomically.
+pub fn run_one(spec: &SweepFile, base: &Source, index: usize, out: &Path) -> Result<CaseResult> {
+    let cases = expand(spec)?;
+    let case = cases.get(index).ok_or_else(|| Error::Input(format!("case index {index}: the sweep has {} cases", cases.len())))?;
+    let dir = out.join("cases").join(case.id());
+    run_case(base, case, &dir, spec.timeseries)
+}
+
+/// Joins the shards of one sweep (`iwmsim sweep --shard K/N` into each of `dirs`) into `out`:
+/// every case record is copied once, the table and `sweep.json` written. Refuses folders of
+/// different sweeps, a case recorded differently in two folders, and a case no folder has.
+/// Merging again gives the same result.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
+    let started = Instant::now();
+    let read = |d: &Path| -> Result<serde_json::Value> {
+        let p = d.join("sweep.json");
+        let text = std::fs::read_to_string(&p).io("read", &p)?;
+        serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", p.display())))
+    };
+    let first = dirs.first().ok_or_else(|| Error::Input("merge: give at least one sweep folder".into()))?;
+    let head = read(first)?;
+    for d in &dirs[1..] {
+        let other = read(d)?;
+        for key in ["iwmsim_version", "spec", "cases"] {
+            if other[key] != head[key] {
+                return Err(Error::Input(format!(
+                    "merge: {} and {} are not shards of one sweep (their `{key}` differ)",
+                    first.display(),
+                    d.display()
+                )));
+            }
+        }
+    }
+    let spec: SweepFile =
+        toml::from_str(head["spec"].as_str().unwrap_or_default()).map_err(|e| Error::Input(format!("merge: the recorded sweep: {e}")))?;
+    let cases = expand(&spec)?;
+    let _lock = FolderLock::acquire(out)?;
+    let mut results = Vec::with_capacity(cases.len());
+    let mut missing = Vec::new();
+    for case in &cases {
+        let mut found: Option<(PathBuf, serde_json::Value)> = None;
+        for d in dirs {
+            let dir = d.join("cases").join(case.id());
+            let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else { continue };
+            let record: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", dir.display())))?;
+            match &found {
+                Some((_, r)) if r["case_key"] != record["case_key"] => {
+                    return Err(Error::Input(format!("merge: case {} is recorded differently in two folders", case.id())));
+                }
+                Some(_) => {}
+                None => found = Some((dir, record)),
+            }
+        }
+        let Some((dir, record)) = found else {
+            missing.push(case.id());
+            continue;
+        };
+        let dest = out.join("cases").join(case.id());
+        if dest != dir {
+            std::fs::create_dir_all(&dest).io("create", &dest)?;
+            for entry in std::fs::read_dir(&dir).io("read", &dir)?.flatten() {
+                let name = entry.file_name();
+                if !name.to_string_lossy().starts_with('.') {
+                    let bytes = std::fs::read(entry.path()).io("read", &entry.path())?;
+                    write_atomic(&dest.join(&name), &bytes)?;
+                }
+            }
+        }
+        results.push(CaseResult {
+            status: record["status"].as_str().unwrap_or("failed").to_string(),
+            error: record["error"].as_str().map(str::to_string),
+            metrics: record["metrics"].clone(),
+            seed: record["seed"].as_u64(),
+            computed: false,
+            warnings: warning_codes(&record),
+        });
+    }
+    if !missing.is_empty() {
+        return Err(Error::Input(format!(
+            "merge: {} of {} cases have no record in any folder (first: {})",
+            missing.len(),
+            cases.len(),
+            missing[0]
+        )));
+    }
+    write_results(&out.join("results.csv"), &cases, &results)?;
+    let mut sweep_json = head.clone();
+    if let Some(o) = sweep_json.as_object_mut() {
+        o.remove("shard");
+    }
+    write_atomic(&out.join("sweep.json"), (serde_json::to_string_pretty(&sweep_json).unwrap_or_default() + "\n").as_bytes())?;
+    let name = head["name"].as_str().unwrap_or("sweep").to_string();
+    Ok(SweepReport { name, cases, results, out: out.to_path_buf(), wall_time_s: started.elapsed().as_secs_f64() })
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@ use iwmsim::core::control::{BrakeControllerSpec, SlipPidParams};
 use iwmsim::core::road::ProfileSpec;
 use iwmsim::core::tire::slip_ratio;
 use iwmsim::core::{Manoeuvre, Window};
-use iwmsim::sweep::{SweepFile, run_sweep};
+use iwmsim::sweep::{SweepFile, SweepOptions, run_sweep};
 use iwmsim::{ExternalInputs, NoRecorder, Override, PRESETS, Source, StopReason, VecRecorder, scenario_file};
 
 fn resolve(sets: &[(&str, toml::Value)]) -> iwmsim::ResolvedScenario {
@@ -214,13 +214,13 @@ fn a_sweep_from_rust_equals_its_cases_run_alone() {
         "seeds = [1, 2]\n[set]\n\"road.profile.class\" = \"C\"\n\"manoeuvre.lead_in_s\" = 0.5\n[grid]\n\"manoeuvre.speed_kmh\" = [20.0, 30.0]\n",
     )
     .unwrap();
-    let report = run_sweep(&spec, &Source::Default, "t", dir.path(), Some(2), &|_, _| {}).unwrap();
+    let report = run_sweep(&spec, &Source::Default, "t", dir.path(), &SweepOptions { jobs: Some(2), shard: None }, &|_, _| true).unwrap();
     assert_eq!((report.cases.len(), report.failed(), report.computed()), (4, 0, 4));
     for (case, result) in report.cases.iter().zip(&report.results) {
         let alone = scenario_file::resolve(&Source::Default, &case.overrides).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
         assert_eq!(result.metrics, serde_json::to_value(&alone.metrics).unwrap(), "{}", case.id());
     }
-    let again = run_sweep(&spec, &Source::Default, "t", dir.path(), Some(1), &|_, _| {}).unwrap();
+    let again = run_sweep(&spec, &Source::Default, "t", dir.path(), &SweepOptions { jobs: Some(1), shard: None }, &|_, _| true).unwrap();
     assert_eq!(again.computed(), 0);
     assert_eq!(std::fs::read_to_string(dir.path().join("results.csv")).unwrap().lines().count(), 5);
 }

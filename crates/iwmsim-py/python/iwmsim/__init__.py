@@ -27,7 +27,7 @@ import numpy as np
 
 from . import _native
 
-__all__ = ["ScenarioError", "Result", "Simulation", "run", "sweep", "params", "presets"]
+__all__ = ["ScenarioError", "Result", "Simulation", "run", "sweep", "params", "presets", "paper", "srm_map", "stability"]
 
 
 class ScenarioError(ValueError):
@@ -129,11 +129,15 @@ def sweep(
     base scenario, in parallel on ``jobs`` threads (all cores if None), and returns the table of
     the CLI's ``results.csv`` as a pandas DataFrame (a dict of numpy arrays without pandas).
     With ``out`` the sweep is resumable there, exactly like ``iwmsim sweep``."""
-    spec = {"seeds": [int(s) for s in seeds], "set": dict(set or {}), "grid": {k: list(v) for k, v in grid.items()}}
-    text = _toml(spec)
+    text = _sweep_spec(set, grid, seeds)
     with tempfile.TemporaryDirectory() as tmp:
         path = _call(_native.sweep, text, out or tmp, jobs=jobs, **_source(base, preset))
         return _read_table(path)
+
+
+def _sweep_spec(set, grid, seeds) -> str:
+    """A sweep definition in the sweep file's TOML (the format `iwmsim sweep` reads)."""
+    return _toml({"seeds": [int(s) for s in seeds], "set": dict(set or {}), "grid": {k: list(v) for k, v in grid.items()}})
 
 
 def _toml(spec: dict) -> str:
@@ -245,3 +249,22 @@ def params() -> list:
 def presets() -> dict:
     """The embedded scenario presets: name -> description."""
     return dict(_native.presets())
+
+
+def paper(out: str = "out/paper", *, seeds: Optional[int] = None, speeds: Optional[Sequence[float]] = None, quick: bool = False, set: Optional[Mapping[str, Any]] = None, jobs: Optional[int] = None) -> dict:
+    """Regenerates the paper's study into ``out`` (``iwmsim paper``); returns the report:
+    ``index`` (the index page), ``runs``, ``seeds``, ``files``, ``failures``, ``failure_summary``."""
+    return _call(_native.paper, out, seeds=seeds, speeds=None if speeds is None else [float(v) for v in speeds], quick=quick, sets=_sets(set), jobs=jobs)
+
+
+def srm_map(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/srm-map", speed_kmh: float = 10.0, dt: float = 1e-5) -> dict:
+    """The motor's static characteristics (Fig. 3) and theta_on/theta_off map (Fig. 5) into
+    ``out``; returns ``cells`` (theta_on, theta_off, mean torque, std, peak current),
+    ``strongest``, ``smoothest`` and ``files``."""
+    return _call(_native.srm_map, out, sets=_sets(set), speed_kmh=speed_kmh, dt=dt, **_source(scenario, preset))
+
+
+def stability(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/stability", from_kmh: float = 20.0, to_kmh: float = 80.0, step_kmh: float = 0.5) -> dict:
+    """The Floquet stability of the air gap over speed (``iwmsim stability``); returns
+    ``speeds_kmh``, ``growth_rate`` [1/s] (> 0 unstable), ``multiplier`` and ``bands``."""
+    return _call(_native.stability, out, sets=_sets(set), from_kmh=from_kmh, to_kmh=to_kmh, step_kmh=step_kmh, **_source(scenario, preset))
