@@ -39,18 +39,23 @@ fn to_py(e: iwmsim::Error) -> PyErr {
     }
 }
 
-/// The scenario source: a file path, TOML text, JSON of a table (a dict), a preset, or the default.
-fn source(file: Option<String>, text: Option<String>, json: Option<String>, preset: Option<String>) -> PyResult<Source> {
-    Ok(match (file, text, json, preset) {
-        (Some(f), ..) => Source::File(PathBuf::from(f)),
-        (None, Some(t), ..) => Source::Text(t),
-        (None, None, Some(j), _) => {
-            let value: serde_json::Value = serde_json::from_str(&j).map_err(|e| PyValueError::new_err(format!("scenario dict: {e}")))?;
-            let table = toml::Value::try_from(value).map_err(|e| PyValueError::new_err(format!("scenario dict: {e}")))?;
-            Source::Text(toml::to_string(&table).map_err(|e| PyValueError::new_err(format!("scenario dict: {e}")))?)
-        }
-        (None, None, None, Some(p)) => Source::Preset(p),
-        (None, None, None, None) => Source::Default,
+/// The scenario source from the Python half: `("file", path)`, `("text", toml)`, `("json",
+/// table)` (a dict), `("preset", name)`, or None for the embedded default.
+fn source(src: Option<(String, String)>) -> PyResult<Source> {
+    Ok(match src {
+        None => Source::Default,
+        Some((kind, value)) => match kind.as_str() {
+            "file" => Source::File(PathBuf::from(value)),
+            "text" => Source::Text(value),
+            "preset" => Source::Preset(value),
+            "json" => {
+                let bad = |e: String| PyValueError::new_err(format!("scenario dict: {e}"));
+                let value: serde_json::Value = serde_json::from_str(&value).map_err(|e| bad(e.to_string()))?;
+                let table = toml::Value::try_from(value).map_err(|e| bad(e.to_string()))?;
+                Source::Text(toml::to_string(&table).map_err(|e| bad(e.to_string()))?)
+            }
+            other => return Err(PyValueError::new_err(format!("unknown scenario source `{other}`"))),
+        },
     })
 }
 
@@ -92,17 +97,14 @@ fn run_stepper(py: Python<'_>, mut st: Stepper, rec: &mut VecRecorder) -> PyResu
 /// Runs a scenario; returns a dict with the summary (JSON text) and the time series as a flat
 /// row-major buffer of f64 with its column names and units.
 #[pyfunction]
-#[pyo3(signature = (file=None, text=None, json=None, preset=None, sets=Vec::new(), timeseries=true))]
+#[pyo3(signature = (source=None, sets=Vec::new(), timeseries=true))]
 fn run<'py>(
     py: Python<'py>,
-    file: Option<String>,
-    text: Option<String>,
-    json: Option<String>,
-    preset: Option<String>,
+    source: Option<(String, String)>,
     sets: Vec<(String, String)>,
     timeseries: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let resolved = resolve(&source(file, text, json, preset)?, &overrides(sets)?)?;
+    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     let sim = resolved.build().map_err(|error| to_py(iwmsim::Error::Scenario { origin: resolved.name.clone(), error }))?;
     let started = std::time::Instant::now();
     let mut rec = VecRecorder::default();
@@ -128,20 +130,11 @@ fn run<'py>(
 /// Runs a sweep file's definition (TOML text) on a base scenario into `out`; returns the path
 /// of `results.csv`.
 #[pyfunction]
-#[pyo3(signature = (spec, out, file=None, text=None, json=None, preset=None, jobs=None))]
+#[pyo3(signature = (spec, out, source=None, jobs=None))]
 #[allow(clippy::too_many_arguments)]
-fn sweep(
-    py: Python<'_>,
-    spec: String,
-    out: String,
-    file: Option<String>,
-    text: Option<String>,
-    json: Option<String>,
-    preset: Option<String>,
-    jobs: Option<usize>,
-) -> PyResult<String> {
+fn sweep(py: Python<'_>, spec: String, out: String, source: Option<(String, String)>, jobs: Option<usize>) -> PyResult<String> {
     let spec = sweep_spec(&spec)?;
-    let base = source(file, text, json, preset)?;
+    let base = self::source(source)?;
     let out = PathBuf::from(out);
     let options = iwmsim::sweep::SweepOptions { jobs, shard: None };
     // The sweep runs on its own thread; this (the Python main) thread watches for Ctrl-C and
@@ -181,20 +174,11 @@ fn sweep_size(spec: String) -> PyResult<usize> {
 /// Runs case `index` of a sweep alone into `out`, recorded exactly as the local sweep records it
 /// (a worker of `iwmsim.dask.sweep`); returns its status.
 #[pyfunction]
-#[pyo3(signature = (spec, out, index, file=None, text=None, json=None, preset=None))]
+#[pyo3(signature = (spec, out, index, source=None))]
 #[allow(clippy::too_many_arguments)]
-fn sweep_case(
-    py: Python<'_>,
-    spec: String,
-    out: String,
-    index: usize,
-    file: Option<String>,
-    text: Option<String>,
-    json: Option<String>,
-    preset: Option<String>,
-) -> PyResult<String> {
+fn sweep_case(py: Python<'_>, spec: String, out: String, index: usize, source: Option<(String, String)>) -> PyResult<String> {
     let spec = sweep_spec(&spec)?;
-    let base = source(file, text, json, preset)?;
+    let base = self::source(source)?;
     let out = PathBuf::from(out);
     let r = py.detach(|| iwmsim::sweep::run_one(&spec, &base, index, &out)).map_err(to_py)?;
     Ok(r.status)
@@ -235,20 +219,17 @@ fn paper<'py>(
 
 /// The motor's Fig. 3 and Fig. 5 into `out`; returns the map's cells and the files.
 #[pyfunction]
-#[pyo3(signature = (out, file=None, text=None, json=None, preset=None, sets=Vec::new(), speed_kmh=10.0, dt=1e-5))]
+#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=10.0, dt=1e-5))]
 #[allow(clippy::too_many_arguments)]
 fn srm_map<'py>(
     py: Python<'py>,
     out: String,
-    file: Option<String>,
-    text: Option<String>,
-    json: Option<String>,
-    preset: Option<String>,
+    source: Option<(String, String)>,
     sets: Vec<(String, String)>,
     speed_kmh: f64,
     dt: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let resolved = resolve(&source(file, text, json, preset)?, &overrides(sets)?)?;
+    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     let out = PathBuf::from(out);
     let r = py.detach(|| iwmsim::srm_map::run(&resolved, speed_kmh, dt, &out)).map_err(to_py)?;
     let d = PyDict::new(py);
@@ -264,21 +245,18 @@ fn srm_map<'py>(
 /// The Floquet stability of the air gap over a speed range; returns speeds, growth rates,
 /// multipliers and the unstable bands, and writes the table and plot into `out`.
 #[pyfunction]
-#[pyo3(signature = (out, file=None, text=None, json=None, preset=None, sets=Vec::new(), from_kmh=20.0, to_kmh=80.0, step_kmh=0.5))]
+#[pyo3(signature = (out, source=None, sets=Vec::new(), from_kmh=20.0, to_kmh=80.0, step_kmh=0.5))]
 #[allow(clippy::too_many_arguments)]
 fn stability<'py>(
     py: Python<'py>,
     out: String,
-    file: Option<String>,
-    text: Option<String>,
-    json: Option<String>,
-    preset: Option<String>,
+    source: Option<(String, String)>,
     sets: Vec<(String, String)>,
     from_kmh: f64,
     to_kmh: f64,
     step_kmh: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let resolved = resolve(&source(file, text, json, preset)?, &overrides(sets)?)?;
+    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     let out = PathBuf::from(out);
     let structure = format!("{:?}", resolved.suspension.structure);
     let scan = py
@@ -350,15 +328,9 @@ impl Simulation {
 #[pymethods]
 impl Simulation {
     #[new]
-    #[pyo3(signature = (file=None, text=None, json=None, preset=None, sets=Vec::new()))]
-    fn new(
-        file: Option<String>,
-        text: Option<String>,
-        json: Option<String>,
-        preset: Option<String>,
-        sets: Vec<(String, String)>,
-    ) -> PyResult<Self> {
-        let resolved = resolve(&source(file, text, json, preset)?, &overrides(sets)?)?;
+    #[pyo3(signature = (source=None, sets=Vec::new()))]
+    fn new(source: Option<(String, String)>, sets: Vec<(String, String)>) -> PyResult<Self> {
+        let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
         let sim = resolved.build().map_err(|error| to_py(iwmsim::Error::Scenario { origin: resolved.name.clone(), error }))?;
         Ok(Self { stepper: Some(sim.start()), columns: sim.columns(), resolved })
     }

@@ -125,20 +125,15 @@ def test_sweep_equals_the_cli_sweep(tmp_path):
     import pandas as pd
 
     expected = pd.read_csv(tmp_path / "cli" / "results.csv")
-    got = iwmsim.sweep(
-        set={"manoeuvre.lead_in_s": 0.2},
-        grid={"manoeuvre.speed_kmh": [20.0, 30.0], "motor.eccentricity.static_x": [0.0, 0.4]},
-        seeds=[1, 2],
-        out=str(tmp_path / "py"),
-    )
-    pd.testing.assert_frame_equal(got, expected)
-    again = iwmsim.sweep(
-        set={"manoeuvre.lead_in_s": 0.2},
-        grid={"manoeuvre.speed_kmh": [20.0, 30.0], "motor.eccentricity.static_x": [0.0, 0.4]},
-        seeds=[1, 2],
-        out=str(tmp_path / "py"),
-    )
-    pd.testing.assert_frame_equal(again, expected)
+    # The second call reads every case back from the first's records.
+    for _ in range(2):
+        got = iwmsim.sweep(
+            set={"manoeuvre.lead_in_s": 0.2},
+            grid={"manoeuvre.speed_kmh": [20.0, 30.0], "motor.eccentricity.static_x": [0.0, 0.4]},
+            seeds=[1, 2],
+            out=str(tmp_path / "py"),
+        )
+        pd.testing.assert_frame_equal(got, expected)
 
 
 def test_params_and_presets_list_the_library_tables():

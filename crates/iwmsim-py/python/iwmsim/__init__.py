@@ -49,17 +49,17 @@ def _call(fn, *args, **kwargs):
 
 
 def _source(scenario: Any, preset: Optional[str]) -> dict:
-    """The native keyword arguments for a scenario given as a path, TOML text or a dict."""
+    """The native keyword argument for a scenario given as a path, TOML text or a dict."""
     if scenario is not None and preset is not None:
         raise ScenarioError("give a scenario or a preset, not both", "scenario", "", "one of scenario or preset")
     if scenario is None:
-        return {"preset": preset}
+        return {"source": None if preset is None else ("preset", preset)}
     if isinstance(scenario, Mapping):
-        return {"json": json.dumps(scenario)}
+        return {"source": ("json", json.dumps(scenario))}
     if isinstance(scenario, os.PathLike) or (isinstance(scenario, str) and "\n" not in scenario and os.path.exists(scenario)):
-        return {"file": os.fspath(scenario)}
+        return {"source": ("file", os.fspath(scenario))}
     if isinstance(scenario, str):
-        return {"text": scenario}
+        return {"source": ("text", scenario)}
     raise ScenarioError(f"scenario must be a path, a TOML string or a dict, not {type(scenario).__name__}", "scenario", repr(scenario), "a path, a TOML string or a dict")
 
 
