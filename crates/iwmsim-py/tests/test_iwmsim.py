@@ -215,3 +215,17 @@ def test_the_examples_run(tmp_path):
     done = subprocess.run([os.sys.executable, example], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert "braking_distance_m" in done.stdout
+
+
+def test_polars_reads_the_time_series_with_its_defaults(tmp_path):
+    """Regression: polars inferred the lead-in's zeros as integers and failed on the first float.
+    The CLI's timeseries.csv and Result.to_polars both give float columns."""
+    import polars as pl
+
+    cli("run", "--out", "r", "-q", cwd=tmp_path)
+    df = pl.read_csv(tmp_path / "r" / "timeseries.csv")
+    assert df["accel [m/s^2]"].dtype == pl.Float64 and df["t [s]"].dtype == pl.Float64
+    r = iwmsim.run()
+    frame = r.to_polars()
+    assert frame.shape == (len(r.timeseries["t"]), len(r.units))
+    assert frame["v [m/s]"].to_list() == r.timeseries["v"].tolist()
