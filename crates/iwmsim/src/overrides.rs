@@ -121,15 +121,12 @@ pub fn apply(table: &mut toml::Table, ov: &Override, defaults: &toml::Value) -> 
 
 /// The `kind` of the tagged section at `section`: as the table has it, else the default's.
 fn current_kind(table: &toml::Table, defaults: &toml::Value, section: &str) -> Option<String> {
-    let find = |root: Option<&toml::Value>| -> Option<String> {
-        let node = section.split('.').try_fold(root?, |n, k| n.get(k))?;
-        node.get("kind")?.as_str().map(str::to_string)
-    };
-    let table_value = toml::Value::Table(table.clone());
-    let here = section.split('.').try_fold(&table_value, |n, k| n.get(k));
-    match here {
-        Some(node) if node.get("kind").is_some() => node.get("kind").and_then(|k| k.as_str()).map(str::to_string),
-        _ => find(Some(defaults)),
+    let kind = |node: &toml::Value| node.get("kind").and_then(|k| k.as_str()).map(str::to_string);
+    let mut keys = section.split('.');
+    let here = keys.next().and_then(|first| table.get(first)).and_then(|v| keys.try_fold(v, |n, k| n.get(k)));
+    match here.and_then(kind) {
+        Some(k) => Some(k),
+        None => section.split('.').try_fold(defaults, |n, k| n.get(k)).and_then(kind),
     }
 }
 

@@ -104,17 +104,8 @@ fn run_into(resolved: &ResolvedScenario, sim: &Simulation, out: &Path, options: 
             ));
         }
     }
-    let started = Instant::now();
-    let (outcome, series) = if options.timeseries {
-        let mut rec = CsvRecorder::new(&ts_path, sim.columns())?;
-        let outcome = if options.lead_in_rows { sim.run(&mut rec) } else { sim.run(&mut WindowOnly(&mut rec)) }.map_err(Error::Run)?;
-        let rows = rec.rows;
-        (outcome, Some((rec.finish()?, rows)))
-    } else {
-        (sim.run(&mut NoRecorder).map_err(Error::Run)?, None)
-    };
-    let wall_time_s = started.elapsed().as_secs_f64();
-    let summary = summary_json(resolved, sim, &outcome, wall_time_s);
+    let Recorded { outcome, summary, wall_time_s, series } =
+        run_recorded(resolved, sim, options.timeseries.then_some(ts_path.as_path()), options.lead_in_rows)?;
     let json = serde_json::to_string_pretty(&summary).map_err(|e| Error::Input(format!("cannot write the summary: {e}")))? + "\n";
     let mut summary_file = AtomicFile::create(&summary_path)?;
     summary_file.writer().write_all(json.as_bytes()).io("write", &summary_path)?;
@@ -125,6 +116,39 @@ fn run_into(resolved: &ResolvedScenario, sim: &Simulation, out: &Path, options: 
     let remove: Vec<PathBuf> = remove.into_iter().filter(|p| p.exists()).collect();
     commit_all(files, &remove)?;
     Ok(RunReport { outcome, summary, wall_time_s, out: out.to_path_buf(), timeseries_rows })
+}
+
+/// A run with its summary and, if asked, its time series staged (not yet committed).
+pub(crate) struct Recorded {
+    pub(crate) outcome: Outcome,
+    pub(crate) summary: serde_json::Value,
+    pub(crate) wall_time_s: f64,
+    /// The staged `timeseries.csv` and its row count.
+    pub(crate) series: Option<(AtomicFile, u64)>,
+}
+
+/// Runs `sim` (built from `resolved`), streaming the time series into a staged file at
+/// `timeseries` if given (the lead-in's rows too with `lead_in_rows`), and makes its summary: the
+/// one run of both `run_to_folder` and a sweep's case.
+pub(crate) fn run_recorded(
+    resolved: &ResolvedScenario,
+    sim: &Simulation,
+    timeseries: Option<&Path>,
+    lead_in_rows: bool,
+) -> Result<Recorded> {
+    let started = Instant::now();
+    let (outcome, series) = match timeseries {
+        Some(path) => {
+            let mut rec = CsvRecorder::new(path, sim.columns())?;
+            let outcome = if lead_in_rows { sim.run(&mut rec) } else { sim.run(&mut WindowOnly(&mut rec)) }.map_err(Error::Run)?;
+            let rows = rec.rows;
+            (outcome, Some((rec.finish()?, rows)))
+        }
+        None => (sim.run(&mut NoRecorder).map_err(Error::Run)?, None),
+    };
+    let wall_time_s = started.elapsed().as_secs_f64();
+    let summary = summary_json(resolved, sim, &outcome, wall_time_s);
+    Ok(Recorded { outcome, summary, wall_time_s, series })
 }
 
 /// Passes on only the samples of the measurement window (t ≥ 0).

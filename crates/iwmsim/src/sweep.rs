@@ -13,15 +13,15 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
-use iwmsim_core::{NoRecorder, ResolvedScenario};
+use iwmsim_core::ResolvedScenario;
 use rayon::prelude::*;
 use serde::Deserialize;
 
 use crate::error::{Error, IoContext, Result};
 use crate::overrides::Override;
-use crate::run::summary_json;
+use crate::run::run_recorded;
 use crate::scenario_file::{self, Source};
-use crate::write::{AtomicFile, CsvRecorder, commit_all, remove_stale_files, write_atomic};
+use crate::write::{AtomicFile, commit_all, remove_stale_files, write_atomic};
 
 /// A sweep file (or the same definition built in code).
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, serde::Serialize)]
@@ -136,6 +136,20 @@ pub struct CaseResult {
     pub warnings: Vec<String>,
 }
 
+impl CaseResult {
+    /// The result read back from a case's recorded `summary.json` (not computed now).
+    fn from_record(record: &serde_json::Value) -> Self {
+        CaseResult {
+            status: record["status"].as_str().unwrap_or("failed").to_string(),
+            error: record["error"].as_str().map(str::to_string),
+            metrics: record["metrics"].clone(),
+            seed: record["seed"].as_u64(),
+            computed: false,
+            warnings: warning_codes(record),
+        }
+    }
+}
+
 /// The warning codes of a summary.
 fn warning_codes(summary: &serde_json::Value) -> Vec<String> {
     summary["warnings"].as_array().map_or_else(Vec::new, |w| w.iter().filter_map(|x| x["code"].as_str().map(str::to_string)).collect())
@@ -165,14 +179,7 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<
         && let Ok(old) = serde_json::from_str::<serde_json::Value>(&text)
         && old["case_key"] == key.as_str()
     {
-        return Ok(CaseResult {
-            status: old["status"].as_str().unwrap_or("failed").to_string(),
-            error: old["error"].as_str().map(str::to_string),
-            metrics: old["metrics"].clone(),
-            seed: old["seed"].as_u64(),
-            computed: false,
-            warnings: warning_codes(&old),
-        });
+        return Ok(CaseResult::from_record(&old));
     }
     std::fs::create_dir_all(dir).io("create", dir)?;
     // A case stopped mid-write (the process killed) leaves only temporary files: clear them.
@@ -225,15 +232,9 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<
 /// staged in `dir` (committed with the record).
 fn run_resolved(resolved: &ResolvedScenario, dir: &Path, timeseries: bool) -> Result<(serde_json::Value, Option<AtomicFile>)> {
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
-    let started = Instant::now();
-    let (outcome, staged) = if timeseries {
-        let mut rec = CsvRecorder::new(&dir.join("timeseries.csv"), sim.columns())?;
-        let o = sim.run(&mut rec).map_err(Error::Run)?;
-        (o, Some(rec.finish()?))
-    } else {
-        (sim.run(&mut NoRecorder).map_err(Error::Run)?, None)
-    };
-    Ok((summary_json(resolved, &sim, &outcome, started.elapsed().as_secs_f64()), staged))
+    let ts_path = dir.join("timeseries.csv");
+    let run = run_recorded(resolved, &sim, timeseries.then_some(ts_path.as_path()), true)?;
+    Ok((run.summary, run.series.map(|(file, _)| file)))
 }
 
 /// A lock on a sweep folder: one writer at a time. The lock file holds the writer's process
@@ -605,14 +606,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
                 }
             }
         }
-        results.push(CaseResult {
-            status: record["status"].as_str().unwrap_or("failed").to_string(),
-            error: record["error"].as_str().map(str::to_string),
-            metrics: record["metrics"].clone(),
-            seed: record["seed"].as_u64(),
-            computed: false,
-            warnings: warning_codes(&record),
-        });
+        results.push(CaseResult::from_record(&record));
     }
     if !missing.is_empty() {
         return Err(Error::Input(format!(
