@@ -332,12 +332,9 @@ impl Corner {
 
     /// The derivative: writes `ds` and returns the outputs. Allocation-free and infallible.
     /// Always inlined: where the outputs are unused (the inner RK4 stages) the compiler drops
-    /// their computation.
+    /// their computation. It is the motor's derivative followed by [`Corner::mechanics`].
     #[inline(always)]
     pub fn derivative(&self, s: &State, u: &Inputs, ds: &mut State) -> Outputs {
-        let car = self.suspension.car();
-        let (q, dq_dx) = self.road.sample(s.x);
-        let road = RoadInput { z: q, vz: dq_dx * s.v };
         let motor = match &self.motor {
             Some(m) => m.derivative(
                 s.theta,
@@ -355,6 +352,17 @@ impl Corner {
         ds.energy_electrical = motor.power_electrical;
         ds.energy_copper = motor.power_copper;
         ds.energy_mechanical = motor.power_mechanical;
+        self.mechanics(s, u, motor, ds)
+    }
+
+    /// The mechanical part of the derivative (longitudinal balance, wheel, actuator and the
+    /// vertical structure) with the motor's torque and UEMF given in `motor`: writes every rate
+    /// of `ds` but the currents and the energies, and returns the outputs.
+    #[inline(always)]
+    pub fn mechanics(&self, s: &State, u: &Inputs, motor: MotorOutputs, ds: &mut State) -> Outputs {
+        let car = self.suspension.car();
+        let (q, dq_dx) = self.road.sample(s.x);
+        let road = RoadInput { z: q, vz: dq_dx * s.v };
         let f_ul_vehicle = match &self.motor {
             Some(m) if m.longitudinal == LongitudinalUemf::Paper => motor.f_ul,
             _ => 0.0,

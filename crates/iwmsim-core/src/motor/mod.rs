@@ -196,6 +196,30 @@ pub struct MotorOutputs {
     pub magnetic_energy: f64,
 }
 
+/// The electrical part of one motor evaluation ([`Srm::electrics`]): everything that does not
+/// depend on the eccentricity.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Electrics {
+    /// Whether any phase conducts (all else is zero otherwise).
+    pub energised: bool,
+    /// T_m — motor torque \[N·m\].
+    pub torque: f64,
+    /// g_k = k_u |T_k| δ_k — the UEMF pull factors of the phases \[N·m\].
+    pub pull: [f64; N_PHASES],
+    /// T_k — phase torques \[N·m\].
+    pub phase_torque: [f64; N_PHASES],
+    /// U_k — phase voltages \[V\].
+    pub phase_voltage: [f64; N_PHASES],
+    /// ψ_k — phase flux linkages \[Wb\].
+    pub phase_flux: [f64; N_PHASES],
+    /// P_e = Σ U_k i_k \[W\].
+    pub power_electrical: f64,
+    /// P_cu = R Σ i_k² \[W\].
+    pub power_copper: f64,
+    /// W = Σ (ψ_k i_k − W′_k) \[J\].
+    pub magnetic_energy: f64,
+}
+
 /// The built SRM, ready for the derivative.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Srm {
@@ -271,7 +295,8 @@ impl Srm {
 
     /// The motor part of the derivative: phase current rates `di`, and the outputs.
     /// `theta` and `omega` are the wheel angle and speed, `currents` the phase currents,
-    /// `switches` the held converter states, `eps_y_dyn` the suspension's ε_y.
+    /// `switches` the held converter states, `eps_y_dyn` the suspension's ε_y. It is
+    /// [`Srm::electrics`] followed by [`Srm::forces`].
     #[inline(always)]
     pub fn derivative(
         &self,
@@ -282,10 +307,44 @@ impl Srm {
         eps_y_dyn: f64,
         di: &mut [f64; N_PHASES],
     ) -> MotorOutputs {
-        let mut o = MotorOutputs::default();
+        let e = self.electrics(theta, omega, currents, switches, di);
+        self.outputs(&e, omega, eps_y_dyn)
+    }
+
+    /// The motor outputs from the electrical evaluation `e` at wheel speed `omega` and the
+    /// suspension's ε_y `eps_y_dyn` (the UEMF of [`Srm::forces`]).
+    #[inline(always)]
+    pub fn outputs(&self, e: &Electrics, omega: f64, eps_y_dyn: f64) -> MotorOutputs {
         let (eps_x, eps_y) = self.eccentricities(eps_y_dyn);
-        o.eps_x = eps_x;
-        o.eps_y = eps_y;
+        let mut o = MotorOutputs { eps_x, eps_y, ..MotorOutputs::default() };
+        if !e.energised {
+            return o; // de-energised: no flux, torque or force
+        }
+        (o.f_uv, o.f_ul) = self.forces(&e.pull, eps_x, eps_y);
+        o.torque = e.torque;
+        o.power_electrical = e.power_electrical;
+        o.power_copper = e.power_copper;
+        o.magnetic_energy = e.magnetic_energy;
+        o.phase_torque = e.phase_torque;
+        o.phase_voltage = e.phase_voltage;
+        o.phase_flux = e.phase_flux;
+        o.power_mechanical = o.torque * omega;
+        o
+    }
+
+    /// The electrical part: phase current rates `di` (Eq. 10–11) and the torque, powers and
+    /// UEMF pull factors g_k at rotor angle `theta`, speed `omega`, with phase currents
+    /// `currents` and converter states `switches`. It does not depend on the eccentricity.
+    #[inline(always)]
+    pub fn electrics(
+        &self,
+        theta: f64,
+        omega: f64,
+        currents: &[f64; N_PHASES],
+        switches: &[PhaseSwitch; N_PHASES],
+        di: &mut [f64; N_PHASES],
+    ) -> Electrics {
+        let mut o = Electrics::default();
         *di = [0.0; N_PHASES];
         // A phase conducts if it carries current or is switched on; an open phase (no current,
         // switches off or freewheeling) stays at zero: the diodes block a reverse current.
@@ -302,8 +361,9 @@ impl Srm {
             on[k] = if i[k] > 0.0 || switches[k] == PhaseSwitch::On { 1.0 } else { 0.0 };
         }
         if on == [0.0; N_PHASES] {
-            return o; // de-energised: no flux, torque or force
+            return o;
         }
+        o.energised = true;
         let th = theta + self.initial_angle;
         // One sin/cos serves all four phases: phase k is (k−1)·90° electrical behind phase 1.
         let (s1, c1) = sin_cos(ROTOR_POLES * th);
@@ -311,21 +371,37 @@ impl Srm {
         let s = [s1, -c1, -s1, c1];
         let angles = phase_angles(th);
         let p = self.magnetics.eval4(&angles, &c, &s, &i);
-        let lg2 = self.air_gap * self.air_gap;
-        // Floor the gap products so the force stays finite; the loop reports a closed gap.
-        let floor = 1e-6 * lg2;
         // Branch-free passes over the four lanes (they vectorise).
         let mut uk = [0.0; N_PHASES];
-        let mut g = [0.0; N_PHASES];
-        let mut fy = [0.0; N_PHASES];
-        let mut fx = [0.0; N_PHASES];
         for k in 0..N_PHASES {
             uk[k] = u[k] * on[k];
             di[k] = on[k] * (uk[k] - self.resistance * i[k] - omega * p.dpsi_dtheta[k]) / p.dpsi_di[k];
-            // Eq. (14)–(16) with |T_k| (E11): 1/(l_g + e) − 1/(l_g − e) = −2e/(l_g² − e²).
-            g[k] = self.uemf_scale * p.torque[k].abs() * self.overlap(angles[k]);
+            // Eq. (14)–(16) with |T_k| (E11).
+            o.pull[k] = self.uemf_scale * p.torque[k].abs() * self.overlap(angles[k]);
         }
-        // Each axis only when it has an eccentricity (no static ε_x and no ε_x(D) is the default).
+        for k in 0..N_PHASES {
+            o.torque += p.torque[k];
+            o.power_electrical += uk[k] * i[k];
+            o.power_copper += self.resistance * i[k] * i[k];
+            o.magnetic_energy += p.psi[k] * i[k] - p.coenergy[k];
+        }
+        o.phase_torque = p.torque;
+        o.phase_voltage = uk;
+        o.phase_flux = p.psi;
+        o
+    }
+
+    /// The UEMF (F_uv, F_ul) \[N\] of Eq. (15)–(16) from the pull factors g_k = k_u |T_k| δ_k
+    /// \[N·m\] and the eccentricities ε_x, ε_y \[m\], in the form
+    /// 1/(l_g + e) − 1/(l_g − e) = −2e/(l_g² − e²). Each axis is evaluated only when it has an
+    /// eccentricity (no static ε_x and no ε_x(D) is the default).
+    #[inline(always)]
+    pub fn forces(&self, g: &[f64; N_PHASES], eps_x: f64, eps_y: f64) -> (f64, f64) {
+        let lg2 = self.air_gap * self.air_gap;
+        // Floor the gap products so the force stays finite; the loop reports a closed gap.
+        let floor = 1e-6 * lg2;
+        let mut fy = [0.0; N_PHASES];
+        let mut fx = [0.0; N_PHASES];
         if eps_y != 0.0 {
             for k in 0..N_PHASES {
                 let ey = eps_y * self.cos_beta[k];
@@ -338,18 +414,11 @@ impl Srm {
                 fx[k] = 2.0 * g[k] * ex * self.sin_beta[k] / fmax(lg2 - ex * ex, floor);
             }
         }
+        let (mut f_uv, mut f_ul) = (0.0, 0.0);
         for k in 0..N_PHASES {
-            o.torque += p.torque[k];
-            o.power_electrical += uk[k] * i[k];
-            o.power_copper += self.resistance * i[k] * i[k];
-            o.magnetic_energy += p.psi[k] * i[k] - p.coenergy[k];
-            o.f_uv += fy[k];
-            o.f_ul += fx[k];
+            f_uv += fy[k];
+            f_ul += fx[k];
         }
-        o.phase_torque = p.torque;
-        o.phase_voltage = uk;
-        o.phase_flux = p.psi;
-        o.power_mechanical = o.torque * omega;
-        o
+        (f_uv, f_ul)
     }
 }
