@@ -17,7 +17,7 @@ use iwmsim::core::road::{IsoClass, IsoLevel};
 use iwmsim::core::suspension::{Structure, Suspension};
 use iwmsim::core::tire::SURFACES;
 use iwmsim::sweep::SweepFile;
-use iwmsim::{Override, PRESETS, ResolvedScenario, Source, paper, run, scenario_file, srm_map, stability, sweep};
+use iwmsim::{Override, PRESETS, ResolvedScenario, Source, accuracy, paper, run, scenario_file, srm_map, stability, sweep};
 
 #[derive(Parser)]
 #[command(name = "iwmsim", version, about = "Coupled longitudinal-vertical braking dynamics of an in-wheel-motor EV corner")]
@@ -70,6 +70,25 @@ enum Command {
         /// Print nothing on success.
         #[arg(long, short)]
         quiet: bool,
+    },
+    /// Check the multirate integrator against the reference on a scenario (or, with --study,
+    /// on the cases of docs/MODEL.md §8): every headline metric with the reference's own floor
+    /// (its change when the current limit moves by ±1e-5 A) and the tolerance.
+    Accuracy {
+        /// Scenario file (TOML).
+        scenario: Option<PathBuf>,
+        /// Check an embedded preset instead of a file.
+        #[arg(long, conflicts_with = "scenario")]
+        preset: Option<String>,
+        /// Override a field (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+        /// Run the study's cases instead of one scenario.
+        #[arg(long, conflicts_with_all = ["scenario", "preset"])]
+        study: bool,
+        /// Print the comparison as JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// Validate a scenario and explain every error, without running it.
     Check {
@@ -212,6 +231,56 @@ fn dispatch(command: Command) -> Result<()> {
             run_cmd(&source, &sets, out, &options, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
+        Command::Accuracy { scenario, preset, sets, study, json } => {
+            let comparisons = if study {
+                accuracy::study(&overrides(&sets)?)?.into_iter().map(|(c, cmp)| (c.name.to_string(), cmp)).collect()
+            } else {
+                let source = match (scenario, preset) {
+                    (Some(p), _) => Source::File(p),
+                    (None, Some(name)) => Source::Preset(name),
+                    (None, None) => Source::Default,
+                };
+                let cmp = accuracy::compare(&resolve(&source, &sets)?)?;
+                vec![(cmp.scenario.clone(), cmp)]
+            };
+            if json {
+                let all: Vec<&accuracy::Comparison> = comparisons.iter().map(|(_, c)| c).collect();
+                println!("{}", serde_json::to_string_pretty(&all).map_err(|e| anyhow::anyhow!("{e}"))?);
+            } else {
+                for (name, cmp) in &comparisons {
+                    println!(
+                        "{name}: {} (reference {:.3} s, multirate {:.3} s)",
+                        if cmp.pass() { "pass" } else { "FAIL" },
+                        cmp.reference_wall_s,
+                        cmp.multirate_wall_s
+                    );
+                    println!(
+                        "  {:<26} {:>15} {:>15} {:>10} {:>10} {:>10} {:>10}",
+                        "metric", "reference", "multirate", "|diff|", "floor", "tolerance", "floor 1e-4"
+                    );
+                    for m in &cmp.metrics {
+                        println!(
+                            "  {:<26} {:>15.9e} {:>15.9e} {:>10.2e} {:>10.2e} {:>10.2e} {:>10.2e}{}",
+                            m.metric,
+                            m.reference,
+                            m.multirate,
+                            m.difference,
+                            m.floor,
+                            m.tolerance,
+                            m.wide_floor,
+                            if m.pass { "" } else { "  <- beyond the tolerance" }
+                        );
+                    }
+                }
+            }
+            if comparisons.iter().all(|(_, c)| c.pass()) {
+                Ok(())
+            } else {
+                Err(anyhow::anyhow!(
+                    "the multirate integrator is beyond the tolerance on some metric (above); run with simulation.integrator = \"reference\""
+                ))
+            }
+        }
         Command::Sweep { action: Some(SweepAction::Merge { dirs, out, quiet }), .. } => {
             let report = sweep::merge(&dirs, &out)?;
             if !quiet {

@@ -51,6 +51,7 @@ mod linalg;
 mod math;
 pub mod metrics;
 pub mod motor;
+mod multirate;
 mod params;
 pub mod road;
 mod scenario;
@@ -65,7 +66,7 @@ pub use analysis::Floquet;
 pub use error::{Error, Result};
 pub use metrics::Metrics;
 pub use params::{Allowed, PARAMS, ParamInfo, param};
-pub use scenario::{BrakeConfig, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
+pub use scenario::{BrakeConfig, Integrator, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
 pub use series::{Column, Variability, columns};
 pub use sim::{
     ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, Simulation, Stepper, StopReason, VecRecorder, Window,

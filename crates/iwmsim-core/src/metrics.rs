@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::motor::N_PHASES;
 use crate::units::G;
 use crate::vehicle::{Outputs, State};
 
@@ -134,9 +135,21 @@ pub struct Accumulator {
 
 impl Accumulator {
     /// Adds one step of length `dt` with the outputs at its start. `abs_target` is `Some(λ*)`
-    /// while the ABS is active.
+    /// while the ABS is active. It is [`Accumulator::add_ride`], [`Accumulator::add_wheel`] and
+    /// [`Accumulator::add_uemf`] over the same step.
     #[inline]
     pub fn add(&mut self, dt: f64, o: &Outputs, s: &State, abs_target: Option<f64>) {
+        self.add_ride(dt, o, s);
+        let m = &o.motor;
+        self.add_wheel(dt, o.slip, o.brake_torque, s.omega, m.torque, &s.currents, abs_target);
+        self.add_uemf(dt, m.f_uv, m.f_ul, m.eps_x, m.eps_y);
+    }
+
+    /// The slowly varying part of a step of length `dt` (the window's time, the ride, the tire
+    /// load, the speed and the work of F_ul on the vehicle), with the outputs `o` and state `s`
+    /// at its start.
+    #[inline]
+    pub fn add_ride(&mut self, dt: f64, o: &Outputs, s: &State) {
         if !self.started {
             self.started = true;
             self.min_load = f64::INFINITY;
@@ -149,30 +162,52 @@ impl Accumulator {
         self.sma_peak = self.sma_peak.max(v.sprung_accel.abs());
         self.rs_peak = self.rs_peak.max(v.rattle.abs());
         self.td_peak = self.td_peak.max(v.tire_deflection.abs());
-        self.peak_slip = self.peak_slip.max(o.slip);
         self.min_load = self.min_load.min(v.f_z);
         if v.f_z <= 0.0 {
             self.liftoff += dt;
         }
-        let m = &o.motor;
-        self.fuv2 += m.f_uv * m.f_uv * dt;
-        self.fuv_peak = self.fuv_peak.max(m.f_uv.abs());
-        self.ful += m.f_ul * dt;
-        self.ful2 += m.f_ul * m.f_ul * dt;
-        self.ful_peak = self.ful_peak.max(m.f_ul.abs());
-        self.eps_y2 += m.eps_y * m.eps_y * dt;
-        self.eps_peak = self.eps_peak.max(m.eps_y.abs()).max(m.eps_x.abs());
-        self.motor_torque += m.torque * dt;
-        self.peak_current = s.currents.iter().fold(self.peak_current, |a, &i| a.max(i));
-        self.hydraulic -= o.brake_torque * s.omega * dt;
         self.peak_speed = self.peak_speed.max(s.v);
         self.uemf_work += o.f_ul_vehicle * s.v * dt;
+    }
+
+    /// The wheel and motor part of a step of length `dt`: slip λ, hydraulic brake torque on
+    /// the wheel \[N·m\], wheel speed ω \[rad/s\], motor torque \[N·m\] and phase currents \[A\] at
+    /// its start; `abs_target` is `Some(λ*)` while the ABS is active.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_wheel(
+        &mut self,
+        dt: f64,
+        slip: f64,
+        brake_torque: f64,
+        omega: f64,
+        motor_torque: f64,
+        currents: &[f64; N_PHASES],
+        abs_target: Option<f64>,
+    ) {
+        self.peak_slip = self.peak_slip.max(slip);
+        self.motor_torque += motor_torque * dt;
+        self.peak_current = currents.iter().fold(self.peak_current, |a, &i| a.max(i));
+        self.hydraulic -= brake_torque * omega * dt;
         if let Some(target) = abs_target {
             self.abs_time += dt;
-            self.abs_slip += o.slip * dt;
-            self.abs_err2 += (o.slip - target).powi(2) * dt;
-            self.abs_peak = self.abs_peak.max(o.slip);
+            self.abs_slip += slip * dt;
+            self.abs_err2 += (slip - target).powi(2) * dt;
+            self.abs_peak = self.abs_peak.max(slip);
         }
+    }
+
+    /// The UEMF part of a step of length `dt`: F_uv, F_ul \[N\] and the eccentricities ε_x, ε_y
+    /// \[m\] at its start.
+    #[inline]
+    pub fn add_uemf(&mut self, dt: f64, f_uv: f64, f_ul: f64, eps_x: f64, eps_y: f64) {
+        self.fuv2 += f_uv * f_uv * dt;
+        self.fuv_peak = self.fuv_peak.max(f_uv.abs());
+        self.ful += f_ul * dt;
+        self.ful2 += f_ul * f_ul * dt;
+        self.ful_peak = self.ful_peak.max(f_ul.abs());
+        self.eps_y2 += eps_y * eps_y * dt;
+        self.eps_peak = self.eps_peak.max(eps_y.abs()).max(eps_x.abs());
     }
 
     /// The metrics: `v0` the initial speed \[m/s\], `window_distance` the distance covered in the

@@ -493,6 +493,24 @@ pub const PARAMS: &[ParamInfo] = &[
         "docs/MODEL.md §8 (convergence study)",
     ),
     p(
+        "simulation.integrator",
+        "",
+        "",
+        Choice(&["reference", "multirate"]),
+        "integrator of the window: reference (RK4 at dt) | multirate (Heun at dt for the fast states, RK4 at macro_dt for the slow)",
+        "docs/MODEL.md §8 (multirate integrator)",
+    ),
+    p(
+        "simulation.macro_dt",
+        "H",
+        "s",
+        Rule(
+            "a whole multiple of simulation.dt, up to 1e-3 s, dividing the output interval and the ABS sample period (default: the largest not above 5e-5 s)",
+        ),
+        "macro step of the slow states in the multirate integrator",
+        "docs/MODEL.md §8 (convergence study)",
+    ),
+    p(
         "simulation.v_stop",
         "v_stop",
         "m/s",

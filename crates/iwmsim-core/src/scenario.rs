@@ -193,11 +193,54 @@ pub struct SimulationConfig {
     /// largest multiple of dt not above 1e-4 s, filled in when resolved.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lead_in_dt: Option<f64>,
+    /// The integrator of the measurement window (default: multirate; docs/MODEL.md §8).
+    pub integrator: Integrator,
+    /// H — macro step of the slow states (distance, speed, vertical structure) in the multirate
+    /// integrator \[s\], a whole multiple of dt that divides the output interval and the ABS
+    /// sample period. Default: the largest such step not above 5e-5 s (docs/MODEL.md §8),
+    /// filled in when resolved.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub macro_dt: Option<f64>,
+}
+
+/// The default macro step of the multirate integrator \[s\] (docs/MODEL.md §8).
+pub const DEFAULT_MACRO_DT: f64 = 5e-5;
+
+/// How the measurement window is integrated (docs/MODEL.md §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Every state by classic RK4 at `dt`: the reference the multirate integrator is checked
+    /// against.
+    Reference,
+    /// The currents, the wheel and the energies by Heun's method at `dt` (the chopper's rate),
+    /// the distance, speed and vertical structure by RK4 at `macro_dt`, coupled by extrapolated
+    /// slow quantities and fitted fast forces (default).
+    #[default]
+    Multirate,
+}
+
+impl Integrator {
+    /// Lower-case name, as in a scenario file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Integrator::Reference => "reference",
+            Integrator::Multirate => "multirate",
+        }
+    }
 }
 
 impl Default for SimulationConfig {
     fn default() -> Self {
-        Self { dt: 1e-5, output_interval: 1e-3, t_max: 20.0, v_stop: 0.1, lead_in_dt: None }
+        Self {
+            dt: 1e-5,
+            output_interval: 1e-3,
+            t_max: 20.0,
+            v_stop: 0.1,
+            lead_in_dt: None,
+            integrator: Integrator::Multirate,
+            macro_dt: None,
+        }
     }
 }
 
@@ -230,6 +273,19 @@ impl Scenario {
         check("simulation.dt", dt)?;
         let lead_in_dt = s.simulation.lead_in_dt.unwrap_or(dt * (1e-4 / dt * (1.0 + 1e-9)).floor().max(1.0));
         s.simulation.lead_in_dt = Some(lead_in_dt);
+        if s.simulation.macro_dt.is_none() {
+            // The largest whole multiple of dt not above 5e-5 s that divides the output interval
+            // and the ABS sample period (1 always does).
+            let whole = |x: f64| (x / dt).round().max(1.0) as u64;
+            let outputs = whole(s.simulation.output_interval);
+            let abs = match &s.brake.controller {
+                BrakeControllerSpec::AbsPid(p) => whole(p.sample_period),
+                _ => outputs,
+            };
+            let k_max = ((DEFAULT_MACRO_DT / dt) * (1.0 + 1e-9)).floor().max(1.0) as u64;
+            let k = (1..=k_max).rev().find(|k| outputs.is_multiple_of(*k) && abs.is_multiple_of(*k)).unwrap_or(1);
+            s.simulation.macro_dt = Some(k as f64 * dt);
+        }
         s.validate()?;
         Ok(ResolvedScenario { scenario: s, friction, brake, lead_in_dt })
     }
@@ -281,7 +337,12 @@ impl Scenario {
             BrakeControllerSpec::AbsPid(p) => p.validate("brake.controller")?,
         }
         motor.validate("motor")?;
-        let SimulationConfig { dt, output_interval, t_max, v_stop, lead_in_dt } = *simulation;
+        let SimulationConfig { dt, output_interval, t_max, v_stop, lead_in_dt, integrator: _, macro_dt } = *simulation;
+        if let Some(macro_dt) = macro_dt
+            && !(macro_dt.is_finite() && macro_dt >= dt * (1.0 - 1e-9) && macro_dt <= 1e-3)
+        {
+            return Err(invalid("simulation.macro_dt", macro_dt, format!("a whole multiple of simulation.dt = {dt} s, up to 1e-3 s")));
+        }
         check("simulation.dt", dt)?;
         if !(output_interval.is_finite() && output_interval >= dt && output_interval <= 10.0) {
             return Err(invalid(
@@ -439,6 +500,31 @@ impl ResolvedScenario {
         };
         let brake = Sampled::new(controller, period, dt, period_name)?;
         let output_every = whole_steps(s.simulation.output_interval, dt, "simulation.output_interval")?;
+        let macro_every = match s.simulation.integrator {
+            Integrator::Reference => 1,
+            Integrator::Multirate => {
+                let macro_dt = s.simulation.macro_dt.unwrap_or(dt);
+                let k = whole_steps(macro_dt, dt, "simulation.macro_dt")?;
+                let must_divide = |every: u64, what: &str, value: f64| {
+                    if every.is_multiple_of(k) {
+                        Ok(())
+                    } else {
+                        Err(invalid(
+                            what,
+                            value,
+                            format!(
+                                "a whole multiple of simulation.macro_dt = {macro_dt} s with the multirate integrator (or set simulation.integrator = \"reference\")"
+                            ),
+                        ))
+                    }
+                };
+                must_divide(output_every, "simulation.output_interval", s.simulation.output_interval)?;
+                if let BrakeController::AbsPid(_) = brake.controller {
+                    must_divide(brake.every, "brake.controller.sample_period", period)?;
+                }
+                k
+            }
+        };
         let lead_in_dt = self.lead_in_dt;
         whole_steps(lead_in_dt, dt, "simulation.lead_in_dt")?;
         let lead_in_steps = (s.manoeuvre.lead_in_s() / lead_in_dt).round() as u64;
@@ -454,6 +540,8 @@ impl ResolvedScenario {
         let plan = Plan {
             dt,
             output_every,
+            multirate: s.simulation.integrator == Integrator::Multirate,
+            macro_every,
             lead_in_steps,
             lead_in_dt,
             lead_in_output_every,

@@ -24,12 +24,15 @@
 //! random response rather than at rest. After every step the phase currents are clamped at zero
 //! (the diodes), the air gap is checked, then every state for divergence.
 
-use crate::control::{BrakeController, Inputs, Sampled};
+use crate::control::{BrakeController, Inputs, Measurements, Sampled};
 use crate::error::{Error, Result, invalid};
 use crate::integrate::rk4_step;
 use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
-use crate::motor::{ChoppingParams, CurrentChopper};
+use crate::motor::{ChoppingParams, CurrentChopper, Electrics, N_PHASES, PhaseSwitch};
+use crate::multirate::{FastFit, Moments, SLOW_LEN, SlowTrend, correct_onto_flux, dense_weights, fast_of, join, slow_of};
 use crate::series::{Column, columns};
+use crate::suspension::VERTICAL_LEN;
+use crate::tire::slip_ratio;
 use crate::vehicle::{Corner, Outputs, STATE_LEN, State};
 
 /// Receives recorded samples.
@@ -93,6 +96,10 @@ pub struct Plan {
     pub dt: f64,
     /// Record every this many steps.
     pub output_every: u64,
+    /// The multirate integrator in the window ([`crate::Integrator`]); otherwise the reference.
+    pub multirate: bool,
+    /// K — fine steps per macro step of the multirate integrator (1 with the reference).
+    pub macro_every: u64,
     /// Steps of constant-speed lead-in before the window.
     pub lead_in_steps: u64,
     /// Step of the lead-in \[s\], a whole multiple of `dt`: the lead-in runs at constant speed
@@ -290,6 +297,9 @@ impl Simulation {
             e_onset: s,
             end: None,
             failed: None,
+            fz_prev: None,
+            ride_pending: 0.0,
+            subs: Vec::with_capacity(plan.macro_every as usize + 1),
         }
     }
 
@@ -331,6 +341,26 @@ pub struct Stepper {
     e_onset: State,
     end: Option<End>,
     failed: Option<Error>,
+    /// F_z at the start of the previous macro step (multirate).
+    fz_prev: Option<f64>,
+    /// The weight \[s\] the ride metrics still owe the current state: half of the last macro
+    /// step (multirate).
+    ride_pending: f64,
+    /// The fine sub-steps of the current macro step (multirate), kept to spare an allocation.
+    subs: Vec<SubStep>,
+}
+
+/// What the metrics need of one fine sub-step of a macro step, at its start.
+#[derive(Debug, Clone, Copy, Default)]
+struct SubStep {
+    pull: [f64; N_PHASES],
+    slip: f64,
+    brake_torque: f64,
+    omega: f64,
+    torque: f64,
+    currents: [f64; N_PHASES],
+    abs_target: Option<f64>,
+    offset: f64,
 }
 
 impl Stepper {
@@ -346,7 +376,7 @@ impl Stepper {
 
     /// The step that the next [`Stepper::step`] takes \[s\].
     pub fn next_step_size(&self) -> f64 {
-        if self.n >= self.plan.lead_in_steps { self.plan.dt } else { self.plan.lead_in_dt }
+        if self.n >= self.plan.lead_in_steps { self.plan.dt * self.plan.macro_every as f64 } else { self.plan.lead_in_dt }
     }
 
     /// Whether the window has ended (a stop, a complete cruise or the time limit).
@@ -431,6 +461,9 @@ impl Stepper {
             return Ok(());
         }
         let plan = self.plan;
+        if plan.multirate && self.n >= plan.lead_in_steps {
+            return self.step_macro(rec);
+        }
         let braking = matches!(plan.window, Window::Braking);
         let lead = plan.lead_in_steps;
         let n = self.n;
@@ -512,6 +545,291 @@ impl Stepper {
         Ok(())
     }
 
+    /// One macro step of the multirate integrator (module docs of [`crate::multirate`]): the
+    /// controllers at its start as in [`Stepper::step`], the fast group over K fine sub-steps
+    /// (the chopper sampling inside them on its own period), the slow group over the macro
+    /// step, then the air gap at every sub-step, the checks and the stop rules resolved to the
+    /// sub-step, as the reference resolves them to its step.
+    #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
+    fn step_macro(&mut self, rec: &mut impl Recorder) -> Result<()> {
+        let plan = self.plan;
+        let braking = matches!(plan.window, Window::Braking);
+        let n = self.n;
+        let w = n - plan.lead_in_steps;
+        let dt = plan.dt;
+        let t = self.time();
+        // The number of fine sub-steps: K, or fewer where an end known in advance (a cruise's
+        // duration, the time limit) falls inside the macro step, which then ends on it.
+        let steps_to = |limit: f64| ((limit - 0.5 * dt) / dt).ceil().max(1.0) as u64;
+        let mut last = steps_to(plan.t_max);
+        if let Window::Cruise { duration: Some(d), .. } = plan.window {
+            last = last.min(steps_to(d));
+        }
+        let k = plan.macro_every.min(last.saturating_sub(w).max(1)) as usize;
+        let h = k as f64 * dt;
+        let half = 0.5 * h;
+        let mut s = self.s;
+        if w == 0 {
+            self.x_onset = s.x;
+            self.e_onset = s;
+        }
+        self.u.hold_speed = !braking;
+        self.corner.road.ensure(s.x + 4.0 * h * s.v.abs() + 1.0);
+        let m = self.corner.measure(t, &s);
+        if braking {
+            if let BrakeController::External(c) = &mut self.brake.controller {
+                c.command = self.inputs.brake_torque_cmd.clamp(-self.corner.actuator.torque_max, 0.0);
+            }
+            self.brake.tick(w, &m, &mut self.u);
+            if let Some(c) = &mut self.chopper {
+                c.tick(w, &m, &mut self.u);
+            }
+        }
+        self.corner.apply_ideal_actuator(&mut s, &self.u);
+        let mut ds = State::default();
+        let out = self.corner.derivative(&s, &self.u, &mut ds);
+        if w.is_multiple_of(plan.output_every) {
+            rec.record(t, &s, &out, &self.u);
+        }
+        let abs = match &self.brake.controller {
+            BrakeController::AbsPid(p) if braking => Some(*p),
+            _ => None,
+        };
+        let f_z = out.vertical.f_z;
+        let trend =
+            SlowTrend { v: s.v, dv: ds.v, f_z, df_z: self.fz_prev.map_or(0.0, |prev| (f_z - prev) / (plan.macro_every as f64 * dt)) };
+
+        // The fast group at dt, one motor evaluation per sub-step (module docs of
+        // `crate::multirate`).
+        let corner = &self.corner;
+        let motor = corner.motor.as_ref();
+        let (resistance, v_dc) = motor.map_or((0.0, 0.0), |m| (m.resistance, m.dc_voltage));
+        let mut y = fast_of(&s);
+        let mut psi_target = [0.0; N_PHASES];
+        let mut torque_prev = f64::NAN;
+        let mut fit_mu = Moments::default();
+        let mut fit_pull = [Moments::default(); N_PHASES];
+        self.subs.clear();
+        for j in 0..=k {
+            let tau = j as f64 * dt;
+            let (v_tau, f_z_tau) = trend.at(tau);
+            let mut e = match motor {
+                Some(m) => m.electrics(y[5], y[4], &[y[0], y[1], y[2], y[3]], &self.u.phase_switch, &mut [0.0; N_PHASES]),
+                None => Electrics::default(),
+            };
+            if j > 0 {
+                correct_onto_flux(&mut e, &mut y, &psi_target, motor.map_or(0.0, |m| m.uemf_scale));
+            }
+            // The node's trapezoid weight over the macro step.
+            let weight = if j == 0 || j == k { 0.5 * dt } else { dt };
+            if j == k {
+                let wz = corner.wheel(v_tau, y[4], y[6], f_z_tau, e.torque, &self.u);
+                fit_mu.add(weight, wz.mu, half);
+                for p in 0..N_PHASES {
+                    fit_pull[p].add(weight, e.pull[p], half);
+                }
+                y[9] += weight * e.torque * y[4];
+                break;
+            }
+            if j > 0
+                && braking
+                && let Some(c) = &mut self.chopper
+            {
+                let r_e = corner.suspension.car().r_e;
+                let mj = Measurements {
+                    t: t + tau,
+                    v: v_tau,
+                    omega: y[4],
+                    slip: slip_ratio(v_tau, y[4] * r_e, corner.tire.slip_v_min),
+                    theta: y[5],
+                    currents: [y[0], y[1], y[2], y[3]],
+                };
+                c.tick(w + j as u64, &mj, &mut self.u);
+                // A phase switched on from rest was not evaluated (a de-energised motor returns
+                // nothing): evaluate again with the new switches.
+                if !e.energised
+                    && let Some(m) = motor
+                    && self.u.phase_switch.contains(&PhaseSwitch::On)
+                {
+                    e = m.electrics(y[5], y[4], &[y[0], y[1], y[2], y[3]], &self.u.phase_switch, &mut [0.0; N_PHASES]);
+                }
+            }
+            let u = &self.u;
+            let slip_a = corner.slip(v_tau, y[4]);
+            let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a);
+            let wa = corner.wheel_at(slip_a, mu_a, y[4], y[6], f_z_tau, e.torque, u);
+            self.subs.push(SubStep {
+                pull: e.pull,
+                slip: wa.slip,
+                brake_torque: wa.brake_torque,
+                omega: y[4],
+                torque: e.torque,
+                currents: [y[0], y[1], y[2], y[3]],
+                abs_target: abs.as_ref().filter(|p| p.active(v_tau)).map(|p| p.target()),
+                offset: 0.0,
+            });
+            fit_mu.add(weight, wa.mu, tau - half);
+            for p in 0..N_PHASES {
+                fit_pull[p].add(weight, e.pull[p], tau - half);
+            }
+            y[9] += weight * e.torque * y[4];
+            // The currents: dψ/dt = U − R i by the midpoint rule gives the flux the next node's
+            // current is corrected onto; the Euler prediction of the current is where it is
+            // evaluated.
+            let mut energy_e = 0.0;
+            let mut energy_cu = 0.0;
+            for p in 0..N_PHASES {
+                let i0 = y[p];
+                let on = i0 > 0.0 || u.phase_switch[p] == PhaseSwitch::On;
+                if !on || e.inductance[p] <= 0.0 {
+                    psi_target[p] = 0.0;
+                    y[p] = 0.0;
+                    continue;
+                }
+                let volts = match u.phase_switch[p] {
+                    PhaseSwitch::On => v_dc,
+                    PhaseSwitch::Freewheel => 0.0,
+                    PhaseSwitch::Off => -v_dc,
+                };
+                let di = (volts - resistance * i0 - y[4] * e.dpsi_dtheta[p]) / e.inductance[p];
+                let i_mid = (i0 + 0.5 * dt * di).max(0.0);
+                psi_target[p] = e.phase_flux[p] + dt * (volts - resistance * i_mid);
+                energy_e += volts * i_mid;
+                energy_cu += resistance * i_mid * i_mid;
+                y[p] = (i0 + dt * di).max(0.0);
+            }
+            y[7] += dt * energy_e;
+            y[8] += dt * energy_cu;
+            // The wheel by Heun, the motor torque at the predictor extrapolated from the last
+            // two nodes (the next node corrects it).
+            let torque_next = if torque_prev.is_nan() { e.torque } else { 2.0 * e.torque - torque_prev };
+            torque_prev = e.torque;
+            let (v_next, f_z_next) = trend.at(tau + dt);
+            let (omega_p, hyd_p) = (y[4] + dt * wa.d_omega, y[6] + dt * wa.d_hydraulic);
+            // μ at the predictor from the node's slope (the change of slip over a sub-step is
+            // small: the error is second order in it).
+            let slip_b = corner.slip(v_next, omega_p);
+            let wb = corner.wheel_at(slip_b, mu_a + mu_slope * (slip_b - slip_a), omega_p, hyd_p, f_z_next, torque_next, u);
+            let omega_new = y[4] + 0.5 * dt * (wa.d_omega + wb.d_omega);
+            y[5] += 0.5 * dt * (y[4] + omega_new);
+            y[4] = omega_new;
+            y[6] += 0.5 * dt * (wa.d_hydraulic + wb.d_hydraulic);
+        }
+
+        // The slow group: RK4 at H with the fitted fast quantities, keeping its stages.
+        let fit = FastFit { mu: fit_mu.fit(), pull: fit_pull.map(|m| m.fit()) };
+        let hold = self.u.hold_speed;
+        let y0 = slow_of(&s);
+        let mut ks = [[0.0; SLOW_LEN]; 4];
+        let mut tmp = [0.0; SLOW_LEN];
+        corner.slow_rates(-half, &y0, &fit, hold, &mut ks[0]);
+        for (stage, (a, c)) in [(half, 0.0), (half, 0.0), (h, half)].into_iter().enumerate() {
+            for i in 0..SLOW_LEN {
+                tmp[i] = y0[i] + a * ks[stage][i];
+            }
+            let mut d = [0.0; SLOW_LEN];
+            corner.slow_rates(c, &tmp, &fit, hold, &mut d);
+            ks[stage + 1] = d;
+        }
+        let mut y1 = y0;
+        for i in 0..SLOW_LEN {
+            y1[i] += h / 6.0 * (ks[0][i] + 2.0 * (ks[1][i] + ks[2][i]) + ks[3][i]);
+        }
+        // The dense output of the slow group at sub-step `j`, component `i`.
+        let dense = |j: usize, i: usize| {
+            let b = dense_weights(j as f64 / k as f64);
+            y0[i] + h * (b[0] * ks[0][i] + b[1] * ks[1][i] + b[2] * ks[2][i] + b[3] * ks[3][i])
+        };
+        let offset_of = |i0: usize| {
+            let mut v = [0.0; VERTICAL_LEN];
+            v.copy_from_slice(&ks[i0][2..]);
+            corner.suspension.stator_rotor_offset(&v)
+        };
+        let off0 = corner.suspension.stator_rotor_offset(&s.vertical);
+        let doff = [offset_of(0), offset_of(1), offset_of(2), offset_of(3)];
+        let offset_at = |j: usize| {
+            let b = dense_weights(j as f64 / k as f64);
+            off0 + h * (b[0] * doff[0] + b[1] * doff[1] + b[2] * doff[2] + b[3] * doff[3])
+        };
+        // The air gap at every sub-step (the reference checks it after every step), then the
+        // state's divergence.
+        self.subs[0].offset = off0;
+        if let Some(motor) = &corner.motor {
+            for j in 1..=k {
+                let offset = offset_at(j);
+                if j < k {
+                    self.subs[j].offset = offset;
+                }
+                let (ex, ey) = motor.eccentricities(offset);
+                for (axis, e) in [("y", ey), ("x", ex)] {
+                    if e.abs() >= motor.air_gap {
+                        let e = Error::AirGapClosed { t: t + j as f64 * dt, axis, eccentricity: e, air_gap: motor.air_gap };
+                        self.failed = Some(e.clone());
+                        return Err(e);
+                    }
+                }
+            }
+        }
+        let t_new = t + h;
+        let next = join(&y, &y1);
+        let x = next.to_array();
+        if let Err(e) = corner.check_step(t_new, &next, &x, &self.limits) {
+            self.failed = Some(e.clone());
+            return Err(e);
+        }
+
+        // The stop rules, resolved to the sub-step: `counted` sub-steps belong to the window.
+        let mut counted = k;
+        if braking && next.v < plan.v_stop {
+            let v_at = |j: usize| if j == 0 { y0[1] } else { dense(j, 1) };
+            let j = (0..k).find(|&j| v_at(j + 1) < plan.v_stop).unwrap_or(k - 1);
+            let (va, vb) = (v_at(j), v_at(j + 1));
+            let frac = ((va - plan.v_stop) / (va - vb)).clamp(0.0, 1.0);
+            let (xa, xb) = (if j == 0 { y0[0] } else { dense(j, 0) }, dense(j + 1, 0));
+            let bw = BrakingWindow {
+                v_stop: plan.v_stop,
+                duration: t + (j as f64 + frac) * dt,
+                distance: xa + frac * (xb - xa) - self.x_onset,
+                peak_mu: self.peak_mu,
+                slope: corner.slope,
+            };
+            counted = j + 1;
+            self.end = Some(End { stop: StopReason::Stopped, braking: Some(bw), t: t + counted as f64 * dt });
+        } else if let Window::Cruise { duration, distance } = plan.window
+            && (duration.is_some_and(|d| t_new >= d - 0.5 * dt) || distance.is_some_and(|d| next.x - self.x_onset >= d))
+        {
+            if let Some(d) = distance
+                && next.x - self.x_onset >= d
+            {
+                counted = (0..k).find(|&j| dense(j + 1, 0) - self.x_onset >= d).map_or(k, |j| j + 1);
+            }
+            self.end = Some(End { stop: StopReason::WindowComplete, braking: None, t: t + counted as f64 * dt });
+        } else if t_new >= plan.t_max - 0.5 * dt {
+            self.end = Some(End { stop: StopReason::TimeLimit, braking: None, t: t_new });
+        }
+
+        // The metrics: the slow quantities by the trapezoid over the macro steps (the half
+        // owed to the end of the last one is added by `finish`), the fast ones per sub-step.
+        let half_step = 0.5 * counted as f64 * dt;
+        self.acc.add_ride(self.ride_pending + half_step, &out, &s);
+        self.ride_pending = half_step;
+        for sub in &self.subs[..counted] {
+            self.acc.add_wheel(dt, sub.slip, sub.brake_torque, sub.omega, sub.torque, &sub.currents, sub.abs_target);
+            match &corner.motor {
+                Some(motor) => {
+                    let (ex, ey) = motor.eccentricities(sub.offset);
+                    let (f_uv, f_ul) = if sub.pull == [0.0; N_PHASES] { (0.0, 0.0) } else { motor.forces(&sub.pull, ex, ey) };
+                    self.acc.add_uemf(dt, f_uv, f_ul, ex, ey);
+                }
+                None => self.acc.add_uemf(dt, 0.0, 0.0, 0.0, 0.0),
+            }
+        }
+        self.fz_prev = Some(f_z);
+        self.s = next;
+        self.n += k as u64;
+        Ok(())
+    }
+
     /// Steps until the time reaches `t` \[s\] or the window ends, recording into `rec`. `t` must
     /// lie on the time grid (a whole number of steps from the start, within a millionth of a
     /// step) and not before the current time; otherwise nothing is done and the error names it.
@@ -531,16 +849,18 @@ impl Stepper {
         let plan = &self.plan;
         let lead = plan.lead_in_steps;
         let t0 = -(lead as f64) * plan.lead_in_dt;
-        let (k, base, h) = if t >= 0.0 { (t / plan.dt, lead, plan.dt) } else { ((t - t0) / plan.lead_in_dt, 0, plan.lead_in_dt) };
+        let h_window = plan.dt * plan.macro_every as f64;
+        let (k, base, h) = if t >= 0.0 { (t / h_window, lead, h_window) } else { ((t - t0) / plan.lead_in_dt, 0, plan.lead_in_dt) };
         let whole = k.round();
         if !t.is_finite() || t < t0 - 1e-6 * h || (k - whole).abs() > 1e-6 * whole.max(1.0) {
             return Err(invalid(
                 "t",
                 t,
-                format!("a time on the step grid: from {t0} s in steps of {} s, then from 0 s in steps of {} s", plan.lead_in_dt, plan.dt),
+                format!("a time on the step grid: from {t0} s in steps of {} s, then from 0 s in steps of {h_window} s", plan.lead_in_dt),
             ));
         }
-        Ok(base + whole.max(0.0) as u64)
+        let scale = if t >= 0.0 { plan.macro_every } else { 1 };
+        Ok(base + whole.max(0.0) as u64 * scale)
     }
 
     /// Ends the run: records the final sample into `rec` and returns the metrics over the
@@ -551,6 +871,10 @@ impl Stepper {
         let mut ds = State::default();
         let out = self.corner.derivative(&s, &self.u, &mut ds);
         rec.record(end.t, &s, &out, &self.u);
+        let mut acc = self.acc;
+        if self.ride_pending > 0.0 {
+            acc.add_ride(self.ride_pending, &out, &s);
+        }
         let distance = end.braking.map_or(s.x - self.x_onset, |b| b.distance);
         let e0 = &self.e_onset;
         let energy = MotorEnergy {
@@ -559,7 +883,7 @@ impl Stepper {
             mechanical: s.energy_mechanical - e0.energy_mechanical,
         };
         let air_gap = self.corner.motor.as_ref().map(|m| m.air_gap);
-        let metrics = self.acc.finish(self.plan.v0, distance, end.braking, self.target, air_gap, energy);
+        let metrics = acc.finish(self.plan.v0, distance, end.braking, self.target, air_gap, energy);
         let mut warnings = Vec::new();
         let v0 = self.plan.v0;
         // A braking window whose speed rose by more than 1 % of v0 (or 0.05 m/s): the motor's

@@ -59,6 +59,17 @@ impl Burckhardt {
         if slip < 0.0 { -m } else { m }
     }
 
+    /// (μ(λ), dμ/dλ) from one exponential; μ is [`Burckhardt::mu`] bit for bit, the slope is
+    /// zero where |λ| is clamped to 1.
+    #[inline]
+    pub fn mu_slope(&self, slip: f64) -> (f64, f64) {
+        let a = fmin(slip.abs(), 1.0);
+        let e = exp_neg(-self.c2 * a);
+        let m = self.c1 * (1.0 - e) - self.c3 * a;
+        let d = if slip.abs() < 1.0 { self.c1 * self.c2 * e - self.c3 } else { 0.0 };
+        (if slip < 0.0 { -m } else { m }, d)
+    }
+
     /// dμ/dλ at braking slip λ ≥ 0.
     #[inline]
     pub fn dmu_dslip(&self, slip: f64) -> f64 {

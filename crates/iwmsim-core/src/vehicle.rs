@@ -217,6 +217,25 @@ pub struct Outputs {
     pub motor: MotorOutputs,
 }
 
+/// The wheel's part of one evaluation ([`Corner::wheel`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Wheel {
+    /// λ — slip ratio \[–\].
+    pub slip: f64,
+    /// μ — friction coefficient in use \[–\].
+    pub mu: f64,
+    /// F_x — longitudinal tire force on the vehicle \[N\].
+    pub f_x: f64,
+    /// T_brake — hydraulic brake torque on the wheel \[N·m\].
+    pub brake_torque: f64,
+    /// T_wheel — brake plus motor torque \[N·m\].
+    pub wheel_torque: f64,
+    /// ω̇ \[rad/s²\].
+    pub d_omega: f64,
+    /// Ṫ_hyd \[N·m/s\].
+    pub d_hydraulic: f64,
+}
+
 /// The coupled corner model, ready to run. Its parts are read through accessors: the total
 /// mass, the static load and the grade force are derived from them once, when it is built.
 #[derive(Debug, Clone)]
@@ -360,40 +379,83 @@ impl Corner {
     /// of `ds` but the currents and the energies, and returns the outputs.
     #[inline(always)]
     pub fn mechanics(&self, s: &State, u: &Inputs, motor: MotorOutputs, ds: &mut State) -> Outputs {
-        let car = self.suspension.car();
         let (q, dq_dx) = self.road.sample(s.x);
         let road = RoadInput { z: q, vz: dq_dx * s.v };
-        let f_ul_vehicle = match &self.motor {
-            Some(m) if m.longitudinal == LongitudinalUemf::Paper => motor.f_ul,
-            _ => 0.0,
-        };
+        let f_ul_vehicle = self.uemf_on_vehicle(motor.f_ul);
         let mut dvert = [0.0; VERTICAL_LEN];
         let vert = self.suspension.derivative(&s.vertical, road, motor.f_uv, self.tire.load, self.f_z0, &mut dvert);
         ds.vertical = dvert;
 
-        let slip = slip_ratio(s.v, s.omega * car.r_e, self.tire.slip_v_min);
-        let mu = self.friction.mu(slip);
-        let f_z = vert.f_z;
-        let f_x = -mu * f_z;
-        let f_roll = self.tire.rolling_resistance * f_z * fclamp(s.v / self.tire.rolling_v_eps, -1.0, 1.0);
-        let f_air = 0.5 * self.aero.rho * self.aero.cd * self.aero.area * s.v * s.v.abs();
-        let brake = s.hydraulic_torque * fclamp(s.omega / self.tire.brake_omega_eps, -1.0, 1.0);
-        let wheel_torque = brake + motor.torque;
-
+        let w = self.wheel(s.v, s.omega, s.hydraulic_torque, vert.f_z, motor.torque, u);
+        let (f_roll, f_air, accel) = self.longitudinal(s.v, w.f_x, vert.f_z, f_ul_vehicle, u.hold_speed);
         ds.x = s.v;
         ds.theta = s.omega;
-        ds.hydraulic_torque = if self.actuator.tau > 0.0 { (u.brake_torque_cmd - s.hydraulic_torque) / self.actuator.tau } else { 0.0 };
-        let accel;
-        if u.hold_speed {
-            accel = 0.0;
-            ds.v = 0.0;
-            ds.omega = 0.0;
-        } else {
-            accel = (f_x - f_roll - f_air - self.f_grade + f_ul_vehicle) / self.mass;
-            ds.v = accel;
-            ds.omega = (wheel_torque - car.r_e * f_x) / car.j_wheel;
+        ds.hydraulic_torque = w.d_hydraulic;
+        ds.v = accel;
+        ds.omega = w.d_omega;
+        Outputs {
+            slip: w.slip,
+            mu: w.mu,
+            f_x: w.f_x,
+            f_roll,
+            f_air,
+            f_ul_vehicle,
+            brake_torque: w.brake_torque,
+            wheel_torque: w.wheel_torque,
+            accel,
+            road_z: q,
+            vertical: vert,
+            motor,
         }
-        Outputs { slip, mu, f_x, f_roll, f_air, f_ul_vehicle, brake_torque: brake, wheel_torque, accel, road_z: q, vertical: vert, motor }
+    }
+
+    /// The wheel: slip, tire force and the rotational balance at vehicle speed `v` \[m/s\],
+    /// wheel speed `omega` \[rad/s\], hydraulic torque `hydraulic_torque` \[N·m\], normal load
+    /// `f_z` \[N\] and motor torque `motor_torque` \[N·m\], with the held inputs `u`.
+    #[inline(always)]
+    pub fn wheel(&self, v: f64, omega: f64, hydraulic_torque: f64, f_z: f64, motor_torque: f64, u: &Inputs) -> Wheel {
+        let slip = self.slip(v, omega);
+        let mu = self.friction.mu(slip);
+        self.wheel_at(slip, mu, omega, hydraulic_torque, f_z, motor_torque, u)
+    }
+
+    /// λ — the slip ratio at vehicle speed `v` \[m/s\] and wheel speed `omega` \[rad/s\].
+    #[inline(always)]
+    pub fn slip(&self, v: f64, omega: f64) -> f64 {
+        slip_ratio(v, omega * self.suspension.car().r_e, self.tire.slip_v_min)
+    }
+
+    /// [`Corner::wheel`] with the slip λ and the friction coefficient μ given.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn wheel_at(&self, slip: f64, mu: f64, omega: f64, hydraulic_torque: f64, f_z: f64, motor_torque: f64, u: &Inputs) -> Wheel {
+        let car = self.suspension.car();
+        let f_x = -mu * f_z;
+        let brake_torque = hydraulic_torque * fclamp(omega / self.tire.brake_omega_eps, -1.0, 1.0);
+        let wheel_torque = brake_torque + motor_torque;
+        let d_hydraulic = if self.actuator.tau > 0.0 { (u.brake_torque_cmd - hydraulic_torque) / self.actuator.tau } else { 0.0 };
+        let d_omega = if u.hold_speed { 0.0 } else { (wheel_torque - car.r_e * f_x) / car.j_wheel };
+        Wheel { slip, mu, f_x, brake_torque, wheel_torque, d_omega, d_hydraulic }
+    }
+
+    /// The vehicle's longitudinal balance at speed `v` \[m/s\] with tire force `f_x` \[N\],
+    /// normal load `f_z` \[N\] and the longitudinal UEMF on the vehicle `f_ul_vehicle` \[N\]:
+    /// (F_roll, F_air, v̇); v̇ = 0 with `hold_speed`.
+    #[inline(always)]
+    pub fn longitudinal(&self, v: f64, f_x: f64, f_z: f64, f_ul_vehicle: f64, hold_speed: bool) -> (f64, f64, f64) {
+        let f_roll = self.tire.rolling_resistance * f_z * fclamp(v / self.tire.rolling_v_eps, -1.0, 1.0);
+        let f_air = 0.5 * self.aero.rho * self.aero.cd * self.aero.area * v * v.abs();
+        let accel = if hold_speed { 0.0 } else { (f_x - f_roll - f_air - self.f_grade + f_ul_vehicle) / self.mass };
+        (f_roll, f_air, accel)
+    }
+
+    /// The longitudinal UEMF that acts on the vehicle: F_ul in the `paper` path, 0 otherwise.
+    #[inline(always)]
+    pub fn uemf_on_vehicle(&self, f_ul: f64) -> f64 {
+        match &self.motor {
+            Some(m) if m.longitudinal == LongitudinalUemf::Paper => f_ul,
+            _ => 0.0,
+        }
     }
 
     /// With an ideal actuator (τ = 0) the hydraulic torque follows the command at once: sets

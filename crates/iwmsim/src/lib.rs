@@ -26,6 +26,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod accuracy;
 mod error;
 pub mod overrides;
 pub mod paper;
@@ -40,8 +41,8 @@ pub mod write;
 pub use error::{Error, Result};
 pub use iwmsim_core as core;
 pub use iwmsim_core::{
-    ExternalInputs, Metrics, NoRecorder, Outcome, PARAMS, ParamInfo, Recorder, ResolvedScenario, Sample, Scenario, Simulation, Stepper,
-    StopReason, VecRecorder,
+    ExternalInputs, Integrator, Metrics, NoRecorder, Outcome, PARAMS, ParamInfo, Recorder, ResolvedScenario, Sample, Scenario, Simulation,
+    Stepper, StopReason, VecRecorder,
 };
 pub use overrides::Override;
 pub use scenario_file::{PRESETS, Preset, Source};

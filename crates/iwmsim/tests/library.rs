@@ -226,8 +226,9 @@ fn a_sweep_from_rust_equals_its_cases_run_alone() {
 }
 
 /// Every preset reproduces the metrics recorded before the library boundary was drawn, to the
-/// last bit (`tests/baseline/README.md`), with the ABS onset pre-fill (added since) off; metrics
-/// added later are checked elsewhere.
+/// last bit (`tests/baseline/README.md`), with the reference integrator (the records predate
+/// the multirate one) and the ABS onset pre-fill (added since) off; metrics added later are
+/// checked elsewhere.
 #[test]
 fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/baseline");
@@ -242,11 +243,12 @@ fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
             Override::new("brake.controller.handover_speed", 0.3),
         ];
         let source = Source::Preset(preset.name.into());
-        let overrides: &[Override] = match scenario_file::load(&source, &[]).unwrap().brake.controller {
-            BrakeControllerSpec::AbsPid(_) => &before_prefill,
-            _ => &[],
+        let mut overrides: Vec<Override> = match scenario_file::load(&source, &[]).unwrap().brake.controller {
+            BrakeControllerSpec::AbsPid(_) => before_prefill.to_vec(),
+            _ => Vec::new(),
         };
-        let outcome = scenario_file::resolve(&source, overrides).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
+        overrides.push(Override::new("simulation.integrator", "reference"));
+        let outcome = scenario_file::resolve(&source, &overrides).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
         let now = serde_json::to_value(&outcome.metrics).unwrap();
         // Every recorded metric, to the last bit (metrics added since are not in the record).
         for (name, value) in recorded["metrics"].as_object().unwrap() {

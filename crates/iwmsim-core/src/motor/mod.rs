@@ -212,6 +212,14 @@ pub struct Electrics {
     pub phase_voltage: [f64; N_PHASES],
     /// ψ_k — phase flux linkages \[Wb\].
     pub phase_flux: [f64; N_PHASES],
+    /// ∂ψ_k/∂i — incremental inductances \[H\].
+    pub inductance: [f64; N_PHASES],
+    /// ∂ψ_k/∂θ \[Wb/rad\], also ∂T_k/∂i (the co-energy's mixed derivative).
+    pub dpsi_dtheta: [f64; N_PHASES],
+    /// δ_k — pole overlaps \[rad\].
+    pub overlap: [f64; N_PHASES],
+    /// Which phases conduct (1) or are open (0).
+    pub conducting: [f64; N_PHASES],
     /// P_e = Σ U_k i_k \[W\].
     pub power_electrical: f64,
     /// P_cu = R Σ i_k² \[W\].
@@ -377,7 +385,8 @@ impl Srm {
             uk[k] = u[k] * on[k];
             di[k] = on[k] * (uk[k] - self.resistance * i[k] - omega * p.dpsi_dtheta[k]) / p.dpsi_di[k];
             // Eq. (14)–(16) with |T_k| (E11).
-            o.pull[k] = self.uemf_scale * p.torque[k].abs() * self.overlap(angles[k]);
+            o.overlap[k] = self.overlap(angles[k]);
+            o.pull[k] = self.uemf_scale * p.torque[k].abs() * o.overlap[k];
         }
         for k in 0..N_PHASES {
             o.torque += p.torque[k];
@@ -388,6 +397,9 @@ impl Srm {
         o.phase_torque = p.torque;
         o.phase_voltage = uk;
         o.phase_flux = p.psi;
+        o.inductance = p.dpsi_di;
+        o.dpsi_dtheta = p.dpsi_dtheta;
+        o.conducting = on;
         o
     }
 

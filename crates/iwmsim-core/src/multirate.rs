@@ -1,0 +1,257 @@
+//! The parts of the multirate integrator (docs/MODEL.md §8), the default one. The time loop that
+//! drives them is [`crate::sim::Stepper`].
+//!
+//! The corner's states split in two groups by their time scale:
+//!
+//! - the **fast group**: the phase currents, the wheel speed ω and angle θ, the hydraulic torque
+//!   and the energy integrals. The currents switch with the chopper at 100 kHz and the wheel's
+//!   slip dynamics become stiff near lock and at low speed. They advance by Heun's method
+//!   (explicit trapezoid, two evaluations) at the fine step `dt`, the chopper sampling on its own
+//!   period as in the reference;
+//! - the **slow group**: the distance x, the speed v and the vertical structure. They advance by
+//!   RK4 at the macro step `H = K·dt`.
+//!
+//! Over one macro step the fast group sees the slow quantities it needs, the speed and the tire
+//! load, extrapolated linearly: `v(τ) = v_n + v̇_n τ`, `F_z(τ) = F_z,n + τ (F_z,n − F_z,n−1)/H`.
+//! The slow group sees the fast quantities it needs, the friction coefficient μ and the four UEMF
+//! pull factors g_k, as a mean plus a slope over the macro step, `q(τ) = q̄ + q′ (τ − H/2)`,
+//! fitted to the fast sub-steps by their own (trapezoid) quadrature: the impulse and the first
+//! moment of each force are those of the fast trajectory. The UEMF itself is formed at each slow
+//! stage from the fitted g_k and that stage's eccentricity, so the UEMF's negative stiffness acts
+//! on the slow states exactly.
+//!
+//! The slow states between the macro steps come from RK4's third-order dense output, which gives
+//! the eccentricity at every fine sub-step for the UEMF metrics and the air-gap event, and the
+//! speed for the instant of the stop.
+
+use crate::motor::{Electrics, N_PHASES};
+use crate::suspension::{RoadInput, VERTICAL_LEN};
+use crate::vehicle::{Corner, State};
+
+/// Length of the slow state: x, v and the vertical slots.
+pub(crate) const SLOW_LEN: usize = 2 + VERTICAL_LEN;
+
+/// Length of the fast state: the currents, ω, θ, T_hyd and the three energy integrals.
+pub(crate) const FAST_LEN: usize = N_PHASES + 6;
+
+/// A quantity over a macro step as a mean and a slope: `q(τ) = mean + slope (τ − H/2)`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Linear {
+    pub mean: f64,
+    pub slope: f64,
+}
+
+impl Linear {
+    #[inline(always)]
+    pub fn at(&self, c: f64) -> f64 {
+        self.mean + self.slope * c
+    }
+}
+
+/// The weighted least-squares line through a macro step's nodes: `Σ w q`, `Σ w q c`, `Σ w`
+/// and `Σ w c²` over nodes of weight `w` at centred times `c = τ − H/2` (the trapezoid weights:
+/// the mean is the trapezoid integral over H, and a line is reproduced exactly).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Moments {
+    m0: f64,
+    m1: f64,
+    w: f64,
+    c2: f64,
+}
+
+impl Moments {
+    /// Adds a node: weight `w` \[s\], value `q`, centred time `c = τ − H/2` \[s\].
+    #[inline(always)]
+    pub fn add(&mut self, w: f64, q: f64, c: f64) {
+        self.m0 += w * q;
+        self.m1 += w * q * c;
+        self.w += w;
+        self.c2 += w * c * c;
+    }
+
+    /// The line (the nodes are symmetric about the step's middle, so mean and slope decouple).
+    #[inline(always)]
+    pub fn fit(&self) -> Linear {
+        Linear { mean: self.m0 / self.w, slope: if self.c2 > 0.0 { self.m1 / self.c2 } else { 0.0 } }
+    }
+}
+
+/// The fast quantities the slow group sees over a macro step.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct FastFit {
+    pub mu: Linear,
+    pub pull: [Linear; N_PHASES],
+}
+
+/// The slow quantities the fast group sees over a macro step.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct SlowTrend {
+    pub v: f64,
+    pub dv: f64,
+    pub f_z: f64,
+    pub df_z: f64,
+}
+
+impl SlowTrend {
+    /// (v, F_z) at `tau` \[s\] into the macro step; the load stays ≥ 0 (lift-off).
+    #[inline(always)]
+    pub fn at(&self, tau: f64) -> (f64, f64) {
+        (self.v + self.dv * tau, (self.f_z + self.df_z * tau).max(0.0))
+    }
+}
+
+/// The fast state of `s`.
+#[inline(always)]
+pub(crate) fn fast_of(s: &State) -> [f64; FAST_LEN] {
+    let mut y = [0.0; FAST_LEN];
+    y[..N_PHASES].copy_from_slice(&s.currents);
+    y[4] = s.omega;
+    y[5] = s.theta;
+    y[6] = s.hydraulic_torque;
+    y[7] = s.energy_electrical;
+    y[8] = s.energy_copper;
+    y[9] = s.energy_mechanical;
+    y
+}
+
+/// The slow state of `s`.
+#[inline(always)]
+pub(crate) fn slow_of(s: &State) -> [f64; SLOW_LEN] {
+    let mut y = [0.0; SLOW_LEN];
+    y[0] = s.x;
+    y[1] = s.v;
+    y[2..].copy_from_slice(&s.vertical);
+    y
+}
+
+/// The state from its two groups.
+#[inline(always)]
+pub(crate) fn join(fast: &[f64; FAST_LEN], slow: &[f64; SLOW_LEN]) -> State {
+    let mut currents = [0.0; N_PHASES];
+    currents.copy_from_slice(&fast[..N_PHASES]);
+    let mut vertical = [0.0; VERTICAL_LEN];
+    vertical.copy_from_slice(&slow[2..]);
+    State {
+        x: slow[0],
+        v: slow[1],
+        omega: fast[4],
+        theta: fast[5],
+        hydraulic_torque: fast[6],
+        currents,
+        energy_electrical: fast[7],
+        energy_copper: fast[8],
+        energy_mechanical: fast[9],
+        vertical,
+    }
+}
+
+/// The weights of RK4's dense output at `theta` ∈ \[0, 1\] of the step:
+/// `y(θH) = y_n + H Σ b_i(θ) k_i`, third order; at θ = 1 they are RK4's own (1, 2, 2, 1)/6.
+#[inline(always)]
+pub(crate) fn dense_weights(theta: f64) -> [f64; 4] {
+    let t2 = theta * theta;
+    let t3 = t2 * theta;
+    let b23 = t2 - 2.0 * t3 / 3.0;
+    [theta - 1.5 * t2 + 2.0 * t3 / 3.0, b23, b23, -0.5 * t2 + 2.0 * t3 / 3.0]
+}
+
+/// Corrects the electrics `e`, evaluated at the predicted currents in `y`, onto the flux-linkage
+/// targets `psi_target` by one Newton step per phase, `δi = −(ψ(θ, i_p) − ψ*)/(∂ψ/∂i)`: writes
+/// the corrected currents into `y` (the diodes keep them ≥ 0) and moves the phase torques by
+/// `∂T/∂i · δi = ∂ψ/∂θ · δi` (the co-energy's mixed derivative), the fluxes by `∂ψ/∂i · δi` and
+/// the UEMF pull factors with the torques. A phase that was not evaluated (zero inductance: the
+/// motor de-energised) stays at zero current.
+#[inline(always)]
+pub(crate) fn correct_onto_flux(e: &mut Electrics, y: &mut [f64; FAST_LEN], psi_target: &[f64; N_PHASES], uemf_scale: f64) {
+    if !e.energised {
+        for i in y.iter_mut().take(N_PHASES) {
+            *i = 0.0;
+        }
+        return;
+    }
+    let mut torque = 0.0;
+    for p in 0..N_PHASES {
+        let l = e.inductance[p];
+        let i_p = y[p];
+        let i_new = if l > 0.0 { (i_p - (e.phase_flux[p] - psi_target[p]) / l).max(0.0) } else { 0.0 };
+        let d = i_new - i_p;
+        e.phase_torque[p] += e.dpsi_dtheta[p] * d;
+        e.phase_flux[p] += l * d;
+        e.pull[p] = uemf_scale * e.phase_torque[p].abs() * e.overlap[p];
+        torque += e.phase_torque[p];
+        y[p] = i_new;
+    }
+    e.torque = torque;
+}
+
+impl Corner {
+    /// The slow group's rates at `c = τ − H/2` into the macro step with the fitted fast
+    /// quantities `fit`: writes `dy`. The same model as [`Corner::mechanics`]: the road, the
+    /// UEMF of [`crate::motor::Srm::forces`] at this stage's eccentricity, the vertical structure
+    /// and [`Corner::longitudinal`] with F_x = −μ F_z.
+    #[inline(always)]
+    pub(crate) fn slow_rates(&self, c: f64, y: &[f64; SLOW_LEN], fit: &FastFit, hold_speed: bool, dy: &mut [f64; SLOW_LEN]) {
+        let (x, v) = (y[0], y[1]);
+        let mut vertical = [0.0; VERTICAL_LEN];
+        vertical.copy_from_slice(&y[2..]);
+        let (q, dq_dx) = self.road.sample(x);
+        let road = RoadInput { z: q, vz: dq_dx * v };
+        let (f_uv, f_ul) = match &self.motor {
+            Some(m) => {
+                let g = [fit.pull[0].at(c), fit.pull[1].at(c), fit.pull[2].at(c), fit.pull[3].at(c)];
+                let (eps_x, eps_y) = m.eccentricities(self.suspension.stator_rotor_offset(&vertical));
+                m.forces(&g, eps_x, eps_y)
+            }
+            None => (0.0, 0.0),
+        };
+        let mut dvert = [0.0; VERTICAL_LEN];
+        let vert = self.suspension.derivative(&vertical, road, f_uv, self.tire.load, self.static_load(), &mut dvert);
+        let f_x = -fit.mu.at(c) * vert.f_z;
+        let (_, _, accel) = self.longitudinal(v, f_x, vert.f_z, self.uemf_on_vehicle(f_ul), hold_speed);
+        dy[0] = v;
+        dy[1] = accel;
+        dy[2..].copy_from_slice(&dvert);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The trapezoid-weighted line through the nodes of a macro step reproduces a line exactly,
+    /// whatever its mean and slope, and its mean is the trapezoid integral of any curve.
+    #[test]
+    fn moments_fit_reproduces_a_line() {
+        let (h, k) = (1e-4, 10);
+        let dt = h / k as f64;
+        let fit = |q: &dyn Fn(f64) -> f64| {
+            let mut m = Moments::default();
+            for j in 0..=k {
+                let tau = j as f64 * dt;
+                m.add(if j == 0 || j == k { 0.5 * dt } else { dt }, q(tau), tau - 0.5 * h);
+            }
+            m.fit()
+        };
+        let l = fit(&|tau| 3.0 - 2.0e4 * (tau - 0.5 * h));
+        assert!((l.mean - 3.0).abs() < 1e-12 && (l.slope + 2.0e4).abs() < 1e-6, "{l:?}");
+        // q = τ²: trapezoid integral over [0, H] = H³/3 + H dt²/6.
+        let l = fit(&|tau| tau * tau);
+        let want = h * h / 3.0 + dt * dt / 6.0;
+        assert!((l.mean - want).abs() < 1e-12 * want, "{} vs {want}", l.mean);
+    }
+
+    /// The dense output's weights sum to θ (a constant rate is integrated exactly), are RK4's
+    /// at the end of the step and zero at its start.
+    #[test]
+    fn dense_weights_are_consistent_with_rk4() {
+        for theta in [0.0, 0.3, 0.5, 1.0] {
+            let b = dense_weights(theta);
+            assert!((b.iter().sum::<f64>() - theta).abs() < 1e-15, "{theta}: {b:?}");
+        }
+        let b = dense_weights(1.0);
+        for (bi, want) in b.iter().zip([1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0]) {
+            assert!((bi - want).abs() < 1e-15);
+        }
+        assert_eq!(dense_weights(0.0), [0.0; 4]);
+    }
+}

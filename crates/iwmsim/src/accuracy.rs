@@ -1,0 +1,227 @@
+//! The multirate integrator against the reference (`iwmsim accuracy`): the headline metrics of a
+//! scenario run both ways, each with the reference's own conditioning floor and the tolerance
+//! the multirate result must meet (docs/MODEL.md §8).
+//!
+//! The **floor** of a metric is the largest change the reference itself shows when the chopping
+//! current limit moves by ±1e-5 A: a chopper edge then falls on another 10 µs sample, which moves
+//! the peak UEMF by up to a few 1e-3 and, inside a Floquet-unstable speed band, every ride metric
+//! by percent. A difference below it cannot be told from the reference's own sampling. The
+//! **tolerance** is `max(1e-4 |reference|, 2 × floor)`.
+
+use iwmsim_core::{Integrator, Metrics, NoRecorder, ResolvedScenario};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::{Override, Source};
+
+/// Reads one metric (None where it does not apply).
+pub type MetricOf = fn(&Metrics) -> Option<f64>;
+
+/// The headline metrics the multirate integrator must reproduce: name, and how to read it.
+pub const HEADLINE: [(&str, MetricOf); 14] = [
+    ("braking_distance_m", |m| m.braking_distance_m),
+    ("braking_duration_s", |m| m.braking_duration_s),
+    ("mean_deceleration_m_s2", |m| m.mean_deceleration_m_s2),
+    ("sma_rms_m_s2", |m| Some(m.sma_rms_m_s2)),
+    ("rs_rms_m", |m| Some(m.rs_rms_m)),
+    ("td_rms_m", |m| Some(m.td_rms_m)),
+    ("motor_torque_mean_n_m", |m| Some(m.motor_torque_mean_n_m)),
+    ("motor_braking_energy_j", |m| Some(m.motor_braking_energy_j)),
+    ("recovered_energy_j", |m| Some(m.recovered_energy_j)),
+    ("uemf_vertical_rms_n", |m| Some(m.uemf_vertical_rms_n)),
+    ("uemf_vertical_peak_n", |m| Some(m.uemf_vertical_peak_n)),
+    ("uemf_longitudinal_rms_n", |m| Some(m.uemf_longitudinal_rms_n)),
+    ("uemf_longitudinal_peak_n", |m| Some(m.uemf_longitudinal_peak_n)),
+    ("min_air_gap_m", |m| m.min_air_gap_m),
+];
+
+/// The relative part of the tolerance.
+pub const RELATIVE_TOLERANCE: f64 = 1e-4;
+
+/// The move of the current limit that defines the floor \[A\].
+pub const CURRENT_LIMIT_NUDGE_A: f64 = 1e-5;
+
+/// The wider move that gives [`MetricCheck::wide_floor`] \[A\].
+pub const WIDE_NUDGE_A: f64 = 1e-4;
+
+/// One metric both ways.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MetricCheck {
+    /// Metric name, as in `summary.json`.
+    pub metric: &'static str,
+    /// The reference's value.
+    pub reference: f64,
+    /// The multirate integrator's value.
+    pub multirate: f64,
+    /// |multirate − reference|.
+    pub difference: f64,
+    /// The reference's conditioning floor (module docs).
+    pub floor: f64,
+    /// max(1e-4 |reference|, 2 × floor).
+    pub tolerance: f64,
+    /// difference ≤ tolerance.
+    pub pass: bool,
+    /// The reference's change when the current limit moves by ±1e-4 A instead: where no
+    /// chopper decision moves at ±1e-5 A, the floor is 0 and misses the conditioning this shows.
+    pub wide_floor: f64,
+}
+
+/// A scenario both ways.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    /// The scenario's name.
+    pub scenario: String,
+    /// One row per headline metric that applies (braking metrics only for a stop).
+    pub metrics: Vec<MetricCheck>,
+    /// Wall time of the reference run \[s\].
+    pub reference_wall_s: f64,
+    /// Wall time of the multirate run \[s\].
+    pub multirate_wall_s: f64,
+}
+
+impl Comparison {
+    /// Whether every metric is within its tolerance.
+    pub fn pass(&self) -> bool {
+        self.metrics.iter().all(|m| m.pass)
+    }
+
+    /// The largest difference in units of the tolerance.
+    pub fn worst(&self) -> Option<&MetricCheck> {
+        self.metrics.iter().max_by(|a, b| ratio(a).total_cmp(&ratio(b)))
+    }
+}
+
+/// difference / tolerance (0 where both are 0).
+pub fn ratio(m: &MetricCheck) -> f64 {
+    if m.tolerance > 0.0 {
+        m.difference / m.tolerance
+    } else if m.difference == 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Runs `resolved` with the reference integrator, four times more with the current limit moved
+/// by ±1e-5 A and ±1e-4 A, and with the multirate integrator (whatever `simulation.integrator` says), in
+/// parallel, and compares the headline metrics. A run that fails is an error naming it.
+pub fn compare(resolved: &ResolvedScenario) -> Result<Comparison> {
+    let base = resolved.scenario().clone();
+    let variant = |integrator: Integrator, nudge: f64| {
+        let mut s = base.clone();
+        s.simulation.integrator = integrator;
+        s.motor.control.current_limit += nudge;
+        s
+    };
+    let runs = [
+        ("reference", variant(Integrator::Reference, 0.0)),
+        ("reference, current limit +1e-5 A", variant(Integrator::Reference, CURRENT_LIMIT_NUDGE_A)),
+        ("reference, current limit -1e-5 A", variant(Integrator::Reference, -CURRENT_LIMIT_NUDGE_A)),
+        ("multirate", variant(Integrator::Multirate, 0.0)),
+        ("reference, current limit +1e-4 A", variant(Integrator::Reference, WIDE_NUDGE_A)),
+        ("reference, current limit -1e-4 A", variant(Integrator::Reference, -WIDE_NUDGE_A)),
+    ];
+    let results: Vec<Result<(Metrics, f64)>> = runs
+        .par_iter()
+        .map(|(label, s)| {
+            let origin = format!("{} ({label})", resolved.name);
+            let sim = s.resolve().and_then(|r| r.build()).map_err(|error| Error::Scenario { origin: origin.clone(), error })?;
+            let start = std::time::Instant::now();
+            let outcome = sim.run(&mut NoRecorder).map_err(|error| Error::Input(format!("{origin}: the run failed: {error}")))?;
+            Ok((outcome.metrics, start.elapsed().as_secs_f64()))
+        })
+        .collect();
+    let mut out = Vec::with_capacity(runs.len());
+    for r in results {
+        out.push(r?);
+    }
+    let [(reference, ref_wall), (plus, _), (minus, _), (fast, fast_wall), (wide_plus, _), (wide_minus, _)] =
+        <[_; 6]>::try_from(out).expect("six runs");
+    let metrics = HEADLINE
+        .iter()
+        .filter_map(|(name, get)| {
+            let (r, f) = (get(&reference)?, get(&fast)?);
+            let change = |a: &Metrics, b: &Metrics| [get(a), get(b)].into_iter().flatten().map(|x| (x - r).abs()).fold(0.0, f64::max);
+            let floor = change(&plus, &minus);
+            let wide_floor = change(&wide_plus, &wide_minus);
+            let tolerance = (RELATIVE_TOLERANCE * r.abs()).max(2.0 * floor);
+            let difference = (f - r).abs();
+            Some(MetricCheck {
+                metric: name,
+                reference: r,
+                multirate: f,
+                difference,
+                floor,
+                tolerance,
+                pass: difference <= tolerance,
+                wide_floor,
+            })
+        })
+        .collect();
+    Ok(Comparison { scenario: resolved.name.clone(), metrics, reference_wall_s: ref_wall, multirate_wall_s: fast_wall })
+}
+
+/// One case of the accuracy study: a name, the scenario's source and overrides.
+#[derive(Debug, Clone)]
+pub struct StudyCase {
+    /// Short name.
+    pub name: &'static str,
+    /// The scenario.
+    pub source: Source,
+    /// Overrides on it.
+    pub overrides: Vec<Override>,
+}
+
+/// The cases the multirate integrator is checked on (docs/MODEL.md §8): both structures at
+/// their defaults, ISO A and C, ε_x 0 and 0.4, ε_x(D), hard and soft chopping, 20–80 km/h, the
+/// shipped cruise, a locked wheel and the cobblestone stop.
+pub fn study_cases() -> Vec<StudyCase> {
+    let case = |name, source: Source, overrides: &[(&str, toml::Value)]| StudyCase {
+        name,
+        source,
+        overrides: overrides.iter().map(|(k, v)| Override::new(*k, v.clone())).collect(),
+    };
+    let dvas = ("suspension.structure", toml::Value::from("dvas"));
+    let speed = |v: f64| ("manoeuvre.speed_kmh", toml::Value::from(v));
+    let iso = |c: &str| ("road.profile.class", toml::Value::from(c));
+    let ex = ("motor.eccentricity.static_x", toml::Value::from(0.4));
+    let exd = ("motor.eccentricity.dynamic_x", toml::Value::from(true));
+    let soft = ("motor.control.mode", toml::Value::from("soft"));
+    let d = || Source::Default;
+    let preset = |p: &str| Source::Preset(p.into());
+    vec![
+        case("traditional, 40 km/h, ISO-A (default)", d(), &[]),
+        case("DVAS, 40 km/h, ISO-A", d(), std::slice::from_ref(&dvas)),
+        case("traditional, 20 km/h", d(), &[speed(20.0)]),
+        case("traditional, 80 km/h", d(), &[speed(80.0)]),
+        case("DVAS, 80 km/h", d(), &[dvas.clone(), speed(80.0)]),
+        case("traditional, 60 km/h, ISO-C", d(), &[speed(60.0), iso("C")]),
+        case("DVAS, 60 km/h, ISO-C", d(), &[dvas.clone(), speed(60.0), iso("C")]),
+        case("traditional, ε_x 0.4, 40 km/h", d(), std::slice::from_ref(&ex)),
+        case("DVAS, ε_x 0.4, 80 km/h", d(), &[dvas.clone(), ex.clone(), speed(80.0)]),
+        case("traditional, ε_x(D), 60 km/h", d(), &[exd.clone(), speed(60.0)]),
+        case("DVAS, ε_x 0.4 + ε_x(D), 60 km/h, ISO-C", d(), &[dvas.clone(), ex.clone(), exd.clone(), speed(60.0), iso("C")]),
+        case("traditional, soft chopping, 40 km/h", d(), std::slice::from_ref(&soft)),
+        case("DVAS, soft chopping, 80 km/h", d(), &[dvas.clone(), soft.clone(), speed(80.0)]),
+        case("cruise, ISO-C, 60 km/h (preset)", preset("cruise-iso-c-60kmh"), &[]),
+        case("cruise, DVAS, ISO-C, 60 km/h", preset("cruise-iso-c-60kmh"), std::slice::from_ref(&dvas)),
+        case("locked wheel, 80 km/h (preset)", preset("locked-wheel-asphalt-80kmh"), &[]),
+        case("cobblestone, 40 km/h (preset)", preset("fig7-cobblestone-40kmh"), &[]),
+    ]
+}
+
+/// Runs every study case ([`study_cases`]) through [`compare`], one after the other (each
+/// comparison runs its runs in parallel), with `extra` overrides on top of each case's (e.g. a
+/// macro step for the convergence study).
+pub fn study(extra: &[Override]) -> Result<Vec<(StudyCase, Comparison)>> {
+    study_cases()
+        .into_iter()
+        .map(|c| {
+            let overrides: Vec<Override> = c.overrides.iter().chain(extra).cloned().collect();
+            let resolved = crate::scenario_file::resolve(&c.source, &overrides)?;
+            let cmp = compare(&resolved)?;
+            Ok((c, cmp))
+        })
+        .collect()
+}
