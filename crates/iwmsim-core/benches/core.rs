@@ -5,7 +5,7 @@ use iwmsim_core::control::Inputs;
 use iwmsim_core::motor::{Eccentricity, LongitudinalUemf, Magnetics, MagneticsSpec, PhaseSwitch, Srm, SrmParams};
 use iwmsim_core::suspension::Structure;
 use iwmsim_core::vehicle::{Corner, State};
-use iwmsim_core::{Manoeuvre, NoRecorder, Scenario};
+use iwmsim_core::{Integrator, Manoeuvre, NoRecorder, Scenario};
 
 fn main() {
     divan::main();
@@ -56,15 +56,37 @@ fn derivative_full(bencher: divan::Bencher, structure: Structure) {
     });
 }
 
-/// A whole 80 km/h ABS stop on ISO-A at dt = 10 µs with the full SRM model (lead-in 2 s +
-/// ≈ 2 s braking, road generation included), metrics only.
-#[divan::bench(args = [Structure::Traditional, Structure::Dvas], sample_count = 10)]
-fn braking_run_80kmh(structure: Structure) -> f64 {
+/// The two integrators, as benchmark arguments.
+#[derive(Debug, Clone, Copy)]
+enum Run {
+    Reference,
+    Multirate,
+}
+
+fn stop_80kmh(structure: Structure, run: Run, lead_in_s: f64) -> f64 {
     let mut s = Scenario::default();
     s.suspension.structure = structure;
-    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s: 2.0 };
-    let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s };
+    s.simulation.integrator = match run {
+        Run::Reference => Integrator::Reference,
+        Run::Multirate => Integrator::Multirate,
+    };
+    let o = s.resolve().unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
     o.metrics.braking_distance_m.unwrap()
+}
+
+/// The braking window of the 80 km/h ABS stop on ISO-A with the full SRM model (1.93 s
+/// simulated, no lead-in, road generation included), metrics only: the real-time target.
+#[divan::bench(args = [(Structure::Traditional, Run::Reference), (Structure::Traditional, Run::Multirate), (Structure::Dvas, Run::Reference), (Structure::Dvas, Run::Multirate)], sample_count = 10)]
+fn braking_window_80kmh((structure, run): (Structure, Run)) -> f64 {
+    stop_80kmh(structure, run, 0.0)
+}
+
+/// The whole run: 2 s of lead-in at 100 µs (motor off, the same for both integrators) and the
+/// braking window.
+#[divan::bench(args = [(Structure::Traditional, Run::Reference), (Structure::Traditional, Run::Multirate), (Structure::Dvas, Run::Reference), (Structure::Dvas, Run::Multirate)], sample_count = 10)]
+fn braking_run_80kmh((structure, run): (Structure, Run)) -> f64 {
+    stop_80kmh(structure, run, 2.0)
 }
 
 /// The four phase points of the Fourier magnetics (ψ, ∂ψ/∂i, ∂ψ/∂θ, W′, T).

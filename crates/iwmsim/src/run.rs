@@ -198,6 +198,11 @@ pub fn model_facts(resolved: &ResolvedScenario, sim: &Simulation) -> serde_json:
         "longitudinal_uemf_mode": if motor { Some(resolved.motor.longitudinal_uemf) } else { None },
         "uemf_stability_ratio": sim.uemf_stability_ratio(),
         "lead_in_dt_s": resolved.lead_in_dt(),
+        "integrator": resolved.simulation.integrator.as_str(),
+        "macro_dt_s": match resolved.simulation.integrator {
+            iwmsim_core::Integrator::Multirate => resolved.simulation.macro_dt,
+            iwmsim_core::Integrator::Reference => None,
+        },
     })
 }
 

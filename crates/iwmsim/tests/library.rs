@@ -286,3 +286,71 @@ fn implausible_results_are_flagged() {
     let none = run(&[("motor.eccentricity.static_x", 0.4.into()), ("motor.longitudinal_uemf", "none".into())]);
     assert_eq!(none.metrics.uemf_longitudinal_work_j, 0.0, "an internal force does no work on the vehicle");
 }
+
+/// The multirate integrator reproduces the reference on every headline metric of every study
+/// case within max(1e-4 relative, 2 × the reference's floor) (docs/MODEL.md §8). One case is
+/// the exception the study documents: DVAS with soft chopping at 80 km/h, where no chopper
+/// decision moves when the current limit moves by ±1e-5 A (floor 0) but one does at +1e-4 A;
+/// there the difference must stay within twice that wider floor.
+#[test]
+fn multirate_reproduces_the_reference_on_every_study_case() {
+    let results = iwmsim::accuracy::study(&[]).unwrap();
+    assert_eq!(results.len(), iwmsim::accuracy::study_cases().len());
+    for (case, cmp) in &results {
+        assert!(!cmp.metrics.is_empty(), "{}", case.name);
+        for m in &cmp.metrics {
+            let known = case.name == "DVAS, soft chopping, 80 km/h" && m.metric == "uemf_vertical_rms_n";
+            if known {
+                assert!(!m.pass && m.difference <= 2.0 * m.wide_floor, "{}: {m:?}", case.name);
+            } else {
+                assert!(
+                    m.pass,
+                    "{}: {} differs by {:e} (tolerance {:e}, floor {:e})",
+                    case.name, m.metric, m.difference, m.tolerance, m.floor
+                );
+            }
+        }
+    }
+}
+
+/// The multirate integrator steps on its macro grid: a time off it is refused, a run stepped to
+/// the end equals `run` bit for bit, and the step count is in fine steps of dt.
+#[test]
+fn multirate_stepper_uses_the_macro_grid() {
+    let sim = scenario_file::resolve(&Source::Default, &[Override::new("manoeuvre.lead_in_s", 0.0)]).unwrap().build().unwrap();
+    let mut st = sim.start();
+    assert!((st.next_step_size() - 5e-5).abs() < 1e-15);
+    assert!(st.advance_to(3e-5, &mut NoRecorder).is_err(), "3e-5 s is not on the 50 us grid");
+    st.advance_to(1e-4, &mut NoRecorder).unwrap();
+    assert_eq!(st.steps(), 10);
+    while !st.done() {
+        st.step(&mut NoRecorder).unwrap();
+    }
+    let stepped = st.finish(&mut NoRecorder);
+    let whole = sim.run(&mut NoRecorder).unwrap();
+    assert_eq!(stepped.metrics, whole.metrics);
+    assert_eq!(stepped.steps, whole.steps);
+}
+
+/// An air-gap closure is an event both integrators find at the same instant, within one fine
+/// step: a UEMF four times the paper's (run anyway) closes the gap within 14 ms of the onset.
+#[test]
+fn air_gap_closure_is_found_at_the_same_instant_by_both_integrators() {
+    let closure = |integrator: &str| {
+        let overrides = [
+            Override::new("motor.srm.uemf_scale", 4.0),
+            Override::new("motor.allow_unstable", true),
+            Override::new("simulation.integrator", integrator),
+        ];
+        let sim = scenario_file::resolve(&Source::Default, &overrides).unwrap().build().unwrap();
+        match sim.run(&mut NoRecorder) {
+            Err(iwmsim::core::Error::AirGapClosed { t, axis, .. }) => (t, axis),
+            other => panic!("{integrator}: expected the air gap to close, got {other:?}"),
+        }
+    };
+    let (t_ref, axis_ref) = closure("reference");
+    let (t_mr, axis_mr) = closure("multirate");
+    assert_eq!(axis_ref, axis_mr);
+    assert!((t_ref - t_mr).abs() <= 1.5e-5, "reference {t_ref} s, multirate {t_mr} s");
+    assert!(t_ref > 0.0 && t_ref < 0.05, "{t_ref}");
+}
