@@ -153,7 +153,8 @@ pub struct Outcome {
     pub stop: StopReason,
     /// Final state.
     pub final_state: State,
-    /// Integration steps taken (lead-in included).
+    /// Integration steps taken (lead-in included); in the window, fine steps of dt (with the
+    /// multirate integrator, its sub-steps).
     pub steps: u64,
     /// What is implausible about this result, if anything.
     pub warnings: Vec<Warning>,

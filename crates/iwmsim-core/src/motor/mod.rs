@@ -218,8 +218,6 @@ pub struct Electrics {
     pub dpsi_dtheta: [f64; N_PHASES],
     /// δ_k — pole overlaps \[rad\].
     pub overlap: [f64; N_PHASES],
-    /// Which phases conduct (1) or are open (0).
-    pub conducting: [f64; N_PHASES],
     /// P_e = Σ U_k i_k \[W\].
     pub power_electrical: f64,
     /// P_cu = R Σ i_k² \[W\].
@@ -399,7 +397,6 @@ impl Srm {
         o.phase_flux = p.psi;
         o.inductance = p.dpsi_di;
         o.dpsi_dtheta = p.dpsi_dtheta;
-        o.conducting = on;
         o
     }
 
