@@ -90,6 +90,24 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Write the corner of a scenario as an FMI 2.0 Co-Simulation FMU (docs/FMU.md): every
+    /// scalar parameter, the external inputs and every time-series channel as variables.
+    Fmu {
+        /// Scenario file (TOML).
+        scenario: Option<PathBuf>,
+        /// Use an embedded preset instead of a file.
+        #[arg(long, conflicts_with = "scenario")]
+        preset: Option<String>,
+        /// Override a field (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+        /// The FMU to write.
+        #[arg(long, value_name = "FILE.fmu")]
+        out: PathBuf,
+        /// Print nothing on success.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Validate a scenario and explain every error, without running it.
     Check {
         /// Scenario file (TOML).
@@ -214,6 +232,15 @@ fn overrides(sets: &[String]) -> Result<Vec<Override>> {
     Ok(sets.iter().map(|s| Override::parse(s)).collect::<iwmsim::Result<_>>()?)
 }
 
+/// The scenario of a file argument or `--preset` (the embedded default without either).
+fn source_of(scenario: Option<PathBuf>, preset: Option<String>) -> Source {
+    match (scenario, preset) {
+        (Some(p), _) => Source::File(p),
+        (None, Some(name)) => Source::Preset(name),
+        (None, None) => Source::Default,
+    }
+}
+
 /// Loads, overrides and resolves a scenario.
 fn resolve(source: &Source, sets: &[String]) -> Result<ResolvedScenario> {
     Ok(scenario_file::resolve(source, &overrides(sets)?)?)
@@ -222,24 +249,31 @@ fn resolve(source: &Source, sets: &[String]) -> Result<ResolvedScenario> {
 fn dispatch(command: Command) -> Result<()> {
     match command {
         Command::Run { scenario, preset, sets, out, no_timeseries, no_lead_in, force, quiet } => {
-            let source = match (scenario, preset) {
-                (Some(p), _) => Source::File(p),
-                (None, Some(name)) => Source::Preset(name),
-                (None, None) => Source::Default,
-            };
+            let source = source_of(scenario, preset);
             let options = run::RunOptions { timeseries: !no_timeseries, lead_in_rows: !no_lead_in, force };
             run_cmd(&source, &sets, out, &options, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
+        Command::Fmu { scenario, preset, sets, out, quiet } => {
+            let source = source_of(scenario, preset);
+            let resolved = resolve(&source, &sets)?;
+            let report = iwmsim::fmu::write_fmu(&resolved, &iwmsim::fmu::find_binary()?, &out)?;
+            if !quiet {
+                let (parameters, inputs, outputs) = report.counts;
+                println!(
+                    "wrote {} ({:.1} MB): FMI 2.0 Co-Simulation, GUID {}, {parameters} parameters, {inputs} inputs, {outputs} outputs",
+                    report.path.display(),
+                    report.bytes as f64 / 1e6,
+                    report.guid
+                );
+            }
+            Ok(())
+        }
         Command::Accuracy { scenario, preset, sets, study, json } => {
             let comparisons = if study {
                 accuracy::study(&overrides(&sets)?)?.into_iter().map(|(c, cmp)| (c.name.to_string(), cmp)).collect()
             } else {
-                let source = match (scenario, preset) {
-                    (Some(p), _) => Source::File(p),
-                    (None, Some(name)) => Source::Preset(name),
-                    (None, None) => Source::Default,
-                };
+                let source = source_of(scenario, preset);
                 let cmp = accuracy::compare(&resolve(&source, &sets)?)?;
                 vec![(cmp.scenario.clone(), cmp)]
             };

@@ -744,3 +744,24 @@ fn stability_maps_the_resonance_bands() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--from-kmh 50 --to-kmh 40"), "{}", stderr(&o));
 }
+
+#[test]
+fn fmu_writes_an_archive_and_refuses_a_bad_override_without_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["fmu", "--preset", "dvas-asphalt-60kmh", "--out", "dvas.fmu"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("FMI 2.0 Co-Simulation") && out.contains("5 inputs"), "{out}");
+    let bytes = std::fs::read(dir.path().join("dvas.fmu")).unwrap();
+    // A ZIP archive (local header first, end-of-central-directory last) that names the parts.
+    assert_eq!(&bytes[..4], b"PK\x03\x04");
+    assert_eq!(&bytes[bytes.len() - 22..bytes.len() - 18], b"PK\x05\x06");
+    let names = String::from_utf8_lossy(&bytes[bytes.len().saturating_sub(4096)..]).to_string();
+    for part in ["modelDescription.xml", "binaries/linux64/iwmsim_corner.so", "resources/scenario.toml", "documentation/index.html"] {
+        assert!(names.contains(part), "{part}");
+    }
+    let o = iwmsim(&["fmu", "--set", "quarter_car.m_b=-1", "--out", "bad.fmu"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("quarter_car.m_b") && stderr(&o).contains("kg"), "{}", stderr(&o));
+    assert!(!dir.path().join("bad.fmu").exists());
+}

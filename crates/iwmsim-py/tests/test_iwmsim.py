@@ -9,6 +9,7 @@ import subprocess
 import pytest
 
 import iwmsim
+from slip_pid import SlipPid
 
 BIN = os.environ.get("IWMSIM_BIN", "iwmsim")
 
@@ -66,41 +67,16 @@ def test_a_bad_set_raises_scenario_error_naming_the_field(overrides, field):
 
 
 def test_a_python_pid_closes_the_brake_loop_like_the_built_in_one():
-    """The slip PID of the library (Eq. 17 in incremental form, with its onset pre-fill, gain
-    roll-off and hand-over; docs/MODEL.md §6) written here in Python, with the built-in's gains
-    and sample period, drives the `external` brake: the stop is the built-in one within 1e-9."""
+    """The library's slip PID written in Python (slip_pid.py), with the built-in's gains and
+    sample period, drives the `external` brake: the stop is the built-in one within 1e-9."""
     builtin = iwmsim.run(timeseries=False)
     sim = iwmsim.Simulation(set={"brake.controller.kind": "external"})
-    ref = iwmsim.Simulation()
-    pid = ref.abs_settings()
-    p, target = pid["params"], pid["target"]
-    sc = builtin.scenario
-    c = sc["road"]["friction"]
-    mu = c["c1"] * (1.0 - math.exp(-c["c2"] * target)) - c["c3"] * target
-    prefill = p["prefill"] * mu * builtin.summary["model"]["static_tire_load_n"] * sc["quarter_car"]["r_e"]
-    t_max, ts = sc["brake"]["actuator"]["torque_max"], p["sample_period"]
-    out = prev = deriv = 0.0
-    k = 0
+    pid = SlipPid(builtin)
     sim.advance_to(0.0)
     while not sim.done:
         o = sim.outputs
-        slip, v = o["slip"], o["v"]
-        if v >= p["handover_speed"]:
-            e = slip - target
-            if k == 0:
-                out, prev = -min(prefill, t_max), e
-            de = (e - prev) / ts if k > 0 else 0.0
-            d = deriv + ts / (p["derivative_filter"] + ts) * (de - deriv)
-            g = v / p["gain_rolloff_speed"] if v < p["gain_rolloff_speed"] else 1.0
-            out = min(0.0, max(-t_max, out + g * (p["kp"] * (e - prev) + p["ki"] * ts * e + p["kd"] * (d - deriv))))
-            prev, deriv = e, d
-            pulse = -prefill if k * ts < p["prefill_boost_s"] - 0.5 * ts else 0.0
-            k += 1
-            cmd = min(0.0, max(-t_max, out + pulse))
-        else:
-            cmd = out
-        sim.inputs = {"brake_torque_cmd": cmd}
-        sim.advance_to(round(sim.time / ts) * ts + ts)
+        sim.inputs = {"brake_torque_cmd": pid.command(o["slip"], o["v"])}
+        sim.advance_to(round(sim.time / pid.ts) * pid.ts + pid.ts)
     got = sim.finish()["metrics"]
     for name in ["braking_distance_m", "braking_duration_s", "hydraulic_brake_energy_j"]:
         assert abs(got[name] / builtin.metrics[name] - 1.0) < 1e-9, name

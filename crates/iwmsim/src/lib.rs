@@ -12,6 +12,8 @@
 //! - [`sweep`]: grid × seeds, parallel, resumable, one tidy results table;
 //! - [`paper`]: the paper's whole study; [`srm_map`]: the motor's Fig. 3 and Fig. 5;
 //!   [`stability`]: the air gap's Floquet stability over speed;
+//! - [`fmu`]: the corner as an FMI 2.0 Co-Simulation FMU (variables, model description, the
+//!   instance the shared library wraps, the archive);
 //! - [`write`](mod@write) and [`plot`]: atomic files, CSV, SVG and PNG figures.
 //!
 //! The `iwmsim` command line, the Python package and the FMU are shells over this crate.
@@ -28,6 +30,7 @@
 
 pub mod accuracy;
 mod error;
+pub mod fmu;
 pub mod overrides;
 pub mod paper;
 pub mod plot;

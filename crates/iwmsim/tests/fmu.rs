@@ -1,0 +1,224 @@
+//! The FMU's library side: its variables against the metadata tables, the co-simulation instance
+//! against `Simulation::run` (bit for bit), the step grid, the end of the window, FMU states and
+//! their serialisation, parameter checks. The C ABI and FMPy are tested from Python
+//! (crates/iwmsim-py/tests/test_fmu.py).
+
+use iwmsim::fmu::{BaseType, Causality, FmiVariability, ModelVariables, Phase, Slave, StepStatus, Value, model_description};
+use iwmsim::{Override, Source, VecRecorder, scenario_file};
+
+fn resolve(sets: &[(&str, toml::Value)]) -> iwmsim::ResolvedScenario {
+    let overrides: Vec<Override> = sets.iter().map(|(p, v)| Override::new(*p, v.clone())).collect();
+    scenario_file::resolve(&Source::Default, &overrides).expect("valid scenario")
+}
+
+fn slave(sets: &[(&str, toml::Value)]) -> Slave {
+    let text = scenario_file::to_toml(resolve(sets).scenario()).unwrap();
+    Slave::new(&text, Some(&iwmsim::fmu::guid(&text))).unwrap()
+}
+
+fn vr(s: &Slave, name: &str) -> u32 {
+    s.variables().by_name(name).unwrap_or_else(|| panic!("no variable {name}")).value_reference
+}
+
+fn real(s: &mut Slave, name: &str) -> f64 {
+    match s.get(vr(s, name), BaseType::Real).unwrap() {
+        Value::Real(x) => x,
+        other => panic!("{other:?}"),
+    }
+}
+
+fn initialised(mut s: Slave) -> Slave {
+    s.setup_experiment(0.0).unwrap();
+    s.enter_initialization().unwrap();
+    s.exit_initialization().unwrap();
+    s
+}
+
+/// Steps by `h` until the window ends, returning (t, v, x, i_1, f_uv) after every step.
+fn trajectory(s: &mut Slave, h: f64, max_steps: usize) -> Vec<[f64; 5]> {
+    let mut out = Vec::new();
+    for _ in 0..max_steps {
+        let t = s.time();
+        let status = s.do_step(t, h).unwrap();
+        out.push([s.time(), real(s, "v"), real(s, "x"), real(s, "i_1"), real(s, "f_uv")]);
+        if let StepStatus::Ended(_) = status {
+            break;
+        }
+    }
+    out
+}
+
+#[test]
+fn the_variables_are_the_metadata_tables() {
+    let resolved = resolve(&[]);
+    let vars = ModelVariables::new(&resolved).unwrap();
+    let list = vars.list();
+    for (i, v) in list.iter().enumerate() {
+        assert_eq!(v.value_reference as usize, i);
+        assert_eq!(list.iter().filter(|w| w.name == v.name).count(), 1, "{} is not unique", v.name);
+    }
+    // Every numeric parameter of the default scenario, with its value as start.
+    let m_b = vars.by_name("quarter_car.m_b").unwrap();
+    assert_eq!((m_b.causality, m_b.variability, m_b.unit), (Causality::Parameter, FmiVariability::Fixed, Some("kg")));
+    assert_eq!(m_b.start, Some(Value::Real(resolved.quarter_car.m_b)));
+    assert_eq!(vars.by_name("seed").unwrap().start, Some(Value::Integer(resolved.seed as i32)));
+    assert_eq!(vars.by_name("motor.control.theta_on_deg").unwrap().variability, FmiVariability::Tunable);
+    // The inputs, and every channel but the time as an output; the two channels named like an
+    // input carry `_out`.
+    let inputs: Vec<&str> = list.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect();
+    assert_eq!(inputs, ["brake_torque_cmd", "theta_on_deg", "theta_off_deg", "current_limit", "road_z"]);
+    let columns = resolved.build().unwrap().columns();
+    let outputs = list.iter().filter(|v| v.causality == Causality::Output).count();
+    assert_eq!(outputs, columns.len() - 1 + 1, "every channel but t, and `done`");
+    assert!(vars.by_name("brake_torque_cmd_out").is_some() && vars.by_name("road_z_out").is_some());
+    // Every unit is declared in the description.
+    let xml = model_description(&resolved, &vars, "{g}").unwrap();
+    for unit in vars.units() {
+        assert!(xml.contains(&format!("<Unit name=\"{unit}\">")), "{unit}");
+    }
+    assert_eq!(xml.matches("<ScalarVariable ").count(), list.len());
+    assert_eq!(xml.matches("<Unknown ").count(), 2 * outputs, "each output in Outputs and InitialUnknowns");
+}
+
+#[test]
+fn the_instance_reproduces_the_run_bit_for_bit() {
+    let resolved = resolve(&[("manoeuvre.speed_kmh", 30.0.into())]);
+    let mut rec = VecRecorder::default();
+    let outcome = resolved.build().unwrap().run(&mut rec).unwrap();
+    let mut s = initialised(slave(&[("manoeuvre.speed_kmh", 30.0.into())]));
+    let traj = trajectory(&mut s, 1e-3, 100_000);
+    let window: Vec<_> = rec.samples.iter().filter(|r| r.t > 0.0).collect();
+    // Samples every 1 ms and the final one at the end: the FMU's states after each step.
+    assert_eq!(window.len(), traj.len());
+    for (r, f) in window.iter().zip(&traj) {
+        let want = [r.t, r.state.v, r.state.x, r.state.currents[0], r.outputs.motor.f_uv];
+        assert_eq!(want.map(f64::to_bits), f.map(f64::to_bits), "at t = {}", r.t);
+    }
+    assert_eq!(outcome.stop, iwmsim::StopReason::Stopped);
+    assert_eq!(outcome.final_state.x.to_bits(), traj.last().unwrap()[2].to_bits());
+    assert!(s.ended());
+    // A step after the end is refused, unless the FMU holds.
+    let err = s.do_step(s.time(), 1e-3).unwrap_err().to_string();
+    assert!(err.contains("fmu.hold_after_end"), "{err}");
+}
+
+#[test]
+fn with_hold_after_end_the_final_state_is_held() {
+    let mut s = slave(&[("manoeuvre.speed_kmh", 20.0.into())]);
+    s.set(vr(&s, "fmu.hold_after_end"), Value::Boolean(true)).unwrap();
+    let mut s = initialised(s);
+    let mut t = 0.0;
+    let mut last = f64::NAN;
+    while !s.ended() {
+        assert_eq!(s.do_step(t, 0.01).unwrap(), StepStatus::Complete);
+        t += 0.01;
+        last = real(&mut s, "v");
+    }
+    for _ in 0..5 {
+        assert_eq!(s.do_step(s.time(), 0.01).unwrap(), StepStatus::Complete);
+        assert_eq!(real(&mut s, "v").to_bits(), last.to_bits());
+    }
+    assert!(matches!(s.get(vr(&s, "done"), BaseType::Boolean).unwrap(), Value::Boolean(true)));
+}
+
+#[test]
+fn communication_steps_off_the_internal_grid_are_refused() {
+    let mut s = initialised(slave(&[]));
+    let err = s.do_step(0.0, 7.5e-5).unwrap_err().to_string();
+    assert!(err.contains("0.000075 s") && err.contains("whole multiple of the internal step 0.00005 s"), "{err}");
+    let err = s.do_step(0.1, 1e-3).unwrap_err().to_string();
+    assert!(err.contains("is not the FMU's time 0"), "{err}");
+    // Nothing moved; a whole multiple of any size is taken.
+    assert_eq!(s.time(), 0.0);
+    s.do_step(0.0, 5e-5).unwrap();
+    s.do_step(s.time(), 3.5e-3).unwrap();
+    assert!((s.time() - 3.55e-3).abs() < 1e-12);
+}
+
+#[test]
+fn a_restored_state_replays_the_same_trajectory_bit_for_bit() {
+    let mut s = initialised(slave(&[]));
+    trajectory(&mut s, 1e-3, 200);
+    let snap = s.snapshot();
+    let bytes = s.serialize().unwrap();
+    let a = trajectory(&mut s, 1e-3, 150);
+    s.restore(&snap).unwrap();
+    let b = trajectory(&mut s, 1e-3, 150);
+    let mut r = s.deserialize(&bytes).unwrap();
+    let c = trajectory(&mut r, 1e-3, 150);
+    let bits = |v: &Vec<[f64; 5]>| v.iter().map(|x| x.map(f64::to_bits)).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&b), "set state");
+    assert_eq!(bits(&a), bits(&c), "deserialised state");
+    assert!(bytes.len() < 4096, "{} bytes", bytes.len());
+    assert!(s.deserialize(b"not a state").is_err());
+    assert!(slave(&[("manoeuvre.speed_kmh", 50.0.into())]).deserialize(&bytes).unwrap_err().to_string().contains("GUID"));
+}
+
+#[test]
+fn input_changes_are_journaled_and_replayed() {
+    let mut s = initialised(slave(&[("brake.controller.kind", "external".into())]));
+    let cmd = vr(&s, "brake_torque_cmd");
+    for k in 0..300 {
+        s.set(cmd, Value::Real(-(k as f64) * 5.0)).unwrap();
+        s.do_step(s.time(), 1e-3).unwrap();
+    }
+    let bytes = s.serialize().unwrap();
+    let mut r = s.deserialize(&bytes).unwrap();
+    for name in ["v", "x", "omega", "brake_torque_hyd", "i_2", "sma"] {
+        assert_eq!(real(&mut s, name).to_bits(), real(&mut r, name).to_bits(), "{name}");
+    }
+}
+
+#[test]
+fn parameters_are_checked_and_set_in_the_right_state() {
+    let mut s = slave(&[]);
+    let m_b = vr(&s, "quarter_car.m_b");
+    let err = s.set(m_b, Value::Real(-3.0)).unwrap_err().to_string();
+    assert!(err.contains("quarter_car.m_b") && err.contains("kg"), "{err}");
+    let err = s.set(vr(&s, "road.profile.class"), Value::String("Z".into())).unwrap_err().to_string();
+    assert!(err.contains("road.profile.class") && err.contains("one of A, B"), "{err}");
+    assert!(s.set(m_b, Value::Integer(3)).unwrap_err().to_string().contains("not a Integer"));
+    assert!(s.set(vr(&s, "v"), Value::Real(1.0)).unwrap_err().to_string().contains("output"));
+    // A parameter set before initialisation is the scenario override of the same value.
+    s.set(vr(&s, "manoeuvre.speed_kmh"), Value::Real(30.0)).unwrap();
+    let mut s = initialised(s);
+    let mut direct = initialised(slave(&[("manoeuvre.speed_kmh", 30.0.into())]));
+    let (a, b) = (trajectory(&mut s, 1e-3, 50), trajectory(&mut direct, 1e-3, 50));
+    assert_eq!(a, b);
+    // Fixed parameters are fixed once stepping; the tunable chopper window is not.
+    assert!(s.set(m_b, Value::Real(400.0)).unwrap_err().to_string().contains("not allowed in state StepMode"));
+    s.set(vr(&s, "motor.control.theta_off_deg"), Value::Real(50.0)).unwrap();
+    s.set(vr(&s, "motor.control.theta_on_deg"), Value::Real(55.0)).unwrap();
+    let err = s.do_step(s.time(), 1e-3).unwrap_err().to_string();
+    assert!(err.contains("theta_off_deg"), "a window with theta_on after theta_off is refused: {err}");
+    assert_eq!(s.phase(), Phase::StepMode, "and nothing was stepped");
+    s.set(vr(&s, "motor.control.theta_on_deg"), Value::Real(20.0)).unwrap();
+    s.do_step(s.time(), 1e-3).unwrap();
+}
+
+#[test]
+fn reset_starts_the_same_run_again() {
+    let mut s = initialised(slave(&[]));
+    let a = trajectory(&mut s, 2e-3, 100);
+    s.terminate().unwrap();
+    s.reset();
+    let b = trajectory(&mut initialised(s), 2e-3, 100);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn a_tampered_guid_is_refused() {
+    let text = scenario_file::to_toml(resolve(&[]).scenario()).unwrap();
+    let err = Slave::new(&text, Some("{00000000-0000-0000-0000-000000000000}")).unwrap_err().to_string();
+    assert!(err.contains("does not match"), "{err}");
+}
+
+#[test]
+fn the_structure_cannot_change_under_the_outputs() {
+    let mut s = slave(&[]);
+    s.set(vr(&s, "suspension.structure"), Value::String("dvas".into())).unwrap();
+    s.setup_experiment(0.0).unwrap();
+    s.enter_initialization().unwrap();
+    let err = s.exit_initialization().unwrap_err().to_string();
+    assert!(err.contains("suspension.structure") && err.contains("generate an FMU"), "{err}");
+}
