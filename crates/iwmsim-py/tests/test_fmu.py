@@ -2,7 +2,6 @@
 external brake command, closes an ABS loop written in Python, rolls back through FMU states and
 runs as several independent instances in one process."""
 
-import ctypes
 import os
 import subprocess
 
@@ -66,7 +65,6 @@ class Instance:
         self.logger = fmi2CallbackLoggerTYPE(log)
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = self.logger
-        callbacks.allocateMemory = ctypes.cast(None, type(callbacks.allocateMemory))
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.dir, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate(callbacks=callbacks)
         self.fmu.setupExperiment(startTime=0.0)

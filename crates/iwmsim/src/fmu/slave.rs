@@ -580,7 +580,7 @@ impl Slave {
         if first {
             let outcome = run.stepper.clone().finish(&mut NoRecorder);
             let m = &outcome.metrics;
-            let mut text = format!("the window ended at t = {end} s ({})", outcome.stop.as_str());
+            let mut text = format!("the window ended at t = {end:.6} s ({})", outcome.stop.as_str());
             if let (Some(d), Some(s)) = (m.braking_distance_m, m.braking_duration_s) {
                 text.push_str(&format!(": braking distance {d} m in {s} s"));
             }
@@ -592,7 +592,10 @@ impl Slave {
         if hold {
             Ok(StepStatus::Complete)
         } else {
-            self.emit(Category::Discard, format!("the window ended at t = {end} s, inside the step from {t} s: fmi2Terminated is true"));
+            self.emit(
+                Category::Discard,
+                format!("the window ended at t = {end:.6} s, inside the step from {t:.6} s: fmi2Terminated is true"),
+            );
             Ok(StepStatus::Ended(end))
         }
     }
