@@ -14,7 +14,7 @@ use iwmsim_core::{Sample, VecRecorder};
 
 use crate::error::{Error, IoContext, Result};
 use crate::overrides::Override;
-use crate::plot::{Chart, Legend, Series, render};
+use crate::plot::{Chart, Legend, Series, render, render_panels};
 use crate::scenario_file::{self, Source};
 use crate::srm_map;
 use crate::sweep::{self, Case, CaseResult, Progress};
@@ -39,6 +39,15 @@ impl Ecc {
             Ecc::Zero => "eps_x = 0",
             Ecc::Dynamic => "eps_x(D)",
             Ecc::Static => "eps_x = 0.4",
+        }
+    }
+
+    /// The label in a figure legend.
+    fn symbol(self) -> &'static str {
+        match self {
+            Ecc::Zero => "ε_x = 0",
+            Ecc::Dynamic => "ε_x(D)",
+            Ecc::Static => "ε_x = 0.4",
         }
     }
 
@@ -403,10 +412,10 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
             Chart::new(
                 "Fig. 7a  Braking torque, dry cobblestone, 40 km/h, ISO-A, traditional",
                 "time since brake onset [s]",
-                "torque on the wheel [N*m]",
+                "torque on the wheel [N·m]",
                 vec![
                     Series::new("hydraulic brake T_b", pts(&|s| s.outputs.brake_torque)),
-                    Series::new("SRM T_m x 10", pts(&|s| 10.0 * s.outputs.motor.torque)),
+                    Series::new("SRM T_m × 10", pts(&|s| 10.0 * s.outputs.motor.torque)),
                 ],
             )
             .legend(Legend::LowerRight),
@@ -417,8 +426,8 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
             Chart::new(
                 "Fig. 7b  Slip ratio tracking, dry cobblestone, 40 km/h",
                 "time since brake onset [s]",
-                "slip ratio [-]",
-                vec![Series::new("slip", pts(&|s| s.outputs.slip)), Series::new("target 0.40", pts(&|_| target))],
+                "slip ratio λ [–]",
+                vec![Series::new("slip λ", pts(&|s| s.outputs.slip)), Series::new("target λ* = 0.40", pts(&|_| target))],
             )
             .legend(Legend::LowerRight),
             "Fig. 7b: the slip ratio tracks λ* = 0.40 (the final rise is the hand-over to plain braking below 0.5 m/s, E21).",
@@ -492,11 +501,13 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         for surface in ["dry_asphalt", "dry_cobblestone"] {
             for ecc in Ecc::ALL {
                 let c = Config { dvas: false, class: "A", surface, ecc };
-                let pts = settings.speeds.iter().map(|&v| (v, ens.stat(&c, v, metric).mean)).collect();
-                series.push(Series::new(format!("{}, {}", surface.replace("dry_", ""), ecc.label()), pts));
+                let stats: Vec<_> = settings.speeds.iter().map(|&v| (v, ens.stat(&c, v, metric))).collect();
+                let pts = stats.iter().map(|(v, st)| (*v, st.mean)).collect();
+                let errors = stats.iter().map(|(_, st)| st.std).collect();
+                series.push(Series::new(format!("{}, {}", surface.replace("dry_", ""), ecc.symbol()), pts).with_errors(errors));
             }
         }
-        let chart = Chart::new(title, "initial speed v0 [km/h]", ylabel, series).legend(Legend::UpperLeft);
+        let chart = Chart::new(title, "initial speed v₀ [km/h]", ylabel, series).legend(Legend::UpperLeft).markers(true);
         files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
         items.push(Item::Figure {
             file: format!("figures/{stem}.png"),
@@ -559,36 +570,38 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
             "fig10a_longitudinal_static",
             Ecc::Static,
             false,
-            "Fig. 10a  Longitudinal UEMF F_ul, eps_x = 0.4",
+            "Fig. 10a  Longitudinal UEMF F_ul, ε_x = 0.4",
             "Fig. 10a: longitudinal UEMF under static ε_x = 0.4 at 40 and 60 km/h: the same pulse amplitude, faster pulses at 60 km/h.",
         ),
         (
             "fig10b_longitudinal_dynamic",
             Ecc::Dynamic,
             false,
-            "Fig. 10b  Longitudinal UEMF F_ul, eps_x(D)",
+            "Fig. 10b  Longitudinal UEMF F_ul, ε_x(D)",
             "Fig. 10b: longitudinal UEMF under ε_x(D): zero mean, and larger at the higher speed (more road excitation).",
         ),
         (
             "fig10c_vertical_dynamic",
             Ecc::Dynamic,
             true,
-            "Fig. 10c  Vertical UEMF F_uv, eps_x(D)",
+            "Fig. 10c  Vertical UEMF F_uv, ε_x(D)",
             "Fig. 10c: vertical UEMF F_uv (from ε_y) in the same runs.",
         ),
     ] {
-        let series = runs10
+        // One panel per speed: the traces would hide each other on one axis.
+        let panels: Vec<Chart> = runs10
             .iter()
             .filter(|(e, _, _)| *e == ecc)
             .map(|(_, v, s)| {
-                Series::new(
-                    format!("{v} km/h"),
+                let series = vec![Series::new(
+                    "",
                     s.iter().map(|x| (x.t, if vertical { x.outputs.motor.f_uv } else { x.outputs.motor.f_ul })).collect(),
-                )
+                )];
+                Chart::new(format!("{v} km/h"), "time since brake onset [s]", if vertical { "F_uv [N]" } else { "F_ul [N]" }, series)
+                    .legend(Legend::None)
             })
             .collect();
-        let chart = Chart::new(title, "time since brake onset [s]", if vertical { "F_uv [N]" } else { "F_ul [N]" }, series);
-        files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
+        files.extend(render_panels(title, &panels, 2, &fig.join(stem))?.iter().map(|f| fig.join(f)));
         items.push(Item::Figure { file: format!("figures/{stem}.png"), caption: caption.into() });
     }
 
@@ -706,7 +719,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     let chart = Chart::new(
         "Fig. 11  Sprung-mass acceleration, dry asphalt, 60 km/h, ISO-C",
         "time since brake onset [s]",
-        "SMA [m/s^2]",
+        "sprung-mass acceleration [m/s²]",
         vec![
             Series::new("traditional", s11t.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
             Series::new("DVAS", s11d.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
@@ -744,7 +757,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     let chart = Chart::new(
         "Air-gap stability: Floquet growth rate at constant speed (> 0 unstable)",
         "speed [km/h]",
-        "growth rate ln(rho)/T [1/s]",
+        "growth rate ln(ρ)/T [1/s]",
         series,
     );
     files.extend(render(&chart, &fig.join("stability_floquet"))?.iter().map(|f| fig.join(f)));

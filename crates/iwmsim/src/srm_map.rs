@@ -11,7 +11,7 @@ use iwmsim_core::units::kmh_to_ms;
 use rayon::prelude::*;
 
 use crate::error::{Error, IoContext, Result};
-use crate::plot::{Chart, Legend, Series, render};
+use crate::plot::{Chart, HeatMap, Legend, Series, render, render_heat};
 use crate::write::write_atomic;
 
 /// Currents of the inductance and torque families \[A\].
@@ -83,7 +83,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     let series =
         positions.iter().map(|&(name, a)| Series::new(name, currents.iter().map(|&i| (i, m.eval(deg(a), i).psi)).collect())).collect();
     let chart =
-        Chart::new("Fig. 3a  Flux linkage vs current", "phase current i [A]", "flux linkage psi [Wb]", series).legend(Legend::LowerRight);
+        Chart::new("Fig. 3a  Flux linkage vs current", "phase current i [A]", "flux linkage ψ [Wb]", series).legend(Legend::LowerRight);
     files.extend(render(&chart, &dir.join(&stem_a))?);
 
     // (b) inductance ψ/i and (c) static torque against rotor angle, one line per current.
@@ -120,15 +120,15 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     };
     let chart_b = Chart::new(
         "Fig. 3b  Phase inductance psi/i vs rotor angle (0 deg unaligned, 30 deg aligned)",
-        "rotor angle theta_k [deg]",
-        "inductance psi/i [mH]",
+        "rotor angle θ [°]",
+        "inductance ψ/i [mH]",
         fam(&|th, i| 1e3 * m.inductance(th, i)),
     );
     files.extend(render(&chart_b, &dir.join(&stem_b))?);
     let chart_c = Chart::new(
         "Fig. 3c  Static phase torque vs rotor angle",
-        "rotor angle theta_k [deg]",
-        "phase torque T_k [N*m]",
+        "rotor angle θ [°]",
+        "phase torque T_k [N·m]",
         fam(&|th, i| m.eval(th, i).torque),
     );
     files.extend(render(&chart_c, &dir.join(&stem_c))?);
@@ -150,37 +150,46 @@ pub fn write_fig5(cells: &[MapCell], settings: MapSettings, dir: &Path, prefix: 
     }
     let stem = format!("{prefix}fig5_theta_on_off_map");
     let mut files = vec![csv_file(dir, &stem, &csv)?];
-    let mut offs: Vec<f64> = cells.iter().map(|c| c.theta_off_deg).collect();
-    offs.sort_by(f64::total_cmp);
-    offs.dedup();
-    let last = offs.last().copied().unwrap_or_default();
-    offs.retain(|o| ((last - o) / 2.0).fract() == 0.0);
-    let lines = |f: &dyn Fn(&TorqueStats) -> f64| -> Vec<Series> {
+    let axis = |f: fn(&MapCell) -> f64| {
+        let mut v: Vec<f64> = cells.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (ons, offs) = (axis(|c| c.theta_on_deg), axis(|c| c.theta_off_deg));
+    let grid = |f: &dyn Fn(&TorqueStats) -> f64| -> Vec<Vec<f64>> {
         offs.iter()
             .map(|&off| {
-                let pts = cells.iter().filter(|c| c.theta_off_deg == off).map(|c| (c.theta_on_deg, f(&c.stats))).collect();
-                Series::new(format!("theta_off {off} deg"), pts)
+                ons.iter()
+                    .map(|&on| cells.iter().find(|c| c.theta_on_deg == on && c.theta_off_deg == off).map_or(f64::NAN, |c| f(&c.stats)))
+                    .collect()
             })
             .collect()
     };
+    // The optimum of the study: the strongest mean braking torque (the most negative).
+    let best = cells.iter().min_by(|a, b| a.stats.mean.total_cmp(&b.stats.mean));
+    let mark = best.map(|c| (c.theta_on_deg, c.theta_off_deg, format!("strongest: θ_on {}°, θ_off {}°", c.theta_on_deg, c.theta_off_deg)));
     let a = format!("{prefix}fig5a_mean_braking_torque");
     let b = format!("{prefix}fig5b_braking_torque_std");
     let at = format!("at {} km/h, current chopping at the scenario's limit", settings.speed_kmh);
-    let chart_a = Chart::new(
-        format!("Fig. 5a  Mean braking torque T_b-mean {at}"),
-        "turn-on angle theta_on [deg]",
-        "T_b-mean [N*m] (negative brakes)",
-        lines(&|s| s.mean),
-    )
-    .legend(Legend::LowerRight);
-    files.extend(render(&chart_a, &dir.join(&a))?);
-    let chart_b = Chart::new(
-        format!("Fig. 5b  Braking torque ripple T_b-std {at}"),
-        "turn-on angle theta_on [deg]",
-        "T_b-std [N*m]",
-        lines(&|s| s.std),
-    );
-    files.extend(render(&chart_b, &dir.join(&b))?);
+    let map_a = HeatMap {
+        title: format!("Fig. 5a  Mean braking torque T_b-mean {at}"),
+        x_label: "turn-on angle θ_on [°]".into(),
+        y_label: "turn-off angle θ_off [°]".into(),
+        z_label: "mean torque T_b [N·m] (< 0 brakes)".into(),
+        xs: ons.clone(),
+        ys: offs.clone(),
+        z: grid(&|s| s.mean),
+        mark: mark.clone(),
+    };
+    files.extend(render_heat(&map_a, &dir.join(&a))?);
+    let map_b = HeatMap {
+        title: format!("Fig. 5b  Braking torque ripple T_b-std {at}"),
+        z_label: "torque ripple σ(T_b) [N·m]".into(),
+        z: grid(&|s| s.std),
+        ..map_a
+    };
+    files.extend(render_heat(&map_b, &dir.join(&b))?);
     Ok(files)
 }
 

@@ -76,7 +76,7 @@ pub fn write(scan: &StabilityScan, structure: &str, out: &Path) -> Result<PathBu
     let chart = Chart::new(
         format!("Floquet growth rate of the stator-rotor gap, {structure}"),
         "speed [km/h]",
-        "growth rate ln(rho)/T [1/s] (> 0 unstable)",
+        "growth rate ln(ρ)/T [1/s] (> 0 unstable)",
         vec![Series::new("growth rate", scan.speeds_kmh.iter().zip(&scan.results).map(|(v, f)| (*v, f.growth_rate)).collect())],
     );
     render(&chart, &out.join("stability"))?;
