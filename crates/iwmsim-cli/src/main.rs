@@ -108,6 +108,28 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Plot one run: a dashboard of speeds, slip, torques, currents, UEMF, air gap and ride on
+    /// aligned time axes, or the channels asked for (SVG, 300 dpi PNG and PDF).
+    Plot {
+        /// The run folder (of `iwmsim run`, or a sweep's cases/<id>).
+        run: PathBuf,
+        /// Output folder (default: RUN/plots).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Plot these channels instead, one panel each: --channels v,slip,f_uv.
+        #[arg(long, value_delimiter = ',')]
+        channels: Option<Vec<String>>,
+    },
+    /// Compare runs: their metrics with absolute and relative differences from the first, the
+    /// scenario parameters that differ, and overlaid plots.
+    Compare {
+        /// Run folders (two or more; the first is the base).
+        #[arg(required = true, num_args = 2..)]
+        runs: Vec<PathBuf>,
+        /// Output folder for comparison.md, comparison.csv and the plots.
+        #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+    },
     /// Validate a scenario and explain every error, without running it.
     Check {
         /// Scenario file (TOML).
@@ -254,6 +276,40 @@ fn dispatch(command: Command) -> Result<()> {
             run_cmd(&source, &sets, out, &options, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
+        Command::Plot { run, out, channels } => {
+            let out = out.unwrap_or_else(|| iwmsim::view::default_plot_dir(&run));
+            for f in iwmsim::view::plot_run(&run, &out, channels.as_deref())? {
+                println!("{}", f.display());
+            }
+            Ok(())
+        }
+        Command::Compare { runs, out } => {
+            let c = iwmsim::view::compare(&runs, &out)?;
+            if c.differences.is_empty() {
+                println!("scenarios: the same (but for the name)");
+            } else {
+                println!("scenario parameters that differ:");
+                for (path, values) in &c.differences {
+                    println!("  {path:<40} {}", values.join("  |  "));
+                }
+            }
+            println!("{:<30} {:>16} {:>16} {:>12}", "metric", c.runs[0].chars().take(16).collect::<String>(), "last - first", "relative");
+            for m in &c.metrics {
+                let last = m.values.len() - 1;
+                let f = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.6e}"));
+                println!(
+                    "{:<30} {:>16} {:>16} {:>12}",
+                    m.name,
+                    f(m.values[0]),
+                    f(m.diffs()[last]),
+                    m.relative()[last].map_or("-".into(), |x| format!("{x:+.2e}"))
+                );
+            }
+            for f in &c.files {
+                println!("{}", f.display());
+            }
+            Ok(())
+        }
         Command::Fmu { scenario, preset, sets, out, quiet } => {
             let source = source_of(scenario, preset);
             let resolved = resolve(&source, &sets)?;

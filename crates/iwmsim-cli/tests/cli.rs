@@ -379,17 +379,21 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
-/// A figure file is a real, non-empty image: an SVG document, or a PNG that decodes.
+/// A figure file is a real, non-empty image: an SVG document at its physical size, a PNG at
+/// 300 dpi of a one-column (3.5 in) or full-width (7.16 in) figure that decodes, or a PDF.
 fn assert_figure(path: &Path) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     match path.extension().and_then(|e| e.to_str()) {
         Some("svg") => {
             let text = String::from_utf8(bytes).unwrap();
-            assert!(text.contains("<svg") && text.trim_end().ends_with("</svg>") && text.contains("<polyline"), "{}", path.display());
+            assert!(text.contains("<svg") && text.trim_end().ends_with("</svg>"), "{}", path.display());
+            assert!(text.contains("<polyline") || text.contains("<rect"), "{}: something drawn", path.display());
+            assert!(text.contains(r#"width="3.5in""#) || text.contains(r#"width="7.16in""#), "{}: a journal size", path.display());
         }
+        Some("pdf") => assert!(bytes.starts_with(b"%PDF-") && bytes.len() > 1000, "{}", path.display()),
         Some("png") => {
             let img = image::load_from_memory(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            assert_eq!((img.width(), img.height()), (900, 560));
+            assert!([1050, 2148].contains(&img.width()) && img.height() >= 600, "{}: {}×{}", path.display(), img.width(), img.height());
             let rgb = img.to_rgb8();
             let dark = rgb.pixels().filter(|p| p.0.iter().all(|&c| c < 100)).count();
             assert!(dark > 2000, "{}: text and axes drawn ({dark} dark pixels)", path.display());
@@ -408,7 +412,7 @@ fn srm_map_writes_fig3_and_fig5_tables_and_figures() {
     let dir = tmp.path().join("map");
     let files = files_in(&dir);
     for stem in ["fig3a_flux_linkage", "fig3b_inductance", "fig3c_static_torque", "fig5a_mean_braking_torque", "fig5b_braking_torque_std"] {
-        for ext in ["svg", "png"] {
+        for ext in ["svg", "png", "pdf"] {
             let f = format!("{stem}.{ext}");
             assert!(files.contains(&f), "{f} in {files:?}");
             assert_figure(&dir.join(f));
@@ -651,7 +655,7 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
     ];
     let index = std::fs::read_to_string(p.join("index.md")).unwrap();
     for f in figures {
-        for ext in ["svg", "png"] {
+        for ext in ["svg", "png", "pdf"] {
             assert_figure(&p.join("figures").join(format!("{f}.{ext}")));
         }
         assert!(index.contains(&format!("figures/{f}.png")), "{f} on the index page");
@@ -737,6 +741,7 @@ fn stability_maps_the_resonance_bands() {
     assert!(rows.iter().any(|r| r[g] > 10.0) && rows.iter().any(|r| r[g] < 0.0));
     assert_figure(&tmp.path().join("s/stability.svg"));
     assert_figure(&tmp.path().join("s/stability.png"));
+    assert_figure(&tmp.path().join("s/stability.pdf"));
     // The DVAS with the defaults has none.
     let o = iwmsim(&["stability", "--set", "suspension.structure=dvas", "--out", "d"], tmp.path());
     assert!(String::from_utf8_lossy(&o.stdout).contains("unstable bands  none"), "{}", String::from_utf8_lossy(&o.stdout));
@@ -764,4 +769,60 @@ fn fmu_writes_an_archive_and_refuses_a_bad_override_without_writing() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("quarter_car.m_b") && stderr(&o).contains("kg"), "{}", stderr(&o));
     assert!(!dir.path().join("bad.fmu").exists());
+}
+
+#[test]
+fn plot_draws_the_dashboard_and_chosen_channels_and_names_an_unknown_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["run", "--set", "manoeuvre.speed_kmh=20", "--set", "manoeuvre.lead_in_s=0.2", "--out", "r", "-q"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = iwmsim(&["plot", "r"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    for ext in ["svg", "png", "pdf"] {
+        assert!(dir.path().join(format!("r/plots/dashboard.{ext}")).is_file(), "{ext}");
+    }
+    let svg = std::fs::read_to_string(dir.path().join("r/plots/dashboard.svg")).unwrap();
+    for heading in ["Vehicle and wheel speed", "Slip against its target", "Phase currents", "UEMF components", "Air gap", "Rattle space"] {
+        assert!(svg.contains(heading), "{heading}");
+    }
+    let o = iwmsim(&["plot", "r", "--channels", "v,f_uv", "--out", "p"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("p/channels.png").is_file());
+    let o = iwmsim(&["plot", "r", "--channels", "v,nope"], dir.path());
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("`nope` is not a channel") && stderr(&o).contains("f_uv"), "{}", stderr(&o));
+    let o = iwmsim(&["plot", "missing"], dir.path());
+    assert!(stderr(&o).contains("is not a run folder"), "{}", stderr(&o));
+}
+
+#[test]
+fn compare_lists_the_differing_parameters_and_the_metric_differences() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, ecc) in [("a", "0.0"), ("b", "0.4")] {
+        let set = format!("motor.eccentricity.static_x={ecc}");
+        let o = iwmsim(
+            &["run", "--set", "manoeuvre.speed_kmh=20", "--set", "manoeuvre.lead_in_s=0.2", "--set", &set, "--out", name, "-q"],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let o = iwmsim(&["compare", "a", "b", "--out", "cmp"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(dir.path().join("cmp/comparison.md")).unwrap();
+    // Only the parameter that differs is listed.
+    assert!(md.contains("| `motor.eccentricity.static_x` | 0.0 | 0.4 |"), "{md}");
+    assert_eq!(md.matches("| `").count(), 1, "{md}");
+    // The CSV's differences are the summaries' own numbers subtracted.
+    let summary = |d: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join(d).join("summary.json")).unwrap()).unwrap()
+    };
+    let (a, b) = (summary("a"), summary("b"));
+    let (da, db) = (a["metrics"]["braking_distance_m"].as_f64().unwrap(), b["metrics"]["braking_distance_m"].as_f64().unwrap());
+    let csv = std::fs::read_to_string(dir.path().join("cmp/comparison.csv")).unwrap();
+    let row = csv.lines().find(|l| l.starts_with("braking_distance_m,b")).unwrap();
+    let cells: Vec<f64> = row.split(',').skip(2).map(|c| c.parse().unwrap()).collect();
+    assert_eq!(cells, [db, db - da, db / da - 1.0]);
+    assert!(dir.path().join("cmp/comparison.png").is_file());
+    let o = iwmsim(&["compare", "a"], dir.path());
+    assert!(!o.status.success());
 }

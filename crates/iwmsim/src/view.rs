@@ -1,0 +1,360 @@
+//! Looking at runs: the dashboard of one run (`iwmsim plot`) and the comparison of several
+//! (`iwmsim compare`), read back from their folders (`summary.json`, `timeseries.csv`), so they
+//! work on any run folder and on a sweep's case folders.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::error::{Error, IoContext, Result};
+use crate::plot::{Chart, Legend, Series, render_panels};
+use crate::write::write_atomic;
+
+/// A time series read back from `timeseries.csv`: column names and units, and the values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeSeries {
+    /// Column names (without the unit), in file order.
+    pub names: Vec<String>,
+    /// Their units.
+    pub units: Vec<String>,
+    /// `columns[k]` is the column `names[k]`.
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl TimeSeries {
+    /// Reads `timeseries.csv` (header `name [unit],...`, then numbers).
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).io("read the time series", path)?;
+        let mut lines = text.lines();
+        let header = lines.next().ok_or_else(|| Error::Input(format!("{} is empty", path.display())))?;
+        let (mut names, mut units) = (Vec::new(), Vec::new());
+        for h in header.split(',') {
+            let (name, unit) = h.split_once(" [").map_or((h, ""), |(n, u)| (n, u.trim_end_matches(']')));
+            names.push(name.to_string());
+            units.push(unit.to_string());
+        }
+        let mut columns = vec![Vec::new(); names.len()];
+        for (row, line) in lines.enumerate() {
+            if line.is_empty() {
+                continue;
+            }
+            let mut n = 0;
+            for (k, cell) in line.split(',').enumerate() {
+                let v: f64 = cell.parse().map_err(|_| {
+                    Error::Input(format!(
+                        "{} line {}: `{cell}` in column `{}` is not a number",
+                        path.display(),
+                        row + 2,
+                        names.get(k).map_or("?", |s| s)
+                    ))
+                })?;
+                if let Some(c) = columns.get_mut(k) {
+                    c.push(v);
+                }
+                n += 1;
+            }
+            if n != names.len() {
+                return Err(Error::Input(format!("{} line {}: {n} values for {} columns", path.display(), row + 2, names.len())));
+            }
+        }
+        Ok(Self { names, units, columns })
+    }
+
+    /// The column `name`, if there is one.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        self.names.iter().position(|n| n == name).map(|k| self.columns[k].as_slice())
+    }
+
+    /// The unit of column `name`.
+    pub fn unit(&self, name: &str) -> Option<&str> {
+        self.names.iter().position(|n| n == name).map(|k| self.units[k].as_str())
+    }
+
+    fn series(&self, label: &str, name: &str, scale: f64) -> Option<Series> {
+        let (t, y) = (self.get("t")?, self.get(name)?);
+        Some(Series::new(label, t.iter().zip(y).map(|(t, y)| (*t, scale * y)).collect()))
+    }
+}
+
+/// A run folder: its summary and, if written, its time series.
+#[derive(Debug, Clone)]
+pub struct RunFolder {
+    /// The folder.
+    pub dir: PathBuf,
+    /// `summary.json`.
+    pub summary: Value,
+    /// `timeseries.csv`, if the run wrote it.
+    pub series: Option<TimeSeries>,
+}
+
+impl RunFolder {
+    /// Reads a run folder (or a sweep's case folder).
+    pub fn read(dir: &Path) -> Result<Self> {
+        let path = dir.join("summary.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            Error::Input(format!(
+                "{} is not a run folder: cannot read its summary.json ({e}); expected the folder of `iwmsim run` or a sweep's cases/<id>",
+                dir.display()
+            ))
+        })?;
+        let summary: Value = serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
+        let csv = dir.join("timeseries.csv");
+        let series = if csv.is_file() { Some(TimeSeries::read(&csv)?) } else { None };
+        Ok(Self { dir: dir.to_path_buf(), summary, series })
+    }
+
+    /// A short name: the scenario's name, or the folder's.
+    pub fn name(&self) -> String {
+        let folder = self.dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        match self.summary.pointer("/scenario/name").and_then(Value::as_str) {
+            Some(n) if n != folder => format!("{folder} ({n})"),
+            _ => folder,
+        }
+    }
+
+    fn number(&self, pointer: &str) -> Option<f64> {
+        self.summary.pointer(pointer).and_then(Value::as_f64)
+    }
+}
+
+/// The panels of the dashboard of `run`: speeds, slip, torques, currents, UEMF, air gap, ride.
+fn dashboard_panels(run: &RunFolder, ts: &TimeSeries) -> Vec<Chart> {
+    let t = "t [s] (0 at the brake onset)";
+    let mut panels = Vec::new();
+    let r_e = run.number("/scenario/quarter_car/r_e");
+    let mut speeds: Vec<Series> = ts.series("vehicle v", "v", 1.0).into_iter().collect();
+    if let Some(r) = r_e {
+        speeds.extend(ts.series("wheel ωR_e", "omega", r));
+    }
+    panels.push(Chart::new("Vehicle and wheel speed", t, "speed [m/s]", speeds));
+    let mut slip: Vec<Series> = ts.series("slip λ", "slip", 1.0).into_iter().collect();
+    if let (Some(target), Some(tt)) = (run.number("/metrics/target_slip"), ts.get("t")) {
+        let (t0, t1) = (tt.iter().copied().fold(f64::INFINITY, f64::min), tt.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+        slip.push(Series::new(format!("target λ* = {target}"), vec![(t0.max(0.0), target), (t1, target)]));
+    }
+    panels.push(Chart::new("Slip against its target", t, "slip ratio λ [–]", slip).legend(Legend::UpperLeft));
+    let torques: Vec<Series> =
+        [("hydraulic T_hyd", "brake_torque_hyd"), ("motor T_m", "motor_torque")].iter().filter_map(|(l, n)| ts.series(l, n, 1.0)).collect();
+    panels.push(Chart::new("Hydraulic and motor torque", t, "torque [N·m]", torques).legend(Legend::LowerLeft));
+    let currents: Vec<Series> = (1..=4).filter_map(|k| ts.series(&format!("i_{k}"), &format!("i_{k}"), 1.0)).collect();
+    panels.push(Chart::new("Phase currents", t, "current [A]", currents));
+    let uemf: Vec<Series> =
+        [("vertical F_uv", "f_uv"), ("longitudinal F_ul", "f_ul")].iter().filter_map(|(l, n)| ts.series(l, n, 1.0)).collect();
+    panels.push(Chart::new("UEMF components", t, "force [N]", uemf));
+    // The smallest radial air gap g₀ − |ε| (the eccentricity in use, static and dynamic).
+    let mut gap = Vec::new();
+    if let (Some(g0), Some(tt), Some(ex), Some(ey)) =
+        (run.number("/scenario/motor/srm/air_gap"), ts.get("t"), ts.get("eps_x"), ts.get("eps_y"))
+    {
+        let pts = tt.iter().zip(ex.iter().zip(ey)).map(|(t, (x, y))| (*t, 1e3 * (g0 - x.hypot(*y)))).collect();
+        gap.push(Series::new("g₀ − |ε|", pts));
+    }
+    panels.push(Chart::new("Air gap", t, "air gap [mm]", gap).legend(Legend::None));
+    panels.push(
+        Chart::new("Sprung-mass acceleration", t, "SMA [m/s²]", ts.series("SMA", "sma", 1.0).into_iter().collect()).legend(Legend::None),
+    );
+    let rs_td: Vec<Series> = [("RS", "rs"), ("TD", "td")].iter().filter_map(|(l, n)| ts.series(l, n, 1e3)).collect();
+    panels.push(Chart::new("Rattle space and tire deflection", t, "deflection [mm]", rs_td));
+    panels.retain(|c| c.series.iter().any(|s| !s.points.is_empty()));
+    panels
+}
+
+/// Where [`plot_run`] writes when no folder is given: `RUN_DIR/plots`.
+pub fn default_plot_dir(run_dir: &Path) -> PathBuf {
+    run_dir.join("plots")
+}
+
+/// `iwmsim plot`: the dashboard of the run in `run_dir` (or, with `channels`, one panel per
+/// channel) into `out`; returns the files written.
+pub fn plot_run(run_dir: &Path, out: &Path, channels: Option<&[String]>) -> Result<Vec<PathBuf>> {
+    let run = RunFolder::read(run_dir)?;
+    let ts = run.series.as_ref().ok_or_else(|| {
+        Error::Input(format!("{} has no timeseries.csv (the run was made without its time series): nothing to plot", run_dir.display()))
+    })?;
+    std::fs::create_dir_all(out).io("create the output folder", out)?;
+    let (stem, panels, title) = match channels {
+        None => ("dashboard", dashboard_panels(&run, ts), format!("Dashboard of {}", run.name())),
+        Some(names) => {
+            let mut panels = Vec::new();
+            for name in names {
+                let series = ts.series(name, name, 1.0).ok_or_else(|| {
+                    Error::Input(format!("--channels: `{name}` is not a channel of {}; it has {}", run_dir.display(), ts.names.join(", ")))
+                })?;
+                let unit = ts.unit(name).unwrap_or_default();
+                panels.push(
+                    Chart::new(name.clone(), "t [s] (0 at the brake onset)", format!("{name} [{unit}]"), vec![series]).legend(Legend::None),
+                );
+            }
+            ("channels", panels, format!("{} of {}", names.join(", "), run.name()))
+        }
+    };
+    if panels.is_empty() {
+        return Err(Error::Input("no channel to plot".into()));
+    }
+    let columns = if panels.len() > 1 { 2 } else { 1 };
+    let files = render_panels(&title, &panels, columns, &out.join(stem))?;
+    Ok(files.iter().map(|f| out.join(f)).collect())
+}
+
+/// One metric across the compared runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetricRow {
+    /// Metric name (as in `summary.json`).
+    pub name: String,
+    /// Its value in each run (None where the run has none).
+    pub values: Vec<Option<f64>>,
+}
+
+impl MetricRow {
+    /// Each value minus the first run's.
+    pub fn diffs(&self) -> Vec<Option<f64>> {
+        let base = self.values[0];
+        self.values.iter().map(|v| Some((*v)? - base?)).collect()
+    }
+
+    /// Each value relative to the first run's (None where the first is 0 or absent).
+    pub fn relative(&self) -> Vec<Option<f64>> {
+        let base = self.values[0].filter(|b| *b != 0.0);
+        self.values.iter().map(|v| Some((*v)? / base? - 1.0)).collect()
+    }
+}
+
+/// What `iwmsim compare` found.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// The runs' names, in the order given (the first is the base).
+    pub runs: Vec<String>,
+    /// Every metric of any run.
+    pub metrics: Vec<MetricRow>,
+    /// Every scenario parameter whose value differs between the runs: path and the values.
+    pub differences: Vec<(String, Vec<String>)>,
+    /// The files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// The leaves of a JSON tree by dotted path.
+fn leaves(prefix: &str, v: &Value, out: &mut BTreeMap<String, String>) {
+    match v {
+        Value::Object(map) => {
+            for (k, x) in map {
+                leaves(&if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") }, x, out);
+            }
+        }
+        other => {
+            out.insert(prefix.to_string(), other.to_string());
+        }
+    }
+}
+
+fn fmt(v: Option<f64>) -> String {
+    v.map_or("–".to_string(), |x| format!("{x:.6e}"))
+}
+
+/// `iwmsim compare`: the metrics of `dirs` side by side with their differences from the first,
+/// the scenario parameters that differ, and overlaid plots of the main channels, into `out`.
+pub fn compare(dirs: &[PathBuf], out: &Path) -> Result<Comparison> {
+    if dirs.len() < 2 {
+        return Err(Error::Input(format!("compare needs two run folders or more, got {}", dirs.len())));
+    }
+    let runs: Vec<RunFolder> = dirs.iter().map(|d| RunFolder::read(d)).collect::<Result<_>>()?;
+    let names: Vec<String> = runs.iter().map(RunFolder::name).collect();
+    let mut metric_names: Vec<String> = Vec::new();
+    for r in &runs {
+        if let Some(m) = r.summary.get("metrics").and_then(Value::as_object) {
+            for k in m.keys() {
+                if !metric_names.contains(k) {
+                    metric_names.push(k.clone());
+                }
+            }
+        }
+    }
+    let metrics: Vec<MetricRow> = metric_names
+        .into_iter()
+        .map(|name| {
+            let values = runs.iter().map(|r| r.summary.get("metrics").and_then(|m| m.get(&name)).and_then(Value::as_f64)).collect();
+            MetricRow { name, values }
+        })
+        .collect();
+    let trees: Vec<BTreeMap<String, String>> = runs
+        .iter()
+        .map(|r| {
+            let mut t = BTreeMap::new();
+            leaves("", r.summary.get("scenario").unwrap_or(&Value::Null), &mut t);
+            t
+        })
+        .collect();
+    let mut paths: Vec<&String> = trees.iter().flat_map(|t| t.keys()).collect();
+    paths.sort();
+    paths.dedup();
+    let differences: Vec<(String, Vec<String>)> = paths
+        .into_iter()
+        .filter_map(|p| {
+            let vals: Vec<String> = trees.iter().map(|t| t.get(p).cloned().unwrap_or_else(|| "–".into())).collect();
+            vals.iter().any(|v| *v != vals[0]).then(|| (p.clone(), vals))
+        })
+        .filter(|(p, _)| p != "name" && p != "description")
+        .collect();
+    std::fs::create_dir_all(out).io("create the output folder", out)?;
+    // The tables.
+    let mut md = String::from("# Comparison\n\nRuns (the first is the base of the differences):\n\n");
+    for (k, (n, d)) in names.iter().zip(dirs).enumerate() {
+        let _ = writeln!(md, "{}. {n}: `{}`", k + 1, d.display());
+    }
+    md.push_str("\n## Scenario parameters that differ\n\n");
+    if differences.is_empty() {
+        md.push_str("None: the runs share their scenario (but for the name and description).\n");
+    } else {
+        let _ = writeln!(md, "| parameter | {} |\n|---|{}", names.join(" | "), "---|".repeat(names.len()));
+        for (p, vals) in &differences {
+            let _ = writeln!(md, "| `{p}` | {} |", vals.join(" | "));
+        }
+    }
+    md.push_str("\n## Metrics\n\n");
+    let mut header = String::from("| metric |");
+    for (k, n) in names.iter().enumerate() {
+        let _ = write!(header, " {n} |");
+        if k > 0 {
+            let _ = write!(header, " Δ{} | Δ{} rel |", k + 1, k + 1);
+        }
+    }
+    let _ = writeln!(md, "{header}\n|---|{}", "---|".repeat(1 + 3 * (names.len() - 1)));
+    let mut csv = String::from("metric,run,value,diff,relative_diff\n");
+    for row in &metrics {
+        let (d, r) = (row.diffs(), row.relative());
+        let _ = write!(md, "| {} |", row.name);
+        for k in 0..names.len() {
+            let _ = write!(md, " {} |", fmt(row.values[k]));
+            if k > 0 {
+                let _ = write!(md, " {} | {} |", fmt(d[k]), r[k].map_or("–".into(), |x| format!("{:+.3e}", x)));
+            }
+            let cell = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
+            let _ = writeln!(csv, "{},{},{},{},{}", row.name, names[k].replace(',', ";"), cell(row.values[k]), cell(d[k]), cell(r[k]));
+        }
+        md.push('\n');
+    }
+    let mut files = vec![out.join("comparison.md"), out.join("comparison.csv")];
+    write_atomic(&files[0], md.as_bytes())?;
+    write_atomic(&files[1], csv.as_bytes())?;
+    // The overlays, where the runs have time series.
+    let with_series: Vec<(&String, &TimeSeries)> = names.iter().zip(&runs).filter_map(|(n, r)| Some((n, r.series.as_ref()?))).collect();
+    if with_series.len() >= 2 {
+        let t = "t [s] (0 at the brake onset)";
+        let panels: Vec<Chart> = [
+            ("v", "vehicle speed", "v [m/s]"),
+            ("slip", "slip ratio", "λ [–]"),
+            ("f_uv", "vertical UEMF", "F_uv [N]"),
+            ("sma", "sprung-mass acceleration", "SMA [m/s²]"),
+        ]
+        .iter()
+        .map(|(ch, title, y)| Chart::new(*title, t, *y, with_series.iter().filter_map(|(n, ts)| ts.series(n, ch, 1.0)).collect()))
+        .filter(|c| !c.series.is_empty())
+        .collect();
+        if !panels.is_empty() {
+            let written = render_panels(&format!("Comparison of {}", names.join(", ")), &panels, 2, &out.join("comparison"))?;
+            files.extend(written.iter().map(|f| out.join(f)));
+        }
+    }
+    Ok(Comparison { runs: names, metrics, differences, files })
+}
