@@ -17,6 +17,7 @@ use iwmsim::core::road::{IsoClass, IsoLevel};
 use iwmsim::core::suspension::{Structure, Suspension};
 use iwmsim::core::tire::SURFACES;
 use iwmsim::sweep::SweepFile;
+use iwmsim::table::Format;
 use iwmsim::{Override, PRESETS, ResolvedScenario, Source, accuracy, paper, run, scenario_file, srm_map, stability, sweep};
 
 #[derive(Parser)]
@@ -64,6 +65,9 @@ enum Command {
         /// Leave the lead-in's rows (negative times) out of the time series.
         #[arg(long)]
         no_lead_in: bool,
+        /// Table format: csv, parquet or mat (the time series: timeseries.csv, .parquet or .mat).
+        #[arg(long, default_value = "csv", value_parser = parse_format)]
+        format: Format,
         /// Replace the results of a different scenario in the output folder.
         #[arg(long)]
         force: bool,
@@ -158,6 +162,9 @@ enum Command {
         /// shards' folders with `iwmsim sweep merge`.
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
+        /// Table format: csv, parquet or mat (results.parquet or results.mat beside results.csv).
+        #[arg(long, default_value = "csv", value_parser = parse_format)]
+        format: Format,
         /// Print nothing on success.
         #[arg(long, short)]
         quiet: bool,
@@ -183,6 +190,9 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Table format: csv, parquet or mat (every table of tables/ also as .parquet or .mat).
+        #[arg(long, default_value = "csv", value_parser = parse_format)]
+        format: Format,
         /// Print nothing on success.
         #[arg(long, short)]
         quiet: bool,
@@ -254,6 +264,10 @@ fn overrides(sets: &[String]) -> Result<Vec<Override>> {
     Ok(sets.iter().map(|s| Override::parse(s)).collect::<iwmsim::Result<_>>()?)
 }
 
+fn parse_format(s: &str) -> std::result::Result<Format, String> {
+    Format::parse(s).map_err(|e| e.to_string())
+}
+
 /// The scenario of a file argument or `--preset` (the embedded default without either).
 fn source_of(scenario: Option<PathBuf>, preset: Option<String>) -> Source {
     match (scenario, preset) {
@@ -270,9 +284,9 @@ fn resolve(source: &Source, sets: &[String]) -> Result<ResolvedScenario> {
 
 fn dispatch(command: Command) -> Result<()> {
     match command {
-        Command::Run { scenario, preset, sets, out, no_timeseries, no_lead_in, force, quiet } => {
+        Command::Run { scenario, preset, sets, out, no_timeseries, no_lead_in, format, force, quiet } => {
             let source = source_of(scenario, preset);
-            let options = run::RunOptions { timeseries: !no_timeseries, lead_in_rows: !no_lead_in, force };
+            let options = run::RunOptions { timeseries: !no_timeseries, lead_in_rows: !no_lead_in, force, format };
             run_cmd(&source, &sets, out, &options, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
@@ -384,11 +398,11 @@ fn dispatch(command: Command) -> Result<()> {
             }
             Ok(())
         }
-        Command::Sweep { action: None, sweep, out, jobs, shard, quiet } => {
+        Command::Sweep { action: None, sweep, out, jobs, shard, format, quiet } => {
             let shard = shard.map(|s| parse_shard(&s)).transpose()?;
-            sweep_cmd(&sweep.unwrap_or_default(), out, sweep::SweepOptions { jobs, shard }, quiet)
+            sweep_cmd(&sweep.unwrap_or_default(), out, sweep::SweepOptions { jobs, shard }, format, quiet)
         }
-        Command::Paper { out, seeds, speeds, quick, sets, jobs, quiet } => {
+        Command::Paper { out, seeds, speeds, quick, sets, jobs, format, quiet } => {
             let mut settings = if quick { paper::Settings::quick() } else { paper::Settings::full(10) };
             if let Some(seeds) = seeds {
                 settings.seeds = seeds;
@@ -416,6 +430,10 @@ fn dispatch(command: Command) -> Result<()> {
                     report.index.display()
                 );
                 println!("files           {} tables and figures", report.files.len());
+            }
+            let converted = iwmsim::table::convert_dir(&out.join("tables"), format)?;
+            if !quiet && !converted.is_empty() {
+                println!("tables          {} also as .{}", converted.len(), format.extension());
             }
             if let Some(summary) = &report.failure_summary {
                 eprintln!("warning: {summary} They are listed in {}.", report.index.display());
@@ -571,7 +589,7 @@ fn parse_shard(text: &str) -> Result<(usize, usize)> {
     Ok((k, n))
 }
 
-fn sweep_cmd(file: &Path, out: Option<PathBuf>, options: sweep::SweepOptions, quiet: bool) -> Result<()> {
+fn sweep_cmd(file: &Path, out: Option<PathBuf>, options: sweep::SweepOptions, format: Format, quiet: bool) -> Result<()> {
     let spec = SweepFile::read(file)?;
     let base = spec.base(file.parent().unwrap_or(Path::new(".")))?;
     let name = spec.name.clone().unwrap_or_else(|| file.file_stem().map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned()));
@@ -581,6 +599,11 @@ fn sweep_cmd(file: &Path, out: Option<PathBuf>, options: sweep::SweepOptions, qu
         bar.show(done, total);
         true
     })?;
+    if let Some(table) = iwmsim::table::convert_csv(&out.join("results.csv"), format)?
+        && !quiet
+    {
+        println!("results         also {}", table.display());
+    }
     let failed = report.failed();
     if !quiet {
         println!(

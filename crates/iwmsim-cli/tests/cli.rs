@@ -634,9 +634,18 @@ fn a_failing_case_is_recorded_and_does_not_stop_the_others() {
 #[test]
 fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
     let tmp = tempfile::tempdir().unwrap();
-    let o = iwmsim(&["paper", "--quick", "--out", "p"], tmp.path());
+    let o = iwmsim(&["paper", "--quick", "--format", "parquet", "--out", "p"], tmp.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let p = tmp.path().join("p");
+    // Every table also as Parquet, holding the CSV's values.
+    for entry in std::fs::read_dir(p.join("tables")).unwrap() {
+        let csv = entry.unwrap().path();
+        if csv.extension().is_some_and(|e| e == "csv") {
+            let want = iwmsim::table::Table::from_csv(&std::fs::read_to_string(&csv).unwrap()).unwrap();
+            let got = iwmsim::table::read_parquet(std::fs::read(csv.with_extension("parquet")).unwrap()).unwrap();
+            assert_eq!(got, want, "{}", csv.display());
+        }
+    }
     let figures = [
         "fig3a_flux_linkage",
         "fig3b_inductance",
@@ -791,6 +800,15 @@ fn plot_draws_the_dashboard_and_chosen_channels_and_names_an_unknown_one() {
     let o = iwmsim(&["plot", "r", "--channels", "v,nope"], dir.path());
     assert!(!o.status.success());
     assert!(stderr(&o).contains("`nope` is not a channel") && stderr(&o).contains("f_uv"), "{}", stderr(&o));
+    // A run written as Parquet plots the same panels.
+    let o = iwmsim(
+        &["run", "--set", "manoeuvre.speed_kmh=20", "--set", "manoeuvre.lead_in_s=0.2", "--format", "parquet", "--out", "q", "-q"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(iwmsim(&["plot", "q"], dir.path()).status.success());
+    let from_parquet = std::fs::read_to_string(dir.path().join("q/plots/dashboard.svg")).unwrap();
+    assert!(from_parquet.replace("Dashboard of q", "Dashboard of r") == svg, "the same figure from the Parquet time series");
     let o = iwmsim(&["plot", "missing"], dir.path());
     assert!(stderr(&o).contains("is not a run folder"), "{}", stderr(&o));
 }

@@ -12,6 +12,7 @@
 //! - [`sweep`]: grid × seeds, parallel, resumable, one tidy results table;
 //! - [`paper`]: the paper's whole study; [`srm_map`]: the motor's Fig. 3 and Fig. 5;
 //!   [`stability`]: the air gap's Floquet stability over speed;
+//! - [`table`]: tables as CSV, Parquet and MATLAB `.mat`;
 //! - [`view`]: the dashboard of a run and the comparison of runs, read back from their folders;
 //! - [`fmu`]: the corner as an FMI 2.0 Co-Simulation FMU (variables, model description, the
 //!   instance the shared library wraps, the archive);
@@ -40,6 +41,7 @@ pub mod scenario_file;
 pub mod srm_map;
 pub mod stability;
 pub mod sweep;
+pub mod table;
 pub mod view;
 pub mod write;
 

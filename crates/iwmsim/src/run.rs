@@ -12,7 +12,11 @@ use iwmsim_core::vehicle::{Outputs, State};
 use iwmsim_core::{NoRecorder, Outcome, Recorder, ResolvedScenario, Simulation, StopReason};
 
 use crate::error::{Error, IoContext, Result};
+use crate::table::{Format, Table, Values};
 use crate::write::{AtomicFile, CsvRecorder, commit_all, remove_stale_files};
+
+/// The time-series files of a run folder, one per format.
+const SERIES_FORMATS: [Format; 3] = [Format::Csv, Format::Parquet, Format::Mat];
 
 /// What [`run_to_folder`] did.
 #[derive(Debug, Clone)]
@@ -38,11 +42,13 @@ pub struct RunOptions {
     pub lead_in_rows: bool,
     /// Replace the results of a different scenario in the folder.
     pub force: bool,
+    /// The format of the time series: `timeseries.csv`, `.parquet` or `.mat`.
+    pub format: Format,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        Self { timeseries: true, lead_in_rows: true, force: false }
+        Self { timeseries: true, lead_in_rows: true, force: false, format: Format::Csv }
     }
 }
 
@@ -94,7 +100,7 @@ pub fn run_to_folder(resolved: &ResolvedScenario, out: &Path, options: &RunOptio
 }
 
 fn run_into(resolved: &ResolvedScenario, sim: &Simulation, out: &Path, options: &RunOptions) -> Result<RunReport> {
-    let (ts_path, summary_path) = (out.join("timeseries.csv"), out.join("summary.json"));
+    let (ts_path, summary_path) = (out.join(format!("timeseries.{}", options.format.extension())), out.join("summary.json"));
     for p in [&ts_path, &summary_path] {
         if p.is_dir() {
             return Err(Error::io(
@@ -105,13 +111,19 @@ fn run_into(resolved: &ResolvedScenario, sim: &Simulation, out: &Path, options: 
         }
     }
     let Recorded { outcome, summary, wall_time_s, series } =
-        run_recorded(resolved, sim, options.timeseries.then_some(ts_path.as_path()), options.lead_in_rows)?;
+        run_recorded(resolved, sim, options.timeseries.then_some((ts_path.as_path(), options.format)), options.lead_in_rows)?;
     let json = serde_json::to_string_pretty(&summary).map_err(|e| Error::Input(format!("cannot write the summary: {e}")))? + "\n";
     let mut summary_file = AtomicFile::create(&summary_path)?;
     summary_file.writer().write_all(json.as_bytes()).io("write", &summary_path)?;
+    // The time series of another format (or of none) from an earlier run goes.
+    let others: Vec<PathBuf> = SERIES_FORMATS
+        .iter()
+        .map(|f| out.join(format!("timeseries.{}", f.extension())))
+        .filter(|p| series.is_none() || *p != ts_path)
+        .collect();
     let (files, remove, timeseries_rows) = match series {
-        Some((file, rows)) => (vec![file, summary_file], vec![], Some(rows)),
-        None => (vec![summary_file], vec![ts_path], None),
+        Some((file, rows)) => (vec![file, summary_file], others, Some(rows)),
+        None => (vec![summary_file], others, None),
     };
     let remove: Vec<PathBuf> = remove.into_iter().filter(|p| p.exists()).collect();
     commit_all(files, &remove)?;
@@ -133,16 +145,29 @@ pub(crate) struct Recorded {
 pub(crate) fn run_recorded(
     resolved: &ResolvedScenario,
     sim: &Simulation,
-    timeseries: Option<&Path>,
+    timeseries: Option<(&Path, Format)>,
     lead_in_rows: bool,
 ) -> Result<Recorded> {
     let started = Instant::now();
     let (outcome, series) = match timeseries {
-        Some(path) => {
+        Some((path, Format::Csv)) => {
             let mut rec = CsvRecorder::new(path, sim.columns())?;
             let outcome = if lead_in_rows { sim.run(&mut rec) } else { sim.run(&mut WindowOnly(&mut rec)) }.map_err(Error::Run)?;
             let rows = rec.rows;
             (outcome, Some((rec.finish()?, rows)))
+        }
+        Some((path, format)) => {
+            // Parquet and MAT files are written whole: the samples are kept in memory.
+            let columns = sim.columns();
+            let mut rec = iwmsim_core::VecRecorder::default();
+            let outcome = if lead_in_rows { sim.run(&mut rec) } else { sim.run(&mut WindowOnly(&mut rec)) }.map_err(Error::Run)?;
+            let table = Table {
+                headers: columns.iter().map(|c| c.header()).collect(),
+                columns: columns.iter().map(|c| Values::Numbers(rec.samples.iter().map(|s| Some(c.value(s))).collect())).collect(),
+            };
+            let mut file = AtomicFile::create(path)?;
+            file.writer().write_all(&table.to_bytes(format, "timeseries")?).io("write", path)?;
+            (outcome, Some((file, rec.samples.len() as u64)))
         }
         None => (sim.run(&mut NoRecorder).map_err(Error::Run)?, None),
     };

@@ -233,7 +233,7 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<
 fn run_resolved(resolved: &ResolvedScenario, dir: &Path, timeseries: bool) -> Result<(serde_json::Value, Option<AtomicFile>)> {
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
     let ts_path = dir.join("timeseries.csv");
-    let run = run_recorded(resolved, &sim, timeseries.then_some(ts_path.as_path()), true)?;
+    let run = run_recorded(resolved, &sim, timeseries.then_some((ts_path.as_path(), crate::table::Format::Csv)), true)?;
     Ok((run.summary, run.series.map(|(file, _)| file)))
 }
 

@@ -101,8 +101,33 @@ impl RunFolder {
         })?;
         let summary: Value = serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
         let csv = dir.join("timeseries.csv");
-        let series = if csv.is_file() { Some(TimeSeries::read(&csv)?) } else { None };
+        let series = if csv.is_file() { Some(TimeSeries::read(&csv)?) } else { Self::read_parquet(dir)? };
         Ok(Self { dir: dir.to_path_buf(), summary, series })
+    }
+
+    /// `timeseries.parquet`, if there is one (with the `parquet` feature).
+    #[cfg(feature = "parquet")]
+    fn read_parquet(dir: &Path) -> Result<Option<TimeSeries>> {
+        let path = dir.join("timeseries.parquet");
+        if !path.is_file() {
+            return Ok(None);
+        }
+        let table = crate::table::read_parquet(std::fs::read(&path).io("read the time series", &path)?)?;
+        let (names, units) = (0..table.headers.len()).map(|k| table.name_and_unit(k)).map(|(n, u)| (n.to_string(), u.to_string())).unzip();
+        let columns = table
+            .columns
+            .iter()
+            .map(|c| match c {
+                crate::table::Values::Numbers(v) => v.iter().map(|x| x.unwrap_or(f64::NAN)).collect(),
+                crate::table::Values::Text(v) => vec![f64::NAN; v.len()],
+            })
+            .collect();
+        Ok(Some(TimeSeries { names, units, columns }))
+    }
+
+    #[cfg(not(feature = "parquet"))]
+    fn read_parquet(_dir: &Path) -> Result<Option<TimeSeries>> {
+        Ok(None)
     }
 
     /// A short name: the scenario's name, or the folder's.
@@ -171,7 +196,10 @@ pub fn default_plot_dir(run_dir: &Path) -> PathBuf {
 pub fn plot_run(run_dir: &Path, out: &Path, channels: Option<&[String]>) -> Result<Vec<PathBuf>> {
     let run = RunFolder::read(run_dir)?;
     let ts = run.series.as_ref().ok_or_else(|| {
-        Error::Input(format!("{} has no timeseries.csv (the run was made without its time series): nothing to plot", run_dir.display()))
+        Error::Input(format!(
+            "{} has no timeseries.csv or timeseries.parquet (the run was made without its time series, or as .mat): nothing to plot",
+            run_dir.display()
+        ))
     })?;
     std::fs::create_dir_all(out).io("create the output folder", out)?;
     let (stem, panels, title) = match channels {
