@@ -663,11 +663,14 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
         "stability_floquet",
     ];
     let index = std::fs::read_to_string(p.join("index.md")).unwrap();
+    let html = std::fs::read_to_string(p.join("index.html")).unwrap();
+    assert!(html.contains("<table>") && html.contains(r#"href="tables/fig8_9_braking.csv""#), "tables and links to the data");
     for f in figures {
         for ext in ["svg", "png", "pdf"] {
             assert_figure(&p.join("figures").join(format!("{f}.{ext}")));
         }
         assert!(index.contains(&format!("figures/{f}.png")), "{f} on the index page");
+        assert!(html.contains(&format!(r#"<img src="figures/{f}.png""#)), "{f} on the HTML report");
     }
     for t in ["table3_traditional_dry_asphalt", "table4_traditional_dry_cobblestone", "table5_dvas_iso_c", "fig8_9_braking"] {
         assert!(p.join("tables").join(format!("{t}.md")).exists());

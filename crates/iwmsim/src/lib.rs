@@ -10,7 +10,7 @@
 //! - [`overrides`]: typed `path = value` overrides checked against the parameter metadata;
 //! - [`run`]: one run into a folder, with its summary;
 //! - [`sweep`]: grid × seeds, parallel, resumable, one tidy results table;
-//! - [`paper`]: the paper's whole study; [`srm_map`]: the motor's Fig. 3 and Fig. 5;
+//! - [`paper`]: the paper's whole study (with [`html`], its report page); [`srm_map`]: the motor's Fig. 3 and Fig. 5;
 //!   [`stability`]: the air gap's Floquet stability over speed;
 //! - [`table`]: tables as CSV, Parquet and MATLAB `.mat`;
 //! - [`view`]: the dashboard of a run and the comparison of runs, read back from their folders;
@@ -33,6 +33,7 @@
 pub mod accuracy;
 mod error;
 pub mod fmu;
+pub mod html;
 pub mod overrides;
 pub mod paper;
 pub mod plot;

@@ -793,8 +793,8 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
                 let _ = writeln!(index, "\n## {h}\n");
             }
             Item::Figure { file, caption } => {
-                let svg = file.replace(".png", ".svg");
-                let _ = writeln!(index, "![{caption}]({file})\n\n*{caption}* ([SVG]({svg}))\n");
+                let (svg, pdf) = (file.replace(".png", ".svg"), file.replace(".png", ".pdf"));
+                let _ = writeln!(index, "![{caption}]({file})\n\n*{caption}* ([SVG]({svg}), [PDF]({pdf}))\n");
             }
             Item::Table { markdown } => {
                 let _ = writeln!(index, "{markdown}");
@@ -804,7 +804,21 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
             }
         }
     }
+    // The data behind the figures and tables.
+    let mut data: Vec<String> = files
+        .iter()
+        .filter_map(|f| f.strip_prefix(out).ok())
+        .map(|f| f.to_string_lossy().replace('\\', "/"))
+        .filter(|f| f.ends_with(".csv"))
+        .collect();
+    data.sort();
+    data.dedup();
+    index.push_str("\n## Data\n\nEvery number above, as CSV (`--format parquet` or `mat` adds those beside them):\n\n");
+    for f in &data {
+        let _ = writeln!(index, "- [{f}]({f})");
+    }
     write_atomic(&out.join("index.md"), index.as_bytes())?;
+    write_atomic(&out.join("index.html"), crate::html::page("iwmsim: the paper's study", &index).as_bytes())?;
     Ok(PaperReport {
         runs: ens.results.len(),
         seeds: settings.seeds,

@@ -73,7 +73,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     let deg = |x: f64| x.to_radians();
     // (a) flux linkage against current at unaligned (0°), midway (15°) and aligned (30°).
     let currents: Vec<f64> = (0..=120).map(|k| 0.25 * k as f64).collect();
-    let positions = [("unaligned 0 deg", 0.0), ("midway 15 deg", 15.0), ("aligned 30 deg", 30.0)];
+    let positions = [("unaligned, 0°", 0.0), ("midway, 15°", 15.0), ("aligned, 30°", 30.0)];
     let mut csv = String::from("i [A],psi_unaligned [Wb],psi_midway [Wb],psi_aligned [Wb]\n");
     for &i in &currents {
         let _ = writeln!(csv, "{i},{},{},{}", m.eval(0.0, i).psi, m.eval(deg(15.0), i).psi, m.eval(deg(30.0), i).psi);
@@ -119,7 +119,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
             .collect()
     };
     let chart_b = Chart::new(
-        "Fig. 3b  Phase inductance psi/i vs rotor angle (0 deg unaligned, 30 deg aligned)",
+        "Fig. 3b  Phase inductance ψ/i vs rotor angle (0° unaligned, 30° aligned)",
         "rotor angle θ [°]",
         "inductance ψ/i [mH]",
         fam(&|th, i| 1e3 * m.inductance(th, i)),
