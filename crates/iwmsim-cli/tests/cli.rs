@@ -844,6 +844,14 @@ fn compare_lists_the_differing_parameters_and_the_metric_differences() {
     let cells: Vec<f64> = row.split(',').skip(2).map(|c| c.parse().unwrap()).collect();
     assert_eq!(cells, [db, db - da, db / da - 1.0]);
     assert!(dir.path().join("cmp/comparison.png").is_file());
+    // A sweep's case folders compare the same way.
+    std::fs::write(dir.path().join("s.toml"), "seeds = [1, 2]\n[set]\n\"manoeuvre.lead_in_s\" = 0.1\n\"manoeuvre.speed_kmh\" = 20.0\n")
+        .unwrap();
+    assert!(iwmsim(&["sweep", "s.toml", "--out", "sw", "-q"], dir.path()).status.success());
+    let o = iwmsim(&["compare", "sw/cases/c0001", "sw/cases/c0002", "--out", "cmp2"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(dir.path().join("cmp2/comparison.md")).unwrap();
+    assert!(md.contains("| `seed` | 1 | 2 |"), "{md}");
     let o = iwmsim(&["compare", "a"], dir.path());
     assert!(!o.status.success());
 }
