@@ -432,6 +432,30 @@ impl Simulation {
     }
 }
 
+/// The dashboard of a run folder (or the given channels) into `out`; returns the files.
+#[pyfunction]
+#[pyo3(signature = (run_dir, out, channels=None))]
+fn plot(run_dir: String, out: String, channels: Option<Vec<String>>) -> PyResult<Vec<String>> {
+    let files = iwmsim::view::plot_run(std::path::Path::new(&run_dir), std::path::Path::new(&out), channels.as_deref()).map_err(to_py)?;
+    Ok(files.iter().map(|f| f.display().to_string()).collect())
+}
+
+/// The comparison of run folders into `out`, as JSON text.
+#[pyfunction]
+fn compare(runs: Vec<String>, out: String) -> PyResult<String> {
+    let dirs: Vec<std::path::PathBuf> = runs.iter().map(std::path::PathBuf::from).collect();
+    let c = iwmsim::view::compare(&dirs, std::path::Path::new(&out)).map_err(to_py)?;
+    let metrics: Vec<serde_json::Value> = c
+        .metrics
+        .iter()
+        .map(|m| serde_json::json!({ "metric": m.name, "values": m.values, "diff": m.diffs(), "relative": m.relative() }))
+        .collect();
+    let differences: serde_json::Map<String, serde_json::Value> =
+        c.differences.iter().map(|(p, v)| (p.clone(), serde_json::json!(v))).collect();
+    let files: Vec<String> = c.files.iter().map(|f| f.display().to_string()).collect();
+    Ok(serde_json::json!({ "runs": c.runs, "metrics": metrics, "differences": differences, "files": files }).to_string())
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
@@ -443,6 +467,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_case, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(plot, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_class::<Simulation>()?;
     m.add("ScenarioFailure", m.py().get_type::<ScenarioFailure>())?;
     Ok(())

@@ -205,3 +205,16 @@ def test_polars_reads_the_time_series_with_its_defaults(tmp_path):
     frame = r.to_polars()
     assert frame.shape == (len(r.timeseries["t"]), len(r.units))
     assert frame["v [m/s]"].to_list() == r.timeseries["v"].tolist()
+
+
+def test_plot_and_compare_from_python_are_the_cli_s(tmp_path):
+    for name, ecc in [("a", "0.0"), ("b", "0.4")]:
+        cli("run", "--set", "manoeuvre.speed_kmh=20", "--set", "manoeuvre.lead_in_s=0.2", "--set", f"motor.eccentricity.static_x={ecc}", "--out", name, "-q", cwd=tmp_path)
+    files = iwmsim.plot(str(tmp_path / "a"))
+    assert [os.path.basename(f) for f in files] == ["dashboard.svg", "dashboard.png", "dashboard.pdf"]
+    c = iwmsim.compare(str(tmp_path / "a"), str(tmp_path / "b"), out=str(tmp_path / "cmp"))
+    assert c["differences"] == {"motor.eccentricity.static_x": ["0.0", "0.4"]}
+    row = next(m for m in c["metrics"] if m["metric"] == "braking_distance_m")
+    with open(tmp_path / "a" / "summary.json") as f:
+        base = json.load(f)["metrics"]["braking_distance_m"]
+    assert row["values"][0] == base and row["diff"][1] == row["values"][1] - base

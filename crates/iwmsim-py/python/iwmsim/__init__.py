@@ -264,6 +264,21 @@ def srm_map(scenario: Any = None, *, preset: Optional[str] = None, set: Optional
     return _call(_native.srm_map, out, sets=_sets(set), speed_kmh=speed_kmh, dt=dt, **_source(scenario, preset))
 
 
+def plot(run_dir: str, *, out: Optional[str] = None, channels: Optional[Sequence[str]] = None) -> list:
+    """The dashboard of a run folder (``iwmsim plot``: speeds, slip, torques, currents, UEMF, air
+    gap, ride), or one panel per channel of ``channels``, as SVG, 300 dpi PNG and PDF into ``out``
+    (default ``run_dir/plots``); returns the files."""
+    out = os.path.join(run_dir, "plots") if out is None else out
+    return _call(_native.plot, run_dir, out, channels=None if channels is None else list(channels))
+
+
+def compare(*runs: str, out: str = "out/compare") -> dict:
+    """Compares run folders (``iwmsim compare``; the first is the base): ``metrics`` (each with
+    ``values``, ``diff`` and ``relative`` per run), ``differences`` (the scenario parameters that
+    differ: path -> values) and the ``files`` written into ``out``."""
+    return json.loads(_call(_native.compare, list(runs), out))
+
+
 def stability(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/stability", from_kmh: float = 20.0, to_kmh: float = 80.0, step_kmh: float = 0.5) -> dict:
     """The Floquet stability of the air gap over speed (``iwmsim stability``); returns
     ``speeds_kmh``, ``growth_rate`` [1/s] (> 0 unstable), ``multiplier`` and ``bands``."""
