@@ -10,6 +10,8 @@
 //! - [`overrides`]: typed `path = value` overrides checked against the parameter metadata;
 //! - [`run`]: one run into a folder, with its summary;
 //! - [`sweep`]: grid × seeds, parallel, resumable, one tidy results table;
+//! - [`design`]: sweep designs beyond a grid (Monte Carlo, Latin hypercube, Sobol, Halton) and
+//!   the parameters' distributions;
 //! - [`paper`]: the paper's whole study (with [`html`], its report page); [`srm_map`]: the motor's Fig. 3 and Fig. 5;
 //!   [`stability`]: the air gap's Floquet stability over speed;
 //! - [`table`]: tables as CSV, Parquet and MATLAB `.mat`;
@@ -31,6 +33,7 @@
 #![deny(missing_docs)]
 
 pub mod accuracy;
+pub mod design;
 mod error;
 pub mod fmu;
 pub mod html;

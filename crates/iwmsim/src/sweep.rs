@@ -36,8 +36,9 @@ pub struct SweepFile {
     pub scenario: Option<String>,
     /// Base preset instead of a file.
     pub preset: Option<String>,
-    /// Road seeds; every grid point runs once per seed (default: the base scenario's seed).
-    pub seeds: Option<Vec<u64>>,
+    /// Road seeds; every grid point runs once per seed (default: the base scenario's seed): a
+    /// list, or a count N for seeds 1..=N.
+    pub seeds: Option<Seeds>,
     /// Write each case's time series too.
     #[serde(default)]
     pub timeseries: bool,
@@ -47,6 +48,88 @@ pub struct SweepFile {
     /// The grid: `"path" = [values…]`; cases are the cartesian product.
     #[serde(default)]
     pub grid: toml::Table,
+    /// Axes varied together: `"path" = [values…]`, all of one length.
+    #[serde(default)]
+    pub zip: toml::Table,
+    /// A sampled design: `n`, `method` (random, lhs, sobol, halton), `seed` (of the design,
+    /// default 1), `scramble` (Sobol, default true) and `"path" = "distribution"` for each
+    /// sampled parameter ([`crate::design`]).
+    pub sample: Option<toml::Table>,
+}
+
+/// The road seeds of a sweep: a list, or a count N (seeds 1..=N).
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+#[serde(untagged)]
+pub enum Seeds {
+    /// Seeds 1..=N.
+    Count(u64),
+    /// These seeds.
+    List(Vec<u64>),
+}
+
+/// The sampled points of a `[sample]` table: each a list of (path, value).
+fn sample_points(table: &toml::Table) -> Result<Vec<Vec<(String, toml::Value)>>> {
+    let bad = |why: String| Error::Input(format!("invalid sweep: [sample] {why}"));
+    let n = match table.get("n") {
+        Some(toml::Value::Integer(n)) if *n >= 1 => *n as usize,
+        Some(other) => return Err(bad(format!("n = {other}: expected a whole number >= 1"))),
+        None => return Err(bad("needs n, the number of points".into())),
+    };
+    let method_name = match table.get("method") {
+        Some(toml::Value::String(m)) => m.as_str(),
+        Some(other) => return Err(bad(format!("method = {other}: expected \"random\", \"lhs\", \"sobol\" or \"halton\""))),
+        None => "sobol",
+    };
+    let seed = match table.get("seed") {
+        Some(toml::Value::Integer(s)) if *s >= 0 => *s as u64,
+        Some(other) => return Err(bad(format!("seed = {other}: expected a whole number >= 0"))),
+        None => 1,
+    };
+    let scramble = match table.get("scramble") {
+        Some(toml::Value::Boolean(b)) => *b,
+        Some(other) => return Err(bad(format!("scramble = {other}: expected true or false"))),
+        None => true,
+    };
+    let method = crate::design::Method::parse(method_name, scramble)?;
+    let mut params = Vec::new();
+    for (path, v) in table {
+        if ["n", "method", "seed", "scramble"].contains(&path.as_str()) {
+            continue;
+        }
+        let toml::Value::String(text) = v else {
+            return Err(bad(format!("\"{path}\" = {v}: expected a distribution as text, e.g. \"uniform(0, 0.4)\"")));
+        };
+        let info = iwmsim_core::param(path).ok_or_else(|| bad(format!("\"{path}\" is not a parameter (`iwmsim params` lists them)")))?;
+        let range = match info.allowed {
+            iwmsim_core::Allowed::Range(lo, hi) => (lo, hi),
+            iwmsim_core::Allowed::Integer(lo, hi) => (lo as f64, hi as f64),
+            iwmsim_core::Allowed::Positive => (f64::MIN_POSITIVE, f64::INFINITY),
+            _ => (f64::NEG_INFINITY, f64::INFINITY),
+        };
+        let integer = matches!(info.allowed, iwmsim_core::Allowed::Integer(..));
+        params.push((path.clone(), crate::design::Dist::parse(path, text)?, range, integer));
+    }
+    if params.is_empty() {
+        return Err(bad("samples no parameter: give \"path\" = \"distribution\" entries".into()));
+    }
+    let unit = crate::design::unit_points(method, n, params.len(), seed)?;
+    Ok(unit
+        .iter()
+        .map(|u| {
+            params
+                .iter()
+                .zip(u)
+                .map(|((path, dist, range, integer), &x)| {
+                    let v = dist.value(x, *range);
+                    let v = match (integer, &v) {
+                        (true, toml::Value::Float(f)) => toml::Value::Integer(f.round() as i64),
+                        _ => v,
+                    };
+                    (path.clone(), v)
+                })
+                .collect()
+        })
+        .collect())
 }
 
 /// One case of a sweep.
@@ -86,13 +169,61 @@ pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
         axes.push((path.clone(), values.clone()));
     }
     let seeds: Vec<Option<u64>> = match &spec.seeds {
-        Some(s) if s.is_empty() => {
+        Some(Seeds::List(s)) if s.is_empty() => {
             return Err(Error::Input("invalid sweep: seeds = []: expected at least one seed, or leave `seeds` out".into()));
         }
-        Some(s) => s.iter().copied().map(Some).collect(),
+        Some(Seeds::Count(0)) => return Err(Error::Input("invalid sweep: seeds = 0: expected a count >= 1 (seeds 1..=N)".into())),
+        Some(Seeds::Count(n)) => (1..=*n).map(Some).collect(),
+        Some(Seeds::List(s)) => s.iter().copied().map(Some).collect(),
         None => vec![None],
     };
-    let mut points: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    // The zipped axes: row k takes the k-th value of each.
+    let mut zipped: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    if !spec.zip.is_empty() {
+        let mut len = None;
+        for (path, values) in &spec.zip {
+            let toml::Value::Array(values) = values else {
+                return Err(Error::Input(format!("invalid sweep: zip.\"{path}\" = {values}: expected an array of values")));
+            };
+            match len {
+                None => len = Some(values.len()),
+                Some(l) if l != values.len() => {
+                    return Err(Error::Input(format!(
+                        "invalid sweep: zip.\"{path}\" has {} values, the other zipped axes {l}: zipped axes must be of one length",
+                        values.len()
+                    )));
+                }
+                _ => {}
+            }
+        }
+        let len = len.unwrap_or(0);
+        if len == 0 {
+            return Err(Error::Input("invalid sweep: the zipped axes are empty".into()));
+        }
+        zipped = (0..len)
+            .map(|k| {
+                spec.zip.iter().map(|(p, v)| (p.clone(), v.as_array().map(|a| a[k].clone()).unwrap_or(toml::Value::Integer(0)))).collect()
+            })
+            .collect();
+    }
+    for path in spec.grid.keys() {
+        if spec.zip.contains_key(path) || spec.sample.as_ref().is_some_and(|t| t.contains_key(path)) {
+            return Err(Error::Input(format!("invalid sweep: \"{path}\" is varied twice (in more than one of [grid], [zip], [sample])")));
+        }
+    }
+    if let Some(t) = &spec.sample
+        && let Some(path) = spec.zip.keys().find(|p| t.contains_key(*p))
+    {
+        return Err(Error::Input(format!("invalid sweep: \"{path}\" is varied twice (in [zip] and [sample])")));
+    }
+    // The design's points (outermost, so a grown sample appends cases and keeps the old ones
+    // at their places), then the zipped rows, then the grid, then the seeds.
+    let sampled = match &spec.sample {
+        Some(t) => sample_points(t)?,
+        None => vec![Vec::new()],
+    };
+    let mut points: Vec<Vec<(String, toml::Value)>> =
+        sampled.iter().flat_map(|s| zipped.iter().map(move |z| s.iter().chain(z.iter()).cloned().collect())).collect();
     for (path, values) in &axes {
         points = points
             .into_iter()
