@@ -134,6 +134,38 @@ enum Command {
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
     },
+    /// Statistics of a results table (a sweep's results.csv) per group: count, mean, std, min,
+    /// 5/50/95 % quantiles, max and the failures with their reasons, as CSV and Markdown, with an
+    /// ECDF per metric given.
+    Stats {
+        /// The results table (CSV).
+        results: PathBuf,
+        /// Group by these columns: --by manoeuvre.speed_kmh,suspension.structure.
+        #[arg(long, value_delimiter = ',')]
+        by: Vec<String>,
+        /// These metrics (default: every metric column); each gets an ECDF figure.
+        #[arg(long = "metric", value_delimiter = ',')]
+        metrics: Vec<String>,
+        /// Output folder (default: stats/ beside the table).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Sobol sensitivity indices (first order and total, with 95 % bootstrap intervals) of a
+    /// metric from the results of a Saltelli sweep (`[sample] method = "saltelli"`), or Morris's
+    /// screening measures (μ*, σ) from a Morris sweep (`method = "morris"`).
+    Sensitivity {
+        /// The results table of the Saltelli sweep.
+        results: PathBuf,
+        /// The metric (a column of the table).
+        #[arg(long)]
+        metric: String,
+        /// Bootstrap resamples.
+        #[arg(long, default_value_t = 1000)]
+        resamples: usize,
+        /// Output folder (default: sensitivity/ beside the table).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Validate a scenario and explain every error, without running it.
     Check {
         /// Scenario file (TOML).
@@ -290,6 +322,55 @@ fn dispatch(command: Command) -> Result<()> {
             run_cmd(&source, &sets, out, &options, quiet)
         }
         Command::Check { scenario, sets } => check(&scenario, &sets),
+        Command::Sensitivity { results, metric, resamples, out } => {
+            let out = out.unwrap_or_else(|| results.parent().unwrap_or(Path::new(".")).join("sensitivity"));
+            let (kind, idx, files) = iwmsim::sensitivity::analyze(&results, &metric, resamples, &out)?;
+            match kind {
+                iwmsim::sensitivity::Kind::Sobol => {
+                    println!("{:<36} {:>7} {:>18} {:>7} {:>18}", "parameter", "S1", "95 %", "ST", "95 %");
+                    for x in &idx {
+                        println!(
+                            "{:<36} {:>7.3} [{:>7.3}, {:>7.3}] {:>7.3} [{:>7.3}, {:>7.3}]",
+                            x.name, x.s1, x.s1_ci.0, x.s1_ci.1, x.st, x.st_ci.0, x.st_ci.1
+                        );
+                    }
+                }
+                iwmsim::sensitivity::Kind::Morris => {
+                    println!("{:<36} {:>12} {:>12}", "parameter", "mu*", "sigma");
+                    for x in &idx {
+                        println!("{:<36} {:>12.4e} {:>12.4e}", x.name, x.s1, x.st);
+                    }
+                }
+            }
+            for f in files {
+                println!("{}", f.display());
+            }
+            Ok(())
+        }
+        Command::Stats { results, by, metrics, out } => {
+            let out = out.unwrap_or_else(|| results.parent().unwrap_or(Path::new(".")).join("stats"));
+            let (groups, files) = iwmsim::stats::write_stats(&results, &by, &metrics, &out)?;
+            for g in &groups {
+                let failed: usize = g.failures.values().sum();
+                let key = if by.is_empty() {
+                    "all".to_string()
+                } else {
+                    by.iter().zip(&g.key).map(|(b, k)| format!("{b}={k}")).collect::<Vec<_>>().join(", ")
+                };
+                println!("{key}: {} cases, {failed} failed", g.cases);
+                for (name, s) in g.metrics.iter().filter(|(m, _)| metrics.is_empty() || metrics.contains(m)).take(if metrics.is_empty() {
+                    4
+                } else {
+                    usize::MAX
+                }) {
+                    println!("  {name:<28} mean {:.6e}  std {:.3e}  5% {:.6e}  50% {:.6e}  95% {:.6e}", s.mean, s.std, s.q05, s.q50, s.q95);
+                }
+            }
+            for f in files {
+                println!("{}", f.display());
+            }
+            Ok(())
+        }
         Command::Plot { run, out, channels } => {
             let out = out.unwrap_or_else(|| iwmsim::view::default_plot_dir(&run));
             for f in iwmsim::view::plot_run(&run, &out, channels.as_deref())? {

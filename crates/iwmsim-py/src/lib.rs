@@ -432,6 +432,36 @@ impl Simulation {
     }
 }
 
+/// Statistics of a results table into `out`; returns the files.
+#[pyfunction]
+fn stats(results: String, by: Vec<String>, metrics: Vec<String>, out: String) -> PyResult<Vec<String>> {
+    let (_, files) =
+        iwmsim::stats::write_stats(std::path::Path::new(&results), &by, &metrics, std::path::Path::new(&out)).map_err(to_py)?;
+    Ok(files.iter().map(|f| f.display().to_string()).collect())
+}
+
+/// Sensitivity indices of a results table into `out`, as JSON text.
+#[pyfunction]
+fn sensitivity(results: String, metric: String, resamples: usize, out: String) -> PyResult<String> {
+    let (kind, idx, files) =
+        iwmsim::sensitivity::analyze(std::path::Path::new(&results), &metric, resamples, std::path::Path::new(&out)).map_err(to_py)?;
+    let rows: serde_json::Map<String, serde_json::Value> = idx
+        .iter()
+        .map(|x| {
+            (
+                x.name.clone(),
+                serde_json::json!({ "s1": x.s1, "s1_ci": [x.s1_ci.0, x.s1_ci.1], "st": x.st, "st_ci": [x.st_ci.0, x.st_ci.1] }),
+            )
+        })
+        .collect();
+    let kind = match kind {
+        iwmsim::sensitivity::Kind::Sobol => "sobol",
+        iwmsim::sensitivity::Kind::Morris => "morris",
+    };
+    let files: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    Ok(serde_json::json!({ "kind": kind, "indices": rows, "files": files }).to_string())
+}
+
 /// The dashboard of a run folder (or the given channels) into `out`; returns the files.
 #[pyfunction]
 #[pyo3(signature = (run_dir, out, channels=None))]
@@ -468,6 +498,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(plot, m)?)?;
+    m.add_function(wrap_pyfunction!(stats, m)?)?;
+    m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_class::<Simulation>()?;
     m.add("ScenarioFailure", m.py().get_type::<ScenarioFailure>())?;

@@ -64,3 +64,36 @@ def test_a_sweep_table_as_parquet_and_mat(tmp_path):
             assert np.allclose(df[c].to_numpy(float), pd.to_numeric(csv[c], errors="coerce").to_numpy(float), equal_nan=True, rtol=0, atol=0), c
     m = scipy.io.loadmat(tmp_path / "sw" / "results.mat", squeeze_me=True)
     assert sorted(m["results"]["braking_distance_m"].item()) == sorted(csv["braking_distance_m"])
+
+
+def test_stats_match_a_direct_computation_on_the_results_table(tmp_path):
+    (tmp_path / "s.toml").write_text('seeds = 3\ntimeseries = false\n[set]\n"manoeuvre.lead_in_s" = 0.1\n[grid]\n"manoeuvre.speed_kmh" = [20.0, 30.0]\n')
+    cli("sweep", "s.toml", "--out", "sw", "-q", cwd=tmp_path)
+    cli("stats", "sw/results.csv", "--by", "manoeuvre.speed_kmh", "--metric", "braking_distance_m,sma_rms_m_s2", "--out", "st", cwd=tmp_path)
+    got = pd.read_csv(tmp_path / "st" / "stats.csv")
+    res = pd.read_csv(tmp_path / "sw" / "results.csv")
+    assert len(got) == 4
+    for _, row in got.iterrows():
+        x = res[res["manoeuvre.speed_kmh"] == row["manoeuvre.speed_kmh"]][row["metric"]].to_numpy()
+        assert row["count"] == len(x) == 3 and row["failed"] == 0
+        assert np.isclose(row["mean"], x.mean(), rtol=1e-14) and np.isclose(row["std"], x.std(ddof=1), rtol=1e-12)
+        assert np.allclose([row["q05"], row["q50"], row["q95"]], np.quantile(x, [0.05, 0.5, 0.95]), rtol=1e-14)
+        assert row["min"] == x.min() and row["max"] == x.max()
+    assert (tmp_path / "st" / "ecdf_braking_distance_m.png").is_file()
+
+
+def test_a_sampled_sweep_stats_and_sensitivity_from_python(tmp_path):
+    import iwmsim
+
+    fast = {"manoeuvre.lead_in_s": 0.05, "manoeuvre.speed_kmh": 15.0}
+    sample = {"n": 4, "method": "saltelli", "motor.eccentricity.static_x": "uniform(0, 0.4)", "quarter_car.m_b": "uniform(300, 360)"}
+    table = iwmsim.sweep(set=fast, sample=sample, out=str(tmp_path / "sw"))
+    assert len(table) == 4 * 4 and list(table["saltelli"][:2]) == ["A", "B"]
+    s = iwmsim.sensitivity(str(tmp_path / "sw" / "results.csv"), "braking_distance_m", resamples=50)
+    assert s["kind"] == "sobol" and set(s["indices"]) == {"motor.eccentricity.static_x", "quarter_car.m_b"}
+    files = iwmsim.stats(str(tmp_path / "sw" / "results.csv"), metrics=["braking_distance_m"])
+    got = pd.read_csv([f for f in files if f.endswith("stats.csv")][0])
+    assert got["count"][0] == 16 and np.isclose(got["mean"][0], table["braking_distance_m"].mean(), rtol=1e-14)
+    # seeds = N and zip through Python.
+    t = iwmsim.sweep(set=fast, zip={"manoeuvre.speed_kmh": [15.0, 20.0], "quarter_car.m_b": [300.0, 340.0]}, seeds=2)
+    assert len(t) == 4 and sorted(t["seed"].tolist()) == [1, 1, 2, 2]

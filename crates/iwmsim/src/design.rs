@@ -46,7 +46,9 @@ impl Method {
             "lhs" => Ok(Method::Lhs),
             "sobol" => Ok(Method::Sobol { scramble }),
             "halton" => Ok(Method::Halton),
-            other => Err(Error::Input(format!("invalid sweep: sample.method = \"{other}\": expected random, lhs, sobol or halton"))),
+            other => Err(Error::Input(format!(
+                "invalid sweep: sample.method = \"{other}\": expected random, lhs, sobol, halton, saltelli or morris"
+            ))),
         }
     }
 }

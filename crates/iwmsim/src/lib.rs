@@ -10,6 +10,8 @@
 //! - [`overrides`]: typed `path = value` overrides checked against the parameter metadata;
 //! - [`run`]: one run into a folder, with its summary;
 //! - [`sweep`]: grid × seeds, parallel, resumable, one tidy results table;
+//! - [`sensitivity`]: the Saltelli design and Sobol indices with bootstrap intervals;
+//! - [`stats`]: group statistics of a results table (`iwmsim stats`);
 //! - [`design`]: sweep designs beyond a grid (Monte Carlo, Latin hypercube, Sobol, Halton) and
 //!   the parameters' distributions;
 //! - [`paper`]: the paper's whole study (with [`html`], its report page); [`srm_map`]: the motor's Fig. 3 and Fig. 5;
@@ -42,8 +44,10 @@ pub mod paper;
 pub mod plot;
 pub mod run;
 pub mod scenario_file;
+pub mod sensitivity;
 pub mod srm_map;
 pub mod stability;
+pub mod stats;
 pub mod sweep;
 pub mod table;
 pub mod view;

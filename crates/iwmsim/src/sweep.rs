@@ -90,10 +90,18 @@ fn sample_points(table: &toml::Table) -> Result<Vec<Vec<(String, toml::Value)>>>
         Some(other) => return Err(bad(format!("scramble = {other}: expected true or false"))),
         None => true,
     };
-    let method = crate::design::Method::parse(method_name, scramble)?;
+    let saltelli = method_name == "saltelli";
+    let morris = method_name == "morris";
+    let levels = match table.get("levels") {
+        Some(toml::Value::Integer(l)) if *l >= 2 && *l % 2 == 0 => *l as usize,
+        Some(other) => return Err(bad(format!("levels = {other}: expected an even whole number >= 2 (Morris)"))),
+        None => 4,
+    };
+    let method =
+        if saltelli || morris { crate::design::Method::Sobol { scramble } } else { crate::design::Method::parse(method_name, scramble)? };
     let mut params = Vec::new();
     for (path, v) in table {
-        if ["n", "method", "seed", "scramble"].contains(&path.as_str()) {
+        if ["n", "method", "seed", "scramble", "levels"].contains(&path.as_str()) {
             continue;
         }
         let toml::Value::String(text) = v else {
@@ -112,11 +120,27 @@ fn sample_points(table: &toml::Table) -> Result<Vec<Vec<(String, toml::Value)>>>
     if params.is_empty() {
         return Err(bad("samples no parameter: give \"path\" = \"distribution\" entries".into()));
     }
-    let unit = crate::design::unit_points(method, n, params.len(), seed)?;
+    // A Saltelli design labels each point with its role, in the `saltelli` column (not an
+    // override).
+    let names: Vec<String> = params.iter().map(|p| p.0.clone()).collect();
+    let unit: Vec<(Option<String>, Vec<f64>)> = if saltelli {
+        crate::sensitivity::saltelli_unit(n, params.len(), seed)?
+            .into_iter()
+            .map(|(role, u)| (Some(crate::sensitivity::role_label(role, &names)), u))
+            .collect()
+    } else if morris {
+        // The labels name the parameter by its index in the sample's order and the levels.
+        crate::sensitivity::morris_unit(n, params.len(), levels, seed)
+            .into_iter()
+            .map(|(l, u)| (Some(format!("{l}@{levels}")), u))
+            .collect()
+    } else {
+        crate::design::unit_points(method, n, params.len(), seed)?.into_iter().map(|u| (None, u)).collect()
+    };
     Ok(unit
         .iter()
-        .map(|u| {
-            params
+        .map(|(role, u)| {
+            let mut point: Vec<(String, toml::Value)> = params
                 .iter()
                 .zip(u)
                 .map(|((path, dist, range, integer), &x)| {
@@ -127,10 +151,21 @@ fn sample_points(table: &toml::Table) -> Result<Vec<Vec<(String, toml::Value)>>>
                     };
                     (path.clone(), v)
                 })
-                .collect()
+                .collect();
+            if let Some(r) = role {
+                let column = if morris { MORRIS } else { SALTELLI };
+                point.push((column.to_string(), toml::Value::String(r.clone())));
+            }
+            point
         })
         .collect())
 }
+
+/// The results column that labels each case of a Saltelli design with its role.
+pub const SALTELLI: &str = "saltelli";
+
+/// The results column that labels each case of a Morris design with its trajectory step.
+pub const MORRIS: &str = "morris";
 
 /// One case of a sweep.
 #[derive(Debug, Clone)]
@@ -240,7 +275,7 @@ pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
     for p in points {
         for seed in &seeds {
             let mut overrides = fixed.clone();
-            overrides.extend(p.iter().map(|(k, v)| Override::new(k.clone(), v.clone())));
+            overrides.extend(p.iter().filter(|(k, _)| k != SALTELLI && k != MORRIS).map(|(k, v)| Override::new(k.clone(), v.clone())));
             if let Some(s) = seed {
                 overrides.push(Override::new("seed", *s as i64));
             }

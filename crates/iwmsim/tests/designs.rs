@@ -47,7 +47,10 @@ fn a_sample_draws_each_parameter_from_its_distribution_within_its_range() {
     assert!(cases.iter().zip(&again).all(|(a, b)| a.values == b.values));
     for (bad, says) in [
         ("[sample]\nn = 4\n\"nope.x\" = \"uniform(0, 1)\"\n", "not a parameter"),
-        ("[sample]\nn = 4\nmethod = \"grid\"\n\"quarter_car.m_b\" = \"uniform(300, 400)\"\n", "expected random, lhs, sobol or halton"),
+        (
+            "[sample]\nn = 4\nmethod = \"grid\"\n\"quarter_car.m_b\" = \"uniform(300, 400)\"\n",
+            "expected random, lhs, sobol, halton, saltelli or morris",
+        ),
         ("[sample]\nn = 4\n\"quarter_car.m_b\" = \"uniform(400, 300)\"\n", "lo must be below hi"),
         ("[sample]\n\"quarter_car.m_b\" = \"uniform(300, 400)\"\n", "needs n"),
         ("[grid]\n\"quarter_car.m_b\" = [300.0]\n[sample]\nn = 2\n\"quarter_car.m_b\" = \"uniform(300, 400)\"\n", "varied twice"),
@@ -90,4 +93,53 @@ fn the_shipped_sweeps_expand() {
     let mc = expand(&SweepFile::read(&dir.join("eccentricity-tolerance-mc.toml")).unwrap()).unwrap();
     assert_eq!(mc.len(), 64 * 3);
     assert!(n >= 3);
+}
+
+#[test]
+fn a_saltelli_sweep_gives_sobol_indices_and_refuses_to_be_crossed() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = spec(&format!(
+        "{FAST}[sample]\nn = 8\nmethod = \"saltelli\"\n\"motor.eccentricity.static_x\" = \"uniform(0, 0.4)\"\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n"
+    ));
+    let cases = expand(&s).unwrap();
+    assert_eq!(cases.len(), 8 * (2 + 2));
+    let roles: Vec<String> =
+        cases[..4].iter().map(|c| c.values.iter().find(|(k, _)| k == "saltelli").unwrap().1.as_str().unwrap().to_string()).collect();
+    assert_eq!(roles, ["A", "B", "AB:motor.eccentricity.static_x", "AB:quarter_car.m_b"]);
+    // AB^(i) is A with parameter i from B.
+    let v = |c: &iwmsim::sweep::Case, p: &str| c.values.iter().find(|(k, _)| k == p).unwrap().1.as_float().unwrap();
+    assert_eq!(v(&cases[2], "motor.eccentricity.static_x"), v(&cases[1], "motor.eccentricity.static_x"));
+    assert_eq!(v(&cases[2], "quarter_car.m_b"), v(&cases[0], "quarter_car.m_b"));
+    // The role is a column, not an override.
+    assert!(cases.iter().all(|c| c.overrides.iter().all(|o| o.path() != "saltelli")));
+    run_sweep(&s, &Source::Default, "salt", dir.path(), &SweepOptions { jobs: Some(2), shard: None }, &|_, _| true).unwrap();
+    let (kind, idx, files) =
+        iwmsim::sensitivity::analyze(&dir.path().join("results.csv"), "braking_distance_m", 200, &dir.path().join("sens")).unwrap();
+    assert_eq!(kind, iwmsim::sensitivity::Kind::Sobol);
+    assert_eq!(idx.len(), 2);
+    assert!(idx.iter().all(|x| x.st.is_finite() && x.st_ci.0 <= x.st_ci.1));
+    assert!(files.iter().any(|f| f.extension().is_some_and(|e| e == "png")));
+    // Crossed with seeds, the design is refused by the estimator.
+    let crossed = spec(&format!("seeds = 2\n{FAST}[sample]\nn = 2\nmethod = \"saltelli\"\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n"));
+    let other = tempfile::tempdir().unwrap();
+    run_sweep(&crossed, &Source::Default, "x", other.path(), &SweepOptions { jobs: Some(2), shard: None }, &|_, _| true).unwrap();
+    let err = iwmsim::sensitivity::analyze(&other.path().join("results.csv"), "braking_distance_m", 10, &other.path().join("s"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("must not be crossed"), "{err}");
+}
+
+#[test]
+fn a_morris_sweep_screens_its_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = spec(&format!(
+        "{FAST}[sample]\nn = 4\nmethod = \"morris\"\n\"motor.eccentricity.static_x\" = \"uniform(0, 0.4)\"\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n"
+    ));
+    assert_eq!(expand(&s).unwrap().len(), 4 * 3);
+    run_sweep(&s, &Source::Default, "mo", dir.path(), &SweepOptions { jobs: Some(2), shard: None }, &|_, _| true).unwrap();
+    let (kind, m, _) =
+        iwmsim::sensitivity::analyze(&dir.path().join("results.csv"), "braking_distance_m", 10, &dir.path().join("s")).unwrap();
+    assert_eq!(kind, iwmsim::sensitivity::Kind::Morris);
+    // The eccentricity lengthens the stop far more than ±30 kg of body mass does.
+    assert!(m[0].s1 > 5.0 * m[1].s1, "{m:?}");
 }

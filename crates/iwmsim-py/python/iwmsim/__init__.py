@@ -120,29 +120,39 @@ def sweep(
     *,
     preset: Optional[str] = None,
     set: Optional[Mapping[str, Any]] = None,
-    grid: Mapping[str, Sequence[Any]],
-    seeds: Sequence[int] = (1,),
+    grid: Optional[Mapping[str, Sequence[Any]]] = None,
+    seeds: Any = (1,),
+    zip: Optional[Mapping[str, Sequence[Any]]] = None,
+    sample: Optional[Mapping[str, Any]] = None,
     jobs: Optional[int] = None,
     out: Optional[str] = None,
 ):
-    """Runs the cartesian product of ``grid`` (``{"path": [values]}``) times ``seeds`` on the
-    base scenario, in parallel on ``jobs`` threads (all cores if None), and returns the table of
-    the CLI's ``results.csv`` as a pandas DataFrame (a dict of numpy arrays without pandas).
+    """Runs a sweep on the base scenario, in parallel on ``jobs`` threads (all cores if None), and
+    returns the table of the CLI's ``results.csv`` as a pandas DataFrame (a dict of numpy arrays
+    without pandas). The design is that of a sweep file (docs/SWEEPS.md): ``grid`` (``{"path":
+    [values]}``, cartesian), ``zip`` (axes varied together), ``sample`` (``{"n": 64, "method":
+    "sobol", "path": "uniform(0, 0.4)"}``) and ``seeds`` (a list, or a count N for 1..=N).
     With ``out`` the sweep is resumable there, exactly like ``iwmsim sweep``."""
-    text = _sweep_spec(set, grid, seeds)
+    text = _sweep_spec(set, grid, seeds, zip, sample)
     with tempfile.TemporaryDirectory() as tmp:
         path = _call(_native.sweep, text, out or tmp, jobs=jobs, **_source(base, preset))
         return _read_table(path)
 
 
-def _sweep_spec(set, grid, seeds) -> str:
+def _sweep_spec(set, grid, seeds, zip=None, sample=None) -> str:
     """A sweep definition in the sweep file's TOML (the format `iwmsim sweep` reads)."""
-    return _toml({"seeds": [int(s) for s in seeds], "set": dict(set or {}), "grid": {k: list(v) for k, v in grid.items()}})
+    seeds = int(seeds) if isinstance(seeds, int) else [int(s) for s in seeds]
+    spec = {"seeds": seeds, "set": dict(set or {}), "grid": {k: list(v) for k, v in (grid or {}).items()}}
+    spec["zip"] = {k: list(v) for k, v in (zip or {}).items()}
+    spec["sample"] = dict(sample) if sample else None
+    return _toml(spec)
 
 
 def _toml(spec: dict) -> str:
     lines = [f"seeds = {json.dumps(spec['seeds'])}"]
-    for section in ("set", "grid"):
+    for section in ("set", "grid", "zip", "sample"):
+        if spec.get(section) is None:
+            continue
         lines.append(f"[{section}]")
         for k, v in spec[section].items():
             lines.append(f"{json.dumps(k)} = {_toml_value(v)}")
@@ -255,6 +265,22 @@ def paper(out: str = "out/paper", *, seeds: Optional[int] = None, speeds: Option
     """Regenerates the paper's study into ``out`` (``iwmsim paper``); returns the report:
     ``index`` (the index page), ``runs``, ``seeds``, ``files``, ``failures``, ``failure_summary``."""
     return _call(_native.paper, out, seeds=seeds, speeds=None if speeds is None else [float(v) for v in speeds], quick=quick, sets=_sets(set), jobs=jobs)
+
+
+def stats(results: str, *, by: Sequence[str] = (), metrics: Sequence[str] = (), out: Optional[str] = None) -> list:
+    """Statistics of a results table (``iwmsim stats``) into ``out`` (default ``stats/`` beside
+    it): ``stats.csv`` (per group and metric: count, failed, mean, std, min, q05, q50, q95, max),
+    ``stats.md`` and an ECDF per metric given; returns the files."""
+    out = os.path.join(os.path.dirname(results), "stats") if out is None else out
+    return _call(_native.stats, results, list(by), list(metrics), out)
+
+
+def sensitivity(results: str, metric: str, *, resamples: int = 1000, out: Optional[str] = None) -> dict:
+    """Sobol indices of ``metric`` from a Saltelli sweep's results (``iwmsim sensitivity``), or
+    Morris's measures from a Morris sweep's: ``kind`` ("sobol" or "morris") and per parameter
+    ``s1``, ``s1_ci``, ``st``, ``st_ci`` (for Morris: mu* in ``s1``, sigma in ``st``), and ``files``."""
+    out = os.path.join(os.path.dirname(results), "sensitivity") if out is None else out
+    return json.loads(_call(_native.sensitivity, results, metric, resamples, out))
 
 
 def srm_map(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/srm-map", speed_kmh: float = 10.0, dt: float = 1e-5) -> dict:

@@ -28,13 +28,16 @@ def sweep(
     *,
     preset: Optional[str] = None,
     set: Optional[Mapping[str, Any]] = None,
-    grid: Mapping[str, Sequence[Any]],
-    seeds: Sequence[int] = (1,),
+    grid: Optional[Mapping[str, Sequence[Any]]] = None,
+    seeds: Any = (1,),
+    zip: Optional[Mapping[str, Sequence[Any]]] = None,
+    sample: Optional[Mapping[str, Any]] = None,
     out: Optional[str] = None,
 ):
-    """Like :func:`iwmsim.sweep`, with the cases spread over the workers of ``client`` (a
-    ``distributed.Client``); returns the same table. With ``out`` it is resumable there."""
-    spec = _sweep_spec(set, grid, seeds)
+    """Like :func:`iwmsim.sweep` (the same designs: grid, zip, sample, seeds), with the cases
+    spread over the workers of ``client`` (a ``distributed.Client``); returns the same table.
+    With ``out`` it is resumable there."""
+    spec = _sweep_spec(set, grid, seeds, zip, sample)
     source = _source(base, preset)
     n = _call(_native.sweep_size, spec)
     with tempfile.TemporaryDirectory() as tmp:
