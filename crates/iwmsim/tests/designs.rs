@@ -66,15 +66,15 @@ fn growing_a_sobol_sample_runs_only_the_new_cases() {
     let design =
         |n: usize| spec(&format!("{FAST}[sample]\nn = {n}\nmethod = \"sobol\"\n\"motor.eccentricity.static_x\" = \"uniform(0, 0.4)\"\n"));
     let options = SweepOptions { jobs: Some(2), shard: None };
-    let first = run_sweep(&design(8), &Source::Default, "grow", dir.path(), &options, &|_, _| true).unwrap();
-    assert_eq!(first.computed(), 8);
-    let grown = run_sweep(&design(16), &Source::Default, "grow", dir.path(), &options, &|_, _| true).unwrap();
-    assert_eq!((grown.cases.len(), grown.computed()), (16, 8), "only the 8 new points run");
+    let first = run_sweep(&design(64), &Source::Default, "grow", dir.path(), &options, &|_, _| true).unwrap();
+    assert_eq!(first.computed(), 64);
+    let grown = run_sweep(&design(128), &Source::Default, "grow", dir.path(), &options, &|_, _| true).unwrap();
+    assert_eq!((grown.cases.len(), grown.computed()), (128, 64), "only the 64 new points run");
     // Reproducible across --jobs: one job gives the same table.
     let other = tempfile::tempdir().unwrap();
-    run_sweep(&design(16), &Source::Default, "grow", other.path(), &SweepOptions { jobs: Some(1), shard: None }, &|_, _| true).unwrap();
+    run_sweep(&design(128), &Source::Default, "grow", other.path(), &SweepOptions { jobs: Some(1), shard: None }, &|_, _| true).unwrap();
     let table = |d: &std::path::Path| std::fs::read_to_string(d.join("results.csv")).unwrap();
-    assert_eq!(table(dir.path()).lines().count(), 17);
+    assert_eq!(table(dir.path()).lines().count(), 129);
     assert_eq!(table(dir.path()), table(other.path()), "grown on 2 jobs = run at once on 1");
 }
 
