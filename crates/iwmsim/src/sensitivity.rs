@@ -178,7 +178,7 @@ pub fn analyze(results: &Path, metric: &str, resamples: usize, out: &Path) -> Re
     }
     let idx = sobol_indices(&params, &fa, &fb, &fab, resamples, 1);
     std::fs::create_dir_all(out).io("create the output folder", out)?;
-    let stem: String = metric.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+    let stem = crate::write::file_stem(metric);
     let mut csv = String::from("parameter,S1,S1_lo,S1_hi,ST,ST_lo,ST_hi\n");
     let mut md = format!(
         "# Sobol indices of {metric}\n\n{n} base points × ({d} + 2) = {} runs; 95 % intervals from {resamples} bootstrap resamples.\n\n| parameter | S1 | 95 % | ST | 95 % |\n|---|---|---|---|---|\n",
@@ -316,7 +316,7 @@ fn analyze_morris(table: &Table, k: usize, metric: &str, out: &Path, results: &P
         .collect::<Result<_>>()?;
     let m = morris_measures(&names, &plain, &f, levels)?;
     std::fs::create_dir_all(out).io("create the output folder", out)?;
-    let stem: String = metric.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+    let stem = crate::write::file_stem(metric);
     let mut csv = String::from("parameter,mu_star,mu,sigma\n");
     let mut md = format!(
         "# Morris screening of {metric}\n\n{} trajectories of {} points ({levels} levels); effects per unit step of each parameter's unit-cube coordinate.\n\n| parameter | μ* | μ | σ |\n|---|---|---|---|\n",

@@ -220,7 +220,7 @@ pub fn write_stats(results: &Path, by: &[String], metrics: &[String], out: &Path
             .legend(Legend::LowerRight)
             .markers(false)
             .y_range(0.0, 1.0);
-        let stem: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect();
+        let stem = crate::write::file_stem(name);
         files.extend(render(&chart, &out.join(format!("ecdf_{stem}")))?.iter().map(|f| out.join(f)));
     }
     Ok((groups, files))

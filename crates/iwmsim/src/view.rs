@@ -10,6 +10,7 @@ use serde_json::Value;
 
 use crate::error::{Error, IoContext, Result};
 use crate::plot::{Chart, Legend, Series, render_panels};
+use crate::table::{Table, Values};
 use crate::write::write_atomic;
 
 /// A time series read back from `timeseries.csv`: column names and units, and the values.
@@ -27,38 +28,26 @@ impl TimeSeries {
     /// Reads `timeseries.csv` (header `name [unit],...`, then numbers).
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).io("read the time series", path)?;
-        let mut lines = text.lines();
-        let header = lines.next().ok_or_else(|| Error::Input(format!("{} is empty", path.display())))?;
-        let (mut names, mut units) = (Vec::new(), Vec::new());
-        for h in header.split(',') {
-            let (name, unit) = h.split_once(" [").map_or((h, ""), |(n, u)| (n, u.trim_end_matches(']')));
-            names.push(name.to_string());
-            units.push(unit.to_string());
-        }
-        let mut columns = vec![Vec::new(); names.len()];
-        for (row, line) in lines.enumerate() {
-            if line.is_empty() {
-                continue;
-            }
-            let mut n = 0;
-            for (k, cell) in line.split(',').enumerate() {
-                let v: f64 = cell.parse().map_err(|_| {
-                    Error::Input(format!(
-                        "{} line {}: `{cell}` in column `{}` is not a number",
-                        path.display(),
-                        row + 2,
-                        names.get(k).map_or("?", |s| s)
-                    ))
-                })?;
-                if let Some(c) = columns.get_mut(k) {
-                    c.push(v);
-                }
-                n += 1;
-            }
-            if n != names.len() {
-                return Err(Error::Input(format!("{} line {}: {n} values for {} columns", path.display(), row + 2, names.len())));
-            }
-        }
+        let table = Table::from_csv(&text).map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
+        Self::from_table(&table, path)
+    }
+
+    /// The time series of a table read from `path` (CSV or Parquet): every cell a number.
+    pub fn from_table(table: &Table, path: &Path) -> Result<Self> {
+        let (names, units) = (0..table.headers.len()).map(|k| table.name_and_unit(k)).map(|(n, u)| (n.to_string(), u.to_string())).unzip();
+        let columns = table
+            .columns
+            .iter()
+            .zip(&table.headers)
+            .map(|(c, h)| match c {
+                Values::Numbers(v) => v
+                    .iter()
+                    .enumerate()
+                    .map(|(r, x)| x.ok_or_else(|| Error::Input(format!("{} row {}: column `{h}` has no value", path.display(), r + 2))))
+                    .collect(),
+                Values::Text(_) => Err(Error::Input(format!("{}: column `{h}` holds text where numbers are expected", path.display()))),
+            })
+            .collect::<Result<_>>()?;
         Ok(Self { names, units, columns })
     }
 
@@ -113,16 +102,7 @@ impl RunFolder {
             return Ok(None);
         }
         let table = crate::table::read_parquet(std::fs::read(&path).io("read the time series", &path)?)?;
-        let (names, units) = (0..table.headers.len()).map(|k| table.name_and_unit(k)).map(|(n, u)| (n.to_string(), u.to_string())).unzip();
-        let columns = table
-            .columns
-            .iter()
-            .map(|c| match c {
-                crate::table::Values::Numbers(v) => v.iter().map(|x| x.unwrap_or(f64::NAN)).collect(),
-                crate::table::Values::Text(v) => vec![f64::NAN; v.len()],
-            })
-            .collect();
-        Ok(Some(TimeSeries { names, units, columns }))
+        Ok(Some(TimeSeries::from_table(&table, &path)?))
     }
 
     #[cfg(not(feature = "parquet"))]

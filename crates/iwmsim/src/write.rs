@@ -147,6 +147,11 @@ pub fn remove_stale_files(dir: &Path) {
     }
 }
 
+/// `name` made a file stem: every character but ASCII letters, digits and `_` becomes `_`.
+pub fn file_stem(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' }).collect()
+}
+
 /// Writes a whole file atomically.
 pub fn write_atomic(dest: &Path, bytes: &[u8]) -> Result<()> {
     let mut f = AtomicFile::create(dest)?;

@@ -72,7 +72,7 @@ fn the_variables_are_the_metadata_tables() {
     assert_eq!(outputs, columns.len() - 1 + 1, "every channel but t, and `done`");
     assert!(vars.by_name("brake_torque_cmd_out").is_some() && vars.by_name("road_z_out").is_some());
     // Every unit is declared in the description.
-    let xml = model_description(&resolved, &vars, "{g}").unwrap();
+    let xml = model_description(&resolved, resolved.build().unwrap().plan(), &vars, "{g}").unwrap();
     for unit in vars.units() {
         assert!(xml.contains(&format!("<Unit name=\"{unit}\">")), "{unit}");
     }

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use iwmsim_core::{ResolvedScenario, Window};
+use iwmsim_core::{Plan, ResolvedScenario, Window};
 
 use super::units::{self, BASE_NAMES};
 use super::variables::{Causality, ModelVariables};
@@ -26,10 +26,9 @@ pub(crate) fn xml_escape(s: &str) -> String {
     out
 }
 
-/// The model description of `resolved`'s FMU with its variables and GUID.
-pub fn model_description(resolved: &ResolvedScenario, vars: &ModelVariables, guid: &str) -> Result<String> {
-    let sim = resolved.build().map_err(|error| crate::Error::Scenario { origin: "the FMU's scenario".into(), error })?;
-    let plan = sim.plan();
+/// The model description of `resolved`'s FMU (its simulation's `plan`) with its variables and
+/// GUID.
+pub fn model_description(resolved: &ResolvedScenario, plan: &Plan, vars: &ModelVariables, guid: &str) -> Result<String> {
     let stop = match plan.window {
         Window::Braking => plan.t_max,
         Window::Cruise { duration: Some(d), .. } => d.min(plan.t_max),

@@ -198,9 +198,11 @@ pub fn write_fmu(resolved: &ResolvedScenario, binary: &Path, out: &Path) -> Resu
         return Err(Error::Input("the scenario does not read back to the same FMU variables (a bug in iwmsim)".into()));
     }
     let guid = guid(&text);
-    let xml = model_description(resolved, &vars, &guid)?;
+    let sim = resolved.build().map_err(|error| Error::Scenario { origin: "the FMU's scenario".into(), error })?;
+    let plan = sim.plan();
+    let xml = model_description(resolved, plan, &vars, &guid)?;
     let so = std::fs::read(binary).io("read the FMU's shared library", binary)?;
-    let page = documentation(resolved, &vars, &guid);
+    let page = documentation(resolved, &vars, &guid, plan.dt * plan.macro_every as f64);
     let entries = vec![
         ZipEntry { name: "modelDescription.xml".into(), bytes: xml.into_bytes(), executable: false },
         ZipEntry { name: format!("binaries/{}/{MODEL_IDENTIFIER}.{}", PLATFORM.0, PLATFORM.1), bytes: so, executable: true },
@@ -219,8 +221,9 @@ pub fn write_fmu(resolved: &ResolvedScenario, binary: &Path, out: &Path) -> Resu
     })
 }
 
-/// `documentation/index.html`: how the FMU behaves and every variable.
-fn documentation(resolved: &ResolvedScenario, vars: &ModelVariables, guid: &str) -> String {
+/// `documentation/index.html`: how the FMU behaves (its internal step `step` \[s\]) and every
+/// variable.
+fn documentation(resolved: &ResolvedScenario, vars: &ModelVariables, guid: &str, step: f64) -> String {
     use description::xml_escape as esc;
     let mut h = String::new();
     let _ = write!(
@@ -238,7 +241,7 @@ structure (suspension, road kind, brake controller kind, integrator) is fixed by
 <li><b>Time.</b> <code>fmi2ExitInitializationMode</code> runs the scenario's constant-speed lead-in; the start time is the brake
 onset (t = 0 of <code>iwmsim run</code>).</li>
 <li><b>Steps.</b> <code>fmi2DoStep</code> takes any communication step that is a whole multiple of the internal step
-({h} s here); any other is refused with a logged error.</li>
+({step} s here); any other is refused with a logged error.</li>
 <li><b>The end of the window</b> (the stop below <code>simulation.v_stop</code>, a complete cruise, the time limit):
 the step returns <code>fmi2Discard</code>, <code>fmi2GetBooleanStatus(fmi2Terminated)</code> is true and
 <code>fmi2LastSuccessfulTime</code> is the end. With <code>fmu.hold_after_end = true</code> the FMU holds the final state and
@@ -255,7 +258,6 @@ parameters, the inputs and the journal of the run, replayed on deserialisation (
         name = esc(&resolved.name),
         description = esc(&resolved.description),
         version = env!("CARGO_PKG_VERSION"),
-        h = resolved.build().map(|s| s.plan().dt * s.plan().macro_every as f64).unwrap_or(f64::NAN),
     );
     for v in vars.list() {
         let _ = writeln!(
