@@ -274,6 +274,63 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Damped modes (natural frequency, damping ratio, shape) of the vertical structure, and at
+    /// --speed-kmh also with the linearised UEMF stiffness of the chopping steady state.
+    Modes {
+        /// Scenario file (TOML).
+        scenario: Option<PathBuf>,
+        /// Use an embedded preset instead of a file.
+        #[arg(long, conflicts_with = "scenario")]
+        preset: Option<String>,
+        /// Override a field (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+        /// Also the modes with the UEMF stiffness linearised at this speed [km/h].
+        #[arg(long)]
+        speed_kmh: Option<f64>,
+        /// Output folder (modes.csv, modes.json).
+        #[arg(long, default_value = "out/modes")]
+        out: PathBuf,
+        /// Print the modes as JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Frequency responses from the road and from the stator-rotor force to SMA, RS and TD
+    /// (Bode plots, CSV), their peaks, and the analytic ride RMS on the ISO 8608 road.
+    Frf {
+        /// Scenario file (TOML).
+        scenario: Option<PathBuf>,
+        /// Use an embedded preset instead of a file.
+        #[arg(long, conflicts_with = "scenario")]
+        preset: Option<String>,
+        /// Override a field (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+        /// Speed [km/h] (default: the scenario's).
+        #[arg(long)]
+        speed_kmh: Option<f64>,
+        /// ISO 8608 class A-H of the ride RMS (default: the scenario road's, or A).
+        #[arg(long, value_parser = parse_class)]
+        class: Option<IsoClass>,
+        /// Include the linearised UEMF stiffness of the chopping steady state at that speed.
+        #[arg(long)]
+        uemf: bool,
+        /// Lowest frequency [Hz].
+        #[arg(long, default_value_t = 0.1)]
+        from_hz: f64,
+        /// Highest frequency [Hz].
+        #[arg(long, default_value_t = 1000.0)]
+        to_hz: f64,
+        /// Number of log-spaced frequencies.
+        #[arg(long, default_value_t = 600)]
+        points: usize,
+        /// Output folder (frf.csv, frf.json, frf-road and frf-force plots).
+        #[arg(long, default_value = "out/frf")]
+        out: PathBuf,
+        /// Print the RMS and peaks as JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// List the named presets: surfaces, road classes, structures, scenarios.
     Presets,
     /// List every scenario parameter with its unit, default and source.
@@ -294,6 +351,13 @@ fn main() -> ExitCode {
 /// The overrides of `--set`, parsed.
 fn overrides(sets: &[String]) -> Result<Vec<Override>> {
     Ok(sets.iter().map(|s| Override::parse(s)).collect::<iwmsim::Result<_>>()?)
+}
+
+fn parse_class(s: &str) -> std::result::Result<IsoClass, String> {
+    IsoClass::ALL
+        .into_iter()
+        .find(|c| format!("{c:?}").eq_ignore_ascii_case(s))
+        .ok_or_else(|| format!("unknown ISO 8608 class `{s}`: expected one of A, B, C, D, E, F, G, H"))
 }
 
 fn parse_format(s: &str) -> std::result::Result<Format, String> {
@@ -561,6 +625,73 @@ fn dispatch(command: Command) -> Result<()> {
                     println!("unstable band   {a}-{b} km/h, growth up to {g:+.2} 1/s (e-folding in {:.3} s)", 1.0 / g);
                 }
             }
+            Ok(())
+        }
+        Command::Modes { scenario, preset, sets, speed_kmh, out, json } => {
+            let resolved = resolve(&source_of(scenario, preset), &sets)?;
+            let report = iwmsim::linear::modes_report(&resolved, speed_kmh)?;
+            let files = report.write(&out)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+                return Ok(());
+            }
+            let mut cases = vec![("without the UEMF", &report.modes)];
+            if let (Some(with), Some((k_e, k_b))) = (&report.modes_with_uemf, report.uemf_stiffness) {
+                println!(
+                    "UEMF stiffness  k_e {k_e:.4e} N/m at {} km/h ({:.3} of the bearing's {k_b:.4e} N/m)",
+                    speed_kmh.unwrap_or(0.0),
+                    k_e / k_b
+                );
+                cases.push(("with the UEMF", with));
+            }
+            for (case, modes) in cases {
+                println!("{} modes, {case}:", report.structure);
+                println!("  {:>4} {:>12} {:>12} {:>9}  shape", "mode", "f_n [Hz]", "f_d [Hz]", "zeta [-]");
+                for (k, m) in modes.iter().enumerate() {
+                    let shape: Vec<String> = m.shape.iter().map(|(d, v)| format!("{d} {v:+.3}")).collect();
+                    println!(
+                        "  {:>4} {:>12.4} {:>12.4} {:>9.4}  {}",
+                        k + 1,
+                        m.frequency_hz,
+                        m.damped_frequency_hz,
+                        m.damping_ratio,
+                        shape.join(", ")
+                    );
+                }
+            }
+            println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+            Ok(())
+        }
+        Command::Frf { scenario, preset, sets, speed_kmh, class, uemf, from_hz, to_hz, points, out, json } => {
+            let resolved = resolve(&source_of(scenario, preset), &sets)?;
+            let report = iwmsim::linear::frf_report(&resolved, speed_kmh, class, uemf, (from_hz, to_hz, points))?;
+            let files = report.write(&out)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+                return Ok(());
+            }
+            let r = &report.rms;
+            println!(
+                "frf             {}, {} km/h, ISO {:?} (G_d(n0) {:.3e} m^3, {}-{} cycles/m){}",
+                report.structure,
+                report.speed_kmh,
+                report.band.class,
+                report.band.g_n0,
+                report.band.n_min,
+                report.band.n_max,
+                if uemf { format!(", UEMF stiffness {:.4e} N/m", report.uemf_stiffness) } else { String::new() }
+            );
+            println!(
+                "ride RMS        SMA {:.4} m/s^2, RS {:.3} mm, TD {:.3} mm, eps_y {:.4} mm (analytic)",
+                r.sma_m_s2,
+                1e3 * r.rs_m,
+                1e3 * r.td_m,
+                1e3 * r.eps_y_m
+            );
+            for (name, gain, f) in &report.peaks {
+                println!("peak            {name:<14} {gain:.4e} at {f:.3} Hz");
+            }
+            println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
             Ok(())
         }
         Command::Presets => {

@@ -855,3 +855,45 @@ fn compare_lists_the_differing_parameters_and_the_metric_differences() {
     let o = iwmsim(&["compare", "a"], dir.path());
     assert!(!o.status.success());
 }
+
+/// `iwmsim modes --json` has the documented shape; the UEMF's negative stiffness lowers the
+/// bearing mode and leaves the body bounce; `frf --json` gives the analytic RMS, and a higher
+/// road class scales every RMS by the square root of the PSD level (a linear system).
+#[test]
+fn modes_and_frf_report_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["modes", "--set", "suspension.structure=dvas", "--speed-kmh", "40", "--json", "--out", "m"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 4);
+    for m in modes {
+        assert!(m["frequency_hz"].as_f64().unwrap() > 0.0 && m["damping_ratio"].as_f64().unwrap() > 0.0);
+        let shape = m["shape"].as_object().unwrap();
+        assert_eq!(shape.keys().cloned().collect::<Vec<_>>().len(), 4);
+        assert!(shape.contains_key("z_s1") && shape.contains_key("z_r"));
+    }
+    let with = v["modes_with_uemf"].as_array().unwrap();
+    let f = |m: &serde_json::Value| m["frequency_hz"].as_f64().unwrap();
+    assert!(f(&with[3]) < f(&modes[3]) * 0.99, "the bearing mode softens");
+    assert!((f(&with[0]) / f(&modes[0]) - 1.0).abs() < 1e-3, "the body bounce does not see it");
+    let k_e = v["uemf_stiffness_n_m"].as_f64().unwrap();
+    assert!(k_e > 0.0 && k_e < v["bearing_stiffness_n_m"].as_f64().unwrap());
+    assert!(tmp.path().join("m/modes.csv").is_file() && tmp.path().join("m/modes.json").is_file());
+
+    let rms = |class: &str| {
+        let o = iwmsim(&["frf", "--speed-kmh", "60", "--class", class, "--json", "--out", "f"], tmp.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        ["sma_m_s2", "rs_m", "td_m"].map(|k| v["rms"][k].as_f64().unwrap())
+    };
+    let (a, c) = (rms("A"), rms("C"));
+    for (x, y) in a.iter().zip(&c) {
+        assert!((y / x - 4.0).abs() < 1e-9, "ISO C has 16 times the PSD of A: {y} / {x}");
+    }
+    for f in ["frf.csv", "frf.json", "frf-road.svg", "frf-road.png", "frf-force.svg"] {
+        assert!(tmp.path().join("f").join(f).is_file(), "{f}");
+    }
+    let bad = iwmsim(&["frf", "--class", "Z"], tmp.path());
+    assert!(!bad.status.success() && stderr(&bad).contains("expected one of A, B"), "{}", stderr(&bad));
+}

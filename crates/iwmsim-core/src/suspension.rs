@@ -329,6 +329,58 @@ pub enum Suspension {
     Dvas(Dvas),
 }
 
+/// The vertical structure as a linear system in body order (tire in contact):
+///
+/// ```text
+/// M ẍ + C ẋ + K x = e_t (k_t z_r + c_t ż_r) + (e_rotor − e_stator) F_sr
+/// SMA = ẍ_0,   RS = x_0 − x_rattle,   TD = x_tire − z_r,   ε_y = x_stator − x_rotor
+/// ```
+///
+/// `x` are the bodies' displacements from static equilibrium (the order of [`LinearModel::dofs`],
+/// slots `0..n` of the state; their velocities are slots `n..2n`) and `e_j` the unit vector of
+/// body `j`. [`Suspension::derivative`] with [`TireLoad::Static`] is exactly this system.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearModel {
+    /// The bodies' displacement names, in body order (3 or 4).
+    pub dofs: &'static [&'static str],
+    /// Body masses \[kg\] (diagonal of M; unused entries zero).
+    pub m: [f64; 4],
+    /// Damping matrix C \[N·s/m\] (symmetric; the tire damper included).
+    pub c: [[f64; 4]; 4],
+    /// Stiffness matrix K \[N/m\] (symmetric; the tire spring included).
+    pub k: [[f64; 4]; 4],
+    /// k_t — tire stiffness \[N/m\], the road input's gain.
+    pub k_t: f64,
+    /// c_t — tire damping \[N·s/m\], the road velocity's gain.
+    pub c_t: f64,
+    /// The body the tire acts on.
+    pub tire_body: usize,
+    /// The body below the suspension spring: RS = x_0 − x_rattle_body.
+    pub rattle_body: usize,
+    /// The stator's body (F_sr acts −1 on it).
+    pub stator_body: usize,
+    /// The rotor's body (F_sr acts +1 on it).
+    pub rotor_body: usize,
+}
+
+impl LinearModel {
+    /// Number of bodies.
+    pub fn bodies(&self) -> usize {
+        self.dofs.len()
+    }
+
+    /// The model with a linearised stator–rotor force `F_sr = −k_e ε_y` \[N\], ε_y = x_stator −
+    /// x_rotor: the UEMF's negative stiffness `k_e` \[N/m\] subtracted from the bearing's.
+    pub fn with_uemf_stiffness(mut self, k_e: f64) -> Self {
+        let (s, r) = (self.stator_body, self.rotor_body);
+        self.k[s][s] -= k_e;
+        self.k[r][r] -= k_e;
+        self.k[s][r] += k_e;
+        self.k[r][s] += k_e;
+        self
+    }
+}
+
 /// Potential energy of the tire spring \[J\] for compression `d` = z_r − z_w, consistent with the
 /// force law of [`tire_forces`] (with lift-off the force saturates at −F_z0).
 fn tire_potential(load: TireLoad, f_z0: f64, k_t: f64, d: f64) -> f64 {
@@ -482,6 +534,52 @@ impl Suspension {
                     rattle: x.z_b - x.z_s1,
                     tire_deflection: x.z_s1 - road.z,
                     stator_rotor_offset: x.z_s - x.z_r,
+                }
+            }
+        }
+    }
+
+    /// The structure linearised with the tire in contact (module docs; exact, since the
+    /// equations are linear while the tire is on the ground): mass, damping and stiffness
+    /// matrices in body order and the input and output maps.
+    pub fn linear_model(&self) -> LinearModel {
+        let (m, k) = self.mass_stiffness();
+        match self {
+            Suspension::Traditional(s) => {
+                let (c, p) = (&s.car, &s.p);
+                let d = [[c.c_s, -c.c_s, 0.0, 0.0], [-c.c_s, c.c_s + p.c_sa, -p.c_sa, 0.0], [0.0, -p.c_sa, p.c_sa + c.c_t, 0.0], [0.0; 4]];
+                LinearModel {
+                    dofs: &["z_b", "z_sa", "z_wa"],
+                    m,
+                    c: d,
+                    k,
+                    k_t: c.k_t,
+                    c_t: c.c_t,
+                    tire_body: 2,
+                    rattle_body: 1,
+                    stator_body: 1,
+                    rotor_body: 2,
+                }
+            }
+            Suspension::Dvas(s) => {
+                let (c, p) = (&s.car, &s.p);
+                let d = [
+                    [c.c_s, -c.c_s, 0.0, 0.0],
+                    [-c.c_s, c.c_s + c.c_t + p.c_d, -p.c_d, 0.0],
+                    [0.0, -p.c_d, p.c_d + p.c_b, -p.c_b],
+                    [0.0, 0.0, -p.c_b, p.c_b],
+                ];
+                LinearModel {
+                    dofs: &["z_b", "z_s1", "z_s", "z_r"],
+                    m,
+                    c: d,
+                    k,
+                    k_t: c.k_t,
+                    c_t: c.c_t,
+                    tire_body: 1,
+                    rattle_body: 1,
+                    stator_body: 2,
+                    rotor_body: 3,
                 }
             }
         }

@@ -285,6 +285,75 @@ fn natural_frequencies_match_eigen_analysis() {
     assert!((0.8..1.3).contains(&f[0]) && (100.0..140.0).contains(&f[2]), "{f:?}");
 }
 
+/// The linear model (M, C, K and the input maps) is the derivative with the tire in contact:
+/// for arbitrary states, road inputs and stator–rotor forces (tire damping on, so every term
+/// shows), M⁻¹(e_t (k_t z_r + c_t ż_r) + b F_sr − C ẋ − K x) equals the accelerations of
+/// `derivative`, and its outputs equal the ride outputs. A linearised UEMF stiffness k_e equals
+/// feeding F_sr = −k_e ε_y back.
+#[test]
+fn linear_model_is_the_derivative_with_the_tire_in_contact() {
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for s in structures() {
+        let s = match s {
+            Suspension::Traditional(mut x) => {
+                x.car.c_t = 150.0;
+                Suspension::Traditional(x)
+            }
+            Suspension::Dvas(mut x) => {
+                x.car.c_t = 150.0;
+                Suspension::Dvas(x)
+            }
+        };
+        let lm = s.linear_model();
+        let n = lm.bodies();
+        assert_eq!(n, s.bodies());
+        for _ in 0..20 {
+            let mut y = [0.0; VERTICAL_LEN];
+            for v in y.iter_mut().take(2 * n) {
+                *v = 0.01 * next();
+            }
+            let road = RoadInput { z: 0.01 * next(), vz: 0.1 * next() };
+            let (f_sr, k_e) = (200.0 * next(), 3e5 * (next() + 0.5));
+            let mut dy = [0.0; VERTICAL_LEN];
+            let out = s.derivative(&y, road, f_sr, TireLoad::Static, 4000.0, &mut dy);
+            let lk = lm.with_uemf_stiffness(k_e);
+            let eps = y[lm.stator_body] - y[lm.rotor_body];
+            let mut dy_fb = [0.0; VERTICAL_LEN];
+            s.derivative(&y, road, f_sr - k_e * eps, TireLoad::Static, 4000.0, &mut dy_fb);
+            for i in 0..n {
+                let mut f = if i == lm.tire_body { lm.k_t * road.z + lm.c_t * road.vz } else { 0.0 };
+                f += if i == lm.rotor_body {
+                    f_sr
+                } else if i == lm.stator_body {
+                    -f_sr
+                } else {
+                    0.0
+                };
+                let mut f_k = f;
+                for j in 0..n {
+                    f -= lm.c[i][j] * y[n + j] + lm.k[i][j] * y[j];
+                    f_k -= lm.c[i][j] * y[n + j] + lk.k[i][j] * y[j];
+                }
+                let (a, a_k) = (f / lm.m[i], f_k / lm.m[i]);
+                assert!((a - dy[n + i]).abs() <= 1e-9 * dy[n + i].abs().max(1.0), "{:?} body {i}: {a} vs {}", s.structure(), dy[n + i]);
+                assert!((a_k - dy_fb[n + i]).abs() <= 1e-9 * dy_fb[n + i].abs().max(1.0), "with k_e, body {i}");
+                assert_eq!(dy[i], y[n + i]);
+                assert!((lm.c[i][0] - lm.c[0][i]).abs() == 0.0 && lm.k[i][0] == lm.k[0][i]);
+            }
+            assert_eq!(out.sprung_accel, dy[n]);
+            assert_eq!(out.rattle, y[0] - y[lm.rattle_body]);
+            assert_eq!(out.tire_deflection, y[lm.tire_body] - road.z);
+            assert_eq!(out.stator_rotor_offset, eps);
+        }
+    }
+}
+
 /// Static equilibrium is a fixed point: zero derivative, and a flat-road cruise stays at rest.
 #[test]
 fn static_equilibrium_is_a_fixed_point() {

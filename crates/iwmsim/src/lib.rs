@@ -39,6 +39,7 @@ pub mod design;
 mod error;
 pub mod fmu;
 pub mod html;
+pub mod linear;
 pub mod overrides;
 pub mod paper;
 pub mod plot;

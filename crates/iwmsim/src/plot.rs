@@ -89,6 +89,8 @@ pub struct Chart {
     pub markers: Option<bool>,
     /// A fixed y range.
     pub y_range: Option<(f64, f64)>,
+    /// A logarithmic x axis (the points' x must be positive; others are left out).
+    pub x_log: bool,
 }
 
 /// Legend corner.
@@ -118,6 +120,7 @@ impl Chart {
             legend: Legend::UpperRight,
             markers: None,
             y_range: None,
+            x_log: false,
         }
     }
 
@@ -130,6 +133,12 @@ impl Chart {
     /// The same chart with markers on (or off).
     pub fn markers(mut self, on: bool) -> Self {
         self.markers = Some(on);
+        self
+    }
+
+    /// The same chart on a logarithmic x axis (a Bode plot's frequency axis).
+    pub fn x_log(mut self) -> Self {
+        self.x_log = true;
         self
     }
 
@@ -292,6 +301,22 @@ where
     DB::ErrorType: 'static,
 {
     let e = |x: DrawError<DB>| Error::Input(format!("cannot draw `{}`: {x:?}", chart.title));
+    // A logarithmic x axis is drawn as a linear axis in log10 x, labelled with x itself.
+    let logged;
+    let chart = if chart.x_log {
+        let mut c = chart.clone();
+        for s in &mut c.series {
+            let keep: Vec<bool> = s.points.iter().map(|p| p.0 > 0.0).collect();
+            s.points = s.points.iter().filter(|p| p.0 > 0.0).map(|p| (p.0.log10(), p.1)).collect();
+            if let Some(errs) = &mut s.errors {
+                *errs = errs.iter().zip(&keep).filter(|(_, k)| **k).map(|(v, _)| *v).collect();
+            }
+        }
+        logged = c;
+        &logged
+    } else {
+        chart
+    };
     let area = match heading {
         Some(h) => area.titled(h, (FAMILY, pt(8.0) as f64)).map_err(e)?,
         None => area.clone(),
@@ -313,8 +338,12 @@ where
         .y_label_area_size(pt(36.0))
         .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)
         .map_err(e)?;
-    c.configure_mesh()
-        .x_desc(&chart.x_label)
+    let log_label = |v: &f64| format_log_tick(*v);
+    let mut mesh = c.configure_mesh();
+    if chart.x_log {
+        mesh.x_label_formatter(&log_label);
+    }
+    mesh.x_desc(&chart.x_label)
         .y_desc(&chart.y_label)
         .label_style((FAMILY, pt(7.0) as f64))
         .axis_desc_style((FAMILY, pt(8.0) as f64))
@@ -387,6 +416,26 @@ where
         }
     }
     Ok(())
+}
+
+/// A linear axis tick as plotters labels it by default (shortest decimal form).
+fn format_tick(v: f64) -> String {
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.to_string() }
+}
+
+/// A tick of a log10 axis: the value 10^v, in a short form.
+fn format_log_tick(v: f64) -> String {
+    let x = 10f64.powf(v);
+    if (0.01..100_000.0).contains(&x) { format_tick(float_round(x)) } else { format!("{x:.0e}") }
+}
+
+/// `x` rounded to 3 significant digits.
+fn float_round(x: f64) -> f64 {
+    let e = x.abs().log10().floor() as i32 - 2;
+    let p = 10f64.powi(-e);
+    (x * p).round() / p
 }
 
 /// Viridis at `u` ∈ \[0, 1\] (eleven anchors of the matplotlib map, linearly interpolated).

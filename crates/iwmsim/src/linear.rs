@@ -1,0 +1,734 @@
+//! Linear analysis of the vertical structure (`iwmsim modes`, `iwmsim frf`): damped modes and
+//! mode shapes, frequency responses from the road and from the stator–rotor force, and the
+//! stationary ride RMS on an ISO 8608 road by the band integral of |H|²·PSD.
+//!
+//! # The linear system
+//!
+//! With the tire on the ground the structures of paper Eq. (1) and Eq. (3) are linear
+//! ([`LinearModel`]: `M ẍ + C ẋ + K x = e_t (k_t z_r + c_t ż_r) + b F_sr`). The motor's
+//! unbalanced pull enters, linearised about a centred rotor, as `F_sr = −k_e ε_y`: a negative
+//! stiffness `k_e` across the bearing. `k_e` is the mean over one rotor pole pitch of the
+//! chopping steady state's `k_e(t)` at the chosen speed, the same samples the Floquet analysis
+//! uses (`iwmsim stability`); the mean is the averaged (time-invariant) part of that periodic
+//! system, so a mode computed with it is the averaged bearing mode, while the parametric bands
+//! need the Floquet analysis.
+//!
+//! # Modes
+//!
+//! The eigenvalues λ of the first-order system matrix `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` (2n × 2n),
+//! one of each complex-conjugate pair: the natural frequency `|λ|/2π`, the damped frequency
+//! `|Im λ|/2π` and the damping ratio `ζ = −Re λ / |λ|` (1 for an overdamped real root, negative
+//! for an unstable one). The shape is the displacement part of the eigenvector (by inverse
+//! iteration), scaled so that its largest component is 1; `shape` is the real part after that
+//! scaling and `phase_deg` each component's phase (0 or 180° for a real, undamped shape).
+//!
+//! # Frequency responses and the ride RMS
+//!
+//! At angular frequency ω the response is `X = (K − ω² M + jω C)⁻¹ F`: for a unit road height
+//! `F = e_t (k_t + jω c_t)`, for a unit stator–rotor force `F = e_rotor − e_stator`. The outputs
+//! are SMA = −ω² X_0, RS = X_0 − X_rattle, TD = X_tire − z_r and ε_y = X_stator − X_rotor.
+//!
+//! At constant speed `v` the ISO 8608 profile (spatial PSD `G_d(n) = G_d(n0) (n/n0)^−w` on the
+//! road's band `[n1, n2]`) excites the temporal frequency `f = n v`; the stationary variance of an
+//! output is `σ² = ∫_{n1}^{n2} |H(2π n v)|² G_d(n) dn`, integrated here by Simpson's rule in ln n
+//! (8192 panels: the relative panel width 7·10⁻⁴ is far below any resonance's width). The
+//! road generator's harmonic sum has the same variance up to its midpoint rule in n, so a long
+//! enough cruise reproduces it (tested within 1 %).
+
+use std::f64::consts::TAU;
+
+use iwmsim_core::ResolvedScenario;
+use iwmsim_core::road::{IsoClass, ProfileSpec};
+use iwmsim_core::suspension::LinearModel;
+use iwmsim_core::units::kmh_to_ms;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Complex, DMatrix, DVector};
+use serde_json::{Value, json};
+
+use crate::error::{Error, IoContext, Result};
+use crate::plot::{Chart, Legend, Series, render_panels};
+use crate::write::write_atomic;
+
+/// The vertical structure of a scenario, linearised, with the UEMF stiffness if asked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearised {
+    /// The linear model (with `k_e` already in K when `uemf_stiffness` is non-zero).
+    pub model: LinearModel,
+    /// The structure's name (`traditional` or `dvas`).
+    pub structure: &'static str,
+    /// k_e — the linearised UEMF stiffness in the model \[N/m\] (0 without).
+    pub uemf_stiffness: f64,
+    /// The bearing stiffness k_sa or k_b \[N/m\].
+    pub bearing_stiffness: f64,
+}
+
+/// The structure of `resolved`, linearised with the tire in contact.
+pub fn linearise(resolved: &ResolvedScenario) -> Result<Linearised> {
+    let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
+    let suspension = &sim.corner().suspension();
+    let structure = match suspension.structure() {
+        iwmsim_core::suspension::Structure::Traditional => "traditional",
+        iwmsim_core::suspension::Structure::Dvas => "dvas",
+    };
+    Ok(Linearised { model: suspension.linear_model(), structure, uemf_stiffness: 0.0, bearing_stiffness: suspension.bearing_stiffness() })
+}
+
+/// The mean linearised UEMF stiffness k_e \[N/m\] of the chopping steady state of `resolved`'s
+/// motor at `speed_kmh` (module docs).
+pub fn uemf_stiffness(resolved: &ResolvedScenario, speed_kmh: f64) -> Result<f64> {
+    if !(speed_kmh.is_finite() && (1.0..=300.0).contains(&speed_kmh)) {
+        return Err(Error::Input(format!("invalid --speed-kmh {speed_kmh}: expected a speed in [1, 300] km/h")));
+    }
+    if !resolved.motor.enabled {
+        return Err(Error::Input("the UEMF stiffness needs the motor: the scenario has motor.enabled = false".into()));
+    }
+    let mut sc = resolved.scenario().clone();
+    sc.motor.allow_unstable = true; // the linearisation is wanted even where a run would be refused
+    let sim = sc.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
+    let f = sim.floquet(kmh_to_ms(speed_kmh)).ok_or_else(|| Error::Input("the scenario has no current chopper to linearise".into()))?;
+    Ok(f.mean_stiffness_ratio * sim.corner().suspension().bearing_stiffness())
+}
+
+impl Linearised {
+    /// The same structure with the linearised UEMF stiffness `k_e` \[N/m\] across the bearing.
+    pub fn with_uemf(&self, k_e: f64) -> Self {
+        Self { model: self.model.with_uemf_stiffness(k_e), uemf_stiffness: k_e, ..self.clone() }
+    }
+}
+
+/// One mode of the damped structure (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mode {
+    /// |λ|/2π — natural frequency \[Hz\].
+    pub frequency_hz: f64,
+    /// |Im λ|/2π — damped frequency \[Hz\] (0 for an overdamped root).
+    pub damped_frequency_hz: f64,
+    /// ζ = −Re λ/|λ| \[–\]; negative is unstable.
+    pub damping_ratio: f64,
+    /// The eigenvalue λ = (re, im) \[1/s\].
+    pub eigenvalue: (f64, f64),
+    /// The shape: (body displacement, real part after scaling the largest component to 1).
+    pub shape: Vec<(&'static str, f64)>,
+    /// The phase of each component against the largest \[deg\].
+    pub phase_deg: Vec<(&'static str, f64)>,
+    /// The scaled shape's components (re, im), in body order.
+    pub components: Vec<(f64, f64)>,
+}
+
+impl Mode {
+    /// Whether the mode is oscillatory (a complex pair) rather than an overdamped real root.
+    pub fn oscillatory(&self) -> bool {
+        self.damped_frequency_hz > 0.0
+    }
+}
+
+/// The first-order system matrix A (2n × 2n) of `lm` (module docs).
+pub fn system_matrix(lm: &LinearModel) -> DMatrix<f64> {
+    let n = lm.bodies();
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        for j in 0..n {
+            a[(n + i, j)] = -lm.k[i][j] / lm.m[i];
+            a[(n + i, n + j)] = -lm.c[i][j] / lm.m[i];
+        }
+    }
+    a
+}
+
+/// The eigenvector of `a` for the eigenvalue `lambda`, by inverse iteration with a shift just off
+/// it (three iterations; the shift's relative offset 1e-10 makes each one gain about 10 digits).
+fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
+    let n = a.nrows();
+    let shift = lambda + Complex::new(1e-10 * lambda.norm().max(1.0), 1e-10 * lambda.norm().max(1.0));
+    let b = DMatrix::from_fn(n, n, |i, j| Complex::new(a[(i, j)], 0.0) - if i == j { shift } else { Complex::new(0.0, 0.0) });
+    let lu = b.lu();
+    let mut x = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.05 * i as f64));
+    for _ in 0..3 {
+        if let Some(y) = lu.solve(&x) {
+            let norm = y.norm();
+            if norm.is_finite() && norm > 0.0 {
+                x = y.unscale(norm);
+            }
+        }
+    }
+    x
+}
+
+/// The damped modes of `lm`, by ascending natural frequency (module docs).
+pub fn modes(lm: &LinearModel) -> Vec<Mode> {
+    let n = lm.bodies();
+    let a = system_matrix(lm);
+    let eig = a.clone().complex_eigenvalues();
+    let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let mut out: Vec<Mode> = Vec::new();
+    for lambda in eig.iter() {
+        // One of each conjugate pair: keep Im > 0, and real roots (|Im| at rounding level).
+        let real = lambda.im.abs() <= 1e-9 * scale;
+        if !real && lambda.im < 0.0 {
+            continue;
+        }
+        let lambda = if real { Complex::new(lambda.re, 0.0) } else { *lambda };
+        let v = eigenvector(&a, lambda);
+        let largest = (0..n).max_by(|&i, &j| v[i].norm().total_cmp(&v[j].norm())).unwrap_or(0);
+        let pivot = v[largest];
+        let comps: Vec<Complex<f64>> = (0..n).map(|i| v[i] / pivot).collect();
+        let shape = lm.dofs.iter().zip(&comps).map(|(d, c)| (*d, c.re)).collect();
+        let phase_deg = lm.dofs.iter().zip(&comps).map(|(d, c)| (*d, if c.norm() > 1e-12 { c.arg().to_degrees() } else { 0.0 })).collect();
+        let w = lambda.norm();
+        out.push(Mode {
+            frequency_hz: w / TAU,
+            damped_frequency_hz: if real { 0.0 } else { lambda.im / TAU },
+            damping_ratio: if w > 0.0 { -lambda.re / w } else { 0.0 },
+            eigenvalue: (lambda.re, lambda.im),
+            shape,
+            phase_deg,
+            components: comps.iter().map(|c| (c.re, c.im)).collect(),
+        });
+    }
+    out.sort_by(|x, y| x.frequency_hz.total_cmp(&y.frequency_hz));
+    out
+}
+
+/// `X = (K − ω² M + jω C)⁻¹ F` for the `n × n` system of `m` (diagonal), `c`, `k` at angular
+/// frequency `omega` \[rad/s\]. `None` where the dynamic stiffness is singular.
+pub fn response(m: &[f64], c: &[Vec<f64>], k: &[Vec<f64>], force: &[Complex<f64>], omega: f64) -> Option<Vec<Complex<f64>>> {
+    let n = m.len();
+    let z = DMatrix::from_fn(n, n, |i, j| Complex::new(k[i][j] - if i == j { omega * omega * m[i] } else { 0.0 }, omega * c[i][j]));
+    let x = z.lu().solve(&DVector::from_column_slice(force))?;
+    Some(x.iter().copied().collect())
+}
+
+/// The responses of the outputs SMA, RS, TD and ε_y at one frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outputs {
+    /// SMA per unit input \[(m/s²)/m or (m/s²)/N\].
+    pub sma: Complex<f64>,
+    /// RS per unit input \[m/m or m/N\].
+    pub rs: Complex<f64>,
+    /// TD per unit input \[m/m or m/N\].
+    pub td: Complex<f64>,
+    /// ε_y = stator − rotor per unit input \[m/m or m/N\].
+    pub eps_y: Complex<f64>,
+}
+
+/// Which input a frequency response is from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Input {
+    /// The road height z_r \[m\].
+    Road,
+    /// The stator–rotor force F_sr = F_uv \[N\] (+ on the rotor, − on the stator).
+    Force,
+}
+
+/// The responses of `lm` to a unit `input` at `f_hz` (module docs).
+pub fn frequency_response(lm: &LinearModel, input: Input, f_hz: f64) -> Outputs {
+    let n = lm.bodies();
+    let omega = TAU * f_hz;
+    let m = &lm.m[..n];
+    let c: Vec<Vec<f64>> = (0..n).map(|i| lm.c[i][..n].to_vec()).collect();
+    let k: Vec<Vec<f64>> = (0..n).map(|i| lm.k[i][..n].to_vec()).collect();
+    let zero = Complex::new(0.0, 0.0);
+    let mut force = vec![zero; n];
+    let road = match input {
+        Input::Road => {
+            force[lm.tire_body] = Complex::new(lm.k_t, omega * lm.c_t);
+            Complex::new(1.0, 0.0)
+        }
+        Input::Force => {
+            force[lm.rotor_body] += 1.0;
+            force[lm.stator_body] -= 1.0;
+            zero
+        }
+    };
+    let nan = Complex::new(f64::NAN, f64::NAN);
+    let x = response(m, &c, &k, &force, omega).unwrap_or_else(|| vec![nan; n]);
+    Outputs {
+        sma: -omega * omega * x[0],
+        rs: x[0] - x[lm.rattle_body],
+        td: x[lm.tire_body] - road,
+        eps_y: x[lm.stator_body] - x[lm.rotor_body],
+    }
+}
+
+/// `n` frequencies spaced logarithmically from `from` to `to` \[Hz\].
+pub fn log_grid(from: f64, to: f64, n: usize) -> Vec<f64> {
+    let n = n.max(2);
+    let (a, b) = (from.ln(), to.ln());
+    (0..n).map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp()).collect()
+}
+
+/// The largest value of `gain` over `[from, to]` \[Hz\] and where it is: a logarithmic grid of
+/// 2000 points, then golden-section refinement around the best grid point (to 1e-10 relative in
+/// frequency).
+pub fn peak(gain: impl Fn(f64) -> f64, from: f64, to: f64) -> (f64, f64) {
+    let grid = log_grid(from, to, 2000);
+    let values: Vec<f64> = grid.iter().map(|f| gain(*f)).collect();
+    let best = (0..grid.len()).max_by(|&i, &j| values[i].total_cmp(&values[j])).unwrap_or(0);
+    let (mut a, mut b) = (grid[best.saturating_sub(1)].ln(), grid[(best + 1).min(grid.len() - 1)].ln());
+    let g = |u: f64| gain(u.exp());
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
+    let (mut g1, mut g2) = (g(x1), g(x2));
+    while (b - a) > 1e-10 {
+        if g1 < g2 {
+            a = x1;
+            x1 = x2;
+            g1 = g2;
+            x2 = a + r * (b - a);
+            g2 = g(x2);
+        } else {
+            b = x2;
+            x2 = x1;
+            g2 = g1;
+            x1 = b - r * (b - a);
+            g1 = g(x1);
+        }
+    }
+    let (f_grid, v_grid) = (grid[best], values[best]);
+    let (f_ref, v_ref) = if g1 >= g2 { (x1.exp(), g1) } else { (x2.exp(), g2) };
+    if v_ref >= v_grid { (v_ref, f_ref) } else { (v_grid, f_grid) }
+}
+
+/// An ISO 8608 band: the spatial PSD `G_d(n) = G_d(n0) (n/n0)^−w` on `[n1, n2]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IsoBand {
+    /// The roughness class.
+    pub class: IsoClass,
+    /// G_d(n0) \[m³\].
+    pub g_n0: f64,
+    /// w — waviness \[–\].
+    pub waviness: f64,
+    /// n1 \[cycles/m\].
+    pub n_min: f64,
+    /// n2 \[cycles/m\].
+    pub n_max: f64,
+}
+
+impl IsoBand {
+    /// The band of `resolved`'s road if it is an ISO 8608 road (class replaced by `class` if
+    /// given), else the default ISO road's band of `class` (class A without one).
+    pub fn of(resolved: &ResolvedScenario, class: Option<IsoClass>) -> Self {
+        let spec = match &resolved.road.profile {
+            p @ ProfileSpec::Iso8608 { .. } => p.clone(),
+            _ => ProfileSpec::iso(class.unwrap_or(IsoClass::A)),
+        };
+        match spec {
+            ProfileSpec::Iso8608 { class: c, level, n_min, n_max, waviness, .. } => {
+                let class = class.unwrap_or(c);
+                Self { class, g_n0: class.level(level), waviness, n_min, n_max }
+            }
+            _ => unreachable!("an ISO 8608 spec"),
+        }
+    }
+
+    /// G_d(n) \[m³\].
+    pub fn psd(&self, n: f64) -> f64 {
+        self.g_n0 * (n / iwmsim_core::road::N0).powf(-self.waviness)
+    }
+}
+
+/// The stationary ride RMS on an ISO road at constant speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RideRms {
+    /// SMA RMS \[m/s²\].
+    pub sma_m_s2: f64,
+    /// RS RMS \[m\].
+    pub rs_m: f64,
+    /// TD RMS \[m\].
+    pub td_m: f64,
+    /// ε_y RMS \[m\].
+    pub eps_y_m: f64,
+}
+
+/// The stationary RMS of SMA, RS, TD and ε_y of `lm` on `band` at `speed` \[m/s\] (module docs).
+pub fn ride_rms(lm: &LinearModel, band: &IsoBand, speed: f64) -> RideRms {
+    let panels = 8192;
+    let (a, b) = (band.n_min.ln(), band.n_max.ln());
+    let h = (b - a) / panels as f64;
+    let mut sum = [0.0; 4];
+    for i in 0..=panels {
+        let n = (a + h * i as f64).exp();
+        let w = if i == 0 || i == panels {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        let o = frequency_response(lm, Input::Road, n * speed);
+        let g = band.psd(n) * n * w;
+        for (s, x) in sum.iter_mut().zip([o.sma, o.rs, o.td, o.eps_y]) {
+            *s += x.norm_sqr() * g;
+        }
+    }
+    let rms = |s: f64| (s * h / 3.0).sqrt();
+    RideRms { sma_m_s2: rms(sum[0]), rs_m: rms(sum[1]), td_m: rms(sum[2]), eps_y_m: rms(sum[3]) }
+}
+
+/// The modes of a scenario's structure, without and (at a speed) with the UEMF stiffness.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModesReport {
+    /// The structure's name.
+    pub structure: &'static str,
+    /// The modes without the UEMF.
+    pub modes: Vec<Mode>,
+    /// The speed of the UEMF linearisation \[km/h\], if one was asked.
+    pub speed_kmh: Option<f64>,
+    /// k_e at that speed \[N/m\] and the bearing stiffness \[N/m\].
+    pub uemf_stiffness: Option<(f64, f64)>,
+    /// The modes with the UEMF stiffness across the bearing.
+    pub modes_with_uemf: Option<Vec<Mode>>,
+}
+
+/// The modes of `resolved`'s structure, and with the UEMF stiffness at `speed_kmh` if given.
+pub fn modes_report(resolved: &ResolvedScenario, speed_kmh: Option<f64>) -> Result<ModesReport> {
+    let l = linearise(resolved)?;
+    let mut report = ModesReport { structure: l.structure, modes: modes(&l.model), speed_kmh, uemf_stiffness: None, modes_with_uemf: None };
+    if let Some(v) = speed_kmh {
+        let k_e = uemf_stiffness(resolved, v)?;
+        report.uemf_stiffness = Some((k_e, l.bearing_stiffness));
+        report.modes_with_uemf = Some(modes(&l.with_uemf(k_e).model));
+    }
+    Ok(report)
+}
+
+fn mode_json(m: &Mode) -> Value {
+    let map = |v: &[(&str, f64)]| Value::Object(v.iter().map(|(k, x)| (k.to_string(), json!(x))).collect());
+    json!({
+        "frequency_hz": m.frequency_hz,
+        "damped_frequency_hz": m.damped_frequency_hz,
+        "damping_ratio": m.damping_ratio,
+        "eigenvalue": {"re": m.eigenvalue.0, "im": m.eigenvalue.1},
+        "shape": map(&m.shape),
+        "phase_deg": map(&m.phase_deg),
+    })
+}
+
+impl ModesReport {
+    /// `{"structure", "modes": [{"frequency_hz", "damping_ratio", "shape": {dof: value}, …}],
+    /// "speed_kmh", "uemf_stiffness_n_m", "bearing_stiffness_n_m", "modes_with_uemf"}`.
+    pub fn to_json(&self) -> Value {
+        let mut v = json!({"structure": self.structure, "modes": self.modes.iter().map(mode_json).collect::<Vec<_>>()});
+        if let (Some(speed), Some((k_e, k_b)), Some(with)) = (self.speed_kmh, self.uemf_stiffness, &self.modes_with_uemf) {
+            v["speed_kmh"] = json!(speed);
+            v["uemf_stiffness_n_m"] = json!(k_e);
+            v["bearing_stiffness_n_m"] = json!(k_b);
+            v["modes_with_uemf"] = Value::Array(with.iter().map(mode_json).collect());
+        }
+        v
+    }
+
+    /// Writes `modes.csv` (one row per mode and case) and `modes.json` into `out`.
+    pub fn write(&self, out: &Path) -> Result<Vec<PathBuf>> {
+        std::fs::create_dir_all(out).io("create the output folder", out)?;
+        let dofs: Vec<&str> = self.modes.first().map(|m| m.shape.iter().map(|s| s.0).collect()).unwrap_or_default();
+        let mut csv =
+            String::from("case,mode,frequency [Hz],damped_frequency [Hz],damping_ratio [-],eigenvalue_re [1/s],eigenvalue_im [1/s]");
+        for d in &dofs {
+            let _ = write!(csv, ",shape_{d} [-],phase_{d} [deg]");
+        }
+        csv.push('\n');
+        let mut cases = vec![("no_uemf", &self.modes)];
+        if let Some(with) = &self.modes_with_uemf {
+            cases.push(("with_uemf", with));
+        }
+        for (case, modes) in cases {
+            for (k, m) in modes.iter().enumerate() {
+                let _ = write!(
+                    csv,
+                    "{case},{},{},{},{},{},{}",
+                    k + 1,
+                    m.frequency_hz,
+                    m.damped_frequency_hz,
+                    m.damping_ratio,
+                    m.eigenvalue.0,
+                    m.eigenvalue.1
+                );
+                for (s, p) in m.shape.iter().zip(&m.phase_deg) {
+                    let _ = write!(csv, ",{},{}", s.1, p.1);
+                }
+                csv.push('\n');
+            }
+        }
+        let (c, j) = (out.join("modes.csv"), out.join("modes.json"));
+        write_atomic(&c, csv.as_bytes())?;
+        let text =
+            serde_json::to_string_pretty(&self.to_json()).map_err(|e| Error::Input(format!("cannot write the modes as JSON: {e}")))?;
+        write_atomic(&j, text.as_bytes())?;
+        Ok(vec![c, j])
+    }
+}
+
+/// The frequency responses, peaks and analytic ride RMS of a scenario at one speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrfReport {
+    /// The structure's name.
+    pub structure: &'static str,
+    /// The speed \[km/h\].
+    pub speed_kmh: f64,
+    /// The ISO 8608 band of the ride RMS.
+    pub band: IsoBand,
+    /// k_e in the model \[N/m\] (0 without the UEMF).
+    pub uemf_stiffness: f64,
+    /// The frequencies \[Hz\].
+    pub frequencies_hz: Vec<f64>,
+    /// The responses to a unit road height.
+    pub road: Vec<Outputs>,
+    /// The responses to a unit stator–rotor force.
+    pub force: Vec<Outputs>,
+    /// The analytic ride RMS.
+    pub rms: RideRms,
+    /// The peaks: (name, largest |H|, its frequency \[Hz\]).
+    pub peaks: Vec<(&'static str, f64, f64)>,
+}
+
+/// The names of the peak gains of [`FrfReport::peaks`], in order.
+pub const PEAKS: [&str; 6] = ["road_to_sma", "road_to_rs", "road_to_td", "force_to_sma", "force_to_rs", "force_to_td"];
+
+/// The peak gains of `lm` over `[from, to]` Hz, named as [`PEAKS`].
+pub fn peaks(lm: &LinearModel, from: f64, to: f64) -> Vec<(&'static str, f64, f64)> {
+    let pick: [fn(&Outputs) -> Complex<f64>; 3] = [|o| o.sma, |o| o.rs, |o| o.td];
+    let mut out = Vec::new();
+    for (k, name) in PEAKS.iter().enumerate() {
+        let input = if k < 3 { Input::Road } else { Input::Force };
+        let (p, f) = peak(|f| pick[k % 3](&frequency_response(lm, input, f)).norm(), from, to);
+        out.push((*name, p, f));
+    }
+    out
+}
+
+/// The linear analysis of `resolved` at `speed_kmh` (the scenario's speed if `None`) on the ISO
+/// band of its road (class replaced by `class`), with the UEMF stiffness at that speed if `uemf`,
+/// on `points` log-spaced frequencies from `from` to `to` Hz.
+pub fn frf_report(
+    resolved: &ResolvedScenario,
+    speed_kmh: Option<f64>,
+    class: Option<IsoClass>,
+    uemf: bool,
+    (from, to, points): (f64, f64, usize),
+) -> Result<FrfReport> {
+    if !(from.is_finite() && to.is_finite() && from > 0.0 && to > from * 1.0001 && to <= 1e5) {
+        return Err(Error::Input(format!("invalid frequency range --from-hz {from} --to-hz {to}: expected 0 < from < to <= 100000 Hz")));
+    }
+    if !(10..=100_000).contains(&points) {
+        return Err(Error::Input(format!("invalid --points {points}: expected 10 to 100000 frequencies")));
+    }
+    let speed_kmh = speed_kmh.unwrap_or(resolved.manoeuvre.speed_kmh());
+    if !(speed_kmh.is_finite() && (1.0..=300.0).contains(&speed_kmh)) {
+        return Err(Error::Input(format!("invalid --speed-kmh {speed_kmh}: expected a speed in [1, 300] km/h")));
+    }
+    let mut l = linearise(resolved)?;
+    if uemf {
+        l = l.with_uemf(uemf_stiffness(resolved, speed_kmh)?);
+    }
+    let band = IsoBand::of(resolved, class);
+    let frequencies_hz = log_grid(from, to, points);
+    let road = frequencies_hz.iter().map(|f| frequency_response(&l.model, Input::Road, *f)).collect();
+    let force = frequencies_hz.iter().map(|f| frequency_response(&l.model, Input::Force, *f)).collect();
+    Ok(FrfReport {
+        structure: l.structure,
+        speed_kmh,
+        band,
+        uemf_stiffness: l.uemf_stiffness,
+        frequencies_hz,
+        road,
+        force,
+        rms: ride_rms(&l.model, &band, kmh_to_ms(speed_kmh)),
+        peaks: peaks(&l.model, from, to),
+    })
+}
+
+impl FrfReport {
+    /// `{"structure", "speed_kmh", "class", "uemf_stiffness_n_m", "rms": {"sma_m_s2", "rs_m",
+    /// "td_m", "eps_y_m"}, "peaks": {name: {"gain", "frequency_hz"}}}`.
+    pub fn to_json(&self) -> Value {
+        let peaks: serde_json::Map<String, Value> =
+            self.peaks.iter().map(|(n, g, f)| (n.to_string(), json!({"gain": g, "frequency_hz": f}))).collect();
+        json!({
+            "structure": self.structure,
+            "speed_kmh": self.speed_kmh,
+            "class": format!("{:?}", self.band.class),
+            "g_n0_m3": self.band.g_n0,
+            "band_cycles_per_m": [self.band.n_min, self.band.n_max],
+            "uemf_stiffness_n_m": self.uemf_stiffness,
+            "rms": {"sma_m_s2": self.rms.sma_m_s2, "rs_m": self.rms.rs_m, "td_m": self.rms.td_m, "eps_y_m": self.rms.eps_y_m},
+            "peaks": peaks,
+        })
+    }
+
+    /// Writes `frf.csv`, `frf.json` and the Bode plots `frf-road` and `frf-force` (SVG, PNG,
+    /// PDF) into `out`.
+    pub fn write(&self, out: &Path) -> Result<Vec<PathBuf>> {
+        std::fs::create_dir_all(out).io("create the output folder", out)?;
+        let mut csv = String::from("f [Hz]");
+        let units = [("road", ["(m/s2)/m", "m/m", "m/m", "m/m"]), ("force", ["(m/s2)/N", "m/N", "m/N", "m/N"])];
+        for (input, u) in units {
+            for (o, unit) in ["sma", "rs", "td", "eps_y"].iter().zip(u) {
+                let _ = write!(csv, ",{input}_to_{o}_mag [{unit}],{input}_to_{o}_phase [deg]");
+            }
+        }
+        csv.push('\n');
+        for (k, f) in self.frequencies_hz.iter().enumerate() {
+            let _ = write!(csv, "{f}");
+            for o in [&self.road[k], &self.force[k]] {
+                for x in [o.sma, o.rs, o.td, o.eps_y] {
+                    let _ = write!(csv, ",{},{}", x.norm(), x.arg().to_degrees());
+                }
+            }
+            csv.push('\n');
+        }
+        let (c, j) = (out.join("frf.csv"), out.join("frf.json"));
+        write_atomic(&c, csv.as_bytes())?;
+        let text = serde_json::to_string_pretty(&self.to_json()).map_err(|e| Error::Input(format!("cannot write the FRF as JSON: {e}")))?;
+        write_atomic(&j, text.as_bytes())?;
+        let mut files = vec![c, j];
+        for (input, name, responses, unit) in
+            [("road height", "frf-road", &self.road, "m"), ("stator-rotor force", "frf-force", &self.force, "N")]
+        {
+            let series = |pick: fn(&Outputs) -> Complex<f64>, label: &str, phase: bool| {
+                let pts = self
+                    .frequencies_hz
+                    .iter()
+                    .zip(responses.iter())
+                    .map(|(f, o)| {
+                        let x = pick(o);
+                        (*f, if phase { x.arg().to_degrees() } else { 20.0 * x.norm().max(1e-300).log10() })
+                    })
+                    .collect();
+                Series::new(label, pts)
+            };
+            let charts = vec![
+                Chart::new("SMA", "f [Hz]", format!("|SMA/input| [dB re 1 (m/s²)/{unit}]"), vec![series(|o| o.sma, "SMA", false)])
+                    .legend(Legend::None)
+                    .x_log(),
+                Chart::new(
+                    "RS, TD, air gap",
+                    "f [Hz]",
+                    format!("|output/input| [dB re 1 m/{unit}]"),
+                    vec![series(|o| o.rs, "RS", false), series(|o| o.td, "TD", false), series(|o| o.eps_y, "ε_y", false)],
+                )
+                .legend(Legend::LowerLeft)
+                .x_log(),
+                Chart::new(
+                    "phase",
+                    "f [Hz]",
+                    "phase [deg]",
+                    vec![series(|o| o.sma, "SMA", true), series(|o| o.rs, "RS", true), series(|o| o.td, "TD", true)],
+                )
+                .legend(Legend::LowerLeft)
+                .x_log(),
+            ];
+            let title = format!("Frequency response from the {input}, {}, {} km/h", self.structure, self.speed_kmh);
+            for f in render_panels(&title, &charts, 3, &out.join(name))? {
+                files.push(out.join(f));
+            }
+        }
+        Ok(files)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A two-mass quarter car (body on k_s, c_s over a wheel on the tire k_t) as a LinearModel.
+    fn two_mass(m_b: f64, m_w: f64, k_s: f64, c_s: f64, k_t: f64) -> LinearModel {
+        LinearModel {
+            dofs: &["z_b", "z_w"],
+            m: [m_b, m_w, 0.0, 0.0],
+            c: [[c_s, -c_s, 0.0, 0.0], [-c_s, c_s, 0.0, 0.0], [0.0; 4], [0.0; 4]],
+            k: [[k_s, -k_s, 0.0, 0.0], [-k_s, k_s + k_t, 0.0, 0.0], [0.0; 4], [0.0; 4]],
+            k_t,
+            c_t: 0.0,
+            tire_body: 1,
+            rattle_body: 1,
+            stator_body: 0,
+            rotor_body: 1,
+        }
+    }
+
+    /// The two-mass transmissibility in closed form: with D(ω) = (k_s − ω² m_b + jωc_s)(k_s + k_t
+    /// − ω² m_w + jωc_s) − (k_s + jωc_s)², X_b/z_r = (k_s + jωc_s) k_t / D.
+    fn closed_form_body(m_b: f64, m_w: f64, k_s: f64, c_s: f64, k_t: f64, omega: f64) -> Complex<f64> {
+        let j = Complex::new(0.0, 1.0);
+        let ks = k_s + j * omega * c_s;
+        let d = (ks - omega * omega * m_b) * (ks + k_t - omega * omega * m_w) - ks * ks;
+        ks * k_t / d
+    }
+
+    #[test]
+    fn two_mass_transmissibility_matches_closed_form_at_dc_and_resonance() {
+        let (m_b, m_w, k_s, c_s, k_t) = (300.0, 40.0, 16_000.0, 1000.0, 200_000.0);
+        let lm = two_mass(m_b, m_w, k_s, c_s, k_t);
+        // At DC the whole car follows the road: X_b = X_w = z_r, so SMA, RS and TD vanish.
+        let dc = frequency_response(&lm, Input::Road, 1e-6);
+        assert!(dc.sma.norm() < 1e-9 && dc.rs.norm() < 1e-9 && dc.td.norm() < 1e-9, "{dc:?}");
+        // Undamped, the body response is singular exactly at the natural frequencies
+        // ω² = roots of m_b m_w ω⁴ − (m_b (k_s + k_t) + m_w k_s) ω² + k_s k_t = 0.
+        let (a, b, c) = (m_b * m_w, -(m_b * (k_s + k_t) + m_w * k_s), k_s * k_t);
+        let w2 = [(-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a), (-b + (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)];
+        let undamped = two_mass(m_b, m_w, k_s, 0.0, k_t);
+        let ev = modes(&undamped);
+        for (mode, w2) in ev.iter().zip(w2) {
+            assert!((mode.frequency_hz / (w2.sqrt() / TAU) - 1.0).abs() < 1e-10, "{mode:?}");
+            assert!(mode.damping_ratio.abs() < 1e-10);
+            let near = frequency_response(&undamped, Input::Road, mode.frequency_hz * (1.0 + 1e-7));
+            assert!(near.sma.norm() > 1e6, "resonance: {near:?}");
+        }
+        // Damped: the body transmissibility equals the closed form at the body resonance and
+        // at the wheel hop.
+        for f in [w2[0].sqrt() / TAU, w2[1].sqrt() / TAU, 3.3] {
+            let o = frequency_response(&lm, Input::Road, f);
+            let omega = TAU * f;
+            let xb = closed_form_body(m_b, m_w, k_s, c_s, k_t, omega);
+            assert!(((-o.sma / (omega * omega)) - xb).norm() < 1e-12 * xb.norm().max(1.0), "{f} Hz");
+        }
+    }
+
+    #[test]
+    fn modes_of_a_single_oscillator_are_its_closed_form() {
+        // One body on the tire spring and a damper: ω_n = sqrt(k/m), ζ = c / (2 sqrt(k m)).
+        let (m, k, c) = (40.0, 200_000.0, 900.0);
+        let lm = LinearModel {
+            dofs: &["z"],
+            m: [m, 0.0, 0.0, 0.0],
+            c: [[c, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0; 4]],
+            k: [[k, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0; 4]],
+            k_t: k,
+            c_t: c,
+            tire_body: 0,
+            rattle_body: 0,
+            stator_body: 0,
+            rotor_body: 0,
+        };
+        let ev = modes(&lm);
+        assert_eq!(ev.len(), 1);
+        let zeta = c / (2.0 * (k * m).sqrt());
+        assert!((ev[0].frequency_hz - (k / m).sqrt() / TAU).abs() < 1e-9 * ev[0].frequency_hz);
+        assert!((ev[0].damping_ratio - zeta).abs() < 1e-12);
+        assert!((ev[0].damped_frequency_hz - (k / m).sqrt() * (1.0 - zeta * zeta).sqrt() / TAU).abs() < 1e-9);
+        assert_eq!(ev[0].shape, vec![("z", 1.0)]);
+    }
+
+    #[test]
+    fn peak_finds_a_known_maximum() {
+        let (p, f) = peak(|f| 1.0 / ((f - 7.3).powi(2) + 0.01), 0.1, 100.0);
+        assert!((f - 7.3).abs() < 1e-6 && (p - 100.0).abs() < 1e-6, "{p} at {f}");
+    }
+
+    #[test]
+    fn ride_rms_of_a_flat_gain_is_the_band_variance() {
+        // Far below every resonance TD → 0 and RS → 0, while the body's displacement follows the
+        // road: the SMA over a band at 0.01–0.02 cycles/m at 1 m/s is ω² z; check the integral
+        // against the closed form for a stiff car (every mode far above 0.02 Hz):
+        // σ² = ∫ (2π n v)⁴ G(n0) (n/n0)^-2 dn = (2π v)⁴ G(n0) n0² (n2³ − n1³)/3.
+        let lm = two_mass(300.0, 40.0, 1.6e7, 1000.0, 2e8);
+        let band = IsoBand { class: IsoClass::A, g_n0: 16e-6, waviness: 2.0, n_min: 0.01, n_max: 0.02 };
+        let r = ride_rms(&lm, &band, 1.0);
+        let exact = (TAU.powi(4) * 16e-6 * 0.01 * (0.02f64.powi(3) - 0.01f64.powi(3)) / 3.0).sqrt();
+        assert!((r.sma_m_s2 / exact - 1.0).abs() < 1e-6, "{} vs {exact}", r.sma_m_s2);
+    }
+}
