@@ -331,6 +331,24 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Optimise scenario parameters within bounds by particle swarm (docs/DESIGN-STUDIES.md):
+    /// one objective or a Pareto front of two, with constraints; seeded, parallel, resumable.
+    Optimize {
+        /// The problem file (TOML).
+        problem: PathBuf,
+        /// Output folder (default: out/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Replace an output folder that holds another problem.
+        #[arg(long)]
+        force: bool,
+        /// Print nothing on success.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// List the named presets: surfaces, road classes, structures, scenarios.
     Presets,
     /// List every scenario parameter with its unit, default and source.
@@ -692,6 +710,56 @@ fn dispatch(command: Command) -> Result<()> {
                 println!("peak            {name:<14} {gain:.4e} at {f:.3} Hz");
             }
             println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+            Ok(())
+        }
+        Command::Optimize { problem, out, jobs, force, quiet } => {
+            let p = iwmsim::optimize::Problem::read(&problem)?;
+            let out = out.unwrap_or_else(|| Path::new("out").join(&p.name));
+            let started = Instant::now();
+            let names = p.objective_names.clone();
+            let report = iwmsim::optimize::run(&p, &out, iwmsim::optimize::Options { jobs, force }, &|it, total, best| {
+                if !quiet {
+                    let what = if names.len() == 1 { format!("best {} {best:.6e}", names[0]) } else { format!("front of {best} points") };
+                    eprintln!("iteration {it:>4}/{total}  {what}  ({:.1} s)", started.elapsed().as_secs_f64());
+                }
+            })?;
+            if !quiet {
+                println!(
+                    "optimize        {} evaluations ({} computed now) in {:.1} s -> {}",
+                    report.history.len(),
+                    report.computed,
+                    started.elapsed().as_secs_f64(),
+                    out.display()
+                );
+                if names.len() == 2 {
+                    println!("front           {} non-dominated feasible points (front.csv)", report.best.len());
+                }
+                match &report.chosen {
+                    Some((pt, rec)) => {
+                        let label = if names.len() == 1 { "best" } else { "knee" };
+                        for (path, v) in p.paths.iter().zip(&pt.x) {
+                            println!("{label:<15} {path} = {v}");
+                        }
+                        for (n, v) in names.iter().zip(&pt.eval.objectives) {
+                            println!("objective       {n} = {v:.6e}");
+                        }
+                        for (f, v) in &rec.figures {
+                            println!("figure          {f} = {v:.6e}");
+                        }
+                    }
+                    None => println!("best            no feasible point was found: relax the constraints or widen the bounds"),
+                }
+                println!(
+                    "files           {}",
+                    report
+                        .files
+                        .iter()
+                        .filter_map(|f| f.file_name())
+                        .map(|f| f.to_string_lossy().into_owned())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
             Ok(())
         }
         Command::Presets => {

@@ -897,3 +897,41 @@ fn modes_and_frf_report_json() {
     let bad = iwmsim(&["frf", "--class", "Z"], tmp.path());
     assert!(!bad.status.success() && stderr(&bad).contains("expected one of A, B"), "{}", stderr(&bad));
 }
+
+/// `iwmsim optimize` writes a best.toml that `iwmsim run` accepts, and the run's summary gives
+/// the reported objective exactly (the same weighted sum of its metrics, bit for bit).
+#[test]
+fn optimum_re_evaluated_by_run_gives_the_reported_objective() {
+    let tmp = tempfile::tempdir().unwrap();
+    let problem = r#"
+seeds = [3]
+[set]
+"manoeuvre.speed_kmh" = 20.0
+"manoeuvre.lead_in_s" = 0.2
+[parameters]
+"brake.controller.kp" = [2000.0, 30000.0]
+"brake.controller.ki" = [50000.0, 800000.0]
+[[objective]]
+name = "stop"
+minimize = { braking_distance_m = 1.0, abs_slip_error_rms = 20.0 }
+maximize = { mean_deceleration_m_s2 = 0.1 }
+[swarm]
+particles = 4
+iterations = 2
+"#;
+    std::fs::write(tmp.path().join("p.toml"), problem).unwrap();
+    let o = iwmsim(&["optimize", "p.toml", "--out", "opt", "--jobs", "2"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("iteration    2/2"), "progress: {}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("opt/optimization.json")).unwrap()).unwrap();
+    let reported = summary["best"]["objectives"]["stop"].as_f64().unwrap();
+    let run = iwmsim(&["run", "opt/best.toml", "--out", "again", "--no-timeseries"], tmp.path());
+    assert!(run.status.success(), "{}", stderr(&run));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join("again/summary.json")).unwrap()).unwrap();
+    let spec: iwmsim::optimize::OptFile = toml::from_str(problem).unwrap();
+    let value = iwmsim::optimize::objective_value(&spec.objective[0], &|f| s["metrics"][f].as_f64().unwrap());
+    assert_eq!(value.to_bits(), reported.to_bits(), "{value} vs {reported}");
+    let bad = iwmsim(&["optimize", "missing.toml"], tmp.path());
+    assert!(!bad.status.success() && stderr(&bad).contains("missing.toml"));
+}

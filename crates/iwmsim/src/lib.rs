@@ -40,6 +40,7 @@ mod error;
 pub mod fmu;
 pub mod html;
 pub mod linear;
+pub mod optimize;
 pub mod overrides;
 pub mod paper;
 pub mod plot;

@@ -57,12 +57,20 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Half-width of an error bar at each point (e.g. the standard deviation over seeds).
     pub errors: Option<Vec<f64>>,
+    /// Markers at every point and no line (a scatter).
+    pub scatter: bool,
 }
 
 impl Series {
     /// A line labelled `label` through `points`.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
-        Self { label: label.into(), points, errors: None }
+        Self { label: label.into(), points, errors: None, scatter: false }
+    }
+
+    /// The same points as a scatter: a marker at each, no line.
+    pub fn scatter(mut self) -> Self {
+        self.scatter = true;
+        self
     }
 
     /// The same line with error bars of half-width `errors` at its points.
@@ -361,6 +369,12 @@ where
     for (k, s) in chart.series.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
         let pix: Vec<(i32, i32)> = s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|p| c.backend_coord(p)).collect();
+        if s.scatter {
+            for p in &pix {
+                draw_marker(root, marker(k), *p, color).map_err(e)?;
+            }
+            continue;
+        }
         draw_dashed(root, &pix, dash(k), color.stroke_width(line)).map_err(e)?;
         if let Some(errs) = &s.errors {
             let cap = pt(1.8);
@@ -408,8 +422,10 @@ where
             let color = PALETTE[k % PALETTE.len()];
             let y = y0 + pt(2.0) + row * r as i32 + row / 2;
             let (a, b) = ((x0 + pt(3.0), y), (x0 + pt(3.0) + sample, y));
-            draw_dashed(root, &[a, b], dash(*k), color.stroke_width(line)).map_err(e)?;
-            if markers {
+            if !s.scatter {
+                draw_dashed(root, &[a, b], dash(*k), color.stroke_width(line)).map_err(e)?;
+            }
+            if markers || s.scatter {
                 draw_marker(root, marker(*k), ((a.0 + b.0) / 2, y), color).map_err(e)?;
             }
             root.draw(&Text::new(s.label.clone(), (b.0 + pt(3.0), y), font.clone())).map_err(e)?;

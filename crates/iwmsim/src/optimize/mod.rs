@@ -1,0 +1,789 @@
+//! Design optimisation (`iwmsim optimize OPT.toml`): a particle swarm ([`pso`]) over any scalar
+//! scenario parameters within bounds, minimising weighted sums of run metrics or of
+//! linear-analysis and motor figures, under constraints, for one objective or a Pareto front of
+//! two.
+//!
+//! # What an evaluation is
+//!
+//! A point is the base scenario with the problem's fixed `[set]` overrides and the point's
+//! parameter values. Its figures are looked up by name ([`figure_names`]):
+//!
+//! - a run metric (`braking_distance_m`, `sma_rms_m_s2`, …, as in a sweep's results) or a model
+//!   fact (`model.uemf_stability_ratio`): the point is run once per road seed and the figure is
+//!   the mean over the seeds;
+//! - `linear.*`: the linear analysis at the manoeuvre's speed ([`crate::linear`]): the analytic
+//!   ride RMS on the scenario's ISO 8608 road and the peak gains from the road and the
+//!   stator–rotor force over 0.1–1000 Hz;
+//! - `motor.*`: the motor alone at the manoeuvre's speed under the scenario's chopping (the
+//!   engine of paper Fig. 5): the mean and ripple (standard deviation) of its torque.
+//!
+//! Runs are made only if a run figure is named. An objective is `Σ w·figure` over its
+//! `minimize` table minus the same over its `maximize` table. A constraint bounds one figure
+//! (`min`, `max`); its violation is the distance past the bound relative to |bound| (or absolute
+//! for a bound of 0), summed over the constraints. A point whose scenario is refused or whose
+//! run fails is infeasible with violation +∞, and its error is kept in the history.
+//!
+//! # Reproducible and resumable
+//!
+//! The swarm's random stream is seeded (`[swarm] seed`), and the evaluations of an iteration
+//! are collected in particle order whatever the number of threads, so a problem gives the same
+//! history on any number of jobs. After every iteration `history.csv` and `optimization.json`
+//! are rewritten atomically. A re-run with the same problem (the same file, ignoring
+//! `iterations`, and the same iwmsim version) replays the recorded evaluations, bit for bit
+//! (every number is written in its shortest round-trip form), and computes only what is new:
+//! an interrupted run resumes, and raising `iterations` continues one. A folder holding another
+//! problem is refused unless `force`.
+
+pub mod pso;
+
+use std::collections::{BTreeMap, HashMap};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use iwmsim_core::ResolvedScenario;
+use iwmsim_core::units::kmh_to_ms;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use crate::error::{Error, IoContext, Result};
+use crate::overrides::Override;
+use crate::plot::{Chart, Legend, Series, render};
+use crate::scenario_file::{self, Source};
+use crate::sweep::{FolderLock, Seeds, fnv1a};
+use crate::write::write_atomic;
+use pso::{Evaluation, Point, Settings};
+
+/// An optimisation problem file (or the same definition built in code).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptFile {
+    /// Name (default: the file stem); the default output folder is `out/<name>`.
+    pub name: Option<String>,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Base scenario file, relative to the problem file (default: the embedded default).
+    pub scenario: Option<String>,
+    /// Base preset instead of a file.
+    pub preset: Option<String>,
+    /// Road seeds of every evaluation with runs (the figures are their means): a list, or a
+    /// count N for seeds 1..=N (default: the base scenario's seed).
+    pub seeds: Option<Seeds>,
+    /// Fixed overrides for every evaluation: `"path" = value`.
+    #[serde(default)]
+    pub set: toml::Table,
+    /// The design variables: `"path" = [lower, upper]`.
+    pub parameters: toml::Table,
+    /// One or two objectives.
+    pub objective: Vec<Objective>,
+    /// Constraints on figures.
+    #[serde(default)]
+    pub constraint: Vec<Constraint>,
+    /// The swarm's settings.
+    #[serde(default)]
+    pub swarm: Swarm,
+}
+
+/// One objective: minimise `Σ w·figure` (minimize) `− Σ w·figure` (maximize).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Objective {
+    /// Name (default: `objective_1`, `objective_2`).
+    pub name: Option<String>,
+    /// Figures to minimise with their weights.
+    #[serde(default)]
+    pub minimize: BTreeMap<String, f64>,
+    /// Figures to maximise with their weights.
+    #[serde(default)]
+    pub maximize: BTreeMap<String, f64>,
+}
+
+/// A bound on one figure.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Constraint {
+    /// The figure.
+    pub figure: String,
+    /// Lower bound.
+    pub min: Option<f64>,
+    /// Upper bound.
+    pub max: Option<f64>,
+}
+
+/// The swarm's settings in a problem file.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Swarm {
+    /// Particles (default 16).
+    pub particles: usize,
+    /// Iterations after the initial swarm (default 20).
+    pub iterations: usize,
+    /// Seed of the swarm's random stream (default 1).
+    pub seed: u64,
+    /// Archive capacity with two objectives (default 100).
+    pub archive: usize,
+}
+
+impl Default for Swarm {
+    fn default() -> Self {
+        Self { particles: 16, iterations: 20, seed: 1, archive: 100 }
+    }
+}
+
+/// The linear-analysis figures.
+pub const LINEAR: [&str; 10] = [
+    "linear.sma_rms_m_s2",
+    "linear.rs_rms_m",
+    "linear.td_rms_m",
+    "linear.eps_y_rms_m",
+    "linear.peak_road_to_sma",
+    "linear.peak_road_to_rs",
+    "linear.peak_road_to_td",
+    "linear.peak_force_to_sma",
+    "linear.peak_force_to_rs",
+    "linear.peak_force_to_td",
+];
+/// The motor figures.
+pub const MOTOR: [&str; 3] = ["motor.torque_mean_n_m", "motor.torque_std_n_m", "motor.peak_current_a"];
+/// The model facts a figure may name (from a run's summary).
+pub const MODEL: [&str; 1] = ["model.uemf_stability_ratio"];
+
+/// Every figure an objective or a constraint may name.
+pub fn figure_names() -> Vec<String> {
+    let mut v = crate::sweep::metric_names();
+    v.extend(MODEL.iter().chain(&LINEAR).chain(&MOTOR).map(|s| s.to_string()));
+    v
+}
+
+/// What kind of computation a figure needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Run,
+    Linear,
+    Motor,
+}
+
+fn kind(figure: &str) -> Kind {
+    if figure.starts_with("linear.") {
+        Kind::Linear
+    } else if figure.starts_with("motor.") {
+        Kind::Motor
+    } else {
+        Kind::Run
+    }
+}
+
+/// A problem ready to evaluate.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// The problem as given.
+    pub spec: OptFile,
+    /// Its name.
+    pub name: String,
+    /// The base scenario.
+    pub base: Source,
+    /// The parameter paths.
+    pub paths: Vec<String>,
+    /// Lower bounds.
+    pub lo: Vec<f64>,
+    /// Upper bounds.
+    pub hi: Vec<f64>,
+    /// The objectives' names.
+    pub objective_names: Vec<String>,
+    /// The figures named anywhere, sorted.
+    pub figures: Vec<String>,
+    /// The road seeds (empty: the scenario's own).
+    pub seeds: Vec<u64>,
+    fixed: Vec<Override>,
+}
+
+/// The figures and outcome of one evaluated point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// The figures, by name.
+    pub figures: BTreeMap<String, f64>,
+    /// What went wrong, if anything.
+    pub error: Option<String>,
+    /// The objectives and violation.
+    pub eval: Evaluation,
+}
+
+impl Problem {
+    /// Reads a problem file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).io("read", path)?;
+        let spec: OptFile =
+            toml::from_str(&text).map_err(|e| Error::Input(format!("invalid optimisation file {}: {e}", path.display())))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "optimize".into());
+        Self::new(spec, dir, &stem)
+    }
+
+    /// Checks a problem: base scenario relative to `dir`, `stem` the default name.
+    pub fn new(spec: OptFile, dir: &Path, stem: &str) -> Result<Self> {
+        let bad = |why: String| Error::Input(format!("invalid optimisation problem: {why}"));
+        let base = match (&spec.scenario, &spec.preset) {
+            (Some(_), Some(_)) => return Err(bad("give `scenario` or `preset`, not both".into())),
+            (Some(f), None) => Source::File(dir.join(f)),
+            (None, Some(p)) => Source::Preset(p.clone()),
+            (None, None) => Source::Default,
+        };
+        let fixed: Vec<Override> = spec.set.iter().map(|(k, v)| Override::new(k.clone(), v.clone())).collect();
+        let (mut paths, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new());
+        for (path, range) in &spec.parameters {
+            let pair = range.as_array().filter(|a| a.len() == 2).and_then(|a| Some((num(&a[0])?, num(&a[1])?)));
+            let Some((a, b)) = pair.filter(|(a, b)| a.is_finite() && b.is_finite() && a < b) else {
+                return Err(bad(format!("parameters.\"{path}\" = {range}: expected [lower, upper] with lower < upper")));
+            };
+            // Both bounds must make a valid scenario: the error names the field, unit and range.
+            for v in [a, b] {
+                let mut o = fixed.clone();
+                o.push(Override::new(path.clone(), v));
+                scenario_file::resolve(&base, &o).map_err(|e| bad(format!("parameters.\"{path}\" bound {v}: {e}")))?;
+            }
+            paths.push(path.clone());
+            lo.push(a);
+            hi.push(b);
+        }
+        if paths.is_empty() {
+            return Err(bad("[parameters] is empty: give at least one \"path\" = [lower, upper]".into()));
+        }
+        if !(1..=2).contains(&spec.objective.len()) {
+            return Err(bad(format!("{} objectives: expected one or two [[objective]] tables", spec.objective.len())));
+        }
+        let known = figure_names();
+        let mut figures: Vec<String> = Vec::new();
+        let mut check = |f: &str, context: String| -> Result<()> {
+            if !known.iter().any(|k| k == f) {
+                return Err(bad(format!(
+                    "{context}: unknown figure `{f}`{}",
+                    scenario_file::suggestion(f, &known.iter().map(String::as_str).collect::<Vec<_>>())
+                )));
+            }
+            if !figures.iter().any(|x| x == f) {
+                figures.push(f.to_string());
+            }
+            Ok(())
+        };
+        let mut objective_names = Vec::new();
+        for (k, o) in spec.objective.iter().enumerate() {
+            if o.minimize.is_empty() && o.maximize.is_empty() {
+                return Err(bad(format!("objective {} has no figure: give minimize = {{ figure = weight }} or maximize", k + 1)));
+            }
+            for (f, w) in o.minimize.iter().chain(&o.maximize) {
+                check(f, format!("objective {}", k + 1))?;
+                if !w.is_finite() {
+                    return Err(bad(format!("objective {}: weight of `{f}` = {w}: expected a finite number", k + 1)));
+                }
+            }
+            objective_names.push(o.name.clone().unwrap_or_else(|| format!("objective_{}", k + 1)));
+        }
+        for c in &spec.constraint {
+            check(&c.figure, "constraint".into())?;
+            if c.min.is_none() && c.max.is_none() || c.min.is_some_and(|v| !v.is_finite()) || c.max.is_some_and(|v| !v.is_finite()) {
+                return Err(bad(format!("constraint on `{}`: give a finite min, max or both", c.figure)));
+            }
+        }
+        figures.sort();
+        let s = spec.swarm;
+        if !(2..=10_000).contains(&s.particles) || s.iterations > 100_000 {
+            return Err(bad(format!(
+                "[swarm] particles = {}, iterations = {}: expected 2..=10000 particles and at most 100000 iterations",
+                s.particles, s.iterations
+            )));
+        }
+        let seeds = match &spec.seeds {
+            None => Vec::new(),
+            Some(Seeds::Count(n)) if (1..=1000).contains(n) => (1..=*n).collect(),
+            Some(Seeds::List(l)) if !l.is_empty() => l.clone(),
+            Some(other) => return Err(bad(format!("seeds = {other:?}: expected a count 1..=1000 or a non-empty list"))),
+        };
+        let name = spec.name.clone().unwrap_or_else(|| stem.to_string());
+        Ok(Self { spec, name, base, paths, lo, hi, objective_names, figures, seeds, fixed })
+    }
+
+    /// The overrides of the point `x` (the fixed ones, then the parameters).
+    pub fn overrides(&self, x: &[f64]) -> Vec<Override> {
+        let mut o = self.fixed.clone();
+        o.extend(self.paths.iter().zip(x).map(|(p, v)| Override::new(p.clone(), *v)));
+        o
+    }
+
+    /// The resolved scenario of `x` (with the first road seed, if the problem has seeds).
+    pub fn scenario(&self, x: &[f64]) -> Result<ResolvedScenario> {
+        let mut o = self.overrides(x);
+        if let Some(s) = self.seeds.first() {
+            o.push(Override::new("seed", *s as i64));
+        }
+        scenario_file::resolve(&self.base, &o)
+    }
+
+    /// The objective values and violation of a point's figures.
+    pub fn evaluation(&self, figures: &BTreeMap<String, f64>) -> Evaluation {
+        let get = |f: &str| figures.get(f).copied().unwrap_or(f64::NAN);
+        let objectives: Vec<f64> = self.spec.objective.iter().map(|o| objective_value(o, &get)).collect();
+        let mut violation = 0.0;
+        for c in &self.spec.constraint {
+            let v = get(&c.figure);
+            if !v.is_finite() {
+                violation = f64::INFINITY;
+                continue;
+            }
+            let rel = |bound: f64, past: f64| if bound == 0.0 { past } else { past / bound.abs() };
+            if let Some(min) = c.min {
+                violation += rel(min, (min - v).max(0.0));
+            }
+            if let Some(max) = c.max {
+                violation += rel(max, (v - max).max(0.0));
+            }
+        }
+        if objectives.iter().any(|o| !o.is_finite()) {
+            violation = f64::INFINITY;
+        }
+        Evaluation { objectives, violation }
+    }
+
+    /// Computes the figures of the point `x`: runs over the seeds (in parallel) if a run figure
+    /// is named, the linear analysis and the motor figures if named.
+    pub fn evaluate(&self, x: &[f64]) -> Record {
+        match self.figures_of(x) {
+            Ok(figures) => {
+                let eval = self.evaluation(&figures);
+                Record { figures, error: None, eval }
+            }
+            Err(e) => Record {
+                figures: BTreeMap::new(),
+                error: Some(e.to_string()),
+                eval: Evaluation { objectives: vec![f64::NAN; self.objective_names.len()], violation: f64::INFINITY },
+            },
+        }
+    }
+
+    fn figures_of(&self, x: &[f64]) -> Result<BTreeMap<String, f64>> {
+        let mut out = BTreeMap::new();
+        let base = scenario_file::resolve(&self.base, &self.overrides(x))?;
+        let wanted = |k: Kind| self.figures.iter().filter(move |f| kind(f) == k);
+        if wanted(Kind::Run).next().is_some() {
+            let seeds: Vec<Option<u64>> = if self.seeds.is_empty() { vec![None] } else { self.seeds.iter().copied().map(Some).collect() };
+            let runs: Vec<Result<Value>> = seeds
+                .par_iter()
+                .map(|seed| {
+                    let mut o = self.overrides(x);
+                    if let Some(s) = seed {
+                        o.push(Override::new("seed", *s as i64));
+                    }
+                    run_summary(&scenario_file::resolve(&self.base, &o)?)
+                })
+                .collect();
+            let runs: Vec<Value> = runs.into_iter().collect::<Result<_>>()?;
+            for f in wanted(Kind::Run) {
+                let mut sum = 0.0;
+                for (s, r) in seeds.iter().zip(&runs) {
+                    let v = match f.strip_prefix("model.") {
+                        Some(m) => &r["model"][m],
+                        None => &r["metrics"][f.as_str()],
+                    };
+                    let seed = s.map_or_else(|| "the scenario's seed".to_string(), |s| format!("seed {s}"));
+                    sum += v.as_f64().ok_or_else(|| {
+                        Error::Input(format!(
+                            "figure `{f}` is absent from the run with {seed} (it does not apply to this manoeuvre, or the run ended early)"
+                        ))
+                    })?;
+                }
+                out.insert(f.clone(), sum / seeds.len() as f64);
+            }
+        }
+        if wanted(Kind::Linear).next().is_some() {
+            let l = crate::linear::linearise(&base)?;
+            let band = crate::linear::IsoBand::of(&base, None);
+            let speed = base.manoeuvre.speed_kmh();
+            let rms = crate::linear::ride_rms(&l.model, &band, kmh_to_ms(speed));
+            let wants_peaks = wanted(Kind::Linear).any(|f| f.starts_with("linear.peak_"));
+            let peaks = if wants_peaks { crate::linear::peaks(&l.model, 0.1, 1000.0) } else { Vec::new() };
+            for f in wanted(Kind::Linear) {
+                let name = f.trim_start_matches("linear.");
+                let v = match name {
+                    "sma_rms_m_s2" => rms.sma_m_s2,
+                    "rs_rms_m" => rms.rs_m,
+                    "td_rms_m" => rms.td_m,
+                    "eps_y_rms_m" => rms.eps_y_m,
+                    peak => peaks.iter().find(|p| Some(p.0) == peak.strip_prefix("peak_")).map_or(f64::NAN, |p| p.1),
+                };
+                out.insert(f.clone(), v);
+            }
+        }
+        if wanted(Kind::Motor).next().is_some() {
+            if !base.motor.enabled {
+                return Err(Error::Input("motor figures need the motor: the scenario has motor.enabled = false".into()));
+            }
+            let c = base.motor.control;
+            let settings = crate::srm_map::MapSettings {
+                speed_kmh: base.manoeuvre.speed_kmh(),
+                r_e: base.quarter_car.r_e,
+                dt: base.simulation.dt,
+                warmup: 2,
+                measure: 4,
+            };
+            let cell = crate::srm_map::fig5_map(&base.motor, settings, &[c.theta_on_deg], &[c.theta_off_deg])[0];
+            for f in wanted(Kind::Motor) {
+                let v = match f.as_str() {
+                    "motor.torque_mean_n_m" => cell.stats.mean,
+                    "motor.torque_std_n_m" => cell.stats.std,
+                    _ => cell.stats.peak_current,
+                };
+                out.insert(f.clone(), v);
+            }
+        }
+        Ok(out)
+    }
+
+    /// The key of the problem for resuming: the version, the problem without `iterations`, and
+    /// the resolved base scenario.
+    fn key(&self) -> Result<String> {
+        let mut spec = self.spec.clone();
+        spec.swarm.iterations = 0;
+        let base = scenario_file::resolve(&self.base, &self.fixed)?;
+        Ok(fnv1a(&format!(
+            "{}{}{}",
+            env!("CARGO_PKG_VERSION"),
+            serde_json::to_string(&spec).unwrap_or_default(),
+            serde_json::to_string(&base).unwrap_or_default()
+        )))
+    }
+}
+
+/// `Σ w·figure` over `minimize` minus `Σ w·figure` over `maximize`, in the tables' (sorted)
+/// order: the number `iwmsim optimize` reports, recomputable from a run's summary.
+pub fn objective_value(o: &Objective, figure: &dyn Fn(&str) -> f64) -> f64 {
+    let mut v = 0.0;
+    for (f, w) in &o.minimize {
+        v += w * figure(f);
+    }
+    for (f, w) in &o.maximize {
+        v -= w * figure(f);
+    }
+    v
+}
+
+fn num(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+/// One run's summary (metrics and model facts), as `iwmsim run` writes it.
+fn run_summary(resolved: &ResolvedScenario) -> Result<Value> {
+    let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
+    let outcome = sim.run(&mut iwmsim_core::NoRecorder).map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
+    Ok(crate::run::summary_json(resolved, &sim, &outcome, 0.0))
+}
+
+/// Options of an optimisation run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Options {
+    /// Worker threads (None: all cores).
+    pub jobs: Option<usize>,
+    /// Replace a folder that holds another problem.
+    pub force: bool,
+}
+
+/// What an optimisation found and wrote.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// Every evaluation, in order, with its record.
+    pub history: Vec<(Point, Record)>,
+    /// The best point (one objective) or the front (two), by the first objective.
+    pub best: Vec<(Point, Record)>,
+    /// The point written as `best.toml` (the best, or the front's knee).
+    pub chosen: Option<(Point, Record)>,
+    /// Evaluations computed now (the others were replayed from the folder).
+    pub computed: usize,
+    /// The files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Progress after each iteration: (iteration, iterations, best objective so far or front size).
+pub type Progress<'a> = &'a (dyn Fn(usize, usize, f64) + Sync);
+
+/// Runs the problem into `out` (module docs).
+pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'_>) -> Result<Report> {
+    let _lock = FolderLock::acquire(out)?;
+    let key = problem.key()?;
+    let manifest = out.join("optimization.json");
+    let history_path = out.join("history.csv");
+    let mut cache: Cache = HashMap::new();
+    if let Ok(text) = std::fs::read_to_string(&manifest) {
+        let old: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
+        if old["key"] == key.as_str() {
+            cache = read_history(problem, &history_path)?;
+        } else if !options.force {
+            return Err(Error::Input(format!(
+                "{} holds an optimisation of another problem (or another iwmsim version): choose another --out, or --force to replace it",
+                out.display()
+            )));
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Input(format!("cannot start {} worker threads: {e}", options.jobs.unwrap_or(0))))?;
+    let started = Instant::now();
+    let mut records: Vec<(Point, Record)> = Vec::new();
+    let mut computed = 0;
+    let objectives = problem.objective_names.len();
+    let s = problem.spec.swarm;
+    let settings = Settings { particles: s.particles, iterations: s.iterations, seed: s.seed, archive: s.archive };
+    let outcome = pso::optimize(&problem.lo, &problem.hi, objectives, settings, |iteration, points| -> Result<Vec<Evaluation>> {
+        let recs: Vec<(Record, bool)> = pool.install(|| {
+            points
+                .par_iter()
+                .enumerate()
+                .map(|(i, x)| match cache.get(&(iteration, i)) {
+                    Some((cx, r)) if cx.iter().map(|v| v.to_bits()).eq(x.iter().map(|v| v.to_bits())) => (r.clone(), false),
+                    _ => (problem.evaluate(x), true),
+                })
+                .collect()
+        });
+        let evals = recs.iter().map(|(r, _)| r.eval.clone()).collect();
+        for (i, (x, (r, fresh))) in points.iter().zip(recs).enumerate() {
+            computed += usize::from(fresh);
+            records.push((Point { iteration, particle: i, x: x.clone(), eval: r.eval.clone() }, r));
+        }
+        write_history(problem, &records, &history_path)?;
+        let best = if objectives == 1 {
+            records.iter().filter(|r| r.0.eval.is_feasible()).map(|r| r.0.eval.objectives[0]).fold(f64::INFINITY, f64::min)
+        } else {
+            pso::front(&records.iter().map(|r| r.0.clone()).collect::<Vec<_>>()).len() as f64
+        };
+        let state =
+            json!({"key": key, "name": problem.name, "iterations_done": iteration, "evaluations": records.len(), "complete": false});
+        write_atomic(&manifest, (serde_json::to_string_pretty(&state).unwrap_or_default() + "\n").as_bytes())?;
+        progress(iteration, s.iterations, best);
+        Ok(evals)
+    })?;
+    let find = |p: &Point| records.iter().find(|r| r.0.iteration == p.iteration && r.0.particle == p.particle).cloned();
+    let best: Vec<(Point, Record)> = if objectives == 1 {
+        outcome.best.iter().filter(|p| p.eval.is_feasible()).filter_map(find).collect()
+    } else {
+        pso::front(&outcome.history).iter().filter_map(find).collect()
+    };
+    let chosen = if objectives == 1 { best.first().cloned() } else { knee(&best) };
+    let mut files = vec![history_path.clone()];
+    if let Some((p, _)) = &chosen {
+        let path = out.join("best.toml");
+        let sc = problem.scenario(&p.x)?;
+        let mut text = format!(
+            "# The {} of optimisation `{}` (iteration {}, particle {}); `iwmsim run` this file.\n",
+            if objectives == 1 { "best point" } else { "knee of the Pareto front" },
+            problem.name,
+            p.iteration,
+            p.particle
+        );
+        if problem.seeds.len() > 1 {
+            let _ =
+                writeln!(text, "# Its run figures are means over the road seeds {:?}: run it with --set seed=S for each.", problem.seeds);
+        }
+        text.push_str(&scenario_file::to_toml(sc.scenario())?);
+        write_atomic(&path, text.as_bytes())?;
+        files.push(path);
+    }
+    if objectives == 2 {
+        let path = out.join("front.csv");
+        write_atomic(&path, table(problem, &best).as_bytes())?;
+        files.push(path);
+    }
+    files.extend(plots(problem, &records, &best, &outcome.convergence, out)?);
+    let summary = json!({
+        "key": key,
+        "name": problem.name,
+        "description": problem.spec.description,
+        "method": "pso",
+        "swarm": {"particles": s.particles, "iterations": s.iterations, "seed": s.seed, "archive": s.archive},
+        "parameters": problem.paths.iter().zip(problem.lo.iter().zip(&problem.hi)).map(|(p, (a, b))| json!({"path": p, "min": a, "max": b})).collect::<Vec<_>>(),
+        "objectives": problem.objective_names,
+        "seeds": problem.seeds,
+        "iterations_done": s.iterations,
+        "evaluations": records.len(),
+        "computed": computed,
+        "complete": true,
+        "wall_time_s": started.elapsed().as_secs_f64(),
+        "best": chosen.as_ref().map(|(p, r)| point_json(problem, p, r)),
+        "front_size": if objectives == 2 { Some(best.len()) } else { None },
+        "files": files.iter().chain([&manifest]).map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()).collect::<Vec<_>>(),
+    });
+    write_atomic(&manifest, (serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n").as_bytes())?;
+    files.push(manifest);
+    Ok(Report { history: records, best, chosen, computed, files })
+}
+
+fn point_json(problem: &Problem, p: &Point, r: &Record) -> Value {
+    json!({
+        "iteration": p.iteration,
+        "particle": p.particle,
+        "parameters": problem.paths.iter().zip(&p.x).map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
+        "objectives": problem.objective_names.iter().zip(&p.eval.objectives).map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
+        "violation": p.eval.violation,
+        "figures": r.figures,
+    })
+}
+
+/// The front's knee: the member closest to the ideal point with both objectives scaled to the
+/// front's range.
+fn knee(front: &[(Point, Record)]) -> Option<(Point, Record)> {
+    let range = |k: usize| {
+        let v = front.iter().map(|p| p.0.eval.objectives[k]);
+        (v.clone().fold(f64::INFINITY, f64::min), v.fold(f64::NEG_INFINITY, f64::max))
+    };
+    let (r0, r1) = (range(0), range(1));
+    let scaled = |x: f64, r: (f64, f64)| if r.1 > r.0 { (x - r.0) / (r.1 - r.0) } else { 0.0 };
+    front
+        .iter()
+        .min_by(|a, b| {
+            let d = |p: &Point| scaled(p.eval.objectives[0], r0).hypot(scaled(p.eval.objectives[1], r1));
+            d(&a.0).total_cmp(&d(&b.0))
+        })
+        .cloned()
+}
+
+/// The header of the history and the front.
+fn header(problem: &Problem) -> String {
+    let mut h = String::from("iteration,particle");
+    for p in problem.paths.iter().chain(&problem.objective_names) {
+        let _ = write!(h, ",{p}");
+    }
+    h.push_str(",violation,feasible");
+    for f in &problem.figures {
+        let _ = write!(h, ",{f}");
+    }
+    h.push_str(",error\n");
+    h
+}
+
+fn table(problem: &Problem, rows: &[(Point, Record)]) -> String {
+    let mut t = header(problem);
+    for (p, r) in rows {
+        let _ = write!(t, "{},{}", p.iteration, p.particle);
+        for v in p.x.iter().chain(&p.eval.objectives) {
+            let _ = write!(t, ",{v}");
+        }
+        let _ = write!(t, ",{},{}", p.eval.violation, p.eval.is_feasible());
+        for f in &problem.figures {
+            match r.figures.get(f) {
+                Some(v) => {
+                    let _ = write!(t, ",{v}");
+                }
+                None => t.push(','),
+            }
+        }
+        let err = r.error.as_deref().unwrap_or("");
+        let _ = writeln!(
+            t,
+            ",{}",
+            if err.contains([',', '"', '\n']) { format!("\"{}\"", err.replace('"', "\"\"").replace('\n', " ")) } else { err.to_string() }
+        );
+    }
+    t
+}
+
+fn write_history(problem: &Problem, rows: &[(Point, Record)], path: &Path) -> Result<()> {
+    write_atomic(path, table(problem, rows).as_bytes())
+}
+
+/// Recorded evaluations by (iteration, particle): the point and its record.
+type Cache = HashMap<(usize, usize), (Vec<f64>, Record)>;
+
+/// The recorded evaluations of a history written by [`write_history`], by (iteration, particle).
+fn read_history(problem: &Problem, path: &Path) -> Result<Cache> {
+    let mut out = HashMap::new();
+    let Ok(text) = std::fs::read_to_string(path) else { return Ok(out) };
+    let bad = |line: usize| {
+        Error::Input(format!("{} line {line} is not a history of this problem: remove the folder or use --force", path.display()))
+    };
+    let mut lines = text.lines();
+    if lines.next() != Some(header(problem).trim_end()) {
+        return Err(bad(1));
+    }
+    let (np, no, nf) = (problem.paths.len(), problem.objective_names.len(), problem.figures.len());
+    let n = 2 + np + no + 2 + nf;
+    for (k, line) in lines.enumerate() {
+        // Every field but the last (the error, quoted if it holds a comma or a quote) is a number.
+        let cells: Vec<&str> = line.splitn(n + 1, ',').collect();
+        if cells.len() != n + 1 {
+            return Err(bad(k + 2));
+        }
+        let raw = cells[n];
+        let error = match raw.strip_prefix('"').and_then(|r| r.strip_suffix('"')) {
+            Some(q) => Some(q.replace("\"\"", "\"")),
+            None => (!raw.is_empty()).then(|| raw.to_string()),
+        };
+        let f = |s: &str| if s.is_empty() { Ok(None) } else { s.parse::<f64>().map(Some).map_err(|_| bad(k + 2)) };
+        let it: usize = cells[0].parse().map_err(|_| bad(k + 2))?;
+        let pa: usize = cells[1].parse().map_err(|_| bad(k + 2))?;
+        let x: Vec<f64> = cells[2..2 + np].iter().map(|c| f(c)?.ok_or_else(|| bad(k + 2))).collect::<Result<_>>()?;
+        let objectives: Vec<f64> = cells[2 + np..2 + np + no].iter().map(|c| Ok(f(c)?.unwrap_or(f64::NAN))).collect::<Result<_>>()?;
+        let violation = f(cells[2 + np + no])?.ok_or_else(|| bad(k + 2))?;
+        let mut figures = BTreeMap::new();
+        for (name, c) in problem.figures.iter().zip(&cells[4 + np + no..]) {
+            if let Some(v) = f(c)? {
+                figures.insert(name.clone(), v);
+            }
+        }
+        out.insert((it, pa), (x, Record { figures, error, eval: Evaluation { objectives, violation } }));
+    }
+    Ok(out)
+}
+
+fn plots(
+    problem: &Problem,
+    records: &[(Point, Record)],
+    best: &[(Point, Record)],
+    convergence: &[f64],
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let objectives = problem.objective_names.len();
+    // The best feasible value of each objective after each iteration.
+    let mut series = Vec::new();
+    for k in 0..objectives {
+        let mut pts = Vec::new();
+        let mut b = f64::INFINITY;
+        for it in 0..convergence.len() {
+            for r in records.iter().filter(|r| r.0.iteration == it && r.0.eval.is_feasible()) {
+                b = b.min(r.0.eval.objectives[k]);
+            }
+            if b.is_finite() {
+                pts.push((it as f64, b));
+            }
+        }
+        series.push(Series::new(problem.objective_names[k].clone(), pts));
+    }
+    let charts: Vec<Chart> = series
+        .into_iter()
+        .map(|s| {
+            Chart::new(format!("Convergence of {}, {}", s.label, problem.name), "iteration", format!("best feasible {}", s.label), vec![s])
+                .legend(Legend::None)
+        })
+        .collect();
+    for (k, c) in charts.iter().enumerate() {
+        let stem = if objectives == 1 { "convergence".to_string() } else { format!("convergence-{}", k + 1) };
+        files.extend(render(c, &out.join(stem))?.into_iter().map(|f| out.join(f)));
+    }
+    if objectives == 2 {
+        let all: Vec<(f64, f64)> =
+            records.iter().filter(|r| r.0.eval.is_feasible()).map(|r| (r.0.eval.objectives[0], r.0.eval.objectives[1])).collect();
+        let front: Vec<(f64, f64)> = best.iter().map(|r| (r.0.eval.objectives[0], r.0.eval.objectives[1])).collect();
+        let chart = Chart::new(
+            format!("Pareto front, {}", problem.name),
+            problem.objective_names[0].clone(),
+            problem.objective_names[1].clone(),
+            vec![Series::new("feasible evaluations", all).scatter(), Series::new("Pareto front", front)],
+        )
+        .markers(true);
+        files.extend(render(&chart, &out.join("front"))?.into_iter().map(|f| out.join(f)));
+    }
+    Ok(files)
+}

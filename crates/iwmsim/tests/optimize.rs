@@ -1,0 +1,146 @@
+//! The optimisation layer: reproducible on any number of jobs, resumable bit for bit, refusing
+//! another problem's folder, and naming bad input.
+
+use std::path::Path;
+
+use iwmsim::optimize::{self, Options, Problem};
+
+fn problem(text: &str) -> Problem {
+    Problem::new(toml::from_str(text).unwrap(), Path::new("."), "test").unwrap()
+}
+
+const ABS: &str = r#"
+seeds = [1]
+[set]
+"manoeuvre.speed_kmh" = 20.0
+"manoeuvre.lead_in_s" = 0.2
+[parameters]
+"brake.controller.kp" = [2000.0, 30000.0]
+"brake.controller.ki" = [50000.0, 800000.0]
+[[objective]]
+minimize = { braking_distance_m = 1.0, abs_slip_error_rms = 20.0 }
+[[constraint]]
+figure = "abs_slip_error_rms"
+max = 0.05
+[swarm]
+particles = 4
+iterations = ITER
+seed = 5
+"#;
+
+fn abs(iterations: usize) -> Problem {
+    problem(&ABS.replace("ITER", &iterations.to_string()))
+}
+
+/// The same problem on 1 and 2 jobs writes the same history byte for byte; a run extended from
+/// 2 to 4 iterations in the same folder computes only the new evaluations and ends with the
+/// history of a fresh 4-iteration run.
+#[test]
+fn optimisation_is_reproducible_and_resumable() {
+    let tmp = tempfile::tempdir().unwrap();
+    let quiet = |_: usize, _: usize, _: f64| {};
+    let one = optimize::run(&abs(4), &tmp.path().join("one"), Options { jobs: Some(1), force: false }, &quiet).unwrap();
+    let two = optimize::run(&abs(4), &tmp.path().join("two"), Options { jobs: Some(2), force: false }, &quiet).unwrap();
+    let read = |d: &str| std::fs::read_to_string(tmp.path().join(d).join("history.csv")).unwrap();
+    assert_eq!(read("one"), read("two"));
+    assert_eq!(one.computed, 20);
+    assert_eq!(two.history.len(), 20);
+
+    let short = optimize::run(&abs(2), &tmp.path().join("grow"), Options::default(), &quiet).unwrap();
+    assert_eq!(short.computed, 12);
+    let grown = optimize::run(&abs(4), &tmp.path().join("grow"), Options::default(), &quiet).unwrap();
+    assert_eq!(grown.computed, 8, "only the two new iterations run");
+    assert_eq!(read("grow"), read("one"));
+    assert_eq!(grown.chosen.as_ref().map(|c| c.0.x.clone()), one.chosen.as_ref().map(|c| c.0.x.clone()));
+    let again = optimize::run(&abs(4), &tmp.path().join("grow"), Options::default(), &quiet).unwrap();
+    assert_eq!(again.computed, 0);
+
+    // Another problem in the same folder is refused (nothing is overwritten) unless forced.
+    let other = problem(&ABS.replace("ITER", "1").replace("seed = 5", "seed = 6"));
+    let err = optimize::run(&other, &tmp.path().join("grow"), Options::default(), &quiet).unwrap_err().to_string();
+    assert!(err.contains("another problem") && err.contains("--force"), "{err}");
+    assert_eq!(read("grow"), read("one"));
+    let forced = optimize::run(&other, &tmp.path().join("grow"), Options { jobs: None, force: true }, &quiet).unwrap();
+    assert_eq!(forced.computed, 8);
+
+    // Every reported best is feasible and the best of the history.
+    let (p, r) = one.chosen.unwrap();
+    assert!(p.eval.is_feasible() && r.figures["abs_slip_error_rms"] <= 0.05);
+    let best = one.history.iter().filter(|h| h.0.eval.is_feasible()).map(|h| h.0.eval.objectives[0]).fold(f64::INFINITY, f64::min);
+    assert_eq!(p.eval.objectives[0], best);
+}
+
+/// A linear-analysis objective: the reported figures of the chosen point are what the linear
+/// analysis gives for its `best.toml`, exactly.
+#[test]
+fn linear_objectives_re_evaluate_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = problem(
+        r#"
+[set]
+"suspension.structure" = "dvas"
+"manoeuvre.speed_kmh" = 60.0
+[parameters]
+"suspension.dvas.k_d" = [20000.0, 120000.0]
+"suspension.dvas.c_d" = [300.0, 5000.0]
+[[objective]]
+minimize = { "linear.sma_rms_m_s2" = 1.0 }
+[[objective]]
+minimize = { "linear.td_rms_m" = 1.0 }
+[swarm]
+particles = 6
+iterations = 3
+"#,
+    );
+    let r = optimize::run(&p, tmp.path(), Options::default(), &|_, _, _| {}).unwrap();
+    assert!(r.best.len() >= 2, "a front");
+    for w in r.best.windows(2) {
+        assert!(w[0].0.eval.objectives[0] <= w[1].0.eval.objectives[0] && w[0].0.eval.objectives[1] >= w[1].0.eval.objectives[1]);
+    }
+    let (chosen, rec) = r.chosen.unwrap();
+    let best = iwmsim::scenario_file::resolve(&iwmsim::Source::File(tmp.path().join("best.toml")), &[]).unwrap();
+    let l = iwmsim::linear::linearise(&best).unwrap();
+    let rms = iwmsim::linear::ride_rms(&l.model, &iwmsim::linear::IsoBand::of(&best, None), iwmsim::core::units::kmh_to_ms(60.0));
+    assert_eq!(rec.figures["linear.sma_rms_m_s2"], rms.sma_m_s2);
+    assert_eq!(chosen.eval.objectives, vec![rms.sma_m_s2, rms.td_m]);
+    for f in ["history.csv", "front.csv", "best.toml", "front.svg", "convergence-1.svg", "optimization.json"] {
+        assert!(tmp.path().join(f).is_file(), "{f}");
+    }
+}
+
+/// Bad problems name what is wrong.
+#[test]
+fn bad_problems_are_named() {
+    let err = |text: &str| Problem::new(toml::from_str(text).unwrap(), Path::new("."), "t").unwrap_err().to_string();
+    let base = "[parameters]\n\"suspension.dvas.k_d\" = [20000.0, 120000.0]\n";
+    let e = err(&format!("{base}[[objective]]\nminimize = {{ braking_distanse_m = 1.0 }}\n"));
+    assert!(e.contains("unknown figure `braking_distanse_m`") && e.contains("braking_distance_m"), "{e}");
+    let e = err("[parameters]\n\"suspension.dvas.k_d\" = [-5.0, 120000.0]\n[[objective]]\nminimize = { sma_rms_m_s2 = 1.0 }\n");
+    assert!(e.contains("suspension.dvas.k_d") && e.contains("N/m"), "{e}");
+    let e = err("[parameters]\n\"suspension.dvas.k_d\" = [5.0, 1.0]\n[[objective]]\nminimize = { sma_rms_m_s2 = 1.0 }\n");
+    assert!(e.contains("lower < upper"), "{e}");
+    let e = err(&format!(
+        "{base}[[objective]]\nminimize = {{ sma_rms_m_s2 = 1.0 }}\n[[objective]]\nminimize = {{ td_rms_m = 1.0 }}\n[[objective]]\nminimize = {{ rs_rms_m = 1.0 }}\n"
+    ));
+    assert!(e.contains("3 objectives"), "{e}");
+}
+
+/// The shipped problems are valid, and each runs an initial swarm.
+#[test]
+fn shipped_problems_are_valid() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../optimizations");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let mut p = Problem::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        n += 1;
+        p.spec.swarm.iterations = 0;
+        p.spec.swarm.particles = 2;
+        p.seeds.truncate(1);
+        let tmp = tempfile::tempdir().unwrap();
+        let r = optimize::run(&p, tmp.path(), Options::default(), &|_, _, _| {}).unwrap();
+        assert_eq!(r.history.len(), 2);
+        assert!(r.history.iter().all(|h| h.1.error.is_none()), "{}: {:?}", path.display(), r.history);
+    }
+    assert!(n >= 3);
+}
