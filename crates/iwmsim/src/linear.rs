@@ -345,7 +345,15 @@ pub struct RideRms {
 
 /// The stationary RMS of SMA, RS, TD and ε_y of `lm` on `band` at `speed` \[m/s\] (module docs).
 pub fn ride_rms(lm: &LinearModel, band: &IsoBand, speed: f64) -> RideRms {
-    let panels = 8192;
+    ride_rms_panels(lm, band, speed, RMS_PANELS)
+}
+
+/// The number of Simpson panels in ln n of [`ride_rms`].
+pub const RMS_PANELS: usize = 8192;
+
+/// [`ride_rms`] with `panels` Simpson panels (even).
+pub fn ride_rms_panels(lm: &LinearModel, band: &IsoBand, speed: f64, panels: usize) -> RideRms {
+    let panels = panels.max(2) & !1;
     let (a, b) = (band.n_min.ln(), band.n_max.ln());
     let h = (b - a) / panels as f64;
     let mut sum = [0.0; 4];
@@ -711,6 +719,26 @@ mod tests {
         assert!((ev[0].damping_ratio - zeta).abs() < 1e-12);
         assert!((ev[0].damped_frequency_hz - (k / m).sqrt() * (1.0 - zeta * zeta).sqrt() / TAU).abs() < 1e-9);
         assert_eq!(ev[0].shape, vec![("z", 1.0)]);
+    }
+
+    /// The quadrature's convergence: 8192 panels against 4 × as many, both structures, at 10 and
+    /// 150 km/h (the bearing modes inside the band at the higher speed): 1e-8 relative (the largest measured, 3e-9, is ε_y
+    /// at the traditional bearing mode).
+    #[test]
+    fn ride_rms_quadrature_is_converged() {
+        use iwmsim_core::Scenario;
+        use iwmsim_core::suspension::{Structure, Suspension};
+        let d = Scenario::default();
+        let band = IsoBand { class: IsoClass::C, g_n0: 256e-6, waviness: 2.0, n_min: 0.011, n_max: 2.83 };
+        for st in [Structure::Traditional, Structure::Dvas] {
+            let lm = Suspension::new(st, d.quarter_car, d.suspension.traditional, d.suspension.dvas).linear_model();
+            for v in [10.0 / 3.6, 150.0 / 3.6] {
+                let (a, b) = (ride_rms(&lm, &band, v), ride_rms_panels(&lm, &band, v, 4 * RMS_PANELS));
+                for (x, y) in [(a.sma_m_s2, b.sma_m_s2), (a.rs_m, b.rs_m), (a.td_m, b.td_m), (a.eps_y_m, b.eps_y_m)] {
+                    assert!((x / y - 1.0).abs() < 1e-8, "{st:?} {v} m/s: {x} vs {y}");
+                }
+            }
+        }
     }
 
     #[test]
