@@ -372,10 +372,7 @@ fn overrides(sets: &[String]) -> Result<Vec<Override>> {
 }
 
 fn parse_class(s: &str) -> std::result::Result<IsoClass, String> {
-    IsoClass::ALL
-        .into_iter()
-        .find(|c| format!("{c:?}").eq_ignore_ascii_case(s))
-        .ok_or_else(|| format!("unknown ISO 8608 class `{s}`: expected one of A, B, C, D, E, F, G, H"))
+    iwmsim::linear::parse_class(s).map_err(|e| e.to_string())
 }
 
 fn parse_format(s: &str) -> std::result::Result<Format, String> {

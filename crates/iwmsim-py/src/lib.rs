@@ -274,6 +274,67 @@ fn stability<'py>(
     Ok(d)
 }
 
+/// The damped modes (`iwmsim modes`), written into `out`; returns their JSON.
+#[pyfunction]
+#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=None))]
+fn modes(
+    py: Python<'_>,
+    out: String,
+    source: Option<(String, String)>,
+    sets: Vec<(String, String)>,
+    speed_kmh: Option<f64>,
+) -> PyResult<String> {
+    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
+    py.detach(|| {
+        let report = iwmsim::linear::modes_report(&resolved, speed_kmh)?;
+        report.write(&PathBuf::from(out))?;
+        Ok::<_, iwmsim::Error>(report.to_json().to_string())
+    })
+    .map_err(to_py)
+}
+
+/// The frequency responses and the analytic ride RMS (`iwmsim frf`), written into `out`;
+/// returns the RMS and peaks as JSON.
+#[pyfunction]
+#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=None, iso_class=None, uemf=false, from_hz=0.1, to_hz=1000.0, points=600))]
+#[allow(clippy::too_many_arguments)]
+fn frf(
+    py: Python<'_>,
+    out: String,
+    source: Option<(String, String)>,
+    sets: Vec<(String, String)>,
+    speed_kmh: Option<f64>,
+    iso_class: Option<String>,
+    uemf: bool,
+    from_hz: f64,
+    to_hz: f64,
+    points: usize,
+) -> PyResult<String> {
+    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
+    let class = iso_class.map(|c| iwmsim::linear::parse_class(&c)).transpose().map_err(to_py)?;
+    py.detach(|| {
+        let report = iwmsim::linear::frf_report(&resolved, speed_kmh, class, uemf, (from_hz, to_hz, points))?;
+        report.write(&PathBuf::from(out))?;
+        Ok::<_, iwmsim::Error>(report.to_json().to_string())
+    })
+    .map_err(to_py)
+}
+
+/// Runs an optimisation problem file (`iwmsim optimize`) into `out` (default `out/<name>`);
+/// returns the text of its `optimization.json`.
+#[pyfunction]
+#[pyo3(signature = (problem, out=None, jobs=None, force=false))]
+fn optimize(py: Python<'_>, problem: String, out: Option<String>, jobs: Option<usize>, force: bool) -> PyResult<String> {
+    py.detach(|| {
+        let p = iwmsim::optimize::Problem::read(&PathBuf::from(problem))?;
+        let out = out.map_or_else(|| PathBuf::from("out").join(&p.name), PathBuf::from);
+        iwmsim::optimize::run(&p, &out, iwmsim::optimize::Options { jobs, force }, &|_, _, _| {})?;
+        let manifest = out.join("optimization.json");
+        std::fs::read_to_string(&manifest).map_err(|e| iwmsim::Error::Input(format!("cannot read {}: {e}", manifest.display())))
+    })
+    .map_err(to_py)
+}
+
 /// One row of the parameter listing: path, symbol, unit, allowed values, meaning, source, kind,
 /// default.
 type ParamRow = (String, String, String, String, String, String, String, String);
@@ -494,6 +555,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(paper, m)?)?;
     m.add_function(wrap_pyfunction!(srm_map, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(frf, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_case, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;

@@ -218,3 +218,29 @@ def test_plot_and_compare_from_python_are_the_cli_s(tmp_path):
     with open(tmp_path / "a" / "summary.json") as f:
         base = json.load(f)["metrics"]["braking_distance_m"]
     assert row["values"][0] == base and row["diff"][1] == row["values"][1] - base
+
+
+def test_design_studies_from_python_are_the_cli_s(tmp_path):
+    """modes, frf and optimize give the command line's numbers; a re-run optimisation replays."""
+    done = cli("modes", "--set", "suspension.structure=dvas", "--speed-kmh", "40", "--json", "--out", "m", cwd=tmp_path)
+    m = iwmsim.modes(set={"suspension.structure": "dvas"}, speed_kmh=40.0, out=str(tmp_path / "pm"))
+    assert m == json.loads(done.stdout)
+    assert len(m["modes"]) == 4 and m["modes_with_uemf"][3]["frequency_hz"] < m["modes"][3]["frequency_hz"]
+    done = cli("frf", "--class", "C", "--speed-kmh", "60", "--json", "--out", "f", cwd=tmp_path)
+    f = iwmsim.frf(iso_class="C", speed_kmh=60.0, out=str(tmp_path / "pf"))
+    assert f == json.loads(done.stdout)
+    assert f["rms"]["sma_m_s2"] > 0 and os.path.exists(tmp_path / "pf" / "frf.csv")
+    with pytest.raises(iwmsim.ScenarioError, match="ISO 8608 class"):
+        iwmsim.frf(iso_class="Z", out=str(tmp_path / "bad"))
+    problem = tmp_path / "p.toml"
+    problem.write_text(
+        '[set]\n"suspension.structure" = "dvas"\n'
+        '[parameters]\n"suspension.dvas.k_d" = [20000.0, 120000.0]\n'
+        '[[objective]]\nminimize = { "linear.sma_rms_m_s2" = 1.0 }\n'
+        '[swarm]\nparticles = 4\niterations = 2\n'
+    )
+    o = iwmsim.optimize(str(problem), out=str(tmp_path / "opt"))
+    assert o["evaluations"] == 12 and o["computed"] == 12
+    assert o["best"]["objectives"]["objective_1"] == o["best"]["figures"]["linear.sma_rms_m_s2"]
+    again = iwmsim.optimize(str(problem), out=str(tmp_path / "opt"))
+    assert again["computed"] == 0 and again["best"] == o["best"]

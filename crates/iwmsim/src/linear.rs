@@ -292,6 +292,14 @@ pub fn peak(gain: impl Fn(f64) -> f64, from: f64, to: f64) -> (f64, f64) {
     if v_ref >= v_grid { (v_ref, f_ref) } else { (v_grid, f_grid) }
 }
 
+/// The ISO 8608 class named `s` (A–H, either case).
+pub fn parse_class(s: &str) -> Result<IsoClass> {
+    IsoClass::ALL
+        .into_iter()
+        .find(|c| format!("{c:?}").eq_ignore_ascii_case(s))
+        .ok_or_else(|| Error::Input(format!("unknown ISO 8608 class `{s}`: expected one of A, B, C, D, E, F, G, H")))
+}
+
 /// An ISO 8608 band: the spatial PSD `G_d(n) = G_d(n0) (n/n0)^−w` on `[n1, n2]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IsoBand {

@@ -27,7 +27,7 @@ import numpy as np
 
 from . import _native
 
-__all__ = ["ScenarioError", "Result", "Simulation", "run", "sweep", "params", "presets", "paper", "srm_map", "stability"]
+__all__ = ["ScenarioError", "Result", "Simulation", "run", "sweep", "params", "presets", "paper", "srm_map", "stability", "modes", "frf", "optimize", "plot", "compare", "stats", "sensitivity"]
 
 
 class ScenarioError(ValueError):
@@ -281,6 +281,28 @@ def sensitivity(results: str, metric: str, *, resamples: int = 1000, out: Option
     ``s1``, ``s1_ci``, ``st``, ``st_ci`` (for Morris: mu* in ``s1``, sigma in ``st``), and ``files``."""
     out = os.path.join(os.path.dirname(results), "sensitivity") if out is None else out
     return json.loads(_call(_native.sensitivity, results, metric, resamples, out))
+
+
+def modes(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/modes", speed_kmh: Optional[float] = None) -> dict:
+    """The damped modes of the vertical structure (``iwmsim modes``): ``modes``, a list of
+    ``frequency_hz``, ``damped_frequency_hz``, ``damping_ratio``, ``eigenvalue``, ``shape`` and
+    ``phase_deg`` (dicts by body); with ``speed_kmh`` also ``modes_with_uemf`` and
+    ``uemf_stiffness_n_m``. Writes ``modes.csv`` and ``modes.json`` into ``out``."""
+    return json.loads(_call(_native.modes, out, sets=_sets(set), speed_kmh=speed_kmh, **_source(scenario, preset)))
+
+
+def frf(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/frf", speed_kmh: Optional[float] = None, iso_class: Optional[str] = None, uemf: bool = False, from_hz: float = 0.1, to_hz: float = 1000.0, points: int = 600) -> dict:
+    """Frequency responses, peaks and the analytic ISO 8608 ride RMS (``iwmsim frf``): ``rms``
+    (``sma_m_s2``, ``rs_m``, ``td_m``, ``eps_y_m``), ``peaks`` and the band. The responses are in
+    ``out/frf.csv`` (``pandas.read_csv``), the Bode plots beside it."""
+    return json.loads(_call(_native.frf, out, sets=_sets(set), speed_kmh=speed_kmh, iso_class=iso_class, uemf=uemf, from_hz=from_hz, to_hz=to_hz, points=points, **_source(scenario, preset)))
+
+
+def optimize(problem: str, *, out: Optional[str] = None, jobs: Optional[int] = None, force: bool = False) -> dict:
+    """Runs an optimisation problem file (``iwmsim optimize``, docs/DESIGN-STUDIES.md) and returns
+    its ``optimization.json``: the chosen point (``best``) with its parameters, objectives and
+    figures, and the files (``history.csv``, ``best.toml``, ``front.csv`` ...). Resumable."""
+    return json.loads(_call(_native.optimize, os.fspath(problem), out=out, jobs=jobs, force=force))
 
 
 def srm_map(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/srm-map", speed_kmh: float = 10.0, dt: float = 1e-5) -> dict:
