@@ -440,11 +440,12 @@ impl Problem {
     }
 
     /// The key of the problem for resuming: the version, the problem without `iterations`, and
-    /// the resolved base scenario.
+    /// the resolved base scenario (at the lower bounds: the fixed overrides alone need not make a
+    /// valid scenario, e.g. a θ_off below the default θ_on with θ_on a parameter).
     fn key(&self) -> Result<String> {
         let mut spec = self.spec.clone();
         spec.swarm.iterations = 0;
-        let base = scenario_file::resolve(&self.base, &self.fixed)?;
+        let base = scenario_file::resolve(&self.base, &self.overrides(&self.lo))?;
         Ok(fnv1a(&format!(
             "{}{}{}",
             env!("CARGO_PKG_VERSION"),
