@@ -39,7 +39,7 @@ use std::f64::consts::TAU;
 
 use iwmsim_core::ResolvedScenario;
 use iwmsim_core::road::{IsoClass, ProfileSpec};
-use iwmsim_core::suspension::LinearModel;
+use iwmsim_core::suspension::{LinearModel, Suspension};
 use iwmsim_core::units::kmh_to_ms;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -66,8 +66,9 @@ pub struct Linearised {
 
 /// The structure of `resolved`, linearised with the tire in contact.
 pub fn linearise(resolved: &ResolvedScenario) -> Result<Linearised> {
-    let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
-    let suspension = &sim.corner().suspension();
+    // The structure as the simulation builds it (a resolved scenario is already validated).
+    let sc = &resolved.suspension;
+    let suspension = &Suspension::new(sc.structure, resolved.quarter_car, sc.traditional, sc.dvas);
     let structure = match suspension.structure() {
         iwmsim_core::suspension::Structure::Traditional => "traditional",
         iwmsim_core::suspension::Structure::Dvas => "dvas",
@@ -192,13 +193,69 @@ pub fn modes(lm: &LinearModel) -> Vec<Mode> {
     out
 }
 
-/// `X = (K − ω² M + jω C)⁻¹ F` for the `n × n` system of `m` (diagonal), `c`, `k` at angular
-/// frequency `omega` \[rad/s\]. `None` where the dynamic stiffness is singular.
+/// `X = (K − ω² M + jω C)⁻¹ F` for the `n × n` system (n ≤ 4) of `m` (diagonal), `c`, `k` at
+/// angular frequency `omega` \[rad/s\], by Gaussian elimination with partial pivoting on the
+/// stack. `None` where the dynamic stiffness is singular.
 pub fn response(m: &[f64], c: &[Vec<f64>], k: &[Vec<f64>], force: &[Complex<f64>], omega: f64) -> Option<Vec<Complex<f64>>> {
     let n = m.len();
-    let z = DMatrix::from_fn(n, n, |i, j| Complex::new(k[i][j] - if i == j { omega * omega * m[i] } else { 0.0 }, omega * c[i][j]));
-    let x = z.lu().solve(&DVector::from_column_slice(force))?;
-    Some(x.iter().copied().collect())
+    assert!(n <= 4, "at most 4 bodies");
+    let mut a = dynamic_stiffness(n, omega, |i| m[i], |i, j| c[i][j], |i, j| k[i][j]);
+    for (row, f) in a.iter_mut().zip(force) {
+        row[4] = *f;
+    }
+    solve(&mut a, n)
+}
+
+/// `K − ω² M + jω C` (n ≤ 4) in the first `n` columns, the right-hand side column 4 zero.
+fn dynamic_stiffness(
+    n: usize,
+    omega: f64,
+    m: impl Fn(usize) -> f64,
+    c: impl Fn(usize, usize) -> f64,
+    k: impl Fn(usize, usize) -> f64,
+) -> [[Complex<f64>; 5]; 4] {
+    let mut a = [[Complex::new(0.0, 0.0); 5]; 4];
+    for (i, row) in a.iter_mut().enumerate().take(n) {
+        for (j, x) in row.iter_mut().enumerate().take(n) {
+            *x = Complex::new(k(i, j) - if i == j { omega * omega * m(i) } else { 0.0 }, omega * c(i, j));
+        }
+    }
+    a
+}
+
+/// Solves the `n × n` system in the first `n` columns of `a` with the right-hand side in column 4.
+// Row operations read one row while writing another: index loops say it plainest.
+#[allow(clippy::needless_range_loop)]
+fn solve(a: &mut [[Complex<f64>; 5]; 4], n: usize) -> Option<Vec<Complex<f64>>> {
+    for col in 0..n {
+        let pivot = (col..n).max_by(|&x, &y| a[x][col].norm_sqr().total_cmp(&a[y][col].norm_sqr()))?;
+        if a[pivot][col].norm_sqr() == 0.0 || !a[pivot][col].norm_sqr().is_finite() {
+            return None;
+        }
+        a.swap(col, pivot);
+        let inv = a[col][col].inv();
+        for row in col + 1..n {
+            let f = a[row][col] * inv;
+            if f.norm_sqr() == 0.0 {
+                continue;
+            }
+            for j in col..n {
+                let v = a[col][j];
+                a[row][j] -= f * v;
+            }
+            let v = a[col][4];
+            a[row][4] -= f * v;
+        }
+    }
+    let mut x = vec![Complex::new(0.0, 0.0); n];
+    for i in (0..n).rev() {
+        let mut sum = a[i][4];
+        for j in i + 1..n {
+            sum -= a[i][j] * x[j];
+        }
+        x[i] = sum / a[i][i];
+    }
+    Some(x)
 }
 
 /// The responses of the outputs SMA, RS, TD and ε_y at one frequency.
@@ -227,24 +284,21 @@ pub enum Input {
 pub fn frequency_response(lm: &LinearModel, input: Input, f_hz: f64) -> Outputs {
     let n = lm.bodies();
     let omega = TAU * f_hz;
-    let m = &lm.m[..n];
-    let c: Vec<Vec<f64>> = (0..n).map(|i| lm.c[i][..n].to_vec()).collect();
-    let k: Vec<Vec<f64>> = (0..n).map(|i| lm.k[i][..n].to_vec()).collect();
     let zero = Complex::new(0.0, 0.0);
-    let mut force = vec![zero; n];
+    let mut a = dynamic_stiffness(n, omega, |i| lm.m[i], |i, j| lm.c[i][j], |i, j| lm.k[i][j]);
     let road = match input {
         Input::Road => {
-            force[lm.tire_body] = Complex::new(lm.k_t, omega * lm.c_t);
+            a[lm.tire_body][4] = Complex::new(lm.k_t, omega * lm.c_t);
             Complex::new(1.0, 0.0)
         }
         Input::Force => {
-            force[lm.rotor_body] += 1.0;
-            force[lm.stator_body] -= 1.0;
+            a[lm.rotor_body][4] += 1.0;
+            a[lm.stator_body][4] -= 1.0;
             zero
         }
     };
     let nan = Complex::new(f64::NAN, f64::NAN);
-    let x = response(m, &c, &k, &force, omega).unwrap_or_else(|| vec![nan; n]);
+    let x = solve(&mut a, n).unwrap_or_else(|| vec![nan; n]);
     Outputs {
         sma: -omega * omega * x[0],
         rs: x[0] - x[lm.rattle_body],
