@@ -331,8 +331,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Optimise scenario parameters within bounds by particle swarm (docs/DESIGN-STUDIES.md):
-    /// one objective or a Pareto front of two, with constraints; seeded, parallel, resumable.
+    /// Optimise scenario parameters within bounds by particle swarm or CMA-ES
+    /// (docs/DESIGN-STUDIES.md): one objective or a Pareto front of two, with constraints; seeded,
+    /// parallel, resumable.
     Optimize {
         /// The problem file (TOML).
         problem: PathBuf,

@@ -144,3 +144,43 @@ fn shipped_problems_are_valid() {
     }
     assert!(n >= 3);
 }
+
+/// CMA-ES through the problem layer: a one-objective linear problem, the same history on 1 and 2
+/// jobs, resumable, and a two-objective CMA-ES problem refused.
+#[test]
+fn cmaes_problems_run_and_resume() {
+    let text = r#"
+method = "cmaes"
+[set]
+"suspension.structure" = "dvas"
+[parameters]
+"suspension.dvas.k_d" = [20000.0, 120000.0]
+"suspension.dvas.c_d" = [300.0, 5000.0]
+[[objective]]
+minimize = { "linear.sma_rms_m_s2" = 1.0, "linear.td_rms_m" = 100.0 }
+[swarm]
+particles = 6
+iterations = ITER
+"#;
+    let tmp = tempfile::tempdir().unwrap();
+    let quiet = |_: usize, _: usize, _: f64| {};
+    let p = |it: usize| problem(&text.replace("ITER", &it.to_string()));
+    let one = optimize::run(&p(6), &tmp.path().join("one"), Options { jobs: Some(1), force: false }, &quiet).unwrap();
+    optimize::run(&p(6), &tmp.path().join("two"), Options { jobs: Some(2), force: false }, &quiet).unwrap();
+    let read = |d: &str| std::fs::read_to_string(tmp.path().join(d).join("history.csv")).unwrap();
+    assert_eq!(read("one"), read("two"));
+    assert_eq!(one.history.len(), 42);
+    optimize::run(&p(3), &tmp.path().join("grow"), Options::default(), &quiet).unwrap();
+    let grown = optimize::run(&p(6), &tmp.path().join("grow"), Options::default(), &quiet).unwrap();
+    assert_eq!(grown.computed, 18);
+    assert_eq!(read("grow"), read("one"));
+    let best = one.chosen.unwrap();
+    let first = one.history.iter().filter(|h| h.0.iteration == 0).map(|h| h.0.eval.objectives[0]).fold(f64::INFINITY, f64::min);
+    assert!(best.0.eval.objectives[0] <= first);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("one/optimization.json")).unwrap()).unwrap();
+    assert_eq!(summary["method"], "cmaes");
+    let two_objectives = text.replace("ITER", "1") + "[[objective]]\nminimize = { \"linear.rs_rms_m\" = 1.0 }\n";
+    let e = Problem::new(toml::from_str(&two_objectives).unwrap(), Path::new("."), "t").unwrap_err().to_string();
+    assert!(e.contains("cmaes") && e.contains("one objective"), "{e}");
+}

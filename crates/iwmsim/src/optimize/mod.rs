@@ -1,7 +1,7 @@
-//! Design optimisation (`iwmsim optimize OPT.toml`): a particle swarm ([`pso`]) over any scalar
-//! scenario parameters within bounds, minimising weighted sums of run metrics or of
-//! linear-analysis and motor figures, under constraints, for one objective or a Pareto front of
-//! two.
+//! Design optimisation (`iwmsim optimize OPT.toml`) over any scalar scenario parameters within
+//! bounds: a particle swarm ([`pso`]) for one objective or a Pareto front of two, or CMA-ES
+//! ([`cmaes`]) for one smooth objective. The objectives are weighted sums of run metrics or of
+//! linear-analysis and motor figures, under constraints.
 //!
 //! # What an evaluation is
 //!
@@ -34,6 +34,7 @@
 //! an interrupted run resumes, and raising `iterations` continues one. A folder holding another
 //! problem is refused unless `force`.
 
+pub mod cmaes;
 pub mod pso;
 
 use std::collections::{BTreeMap, HashMap};
@@ -81,9 +82,24 @@ pub struct OptFile {
     /// Constraints on figures.
     #[serde(default)]
     pub constraint: Vec<Constraint>,
-    /// The swarm's settings.
+    /// The method: `pso` (default; one or two objectives) or `cmaes` (one objective).
+    #[serde(default)]
+    pub method: Method,
+    /// The swarm's settings (for CMA-ES: `particles` is the population λ, `iterations` the
+    /// generations).
     #[serde(default)]
     pub swarm: Swarm,
+}
+
+/// The optimisation method.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The particle swarm ([`pso`]).
+    #[default]
+    Pso,
+    /// CMA-ES ([`cmaes`]), one objective.
+    Cmaes,
 }
 
 /// One objective: minimise `Σ w·figure` (minimize) `− Σ w·figure` (maximize).
@@ -252,6 +268,11 @@ impl Problem {
         }
         if !(1..=2).contains(&spec.objective.len()) {
             return Err(bad(format!("{} objectives: expected one or two [[objective]] tables", spec.objective.len())));
+        }
+        if spec.method == Method::Cmaes && spec.objective.len() != 1 {
+            return Err(bad(
+                "method = \"cmaes\" optimises one objective: give one [[objective]], or method = \"pso\" for a Pareto front".into()
+            ));
         }
         let known = figure_names();
         let mut figures: Vec<String> = Vec::new();
@@ -538,7 +559,7 @@ pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'
     let objectives = problem.objective_names.len();
     let s = problem.spec.swarm;
     let settings = Settings { particles: s.particles, iterations: s.iterations, seed: s.seed, archive: s.archive };
-    let outcome = pso::optimize(&problem.lo, &problem.hi, objectives, settings, |iteration, points| -> Result<Vec<Evaluation>> {
+    let evaluate = |iteration: usize, points: &[Vec<f64>]| -> Result<Vec<Evaluation>> {
         let recs: Vec<(Record, bool)> = pool.install(|| {
             points
                 .par_iter()
@@ -565,7 +586,11 @@ pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'
         write_atomic(&manifest, (serde_json::to_string_pretty(&state).unwrap_or_default() + "\n").as_bytes())?;
         progress(iteration, s.iterations, best);
         Ok(evals)
-    })?;
+    };
+    let outcome = match problem.spec.method {
+        Method::Pso => pso::optimize(&problem.lo, &problem.hi, objectives, settings, evaluate)?,
+        Method::Cmaes => cmaes::optimize(&problem.lo, &problem.hi, settings, evaluate)?,
+    };
     let find = |p: &Point| records.iter().find(|r| r.0.iteration == p.iteration && r.0.particle == p.particle).cloned();
     let best: Vec<(Point, Record)> = if objectives == 1 {
         outcome.best.iter().filter(|p| p.eval.is_feasible()).filter_map(find).collect()
@@ -602,7 +627,7 @@ pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'
         "key": key,
         "name": problem.name,
         "description": problem.spec.description,
-        "method": "pso",
+        "method": problem.spec.method,
         "swarm": {"particles": s.particles, "iterations": s.iterations, "seed": s.seed, "archive": s.archive},
         "parameters": problem.paths.iter().zip(problem.lo.iter().zip(&problem.hi)).map(|(p, (a, b))| json!({"path": p, "min": a, "max": b})).collect::<Vec<_>>(),
         "objectives": problem.objective_names,

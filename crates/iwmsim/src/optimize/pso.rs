@@ -277,8 +277,23 @@ pub fn front(points: &[Point]) -> Vec<Point> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// Den Hartog's problem: the peak of |X₁ k₁ / F| over frequency for a force-excited
+    /// undamped primary (m₁ = 1, k₁ = 1) with an absorber of mass ratio `mu`, tuning
+    /// f = ω_a/ω₁ and damping ratio ζ = c/(2 m₂ ω₁) (`p = [f, ζ]`), through the library's
+    /// frequency response and peak search.
+    pub(crate) fn den_hartog_peak(mu: f64, p: &[f64]) -> f64 {
+        use crate::linear::{peak, response};
+        use nalgebra::Complex;
+        let (f, zeta) = (p[0], p[1]);
+        let (m2, k2, c2) = (mu, mu * f * f, 2.0 * zeta * mu);
+        let (m, c, k) = ([1.0, m2], [vec![c2, -c2], vec![-c2, c2]], [vec![1.0 + k2, -k2], vec![-k2, k2]]);
+        let force = [Complex::new(1.0, 0.0), Complex::new(0.0, 0.0)];
+        let tau = std::f64::consts::TAU;
+        peak(|hz| response(&m, &c, &k, &force, tau * hz).map_or(f64::INFINITY, |x| x[0].norm()), 0.5 / tau, 1.6 / tau).0
+    }
 
     fn run(f: impl Fn(&[f64]) -> f64, lo: f64, hi: f64, dim: usize, settings: Settings) -> Outcome {
         let (lo, hi) = (vec![lo; dim], vec![hi; dim]);
@@ -382,21 +397,8 @@ mod tests {
     /// within 2 % (the exact minimax optimum is 0.4 % from Den Hartog's ζ).
     #[test]
     fn recovers_den_hartogs_absorber_tuning() {
-        use crate::linear::{peak, response};
-        use nalgebra::Complex;
         let mu = 0.1;
-        let gain = |p: &[f64]| {
-            let (f, zeta) = (p[0], p[1]);
-            let (m2, k2, c2) = (mu, mu * f * f, 2.0 * zeta * mu);
-            let (m, c, k) = ([1.0, m2], [vec![c2, -c2], vec![-c2, c2]], [vec![1.0 + k2, -k2], vec![-k2, k2]]);
-            let force = [Complex::new(1.0, 0.0), Complex::new(0.0, 0.0)];
-            peak(
-                |hz| response(&m, &c, &k, &force, std::f64::consts::TAU * hz).map_or(f64::INFINITY, |x| x[0].norm()),
-                0.5 / std::f64::consts::TAU,
-                1.6 / std::f64::consts::TAU,
-            )
-            .0
-        };
+        let gain = |p: &[f64]| den_hartog_peak(mu, p);
         let o = optimize::<()>(&[0.5, 0.01], &[1.5, 0.5], 1, Settings { particles: 20, iterations: 60, seed: 1, archive: 0 }, |_, pts| {
             Ok(pts.iter().map(|p| Evaluation::feasible(vec![gain(p)])).collect())
         })
