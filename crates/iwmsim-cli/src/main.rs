@@ -27,6 +27,26 @@ struct Cli {
     command: Command,
 }
 
+/// The scenario of an analysis: a file, a preset or the embedded default, with overrides.
+#[derive(clap::Args)]
+struct ScenarioArgs {
+    /// Scenario file (TOML).
+    scenario: Option<PathBuf>,
+    /// Use an embedded preset instead of a file.
+    #[arg(long, conflicts_with = "scenario")]
+    preset: Option<String>,
+    /// Override a field (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+}
+
+impl ScenarioArgs {
+    /// Loads, overrides and resolves the scenario.
+    fn resolve(self) -> Result<ResolvedScenario> {
+        resolve(&source_of(self.scenario, self.preset), &self.sets)
+    }
+}
+
 #[derive(Subcommand)]
 enum SweepAction {
     /// Join the shards of one sweep (folders written by `iwmsim sweep --shard K/N`) into one
@@ -277,14 +297,8 @@ enum Command {
     /// Damped modes (natural frequency, damping ratio, shape) of the vertical structure, and at
     /// --speed-kmh also with the linearised UEMF stiffness of the chopping steady state.
     Modes {
-        /// Scenario file (TOML).
-        scenario: Option<PathBuf>,
-        /// Use an embedded preset instead of a file.
-        #[arg(long, conflicts_with = "scenario")]
-        preset: Option<String>,
-        /// Override a field (repeatable).
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        sets: Vec<String>,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
         /// Also the modes with the UEMF stiffness linearised at this speed [km/h].
         #[arg(long)]
         speed_kmh: Option<f64>,
@@ -298,14 +312,8 @@ enum Command {
     /// Frequency responses from the road and from the stator-rotor force to SMA, RS and TD
     /// (Bode plots, CSV), their peaks, and the analytic ride RMS on the ISO 8608 road.
     Frf {
-        /// Scenario file (TOML).
-        scenario: Option<PathBuf>,
-        /// Use an embedded preset instead of a file.
-        #[arg(long, conflicts_with = "scenario")]
-        preset: Option<String>,
-        /// Override a field (repeatable).
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        sets: Vec<String>,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
         /// Speed [km/h] (default: the scenario's).
         #[arg(long)]
         speed_kmh: Option<f64>,
@@ -643,8 +651,8 @@ fn dispatch(command: Command) -> Result<()> {
             }
             Ok(())
         }
-        Command::Modes { scenario, preset, sets, speed_kmh, out, json } => {
-            let resolved = resolve(&source_of(scenario, preset), &sets)?;
+        Command::Modes { scenario, speed_kmh, out, json } => {
+            let resolved = scenario.resolve()?;
             let report = iwmsim::linear::modes_report(&resolved, speed_kmh)?;
             let files = report.write(&out)?;
             if json {
@@ -678,8 +686,8 @@ fn dispatch(command: Command) -> Result<()> {
             println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
             Ok(())
         }
-        Command::Frf { scenario, preset, sets, speed_kmh, class, uemf, from_hz, to_hz, points, out, json } => {
-            let resolved = resolve(&source_of(scenario, preset), &sets)?;
+        Command::Frf { scenario, speed_kmh, class, uemf, from_hz, to_hz, points, out, json } => {
+            let resolved = scenario.resolve()?;
             let report = iwmsim::linear::frf_report(&resolved, speed_kmh, class, uemf, (from_hz, to_hz, points))?;
             let files = report.write(&out)?;
             if json {

@@ -148,14 +148,11 @@ pub fn optimize<E>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::optimize::pso::tests::rosenbrock;
 
     fn run(f: impl Fn(&[f64]) -> f64, lo: f64, hi: f64, dim: usize, settings: Settings) -> Outcome {
         let (lo, hi) = (vec![lo; dim], vec![hi; dim]);
         optimize::<()>(&lo, &hi, settings, |_, pts| Ok(pts.iter().map(|p| Evaluation::feasible(vec![f(p)])).collect())).unwrap()
-    }
-
-    fn rosenbrock(x: &[f64]) -> f64 {
-        x.windows(2).map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2)).sum()
     }
 
     /// Rosenbrock's valley in 2–5 dimensions, where the swarm creeps: CMA-ES reaches the
@@ -191,16 +188,9 @@ mod tests {
     /// The constrained quadratic of the swarm's test: the optimum on the constraint.
     #[test]
     fn respects_a_constraint() {
-        let o = optimize::<()>(&[-3.0, -3.0], &[3.0, 3.0], Settings { particles: 10, iterations: 200, seed: 1, archive: 0 }, |_, pts| {
-            Ok(pts
-                .iter()
-                .map(|p| Evaluation {
-                    objectives: vec![(p[0] - 2.0).powi(2) + (p[1] - 2.0).powi(2)],
-                    violation: (p[0] + p[1] - 2.0).max(0.0),
-                })
-                .collect())
-        })
-        .unwrap();
+        let s = Settings { particles: 10, iterations: 200, seed: 1, archive: 0 };
+        let o =
+            optimize::<()>(&[-3.0, -3.0], &[3.0, 3.0], s, |_, pts| Ok(crate::optimize::pso::tests::constrained_quadratic(pts))).unwrap();
         let b = &o.best[0];
         assert!(b.eval.is_feasible() && (b.eval.objectives[0] - 2.0).abs() < 1e-4, "{b:?}");
     }

@@ -280,6 +280,13 @@ pub fn front(points: &[Point]) -> Vec<Point> {
 pub(crate) mod tests {
     use super::*;
 
+    /// min (x−2)² + (y−2)² subject to x + y ≤ 2 (optimum 2 at (1, 1)), evaluated at `pts`.
+    pub(crate) fn constrained_quadratic(pts: &[Vec<f64>]) -> Vec<Evaluation> {
+        pts.iter()
+            .map(|p| Evaluation { objectives: vec![(p[0] - 2.0).powi(2) + (p[1] - 2.0).powi(2)], violation: (p[0] + p[1] - 2.0).max(0.0) })
+            .collect()
+    }
+
     /// Den Hartog's problem: the peak of |X₁ k₁ / F| over frequency for a force-excited
     /// undamped primary (m₁ = 1, k₁ = 1) with an absorber of mass ratio `mu`, tuning
     /// f = ω_a/ω₁ and damping ratio ζ = c/(2 m₂ ω₁) (`p = [f, ζ]`), through the library's
@@ -300,7 +307,8 @@ pub(crate) mod tests {
         optimize::<()>(&lo, &hi, 1, settings, |_, pts| Ok(pts.iter().map(|p| Evaluation::feasible(vec![f(p)])).collect())).unwrap()
     }
 
-    fn rosenbrock(x: &[f64]) -> f64 {
+    /// Rosenbrock's function, minimum 0 at (1, …, 1).
+    pub(crate) fn rosenbrock(x: &[f64]) -> f64 {
         x.windows(2).map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2)).sum()
     }
 
@@ -355,17 +363,8 @@ pub(crate) mod tests {
     /// (1, 1), value 2; every point the run reports as best is feasible.
     #[test]
     fn respects_a_constraint() {
-        let o =
-            optimize::<()>(&[-3.0, -3.0], &[3.0, 3.0], 1, Settings { particles: 30, iterations: 300, seed: 1, archive: 0 }, |_, pts| {
-                Ok(pts
-                    .iter()
-                    .map(|p| Evaluation {
-                        objectives: vec![(p[0] - 2.0).powi(2) + (p[1] - 2.0).powi(2)],
-                        violation: (p[0] + p[1] - 2.0).max(0.0),
-                    })
-                    .collect())
-            })
-            .unwrap();
+        let s = Settings { particles: 30, iterations: 300, seed: 1, archive: 0 };
+        let o = optimize::<()>(&[-3.0, -3.0], &[3.0, 3.0], 1, s, |_, pts| Ok(constrained_quadratic(pts))).unwrap();
         let b = &o.best[0];
         assert!(b.eval.is_feasible() && (b.eval.objectives[0] - 2.0).abs() < 1e-4, "{b:?}");
         assert!((b.x[0] - 1.0).abs() < 1e-2 && (b.x[1] - 1.0).abs() < 1e-2);
