@@ -185,12 +185,13 @@ def test_ctrl_c_stops_a_long_run_cleanly(tmp_path):
     assert "interrupted" in out and time.time() - started < 10
 
 
-def test_the_examples_run(tmp_path):
+@pytest.mark.parametrize("name, expect", [("abs_controller.py", "braking_distance_m"), ("design_study.py", "knee:")])
+def test_the_examples_run(name, expect, tmp_path):
     here = os.path.dirname(os.path.abspath(__file__))
-    example = os.path.join(here, "..", "..", "..", "examples", "python", "abs_controller.py")
+    example = os.path.join(here, "..", "..", "..", "examples", "python", name)
     done = subprocess.run([os.sys.executable, example], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert "braking_distance_m" in done.stdout
+    assert expect in done.stdout
 
 
 def test_polars_reads_the_time_series_with_its_defaults(tmp_path):

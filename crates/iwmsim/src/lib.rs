@@ -16,6 +16,9 @@
 //!   the parameters' distributions;
 //! - [`paper`]: the paper's whole study (with [`html`], its report page); [`srm_map`]: the motor's Fig. 3 and Fig. 5;
 //!   [`stability`]: the air gap's Floquet stability over speed;
+//! - [`linear`]: the vertical structure's damped modes, frequency responses and analytic ISO 8608
+//!   ride RMS (`iwmsim modes`, `iwmsim frf`); [`optimize`]: the particle swarm and CMA-ES over
+//!   scenario parameters (`iwmsim optimize`);
 //! - [`table`]: tables as CSV, Parquet and MATLAB `.mat`;
 //! - [`view`]: the dashboard of a run and the comparison of runs, read back from their folders;
 //! - [`fmu`]: the corner as an FMI 2.0 Co-Simulation FMU (variables, model description, the
