@@ -27,6 +27,15 @@ fn table_from_fourier() -> Magnetics {
     Magnetics::new(&MagneticsSpec::Table { current_max: 40.0, flux })
 }
 
+/// The generic model from its default figures (read off the Fourier model's aligned curve).
+fn generic() -> Magnetics {
+    Magnetics::new(&generic_spec())
+}
+
+fn generic_spec() -> MagneticsSpec {
+    toml::from_str::<MagneticsSpec>("kind = \"generic\"").unwrap()
+}
+
 fn srm(ecc: Eccentricity) -> Srm {
     Srm::new(&SrmParams::default(), ecc, LongitudinalUemf::Paper)
 }
@@ -62,7 +71,7 @@ fn flux_at_unaligned_midway_and_aligned() {
 /// differences of ψ, at many (θ, i) for the Fourier model and for a tabulated one.
 #[test]
 fn torque_is_the_co_energy_derivative() {
-    for (name, m) in [("fourier", fourier()), ("table", table_from_fourier())] {
+    for (name, m) in [("fourier", fourier()), ("table", table_from_fourier()), ("generic", generic())] {
         let (h_th, h_i) = (1e-6, 1e-5);
         let mut worst = [0.0f64; 4];
         for a in 0..60 {
@@ -87,14 +96,72 @@ fn torque_is_the_co_energy_derivative() {
 /// from aligned to the next unaligned position, zero at both.
 #[test]
 fn static_torque_sign_over_the_pole_pitch() {
-    let m = fourier();
-    for i in [5.0, 15.0, 23.0] {
-        assert!(m.eval(0.0, i).torque.abs() < 1e-12 && m.eval(deg(30.0), i).torque.abs() < 1e-9);
-        for a in 1..30 {
-            assert!(m.eval(deg(a as f64), i).torque > 0.0, "{a}° at {i} A");
-            assert!(m.eval(deg(30.0 + a as f64), i).torque < 0.0, "{}° at {i} A", 30 + a);
+    for m in [fourier(), generic()] {
+        for i in [5.0, 15.0, 23.0] {
+            assert!(m.eval(0.0, i).torque.abs() < 1e-12 && m.eval(deg(30.0), i).torque.abs() < 1e-9);
+            for a in 1..30 {
+                assert!(m.eval(deg(a as f64), i).torque > 0.0, "{a}° at {i} A");
+                assert!(m.eval(deg(30.0 + a as f64), i).torque < 0.0, "{}° at {i} A", 30 + a);
+            }
+            // Periodic in the rotor pole pitch, 60°.
+            for a in [7.0, 22.0, 41.0] {
+                let (p, q) = (m.eval(deg(a), i), m.eval(deg(a + 60.0), i));
+                assert!((p.torque - q.torque).abs() < 1e-9 * p.torque.abs() && (p.psi - q.psi).abs() < 1e-12);
+            }
         }
     }
+}
+
+/// The generic model meets its five figures: ψ/i → L_u unaligned and → L_a aligned at low
+/// current (the chord over 1 mA, within 1e-4), ∂ψ/∂i → L_s aligned at high current (the
+/// exponential has decayed: within 1 % at 3 i_max), and ψ = ψ_max aligned at i_max exactly (to
+/// rounding). With the defaults it shares the Fourier model's aligned curve at 0 (slope) and at
+/// 30 A (value), and lies within 6 % of it between.
+#[test]
+fn generic_magnetics_meet_their_figures() {
+    let m = generic();
+    let (l_u, l_a, l_s, i_max, psi_max) = (5e-3, 5.932600e-02, 7.338313e-03, 30.0, 0.527_183_922);
+    let i0 = 1e-3;
+    assert!((m.eval(0.0, i0).psi / i0 / l_u - 1.0).abs() < 1e-12, "unaligned");
+    assert!((m.eval(deg(30.0), i0).psi / i0 / l_a - 1.0).abs() < 1e-4, "aligned unsaturated");
+    assert!((m.eval(deg(30.0), i_max).psi / psi_max - 1.0).abs() < 1e-14, "flux at i_max");
+    assert!((m.eval(deg(30.0), 3.0 * i_max).dpsi_di / l_s - 1.0).abs() < 0.01, "saturated slope");
+    assert_eq!(m.fitted_current_max(), i_max);
+    let f = fourier();
+    for k in 1..30 {
+        let i = k as f64;
+        let (a, b) = (m.eval(deg(30.0), i).psi, f.eval(deg(30.0), i).psi);
+        assert!((a / b - 1.0).abs() < 0.06, "{i} A: generic {a} Wb, Fourier {b} Wb");
+    }
+    // Inconsistent figures are refused, naming the field, the value and the rule.
+    let bad = |spec: &str| {
+        let s: MagneticsSpec = toml::from_str(spec).unwrap();
+        s.validate("motor.srm.magnetics").unwrap_err().to_string()
+    };
+    let e = bad("kind = \"generic\"\nmax_flux = 3.0");
+    assert!(e.contains("motor.srm.magnetics.max_flux") && e.contains("secant"), "{e}");
+    let e = bad("kind = \"generic\"\nl_unaligned = 0.07");
+    assert!(e.contains("motor.srm.magnetics.l_unaligned") && e.contains("below l_aligned"), "{e}");
+    generic_spec().validate("motor.srm.magnetics").unwrap();
+}
+
+/// A stop with the generic model: the motor brakes and its energy balance closes as with the
+/// Fourier model (bus = mechanical + copper + stored magnetic energy).
+#[test]
+fn generic_magnetics_energy_balance_closes_in_a_stop() {
+    let mut s = Scenario::default();
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 60.0, lead_in_s: 0.2 };
+    s.motor.srm.magnetics = generic_spec();
+    let sim = s.build().unwrap();
+    let o = sim.run(&mut NoRecorder).unwrap();
+    let f = o.final_state;
+    let m = sim.corner().motor().unwrap();
+    let angles = phase_angles(f.theta + m.initial_angle);
+    let w_mag: f64 = (0..4).map(|k| m.magnetics.eval(angles[k], f.currents[k]).energy(f.currents[k])).sum();
+    let residual = f.energy_electrical - f.energy_mechanical - f.energy_copper - w_mag;
+    assert!(f.energy_mechanical < -500.0, "the motor brakes: {} J", f.energy_mechanical);
+    assert!(residual.abs() < 1e-3 * f.energy_mechanical.abs(), "residual {residual} J of {} J", f.energy_mechanical);
+    assert!(o.metrics.braking_distance_m.is_some_and(|d| d > 10.0));
 }
 
 /// A table built from the Fourier model reproduces it between its nodes (1° × 0.5 A grid).

@@ -30,6 +30,30 @@
 //! about the unaligned and aligned positions and `ψ(−i) = −ψ(i)`; its co-energy is the exact
 //! integral of the same interpolant, so `T = ∂W′/∂θ` and `ψ = ∂W′/∂i` hold to rounding.
 //!
+//! # The generic model (from five figures of a data sheet)
+//!
+//! From the unaligned inductance L_u, the aligned unsaturated inductance L_a, the aligned
+//! saturated inductance L_s, the maximum current i_max and the flux linkage ψ_max at i_max with
+//! the rotor aligned, the aligned curve is a line plus a saturating exponential, as in the
+//! generic switched reluctance machine of Simscape Electrical:
+//!
+//! ```text
+//! ψ_a(i) = L_s i + ψ_k (1 − e^{−K i}),   ψ_a′(0) = L_s + ψ_k K = L_a,   ψ_a(i_max) = ψ_max
+//! ```
+//!
+//! Both conditions hold exactly: with x = K i_max, (1 − e^{−x})/x = (ψ_max − L_s i_max) /
+//! ((L_a − L_s) i_max) =: r fixes x (a unique root for 0 < r < 1, i.e. L_s < ψ_max/i_max < L_a;
+//! solved by Newton's method to rounding), then K = x/i_max and ψ_k = (L_a − L_s)/K. Simscape
+//! takes ψ_k = ψ_max − L_s i_max, which meets ψ_max only as e^{−K i_max} → 0; this form meets it
+//! exactly. The angle enters through `f(θ) = (1 − cos N_r θ)/2` (0 unaligned, 1 aligned), and
+//! everything follows from one co-energy, so `T = ∂W′/∂θ` and `ψ = ∂W′/∂i` hold exactly:
+//!
+//! ```text
+//! ψ(θ, i)  = L_u i + (ψ_a(i) − L_u i) f(θ)
+//! W′(θ, i) = L_u i²/2 + (W_a(i) − L_u i²/2) f(θ),   W_a = L_s i²/2 + ψ_k (i − (1 − e^{−K i})/K)
+//! T(θ, i)  = (W_a(i) − L_u i²/2) f′(θ),   f′ = (N_r/2) sin N_r θ
+//! ```
+//!
 
 use serde::{Deserialize, Serialize};
 
@@ -59,6 +83,26 @@ pub enum MagneticsSpec {
         #[serde(default = "default_fit_current")]
         fit_current_max: f64,
     },
+    /// The generic model from five data-sheet figures (module docs).
+    Generic {
+        /// L_u — unaligned inductance \[H\] (default: 5e-3, the Fourier model's).
+        #[serde(default = "default_l_u")]
+        l_unaligned: f64,
+        /// L_a — aligned unsaturated inductance \[H\] (default: 0.059326, the slope at 0 of the
+        /// Fourier model's aligned curve).
+        #[serde(default = "default_generic_l_aligned")]
+        l_aligned: f64,
+        /// L_s — aligned saturated inductance \[H\] (default: 0.0073383, that curve's slope at
+        /// 30 A).
+        #[serde(default = "default_generic_l_saturated")]
+        l_saturated: f64,
+        /// i_max — maximum current \[A\] (default: 30).
+        #[serde(default = "default_fit_current")]
+        max_current: f64,
+        /// ψ_max — aligned flux linkage at i_max \[Wb\] (default: 0.52718, that curve at 30 A).
+        #[serde(default = "default_generic_max_flux")]
+        max_flux: f64,
+    },
     /// A table ψ(θ_j, i_m) \[Wb\] on a uniform grid: θ from 0° (unaligned) to 30° (aligned), i from
     /// 0 to `current_max`; `flux[j][m]`, one row per angle, `flux[j][0] = 0`.
     Table {
@@ -80,6 +124,15 @@ fn default_psi_midway() -> Vec<f64> {
 }
 fn default_fit_current() -> f64 {
     30.0
+}
+fn default_generic_l_aligned() -> f64 {
+    5.932600e-02
+}
+fn default_generic_l_saturated() -> f64 {
+    7.338313e-03
+}
+fn default_generic_max_flux() -> f64 {
+    0.527_183_922
 }
 
 impl Default for MagneticsSpec {
@@ -394,6 +447,62 @@ impl FluxTable {
     }
 }
 
+/// The generic model (module docs), built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GenericMagnetics {
+    l_u: f64,
+    l_s: f64,
+    psi_k: f64,
+    k: f64,
+    i_max: f64,
+}
+
+impl GenericMagnetics {
+    /// From validated figures (L_s < ψ_max/i_max < L_a).
+    pub fn new(l_u: f64, l_a: f64, l_s: f64, i_max: f64, psi_max: f64) -> Self {
+        // (1 − e^{−x})/x = r by Newton's method from the side where g is convex: g is
+        // decreasing and convex, so from x₀ below the root the iterates increase monotonically.
+        let r = (psi_max - l_s * i_max) / ((l_a - l_s) * i_max);
+        let g = |x: f64| if x < 1e-8 { 1.0 - 0.5 * x } else { -(-x).exp_m1() / x };
+        let dg = |x: f64| if x < 1e-8 { -0.5 } else { ((-x).exp() * (x + 1.0) - 1.0) / (x * x) };
+        let mut x = 0.0;
+        for _ in 0..200 {
+            let step = (g(x) - r) / dg(x);
+            x -= step;
+            if step.abs() <= 1e-15 * x.abs().max(1.0) {
+                break;
+            }
+        }
+        let k = x / i_max;
+        Self { l_u, l_s, psi_k: (l_a - l_s) / k, k, i_max }
+    }
+
+    /// (ψ_a, ψ_a′, W_a) at i ≥ 0.
+    #[inline]
+    fn aligned(&self, i: f64) -> (f64, f64, f64) {
+        let x = self.k * i;
+        let e = (-x).exp();
+        // i − (1 − e^{−x})/K = (x − (1 − e^{−x}))/K, by its series where it cancels.
+        let tail = if x < 1e-3 { x * x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x / 120.0))) } else { x + (-x).exp_m1() };
+        (self.l_s * i - self.psi_k * (-x).exp_m1(), self.l_s + self.psi_k * self.k * e, 0.5 * self.l_s * i * i + self.psi_k * tail / self.k)
+    }
+
+    /// The phase point at `c, s = cos, sin(N_r θ_k)` and current `i` ≥ 0.
+    #[inline]
+    fn point(&self, c: f64, s: f64, i: f64) -> PhasePoint {
+        let (pa, dpa, wa) = self.aligned(i);
+        let (f, df) = (0.5 * (1.0 - c), 0.5 * ROTOR_POLES * s);
+        let (lu_i, wu) = (self.l_u * i, 0.5 * self.l_u * i * i);
+        PhasePoint {
+            psi: lu_i + (pa - lu_i) * f,
+            dpsi_di: self.l_u + (dpa - self.l_u) * f,
+            dpsi_dtheta: (pa - lu_i) * df,
+            coenergy: wu + (wa - wu) * f,
+            torque: (wa - wu) * df,
+        }
+    }
+}
+
 /// The built magnetics of one phase.
 #[derive(Debug, Clone, PartialEq)]
 #[allow(clippy::large_enum_variant)] // the hot loop reads the Fourier data in place, no pointer chase
@@ -402,6 +511,8 @@ pub enum Magnetics {
     Fourier(FourierMagnetics),
     /// Tabulated ψ(θ, i).
     Table(FluxTable),
+    /// The generic model from five figures.
+    Generic(GenericMagnetics),
 }
 
 impl Magnetics {
@@ -412,6 +523,9 @@ impl Magnetics {
                 Magnetics::Fourier(FourierMagnetics::new(*l_u, psi_aligned, psi_midway, *fit_current_max))
             }
             MagneticsSpec::Table { current_max, flux } => Magnetics::Table(FluxTable::new(*current_max, flux.clone())),
+            MagneticsSpec::Generic { l_unaligned, l_aligned, l_saturated, max_current, max_flux } => {
+                Magnetics::Generic(GenericMagnetics::new(*l_unaligned, *l_aligned, *l_saturated, *max_current, *max_flux))
+            }
         }
     }
 
@@ -429,6 +543,15 @@ impl Magnetics {
                 p
             }
             Magnetics::Table(t) => t.eval(theta_k, i),
+            Magnetics::Generic(g) => {
+                let (s, c) = (ROTOR_POLES * theta_k).sin_cos();
+                let mut p = g.point(c, s, i.abs());
+                if i < 0.0 {
+                    p.psi = -p.psi;
+                    p.dpsi_dtheta = -p.dpsi_dtheta;
+                }
+                p
+            }
         }
     }
 
@@ -451,6 +574,15 @@ impl Magnetics {
                 }
                 o
             }
+            Magnetics::Generic(g) => {
+                let mut o = PhasePoints::default();
+                for k in 0..N_PHASES {
+                    let p = g.point(c[k], s[k], i[k]);
+                    (o.psi[k], o.dpsi_di[k], o.dpsi_dtheta[k], o.coenergy[k], o.torque[k]) =
+                        (p.psi, p.dpsi_di, p.dpsi_dtheta, p.coenergy, p.torque);
+                }
+                o
+            }
         }
     }
 
@@ -460,6 +592,7 @@ impl Magnetics {
         match self {
             Magnetics::Fourier(f) => f.i_fit,
             Magnetics::Table(t) => t.h_i * (t.flux[0].len() - 1) as f64,
+            Magnetics::Generic(g) => g.i_max,
         }
     }
 
@@ -509,6 +642,35 @@ impl MagneticsSpec {
                     }
                 }
                 (*current_max, "the flux table")
+            }
+            MagneticsSpec::Generic { l_unaligned, l_aligned, l_saturated, max_current, max_flux } => {
+                for (field, v) in [
+                    ("l_unaligned", l_unaligned),
+                    ("l_aligned", l_aligned),
+                    ("l_saturated", l_saturated),
+                    ("max_current", max_current),
+                    ("max_flux", max_flux),
+                ] {
+                    check(&format!("{prefix}.{field}"), *v)?;
+                }
+                let secant = max_flux / max_current;
+                if !(*l_saturated < secant && secant < *l_aligned) {
+                    return Err(invalid(
+                        &format!("{prefix}.max_flux"),
+                        *max_flux,
+                        format!(
+                            "a flux whose secant inductance max_flux/max_current lies between l_saturated = {l_saturated} H and l_aligned = {l_aligned} H (now {secant} H): a saturating aligned curve"
+                        ),
+                    ));
+                }
+                if *l_unaligned >= *l_aligned {
+                    return Err(invalid(
+                        &format!("{prefix}.l_unaligned"),
+                        *l_unaligned,
+                        format!("an inductance below l_aligned = {l_aligned} H"),
+                    ));
+                }
+                (*max_current, "the generic model")
             }
         };
         let m = Magnetics::new(self);
