@@ -27,6 +27,23 @@ fn table_from_fourier() -> Magnetics {
     Magnetics::new(&MagneticsSpec::Table { current_max: 40.0, flux })
 }
 
+/// A 60 km/h stop with `magnetics` and static eccentricity `static_x`: the outcome and the
+/// residual of the motor's energy balance, ∫ΣUi − ∫Tω − ∫Ri² − W_end \[J\].
+fn stop_energy_residual(magnetics: MagneticsSpec, static_x: f64) -> (Outcome, f64) {
+    let mut s = Scenario::default();
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 60.0, lead_in_s: 0.2 };
+    s.motor.eccentricity.static_x = static_x;
+    s.motor.srm.magnetics = magnetics;
+    let sim = s.build().unwrap();
+    let o = sim.run(&mut NoRecorder).unwrap();
+    let f = o.final_state;
+    let m = sim.corner().motor().unwrap();
+    let angles = phase_angles(f.theta + m.initial_angle);
+    let w_mag: f64 = (0..4).map(|k| m.magnetics.eval(angles[k], f.currents[k]).energy(f.currents[k])).sum();
+    let residual = f.energy_electrical - f.energy_mechanical - f.energy_copper - w_mag;
+    (o, residual)
+}
+
 /// The generic model from its default figures (read off the Fourier model's aligned curve).
 fn generic() -> Magnetics {
     Magnetics::new(&generic_spec())
@@ -149,16 +166,8 @@ fn generic_magnetics_meet_their_figures() {
 /// Fourier model (bus = mechanical + copper + stored magnetic energy).
 #[test]
 fn generic_magnetics_energy_balance_closes_in_a_stop() {
-    let mut s = Scenario::default();
-    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 60.0, lead_in_s: 0.2 };
-    s.motor.srm.magnetics = generic_spec();
-    let sim = s.build().unwrap();
-    let o = sim.run(&mut NoRecorder).unwrap();
+    let (o, residual) = stop_energy_residual(generic_spec(), 0.0);
     let f = o.final_state;
-    let m = sim.corner().motor().unwrap();
-    let angles = phase_angles(f.theta + m.initial_angle);
-    let w_mag: f64 = (0..4).map(|k| m.magnetics.eval(angles[k], f.currents[k]).energy(f.currents[k])).sum();
-    let residual = f.energy_electrical - f.energy_mechanical - f.energy_copper - w_mag;
     assert!(f.energy_mechanical < -500.0, "the motor brakes: {} J", f.energy_mechanical);
     assert!(residual.abs() < 1e-3 * f.energy_mechanical.abs(), "residual {residual} J of {} J", f.energy_mechanical);
     assert!(o.metrics.braking_distance_m.is_some_and(|d| d > 10.0));
@@ -279,16 +288,8 @@ fn chopping_keeps_the_current_in_its_band() {
 /// same RK4 steps; the magnetic energy from the final currents).
 #[test]
 fn motor_energy_balance_closes() {
-    let mut s = Scenario::default();
-    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 60.0, lead_in_s: 0.2 };
-    s.motor.eccentricity.static_x = 0.4;
-    let sim = s.build().unwrap();
-    let o = sim.run(&mut NoRecorder).unwrap();
+    let (o, residual) = stop_energy_residual(MagneticsSpec::default(), 0.4);
     let f = o.final_state;
-    let m = sim.corner().motor().unwrap();
-    let angles = phase_angles(f.theta + m.initial_angle);
-    let w_mag: f64 = (0..4).map(|k| m.magnetics.eval(angles[k], f.currents[k]).energy(f.currents[k])).sum();
-    let residual = f.energy_electrical - f.energy_mechanical - f.energy_copper - w_mag;
     assert!(f.energy_mechanical < -500.0, "the motor brakes: {} J", f.energy_mechanical);
     // Each demagnetisation ends with the current clamped at zero, removing at most
     // ½ L_u (0.19 A)² ≈ 1e-4 J per stroke end; ~100 stroke ends per second per phase.
