@@ -320,13 +320,27 @@ fn frf(
     .map_err(to_py)
 }
 
-/// Runs an optimisation problem file (`iwmsim optimize`) into `out` (default `out/<name>`);
-/// returns the text of its `optimization.json`.
+/// Runs an optimisation problem (`iwmsim optimize`), a file or (`problem_json`) the same table
+/// as JSON, into `out` (default `out/<name>`); returns the text of its `optimization.json`.
 #[pyfunction]
-#[pyo3(signature = (problem, out=None, jobs=None, force=false))]
-fn optimize(py: Python<'_>, problem: String, out: Option<String>, jobs: Option<usize>, force: bool) -> PyResult<String> {
+#[pyo3(signature = (problem=None, problem_json=None, out=None, jobs=None, force=false))]
+fn optimize(
+    py: Python<'_>,
+    problem: Option<String>,
+    problem_json: Option<String>,
+    out: Option<String>,
+    jobs: Option<usize>,
+    force: bool,
+) -> PyResult<String> {
     py.detach(|| {
-        let p = iwmsim::optimize::Problem::read(&PathBuf::from(problem))?;
+        let p = match (problem, problem_json) {
+            (Some(path), _) => iwmsim::optimize::Problem::read(&PathBuf::from(path))?,
+            (None, Some(text)) => {
+                let spec = serde_json::from_str(&text).map_err(|e| iwmsim::Error::Input(format!("invalid optimisation problem: {e}")))?;
+                iwmsim::optimize::Problem::new(spec, std::path::Path::new("."), "optimize")?
+            }
+            (None, None) => return Err(iwmsim::Error::Input("give an optimisation problem: a file or a dict".into())),
+        };
         let out = out.map_or_else(|| PathBuf::from("out").join(&p.name), PathBuf::from);
         iwmsim::optimize::run(&p, &out, iwmsim::optimize::Options { jobs, force }, &|_, _, _| {})?;
         let manifest = out.join("optimization.json");

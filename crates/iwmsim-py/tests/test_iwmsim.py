@@ -245,3 +245,17 @@ def test_design_studies_from_python_are_the_cli_s(tmp_path):
     assert o["best"]["objectives"]["objective_1"] == o["best"]["figures"]["linear.sma_rms_m_s2"]
     again = iwmsim.optimize(str(problem), out=str(tmp_path / "opt"))
     assert again["computed"] == 0 and again["best"] == o["best"]
+    # The same problem as a dict, with a logarithmic parameter.
+    d = iwmsim.optimize(
+        {
+            "set": {"suspension.structure": "dvas"},
+            "parameters": {"suspension.dvas.k_d": [20000.0, 120000.0, "log"]},
+            "objective": [{"minimize": {"linear.sma_rms_m_s2": 1.0}}],
+            "swarm": {"particles": 4, "iterations": 2},
+        },
+        out=str(tmp_path / "optd"),
+    )
+    assert d["evaluations"] == 12 and d["parameters"][0]["scale"] == "log"
+    assert 20000.0 <= d["best"]["parameters"]["suspension.dvas.k_d"] <= 120000.0
+    with pytest.raises(iwmsim.ScenarioError, match="unknown figure"):
+        iwmsim.optimize({"parameters": {"suspension.dvas.k_d": [2e4, 1e5]}, "objective": [{"minimize": {"nope": 1.0}}]}, out=str(tmp_path / "bad"))

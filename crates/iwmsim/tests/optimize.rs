@@ -184,3 +184,37 @@ iterations = ITER
     let e = Problem::new(toml::from_str(&two_objectives).unwrap(), Path::new("."), "t").unwrap_err().to_string();
     assert!(e.contains("cmaes") && e.contains("one objective"), "{e}");
 }
+
+/// A logarithmic parameter is searched in ln: the initial Latin hypercube puts exactly one of
+/// n particles in each of n equal strata of ln k_d, every value stays inside the bounds, and a
+/// non-positive lower bound or an unknown scale is refused.
+#[test]
+fn log_scale_parameters_are_searched_in_ln() {
+    let text = r#"
+[set]
+"suspension.structure" = "dvas"
+[parameters]
+"suspension.dvas.k_d" = [10000.0, 1000000.0, "log"]
+[[objective]]
+minimize = { "linear.sma_rms_m_s2" = 1.0 }
+[swarm]
+particles = 10
+iterations = 2
+"#;
+    let tmp = tempfile::tempdir().unwrap();
+    let r = optimize::run(&problem(text), tmp.path(), Options::default(), &|_, _, _| {}).unwrap();
+    let mut strata: Vec<usize> = r
+        .history
+        .iter()
+        .filter(|h| h.0.iteration == 0)
+        .map(|h| ((h.0.x[0].ln() - 1e4f64.ln()) / (1e6f64.ln() - 1e4f64.ln()) * 10.0) as usize)
+        .collect();
+    strata.sort();
+    assert_eq!(strata, (0..10).collect::<Vec<_>>());
+    assert!(r.history.iter().all(|h| (1e4..=1e6).contains(&h.0.x[0])));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join("optimization.json")).unwrap()).unwrap();
+    assert_eq!(summary["parameters"][0]["scale"], "log");
+    let err = |t: &str| Problem::new(toml::from_str(t).unwrap(), Path::new("."), "t").unwrap_err().to_string();
+    assert!(err(&text.replace("10000.0, 1000000.0, \"log\"", "0.0, 1000000.0, \"log\"")).contains("0 < lower < upper"));
+    assert!(err(&text.replace("\"log\"]", "\"ln\"]")).contains("\"linear\" or \"log\""));
+}

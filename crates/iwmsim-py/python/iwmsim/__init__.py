@@ -298,10 +298,13 @@ def frf(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Map
     return json.loads(_call(_native.frf, out, sets=_sets(set), speed_kmh=speed_kmh, iso_class=iso_class, uemf=uemf, from_hz=from_hz, to_hz=to_hz, points=points, **_source(scenario, preset)))
 
 
-def optimize(problem: str, *, out: Optional[str] = None, jobs: Optional[int] = None, force: bool = False) -> dict:
-    """Runs an optimisation problem file (``iwmsim optimize``, docs/DESIGN-STUDIES.md) and returns
-    its ``optimization.json``: the chosen point (``best``) with its parameters, objectives and
+def optimize(problem: Any, *, out: Optional[str] = None, jobs: Optional[int] = None, force: bool = False) -> dict:
+    """Runs an optimisation problem (``iwmsim optimize``, docs/DESIGN-STUDIES.md), a TOML file or
+    the same table as a dict (paths in it relative to the working directory), and returns its
+    ``optimization.json``: the chosen point (``best``) with its parameters, objectives and
     figures, and the files (``history.csv``, ``best.toml``, ``front.csv`` ...). Resumable."""
+    if isinstance(problem, Mapping):
+        return json.loads(_call(_native.optimize, problem_json=json.dumps(problem), out=out, jobs=jobs, force=force))
     return json.loads(_call(_native.optimize, os.fspath(problem), out=out, jobs=jobs, force=force))
 
 

@@ -206,6 +206,8 @@ pub struct Problem {
     pub lo: Vec<f64>,
     /// Upper bounds.
     pub hi: Vec<f64>,
+    /// Whether each parameter is searched on a logarithmic scale.
+    pub log: Vec<bool>,
     /// The objectives' names.
     pub objective_names: Vec<String>,
     /// The figures named anywhere, sorted.
@@ -248,10 +250,23 @@ impl Problem {
         };
         let fixed: Vec<Override> = spec.set.iter().map(|(k, v)| Override::new(k.clone(), v.clone())).collect();
         let (mut paths, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new());
+        let mut log = Vec::new();
         for (path, range) in &spec.parameters {
-            let pair = range.as_array().filter(|a| a.len() == 2).and_then(|a| Some((num(&a[0])?, num(&a[1])?)));
-            let Some((a, b)) = pair.filter(|(a, b)| a.is_finite() && b.is_finite() && a < b) else {
-                return Err(bad(format!("parameters.\"{path}\" = {range}: expected [lower, upper] with lower < upper")));
+            let arr = range.as_array();
+            let scale = arr.and_then(|a| a.get(2)).map(|v| v.as_str());
+            let is_log = match scale {
+                None => false,
+                Some(Some("log")) => true,
+                Some(Some("linear")) => false,
+                Some(_) => {
+                    return Err(bad(format!("parameters.\"{path}\" = {range}: the third entry is the scale, \"linear\" or \"log\"")));
+                }
+            };
+            let pair = arr.filter(|a| (2..=3).contains(&a.len())).and_then(|a| Some((num(&a[0])?, num(&a[1])?)));
+            let Some((a, b)) = pair.filter(|(a, b)| a.is_finite() && b.is_finite() && a < b && (!is_log || *a > 0.0)) else {
+                return Err(bad(format!(
+                    "parameters.\"{path}\" = {range}: expected [lower, upper] with lower < upper, or [lower, upper, \"log\"] with 0 < lower < upper"
+                )));
             };
             // Both bounds must make a valid scenario: the error names the field, unit and range.
             for v in [a, b] {
@@ -262,6 +277,7 @@ impl Problem {
             paths.push(path.clone());
             lo.push(a);
             hi.push(b);
+            log.push(is_log);
         }
         if paths.is_empty() {
             return Err(bad("[parameters] is empty: give at least one \"path\" = [lower, upper]".into()));
@@ -322,7 +338,19 @@ impl Problem {
             Some(other) => return Err(bad(format!("seeds = {other:?}: expected a count 1..=1000 or a non-empty list"))),
         };
         let name = spec.name.clone().unwrap_or_else(|| stem.to_string());
-        Ok(Self { spec, name, base, paths, lo, hi, objective_names, figures, seeds, fixed })
+        Ok(Self { spec, name, base, paths, lo, hi, log, objective_names, figures, seeds, fixed })
+    }
+
+    /// The bounds the optimiser searches: ln of the bounds of a logarithmic parameter.
+    fn search_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let map = |v: &[f64]| v.iter().zip(&self.log).map(|(x, l)| if *l { x.ln() } else { *x }).collect();
+        (map(&self.lo), map(&self.hi))
+    }
+
+    /// The parameter values of a point in the optimiser's coordinates (exp of a logarithmic
+    /// one, kept inside its bounds against rounding).
+    fn values(&self, u: &[f64]) -> Vec<f64> {
+        u.iter().zip(&self.log).enumerate().map(|(d, (x, l))| if *l { x.exp().clamp(self.lo[d], self.hi[d]) } else { *x }).collect()
     }
 
     /// The overrides of the point `x` (the fixed ones, then the parameters).
@@ -559,7 +587,8 @@ pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'
     let objectives = problem.objective_names.len();
     let s = problem.spec.swarm;
     let settings = Settings { particles: s.particles, iterations: s.iterations, seed: s.seed, archive: s.archive };
-    let evaluate = |iteration: usize, points: &[Vec<f64>]| -> Result<Vec<Evaluation>> {
+    let evaluate = |iteration: usize, internal: &[Vec<f64>]| -> Result<Vec<Evaluation>> {
+        let points: Vec<Vec<f64>> = internal.iter().map(|u| problem.values(u)).collect();
         let recs: Vec<(Record, bool)> = pool.install(|| {
             points
                 .par_iter()
@@ -587,9 +616,10 @@ pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'
         progress(iteration, s.iterations, best);
         Ok(evals)
     };
+    let (lo, hi) = problem.search_bounds();
     let outcome = match problem.spec.method {
-        Method::Pso => pso::optimize(&problem.lo, &problem.hi, objectives, settings, evaluate)?,
-        Method::Cmaes => cmaes::optimize(&problem.lo, &problem.hi, settings, evaluate)?,
+        Method::Pso => pso::optimize(&lo, &hi, objectives, settings, evaluate)?,
+        Method::Cmaes => cmaes::optimize(&lo, &hi, settings, evaluate)?,
     };
     let find = |p: &Point| records.iter().find(|r| r.0.iteration == p.iteration && r.0.particle == p.particle).cloned();
     let best: Vec<(Point, Record)> = if objectives == 1 {
@@ -629,7 +659,7 @@ pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'
         "description": problem.spec.description,
         "method": problem.spec.method,
         "swarm": {"particles": s.particles, "iterations": s.iterations, "seed": s.seed, "archive": s.archive},
-        "parameters": problem.paths.iter().zip(problem.lo.iter().zip(&problem.hi)).map(|(p, (a, b))| json!({"path": p, "min": a, "max": b})).collect::<Vec<_>>(),
+        "parameters": problem.paths.iter().zip(problem.lo.iter().zip(&problem.hi)).zip(&problem.log).map(|((p, (a, b)), l)| json!({"path": p, "min": a, "max": b, "scale": if *l { "log" } else { "linear" }})).collect::<Vec<_>>(),
         "objectives": problem.objective_names,
         "seeds": problem.seeds,
         "iterations_done": s.iterations,
