@@ -643,7 +643,15 @@ pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'
             let _ =
                 writeln!(text, "# Its run figures are means over the road seeds {:?}: run it with --set seed=S for each.", problem.seeds);
         }
-        text.push_str(&scenario_file::to_toml(sc.scenario())?);
+        let mut named = sc.scenario().clone();
+        named.name = format!("{}-best", problem.name);
+        named.description = format!(
+            "The {} of optimisation `{}`: {}.",
+            if objectives == 1 { "best point" } else { "knee of the Pareto front" },
+            problem.name,
+            problem.paths.iter().zip(&p.x).map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", ")
+        );
+        text.push_str(&scenario_file::to_toml(&named)?);
         write_atomic(&path, text.as_bytes())?;
         files.push(path);
     }
