@@ -218,3 +218,35 @@ iterations = 2
     assert!(err(&text.replace("10000.0, 1000000.0, \"log\"", "0.0, 1000000.0, \"log\"")).contains("0 < lower < upper"));
     assert!(err(&text.replace("\"log\"]", "\"ln\"]")).contains("\"linear\" or \"log\""));
 }
+
+/// The model and stability figures come from the built scenario without a run: they equal the
+/// static check and the Floquet analysis of `best.toml` at the manoeuvre's speed, exactly.
+#[test]
+fn stability_figures_need_no_run() {
+    let text = r#"
+[set]
+"manoeuvre.speed_kmh" = 40.0
+[parameters]
+"suspension.traditional.c_sa" = [100.0, 2000.0]
+[[objective]]
+minimize = { "linear.sma_rms_m_s2" = 1.0 }
+[[constraint]]
+figure = "stability.growth_rate_per_s"
+max = 0.0
+[[constraint]]
+figure = "model.uemf_stability_ratio"
+max = 1.0
+[swarm]
+particles = 3
+iterations = 1
+"#;
+    let tmp = tempfile::tempdir().unwrap();
+    let r = optimize::run(&problem(text), tmp.path(), Options::default(), &|_, _, _| {}).unwrap();
+    let (_, rec) = r.chosen.unwrap();
+    let best = iwmsim::scenario_file::resolve(&iwmsim::Source::File(tmp.path().join("best.toml")), &[]).unwrap();
+    let sim = best.build().unwrap();
+    let f = sim.floquet(iwmsim::core::units::kmh_to_ms(40.0)).unwrap();
+    assert_eq!(rec.figures["stability.growth_rate_per_s"], f.growth_rate);
+    assert!(f.growth_rate < 0.0);
+    assert_eq!(rec.figures["model.uemf_stability_ratio"], sim.uemf_stability_ratio().unwrap());
+}

@@ -8,9 +8,11 @@
 //! A point is the base scenario with the problem's fixed `[set]` overrides and the point's
 //! parameter values. Its figures are looked up by name ([`figure_names`]):
 //!
-//! - a run metric (`braking_distance_m`, `sma_rms_m_s2`, …, as in a sweep's results) or a model
-//!   fact (`model.uemf_stability_ratio`): the point is run once per road seed and the figure is
-//!   the mean over the seeds;
+//! - a run metric (`braking_distance_m`, `sma_rms_m_s2`, …, as in a sweep's results): the point
+//!   is run once per road seed and the figure is the mean over the seeds;
+//! - a model fact of the built scenario, without a run: `model.uemf_stability_ratio` (the static
+//!   UEMF check) and `stability.*`, the Floquet analysis of the air gap at the manoeuvre's speed
+//!   (`growth_rate_per_s`, `multiplier`, `peak_stiffness_ratio`);
 //! - `linear.*`: the linear analysis at the manoeuvre's speed ([`crate::linear`]): the analytic
 //!   ride RMS on the scenario's ISO 8608 road and the peak gains from the road and the
 //!   stator–rotor force over 0.1–1000 Hz;
@@ -163,13 +165,15 @@ pub const LINEAR: [&str; 10] = [
 ];
 /// The motor figures.
 pub const MOTOR: [&str; 3] = ["motor.torque_mean_n_m", "motor.torque_std_n_m", "motor.peak_current_a"];
-/// The model facts a figure may name (from a run's summary).
+/// The model facts a figure may name (of the built scenario).
 pub const MODEL: [&str; 1] = ["model.uemf_stability_ratio"];
+/// The Floquet figures of the air gap at the manoeuvre's speed (`iwmsim stability`).
+pub const STABILITY: [&str; 3] = ["stability.growth_rate_per_s", "stability.multiplier", "stability.peak_stiffness_ratio"];
 
 /// Every figure an objective or a constraint may name.
 pub fn figure_names() -> Vec<String> {
     let mut v = crate::sweep::metric_names();
-    v.extend(MODEL.iter().chain(&LINEAR).chain(&MOTOR).map(|s| s.to_string()));
+    v.extend(MODEL.iter().chain(&STABILITY).chain(&LINEAR).chain(&MOTOR).map(|s| s.to_string()));
     v
 }
 
@@ -177,6 +181,7 @@ pub fn figure_names() -> Vec<String> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Kind {
     Run,
+    Model,
     Linear,
     Motor,
 }
@@ -186,6 +191,8 @@ fn kind(figure: &str) -> Kind {
         Kind::Linear
     } else if figure.starts_with("motor.") {
         Kind::Motor
+    } else if figure.starts_with("model.") || figure.starts_with("stability.") {
+        Kind::Model
     } else {
         Kind::Run
     }
@@ -430,10 +437,7 @@ impl Problem {
             for f in wanted(Kind::Run) {
                 let mut sum = 0.0;
                 for (s, r) in seeds.iter().zip(&runs) {
-                    let v = match f.strip_prefix("model.") {
-                        Some(m) => &r["model"][m],
-                        None => &r["metrics"][f.as_str()],
-                    };
+                    let v = &r["metrics"][f.as_str()];
                     let seed = s.map_or_else(|| "the scenario's seed".to_string(), |s| format!("seed {s}"));
                     sum += v.as_f64().ok_or_else(|| {
                         Error::Input(format!(
@@ -442,6 +446,24 @@ impl Problem {
                     })?;
                 }
                 out.insert(f.clone(), sum / seeds.len() as f64);
+            }
+        }
+        if wanted(Kind::Model).next().is_some() {
+            // Built, not run: the static check and the Floquet analysis at the manoeuvre's speed.
+            let mut sc = base.scenario().clone();
+            sc.motor.allow_unstable = true; // the figure is wanted even where a run would be refused
+            let sim = sc.build().map_err(|error| Error::Scenario { origin: base.name.clone(), error })?;
+            let floquet = sim.floquet(kmh_to_ms(base.manoeuvre.speed_kmh()));
+            let facts = crate::run::model_facts(&base, &sim);
+            for f in wanted(Kind::Model) {
+                let v = match f.as_str() {
+                    "stability.growth_rate_per_s" => floquet.as_ref().map(|q| q.growth_rate),
+                    "stability.multiplier" => floquet.as_ref().map(|q| q.multiplier),
+                    "stability.peak_stiffness_ratio" => floquet.as_ref().map(|q| q.peak_stiffness_ratio),
+                    m => facts[m.trim_start_matches("model.")].as_f64(),
+                };
+                let v = v.ok_or_else(|| Error::Input(format!("figure `{f}` needs the motor: the scenario has motor.enabled = false")))?;
+                out.insert(f.clone(), v);
             }
         }
         if wanted(Kind::Linear).next().is_some() {
