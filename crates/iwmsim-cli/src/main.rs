@@ -99,14 +99,8 @@ enum Command {
     /// on the cases of docs/MODEL.md §8): every headline metric with the reference's own floor
     /// (its change when the current limit moves by ±1e-5 A) and the tolerance.
     Accuracy {
-        /// Scenario file (TOML).
-        scenario: Option<PathBuf>,
-        /// Check an embedded preset instead of a file.
-        #[arg(long, conflicts_with = "scenario")]
-        preset: Option<String>,
-        /// Override a field (repeatable).
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        sets: Vec<String>,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
         /// Run the study's cases instead of one scenario.
         #[arg(long, conflicts_with_all = ["scenario", "preset"])]
         study: bool,
@@ -117,14 +111,8 @@ enum Command {
     /// Write the corner of a scenario as an FMI 2.0 Co-Simulation FMU (docs/FMU.md): every
     /// scalar parameter, the external inputs and every time-series channel as variables.
     Fmu {
-        /// Scenario file (TOML).
-        scenario: Option<PathBuf>,
-        /// Use an embedded preset instead of a file.
-        #[arg(long, conflicts_with = "scenario")]
-        preset: Option<String>,
-        /// Override a field (repeatable).
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        sets: Vec<String>,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
         /// The FMU to write.
         #[arg(long, value_name = "FILE.fmu")]
         out: PathBuf,
@@ -493,9 +481,8 @@ fn dispatch(command: Command) -> Result<()> {
             }
             Ok(())
         }
-        Command::Fmu { scenario, preset, sets, out, quiet } => {
-            let source = source_of(scenario, preset);
-            let resolved = resolve(&source, &sets)?;
+        Command::Fmu { scenario, out, quiet } => {
+            let resolved = scenario.resolve()?;
             let report = iwmsim::fmu::write_fmu(&resolved, &iwmsim::fmu::find_binary()?, &out)?;
             if !quiet {
                 let (parameters, inputs, outputs) = report.counts;
@@ -508,12 +495,11 @@ fn dispatch(command: Command) -> Result<()> {
             }
             Ok(())
         }
-        Command::Accuracy { scenario, preset, sets, study, json } => {
+        Command::Accuracy { scenario, study, json } => {
             let comparisons = if study {
-                accuracy::study(&overrides(&sets)?)?.into_iter().map(|(c, cmp)| (c.name.to_string(), cmp)).collect()
+                accuracy::study(&overrides(&scenario.sets)?)?.into_iter().map(|(c, cmp)| (c.name.to_string(), cmp)).collect()
             } else {
-                let source = source_of(scenario, preset);
-                let cmp = accuracy::compare(&resolve(&source, &sets)?)?;
+                let cmp = accuracy::compare(&scenario.resolve()?)?;
                 vec![(cmp.scenario.clone(), cmp)]
             };
             if json {

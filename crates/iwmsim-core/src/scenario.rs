@@ -443,11 +443,17 @@ impl ResolvedScenario {
         self.lead_in_dt
     }
 
+    /// The vertical structure as the simulation builds it (its parameters are validated).
+    pub fn suspension(&self) -> Suspension {
+        let s = &self.scenario;
+        Suspension::new(s.suspension.structure, s.quarter_car, s.suspension.traditional, s.suspension.dvas)
+    }
+
     /// Builds a runnable simulation. Fails only on what needs the built model: the static UEMF
     /// stability check and the whole-step rules of the sample periods.
     pub fn build(&self) -> Result<Simulation> {
         let s = &self.scenario;
-        let suspension = Suspension::new(s.suspension.structure, s.quarter_car, s.suspension.traditional, s.suspension.dvas);
+        let suspension = self.suspension();
         let road = s.road.profile.build(s.seed);
         let dt = s.simulation.dt;
         let (motor, chopper, ratio) = if s.motor.enabled {

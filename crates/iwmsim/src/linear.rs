@@ -39,7 +39,7 @@ use std::f64::consts::TAU;
 
 use iwmsim_core::ResolvedScenario;
 use iwmsim_core::road::{IsoClass, ProfileSpec};
-use iwmsim_core::suspension::{LinearModel, Suspension};
+use iwmsim_core::suspension::LinearModel;
 use iwmsim_core::units::kmh_to_ms;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -66,9 +66,7 @@ pub struct Linearised {
 
 /// The structure of `resolved`, linearised with the tire in contact.
 pub fn linearise(resolved: &ResolvedScenario) -> Result<Linearised> {
-    // The structure as the simulation builds it (a resolved scenario is already validated).
-    let sc = &resolved.suspension;
-    let suspension = &Suspension::new(sc.structure, resolved.quarter_car, sc.traditional, sc.dvas);
+    let suspension = &resolved.suspension();
     let structure = match suspension.structure() {
         iwmsim_core::suspension::Structure::Traditional => "traditional",
         iwmsim_core::suspension::Structure::Dvas => "dvas",

@@ -369,9 +369,14 @@ impl Problem {
 
     /// The resolved scenario of `x` (with the first road seed, if the problem has seeds).
     pub fn scenario(&self, x: &[f64]) -> Result<ResolvedScenario> {
+        self.resolve_at(x, self.seeds.first().copied())
+    }
+
+    /// The resolved scenario of `x` with road seed `seed` (the scenario's own without one).
+    fn resolve_at(&self, x: &[f64], seed: Option<u64>) -> Result<ResolvedScenario> {
         let mut o = self.overrides(x);
-        if let Some(s) = self.seeds.first() {
-            o.push(Override::new("seed", *s as i64));
+        if let Some(s) = seed {
+            o.push(Override::new("seed", s as i64));
         }
         scenario_file::resolve(&self.base, &o)
     }
@@ -419,18 +424,15 @@ impl Problem {
 
     fn figures_of(&self, x: &[f64]) -> Result<BTreeMap<String, f64>> {
         let mut out = BTreeMap::new();
-        let base = scenario_file::resolve(&self.base, &self.overrides(x))?;
+        let base = self.resolve_at(x, None)?;
         let wanted = |k: Kind| self.figures.iter().filter(move |f| kind(f) == k);
         if wanted(Kind::Run).next().is_some() {
             let seeds: Vec<Option<u64>> = if self.seeds.is_empty() { vec![None] } else { self.seeds.iter().copied().map(Some).collect() };
             let runs: Vec<Result<Value>> = seeds
                 .par_iter()
-                .map(|seed| {
-                    let mut o = self.overrides(x);
-                    if let Some(s) = seed {
-                        o.push(Override::new("seed", *s as i64));
-                    }
-                    run_summary(&scenario_file::resolve(&self.base, &o)?)
+                .map(|seed| match seed {
+                    None => run_summary(&base),
+                    Some(_) => run_summary(&self.resolve_at(x, *seed)?),
                 })
                 .collect();
             let runs: Vec<Value> = runs.into_iter().collect::<Result<_>>()?;
