@@ -2,7 +2,7 @@
 //! Run with `cargo bench -p iwmsim-core`.
 
 use iwmsim_core::control::Inputs;
-use iwmsim_core::motor::{Eccentricity, LongitudinalUemf, Magnetics, MagneticsSpec, PhaseSwitch, Srm, SrmParams};
+use iwmsim_core::motor::{Eccentricity, LongitudinalUemf, MAX_PHASES, Magnetics, MagneticsSpec, PhaseSwitch, Srm, SrmParams};
 use iwmsim_core::suspension::Structure;
 use iwmsim_core::vehicle::{Corner, State};
 use iwmsim_core::{Integrator, Manoeuvre, NoRecorder, Scenario};
@@ -38,15 +38,20 @@ fn derivative_motor_off(bencher: divan::Bencher, structure: Structure) {
     });
 }
 
+/// The four phases of the 8/6 machine in the lanes of a per-phase array.
+fn four_phases<T: Copy + Default>(a: [T; 4]) -> [T; MAX_PHASES] {
+    std::array::from_fn(|k| if k < 4 { a[k] } else { T::default() })
+}
+
 /// One evaluation of the full coupled model while braking: three phases conducting at
 /// 20–23 A (the chopping steady state), UEMF from ε_y and a static ε_x.
 #[divan::bench(args = [Structure::Traditional, Structure::Dvas])]
 fn derivative_full(bencher: divan::Bencher, structure: Structure) {
     let (c, mut st) = corner(structure, 0.4);
-    st.currents = [23.0, 0.0, 21.0, 22.5];
+    st.currents[..4].copy_from_slice(&[23.0, 0.0, 21.0, 22.5]);
     let u = Inputs {
         brake_torque_cmd: -1500.0,
-        phase_switch: [PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On],
+        phase_switch: four_phases([PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On]),
         ..Default::default()
     };
     bencher.bench_local(|| {
@@ -92,20 +97,20 @@ fn braking_run_80kmh((structure, run): (Structure, Run)) -> f64 {
 /// The four phase points of the Fourier magnetics (ψ, ∂ψ/∂i, ∂ψ/∂θ, W′, T).
 #[divan::bench]
 fn magnetics_point(bencher: divan::Bencher) {
-    let m = Magnetics::new(&MagneticsSpec::default());
+    let m = Magnetics::new(&MagneticsSpec::default(), 6.0);
     let angles = [0.6, 0.34, 0.08, 0.86];
     let (c, s) = (angles.map(|a: f64| (6.0 * a).cos()), angles.map(|a: f64| (6.0 * a).sin()));
-    bencher.bench_local(|| m.eval4(divan::black_box(&angles), &c, &s, divan::black_box(&[22.7, 0.0, 21.0, 23.2])));
+    bencher.bench_local(|| m.eval_phases::<4>(divan::black_box(&angles), &c, &s, divan::black_box(&[22.7, 0.0, 21.0, 23.2])));
 }
 
 /// The motor part of the derivative alone (three phases conducting).
 #[divan::bench]
 fn motor_derivative(bencher: divan::Bencher) {
     let srm = Srm::new(&SrmParams::default(), Eccentricity { static_x: 0.4, ..Default::default() }, LongitudinalUemf::Paper);
-    let i = [23.0, 0.0, 21.0, 22.5];
-    let sw = [PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On];
+    let i = four_phases([23.0, 0.0, 21.0, 22.5]);
+    let sw = four_phases([PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On]);
     bencher.bench_local(|| {
-        let mut d = [0.0; 4];
+        let mut d = [0.0; MAX_PHASES];
         let o = srm.derivative(divan::black_box(0.3), divan::black_box(60.0), divan::black_box(&i), &sw, divan::black_box(1e-6), &mut d);
         divan::black_box((d, o))
     });

@@ -5,8 +5,9 @@
 //! # Floquet stability of the stator–rotor gap
 //!
 //! At constant speed under current chopping the phase currents settle into a pattern that repeats
-//! every rotor pole pitch (60° of rotor angle, period `T = (π/3)/ω`), and with them the linearised
-//! UEMF stiffness `k_e(t) = (2/l_g²) Σ k_u |T_k| δ_k cos² β_k` (docs/MODEL.md §11), which pulls the
+//! every rotor pole pitch (α_r = 360°/N_r of rotor angle, 60° for the 8/6 machine, period
+//! `T = α_r/ω`), and with them the linearised UEMF stiffness
+//! `k_e(t) = (2/l_g²) Σ_k Σ_j (k_u/q) |T_k| δ_k cos² β_kj` (docs/MODEL.md §11), which pulls the
 //! stator and rotor apart: `F_uv ≈ −k_e(t) ε_y`. The vertical structure with this periodic
 //! negative stiffness is a linear periodic system `ẏ = A(t) y`. Its monodromy matrix `Φ(T)` (the
 //! state after one period from each unit initial state) has eigenvalues, the Floquet multipliers;
@@ -24,7 +25,7 @@
 //! \[1/s\]: positive is unstable.
 
 use crate::integrate::rk4_step;
-use crate::motor::{ChoppingParams, CurrentChopper, MotorOutputs, N_PHASES, POLE_PITCH, PhaseSwitch, Srm};
+use crate::motor::{ChoppingParams, CurrentChopper, MAX_PHASES, MotorOutputs, PhaseSwitch, Srm};
 use crate::sim::Simulation;
 use crate::suspension::{RoadInput, VERTICAL_LEN};
 use crate::tire::TireLoad;
@@ -59,7 +60,7 @@ impl Simulation {
         let suspension = &self.corner().suspension;
         let r_e = suspension.car().r_e;
         let omega = speed / r_e;
-        let period = POLE_PITCH / omega;
+        let period = srm.topology.pole_pitch / omega;
         let k_bearing = suspension.bearing_stiffness();
 
         // 1. The chopping steady state, then k_e(t) at every motor step over one period.
@@ -171,33 +172,33 @@ pub fn run_constant_speed(
     h: f64,
     steps: u64,
     every: u64,
-    mut visit: impl FnMut(u64, f64, &[f64; N_PHASES], &MotorOutputs),
+    mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs),
 ) {
     // The state is the four currents and the rotor angle, which advances at constant speed.
-    let mut y = [0.0; N_PHASES + 1];
-    y[N_PHASES] = -srm.initial_angle;
-    let mut sw = [PhaseSwitch::Off; N_PHASES];
-    let f = |y: &[f64; N_PHASES + 1], dy: &mut [f64; N_PHASES + 1], sw: &[PhaseSwitch; N_PHASES]| -> MotorOutputs {
-        let mut d = [0.0; N_PHASES];
-        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
-        let o = srm.derivative(y[N_PHASES], omega, &i, sw, 0.0, &mut d);
-        dy[..N_PHASES].copy_from_slice(&d);
-        dy[N_PHASES] = omega;
+    let mut y = [0.0; MAX_PHASES + 1];
+    y[MAX_PHASES] = -srm.initial_angle;
+    let mut sw = [PhaseSwitch::Off; MAX_PHASES];
+    let f = |y: &[f64; MAX_PHASES + 1], dy: &mut [f64; MAX_PHASES + 1], sw: &[PhaseSwitch; MAX_PHASES]| -> MotorOutputs {
+        let mut d = [0.0; MAX_PHASES];
+        let i: [f64; MAX_PHASES] = std::array::from_fn(|k| y[k]);
+        let o = srm.derivative(y[MAX_PHASES], omega, &i, sw, 0.0, &mut d);
+        dy[..MAX_PHASES].copy_from_slice(&d);
+        dy[MAX_PHASES] = omega;
         o
     };
     for n in 0..steps {
-        let i: [f64; N_PHASES] = std::array::from_fn(|k| y[k]);
+        let i: [f64; MAX_PHASES] = std::array::from_fn(|k| y[k]);
         if n.is_multiple_of(every.max(1)) {
-            sw = chopper.decide(y[N_PHASES], omega, &i);
+            sw = chopper.decide(y[MAX_PHASES], omega, &i);
         }
-        let mut k1 = [0.0; N_PHASES + 1];
+        let mut k1 = [0.0; MAX_PHASES + 1];
         let o = f(&y, &mut k1, &sw);
-        visit(n, y[N_PHASES], &i, &o);
+        visit(n, y[MAX_PHASES], &i, &o);
         rk4_step(&mut y, h, &k1, |yy, dy| {
             f(yy, dy, &sw);
         });
         // The diodes block a reverse current.
-        for current in &mut y[..N_PHASES] {
+        for current in &mut y[..MAX_PHASES] {
             *current = current.max(0.0);
         }
     }
@@ -205,11 +206,11 @@ pub fn run_constant_speed(
 
 /// Runs the motor alone at constant wheel speed `omega` \[rad/s\] under current chopping, with
 /// RK4 steps `dt` \[s\] (the controller sampling at `control.sample_period`), for `warmup` and
-/// then `measure` electrical periods (60° of rotor angle each), and returns the torque
+/// then `measure` electrical periods (one rotor pole pitch each), and returns the torque
 /// statistics over the measured periods (the braking torque of paper Fig. 5).
 pub fn constant_speed_torque(srm: &Srm, control: &ChoppingParams, omega: f64, dt: f64, warmup: u32, measure: u32) -> TorqueStats {
-    let chopper = CurrentChopper::new(*control, srm.initial_angle, 1.0).without_cutoff();
-    let period = POLE_PITCH / omega;
+    let chopper = CurrentChopper::new(*control, srm.topology, srm.initial_angle, 1.0).without_cutoff();
+    let period = srm.topology.pole_pitch / omega;
     let steps_warm = (warmup as f64 * period / dt).round() as u64;
     let steps_meas = (measure as f64 * period / dt).round().max(1.0) as u64;
     let every = (control.sample_period / dt).round().max(1.0) as u64;

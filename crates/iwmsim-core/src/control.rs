@@ -31,7 +31,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, check, invalid};
-use crate::motor::{CurrentChopper, N_PHASES, PhaseSwitch};
+use crate::motor::{CurrentChopper, MAX_PHASES, PhaseSwitch};
 
 /// The hydraulic brake actuator (docs/MODEL.md §0.2: τ = 10 ms, |T| ≤ 3000 N·m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -189,7 +189,7 @@ pub struct Measurements {
     /// θ — wheel (rotor) angle \[rad\].
     pub theta: f64,
     /// i_k — motor phase currents \[A\].
-    pub currents: [f64; N_PHASES],
+    pub currents: [f64; MAX_PHASES],
 }
 
 /// Inputs held over a step (zero-order hold), written by the controllers.
@@ -198,7 +198,7 @@ pub struct Inputs {
     /// T_cmd — commanded hydraulic brake torque \[N·m\], ≤ 0.
     pub brake_torque_cmd: f64,
     /// Converter state of each motor phase, set by the current chopper.
-    pub phase_switch: [PhaseSwitch; N_PHASES],
+    pub phase_switch: [PhaseSwitch; MAX_PHASES],
     /// Whether the longitudinal motion is prescribed (constant speed: lead-in, cruise).
     pub hold_speed: bool,
 }

@@ -30,7 +30,7 @@ pub fn fclamp(x: f64, lo: f64, hi: f64) -> f64 {
 /// a fraction of its time: one Cody–Waite reduction to |r| ≤ π/4 and two Taylor polynomials to
 /// r¹⁷ and r¹⁶ (truncation below 1e-18). The rotor angle of a run stays far inside that range
 /// (1e6 rad is ≈ 2000 km of travel).
-#[inline]
+#[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     // Round to nearest by the 1.5·2⁵² trick (one add and one subtract; exact for |x| < 2⁵⁰).
     const SHIFTER: f64 = 6_755_399_441_055_744.0;

@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::motor::N_PHASES;
+use crate::motor::MAX_PHASES;
 use crate::units::G;
 use crate::vehicle::{Outputs, State};
 
@@ -182,7 +182,7 @@ impl Accumulator {
         brake_torque: f64,
         omega: f64,
         motor_torque: f64,
-        currents: &[f64; N_PHASES],
+        currents: &[f64; MAX_PHASES],
         abs_target: Option<f64>,
     ) {
         self.peak_slip = self.peak_slip.max(slip);

@@ -24,15 +24,27 @@
 //! the eccentricity at every fine sub-step for the UEMF metrics and the air-gap event, and the
 //! speed for the instant of the stop.
 
-use crate::motor::{Electrics, N_PHASES};
+use crate::motor::{Electrics, MAX_PHASES};
 use crate::suspension::{RoadInput, VERTICAL_LEN};
 use crate::vehicle::{Corner, State};
 
 /// Length of the slow state: x, v and the vertical slots.
 pub(crate) const SLOW_LEN: usize = 2 + VERTICAL_LEN;
 
+/// Fast state index of ω (the currents come first).
+pub(crate) const OMEGA: usize = MAX_PHASES;
+/// Fast state index of θ.
+pub(crate) const THETA: usize = OMEGA + 1;
+/// Fast state index of T_hyd.
+pub(crate) const HYD: usize = OMEGA + 2;
+/// Fast state index of the electrical energy integral.
+pub(crate) const E_ELEC: usize = OMEGA + 3;
+/// Fast state index of the copper loss integral.
+pub(crate) const E_CU: usize = OMEGA + 4;
+/// Fast state index of the mechanical work integral.
+pub(crate) const E_MECH: usize = OMEGA + 5;
 /// Length of the fast state: the currents, ω, θ, T_hyd and the three energy integrals.
-pub(crate) const FAST_LEN: usize = N_PHASES + 6;
+pub(crate) const FAST_LEN: usize = MAX_PHASES + 6;
 
 /// A quantity over a macro step as a mean and a slope: `q(τ) = mean + slope (τ − H/2)`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -80,7 +92,7 @@ impl Moments {
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct FastFit {
     pub mu: Linear,
-    pub pull: [Linear; N_PHASES],
+    pub pull: [Linear; MAX_PHASES],
 }
 
 /// The slow quantities the fast group sees over a macro step.
@@ -104,14 +116,22 @@ impl SlowTrend {
 #[inline(always)]
 pub(crate) fn fast_of(s: &State) -> [f64; FAST_LEN] {
     let mut y = [0.0; FAST_LEN];
-    y[..N_PHASES].copy_from_slice(&s.currents);
-    y[4] = s.omega;
-    y[5] = s.theta;
-    y[6] = s.hydraulic_torque;
-    y[7] = s.energy_electrical;
-    y[8] = s.energy_copper;
-    y[9] = s.energy_mechanical;
+    y[..MAX_PHASES].copy_from_slice(&s.currents);
+    y[OMEGA] = s.omega;
+    y[THETA] = s.theta;
+    y[HYD] = s.hydraulic_torque;
+    y[E_ELEC] = s.energy_electrical;
+    y[E_CU] = s.energy_copper;
+    y[E_MECH] = s.energy_mechanical;
     y
+}
+
+/// The phase currents of the fast state `y`.
+#[inline(always)]
+pub(crate) fn currents_of(y: &[f64; FAST_LEN]) -> [f64; MAX_PHASES] {
+    let mut i = [0.0; MAX_PHASES];
+    i.copy_from_slice(&y[..MAX_PHASES]);
+    i
 }
 
 /// The slow state of `s`.
@@ -127,20 +147,19 @@ pub(crate) fn slow_of(s: &State) -> [f64; SLOW_LEN] {
 /// The state from its two groups.
 #[inline(always)]
 pub(crate) fn join(fast: &[f64; FAST_LEN], slow: &[f64; SLOW_LEN]) -> State {
-    let mut currents = [0.0; N_PHASES];
-    currents.copy_from_slice(&fast[..N_PHASES]);
+    let currents = currents_of(fast);
     let mut vertical = [0.0; VERTICAL_LEN];
     vertical.copy_from_slice(&slow[2..]);
     State {
         x: slow[0],
         v: slow[1],
-        omega: fast[4],
-        theta: fast[5],
-        hydraulic_torque: fast[6],
+        omega: fast[OMEGA],
+        theta: fast[THETA],
+        hydraulic_torque: fast[HYD],
         currents,
-        energy_electrical: fast[7],
-        energy_copper: fast[8],
-        energy_mechanical: fast[9],
+        energy_electrical: fast[E_ELEC],
+        energy_copper: fast[E_CU],
+        energy_mechanical: fast[E_MECH],
         vertical,
     }
 }
@@ -159,25 +178,32 @@ pub(crate) fn dense_weights(theta: f64) -> [f64; 4] {
 /// targets `psi_target` by one Newton step per phase, `δi = −(ψ(θ, i_p) − ψ*)/(∂ψ/∂i)`: writes
 /// the corrected currents into `y` (the diodes keep them ≥ 0) and moves the phase torques by
 /// `∂T/∂i · δi = ∂ψ/∂θ · δi` (the co-energy's mixed derivative), the fluxes by `∂ψ/∂i · δi` and
-/// the UEMF pull factors with the torques. A phase that was not evaluated (zero inductance: the
-/// motor de-energised) stays at zero current.
+/// the UEMF pull factors (`pull_scale` = k_u/q per unit |T_k| δ_k) with the torques, over the
+/// machine's `phases`. A phase that was not evaluated (zero inductance: the motor de-energised)
+/// stays at zero current.
 #[inline(always)]
-pub(crate) fn correct_onto_flux(e: &mut Electrics, y: &mut [f64; FAST_LEN], psi_target: &[f64; N_PHASES], uemf_scale: f64) {
+pub(crate) fn correct_onto_flux(
+    e: &mut Electrics,
+    y: &mut [f64; FAST_LEN],
+    psi_target: &[f64; MAX_PHASES],
+    pull_scale: f64,
+    phases: usize,
+) {
     if !e.energised {
-        for i in y.iter_mut().take(N_PHASES) {
+        for i in y.iter_mut().take(MAX_PHASES) {
             *i = 0.0;
         }
         return;
     }
     let mut torque = 0.0;
-    for p in 0..N_PHASES {
+    for p in 0..phases {
         let l = e.inductance[p];
         let i_p = y[p];
         let i_new = if l > 0.0 { (i_p - (e.phase_flux[p] - psi_target[p]) / l).max(0.0) } else { 0.0 };
         let d = i_new - i_p;
         e.phase_torque[p] += e.dpsi_dtheta[p] * d;
         e.phase_flux[p] += l * d;
-        e.pull[p] = uemf_scale * e.phase_torque[p].abs() * e.overlap[p];
+        e.pull[p] = pull_scale * e.phase_torque[p].abs() * e.overlap[p];
         torque += e.phase_torque[p];
         y[p] = i_new;
     }
@@ -198,7 +224,7 @@ impl Corner {
         let road = RoadInput { z: q, vz: dq_dx * v };
         let (f_uv, f_ul) = match &self.motor {
             Some(m) => {
-                let g = [fit.pull[0].at(c), fit.pull[1].at(c), fit.pull[2].at(c), fit.pull[3].at(c)];
+                let g = fit.pull.map(|p| p.at(c));
                 let (eps_x, eps_y) = m.eccentricities(self.suspension.stator_rotor_offset(&vertical));
                 m.forces(&g, eps_x, eps_y)
             }

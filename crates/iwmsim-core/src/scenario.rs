@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Sampled, SlipPid, SlipPidParams, whole_steps};
 use crate::error::{Result, check, invalid};
-use crate::motor::{CurrentChopper, MotorConfig, Srm, stability_ratio};
+use crate::motor::{CurrentChopper, MotorConfig, Srm, Topology, stability_ratio};
 use crate::road::ProfileSpec;
 use crate::sim::{Plan, Simulation, Window};
 use crate::suspension::{DvasParams, QuarterCar, Structure, Suspension, TraditionalParams};
@@ -287,7 +287,12 @@ impl Scenario {
             s.simulation.macro_dt = Some(k as f64 * dt);
         }
         s.validate()?;
-        Ok(ResolvedScenario { scenario: s, friction, brake, lead_in_dt })
+        // The topology-derived defaults: the conduction window and the pole-pair angles.
+        let topology = s.motor.srm.topology("motor.srm")?;
+        let (on, off) = s.motor.control.window_deg(&topology);
+        (s.motor.control.theta_on_deg, s.motor.control.theta_off_deg) = (Some(on), Some(off));
+        s.motor.srm.phase_structure_deg = Some(s.motor.srm.phase_structure(&topology));
+        Ok(ResolvedScenario { scenario: s, friction, brake, lead_in_dt, topology })
     }
 
     /// Validates every field; destructures each section, so a new field cannot be left out.
@@ -393,6 +398,7 @@ pub struct ResolvedScenario {
     friction: Burckhardt,
     brake: ResolvedBrake,
     lead_in_dt: f64,
+    topology: Topology,
 }
 
 /// The brake controller with its target slip decided.
@@ -423,6 +429,21 @@ impl ResolvedScenario {
     /// The resolved scenario (every optional field filled in).
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
+    }
+
+    /// The motor's topology (phases, pole pairs, angles) from N_s and N_r.
+    pub fn topology(&self) -> Topology {
+        self.topology
+    }
+
+    /// The time-series channels of a run of this scenario (its structure and phase count).
+    pub fn columns(&self) -> Vec<crate::series::Column> {
+        crate::series::columns(self.scenario.suspension.structure, self.topology.phases)
+    }
+
+    /// The conduction window (θ_on, θ_off) \[deg\] in use.
+    pub fn window_deg(&self) -> (f64, f64) {
+        self.scenario.motor.control.window_deg(&self.topology)
     }
 
     /// The friction curve in use (the surface preset's, or the scenario's own coefficients).
@@ -480,7 +501,7 @@ impl ResolvedScenario {
                     "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale, motor.control.current_limit or the static offset, stiffen the bearing, or set motor.allow_unstable = true to run it anyway",
                 ));
             }
-            let chopper = CurrentChopper::new(s.motor.control, srm.initial_angle, s.quarter_car.r_e);
+            let chopper = CurrentChopper::new(s.motor.control, srm.topology, srm.initial_angle, s.quarter_car.r_e);
             let sampled = Sampled::new(chopper, s.motor.control.sample_period, dt, "motor.control.sample_period")?;
             (Some(srm), Some((sampled, s.motor.control)), Some(ratio))
         } else {
@@ -556,6 +577,6 @@ impl ResolvedScenario {
             v_stop: s.simulation.v_stop,
             t_max: s.simulation.t_max,
         };
-        Ok(Simulation::new(corner, brake, chopper, ratio, plan))
+        Ok(Simulation::new(corner, brake, chopper, ratio, plan, self.topology.phases))
     }
 }

@@ -2,6 +2,7 @@
 //! accessor) that feeds the CSV header and its values, the stepping API's outputs by name and
 //! the bindings, so a header can never disagree with its column.
 
+use crate::motor::MAX_PHASES;
 use crate::sim::Sample;
 use crate::suspension::{DvasState, Structure, TraditionalState};
 
@@ -90,21 +91,35 @@ const FIXED_TAIL: &[Column] = &[
     c("eps_x", "m", "longitudinal air-gap eccentricity in use", |s| s.outputs.motor.eps_x),
     c("f_uv", "N", "vertical UEMF (+ on the rotor, - on the stator)", |s| s.outputs.motor.f_uv),
     c("f_ul", "N", "longitudinal UEMF", |s| s.outputs.motor.f_ul),
+];
+
+/// The phase currents i_1..i_6 and voltages u_1..u_6; a run has its machine's phase count of each.
+const PHASE_CURRENTS: [Column; MAX_PHASES] = [
     c("i_1", "A", "phase 1 current", |s| s.state.currents[0]),
     c("i_2", "A", "phase 2 current", |s| s.state.currents[1]),
     c("i_3", "A", "phase 3 current", |s| s.state.currents[2]),
     c("i_4", "A", "phase 4 current", |s| s.state.currents[3]),
+    c("i_5", "A", "phase 5 current", |s| s.state.currents[4]),
+    c("i_6", "A", "phase 6 current", |s| s.state.currents[5]),
+];
+const PHASE_VOLTAGES: [Column; MAX_PHASES] = [
     c("u_1", "V", "phase 1 voltage", |s| s.outputs.motor.phase_voltage[0]),
     c("u_2", "V", "phase 2 voltage", |s| s.outputs.motor.phase_voltage[1]),
     c("u_3", "V", "phase 3 voltage", |s| s.outputs.motor.phase_voltage[2]),
     c("u_4", "V", "phase 4 voltage", |s| s.outputs.motor.phase_voltage[3]),
+    c("u_5", "V", "phase 5 voltage", |s| s.outputs.motor.phase_voltage[4]),
+    c("u_6", "V", "phase 6 voltage", |s| s.outputs.motor.phase_voltage[5]),
+];
+
+const FIXED_END: &[Column] = &[
     c("p_electrical", "W", "electrical power drawn from the DC bus (negative: recovered)", |s| s.outputs.motor.power_electrical),
     c("p_mechanical", "W", "motor mechanical power on the wheel (negative when braking)", |s| s.outputs.motor.power_mechanical),
     c("energy_recovered", "J", "electrical energy returned to the bus since the start of the run", |s| -s.state.energy_electrical),
 ];
 
-/// Every column for a run of the given structure, in CSV order.
-pub fn columns(structure: Structure) -> Vec<Column> {
+/// Every column for a run of the given structure and motor phase count (the 8/6 machine's 4),
+/// in CSV order.
+pub fn columns(structure: Structure, phases: usize) -> Vec<Column> {
     let vars = match structure {
         Structure::Traditional => &TraditionalState::VARS[..],
         Structure::Dvas => &DvasState::VARS[..],
@@ -118,5 +133,9 @@ pub fn columns(structure: Structure) -> Vec<Column> {
         get: Get::Vertical(slot),
     }));
     cols.extend_from_slice(FIXED_TAIL);
+    let phases = phases.min(MAX_PHASES);
+    cols.extend_from_slice(&PHASE_CURRENTS[..phases]);
+    cols.extend_from_slice(&PHASE_VOLTAGES[..phases]);
+    cols.extend_from_slice(FIXED_END);
     cols
 }

@@ -28,8 +28,11 @@ use crate::control::{BrakeController, Inputs, Measurements, Sampled};
 use crate::error::{Error, Result, invalid};
 use crate::integrate::rk4_step;
 use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
-use crate::motor::{ChoppingParams, CurrentChopper, Electrics, N_PHASES, PhaseSwitch};
-use crate::multirate::{FastFit, Moments, SLOW_LEN, SlowTrend, correct_onto_flux, dense_weights, fast_of, join, slow_of};
+use crate::motor::{ChoppingParams, CurrentChopper, Electrics, MAX_PHASES, PhaseSwitch};
+use crate::multirate::{
+    E_CU, E_ELEC, E_MECH, FastFit, HYD, Linear, Moments, OMEGA, SLOW_LEN, SlowTrend, THETA, correct_onto_flux, currents_of, dense_weights,
+    fast_of, join, slow_of,
+};
 use crate::series::{Column, columns};
 use crate::suspension::VERTICAL_LEN;
 use crate::tire::slip_ratio;
@@ -170,6 +173,8 @@ pub struct Simulation {
     chopping: Option<ChoppingParams>,
     uemf_stability_ratio: Option<f64>,
     plan: Plan,
+    /// The motor's phase count (of the configured machine, modelled or not): the phase channels.
+    phases: usize,
 }
 
 /// The inputs a caller sets between steps ([`Stepper::set_inputs`]). Each is used only where
@@ -234,9 +239,10 @@ impl Simulation {
         chopper: Option<(Sampled<CurrentChopper>, ChoppingParams)>,
         uemf_stability_ratio: Option<f64>,
         plan: Plan,
+        phases: usize,
     ) -> Self {
         let (chopper, chopping) = chopper.map_or((None, None), |(c, p)| (Some(c), Some(p)));
-        Self { corner, brake, chopper, chopping, uemf_stability_ratio, plan }
+        Self { corner, brake, chopper, chopping, uemf_stability_ratio, plan, phases }
     }
 
     /// The plant, as built (its road not yet generated).
@@ -270,7 +276,7 @@ impl Simulation {
 
     /// The time-series channels of this model, in CSV order.
     pub fn columns(&self) -> Vec<Column> {
-        columns(self.corner.suspension.structure())
+        columns(self.corner.suspension.structure(), self.phases)
     }
 
     /// A fresh run at the start of the lead-in.
@@ -287,6 +293,7 @@ impl Simulation {
             chopper: self.chopper.clone(),
             chopping: self.chopping,
             plan,
+            phases: self.phases,
             limits,
             peak_mu,
             n: 0,
@@ -330,6 +337,7 @@ pub struct Stepper {
     chopper: Option<Sampled<CurrentChopper>>,
     chopping: Option<ChoppingParams>,
     plan: Plan,
+    phases: usize,
     limits: [f64; STATE_LEN],
     peak_mu: f64,
     target: Option<f64>,
@@ -354,12 +362,12 @@ pub struct Stepper {
 /// What the metrics need of one fine sub-step of a macro step, at its start.
 #[derive(Debug, Clone, Copy, Default)]
 struct SubStep {
-    pull: [f64; N_PHASES],
+    pull: [f64; MAX_PHASES],
     slip: f64,
     brake_torque: f64,
     omega: f64,
     torque: f64,
-    currents: [f64; N_PHASES],
+    currents: [f64; MAX_PHASES],
     abs_target: Option<f64>,
     offset: f64,
 }
@@ -416,13 +424,13 @@ impl Stepper {
         }
         if let (Some(base), Some(chopper)) = (self.chopping, &mut self.chopper) {
             let p = ChoppingParams {
-                theta_on_deg: inputs.theta_on_deg.unwrap_or(base.theta_on_deg),
-                theta_off_deg: inputs.theta_off_deg.unwrap_or(base.theta_off_deg),
+                theta_on_deg: inputs.theta_on_deg.or(base.theta_on_deg),
+                theta_off_deg: inputs.theta_off_deg.or(base.theta_off_deg),
                 current_limit: inputs.current_limit.unwrap_or(base.current_limit),
                 ..base
             };
             // The scenario's own rules, the error renamed to the input.
-            p.validate("motor.control").map_err(|e| match e {
+            p.validate("motor.control", chopper.controller.topology()).map_err(|e| match e {
                 Error::InvalidParameter { name, value, unit, expected } => {
                     Error::InvalidParameter { name: name.replace("motor.control.", "inputs."), value, unit, expected }
                 }
@@ -446,7 +454,7 @@ impl Stepper {
     /// One time-series channel by name (as in the CSV header, without the unit) at the
     /// current state, or None for an unknown name.
     pub fn channel(&self, name: &str) -> Option<f64> {
-        let column = columns(self.corner.suspension.structure()).into_iter().find(|c| c.name == name)?;
+        let column = columns(self.corner.suspension.structure(), self.phases).into_iter().find(|c| c.name == name)?;
         Some(column.value(&self.sample()))
     }
 
@@ -463,7 +471,13 @@ impl Stepper {
         }
         let plan = self.plan;
         if plan.multirate && self.n >= plan.lead_in_steps {
-            return self.step_macro(rec);
+            // The fast group compiled for the machine's phase count (one instantiation runs).
+            return match self.phases {
+                3 => self.step_macro::<3>(rec),
+                4 => self.step_macro::<4>(rec),
+                5 => self.step_macro::<5>(rec),
+                _ => self.step_macro::<MAX_PHASES>(rec),
+            };
         }
         let braking = matches!(plan.window, Window::Braking);
         let lead = plan.lead_in_steps;
@@ -552,7 +566,7 @@ impl Stepper {
     /// step, then the air gap at every sub-step, the checks and the stop rules resolved to the
     /// sub-step, as the reference resolves them to its step.
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
-    fn step_macro(&mut self, rec: &mut impl Recorder) -> Result<()> {
+    fn step_macro<const M: usize>(&mut self, rec: &mut impl Recorder) -> Result<()> {
         let plan = self.plan;
         let braking = matches!(plan.window, Window::Braking);
         let n = self.n;
@@ -605,31 +619,32 @@ impl Stepper {
         let corner = &self.corner;
         let motor = corner.motor.as_ref();
         let (resistance, v_dc) = motor.map_or((0.0, 0.0), |m| (m.resistance, m.dc_voltage));
+        let phases = M;
         let mut y = fast_of(&s);
-        let mut psi_target = [0.0; N_PHASES];
+        let mut psi_target = [0.0; MAX_PHASES];
         let mut torque_prev = f64::NAN;
         let mut fit_mu = Moments::default();
-        let mut fit_pull = [Moments::default(); N_PHASES];
+        let mut fit_pull = [Moments::default(); MAX_PHASES];
         self.subs.clear();
         for j in 0..=k {
             let tau = j as f64 * dt;
             let (v_tau, f_z_tau) = trend.at(tau);
             let mut e = match motor {
-                Some(m) => m.electrics(y[5], y[4], &[y[0], y[1], y[2], y[3]], &self.u.phase_switch, &mut [0.0; N_PHASES]),
+                Some(m) => m.electrics_m::<M>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]),
                 None => Electrics::default(),
             };
             if j > 0 {
-                correct_onto_flux(&mut e, &mut y, &psi_target, motor.map_or(0.0, |m| m.uemf_scale));
+                correct_onto_flux(&mut e, &mut y, &psi_target, motor.map_or(0.0, |m| m.pull_scale), phases);
             }
             // The node's trapezoid weight over the macro step.
             let weight = if j == 0 || j == k { 0.5 * dt } else { dt };
             if j == k {
-                let wz = corner.wheel(v_tau, y[4], y[6], f_z_tau, e.torque, &self.u);
+                let wz = corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, e.torque, &self.u);
                 fit_mu.add(weight, wz.mu, half);
-                for p in 0..N_PHASES {
+                for p in 0..phases {
                     fit_pull[p].add(weight, e.pull[p], half);
                 }
-                y[9] += weight * e.torque * y[4];
+                y[E_MECH] += weight * e.torque * y[OMEGA];
                 break;
             }
             if j > 0
@@ -640,10 +655,10 @@ impl Stepper {
                 let mj = Measurements {
                     t: t + tau,
                     v: v_tau,
-                    omega: y[4],
-                    slip: slip_ratio(v_tau, y[4] * r_e, corner.tire.slip_v_min),
-                    theta: y[5],
-                    currents: [y[0], y[1], y[2], y[3]],
+                    omega: y[OMEGA],
+                    slip: slip_ratio(v_tau, y[OMEGA] * r_e, corner.tire.slip_v_min),
+                    theta: y[THETA],
+                    currents: currents_of(&y),
                 };
                 c.tick(w + j as u64, &mj, &mut self.u);
                 // A phase switched on from rest was not evaluated (a de-energised motor returns
@@ -652,34 +667,34 @@ impl Stepper {
                     && let Some(m) = motor
                     && self.u.phase_switch.contains(&PhaseSwitch::On)
                 {
-                    e = m.electrics(y[5], y[4], &[y[0], y[1], y[2], y[3]], &self.u.phase_switch, &mut [0.0; N_PHASES]);
+                    e = m.electrics_m::<M>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]);
                 }
             }
             let u = &self.u;
-            let slip_a = corner.slip(v_tau, y[4]);
+            let slip_a = corner.slip(v_tau, y[OMEGA]);
             let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a);
-            let wa = corner.wheel_at(slip_a, mu_a, y[4], y[6], f_z_tau, e.torque, u);
+            let wa = corner.wheel_at(slip_a, mu_a, y[OMEGA], y[HYD], f_z_tau, e.torque, u);
             self.subs.push(SubStep {
                 pull: e.pull,
                 slip: wa.slip,
                 brake_torque: wa.brake_torque,
-                omega: y[4],
+                omega: y[OMEGA],
                 torque: e.torque,
-                currents: [y[0], y[1], y[2], y[3]],
+                currents: currents_of(&y),
                 abs_target: abs.as_ref().filter(|p| p.active(v_tau)).map(|p| p.target()),
                 offset: 0.0,
             });
             fit_mu.add(weight, wa.mu, tau - half);
-            for p in 0..N_PHASES {
+            for p in 0..phases {
                 fit_pull[p].add(weight, e.pull[p], tau - half);
             }
-            y[9] += weight * e.torque * y[4];
+            y[E_MECH] += weight * e.torque * y[OMEGA];
             // The currents: dψ/dt = U − R i by the midpoint rule gives the flux the next node's
             // current is corrected onto; the Euler prediction of the current is where it is
             // evaluated.
             let mut energy_e = 0.0;
             let mut energy_cu = 0.0;
-            for p in 0..N_PHASES {
+            for p in 0..phases {
                 let i0 = y[p];
                 let on = i0 > 0.0 || u.phase_switch[p] == PhaseSwitch::On;
                 if !on || e.inductance[p] <= 0.0 {
@@ -692,33 +707,35 @@ impl Stepper {
                     PhaseSwitch::Freewheel => 0.0,
                     PhaseSwitch::Off => -v_dc,
                 };
-                let di = (volts - resistance * i0 - y[4] * e.dpsi_dtheta[p]) / e.inductance[p];
+                let di = (volts - resistance * i0 - y[OMEGA] * e.dpsi_dtheta[p]) / e.inductance[p];
                 let i_mid = (i0 + 0.5 * dt * di).max(0.0);
                 psi_target[p] = e.phase_flux[p] + dt * (volts - resistance * i_mid);
                 energy_e += volts * i_mid;
                 energy_cu += resistance * i_mid * i_mid;
                 y[p] = (i0 + dt * di).max(0.0);
             }
-            y[7] += dt * energy_e;
-            y[8] += dt * energy_cu;
+            y[E_ELEC] += dt * energy_e;
+            y[E_CU] += dt * energy_cu;
             // The wheel by Heun, the motor torque at the predictor extrapolated from the last
             // two nodes (the next node corrects it).
             let torque_next = if torque_prev.is_nan() { e.torque } else { 2.0 * e.torque - torque_prev };
             torque_prev = e.torque;
             let (v_next, f_z_next) = trend.at(tau + dt);
-            let (omega_p, hyd_p) = (y[4] + dt * wa.d_omega, y[6] + dt * wa.d_hydraulic);
+            let (omega_p, hyd_p) = (y[OMEGA] + dt * wa.d_omega, y[HYD] + dt * wa.d_hydraulic);
             // μ at the predictor from the node's slope (the change of slip over a sub-step is
             // small: the error is second order in it).
             let slip_b = corner.slip(v_next, omega_p);
             let wb = corner.wheel_at(slip_b, mu_a + mu_slope * (slip_b - slip_a), omega_p, hyd_p, f_z_next, torque_next, u);
-            let omega_new = y[4] + 0.5 * dt * (wa.d_omega + wb.d_omega);
-            y[5] += 0.5 * dt * (y[4] + omega_new);
-            y[4] = omega_new;
-            y[6] += 0.5 * dt * (wa.d_hydraulic + wb.d_hydraulic);
+            let omega_new = y[OMEGA] + 0.5 * dt * (wa.d_omega + wb.d_omega);
+            y[THETA] += 0.5 * dt * (y[OMEGA] + omega_new);
+            y[OMEGA] = omega_new;
+            y[HYD] += 0.5 * dt * (wa.d_hydraulic + wb.d_hydraulic);
         }
 
         // The slow group: RK4 at H with the fitted fast quantities, keeping its stages.
-        let fit = FastFit { mu: fit_mu.fit(), pull: fit_pull.map(|m| m.fit()) };
+        // Lanes past the machine's phases have no nodes: their pull is zero.
+        let fit =
+            FastFit { mu: fit_mu.fit(), pull: std::array::from_fn(|p| if p < phases { fit_pull[p].fit() } else { Linear::default() }) };
         let hold = self.u.hold_speed;
         let y0 = slow_of(&s);
         let mut ks = [[0.0; SLOW_LEN]; 4];
@@ -819,7 +836,7 @@ impl Stepper {
             match &corner.motor {
                 Some(motor) => {
                     let (ex, ey) = motor.eccentricities(sub.offset);
-                    let (f_uv, f_ul) = if sub.pull == [0.0; N_PHASES] { (0.0, 0.0) } else { motor.forces(&sub.pull, ex, ey) };
+                    let (f_uv, f_ul) = if sub.pull == [0.0; MAX_PHASES] { (0.0, 0.0) } else { motor.forces(&sub.pull, ex, ey) };
                     self.acc.add_uemf(dt, f_uv, f_ul, ex, ey);
                 }
                 None => self.acc.add_uemf(dt, 0.0, 0.0, 0.0, 0.0),

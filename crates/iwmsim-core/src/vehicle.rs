@@ -26,7 +26,7 @@ use crate::control::{Actuator, Inputs, Measurements};
 use crate::error::Error;
 use crate::error::{Result, check};
 use crate::math::fclamp;
-use crate::motor::{LongitudinalUemf, MotorOutputs, N_PHASES, Srm};
+use crate::motor::{LongitudinalUemf, MAX_PHASES, MotorOutputs, Srm};
 use crate::road::Road;
 use crate::suspension::{RoadInput, StateVar, Suspension, VERTICAL_LEN, VerticalOutputs};
 use crate::tire::{Burckhardt, TireLoad, slip_ratio};
@@ -100,8 +100,12 @@ impl TireParams {
     }
 }
 
+/// Index of the first phase current in the state vector.
+const CURRENTS: usize = 5;
+/// Index of the electrical energy integral, after the currents.
+const ENERGIES: usize = CURRENTS + MAX_PHASES;
 /// Number of leading (non-vertical) states.
-pub const HEAD_LEN: usize = 12;
+pub const HEAD_LEN: usize = ENERGIES + 3;
 /// Length of the full state vector.
 pub const STATE_LEN: usize = HEAD_LEN + VERTICAL_LEN;
 
@@ -119,8 +123,8 @@ pub struct State {
     /// T_hyd — hydraulic actuator torque \[N·m\], ≤ 0 (the brake torque on the wheel is
     /// [`Outputs::brake_torque`]).
     pub hydraulic_torque: f64,
-    /// i_k — motor phase currents \[A\], ≥ 0.
-    pub currents: [f64; N_PHASES],
+    /// i_k — motor phase currents \[A\], ≥ 0 (lanes past the machine's phases stay 0).
+    pub currents: [f64; MAX_PHASES],
     /// ∫ Σ U_k i_k dt — electrical energy drawn from the bus \[J\] (negative: recovered).
     pub energy_electrical: f64,
     /// ∫ R Σ i_k² dt — copper loss \[J\].
@@ -144,6 +148,8 @@ impl State {
         StateVar { name: "i_2", unit: "A", description: "phase 2 current", limit: 1e4 },
         StateVar { name: "i_3", unit: "A", description: "phase 3 current", limit: 1e4 },
         StateVar { name: "i_4", unit: "A", description: "phase 4 current", limit: 1e4 },
+        StateVar { name: "i_5", unit: "A", description: "phase 5 current", limit: 1e4 },
+        StateVar { name: "i_6", unit: "A", description: "phase 6 current", limit: 1e4 },
         StateVar { name: "energy_electrical", unit: "J", description: "electrical energy drawn from the bus", limit: 1e10 },
         StateVar { name: "energy_copper", unit: "J", description: "copper loss", limit: 1e10 },
         StateVar { name: "energy_mechanical", unit: "J", description: "mechanical work of the motor on the wheel", limit: 1e10 },
@@ -158,10 +164,10 @@ impl State {
         a[2] = self.omega;
         a[3] = self.theta;
         a[4] = self.hydraulic_torque;
-        a[5..9].copy_from_slice(&self.currents);
-        a[9] = self.energy_electrical;
-        a[10] = self.energy_copper;
-        a[11] = self.energy_mechanical;
+        a[CURRENTS..ENERGIES].copy_from_slice(&self.currents);
+        a[ENERGIES] = self.energy_electrical;
+        a[ENERGIES + 1] = self.energy_copper;
+        a[ENERGIES + 2] = self.energy_mechanical;
         a[HEAD_LEN..].copy_from_slice(&self.vertical);
         a
     }
@@ -171,8 +177,8 @@ impl State {
     pub fn from_array(a: &[f64; STATE_LEN]) -> Self {
         let mut vertical = [0.0; VERTICAL_LEN];
         vertical.copy_from_slice(&a[HEAD_LEN..]);
-        let mut currents = [0.0; N_PHASES];
-        currents.copy_from_slice(&a[5..9]);
+        let mut currents = [0.0; MAX_PHASES];
+        currents.copy_from_slice(&a[CURRENTS..ENERGIES]);
         Self {
             x: a[0],
             v: a[1],
@@ -180,9 +186,9 @@ impl State {
             theta: a[3],
             hydraulic_torque: a[4],
             currents,
-            energy_electrical: a[9],
-            energy_copper: a[10],
-            energy_mechanical: a[11],
+            energy_electrical: a[ENERGIES],
+            energy_copper: a[ENERGIES + 1],
+            energy_mechanical: a[ENERGIES + 2],
             vertical,
         }
     }
@@ -364,7 +370,7 @@ impl Corner {
                 &mut ds.currents,
             ),
             None => {
-                ds.currents = [0.0; N_PHASES];
+                ds.currents = [0.0; MAX_PHASES];
                 MotorOutputs::default()
             }
         };

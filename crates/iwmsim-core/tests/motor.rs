@@ -17,14 +17,24 @@ fn deg(x: f64) -> f64 {
 }
 
 fn fourier() -> Magnetics {
-    Magnetics::new(&MagneticsSpec::default())
+    Magnetics::new(&MagneticsSpec::default(), 6.0)
+}
+
+/// The four phases of the 8/6 machine in the lanes of a per-phase array (the rest zero).
+fn pad<T: Copy + Default>(a: [T; 4]) -> [T; MAX_PHASES] {
+    std::array::from_fn(|k| if k < 4 { a[k] } else { T::default() })
+}
+
+/// The electrical positions of the 8/6 machine's phases at rotor angle `theta`.
+fn phase_angles(theta: f64) -> [f64; MAX_PHASES] {
+    Topology::default().phase_angles(theta)
 }
 
 /// A table sampled from the Fourier model on 1° × 0.5 A (as a user would bring FEA data).
 fn table_from_fourier() -> Magnetics {
     let m = fourier();
     let flux: Vec<Vec<f64>> = (0..=30).map(|j| (0..=80).map(|k| m.eval(deg(j as f64), 0.5 * k as f64).psi).collect()).collect();
-    Magnetics::new(&MagneticsSpec::Table { current_max: 40.0, flux })
+    Magnetics::new(&MagneticsSpec::Table { current_max: 40.0, flux }, 6.0)
 }
 
 /// A 60 km/h stop with `magnetics` and static eccentricity `static_x`: the outcome and the
@@ -46,7 +56,7 @@ fn stop_energy_residual(magnetics: MagneticsSpec, static_x: f64) -> (Outcome, f6
 
 /// The generic model from its default figures (read off the Fourier model's aligned curve).
 fn generic() -> Magnetics {
-    Magnetics::new(&generic_spec())
+    Magnetics::new(&generic_spec(), 6.0)
 }
 
 fn generic_spec() -> MagneticsSpec {
@@ -153,13 +163,13 @@ fn generic_magnetics_meet_their_figures() {
     // Inconsistent figures are refused, naming the field, the value and the rule.
     let bad = |spec: &str| {
         let s: MagneticsSpec = toml::from_str(spec).unwrap();
-        s.validate("motor.srm.magnetics").unwrap_err().to_string()
+        s.validate("motor.srm.magnetics", 6.0).unwrap_err().to_string()
     };
     let e = bad("kind = \"generic\"\nmax_flux = 3.0");
     assert!(e.contains("motor.srm.magnetics.max_flux") && e.contains("secant"), "{e}");
     let e = bad("kind = \"generic\"\nl_unaligned = 0.07");
     assert!(e.contains("motor.srm.magnetics.l_unaligned") && e.contains("below l_aligned"), "{e}");
-    generic_spec().validate("motor.srm.magnetics").unwrap();
+    generic_spec().validate("motor.srm.magnetics", 6.0).unwrap();
 }
 
 /// A stop with the generic model: the motor brakes and its energy balance closes as with the
@@ -216,11 +226,11 @@ fn locked_rotor_rl_step_response() {
     let p = SrmParams { magnetics: MagneticsSpec::Table { current_max: 40.0, flux }, ..Default::default() };
     let m = Srm::new(&p, Eccentricity::default(), LongitudinalUemf::None);
     let (v, r) = (p.dc_voltage, p.resistance);
-    let sw = [PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::Off];
+    let sw = pad([PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::Off]);
     let h = 1e-5;
-    let mut i = [0.0; 4];
+    let mut i = [0.0; MAX_PHASES];
     for n in 1..=20_000 {
-        let mut k1 = [0.0; 4];
+        let mut k1 = [0.0; MAX_PHASES];
         m.derivative(0.4, 0.0, &i, &sw, 0.0, &mut k1);
         rk4_step(&mut i, h, &k1, |y, d| {
             m.derivative(0.4, 0.0, y, &sw, 0.0, d);
@@ -231,7 +241,7 @@ fn locked_rotor_rl_step_response() {
             assert!((i[0] - exact).abs() < 1e-9 * exact, "t = {t}: {} vs {exact}", i[0]);
         }
     }
-    assert_eq!(i[1..], [0.0; 3], "open phases carry no current");
+    assert_eq!(i[1..], [0.0; MAX_PHASES - 1], "open phases carry no current");
 }
 
 /// Current chopping holds each excited phase in its band (±0.5 A around 23 A, widened by the
@@ -309,13 +319,13 @@ fn motor_energy_balance_closes() {
 /// convention of Eq. 1's F_d) and F_ul along ε_x. Checked over angles, currents and ε.
 #[test]
 fn uemf_is_zero_without_eccentricity_odd_and_attractive() {
-    let sw = [PhaseSwitch::On; 4];
+    let sw = pad([PhaseSwitch::On; 4]);
     let mut count = 0;
     for a in 0..60 {
         let theta = deg(a as f64 + 0.3);
         for i in [3.0, 12.0, 23.0] {
-            let cur = [i, 0.7 * i, 0.4 * i, i];
-            let mut d = [0.0; 4];
+            let cur = pad([i, 0.7 * i, 0.4 * i, i]);
+            let mut d = [0.0; MAX_PHASES];
             let none = Srm::new(&SrmParams::default(), Eccentricity { dynamic_y: false, ..Default::default() }, LongitudinalUemf::Paper);
             let o = none.derivative(theta, 50.0, &cur, &sw, 1e-4, &mut d);
             assert_eq!((o.f_uv, o.f_ul), (0.0, 0.0), "no eccentricity, no force");
@@ -337,7 +347,7 @@ fn uemf_is_zero_without_eccentricity_odd_and_attractive() {
     assert!(count > 300, "{count}");
 }
 
-fn angles_overlap(theta: f64) -> [bool; 4] {
+fn angles_overlap(theta: f64) -> [bool; MAX_PHASES] {
     let m = srm(Eccentricity::default());
     phase_angles(theta).map(|a| m.overlap(a) > 0.0)
 }
@@ -347,15 +357,15 @@ fn angles_overlap(theta: f64) -> [bool; 4] {
 fn uemf_matches_the_two_fraction_form_of_eq_15_16() {
     let ecc = Eccentricity { static_x: 0.4, static_y: 0.1, dynamic_y: true, ..Default::default() };
     let m = srm(ecc);
-    let cur = [23.0, 11.0, 0.0, 22.0];
-    let sw = [PhaseSwitch::On; 4];
+    let cur = pad([23.0, 11.0, 0.0, 22.0]);
+    let sw = pad([PhaseSwitch::On; 4]);
     for a in 0..60 {
         let theta = deg(a as f64 + 0.45);
-        let mut d = [0.0; 4];
+        let mut d = [0.0; MAX_PHASES];
         let eps_dyn = 1.3e-4;
         let o = m.derivative(theta, 30.0, &cur, &sw, eps_dyn, &mut d);
         let angles = phase_angles(theta);
-        let g: [f64; 4] = std::array::from_fn(|k| m.uemf_scale * o.phase_torque[k].abs() * m.overlap(angles[k]));
+        let g: [f64; MAX_PHASES] = std::array::from_fn(|k| m.uemf_scale * o.phase_torque[k].abs() * m.overlap(angles[k]));
         let (fuv, ful) = m.uemf(&g, 0.4 * 8e-4, 0.1 * 8e-4 + eps_dyn);
         assert!(
             (o.f_uv - fuv).abs() < 1e-9 * (1.0 + fuv.abs()) && (o.f_ul - ful).abs() < 1e-9 * (1.0 + ful.abs()),
@@ -437,14 +447,14 @@ fn the_static_check_includes_a_static_vertical_offset() {
 /// the vertical UEMF at ε = 0 (central difference of the full nonlinear force).
 #[test]
 fn linearised_uemf_stiffness_is_the_force_slope() {
-    let cur = [23.0, 20.0, 0.0, 23.0];
-    let sw = [PhaseSwitch::On; 4];
+    let cur = pad([23.0, 20.0, 0.0, 23.0]);
+    let sw = pad([PhaseSwitch::On; 4]);
     for a in [3.0, 17.0, 33.0, 49.0] {
         let theta = deg(a);
         let m = srm(Eccentricity::default());
         let k = m.uemf_stiffness(theta, &cur);
         let e = 1e-8;
-        let f = |eps: f64| m.derivative(theta, 0.0, &cur, &sw, eps, &mut [0.0; 4]).f_uv;
+        let f = |eps: f64| m.derivative(theta, 0.0, &cur, &sw, eps, &mut [0.0; MAX_PHASES]).f_uv;
         let slope = (f(e) - f(-e)) / (2.0 * e);
         assert!((slope + k).abs() < 1e-6 * k.max(1.0), "{a}°: slope {slope} vs −{k}");
     }
@@ -545,7 +555,7 @@ fn fig_5_trends_at_low_speed() {
     let m = srm(Eccentricity::default());
     let omega = 10.0 / 3.6 / 0.316;
     let stats = |on: f64, off: f64| {
-        let c = ChoppingParams { theta_on_deg: on, theta_off_deg: off, ..Default::default() };
+        let c = ChoppingParams { theta_on_deg: Some(on), theta_off_deg: Some(off), ..Default::default() };
         constant_speed_torque(&m, &c, omega, 1e-5, 2, 4)
     };
     let ons: Vec<f64> = (22..=34).map(|x| x as f64).collect();

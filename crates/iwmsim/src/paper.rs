@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use iwmsim_core::motor::Magnetics;
+use iwmsim_core::motor::{Magnetics, Topology};
 use iwmsim_core::{Sample, VecRecorder};
 
 use crate::error::{Error, IoContext, Result};
@@ -115,7 +115,7 @@ pub struct Settings {
 impl Settings {
     /// The full study: 10 seeds, 20–80 km/h, the 1° Fig. 5 grid.
     pub fn full(seeds: u64) -> Self {
-        let (on, off) = srm_map::fig5_grid();
+        let (on, off) = srm_map::fig5_grid(&Topology::default());
         Self { seeds, speeds: vec![20.0, 40.0, 60.0, 80.0], fig5_on: on, fig5_off: off, fig5_speed_kmh: 10.0, base: Vec::new() }
     }
 
@@ -359,7 +359,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     // ---- Fig. 3 and Fig. 5
     let default = scenario_file::resolve(&Source::Default, &settings.base)?;
     items.push(Item::Heading("Fig. 3 — SRM static characteristics".into()));
-    let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics), &fig, "")?;
+    let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics, default.topology().n_r), &fig, "")?;
     for (stem, caption) in [
         (
             "fig3a_flux_linkage",

@@ -27,6 +27,10 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "locked-wheel-asphalt-80kmh", text: include_str!("../../../scenarios/locked-wheel-asphalt-80kmh.toml") },
     Preset { name: "bump-dvas-cruise", text: include_str!("../../../scenarios/bump-dvas-cruise.toml") },
     Preset { name: "paper-equations", text: include_str!("../../../scenarios/paper-equations.toml") },
+    Preset { name: "srm-6-4", text: include_str!("../../../scenarios/srm-6-4.toml") },
+    Preset { name: "srm-8-6", text: include_str!("../../../scenarios/srm-8-6.toml") },
+    Preset { name: "srm-10-8", text: include_str!("../../../scenarios/srm-10-8.toml") },
+    Preset { name: "srm-12-8", text: include_str!("../../../scenarios/srm-12-8.toml") },
 ];
 
 /// Where a scenario comes from.

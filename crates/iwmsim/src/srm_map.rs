@@ -6,7 +6,7 @@ use std::path::Path;
 
 use iwmsim_core::ResolvedScenario;
 use iwmsim_core::analysis::{TorqueStats, constant_speed_torque};
-use iwmsim_core::motor::{ChoppingParams, Magnetics, MotorConfig, POLE_PITCH, Srm};
+use iwmsim_core::motor::{ChoppingParams, Magnetics, MotorConfig, Srm, Topology};
 use iwmsim_core::units::kmh_to_ms;
 use rayon::prelude::*;
 
@@ -17,9 +17,11 @@ use crate::write::write_atomic;
 /// Currents of the inductance and torque families \[A\].
 pub const FAMILY_CURRENTS: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 23.0, 25.0];
 
-/// The θ_on / θ_off grid of paper Fig. 5 \[deg\].
-pub fn fig5_grid() -> (Vec<f64>, Vec<f64>) {
-    ((22..=34).map(f64::from).collect(), (52..=60).map(f64::from).collect())
+/// The θ_on / θ_off grid of paper Fig. 5 \[deg\] (22–34° by 52–60° of the 8/6 machine's 60° pole
+/// pitch), scaled to the pole pitch of `topology` (the same electrical angles).
+pub fn fig5_grid(topology: &Topology) -> (Vec<f64>, Vec<f64>) {
+    let scale = topology.pole_pitch_deg() / 60.0;
+    ((22..=34).map(|a| f64::from(a) * scale).collect(), (52..=60).map(|a| f64::from(a) * scale).collect())
 }
 
 /// Settings of a Fig. 5 map.
@@ -57,7 +59,7 @@ pub fn fig5_map(motor: &MotorConfig, settings: MapSettings, ons: &[f64], offs: &
     cells
         .par_iter()
         .map(|&(on, off)| {
-            let c = ChoppingParams { theta_on_deg: on, theta_off_deg: off, ..motor.control };
+            let c = ChoppingParams { theta_on_deg: Some(on), theta_off_deg: Some(off), ..motor.control };
             MapCell {
                 theta_on_deg: on,
                 theta_off_deg: off,
@@ -71,23 +73,29 @@ pub fn fig5_map(motor: &MotorConfig, settings: MapSettings, ons: &[f64], offs: &
 pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>> {
     let mut files = Vec::new();
     let deg = |x: f64| x.to_radians();
-    // (a) flux linkage against current at unaligned (0°), midway (15°) and aligned (30°).
+    // The rotor pole pitch and the aligned position (60° and 30° for the 8/6 machine).
+    let pitch_deg = 360.0 / m.n_r();
+    let pitch = pitch_deg.to_radians();
+    let (mid, aligned) = (90.0 / m.n_r(), 180.0 / m.n_r());
+    // (a) flux linkage against current at unaligned (0°), midway and aligned.
     let currents: Vec<f64> = (0..=120).map(|k| 0.25 * k as f64).collect();
-    let positions = [("unaligned, 0°", 0.0), ("midway, 15°", 15.0), ("aligned, 30°", 30.0)];
+    let positions = [("unaligned, 0°".to_string(), 0.0), (format!("midway, {mid}°"), mid), (format!("aligned, {aligned}°"), aligned)];
     let mut csv = String::from("i [A],psi_unaligned [Wb],psi_midway [Wb],psi_aligned [Wb]\n");
     for &i in &currents {
-        let _ = writeln!(csv, "{i},{},{},{}", m.eval(0.0, i).psi, m.eval(deg(15.0), i).psi, m.eval(deg(30.0), i).psi);
+        let _ = writeln!(csv, "{i},{},{},{}", m.eval(0.0, i).psi, m.eval(deg(mid), i).psi, m.eval(deg(aligned), i).psi);
     }
     let stem_a = format!("{prefix}fig3a_flux_linkage");
     files.push(csv_file(dir, &stem_a, &csv)?);
-    let series =
-        positions.iter().map(|&(name, a)| Series::new(name, currents.iter().map(|&i| (i, m.eval(deg(a), i).psi)).collect())).collect();
+    let series = positions
+        .iter()
+        .map(|(name, a)| Series::new(name.as_str(), currents.iter().map(|&i| (i, m.eval(deg(*a), i).psi)).collect()))
+        .collect();
     let chart =
         Chart::new("Fig. 3a  Flux linkage vs current", "phase current i [A]", "flux linkage ψ [Wb]", series).legend(Legend::LowerRight);
     files.extend(render(&chart, &dir.join(&stem_a))?);
 
     // (b) inductance ψ/i and (c) static torque against rotor angle, one line per current.
-    let angles: Vec<f64> = (0..=240).map(|k| 0.25 * k as f64).collect();
+    let angles: Vec<f64> = (0..=240).map(|k| pitch_deg / 240.0 * k as f64).collect();
     let mut csv_b = String::from("theta [deg]");
     let mut csv_c = String::from("theta [deg]");
     for i in FAMILY_CURRENTS {
@@ -97,7 +105,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     csv_b.push('\n');
     csv_c.push('\n');
     for &a in &angles {
-        let th = deg(a).min(POLE_PITCH * (1.0 - 1e-12));
+        let th = deg(a).min(pitch * (1.0 - 1e-12));
         let _ = write!(csv_b, "{a}");
         let _ = write!(csv_c, "{a}");
         for i in FAMILY_CURRENTS {
@@ -115,11 +123,11 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     let fam = |f: &dyn Fn(f64, f64) -> f64| -> Vec<Series> {
         FAMILY_CURRENTS
             .iter()
-            .map(|&i| Series::new(format!("{i} A"), angles.iter().map(|&a| (a, f(deg(a).min(POLE_PITCH * (1.0 - 1e-12)), i))).collect()))
+            .map(|&i| Series::new(format!("{i} A"), angles.iter().map(|&a| (a, f(deg(a).min(pitch * (1.0 - 1e-12)), i))).collect()))
             .collect()
     };
     let chart_b = Chart::new(
-        "Fig. 3b  Phase inductance ψ/i vs rotor angle (0° unaligned, 30° aligned)",
+        format!("Fig. 3b  Phase inductance ψ/i vs rotor angle (0° unaligned, {aligned}° aligned)"),
         "rotor angle θ [°]",
         "inductance ψ/i [mH]",
         fam(&|th, i| 1e3 * m.inductance(th, i)),
@@ -216,10 +224,11 @@ pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path) -> 
         return Err(Error::Input(format!("invalid --dt {dt}: expected a step in [1e-7, 1e-4] s")));
     }
     std::fs::create_dir_all(out).io("create the output folder", out)?;
-    let magnetics = Magnetics::new(&resolved.motor.srm.magnetics);
+    let topology = resolved.topology();
+    let magnetics = Magnetics::new(&resolved.motor.srm.magnetics, topology.n_r);
     let mut files = write_fig3(&magnetics, out, "")?;
     let settings = MapSettings { speed_kmh, r_e: resolved.quarter_car.r_e, dt, warmup: 2, measure: 4 };
-    let (ons, offs) = fig5_grid();
+    let (ons, offs) = fig5_grid(&topology);
     let cells = fig5_map(&resolved.motor, settings, &ons, &offs);
     files.extend(write_fig5(&cells, settings, out, "")?);
     let pick = |key: fn(&MapCell) -> f64| cells.iter().copied().min_by(|a, b| key(a).total_cmp(&key(b)));

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{N_PHASES, phase_angles};
+use super::{MAX_PHASES, Topology};
 use crate::error::{Result, check, invalid};
 use crate::units::deg_to_rad;
 
@@ -32,10 +32,15 @@ pub enum Chopping {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ChoppingParams {
-    /// θ_on — turn-on angle \[deg\], 0° unaligned. Paper §3.3 (default: 28).
-    pub theta_on_deg: f64,
-    /// θ_off — turn-off angle \[deg\]. Paper §3.3 (default: 60).
-    pub theta_off_deg: f64,
+    /// θ_on — turn-on angle \[deg\] of rotor angle, 0° unaligned. Paper §3.3: 28 of the 8/6
+    /// machine's 60° pole pitch; unset, that electrical angle on the machine's pitch,
+    /// 28°·(360°/N_r)/60° (default: unset).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub theta_on_deg: Option<f64>,
+    /// θ_off — turn-off angle \[deg\]. Paper §3.3: 60, the aligned-to-unaligned end of the
+    /// pitch; unset, the machine's pitch 360°/N_r (default: unset).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub theta_off_deg: Option<f64>,
     /// i_ref — chopping current limit \[A\]. Paper §3.3 (default: 23).
     pub current_limit: f64,
     /// Full width of the hysteresis band around i_ref \[A\]. docs/MODEL.md §0.2 (default: 1, i.e. ±0.5).
@@ -55,8 +60,8 @@ pub struct ChoppingParams {
 impl Default for ChoppingParams {
     fn default() -> Self {
         Self {
-            theta_on_deg: 28.0,
-            theta_off_deg: 60.0,
+            theta_on_deg: None,
+            theta_off_deg: None,
             current_limit: 23.0,
             hysteresis_band: 1.0,
             mode: Chopping::Hard,
@@ -67,16 +72,30 @@ impl Default for ChoppingParams {
 }
 
 impl ChoppingParams {
-    /// Validates; errors named under `prefix`.
-    pub fn validate(&self, prefix: &str) -> Result<()> {
-        let Self { theta_on_deg, theta_off_deg, current_limit, hysteresis_band, mode: _, sample_period, cutoff_speed } = *self;
+    /// Validates for a machine of topology `topology`; errors named under `prefix`.
+    pub fn validate(&self, prefix: &str, topology: &Topology) -> Result<()> {
+        let Self { theta_on_deg: _, theta_off_deg: _, current_limit, hysteresis_band, mode: _, sample_period, cutoff_speed } = *self;
         let key = |k: &str| format!("{prefix}.{k}");
-        check(&key("theta_on_deg"), theta_on_deg)?;
-        if !(theta_off_deg.is_finite() && theta_off_deg > theta_on_deg && theta_off_deg <= 60.0) {
+        let pitch = topology.pole_pitch_deg();
+        let (on, off) = self.window_deg(topology);
+        if !(on.is_finite() && (0.0..pitch).contains(&on)) {
+            return Err(invalid(
+                &key("theta_on_deg"),
+                on,
+                format!(
+                    "a number in [0, {pitch}) deg, inside the {pitch}° rotor pole pitch of the {}/{} machine",
+                    topology.stator_poles, topology.rotor_poles
+                ),
+            ));
+        }
+        if !(off.is_finite() && off > on && off <= pitch) {
             return Err(invalid(
                 &key("theta_off_deg"),
-                theta_off_deg,
-                format!("a number in ({theta_on_deg}, 60] deg (after theta_on_deg)"),
+                off,
+                format!(
+                    "a number in ({on}, {pitch}] deg (after theta_on_deg, at most the {pitch}° rotor pole pitch of the {}/{} machine)",
+                    topology.stator_poles, topology.rotor_poles
+                ),
             ));
         }
         check(&key("current_limit"), current_limit)?;
@@ -91,6 +110,19 @@ impl ChoppingParams {
         check(&key("sample_period"), sample_period)?;
         check(&key("cutoff_speed"), cutoff_speed)
     }
+
+    /// (θ_on, θ_off) \[deg\]: the given angles, or the paper's window scaled to the machine's
+    /// pole pitch ([`Topology::default_window_deg`]).
+    pub fn window_deg(&self, topology: &Topology) -> (f64, f64) {
+        let (on, off) = topology.default_window_deg();
+        (self.theta_on_deg.unwrap_or(on), self.theta_off_deg.unwrap_or(off))
+    }
+
+    /// (θ_on, θ_off) \[rad\] ([`ChoppingParams::window_deg`]).
+    pub fn window(&self, topology: &Topology) -> (f64, f64) {
+        let (on, off) = self.window_deg(topology);
+        (deg_to_rad(on), deg_to_rad(off))
+    }
 }
 
 /// Current chopping control with θ_on/θ_off (paper §3.3): each phase is excited inside its
@@ -103,21 +135,16 @@ pub struct CurrentChopper {
     theta_off: f64,
     initial_angle: f64,
     cutoff_omega: f64,
-    state: [PhaseSwitch; N_PHASES],
+    topology: Topology,
+    state: [PhaseSwitch; MAX_PHASES],
 }
 
 impl CurrentChopper {
-    /// A chopper for a machine with initial angle `initial_angle` \[rad\] on a wheel of radius
-    /// `r_e` \[m\].
-    pub fn new(p: ChoppingParams, initial_angle: f64, r_e: f64) -> Self {
-        Self {
-            p,
-            theta_on: deg_to_rad(p.theta_on_deg),
-            theta_off: deg_to_rad(p.theta_off_deg),
-            initial_angle,
-            cutoff_omega: p.cutoff_speed / r_e,
-            state: [PhaseSwitch::Off; N_PHASES],
-        }
+    /// A chopper for a machine of topology `topology` with initial angle `initial_angle`
+    /// \[rad\] on a wheel of radius `r_e` \[m\].
+    pub fn new(p: ChoppingParams, topology: Topology, initial_angle: f64, r_e: f64) -> Self {
+        let (theta_on, theta_off) = p.window(&topology);
+        Self { p, theta_on, theta_off, initial_angle, cutoff_omega: p.cutoff_speed / r_e, topology, state: [PhaseSwitch::Off; MAX_PHASES] }
     }
 
     /// The same chopper with the regenerative cut-off disabled (it excites at every speed), for
@@ -133,14 +160,18 @@ impl CurrentChopper {
         self.p.theta_on_deg = p.theta_on_deg;
         self.p.theta_off_deg = p.theta_off_deg;
         self.p.current_limit = p.current_limit;
-        self.theta_on = deg_to_rad(p.theta_on_deg);
-        self.theta_off = deg_to_rad(p.theta_off_deg);
+        (self.theta_on, self.theta_off) = p.window(&self.topology);
+    }
+
+    /// The machine's topology.
+    pub fn topology(&self) -> &Topology {
+        &self.topology
     }
 
     /// One decision for rotor angle `theta`, speed `omega` and phase currents `currents`.
     #[inline]
-    pub fn decide(&mut self, theta: f64, omega: f64, currents: &[f64; N_PHASES]) -> [PhaseSwitch; N_PHASES] {
-        let angles = phase_angles(theta + self.initial_angle);
+    pub fn decide(&mut self, theta: f64, omega: f64, currents: &[f64; MAX_PHASES]) -> [PhaseSwitch; MAX_PHASES] {
+        let angles = self.topology.phase_angles(theta + self.initial_angle);
         let active = omega > self.cutoff_omega;
         let hi = self.p.current_limit + 0.5 * self.p.hysteresis_band;
         let lo = self.p.current_limit - 0.5 * self.p.hysteresis_band;
@@ -148,7 +179,7 @@ impl CurrentChopper {
             Chopping::Hard => PhaseSwitch::Off,
             Chopping::Soft => PhaseSwitch::Freewheel,
         };
-        for k in 0..N_PHASES {
+        for k in 0..self.topology.phases {
             let in_window = angles[k] >= self.theta_on && angles[k] < self.theta_off;
             self.state[k] = if !active || !in_window {
                 PhaseSwitch::Off

@@ -10,7 +10,9 @@
 //! ψ_a(i) = Σ c_n iⁿ,  ψ_m(i) = Σ d_n iⁿ   (n = 1..N)
 //! ```
 //!
-//! This is Eq. (9) exactly: `ψ(0°) = L_u i`, `ψ(15°) = ψ_m(i)`, `ψ(30°) = ψ_a(i)`.
+//! This is Eq. (9) exactly: `ψ(0°) = L_u i`, `ψ(15°) = ψ_m(i)`, `ψ(30°) = ψ_a(i)` for the 8/6
+//! machine (N_r = 6); for any N_r the same three electrical positions, unaligned, midway and
+//! aligned, at 0, 90° and 180° of `x`.
 //!
 //! # Co-energy, torque and the incremental inductance (Eq. 12–13 with E8, E10)
 //!
@@ -25,7 +27,8 @@
 //! curve continues as its tangent at `i_fit` (a constant incremental inductance, the behaviour
 //! of a saturated iron path), and `ψ(−i) = −ψ(i)`.
 //!
-//! A tabulated `ψ(θ_j, i_m)` (from FEA or a measurement) over 0–30° and 0–i_max is the other
+//! A tabulated `ψ(θ_j, i_m)` (from FEA or a measurement) over 0–180°/N_r (unaligned to aligned:
+//! 0–30° for N_r = 6) and 0–i_max is the other
 //! option: it is interpolated by a tensor-product Catmull–Rom cubic, with the mirror symmetries
 //! about the unaligned and aligned positions and `ψ(−i) = −ψ(i)`; its co-energy is the exact
 //! integral of the same interpolant, so `T = ∂W′/∂θ` and `ψ = ∂W′/∂i` hold to rounding.
@@ -57,7 +60,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{N_PHASES, POLE_PITCH, ROTOR_POLES};
+use super::MAX_PHASES;
 use crate::error::{Result, check, invalid};
 use crate::math::fmin;
 use crate::units::deg_to_rad;
@@ -103,12 +106,14 @@ pub enum MagneticsSpec {
         #[serde(default = "default_generic_max_flux")]
         max_flux: f64,
     },
-    /// A table ψ(θ_j, i_m) \[Wb\] on a uniform grid: θ from 0° (unaligned) to 30° (aligned), i from
-    /// 0 to `current_max`; `flux[j][m]`, one row per angle, `flux[j][0] = 0`.
+    /// A table ψ(θ_j, i_m) \[Wb\] on a uniform grid: θ from 0° (unaligned) to 180°/N_r (aligned;
+    /// 30° for the 8/6 machine), i from 0 to `current_max`; `flux[j][m]`, one row per angle,
+    /// `flux[j][0] = 0`.
     Table {
-        /// Number of angle rows spanning 0–30° is `flux.len()`; the largest current \[A\].
+        /// Number of angle rows spanning 0–180°/N_r is `flux.len()`; the largest current \[A\].
         current_max: f64,
-        /// ψ \[Wb\], rows by angle (0..30° uniformly), columns by current (0..current_max uniformly).
+        /// ψ \[Wb\], rows by angle (0..180°/N_r uniformly), columns by current (0..current_max
+        /// uniformly).
         flux: Vec<Vec<f64>>,
     },
 }
@@ -180,6 +185,8 @@ pub struct FourierMagnetics {
     pub l_u: f64,
     /// Fitted current range \[A\].
     pub i_fit: f64,
+    /// N_r — rotor poles, the factor of the angle derivatives.
+    pub n_r: f64,
     n: usize,
     // [aligned, midway] × (c_n, n c_n, c_n/(n+1)), zero-padded to the longer polynomial.
     c: [[f64; MAX_FLUX_TERMS]; 2],
@@ -187,22 +194,28 @@ pub struct FourierMagnetics {
     wc: [[f64; MAX_FLUX_TERMS]; 2],
 }
 
-/// ψ, ∂ψ/∂i, ∂ψ/∂θ, W′ and T of the four phases (structure of arrays).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct PhasePoints {
+/// ψ, ∂ψ/∂i, ∂ψ/∂θ, W′ and T of `M` phases (structure of arrays).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhasePoints<const M: usize = MAX_PHASES> {
     /// ψ \[Wb\].
-    pub psi: [f64; N_PHASES],
+    pub psi: [f64; M],
     /// ∂ψ/∂i \[H\].
-    pub dpsi_di: [f64; N_PHASES],
+    pub dpsi_di: [f64; M],
     /// ∂ψ/∂θ \[Wb/rad\].
-    pub dpsi_dtheta: [f64; N_PHASES],
+    pub dpsi_dtheta: [f64; M],
     /// W′ \[J\].
-    pub coenergy: [f64; N_PHASES],
+    pub coenergy: [f64; M],
     /// T \[N·m\].
-    pub torque: [f64; N_PHASES],
+    pub torque: [f64; M],
 }
 
-impl PhasePoints {
+impl<const M: usize> Default for PhasePoints<M> {
+    fn default() -> Self {
+        Self { psi: [0.0; M], dpsi_di: [0.0; M], dpsi_dtheta: [0.0; M], coenergy: [0.0; M], torque: [0.0; M] }
+    }
+}
+
+impl<const M: usize> PhasePoints<M> {
     /// Lane `k` as one point.
     pub fn lane(&self, k: usize) -> PhasePoint {
         PhasePoint {
@@ -216,11 +229,12 @@ impl PhasePoints {
 }
 
 impl FourierMagnetics {
-    /// From the aligned and midway coefficients (each at most [`MAX_FLUX_TERMS`]), L_u \[H\] and
-    /// the fitted current range \[A\].
-    pub fn new(l_u: f64, aligned: &[f64], midway: &[f64], i_fit: f64) -> Self {
+    /// From the aligned and midway coefficients (each at most [`MAX_FLUX_TERMS`]), L_u \[H\],
+    /// the fitted current range \[A\] and the rotor poles N_r.
+    pub fn new(l_u: f64, aligned: &[f64], midway: &[f64], i_fit: f64, n_r: f64) -> Self {
         let n = aligned.len().max(midway.len()).min(MAX_FLUX_TERMS);
-        let mut m = Self { l_u, i_fit, n, c: [[0.0; MAX_FLUX_TERMS]; 2], dc: [[0.0; MAX_FLUX_TERMS]; 2], wc: [[0.0; MAX_FLUX_TERMS]; 2] };
+        let mut m =
+            Self { l_u, i_fit, n_r, n, c: [[0.0; MAX_FLUX_TERMS]; 2], dc: [[0.0; MAX_FLUX_TERMS]; 2], wc: [[0.0; MAX_FLUX_TERMS]; 2] };
         for (curve, coef) in [aligned, midway].into_iter().enumerate() {
             for (k, &ck) in coef.iter().take(MAX_FLUX_TERMS).enumerate() {
                 let order = (k + 1) as f64;
@@ -234,23 +248,23 @@ impl FourierMagnetics {
 
     /// (ψ, dψ/di, ∫₀ⁱ ψ di) of both flux curves (`[aligned, midway]`) at the four currents
     /// `i` ≥ 0: the polynomial up to i_fit, its tangent beyond. Dispatches to a version with the
-    /// polynomial length fixed at compile time, so the 24 Horner chains unroll and pipeline.
+    /// polynomial length fixed at compile time, so the 6·M Horner chains unroll and pipeline.
     #[inline(always)]
-    fn curves(&self, i: &[f64; N_PHASES]) -> [[[f64; N_PHASES]; 3]; 2] {
+    fn curves<const M: usize>(&self, i: &[f64; M]) -> [[[f64; M]; 3]; 2] {
         match self.n {
-            1 => self.curves_n::<1>(i),
-            2 => self.curves_n::<2>(i),
-            3 => self.curves_n::<3>(i),
-            4 => self.curves_n::<4>(i),
-            5 => self.curves_n::<5>(i),
-            6 => self.curves_n::<6>(i),
-            7 => self.curves_n::<7>(i),
-            _ => self.curves_n::<8>(i),
+            1 => self.curves_n::<1, M>(i),
+            2 => self.curves_n::<2, M>(i),
+            3 => self.curves_n::<3, M>(i),
+            4 => self.curves_n::<4, M>(i),
+            5 => self.curves_n::<5, M>(i),
+            6 => self.curves_n::<6, M>(i),
+            7 => self.curves_n::<7, M>(i),
+            _ => self.curves_n::<8, M>(i),
         }
     }
 
     #[inline(always)]
-    fn curves_n<const N: usize>(&self, i: &[f64; N_PHASES]) -> [[[f64; N_PHASES]; 3]; 2] {
+    fn curves_n<const N: usize, const M: usize>(&self, i: &[f64; M]) -> [[[f64; M]; 3]; 2] {
         // Inside the fitted range (always, in practice: the chopping limit is below it) the
         // polynomials alone; beyond it, the tangent continuation.
         let beyond = i.iter().any(|&x| x > self.i_fit);
@@ -260,23 +274,23 @@ impl FourierMagnetics {
                 *x = fmin(*x, self.i_fit);
             }
         }
-        let mut out = [[[0.0; N_PHASES]; 3]; 2];
+        let mut out = [[[0.0; M]; 3]; 2];
         for (curve, o) in out.iter_mut().enumerate() {
             let (c, dc, wc) = (&self.c[curve], &self.dc[curve], &self.wc[curve]);
             let [p, dp, w] = o;
             for n in (0..N).rev() {
-                for k in 0..N_PHASES {
+                for k in 0..M {
                     p[k] = p[k] * ic[k] + c[n];
                     dp[k] = dp[k] * ic[k] + dc[n];
                     w[k] = w[k] * ic[k] + wc[n];
                 }
             }
-            for k in 0..N_PHASES {
+            for k in 0..M {
                 p[k] *= ic[k];
                 w[k] *= ic[k] * ic[k];
             }
             if beyond {
-                for k in 0..N_PHASES {
+                for k in 0..M {
                     let d = i[k] - ic[k];
                     w[k] += p[k] * d + 0.5 * dp[k] * d * d;
                     p[k] += dp[k] * d;
@@ -286,19 +300,20 @@ impl FourierMagnetics {
         out
     }
 
-    /// The four phase points at currents `i` ≥ 0 with `c, s = cos, sin(N_r θ_k)`.
+    /// The points of `M` phases at currents `i` ≥ 0 with `c, s = cos, sin(N_r θ_k)`.
     #[inline(always)]
-    pub fn eval4(&self, c: &[f64; N_PHASES], s: &[f64; N_PHASES], i: &[f64; N_PHASES]) -> PhasePoints {
+    pub fn eval_phases<const M: usize>(&self, c: &[f64; M], s: &[f64; M], i: &[f64; M]) -> PhasePoints<M> {
         let [[pa, dpa, wa], [pm, dpm, wm]] = self.curves(i);
-        let mut o = PhasePoints::default();
-        for k in 0..N_PHASES {
+        let mut o = PhasePoints::<M>::default();
+        let n_r = self.n_r;
+        for k in 0..M {
             let (ck, sk) = (c[k], s[k]);
             let a = 0.5 * (ck * ck - ck);
             let b = sk * sk;
             let cc = 0.5 * (ck * ck + ck);
-            let da = ROTOR_POLES * sk * (0.5 - ck);
-            let db = 2.0 * ROTOR_POLES * sk * ck;
-            let dcc = -ROTOR_POLES * sk * (ck + 0.5);
+            let da = n_r * sk * (0.5 - ck);
+            let db = 2.0 * n_r * sk * ck;
+            let dcc = -n_r * sk * (ck + 0.5);
             let lu_i = self.l_u * i[k];
             let wu = 0.5 * self.l_u * i[k] * i[k];
             o.psi[k] = a * pa[k] + b * pm[k] + cc * lu_i;
@@ -314,8 +329,10 @@ impl FourierMagnetics {
 /// A tabulated ψ(θ, i), interpolated by tensor-product Catmull–Rom (module docs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FluxTable {
-    /// Rows by angle (0..30°), columns by current (0..i_max).
+    /// Rows by angle (0..180°/N_r), columns by current (0..i_max).
     flux: Vec<Vec<f64>>,
+    /// α_r — the rotor pole pitch \[rad\].
+    pitch: f64,
     /// ∫₀^{i_m} ψ di along each row, at every node.
     cum: Vec<Vec<f64>>,
     h_theta: f64,
@@ -340,13 +357,14 @@ fn catmull_rom(u: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
 }
 
 impl FluxTable {
-    /// Builds the table; `flux[j][m]` at θ_j = j·30°/(rows−1), i_m = m·current_max/(cols−1).
-    pub fn new(current_max: f64, flux: Vec<Vec<f64>>) -> Self {
+    /// Builds the table for N_r rotor poles; `flux[j][m]` at θ_j = j·(180°/N_r)/(rows−1),
+    /// i_m = m·current_max/(cols−1).
+    pub fn new(current_max: f64, flux: Vec<Vec<f64>>, n_r: f64) -> Self {
         let rows = flux.len();
         let cols = flux[0].len();
-        let h_theta = deg_to_rad(30.0) / (rows - 1) as f64;
+        let h_theta = deg_to_rad(180.0 / n_r) / (rows - 1) as f64;
         let h_i = current_max / (cols - 1) as f64;
-        let mut table = Self { flux, cum: Vec::new(), h_theta, h_i };
+        let mut table = Self { flux, pitch: std::f64::consts::TAU / n_r, cum: Vec::new(), h_theta, h_i };
         let (_, _, s1) = catmull_rom(1.0);
         let cum = (0..rows)
             .map(|r| {
@@ -406,12 +424,12 @@ impl FluxTable {
         (p, dp / self.h_i, self.cum[r][m] + s * self.h_i)
     }
 
-    /// The phase point at electrical position `theta_k` ∈ [0, 60°) \[rad\] and current `i` \[A\].
+    /// The phase point at electrical position `theta_k` ∈ [0, α_r) \[rad\] and current `i` \[A\].
     #[inline]
     fn eval(&self, theta_k: f64, i: f64) -> PhasePoint {
-        // Mirror 30–60° onto 30–0°: ψ is even about the aligned position.
-        let half = 0.5 * POLE_PITCH;
-        let (th, sign) = if theta_k <= half { (theta_k, 1.0) } else { (POLE_PITCH - theta_k, -1.0) };
+        // Mirror α_r/2..α_r onto α_r/2..0: ψ is even about the aligned position.
+        let half = 0.5 * self.pitch;
+        let (th, sign) = if theta_k <= half { (theta_k, 1.0) } else { (self.pitch - theta_k, -1.0) };
         let rows = self.flux.len();
         let v_all = (th / self.h_theta).clamp(0.0, (rows - 1) as f64);
         let j = (v_all as usize).min(rows - 2);
@@ -420,7 +438,7 @@ impl FluxTable {
         let a = i.abs();
         let mut pt = PhasePoint::default();
         for q in 0..4 {
-            // Ghost rows by the even symmetry about 0° and 30°.
+            // Ghost rows by the even symmetry about the unaligned and aligned positions.
             let r = j as isize - 1 + q as isize;
             let r = if r < 0 {
                 (-r) as usize
@@ -450,6 +468,7 @@ impl FluxTable {
 /// The generic model (module docs), built.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GenericMagnetics {
+    n_r: f64,
     l_u: f64,
     l_s: f64,
     psi_k: f64,
@@ -458,8 +477,8 @@ pub struct GenericMagnetics {
 }
 
 impl GenericMagnetics {
-    /// From validated figures (L_s < ψ_max/i_max < L_a).
-    pub fn new(l_u: f64, l_a: f64, l_s: f64, i_max: f64, psi_max: f64) -> Self {
+    /// From validated figures (L_s < ψ_max/i_max < L_a) for N_r rotor poles.
+    pub fn new(l_u: f64, l_a: f64, l_s: f64, i_max: f64, psi_max: f64, n_r: f64) -> Self {
         // (1 − e^{−x})/x = r by Newton's method from the side where g is convex: g is
         // decreasing and convex, so from x₀ below the root the iterates increase monotonically.
         let r = (psi_max - l_s * i_max) / ((l_a - l_s) * i_max);
@@ -474,7 +493,7 @@ impl GenericMagnetics {
             }
         }
         let k = x / i_max;
-        Self { l_u, l_s, psi_k: (l_a - l_s) / k, k, i_max }
+        Self { n_r, l_u, l_s, psi_k: (l_a - l_s) / k, k, i_max }
     }
 
     /// (ψ_a, ψ_a′, W_a) at i ≥ 0.
@@ -491,7 +510,7 @@ impl GenericMagnetics {
     #[inline]
     fn point(&self, c: f64, s: f64, i: f64) -> PhasePoint {
         let (pa, dpa, wa) = self.aligned(i);
-        let (f, df) = (0.5 * (1.0 - c), 0.5 * ROTOR_POLES * s);
+        let (f, df) = (0.5 * (1.0 - c), 0.5 * self.n_r * s);
         let (lu_i, wu) = (self.l_u * i, 0.5 * self.l_u * i * i);
         PhasePoint {
             psi: lu_i + (pa - lu_i) * f,
@@ -516,26 +535,35 @@ pub enum Magnetics {
 }
 
 impl Magnetics {
-    /// Builds from a validated spec.
-    pub fn new(spec: &MagneticsSpec) -> Self {
+    /// Builds from a validated spec for a machine of N_r rotor poles `n_r`.
+    pub fn new(spec: &MagneticsSpec, n_r: f64) -> Self {
         match spec {
             MagneticsSpec::Fourier { l_u, psi_aligned, psi_midway, fit_current_max } => {
-                Magnetics::Fourier(FourierMagnetics::new(*l_u, psi_aligned, psi_midway, *fit_current_max))
+                Magnetics::Fourier(FourierMagnetics::new(*l_u, psi_aligned, psi_midway, *fit_current_max, n_r))
             }
-            MagneticsSpec::Table { current_max, flux } => Magnetics::Table(FluxTable::new(*current_max, flux.clone())),
+            MagneticsSpec::Table { current_max, flux } => Magnetics::Table(FluxTable::new(*current_max, flux.clone(), n_r)),
             MagneticsSpec::Generic { l_unaligned, l_aligned, l_saturated, max_current, max_flux } => {
-                Magnetics::Generic(GenericMagnetics::new(*l_unaligned, *l_aligned, *l_saturated, *max_current, *max_flux))
+                Magnetics::Generic(GenericMagnetics::new(*l_unaligned, *l_aligned, *l_saturated, *max_current, *max_flux, n_r))
             }
         }
     }
 
-    /// The phase point at electrical position `theta_k` ∈ [0, 60°) \[rad\] and current `i` \[A\]
+    /// N_r — the rotor poles the magnetics were built for.
+    pub fn n_r(&self) -> f64 {
+        match self {
+            Magnetics::Fourier(f) => f.n_r,
+            Magnetics::Table(t) => std::f64::consts::TAU / t.pitch,
+            Magnetics::Generic(g) => g.n_r,
+        }
+    }
+
+    /// The phase point at electrical position `theta_k` ∈ [0, α_r) \[rad\] and current `i` \[A\]
     /// (ψ and ∂ψ/∂θ odd in i, the rest even).
     pub fn eval(&self, theta_k: f64, i: f64) -> PhasePoint {
         match self {
             Magnetics::Fourier(f) => {
-                let (s, c) = (ROTOR_POLES * theta_k).sin_cos();
-                let mut p = f.eval4(&[c; N_PHASES], &[s; N_PHASES], &[i.abs(); N_PHASES]).lane(0);
+                let (s, c) = (f.n_r * theta_k).sin_cos();
+                let mut p = f.eval_phases::<1>(&[c], &[s], &[i.abs()]).lane(0);
                 if i < 0.0 {
                     p.psi = -p.psi;
                     p.dpsi_dtheta = -p.dpsi_dtheta;
@@ -544,7 +572,7 @@ impl Magnetics {
             }
             Magnetics::Table(t) => t.eval(theta_k, i),
             Magnetics::Generic(g) => {
-                let (s, c) = (ROTOR_POLES * theta_k).sin_cos();
+                let (s, c) = (g.n_r * theta_k).sin_cos();
                 let mut p = g.point(c, s, i.abs());
                 if i < 0.0 {
                     p.psi = -p.psi;
@@ -555,15 +583,15 @@ impl Magnetics {
         }
     }
 
-    /// The four phase points at electrical positions `angles` \[rad\] with `c, s = cos, sin(N_r θ_k)`
-    /// and currents `i` ≥ 0.
+    /// The points of `M` phases at electrical positions `angles` \[rad\] with
+    /// `c, s = cos, sin(N_r θ_k)` and currents `i` ≥ 0.
     #[inline(always)]
-    pub fn eval4(&self, angles: &[f64; N_PHASES], c: &[f64; N_PHASES], s: &[f64; N_PHASES], i: &[f64; N_PHASES]) -> PhasePoints {
+    pub fn eval_phases<const M: usize>(&self, angles: &[f64; M], c: &[f64; M], s: &[f64; M], i: &[f64; M]) -> PhasePoints<M> {
         match self {
-            Magnetics::Fourier(f) => f.eval4(c, s, i),
+            Magnetics::Fourier(f) => f.eval_phases(c, s, i),
             Magnetics::Table(t) => {
-                let mut o = PhasePoints::default();
-                for k in 0..N_PHASES {
+                let mut o = PhasePoints::<M>::default();
+                for k in 0..M {
                     if i[k] > 0.0 {
                         let p = t.eval(angles[k], i[k]);
                         (o.psi[k], o.dpsi_di[k], o.dpsi_dtheta[k], o.coenergy[k], o.torque[k]) =
@@ -575,8 +603,8 @@ impl Magnetics {
                 o
             }
             Magnetics::Generic(g) => {
-                let mut o = PhasePoints::default();
-                for k in 0..N_PHASES {
+                let mut o = PhasePoints::<M>::default();
+                for k in 0..M {
                     let p = g.point(c[k], s[k], i[k]);
                     (o.psi[k], o.dpsi_di[k], o.dpsi_dtheta[k], o.coenergy[k], o.torque[k]) =
                         (p.psi, p.dpsi_di, p.dpsi_dtheta, p.coenergy, p.torque);
@@ -603,10 +631,11 @@ impl Magnetics {
 }
 
 impl MagneticsSpec {
-    /// Validates the spec; errors named under `prefix`. Beyond ranges, it checks on a grid over
-    /// 0–30° and 0–1.5·i_max that the incremental inductance stays positive, so the current
-    /// equation is well posed everywhere.
-    pub fn validate(&self, prefix: &str) -> Result<()> {
+    /// Validates the spec for a machine of N_r rotor poles `n_r`; errors named under `prefix`.
+    /// Beyond ranges, it checks on a grid over the unaligned-to-aligned half pitch 0–180°/N_r and
+    /// 0–1.5·i_max that the incremental inductance stays positive, so the current equation is
+    /// well posed everywhere.
+    pub fn validate(&self, prefix: &str, n_r: f64) -> Result<()> {
         let (i_max, name) = match self {
             MagneticsSpec::Fourier { l_u, psi_aligned, psi_midway, fit_current_max } => {
                 check(&format!("{prefix}.l_u"), *l_u)?;
@@ -629,7 +658,7 @@ impl MagneticsSpec {
                     return Err(invalid(
                         &format!("{prefix}.flux"),
                         format!("{} rows", flux.len()),
-                        "at least 3 rows (angles 0..30°) of equal length, each at least 3 currents (0..current_max)",
+                        format!("at least 3 rows (angles 0..{}°) of equal length, each at least 3 currents (0..current_max)", 180.0 / n_r),
                     ));
                 }
                 for (j, row) in flux.iter().enumerate() {
@@ -673,16 +702,17 @@ impl MagneticsSpec {
                 (*max_current, "the generic model")
             }
         };
-        let m = Magnetics::new(self);
+        let m = Magnetics::new(self, n_r);
+        let step_deg = 180.0 / n_r / 60.0;
         for a in 0..=60 {
-            let th = deg_to_rad(a as f64 * 0.5);
+            let th = deg_to_rad(a as f64 * step_deg);
             for k in 1..=60 {
                 let i = i_max * 1.5 * k as f64 / 60.0;
                 let p = m.eval(th, i);
                 if p.dpsi_di.is_nan() || p.psi.is_nan() || p.dpsi_di <= 0.0 || p.psi <= 0.0 {
                     return Err(invalid(
                         prefix,
-                        format!("ψ = {:.4e} Wb, ∂ψ/∂i = {:.4e} H at θ = {:.1}°, i = {i:.2} A", p.psi, p.dpsi_di, a as f64 * 0.5),
+                        format!("ψ = {:.4e} Wb, ∂ψ/∂i = {:.4e} H at θ = {:.2}°, i = {i:.2} A", p.psi, p.dpsi_di, a as f64 * step_deg),
                         format!("{name} to give a positive flux and incremental inductance at every angle and current"),
                     ));
                 }

@@ -4,14 +4,16 @@
 //!
 //! # Machine and angles
 //!
-//! An 8/6 four-phase exterior-rotor SRM, direct drive: the rotor turns with the wheel, angle θ.
-//! Phase `k` (1..4) sits at the electrical position
+//! An exterior-rotor SRM, direct drive: the rotor turns with the wheel, angle θ. The default is
+//! the paper's 8/6 four-phase machine; [`topology`] gives the phases, pole pairs and angles of
+//! any N_s/N_r machine. Phase `k` (1..m) sits at the electrical position
 //!
 //! ```text
-//! θ_k = (θ + θ_0 − (k − 1)·15°) mod 60°,      0° unaligned, 30° aligned
+//! θ_k = (θ + θ_0 − (k − 1)·ε) mod α_r,      0 unaligned, α_r/2 aligned
 //! ```
 //!
-//! (rotor pole pitch 360°/N_r = 60°, stroke 60°/4 = 15°; θ_0 the initial rotor angle).
+//! (rotor pole pitch α_r = 360°/N_r, stroke ε = α_r/m; for the 8/6 machine 60° and 15°; θ_0 the
+//! initial rotor angle).
 //!
 //! # Electrical dynamics (Eq. 10–11 with E8) and the converter
 //!
@@ -24,36 +26,39 @@
 //! conduct)}`; with both switches off and no current the phase is open (`i_k` stays 0, the diodes
 //! block a reverse current).
 //!
+//! Every per-phase array has [`MAX_PHASES`] lanes; those past the machine's phase count stay
+//! zero. The hot evaluation is compiled for each phase count, so a machine's loops have its own
+//! fixed length.
+//!
 //! Submodules: [`magnetics`] (ψ, co-energy, torque), [`converter`] (half bridge and current
-//! chopping), [`uemf`] (eccentricity and the unbalanced electromagnetic force).
+//! chopping), [`uemf`] (eccentricity and the unbalanced electromagnetic force), [`topology`]
+//! (phases and pole geometry from N_s and N_r).
 
 pub mod converter;
 pub mod magnetics;
+pub mod topology;
 pub mod uemf;
 
 pub use converter::{Chopping, ChoppingParams, CurrentChopper, PhaseSwitch};
 pub use magnetics::{FluxTable, FourierMagnetics, MAX_FLUX_TERMS, Magnetics, MagneticsSpec, PhasePoint, PhasePoints};
+pub use topology::{MAX_PHASES, MAX_POLE_PAIRS, Topology};
 pub use uemf::{Eccentricity, LongitudinalUemf, stability_ratio};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check};
-use crate::math::{fclamp, fmax, sin_cos};
+use crate::error::{Result, check, invalid};
+use crate::math::{fmax, sin_cos};
 use crate::units::deg_to_rad;
-
-/// Number of phases.
-pub const N_PHASES: usize = 4;
-/// N_r — rotor poles.
-pub const ROTOR_POLES: f64 = 6.0;
-/// Rotor pole pitch, 360°/N_r \[rad\].
-pub const POLE_PITCH: f64 = std::f64::consts::TAU / ROTOR_POLES;
-/// Stroke angle, one pole pitch over the four phases \[rad\].
-pub const STROKE: f64 = POLE_PITCH / N_PHASES as f64;
 
 /// The machine: magnetics, electrical and geometric data.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SrmParams {
+    /// N_s — stator poles; with N_r it gives the phases and pole pairs (docs/MODEL.md §11)
+    /// (default: 8, the paper's).
+    pub stator_poles: u32,
+    /// N_r — rotor poles (default: 6, the paper's).
+    pub rotor_poles: u32,
     /// Flux linkage model (default: the Fourier model of paper Eq. 9 with docs/MODEL.md §0.2 data).
     pub magnetics: MagneticsSpec,
     /// R — phase resistance \[Ω\]. Assumption, docs/MODEL.md §0.2 (default: 0.15).
@@ -66,8 +71,11 @@ pub struct SrmParams {
     pub stator_pole_arc_deg: f64,
     /// β_r — rotor pole arc \[deg\]. Assumption, docs/MODEL.md §0.2 (default: 23).
     pub rotor_pole_arc_deg: f64,
-    /// β_1..β_4 — phase structure angles \[deg\]. Paper §3.2 (default: 0, 45, 90, 135).
-    pub phase_structure_deg: [f64; N_PHASES],
+    /// β — the angles of the phases' diametral pole pairs on the stator \[deg\], phase-major
+    /// (m·q values). Paper §3.2 for the 8/6 machine (0, 45, 90, 135); unset, the winding rule
+    /// of [`topology`] gives them (default: unset, the rule's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phase_structure_deg: Option<Vec<f64>>,
     /// θ_0 — rotor angle at the start of the run \[deg\]; it shifts the UEMF phase (default: 0).
     pub initial_angle_deg: f64,
     /// k_u — UEMF strength factor on Eq. (14) \[–\]; 1 is the paper's equation. The one
@@ -79,13 +87,15 @@ pub struct SrmParams {
 impl Default for SrmParams {
     fn default() -> Self {
         Self {
+            stator_poles: topology::PAPER_STATOR_POLES,
+            rotor_poles: topology::PAPER_ROTOR_POLES,
             magnetics: MagneticsSpec::default(),
             resistance: 0.15,
             dc_voltage: 96.0,
             air_gap: 8e-4,
             stator_pole_arc_deg: 21.0,
             rotor_pole_arc_deg: 23.0,
-            phase_structure_deg: [0.0, 45.0, 90.0, 135.0],
+            phase_structure_deg: None,
             initial_angle_deg: 0.0,
             uemf_scale: 0.643,
         }
@@ -96,6 +106,8 @@ impl SrmParams {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         let Self {
+            stator_poles: _,
+            rotor_poles: _,
             magnetics,
             resistance,
             dc_voltage,
@@ -106,7 +118,8 @@ impl SrmParams {
             initial_angle_deg,
             uemf_scale,
         } = self;
-        magnetics.validate(&format!("{prefix}.magnetics"))?;
+        let topology = self.topology(prefix)?;
+        magnetics.validate(&format!("{prefix}.magnetics"), topology.n_r)?;
         for (key, value) in [
             ("resistance", resistance),
             ("dc_voltage", dc_voltage),
@@ -118,10 +131,55 @@ impl SrmParams {
         ] {
             check(&format!("{prefix}.{key}"), *value)?;
         }
-        for (k, b) in phase_structure_deg.iter().enumerate() {
-            check(&format!("{prefix}.phase_structure_deg[{k}]"), *b)?;
+        let (stator_pitch, rotor_pitch) = (360.0 / topology.stator_poles as f64, topology.pole_pitch_deg());
+        if *stator_pole_arc_deg >= stator_pitch {
+            return Err(invalid(
+                &format!("{prefix}.stator_pole_arc_deg"),
+                *stator_pole_arc_deg,
+                format!("an arc below the stator pole pitch 360/N_s = {stator_pitch} deg (room for the slot)"),
+            ));
+        }
+        if stator_pole_arc_deg + rotor_pole_arc_deg > rotor_pitch {
+            return Err(invalid(
+                &format!("{prefix}.rotor_pole_arc_deg"),
+                *rotor_pole_arc_deg,
+                format!(
+                    "an arc with stator_pole_arc_deg + rotor_pole_arc_deg at most the rotor pole pitch 360/N_r = {rotor_pitch} deg (now {}), so the poles do not overlap at the unaligned position",
+                    stator_pole_arc_deg + rotor_pole_arc_deg
+                ),
+            ));
+        }
+        if let Some(beta) = phase_structure_deg {
+            let want = topology.phases * topology.pole_pairs;
+            if beta.len() != want {
+                return Err(invalid(
+                    &format!("{prefix}.phase_structure_deg"),
+                    format!("{beta:?}"),
+                    format!(
+                        "{want} angles in deg, one per pole pair, phase by phase ({} phases of {} pairs for a {}/{} machine), or leave it unset for the winding rule's {:?}",
+                        topology.phases,
+                        topology.pole_pairs,
+                        topology.stator_poles,
+                        topology.rotor_poles,
+                        topology.phase_structure_deg()
+                    ),
+                ));
+            }
+            for (k, b) in beta.iter().enumerate() {
+                check(&format!("{prefix}.phase_structure_deg[{k}]"), *b)?;
+            }
         }
         Ok(())
+    }
+
+    /// The machine's topology from N_s and N_r; errors named under `prefix`.
+    pub fn topology(&self, prefix: &str) -> Result<Topology> {
+        Topology::new(self.stator_poles, self.rotor_poles, prefix)
+    }
+
+    /// The pole-pair angles β \[deg\]: the given ones, or the winding rule's.
+    pub fn phase_structure(&self, topology: &Topology) -> Vec<f64> {
+        self.phase_structure_deg.clone().unwrap_or_else(|| topology.phase_structure_deg())
     }
 }
 
@@ -162,7 +220,7 @@ impl MotorConfig {
         // `longitudinal_uemf` is an enum and the flags are plain booleans: serde admitted them.
         let Self { enabled: _, srm, control, eccentricity, longitudinal_uemf: _, allow_unstable: _ } = self;
         srm.validate(&format!("{prefix}.srm"))?;
-        control.validate(&format!("{prefix}.control"))?;
+        control.validate(&format!("{prefix}.control"), &srm.topology(&format!("{prefix}.srm"))?)?;
         eccentricity.validate(&format!("{prefix}.eccentricity"))
     }
 }
@@ -173,11 +231,11 @@ pub struct MotorOutputs {
     /// T_m — motor torque on the wheel \[N·m\] (negative brakes).
     pub torque: f64,
     /// T_k — phase torques \[N·m\].
-    pub phase_torque: [f64; N_PHASES],
+    pub phase_torque: [f64; MAX_PHASES],
     /// U_k — phase voltages \[V\].
-    pub phase_voltage: [f64; N_PHASES],
+    pub phase_voltage: [f64; MAX_PHASES],
     /// ψ_k — phase flux linkages \[Wb\].
-    pub phase_flux: [f64; N_PHASES],
+    pub phase_flux: [f64; MAX_PHASES],
     /// F_uv — vertical UEMF \[N\] (+ on the rotor).
     pub f_uv: f64,
     /// F_ul — longitudinal UEMF \[N\].
@@ -205,19 +263,19 @@ pub struct Electrics {
     /// T_m — motor torque \[N·m\].
     pub torque: f64,
     /// g_k = k_u |T_k| δ_k — the UEMF pull factors of the phases \[N·m\].
-    pub pull: [f64; N_PHASES],
+    pub pull: [f64; MAX_PHASES],
     /// T_k — phase torques \[N·m\].
-    pub phase_torque: [f64; N_PHASES],
+    pub phase_torque: [f64; MAX_PHASES],
     /// U_k — phase voltages \[V\].
-    pub phase_voltage: [f64; N_PHASES],
+    pub phase_voltage: [f64; MAX_PHASES],
     /// ψ_k — phase flux linkages \[Wb\].
-    pub phase_flux: [f64; N_PHASES],
+    pub phase_flux: [f64; MAX_PHASES],
     /// ∂ψ_k/∂i — incremental inductances \[H\].
-    pub inductance: [f64; N_PHASES],
+    pub inductance: [f64; MAX_PHASES],
     /// ∂ψ_k/∂θ \[Wb/rad\], also ∂T_k/∂i (the co-energy's mixed derivative).
-    pub dpsi_dtheta: [f64; N_PHASES],
+    pub dpsi_dtheta: [f64; MAX_PHASES],
     /// δ_k — pole overlaps \[rad\].
-    pub overlap: [f64; N_PHASES],
+    pub overlap: [f64; MAX_PHASES],
     /// P_e = Σ U_k i_k \[W\].
     pub power_electrical: f64,
     /// P_cu = R Σ i_k² \[W\].
@@ -245,46 +303,39 @@ pub struct Srm {
     pub eccentricity: Eccentricity,
     /// Longitudinal UEMF path.
     pub longitudinal: LongitudinalUemf,
+    /// Phases, pole pairs and angles.
+    pub topology: Topology,
+    /// k_u/q — the UEMF pull factor of each of a phase's q pole pairs per unit of |T_k| δ_k.
+    pub pull_scale: f64,
     half_arc_sum: f64,
     min_arc: f64,
-    cos_beta: [f64; N_PHASES],
-    sin_beta: [f64; N_PHASES],
-}
-
-/// The electrical position θ_k ∈ [0, 60°) \[rad\] of each phase at rotor angle `theta` (θ_0 included).
-#[inline]
-pub fn phase_angles(theta: f64) -> [f64; N_PHASES] {
-    // One reduction by truncation (neither the slow fmod nor a software floor), then each phase
-    // steps back by a stroke.
-    let mut base = theta - POLE_PITCH * ((theta / POLE_PITCH) as i64 as f64);
-    if base < 0.0 {
-        base += POLE_PITCH;
-    }
-    let base = fclamp(base, 0.0, POLE_PITCH);
-    let mut a = [0.0; N_PHASES];
-    for (k, ak) in a.iter_mut().enumerate() {
-        let x = base - k as f64 * STROKE;
-        *ak = if x < 0.0 { x + POLE_PITCH } else { x };
-        if *ak >= POLE_PITCH {
-            *ak -= POLE_PITCH;
-        }
-    }
-    a
+    // cos β, sin β of pair j of phase k at [j][k] (the phases contiguous: the force loops
+    // vectorise over them).
+    cos_beta: [[f64; MAX_PHASES]; MAX_POLE_PAIRS],
+    sin_beta: [[f64; MAX_PHASES]; MAX_POLE_PAIRS],
 }
 
 impl Srm {
     /// Builds from validated parameters.
+    ///
+    /// # Panics
+    /// If the parameters were not validated (an invalid topology).
     pub fn new(p: &SrmParams, eccentricity: Eccentricity, longitudinal: LongitudinalUemf) -> Self {
-        let mut cos_beta = [0.0; N_PHASES];
-        let mut sin_beta = [0.0; N_PHASES];
-        for k in 0..N_PHASES {
-            let b = deg_to_rad(p.phase_structure_deg[k]);
-            cos_beta[k] = b.cos();
-            sin_beta[k] = b.sin();
+        let topology = p.topology("motor.srm").expect("validated SRM parameters");
+        let beta = p.phase_structure(&topology);
+        let q = topology.pole_pairs;
+        let mut cos_beta = [[0.0; MAX_PHASES]; MAX_POLE_PAIRS];
+        let mut sin_beta = [[0.0; MAX_PHASES]; MAX_POLE_PAIRS];
+        for k in 0..topology.phases {
+            for j in 0..q {
+                let b = deg_to_rad(beta[k * q + j]);
+                cos_beta[j][k] = b.cos();
+                sin_beta[j][k] = b.sin();
+            }
         }
         let (bs, br) = (deg_to_rad(p.stator_pole_arc_deg), deg_to_rad(p.rotor_pole_arc_deg));
         Self {
-            magnetics: Magnetics::new(&p.magnetics),
+            magnetics: Magnetics::new(&p.magnetics, topology.n_r),
             resistance: p.resistance,
             dc_voltage: p.dc_voltage,
             air_gap: p.air_gap,
@@ -292,6 +343,8 @@ impl Srm {
             uemf_scale: p.uemf_scale,
             eccentricity,
             longitudinal,
+            topology,
+            pull_scale: p.uemf_scale / q as f64,
             half_arc_sum: 0.5 * (bs + br),
             min_arc: bs.min(br),
             cos_beta,
@@ -308,10 +361,10 @@ impl Srm {
         &self,
         theta: f64,
         omega: f64,
-        currents: &[f64; N_PHASES],
-        switches: &[PhaseSwitch; N_PHASES],
+        currents: &[f64; MAX_PHASES],
+        switches: &[PhaseSwitch; MAX_PHASES],
         eps_y_dyn: f64,
-        di: &mut [f64; N_PHASES],
+        di: &mut [f64; MAX_PHASES],
     ) -> MotorOutputs {
         let e = self.electrics(theta, omega, currents, switches, di);
         self.outputs(&e, omega, eps_y_dyn)
@@ -346,18 +399,36 @@ impl Srm {
         &self,
         theta: f64,
         omega: f64,
-        currents: &[f64; N_PHASES],
-        switches: &[PhaseSwitch; N_PHASES],
-        di: &mut [f64; N_PHASES],
+        currents: &[f64; MAX_PHASES],
+        switches: &[PhaseSwitch; MAX_PHASES],
+        di: &mut [f64; MAX_PHASES],
+    ) -> Electrics {
+        match self.topology.phases {
+            3 => self.electrics_m::<3>(theta, omega, currents, switches, di),
+            4 => self.electrics_m::<4>(theta, omega, currents, switches, di),
+            5 => self.electrics_m::<5>(theta, omega, currents, switches, di),
+            _ => self.electrics_m::<MAX_PHASES>(theta, omega, currents, switches, di),
+        }
+    }
+
+    /// [`Srm::electrics`] for a machine of `M` phases (`M` its phase count).
+    #[inline(always)]
+    pub(crate) fn electrics_m<const M: usize>(
+        &self,
+        theta: f64,
+        omega: f64,
+        currents: &[f64; MAX_PHASES],
+        switches: &[PhaseSwitch; MAX_PHASES],
+        di: &mut [f64; MAX_PHASES],
     ) -> Electrics {
         let mut o = Electrics::default();
-        *di = [0.0; N_PHASES];
+        *di = [0.0; MAX_PHASES];
         // A phase conducts if it carries current or is switched on; an open phase (no current,
         // switches off or freewheeling) stays at zero: the diodes block a reverse current.
-        let mut i = [0.0; N_PHASES];
-        let mut u = [0.0; N_PHASES];
-        let mut on = [0.0; N_PHASES];
-        for k in 0..N_PHASES {
+        let mut i = [0.0; M];
+        let mut u = [0.0; M];
+        let mut on = [0.0; M];
+        for k in 0..M {
             i[k] = fmax(currents[k], 0.0);
             u[k] = match switches[k] {
                 PhaseSwitch::On => self.dc_voltage,
@@ -366,65 +437,84 @@ impl Srm {
             };
             on[k] = if i[k] > 0.0 || switches[k] == PhaseSwitch::On { 1.0 } else { 0.0 };
         }
-        if on == [0.0; N_PHASES] {
+        if on == [0.0; M] {
             return o;
         }
         o.energised = true;
         let th = theta + self.initial_angle;
-        // One sin/cos serves all four phases: phase k is (k−1)·90° electrical behind phase 1.
-        let (s1, c1) = sin_cos(ROTOR_POLES * th);
-        let c = [c1, s1, -c1, -s1];
-        let s = [s1, -c1, -s1, c1];
-        let angles = phase_angles(th);
-        let p = self.magnetics.eval4(&angles, &c, &s, &i);
-        // Branch-free passes over the four lanes (they vectorise).
-        let mut uk = [0.0; N_PHASES];
-        for k in 0..N_PHASES {
+        // One sin/cos serves all phases: phase k is k·360°/m electrical behind phase 1.
+        let (s1, c1) = sin_cos(self.topology.n_r * th);
+        let (c, s) = self.topology.lanes::<M>(c1, s1);
+        let all = self.topology.phase_angles_m::<M>(th);
+        let mut angles = [0.0; M];
+        angles.copy_from_slice(&all[..M]);
+        let p = self.magnetics.eval_phases::<M>(&angles, &c, &s, &i);
+        // Branch-free passes over the lanes (they vectorise).
+        let mut uk = [0.0; M];
+        for k in 0..M {
             uk[k] = u[k] * on[k];
             di[k] = on[k] * (uk[k] - self.resistance * i[k] - omega * p.dpsi_dtheta[k]) / p.dpsi_di[k];
-            // Eq. (14)–(16) with |T_k| (E11).
+            // Eq. (14)–(16) with |T_k| (E11), per pole pair.
             o.overlap[k] = self.overlap(angles[k]);
-            o.pull[k] = self.uemf_scale * p.torque[k].abs() * o.overlap[k];
+            o.pull[k] = self.pull_scale * p.torque[k].abs() * o.overlap[k];
         }
-        for k in 0..N_PHASES {
+        for k in 0..M {
             o.torque += p.torque[k];
             o.power_electrical += uk[k] * i[k];
             o.power_copper += self.resistance * i[k] * i[k];
             o.magnetic_energy += p.psi[k] * i[k] - p.coenergy[k];
         }
-        o.phase_torque = p.torque;
-        o.phase_voltage = uk;
-        o.phase_flux = p.psi;
-        o.inductance = p.dpsi_di;
-        o.dpsi_dtheta = p.dpsi_dtheta;
+        o.phase_torque[..M].copy_from_slice(&p.torque);
+        o.phase_voltage[..M].copy_from_slice(&uk);
+        o.phase_flux[..M].copy_from_slice(&p.psi);
+        o.inductance[..M].copy_from_slice(&p.dpsi_di);
+        o.dpsi_dtheta[..M].copy_from_slice(&p.dpsi_dtheta);
         o
     }
 
-    /// The UEMF (F_uv, F_ul) \[N\] of Eq. (15)–(16) from the pull factors g_k = k_u |T_k| δ_k
-    /// \[N·m\] and the eccentricities ε_x, ε_y \[m\], in the form
-    /// 1/(l_g + e) − 1/(l_g − e) = −2e/(l_g² − e²). Each axis is evaluated only when it has an
-    /// eccentricity (no static ε_x and no ε_x(D) is the default).
+    /// The UEMF (F_uv, F_ul) \[N\] of Eq. (15)–(16) from the pull factors g_k = (k_u/q) |T_k| δ_k
+    /// \[N·m\] of each pole pair of phase k and the eccentricities ε_x, ε_y \[m\], in the form
+    /// 1/(l_g + e) − 1/(l_g − e) = −2e/(l_g² − e²), summed over the phases and their pairs. Each
+    /// axis is evaluated only when it has an eccentricity (no static ε_x and no ε_x(D) is the
+    /// default).
     #[inline(always)]
-    pub fn forces(&self, g: &[f64; N_PHASES], eps_x: f64, eps_y: f64) -> (f64, f64) {
+    pub fn forces(&self, g: &[f64; MAX_PHASES], eps_x: f64, eps_y: f64) -> (f64, f64) {
+        match (self.topology.phases, self.topology.pole_pairs) {
+            (3, 1) => self.forces_m::<3, 1>(g, eps_x, eps_y),
+            (4, 1) => self.forces_m::<4, 1>(g, eps_x, eps_y),
+            (5, 1) => self.forces_m::<5, 1>(g, eps_x, eps_y),
+            (6, 1) => self.forces_m::<6, 1>(g, eps_x, eps_y),
+            _ => self.forces_m::<MAX_PHASES, MAX_POLE_PAIRS>(g, eps_x, eps_y),
+        }
+    }
+
+    /// [`Srm::forces`] over `M` phases of `Q` pairs (lanes past the machine's are zero: their
+    /// pull is zero and so is their β's cosine and sine).
+    #[inline(always)]
+    fn forces_m<const M: usize, const Q: usize>(&self, g: &[f64; MAX_PHASES], eps_x: f64, eps_y: f64) -> (f64, f64) {
         let lg2 = self.air_gap * self.air_gap;
         // Floor the gap products so the force stays finite; the loop reports a closed gap.
         let floor = 1e-6 * lg2;
-        let mut fy = [0.0; N_PHASES];
-        let mut fx = [0.0; N_PHASES];
+        let mut fy = [0.0; M];
+        let mut fx = [0.0; M];
         if eps_y != 0.0 {
-            for k in 0..N_PHASES {
-                let ey = eps_y * self.cos_beta[k];
-                fy[k] = -2.0 * g[k] * ey * self.cos_beta[k] / fmax(lg2 - ey * ey, floor);
+            for cos_beta in &self.cos_beta[..Q] {
+                for k in 0..M {
+                    let ey = eps_y * cos_beta[k];
+                    fy[k] += -2.0 * g[k] * ey * cos_beta[k] / fmax(lg2 - ey * ey, floor);
+                }
             }
         }
         if eps_x != 0.0 {
-            for k in 0..N_PHASES {
-                let ex = eps_x * self.sin_beta[k];
-                fx[k] = 2.0 * g[k] * ex * self.sin_beta[k] / fmax(lg2 - ex * ex, floor);
+            for sin_beta in &self.sin_beta[..Q] {
+                for k in 0..M {
+                    let ex = eps_x * sin_beta[k];
+                    fx[k] += 2.0 * g[k] * ex * sin_beta[k] / fmax(lg2 - ex * ex, floor);
+                }
             }
         }
         let (mut f_uv, mut f_ul) = (0.0, 0.0);
-        for k in 0..N_PHASES {
+        for k in 0..M {
             f_uv += fy[k];
             f_ul += fx[k];
         }

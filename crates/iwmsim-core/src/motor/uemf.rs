@@ -3,24 +3,26 @@
 //! # UEMF (Eq. 14–16 with E11, E12)
 //!
 //! ```text
-//! g_k  = k_u |T_k| δ_k                                   (|T_k|: magnetic pull is attractive)
-//! F_uv = Σ g_k [1/(l_g + ε_y cos β_k) − 1/(l_g − ε_y cos β_k)] cos β_k
-//! F_ul = Σ g_k [1/(l_g − ε_x sin β_k) − 1/(l_g + ε_x sin β_k)] sin β_k
+//! g_k  = (k_u/q) |T_k| δ_k                               (|T_k|: magnetic pull is attractive)
+//! F_uv = Σ_k Σ_j g_k [1/(l_g + ε_y cos β_kj) − 1/(l_g − ε_y cos β_kj)] cos β_kj
+//! F_ul = Σ_k Σ_j g_k [1/(l_g − ε_x sin β_kj) − 1/(l_g + ε_x sin β_kj)] sin β_kj
 //! ```
 //!
-//! δ_k is the stator/rotor pole overlap \[rad\]: `clamp((β_s + β_r)/2 − |θ_k − 30°|, 0, min(β_s, β_r))`.
+//! summed over the phases k and each phase's q diametral pole pairs j at angles β_kj
+//! ([`super::topology`]); each pair carries 1/q of the phase's pull (q = 1 is the paper's
+//! equation, one pair per phase). δ_k is the stator/rotor pole overlap \[rad\]:
+//! `clamp((β_s + β_r)/2 − |θ_k − α_r/2|, 0, min(β_s, β_r))`.
 //! `k_u` is a strength factor (1 = the paper's Eq. 14). `F_uv` acts `+F_uv` on the rotor and
 //! `−F_uv` on the stator (the `F_d` of Eq. 1), with `ε_y = z_stator − z_rotor`: for `ε_y > 0` it
 //! is negative, so it pulls the bodies further apart, a negative stiffness whose linearisation is
-//! `k_e = (2/l_g²) Σ g_k cos² β_k` (k_e, the electromagnetic stiffness; k_u is only the
+//! `k_e = (2/l_g²) Σ_k Σ_j g_k cos² β_kj` (k_e, the electromagnetic stiffness; k_u is only the
 //! strength factor).
 
 use serde::{Deserialize, Serialize};
 
-use super::{ChoppingParams, N_PHASES, POLE_PITCH, Srm, phase_angles};
+use super::{ChoppingParams, MAX_PHASES, Srm};
 use crate::error::{Result, check};
 use crate::math::fclamp;
-use crate::units::deg_to_rad;
 
 /// Air-gap eccentricity (paper §3.2, E12, E14, E15).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -81,10 +83,16 @@ pub enum LongitudinalUemf {
 }
 
 impl Srm {
-    /// δ — pole overlap \[rad\] at electrical position `theta_k` ∈ [0, 60°).
+    /// δ — pole overlap \[rad\] at electrical position `theta_k` ∈ [0, α_r).
     #[inline]
     pub fn overlap(&self, theta_k: f64) -> f64 {
-        fclamp(self.half_arc_sum - (theta_k - 0.5 * POLE_PITCH).abs(), 0.0, self.min_arc)
+        fclamp(self.half_arc_sum - (theta_k - 0.5 * self.topology.pole_pitch).abs(), 0.0, self.min_arc)
+    }
+
+    /// Σ_j cos² β_kj — the vertical weight of phase k's pole pairs.
+    #[inline]
+    fn cos2(&self, k: usize) -> f64 {
+        self.cos_beta.iter().map(|c| c[k] * c[k]).sum()
     }
 
     /// The eccentricities (ε_x, ε_y) \[m\] given the suspension's dynamic ε_y,dyn.
@@ -96,44 +104,49 @@ impl Srm {
         (e.static_x * self.air_gap + dyn_x, e.static_y * self.air_gap + dyn_y)
     }
 
-    /// The UEMF (F_uv, F_ul) \[N\] of paper Eq. (15)–(16) from the per-phase pull factors
-    /// g_k = k_u |T_k| δ_k \[N·m\] and the eccentricities \[m\], in the two-fraction form of the paper
-    /// (a reference for tests; the derivative uses the equivalent `−2e/(l_g² − e²)` form).
-    pub fn uemf(&self, g: &[f64; N_PHASES], eps_x: f64, eps_y: f64) -> (f64, f64) {
+    /// The UEMF (F_uv, F_ul) \[N\] of paper Eq. (15)–(16) from the per-pair pull factors
+    /// g_k = (k_u/q) |T_k| δ_k \[N·m\] and the eccentricities \[m\], in the two-fraction form of
+    /// the paper (a reference for tests; the derivative uses the equivalent `−2e/(l_g² − e²)`
+    /// form).
+    pub fn uemf(&self, g: &[f64; MAX_PHASES], eps_x: f64, eps_y: f64) -> (f64, f64) {
         let lg = self.air_gap;
         let mut f_uv = 0.0;
         let mut f_ul = 0.0;
-        for ((gk, cb), sb) in g.iter().zip(self.cos_beta).zip(self.sin_beta) {
-            f_uv += (-gk / (lg - eps_y * cb) + gk / (lg + eps_y * cb)) * cb;
-            f_ul += (gk / (lg - eps_x * sb) - gk / (lg + eps_x * sb)) * sb;
+        for (k, &gk) in g.iter().enumerate().take(self.topology.phases) {
+            for j in 0..self.topology.pole_pairs {
+                let (cb, sb) = (self.cos_beta[j][k], self.sin_beta[j][k]);
+                f_uv += (-gk / (lg - eps_y * cb) + gk / (lg + eps_y * cb)) * cb;
+                f_ul += (gk / (lg - eps_x * sb) - gk / (lg + eps_x * sb)) * sb;
+            }
         }
         (f_uv, f_ul)
     }
 
-    /// The linearised vertical UEMF stiffness k_e = (2/l_g²) Σ k_u |T_k| δ_k cos² β_k \[N/m\]
-    /// (a negative stiffness: it softens the bearing) with phase currents `currents`.
-    pub fn uemf_stiffness(&self, theta: f64, currents: &[f64; N_PHASES]) -> f64 {
-        let angles = phase_angles(theta + self.initial_angle);
+    /// The linearised vertical UEMF stiffness k_e = (2/l_g²) Σ_k Σ_j (k_u/q) |T_k| δ_k cos² β_kj
+    /// \[N/m\] (a negative stiffness: it softens the bearing) with phase currents `currents`.
+    pub fn uemf_stiffness(&self, theta: f64, currents: &[f64; MAX_PHASES]) -> f64 {
+        let angles = self.topology.phase_angles(theta + self.initial_angle);
         let lg2 = self.air_gap * self.air_gap;
-        (0..N_PHASES)
+        (0..self.topology.phases)
             .map(|k| {
                 let p = self.magnetics.eval(angles[k], currents[k]);
-                2.0 / lg2 * self.uemf_scale * p.torque.abs() * self.overlap(angles[k]) * self.cos_beta[k].powi(2)
+                2.0 / lg2 * self.pull_scale * p.torque.abs() * self.overlap(angles[k]) * self.cos2(k)
             })
             .sum()
     }
 
     /// The largest linearised UEMF stiffness over a stroke \[N/m\] when every phase inside the
-    /// conduction window `[θ_on, θ_off)` carries `current` and the others none: a static
-    /// worst case of the chopping controller.
-    pub fn peak_uemf_stiffness(&self, control: &ChoppingParams, current: f64) -> f64 {
-        let (on, off) = (deg_to_rad(control.theta_on_deg), deg_to_rad(control.theta_off_deg));
+    /// conduction window `window` = \[θ_on, θ_off) \[rad\] carries `current` and the others
+    /// none: a static worst case of the chopping controller.
+    pub fn peak_uemf_stiffness(&self, window: (f64, f64), current: f64) -> f64 {
+        let (on, off) = window;
+        let pitch = self.topology.pole_pitch;
         (0..=240)
             .map(|n| {
-                let theta = POLE_PITCH * n as f64 / 240.0 - self.initial_angle;
-                let angles = phase_angles(theta + self.initial_angle);
-                let mut i = [0.0; N_PHASES];
-                for k in 0..N_PHASES {
+                let theta = pitch * n as f64 / 240.0 - self.initial_angle;
+                let angles = self.topology.phase_angles(theta + self.initial_angle);
+                let mut i = [0.0; MAX_PHASES];
+                for k in 0..self.topology.phases {
                     if angles[k] >= on && angles[k] < off {
                         i[k] = current;
                     }
@@ -160,37 +173,40 @@ impl Srm {
 /// approach) / (k_b l_g)`, above 1.
 pub fn stability_ratio(srm: &Srm, control: &ChoppingParams, k_bearing: f64) -> f64 {
     let current = control.current_limit + 0.5 * control.hysteresis_band;
-    let centred = srm.peak_uemf_stiffness(control, current) / k_bearing;
+    let window = control.window(&srm.topology);
+    let centred = srm.peak_uemf_stiffness(window, current) / k_bearing;
     let e0 = (srm.eccentricity.static_y * srm.air_gap).abs();
     if e0 == 0.0 {
         return centred;
     }
-    centred.max(srm.offset_stability_ratio(control, current, e0, k_bearing))
+    centred.max(srm.offset_stability_ratio(window, current, e0, k_bearing))
 }
 
 impl Srm {
     /// The stability ratio at the static equilibria of a gap offset by `e0` > 0 \[m\], over
     /// the positions of a stroke ([`stability_ratio`]).
-    fn offset_stability_ratio(&self, control: &ChoppingParams, current: f64, e0: f64, k_bearing: f64) -> f64 {
-        let (on, off) = (deg_to_rad(control.theta_on_deg), deg_to_rad(control.theta_off_deg));
+    fn offset_stability_ratio(&self, window: (f64, f64), current: f64, e0: f64, k_bearing: f64) -> f64 {
+        let (on, off) = window;
         let lg2 = self.air_gap * self.air_gap;
         let mut worst = 0.0f64;
         for n in 0..=240 {
-            let angles = phase_angles(POLE_PITCH * n as f64 / 240.0);
-            let mut g = [0.0; N_PHASES];
-            for k in 0..N_PHASES {
+            let angles = self.topology.phase_angles(self.topology.pole_pitch * n as f64 / 240.0);
+            let mut g = [0.0; MAX_PHASES];
+            for k in 0..self.topology.phases {
                 if angles[k] >= on && angles[k] < off {
                     let p = self.magnetics.eval(angles[k], current);
-                    g[k] = self.uemf_scale * p.torque.abs() * self.overlap(angles[k]);
+                    g[k] = self.pull_scale * p.torque.abs() * self.overlap(angles[k]);
                 }
             }
             let pull = |e: f64| -> (f64, f64) {
                 let (mut f, mut df) = (0.0, 0.0);
-                for (gk, cb) in g.iter().zip(self.cos_beta) {
-                    let c2 = cb * cb;
-                    let d = lg2 - e * e * c2;
-                    f += 2.0 * gk * e * c2 / d;
-                    df += 2.0 * gk * c2 * (lg2 + e * e * c2) / (d * d);
+                for (k, gk) in g.iter().enumerate() {
+                    for cos_beta in &self.cos_beta {
+                        let c2 = cos_beta[k] * cos_beta[k];
+                        let d = lg2 - e * e * c2;
+                        f += 2.0 * gk * e * c2 / d;
+                        df += 2.0 * gk * c2 * (lg2 + e * e * c2) / (d * d);
+                    }
                 }
                 (f, df)
             };

@@ -209,7 +209,7 @@ impl Slave {
             .resolve()
             .map_err(|error| Error::Scenario { origin: "the FMU's scenario".into(), error })?;
         let vars = ModelVariables::new(&resolved)?;
-        let columns = iwmsim_core::columns(resolved.suspension.structure);
+        let columns = resolved.columns();
         let values = vars.list().iter().map(|v| v.start.clone()).collect();
         Ok(Self {
             text: text.into(),
@@ -407,11 +407,11 @@ impl Slave {
         let resolved = scenario_file::parse(&self.text, "the FMU's scenario", &overrides)?
             .resolve()
             .map_err(|error| Error::Scenario { origin: "the FMU's parameters".into(), error })?;
-        let structure = iwmsim_core::columns(resolved.suspension.structure);
+        let structure = resolved.columns();
         if structure.len() != self.columns.len() || structure.iter().zip(self.columns.iter()).any(|(a, b)| a.name != b.name) {
             return Err(Error::Input(format!(
-                "suspension.structure = {:?} changes the FMU's outputs: generate an FMU of that structure instead",
-                resolved.suspension.structure
+                "suspension.structure = {:?} with a {}/{} motor changes the FMU's outputs (the structure's states, the motor's phase channels): generate an FMU of that structure and machine instead",
+                resolved.suspension.structure, resolved.motor.srm.stator_poles, resolved.motor.srm.rotor_poles
             )));
         }
         let sim = resolved.build().map_err(|error| Error::Scenario { origin: "the FMU's parameters".into(), error })?;

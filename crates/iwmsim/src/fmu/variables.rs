@@ -264,7 +264,7 @@ impl ModelVariables {
             });
         }
         let inputs: Vec<&str> = ExternalInputs::VARS.iter().map(|v| v.name).collect();
-        for (k, column) in iwmsim_core::columns(resolved.suspension.structure).iter().enumerate() {
+        for (k, column) in resolved.columns().iter().enumerate() {
             if column.name == "t" {
                 continue; // the FMU's time is the independent variable
             }

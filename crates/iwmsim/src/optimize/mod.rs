@@ -491,7 +491,7 @@ impl Problem {
             if !base.motor.enabled {
                 return Err(Error::Input("motor figures need the motor: the scenario has motor.enabled = false".into()));
             }
-            let c = base.motor.control;
+            let (on, off) = base.window_deg();
             let settings = crate::srm_map::MapSettings {
                 speed_kmh: base.manoeuvre.speed_kmh(),
                 r_e: base.quarter_car.r_e,
@@ -499,7 +499,7 @@ impl Problem {
                 warmup: 2,
                 measure: 4,
             };
-            let cell = crate::srm_map::fig5_map(&base.motor, settings, &[c.theta_on_deg], &[c.theta_off_deg])[0];
+            let cell = crate::srm_map::fig5_map(&base.motor, settings, &[on], &[off])[0];
             for f in wanted(Kind::Motor) {
                 let v = match f.as_str() {
                     "motor.torque_mean_n_m" => cell.stats.mean,
