@@ -224,9 +224,11 @@ enum Command {
         /// grid) for a quick look.
         #[arg(long)]
         quick: bool,
-        /// Override a field in every run of the study (repeatable), e.g. --set motor.srm.uemf_scale=1.
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        sets: Vec<String>,
+        /// The scenario every run of the study starts from (default: the embedded one, the
+        /// paper's machine; e.g. --preset srm-6-4 for another topology), and overrides applied to
+        /// every run (e.g. --set motor.srm.uemf_scale=1).
+        #[command(flatten)]
+        scenario: ScenarioArgs,
         /// Worker threads (default: all cores).
         #[arg(long)]
         jobs: Option<usize>,
@@ -240,11 +242,9 @@ enum Command {
     /// The SRM's static characteristics (paper Fig. 3) and θ_on/θ_off braking map (Fig. 5) for
     /// the motor of a scenario (the default if none is given), as CSV and SVG/PNG plots.
     SrmMap {
-        /// Scenario file (TOML) whose `[motor]` section is mapped.
-        scenario: Option<PathBuf>,
-        /// Override a field (repeatable), e.g. --set motor.control.current_limit=20.
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        sets: Vec<String>,
+        /// The scenario whose `[motor]` section is mapped (e.g. --preset srm-6-4).
+        #[command(flatten)]
+        scenario: ScenarioArgs,
         /// Output folder.
         #[arg(long, default_value = "out/srm-map")]
         out: PathBuf,
@@ -261,11 +261,9 @@ enum Command {
     /// Floquet stability of the motor's stator–rotor gap over a speed range (parametric
     /// resonance of the bearing with the commutated UEMF), as a table, CSV and plot.
     Stability {
-        /// Scenario file (TOML) whose structure and motor are analysed (default: the embedded one).
-        scenario: Option<PathBuf>,
-        /// Override a field (repeatable).
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        sets: Vec<String>,
+        /// The scenario whose structure and motor are analysed (default: the embedded one).
+        #[command(flatten)]
+        scenario: ScenarioArgs,
         /// Lowest speed [km/h].
         #[arg(long, default_value_t = 20.0)]
         from_kmh: f64,
@@ -557,14 +555,15 @@ fn dispatch(command: Command) -> Result<()> {
             let shard = shard.map(|s| parse_shard(&s)).transpose()?;
             sweep_cmd(&sweep.unwrap_or_default(), out, sweep::SweepOptions { jobs, shard }, format, quiet)
         }
-        Command::Paper { out, seeds, speeds, quick, sets, jobs, format, quiet } => {
+        Command::Paper { out, seeds, speeds, quick, scenario, jobs, format, quiet } => {
             let mut settings = if quick { paper::Settings::quick() } else { paper::Settings::full(10) };
             if let Some(seeds) = seeds {
                 settings.seeds = seeds;
             }
-            settings.base = overrides(&sets)?;
-            // Refuse a bad override before the study starts.
-            scenario_file::resolve(&Source::Default, &settings.base)?;
+            settings.base = overrides(&scenario.sets)?;
+            settings.source = source_of(scenario.scenario, scenario.preset);
+            // Refuse a bad scenario or override before the study starts.
+            scenario_file::resolve(&settings.source, &settings.base)?;
             if let Some(speeds) = speeds {
                 if let Some(bad) = speeds.iter().find(|v| !(v.is_finite() && (5.0..=200.0).contains(*v))) {
                     anyhow::bail!("invalid --speeds value {bad}: expected speeds in [5, 200] km/h, e.g. --speeds 20,40,60,80");
@@ -595,8 +594,8 @@ fn dispatch(command: Command) -> Result<()> {
             }
             Ok(())
         }
-        Command::SrmMap { scenario, sets, out, speed_kmh, dt, quiet } => {
-            let resolved = resolve(&scenario.map_or(Source::Default, Source::File), &sets)?;
+        Command::SrmMap { scenario, out, speed_kmh, dt, quiet } => {
+            let resolved = scenario.resolve()?;
             let started = Instant::now();
             let r = srm_map::run(&resolved, speed_kmh, dt, &out)?;
             if !quiet {
@@ -616,8 +615,8 @@ fn dispatch(command: Command) -> Result<()> {
             }
             Ok(())
         }
-        Command::Stability { scenario, sets, from_kmh, to_kmh, step_kmh, out, quiet } => {
-            let resolved = resolve(&scenario.map_or(Source::Default, Source::File), &sets)?;
+        Command::Stability { scenario, from_kmh, to_kmh, step_kmh, out, quiet } => {
+            let resolved = scenario.resolve()?;
             let scan = stability::scan(&resolved, (from_kmh, to_kmh, step_kmh))?;
             let structure = format!("{:?}", resolved.suspension.structure);
             let csv = stability::write(&scan, &structure, &out)?;

@@ -762,6 +762,59 @@ fn stability_maps_the_resonance_bands() {
     assert!(stderr(&o).contains("--from-kmh 50 --to-kmh 40"), "{}", stderr(&o));
 }
 
+/// `srm-map` and `stability` work for every machine preset: Fig. 3 spans the machine's pole pitch
+/// (aligned at 180°/N_r), the Fig. 5 grid is the paper's in electrical angle (its strongest cell
+/// the paper's 28°/60° scaled), and the principal band moves with m·N_r: the 10/8 machine
+/// (m·N_r = 40) has it near 39 km/h where the 8/6 (24) has none, with the bearing undamped.
+#[test]
+fn srm_map_and_stability_work_for_every_machine_preset() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (preset, pitch) in [("srm-6-4", 90.0), ("srm-10-8", 45.0), ("srm-12-8", 45.0)] {
+        let o = iwmsim(&["srm-map", "--preset", preset, "--out", preset, "--speed-kmh", "10"], tmp.path());
+        assert!(o.status.success(), "{preset}: {}", stderr(&o));
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        let (on, off) = (28.0 * pitch / 60.0, pitch);
+        assert!(stdout.contains(&format!("strongest       theta_on {on} deg, theta_off {off} deg")), "{preset}: {stdout}");
+        let (_, rows) = read_csv(&tmp.path().join(preset).join("fig3c_static_torque.csv"));
+        assert_eq!(rows.last().unwrap()[0], pitch, "{preset}: the angle axis spans the pitch");
+        let half = pitch / 2.0;
+        assert!(
+            rows.iter().filter(|r| r[0] > 0.02 * pitch && r[0] < half - 0.02 * pitch).all(|r| r[1..].iter().all(|t| *t > 0.0)),
+            "{preset}"
+        );
+        assert!(
+            rows.iter().filter(|r| r[0] > half + 0.02 * pitch && r[0] < 0.98 * pitch).all(|r| r[1..].iter().all(|t| *t < 0.0)),
+            "{preset}"
+        );
+        let (_, rows) = read_csv(&tmp.path().join(preset).join("fig5_theta_on_off_map.csv"));
+        assert_eq!(rows.len(), 13 * 9);
+    }
+    let band = |preset: &str| {
+        let o = iwmsim(
+            &[
+                "stability",
+                "--preset",
+                preset,
+                "--set",
+                "suspension.traditional.c_sa=0",
+                "--from-kmh",
+                "30",
+                "--to-kmh",
+                "45",
+                "--step-kmh",
+                "1",
+                "--out",
+                preset,
+            ],
+            tmp.path(),
+        );
+        assert!(o.status.success(), "{preset}: {}", stderr(&o));
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    assert!(band("srm-10-8").contains("unstable band   39-39 km/h"), "{}", band("srm-10-8"));
+    assert!(band("srm-8-6").contains("unstable bands  none"), "{}", band("srm-8-6"));
+}
+
 #[test]
 fn fmu_writes_an_archive_and_refuses_a_bad_override_without_writing() {
     let dir = tempfile::tempdir().unwrap();

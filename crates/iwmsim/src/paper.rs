@@ -17,6 +17,7 @@ use crate::overrides::Override;
 use crate::plot::{Chart, Legend, Series, render, render_panels};
 use crate::scenario_file::{self, Source};
 use crate::srm_map;
+use crate::stability;
 use crate::sweep::{self, Case, CaseResult, Progress};
 use crate::write::write_atomic;
 
@@ -101,22 +102,37 @@ pub struct Settings {
     pub seeds: u64,
     /// Initial speeds \[km/h\].
     pub speeds: Vec<f64>,
-    /// θ_on grid of Fig. 5 \[deg\].
+    /// θ_on grid of Fig. 5 \[deg\] of the 8/6 machine's 60° pole pitch, scaled to the study
+    /// machine's pitch (the same electrical angles).
     pub fig5_on: Vec<f64>,
-    /// θ_off grid of Fig. 5 \[deg\].
+    /// θ_off grid of Fig. 5 \[deg\], likewise.
     pub fig5_off: Vec<f64>,
     /// Speed of the Fig. 5 map \[km/h\].
     pub fig5_speed_kmh: f64,
     /// Overrides applied to every run of the study first (the study's own settings, such as
     /// the structure or the eccentricity of a configuration, come after them).
     pub base: Vec<Override>,
+    /// The scenario every run starts from (the embedded default: the paper's machine; a
+    /// machine preset such as `srm-6-4` runs the study for that topology).
+    pub source: Source,
+    /// Speed step of the topology figure's Floquet scans \[km/h\].
+    pub topology_step_kmh: f64,
 }
 
 impl Settings {
     /// The full study: 10 seeds, 20–80 km/h, the 1° Fig. 5 grid.
     pub fn full(seeds: u64) -> Self {
         let (on, off) = srm_map::fig5_grid(&Topology::default());
-        Self { seeds, speeds: vec![20.0, 40.0, 60.0, 80.0], fig5_on: on, fig5_off: off, fig5_speed_kmh: 10.0, base: Vec::new() }
+        Self {
+            seeds,
+            speeds: vec![20.0, 40.0, 60.0, 80.0],
+            fig5_on: on,
+            fig5_off: off,
+            fig5_speed_kmh: 10.0,
+            base: Vec::new(),
+            source: Source::Default,
+            topology_step_kmh: 1.0,
+        }
     }
 
     /// A reduced study for tests: 2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid.
@@ -128,6 +144,8 @@ impl Settings {
             fig5_off: vec![52.0, 56.0, 60.0],
             fig5_speed_kmh: 10.0,
             base: Vec::new(),
+            source: Source::Default,
+            topology_step_kmh: 5.0,
         }
     }
 }
@@ -258,14 +276,19 @@ fn configs() -> Vec<Config> {
     v
 }
 
-/// A time-series run of the default scenario with `sets`, recorded every `interval` seconds.
+/// `x` with at most three decimals, trailing zeros dropped (23 → "23", 30.6667 → "30.667").
+fn trimmed(x: f64) -> String {
+    let s = format!("{x:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 /// A time-series run of the default scenario with `base` and `sets`, recorded every
 /// `interval` seconds. A run that fails (the air gap closed) keeps its samples up to the
 /// failure, and `failures` gets a line saying so (`what` names the figure).
-fn series_run(base: &[Override], sets: &[Override], interval: f64, what: &str, failures: &mut Vec<String>) -> Result<Vec<Sample>> {
-    let mut sets = [base, sets].concat();
+fn series_run(settings: &Settings, sets: &[Override], interval: f64, what: &str, failures: &mut Vec<String>) -> Result<Vec<Sample>> {
+    let mut sets = [&settings.base[..], sets].concat();
     sets.push(Override::new("simulation.output_interval", interval));
-    let resolved = scenario_file::resolve(&Source::Default, &sets)?;
+    let resolved = scenario_file::resolve(&settings.source, &sets)?;
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: "a time-series run of the study".into(), error })?;
     let mut rec = VecRecorder::default();
     if let Err(e) = sim.run(&mut rec) {
@@ -351,32 +374,46 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
             }
         }
     }
-    let results = sweep::run_all(&Source::Default, &runs, &out.join("runs"), jobs, false, progress)?;
+    let results = sweep::run_all(&settings.source, &runs, &out.join("runs"), jobs, false, progress)?;
     sweep::write_results(&out.join("runs/results.csv"), &runs, &results)?;
     let ens = Ensemble { cases, results };
     let mut failures = ens.failures();
 
     // ---- Fig. 3 and Fig. 5
-    let default = scenario_file::resolve(&Source::Default, &settings.base)?;
+    let default = scenario_file::resolve(&settings.source, &settings.base)?;
     items.push(Item::Heading("Fig. 3 — SRM static characteristics".into()));
-    let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics, default.topology().n_r), &fig, "")?;
+    let topology = default.topology();
+    let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics, topology.n_r), &fig, "")?;
+    let machine = format!(
+        "the {}/{} machine ({} phases{})",
+        topology.stator_poles,
+        topology.rotor_poles,
+        topology.phases,
+        if topology.is_paper() { ", the paper's" } else { "" }
+    );
     for (stem, caption) in [
         (
             "fig3a_flux_linkage",
-            "Fig. 3a: flux linkage against current at the unaligned (0°), midway (15°) and aligned (30°) positions (Eq. 9 with the docs/MODEL.md §0.2 polynomials).",
+            format!(
+                "Fig. 3a: flux linkage against current at the unaligned (0°), midway ({}°) and aligned ({}°) positions of {machine} (Eq. 9 with the docs/MODEL.md §0.2 polynomials).",
+                90.0 / topology.n_r,
+                180.0 / topology.n_r
+            ),
         ),
-        ("fig3b_inductance", "Fig. 3b: secant phase inductance ψ/i against rotor angle for 5–25 A."),
+        ("fig3b_inductance", "Fig. 3b: secant phase inductance ψ/i against rotor angle for 5–25 A.".into()),
         (
             "fig3c_static_torque",
-            "Fig. 3c: static phase torque T = ∂W′/∂θ against rotor angle: motoring from unaligned to aligned, braking after.",
+            "Fig. 3c: static phase torque T = ∂W′/∂θ against rotor angle: motoring from unaligned to aligned, braking after.".into(),
         ),
     ] {
-        items.push(Item::Figure { file: format!("figures/{stem}.png"), caption: caption.into() });
+        items.push(Item::Figure { file: format!("figures/{stem}.png"), caption });
     }
     files.extend(f3.iter().map(|f| fig.join(f)));
     let map_settings =
         srm_map::MapSettings { speed_kmh: settings.fig5_speed_kmh, r_e: default.quarter_car.r_e, dt: 1e-5, warmup: 2, measure: 4 };
-    let cells = srm_map::fig5_map(&default.motor, map_settings, &settings.fig5_on, &settings.fig5_off);
+    let scale = topology.pole_pitch_deg() / 60.0;
+    let scaled = |grid: &[f64]| -> Vec<f64> { grid.iter().map(|a| a * scale).collect() };
+    let cells = srm_map::fig5_map(&default.motor, map_settings, &scaled(&settings.fig5_on), &scaled(&settings.fig5_off));
     files.extend(srm_map::write_fig5(&cells, map_settings, &fig, "")?.iter().map(|f| fig.join(f)));
     let best = cells
         .iter()
@@ -386,8 +423,12 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     items.push(Item::Figure {
         file: "figures/fig5a_mean_braking_torque.png".into(),
         caption: format!(
-            "Fig. 5a: mean braking torque T_b-mean over θ_on, one line per θ_off, at {} km/h under current chopping at 23 A. Strongest: θ_on {}°, θ_off {}° ({:.2} N·m).",
-            settings.fig5_speed_kmh, best.theta_on_deg, best.theta_off_deg, best.stats.mean
+            "Fig. 5a: mean braking torque T_b-mean over θ_on, one line per θ_off, at {} km/h under current chopping at {} A. Strongest: θ_on {}°, θ_off {}° ({:.2} N·m).",
+            settings.fig5_speed_kmh,
+            trimmed(default.motor.control.current_limit),
+            trimmed(best.theta_on_deg),
+            trimmed(best.theta_off_deg),
+            best.stats.mean
         ),
     });
     items.push(Item::Figure {
@@ -397,7 +438,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
 
     // ---- Fig. 7: braking torque and slip tracking, dry cobblestone, 40 km/h
     let base7 = Config { dvas: false, class: "A", surface: "dry_cobblestone", ecc: Ecc::Zero };
-    let s7 = series_run(&settings.base, &base7.sets(40.0, 1), 1e-3, "Fig. 7", &mut failures)?;
+    let s7 = series_run(settings, &base7.sets(40.0, 1), 1e-3, "Fig. 7", &mut failures)?;
     let target = 0.40;
     files.push(tab.join(write_series_csv(
         &tab.join("fig7_braking_torque_and_slip.csv"),
@@ -554,7 +595,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         .iter()
         .map(|&(e, v)| {
             let sets = Config { dvas: false, class: "A", surface: "dry_asphalt", ecc: e }.sets(v, 1);
-            series_run(&settings.base, &sets, 1e-4, "Fig. 10", &mut failures).map(|s| (e, v, s))
+            series_run(settings, &sets, 1e-4, "Fig. 10", &mut failures).map(|s| (e, v, s))
         })
         .collect::<Result<_>>()?;
     let mut csv10 = String::from("eccentricity,v0 [km/h],t [s],f_ul [N],f_uv [N]\n");
@@ -708,8 +749,8 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     )?;
 
     // ---- Fig. 11: SMA, traditional vs DVAS, dry asphalt, 60 km/h
-    let s11t = series_run(&settings.base, &t("dry_asphalt", "C", Ecc::Zero).sets(60.0, 1), 1e-3, "Fig. 11 (traditional)", &mut failures)?;
-    let s11d = series_run(&settings.base, &d(Ecc::Zero).sets(60.0, 1), 1e-3, "Fig. 11 (DVAS)", &mut failures)?;
+    let s11t = series_run(settings, &t("dry_asphalt", "C", Ecc::Zero).sets(60.0, 1), 1e-3, "Fig. 11 (traditional)", &mut failures)?;
+    let s11d = series_run(settings, &d(Ecc::Zero).sets(60.0, 1), 1e-3, "Fig. 11 (DVAS)", &mut failures)?;
     let n = s11t.len().min(s11d.len());
     files.push(tab.join(write_series_csv(
         &tab.join("fig11_sma.csv"),
@@ -738,7 +779,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     let mut csvf = String::from("structure,v [km/h],multiplier [-],growth_rate [1/s]\n");
     for (name, structure) in [("traditional", "traditional"), ("DVAS", "dvas")] {
         let sim = scenario_file::resolve(
-            &Source::Default,
+            &settings.source,
             &[settings.base.clone(), vec![Override::new("suspension.structure", structure)]].concat(),
         )?
         .build()
@@ -764,7 +805,41 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     items.push(Item::Heading("Beyond the paper — air-gap stability over speed".into()));
     items.push(Item::Figure {
         file: "figures/stability_floquet.png".into(),
-        caption: "Floquet growth rate of a small stator–rotor offset under the commutated UEMF at constant speed (docs/MODEL.md §11), both structures with the study's defaults: the traditional structure has one weak band near 65 km/h; the DVAS none.".into(),
+        caption: format!(
+            "Floquet growth rate of a small stator–rotor offset under the commutated UEMF at constant speed (docs/MODEL.md §11), both structures with {machine}{}.",
+            if topology.is_paper() && settings.base.is_empty() {
+                ": the traditional structure has one weak band near 65 km/h; the DVAS none"
+            } else {
+                ""
+            }
+        ),
+    });
+
+    // ---- Beyond the paper: the machine topology moves the parametric bands
+    let machines = stability::topology_bands(&settings.base, (5.0, 220.0, settings.topology_step_kmh))?;
+    files.extend(stability::write_topology_bands(&machines, &tab, &fig)?);
+    let described: Vec<String> = machines
+        .iter()
+        .map(|m| {
+            let bands: Vec<String> =
+                m.scan.bands.iter().map(|(a, b, _)| if a == b { format!("{a}") } else { format!("{a}–{b}") }).collect();
+            format!(
+                "{} (m·N_r = {}, f_b = {:.0} Hz, predicted {:.0} km/h): {}",
+                m.machine,
+                m.strokes_per_rev,
+                m.bearing_hz,
+                m.predicted_kmh,
+                if bands.is_empty() { "no band".to_string() } else { format!("bands at {} km/h", bands.join(", ")) }
+            )
+        })
+        .collect();
+    items.push(Item::Heading("Beyond the paper — the machine topology moves the parametric bands".into()));
+    items.push(Item::Figure {
+        file: "figures/topology_bands.png".into(),
+        caption: format!(
+            "Floquet growth rate against speed for the four machine presets (the paper's machine rescaled to 6/4, 10/8 and 12/8 at equal rating; docs/MODEL.md §11), traditional structure with the bearing damping off so that the bands show. The UEMF stiffness is commutated m·N_r times per revolution; the principal band of the bearing mode f_b sits where m·N_r·f_rot = 2 f_b (markers at zero growth; the UEMF's softening of the bearing puts it a few km/h below). {}.",
+            described.join("; ")
+        ),
     });
 
     // ---- index

@@ -9,7 +9,9 @@ use iwmsim_core::{Floquet, ResolvedScenario};
 use rayon::prelude::*;
 
 use crate::error::{Error, IoContext, Result};
+use crate::overrides::Override;
 use crate::plot::{Chart, Series, render};
+use crate::scenario_file::{self, Source};
 use crate::write::write_atomic;
 
 /// The analysis over a speed range.
@@ -81,4 +83,88 @@ pub fn write(scan: &StabilityScan, structure: &str, out: &Path) -> Result<PathBu
     );
     render(&chart, &out.join("stability"))?;
     Ok(path)
+}
+
+/// The machine presets of the topology study.
+pub const MACHINE_PRESETS: [&str; 4] = ["srm-6-4", "srm-8-6", "srm-10-8", "srm-12-8"];
+
+/// One machine's Floquet scan in the topology study ([`topology_bands`]).
+#[derive(Debug, Clone)]
+pub struct MachineBands {
+    /// The preset.
+    pub preset: &'static str,
+    /// N_s/N_r.
+    pub machine: String,
+    /// m·N_r — strokes (commutations) per revolution.
+    pub strokes_per_rev: u32,
+    /// f_b — the bearing mode's natural frequency without the UEMF \[Hz\].
+    pub bearing_hz: f64,
+    /// The speed where the stroke frequency m·N_r·f_rot is 2 f_b, the principal parametric
+    /// resonance of the bearing \[km/h\] (the UEMF's softening puts the band a little below).
+    pub predicted_kmh: f64,
+    /// The scan.
+    pub scan: StabilityScan,
+}
+
+/// The Floquet scan of each machine preset from `from` to `to` km/h every `step` km/h, on the
+/// traditional structure with the bearing damping off (`suspension.traditional.c_sa = 0`, so the
+/// bands are not hidden under the damping; docs/MODEL.md §11), after the overrides `base`:
+/// the commutation frequency m·N_r per revolution moves the bands.
+pub fn topology_bands(base: &[Override], range: (f64, f64, f64)) -> Result<Vec<MachineBands>> {
+    MACHINE_PRESETS
+        .iter()
+        .map(|&preset| {
+            let sets = [
+                base.to_vec(),
+                vec![Override::new("suspension.structure", "traditional"), Override::new("suspension.traditional.c_sa", 0.0)],
+            ]
+            .concat();
+            let resolved = scenario_file::resolve(&Source::Preset(preset.into()), &sets)?;
+            let t = resolved.topology();
+            let bearing_hz = crate::linear::modes_report(&resolved, None)?.modes.iter().map(|m| m.frequency_hz).fold(0.0, f64::max);
+            let f_rot = 2.0 * bearing_hz / t.strokes_per_rev() as f64;
+            let predicted_kmh = 3.6 * std::f64::consts::TAU * resolved.quarter_car.r_e * f_rot;
+            Ok(MachineBands {
+                preset,
+                machine: format!("{}/{}", t.stator_poles, t.rotor_poles),
+                strokes_per_rev: t.strokes_per_rev(),
+                bearing_hz,
+                predicted_kmh,
+                scan: scan(&resolved, range)?,
+            })
+        })
+        .collect()
+}
+
+/// Writes `topology_bands.csv` into `tables` and one plot of the growth rate against speed for
+/// every machine (`topology_bands.svg/.png/.pdf`) into `figures`; returns the paths written.
+pub fn write_topology_bands(machines: &[MachineBands], tables: &Path, figures: &Path) -> Result<Vec<PathBuf>> {
+    for dir in [tables, figures] {
+        std::fs::create_dir_all(dir).io("create the output folder", dir)?;
+    }
+    let mut csv = String::from("machine,strokes_per_rev [-],bearing_mode [Hz],predicted_band [km/h],v [km/h],growth_rate [1/s]\n");
+    let mut series = Vec::new();
+    for m in machines {
+        for (v, f) in m.scan.speeds_kmh.iter().zip(&m.scan.results) {
+            let _ = writeln!(csv, "{},{},{},{},{v},{}", m.machine, m.strokes_per_rev, m.bearing_hz, m.predicted_kmh, f.growth_rate);
+        }
+        series.push(Series::new(
+            format!("{} (m·N_r = {})", m.machine, m.strokes_per_rev),
+            m.scan.speeds_kmh.iter().zip(&m.scan.results).map(|(v, f)| (*v, f.growth_rate)).collect(),
+        ));
+    }
+    series.push(
+        Series::new("m·N_r·f_rot = 2 f_b (principal resonance)", machines.iter().map(|m| (m.predicted_kmh, 0.0)).collect()).scatter(),
+    );
+    let csv_path = tables.join("topology_bands.csv");
+    write_atomic(&csv_path, csv.as_bytes())?;
+    let chart = Chart::new(
+        "Parametric bands of the bearing against speed, by machine (bearing damping off)",
+        "speed [km/h]",
+        "growth rate ln(ρ)/T [1/s] (> 0 unstable)",
+        series,
+    );
+    let mut files = vec![csv_path];
+    files.extend(render(&chart, &figures.join("topology_bands"))?.iter().map(|f| figures.join(f)));
+    Ok(files)
 }
