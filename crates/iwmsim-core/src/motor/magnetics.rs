@@ -187,6 +187,9 @@ pub struct FourierMagnetics {
     pub i_fit: f64,
     /// N_r — rotor poles, the factor of the angle derivatives.
     pub n_r: f64,
+    // 2 N_r and −N_r, the other factors (the same products, fewer operations per lane).
+    two_n_r: f64,
+    neg_n_r: f64,
     n: usize,
     // [aligned, midway] × (c_n, n c_n, c_n/(n+1)), zero-padded to the longer polynomial.
     c: [[f64; MAX_FLUX_TERMS]; 2],
@@ -233,8 +236,17 @@ impl FourierMagnetics {
     /// the fitted current range \[A\] and the rotor poles N_r.
     pub fn new(l_u: f64, aligned: &[f64], midway: &[f64], i_fit: f64, n_r: f64) -> Self {
         let n = aligned.len().max(midway.len()).min(MAX_FLUX_TERMS);
-        let mut m =
-            Self { l_u, i_fit, n_r, n, c: [[0.0; MAX_FLUX_TERMS]; 2], dc: [[0.0; MAX_FLUX_TERMS]; 2], wc: [[0.0; MAX_FLUX_TERMS]; 2] };
+        let mut m = Self {
+            l_u,
+            i_fit,
+            n_r,
+            two_n_r: 2.0 * n_r,
+            neg_n_r: -n_r,
+            n,
+            c: [[0.0; MAX_FLUX_TERMS]; 2],
+            dc: [[0.0; MAX_FLUX_TERMS]; 2],
+            wc: [[0.0; MAX_FLUX_TERMS]; 2],
+        };
         for (curve, coef) in [aligned, midway].into_iter().enumerate() {
             for (k, &ck) in coef.iter().take(MAX_FLUX_TERMS).enumerate() {
                 let order = (k + 1) as f64;
@@ -305,15 +317,15 @@ impl FourierMagnetics {
     pub fn eval_phases<const M: usize>(&self, c: &[f64; M], s: &[f64; M], i: &[f64; M]) -> PhasePoints<M> {
         let [[pa, dpa, wa], [pm, dpm, wm]] = self.curves(i);
         let mut o = PhasePoints::<M>::default();
-        let n_r = self.n_r;
+        let (n_r, two_n_r, neg_n_r) = (self.n_r, self.two_n_r, self.neg_n_r);
         for k in 0..M {
             let (ck, sk) = (c[k], s[k]);
             let a = 0.5 * (ck * ck - ck);
             let b = sk * sk;
             let cc = 0.5 * (ck * ck + ck);
             let da = n_r * sk * (0.5 - ck);
-            let db = 2.0 * n_r * sk * ck;
-            let dcc = -n_r * sk * (ck + 0.5);
+            let db = two_n_r * sk * ck;
+            let dcc = neg_n_r * sk * (ck + 0.5);
             let lu_i = self.l_u * i[k];
             let wu = 0.5 * self.l_u * i[k] * i[k];
             o.psi[k] = a * pa[k] + b * pm[k] + cc * lu_i;
