@@ -834,8 +834,16 @@ fn check(path: &Path, sets: &[String]) -> Result<()> {
         resolved.manoeuvre.speed_kmh()
     );
     if let Some(r) = sim.uemf_stability_ratio() {
+        let t = resolved.topology();
+        let (on, off) = resolved.window_deg();
         println!(
-            "motor: SRM on, eccentricity {}, F_ul path {:?}; static UEMF stiffness {:.2} x the bearing's (stable below 1)",
+            "motor: SRM {}/{} on ({} phases of {} pole pair{}, stroke {} deg, window {on}-{off} deg), eccentricity {}, F_ul path {:?}; static UEMF stiffness {:.2} x the bearing's (stable below 1)",
+            t.stator_poles,
+            t.rotor_poles,
+            t.phases,
+            t.pole_pairs,
+            if t.pole_pairs == 1 { "" } else { "s" },
+            360.0 / f64::from(t.strokes_per_rev()),
             resolved.motor.eccentricity.case(),
             resolved.motor.longitudinal_uemf,
             r

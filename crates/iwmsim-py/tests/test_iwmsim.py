@@ -171,6 +171,18 @@ def test_paper_srm_map_and_stability_run_from_python(tmp_path):
     assert p["runs"] == 20 and os.path.exists(p["index"])
 
 
+def test_a_machine_preset_runs_with_its_own_phases(tmp_path):
+    """The 6/4 preset has three phase channels and brakes with the paper machine's mean torque
+    (the presets share its rating); its Fig. 5 optimum is the paper's 28/60 deg on its 90 deg pitch."""
+    r = iwmsim.run(preset="srm-6-4", set={"manoeuvre.lead_in_s": 0.0})
+    paper = iwmsim.run(set={"manoeuvre.lead_in_s": 0.0}, timeseries=False)
+    assert {"i_1", "i_2", "i_3", "u_3"} <= set(r.timeseries) and "i_4" not in r.timeseries
+    t, t0 = r.metrics["motor_torque_mean_n_m"], paper.metrics["motor_torque_mean_n_m"]
+    assert abs(t / t0 - 1.0) < 0.01, (t, t0)
+    m = iwmsim.srm_map(preset="srm-6-4", out=str(tmp_path / "map"))
+    assert m["strongest"] == (42.0, 90.0)
+
+
 def test_ctrl_c_stops_a_long_run_cleanly(tmp_path):
     """A 10-minute cruise interrupted after a second raises KeyboardInterrupt in a few seconds."""
     import signal
