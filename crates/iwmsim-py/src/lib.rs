@@ -186,7 +186,8 @@ fn sweep_case(py: Python<'_>, spec: String, out: String, index: usize, source: O
 
 /// Regenerates the paper's study into `out`; returns the report as a dict.
 #[pyfunction]
-#[pyo3(signature = (out, seeds=None, speeds=None, quick=false, sets=Vec::new(), jobs=None))]
+#[pyo3(signature = (out, seeds=None, speeds=None, quick=false, sets=Vec::new(), jobs=None, source=None))]
+#[allow(clippy::too_many_arguments)]
 fn paper<'py>(
     py: Python<'py>,
     out: String,
@@ -195,6 +196,7 @@ fn paper<'py>(
     quick: bool,
     sets: Vec<(String, String)>,
     jobs: Option<usize>,
+    source: Option<(String, String)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut settings = if quick { iwmsim::paper::Settings::quick() } else { iwmsim::paper::Settings::full(10) };
     if let Some(s) = seeds {
@@ -204,7 +206,8 @@ fn paper<'py>(
         settings.speeds = v;
     }
     settings.base = overrides(sets)?;
-    resolve(&Source::Default, &settings.base)?;
+    settings.source = self::source(source)?;
+    resolve(&settings.source, &settings.base)?;
     let out = PathBuf::from(out);
     let report = py.detach(|| iwmsim::paper::run(&out, &settings, jobs, &|_, _| true)).map_err(to_py)?;
     let d = PyDict::new(py);

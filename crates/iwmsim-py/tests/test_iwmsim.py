@@ -181,6 +181,8 @@ def test_a_machine_preset_runs_with_its_own_phases(tmp_path):
     assert abs(t / t0 - 1.0) < 0.01, (t, t0)
     m = iwmsim.srm_map(preset="srm-6-4", out=str(tmp_path / "map"))
     assert m["strongest"] == (42.0, 90.0)
+    p = iwmsim.paper(str(tmp_path / "paper"), preset="srm-6-4", quick=True, seeds=1, speeds=[20.0])
+    assert "of the 6/4 machine (3 phases)" in open(p["index"], encoding="utf-8").read()
 
 
 def test_ctrl_c_stops_a_long_run_cleanly(tmp_path):

@@ -261,10 +261,12 @@ def presets() -> dict:
     return dict(_native.presets())
 
 
-def paper(out: str = "out/paper", *, seeds: Optional[int] = None, speeds: Optional[Sequence[float]] = None, quick: bool = False, set: Optional[Mapping[str, Any]] = None, jobs: Optional[int] = None) -> dict:
-    """Regenerates the paper's study into ``out`` (``iwmsim paper``); returns the report:
-    ``index`` (the index page), ``runs``, ``seeds``, ``files``, ``failures``, ``failure_summary``."""
-    return _call(_native.paper, out, seeds=seeds, speeds=None if speeds is None else [float(v) for v in speeds], quick=quick, sets=_sets(set), jobs=jobs)
+def paper(out: str = "out/paper", *, scenario: Any = None, preset: Optional[str] = None, seeds: Optional[int] = None, speeds: Optional[Sequence[float]] = None, quick: bool = False, set: Optional[Mapping[str, Any]] = None, jobs: Optional[int] = None) -> dict:
+    """Regenerates the paper's study into ``out`` (``iwmsim paper``), every run starting from
+    ``scenario`` or ``preset`` (default: the embedded one, the paper's machine; e.g.
+    ``preset="srm-6-4"`` for another topology); returns the report: ``index`` (the index page),
+    ``runs``, ``seeds``, ``files``, ``failures``, ``failure_summary``."""
+    return _call(_native.paper, out, seeds=seeds, speeds=None if speeds is None else [float(v) for v in speeds], quick=quick, sets=_sets(set), jobs=jobs, **_source(scenario, preset))
 
 
 def stats(results: str, *, by: Sequence[str] = (), metrics: Sequence[str] = (), out: Optional[str] = None) -> list:
