@@ -619,7 +619,6 @@ impl Stepper {
         let corner = &self.corner;
         let motor = corner.motor.as_ref();
         let (resistance, v_dc) = motor.map_or((0.0, 0.0), |m| (m.resistance, m.dc_voltage));
-        let phases = M;
         let mut y = fast_of(&s);
         let mut psi_target = [0.0; MAX_PHASES];
         let mut torque_prev = f64::NAN;
@@ -634,14 +633,14 @@ impl Stepper {
                 None => Electrics::default(),
             };
             if j > 0 {
-                correct_onto_flux(&mut e, &mut y, &psi_target, motor.map_or(0.0, |m| m.pull_scale), phases);
+                correct_onto_flux(&mut e, &mut y, &psi_target, motor.map_or(0.0, |m| m.pull_scale), M);
             }
             // The node's trapezoid weight over the macro step.
             let weight = if j == 0 || j == k { 0.5 * dt } else { dt };
             if j == k {
                 let wz = corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, e.torque, &self.u);
                 fit_mu.add(weight, wz.mu, half);
-                for p in 0..phases {
+                for p in 0..M {
                     fit_pull[p].add(weight, e.pull[p], half);
                 }
                 y[E_MECH] += weight * e.torque * y[OMEGA];
@@ -685,7 +684,7 @@ impl Stepper {
                 offset: 0.0,
             });
             fit_mu.add(weight, wa.mu, tau - half);
-            for p in 0..phases {
+            for p in 0..M {
                 fit_pull[p].add(weight, e.pull[p], tau - half);
             }
             y[E_MECH] += weight * e.torque * y[OMEGA];
@@ -694,7 +693,7 @@ impl Stepper {
             // evaluated.
             let mut energy_e = 0.0;
             let mut energy_cu = 0.0;
-            for p in 0..phases {
+            for p in 0..M {
                 let i0 = y[p];
                 let on = i0 > 0.0 || u.phase_switch[p] == PhaseSwitch::On;
                 if !on || e.inductance[p] <= 0.0 {
@@ -734,8 +733,7 @@ impl Stepper {
 
         // The slow group: RK4 at H with the fitted fast quantities, keeping its stages.
         // Lanes past the machine's phases have no nodes: their pull is zero.
-        let fit =
-            FastFit { mu: fit_mu.fit(), pull: std::array::from_fn(|p| if p < phases { fit_pull[p].fit() } else { Linear::default() }) };
+        let fit = FastFit { mu: fit_mu.fit(), pull: std::array::from_fn(|p| if p < M { fit_pull[p].fit() } else { Linear::default() }) };
         let hold = self.u.hold_speed;
         let y0 = slow_of(&s);
         let mut ks = [[0.0; SLOW_LEN]; 4];

@@ -262,7 +262,7 @@ pub struct Electrics {
     pub energised: bool,
     /// T_m — motor torque \[N·m\].
     pub torque: f64,
-    /// g_k = k_u |T_k| δ_k — the UEMF pull factors of the phases \[N·m\].
+    /// g_k = (k_u/q) |T_k| δ_k — the UEMF pull factor of each of a phase's q pole pairs \[N·m\].
     pub pull: [f64; MAX_PHASES],
     /// T_k — phase torques \[N·m\].
     pub phase_torque: [f64; MAX_PHASES],
