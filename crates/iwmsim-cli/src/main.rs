@@ -786,20 +786,64 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
     println!("scenario        {} ({})", sc.name, o.stop.as_str());
     println!("structure       {:?}, surface {}, v0 {:.1} km/h", sc.suspension.structure, sc.road.surface, sc.manoeuvre.speed_kmh());
-    println!(
-        "braking         distance {} m, duration {} s, mean decel {} m/s^2",
-        opt(m.braking_distance_m, 1.0, 3),
-        opt(m.braking_duration_s, 1.0, 3),
-        opt(m.mean_deceleration_m_s2, 1.0, 2)
-    );
-    println!("vs ideal        {} x v0^2/(2 mu_p g)", opt(m.braking_distance_ratio, 1.0, 4));
-    println!("slip            peak {:.3}, ABS mean {}, target {}", m.peak_slip, opt(m.abs_mean_slip, 1.0, 3), opt(m.target_slip, 1.0, 3));
+    let driven = m.drive_saturated_s.is_some();
+    match sc.manoeuvre.kind() {
+        "emergency_braking" => {
+            println!(
+                "braking         distance {} m, duration {} s, mean decel {} m/s^2",
+                opt(m.braking_distance_m, 1.0, 3),
+                opt(m.braking_duration_s, 1.0, 3),
+                opt(m.mean_deceleration_m_s2, 1.0, 2)
+            );
+            println!("vs ideal        {} x v0^2/(2 mu_p g)", opt(m.braking_distance_ratio, 1.0, 4));
+            println!(
+                "slip            peak {:.3}, ABS mean {}, target {}",
+                m.peak_slip,
+                opt(m.abs_mean_slip, 1.0, 3),
+                opt(m.target_slip, 1.0, 3)
+            );
+        }
+        "acceleration" => {
+            println!(
+                "acceleration    time {} s, distance {} m, mean {} m/s^2; peak spin {:.3} (traction control {})",
+                opt(m.acceleration_time_s, 1.0, 3),
+                opt(m.acceleration_distance_m, 1.0, 2),
+                opt(m.mean_acceleration_m_s2, 1.0, 3),
+                m.peak_spin,
+                if sc.motor.drive.traction_control { "on" } else { "off" }
+            );
+        }
+        _ => {
+            println!(
+                "cruise          {:.3} s, {:.1} m; speed mean {:.2} km/h (min {:.2}, max {:.2}); motor {}",
+                m.window_duration_s,
+                m.window_distance_m,
+                m.mean_speed_m_s * 3.6,
+                m.min_speed_m_s * 3.6,
+                m.peak_speed_m_s * 3.6,
+                if driven { "driving" } else { "idle (speed prescribed)" }
+            );
+        }
+    }
     println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", m.sma_rms_m_s2, m.rs_rms_m * 1e3, m.td_rms_m * 1e3);
     if sc.motor.enabled {
-        println!(
-            "motor           mean torque {:.1} N*m, peak current {:.1} A, braking energy {:.0} J, recovered {:.0} J",
-            m.motor_torque_mean_n_m, m.peak_phase_current_a, m.motor_braking_energy_j, m.recovered_energy_j
-        );
+        if driven {
+            println!(
+                "motor           mean torque {:.1} N*m, peak current {:.1} A, bus {:.0} J, work {:.0} J, copper {:.0} J, efficiency {}, {} Wh/km",
+                m.motor_torque_mean_n_m,
+                m.peak_phase_current_a,
+                m.bus_energy_j,
+                m.motor_work_j,
+                m.copper_loss_j,
+                opt(m.motor_efficiency, 1.0, 3),
+                opt(m.energy_per_km_wh, 1.0, 2)
+            );
+        } else {
+            println!(
+                "motor           mean torque {:.1} N*m, peak current {:.1} A, braking energy {:.0} J, recovered {:.0} J",
+                m.motor_torque_mean_n_m, m.peak_phase_current_a, m.motor_braking_energy_j, m.recovered_energy_j
+            );
+        }
         println!(
             "UEMF            vertical RMS {:.1} N (peak {:.0}), longitudinal mean {:.1} N (peak {:.0}), eccentricity {}, F_ul path {:?}",
             m.uemf_vertical_rms_n,

@@ -199,8 +199,10 @@ pub struct Inputs {
     pub brake_torque_cmd: f64,
     /// Converter state of each motor phase, set by the current chopper.
     pub phase_switch: [PhaseSwitch; MAX_PHASES],
-    /// Whether the longitudinal motion is prescribed (constant speed: lead-in, cruise).
+    /// Whether the longitudinal motion is prescribed (constant speed: lead-in, an idle cruise).
     pub hold_speed: bool,
+    /// T_cmd — the drive's motor torque command \[N·m\] (0 outside a driven window).
+    pub motor_torque_cmd: f64,
 }
 
 /// A sampled controller: it reads measurements and writes the inputs it owns.

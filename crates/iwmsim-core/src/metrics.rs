@@ -88,6 +88,32 @@ pub struct Metrics {
     /// ∫ F_ul v dt — work of the longitudinal UEMF on the vehicle \[J\] (the `paper` path; 0 in
     /// `none`): energy no source in the model supplies, positive when it opposes the braking.
     pub uemf_longitudinal_work_j: f64,
+    /// ∫ Σ U_k i_k dt — electrical energy drawn from the DC bus \[J\] (negative: returned).
+    pub bus_energy_j: f64,
+    /// ∫ T_m ω dt — mechanical work of the motor on the wheel \[J\] (negative when braking).
+    pub motor_work_j: f64,
+    /// ΔW — change of the magnetic energy stored in the phases over the window \[J\]: the bus
+    /// energy is the work, the copper loss and this.
+    pub magnetic_energy_change_j: f64,
+    /// η — motor efficiency over the window \[–\]: work over bus energy when driving, energy
+    /// returned over work taken when generating (None when the two have opposite signs).
+    pub motor_efficiency: Option<f64>,
+    /// Bus energy per distance in a driven window (cruise with the drive, acceleration) \[Wh/km\].
+    pub energy_per_km_wh: Option<f64>,
+    /// Largest wheel spin, the traction slip magnitude max(−λ, 0) \[–\].
+    pub peak_spin: f64,
+    /// Smallest vehicle speed in the window \[m/s\].
+    pub min_speed_m_s: f64,
+    /// Mean vehicle speed over the window \[m/s\].
+    pub mean_speed_m_s: f64,
+    /// Time from the start of an acceleration to its target speed \[s\].
+    pub acceleration_time_s: Option<f64>,
+    /// Distance from the start of an acceleration to its target speed \[m\].
+    pub acceleration_distance_m: Option<f64>,
+    /// (v_target − v0) / acceleration time \[m/s²\].
+    pub mean_acceleration_m_s2: Option<f64>,
+    /// Time the drive's demand was at the machine's torque limit in a driven window \[s\].
+    pub drive_saturated_s: Option<f64>,
 }
 
 /// Energy integrals of the motor over the window (differences of the energy states) \[J\].
@@ -99,6 +125,8 @@ pub struct MotorEnergy {
     pub copper: f64,
     /// ∫ T_m ω dt.
     pub mechanical: f64,
+    /// W(end) − W(start), the stored magnetic energy.
+    pub magnetic: f64,
 }
 
 /// Running sums for [`Metrics`].
@@ -130,7 +158,10 @@ pub struct Accumulator {
     peak_current: f64,
     hydraulic: f64,
     peak_speed: f64,
+    min_speed: f64,
+    distance_speed: f64,
     uemf_work: f64,
+    min_slip: f64,
 }
 
 impl Accumulator {
@@ -153,6 +184,7 @@ impl Accumulator {
         if !self.started {
             self.started = true;
             self.min_load = f64::INFINITY;
+            self.min_speed = f64::INFINITY;
         }
         let v = &o.vertical;
         self.time += dt;
@@ -167,6 +199,8 @@ impl Accumulator {
             self.liftoff += dt;
         }
         self.peak_speed = self.peak_speed.max(s.v);
+        self.min_speed = self.min_speed.min(s.v);
+        self.distance_speed += s.v * dt;
         self.uemf_work += o.f_ul_vehicle * s.v * dt;
     }
 
@@ -186,6 +220,7 @@ impl Accumulator {
         abs_target: Option<f64>,
     ) {
         self.peak_slip = self.peak_slip.max(slip);
+        self.min_slip = self.min_slip.min(slip);
         self.motor_torque += motor_torque * dt;
         self.peak_current = currents.iter().fold(self.peak_current, |a, &i| a.max(i));
         self.hydraulic -= brake_torque * omega * dt;
@@ -252,6 +287,13 @@ impl Accumulator {
             hydraulic_brake_energy_j: self.hydraulic,
             peak_speed_m_s: self.peak_speed,
             uemf_longitudinal_work_j: self.uemf_work,
+            bus_energy_j: energy.electrical,
+            motor_work_j: energy.mechanical,
+            magnetic_energy_change_j: energy.magnetic,
+            motor_efficiency: efficiency(energy),
+            peak_spin: (-self.min_slip).max(0.0),
+            min_speed_m_s: if self.started { self.min_speed } else { v0 },
+            mean_speed_m_s: if self.time > 0.0 { self.distance_speed / self.time } else { v0 },
             ..Default::default()
         };
         if self.abs_time > 0.0 {
@@ -268,6 +310,17 @@ impl Accumulator {
             m.braking_distance_ratio = Some(b.distance / ideal);
         }
         m
+    }
+}
+
+/// η over a window (see [`Metrics::motor_efficiency`]).
+fn efficiency(e: MotorEnergy) -> Option<f64> {
+    if e.mechanical > 0.0 && e.electrical > 0.0 {
+        Some(e.mechanical / e.electrical)
+    } else if e.mechanical < 0.0 && e.electrical < 0.0 {
+        Some(e.electrical / e.mechanical)
+    } else {
+        None
     }
 }
 
@@ -307,6 +360,18 @@ pub enum Warning {
         /// ∫ F_ul v dt over the window \[J\].
         uemf_work: f64,
     },
+    /// The drive could not hold a cruise's speed: its speed loop sat at the machine's torque
+    /// limit for a share of the window.
+    DriveSaturated {
+        /// Time at the limit \[s\].
+        saturated_s: f64,
+        /// Length of the window \[s\].
+        window_s: f64,
+        /// The cruise speed \[m/s\].
+        target: f64,
+        /// The smallest speed in the window \[m/s\].
+        min_speed: f64,
+    },
     /// A phase current left the range the magnetics were fitted over.
     CurrentBeyondFit {
         /// The largest phase current \[A\].
@@ -317,11 +382,12 @@ pub enum Warning {
 }
 
 impl Warning {
-    /// A short stable code (`accelerated_under_braking`, `current_beyond_fit`).
+    /// A short stable code (`accelerated_under_braking`, `current_beyond_fit`, `drive_saturated`).
     pub fn code(&self) -> &'static str {
         match self {
             Warning::AcceleratedUnderBraking { .. } => "accelerated_under_braking",
             Warning::CurrentBeyondFit { .. } => "current_beyond_fit",
+            Warning::DriveSaturated { .. } => "drive_saturated",
         }
     }
 }
@@ -335,6 +401,14 @@ impl std::fmt::Display for Warning {
                  outweighed the braking force. In the `paper` path F_ul acts on the vehicle as an outside force, and it injected \
                  {uemf_work:.0} J that no source in the model supplies. This is not a physical stop: lower \
                  motor.eccentricity.static_x, or set motor.longitudinal_uemf = \"none\" (F_ul as an internal force)"
+            ),
+            Warning::DriveSaturated { saturated_s, window_s, target, min_speed } => write!(
+                f,
+                "the drive was at the machine's torque limit for {saturated_s:.2} of the {window_s:.2} s cruise: the motor cannot \
+                 hold {:.1} km/h against this road load (the speed fell to {:.1} km/h), so this is not a cruise at that speed. \
+                 Lower the speed or the slope, raise motor.drive.current_max, or use a stronger machine",
+                target * 3.6,
+                min_speed * 3.6
             ),
             Warning::CurrentBeyondFit { peak_current, fitted_max } => write!(
                 f,

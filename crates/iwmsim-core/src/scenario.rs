@@ -10,7 +10,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Sampled, SlipPid, SlipPidParams, whole_steps};
 use crate::error::{Result, check, invalid};
-use crate::motor::{CurrentChopper, MotorConfig, Srm, Topology, stability_ratio};
+use crate::motor::{
+    ChoppingParams, CurrentChopper, DriveController, DriveDemand, Magnetics, MotorConfig, MotorMode, Srm, Topology, stability_ratio,
+};
 use crate::road::ProfileSpec;
 use crate::sim::{Plan, Simulation, Window};
 use crate::suspension::{DvasParams, QuarterCar, Structure, Suspension, TraditionalParams};
@@ -96,6 +98,30 @@ pub enum Manoeuvre {
         #[serde(default = "default_lead_in_s")]
         lead_in_s: f64,
     },
+    /// Accelerate with the motor from `speed_kmh` to `target_speed_kmh` at a torque demand,
+    /// under traction control (docs/MODEL.md §13).
+    Acceleration {
+        /// v0 — initial speed \[km/h\] (default: 20).
+        #[serde(default = "default_acceleration_start_kmh")]
+        speed_kmh: f64,
+        /// The speed that ends the window \[km/h\] (default: 60).
+        #[serde(default = "default_acceleration_target_kmh")]
+        target_speed_kmh: f64,
+        /// The torque demand \[N·m\] (a pedal or torque command); unset, the machine's largest
+        /// (the drive's current limit).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        torque: Option<f64>,
+        /// Constant-speed lead-in before the window \[s\] (default: 2).
+        #[serde(default = "default_lead_in_s")]
+        lead_in_s: f64,
+    },
+}
+
+fn default_acceleration_start_kmh() -> f64 {
+    20.0
+}
+fn default_acceleration_target_kmh() -> f64 {
+    60.0
 }
 
 fn default_speed_kmh() -> f64 {
@@ -115,14 +141,27 @@ impl Manoeuvre {
     /// Initial speed \[km/h\].
     pub fn speed_kmh(&self) -> f64 {
         match *self {
-            Manoeuvre::EmergencyBraking { speed_kmh, .. } | Manoeuvre::Cruise { speed_kmh, .. } => speed_kmh,
+            Manoeuvre::EmergencyBraking { speed_kmh, .. }
+            | Manoeuvre::Cruise { speed_kmh, .. }
+            | Manoeuvre::Acceleration { speed_kmh, .. } => speed_kmh,
         }
     }
 
     /// Lead-in \[s\].
     pub fn lead_in_s(&self) -> f64 {
         match *self {
-            Manoeuvre::EmergencyBraking { lead_in_s, .. } | Manoeuvre::Cruise { lead_in_s, .. } => lead_in_s,
+            Manoeuvre::EmergencyBraking { lead_in_s, .. }
+            | Manoeuvre::Cruise { lead_in_s, .. }
+            | Manoeuvre::Acceleration { lead_in_s, .. } => lead_in_s,
+        }
+    }
+
+    /// The manoeuvre's name, as in a scenario file.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Manoeuvre::EmergencyBraking { .. } => "emergency_braking",
+            Manoeuvre::Cruise { .. } => "cruise",
+            Manoeuvre::Acceleration { .. } => "acceleration",
         }
     }
 }
@@ -286,9 +325,20 @@ impl Scenario {
             let k = (1..=k_max).rev().find(|k| outputs.is_multiple_of(*k) && abs.is_multiple_of(*k)).unwrap_or(1);
             s.simulation.macro_dt = Some(k as f64 * dt);
         }
+        let spin_target = s.motor.drive.tc_target_slip.unwrap_or(if friction == preset.coefficients {
+            preset.printed_target_slip
+        } else {
+            friction.peak_slip()
+        });
+        s.motor.drive.tc_target_slip = Some(spin_target);
         s.validate()?;
-        // The topology-derived defaults: the conduction window and the pole-pair angles.
+        // The topology-derived defaults: the conduction window and the pole-pair angles, the
+        // drive's angle table and its current limit.
         let topology = s.motor.srm.topology("motor.srm")?;
+        s.motor.drive.angle_table = Some(s.motor.drive.table(&topology));
+        if s.motor.drive.current_max.is_none() {
+            s.motor.drive.current_max = Some(Magnetics::new(&s.motor.srm.magnetics, topology.n_r).fitted_current_max());
+        }
         let (on, off) = s.motor.control.window_deg(&topology);
         (s.motor.control.theta_on_deg, s.motor.control.theta_off_deg) = (Some(on), Some(off));
         s.motor.srm.phase_structure_deg = Some(s.motor.srm.phase_structure(&topology));
@@ -313,6 +363,31 @@ impl Scenario {
                     _ => {
                         return Err(invalid("manoeuvre", "cruise", "exactly one of `duration_s` and `distance_m` for a cruise"));
                     }
+                }
+            }
+            Manoeuvre::Acceleration { speed_kmh, target_speed_kmh, torque, lead_in_s } => {
+                check("manoeuvre.speed_kmh", speed_kmh)?;
+                check("manoeuvre.target_speed_kmh", target_speed_kmh)?;
+                check("manoeuvre.lead_in_s", lead_in_s)?;
+                if target_speed_kmh <= speed_kmh {
+                    return Err(invalid(
+                        "manoeuvre.target_speed_kmh",
+                        target_speed_kmh,
+                        format!("a speed above the initial speed_kmh = {speed_kmh} km/h"),
+                    ));
+                }
+                if let Some(t) = torque {
+                    check("manoeuvre.torque", t)?;
+                    if t <= 0.0 {
+                        return Err(invalid(
+                            "manoeuvre.torque",
+                            t,
+                            "a positive (driving) torque in N*m, or unset for the machine's largest",
+                        ));
+                    }
+                }
+                if !motor.enabled {
+                    return Err(invalid("motor.enabled", false, "true for an acceleration: the motor drives it"));
                 }
             }
         }
@@ -477,18 +552,42 @@ impl ResolvedScenario {
         let suspension = self.suspension();
         let road = s.road.profile.build(s.seed);
         let dt = s.simulation.dt;
+        // The drive is used in a driven cruise and in an acceleration (with the motor modelled).
+        let demand = match s.manoeuvre {
+            Manoeuvre::Cruise { speed_kmh, .. } if s.motor.enabled && s.motor.mode == MotorMode::Drive => {
+                Some(DriveDemand::Speed(kmh_to_ms(speed_kmh)))
+            }
+            Manoeuvre::Acceleration { torque, .. } if s.motor.enabled => Some(DriveDemand::Torque(torque.unwrap_or(f64::INFINITY))),
+            _ => None,
+        };
         let (motor, chopper, ratio) = if s.motor.enabled {
             let srm = Srm::new(&s.motor.srm, s.motor.eccentricity, s.motor.longitudinal_uemf);
-            let ratio = stability_ratio(&srm, &s.motor.control, suspension.bearing_stiffness());
+            let k_bearing = suspension.bearing_stiffness();
+            let ratio = match demand {
+                None => stability_ratio(&srm, &s.motor.control, k_bearing),
+                // Driving, every motoring window of the table and the generating one (the
+                // regeneration) at the drive's largest current.
+                Some(_) => {
+                    let current_limit = s.motor.drive.current_max.expect("resolved");
+                    let hysteresis_band = s.motor.control.hysteresis_band.min(current_limit);
+                    let generating = ChoppingParams { current_limit, hysteresis_band, ..s.motor.control };
+                    s.motor.drive.table(&self.topology).iter().fold(stability_ratio(&srm, &generating, k_bearing), |worst, row| {
+                        let c =
+                            ChoppingParams { theta_on_deg: Some(row.theta_on_deg), theta_off_deg: Some(row.theta_off_deg), ..generating };
+                        worst.max(stability_ratio(&srm, &c, k_bearing))
+                    })
+                }
+            };
             if ratio >= 1.0 && !s.motor.allow_unstable {
                 return Err(invalid(
                     "motor",
                     format!(
-                        "a peak linearised UEMF stiffness {:.3e} N/m = {:.2} × the bearing stiffness {} = {:.3e} N/m{}",
-                        ratio * suspension.bearing_stiffness(),
+                        "a peak linearised UEMF stiffness {:.3e} N/m = {:.2} × the bearing stiffness {} = {:.3e} N/m{}{}",
+                        ratio * k_bearing,
                         ratio,
                         suspension.bearing_stiffness_name(),
-                        suspension.bearing_stiffness(),
+                        k_bearing,
+                        if demand.is_some() { " with the drive at motor.drive.current_max" } else { "" },
                         if s.motor.eccentricity.static_y != 0.0 {
                             format!(
                                 " at the static equilibrium of the offset motor.eccentricity.static_y = {} (above 1: the pull outgrows the bearing before any equilibrium)",
@@ -498,7 +597,7 @@ impl ResolvedScenario {
                             String::new()
                         }
                     ),
-                    "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale, motor.control.current_limit or the static offset, stiffen the bearing, or set motor.allow_unstable = true to run it anyway",
+                    "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale, motor.control.current_limit (motor.drive.current_max when driving) or the static offset, stiffen the bearing, or set motor.allow_unstable = true to run it anyway",
                 ));
             }
             let chopper = CurrentChopper::new(s.motor.control, srm.topology, srm.initial_angle, s.quarter_car.r_e);
@@ -563,6 +662,37 @@ impl ResolvedScenario {
         let window = match s.manoeuvre {
             Manoeuvre::EmergencyBraking { .. } => Window::Braking,
             Manoeuvre::Cruise { duration_s, distance_m, .. } => Window::Cruise { duration: duration_s, distance: distance_m },
+            Manoeuvre::Acceleration { target_speed_kmh, .. } => Window::Acceleration { target: kmh_to_ms(target_speed_kmh) },
+        };
+        // The drive controller: T_ff = R_e (f_r F_z0 + ½ ρ C_d A v*² + M g sin α), the road load
+        // at the cruise speed (none for a torque demand).
+        let drive = match (demand, &corner.motor) {
+            (Some(demand), Some(srm)) => {
+                let feedforward = match demand {
+                    DriveDemand::Speed(v) => {
+                        let a = &s.aero;
+                        s.quarter_car.r_e
+                            * (s.tire.rolling_resistance * corner.static_load()
+                                + 0.5 * a.rho * a.cd * a.area * v * v
+                                + corner.mass() * crate::units::G * corner.slope().sin())
+                    }
+                    DriveDemand::Torque(_) => 0.0,
+                };
+                let controller = DriveController::new(srm, &s.motor.drive, &s.motor.control, demand, feedforward);
+                let sampled = Sampled { every: whole_steps(s.motor.drive.sample_period, dt, "motor.drive.sample_period")?, controller };
+                if macro_every > 1 && !sampled.every.is_multiple_of(macro_every) {
+                    return Err(invalid(
+                        "motor.drive.sample_period",
+                        s.motor.drive.sample_period,
+                        format!(
+                            "a whole multiple of simulation.macro_dt = {} s with the multirate integrator (or set simulation.integrator = \"reference\")",
+                            s.simulation.macro_dt.unwrap_or(dt)
+                        ),
+                    ));
+                }
+                Some(sampled)
+            }
+            _ => None,
         };
         let plan = Plan {
             dt,
@@ -577,6 +707,6 @@ impl ResolvedScenario {
             v_stop: s.simulation.v_stop,
             t_max: s.simulation.t_max,
         };
-        Ok(Simulation::new(corner, brake, chopper, ratio, plan, self.topology.phases))
+        Ok(Simulation::new(corner, brake, chopper, drive, ratio, plan, self.topology.phases))
     }
 }

@@ -115,6 +115,9 @@ const FIXED_END: &[Column] = &[
     c("p_electrical", "W", "electrical power drawn from the DC bus (negative: recovered)", |s| s.outputs.motor.power_electrical),
     c("p_mechanical", "W", "motor mechanical power on the wheel (negative when braking)", |s| s.outputs.motor.power_mechanical),
     c("energy_recovered", "J", "electrical energy returned to the bus since the start of the run", |s| -s.state.energy_electrical),
+    held("motor_torque_cmd", "N*m", "the drive's motor torque command (0 outside a driven window), held between samples", |s| {
+        s.inputs.motor_torque_cmd
+    }),
 ];
 
 /// Every column for a run of the given structure and motor phase count (the 8/6 machine's 4),

@@ -28,7 +28,7 @@ use crate::control::{BrakeController, Inputs, Measurements, Sampled};
 use crate::error::{Error, Result, invalid};
 use crate::integrate::rk4_step;
 use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
-use crate::motor::{ChoppingParams, CurrentChopper, Electrics, MAX_PHASES, PhaseSwitch};
+use crate::motor::{ChoppingParams, CurrentChopper, DriveController, Electrics, MAX_PHASES, PhaseSwitch};
 use crate::multirate::{
     E_CU, E_ELEC, E_MECH, FastFit, HYD, Linear, Moments, OMEGA, SLOW_LEN, SlowTrend, THETA, correct_onto_flux, currents_of, dense_weights,
     fast_of, join, slow_of,
@@ -83,12 +83,18 @@ impl Recorder for VecRecorder {
 pub enum Window {
     /// Brake from the onset until the speed falls below `v_stop`.
     Braking,
-    /// Hold the speed for a duration \[s\] or a distance \[m\], whichever is given.
+    /// Cruise for a duration \[s\] or a distance \[m\], whichever is given: the speed prescribed
+    /// (motor idle) or held by the drive.
     Cruise {
         /// Window length \[s\].
         duration: Option<f64>,
         /// Window length \[m\].
         distance: Option<f64>,
+    },
+    /// Accelerate with the drive until the speed reaches `target` \[m/s\].
+    Acceleration {
+        /// The speed that ends the window \[m/s\].
+        target: f64,
     },
 }
 
@@ -129,6 +135,8 @@ pub enum StopReason {
     Stopped,
     /// The cruise window was complete.
     WindowComplete,
+    /// An acceleration reached its target speed.
+    TargetReached,
     /// The time limit was reached first.
     TimeLimit,
     /// A stepped run was finished by its caller before the window ended.
@@ -141,6 +149,7 @@ impl StopReason {
         match self {
             StopReason::Stopped => "stopped",
             StopReason::WindowComplete => "window_complete",
+            StopReason::TargetReached => "target_reached",
             StopReason::TimeLimit => "time_limit",
             StopReason::Incomplete => "incomplete",
         }
@@ -171,6 +180,7 @@ pub struct Simulation {
     brake: Sampled<BrakeController>,
     chopper: Option<Sampled<CurrentChopper>>,
     chopping: Option<ChoppingParams>,
+    drive: Option<Sampled<DriveController>>,
     uemf_stability_ratio: Option<f64>,
     plan: Plan,
     /// The motor's phase count (of the configured machine, modelled or not): the phase channels.
@@ -237,12 +247,19 @@ impl Simulation {
         corner: Corner,
         brake: Sampled<BrakeController>,
         chopper: Option<(Sampled<CurrentChopper>, ChoppingParams)>,
+        drive: Option<Sampled<DriveController>>,
         uemf_stability_ratio: Option<f64>,
         plan: Plan,
         phases: usize,
     ) -> Self {
         let (chopper, chopping) = chopper.map_or((None, None), |(c, p)| (Some(c), Some(p)));
-        Self { corner, brake, chopper, chopping, uemf_stability_ratio, plan, phases }
+        Self { corner, brake, chopper, chopping, drive, uemf_stability_ratio, plan, phases }
+    }
+
+    /// The drive controller and its sample period in steps, when the window is driven (a
+    /// cruise with `motor.mode = "drive"`, an acceleration).
+    pub fn drive(&self) -> Option<&Sampled<DriveController>> {
+        self.drive.as_ref()
     }
 
     /// The plant, as built (its road not yet generated).
@@ -292,6 +309,7 @@ impl Simulation {
             brake: self.brake.clone(),
             chopper: self.chopper.clone(),
             chopping: self.chopping,
+            drive: self.drive.clone(),
             plan,
             phases: self.phases,
             limits,
@@ -308,6 +326,7 @@ impl Simulation {
             fz_prev: None,
             ride_pending: 0.0,
             subs: Vec::with_capacity(plan.macro_every as usize + 1),
+            saturated_time: 0.0,
         }
     }
 
@@ -326,6 +345,8 @@ impl Simulation {
 struct End {
     stop: StopReason,
     braking: Option<BrakingWindow>,
+    /// An acceleration's (duration \[s\], distance \[m\]) to its target speed.
+    reached: Option<(f64, f64)>,
     t: f64,
 }
 
@@ -336,6 +357,7 @@ pub struct Stepper {
     brake: Sampled<BrakeController>,
     chopper: Option<Sampled<CurrentChopper>>,
     chopping: Option<ChoppingParams>,
+    drive: Option<Sampled<DriveController>>,
     plan: Plan,
     phases: usize,
     limits: [f64; STATE_LEN],
@@ -357,6 +379,8 @@ pub struct Stepper {
     ride_pending: f64,
     /// The fine sub-steps of the current macro step (multirate), kept to spare an allocation.
     subs: Vec<SubStep>,
+    /// Time \[s\] the drive's speed loop spent saturated at the machine's torque limit.
+    saturated_time: f64,
 }
 
 /// What the metrics need of one fine sub-step of a macro step, at its start.
@@ -422,7 +446,8 @@ impl Stepper {
                 return Err(invalid(name, v, "a finite number"));
             }
         }
-        if let (Some(base), Some(chopper)) = (self.chopping, &mut self.chopper) {
+        // A driven window's chopper is commanded by the drive: the overrides apply to braking.
+        if let (Some(base), Some(chopper), None) = (self.chopping, &mut self.chopper, &self.drive) {
             let p = ChoppingParams {
                 theta_on_deg: inputs.theta_on_deg.or(base.theta_on_deg),
                 theta_off_deg: inputs.theta_off_deg.or(base.theta_off_deg),
@@ -458,6 +483,22 @@ impl Stepper {
         Some(column.value(&self.sample()))
     }
 
+    /// The drive's sample at window step `w`, when one is due: the torque command into the held
+    /// inputs and the chopper configured to realise it.
+    fn drive_tick(&mut self, w: u64, m: &Measurements) {
+        if let Some(d) = &mut self.drive
+            && w.is_multiple_of(d.every)
+        {
+            let p = d.controller.sample(m, &mut self.u);
+            if d.controller.saturated() {
+                self.saturated_time += d.every as f64 * self.plan.dt;
+            }
+            if let Some(c) = &mut self.chopper {
+                c.controller.configure(&p);
+            }
+        }
+    }
+
     /// Advances by one step (module docs), sending the step's sample to `rec` at the output
     /// rate. A step after the end does nothing. A failed step (the air gap closed, a state
     /// diverged) ends the run: the state stays the one before it, and every later step
@@ -480,29 +521,36 @@ impl Stepper {
             };
         }
         let braking = matches!(plan.window, Window::Braking);
+        let driving = self.drive.is_some();
         let lead = plan.lead_in_steps;
         let n = self.n;
         let in_window = n >= lead;
         let t = self.time();
         let dt = self.next_step_size();
         let mut s = self.s;
-        let u = &mut self.u;
         if n == lead {
             self.x_onset = s.x;
             self.e_onset = s;
         }
-        u.hold_speed = !in_window || !braking;
+        self.u.hold_speed = !in_window || !(braking || driving);
         self.corner.road.ensure(s.x + 4.0 * dt * s.v.abs() + 1.0);
         let m = self.corner.measure(t, &s);
         if in_window && braking {
             if let BrakeController::External(c) = &mut self.brake.controller {
                 c.command = self.inputs.brake_torque_cmd.clamp(-self.corner.actuator.torque_max, 0.0);
             }
-            self.brake.tick(n - lead, &m, u);
-            if let Some(c) = &mut self.chopper {
-                c.tick(n - lead, &m, u);
-            }
+            self.brake.tick(n - lead, &m, &mut self.u);
         }
+        if in_window && driving {
+            self.drive_tick(n - lead, &m);
+        }
+        if in_window
+            && (braking || driving)
+            && let Some(c) = &mut self.chopper
+        {
+            c.tick(n - lead, &m, &mut self.u);
+        }
+        let u = &mut self.u;
         self.corner.apply_ideal_actuator(&mut s, u);
         let mut ds = State::default();
         let out = self.corner.derivative(&s, u, &mut ds);
@@ -543,19 +591,27 @@ impl Stepper {
         if !in_window {
             return Ok(());
         }
-        if braking && s.v < plan.v_stop {
+        if let Window::Acceleration { target } = plan.window
+            && s.v >= target
+        {
+            // Interpolate the crossing inside the step.
+            let frac = ((target - prev.v) / (s.v - prev.v)).clamp(0.0, 1.0);
+            let duration = t_new - dt * (1.0 - frac);
+            let distance = prev.x + frac * (s.x - prev.x) - self.x_onset;
+            self.end = Some(End { stop: StopReason::TargetReached, braking: None, reached: Some((duration, distance)), t: t_new });
+        } else if braking && s.v < plan.v_stop {
             // Interpolate the crossing inside the step.
             let frac = ((prev.v - plan.v_stop) / (prev.v - s.v)).clamp(0.0, 1.0);
             let duration = t_new - dt * (1.0 - frac);
             let distance = prev.x + frac * (s.x - prev.x) - self.x_onset;
             let bw = BrakingWindow { v_stop: plan.v_stop, duration, distance, peak_mu: self.peak_mu, slope: self.corner.slope };
-            self.end = Some(End { stop: StopReason::Stopped, braking: Some(bw), t: t_new });
+            self.end = Some(End { stop: StopReason::Stopped, braking: Some(bw), reached: None, t: t_new });
         } else if let Window::Cruise { duration, distance } = plan.window
             && (duration.is_some_and(|d| t_new >= d - 0.5 * dt) || distance.is_some_and(|d| s.x - self.x_onset >= d))
         {
-            self.end = Some(End { stop: StopReason::WindowComplete, braking: None, t: t_new });
+            self.end = Some(End { stop: StopReason::WindowComplete, braking: None, reached: None, t: t_new });
         } else if t_new >= plan.t_max - 0.5 * dt {
-            self.end = Some(End { stop: StopReason::TimeLimit, braking: None, t: t_new });
+            self.end = Some(End { stop: StopReason::TimeLimit, braking: None, reached: None, t: t_new });
         }
         Ok(())
     }
@@ -588,7 +644,8 @@ impl Stepper {
             self.x_onset = s.x;
             self.e_onset = s;
         }
-        self.u.hold_speed = !braking;
+        let driving = self.drive.is_some();
+        self.u.hold_speed = !(braking || driving);
         self.corner.road.ensure(s.x + 4.0 * h * s.v.abs() + 1.0);
         let m = self.corner.measure(t, &s);
         if braking {
@@ -596,9 +653,14 @@ impl Stepper {
                 c.command = self.inputs.brake_torque_cmd.clamp(-self.corner.actuator.torque_max, 0.0);
             }
             self.brake.tick(w, &m, &mut self.u);
-            if let Some(c) = &mut self.chopper {
-                c.tick(w, &m, &mut self.u);
-            }
+        }
+        if driving {
+            self.drive_tick(w, &m);
+        }
+        if (braking || driving)
+            && let Some(c) = &mut self.chopper
+        {
+            c.tick(w, &m, &mut self.u);
         }
         self.corner.apply_ideal_actuator(&mut s, &self.u);
         let mut ds = State::default();
@@ -647,7 +709,7 @@ impl Stepper {
                 break;
             }
             if j > 0
-                && braking
+                && (braking || driving)
                 && let Some(c) = &mut self.chopper
             {
                 let r_e = corner.suspension.car().r_e;
@@ -796,7 +858,18 @@ impl Stepper {
 
         // The stop rules, resolved to the sub-step: `counted` sub-steps belong to the window.
         let mut counted = k;
-        if braking && next.v < plan.v_stop {
+        if let Window::Acceleration { target } = plan.window
+            && next.v >= target
+        {
+            let v_at = |j: usize| if j == 0 { y0[1] } else { dense(j, 1) };
+            let j = (0..k).find(|&j| v_at(j + 1) >= target).unwrap_or(k - 1);
+            let (va, vb) = (v_at(j), v_at(j + 1));
+            let frac = if vb > va { ((target - va) / (vb - va)).clamp(0.0, 1.0) } else { 1.0 };
+            let (xa, xb) = (if j == 0 { y0[0] } else { dense(j, 0) }, dense(j + 1, 0));
+            counted = j + 1;
+            let reached = (t + (j as f64 + frac) * dt, xa + frac * (xb - xa) - self.x_onset);
+            self.end = Some(End { stop: StopReason::TargetReached, braking: None, reached: Some(reached), t: t + counted as f64 * dt });
+        } else if braking && next.v < plan.v_stop {
             let v_at = |j: usize| if j == 0 { y0[1] } else { dense(j, 1) };
             let j = (0..k).find(|&j| v_at(j + 1) < plan.v_stop).unwrap_or(k - 1);
             let (va, vb) = (v_at(j), v_at(j + 1));
@@ -810,7 +883,7 @@ impl Stepper {
                 slope: corner.slope,
             };
             counted = j + 1;
-            self.end = Some(End { stop: StopReason::Stopped, braking: Some(bw), t: t + counted as f64 * dt });
+            self.end = Some(End { stop: StopReason::Stopped, braking: Some(bw), reached: None, t: t + counted as f64 * dt });
         } else if let Window::Cruise { duration, distance } = plan.window
             && (duration.is_some_and(|d| t_new >= d - 0.5 * dt) || distance.is_some_and(|d| next.x - self.x_onset >= d))
         {
@@ -819,9 +892,9 @@ impl Stepper {
             {
                 counted = (0..k).find(|&j| dense(j + 1, 0) - self.x_onset >= d).map_or(k, |j| j + 1);
             }
-            self.end = Some(End { stop: StopReason::WindowComplete, braking: None, t: t + counted as f64 * dt });
+            self.end = Some(End { stop: StopReason::WindowComplete, braking: None, reached: None, t: t + counted as f64 * dt });
         } else if t_new >= plan.t_max - 0.5 * dt {
-            self.end = Some(End { stop: StopReason::TimeLimit, braking: None, t: t_new });
+            self.end = Some(End { stop: StopReason::TimeLimit, braking: None, reached: None, t: t_new });
         }
 
         // The metrics: the slow quantities by the trapezoid over the macro steps (the half
@@ -882,7 +955,7 @@ impl Stepper {
     /// Ends the run: records the final sample into `rec` and returns the metrics over the
     /// window. Before the window has ended the outcome says [`StopReason::Incomplete`].
     pub fn finish(self, rec: &mut impl Recorder) -> Outcome {
-        let end = self.end.unwrap_or(End { stop: StopReason::Incomplete, braking: None, t: self.time() });
+        let end = self.end.unwrap_or(End { stop: StopReason::Incomplete, braking: None, reached: None, t: self.time() });
         let s = self.s;
         let mut ds = State::default();
         let out = self.corner.derivative(&s, &self.u, &mut ds);
@@ -891,15 +964,32 @@ impl Stepper {
         if self.ride_pending > 0.0 {
             acc.add_ride(self.ride_pending, &out, &s);
         }
-        let distance = end.braking.map_or(s.x - self.x_onset, |b| b.distance);
+        let distance = end.braking.map(|b| b.distance).or(end.reached.map(|r| r.1)).unwrap_or(s.x - self.x_onset);
         let e0 = &self.e_onset;
+        // The stored magnetic energy depends on the currents and the angle only: the onset's
+        // from a fresh evaluation there.
+        let w_onset = self.corner.derivative(e0, &Inputs::default(), &mut State::default()).motor.magnetic_energy;
         let energy = MotorEnergy {
             electrical: s.energy_electrical - e0.energy_electrical,
             copper: s.energy_copper - e0.energy_copper,
             mechanical: s.energy_mechanical - e0.energy_mechanical,
+            magnetic: out.motor.magnetic_energy - w_onset,
         };
         let air_gap = self.corner.motor.as_ref().map(|m| m.air_gap);
-        let metrics = acc.finish(self.plan.v0, distance, end.braking, self.target, air_gap, energy);
+        let mut metrics = acc.finish(self.plan.v0, distance, end.braking, self.target, air_gap, energy);
+        if self.drive.is_some() {
+            metrics.drive_saturated_s = Some(self.saturated_time);
+            if distance > 0.0 {
+                metrics.energy_per_km_wh = Some(energy.electrical / 3600.0 / (distance / 1000.0));
+            }
+        }
+        if let Some((duration, reached_distance)) = end.reached {
+            metrics.acceleration_time_s = Some(duration);
+            metrics.acceleration_distance_m = Some(reached_distance);
+            if let Window::Acceleration { target } = self.plan.window {
+                metrics.mean_acceleration_m_s2 = Some((target - self.plan.v0) / duration);
+            }
+        }
         let mut warnings = Vec::new();
         let v0 = self.plan.v0;
         // A braking window whose speed rose by more than 1 % of v0 (or 0.05 m/s): the motor's
@@ -910,6 +1000,17 @@ impl Stepper {
                 peak_speed: metrics.peak_speed_m_s,
                 f_ul_mean: metrics.uemf_longitudinal_mean_n,
                 uemf_work: metrics.uemf_longitudinal_work_j,
+            });
+        }
+        if let (Some(d), Window::Cruise { .. }) = (&self.drive, self.plan.window)
+            && self.saturated_time > 0.05 * metrics.window_duration_s
+            && let crate::motor::DriveDemand::Speed(target) = d.controller.demand()
+        {
+            warnings.push(Warning::DriveSaturated {
+                saturated_s: self.saturated_time,
+                window_s: metrics.window_duration_s,
+                target,
+                min_speed: metrics.min_speed_m_s,
             });
         }
         if let Some(motor) = &self.corner.motor {

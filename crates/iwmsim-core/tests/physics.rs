@@ -5,6 +5,7 @@
 
 use iwmsim_core::control::*;
 use iwmsim_core::integrate::rk4_step;
+use iwmsim_core::motor::MotorMode;
 use iwmsim_core::road::*;
 use iwmsim_core::suspension::*;
 use iwmsim_core::tire::*;
@@ -368,6 +369,8 @@ fn static_equilibrium_is_a_fixed_point() {
         sc.suspension.structure = structure;
         sc.road.profile = ProfileSpec::Flat;
         sc.manoeuvre = Manoeuvre::Cruise { speed_kmh: 50.0, duration_s: Some(1.0), distance_m: None, lead_in_s: 0.0 };
+        // The speed prescribed (the drive holds it only on average).
+        sc.motor.mode = MotorMode::Idle;
         let o = run(&sc);
         assert!(o.final_state.vertical.iter().all(|y| *y == 0.0));
         assert_eq!(o.metrics.sma_rms_m_s2, 0.0);
@@ -620,6 +623,9 @@ fn rougher_road_worse_ride_and_dvas_lowers_sma() {
     let ride = |class: IsoClass, structure: Structure| {
         let mut s = Scenario::default();
         s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 60.0, duration_s: Some(4.0), distance_m: None, lead_in_s: 1.0 };
+        // The paper's ride tables: the ride alone at a prescribed speed (driving on ISO-C, the
+        // paper's machine closes its air gap: docs/MODEL.md §13).
+        s.motor.mode = MotorMode::Idle;
         s.road.profile = ProfileSpec::iso(class);
         s.suspension.structure = structure;
         s.brake.controller = BrakeControllerSpec::None;

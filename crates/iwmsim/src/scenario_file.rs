@@ -31,6 +31,7 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "srm-8-6", text: include_str!("../../../scenarios/srm-8-6.toml") },
     Preset { name: "srm-10-8", text: include_str!("../../../scenarios/srm-10-8.toml") },
     Preset { name: "srm-12-8", text: include_str!("../../../scenarios/srm-12-8.toml") },
+    Preset { name: "traction-8-6", text: include_str!("../../../scenarios/traction-8-6.toml") },
 ];
 
 /// Where a scenario comes from.

@@ -234,7 +234,7 @@ fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/baseline");
     // The machine presets came after the records (srm-8-6 is the default's machine, checked
     // against the default in the motor tests).
-    let added_since = ["srm-6-4", "srm-8-6", "srm-10-8", "srm-12-8"];
+    let added_since = ["srm-6-4", "srm-8-6", "srm-10-8", "srm-12-8", "traction-8-6"];
     for preset in PRESETS.iter().filter(|p| !added_since.contains(&p.name)) {
         let text = std::fs::read_to_string(dir.join(format!("{}.json", preset.name))).unwrap();
         let recorded: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -251,6 +251,8 @@ fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
             _ => Vec::new(),
         };
         overrides.push(Override::new("simulation.integrator", "reference"));
+        // The records predate the drive: a cruise then ran with the motor idle.
+        overrides.push(Override::new("motor.mode", "idle"));
         let outcome = scenario_file::resolve(&source, &overrides).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
         let now = serde_json::to_value(&outcome.metrics).unwrap();
         // Every recorded metric, to the last bit (metrics added since are not in the record).

@@ -143,7 +143,7 @@ impl CurrentChopper {
     /// A chopper for a machine of topology `topology` with initial angle `initial_angle`
     /// \[rad\] on a wheel of radius `r_e` \[m\].
     pub fn new(p: ChoppingParams, topology: Topology, initial_angle: f64, r_e: f64) -> Self {
-        let (theta_on, theta_off) = p.window(&topology);
+        let (theta_on, theta_off) = normalised_window(p.window(&topology), topology.pole_pitch);
         Self { p, theta_on, theta_off, initial_angle, cutoff_omega: p.cutoff_speed / r_e, topology, state: [PhaseSwitch::Off; MAX_PHASES] }
     }
 
@@ -160,7 +160,20 @@ impl CurrentChopper {
         self.p.theta_on_deg = p.theta_on_deg;
         self.p.theta_off_deg = p.theta_off_deg;
         self.p.current_limit = p.current_limit;
-        (self.theta_on, self.theta_off) = p.window(&self.topology);
+        (self.theta_on, self.theta_off) = normalised_window(p.window(&self.topology), self.topology.pole_pitch);
+    }
+
+    /// Moves the conduction window, the current limit and the hysteresis band to those of `p`
+    /// (already checked; θ_on may be negative, before the unaligned position, as a motoring
+    /// window's is): the drive controller's command to the chopper at each of its samples.
+    pub fn configure(&mut self, p: &ChoppingParams) {
+        self.set_window(p);
+        self.p.hysteresis_band = p.hysteresis_band;
+    }
+
+    /// The chopping parameters in force.
+    pub fn params(&self) -> &ChoppingParams {
+        &self.p
     }
 
     /// The machine's topology.
@@ -180,7 +193,7 @@ impl CurrentChopper {
             Chopping::Soft => PhaseSwitch::Freewheel,
         };
         for k in 0..self.topology.phases {
-            let in_window = angles[k] >= self.theta_on && angles[k] < self.theta_off;
+            let in_window = in_window(angles[k], self.theta_on, self.theta_off, self.topology.pole_pitch);
             self.state[k] = if !active || !in_window {
                 PhaseSwitch::Off
             } else if currents[k] >= hi {
@@ -193,4 +206,20 @@ impl CurrentChopper {
         }
         self.state
     }
+}
+
+/// A conduction window (θ_on, θ_off) \[rad\] with θ_on moved into \[0, α_r) (θ_off by the same
+/// pitch α_r `pitch`): a motoring window that opens before the unaligned position (θ_on < 0)
+/// becomes one that runs past the end of the pitch. A window already in \[0, α_r) is unchanged.
+pub fn normalised_window((on, off): (f64, f64), pitch: f64) -> (f64, f64) {
+    if on < 0.0 { (on + pitch, off + pitch) } else { (on, off) }
+}
+
+/// Whether the electrical position `angle` \[rad\], in \[0, α_r), lies inside the normalised
+/// window \[`on`, `off`) ([`normalised_window`]) of a machine of pole pitch α_r `pitch`: inside
+/// it, or inside it one pitch on (a window that runs past the end of the pitch wraps round to
+/// its start). For a window inside \[0, α_r] the second test is always false.
+#[inline(always)]
+pub fn in_window(angle: f64, on: f64, off: f64, pitch: f64) -> bool {
+    (angle >= on && angle < off) || (angle + pitch >= on && angle + pitch < off)
 }

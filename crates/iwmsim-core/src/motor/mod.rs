@@ -35,11 +35,13 @@
 //! (phases and pole geometry from N_s and N_r).
 
 pub mod converter;
+pub mod drive;
 pub mod magnetics;
 pub mod topology;
 pub mod uemf;
 
-pub use converter::{Chopping, ChoppingParams, CurrentChopper, PhaseSwitch};
+pub use converter::{Chopping, ChoppingParams, CurrentChopper, PhaseSwitch, in_window, normalised_window};
+pub use drive::{AnglePoint, DriveController, DriveDemand, DriveParams, MotorMode};
 pub use magnetics::{FluxTable, FourierMagnetics, MAX_FLUX_TERMS, Magnetics, MagneticsSpec, PhasePoint, PhasePoints};
 pub use topology::{MAX_PHASES, MAX_POLE_PAIRS, Topology};
 pub use uemf::{Eccentricity, LongitudinalUemf, stability_ratio};
@@ -199,6 +201,11 @@ pub struct MotorConfig {
     pub longitudinal_uemf: LongitudinalUemf,
     /// Run a scenario that fails the static UEMF stability check (default: false).
     pub allow_unstable: bool,
+    /// What the motor does at cruise: `drive` holds the speed, `idle` leaves it de-energised
+    /// at a prescribed speed (default: drive; docs/MODEL.md §13).
+    pub mode: MotorMode,
+    /// The drive: motoring angles, current, speed loop and traction control.
+    pub drive: DriveParams,
 }
 
 impl Default for MotorConfig {
@@ -210,6 +217,8 @@ impl Default for MotorConfig {
             eccentricity: Eccentricity::default(),
             longitudinal_uemf: LongitudinalUemf::Paper,
             allow_unstable: false,
+            mode: MotorMode::Drive,
+            drive: DriveParams::default(),
         }
     }
 }
@@ -218,9 +227,11 @@ impl MotorConfig {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         // `longitudinal_uemf` is an enum and the flags are plain booleans: serde admitted them.
-        let Self { enabled: _, srm, control, eccentricity, longitudinal_uemf: _, allow_unstable: _ } = self;
+        let Self { enabled: _, srm, control, eccentricity, longitudinal_uemf: _, allow_unstable: _, mode: _, drive } = self;
         srm.validate(&format!("{prefix}.srm"))?;
-        control.validate(&format!("{prefix}.control"), &srm.topology(&format!("{prefix}.srm"))?)?;
+        let topology = srm.topology(&format!("{prefix}.srm"))?;
+        control.validate(&format!("{prefix}.control"), &topology)?;
+        drive.validate(&format!("{prefix}.drive"), &topology)?;
         eccentricity.validate(&format!("{prefix}.eccentricity"))
     }
 }

@@ -147,7 +147,7 @@ impl Srm {
                 let angles = self.topology.phase_angles(theta + self.initial_angle);
                 let mut i = [0.0; MAX_PHASES];
                 for k in 0..self.topology.phases {
-                    if angles[k] >= on && angles[k] < off {
+                    if super::converter::in_window(angles[k], on, off, self.topology.pole_pitch) {
                         i[k] = current;
                     }
                 }
@@ -173,7 +173,7 @@ impl Srm {
 /// approach) / (k_b l_g)`, above 1.
 pub fn stability_ratio(srm: &Srm, control: &ChoppingParams, k_bearing: f64) -> f64 {
     let current = control.current_limit + 0.5 * control.hysteresis_band;
-    let window = control.window(&srm.topology);
+    let window = super::converter::normalised_window(control.window(&srm.topology), srm.topology.pole_pitch);
     let centred = srm.peak_uemf_stiffness(window, current) / k_bearing;
     let e0 = (srm.eccentricity.static_y * srm.air_gap).abs();
     if e0 == 0.0 {
@@ -193,7 +193,7 @@ impl Srm {
             let angles = self.topology.phase_angles(self.topology.pole_pitch * n as f64 / 240.0);
             let mut g = [0.0; MAX_PHASES];
             for k in 0..self.topology.phases {
-                if angles[k] >= on && angles[k] < off {
+                if super::converter::in_window(angles[k], on, off, self.topology.pole_pitch) {
                     let p = self.magnetics.eval(angles[k], current);
                     g[k] = self.pull_scale * p.torque.abs() * self.overlap(angles[k]);
                 }

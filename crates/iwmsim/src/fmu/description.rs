@@ -30,7 +30,7 @@ pub(crate) fn xml_escape(s: &str) -> String {
 /// GUID.
 pub fn model_description(resolved: &ResolvedScenario, plan: &Plan, vars: &ModelVariables, guid: &str) -> Result<String> {
     let stop = match plan.window {
-        Window::Braking => plan.t_max,
+        Window::Braking | Window::Acceleration { .. } => plan.t_max,
         Window::Cruise { duration: Some(d), .. } => d.min(plan.t_max),
         Window::Cruise { .. } => plan.t_max,
     };

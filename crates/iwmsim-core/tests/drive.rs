@@ -1,0 +1,257 @@
+//! Tests of the drive (docs/MODEL.md §13): the SRM motoring at cruise and in an acceleration,
+//! the speed loop against the road load in closed form, the energy balance, the sign of the
+//! motoring torque, the UEMF without eccentricity, and traction control on snow.
+
+#![allow(clippy::field_reassign_with_default)]
+
+use iwmsim_core::motor::drive::{PAPER_MOTORING_TABLE, window_torque};
+use iwmsim_core::motor::*;
+use iwmsim_core::units::{G, kmh_to_ms};
+use iwmsim_core::*;
+
+/// The traction-rated preset: the paper's machine at ten times its torque.
+const TRACTION: &str = include_str!("../../../scenarios/traction-8-6.toml");
+
+fn traction() -> Scenario {
+    toml::from_str(TRACTION).unwrap()
+}
+
+fn cruise(mut s: Scenario, speed_kmh: f64, duration_s: f64) -> Scenario {
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh, duration_s: Some(duration_s), distance_m: None, lead_in_s: 0.5 };
+    s
+}
+
+/// (F_roll + F_air + M g sin α) R_e at speed `v` \[m/s\]: the road load torque in closed form
+/// (the mean tire load is the static one, F_z0 = M g cos α).
+fn road_load(s: &Scenario, v: f64) -> f64 {
+    let sim = s.build().unwrap();
+    let c = sim.corner();
+    let alpha = s.road.slope_deg.to_radians();
+    let a = &s.aero;
+    let f = s.tire.rolling_resistance * c.mass() * G * alpha.cos() + 0.5 * a.rho * a.cd * a.area * v * v + c.mass() * G * alpha.sin();
+    f * s.quarter_car.r_e
+}
+
+fn run(s: &Scenario) -> (Outcome, Vec<Sample>) {
+    let mut rec = VecRecorder::default();
+    let o = s.build().unwrap().run(&mut rec).unwrap();
+    (o, rec.samples)
+}
+
+/// A cruise at 60 km/h on ISO-A holds the speed within ±0.5 km/h after 2 s, with the paper's
+/// machine driving (and no warning); `idle` keeps the prescribed speed with the motor off.
+#[test]
+fn a_driven_cruise_holds_60_kmh_on_iso_a() {
+    let s = cruise(Scenario::default(), 60.0, 6.0);
+    let (o, samples) = run(&s);
+    assert_eq!(o.stop, StopReason::WindowComplete);
+    assert!(o.warnings.is_empty(), "{:?}", o.warnings);
+    let v_star = kmh_to_ms(60.0);
+    let worst = samples.iter().filter(|x| x.t >= 2.0).map(|x| (x.state.v - v_star).abs()).fold(0.0, f64::max);
+    assert!(worst * 3.6 <= 0.5, "speed error {} km/h after 2 s", worst * 3.6);
+    assert!(o.metrics.motor_torque_mean_n_m > 20.0, "the motor drives: {}", o.metrics.motor_torque_mean_n_m);
+    assert!(samples.iter().any(|x| x.inputs.motor_torque_cmd > 0.0));
+
+    let mut idle = s.clone();
+    idle.motor.mode = MotorMode::Idle;
+    let (oi, si) = run(&idle);
+    assert!(si.iter().all(|x| x.state.v == v_star), "idle: the speed is prescribed");
+    assert_eq!((oi.metrics.motor_torque_mean_n_m, oi.metrics.bus_energy_j), (0.0, 0.0));
+    assert_eq!(oi.metrics.drive_saturated_s, None);
+}
+
+/// At steady state the mean motor torque is the road load (F_aero + F_roll + m g sin α)·R_e
+/// within 2 %, on flat ground and on a 3 % slope (the traction preset: the paper's machine
+/// cannot climb it), and with the paper's machine on the flat.
+#[test]
+fn the_mean_torque_matches_the_road_load_flat_and_on_a_3_percent_slope() {
+    let grade = 0.03f64.atan().to_degrees();
+    for (name, base, slope) in
+        [("paper, flat", Scenario::default(), 0.0), ("traction, flat", traction(), 0.0), ("traction, 3 %", traction(), grade)]
+    {
+        let mut s = cruise(base, 60.0, 6.0);
+        s.road.slope_deg = slope;
+        let (o, samples) = run(&s);
+        // The steady state: the last 4 s, by the recorded samples' trapezoid.
+        let tail: Vec<&Sample> = samples.iter().filter(|x| x.t >= 2.0).collect();
+        let mut area = 0.0;
+        for w in tail.windows(2) {
+            area += 0.5 * (w[0].outputs.motor.torque + w[1].outputs.motor.torque) * (w[1].t - w[0].t);
+        }
+        let mean = area / (tail.last().unwrap().t - tail[0].t);
+        let load = road_load(&s, kmh_to_ms(60.0));
+        assert!((mean / load - 1.0).abs() < 0.02, "{name}: mean torque {mean} vs road load {load}");
+        // The whole window's mean too (the metric), which includes the first seconds.
+        assert!((o.metrics.motor_torque_mean_n_m / load - 1.0).abs() < 0.02, "{name}: {}", o.metrics.motor_torque_mean_n_m);
+        assert!(o.warnings.is_empty(), "{name}: {:?}", o.warnings);
+    }
+}
+
+/// Downhill the drive regenerates: the mean torque is the (negative) road load within 2 % and
+/// energy returns to the bus.
+#[test]
+fn downhill_the_drive_regenerates() {
+    let mut s = cruise(traction(), 60.0, 6.0);
+    s.road.slope_deg = -(0.03f64.atan().to_degrees());
+    let (o, _) = run(&s);
+    let load = road_load(&s, kmh_to_ms(60.0));
+    assert!(load < 0.0);
+    assert!((o.metrics.motor_torque_mean_n_m / load - 1.0).abs() < 0.02, "{} vs {load}", o.metrics.motor_torque_mean_n_m);
+    assert!(o.metrics.bus_energy_j < 0.0 && o.metrics.motor_work_j < 0.0);
+    let eta = o.metrics.motor_efficiency.unwrap();
+    assert!(eta > 0.5 && eta < 1.0, "{eta}");
+}
+
+/// The energy balance closes: bus energy = mechanical work + copper loss + the change of the
+/// stored magnetic energy, within 1e-3 relative, for both integrators, at cruise and in an
+/// acceleration; the efficiency is below 1 (and plausible).
+#[test]
+fn the_energy_balance_closes_and_the_efficiency_is_below_one() {
+    let mut acc = traction();
+    acc.manoeuvre = Manoeuvre::Acceleration { speed_kmh: 20.0, target_speed_kmh: 60.0, torque: None, lead_in_s: 0.2 };
+    for (name, base) in [("paper cruise", cruise(Scenario::default(), 60.0, 3.0)), ("traction acceleration", acc)] {
+        for integrator in [Integrator::Multirate, Integrator::Reference] {
+            let mut s = base.clone();
+            s.simulation.integrator = integrator;
+            let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
+            let m = &o.metrics;
+            let residual = m.bus_energy_j - m.motor_work_j - m.copper_loss_j - m.magnetic_energy_change_j;
+            assert!(residual.abs() <= 1e-3 * m.bus_energy_j.abs(), "{name} {integrator:?}: residual {residual} of {}", m.bus_energy_j);
+            assert!(m.bus_energy_j > 0.0 && m.motor_work_j > 0.0 && m.copper_loss_j > 0.0);
+            let eta = m.motor_efficiency.unwrap();
+            assert!(eta < 1.0 && eta > 0.6, "{name} {integrator:?}: efficiency {eta}");
+            assert_eq!(eta, m.motor_work_j / m.bus_energy_j);
+            let wh_km = m.energy_per_km_wh.unwrap();
+            assert!((wh_km - m.bus_energy_j / 3.6 / m.window_distance_m).abs() <= 1e-12 * wh_km, "{wh_km}");
+        }
+    }
+}
+
+/// The static motoring torque has the sign of the rotation: every window of the default table
+/// gives a positive mean static torque at every current (and the braking window a negative
+/// one), and at constant forward speed the chopped motoring torque is positive.
+#[test]
+fn the_static_motoring_torque_has_the_sign_of_rotation() {
+    let m = MotorConfig::default();
+    let srm = Srm::new(&m.srm, Default::default(), m.longitudinal_uemf);
+    let pitch = srm.topology.pole_pitch;
+    let braking = normalised_window(m.control.window(&srm.topology), pitch);
+    for &(kmh, on, off) in &PAPER_MOTORING_TABLE {
+        let w = normalised_window((on.to_radians(), off.to_radians()), pitch);
+        for i in [2.0, 10.0, 23.0, 30.0] {
+            assert!(window_torque(&srm, w, i) > 0.0, "{kmh} km/h window ({on}, {off}) at {i} A");
+            assert!(window_torque(&srm, braking, i) < 0.0, "braking window at {i} A");
+        }
+        let c = ChoppingParams { theta_on_deg: Some(on), theta_off_deg: Some(off), ..m.control };
+        let omega = kmh_to_ms(kmh) / 0.316;
+        let t = iwmsim_core::analysis::constant_speed_torque(&srm, &c, omega, 1e-5, 2, 3);
+        assert!(t.mean > 5.0, "{kmh} km/h: chopped motoring torque {}", t.mean);
+    }
+}
+
+/// The default table's window at 60 km/h is a local optimum of the mean torque at 23 A: moving
+/// either angle by 2° gives less (the measurement the table records, docs/MODEL.md §13).
+#[test]
+fn the_default_motoring_window_is_the_measured_optimum() {
+    let m = MotorConfig::default();
+    let srm = Srm::new(&m.srm, Default::default(), m.longitudinal_uemf);
+    let omega = kmh_to_ms(60.0) / 0.316;
+    let (_, on, off) = PAPER_MOTORING_TABLE[2];
+    let torque = |on: f64, off: f64| {
+        let c = ChoppingParams { theta_on_deg: Some(on), theta_off_deg: Some(off), ..m.control };
+        iwmsim_core::analysis::constant_speed_torque(&srm, &c, omega, 1e-5, 3, 4).mean
+    };
+    let best = torque(on, off);
+    for (a, b) in [(on - 2.0, off), (on + 2.0, off), (on, off - 2.0), (on, off + 2.0)] {
+        assert!(torque(a, b) < best, "({a}, {b}) beats the table's ({on}, {off}): {} vs {best}", torque(a, b));
+    }
+}
+
+/// Without eccentricity the vertical UEMF is zero (exactly: every term carries ε_y), while
+/// the motor drives; with the suspension's dynamic eccentricity it is not.
+#[test]
+fn without_eccentricity_the_vertical_uemf_is_zero() {
+    let mut s = cruise(Scenario::default(), 60.0, 2.0);
+    s.motor.eccentricity.dynamic_y = false;
+    let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
+    assert_eq!((o.metrics.uemf_vertical_rms_n, o.metrics.uemf_vertical_peak_n), (0.0, 0.0));
+    assert!(o.metrics.motor_torque_mean_n_m > 20.0);
+    let with = cruise(Scenario::default(), 60.0, 2.0).build().unwrap().run(&mut NoRecorder).unwrap();
+    assert!(with.metrics.uemf_vertical_rms_n > 10.0, "{}", with.metrics.uemf_vertical_rms_n);
+}
+
+/// An acceleration from 20 to 60 km/h on snow with the traction preset at full torque: traction
+/// control keeps the spin bounded near its target and the car reaches 60 km/h; without it the
+/// wheel spins up (the test can fail).
+#[test]
+fn traction_control_bounds_the_spin_on_snow() {
+    let mut s = traction();
+    s.road.surface = "snow".into();
+    s.manoeuvre = Manoeuvre::Acceleration { speed_kmh: 20.0, target_speed_kmh: 60.0, torque: None, lead_in_s: 0.2 };
+    let (o, samples) = run(&s);
+    assert_eq!(o.stop, StopReason::TargetReached);
+    let target = s.resolve().unwrap().motor.drive.tc_target_slip.unwrap();
+    assert!(o.metrics.peak_spin < 2.0 * target, "peak spin {} vs target {target}", o.metrics.peak_spin);
+    let t = o.metrics.acceleration_time_s.unwrap();
+    // Bounded by the friction limit: no faster than μ_p g (the drive cannot beat the tire).
+    let mu_p = s.resolve().unwrap().friction().peak_mu();
+    assert!(o.metrics.mean_acceleration_m_s2.unwrap() < mu_p * G, "{:?}", o.metrics.mean_acceleration_m_s2);
+    assert!(t > 0.0 && samples.iter().all(|x| x.outputs.slip > -2.0 * target));
+    let mut off = s.clone();
+    off.motor.drive.traction_control = false;
+    let o_off = off.build().unwrap().run(&mut NoRecorder).unwrap();
+    assert!(o_off.metrics.peak_spin > 0.5, "without traction control the wheel spins: {}", o_off.metrics.peak_spin);
+    assert!(o_off.metrics.acceleration_time_s.unwrap() > t, "spinning is slower");
+}
+
+/// A cruise the machine cannot hold is flagged: the paper's machine at 100 km/h.
+#[test]
+fn a_cruise_the_machine_cannot_hold_is_flagged() {
+    let mut s = cruise(Scenario::default(), 100.0, 2.0);
+    s.motor.eccentricity.dynamic_y = false;
+    let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
+    assert!(o.warnings.iter().any(|w| w.code() == "drive_saturated"), "{:?}", o.warnings);
+    assert!(o.metrics.min_speed_m_s < kmh_to_ms(99.7), "{}", o.metrics.min_speed_m_s * 3.6);
+}
+
+/// The multirate integrator reproduces the reference on a driven cruise's headline metrics.
+#[test]
+fn the_multirate_integrator_reproduces_a_driven_cruise() {
+    let base = cruise(Scenario::default(), 40.0, 2.0);
+    let mut r = base.clone();
+    r.simulation.integrator = Integrator::Reference;
+    let (a, b) = (base.build().unwrap().run(&mut NoRecorder).unwrap(), r.build().unwrap().run(&mut NoRecorder).unwrap());
+    for (what, x, y, tol) in [
+        ("mean torque", a.metrics.motor_torque_mean_n_m, b.metrics.motor_torque_mean_n_m, 2e-3),
+        ("bus energy", a.metrics.bus_energy_j, b.metrics.bus_energy_j, 2e-3),
+        ("SMA RMS", a.metrics.sma_rms_m_s2, b.metrics.sma_rms_m_s2, 2e-3),
+        ("F_uv RMS", a.metrics.uemf_vertical_rms_n, b.metrics.uemf_vertical_rms_n, 1e-2),
+        ("distance", a.metrics.window_distance_m, b.metrics.window_distance_m, 1e-5),
+    ] {
+        assert!((x / y - 1.0).abs() < tol, "{what}: multirate {x} vs reference {y}");
+    }
+    // Determinism: a second run is the same to the bit.
+    let again = base.build().unwrap().run(&mut NoRecorder).unwrap();
+    assert_eq!(format!("{:?}", again.metrics), format!("{:?}", a.metrics));
+}
+
+/// Bad drive input gets a named error.
+#[test]
+fn bad_drive_input_is_named() {
+    let err = |s: &Scenario| s.resolve().and_then(|r| r.build()).unwrap_err().to_string();
+    let mut s = Scenario::default();
+    s.manoeuvre = Manoeuvre::Acceleration { speed_kmh: 60.0, target_speed_kmh: 40.0, torque: None, lead_in_s: 0.0 };
+    assert!(err(&s).contains("manoeuvre.target_speed_kmh"), "{}", err(&s));
+    s.manoeuvre = Manoeuvre::Acceleration { speed_kmh: 20.0, target_speed_kmh: 40.0, torque: None, lead_in_s: 0.0 };
+    s.motor.enabled = false;
+    assert!(err(&s).contains("motor.enabled"), "{}", err(&s));
+    let mut s = Scenario::default();
+    s.motor.drive.angle_table = Some(vec![AnglePoint { speed_kmh: 10.0, theta_on_deg: -40.0, theta_off_deg: 20.0 }]);
+    let e = err(&s);
+    assert!(e.contains("motor.drive.angle_table[0].theta_on_deg") && e.contains("-40"), "{e}");
+    s.motor.drive.angle_table = Some(vec![
+        AnglePoint { speed_kmh: 30.0, theta_on_deg: 0.0, theta_off_deg: 20.0 },
+        AnglePoint { speed_kmh: 20.0, theta_on_deg: 0.0, theta_off_deg: 20.0 },
+    ]);
+    assert!(err(&s).contains("motor.drive.angle_table[1].speed_kmh"), "{}", err(&s));
+}
