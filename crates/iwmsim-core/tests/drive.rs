@@ -190,6 +190,7 @@ fn traction_control_bounds_the_spin_on_snow() {
     s.manoeuvre = Manoeuvre::Acceleration { speed_kmh: 20.0, target_speed_kmh: 60.0, torque: None, lead_in_s: 0.2 };
     let (o, samples) = run(&s);
     assert_eq!(o.stop, StopReason::TargetReached);
+    assert!(o.warnings.is_empty(), "full torque stays within the fitted current: {:?}", o.warnings);
     let target = s.resolve().unwrap().motor.drive.tc_target_slip.unwrap();
     assert!(o.metrics.peak_spin < 2.0 * target, "peak spin {} vs target {target}", o.metrics.peak_spin);
     let t = o.metrics.acceleration_time_s.unwrap();
@@ -254,4 +255,54 @@ fn bad_drive_input_is_named() {
         AnglePoint { speed_kmh: 20.0, theta_on_deg: 0.0, theta_off_deg: 20.0 },
     ]);
     assert!(err(&s).contains("motor.drive.angle_table[1].speed_kmh"), "{}", err(&s));
+}
+
+/// The traction preset is the paper's machine rescaled by its rule (docs/MODEL.md §13): flux × a
+/// = 4 and current × b = 2.5 (ψ′(i′) = a ψ(i′/b)), bus × a, resistance and L_u × a/b, the bearing
+/// stiffness and damping × a·b, everything else the paper's; its static torque is a·b times the
+/// paper's at b times the current, and its static UEMF stability ratio is the paper's.
+#[test]
+fn the_traction_preset_is_the_paper_machine_rescaled() {
+    let (a, b) = (4.0, 2.5);
+    let (paper, t) = (Scenario::default(), traction());
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs();
+    let (p, m) = (&paper.motor, &t.motor);
+    assert!(close(m.srm.resistance, p.srm.resistance * a / b) && close(m.srm.dc_voltage, p.srm.dc_voltage * a));
+    assert!(close(m.control.current_limit, p.control.current_limit * b) && close(m.control.hysteresis_band, p.control.hysteresis_band * b));
+    for (x, y) in [
+        (t.suspension.traditional.k_sa, paper.suspension.traditional.k_sa),
+        (t.suspension.traditional.c_sa, paper.suspension.traditional.c_sa),
+        (t.suspension.dvas.k_b, paper.suspension.dvas.k_b),
+        (t.suspension.dvas.c_b, paper.suspension.dvas.c_b),
+    ] {
+        assert!(close(x, a * b * y), "bearing {x} vs {y}");
+    }
+    let (MagneticsSpec::Fourier { l_u, psi_aligned, psi_midway, fit_current_max }, MagneticsSpec::Fourier { l_u: l0, psi_aligned: a0, psi_midway: m0, fit_current_max: f0 }) =
+        (&m.srm.magnetics, &p.srm.magnetics)
+    else {
+        panic!("Fourier magnetics expected")
+    };
+    assert!(close(*l_u, l0 * a / b) && close(*fit_current_max, f0 * b));
+    for (got, want) in [(psi_aligned, a0), (psi_midway, m0)] {
+        for (n, (g, w)) in got.iter().zip(want).enumerate() {
+            assert!(close(*g, a * w / b.powi(n as i32 + 1)), "coefficient {n}");
+        }
+    }
+    // Everything else is the paper's: the scenario with these figures put back is the default.
+    let mut back = t.clone();
+    back.motor.srm = p.srm.clone();
+    back.motor.control = p.control;
+    back.suspension = paper.suspension;
+    back.name = paper.name.clone();
+    back.description = paper.description.clone();
+    assert_eq!(back, paper);
+    // The consequences: a·b times the torque at b times the current, the same stability ratio.
+    let (sp, st) = (Srm::new(&p.srm, Default::default(), p.longitudinal_uemf), Srm::new(&m.srm, Default::default(), m.longitudinal_uemf));
+    let w = normalised_window((0.0, 26f64.to_radians()), sp.topology.pole_pitch);
+    for i in [5.0, 15.0, 25.0] {
+        let (tp, tt) = (window_torque(&sp, w, i), window_torque(&st, w, b * i));
+        assert!((tt / (a * b * tp) - 1.0).abs() < 1e-9, "{i} A: {tt} vs {}", a * b * tp);
+    }
+    let ratio = |s: &Scenario| s.build().unwrap().uemf_stability_ratio().unwrap();
+    assert!((ratio(&t) / ratio(&paper) - 1.0).abs() < 1e-9);
 }

@@ -95,8 +95,9 @@ pub struct DriveParams {
     /// filled in when resolved.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub angle_table: Option<Vec<AnglePoint>>,
-    /// i_max — the largest phase current of the drive \[A\]: the top of its hysteresis band
-    /// (the band's centre at most i_max − band/2); it sets the largest torque. Unset: the top of
+    /// i_max — the largest phase current of the drive \[A\]: the band's centre is at most
+    /// i_max − band, so its upper edge and the chopper's overshoot of one sample stay within it;
+    /// it sets the largest torque. Unset: the top of
     /// the magnetics' fitted range (30 A for the paper's machine), filled in when resolved.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub current_max: Option<f64>,
@@ -349,8 +350,9 @@ impl DriveController {
     /// # Panics
     /// If `p` was not resolved.
     pub fn new(srm: &Srm, p: &DriveParams, control: &ChoppingParams, demand: DriveDemand, feedforward: f64) -> Self {
-        // The band's upper edge, not its centre, reaches i_max.
-        let current_max = (p.current_max.expect("a resolved drive current") - 0.5 * control.hysteresis_band).max(0.0);
+        // The band's centre at most i_max − band: its upper edge and the chopper's overshoot of
+        // one sample stay within i_max.
+        let current_max = (p.current_max.expect("a resolved drive current") - control.hysteresis_band).max(0.0);
         let rows = p
             .table(&srm.topology)
             .iter()
