@@ -277,8 +277,10 @@ fn the_traction_preset_is_the_paper_machine_rescaled() {
     ] {
         assert!(close(x, a * b * y), "bearing {x} vs {y}");
     }
-    let (MagneticsSpec::Fourier { l_u, psi_aligned, psi_midway, fit_current_max }, MagneticsSpec::Fourier { l_u: l0, psi_aligned: a0, psi_midway: m0, fit_current_max: f0 }) =
-        (&m.srm.magnetics, &p.srm.magnetics)
+    let (
+        MagneticsSpec::Fourier { l_u, psi_aligned, psi_midway, fit_current_max },
+        MagneticsSpec::Fourier { l_u: l0, psi_aligned: a0, psi_midway: m0, fit_current_max: f0 },
+    ) = (&m.srm.magnetics, &p.srm.magnetics)
     else {
         panic!("Fourier magnetics expected")
     };

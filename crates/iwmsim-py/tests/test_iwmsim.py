@@ -185,6 +185,26 @@ def test_a_machine_preset_runs_with_its_own_phases(tmp_path):
     assert "of the 6/4 machine (3 phases)" in open(p["index"], encoding="utf-8").read()
 
 
+def test_the_motor_drives_a_cruise_and_an_acceleration():
+    """A cruise drives by default: the speed is held near 60 km/h, the mean torque is the road
+    load (26.35 N m for Table 2, closed form), the energy balance closes; idle prescribes the speed.
+    An acceleration on snow with the traction preset reaches its target with the spin bounded."""
+    cruise = {"manoeuvre.kind": "cruise", "manoeuvre.speed_kmh": 60.0, "manoeuvre.duration_s": 3.0, "manoeuvre.lead_in_s": 0.2}
+    r = iwmsim.run(set=cruise)
+    m = r.metrics
+    assert abs(m["motor_torque_mean_n_m"] / 26.351 - 1.0) < 0.02, m["motor_torque_mean_n_m"]
+    v = r.timeseries["v"]
+    assert max(abs(x - 60.0 / 3.6) for x in v) < 0.5 / 3.6
+    assert max(r.timeseries["motor_torque_cmd"]) > 0.0
+    residual = m["bus_energy_j"] - m["motor_work_j"] - m["copper_loss_j"] - m["magnetic_energy_change_j"]
+    assert abs(residual) < 1e-3 * m["bus_energy_j"] and 0.5 < m["motor_efficiency"] < 1.0
+    idle = iwmsim.run(set={**cruise, "motor.mode": "idle"}, timeseries=False)
+    assert idle.metrics["motor_torque_mean_n_m"] == 0.0 and idle.metrics["motor_efficiency"] is None
+    a = iwmsim.run(preset="traction-8-6", set={"manoeuvre.kind": "acceleration", "road.surface": "snow", "manoeuvre.lead_in_s": 0.2}, timeseries=False)
+    assert a.stop_reason == "target_reached", a.stop_reason
+    assert a.metrics["peak_spin"] < 0.14 and a.metrics["acceleration_time_s"] > 0.0
+
+
 def test_ctrl_c_stops_a_long_run_cleanly(tmp_path):
     """A 10-minute cruise interrupted after a second raises KeyboardInterrupt in a few seconds."""
     import signal
