@@ -294,16 +294,15 @@ impl Scenario {
         })?;
         let friction = s.road.friction.unwrap_or(preset.coefficients);
         s.road.friction = Some(friction);
+        // The surface's reference slip λ*, the default of the ABS target and of traction
+        // control's: Table 1's printed value on a preset surface, the curve's peak otherwise.
+        let surface_slip = if friction == preset.coefficients { preset.printed_target_slip } else { friction.peak_slip() };
         let brake = match &mut s.brake.controller {
             BrakeControllerSpec::None => ResolvedBrake::None,
             BrakeControllerSpec::Constant { torque } => ResolvedBrake::Constant { torque: *torque },
             BrakeControllerSpec::External => ResolvedBrake::External,
             BrakeControllerSpec::AbsPid(p) => {
-                let target = p.target_slip.unwrap_or(if friction == preset.coefficients {
-                    preset.printed_target_slip
-                } else {
-                    friction.peak_slip()
-                });
+                let target = p.target_slip.unwrap_or(surface_slip);
                 p.target_slip = Some(target);
                 ResolvedBrake::AbsPid { params: *p, target }
             }
@@ -325,12 +324,7 @@ impl Scenario {
             let k = (1..=k_max).rev().find(|k| outputs.is_multiple_of(*k) && abs.is_multiple_of(*k)).unwrap_or(1);
             s.simulation.macro_dt = Some(k as f64 * dt);
         }
-        let spin_target = s.motor.drive.tc_target_slip.unwrap_or(if friction == preset.coefficients {
-            preset.printed_target_slip
-        } else {
-            friction.peak_slip()
-        });
-        s.motor.drive.tc_target_slip = Some(spin_target);
+        s.motor.drive.tc_target_slip = Some(s.motor.drive.tc_target_slip.unwrap_or(surface_slip));
         s.validate()?;
         // The topology-derived defaults: the conduction window and the pole-pair angles, the
         // drive's angle table and its current limit.
@@ -669,13 +663,7 @@ impl ResolvedScenario {
         let drive = match (demand, &corner.motor) {
             (Some(demand), Some(srm)) => {
                 let feedforward = match demand {
-                    DriveDemand::Speed(v) => {
-                        let a = &s.aero;
-                        s.quarter_car.r_e
-                            * (s.tire.rolling_resistance * corner.static_load()
-                                + 0.5 * a.rho * a.cd * a.area * v * v
-                                + corner.mass() * crate::units::G * corner.slope().sin())
-                    }
+                    DriveDemand::Speed(v) => s.quarter_car.r_e * corner.road_load(v),
                     DriveDemand::Torque(_) => 0.0,
                 };
                 let controller = DriveController::new(srm, &s.motor.drive, &s.motor.control, demand, feedforward);

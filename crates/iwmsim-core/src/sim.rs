@@ -483,6 +483,28 @@ impl Stepper {
         Some(column.value(&self.sample()))
     }
 
+    /// The speed level a window ends at, if speed `v` \[m/s\] has crossed it: a braking window's
+    /// v_stop from above, an acceleration's target from below.
+    fn speed_crossed(&self, v: f64) -> Option<f64> {
+        match self.plan.window {
+            Window::Braking if v < self.plan.v_stop => Some(self.plan.v_stop),
+            Window::Acceleration { target } if v >= target => Some(target),
+            _ => None,
+        }
+    }
+
+    /// The end of a window whose speed crossed `level` \[m/s\] after `duration` \[s\] and
+    /// `distance` \[m\], at the end time `t` \[s\]: a stop, or an acceleration's target reached.
+    fn crossing_end(&self, level: f64, duration: f64, distance: f64, t: f64) -> End {
+        match self.plan.window {
+            Window::Acceleration { .. } => End { stop: StopReason::TargetReached, braking: None, reached: Some((duration, distance)), t },
+            _ => {
+                let bw = BrakingWindow { v_stop: level, duration, distance, peak_mu: self.peak_mu, slope: self.corner.slope };
+                End { stop: StopReason::Stopped, braking: Some(bw), reached: None, t }
+            }
+        }
+    }
+
     /// The drive's sample at window step `w`, when one is due: the torque command into the held
     /// inputs and the chopper configured to realise it.
     fn drive_tick(&mut self, w: u64, m: &Measurements) {
@@ -591,21 +613,12 @@ impl Stepper {
         if !in_window {
             return Ok(());
         }
-        if let Window::Acceleration { target } = plan.window
-            && s.v >= target
-        {
+        if let Some(level) = self.speed_crossed(s.v) {
             // Interpolate the crossing inside the step.
-            let frac = ((target - prev.v) / (s.v - prev.v)).clamp(0.0, 1.0);
+            let frac = ((prev.v - level) / (prev.v - s.v)).clamp(0.0, 1.0);
             let duration = t_new - dt * (1.0 - frac);
             let distance = prev.x + frac * (s.x - prev.x) - self.x_onset;
-            self.end = Some(End { stop: StopReason::TargetReached, braking: None, reached: Some((duration, distance)), t: t_new });
-        } else if braking && s.v < plan.v_stop {
-            // Interpolate the crossing inside the step.
-            let frac = ((prev.v - plan.v_stop) / (prev.v - s.v)).clamp(0.0, 1.0);
-            let duration = t_new - dt * (1.0 - frac);
-            let distance = prev.x + frac * (s.x - prev.x) - self.x_onset;
-            let bw = BrakingWindow { v_stop: plan.v_stop, duration, distance, peak_mu: self.peak_mu, slope: self.corner.slope };
-            self.end = Some(End { stop: StopReason::Stopped, braking: Some(bw), reached: None, t: t_new });
+            self.end = Some(self.crossing_end(level, duration, distance, t_new));
         } else if let Window::Cruise { duration, distance } = plan.window
             && (duration.is_some_and(|d| t_new >= d - 0.5 * dt) || distance.is_some_and(|d| s.x - self.x_onset >= d))
         {
@@ -858,32 +871,15 @@ impl Stepper {
 
         // The stop rules, resolved to the sub-step: `counted` sub-steps belong to the window.
         let mut counted = k;
-        if let Window::Acceleration { target } = plan.window
-            && next.v >= target
-        {
+        if let Some(level) = self.speed_crossed(next.v) {
             let v_at = |j: usize| if j == 0 { y0[1] } else { dense(j, 1) };
-            let j = (0..k).find(|&j| v_at(j + 1) >= target).unwrap_or(k - 1);
+            let j = (0..k).find(|&j| self.speed_crossed(v_at(j + 1)).is_some()).unwrap_or(k - 1);
             let (va, vb) = (v_at(j), v_at(j + 1));
-            let frac = if vb > va { ((target - va) / (vb - va)).clamp(0.0, 1.0) } else { 1.0 };
+            let frac = ((va - level) / (va - vb)).clamp(0.0, 1.0);
             let (xa, xb) = (if j == 0 { y0[0] } else { dense(j, 0) }, dense(j + 1, 0));
             counted = j + 1;
-            let reached = (t + (j as f64 + frac) * dt, xa + frac * (xb - xa) - self.x_onset);
-            self.end = Some(End { stop: StopReason::TargetReached, braking: None, reached: Some(reached), t: t + counted as f64 * dt });
-        } else if braking && next.v < plan.v_stop {
-            let v_at = |j: usize| if j == 0 { y0[1] } else { dense(j, 1) };
-            let j = (0..k).find(|&j| v_at(j + 1) < plan.v_stop).unwrap_or(k - 1);
-            let (va, vb) = (v_at(j), v_at(j + 1));
-            let frac = ((va - plan.v_stop) / (va - vb)).clamp(0.0, 1.0);
-            let (xa, xb) = (if j == 0 { y0[0] } else { dense(j, 0) }, dense(j + 1, 0));
-            let bw = BrakingWindow {
-                v_stop: plan.v_stop,
-                duration: t + (j as f64 + frac) * dt,
-                distance: xa + frac * (xb - xa) - self.x_onset,
-                peak_mu: self.peak_mu,
-                slope: corner.slope,
-            };
-            counted = j + 1;
-            self.end = Some(End { stop: StopReason::Stopped, braking: Some(bw), reached: None, t: t + counted as f64 * dt });
+            let (duration, distance) = (t + (j as f64 + frac) * dt, xa + frac * (xb - xa) - self.x_onset);
+            self.end = Some(self.crossing_end(level, duration, distance, t + counted as f64 * dt));
         } else if let Window::Cruise { duration, distance } = plan.window
             && (duration.is_some_and(|d| t_new >= d - 0.5 * dt) || distance.is_some_and(|d| next.x - self.x_onset >= d))
         {

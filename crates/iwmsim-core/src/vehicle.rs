@@ -455,6 +455,13 @@ impl Corner {
         (f_roll, f_air, accel)
     }
 
+    /// F_roll + F_air + M g sin α at speed `v` \[m/s\] and the static load F_z0 \[N\]: the road
+    /// load a drive holds at that speed ([`Corner::longitudinal`]'s resistances).
+    pub fn road_load(&self, v: f64) -> f64 {
+        let (f_roll, f_air, _) = self.longitudinal(v, 0.0, self.f_z0, 0.0, true);
+        f_roll + f_air + self.f_grade
+    }
+
     /// The longitudinal UEMF that acts on the vehicle: F_ul in the `paper` path, 0 otherwise.
     #[inline(always)]
     pub fn uemf_on_vehicle(&self, f_ul: f64) -> f64 {

@@ -9,6 +9,8 @@ use iwmsim_core::motor::*;
 use iwmsim_core::units::{G, kmh_to_ms};
 use iwmsim_core::*;
 
+mod common;
+
 /// The traction-rated preset: the paper's machine at ten times its torque.
 const TRACTION: &str = include_str!("../../../scenarios/traction-8-6.toml");
 
@@ -277,19 +279,7 @@ fn the_traction_preset_is_the_paper_machine_rescaled() {
     ] {
         assert!(close(x, a * b * y), "bearing {x} vs {y}");
     }
-    let (
-        MagneticsSpec::Fourier { l_u, psi_aligned, psi_midway, fit_current_max },
-        MagneticsSpec::Fourier { l_u: l0, psi_aligned: a0, psi_midway: m0, fit_current_max: f0 },
-    ) = (&m.srm.magnetics, &p.srm.magnetics)
-    else {
-        panic!("Fourier magnetics expected")
-    };
-    assert!(close(*l_u, l0 * a / b) && close(*fit_current_max, f0 * b));
-    for (got, want) in [(psi_aligned, a0), (psi_midway, m0)] {
-        for (n, (g, w)) in got.iter().zip(want).enumerate() {
-            assert!(close(*g, a * w / b.powi(n as i32 + 1)), "coefficient {n}");
-        }
-    }
+    common::assert_rescaled_flux("traction-8-6", &m.srm.magnetics, &p.srm.magnetics, a, b);
     // Everything else is the paper's: the scenario with these figures put back is the default.
     let mut back = t.clone();
     back.motor.srm = p.srm.clone();

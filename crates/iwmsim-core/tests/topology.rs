@@ -7,6 +7,8 @@
 use iwmsim_core::motor::*;
 use iwmsim_core::*;
 
+mod common;
+
 /// The shipped machine presets: name and file.
 const PRESETS: [(&str, &str); 4] = [
     ("srm-6-4", include_str!("../../../scenarios/srm-6-4.toml")),
@@ -54,20 +56,7 @@ fn presets_are_the_paper_machine_rescaled() {
             (None, None, &None),
             "{name}: the topology's defaults"
         );
-        let (
-            MagneticsSpec::Fourier { l_u, psi_aligned, psi_midway, fit_current_max },
-            MagneticsSpec::Fourier { l_u: l_u0, psi_aligned: pa0, psi_midway: pm0, fit_current_max: f0 },
-        ) = (&m.srm.magnetics, &p.srm.magnetics)
-        else {
-            panic!("{name}: Fourier magnetics expected")
-        };
-        assert!(close(*l_u, a * l_u0 / b, 1e-12) && close(*fit_current_max, b * f0, 1e-12), "{name}: L_u, i_fit");
-        for (got, want) in [(psi_aligned, pa0), (psi_midway, pm0)] {
-            for (n, (g, w)) in got.iter().zip(want).enumerate() {
-                // ψ'(i') = a ψ(i'/b): c_n' = a c_n / bⁿ.
-                assert!(close(*g, a * w / b.powi(n as i32 + 1), 1e-12), "{name}: coefficient {n}: {g} vs {}", a * w / b.powi(n as i32 + 1));
-            }
-        }
+        common::assert_rescaled_flux(name, &m.srm.magnetics, &p.srm.magnetics, a, b);
         let bearing = if name == "srm-6-4" { 2.0 } else { 1.0 };
         assert!(close(s.suspension.traditional.k_sa, bearing * paper.suspension.traditional.k_sa, 1e-12), "{name}: k_sa");
         assert!(close(s.suspension.dvas.k_b, bearing * paper.suspension.dvas.k_b, 1e-12), "{name}: k_b");

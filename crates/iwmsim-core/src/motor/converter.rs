@@ -171,11 +171,6 @@ impl CurrentChopper {
         self.p.hysteresis_band = p.hysteresis_band;
     }
 
-    /// The chopping parameters in force.
-    pub fn params(&self) -> &ChoppingParams {
-        &self.p
-    }
-
     /// The machine's topology.
     pub fn topology(&self) -> &Topology {
         &self.topology

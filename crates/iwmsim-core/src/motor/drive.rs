@@ -338,7 +338,6 @@ pub struct DriveController {
     regen: [f64; CURVE_POINTS],
     base: ChoppingParams,
     tc: Option<TractionControl>,
-    command: f64,
     saturated: bool,
 }
 
@@ -388,7 +387,6 @@ impl DriveController {
             regen,
             base: *control,
             tc,
-            command: 0.0,
             saturated: false,
         }
     }
@@ -443,11 +441,6 @@ impl DriveController {
         self.demand
     }
 
-    /// The torque command of the last sample \[N·m\].
-    pub fn command(&self) -> f64 {
-        self.command
-    }
-
     /// Whether the last sample's demand was past what the machine can give (the speed loop
     /// saturated at the torque limit).
     pub fn saturated(&self) -> bool {
@@ -497,7 +490,6 @@ impl DriveController {
                 command = tc.cap;
             }
         }
-        self.command = command;
         u.motor_torque_cmd = command;
         let current = self.current_for(command, v);
         let (on, off) = if command < 0.0 { self.regen_window_deg } else { self.window_deg_at(v) };
