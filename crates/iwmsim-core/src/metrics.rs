@@ -114,6 +114,11 @@ pub struct Metrics {
     pub mean_acceleration_m_s2: Option<f64>,
     /// Time the drive's demand was at the machine's torque limit in a driven window \[s\].
     pub drive_saturated_s: Option<f64>,
+    /// RMS of the motor bearing's dynamic vertical force (spring and damper across the
+    /// stator–rotor offset, from static equilibrium) \[N\].
+    pub bearing_force_rms_n: f64,
+    /// Largest |bearing force| \[N\].
+    pub bearing_force_peak_n: f64,
 }
 
 /// Energy integrals of the motor over the window (differences of the energy states) \[J\].
@@ -162,6 +167,8 @@ pub struct Accumulator {
     distance_speed: f64,
     uemf_work: f64,
     min_slip: f64,
+    bearing2: f64,
+    bearing_peak: f64,
 }
 
 impl Accumulator {
@@ -194,6 +201,8 @@ impl Accumulator {
         self.sma_peak = self.sma_peak.max(v.sprung_accel.abs());
         self.rs_peak = self.rs_peak.max(v.rattle.abs());
         self.td_peak = self.td_peak.max(v.tire_deflection.abs());
+        self.bearing2 += v.bearing_force * v.bearing_force * dt;
+        self.bearing_peak = self.bearing_peak.max(v.bearing_force.abs());
         self.min_load = self.min_load.min(v.f_z);
         if v.f_z <= 0.0 {
             self.liftoff += dt;
@@ -294,6 +303,8 @@ impl Accumulator {
             peak_spin: (-self.min_slip).max(0.0),
             min_speed_m_s: if self.started { self.min_speed } else { v0 },
             mean_speed_m_s: if self.time > 0.0 { self.distance_speed / self.time } else { v0 },
+            bearing_force_rms_n: rms(self.bearing2),
+            bearing_force_peak_n: self.bearing_peak,
             ..Default::default()
         };
         if self.abs_time > 0.0 {
@@ -372,6 +383,17 @@ pub enum Warning {
         /// The smallest speed in the window \[m/s\].
         min_speed: f64,
     },
+    /// In a driven window, the longitudinal UEMF did a sizeable share of the work that moves the
+    /// vehicle (the `paper` path, where F_ul is an outside force on the vehicle): the motor's
+    /// torque, work and energy per km are then understated by a force no source supplies.
+    UemfPropulsion {
+        /// ∫ F_ul v dt over the window \[J\].
+        uemf_work: f64,
+        /// ∫ T_m ω dt over the window \[J\].
+        motor_work: f64,
+        /// Mean of F_ul over the window \[N\].
+        f_ul_mean: f64,
+    },
     /// A phase current left the range the magnetics were fitted over.
     CurrentBeyondFit {
         /// The largest phase current \[A\].
@@ -382,12 +404,14 @@ pub enum Warning {
 }
 
 impl Warning {
-    /// A short stable code (`accelerated_under_braking`, `current_beyond_fit`, `drive_saturated`).
+    /// A short stable code (`accelerated_under_braking`, `current_beyond_fit`, `drive_saturated`,
+    /// `uemf_propulsion`).
     pub fn code(&self) -> &'static str {
         match self {
             Warning::AcceleratedUnderBraking { .. } => "accelerated_under_braking",
             Warning::CurrentBeyondFit { .. } => "current_beyond_fit",
             Warning::DriveSaturated { .. } => "drive_saturated",
+            Warning::UemfPropulsion { .. } => "uemf_propulsion",
         }
     }
 }
@@ -409,6 +433,13 @@ impl std::fmt::Display for Warning {
                  Lower the speed or the slope, raise motor.drive.current_max, or use a stronger machine",
                 target * 3.6,
                 min_speed * 3.6
+            ),
+            Warning::UemfPropulsion { uemf_work, motor_work, f_ul_mean } => write!(
+                f,
+                "the longitudinal UEMF (mean {f_ul_mean:.1} N) did {uemf_work:.0} J of work on the vehicle beside the motor's \
+                 {motor_work:.0} J: in the `paper` path F_ul is an outside force on the vehicle, so part of the propulsion came \
+                 from no source in the model, and the motor torque, efficiency and energy per km understate what the road load \
+                 needs. For the drive's energy set motor.longitudinal_uemf = \"none\" (F_ul as an internal force)"
             ),
             Warning::CurrentBeyondFit { peak_current, fitted_max } => write!(
                 f,

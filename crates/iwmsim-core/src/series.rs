@@ -118,6 +118,12 @@ const FIXED_END: &[Column] = &[
     held("motor_torque_cmd", "N*m", "the drive's motor torque command (0 outside a driven window), held between samples", |s| {
         s.inputs.motor_torque_cmd
     }),
+    c(
+        "bearing_force",
+        "N",
+        "the motor bearing's dynamic force on the rotor, upward positive (spring and damper across the stator-rotor offset, from static equilibrium)",
+        |s| s.outputs.vertical.bearing_force,
+    ),
 ];
 
 /// Every column for a run of the given structure and motor phase count (the 8/6 machine's 4),

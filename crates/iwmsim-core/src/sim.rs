@@ -204,6 +204,11 @@ pub struct ExternalInputs {
     /// z_r — road height under the tire \[m\], held over each step. Used when
     /// `road.profile.kind = "external"`.
     pub road_z: f64,
+    /// T* — the motor torque demand \[N·m\] in a driven window (a cruise with `motor.mode =
+    /// "drive"`, an acceleration), replacing the speed loop's or the manoeuvre's while set
+    /// (None: the drive's own). Clamped to what the machine gives at the speed; traction control
+    /// still caps it; negative regenerates.
+    pub motor_torque_demand: Option<f64>,
 }
 
 /// One external input: name (the field of [`ExternalInputs`] and the FMU's input variable),
@@ -220,7 +225,7 @@ pub struct InputVar {
 
 impl ExternalInputs {
     /// The inputs, declared once (the FMU's input variables).
-    pub const VARS: [InputVar; 5] = [
+    pub const VARS: [InputVar; 6] = [
         InputVar {
             name: "brake_torque_cmd",
             unit: "N*m",
@@ -238,6 +243,11 @@ impl ExternalInputs {
         },
         InputVar { name: "current_limit", unit: "A", description: "chopping current limit, overriding the scenario's while set" },
         InputVar { name: "road_z", unit: "m", description: "road height under the tire, used when road.profile.kind = \"external\"" },
+        InputVar {
+            name: "motor_torque_demand",
+            unit: "N*m",
+            description: "motor torque demand in a driven window (a driven cruise, an acceleration), replacing the drive's speed loop or the manoeuvre's torque from the first time it is set; clamped to the machine's torque at the speed, capped by traction control, negative regenerates",
+        },
     ];
 }
 
@@ -441,10 +451,16 @@ impl Stepper {
     /// chopper overrides against the scenario's own rules); an invalid one is refused and
     /// nothing changes.
     pub fn set_inputs(&mut self, inputs: ExternalInputs) -> Result<()> {
-        for (name, v) in [("inputs.brake_torque_cmd", inputs.brake_torque_cmd), ("inputs.road_z", inputs.road_z)] {
+        let demand = inputs.motor_torque_demand.unwrap_or(0.0);
+        for (name, v) in
+            [("inputs.brake_torque_cmd", inputs.brake_torque_cmd), ("inputs.road_z", inputs.road_z), ("inputs.motor_torque_demand", demand)]
+        {
             if !v.is_finite() {
                 return Err(invalid(name, v, "a finite number"));
             }
+        }
+        if let Some(d) = &mut self.drive {
+            d.controller.set_external_demand(inputs.motor_torque_demand);
         }
         // A driven window's chopper is commanded by the drive: the overrides apply to braking.
         if let (Some(base), Some(chopper), None) = (self.chopping, &mut self.chopper, &self.drive) {
@@ -1008,6 +1024,12 @@ impl Stepper {
                 target,
                 min_speed: metrics.min_speed_m_s,
             });
+        }
+        // F_ul's work beside the motor's: 5 % of the propulsion is far above any zero-mean
+        // fluctuation's residue and well below the static ε_x = 0.4 case's nineteen twentieths.
+        let (w_ul, w_m) = (metrics.uemf_longitudinal_work_j, metrics.motor_work_j);
+        if self.drive.is_some() && w_ul.abs() > 0.05 * (w_ul.abs() + w_m.abs()) {
+            warnings.push(Warning::UemfPropulsion { uemf_work: w_ul, motor_work: w_m, f_ul_mean: metrics.uemf_longitudinal_mean_n });
         }
         if let Some(motor) = &self.corner.motor {
             let fitted_max = motor.magnetics.fitted_current_max();

@@ -291,6 +291,10 @@ pub struct VerticalOutputs {
     /// z_stator − z_rotor — the stator–rotor offset the suspension produces \[m\]: the dynamic
     /// part of the vertical air-gap eccentricity (the motor adds any static part).
     pub stator_rotor_offset: f64,
+    /// The motor bearing's dynamic force on the rotor, upward positive \[N\]: its spring and
+    /// damper across the stator–rotor offset, `k (z_stator − z_rotor) + c (ż_stator − ż_rotor)`
+    /// (k_sa, c_sa or k_b, c_b), from static equilibrium (the static preload not included).
+    pub bearing_force: f64,
 }
 
 /// Road input under the tire.
@@ -513,6 +517,7 @@ impl Suspension {
                     rattle: x.z_b - x.z_sa,
                     tire_deflection: x.z_wa - road.z,
                     stator_rotor_offset: x.z_sa - x.z_wa,
+                    bearing_force: f_bear,
                 }
             }
             Suspension::Dvas(s) => {
@@ -534,6 +539,7 @@ impl Suspension {
                     rattle: x.z_b - x.z_s1,
                     tire_deflection: x.z_s1 - road.z,
                     stator_rotor_offset: x.z_s - x.z_r,
+                    bearing_force: -f_bear,
                 }
             }
         }

@@ -298,3 +298,84 @@ fn the_traction_preset_is_the_paper_machine_rescaled() {
     let ratio = |s: &Scenario| s.build().unwrap().uemf_stability_ratio().unwrap();
     assert!((ratio(&t) / ratio(&paper) - 1.0).abs() < 1e-9);
 }
+
+/// A torque demand from outside (the stepping API's `motor_torque_demand`, a co-simulated
+/// vehicle controller) replaces the speed loop while set: the held command is the demand, the
+/// motor delivers it, and the car speeds up as the longitudinal balance says,
+/// `(M + J/R_e²) Δv = ∫ (T_m/R_e − F_load(v)) dt`. Released, the speed loop takes over without a
+/// bump (its integral tracked the demand) and brings the speed back.
+#[test]
+fn an_external_torque_demand_replaces_the_speed_loop_and_hands_back_bumplessly() {
+    let s = cruise(Scenario::default(), 40.0, 10.0);
+    let sim = s.build().unwrap();
+    let (mass, r_e, j) = (sim.corner().mass(), s.quarter_car.r_e, s.quarter_car.j_wheel);
+    let mut st = sim.start();
+    st.advance_to(1.0, &mut NoRecorder).unwrap();
+    let t_load = road_load(&s, kmh_to_ms(40.0));
+    let demand = t_load + 8.0;
+    st.set_inputs(ExternalInputs { motor_torque_demand: Some(demand), ..Default::default() }).unwrap();
+    let (v_start, dt) = (st.state().v, 1e-3);
+    let (mut impulse, mut torque, mut steps) = (0.0, 0.0, 0);
+    for k in 1..=3000 {
+        let before = st.sample();
+        st.advance_to(1.0 + k as f64 * dt, &mut NoRecorder).unwrap();
+        let after = st.sample();
+        if k > 1 {
+            assert_eq!(after.inputs.motor_torque_cmd, demand, "the held command is the demand");
+        }
+        // The trapezoid of the recorded outputs at 1 ms (the ripple averages out over a pole pitch).
+        let f = |x: &Sample| x.outputs.motor.torque / r_e - x.outputs.f_roll - x.outputs.f_air;
+        impulse += 0.5 * (f(&before) + f(&after)) * dt;
+        torque += 0.5 * (before.outputs.motor.torque + after.outputs.motor.torque) * dt;
+        steps += 1;
+    }
+    let mean = torque / (steps as f64 * dt);
+    assert!((mean / demand - 1.0).abs() < 0.05, "delivered {mean} N*m against the demand {demand}");
+    let dv = st.state().v - v_start;
+    let expected = impulse / (mass + j / (r_e * r_e));
+    assert!(dv > 0.1 && (dv / expected - 1.0).abs() < 0.01, "Δv {dv} m/s against {expected} from the balance");
+
+    st.set_inputs(ExternalInputs::default()).unwrap();
+    st.advance_to(4.0 + dt, &mut NoRecorder).unwrap();
+    let first = st.sample().inputs.motor_torque_cmd;
+    assert!((first - demand).abs() < 1.0, "bumpless: {first} N*m just after the hand-back, {demand} before");
+    st.advance_to(10.0, &mut NoRecorder).unwrap();
+    assert!((st.state().v - kmh_to_ms(40.0)).abs() * 3.6 < 0.5, "the speed loop brings the speed back: {} km/h", st.state().v * 3.6);
+    // A demand that is not a number is refused and names the input.
+    let e = st.set_inputs(ExternalInputs { motor_torque_demand: Some(f64::NAN), ..Default::default() }).unwrap_err();
+    assert!(e.to_string().contains("inputs.motor_torque_demand"), "{e}");
+}
+
+/// A driven cruise with static ε_x = 0.4 in the `paper` path: F_ul pushes the car and does most
+/// of the propulsion work, which is flagged (`uemf_propulsion`); with F_ul internal, or without
+/// ε_x, there is no such work and no flag. With F_ul internal, ε_x does not reach the ride or the
+/// energy at all (Eq. 15–16 give F_uv from ε_y only): the metrics but F_ul's are bit-identical.
+#[test]
+fn uemf_propulsion_at_a_driven_cruise_is_flagged() {
+    let base = cruise(Scenario::default(), 60.0, 2.0);
+    let with = |x: f64, path: LongitudinalUemf| {
+        let mut s = base.clone();
+        s.motor.eccentricity.static_x = x;
+        s.motor.longitudinal_uemf = path;
+        s.build().unwrap().run(&mut NoRecorder).unwrap()
+    };
+    let flagged = |o: &Outcome| o.warnings.iter().any(|w| w.code() == "uemf_propulsion");
+    let paper = with(0.4, LongitudinalUemf::Paper);
+    assert!(flagged(&paper), "{:?}", paper.warnings);
+    let (w_ul, w_m) = (paper.metrics.uemf_longitudinal_work_j, paper.metrics.motor_work_j);
+    assert!(w_ul > 0.8 * (w_ul + w_m), "F_ul carries the road load: {w_ul} J against the motor's {w_m} J");
+    let none = with(0.4, LongitudinalUemf::None);
+    let zero = with(0.0, LongitudinalUemf::None);
+    assert!(!flagged(&none) && !flagged(&with(0.0, LongitudinalUemf::Paper)));
+    assert_eq!(none.metrics.uemf_longitudinal_work_j, 0.0);
+    let (a, b) = (&none.metrics, &zero.metrics);
+    assert!(a.uemf_longitudinal_rms_n > 500.0 && b.uemf_longitudinal_rms_n == 0.0);
+    for (name, x, y) in [
+        ("sma", a.sma_rms_m_s2, b.sma_rms_m_s2),
+        ("f_uv", a.uemf_vertical_rms_n, b.uemf_vertical_rms_n),
+        ("bearing", a.bearing_force_rms_n, b.bearing_force_rms_n),
+        ("bus", a.bus_energy_j, b.bus_energy_j),
+    ] {
+        assert_eq!(x, y, "{name}: ε_x reaches it");
+    }
+}

@@ -351,6 +351,17 @@ fn linear_model_is_the_derivative_with_the_tire_in_contact() {
             assert_eq!(out.rattle, y[0] - y[lm.rattle_body]);
             assert_eq!(out.tire_deflection, y[lm.tire_body] - road.z);
             assert_eq!(out.stator_rotor_offset, eps);
+            // The bearing force on the rotor from the linear model's coupling between the two
+            // bodies: −K[r][s] (z_s − z_r) − C[r][s] (ż_s − ż_r), i.e. k_b δ + c_b δ̇.
+            let (r, st) = (lm.rotor_body, lm.stator_body);
+            let bearing = -lm.k[r][st] * (y[st] - y[r]) - lm.c[r][st] * (y[n + st] - y[n + r]);
+            assert!(
+                (out.bearing_force - bearing).abs() <= 1e-9 * bearing.abs().max(1.0),
+                "{:?}: {} vs {bearing}",
+                s.structure(),
+                out.bearing_force
+            );
+            assert!(out.bearing_force != 0.0, "the state has a bearing deflection");
         }
     }
 }

@@ -66,7 +66,7 @@ fn the_variables_are_the_metadata_tables() {
     // The inputs, and every channel but the time as an output; the two channels named like an
     // input carry `_out`.
     let inputs: Vec<&str> = list.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect();
-    assert_eq!(inputs, ["brake_torque_cmd", "theta_on_deg", "theta_off_deg", "current_limit", "road_z"]);
+    assert_eq!(inputs, ["brake_torque_cmd", "theta_on_deg", "theta_off_deg", "current_limit", "road_z", "motor_torque_demand"]);
     let columns = resolved.build().unwrap().columns();
     let outputs = list.iter().filter(|v| v.causality == Causality::Output).count();
     assert_eq!(outputs, columns.len() - 1 + 1, "every channel but t, and `done`");

@@ -339,6 +339,7 @@ pub struct DriveController {
     base: ChoppingParams,
     tc: Option<TractionControl>,
     saturated: bool,
+    external: Option<f64>,
 }
 
 impl DriveController {
@@ -388,6 +389,7 @@ impl DriveController {
             base: *control,
             tc,
             saturated: false,
+            external: None,
         }
     }
 
@@ -441,6 +443,14 @@ impl DriveController {
         self.demand
     }
 
+    /// A torque demand from outside \[N·m\] (a co-simulated vehicle controller, a driver model),
+    /// replacing the speed loop's or the manoeuvre's from the next sample while set; None hands
+    /// back to the drive's own demand. The speed loop's integral tracks the outside demand
+    /// meanwhile, so the hand-back is bumpless.
+    pub fn set_external_demand(&mut self, torque: Option<f64>) {
+        self.external = torque;
+    }
+
     /// Whether the last sample's demand was past what the machine can give (the speed loop
     /// saturated at the torque limit).
     pub fn saturated(&self) -> bool {
@@ -458,8 +468,18 @@ impl DriveController {
         let v = m.v;
         let t_max = self.torque_max_at(v);
         let t_min = -self.regen_max();
-        let demand = match self.demand {
-            DriveDemand::Speed(target) => {
+        let demand = match (self.external, self.demand) {
+            (Some(t), demand) => {
+                self.saturated = t >= t_max;
+                let t = t.clamp(t_min, t_max);
+                // Tracking: the integral the speed loop would need to give this command now.
+                if let DriveDemand::Speed(target) = demand {
+                    let e = target - v;
+                    self.integral = t - self.feedforward - self.kp * e;
+                }
+                t
+            }
+            (None, DriveDemand::Speed(target)) => {
                 let e = target - v;
                 let step = self.ki * self.ts * e;
                 let raw = self.feedforward + self.kp * e + self.integral + step;
@@ -472,7 +492,7 @@ impl DriveController {
                 self.saturated = t >= t_max;
                 t.clamp(t_min, t_max)
             }
-            DriveDemand::Torque(t) => {
+            (None, DriveDemand::Torque(t)) => {
                 self.saturated = t >= t_max;
                 t.clamp(t_min, t_max)
             }

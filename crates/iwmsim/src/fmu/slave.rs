@@ -57,19 +57,22 @@ struct InputsRecord {
     theta_off_deg: Option<f64>,
     current_limit: Option<f64>,
     road_z: f64,
+    /// Absent from a state saved before the input existed.
+    #[serde(default)]
+    motor_torque_demand: Option<f64>,
 }
 
 impl From<ExternalInputs> for InputsRecord {
     fn from(e: ExternalInputs) -> Self {
-        let ExternalInputs { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z } = e;
-        Self { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z }
+        let ExternalInputs { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand } = e;
+        Self { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand }
     }
 }
 
 impl From<InputsRecord> for ExternalInputs {
     fn from(e: InputsRecord) -> Self {
-        let InputsRecord { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z } = e;
-        Self { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z }
+        let InputsRecord { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand } = e;
+        Self { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand }
     }
 }
 
@@ -371,6 +374,8 @@ impl Slave {
             theta_off_deg: chop(1),
             current_limit: chop(2),
             road_z: input(4),
+            // Used once set: until then the drive's own demand.
+            motor_torque_demand: self.input_set[5].then(|| input(5)),
         }
     }
 
