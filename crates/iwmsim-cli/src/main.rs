@@ -224,6 +224,11 @@ enum Command {
         /// grid) for a quick look.
         #[arg(long)]
         quick: bool,
+        /// Add the driven cruise beyond the paper: ride RMS, UEMF, bearing load and energy per km
+        /// against speed for both structures and the three eccentricity cases, and the vertical
+        /// UEMF spectrum (20–70 km/h; 20 and 40 km/h with --quick).
+        #[arg(long)]
+        extended: bool,
         /// The scenario every run of the study starts from (default: the embedded one, the
         /// paper's machine; e.g. --preset srm-6-4 for another topology), and overrides applied to
         /// every run (e.g. --set motor.srm.uemf_scale=1).
@@ -555,8 +560,8 @@ fn dispatch(command: Command) -> Result<()> {
             let shard = shard.map(|s| parse_shard(&s)).transpose()?;
             sweep_cmd(&sweep.unwrap_or_default(), out, sweep::SweepOptions { jobs, shard }, format, quiet)
         }
-        Command::Paper { out, seeds, speeds, quick, scenario, jobs, format, quiet } => {
-            let mut settings = if quick { paper::Settings::quick() } else { paper::Settings::full(10) };
+        Command::Paper { out, seeds, speeds, quick, extended, scenario, jobs, format, quiet } => {
+            let mut settings = paper::Settings::of(quick, extended);
             if let Some(seeds) = seeds {
                 settings.seeds = seeds;
             }

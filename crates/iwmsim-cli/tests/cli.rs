@@ -634,7 +634,7 @@ fn a_failing_case_is_recorded_and_does_not_stop_the_others() {
 #[test]
 fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
     let tmp = tempfile::tempdir().unwrap();
-    let o = iwmsim(&["paper", "--quick", "--format", "parquet", "--out", "p"], tmp.path());
+    let o = iwmsim(&["paper", "--quick", "--extended", "--format", "parquet", "--out", "p"], tmp.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let p = tmp.path().join("p");
     // Every table also as Parquet, holding the CSV's values.
@@ -661,6 +661,10 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
         "fig10c_vertical_dynamic",
         "fig11_sma",
         "stability_floquet",
+        "cruise_ride",
+        "cruise_uemf_bearing",
+        "cruise_energy",
+        "cruise_uemf_spectrum",
     ];
     let index = std::fs::read_to_string(p.join("index.md")).unwrap();
     let html = std::fs::read_to_string(p.join("index.html")).unwrap();
@@ -702,6 +706,37 @@ fn paper_quick_writes_every_table_and_figure_with_the_papers_trends() {
             assert!(t3("d", v, m) > 2.0 * t3("a", v, m), "ISO-C above ISO-A: {m} at {v}");
         }
     }
+    // The driven cruise (--extended). With F_ul internal, Eq. (15)–(16) decouple: ε_x moves
+    // F_ul alone, so the three eccentricity cases ride and draw energy identically.
+    let (hc, rc) = read_table(&p.join("tables/cruise_driven.csv"));
+    let cell = |s: &str, e: &str, v: &str, c: &str| -> String {
+        rc.iter().find(|r| r[0] == s && r[1] == e && r[2] == v).map(|r| r[col(&hc, c)].clone()).unwrap()
+    };
+    let num = |s: &str, e: &str, v: &str, c: &str| -> f64 { cell(s, e, v, c).parse().unwrap() };
+    for s in ["traditional", "DVAS"] {
+        for v in ["20", "40"] {
+            for c in ["SMA mean [m/s^2]", "TD mean [mm]", "F_uv RMS mean [N]", "bearing RMS mean [N]", "energy mean [Wh/km]"] {
+                for e in ["eps_x(D)", "eps_x = 0.4"] {
+                    assert_eq!(cell(s, e, v, c), cell(s, "eps_x = 0", v, c), "{s} {v} {c}: {e} rides as ε_x = 0");
+                }
+            }
+            assert_eq!(num(s, "eps_x = 0", v, "F_ul RMS mean [N]"), 0.0, "no F_ul without ε_x");
+            assert!(num(s, "eps_x = 0.4", v, "F_ul RMS mean [N]") > 500.0, "{s} {v}: static ε_x pulls");
+            let e = num(s, "eps_x = 0", v, "energy mean [Wh/km]");
+            assert!(e > 5.0 && e < 60.0, "{s} {v}: {e} Wh/km for a quarter car");
+            let eta = num(s, "eps_x = 0", v, "efficiency mean [-]");
+            assert!(eta > 0.5 && eta < 1.0, "{s} {v}: efficiency {eta}");
+        }
+    }
+    for v in ["20", "40"] {
+        for c in ["SMA mean [m/s^2]", "F_uv RMS mean [N]", "bearing RMS mean [N]"] {
+            assert!(num("DVAS", "eps_x = 0", v, c) < num("traditional", "eps_x = 0", v, c), "the DVAS lowers {c} at {v}");
+        }
+    }
+    let (hs, rs) = read_table(&p.join("tables/cruise_uemf_spectrum.csv"));
+    assert!(rs.len() > 100 && rs.iter().all(|r| r[col(&hs, "psd [N^2/Hz]")].parse::<f64>().unwrap() >= 0.0));
+    assert!(index.contains("the motor driving at cruise"), "the cruise section on the index page");
+
     let (h5, r5) = read_table(&p.join("tables/table5_dvas_iso_c.csv"));
     let t5 = |part: &str, v: &str, c: &str| -> f64 {
         r5.iter().find(|r| r[0] == part && r[2] == v).map(|r| r[col(&h5, c)].parse().unwrap()).unwrap()
@@ -821,7 +856,7 @@ fn fmu_writes_an_archive_and_refuses_a_bad_override_without_writing() {
     let o = iwmsim(&["fmu", "--preset", "dvas-asphalt-60kmh", "--out", "dvas.fmu"], dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("FMI 2.0 Co-Simulation") && out.contains("5 inputs"), "{out}");
+    assert!(out.contains("FMI 2.0 Co-Simulation") && out.contains("6 inputs"), "{out}");
     let bytes = std::fs::read(dir.path().join("dvas.fmu")).unwrap();
     // A ZIP archive (local header first, end-of-central-directory last) that names the parts.
     assert_eq!(&bytes[..4], b"PK\x03\x04");

@@ -186,7 +186,7 @@ fn sweep_case(py: Python<'_>, spec: String, out: String, index: usize, source: O
 
 /// Regenerates the paper's study into `out`; returns the report as a dict.
 #[pyfunction]
-#[pyo3(signature = (out, seeds=None, speeds=None, quick=false, sets=Vec::new(), jobs=None, source=None))]
+#[pyo3(signature = (out, seeds=None, speeds=None, quick=false, sets=Vec::new(), jobs=None, source=None, extended=false))]
 #[allow(clippy::too_many_arguments)]
 fn paper<'py>(
     py: Python<'py>,
@@ -197,8 +197,9 @@ fn paper<'py>(
     sets: Vec<(String, String)>,
     jobs: Option<usize>,
     source: Option<(String, String)>,
+    extended: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut settings = if quick { iwmsim::paper::Settings::quick() } else { iwmsim::paper::Settings::full(10) };
+    let mut settings = iwmsim::paper::Settings::of(quick, extended);
     if let Some(s) = seeds {
         settings.seeds = s;
     }
@@ -386,6 +387,12 @@ fn presets() -> Vec<(String, String)> {
         .collect()
 }
 
+/// The stepping API's external inputs: (name, unit, meaning), the library's list.
+#[pyfunction]
+fn input_vars() -> Vec<(&'static str, &'static str, &'static str)> {
+    ExternalInputs::VARS.iter().map(|v| (v.name, v.unit, v.description)).collect()
+}
+
 /// One run in progress, stepped from Python (the library's `Stepper`).
 #[pyclass(module = "iwmsim._native")]
 struct Simulation {
@@ -471,11 +478,12 @@ impl Simulation {
         d.set_item("theta_off_deg", i.theta_off_deg)?;
         d.set_item("current_limit", i.current_limit)?;
         d.set_item("road_z", i.road_z)?;
+        d.set_item("motor_torque_demand", i.motor_torque_demand)?;
         Ok(d)
     }
 
     /// Sets the external inputs (each checked; an invalid one changes nothing).
-    #[pyo3(signature = (brake_torque_cmd=0.0, theta_on_deg=None, theta_off_deg=None, current_limit=None, road_z=0.0))]
+    #[pyo3(signature = (brake_torque_cmd=0.0, theta_on_deg=None, theta_off_deg=None, current_limit=None, road_z=0.0, motor_torque_demand=None))]
     fn set_inputs(
         &mut self,
         brake_torque_cmd: f64,
@@ -483,8 +491,9 @@ impl Simulation {
         theta_off_deg: Option<f64>,
         current_limit: Option<f64>,
         road_z: f64,
+        motor_torque_demand: Option<f64>,
     ) -> PyResult<()> {
-        let inputs = ExternalInputs { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z };
+        let inputs = ExternalInputs { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand };
         self.st_mut()?.set_inputs(inputs).map_err(|error| to_py(iwmsim::Error::Scenario { origin: "inputs".into(), error }))
     }
 
@@ -578,6 +587,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_case, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(input_vars, m)?)?;
     m.add_function(wrap_pyfunction!(plot, m)?)?;
     m.add_function(wrap_pyfunction!(stats, m)?)?;
     m.add_function(wrap_pyfunction!(sensitivity, m)?)?;

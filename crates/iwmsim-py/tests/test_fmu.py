@@ -220,3 +220,29 @@ def test_hold_after_end_keeps_stepping_at_the_final_state(fmus):
         assert fmu.get(*CHANNELS) == final
     assert fmu.fmu.getBooleanStatus(3)  # fmi2Terminated
     fmu.close()
+
+
+def test_a_torque_demand_through_the_fmu_drives_the_motor(fmus):
+    """A driven cruise's FMU: until `motor_torque_demand` is set the speed loop holds 40 km/h;
+    set, the command in use (`motor_torque_cmd`) is the demand and the car speeds up; a demand
+    below the road load slows it."""
+    cli("fmu", "--preset", "cruise-iso-c-60kmh", "--set", "motor.mode=drive", "--set", "road.profile.class=A",
+        "--set", "manoeuvre.speed_kmh=40", "--set", "manoeuvre.duration_s=4", "--set", "manoeuvre.lead_in_s=0.5",
+        "--out", "driven.fmu", "-q", cwd=fmus)
+    runs = {}
+    for name, extra in [("held", None), ("more", 8.0), ("less", -8.0)]:
+        fmu = Instance(fmus / "driven.fmu", name)
+        for _ in range(100):
+            assert fmu.step(1e-2)
+        cmd, v1 = fmu.get("motor_torque_cmd", "v")
+        assert abs(v1 * 3.6 - 40.0) < 0.5, "the speed loop holds the speed"
+        if extra is not None:
+            fmu.fmu.setReal([fmu.vr["motor_torque_demand"]], [cmd + extra])
+        for _ in range(100):
+            assert fmu.step(1e-2)
+        runs[name] = (cmd, *fmu.get("motor_torque_cmd", "v"))
+        fmu.close()
+    held, more, less = runs["held"], runs["more"], runs["less"]
+    assert more[1] == pytest.approx(held[0] + 8.0, abs=1e-12) and less[1] == pytest.approx(less[0] - 8.0, abs=1e-12)
+    # 8 N*m over 1 s on (M + J/R_e^2) of about 142 kg per N*m/m: about 0.056 m/s either way.
+    assert more[2] - held[2] > 0.04 and held[2] - less[2] > 0.04, (held, more, less)

@@ -205,6 +205,32 @@ def test_the_motor_drives_a_cruise_and_an_acceleration():
     assert a.metrics["peak_spin"] < 0.14 and a.metrics["acceleration_time_s"] > 0.0
 
 
+def test_a_stepped_driven_cruise_takes_a_torque_demand():
+    """Simulation.inputs["motor_torque_demand"] replaces the speed loop: the command in use is the
+    demand and the car speeds up; unset, the loop takes over. The bearing force is a channel and a
+    metric (its peak covers the recorded steps)."""
+    sim = iwmsim.Simulation(set={"manoeuvre.kind": "cruise", "manoeuvre.speed_kmh": 40.0, "manoeuvre.duration_s": 3.0, "manoeuvre.lead_in_s": 0.2, "road.profile.class": "A"})
+    assert "motor_torque_demand" in sim.inputs and sim.inputs["motor_torque_demand"] is None
+    sim.advance_to(1.0)
+    held, v1 = sim.outputs["motor_torque_cmd"], sim.outputs["v"]
+    sim.inputs = {"motor_torque_demand": held + 5.0}
+    sim.advance_to(2.0)
+    assert sim.outputs["motor_torque_cmd"] == pytest.approx(held + 5.0, abs=1e-12)
+    assert sim.outputs["v"] - v1 > 0.02, "5 N*m more for 1 s speeds the car up by about 0.035 m/s"
+    sim.inputs = {}
+    assert sim.inputs["motor_torque_demand"] is None
+    forces = []
+    while not sim.done:
+        sim.step()
+        forces.append(sim.outputs["bearing_force"])
+    m = sim.finish()["metrics"]
+    # The metric's peak is over every step's start: the recorded states but the last one.
+    assert m["bearing_force_peak_n"] >= max(abs(f) for f in forces[:-1]) * (1 - 1e-12) > 0.0
+    assert m["bearing_force_rms_n"] > 0.0
+    with pytest.raises(iwmsim.ScenarioError):
+        sim.inputs = {"motor_torque": 1.0}
+
+
 def test_ctrl_c_stops_a_long_run_cleanly(tmp_path):
     """A 10-minute cruise interrupted after a second raises KeyboardInterrupt in a few seconds."""
     import signal

@@ -19,7 +19,7 @@ use crate::{Override, Source};
 pub type MetricOf = fn(&Metrics) -> Option<f64>;
 
 /// The headline metrics the multirate integrator must reproduce: name, and how to read it.
-pub const HEADLINE: [(&str, MetricOf); 14] = [
+pub const HEADLINE: [(&str, MetricOf); 15] = [
     ("braking_distance_m", |m| m.braking_distance_m),
     ("braking_duration_s", |m| m.braking_duration_s),
     ("mean_deceleration_m_s2", |m| m.mean_deceleration_m_s2),
@@ -34,6 +34,7 @@ pub const HEADLINE: [(&str, MetricOf); 14] = [
     ("uemf_longitudinal_rms_n", |m| Some(m.uemf_longitudinal_rms_n)),
     ("uemf_longitudinal_peak_n", |m| Some(m.uemf_longitudinal_peak_n)),
     ("min_air_gap_m", |m| m.min_air_gap_m),
+    ("energy_per_km_wh", |m| m.energy_per_km_wh),
 ];
 
 /// The relative part of the tolerance.
@@ -175,7 +176,7 @@ pub struct StudyCase {
 
 /// The cases the multirate integrator is checked on (docs/MODEL.md §8): both structures at
 /// their defaults, ISO A and C, ε_x 0 and 0.4, ε_x(D), hard and soft chopping, 20–80 km/h, the
-/// shipped cruise, a locked wheel and the cobblestone stop.
+/// shipped cruise (idle) and two driven cruises, a locked wheel and the cobblestone stop.
 pub fn study_cases() -> Vec<StudyCase> {
     let case = |name, source: Source, overrides: &[(&str, toml::Value)]| StudyCase {
         name,
@@ -188,6 +189,8 @@ pub fn study_cases() -> Vec<StudyCase> {
     let ex = ("motor.eccentricity.static_x", toml::Value::from(0.4));
     let exd = ("motor.eccentricity.dynamic_x", toml::Value::from(true));
     let soft = ("motor.control.mode", toml::Value::from("soft"));
+    let drive = ("motor.mode", toml::Value::from("drive"));
+    let five = ("manoeuvre.duration_s", toml::Value::from(5.0));
     let d = || Source::Default;
     let preset = |p: &str| Source::Preset(p.into());
     vec![
@@ -206,6 +209,12 @@ pub fn study_cases() -> Vec<StudyCase> {
         case("DVAS, soft chopping, 80 km/h", d(), &[dvas.clone(), soft.clone(), speed(80.0)]),
         case("cruise, ISO-C, 60 km/h (preset)", preset("cruise-iso-c-60kmh"), &[]),
         case("cruise, DVAS, ISO-C, 60 km/h", preset("cruise-iso-c-60kmh"), std::slice::from_ref(&dvas)),
+        case(
+            "driven cruise, traditional, ISO-A, 40 km/h",
+            preset("cruise-iso-c-60kmh"),
+            &[drive.clone(), five.clone(), iso("A"), speed(40.0)],
+        ),
+        case("driven cruise, DVAS, ISO-A, 60 km/h", preset("cruise-iso-c-60kmh"), &[drive.clone(), five.clone(), dvas.clone(), iso("A")]),
         case("locked wheel, 80 km/h (preset)", preset("locked-wheel-asphalt-80kmh"), &[]),
         case("cobblestone, 40 km/h (preset)", preset("fig7-cobblestone-40kmh"), &[]),
     ]

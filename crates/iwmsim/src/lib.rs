@@ -19,6 +19,7 @@
 //! - [`linear`]: the vertical structure's damped modes, frequency responses and analytic ISO 8608
 //!   ride RMS (`iwmsim modes`, `iwmsim frf`); [`optimize`]: the particle swarm and CMA-ES over
 //!   scenario parameters (`iwmsim optimize`);
+//! - [`spectrum`]: Welch power spectral densities (the UEMF spectrum of the cruise study);
 //! - [`table`]: tables as CSV, Parquet and MATLAB `.mat`;
 //! - [`view`]: the dashboard of a run and the comparison of runs, read back from their folders;
 //! - [`fmu`]: the corner as an FMI 2.0 Co-Simulation FMU (variables, model description, the
@@ -50,6 +51,7 @@ pub mod plot;
 pub mod run;
 pub mod scenario_file;
 pub mod sensitivity;
+pub mod spectrum;
 pub mod srm_map;
 pub mod stability;
 pub mod stats;

@@ -194,7 +194,9 @@ class Simulation:
     (negative times are the constant-speed lead-in; t = 0 is the brake onset). Between steps set
     ``inputs`` (a dict: ``brake_torque_cmd`` [N*m, <= 0 brakes], used with
     ``brake.controller.kind = "external"``; ``theta_on_deg``, ``theta_off_deg``,
-    ``current_limit`` override the chopper; ``road_z`` [m] with ``road.profile.kind = "external"``).
+    ``current_limit`` override the braking chopper; ``road_z`` [m] with ``road.profile.kind =
+    "external"``; ``motor_torque_demand`` [N*m] replaces the drive's own demand in a driven
+    cruise or an acceleration).
     ``outputs`` has every time-series channel by name; ``time`` and ``done`` say where the run is;
     ``finish()`` returns the metrics.
     """
@@ -234,10 +236,11 @@ class Simulation:
 
     @inputs.setter
     def inputs(self, values: Mapping[str, Any]) -> None:
-        unknown = set(values) - {"brake_torque_cmd", "theta_on_deg", "theta_off_deg", "current_limit", "road_z"}
+        known = [name for name, _, _ in _native.input_vars()]
+        unknown = set(values) - set(known)
         if unknown:
             name = sorted(unknown)[0]
-            raise ScenarioError(f"unknown input `{name}`", name, "", "brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z")
+            raise ScenarioError(f"unknown input `{name}`", name, "", ", ".join(known))
         _call(self._sim.set_inputs, **{k: (None if v is None else float(v)) for k, v in values.items()})
 
     def abs_settings(self) -> Optional[dict]:
@@ -261,12 +264,14 @@ def presets() -> dict:
     return dict(_native.presets())
 
 
-def paper(out: str = "out/paper", *, scenario: Any = None, preset: Optional[str] = None, seeds: Optional[int] = None, speeds: Optional[Sequence[float]] = None, quick: bool = False, set: Optional[Mapping[str, Any]] = None, jobs: Optional[int] = None) -> dict:
+def paper(out: str = "out/paper", *, scenario: Any = None, preset: Optional[str] = None, seeds: Optional[int] = None, speeds: Optional[Sequence[float]] = None, quick: bool = False, extended: bool = False, set: Optional[Mapping[str, Any]] = None, jobs: Optional[int] = None) -> dict:
     """Regenerates the paper's study into ``out`` (``iwmsim paper``), every run starting from
     ``scenario`` or ``preset`` (default: the embedded one, the paper's machine; e.g.
-    ``preset="srm-6-4"`` for another topology); returns the report: ``index`` (the index page),
-    ``runs``, ``seeds``, ``files``, ``failures``, ``failure_summary``."""
-    return _call(_native.paper, out, seeds=seeds, speeds=None if speeds is None else [float(v) for v in speeds], quick=quick, sets=_sets(set), jobs=jobs, **_source(scenario, preset))
+    ``preset="srm-6-4"`` for another topology); ``extended`` adds the driven cruise
+    (``iwmsim paper --extended``: ride, UEMF, bearing load and energy per km against speed, the
+    vertical UEMF spectrum). Returns the report: ``index`` (the index page), ``runs``, ``seeds``,
+    ``files``, ``failures``, ``failure_summary``."""
+    return _call(_native.paper, out, seeds=seeds, speeds=None if speeds is None else [float(v) for v in speeds], quick=quick, sets=_sets(set), jobs=jobs, extended=extended, **_source(scenario, preset))
 
 
 def stats(results: str, *, by: Sequence[str] = (), metrics: Sequence[str] = (), out: Optional[str] = None) -> list:

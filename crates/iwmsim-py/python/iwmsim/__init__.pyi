@@ -60,6 +60,7 @@ def paper(
     seeds: Optional[int] = ...,
     speeds: Optional[Sequence[float]] = ...,
     quick: bool = ...,
+    extended: bool = ...,
     set: Optional[Mapping[str, Any]] = ...,
     jobs: Optional[int] = ...,
 ) -> dict: ...

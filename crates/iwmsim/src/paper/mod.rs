@@ -21,6 +21,9 @@ use crate::stability;
 use crate::sweep::{self, Case, CaseResult, Progress};
 use crate::write::write_atomic;
 
+mod cruise;
+pub use cruise::CruiseStudy;
+
 /// The three eccentricity cases of the paper (§4.2.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Ecc {
@@ -117,6 +120,9 @@ pub struct Settings {
     pub source: Source,
     /// Speed step of the topology figure's Floquet scans \[km/h\].
     pub topology_step_kmh: f64,
+    /// The driven-cruise study beside the paper's (`iwmsim paper --extended`; None: the paper's
+    /// study alone).
+    pub cruise: Option<CruiseStudy>,
 }
 
 impl Settings {
@@ -132,7 +138,19 @@ impl Settings {
             base: Vec::new(),
             source: Source::Default,
             topology_step_kmh: 1.0,
+            cruise: None,
         }
+    }
+
+    /// The study the command line and the bindings start from: [`Settings::full`] with 10 seeds
+    /// or [`Settings::quick`], with the driven-cruise study ([`CruiseStudy::full`] or
+    /// [`CruiseStudy::quick`]) if `extended`.
+    pub fn of(quick: bool, extended: bool) -> Self {
+        let mut s = if quick { Self::quick() } else { Self::full(10) };
+        if extended {
+            s.cruise = Some(if quick { CruiseStudy::quick() } else { CruiseStudy::full() });
+        }
+        s
     }
 
     /// A reduced study for tests: 2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid.
@@ -146,6 +164,7 @@ impl Settings {
             base: Vec::new(),
             source: Source::Default,
             topology_step_kmh: 5.0,
+            cruise: None,
         }
     }
 }
@@ -250,6 +269,9 @@ fn stat_caption(seeds: u64) -> String {
 /// The time-series runs of the study beside its ensemble (Figs. 7, 10 a–d, 11 × 2).
 const SERIES_RUNS: usize = 7;
 
+/// The time-series runs of the cruise study (the UEMF spectrum of each structure).
+const CRUISE_SERIES_RUNS: usize = 2;
+
 /// What the failed runs mean, for a reader new to the study.
 pub fn failure_sentence(failed: usize, total: usize, failures: &[String]) -> String {
     let closed = failures.iter().filter(|f| f.contains("air gap closed")).count();
@@ -274,6 +296,34 @@ fn configs() -> Vec<Config> {
         v.push(Config { dvas: true, class: "C", surface: "dry_asphalt", ecc });
     }
     v
+}
+
+/// The sweep's cases of an ensemble: every configuration at every speed and seed, with the
+/// overrides `before` first (the base of the study), then the configuration's; and beside each
+/// case what it is, for the statistics.
+fn ensemble_cases(configs: &[Config], speeds: &[f64], seeds: u64, before: &[Override]) -> (Vec<Case>, Vec<(Config, f64, u64)>) {
+    let mut cases = Vec::new();
+    let mut runs = Vec::new();
+    for config in configs {
+        for &speed in speeds {
+            for seed in 1..=seeds {
+                runs.push(Case {
+                    index: runs.len(),
+                    values: vec![
+                        ("suspension.structure".into(), (if config.dvas { "dvas" } else { "traditional" }).into()),
+                        ("road.profile.class".into(), config.class.into()),
+                        ("road.surface".into(), config.surface.into()),
+                        ("eccentricity".into(), config.ecc.label().into()),
+                        ("manoeuvre.speed_kmh".into(), speed.into()),
+                    ],
+                    seed: Some(seed),
+                    overrides: [before, &config.sets(speed, seed)[..]].concat(),
+                });
+                cases.push((*config, speed, seed));
+            }
+        }
+    }
+    (runs, cases)
 }
 
 /// `x` with at most three decimals, trailing zeros dropped (23 → "23", 30.6667 → "30.667").
@@ -353,27 +403,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     let mut files: Vec<PathBuf> = Vec::new();
 
     // ---- the ensemble (Figs. 8–9, Tables 3–5)
-    let mut cases = Vec::new();
-    let mut runs = Vec::new();
-    for config in configs() {
-        for &speed in &settings.speeds {
-            for seed in 1..=settings.seeds {
-                runs.push(Case {
-                    index: runs.len(),
-                    values: vec![
-                        ("suspension.structure".into(), (if config.dvas { "dvas" } else { "traditional" }).into()),
-                        ("road.profile.class".into(), config.class.into()),
-                        ("road.surface".into(), config.surface.into()),
-                        ("eccentricity".into(), config.ecc.label().into()),
-                        ("manoeuvre.speed_kmh".into(), speed.into()),
-                    ],
-                    seed: Some(seed),
-                    overrides: [settings.base.clone(), config.sets(speed, seed)].concat(),
-                });
-                cases.push((config, speed, seed));
-            }
-        }
-    }
+    let (runs, cases) = ensemble_cases(&configs(), &settings.speeds, settings.seeds, &settings.base);
     let results = sweep::run_all(&settings.source, &runs, &out.join("runs"), jobs, false, progress)?;
     sweep::write_results(&out.join("runs/results.csv"), &runs, &results)?;
     let ens = Ensemble { cases, results };
@@ -842,6 +872,14 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         ),
     });
 
+    // ---- Beyond the paper: the motor driving at cruise
+    let cruise_runs = match &settings.cruise {
+        Some(study) => cruise::run(out, settings, study, jobs, progress, &mut items, &mut files, &mut failures)?,
+        None => 0,
+    };
+    let series_runs = SERIES_RUNS + if settings.cruise.is_some() { CRUISE_SERIES_RUNS } else { 0 };
+    let all_runs = ens.results.len() + cruise_runs;
+
     // ---- index
     let overrides = if settings.base.is_empty() {
         String::new()
@@ -857,7 +895,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         model_choices(&default),
     );
     if !failures.is_empty() {
-        let _ = writeln!(index, "\n**{}**\n", failure_sentence(failures.len(), ens.results.len() + SERIES_RUNS, &failures));
+        let _ = writeln!(index, "\n**{}**\n", failure_sentence(failures.len(), all_runs + series_runs, &failures));
         for f in &failures {
             let _ = writeln!(index, "- {f}");
         }
@@ -895,10 +933,10 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     write_atomic(&out.join("index.md"), index.as_bytes())?;
     write_atomic(&out.join("index.html"), crate::html::page("iwmsim: the paper's study", &index).as_bytes())?;
     Ok(PaperReport {
-        runs: ens.results.len(),
+        runs: all_runs,
         seeds: settings.seeds,
         files,
-        failure_summary: (!failures.is_empty()).then(|| failure_sentence(failures.len(), ens.results.len() + SERIES_RUNS, &failures)),
+        failure_summary: (!failures.is_empty()).then(|| failure_sentence(failures.len(), all_runs + series_runs, &failures)),
         failures,
         index: out.join("index.md"),
         wall_time_s: started.elapsed().as_secs_f64(),
