@@ -278,7 +278,7 @@ pub fn failure_sentence(failed: usize, total: usize, failures: &[String]) -> Str
     let mut text = format!("{failed} of {total} runs did not finish and are left out of the means and spreads.");
     if closed > 0 {
         text.push_str(&format!(
-            " In {closed} of them the motor's air gap closed: the stator–rotor offset driven by the rough road grew until the rotor touched the stator (the UEMF's negative stiffness overcame the bearing). That is a physical failure of the configuration, not a numerical one, and such a run has no braking result (docs/MODEL.md §11, stability checks)."
+            " In {closed} of them the motor's air gap closed: the stator–rotor offset driven by the rough road grew until the rotor touched the stator (the UEMF's negative stiffness overcame the bearing). That is a physical failure of the configuration, not a numerical one, and such a run has no result to report, no stop and no complete cruise (docs/MODEL.md §11, stability checks)."
         ));
     }
     text
