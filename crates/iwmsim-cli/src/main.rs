@@ -858,6 +858,10 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             sc.motor.eccentricity.case(),
             sc.motor.longitudinal_uemf
         );
+        println!(
+            "bearing         dynamic vertical force RMS {:.1} N (peak {:.0}); longitudinal load F_ul RMS {:.1} N",
+            m.bearing_force_rms_n, m.bearing_force_peak_n, m.uemf_longitudinal_rms_n
+        );
     }
     if sc.motor.enabled {
         let note = |v: f64, default: f64, what: &'static str| if v == default { what } else { "" };

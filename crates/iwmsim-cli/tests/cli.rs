@@ -442,6 +442,7 @@ fn run_summary_reports_the_motor() {
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("UEMF") && stdout.contains("recovered"), "{stdout}");
+    assert!(stdout.contains("bearing         dynamic vertical force RMS"), "the bearing load: {stdout}");
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/summary.json")).unwrap()).unwrap();
     let m = &summary["metrics"];
     for key in [
