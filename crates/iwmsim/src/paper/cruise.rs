@@ -6,7 +6,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::{Config, Ecc, Ensemble, Item, Settings, Stat, ensemble_cases, series_run, stat_caption, trimmed};
+use iwmsim_core::motor::LongitudinalUemf;
+
+use super::{Config, Ecc, Ensemble, Item, Settings, Stat, ensemble_cases, series_run, stat_caption, structure_label, trimmed};
 use crate::error::Result;
 use crate::overrides::Override;
 use crate::plot::{Chart, Legend, Series, render, render_panels};
@@ -66,10 +68,6 @@ fn configs() -> Vec<Config> {
     v
 }
 
-fn structure(dvas: bool) -> &'static str {
-    if dvas { "DVAS" } else { "traditional" }
-}
-
 /// The metrics of the cruise table: key, column name, unit, scale, digits in Markdown.
 const METRICS: [(&str, &str, &str, f64, usize); 11] = [
     ("sma_rms_m_s2", "SMA", "m/s^2", 1.0, 3),
@@ -116,7 +114,6 @@ pub(super) fn run(
 
     // ---- the table
     let resolved = scenario_file::resolve(&settings.source, &[own.clone(), settings.base.clone()].concat())?;
-    let uemf_path = format!("{:?}", resolved.motor.longitudinal_uemf).to_lowercase();
     let mut csv = String::from("structure,eccentricity,v [km/h],n_seeds");
     for (_, name, unit, _, _) in METRICS {
         let _ = write!(csv, ",{name} mean [{unit}],{name} std [{unit}],{name} seed1 [{unit}]");
@@ -128,7 +125,7 @@ pub(super) fn run(
     for config in configs() {
         for &v in &study.speeds {
             let stats: Vec<Stat> = METRICS.iter().map(|m| ens.stat(&config, v, m.0)).collect();
-            let _ = write!(csv, "{},{},{v},{}", structure(config.dvas), config.ecc.label(), stats[0].n);
+            let _ = write!(csv, "{},{},{v},{}", structure_label(config.dvas), config.ecc.label(), stats[0].n);
             for (st, m) in stats.iter().zip(METRICS) {
                 let _ = write!(csv, ",{},{},{}", st.mean * m.3, st.std * m.3, st.first * m.3);
             }
@@ -137,7 +134,7 @@ pub(super) fn run(
             let _ = writeln!(
                 md,
                 "| {} | {} | {v} | {} | {} | {} | {} | {} | {} | {} |",
-                structure(config.dvas),
+                structure_label(config.dvas),
                 config.ecc.label(),
                 cell(0),
                 cell(1),
@@ -155,7 +152,7 @@ pub(super) fn run(
     files.push(tab.join("cruise_driven.md"));
 
     items.push(Item::Heading("Beyond the paper — the motor driving at cruise (ISO-A, dry asphalt)".into()));
-    let uemf_text = if uemf_path == "none" {
+    let uemf_text = if resolved.motor.longitudinal_uemf == LongitudinalUemf::None {
         "The longitudinal UEMF is an internal force here (`motor.longitudinal_uemf = \"none\"`): in the `paper` reading the static ε_x = 0.4's mean F_ul (about 80 N forward) would carry some nineteen twentieths of the road load, a propulsion no source supplies (such a run is flagged `uemf_propulsion`). Eq. (15)–(16) give F_uv from ε_y alone and F_ul from ε_x alone, so with F_ul internal the three eccentricity cases ride identically, and differ only in F_ul, the bearing's longitudinal load; the table shows all three so that this is seen, not assumed. `--set motor.longitudinal_uemf=paper` runs the study in the paper's reading."
     } else {
         "The longitudinal UEMF acts on the vehicle (`motor.longitudinal_uemf` as set): with a static ε_x its mean F_ul propels the car, the speed loop lowers the motor's torque to match, and the energy per km is understated by work no source supplies (the runs so flagged are listed below)."
@@ -180,7 +177,7 @@ pub(super) fn run(
     let line = |config: &Config, metric: &str, scale: f64| -> Series {
         let stats: Vec<(f64, Stat)> = study.speeds.iter().map(|&v| (v, ens.stat(config, v, metric))).collect();
         Series::new(
-            format!("{}, {}", structure(config.dvas), config.ecc.symbol()),
+            format!("{}, {}", structure_label(config.dvas), config.ecc.symbol()),
             stats.iter().map(|(v, s)| (*v, s.mean * scale)).collect(),
         )
         .with_errors(stats.iter().map(|(_, s)| s.std * scale).collect())
@@ -252,7 +249,7 @@ pub(super) fn run(
     let with_own = Settings { base: [own.clone(), settings.base.clone()].concat(), ..settings.clone() };
     for dvas in [false, true] {
         let config = Config { dvas, class: "A", surface: "dry_asphalt", ecc: Ecc::Zero };
-        let what = format!("the {} cruise spectrum", structure(dvas));
+        let what = format!("the {} cruise spectrum", structure_label(dvas));
         let samples = series_run(&with_own, &config.sets(v, 1), interval, &what, failures)?;
         let x: Vec<f64> = samples.iter().map(|s| s.outputs.motor.f_uv).collect();
         // At least four segments (seven with the overlap), at most 4096 samples (2.4 Hz bins).
@@ -263,13 +260,13 @@ pub(super) fn run(
             continue;
         };
         for (f, p) in psd.freq_hz.iter().zip(&psd.density) {
-            let _ = writeln!(csv, "{},{f},{p}", structure(dvas));
+            let _ = writeln!(csv, "{},{f},{p}", structure_label(dvas));
         }
         let peak = psd.freq_hz.iter().zip(&psd.density).skip(1).max_by(|a, b| a.1.total_cmp(b.1)).map_or(0.0, |(f, _)| *f);
-        peaks.push(format!("{} {:.0} Hz", structure(dvas), peak));
+        peaks.push(format!("{} {:.0} Hz", structure_label(dvas), peak));
         let floor = psd.density.iter().copied().fold(0.0, f64::max) * 1e-12;
         series.push(Series::new(
-            structure(dvas),
+            structure_label(dvas),
             psd.freq_hz
                 .iter()
                 .zip(&psd.density)
@@ -290,7 +287,7 @@ pub(super) fn run(
     items.push(Item::Figure {
         file: "figures/cruise_uemf_spectrum.png".into(),
         caption: format!(
-            "Power spectral density of the vertical UEMF F_uv at {} km/h, road seed 1, ε_x = 0 (Welch: Hann windows, half overlap, sampled at {} kHz), both structures. F_uv is the commutated pull times the road-driven offset ε_y, so the offset's spectrum is modulated by the pull's harmonics: a phase repeats N_r = {} times per revolution ({:.1} Hz at this speed) and the phases commutate m·N_r = {} times ({:.1} Hz); half of the latter, {:.1} Hz, is the principal parametric resonance of the bearing mode (docs/MODEL.md §11). Largest peaks: {}.",
+            "Power spectral density of the vertical UEMF F_uv at {} km/h, road seed 1, ε_x = 0 (Welch: Hann windows, half overlap, sampled at {} kHz), both structures. F_uv is the commutated pull times the road-driven offset ε_y, so the offset's spectrum is modulated by the pull's harmonics: a phase repeats N_r = {} times per revolution ({:.1} Hz at this speed) and the phases commutate m·N_r = {} times ({:.1} Hz); the principal parametric resonance of the bearing mode comes where that frequency is twice the mode's, which puts a bearing mode at {:.1} Hz in resonance (docs/MODEL.md §11). Largest peaks: {}.",
             trimmed(v),
             trimmed(1e-3 / interval),
             topology.rotor_poles,

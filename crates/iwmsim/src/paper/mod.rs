@@ -88,14 +88,13 @@ impl Config {
     }
 
     fn describe(&self) -> String {
-        format!(
-            "{}, ISO-{}, {}, {}",
-            if self.dvas { "DVAS" } else { "traditional" },
-            self.class,
-            self.surface.replace('_', " "),
-            self.ecc.label()
-        )
+        format!("{}, ISO-{}, {}, {}", structure_label(self.dvas), self.class, self.surface.replace('_', " "), self.ecc.label())
     }
+}
+
+/// The structure's name in a table or a legend.
+fn structure_label(dvas: bool) -> &'static str {
+    if dvas { "DVAS" } else { "traditional" }
 }
 
 /// Settings of a paper run.
