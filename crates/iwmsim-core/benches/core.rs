@@ -87,6 +87,16 @@ fn braking_window_80kmh((structure, run): (Structure, Run)) -> f64 {
     stop_80kmh(structure, run, 0.0)
 }
 
+/// [`braking_window_80kmh`] in the time loop's baseline x86-64 build (src/simd.rs), for the
+/// comparison with the AVX2 build that runs by default where the processor has it.
+#[divan::bench(args = [Run::Reference, Run::Multirate], sample_count = 10)]
+fn braking_window_80kmh_baseline_build(run: Run) -> f64 {
+    iwmsim_core::simd::force_baseline(true);
+    let d = stop_80kmh(Structure::Traditional, run, 0.0);
+    iwmsim_core::simd::force_baseline(false);
+    d
+}
+
 /// The whole run: 2 s of lead-in at 100 µs (motor off, the same for both integrators) and the
 /// braking window.
 #[divan::bench(args = [(Structure::Traditional, Run::Reference), (Structure::Traditional, Run::Multirate), (Structure::Dvas, Run::Reference), (Structure::Dvas, Run::Multirate)], sample_count = 10)]

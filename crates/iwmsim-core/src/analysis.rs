@@ -24,7 +24,7 @@
 //! 1/n; tested against the eigenvalues of Φ). The growth rate is `ln ρ / T`
 //! \[1/s\]: positive is unstable.
 
-use crate::integrate::rk4_step;
+use crate::integrate::{Rates, rk4_step, rk4_step_rates};
 use crate::motor::{ChoppingParams, CurrentChopper, MAX_PHASES, MotorOutputs, PhaseSwitch, Srm};
 use crate::sim::Simulation;
 use crate::suspension::{RoadInput, VERTICAL_LEN};
@@ -165,7 +165,43 @@ pub struct TorqueStats {
 /// `every` steps) for `steps` RK4 steps of `h` \[s\], from zero current at rotor angle 0 (θ_0
 /// included). `visit(step, theta, currents, outputs)` sees the state and the motor outputs at the
 /// start of every step. The shared engine of the Fig. 5 map and the Floquet analysis.
+#[allow(unsafe_code)]
 pub fn run_constant_speed(
+    srm: &Srm,
+    chopper: CurrentChopper,
+    omega: f64,
+    h: f64,
+    steps: u64,
+    every: u64,
+    visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs),
+) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::wide() {
+        // SAFETY: `wide()` holds only when the processor has AVX2 and FMA (detected at run
+        // time), the features `run_constant_speed_wide` is compiled for.
+        return unsafe { run_constant_speed_wide(srm, chopper, omega, h, steps, every, visit) };
+    }
+    run_constant_speed_baseline(srm, chopper, omega, h, steps, every, visit)
+}
+
+/// [`run_constant_speed`] compiled with AVX2 and FMA (module docs of [`crate::simd`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn run_constant_speed_wide(
+    srm: &Srm,
+    chopper: CurrentChopper,
+    omega: f64,
+    h: f64,
+    steps: u64,
+    every: u64,
+    visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs),
+) {
+    run_constant_speed_baseline(srm, chopper, omega, h, steps, every, visit)
+}
+
+/// The body of [`run_constant_speed`], inlined into each of its builds.
+#[inline(always)]
+fn run_constant_speed_baseline(
     srm: &Srm,
     mut chopper: CurrentChopper,
     omega: f64,
@@ -177,26 +213,16 @@ pub fn run_constant_speed(
     // The state is the four currents and the rotor angle, which advances at constant speed.
     let mut y = [0.0; MAX_PHASES + 1];
     y[MAX_PHASES] = -srm.initial_angle;
-    let mut sw = [PhaseSwitch::Off; MAX_PHASES];
-    let f = |y: &[f64; MAX_PHASES + 1], dy: &mut [f64; MAX_PHASES + 1], sw: &[PhaseSwitch; MAX_PHASES]| -> MotorOutputs {
-        let mut d = [0.0; MAX_PHASES];
-        let i: [f64; MAX_PHASES] = std::array::from_fn(|k| y[k]);
-        let o = srm.derivative(y[MAX_PHASES], omega, &i, sw, 0.0, &mut d);
-        dy[..MAX_PHASES].copy_from_slice(&d);
-        dy[MAX_PHASES] = omega;
-        o
-    };
+    let mut f = MotorRates { srm, omega, sw: [PhaseSwitch::Off; MAX_PHASES] };
     for n in 0..steps {
         let i: [f64; MAX_PHASES] = std::array::from_fn(|k| y[k]);
         if n.is_multiple_of(every.max(1)) {
-            sw = chopper.decide(y[MAX_PHASES], omega, &i);
+            f.sw = chopper.decide(y[MAX_PHASES], omega, &i);
         }
         let mut k1 = [0.0; MAX_PHASES + 1];
-        let o = f(&y, &mut k1, &sw);
+        let o = f.outputs(&y, &mut k1);
         visit(n, y[MAX_PHASES], &i, &o);
-        rk4_step(&mut y, h, &k1, |yy, dy| {
-            f(yy, dy, &sw);
-        });
+        rk4_step_rates(&mut y, h, &k1, &mut f);
         // The diodes block a reverse current.
         for current in &mut y[..MAX_PHASES] {
             *current = current.max(0.0);
@@ -225,4 +251,32 @@ pub fn constant_speed_torque(srm: &Srm, control: &ChoppingParams, omega: f64, dt
     let n = steps_meas as f64;
     let mean = sum / n;
     TorqueStats { mean, std: (sum2 / n - mean * mean).max(0.0).sqrt(), peak_current: peak }
+}
+
+/// The motor alone at constant speed `omega` \[rad/s\] under the held switches `sw`: the state is
+/// the currents and the rotor angle.
+struct MotorRates<'a> {
+    srm: &'a Srm,
+    omega: f64,
+    sw: [PhaseSwitch; MAX_PHASES],
+}
+
+impl MotorRates<'_> {
+    /// The rates at `y` into `dy`, and the motor's outputs there.
+    #[inline(always)]
+    fn outputs(&self, y: &[f64; MAX_PHASES + 1], dy: &mut [f64; MAX_PHASES + 1]) -> MotorOutputs {
+        let mut d = [0.0; MAX_PHASES];
+        let i: [f64; MAX_PHASES] = std::array::from_fn(|k| y[k]);
+        let o = self.srm.derivative(y[MAX_PHASES], self.omega, &i, &self.sw, 0.0, &mut d);
+        dy[..MAX_PHASES].copy_from_slice(&d);
+        dy[MAX_PHASES] = self.omega;
+        o
+    }
+}
+
+impl Rates<{ MAX_PHASES + 1 }> for MotorRates<'_> {
+    #[inline(always)]
+    fn rates(&mut self, y: &[f64; MAX_PHASES + 1], dy: &mut [f64; MAX_PHASES + 1]) {
+        self.outputs(y, dy);
+    }
 }

@@ -329,7 +329,7 @@ impl<C: Controller> Sampled<C> {
     }
 
     /// Samples if `step` (counted from the start of the controller's phase) is a sample instant.
-    #[inline]
+    #[inline(always)]
     pub fn tick(&mut self, step: u64, m: &Measurements, u: &mut Inputs) {
         if step.is_multiple_of(self.every) {
             self.controller.sample(m, u);
@@ -350,6 +350,7 @@ pub fn whole_steps(period: f64, dt: f64, name: &str) -> Result<u64> {
 }
 
 impl Controller for CurrentChopper {
+    #[inline(always)]
     fn sample(&mut self, m: &Measurements, u: &mut Inputs) {
         u.phase_switch = self.decide(m.theta, m.omega, &m.currents);
     }

@@ -5,9 +5,35 @@
 //! inputs are held over the whole step (zero-order hold), so a controller switch always lands on
 //! a step boundary, never on a stage.
 
+/// A right-hand side `dx = f(x)` for [`rk4_step_rates`].
+///
+/// The time loop's own right-hand sides implement it with `#[inline(always)]`, so the whole step
+/// is compiled into each build of the loop (the AVX2 one among them, [`crate::simd`]); a closure
+/// passed to [`rk4_step`] is compiled once, in the baseline instruction set.
+pub trait Rates<const N: usize> {
+    /// Writes the rates at `x` into `dx`.
+    fn rates(&mut self, x: &[f64; N], dx: &mut [f64; N]);
+}
+
+/// A closure as [`Rates`].
+struct Closure<F>(F);
+
+impl<const N: usize, F: FnMut(&[f64; N], &mut [f64; N])> Rates<N> for Closure<F> {
+    #[inline(always)]
+    fn rates(&mut self, x: &[f64; N], dx: &mut [f64; N]) {
+        (self.0)(x, dx)
+    }
+}
+
 /// Advances `x` by one RK4 step of size `h`, given `k1 = f(x)` at the step's start.
 #[inline]
-pub fn rk4_step<const N: usize>(x: &mut [f64; N], h: f64, k1: &[f64; N], mut f: impl FnMut(&[f64; N], &mut [f64; N])) {
+pub fn rk4_step<const N: usize>(x: &mut [f64; N], h: f64, k1: &[f64; N], f: impl FnMut(&[f64; N], &mut [f64; N])) {
+    rk4_step_rates(x, h, k1, &mut Closure(f));
+}
+
+/// [`rk4_step`] with the right-hand side as [`Rates`].
+#[inline(always)]
+pub fn rk4_step_rates<const N: usize>(x: &mut [f64; N], h: f64, k1: &[f64; N], f: &mut impl Rates<N>) {
     let mut tmp = [0.0; N];
     let mut k2 = [0.0; N];
     let mut k3 = [0.0; N];
@@ -15,15 +41,15 @@ pub fn rk4_step<const N: usize>(x: &mut [f64; N], h: f64, k1: &[f64; N], mut f: 
     for i in 0..N {
         tmp[i] = x[i] + 0.5 * h * k1[i];
     }
-    f(&tmp, &mut k2);
+    f.rates(&tmp, &mut k2);
     for i in 0..N {
         tmp[i] = x[i] + 0.5 * h * k2[i];
     }
-    f(&tmp, &mut k3);
+    f.rates(&tmp, &mut k3);
     for i in 0..N {
         tmp[i] = x[i] + h * k3[i];
     }
-    f(&tmp, &mut k4);
+    f.rates(&tmp, &mut k4);
     for i in 0..N {
         x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     }

@@ -57,6 +57,7 @@ pub mod road;
 mod scenario;
 mod series;
 mod sim;
+pub mod simd;
 pub mod suspension;
 pub mod tire;
 pub mod units;

@@ -66,7 +66,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// to a few ulp (tested) in a fraction of its time: x = k ln 2 + r with |r| ≤ ln 2 / 2, a Taylor
 /// polynomial to r¹³ (truncation below 2e-17), and 2^k put into the exponent bits. Below −708
 /// (where e^x is subnormal) it returns 0.
-#[inline]
+#[inline(always)]
 pub fn exp_neg(x: f64) -> f64 {
     // ln 2 split (fdlibm): the high part's low 32 bits are zero, so k·LN2_HI is exact.
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);

@@ -28,8 +28,18 @@
 //! relative to the shortest harmonic's amplitude, `(k Δx)⁴/384 ≈ 1e-4` at the default grid. Each chunk restarts its sine recurrences from exact `sin`/`cos` values, so
 //! the profile does not depend on how far ahead it was generated.
 //!
+//! A sweep runs many cases on the same few roads (one per seed and class). Inside
+//! [`with_shared_roads`] the chunks a thread generates are kept and reused by the thread's later
+//! runs on the same road (the same class, waviness, band, harmonics, grid and seed, compared by
+//! their bits), so a road is summed once per worker thread rather than once per run. A reused
+//! chunk is the very array a fresh generation would produce: the results do not change.
+//!
 //! Class levels `G_d(n0)` \[10⁻⁶ m³\]: geometric means A 16, B 64, C 256, D 1024, E 4096, F 16384,
 //! G 65536, H 262144 (default), or the class upper limits, twice those.
+
+use std::cell::{Cell, RefCell};
+use std::collections::HashMap;
+use std::rc::Rc;
 
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -281,7 +291,7 @@ pub enum Road {
 impl Road {
     /// Road height q(x) \[m\] and slope dq/dx \[–\] at position `x` \[m\]. A generated road is
     /// interpolated inside what [`Road::ensure`] has generated and summed exactly beyond it.
-    #[inline]
+    #[inline(always)]
     pub fn sample(&self, x: f64) -> (f64, f64) {
         use std::f64::consts::PI;
         match self {
@@ -346,6 +356,39 @@ pub struct IsoRoad {
     /// sin/cos(k x + φ) → sin/cos(k (x + Δx) + φ).
     sin_step: Vec<f64>,
     cos_step: Vec<f64>,
+    /// The bits of the parameters that fix the harmonic set, the key of a shared chunk.
+    key: Box<RoadKey>,
+}
+
+/// An ISO road's parameters by their bits: G_d(n0), waviness, n_min, n_max, harmonics, grid step
+/// and seed.
+type RoadKey = [u64; 7];
+
+/// Chunks kept per thread inside [`with_shared_roads`] (16 KiB each); past it the store starts
+/// again empty.
+const SHARED_CHUNKS_MAX: usize = 512;
+
+/// A thread's shared chunks by road and chunk index: the heights, then the slopes.
+type SharedChunks = HashMap<(RoadKey, usize), Rc<[f64]>>;
+
+thread_local! {
+    static SHARING: Cell<bool> = const { Cell::new(false) };
+    static SHARED: RefCell<SharedChunks> = RefCell::new(HashMap::new());
+}
+
+/// Runs `f` with the ISO road chunks shared across the runs of this thread (module docs): a run
+/// inside it reuses the chunks an earlier run on the same road generated on this thread, and
+/// keeps its own for later ones. Results are identical with and without it.
+pub fn with_shared_roads<R>(f: impl FnOnce() -> R) -> R {
+    let was = SHARING.with(|s| s.replace(true));
+    let r = f();
+    SHARING.with(|s| s.set(was));
+    r
+}
+
+/// The number of road chunks this thread keeps for [`with_shared_roads`].
+pub fn shared_road_chunks() -> usize {
+    SHARED.with(|c| c.borrow().len())
 }
 
 impl IsoRoad {
@@ -368,7 +411,9 @@ impl IsoRoad {
         }
         let sin_step = wavenumber.iter().map(|w| (w * grid_step).sin()).collect();
         let cos_step = wavenumber.iter().map(|w| (w * grid_step).cos()).collect();
-        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), slopes: Vec::new(), sin_step, cos_step }
+        let key =
+            Box::new([g_n0.to_bits(), waviness.to_bits(), n_min.to_bits(), n_max.to_bits(), harmonics as u64, grid_step.to_bits(), seed]);
+        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), slopes: Vec::new(), sin_step, cos_step, key }
     }
 
     /// Variance of the harmonic set, Σ a_k²/2 \[m²\].
@@ -408,7 +453,51 @@ impl IsoRoad {
         }
     }
 
+    /// Appends the next chunk: a shared one if [`with_shared_roads`] holds it, else a new one
+    /// (kept for later runs inside [`with_shared_roads`]).
     fn generate_chunk(&mut self) {
+        let id = (*self.key, self.heights.len() / CHUNK);
+        if SHARING.with(Cell::get) {
+            if let Some(chunk) = SHARED.with(|c| c.borrow().get(&id).cloned()) {
+                self.heights.extend_from_slice(&chunk[..CHUNK]);
+                self.slopes.extend_from_slice(&chunk[CHUNK..]);
+                return;
+            }
+            self.compute_chunk();
+            let n = self.heights.len();
+            let chunk: Rc<[f64]> = self.heights[n - CHUNK..].iter().chain(&self.slopes[n - CHUNK..]).copied().collect();
+            SHARED.with(|c| {
+                let mut c = c.borrow_mut();
+                if c.len() >= SHARED_CHUNKS_MAX {
+                    c.clear();
+                }
+                c.insert(id, chunk);
+            });
+        } else {
+            self.compute_chunk();
+        }
+    }
+
+    #[allow(unsafe_code)]
+    fn compute_chunk(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::wide() {
+            // SAFETY: `wide()` holds only when the processor has AVX2 and FMA (detected at run
+            // time), the features `generate_chunk_wide` is compiled for.
+            return unsafe { self.generate_chunk_wide() };
+        }
+        self.generate_chunk_baseline()
+    }
+
+    /// [`IsoRoad::compute_chunk`] compiled with AVX2 and FMA (module docs of [`crate::simd`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn generate_chunk_wide(&mut self) {
+        self.generate_chunk_baseline()
+    }
+
+    #[inline(always)]
+    fn generate_chunk_baseline(&mut self) {
         let start = self.heights.len();
         let x0 = start as f64 * self.grid_step;
         // Blocks of harmonics run across the whole chunk: the block's recurrences are
@@ -463,7 +552,7 @@ impl IsoRoad {
         &self.heights
     }
 
-    #[inline]
+    #[inline(always)]
     fn sample(&self, x: f64) -> (f64, f64) {
         let u = fmax(x, 0.0) / self.grid_step;
         let i = u as usize;

@@ -26,7 +26,7 @@
 
 use crate::control::{BrakeController, Inputs, Measurements, Sampled};
 use crate::error::{Error, Result, invalid};
-use crate::integrate::rk4_step;
+use crate::integrate::{Rates, rk4_step_rates};
 use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
 use crate::motor::{ChoppingParams, CurrentChopper, DriveController, Electrics, MAX_PHASES, PhaseSwitch};
 use crate::multirate::{
@@ -406,6 +406,22 @@ struct SubStep {
     offset: f64,
 }
 
+/// The corner's full derivative under held inputs, the reference integrator's right-hand side.
+struct CornerRates<'a> {
+    corner: &'a Corner,
+    u: Inputs,
+}
+
+impl Rates<STATE_LEN> for CornerRates<'_> {
+    #[inline(always)]
+    fn rates(&mut self, y: &[f64; STATE_LEN], dy: &mut [f64; STATE_LEN]) {
+        let st = State::from_array(y);
+        let mut d = State::default();
+        self.corner.derivative(&st, &self.u, &mut d);
+        *dy = d.to_array();
+    }
+}
+
 impl Stepper {
     /// Time of the current state \[s\] (negative during the lead-in, 0 at the brake onset).
     pub fn time(&self) -> f64 {
@@ -541,7 +557,27 @@ impl Stepper {
     /// rate. A step after the end does nothing. A failed step (the air gap closed, a state
     /// diverged) ends the run: the state stays the one before it, and every later step
     /// returns the same error.
+    #[allow(unsafe_code)]
     pub fn step(&mut self, rec: &mut impl Recorder) -> Result<()> {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::wide() {
+            // SAFETY: `wide()` holds only when the processor has AVX2 and FMA (detected at run
+            // time), the features `step_wide` is compiled for.
+            return unsafe { self.step_wide(rec) };
+        }
+        self.step_baseline(rec)
+    }
+
+    /// [`Stepper::step`] compiled with AVX2 and FMA (module docs of [`crate::simd`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn step_wide(&mut self, rec: &mut impl Recorder) -> Result<()> {
+        self.step_baseline(rec)
+    }
+
+    /// The body of [`Stepper::step`], inlined into each of its builds.
+    #[inline(always)]
+    fn step_baseline(&mut self, rec: &mut impl Recorder) -> Result<()> {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
@@ -608,13 +644,7 @@ impl Stepper {
         let mut x = s.to_array();
         let k1 = ds.to_array();
         let corner = &self.corner;
-        let held = *u;
-        rk4_step::<STATE_LEN>(&mut x, dt, &k1, |y, dy| {
-            let st = State::from_array(y);
-            let mut d = State::default();
-            corner.derivative(&st, &held, &mut d);
-            *dy = d.to_array();
-        });
+        rk4_step_rates::<STATE_LEN>(&mut x, dt, &k1, &mut CornerRates { corner, u: *u });
         let t_new = t + dt;
         let mut next = State::from_array(&x);
         if let Err(e) = corner.check_step(t_new, &next, &x, &self.limits) {
@@ -651,6 +681,7 @@ impl Stepper {
     /// step, then the air gap at every sub-step, the checks and the stop rules resolved to the
     /// sub-step, as the reference resolves them to its step.
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
+    #[inline(always)]
     fn step_macro<const M: usize>(&mut self, rec: &mut impl Recorder) -> Result<()> {
         let plan = self.plan;
         let braking = matches!(plan.window, Window::Braking);

@@ -490,7 +490,7 @@ impl Suspension {
 
     /// Vertical derivative (module docs). `f_sr` is the stator–rotor force \[N\] (+ on the rotor),
     /// `f_z0` the static tire load \[N\]. Writes `dy` and returns the ride outputs.
-    #[inline]
+    #[inline(always)]
     pub fn derivative(
         &self,
         y: &[f64; VERTICAL_LEN],

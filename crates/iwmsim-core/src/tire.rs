@@ -52,7 +52,7 @@ pub struct Burckhardt {
 
 impl Burckhardt {
     /// μ(λ) for braking slip λ ∈ \[0, 1\]; odd extension for λ < 0; |λ| clamped to 1.
-    #[inline]
+    #[inline(always)]
     pub fn mu(&self, slip: f64) -> f64 {
         let a = fmin(slip.abs(), 1.0);
         let m = self.c1 * (1.0 - exp_neg(-self.c2 * a)) - self.c3 * a;
@@ -61,7 +61,7 @@ impl Burckhardt {
 
     /// (μ(λ), dμ/dλ) from one exponential; μ is [`Burckhardt::mu`] bit for bit, the slope is
     /// zero where |λ| is clamped to 1.
-    #[inline]
+    #[inline(always)]
     pub fn mu_slope(&self, slip: f64) -> (f64, f64) {
         let a = fmin(slip.abs(), 1.0);
         let e = exp_neg(-self.c2 * a);

@@ -173,6 +173,45 @@ fn a_road_sampled_beyond_its_generated_grid_is_exact() {
     }
 }
 
+/// Inside `with_shared_roads` a second run on the same road reuses the chunks the first generated
+/// (the store does not grow) and gets the very heights and slopes a fresh generation gives; a road
+/// that differs in any parameter is generated anew.
+#[test]
+fn shared_road_chunks_are_reused_and_identical_to_fresh_ones() {
+    let fresh = |seed: u64| {
+        let mut r = iso_road(IsoClass::A, 500, 0.025, seed);
+        r.ensure(60.0);
+        r
+    };
+    let reference = fresh(7);
+    let chunks = reference.heights().len() / 1024;
+    assert!(chunks >= 3, "{chunks}");
+    std::thread::spawn(move || {
+        with_shared_roads(|| {
+            let first = fresh(7);
+            assert_eq!(shared_road_chunks(), chunks);
+            let second = fresh(7);
+            assert_eq!(shared_road_chunks(), chunks, "the second road reused the first's chunks");
+            for r in [&first, &second] {
+                assert!(r.heights().iter().zip(reference.heights()).all(|(a, b)| a.to_bits() == b.to_bits()));
+                for i in 0..200 {
+                    let x = 0.2913 * i as f64;
+                    let (a, b) = (Road::Iso(r.clone()).sample(x), Road::Iso(reference.clone()).sample(x));
+                    assert!(a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits(), "x = {x}");
+                }
+            }
+            let other = fresh(8);
+            assert_eq!(shared_road_chunks(), 2 * chunks, "another seed is another road");
+            assert!(other.heights()[1..].iter().zip(&reference.heights()[1..]).all(|(a, b)| a != b));
+        });
+        // Outside it nothing is shared or kept.
+        let _ = fresh(9);
+        assert_eq!(shared_road_chunks(), 2 * chunks);
+    })
+    .join()
+    .unwrap();
+}
+
 /// The Hermite-interpolated grid agrees with the exact harmonic sum in height and slope, and lazy
 /// chunked generation does not depend on how far ahead the profile was generated.
 #[test]

@@ -514,7 +514,9 @@ pub fn run_all(
                 if stop.load(Ordering::Relaxed) {
                     return Err(Error::Interrupted);
                 }
-                let r = run_case(base, case, &cases_dir.join(case.id()), timeseries);
+                // The cases share their roads (one per seed and class), generated once per
+                // worker: the results are identical.
+                let r = iwmsim_core::road::with_shared_roads(|| run_case(base, case, &cases_dir.join(case.id()), timeseries));
                 if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
                     stop.store(true, Ordering::Relaxed);
                 }

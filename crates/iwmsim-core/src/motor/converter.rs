@@ -177,7 +177,7 @@ impl CurrentChopper {
     }
 
     /// One decision for rotor angle `theta`, speed `omega` and phase currents `currents`.
-    #[inline]
+    #[inline(always)]
     pub fn decide(&mut self, theta: f64, omega: f64, currents: &[f64; MAX_PHASES]) -> [PhaseSwitch; MAX_PHASES] {
         let angles = self.topology.phase_angles(theta + self.initial_angle);
         let active = omega > self.cutoff_omega;

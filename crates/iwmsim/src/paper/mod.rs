@@ -11,6 +11,7 @@ use std::time::Instant;
 
 use iwmsim_core::motor::{Magnetics, Topology};
 use iwmsim_core::{Sample, VecRecorder};
+use rayon::prelude::*;
 
 use crate::error::{Error, IoContext, Result};
 use crate::overrides::Override;
@@ -814,7 +815,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         .build()
         .map_err(|error| Error::Scenario { origin: format!("the {structure} structure"), error })?;
         let f: Vec<iwmsim_core::Floquet> = speeds_f
-            .iter()
+            .par_iter()
             .map(|v| sim.floquet(v / 3.6).ok_or_else(|| Error::Input("the study's scenario has no motor (motor.enabled = false)".into())))
             .collect::<Result<_>>()?;
         for (v, x) in speeds_f.iter().zip(&f) {
