@@ -165,7 +165,6 @@ pub struct TorqueStats {
 /// `every` steps) for `steps` RK4 steps of `h` \[s\], from zero current at rotor angle 0 (θ_0
 /// included). `visit(step, theta, currents, outputs)` sees the state and the motor outputs at the
 /// start of every step. The shared engine of the Fig. 5 map and the Floquet analysis.
-#[allow(unsafe_code)]
 pub fn run_constant_speed(
     srm: &Srm,
     chopper: CurrentChopper,
@@ -175,57 +174,59 @@ pub fn run_constant_speed(
     every: u64,
     visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs),
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::simd::wide() {
-        // SAFETY: `wide()` holds only when the processor has AVX2 and FMA (detected at run
-        // time), the features `run_constant_speed_wide` is compiled for.
-        return unsafe { run_constant_speed_wide(srm, chopper, omega, h, steps, every, visit) };
-    }
-    run_constant_speed_baseline(srm, chopper, omega, h, steps, every, visit)
+    ConstantSpeed { srm, chopper, omega, h, steps, every }.run(visit)
 }
 
-/// [`run_constant_speed`] compiled with AVX2 and FMA (module docs of [`crate::simd`]).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn run_constant_speed_wide(
-    srm: &Srm,
+/// One run of [`run_constant_speed`]: its settings, so that its two builds take them whole.
+struct ConstantSpeed<'a> {
+    srm: &'a Srm,
     chopper: CurrentChopper,
     omega: f64,
     h: f64,
     steps: u64,
     every: u64,
-    visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs),
-) {
-    run_constant_speed_baseline(srm, chopper, omega, h, steps, every, visit)
 }
 
-/// The body of [`run_constant_speed`], inlined into each of its builds.
-#[inline(always)]
-fn run_constant_speed_baseline(
-    srm: &Srm,
-    mut chopper: CurrentChopper,
-    omega: f64,
-    h: f64,
-    steps: u64,
-    every: u64,
-    mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs),
-) {
-    // The state is the four currents and the rotor angle, which advances at constant speed.
-    let mut y = [0.0; MAX_PHASES + 1];
-    y[MAX_PHASES] = -srm.initial_angle;
-    let mut f = MotorRates { srm, omega, sw: [PhaseSwitch::Off; MAX_PHASES] };
-    for n in 0..steps {
-        let i: [f64; MAX_PHASES] = std::array::from_fn(|k| y[k]);
-        if n.is_multiple_of(every.max(1)) {
-            f.sw = chopper.decide(y[MAX_PHASES], omega, &i);
+impl ConstantSpeed<'_> {
+    #[allow(unsafe_code)]
+    fn run(self, visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::wide() {
+            // SAFETY: `wide()` holds only when the processor has AVX2 and FMA (detected at run
+            // time), the features `run_wide` is compiled for.
+            return unsafe { self.run_wide(visit) };
         }
-        let mut k1 = [0.0; MAX_PHASES + 1];
-        let o = f.outputs(&y, &mut k1);
-        visit(n, y[MAX_PHASES], &i, &o);
-        rk4_step_rates(&mut y, h, &k1, &mut f);
-        // The diodes block a reverse current.
-        for current in &mut y[..MAX_PHASES] {
-            *current = current.max(0.0);
+        self.run_baseline(visit)
+    }
+
+    /// [`ConstantSpeed::run`] compiled with AVX2 and FMA (module docs of [`crate::simd`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn run_wide(self, visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
+        self.run_baseline(visit)
+    }
+
+    /// The body of [`ConstantSpeed::run`], inlined into each of its builds.
+    #[inline(always)]
+    fn run_baseline(self, mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
+        let Self { srm, mut chopper, omega, h, steps, every } = self;
+        // The state is the four currents and the rotor angle, which advances at constant speed.
+        let mut y = [0.0; MAX_PHASES + 1];
+        y[MAX_PHASES] = -srm.initial_angle;
+        let mut f = MotorRates { srm, omega, sw: [PhaseSwitch::Off; MAX_PHASES] };
+        for n in 0..steps {
+            let i: [f64; MAX_PHASES] = std::array::from_fn(|k| y[k]);
+            if n.is_multiple_of(every.max(1)) {
+                f.sw = chopper.decide(y[MAX_PHASES], omega, &i);
+            }
+            let mut k1 = [0.0; MAX_PHASES + 1];
+            let o = f.outputs(&y, &mut k1);
+            visit(n, y[MAX_PHASES], &i, &o);
+            rk4_step_rates(&mut y, h, &k1, &mut f);
+            // The diodes block a reverse current.
+            for current in &mut y[..MAX_PHASES] {
+                *current = current.max(0.0);
+            }
         }
     }
 }

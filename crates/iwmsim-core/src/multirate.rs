@@ -60,15 +60,14 @@ impl Linear {
     }
 }
 
-/// The weighted least-squares line through a macro step's nodes: `Σ w q`, `Σ w q c`, `Σ w`
-/// and `Σ w c²` over nodes of weight `w` at centred times `c = τ − H/2` (the trapezoid weights:
-/// the mean is the trapezoid integral over H, and a line is reproduced exactly).
+/// The weighted least-squares line through a macro step's nodes: `Σ w q` and `Σ w q c` over
+/// nodes of weight `w` at centred times `c = τ − H/2` (the trapezoid weights: the mean is the
+/// trapezoid integral over H, and a line is reproduced exactly). The nodes' own sums, shared by
+/// every quantity fitted on them, are [`Nodes`].
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Moments {
     m0: f64,
     m1: f64,
-    w: f64,
-    c2: f64,
 }
 
 impl Moments {
@@ -77,14 +76,29 @@ impl Moments {
     pub fn add(&mut self, w: f64, q: f64, c: f64) {
         self.m0 += w * q;
         self.m1 += w * q * c;
-        self.w += w;
-        self.c2 += w * c * c;
     }
 
-    /// The line (the nodes are symmetric about the step's middle, so mean and slope decouple).
+    /// The line on `nodes` (they are symmetric about the step's middle, so mean and slope
+    /// decouple).
     #[inline(always)]
-    pub fn fit(&self) -> Linear {
-        Linear { mean: self.m0 / self.w, slope: if self.c2 > 0.0 { self.m1 / self.c2 } else { 0.0 } }
+    pub fn fit(&self, nodes: &Nodes) -> Linear {
+        Linear { mean: self.m0 / nodes.w, slope: if nodes.c2 > 0.0 { self.m1 / nodes.c2 } else { 0.0 } }
+    }
+}
+
+/// A macro step's nodes: `Σ w` and `Σ w c²` (module docs of [`Moments`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Nodes {
+    w: f64,
+    c2: f64,
+}
+
+impl Nodes {
+    /// Adds a node of weight `w` \[s\] at centred time `c` \[s\].
+    #[inline(always)]
+    pub fn add(&mut self, w: f64, c: f64) {
+        self.w += w;
+        self.c2 += w * c * c;
     }
 }
 
@@ -251,12 +265,14 @@ mod tests {
         let (h, k) = (1e-4, 10);
         let dt = h / k as f64;
         let fit = |q: &dyn Fn(f64) -> f64| {
-            let mut m = Moments::default();
+            let (mut m, mut nodes) = (Moments::default(), Nodes::default());
             for j in 0..=k {
                 let tau = j as f64 * dt;
-                m.add(if j == 0 || j == k { 0.5 * dt } else { dt }, q(tau), tau - 0.5 * h);
+                let w = if j == 0 || j == k { 0.5 * dt } else { dt };
+                m.add(w, q(tau), tau - 0.5 * h);
+                nodes.add(w, tau - 0.5 * h);
             }
-            m.fit()
+            m.fit(&nodes)
         };
         let l = fit(&|tau| 3.0 - 2.0e4 * (tau - 0.5 * h));
         assert!((l.mean - 3.0).abs() < 1e-12 && (l.slope + 2.0e4).abs() < 1e-6, "{l:?}");

@@ -30,8 +30,8 @@ use crate::integrate::{Rates, rk4_step_rates};
 use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
 use crate::motor::{ChoppingParams, CurrentChopper, DriveController, Electrics, MAX_PHASES, PhaseSwitch};
 use crate::multirate::{
-    E_CU, E_ELEC, E_MECH, FastFit, HYD, Linear, Moments, OMEGA, SLOW_LEN, SlowTrend, THETA, correct_onto_flux, currents_of, dense_weights,
-    fast_of, join, slow_of,
+    E_CU, E_ELEC, E_MECH, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SLOW_LEN, SlowTrend, THETA, correct_onto_flux, currents_of,
+    dense_weights, fast_of, join, slow_of,
 };
 use crate::series::{Column, columns};
 use crate::suspension::VERTICAL_LEN;
@@ -744,6 +744,7 @@ impl Stepper {
         let mut y = fast_of(&s);
         let mut psi_target = [0.0; MAX_PHASES];
         let mut torque_prev = f64::NAN;
+        let mut nodes = Nodes::default();
         let mut fit_mu = Moments::default();
         let mut fit_pull = [Moments::default(); MAX_PHASES];
         self.subs.clear();
@@ -751,7 +752,7 @@ impl Stepper {
             let tau = j as f64 * dt;
             let (v_tau, f_z_tau) = trend.at(tau);
             let mut e = match motor {
-                Some(m) => m.electrics_m::<M>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]),
+                Some(m) => m.electrics_m::<M, false>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]),
                 None => Electrics::default(),
             };
             if j > 0 {
@@ -761,6 +762,7 @@ impl Stepper {
             let weight = if j == 0 || j == k { 0.5 * dt } else { dt };
             if j == k {
                 let wz = corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, e.torque, &self.u);
+                nodes.add(weight, half);
                 fit_mu.add(weight, wz.mu, half);
                 for p in 0..M {
                     fit_pull[p].add(weight, e.pull[p], half);
@@ -788,7 +790,7 @@ impl Stepper {
                     && let Some(m) = motor
                     && self.u.phase_switch.contains(&PhaseSwitch::On)
                 {
-                    e = m.electrics_m::<M>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]);
+                    e = m.electrics_m::<M, false>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]);
                 }
             }
             let u = &self.u;
@@ -805,6 +807,7 @@ impl Stepper {
                 abs_target: abs.as_ref().filter(|p| p.active(v_tau)).map(|p| p.target()),
                 offset: 0.0,
             });
+            nodes.add(weight, tau - half);
             fit_mu.add(weight, wa.mu, tau - half);
             for p in 0..M {
                 fit_pull[p].add(weight, e.pull[p], tau - half);
@@ -855,7 +858,10 @@ impl Stepper {
 
         // The slow group: RK4 at H with the fitted fast quantities, keeping its stages.
         // Lanes past the machine's phases have no nodes: their pull is zero.
-        let fit = FastFit { mu: fit_mu.fit(), pull: std::array::from_fn(|p| if p < M { fit_pull[p].fit() } else { Linear::default() }) };
+        let fit = FastFit {
+            mu: fit_mu.fit(&nodes),
+            pull: std::array::from_fn(|p| if p < M { fit_pull[p].fit(&nodes) } else { Linear::default() }),
+        };
         let hold = self.u.hold_speed;
         let y0 = slow_of(&s);
         let mut ks = [[0.0; SLOW_LEN]; 4];

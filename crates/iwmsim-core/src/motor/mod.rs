@@ -415,16 +415,20 @@ impl Srm {
         di: &mut [f64; MAX_PHASES],
     ) -> Electrics {
         match self.topology.phases {
-            3 => self.electrics_m::<3>(theta, omega, currents, switches, di),
-            4 => self.electrics_m::<4>(theta, omega, currents, switches, di),
-            5 => self.electrics_m::<5>(theta, omega, currents, switches, di),
-            _ => self.electrics_m::<MAX_PHASES>(theta, omega, currents, switches, di),
+            3 => self.electrics_m::<3, true>(theta, omega, currents, switches, di),
+            4 => self.electrics_m::<4, true>(theta, omega, currents, switches, di),
+            5 => self.electrics_m::<5, true>(theta, omega, currents, switches, di),
+            _ => self.electrics_m::<MAX_PHASES, true>(theta, omega, currents, switches, di),
         }
     }
 
-    /// [`Srm::electrics`] for a machine of `M` phases (`M` its phase count).
+    /// [`Srm::electrics`] for a machine of `M` phases (`M` its phase count). With `FULL` false
+    /// only what the multirate integrator's current update reads is formed (the energising flag,
+    /// the torques, pull factors, overlaps, fluxes and the two flux derivatives): `di`, the phase
+    /// voltages, the powers and the magnetic energy stay zero. Every value it does form is the
+    /// full evaluation's, by the same operations in the same order.
     #[inline(always)]
-    pub(crate) fn electrics_m<const M: usize>(
+    pub(crate) fn electrics_m<const M: usize, const FULL: bool>(
         &self,
         theta: f64,
         omega: f64,
@@ -463,20 +467,26 @@ impl Srm {
         // Branch-free passes over the lanes (they vectorise).
         let mut uk = [0.0; M];
         for k in 0..M {
-            uk[k] = u[k] * on[k];
-            di[k] = on[k] * (uk[k] - self.resistance * i[k] - omega * p.dpsi_dtheta[k]) / p.dpsi_di[k];
+            if FULL {
+                uk[k] = u[k] * on[k];
+                di[k] = on[k] * (uk[k] - self.resistance * i[k] - omega * p.dpsi_dtheta[k]) / p.dpsi_di[k];
+            }
             // Eq. (14)–(16) with |T_k| (E11), per pole pair.
             o.overlap[k] = self.overlap(angles[k]);
             o.pull[k] = self.pull_scale * p.torque[k].abs() * o.overlap[k];
         }
         for k in 0..M {
             o.torque += p.torque[k];
-            o.power_electrical += uk[k] * i[k];
-            o.power_copper += self.resistance * i[k] * i[k];
-            o.magnetic_energy += p.psi[k] * i[k] - p.coenergy[k];
+            if FULL {
+                o.power_electrical += uk[k] * i[k];
+                o.power_copper += self.resistance * i[k] * i[k];
+                o.magnetic_energy += p.psi[k] * i[k] - p.coenergy[k];
+            }
         }
         o.phase_torque[..M].copy_from_slice(&p.torque);
-        o.phase_voltage[..M].copy_from_slice(&uk);
+        if FULL {
+            o.phase_voltage[..M].copy_from_slice(&uk);
+        }
         o.phase_flux[..M].copy_from_slice(&p.psi);
         o.inductance[..M].copy_from_slice(&p.dpsi_di);
         o.dpsi_dtheta[..M].copy_from_slice(&p.dpsi_dtheta);
@@ -530,5 +540,57 @@ impl Srm {
             f_ul += fx[k];
         }
         (f_uv, f_ul)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The multirate integrator's lean evaluation forms what it reads bit for bit as the full
+    /// one does, over angles, currents (inside and beyond the fitted range) and switch states,
+    /// and leaves what it does not read at zero.
+    #[test]
+    fn lean_electrics_match_the_full_evaluation_bit_for_bit() {
+        let srm = Srm::new(&SrmParams::default(), Eccentricity::default(), LongitudinalUemf::Paper);
+        assert_eq!(srm.topology.phases, 4);
+        let switches = [PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Freewheel];
+        let mut compared = 0;
+        for a in 0..37 {
+            let theta = a as f64 * 0.0173;
+            for c in 0..9 {
+                let base = c as f64 * 4.3; // up to 34.4 A: past the 30 A fit
+                let currents = [base, 0.0, 0.5 * base, 1.3 * base + 0.1, 0.0, 0.0];
+                for s in 0..3 {
+                    let sw =
+                        [switches[s], switches[(s + 1) % 3], PhaseSwitch::Off, switches[(s + 2) % 3], PhaseSwitch::Off, PhaseSwitch::Off];
+                    let omega = 20.0 + a as f64;
+                    let mut di_full = [0.0; MAX_PHASES];
+                    let full = srm.electrics_m::<4, true>(theta, omega, &currents, &sw, &mut di_full);
+                    let mut di_lean = [1.0; MAX_PHASES];
+                    let lean = srm.electrics_m::<4, false>(theta, omega, &currents, &sw, &mut di_lean);
+                    assert_eq!(lean.energised, full.energised);
+                    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(lean.torque.to_bits(), full.torque.to_bits(), "θ {theta}, i {currents:?}");
+                    for (name, l, f) in [
+                        ("pull", &lean.pull, &full.pull),
+                        ("phase_torque", &lean.phase_torque, &full.phase_torque),
+                        ("phase_flux", &lean.phase_flux, &full.phase_flux),
+                        ("inductance", &lean.inductance, &full.inductance),
+                        ("dpsi_dtheta", &lean.dpsi_dtheta, &full.dpsi_dtheta),
+                        ("overlap", &lean.overlap, &full.overlap),
+                    ] {
+                        assert_eq!(bits(l), bits(f), "{name} at θ {theta}, i {currents:?}, {sw:?}");
+                    }
+                    assert_eq!((lean.power_electrical, lean.power_copper, lean.magnetic_energy), (0.0, 0.0, 0.0));
+                    assert_eq!((lean.phase_voltage, di_lean), ([0.0; MAX_PHASES], [0.0; MAX_PHASES]));
+                    if full.energised {
+                        compared += 1;
+                        assert!(full.power_copper > 0.0 || currents == [0.0; MAX_PHASES]);
+                    }
+                }
+            }
+        }
+        assert!(compared > 900, "{compared} energised points");
     }
 }
