@@ -39,6 +39,11 @@ use crate::tire::slip_ratio;
 use crate::vehicle::{Corner, Outputs, STATE_LEN, State};
 
 /// Receives recorded samples.
+///
+/// The time loop takes its recorder as `&mut dyn Recorder`: it calls it only at the output rate
+/// (one call per output interval, against a hundred or more fine steps), and a trait object
+/// keeps the loop compiled once, in this crate, rather than once per recorder type in every crate
+/// that runs it.
 pub trait Recorder {
     /// One sample at time `t` \[s\]: state, outputs of the same evaluation, and held inputs.
     fn record(&mut self, t: f64, s: &State, o: &Outputs, u: &Inputs);
@@ -341,7 +346,7 @@ impl Simulation {
     }
 
     /// Runs to the end of the window, sending samples to `rec`.
-    pub fn run(&self, rec: &mut impl Recorder) -> Result<Outcome> {
+    pub fn run(&self, rec: &mut dyn Recorder) -> Result<Outcome> {
         let mut stepper = self.start();
         while !stepper.done() {
             stepper.step(rec)?;
@@ -558,7 +563,7 @@ impl Stepper {
     /// diverged) ends the run: the state stays the one before it, and every later step
     /// returns the same error.
     #[allow(unsafe_code)]
-    pub fn step(&mut self, rec: &mut impl Recorder) -> Result<()> {
+    pub fn step(&mut self, rec: &mut dyn Recorder) -> Result<()> {
         #[cfg(target_arch = "x86_64")]
         if crate::simd::wide() {
             // SAFETY: `wide()` holds only when the processor has AVX2 and FMA (detected at run
@@ -571,13 +576,13 @@ impl Stepper {
     /// [`Stepper::step`] compiled with AVX2 and FMA (module docs of [`crate::simd`]).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn step_wide(&mut self, rec: &mut impl Recorder) -> Result<()> {
+    fn step_wide(&mut self, rec: &mut dyn Recorder) -> Result<()> {
         self.step_baseline(rec)
     }
 
     /// The body of [`Stepper::step`], inlined into each of its builds.
     #[inline(always)]
-    fn step_baseline(&mut self, rec: &mut impl Recorder) -> Result<()> {
+    fn step_baseline(&mut self, rec: &mut dyn Recorder) -> Result<()> {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
@@ -682,7 +687,7 @@ impl Stepper {
     /// sub-step, as the reference resolves them to its step.
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
-    fn step_macro<const M: usize>(&mut self, rec: &mut impl Recorder) -> Result<()> {
+    fn step_macro<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
         let plan = self.plan;
         let braking = matches!(plan.window, Window::Braking);
         let n = self.n;
@@ -971,7 +976,7 @@ impl Stepper {
     /// Steps until the time reaches `t` \[s\] or the window ends, recording into `rec`. `t` must
     /// lie on the time grid (a whole number of steps from the start, within a millionth of a
     /// step) and not before the current time; otherwise nothing is done and the error names it.
-    pub fn advance_to(&mut self, t: f64, rec: &mut impl Recorder) -> Result<()> {
+    pub fn advance_to(&mut self, t: f64, rec: &mut dyn Recorder) -> Result<()> {
         let target = self.step_index(t)?;
         if target < self.n && self.end.is_none() {
             return Err(invalid("t", t, format!("a time not before the current time {} s", self.time())));
@@ -1003,7 +1008,7 @@ impl Stepper {
 
     /// Ends the run: records the final sample into `rec` and returns the metrics over the
     /// window. Before the window has ended the outcome says [`StopReason::Incomplete`].
-    pub fn finish(self, rec: &mut impl Recorder) -> Outcome {
+    pub fn finish(self, rec: &mut dyn Recorder) -> Outcome {
         let end = self.end.unwrap_or(End { stop: StopReason::Incomplete, braking: None, reached: None, t: self.time() });
         let s = self.s;
         let mut ds = State::default();
