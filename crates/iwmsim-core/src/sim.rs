@@ -49,6 +49,13 @@ pub trait Recorder {
     fn record(&mut self, t: f64, s: &State, o: &Outputs, u: &Inputs);
 }
 
+// The entry points that run the time loop take `&mut dyn Recorder`. Should one become generic
+// again, these coercions stop compiling (the reason is on the trait above).
+const _: fn(&Simulation, &mut dyn Recorder) -> Result<Outcome> = Simulation::run;
+const _: fn(&mut Stepper, &mut dyn Recorder) -> Result<()> = Stepper::step;
+const _: fn(&mut Stepper, f64, &mut dyn Recorder) -> Result<()> = Stepper::advance_to;
+const _: fn(Stepper, &mut dyn Recorder) -> Outcome = Stepper::finish;
+
 /// Discards every sample.
 #[derive(Debug, Default, Clone, Copy)]
 pub struct NoRecorder;
