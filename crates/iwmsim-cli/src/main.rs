@@ -499,43 +499,47 @@ fn dispatch(command: Command) -> Result<()> {
             Ok(())
         }
         Command::Accuracy { scenario, study, json } => {
-            let comparisons = if study {
-                accuracy::study(&overrides(&scenario.sets)?)?.into_iter().map(|(c, cmp)| (c.name.to_string(), cmp)).collect()
+            let judged: Vec<(String, accuracy::Judged)> = if study {
+                accuracy::study(&overrides(&scenario.sets)?)?.into_iter().map(|(c, cmp)| (c.name.to_string(), c.judge(cmp))).collect()
             } else {
                 let cmp = accuracy::compare(&scenario.resolve()?)?;
-                vec![(cmp.scenario.clone(), cmp)]
+                vec![(cmp.scenario.clone(), accuracy::Judged::new(cmp, None))]
             };
             if json {
-                let all: Vec<&accuracy::Comparison> = comparisons.iter().map(|(_, c)| c).collect();
+                let all: Vec<&accuracy::Judged> = judged.iter().map(|(_, j)| j).collect();
                 println!("{}", serde_json::to_string_pretty(&all).map_err(|e| anyhow::anyhow!("{e}"))?);
             } else {
-                for (name, cmp) in &comparisons {
-                    println!(
-                        "{name}: {} (reference {:.3} s, multirate {:.3} s)",
-                        if cmp.pass() { "pass" } else { "FAIL" },
-                        cmp.reference_wall_s,
-                        cmp.multirate_wall_s
-                    );
+                for (name, j) in &judged {
+                    let cmp = &j.comparison;
+                    let label = match j.verdict {
+                        accuracy::Verdict::Pass => "pass".to_string(),
+                        accuracy::Verdict::KnownException => format!(
+                            "pass with the documented exception ({} beyond the tolerance, within twice the reference's own change at ±1e-4 A; docs/MODEL.md §8)",
+                            j.known_exception.unwrap_or_default()
+                        ),
+                        accuracy::Verdict::Fail => "FAIL".to_string(),
+                    };
+                    println!("{name}: {label} (reference {:.3} s, multirate {:.3} s)", cmp.reference_wall_s, cmp.multirate_wall_s);
                     println!(
                         "  {:<26} {:>15} {:>15} {:>10} {:>10} {:>10} {:>10}",
                         "metric", "reference", "multirate", "|diff|", "floor", "tolerance", "floor 1e-4"
                     );
                     for m in &cmp.metrics {
+                        let mark = if m.pass {
+                            ""
+                        } else if j.is_excepted(m) {
+                            "  <- beyond the tolerance: the documented exception"
+                        } else {
+                            "  <- beyond the tolerance"
+                        };
                         println!(
-                            "  {:<26} {:>15.9e} {:>15.9e} {:>10.2e} {:>10.2e} {:>10.2e} {:>10.2e}{}",
-                            m.metric,
-                            m.reference,
-                            m.multirate,
-                            m.difference,
-                            m.floor,
-                            m.tolerance,
-                            m.wide_floor,
-                            if m.pass { "" } else { "  <- beyond the tolerance" }
+                            "  {:<26} {:>15.9e} {:>15.9e} {:>10.2e} {:>10.2e} {:>10.2e} {:>10.2e}{mark}",
+                            m.metric, m.reference, m.multirate, m.difference, m.floor, m.tolerance, m.wide_floor,
                         );
                     }
                 }
             }
-            if comparisons.iter().all(|(_, c)| c.pass()) {
+            if judged.iter().all(|(_, j)| j.verdict != accuracy::Verdict::Fail) {
                 Ok(())
             } else {
                 Err(anyhow::anyhow!(

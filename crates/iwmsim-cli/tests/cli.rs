@@ -1024,3 +1024,19 @@ iterations = 2
     let bad = iwmsim(&["optimize", "missing.toml"], tmp.path());
     assert!(!bad.status.success() && stderr(&bad).contains("missing.toml"));
 }
+
+/// `iwmsim accuracy` on one scenario: its JSON carries the verdict and the comparison's fields,
+/// and a scenario outside the study has no documented exception, so its verdict is the strict one.
+#[test]
+fn accuracy_reports_a_verdict_per_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["accuracy", "--json", "--set", "manoeuvre.speed_kmh=20"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let row = &rows.as_array().unwrap()[0];
+    assert_eq!(row["verdict"], "pass", "{row}");
+    assert!(row["known_exception"].is_null());
+    let metrics = row["metrics"].as_array().unwrap();
+    assert!(metrics.iter().all(|m| m["pass"] == true && m["difference"].as_f64().unwrap() <= m["tolerance"].as_f64().unwrap()));
+    assert!(metrics.iter().any(|m| m["metric"] == "braking_distance_m"));
+}

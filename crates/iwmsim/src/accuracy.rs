@@ -172,6 +172,63 @@ pub struct StudyCase {
     pub source: Source,
     /// Overrides on it.
     pub overrides: Vec<Override>,
+    /// The one metric of this case that the study documents as ill-conditioned beyond its floor
+    /// (docs/MODEL.md §8): no chopper decision moves at ±1e-5 A, so its floor is 0, but one does
+    /// at ±1e-4 A. That metric is held to twice its [`MetricCheck::wide_floor`] instead.
+    pub known_exception: Option<&'static str>,
+}
+
+/// How a study case came out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Every metric within its tolerance.
+    Pass,
+    /// Every metric within its tolerance but the case's documented exception, which is beyond
+    /// it and within twice its ±1e-4 A floor.
+    KnownException,
+    /// Some metric beyond what the case allows.
+    Fail,
+}
+
+/// A comparison with its verdict, as `iwmsim accuracy` reports it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Judged {
+    /// How it came out.
+    pub verdict: Verdict,
+    /// The metric held to its wide floor instead of its tolerance, if the case has one.
+    pub known_exception: Option<&'static str>,
+    /// The comparison itself.
+    #[serde(flatten)]
+    pub comparison: Comparison,
+}
+
+impl Judged {
+    /// Judges `comparison`, with `known_exception` the metric that may instead stay within
+    /// twice its [`MetricCheck::wide_floor`] (None: every metric within its tolerance).
+    pub fn new(comparison: Comparison, known_exception: Option<&'static str>) -> Self {
+        let excepted = |m: &MetricCheck| known_exception == Some(m.metric) && m.difference <= 2.0 * m.wide_floor;
+        let verdict = if comparison.pass() {
+            Verdict::Pass
+        } else if comparison.metrics.iter().all(|m| m.pass || excepted(m)) {
+            Verdict::KnownException
+        } else {
+            Verdict::Fail
+        };
+        Self { verdict, known_exception, comparison }
+    }
+
+    /// Whether `m`, beyond its tolerance, is the documented exception within its wide floor.
+    pub fn is_excepted(&self, m: &MetricCheck) -> bool {
+        !m.pass && self.known_exception == Some(m.metric) && m.difference <= 2.0 * m.wide_floor
+    }
+}
+
+impl StudyCase {
+    /// This case's verdict on `cmp`, its comparison.
+    pub fn judge(&self, cmp: Comparison) -> Judged {
+        Judged::new(cmp, self.known_exception)
+    }
 }
 
 /// The cases the multirate integrator is checked on (docs/MODEL.md §8): both structures at
@@ -182,6 +239,7 @@ pub fn study_cases() -> Vec<StudyCase> {
         name,
         source,
         overrides: overrides.iter().map(|(k, v)| Override::new(*k, v.clone())).collect(),
+        known_exception: None,
     };
     let dvas = ("suspension.structure", toml::Value::from("dvas"));
     let speed = |v: f64| ("manoeuvre.speed_kmh", toml::Value::from(v));
@@ -206,7 +264,10 @@ pub fn study_cases() -> Vec<StudyCase> {
         case("traditional, ε_x(D), 60 km/h", d(), &[exd.clone(), speed(60.0)]),
         case("DVAS, ε_x 0.4 + ε_x(D), 60 km/h, ISO-C", d(), &[dvas.clone(), ex.clone(), exd.clone(), speed(60.0), iso("C")]),
         case("traditional, soft chopping, 40 km/h", d(), std::slice::from_ref(&soft)),
-        case("DVAS, soft chopping, 80 km/h", d(), &[dvas.clone(), soft.clone(), speed(80.0)]),
+        StudyCase {
+            known_exception: Some("uemf_vertical_rms_n"),
+            ..case("DVAS, soft chopping, 80 km/h", d(), &[dvas.clone(), soft.clone(), speed(80.0)])
+        },
         case("cruise, ISO-C, 60 km/h (preset)", preset("cruise-iso-c-60kmh"), &[]),
         case("cruise, DVAS, ISO-C, 60 km/h", preset("cruise-iso-c-60kmh"), std::slice::from_ref(&dvas)),
         case(
@@ -233,4 +294,47 @@ pub fn study(extra: &[Override]) -> Result<Vec<(StudyCase, Comparison)>> {
             Ok((c, cmp))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(metric: &'static str, difference: f64, tolerance: f64, wide_floor: f64) -> MetricCheck {
+        MetricCheck {
+            metric,
+            reference: 1.0,
+            multirate: 1.0 + difference,
+            difference,
+            floor: 0.0,
+            tolerance,
+            pass: difference <= tolerance,
+            wide_floor,
+        }
+    }
+
+    fn comparison(metrics: Vec<MetricCheck>) -> Comparison {
+        Comparison { scenario: "synthetic".into(), metrics, reference_wall_s: 0.0, multirate_wall_s: 0.0 }
+    }
+
+    /// The verdict: the documented exception is held to twice its wide floor, and only it.
+    #[test]
+    fn verdict_holds_only_the_known_exception_to_its_wide_floor() {
+        let case = |known_exception| StudyCase { name: "synthetic", source: Source::Default, overrides: vec![], known_exception };
+        let ok = check("braking_distance_m", 1e-6, 1e-4, 0.0);
+        let beyond_within_wide = check("uemf_vertical_rms_n", 9e-4, 1e-4, 5e-4);
+        let beyond_wide = check("uemf_vertical_rms_n", 1.1e-3, 1e-4, 5e-4);
+        let excepted = case(Some("uemf_vertical_rms_n"));
+        let verdict = |c: &StudyCase, metrics: Vec<MetricCheck>| c.judge(comparison(metrics)).verdict;
+        assert_eq!(verdict(&excepted, vec![ok.clone()]), Verdict::Pass);
+        let judged = excepted.judge(comparison(vec![ok.clone(), beyond_within_wide.clone()]));
+        assert_eq!(judged.verdict, Verdict::KnownException);
+        assert!(judged.is_excepted(&beyond_within_wide) && !judged.is_excepted(&ok));
+        assert_eq!(verdict(&excepted, vec![ok.clone(), beyond_wide]), Verdict::Fail);
+        // Another metric beyond its tolerance fails the case, exception or not.
+        let other = check("uemf_vertical_peak_n", 9e-4, 1e-4, 5e-4);
+        assert_eq!(verdict(&excepted, vec![beyond_within_wide.clone(), other]), Verdict::Fail);
+        // A case without the exception fails on the same comparison.
+        assert_eq!(verdict(&case(None), vec![ok, beyond_within_wide]), Verdict::Fail);
+    }
 }
