@@ -207,10 +207,9 @@ impl Judged {
     /// Judges `comparison`, with `known_exception` the metric that may instead stay within
     /// twice its [`MetricCheck::wide_floor`] (None: every metric within its tolerance).
     pub fn new(comparison: Comparison, known_exception: Option<&'static str>) -> Self {
-        let excepted = |m: &MetricCheck| known_exception == Some(m.metric) && m.difference <= 2.0 * m.wide_floor;
         let verdict = if comparison.pass() {
             Verdict::Pass
-        } else if comparison.metrics.iter().all(|m| m.pass || excepted(m)) {
+        } else if comparison.metrics.iter().all(|m| m.pass || excepted(known_exception, m)) {
             Verdict::KnownException
         } else {
             Verdict::Fail
@@ -220,8 +219,13 @@ impl Judged {
 
     /// Whether `m`, beyond its tolerance, is the documented exception within its wide floor.
     pub fn is_excepted(&self, m: &MetricCheck) -> bool {
-        !m.pass && self.known_exception == Some(m.metric) && m.difference <= 2.0 * m.wide_floor
+        !m.pass && excepted(self.known_exception, m)
     }
+}
+
+/// Whether `m` is the metric `known_exception` names and within twice its wide floor.
+fn excepted(known_exception: Option<&str>, m: &MetricCheck) -> bool {
+    known_exception == Some(m.metric) && m.difference <= 2.0 * m.wide_floor
 }
 
 impl StudyCase {
