@@ -193,16 +193,10 @@ pub(crate) fn dense_weights(theta: f64) -> [f64; 4] {
 /// the corrected currents into `y` (the diodes keep them ≥ 0) and moves the phase torques by
 /// `∂T/∂i · δi = ∂ψ/∂θ · δi` (the co-energy's mixed derivative), the fluxes by `∂ψ/∂i · δi` and
 /// the UEMF pull factors (`pull_scale` = k_u/q per unit |T_k| δ_k) with the torques, over the
-/// machine's `phases`. A phase that was not evaluated (zero inductance: the motor de-energised)
+/// machine's `M` phases. A phase that was not evaluated (zero inductance: the motor de-energised)
 /// stays at zero current.
 #[inline(always)]
-pub(crate) fn correct_onto_flux(
-    e: &mut Electrics,
-    y: &mut [f64; FAST_LEN],
-    psi_target: &[f64; MAX_PHASES],
-    pull_scale: f64,
-    phases: usize,
-) {
+pub(crate) fn correct_onto_flux<const M: usize>(e: &mut Electrics, y: &mut [f64; FAST_LEN], psi_target: &[f64; M], pull_scale: f64) {
     if !e.energised {
         for i in y.iter_mut().take(MAX_PHASES) {
             *i = 0.0;
@@ -210,7 +204,7 @@ pub(crate) fn correct_onto_flux(
         return;
     }
     let mut torque = 0.0;
-    for p in 0..phases {
+    for p in 0..M {
         let l = e.inductance[p];
         let i_p = y[p];
         let i_new = if l > 0.0 { (i_p - (e.phase_flux[p] - psi_target[p]) / l).max(0.0) } else { 0.0 };

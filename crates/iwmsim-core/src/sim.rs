@@ -24,14 +24,14 @@
 //! random response rather than at rest. After every step the phase currents are clamped at zero
 //! (the diodes), the air gap is checked, then every state for divergence.
 
-use crate::control::{BrakeController, Inputs, Measurements, Sampled};
+use crate::control::{BrakeController, Inputs, Measurements, Sampled, SlipPid};
 use crate::error::{Error, Result, invalid};
 use crate::integrate::{Rates, rk4_step_rates};
 use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
 use crate::motor::{ChoppingParams, CurrentChopper, DriveController, Electrics, MAX_PHASES, PhaseSwitch};
 use crate::multirate::{
-    E_CU, E_ELEC, E_MECH, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SLOW_LEN, SlowTrend, THETA, correct_onto_flux, currents_of,
-    dense_weights, fast_of, join, slow_of,
+    E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SLOW_LEN, SlowTrend, THETA, correct_onto_flux,
+    currents_of, dense_weights, fast_of, join, slow_of,
 };
 use crate::series::{Column, columns};
 use crate::suspension::VERTICAL_LEN;
@@ -584,12 +584,18 @@ impl Stepper {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn step_wide(&mut self, rec: &mut dyn Recorder) -> Result<()> {
-        self.step_baseline(rec)
+        self.step_body::<true>(rec)
     }
 
-    /// The body of [`Stepper::step`], inlined into each of its builds.
+    /// [`Stepper::step`] in the baseline build.
     #[inline(always)]
     fn step_baseline(&mut self, rec: &mut dyn Recorder) -> Result<()> {
+        self.step_body::<false>(rec)
+    }
+
+    /// The body of [`Stepper::step`], inlined into each of its builds (`WIDE`: the AVX2 one).
+    #[inline(always)]
+    fn step_body<const WIDE: bool>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
@@ -600,10 +606,10 @@ impl Stepper {
         if plan.multirate && self.n >= plan.lead_in_steps {
             // The fast group compiled for the machine's phase count (one instantiation runs).
             return match self.phases {
-                3 => self.step_macro::<3>(rec),
-                4 => self.step_macro::<4>(rec),
-                5 => self.step_macro::<5>(rec),
-                _ => self.step_macro::<MAX_PHASES>(rec),
+                3 => self.macro_step::<3, WIDE>(rec),
+                4 => self.macro_step::<4, WIDE>(rec),
+                5 => self.macro_step::<5, WIDE>(rec),
+                _ => self.macro_step::<MAX_PHASES, WIDE>(rec),
             };
         }
         let braking = matches!(plan.window, Window::Braking);
@@ -687,6 +693,36 @@ impl Stepper {
         Ok(())
     }
 
+    /// [`Stepper::step_macro`] as a function of its own in the build `WIDE` names (the AVX2
+    /// one or the baseline), not inlined into the rest of the step: the compiler optimises the
+    /// hot loop apart from the reference and lead-in paths, the other phase counts and the
+    /// stepping's bookkeeping (a smaller function, fewer spills; docs/PERFORMANCE.md).
+    #[allow(unsafe_code)]
+    #[inline(always)]
+    fn macro_step<const M: usize, const WIDE: bool>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
+        #[cfg(target_arch = "x86_64")]
+        if WIDE {
+            // SAFETY: `WIDE` is true only in `step_wide`, which runs only when the processor has
+            // AVX2 and FMA (detected at run time), the features `step_macro_wide` is compiled for.
+            return unsafe { self.step_macro_wide::<M>(rec) };
+        }
+        self.step_macro_baseline::<M>(rec)
+    }
+
+    /// [`Stepper::step_macro`] compiled with AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline(never)]
+    fn step_macro_wide<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
+        self.step_macro::<M, true>(rec)
+    }
+
+    /// [`Stepper::step_macro`] in the baseline build.
+    #[inline(never)]
+    fn step_macro_baseline<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
+        self.step_macro::<M, false>(rec)
+    }
+
     /// One macro step of the multirate integrator (module docs of [`crate::multirate`]): the
     /// controllers at its start as in [`Stepper::step`], the fast group over K fine sub-steps
     /// (the chopper sampling inside them on its own period), the slow group over the macro
@@ -694,7 +730,7 @@ impl Stepper {
     /// sub-step, as the reference resolves them to its step.
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
-    fn step_macro<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
+    fn step_macro<const M: usize, const WIDE: bool>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
         let plan = self.plan;
         let braking = matches!(plan.window, Window::Braking);
         let n = self.n;
@@ -749,131 +785,11 @@ impl Stepper {
             SlowTrend { v: s.v, dv: ds.v, f_z, df_z: self.fz_prev.map_or(0.0, |prev| (f_z - prev) / (plan.macro_every as f64 * dt)) };
 
         // The fast group at dt, one motor evaluation per sub-step (module docs of
-        // `crate::multirate`).
+        // `crate::multirate`), in a function of its own.
+        let (y, fit) = self.fast_group_in::<M, WIDE>(&s, &trend, t, w, k, abs, braking || driving);
         let corner = &self.corner;
-        let motor = corner.motor.as_ref();
-        let (resistance, v_dc) = motor.map_or((0.0, 0.0), |m| (m.resistance, m.dc_voltage));
-        let mut y = fast_of(&s);
-        let mut psi_target = [0.0; MAX_PHASES];
-        let mut torque_prev = f64::NAN;
-        let mut nodes = Nodes::default();
-        let mut fit_mu = Moments::default();
-        let mut fit_pull = [Moments::default(); MAX_PHASES];
-        self.subs.clear();
-        for j in 0..=k {
-            let tau = j as f64 * dt;
-            let (v_tau, f_z_tau) = trend.at(tau);
-            let mut e = match motor {
-                Some(m) => m.electrics_m::<M, false>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]),
-                None => Electrics::default(),
-            };
-            if j > 0 {
-                correct_onto_flux(&mut e, &mut y, &psi_target, motor.map_or(0.0, |m| m.pull_scale), M);
-            }
-            // The node's trapezoid weight over the macro step.
-            let weight = if j == 0 || j == k { 0.5 * dt } else { dt };
-            if j == k {
-                let wz = corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, e.torque, &self.u);
-                nodes.add(weight, half);
-                fit_mu.add(weight, wz.mu, half);
-                for p in 0..M {
-                    fit_pull[p].add(weight, e.pull[p], half);
-                }
-                y[E_MECH] += weight * e.torque * y[OMEGA];
-                break;
-            }
-            if j > 0
-                && (braking || driving)
-                && let Some(c) = &mut self.chopper
-            {
-                let r_e = corner.suspension.car().r_e;
-                let mj = Measurements {
-                    t: t + tau,
-                    v: v_tau,
-                    omega: y[OMEGA],
-                    slip: slip_ratio(v_tau, y[OMEGA] * r_e, corner.tire.slip_v_min),
-                    theta: y[THETA],
-                    currents: currents_of(&y),
-                };
-                c.tick(w + j as u64, &mj, &mut self.u);
-                // A phase switched on from rest was not evaluated (a de-energised motor returns
-                // nothing): evaluate again with the new switches.
-                if !e.energised
-                    && let Some(m) = motor
-                    && self.u.phase_switch.contains(&PhaseSwitch::On)
-                {
-                    e = m.electrics_m::<M, false>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]);
-                }
-            }
-            let u = &self.u;
-            let slip_a = corner.slip(v_tau, y[OMEGA]);
-            let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a);
-            let wa = corner.wheel_at(slip_a, mu_a, y[OMEGA], y[HYD], f_z_tau, e.torque, u);
-            self.subs.push(SubStep {
-                pull: e.pull,
-                slip: wa.slip,
-                brake_torque: wa.brake_torque,
-                omega: y[OMEGA],
-                torque: e.torque,
-                currents: currents_of(&y),
-                abs_target: abs.as_ref().filter(|p| p.active(v_tau)).map(|p| p.target()),
-                offset: 0.0,
-            });
-            nodes.add(weight, tau - half);
-            fit_mu.add(weight, wa.mu, tau - half);
-            for p in 0..M {
-                fit_pull[p].add(weight, e.pull[p], tau - half);
-            }
-            y[E_MECH] += weight * e.torque * y[OMEGA];
-            // The currents: dψ/dt = U − R i by the midpoint rule gives the flux the next node's
-            // current is corrected onto; the Euler prediction of the current is where it is
-            // evaluated.
-            let mut energy_e = 0.0;
-            let mut energy_cu = 0.0;
-            for p in 0..M {
-                let i0 = y[p];
-                let on = i0 > 0.0 || u.phase_switch[p] == PhaseSwitch::On;
-                if !on || e.inductance[p] <= 0.0 {
-                    psi_target[p] = 0.0;
-                    y[p] = 0.0;
-                    continue;
-                }
-                let volts = match u.phase_switch[p] {
-                    PhaseSwitch::On => v_dc,
-                    PhaseSwitch::Freewheel => 0.0,
-                    PhaseSwitch::Off => -v_dc,
-                };
-                let di = (volts - resistance * i0 - y[OMEGA] * e.dpsi_dtheta[p]) / e.inductance[p];
-                let i_mid = (i0 + 0.5 * dt * di).max(0.0);
-                psi_target[p] = e.phase_flux[p] + dt * (volts - resistance * i_mid);
-                energy_e += volts * i_mid;
-                energy_cu += resistance * i_mid * i_mid;
-                y[p] = (i0 + dt * di).max(0.0);
-            }
-            y[E_ELEC] += dt * energy_e;
-            y[E_CU] += dt * energy_cu;
-            // The wheel by Heun, the motor torque at the predictor extrapolated from the last
-            // two nodes (the next node corrects it).
-            let torque_next = if torque_prev.is_nan() { e.torque } else { 2.0 * e.torque - torque_prev };
-            torque_prev = e.torque;
-            let (v_next, f_z_next) = trend.at(tau + dt);
-            let (omega_p, hyd_p) = (y[OMEGA] + dt * wa.d_omega, y[HYD] + dt * wa.d_hydraulic);
-            // μ at the predictor from the node's slope (the change of slip over a sub-step is
-            // small: the error is second order in it).
-            let slip_b = corner.slip(v_next, omega_p);
-            let wb = corner.wheel_at(slip_b, mu_a + mu_slope * (slip_b - slip_a), omega_p, hyd_p, f_z_next, torque_next, u);
-            let omega_new = y[OMEGA] + 0.5 * dt * (wa.d_omega + wb.d_omega);
-            y[THETA] += 0.5 * dt * (y[OMEGA] + omega_new);
-            y[OMEGA] = omega_new;
-            y[HYD] += 0.5 * dt * (wa.d_hydraulic + wb.d_hydraulic);
-        }
 
         // The slow group: RK4 at H with the fitted fast quantities, keeping its stages.
-        // Lanes past the machine's phases have no nodes: their pull is zero.
-        let fit = FastFit {
-            mu: fit_mu.fit(&nodes),
-            pull: std::array::from_fn(|p| if p < M { fit_pull[p].fit(&nodes) } else { Linear::default() }),
-        };
         let hold = self.u.hold_speed;
         let y0 = slow_of(&s);
         let mut ks = [[0.0; SLOW_LEN]; 4];
@@ -978,6 +894,208 @@ impl Stepper {
         self.s = next;
         self.n += k as u64;
         Ok(())
+    }
+
+    /// [`Stepper::fast_group`] as a function of its own in the build `WIDE` names (as
+    /// [`Stepper::macro_step`]).
+    #[allow(unsafe_code, clippy::too_many_arguments)]
+    #[inline(always)]
+    fn fast_group_in<const M: usize, const WIDE: bool>(
+        &mut self,
+        s: &State,
+        trend: &SlowTrend,
+        t: f64,
+        w: u64,
+        k: usize,
+        abs: Option<SlipPid>,
+        controlled: bool,
+    ) -> ([f64; FAST_LEN], FastFit) {
+        #[cfg(target_arch = "x86_64")]
+        if WIDE {
+            // SAFETY: `WIDE` is true only in `step_wide`, which runs only when the processor has
+            // AVX2 and FMA (detected at run time), the features `fast_group_wide` is compiled for.
+            return unsafe { self.fast_group_wide::<M>(s, trend, t, w, k, abs, controlled) };
+        }
+        self.fast_group_baseline::<M>(s, trend, t, w, k, abs, controlled)
+    }
+
+    /// [`Stepper::fast_group`] compiled with AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn fast_group_wide<const M: usize>(
+        &mut self,
+        s: &State,
+        trend: &SlowTrend,
+        t: f64,
+        w: u64,
+        k: usize,
+        abs: Option<SlipPid>,
+        controlled: bool,
+    ) -> ([f64; FAST_LEN], FastFit) {
+        self.fast_group::<M>(s, trend, t, w, k, abs, controlled)
+    }
+
+    /// [`Stepper::fast_group`] in the baseline build.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn fast_group_baseline<const M: usize>(
+        &mut self,
+        s: &State,
+        trend: &SlowTrend,
+        t: f64,
+        w: u64,
+        k: usize,
+        abs: Option<SlipPid>,
+        controlled: bool,
+    ) -> ([f64; FAST_LEN], FastFit) {
+        self.fast_group::<M>(s, trend, t, w, k, abs, controlled)
+    }
+
+    /// The fast group of a macro step of `k` sub-steps from `s` at time `t` (window step `w`)
+    /// with the slow trend `trend` (module docs of [`crate::multirate`]): the chopper samples
+    /// inside it when the brake or the drive is `controlled`, `abs` is the ABS while braking.
+    /// Fills the sub-steps' records and returns the fast state at the end and the fitted fast
+    /// quantities the slow group sees.
+    #[allow(clippy::needless_range_loop, clippy::too_many_arguments)] // the loops index several per-phase arrays at once
+    #[inline(always)]
+    fn fast_group<const M: usize>(
+        &mut self,
+        s: &State,
+        trend: &SlowTrend,
+        t: f64,
+        w: u64,
+        k: usize,
+        abs: Option<SlipPid>,
+        controlled: bool,
+    ) -> ([f64; FAST_LEN], FastFit) {
+        let dt = self.plan.dt;
+        let half = 0.5 * k as f64 * dt;
+        let corner = &self.corner;
+        let motor = corner.motor.as_ref();
+        let (resistance, v_dc) = motor.map_or((0.0, 0.0), |m| (m.resistance, m.dc_voltage));
+        let mut y = fast_of(s);
+        let mut psi_target = [0.0; M];
+        let mut torque_prev = f64::NAN;
+        let mut nodes = Nodes::default();
+        let mut fit_mu = Moments::default();
+        let mut fit_pull = [Moments::default(); M];
+        self.subs.clear();
+        for j in 0..=k {
+            let tau = j as f64 * dt;
+            let (v_tau, f_z_tau) = trend.at(tau);
+            let mut e = match motor {
+                Some(m) => m.electrics_m::<M, false>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]),
+                None => Electrics::default(),
+            };
+            if j > 0 {
+                correct_onto_flux::<M>(&mut e, &mut y, &psi_target, motor.map_or(0.0, |m| m.pull_scale));
+            }
+            // The node's trapezoid weight over the macro step.
+            let weight = if j == 0 || j == k { 0.5 * dt } else { dt };
+            if j == k {
+                let wz = corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, e.torque, &self.u);
+                nodes.add(weight, half);
+                fit_mu.add(weight, wz.mu, half);
+                for p in 0..M {
+                    fit_pull[p].add(weight, e.pull[p], half);
+                }
+                y[E_MECH] += weight * e.torque * y[OMEGA];
+                break;
+            }
+            if j > 0
+                && controlled
+                && let Some(c) = &mut self.chopper
+            {
+                let r_e = corner.suspension.car().r_e;
+                let mj = Measurements {
+                    t: t + tau,
+                    v: v_tau,
+                    omega: y[OMEGA],
+                    slip: slip_ratio(v_tau, y[OMEGA] * r_e, corner.tire.slip_v_min),
+                    theta: y[THETA],
+                    currents: currents_of(&y),
+                };
+                c.tick_m::<M>(w + j as u64, &mj, &mut self.u);
+                // A phase switched on from rest was not evaluated (a de-energised motor returns
+                // nothing): evaluate again with the new switches.
+                if !e.energised
+                    && let Some(m) = motor
+                    && self.u.phase_switch.contains(&PhaseSwitch::On)
+                {
+                    e = m.electrics_m::<M, false>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]);
+                }
+            }
+            let u = &self.u;
+            let slip_a = corner.slip(v_tau, y[OMEGA]);
+            let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a);
+            let wa = corner.wheel_at(slip_a, mu_a, y[OMEGA], y[HYD], f_z_tau, e.torque, u);
+            self.subs.push(SubStep {
+                pull: e.pull,
+                slip: wa.slip,
+                brake_torque: wa.brake_torque,
+                omega: y[OMEGA],
+                torque: e.torque,
+                currents: currents_of(&y),
+                abs_target: abs.as_ref().filter(|p| p.active(v_tau)).map(|p| p.target()),
+                offset: 0.0,
+            });
+            nodes.add(weight, tau - half);
+            fit_mu.add(weight, wa.mu, tau - half);
+            for p in 0..M {
+                fit_pull[p].add(weight, e.pull[p], tau - half);
+            }
+            y[E_MECH] += weight * e.torque * y[OMEGA];
+            // The currents: dψ/dt = U − R i by the midpoint rule gives the flux the next node's
+            // current is corrected onto; the Euler prediction of the current is where it is
+            // evaluated.
+            let mut energy_e = 0.0;
+            let mut energy_cu = 0.0;
+            for p in 0..M {
+                let i0 = y[p];
+                let on = i0 > 0.0 || u.phase_switch[p] == PhaseSwitch::On;
+                if !on || e.inductance[p] <= 0.0 {
+                    psi_target[p] = 0.0;
+                    y[p] = 0.0;
+                    continue;
+                }
+                let volts = match u.phase_switch[p] {
+                    PhaseSwitch::On => v_dc,
+                    PhaseSwitch::Freewheel => 0.0,
+                    PhaseSwitch::Off => -v_dc,
+                };
+                let di = (volts - resistance * i0 - y[OMEGA] * e.dpsi_dtheta[p]) / e.inductance[p];
+                let i_mid = (i0 + 0.5 * dt * di).max(0.0);
+                psi_target[p] = e.phase_flux[p] + dt * (volts - resistance * i_mid);
+                energy_e += volts * i_mid;
+                energy_cu += resistance * i_mid * i_mid;
+                y[p] = (i0 + dt * di).max(0.0);
+            }
+            y[E_ELEC] += dt * energy_e;
+            y[E_CU] += dt * energy_cu;
+            // The wheel by Heun, the motor torque at the predictor extrapolated from the last
+            // two nodes (the next node corrects it).
+            let torque_next = if torque_prev.is_nan() { e.torque } else { 2.0 * e.torque - torque_prev };
+            torque_prev = e.torque;
+            let (v_next, f_z_next) = trend.at(tau + dt);
+            let (omega_p, hyd_p) = (y[OMEGA] + dt * wa.d_omega, y[HYD] + dt * wa.d_hydraulic);
+            // μ at the predictor from the node's slope (the change of slip over a sub-step is
+            // small: the error is second order in it).
+            let slip_b = corner.slip(v_next, omega_p);
+            let wb = corner.wheel_at(slip_b, mu_a + mu_slope * (slip_b - slip_a), omega_p, hyd_p, f_z_next, torque_next, u);
+            let omega_new = y[OMEGA] + 0.5 * dt * (wa.d_omega + wb.d_omega);
+            y[THETA] += 0.5 * dt * (y[OMEGA] + omega_new);
+            y[OMEGA] = omega_new;
+            y[HYD] += 0.5 * dt * (wa.d_hydraulic + wb.d_hydraulic);
+        }
+
+        // Lanes past the machine's phases have no nodes: their pull is zero.
+        let fit = FastFit {
+            mu: fit_mu.fit(&nodes),
+            pull: std::array::from_fn(|p| if p < M { fit_pull[p].fit(&nodes) } else { Linear::default() }),
+        };
+        (y, fit)
     }
 
     /// Steps until the time reaches `t` \[s\] or the window ends, recording into `rec`. `t` must

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{MAX_PHASES, Topology};
+use crate::control::{Inputs, Measurements, Sampled};
 use crate::error::{Result, check, invalid};
 use crate::units::deg_to_rad;
 
@@ -179,7 +180,19 @@ impl CurrentChopper {
     /// One decision for rotor angle `theta`, speed `omega` and phase currents `currents`.
     #[inline(always)]
     pub fn decide(&mut self, theta: f64, omega: f64, currents: &[f64; MAX_PHASES]) -> [PhaseSwitch; MAX_PHASES] {
-        let angles = self.topology.phase_angles(theta + self.initial_angle);
+        match self.topology.phases {
+            3 => self.decide_m::<3>(theta, omega, currents),
+            4 => self.decide_m::<4>(theta, omega, currents),
+            5 => self.decide_m::<5>(theta, omega, currents),
+            _ => self.decide_m::<MAX_PHASES>(theta, omega, currents),
+        }
+    }
+
+    /// [`CurrentChopper::decide`] for a machine of `M` phases (the topology's phase count, 3 to
+    /// [`MAX_PHASES`]), so the lanes unroll.
+    #[inline(always)]
+    pub(crate) fn decide_m<const M: usize>(&mut self, theta: f64, omega: f64, currents: &[f64; MAX_PHASES]) -> [PhaseSwitch; MAX_PHASES] {
+        let angles = self.topology.phase_angles_m::<M>(theta + self.initial_angle);
         let active = omega > self.cutoff_omega;
         let hi = self.p.current_limit + 0.5 * self.p.hysteresis_band;
         let lo = self.p.current_limit - 0.5 * self.p.hysteresis_band;
@@ -187,7 +200,7 @@ impl CurrentChopper {
             Chopping::Hard => PhaseSwitch::Off,
             Chopping::Soft => PhaseSwitch::Freewheel,
         };
-        for k in 0..self.topology.phases {
+        for k in 0..M {
             let in_window = in_window(angles[k], self.theta_on, self.theta_off, self.topology.pole_pitch);
             self.state[k] = if !active || !in_window {
                 PhaseSwitch::Off
@@ -200,6 +213,17 @@ impl CurrentChopper {
             };
         }
         self.state
+    }
+}
+
+impl Sampled<CurrentChopper> {
+    /// [`Sampled::tick`] with [`CurrentChopper::decide_m`]: the multirate
+    /// integrator's sub-step, whose phase count is a constant.
+    #[inline(always)]
+    pub(crate) fn tick_m<const M: usize>(&mut self, step: u64, m: &Measurements, u: &mut Inputs) {
+        if step.is_multiple_of(self.every) {
+            u.phase_switch = self.controller.decide_m::<M>(m.theta, m.omega, &m.currents);
+        }
     }
 }
 

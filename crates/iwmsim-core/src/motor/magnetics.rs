@@ -289,7 +289,8 @@ impl FourierMagnetics {
         let mut out = [[[0.0; M]; 3]; 2];
         for (curve, o) in out.iter_mut().enumerate() {
             let (c, dc, wc) = (&self.c[curve], &self.dc[curve], &self.wc[curve]);
-            let [p, dp, w] = o;
+            // Local accumulators (not slices of `out`): the chains stay in registers.
+            let (mut p, mut dp, mut w) = ([0.0; M], [0.0; M], [0.0; M]);
             for n in (0..N).rev() {
                 for k in 0..M {
                     p[k] = p[k] * ic[k] + c[n];
@@ -308,6 +309,7 @@ impl FourierMagnetics {
                     p[k] += dp[k] * d;
                 }
             }
+            *o = [p, dp, w];
         }
         out
     }
