@@ -985,8 +985,17 @@ impl Stepper {
         for j in 0..=k {
             let tau = j as f64 * dt;
             let (v_tau, f_z_tau) = trend.at(tau);
+            // The phases' electrical positions, formed once for the motor and the chopper.
+            let angles = motor.map_or([0.0; MAX_PHASES], |m| m.topology.phase_angles_m::<M>(y[THETA] + m.initial_angle));
             let mut e = match motor {
-                Some(m) => m.electrics_m::<M, false>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]),
+                Some(m) => m.electrics_at::<M, false>(
+                    y[THETA],
+                    Some(&angles),
+                    y[OMEGA],
+                    &currents_of(&y),
+                    &self.u.phase_switch,
+                    &mut [0.0; MAX_PHASES],
+                ),
                 None => Electrics::default(),
             };
             if j > 0 {
@@ -1017,14 +1026,21 @@ impl Stepper {
                     theta: y[THETA],
                     currents: currents_of(&y),
                 };
-                c.tick_m::<M>(w + j as u64, &mj, &mut self.u);
+                c.tick_m::<M>(w + j as u64, &mj, &angles, &mut self.u);
                 // A phase switched on from rest was not evaluated (a de-energised motor returns
                 // nothing): evaluate again with the new switches.
                 if !e.energised
                     && let Some(m) = motor
                     && self.u.phase_switch.contains(&PhaseSwitch::On)
                 {
-                    e = m.electrics_m::<M, false>(y[THETA], y[OMEGA], &currents_of(&y), &self.u.phase_switch, &mut [0.0; MAX_PHASES]);
+                    e = m.electrics_at::<M, false>(
+                        y[THETA],
+                        Some(&angles),
+                        y[OMEGA],
+                        &currents_of(&y),
+                        &self.u.phase_switch,
+                        &mut [0.0; MAX_PHASES],
+                    );
                 }
             }
             let u = &self.u;

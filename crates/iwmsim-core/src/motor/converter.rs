@@ -192,7 +192,18 @@ impl CurrentChopper {
     /// [`MAX_PHASES`]), so the lanes unroll.
     #[inline(always)]
     pub(crate) fn decide_m<const M: usize>(&mut self, theta: f64, omega: f64, currents: &[f64; MAX_PHASES]) -> [PhaseSwitch; MAX_PHASES] {
-        let angles = self.topology.phase_angles_m::<M>(theta + self.initial_angle);
+        self.decide_at::<M>(&self.topology.phase_angles_m::<M>(theta + self.initial_angle), omega, currents)
+    }
+
+    /// [`CurrentChopper::decide_m`] with the phases' electrical positions `angles` already known
+    /// ([`Topology::phase_angles_m`] at the rotor angle plus the initial angle).
+    #[inline(always)]
+    pub(crate) fn decide_at<const M: usize>(
+        &mut self,
+        angles: &[f64; MAX_PHASES],
+        omega: f64,
+        currents: &[f64; MAX_PHASES],
+    ) -> [PhaseSwitch; MAX_PHASES] {
         let active = omega > self.cutoff_omega;
         let hi = self.p.current_limit + 0.5 * self.p.hysteresis_band;
         let lo = self.p.current_limit - 0.5 * self.p.hysteresis_band;
@@ -217,12 +228,13 @@ impl CurrentChopper {
 }
 
 impl Sampled<CurrentChopper> {
-    /// [`Sampled::tick`] with [`CurrentChopper::decide_m`]: the multirate
-    /// integrator's sub-step, whose phase count is a constant.
+    /// [`Sampled::tick`] with [`CurrentChopper::decide_at`]: the multirate integrator's
+    /// sub-step, whose phase count is a constant and whose phase angles `angles` the motor's
+    /// evaluation has formed (the chopper and the motor share the initial angle and topology).
     #[inline(always)]
-    pub(crate) fn tick_m<const M: usize>(&mut self, step: u64, m: &Measurements, u: &mut Inputs) {
+    pub(crate) fn tick_m<const M: usize>(&mut self, step: u64, m: &Measurements, angles: &[f64; MAX_PHASES], u: &mut Inputs) {
         if step.is_multiple_of(self.every) {
-            u.phase_switch = self.controller.decide_m::<M>(m.theta, m.omega, &m.currents);
+            u.phase_switch = self.controller.decide_at::<M>(angles, m.omega, &m.currents);
         }
     }
 }
@@ -241,4 +253,60 @@ pub fn normalised_window((on, off): (f64, f64), pitch: f64) -> (f64, f64) {
 #[inline(always)]
 pub fn in_window(angle: f64, on: f64, off: f64, pitch: f64) -> bool {
     (angle >= on && angle < off) || (angle + pitch >= on && angle + pitch < off)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scenario;
+
+    /// The multirate sub-step hands the chopper the phase angles the motor formed
+    /// ([`CurrentChopper::decide_at`]) instead of letting it form its own
+    /// ([`CurrentChopper::decide`]). That is exact only while the two share the topology and the
+    /// initial angle: over two revolutions of an `M`-phase machine turned by θ_0 = 7.3°, with
+    /// currents that cross the hysteresis band, both choppers take every decision alike, and
+    /// they do take each kind (on, chop, hold) somewhere.
+    fn shared_angles_decide_alike<const M: usize>(stator_poles: u32, rotor_poles: u32) {
+        let mut s = Scenario::default();
+        s.motor.srm.stator_poles = stator_poles;
+        s.motor.srm.rotor_poles = rotor_poles;
+        s.motor.srm.initial_angle_deg = 7.3;
+        s.motor.allow_unstable = true; // only built, never run: the 6/4 machine's UEMF is too stiff
+        let sim = s.build().unwrap();
+        let srm = sim.corner().motor.as_ref().unwrap();
+        assert_eq!(srm.topology.phases, M);
+        let mut own = sim.chopper().unwrap().controller;
+        let mut shared = own;
+        let limit = own.p.current_limit;
+        let mut seen = [false; 3];
+        for j in 0..1440 {
+            let theta = j as f64 * std::f64::consts::TAU / 720.0 + 1e-4;
+            let mut currents = [0.0; MAX_PHASES];
+            for (k, i) in currents.iter_mut().enumerate().take(M) {
+                *i = limit + 3.0 * ((j * (k + 1)) as f64 * 0.37).sin();
+            }
+            let a = own.decide(theta, 50.0, &currents);
+            let angles = srm.topology.phase_angles_m::<M>(theta + srm.initial_angle);
+            let b = shared.decide_at::<M>(&angles, 50.0, &currents);
+            assert_eq!(a, b, "{stator_poles}/{rotor_poles} at θ = {theta} rad");
+            for (k, sw) in a.iter().enumerate().take(M) {
+                let hi = currents[k] >= limit + 0.5 * own.p.hysteresis_band;
+                match sw {
+                    PhaseSwitch::On => seen[0] = true,
+                    PhaseSwitch::Off if hi => seen[1] = true,
+                    PhaseSwitch::Freewheel => seen[1] = true,
+                    _ => seen[2] = true,
+                }
+            }
+        }
+        assert_eq!(seen, [true; 3], "{stator_poles}/{rotor_poles}: not every kind of decision was taken");
+    }
+
+    #[test]
+    fn the_motors_phase_angles_are_the_choppers() {
+        shared_angles_decide_alike::<3>(6, 4);
+        shared_angles_decide_alike::<4>(8, 6);
+        shared_angles_decide_alike::<5>(10, 8);
+        shared_angles_decide_alike::<3>(12, 8);
+    }
 }

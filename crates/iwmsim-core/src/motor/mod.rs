@@ -436,6 +436,22 @@ impl Srm {
         switches: &[PhaseSwitch; MAX_PHASES],
         di: &mut [f64; MAX_PHASES],
     ) -> Electrics {
+        self.electrics_at::<M, FULL>(theta, None, omega, currents, switches, di)
+    }
+
+    /// [`Srm::electrics_m`] with the phases' electrical positions already known: `angles` is
+    /// [`Topology::phase_angles_m`] at `theta` plus the initial angle, or None to form them here
+    /// (once the motor is known to be energised).
+    #[inline(always)]
+    pub(crate) fn electrics_at<const M: usize, const FULL: bool>(
+        &self,
+        theta: f64,
+        angles: Option<&[f64; MAX_PHASES]>,
+        omega: f64,
+        currents: &[f64; MAX_PHASES],
+        switches: &[PhaseSwitch; MAX_PHASES],
+        di: &mut [f64; MAX_PHASES],
+    ) -> Electrics {
         let mut o = Electrics::default();
         *di = [0.0; MAX_PHASES];
         // A phase conducts if it carries current or is switched on; an open phase (no current,
@@ -460,7 +476,10 @@ impl Srm {
         // One sin/cos serves all phases: phase k is k·360°/m electrical behind phase 1.
         let (s1, c1) = sin_cos(self.topology.n_r * th);
         let (c, s) = self.topology.lanes::<M>(c1, s1);
-        let all = self.topology.phase_angles_m::<M>(th);
+        let all = match angles {
+            Some(a) => *a,
+            None => self.topology.phase_angles_m::<M>(th),
+        };
         let mut angles = [0.0; M];
         angles.copy_from_slice(&all[..M]);
         let p = self.magnetics.eval_phases::<M>(&angles, &c, &s, &i);
