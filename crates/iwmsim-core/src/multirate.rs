@@ -24,7 +24,7 @@
 //! the eccentricity at every fine sub-step for the UEMF metrics and the air-gap event, and the
 //! speed for the instant of the stop.
 
-use crate::motor::{Electrics, MAX_PHASES};
+use crate::motor::{Electrics, MAX_PHASES, PhaseSwitch, Srm};
 use crate::suspension::{RoadInput, VERTICAL_LEN};
 use crate::vehicle::{Corner, State};
 
@@ -186,6 +186,19 @@ pub(crate) fn dense_weights(theta: f64) -> [f64; 4] {
     let t3 = t2 * theta;
     let b23 = t2 - 2.0 * t3 / 3.0;
     [theta - 1.5 * t2 + 2.0 * t3 / 3.0, b23, b23, -0.5 * t2 + 2.0 * t3 / 3.0]
+}
+
+/// The motor's lean evaluation at a fast node: the fast state `y` (its angle, speed and
+/// currents), the phases' electrical positions `angles` at that angle and the converter states
+/// `switches` ([`Srm::electrics_at`]).
+#[inline(always)]
+pub(crate) fn evaluate_node<const M: usize>(
+    m: &Srm,
+    angles: &[f64; MAX_PHASES],
+    y: &[f64; FAST_LEN],
+    switches: &[PhaseSwitch; MAX_PHASES],
+) -> Electrics {
+    m.electrics_at::<M, false>(y[THETA], Some(angles), y[OMEGA], &currents_of(y), switches, &mut [0.0; MAX_PHASES])
 }
 
 /// Corrects the electrics `e`, evaluated at the predicted currents in `y`, onto the flux-linkage

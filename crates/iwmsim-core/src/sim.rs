@@ -31,7 +31,7 @@ use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
 use crate::motor::{ChoppingParams, CurrentChopper, DriveController, Electrics, MAX_PHASES, PhaseSwitch};
 use crate::multirate::{
     E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SLOW_LEN, SlowTrend, THETA, correct_onto_flux,
-    currents_of, dense_weights, fast_of, join, slow_of,
+    currents_of, dense_weights, evaluate_node, fast_of, join, slow_of,
 };
 use crate::series::{Column, columns};
 use crate::suspension::VERTICAL_LEN;
@@ -418,6 +418,25 @@ struct SubStep {
     offset: f64,
 }
 
+/// Where the fast group of a multirate macro step starts (module docs of [`crate::multirate`]).
+#[derive(Debug, Clone, Copy)]
+struct FastStart<'a> {
+    /// The state at the macro step's start.
+    s: &'a State,
+    /// The slow quantities the fast group sees, extrapolated over the macro step.
+    trend: SlowTrend,
+    /// The time of the start \[s\].
+    t: f64,
+    /// The start's step in the window.
+    w: u64,
+    /// The macro step's sub-steps.
+    k: usize,
+    /// The ABS while braking.
+    abs: Option<SlipPid>,
+    /// Whether the brake or the drive runs the chopper, which then samples inside the step.
+    controlled: bool,
+}
+
 /// The corner's full derivative under held inputs, the reference integrator's right-hand side.
 struct CornerRates<'a> {
     corner: &'a Corner,
@@ -714,13 +733,13 @@ impl Stepper {
     #[target_feature(enable = "avx2,fma")]
     #[inline(never)]
     fn step_macro_wide<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
-        self.step_macro::<M, true>(rec)
+        self.step_macro::<M>(rec)
     }
 
     /// [`Stepper::step_macro`] in the baseline build.
     #[inline(never)]
     fn step_macro_baseline<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
-        self.step_macro::<M, false>(rec)
+        self.step_macro::<M>(rec)
     }
 
     /// One macro step of the multirate integrator (module docs of [`crate::multirate`]): the
@@ -730,7 +749,7 @@ impl Stepper {
     /// sub-step, as the reference resolves them to its step.
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
-    fn step_macro<const M: usize, const WIDE: bool>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
+    fn step_macro<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
         let plan = self.plan;
         let braking = matches!(plan.window, Window::Braking);
         let n = self.n;
@@ -785,8 +804,8 @@ impl Stepper {
             SlowTrend { v: s.v, dv: ds.v, f_z, df_z: self.fz_prev.map_or(0.0, |prev| (f_z - prev) / (plan.macro_every as f64 * dt)) };
 
         // The fast group at dt, one motor evaluation per sub-step (module docs of
-        // `crate::multirate`), in a function of its own.
-        let (y, fit) = self.fast_group_in::<M, WIDE>(&s, &trend, t, w, k, abs, braking || driving);
+        // `crate::multirate`).
+        let (y, fit) = self.fast_group::<M>(&FastStart { s: &s, trend, t, w, k, abs, controlled: braking || driving });
         let corner = &self.corner;
 
         // The slow group: RK4 at H with the fitted fast quantities, keeping its stages.
@@ -896,80 +915,13 @@ impl Stepper {
         Ok(())
     }
 
-    /// [`Stepper::fast_group`] as a function of its own in the build `WIDE` names (as
-    /// [`Stepper::macro_step`]).
-    #[allow(unsafe_code, clippy::too_many_arguments)]
-    #[inline(always)]
-    fn fast_group_in<const M: usize, const WIDE: bool>(
-        &mut self,
-        s: &State,
-        trend: &SlowTrend,
-        t: f64,
-        w: u64,
-        k: usize,
-        abs: Option<SlipPid>,
-        controlled: bool,
-    ) -> ([f64; FAST_LEN], FastFit) {
-        #[cfg(target_arch = "x86_64")]
-        if WIDE {
-            // SAFETY: `WIDE` is true only in `step_wide`, which runs only when the processor has
-            // AVX2 and FMA (detected at run time), the features `fast_group_wide` is compiled for.
-            return unsafe { self.fast_group_wide::<M>(s, trend, t, w, k, abs, controlled) };
-        }
-        self.fast_group_baseline::<M>(s, trend, t, w, k, abs, controlled)
-    }
-
-    /// [`Stepper::fast_group`] compiled with AVX2 and FMA.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    #[allow(clippy::too_many_arguments)]
-    #[inline(never)]
-    fn fast_group_wide<const M: usize>(
-        &mut self,
-        s: &State,
-        trend: &SlowTrend,
-        t: f64,
-        w: u64,
-        k: usize,
-        abs: Option<SlipPid>,
-        controlled: bool,
-    ) -> ([f64; FAST_LEN], FastFit) {
-        self.fast_group::<M>(s, trend, t, w, k, abs, controlled)
-    }
-
-    /// [`Stepper::fast_group`] in the baseline build.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(never)]
-    fn fast_group_baseline<const M: usize>(
-        &mut self,
-        s: &State,
-        trend: &SlowTrend,
-        t: f64,
-        w: u64,
-        k: usize,
-        abs: Option<SlipPid>,
-        controlled: bool,
-    ) -> ([f64; FAST_LEN], FastFit) {
-        self.fast_group::<M>(s, trend, t, w, k, abs, controlled)
-    }
-
-    /// The fast group of a macro step of `k` sub-steps from `s` at time `t` (window step `w`)
-    /// with the slow trend `trend` (module docs of [`crate::multirate`]): the chopper samples
-    /// inside it when the brake or the drive is `controlled`, `abs` is the ABS while braking.
-    /// Fills the sub-steps' records and returns the fast state at the end and the fitted fast
+    /// The fast group of a macro step from `start` (module docs of [`crate::multirate`]): fills
+    /// the sub-steps' records and returns the fast state at the end and the fitted fast
     /// quantities the slow group sees.
-    #[allow(clippy::needless_range_loop, clippy::too_many_arguments)] // the loops index several per-phase arrays at once
+    #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
-    fn fast_group<const M: usize>(
-        &mut self,
-        s: &State,
-        trend: &SlowTrend,
-        t: f64,
-        w: u64,
-        k: usize,
-        abs: Option<SlipPid>,
-        controlled: bool,
-    ) -> ([f64; FAST_LEN], FastFit) {
+    fn fast_group<const M: usize>(&mut self, start: &FastStart<'_>) -> ([f64; FAST_LEN], FastFit) {
+        let FastStart { s, trend, t, w, k, abs, controlled } = *start;
         let dt = self.plan.dt;
         let half = 0.5 * k as f64 * dt;
         let corner = &self.corner;
@@ -988,14 +940,7 @@ impl Stepper {
             // The phases' electrical positions, formed once for the motor and the chopper.
             let angles = motor.map_or([0.0; MAX_PHASES], |m| m.topology.phase_angles_m::<M>(y[THETA] + m.initial_angle));
             let mut e = match motor {
-                Some(m) => m.electrics_at::<M, false>(
-                    y[THETA],
-                    Some(&angles),
-                    y[OMEGA],
-                    &currents_of(&y),
-                    &self.u.phase_switch,
-                    &mut [0.0; MAX_PHASES],
-                ),
+                Some(m) => evaluate_node::<M>(m, &angles, &y, &self.u.phase_switch),
                 None => Electrics::default(),
             };
             if j > 0 {
@@ -1033,14 +978,7 @@ impl Stepper {
                     && let Some(m) = motor
                     && self.u.phase_switch.contains(&PhaseSwitch::On)
                 {
-                    e = m.electrics_at::<M, false>(
-                        y[THETA],
-                        Some(&angles),
-                        y[OMEGA],
-                        &currents_of(&y),
-                        &self.u.phase_switch,
-                        &mut [0.0; MAX_PHASES],
-                    );
+                    e = evaluate_node::<M>(m, &angles, &y, &self.u.phase_switch);
                 }
             }
             let u = &self.u;
