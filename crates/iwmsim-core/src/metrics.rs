@@ -231,7 +231,10 @@ impl Accumulator {
         self.peak_slip = self.peak_slip.max(slip);
         self.min_slip = self.min_slip.min(slip);
         self.motor_torque += motor_torque * dt;
-        self.peak_current = currents.iter().fold(self.peak_current, |a, &i| a.max(i));
+        // The phases' largest current by pairs, then the running peak: a maximum ignores the
+        // order of its arguments, so this is the running fold's value with a shorter chain.
+        let [a, b, c, d, e, f] = *currents;
+        self.peak_current = self.peak_current.max(a.max(b).max(c.max(d)).max(e.max(f)));
         self.hydraulic -= brake_torque * omega * dt;
         if let Some(target) = abs_target {
             self.abs_time += dt;
@@ -251,7 +254,7 @@ impl Accumulator {
         self.ful2 += f_ul * f_ul * dt;
         self.ful_peak = self.ful_peak.max(f_ul.abs());
         self.eps_y2 += eps_y * eps_y * dt;
-        self.eps_peak = self.eps_peak.max(eps_y.abs()).max(eps_x.abs());
+        self.eps_peak = self.eps_peak.max(eps_y.abs().max(eps_x.abs()));
     }
 
     /// The metrics: `v0` the initial speed \[m/s\], `window_distance` the distance covered in the

@@ -348,6 +348,7 @@ impl Simulation {
             fz_prev: None,
             ride_pending: 0.0,
             subs: Vec::with_capacity(plan.macro_every as usize + 1),
+            dense: (0..=plan.macro_every).map(|j| dense_weights(j as f64 / plan.macro_every as f64)).collect(),
             saturated_time: 0.0,
         }
     }
@@ -401,6 +402,9 @@ pub struct Stepper {
     ride_pending: f64,
     /// The fine sub-steps of the current macro step (multirate), kept to spare an allocation.
     subs: Vec<SubStep>,
+    /// RK4's dense-output weights at the sub-steps `j/K` of a whole macro step (multirate),
+    /// formed once.
+    dense: Vec<[f64; 4]>,
     /// Time \[s\] the drive's speed loop spent saturated at the machine's torque limit.
     saturated_time: f64,
 }
@@ -826,9 +830,12 @@ impl Stepper {
         for i in 0..SLOW_LEN {
             y1[i] += h / 6.0 * (ks[0][i] + 2.0 * (ks[1][i] + ks[2][i]) + ks[3][i]);
         }
+        // The dense-output weights at sub-step `j` (a whole macro step's are formed once).
+        let whole = k as u64 == plan.macro_every;
+        let weights = |j: usize| if whole { self.dense[j] } else { dense_weights(j as f64 / k as f64) };
         // The dense output of the slow group at sub-step `j`, component `i`.
         let dense = |j: usize, i: usize| {
-            let b = dense_weights(j as f64 / k as f64);
+            let b = weights(j);
             y0[i] + h * (b[0] * ks[0][i] + b[1] * ks[1][i] + b[2] * ks[2][i] + b[3] * ks[3][i])
         };
         let offset_of = |i0: usize| {
@@ -839,7 +846,7 @@ impl Stepper {
         let off0 = corner.suspension.stator_rotor_offset(&s.vertical);
         let doff = [offset_of(0), offset_of(1), offset_of(2), offset_of(3)];
         let offset_at = |j: usize| {
-            let b = dense_weights(j as f64 / k as f64);
+            let b = weights(j);
             off0 + h * (b[0] * doff[0] + b[1] * doff[1] + b[2] * doff[2] + b[3] * doff[3])
         };
         // The air gap at every sub-step (the reference checks it after every step), then the
