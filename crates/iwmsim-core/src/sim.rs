@@ -28,7 +28,7 @@ use crate::control::{BrakeController, Inputs, Measurements, Sampled, SlipPid};
 use crate::error::{Error, Result, invalid};
 use crate::integrate::{Rates, rk4_step_rates};
 use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
-use crate::motor::{ChoppingParams, CurrentChopper, DriveController, Electrics, MAX_PHASES, PhaseSwitch};
+use crate::motor::{ChoppingParams, CurrentChopper, DriveController, Electrics, MAX_PHASES, PhaseSwitch, Srm};
 use crate::multirate::{
     E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SLOW_LEN, SlowTrend, THETA, correct_onto_flux,
     currents_of, dense_weights, evaluate_node, fast_of, join, slow_of,
@@ -348,6 +348,7 @@ impl Simulation {
             fz_prev: None,
             ride_pending: 0.0,
             subs: Vec::with_capacity(plan.macro_every as usize + 1),
+            pending: Vec::with_capacity(plan.macro_every as usize + 1),
             dense: (0..=plan.macro_every).map(|j| dense_weights(j as f64 / plan.macro_every as f64)).collect(),
             saturated_time: 0.0,
         }
@@ -402,11 +403,28 @@ pub struct Stepper {
     ride_pending: f64,
     /// The fine sub-steps of the current macro step (multirate), kept to spare an allocation.
     subs: Vec<SubStep>,
+    /// The counted sub-steps of the last macro step, whose wheel and UEMF metrics the next
+    /// macro step's fast group adds (or [`Stepper::finish`]), in their order.
+    pending: Vec<SubStep>,
     /// RK4's dense-output weights at the sub-steps `j/K` of a whole macro step (multirate),
     /// formed once.
     dense: Vec<[f64; 4]>,
     /// Time \[s\] the drive's speed loop spent saturated at the machine's torque limit.
     saturated_time: f64,
+}
+
+/// Adds the wheel and UEMF metrics of the sub-step `sub` of length `dt` \[s\] to `acc`.
+#[inline(always)]
+fn add_sub_step(acc: &mut Accumulator, motor: Option<&Srm>, dt: f64, sub: &SubStep) {
+    acc.add_wheel(dt, sub.slip, sub.brake_torque, sub.omega, sub.torque, &sub.currents, sub.abs_target);
+    match motor {
+        Some(motor) => {
+            let (ex, ey) = motor.eccentricities(sub.offset);
+            let (f_uv, f_ul) = if sub.pull == [0.0; MAX_PHASES] { (0.0, 0.0) } else { motor.forces(&sub.pull, ex, ey) };
+            acc.add_uemf(dt, f_uv, f_ul, ex, ey);
+        }
+        None => acc.add_uemf(dt, 0.0, 0.0, 0.0, 0.0),
+    }
 }
 
 /// What the metrics need of one fine sub-step of a macro step, at its start.
@@ -905,17 +923,10 @@ impl Stepper {
         let half_step = 0.5 * counted as f64 * dt;
         self.acc.add_ride(self.ride_pending + half_step, &out, &s);
         self.ride_pending = half_step;
-        for sub in &self.subs[..counted] {
-            self.acc.add_wheel(dt, sub.slip, sub.brake_torque, sub.omega, sub.torque, &sub.currents, sub.abs_target);
-            match &corner.motor {
-                Some(motor) => {
-                    let (ex, ey) = motor.eccentricities(sub.offset);
-                    let (f_uv, f_ul) = if sub.pull == [0.0; MAX_PHASES] { (0.0, 0.0) } else { motor.forces(&sub.pull, ex, ey) };
-                    self.acc.add_uemf(dt, f_uv, f_ul, ex, ey);
-                }
-                None => self.acc.add_uemf(dt, 0.0, 0.0, 0.0, 0.0),
-            }
-        }
+        // The fast ones are added while the next macro step's fast group runs (work beside its
+        // serial chain), in the same order, or by `finish`.
+        std::mem::swap(&mut self.subs, &mut self.pending);
+        self.pending.truncate(counted);
         self.fz_prev = Some(f_z);
         self.s = next;
         self.n += k as u64;
@@ -1035,6 +1046,10 @@ impl Stepper {
             }
             y[E_ELEC] += dt * energy_e;
             y[E_CU] += dt * energy_cu;
+            // The last macro step's metrics, one sub-step per sub-step.
+            if let Some(sub) = self.pending.get(j) {
+                add_sub_step(&mut self.acc, motor, dt, sub);
+            }
             // The wheel by Heun, the motor torque at the predictor extrapolated from the last
             // two nodes (the next node corrects it).
             let torque_next = if torque_prev.is_nan() { e.torque } else { 2.0 * e.torque - torque_prev };
@@ -1051,6 +1066,11 @@ impl Stepper {
             y[HYD] += 0.5 * dt * (wa.d_hydraulic + wb.d_hydraulic);
         }
 
+        // What is left of the last macro step's metrics (a longer one than this).
+        for sub in self.pending.get(k..).unwrap_or(&[]) {
+            add_sub_step(&mut self.acc, motor, dt, sub);
+        }
+        self.pending.clear();
         // Lanes past the machine's phases have no nodes: their pull is zero.
         let fit = FastFit {
             mu: fit_mu.fit(&nodes),
@@ -1101,6 +1121,9 @@ impl Stepper {
         let out = self.corner.derivative(&s, &self.u, &mut ds);
         rec.record(end.t, &s, &out, &self.u);
         let mut acc = self.acc;
+        for sub in &self.pending {
+            add_sub_step(&mut acc, self.corner.motor.as_ref(), self.plan.dt, sub);
+        }
         if self.ride_pending > 0.0 {
             acc.add_ride(self.ride_pending, &out, &s);
         }

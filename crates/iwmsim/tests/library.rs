@@ -365,3 +365,33 @@ fn air_gap_closure_is_found_at_the_same_instant_by_both_integrators() {
     assert!((t_ref - t_mr).abs() <= 1.5e-5, "reference {t_ref} s, multirate {t_mr} s");
     assert!(t_ref > 0.0 && t_ref < 0.05, "{t_ref}");
 }
+
+/// A stepped run finished early (as the FMU does for its metrics at each communication step)
+/// reports every sub-step up to that instant. The multirate integrator adds a macro step's
+/// per-sub-step metrics during the next one, so its last macro step's are added by `finish`.
+/// Without them the metrics at 0.3 s lack the last 5 of 30 000 sub-steps: the mean motor torque
+/// then differs from the reference integrator's by 1.5·10⁻⁴ and the longitudinal UEMF's RMS by
+/// 2.4·10⁻⁵ (measured with that addition left out), against 1.9·10⁻⁶ and 9·10⁻⁷ with it.
+#[test]
+fn a_stepped_run_finished_early_counts_every_sub_step() {
+    let early = |integrator: &str| {
+        let sim = resolve(&[
+            ("manoeuvre.speed_kmh", 80.0.into()),
+            ("manoeuvre.lead_in_s", 0.0.into()),
+            ("motor.eccentricity.static_x", 0.4.into()),
+            ("simulation.integrator", integrator.into()),
+        ])
+        .build()
+        .unwrap();
+        let mut st = sim.start();
+        st.advance_to(0.3, &mut NoRecorder).unwrap();
+        assert!(!st.done());
+        st.clone().finish(&mut NoRecorder).metrics
+    };
+    let (fast, reference) = (early("multirate"), early("reference"));
+    let rel = |a: f64, b: f64| ((a - b) / b).abs();
+    let torque = rel(fast.motor_torque_mean_n_m, reference.motor_torque_mean_n_m);
+    let uemf_y = rel(fast.uemf_vertical_rms_n, reference.uemf_vertical_rms_n);
+    let uemf_x = rel(fast.uemf_longitudinal_rms_n, reference.uemf_longitudinal_rms_n);
+    assert!(torque < 2e-5 && uemf_y < 2e-5 && uemf_x < 2e-5, "relative differences: torque {torque:e}, F_uv {uemf_y:e}, F_ul {uemf_x:e}");
+}
