@@ -71,4 +71,5 @@ pub use scenario::{BrakeConfig, Integrator, Manoeuvre, ResolvedScenario, RoadCon
 pub use series::{Column, Variability, columns};
 pub use sim::{
     ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, Simulation, Stepper, StopReason, VecRecorder, Window,
+    shared_lead_ins, with_shared_lead_ins,
 };

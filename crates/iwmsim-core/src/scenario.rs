@@ -695,6 +695,30 @@ impl ResolvedScenario {
             v_stop: s.simulation.v_stop,
             t_max: s.simulation.t_max,
         };
-        Ok(Simulation::new(corner, brake, chopper, drive, ratio, plan, self.topology.phases))
+        Ok(Simulation::new(corner, brake, chopper, drive, ratio, plan, self.topology.phases).with_lead_in_key(self.lead_in_key()))
+    }
+
+    /// What the lead-in depends on, as text ([`crate::with_shared_lead_ins`]): the resolved
+    /// scenario with what acts only in the window set to fixed values. The lead-in holds the
+    /// speed and ω, so the surface and its friction reach no state (μ only forms the discarded
+    /// F_x), nor do the ABS and traction-control target slips the surface implies. The motor is
+    /// de-energised in the lead-in (no current, so no force), so the static and dynamic
+    /// longitudinal eccentricity reach none either. Everything else is part of the key.
+    pub(crate) fn lead_in_key(&self) -> String {
+        let mut r = self.clone();
+        r.scenario.road.surface = String::new();
+        r.scenario.road.friction = None;
+        r.friction = Burckhardt { c1: 0.0, c2: 0.0, c3: 0.0 };
+        if let BrakeControllerSpec::AbsPid(p) = &mut r.scenario.brake.controller {
+            p.target_slip = None;
+        }
+        if let ResolvedBrake::AbsPid { params, target } = &mut r.brake {
+            params.target_slip = None;
+            *target = 0.0;
+        }
+        r.scenario.motor.drive.tc_target_slip = None;
+        r.scenario.motor.eccentricity.static_x = 0.0;
+        r.scenario.motor.eccentricity.dynamic_x = false;
+        format!("{r:?}")
     }
 }

@@ -24,6 +24,10 @@
 //! random response rather than at rest. After every step the phase currents are clamped at zero
 //! (the diodes), the air gap is checked, then every state for divergence.
 
+use std::cell::Cell;
+use std::collections::HashMap;
+use std::sync::Mutex;
+
 use crate::control::{BrakeController, Inputs, Measurements, Sampled, SlipPid};
 use crate::error::{Error, Result, invalid};
 use crate::integrate::{Rates, rk4_step_rates};
@@ -47,6 +51,12 @@ use crate::vehicle::{Corner, Outputs, STATE_LEN, State};
 pub trait Recorder {
     /// One sample at time `t` \[s\]: state, outputs of the same evaluation, and held inputs.
     fn record(&mut self, t: f64, s: &State, o: &Outputs, u: &Inputs);
+
+    /// Whether the samples of the lead-in (t < 0) are wanted. A recorder that discards them
+    /// says so, and inside [`with_shared_lead_ins`] its run may start from a shared onset.
+    fn records_lead_in(&self) -> bool {
+        true
+    }
 }
 
 // The entry points that run the time loop take `&mut dyn Recorder`. Should one become generic
@@ -62,6 +72,55 @@ pub struct NoRecorder;
 
 impl Recorder for NoRecorder {
     fn record(&mut self, _t: f64, _s: &State, _o: &Outputs, _u: &Inputs) {}
+
+    fn records_lead_in(&self) -> bool {
+        false
+    }
+}
+
+/// The onset states of the lead-ins run inside [`with_shared_lead_ins`], by lead-in key (one
+/// store for the process, so that a sweep's workers share it).
+static LEAD_INS: Mutex<Option<HashMap<String, State>>> = Mutex::new(None);
+
+/// The lead-ins kept at most; past it the store starts again.
+const SHARED_LEAD_INS_MAX: usize = 1024;
+
+thread_local! {
+    static SHARE_LEAD_INS: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Runs `f` with the lead-ins shared across runs (docs/MODEL.md §8, "Shared lead-ins"): a
+/// [`Simulation::run`] on this thread whose recorder discards the lead-in's samples starts its
+/// window from the onset state of an earlier run with the same lead-in, and keeps its own for
+/// later ones. Two runs have the same lead-in when their scenarios differ only in what acts in
+/// the window alone (the surface, the target slips it implies, the longitudinal eccentricity).
+/// Results are identical with and without it.
+pub fn with_shared_lead_ins<R>(f: impl FnOnce() -> R) -> R {
+    let was = SHARE_LEAD_INS.with(|s| s.replace(true));
+    let r = f();
+    SHARE_LEAD_INS.with(|s| s.set(was));
+    r
+}
+
+/// The number of lead-ins kept for [`with_shared_lead_ins`] (by every thread).
+pub fn shared_lead_ins() -> usize {
+    LEAD_INS.lock().ok().and_then(|s| s.as_ref().map(HashMap::len)).unwrap_or(0)
+}
+
+/// The kept onset state of the lead-in `key`, if any.
+fn shared_onset(key: &str) -> Option<State> {
+    LEAD_INS.lock().ok()?.as_ref()?.get(key).copied()
+}
+
+/// Keeps the onset state `s` of the lead-in `key`.
+fn keep_onset(key: &str, s: State) {
+    if let Ok(mut store) = LEAD_INS.lock() {
+        let map = store.get_or_insert_with(HashMap::new);
+        if map.len() >= SHARED_LEAD_INS_MAX {
+            map.clear();
+        }
+        map.insert(key.to_owned(), s);
+    }
 }
 
 /// One recorded sample.
@@ -197,6 +256,8 @@ pub struct Simulation {
     plan: Plan,
     /// The motor's phase count (of the configured machine, modelled or not): the phase channels.
     phases: usize,
+    /// What the lead-in depends on ([`with_shared_lead_ins`]).
+    lead_in_key: String,
 }
 
 /// The inputs a caller sets between steps ([`Stepper::set_inputs`]). Each is used only where
@@ -275,7 +336,13 @@ impl Simulation {
         phases: usize,
     ) -> Self {
         let (chopper, chopping) = chopper.map_or((None, None), |(c, p)| (Some(c), Some(p)));
-        Self { corner, brake, chopper, chopping, drive, uemf_stability_ratio, plan, phases }
+        Self { corner, brake, chopper, chopping, drive, uemf_stability_ratio, plan, phases, lead_in_key: String::new() }
+    }
+
+    /// The simulation with its lead-in key ([`crate::ResolvedScenario::build`]).
+    pub(crate) fn with_lead_in_key(mut self, key: String) -> Self {
+        self.lead_in_key = key;
+        self
     }
 
     /// The drive controller and its sample period in steps, when the window is driven (a
@@ -357,8 +424,26 @@ impl Simulation {
     /// Runs to the end of the window, sending samples to `rec`.
     pub fn run(&self, rec: &mut dyn Recorder) -> Result<Outcome> {
         let mut stepper = self.start();
+        // Inside `with_shared_lead_ins`, the window may start from a kept onset: the lead-in
+        // changes nothing of the stepper but its state and step count (and the road it
+        // generates, which the window generates again the same).
+        let lead = self.plan.lead_in_steps;
+        let mut keep = false;
+        if lead > 0 && !rec.records_lead_in() && SHARE_LEAD_INS.with(Cell::get) {
+            match shared_onset(&self.lead_in_key) {
+                Some(s) => {
+                    stepper.s = s;
+                    stepper.n = lead;
+                }
+                None => keep = true,
+            }
+        }
         while !stepper.done() {
             stepper.step(rec)?;
+            if keep && stepper.n == lead {
+                keep_onset(&self.lead_in_key, stepper.s);
+                keep = false;
+            }
         }
         Ok(stepper.finish(rec))
     }

@@ -814,3 +814,67 @@ fn invalid_parameters_are_named() {
     assert_eq!(name, "simulation.t_max");
     assert!(expected.contains("50.000 s"), "500 m at 10 m/s: {expected}");
 }
+
+/// Inside `with_shared_lead_ins` a run whose scenario differs from an earlier one only in what
+/// acts in the window alone (the surface and its friction, the ABS target slip, the static and
+/// dynamic longitudinal eccentricity) starts its window from the kept onset, and its outcome is
+/// the one it has on its own to the last bit; a run whose lead-in differs (here the road class)
+/// runs its own. The onset states of those variants are the same bit for bit, which is what
+/// the sharing rests on.
+#[test]
+fn shared_lead_ins_change_no_result() {
+    let scenario = |f: &dyn Fn(&mut Scenario)| {
+        let mut s = Scenario::default();
+        s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 40.0, lead_in_s: 0.5 };
+        f(&mut s);
+        s.resolve().unwrap().build().unwrap()
+    };
+    let base = scenario(&|_| {});
+    let same: Vec<Simulation> = vec![
+        scenario(&|s| s.road.surface = "dry_cobblestone".into()),
+        scenario(&|s| s.road.friction = Some(Burckhardt { c1: 0.9, c2: 30.0, c3: 0.3 })),
+        scenario(&|s| s.motor.eccentricity.static_x = 0.4),
+        scenario(&|s| s.motor.eccentricity.dynamic_x = true),
+        scenario(&|s| {
+            if let BrakeControllerSpec::AbsPid(p) = &mut s.brake.controller {
+                p.target_slip = Some(0.12);
+            }
+        }),
+    ];
+    let other = scenario(&|s| {
+        if let ProfileSpec::Iso8608 { class, .. } = &mut s.road.profile {
+            *class = IsoClass::C;
+        }
+    });
+    let onset = |sim: &Simulation| {
+        let mut st = sim.start();
+        st.advance_to(0.0, &mut NoRecorder).unwrap();
+        *st.state()
+    };
+    let base_onset = onset(&base);
+    for sim in &same {
+        assert_eq!(format!("{:?}", onset(sim)), format!("{base_onset:?}"));
+    }
+    assert_ne!(format!("{:?}", onset(&other)), format!("{base_onset:?}"));
+    let alone: Vec<Outcome> = same.iter().chain([&other, &base]).map(|s| s.run(&mut NoRecorder).unwrap()).collect();
+    std::thread::spawn(move || {
+        with_shared_lead_ins(|| {
+            let kept = shared_lead_ins();
+            assert_eq!(base.run(&mut NoRecorder).unwrap(), alone[alone.len() - 1]);
+            let after_base = shared_lead_ins();
+            assert!(after_base > kept, "the base's lead-in is kept");
+            for (sim, expected) in same.iter().zip(&alone) {
+                assert_eq!(&sim.run(&mut NoRecorder).unwrap(), expected);
+            }
+            assert_eq!(shared_lead_ins(), after_base, "the variants took the base's lead-in");
+            assert_eq!(other.run(&mut NoRecorder).unwrap(), alone[alone.len() - 2]);
+            assert_eq!(shared_lead_ins(), after_base + 1, "another road is another lead-in");
+            // A recorder that wants the lead-in's samples runs its own.
+            let mut rec = VecRecorder::default();
+            assert_eq!(same[0].run(&mut rec).unwrap(), alone[0]);
+            assert!(rec.samples.iter().any(|s| s.t < 0.0));
+        });
+    })
+    .join()
+    .unwrap();
+}

@@ -185,6 +185,10 @@ impl<R: Recorder> Recorder for WindowOnly<'_, R> {
             self.0.record(t, s, o, u);
         }
     }
+
+    fn records_lead_in(&self) -> bool {
+        false
+    }
 }
 
 /// The summary of one run: version, seed, status, metrics, model facts, run facts and the fully

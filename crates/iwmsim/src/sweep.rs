@@ -516,7 +516,9 @@ pub fn run_all(
                 }
                 // The cases share their roads (one per seed and class), generated once per
                 // worker: the results are identical.
-                let r = iwmsim_core::road::with_shared_roads(|| run_case(base, case, &cases_dir.join(case.id()), timeseries));
+                let r = iwmsim_core::road::with_shared_roads(|| {
+                    iwmsim_core::with_shared_lead_ins(|| run_case(base, case, &cases_dir.join(case.id()), timeseries))
+                });
                 if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
                     stop.store(true, Ordering::Relaxed);
                 }
