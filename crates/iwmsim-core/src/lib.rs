@@ -70,6 +70,6 @@ pub use params::{Allowed, PARAMS, ParamInfo, param};
 pub use scenario::{BrakeConfig, Integrator, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
 pub use series::{Column, Variability, columns};
 pub use sim::{
-    ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, Simulation, Stepper, StopReason, VecRecorder, Window,
-    shared_lead_ins, with_shared_lead_ins,
+    ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, SharedLeadIns, Simulation, Stepper, StopReason, VecRecorder,
+    Window, with_shared_lead_ins,
 };

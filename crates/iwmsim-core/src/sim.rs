@@ -24,9 +24,9 @@
 //! random response rather than at rest. After every step the phase currents are clamped at zero
 //! (the diodes), the air gap is checked, then every state for divergence.
 
-use std::cell::Cell;
+use std::cell::RefCell;
 use std::collections::HashMap;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use crate::control::{BrakeController, Inputs, Measurements, Sampled, SlipPid};
 use crate::error::{Error, Result, invalid};
@@ -78,49 +78,51 @@ impl Recorder for NoRecorder {
     }
 }
 
-/// The onset states of the lead-ins run inside [`with_shared_lead_ins`], by lead-in key (one
-/// store for the process, so that a sweep's workers share it).
-static LEAD_INS: Mutex<Option<HashMap<String, State>>> = Mutex::new(None);
+/// The onset states of lead-ins, by lead-in key, that the runs inside
+/// [`with_shared_lead_ins`] share (docs/MODEL.md §8, "Shared lead-ins"). One store serves one
+/// study (a sweep's workers share it) and goes with it: nothing is kept beyond its owner.
+#[derive(Debug, Default)]
+pub struct SharedLeadIns(Mutex<HashMap<String, State>>);
 
-/// The lead-ins kept at most; past it the store starts again.
-const SHARED_LEAD_INS_MAX: usize = 1024;
+impl SharedLeadIns {
+    /// The number of lead-ins kept.
+    pub fn len(&self) -> usize {
+        self.0.lock().map_or(0, |m| m.len())
+    }
+
+    /// Whether none is kept.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The kept onset state of the lead-in `key`, if any.
+    fn onset(&self, key: &str) -> Option<State> {
+        self.0.lock().ok()?.get(key).copied()
+    }
+
+    /// Keeps the onset state `s` of the lead-in `key`.
+    fn keep(&self, key: &str, s: State) {
+        if let Ok(mut map) = self.0.lock() {
+            map.insert(key.to_owned(), s);
+        }
+    }
+}
 
 thread_local! {
-    static SHARE_LEAD_INS: Cell<bool> = const { Cell::new(false) };
+    static SHARE_LEAD_INS: RefCell<Option<Arc<SharedLeadIns>>> = const { RefCell::new(None) };
 }
 
-/// Runs `f` with the lead-ins shared across runs (docs/MODEL.md §8, "Shared lead-ins"): a
-/// [`Simulation::run`] on this thread whose recorder discards the lead-in's samples starts its
-/// window from the onset state of an earlier run with the same lead-in, and keeps its own for
-/// later ones. Two runs have the same lead-in when their scenarios differ only in what acts in
-/// the window alone (the surface, the target slips it implies, the longitudinal eccentricity).
-/// Results are identical with and without it.
-pub fn with_shared_lead_ins<R>(f: impl FnOnce() -> R) -> R {
-    let was = SHARE_LEAD_INS.with(|s| s.replace(true));
+/// Runs `f` with the lead-ins of `store` shared across runs: a [`Simulation::run`] on this
+/// thread whose recorder discards the lead-in's samples starts its window from the onset state
+/// of an earlier run with the same lead-in, and keeps its own for later ones. Two runs have the
+/// same lead-in when their scenarios differ only in what acts in the window alone (the surface,
+/// the target slips it implies, the longitudinal eccentricity). Results are identical with and
+/// without it.
+pub fn with_shared_lead_ins<R>(store: &Arc<SharedLeadIns>, f: impl FnOnce() -> R) -> R {
+    let was = SHARE_LEAD_INS.with(|s| s.replace(Some(Arc::clone(store))));
     let r = f();
-    SHARE_LEAD_INS.with(|s| s.set(was));
+    SHARE_LEAD_INS.with(|s| *s.borrow_mut() = was);
     r
-}
-
-/// The number of lead-ins kept for [`with_shared_lead_ins`] (by every thread).
-pub fn shared_lead_ins() -> usize {
-    LEAD_INS.lock().ok().and_then(|s| s.as_ref().map(HashMap::len)).unwrap_or(0)
-}
-
-/// The kept onset state of the lead-in `key`, if any.
-fn shared_onset(key: &str) -> Option<State> {
-    LEAD_INS.lock().ok()?.as_ref()?.get(key).copied()
-}
-
-/// Keeps the onset state `s` of the lead-in `key`.
-fn keep_onset(key: &str, s: State) {
-    if let Ok(mut store) = LEAD_INS.lock() {
-        let map = store.get_or_insert_with(HashMap::new);
-        if map.len() >= SHARED_LEAD_INS_MAX {
-            map.clear();
-        }
-        map.insert(key.to_owned(), s);
-    }
 }
 
 /// One recorded sample.
@@ -424,25 +426,24 @@ impl Simulation {
     /// Runs to the end of the window, sending samples to `rec`.
     pub fn run(&self, rec: &mut dyn Recorder) -> Result<Outcome> {
         let mut stepper = self.start();
-        // Inside `with_shared_lead_ins`, the window may start from a kept onset: the lead-in
-        // changes nothing of the stepper but its state and step count (and the road it
-        // generates, which the window generates again the same).
+        // Inside `with_shared_lead_ins`, the window may start from a kept onset.
         let lead = self.plan.lead_in_steps;
-        let mut keep = false;
-        if lead > 0 && !rec.records_lead_in() && SHARE_LEAD_INS.with(Cell::get) {
-            match shared_onset(&self.lead_in_key) {
-                Some(s) => {
-                    stepper.s = s;
-                    stepper.n = lead;
-                }
-                None => keep = true,
+        let mut keep = None;
+        if lead > 0
+            && !rec.records_lead_in()
+            && let Some(store) = SHARE_LEAD_INS.with(|s| s.borrow().clone())
+        {
+            match store.onset(&self.lead_in_key) {
+                Some(onset) => stepper.skip_lead_in(onset),
+                None => keep = Some(store),
             }
         }
         while !stepper.done() {
             stepper.step(rec)?;
-            if keep && stepper.n == lead {
-                keep_onset(&self.lead_in_key, stepper.s);
-                keep = false;
+            if stepper.n == lead
+                && let Some(store) = keep.take()
+            {
+                store.keep(&self.lead_in_key, stepper.s);
             }
         }
         Ok(stepper.finish(rec))
@@ -561,6 +562,14 @@ impl Rates<STATE_LEN> for CornerRates<'_> {
 }
 
 impl Stepper {
+    /// Starts the window from `onset`, the state a run of the same lead-in reached at the brake
+    /// onset: the lead-in changes nothing of a fresh stepper but its state and step count (and
+    /// the road it generates, which the window generates again the same).
+    fn skip_lead_in(&mut self, onset: State) {
+        self.s = onset;
+        self.n = self.plan.lead_in_steps;
+    }
+
     /// Time of the current state \[s\] (negative during the lead-in, 0 at the brake onset).
     pub fn time(&self) -> f64 {
         if let Some(end) = self.end {
@@ -1019,8 +1028,9 @@ impl Stepper {
     }
 
     /// The fast group of a macro step from `start` (module docs of [`crate::multirate`]): fills
-    /// the sub-steps' records and returns the fast state at the end and the fitted fast
-    /// quantities the slow group sees.
+    /// the sub-steps' records, adds the last macro step's per-sub-step metrics (`pending`) on
+    /// the way, and returns the fast state at the end and the fitted fast quantities the slow
+    /// group sees.
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
     fn fast_group<const M: usize>(&mut self, start: &FastStart<'_>) -> ([f64; FAST_LEN], FastFit) {

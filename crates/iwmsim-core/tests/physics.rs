@@ -857,24 +857,27 @@ fn shared_lead_ins_change_no_result() {
     }
     assert_ne!(format!("{:?}", onset(&other)), format!("{base_onset:?}"));
     let alone: Vec<Outcome> = same.iter().chain([&other, &base]).map(|s| s.run(&mut NoRecorder).unwrap()).collect();
+    let store = std::sync::Arc::new(SharedLeadIns::default());
+    let inside = std::sync::Arc::clone(&store);
     std::thread::spawn(move || {
-        with_shared_lead_ins(|| {
-            let kept = shared_lead_ins();
+        with_shared_lead_ins(&inside, || {
             assert_eq!(base.run(&mut NoRecorder).unwrap(), alone[alone.len() - 1]);
-            let after_base = shared_lead_ins();
-            assert!(after_base > kept, "the base's lead-in is kept");
+            assert_eq!(inside.len(), 1, "the base's lead-in is kept");
             for (sim, expected) in same.iter().zip(&alone) {
                 assert_eq!(&sim.run(&mut NoRecorder).unwrap(), expected);
             }
-            assert_eq!(shared_lead_ins(), after_base, "the variants took the base's lead-in");
+            assert_eq!(inside.len(), 1, "the variants took the base's lead-in");
             assert_eq!(other.run(&mut NoRecorder).unwrap(), alone[alone.len() - 2]);
-            assert_eq!(shared_lead_ins(), after_base + 1, "another road is another lead-in");
+            assert_eq!(inside.len(), 2, "another road is another lead-in");
             // A recorder that wants the lead-in's samples runs its own.
             let mut rec = VecRecorder::default();
             assert_eq!(same[0].run(&mut rec).unwrap(), alone[0]);
             assert!(rec.samples.iter().any(|s| s.t < 0.0));
         });
+        // Outside it nothing is shared or kept.
+        let _ = base.run(&mut NoRecorder).unwrap();
     })
     .join()
     .unwrap();
+    assert_eq!(store.len(), 2);
 }

@@ -507,6 +507,8 @@ pub fn run_all(
         .map_err(|e| Error::Input(format!("cannot start the worker threads: {e}")))?;
     let done = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
+    // The cases share their lead-ins across the workers, for this sweep only.
+    let lead_ins = std::sync::Arc::new(iwmsim_core::SharedLeadIns::default());
     let records: Vec<Result<CaseResult>> = pool.install(|| {
         cases
             .par_iter()
@@ -517,7 +519,7 @@ pub fn run_all(
                 // The cases share their roads (one per seed and class), generated once per
                 // worker: the results are identical.
                 let r = iwmsim_core::road::with_shared_roads(|| {
-                    iwmsim_core::with_shared_lead_ins(|| run_case(base, case, &cases_dir.join(case.id()), timeseries))
+                    iwmsim_core::with_shared_lead_ins(&lead_ins, || run_case(base, case, &cases_dir.join(case.id()), timeseries))
                 });
                 if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
                     stop.store(true, Ordering::Relaxed);
