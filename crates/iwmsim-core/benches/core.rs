@@ -2,7 +2,9 @@
 //! Run with `cargo bench -p iwmsim-core`.
 
 use iwmsim_core::control::Inputs;
-use iwmsim_core::motor::{Eccentricity, LongitudinalUemf, MAX_PHASES, Magnetics, MagneticsSpec, PhaseSwitch, Srm, SrmParams};
+use iwmsim_core::motor::{
+    ChoppingParams, Eccentricity, LongitudinalUemf, MAX_PHASES, Magnetics, MagneticsSpec, PhaseSwitch, Srm, SrmParams,
+};
 use iwmsim_core::suspension::Structure;
 use iwmsim_core::vehicle::{Corner, State};
 use iwmsim_core::{Integrator, Manoeuvre, NoRecorder, Scenario};
@@ -124,4 +126,23 @@ fn motor_derivative(bencher: divan::Bencher) {
         let o = srm.derivative(divan::black_box(0.3), divan::black_box(60.0), divan::black_box(&i), &sw, divan::black_box(1e-6), &mut d);
         divan::black_box((d, o))
     });
+}
+
+/// The constant-speed engine (the motor alone under chopping, RK4 at 10 µs): one cell of the
+/// paper's Fig. 5 map at 10 km/h (2 periods to settle, 4 measured: 68 k steps).
+#[divan::bench(sample_count = 20)]
+fn constant_speed_fig5_cell() -> f64 {
+    let s = Scenario::default();
+    let srm = Srm::new(&s.motor.srm, Eccentricity::default(), s.motor.longitudinal_uemf);
+    let c = ChoppingParams { theta_on_deg: Some(10.0), theta_off_deg: Some(40.0), ..s.motor.control };
+    let omega = 10.0 / 3.6 / s.quarter_car.r_e;
+    iwmsim_core::analysis::constant_speed_torque(&srm, &c, divan::black_box(omega), 1e-5, 2, 4).mean
+}
+
+/// The Floquet analysis of the air gap at 20 km/h (3 periods to settle, one sampled, the
+/// monodromy of the vertical structure over it).
+#[divan::bench(sample_count = 20)]
+fn floquet_20kmh(bencher: divan::Bencher) {
+    let sim = Scenario::default().resolve().unwrap().build().unwrap();
+    bencher.bench_local(|| sim.floquet(divan::black_box(20.0 / 3.6)).map(|f| f.growth_rate));
 }

@@ -25,7 +25,7 @@
 //! \[1/s\]: positive is unstable.
 
 use crate::integrate::{Rates, rk4_step, rk4_step_rates};
-use crate::motor::{ChoppingParams, CurrentChopper, MAX_PHASES, MotorOutputs, PhaseSwitch, Srm};
+use crate::motor::{ChoppingParams, CurrentChopper, Electrics, MAX_PHASES, MotorOutputs, PhaseSwitch, Srm};
 use crate::sim::Simulation;
 use crate::suspension::{RoadInput, VERTICAL_LEN};
 use crate::tire::TireLoad;
@@ -206,22 +206,37 @@ impl ConstantSpeed<'_> {
         self.run_baseline(visit)
     }
 
-    /// The body of [`ConstantSpeed::run`], inlined into each of its builds.
+    /// The body of [`ConstantSpeed::run`], inlined into each of its builds: the phase count
+    /// is chosen once per run, not at every evaluation.
     #[inline(always)]
-    fn run_baseline(self, mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
+    fn run_baseline(self, visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
+        match self.srm.topology.phases {
+            3 => self.run_m::<3>(visit),
+            4 => self.run_m::<4>(visit),
+            5 => self.run_m::<5>(visit),
+            _ => self.run_m::<MAX_PHASES>(visit),
+        }
+    }
+
+    /// [`ConstantSpeed::run`] for a machine of `M` phases. The evaluations are the ones
+    /// [`Srm::derivative`] and [`CurrentChopper::decide`] dispatch to for that phase count, and
+    /// the RK4 stages form the current rates alone (the outputs only at the start of a step,
+    /// for `visit`), so every value is the same to the last bit.
+    #[inline(always)]
+    fn run_m<const M: usize>(self, mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
         let Self { srm, mut chopper, omega, h, steps, every } = self;
-        // The state is the four currents and the rotor angle, which advances at constant speed.
+        // The state is the phase currents and the rotor angle, which advances at constant speed.
         let mut y = [0.0; MAX_PHASES + 1];
         y[MAX_PHASES] = -srm.initial_angle;
-        let mut f = MotorRates { srm, omega, sw: [PhaseSwitch::Off; MAX_PHASES] };
+        let mut f = MotorRates::<M> { srm, omega, sw: [PhaseSwitch::Off; MAX_PHASES] };
         for n in 0..steps {
             let i: [f64; MAX_PHASES] = std::array::from_fn(|k| y[k]);
             if n.is_multiple_of(every.max(1)) {
-                f.sw = chopper.decide(y[MAX_PHASES], omega, &i);
+                f.sw = chopper.decide_m::<M>(y[MAX_PHASES], omega, &i);
             }
             let mut k1 = [0.0; MAX_PHASES + 1];
-            let o = f.outputs(&y, &mut k1);
-            visit(n, y[MAX_PHASES], &i, &o);
+            let e = f.electrics(&y, &mut k1);
+            visit(n, y[MAX_PHASES], &i, &srm.outputs(&e, omega, 0.0));
             rk4_step_rates(&mut y, h, &k1, &mut f);
             // The diodes block a reverse current.
             for current in &mut y[..MAX_PHASES] {
@@ -254,30 +269,30 @@ pub fn constant_speed_torque(srm: &Srm, control: &ChoppingParams, omega: f64, dt
     TorqueStats { mean, std: (sum2 / n - mean * mean).max(0.0).sqrt(), peak_current: peak }
 }
 
-/// The motor alone at constant speed `omega` \[rad/s\] under the held switches `sw`: the state is
-/// the currents and the rotor angle.
-struct MotorRates<'a> {
+/// The motor alone, `M` phases, at constant speed `omega` \[rad/s\] under the held switches
+/// `sw`: the state is the currents and the rotor angle.
+struct MotorRates<'a, const M: usize> {
     srm: &'a Srm,
     omega: f64,
     sw: [PhaseSwitch; MAX_PHASES],
 }
 
-impl MotorRates<'_> {
-    /// The rates at `y` into `dy`, and the motor's outputs there.
+impl<const M: usize> MotorRates<'_, M> {
+    /// The rates at `y` into `dy`, and the electrical evaluation there.
     #[inline(always)]
-    fn outputs(&self, y: &[f64; MAX_PHASES + 1], dy: &mut [f64; MAX_PHASES + 1]) -> MotorOutputs {
+    fn electrics(&self, y: &[f64; MAX_PHASES + 1], dy: &mut [f64; MAX_PHASES + 1]) -> Electrics {
         let mut d = [0.0; MAX_PHASES];
         let i: [f64; MAX_PHASES] = std::array::from_fn(|k| y[k]);
-        let o = self.srm.derivative(y[MAX_PHASES], self.omega, &i, &self.sw, 0.0, &mut d);
+        let e = self.srm.electrics_m::<M, true>(y[MAX_PHASES], self.omega, &i, &self.sw, &mut d);
         dy[..MAX_PHASES].copy_from_slice(&d);
         dy[MAX_PHASES] = self.omega;
-        o
+        e
     }
 }
 
-impl Rates<{ MAX_PHASES + 1 }> for MotorRates<'_> {
+impl<const M: usize> Rates<{ MAX_PHASES + 1 }> for MotorRates<'_, M> {
     #[inline(always)]
     fn rates(&mut self, y: &[f64; MAX_PHASES + 1], dy: &mut [f64; MAX_PHASES + 1]) {
-        self.outputs(y, dy);
+        self.electrics(y, dy);
     }
 }
