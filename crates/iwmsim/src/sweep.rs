@@ -488,6 +488,14 @@ pub struct SweepOptions {
     pub shard: Option<(usize, usize)>,
 }
 
+/// A pool of `jobs` worker threads (all cores if None).
+pub fn worker_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Input(format!("cannot start the worker threads: {e}")))
+}
+
 /// Runs every case (in parallel on `jobs` threads, all cores if None) into `out/cases/`, and
 /// returns the records in case order.
 pub fn run_all(
@@ -498,36 +506,36 @@ pub fn run_all(
     timeseries: bool,
     progress: Progress<'_>,
 ) -> Result<Vec<CaseResult>> {
+    worker_pool(jobs)?.install(|| run_all_here(base, cases, out, timeseries, progress))
+}
+
+/// [`run_all`] on the threads of the rayon pool it is called from (the global pool outside
+/// one), so that a caller can run other work on the same threads beside the cases.
+pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool, progress: Progress<'_>) -> Result<Vec<CaseResult>> {
     let _lock = FolderLock::acquire(out)?;
     let cases_dir = out.join("cases");
     std::fs::create_dir_all(&cases_dir).io("create", &cases_dir)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::Input(format!("cannot start the worker threads: {e}")))?;
     let done = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
     // The cases share their lead-ins across the workers, for this sweep only.
     let lead_ins = std::sync::Arc::new(iwmsim_core::SharedLeadIns::default());
-    let records: Vec<Result<CaseResult>> = pool.install(|| {
-        cases
-            .par_iter()
-            .map(|case| {
-                if stop.load(Ordering::Relaxed) {
-                    return Err(Error::Interrupted);
-                }
-                // The cases share their roads (one per seed and class), generated once per
-                // worker: the results are identical.
-                let r = iwmsim_core::road::with_shared_roads(|| {
-                    iwmsim_core::with_shared_lead_ins(&lead_ins, || run_case(base, case, &cases_dir.join(case.id()), timeseries))
-                });
-                if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
-                    stop.store(true, Ordering::Relaxed);
-                }
-                r
-            })
-            .collect()
-    });
+    let records: Vec<Result<CaseResult>> = cases
+        .par_iter()
+        .map(|case| {
+            if stop.load(Ordering::Relaxed) {
+                return Err(Error::Interrupted);
+            }
+            // The cases share their roads (one per seed and class), generated once per
+            // worker: the results are identical.
+            let r = iwmsim_core::road::with_shared_roads(|| {
+                iwmsim_core::with_shared_lead_ins(&lead_ins, || run_case(base, case, &cases_dir.join(case.id()), timeseries))
+            });
+            if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
+                stop.store(true, Ordering::Relaxed);
+            }
+            r
+        })
+        .collect();
     if stop.load(Ordering::Relaxed) {
         let recorded = records.iter().filter(|r| r.is_ok()).count();
         return Err(Error::Input(format!(

@@ -90,7 +90,6 @@ pub(super) fn run(
     out: &Path,
     settings: &Settings,
     study: &CruiseStudy,
-    jobs: Option<usize>,
     progress: Progress<'_>,
     items: &mut Vec<Item>,
     files: &mut Vec<PathBuf>,
@@ -100,7 +99,7 @@ pub(super) fn run(
     let own = study.sets();
     let (runs, cases) = ensemble_cases(&configs(), &study.speeds, settings.seeds, &[own.clone(), settings.base.clone()].concat());
     let dir = out.join("runs-cruise");
-    let results = sweep::run_all(&settings.source, &runs, &dir, jobs, false, progress)?;
+    let results = sweep::run_all_here(&settings.source, &runs, &dir, false, progress)?;
     sweep::write_results(&dir.join("results.csv"), &runs, &results)?;
     let flagged: Vec<String> = cases
         .iter()
@@ -250,7 +249,7 @@ pub(super) fn run(
     for dvas in [false, true] {
         let config = Config { dvas, class: "A", surface: "dry_asphalt", ecc: Ecc::Zero };
         let what = format!("the {} cruise spectrum", structure_label(dvas));
-        let samples = series_run(&with_own, &config.sets(v, 1), interval, &what, failures)?;
+        let samples = series_run(&with_own, &config.sets(v, 1), interval, &what)?.take(failures);
         let x: Vec<f64> = samples.iter().map(|s| s.outputs.motor.f_uv).collect();
         // At least four segments (seven with the overlap), at most 4096 samples (2.4 Hz bins).
         let quarter = (x.len() / 4).max(1);

@@ -7,10 +7,11 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use iwmsim_core::motor::{Magnetics, Topology};
-use iwmsim_core::{Sample, VecRecorder};
+use iwmsim_core::{ResolvedScenario, Sample, VecRecorder};
 use rayon::prelude::*;
 
 use crate::error::{Error, IoContext, Result};
@@ -334,17 +335,122 @@ fn trimmed(x: f64) -> String {
 
 /// A time-series run of the default scenario with `base` and `sets`, recorded every
 /// `interval` seconds. A run that fails (the air gap closed) keeps its samples up to the
-/// failure, and `failures` gets a line saying so (`what` names the figure).
-fn series_run(settings: &Settings, sets: &[Override], interval: f64, what: &str, failures: &mut Vec<String>) -> Result<Vec<Sample>> {
+/// failure, and a line saying so (`what` names the figure).
+fn series_run(settings: &Settings, sets: &[Override], interval: f64, what: &str) -> Result<SeriesRun> {
     let mut sets = [&settings.base[..], sets].concat();
     sets.push(Override::new("simulation.output_interval", interval));
     let resolved = scenario_file::resolve(&settings.source, &sets)?;
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: "a time-series run of the study".into(), error })?;
     let mut rec = VecRecorder::default();
-    if let Err(e) = sim.run(&mut rec) {
-        failures.push(format!("the time-series run of {what}: {e} (plotted up to that moment)"));
+    let failure = sim.run(&mut rec).err().map(|e| format!("the time-series run of {what}: {e} (plotted up to that moment)"));
+    Ok(SeriesRun { samples: rec.samples.into_iter().filter(|s| s.t >= 0.0).collect(), failure })
+}
+
+/// A time-series run of the study: its samples from the brake onset, and why it stopped early
+/// if it did.
+struct SeriesRun {
+    samples: Vec<Sample>,
+    failure: Option<String>,
+}
+
+impl SeriesRun {
+    /// The samples, with the failure (if any) added to `failures`.
+    fn take(self, failures: &mut Vec<String>) -> Vec<Sample> {
+        failures.extend(self.failure);
+        self.samples
     }
-    Ok(rec.samples.into_iter().filter(|s| s.t >= 0.0).collect())
+}
+
+/// The configuration of Fig. 7, 40 km/h on dry cobblestone.
+const FIG7: Config = Config { dvas: false, class: "A", surface: "dry_cobblestone", ecc: Ecc::Zero };
+
+/// The eccentricities and speeds of Fig. 10's four runs (ISO-A, dry asphalt).
+const FIG10: [(Ecc, f64); 4] = [(Ecc::Static, 40.0), (Ecc::Static, 60.0), (Ecc::Dynamic, 40.0), (Ecc::Dynamic, 60.0)];
+
+/// The configuration of a Fig. 10 run.
+fn fig10_config(ecc: Ecc) -> Config {
+    Config { dvas: false, class: "A", surface: "dry_asphalt", ecc }
+}
+
+/// The two configurations of Fig. 11 (dry asphalt, ISO-C, 60 km/h): traditional, then DVAS.
+const FIG11: [Config; 2] = [
+    Config { dvas: false, class: "C", surface: "dry_asphalt", ecc: Ecc::Zero },
+    Config { dvas: true, class: "C", surface: "dry_asphalt", ecc: Ecc::Zero },
+];
+
+/// What the study computes that does not depend on the ensemble: it runs on the same worker
+/// threads while the ensemble's cases do, so that neither leaves a core idle while the other
+/// has work. Every value is the one computed on its own. If the ensemble is stopped, it stops
+/// at the end of its current part.
+struct Beside {
+    /// The Fig. 5 map.
+    fig5: Vec<srm_map::MapCell>,
+    /// Fig. 7's time series.
+    fig7: SeriesRun,
+    /// Fig. 10's, in the order of [`FIG10`].
+    fig10: Vec<SeriesRun>,
+    /// Fig. 11's, in the order of [`FIG11`].
+    fig11: Vec<SeriesRun>,
+    /// The Floquet analysis over speed of the traditional structure and the DVAS.
+    floquet: Vec<Vec<iwmsim_core::Floquet>>,
+    /// The parametric bands of the machine presets.
+    machines: Vec<stability::MachineBands>,
+}
+
+/// The structures of the Floquet analysis over speed: name and `suspension.structure`.
+const FLOQUET_STRUCTURES: [(&str, &str); 2] = [("traditional", "traditional"), ("DVAS", "dvas")];
+
+/// The speeds of the Floquet analysis over speed \[km/h\].
+fn floquet_speeds() -> Vec<f64> {
+    (0..=120).map(|k| 20.0 + 0.5 * k as f64).collect()
+}
+
+/// The settings of the Fig. 5 map.
+fn fig5_settings(settings: &Settings, default: &ResolvedScenario) -> srm_map::MapSettings {
+    srm_map::MapSettings { speed_kmh: settings.fig5_speed_kmh, r_e: default.quarter_car.r_e, dt: 1e-5, warmup: 2, measure: 4 }
+}
+
+impl Beside {
+    /// Computes it all, part by part, unless `stopped` is set before a part starts.
+    fn compute(settings: &Settings, default: &ResolvedScenario, stopped: &AtomicBool) -> Result<Self> {
+        let go = || if stopped.load(Ordering::Relaxed) { Err(Error::Interrupted) } else { Ok(()) };
+        let scale = default.topology().pole_pitch_deg() / 60.0;
+        let scaled = |grid: &[f64]| -> Vec<f64> { grid.iter().map(|a| a * scale).collect() };
+        let fig5 =
+            srm_map::fig5_map(&default.motor, fig5_settings(settings, default), &scaled(&settings.fig5_on), &scaled(&settings.fig5_off));
+        go()?;
+        // The seven time-series runs, in parallel.
+        let mut series: Vec<(Vec<Override>, f64, String)> = vec![(FIG7.sets(40.0, 1), 1e-3, "Fig. 7".to_string())];
+        series.extend(FIG10.iter().map(|&(e, v)| (fig10_config(e).sets(v, 1), 1e-4, "Fig. 10".to_string())));
+        series.extend(FIG11.iter().map(|c| (c.sets(60.0, 1), 1e-3, format!("Fig. 11 ({})", if c.dvas { "DVAS" } else { "traditional" }))));
+        let mut series: Vec<SeriesRun> =
+            series.par_iter().map(|(sets, interval, what)| series_run(settings, sets, *interval, what)).collect::<Result<_>>()?;
+        let fig11 = series.split_off(1 + FIG10.len());
+        let fig10 = series.split_off(1);
+        let fig7 = series.pop().ok_or_else(|| Error::Input("the Fig. 7 run is missing".into()))?;
+        go()?;
+        let speeds = floquet_speeds();
+        let floquet = FLOQUET_STRUCTURES
+            .iter()
+            .map(|(_, structure)| {
+                let sim = scenario_file::resolve(
+                    &settings.source,
+                    &[settings.base.clone(), vec![Override::new("suspension.structure", *structure)]].concat(),
+                )?
+                .build()
+                .map_err(|error| Error::Scenario { origin: format!("the {structure} structure"), error })?;
+                speeds
+                    .par_iter()
+                    .map(|v| {
+                        sim.floquet(v / 3.6).ok_or_else(|| Error::Input("the study's scenario has no motor (motor.enabled = false)".into()))
+                    })
+                    .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Result<_>>()?;
+        go()?;
+        let machines = stability::topology_bands(&settings.base, (5.0, 220.0, settings.topology_step_kmh))?;
+        Ok(Self { fig5, fig7, fig10, fig11, floquet, machines })
+    }
 }
 
 fn write_series_csv(path: &Path, header: &[&str], rows: impl Iterator<Item = Vec<f64>>) -> Result<String> {
@@ -393,6 +499,12 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     if settings.seeds == 0 {
         return Err(Error::Input("invalid --seeds 0: expected at least 1 road seed".into()));
     }
+    // One pool of `jobs` workers runs every part of the study.
+    sweep::worker_pool(jobs)?.install(|| study(out, settings, progress))
+}
+
+/// [`run`] on the current worker pool.
+fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<PaperReport> {
     let started = Instant::now();
     let fig = out.join("figures");
     let tab = out.join("tables");
@@ -402,15 +514,28 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     let mut items = Vec::new();
     let mut files: Vec<PathBuf> = Vec::new();
 
-    // ---- the ensemble (Figs. 8–9, Tables 3–5)
+    // ---- the ensemble (Figs. 8–9, Tables 3–5), and beside it what does not depend on it
+    let default = scenario_file::resolve(&settings.source, &settings.base)?;
     let (runs, cases) = ensemble_cases(&configs(), &settings.speeds, settings.seeds, &settings.base);
-    let results = sweep::run_all(&settings.source, &runs, &out.join("runs"), jobs, false, progress)?;
+    let stopped = AtomicBool::new(false);
+    let watched = |done, total| {
+        let go_on = progress(done, total);
+        if !go_on {
+            stopped.store(true, Ordering::Relaxed);
+        }
+        go_on
+    };
+    let (results, beside) = rayon::join(
+        || sweep::run_all_here(&settings.source, &runs, &out.join("runs"), false, &watched),
+        || Beside::compute(settings, &default, &stopped),
+    );
+    let results = results?;
     sweep::write_results(&out.join("runs/results.csv"), &runs, &results)?;
+    let beside = beside?;
     let ens = Ensemble { cases, results };
     let mut failures = ens.failures();
 
     // ---- Fig. 3 and Fig. 5
-    let default = scenario_file::resolve(&settings.source, &settings.base)?;
     items.push(Item::Heading("Fig. 3 — SRM static characteristics".into()));
     let topology = default.topology();
     let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics, topology.n_r), &fig, "")?;
@@ -439,11 +564,8 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
         items.push(Item::Figure { file: format!("figures/{stem}.png"), caption });
     }
     files.extend(f3.iter().map(|f| fig.join(f)));
-    let map_settings =
-        srm_map::MapSettings { speed_kmh: settings.fig5_speed_kmh, r_e: default.quarter_car.r_e, dt: 1e-5, warmup: 2, measure: 4 };
-    let scale = topology.pole_pitch_deg() / 60.0;
-    let scaled = |grid: &[f64]| -> Vec<f64> { grid.iter().map(|a| a * scale).collect() };
-    let cells = srm_map::fig5_map(&default.motor, map_settings, &scaled(&settings.fig5_on), &scaled(&settings.fig5_off));
+    let map_settings = fig5_settings(settings, &default);
+    let cells = beside.fig5;
     files.extend(srm_map::write_fig5(&cells, map_settings, &fig, "")?.iter().map(|f| fig.join(f)));
     let best = cells
         .iter()
@@ -467,8 +589,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     });
 
     // ---- Fig. 7: braking torque and slip tracking, dry cobblestone, 40 km/h
-    let base7 = Config { dvas: false, class: "A", surface: "dry_cobblestone", ecc: Ecc::Zero };
-    let s7 = series_run(settings, &base7.sets(40.0, 1), 1e-3, "Fig. 7", &mut failures)?;
+    let s7 = beside.fig7.take(&mut failures);
     let target = 0.40;
     files.push(tab.join(write_series_csv(
         &tab.join("fig7_braking_torque_and_slip.csv"),
@@ -621,13 +742,8 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
 
     // ---- Fig. 10: UEMF at 40 and 60 km/h
     items.push(Item::Heading("Fig. 10 — longitudinal and vertical UEMF (ISO-A, dry asphalt)".into()));
-    let runs10: Vec<(Ecc, f64, Vec<Sample>)> = [(Ecc::Static, 40.0), (Ecc::Static, 60.0), (Ecc::Dynamic, 40.0), (Ecc::Dynamic, 60.0)]
-        .iter()
-        .map(|&(e, v)| {
-            let sets = Config { dvas: false, class: "A", surface: "dry_asphalt", ecc: e }.sets(v, 1);
-            series_run(settings, &sets, 1e-4, "Fig. 10", &mut failures).map(|s| (e, v, s))
-        })
-        .collect::<Result<_>>()?;
+    let runs10: Vec<(Ecc, f64, Vec<Sample>)> =
+        FIG10.iter().zip(beside.fig10).map(|(&(e, v), run)| (e, v, run.take(&mut failures))).collect();
     let mut csv10 = String::from("eccentricity,v0 [km/h],t [s],f_ul [N],f_uv [N]\n");
     for (e, v, s) in &runs10 {
         for x in s {
@@ -779,8 +895,8 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     )?;
 
     // ---- Fig. 11: SMA, traditional vs DVAS, dry asphalt, 60 km/h
-    let s11t = series_run(settings, &t("dry_asphalt", "C", Ecc::Zero).sets(60.0, 1), 1e-3, "Fig. 11 (traditional)", &mut failures)?;
-    let s11d = series_run(settings, &d(Ecc::Zero).sets(60.0, 1), 1e-3, "Fig. 11 (DVAS)", &mut failures)?;
+    let mut fig11 = beside.fig11.into_iter().map(|run| run.take(&mut failures));
+    let (s11t, s11d) = (fig11.next().unwrap_or_default(), fig11.next().unwrap_or_default());
     let n = s11t.len().min(s11d.len());
     files.push(tab.join(write_series_csv(
         &tab.join("fig11_sma.csv"),
@@ -804,24 +920,14 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     });
 
     // ---- Beyond the paper: Floquet stability of the air gap over speed (docs/MODEL.md §11)
-    let speeds_f: Vec<f64> = (0..=120).map(|k| 20.0 + 0.5 * k as f64).collect();
+    let speeds_f = floquet_speeds();
     let mut series = Vec::new();
     let mut csvf = String::from("structure,v [km/h],multiplier [-],growth_rate [1/s]\n");
-    for (name, structure) in [("traditional", "traditional"), ("DVAS", "dvas")] {
-        let sim = scenario_file::resolve(
-            &settings.source,
-            &[settings.base.clone(), vec![Override::new("suspension.structure", structure)]].concat(),
-        )?
-        .build()
-        .map_err(|error| Error::Scenario { origin: format!("the {structure} structure"), error })?;
-        let f: Vec<iwmsim_core::Floquet> = speeds_f
-            .par_iter()
-            .map(|v| sim.floquet(v / 3.6).ok_or_else(|| Error::Input("the study's scenario has no motor (motor.enabled = false)".into())))
-            .collect::<Result<_>>()?;
-        for (v, x) in speeds_f.iter().zip(&f) {
+    for ((name, structure), f) in FLOQUET_STRUCTURES.iter().zip(&beside.floquet) {
+        for (v, x) in speeds_f.iter().zip(f) {
             let _ = writeln!(csvf, "{structure},{v},{},{}", x.multiplier, x.growth_rate);
         }
-        series.push(Series::new(name, speeds_f.iter().zip(&f).map(|(v, x)| (*v, x.growth_rate)).collect()));
+        series.push(Series::new(*name, speeds_f.iter().zip(f).map(|(v, x)| (*v, x.growth_rate)).collect()));
     }
     write_atomic(&tab.join("stability_floquet.csv"), csvf.as_bytes())?;
     files.push(tab.join("stability_floquet.csv"));
@@ -846,7 +952,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
     });
 
     // ---- Beyond the paper: the machine topology moves the parametric bands
-    let machines = stability::topology_bands(&settings.base, (5.0, 220.0, settings.topology_step_kmh))?;
+    let machines = beside.machines;
     files.extend(stability::write_topology_bands(&machines, &tab, &fig)?);
     let described: Vec<String> = machines
         .iter()
@@ -874,7 +980,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progr
 
     // ---- Beyond the paper: the motor driving at cruise
     let cruise_runs = match &settings.cruise {
-        Some(study) => cruise::run(out, settings, study, jobs, progress, &mut items, &mut files, &mut failures)?,
+        Some(study) => cruise::run(out, settings, study, progress, &mut items, &mut files, &mut failures)?,
         None => 0,
     };
     let series_runs = SERIES_RUNS + if settings.cruise.is_some() { CRUISE_SERIES_RUNS } else { 0 };
