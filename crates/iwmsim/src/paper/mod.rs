@@ -367,6 +367,63 @@ const FIG7: Config = Config { dvas: false, class: "A", surface: "dry_cobblestone
 /// The eccentricities and speeds of Fig. 10's four runs (ISO-A, dry asphalt).
 const FIG10: [(Ecc, f64); 4] = [(Ecc::Static, 40.0), (Ecc::Static, 60.0), (Ecc::Dynamic, 40.0), (Ecc::Dynamic, 60.0)];
 
+/// Fig. 10's panels: file stem, eccentricity, whether vertical (F_uv; else F_ul), title and
+/// caption. Each has one panel per speed.
+const FIG10_PANELS: [(&str, Ecc, bool, &str, &str); 3] = [
+    (
+        "fig10a_longitudinal_static",
+        Ecc::Static,
+        false,
+        "Fig. 10a  Longitudinal UEMF F_ul, ε_x = 0.4",
+        "Fig. 10a: longitudinal UEMF under static ε_x = 0.4 at 40 and 60 km/h: the same pulse amplitude, faster pulses at 60 km/h.",
+    ),
+    (
+        "fig10b_longitudinal_dynamic",
+        Ecc::Dynamic,
+        false,
+        "Fig. 10b  Longitudinal UEMF F_ul, ε_x(D)",
+        "Fig. 10b: longitudinal UEMF under ε_x(D): zero mean, and larger at the higher speed (more road excitation).",
+    ),
+    (
+        "fig10c_vertical_dynamic",
+        Ecc::Dynamic,
+        true,
+        "Fig. 10c  Vertical UEMF F_uv, ε_x(D)",
+        "Fig. 10c: vertical UEMF F_uv (from ε_y) in the same runs.",
+    ),
+];
+
+/// Writes Fig. 10's CSV into `tab` and its panels into `fig` from its runs (in the order of
+/// [`FIG10`]); returns the paths written, the CSV first.
+fn write_fig10(runs: &[SeriesRun], fig: &Path, tab: &Path) -> Result<Vec<PathBuf>> {
+    let runs10: Vec<(Ecc, f64, &[Sample])> = FIG10.iter().zip(runs).map(|(&(e, v), run)| (e, v, &run.samples[..])).collect();
+    let mut csv10 = String::from("eccentricity,v0 [km/h],t [s],f_ul [N],f_uv [N]\n");
+    for (e, v, s) in &runs10 {
+        for x in *s {
+            let _ = writeln!(csv10, "{},{v},{},{},{}", e.label(), x.t, x.outputs.motor.f_ul, x.outputs.motor.f_uv);
+        }
+    }
+    write_atomic(&tab.join("fig10_uemf.csv"), csv10.as_bytes())?;
+    let mut files = vec![tab.join("fig10_uemf.csv")];
+    for (stem, ecc, vertical, title, _) in FIG10_PANELS {
+        // One panel per speed: the traces would hide each other on one axis.
+        let panels: Vec<Chart> = runs10
+            .iter()
+            .filter(|(e, _, _)| *e == ecc)
+            .map(|(_, v, s)| {
+                let series = vec![Series::new(
+                    "",
+                    s.iter().map(|x| (x.t, if vertical { x.outputs.motor.f_uv } else { x.outputs.motor.f_ul })).collect(),
+                )];
+                Chart::new(format!("{v} km/h"), "time since brake onset [s]", if vertical { "F_uv [N]" } else { "F_ul [N]" }, series)
+                    .legend(Legend::None)
+            })
+            .collect();
+        files.extend(render_panels(title, &panels, 2, &fig.join(stem))?.iter().map(|f| fig.join(f)));
+    }
+    Ok(files)
+}
+
 /// The configuration of a Fig. 10 run.
 fn fig10_config(ecc: Ecc) -> Config {
     Config { dvas: false, class: "A", surface: "dry_asphalt", ecc }
@@ -383,12 +440,18 @@ const FIG11: [Config; 2] = [
 /// has work. Every value is the one computed on its own. If the ensemble is stopped, it stops
 /// at the end of its current part.
 struct Beside {
+    /// The files of Fig. 3 (written), in the figures folder.
+    fig3_files: Vec<String>,
     /// The Fig. 5 map.
     fig5: Vec<srm_map::MapCell>,
+    /// Its files (written), in the figures folder.
+    fig5_files: Vec<String>,
     /// Fig. 7's time series.
     fig7: SeriesRun,
-    /// Fig. 10's, in the order of [`FIG10`].
+    /// Fig. 10's, in the order of [`FIG10`] (their samples are in its files).
     fig10: Vec<SeriesRun>,
+    /// Fig. 10's files (written): its CSV, then the panels of [`FIG10_PANELS`].
+    fig10_files: Vec<PathBuf>,
     /// Fig. 11's, in the order of [`FIG11`].
     fig11: Vec<SeriesRun>,
     /// The Floquet analysis over speed of the traditional structure and the DVAS.
@@ -411,13 +474,17 @@ fn fig5_settings(settings: &Settings, default: &ResolvedScenario) -> srm_map::Ma
 }
 
 impl Beside {
-    /// Computes it all, part by part, unless `stopped` is set before a part starts.
-    fn compute(settings: &Settings, default: &ResolvedScenario, stopped: &AtomicBool) -> Result<Self> {
+    /// Computes it all, part by part, unless `stopped` is set before a part starts, and writes
+    /// the files of Figs. 3, 5 and 10 into the folders `fig` and `tab`.
+    fn compute(settings: &Settings, default: &ResolvedScenario, (fig, tab): (&Path, &Path), stopped: &AtomicBool) -> Result<Self> {
         let go = || if stopped.load(Ordering::Relaxed) { Err(Error::Interrupted) } else { Ok(()) };
-        let scale = default.topology().pole_pitch_deg() / 60.0;
+        let topology = default.topology();
+        let fig3_files = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics, topology.n_r), fig, "")?;
+        let scale = topology.pole_pitch_deg() / 60.0;
         let scaled = |grid: &[f64]| -> Vec<f64> { grid.iter().map(|a| a * scale).collect() };
-        let fig5 =
-            srm_map::fig5_map(&default.motor, fig5_settings(settings, default), &scaled(&settings.fig5_on), &scaled(&settings.fig5_off));
+        let map_settings = fig5_settings(settings, default);
+        let fig5 = srm_map::fig5_map(&default.motor, map_settings, &scaled(&settings.fig5_on), &scaled(&settings.fig5_off));
+        let fig5_files = srm_map::write_fig5(&fig5, map_settings, fig, "")?;
         go()?;
         // The seven time-series runs, in parallel.
         let mut series: Vec<(Vec<Override>, f64, String)> = vec![(FIG7.sets(40.0, 1), 1e-3, "Fig. 7".to_string())];
@@ -428,6 +495,7 @@ impl Beside {
         let fig11 = series.split_off(1 + FIG10.len());
         let fig10 = series.split_off(1);
         let fig7 = series.pop().ok_or_else(|| Error::Input("the Fig. 7 run is missing".into()))?;
+        let fig10_files = write_fig10(&fig10, fig, tab)?;
         go()?;
         let speeds = floquet_speeds();
         let floquet = FLOQUET_STRUCTURES
@@ -449,7 +517,7 @@ impl Beside {
             .collect::<Result<_>>()?;
         go()?;
         let machines = stability::topology_bands(&settings.base, (5.0, 220.0, settings.topology_step_kmh))?;
-        Ok(Self { fig5, fig7, fig10, fig11, floquet, machines })
+        Ok(Self { fig3_files, fig5, fig5_files, fig7, fig10, fig10_files, fig11, floquet, machines })
     }
 }
 
@@ -527,7 +595,7 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
     };
     let (results, beside) = rayon::join(
         || sweep::run_all_here(&settings.source, &runs, &out.join("runs"), false, &watched),
-        || Beside::compute(settings, &default, &stopped),
+        || Beside::compute(settings, &default, (&fig, &tab), &stopped),
     );
     let results = results?;
     sweep::write_results(&out.join("runs/results.csv"), &runs, &results)?;
@@ -538,7 +606,6 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
     // ---- Fig. 3 and Fig. 5
     items.push(Item::Heading("Fig. 3 — SRM static characteristics".into()));
     let topology = default.topology();
-    let f3 = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics, topology.n_r), &fig, "")?;
     let machine = format!(
         "the {}/{} machine ({} phases{})",
         topology.stator_poles,
@@ -563,10 +630,9 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
     ] {
         items.push(Item::Figure { file: format!("figures/{stem}.png"), caption });
     }
-    files.extend(f3.iter().map(|f| fig.join(f)));
-    let map_settings = fig5_settings(settings, &default);
+    files.extend(beside.fig3_files.iter().map(|f| fig.join(f)));
     let cells = beside.fig5;
-    files.extend(srm_map::write_fig5(&cells, map_settings, &fig, "")?.iter().map(|f| fig.join(f)));
+    files.extend(beside.fig5_files.iter().map(|f| fig.join(f)));
     let best = cells
         .iter()
         .min_by(|a, b| a.stats.mean.total_cmp(&b.stats.mean))
@@ -742,53 +808,11 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
 
     // ---- Fig. 10: UEMF at 40 and 60 km/h
     items.push(Item::Heading("Fig. 10 — longitudinal and vertical UEMF (ISO-A, dry asphalt)".into()));
-    let runs10: Vec<(Ecc, f64, Vec<Sample>)> =
-        FIG10.iter().zip(beside.fig10).map(|(&(e, v), run)| (e, v, run.take(&mut failures))).collect();
-    let mut csv10 = String::from("eccentricity,v0 [km/h],t [s],f_ul [N],f_uv [N]\n");
-    for (e, v, s) in &runs10 {
-        for x in s {
-            let _ = writeln!(csv10, "{},{v},{},{},{}", e.label(), x.t, x.outputs.motor.f_ul, x.outputs.motor.f_uv);
-        }
+    for run in beside.fig10 {
+        failures.extend(run.failure);
     }
-    write_atomic(&tab.join("fig10_uemf.csv"), csv10.as_bytes())?;
-    files.push(tab.join("fig10_uemf.csv"));
-    for (stem, ecc, vertical, title, caption) in [
-        (
-            "fig10a_longitudinal_static",
-            Ecc::Static,
-            false,
-            "Fig. 10a  Longitudinal UEMF F_ul, ε_x = 0.4",
-            "Fig. 10a: longitudinal UEMF under static ε_x = 0.4 at 40 and 60 km/h: the same pulse amplitude, faster pulses at 60 km/h.",
-        ),
-        (
-            "fig10b_longitudinal_dynamic",
-            Ecc::Dynamic,
-            false,
-            "Fig. 10b  Longitudinal UEMF F_ul, ε_x(D)",
-            "Fig. 10b: longitudinal UEMF under ε_x(D): zero mean, and larger at the higher speed (more road excitation).",
-        ),
-        (
-            "fig10c_vertical_dynamic",
-            Ecc::Dynamic,
-            true,
-            "Fig. 10c  Vertical UEMF F_uv, ε_x(D)",
-            "Fig. 10c: vertical UEMF F_uv (from ε_y) in the same runs.",
-        ),
-    ] {
-        // One panel per speed: the traces would hide each other on one axis.
-        let panels: Vec<Chart> = runs10
-            .iter()
-            .filter(|(e, _, _)| *e == ecc)
-            .map(|(_, v, s)| {
-                let series = vec![Series::new(
-                    "",
-                    s.iter().map(|x| (x.t, if vertical { x.outputs.motor.f_uv } else { x.outputs.motor.f_ul })).collect(),
-                )];
-                Chart::new(format!("{v} km/h"), "time since brake onset [s]", if vertical { "F_uv [N]" } else { "F_ul [N]" }, series)
-                    .legend(Legend::None)
-            })
-            .collect();
-        files.extend(render_panels(title, &panels, 2, &fig.join(stem))?.iter().map(|f| fig.join(f)));
+    files.extend(beside.fig10_files);
+    for (stem, _, _, _, caption) in FIG10_PANELS {
         items.push(Item::Figure { file: format!("figures/{stem}.png"), caption: caption.into() });
     }
 
