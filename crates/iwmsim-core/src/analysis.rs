@@ -79,22 +79,30 @@ impl Simulation {
             let f_sr = -k * suspension.stator_rotor_offset(y);
             suspension.derivative(y, RoadInput::default(), f_sr, TireLoad::Static, f_z0, dy);
         };
-        let mut phi = vec![vec![0.0; m]; m];
-        for col in 0..m {
-            let mut y = [0.0; VERTICAL_LEN];
-            y[col] = 1.0;
-            // RK4 with step 2h: the stages at t, t + h, t + 2h are sample instants.
-            let steps = n / 2;
-            for s in 0..steps {
-                let (k0, k1, k2) = (samples[2 * s], samples[2 * s + 1], samples[(2 * s + 2) % n]);
+        // The columns advance side by side, one RK4 step of each per step: each column's
+        // operations are those it would see alone, and the independent columns overlap.
+        let mut columns: Vec<[f64; VERTICAL_LEN]> = (0..m)
+            .map(|col| {
+                let mut y = [0.0; VERTICAL_LEN];
+                y[col] = 1.0;
+                y
+            })
+            .collect();
+        // RK4 with step 2h: the stages at t, t + h, t + 2h are sample instants.
+        for s in 0..n / 2 {
+            let (k0, k1, k2) = (samples[2 * s], samples[2 * s + 1], samples[(2 * s + 2) % n]);
+            for y in columns.iter_mut() {
                 let mut d1 = [0.0; VERTICAL_LEN];
-                f(&y, k0, &mut d1);
+                f(y, k0, &mut d1);
                 let mut stage = 0;
-                rk4_step(&mut y, 2.0 * h, &d1, |yy, dd| {
+                rk4_step(y, 2.0 * h, &d1, |yy, dd| {
                     stage += 1;
                     f(yy, if stage < 3 { k1 } else { k2 }, dd);
                 });
             }
+        }
+        let mut phi = vec![vec![0.0; m]; m];
+        for (col, y) in columns.iter().enumerate() {
             for (row, yi) in y.iter().take(m).enumerate() {
                 phi[row][col] = *yi;
             }
