@@ -488,12 +488,12 @@ pub struct SweepOptions {
     pub shard: Option<(usize, usize)>,
 }
 
-/// A pool of `jobs` worker threads (all cores if None).
+/// A pool of `jobs` worker threads (all cores if None); the error names the count asked for.
 pub fn worker_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::Input(format!("cannot start the worker threads: {e}")))
+    rayon::ThreadPoolBuilder::new().num_threads(jobs.unwrap_or(0)).build().map_err(|e| {
+        let count = jobs.map_or_else(|| "the".to_string(), |n| n.to_string());
+        Error::Input(format!("cannot start {count} worker threads: {e}"))
+    })
 }
 
 /// Runs every case (in parallel on `jobs` threads, all cores if None) into `out/cases/`, and

@@ -601,10 +601,7 @@ pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'
             )));
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::Input(format!("cannot start {} worker threads: {e}", options.jobs.unwrap_or(0))))?;
+    let pool = crate::sweep::worker_pool(options.jobs)?;
     let started = Instant::now();
     let mut records: Vec<(Point, Record)> = Vec::new();
     let mut computed = 0;

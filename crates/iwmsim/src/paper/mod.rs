@@ -453,7 +453,7 @@ struct Beside {
     /// Fig. 10's files (written): its CSV, then the panels of [`FIG10_PANELS`].
     fig10_files: Vec<PathBuf>,
     /// Fig. 11's, in the order of [`FIG11`].
-    fig11: Vec<SeriesRun>,
+    fig11: [SeriesRun; 2],
     /// The Floquet analysis over speed of the traditional structure and the DVAS.
     floquet: Vec<Vec<iwmsim_core::Floquet>>,
     /// The parametric bands of the machine presets.
@@ -487,14 +487,22 @@ impl Beside {
         let fig5_files = srm_map::write_fig5(&fig5, map_settings, fig, "")?;
         go()?;
         // The seven time-series runs, in parallel.
-        let mut series: Vec<(Vec<Override>, f64, String)> = vec![(FIG7.sets(40.0, 1), 1e-3, "Fig. 7".to_string())];
-        series.extend(FIG10.iter().map(|&(e, v)| (fig10_config(e).sets(v, 1), 1e-4, "Fig. 10".to_string())));
-        series.extend(FIG11.iter().map(|c| (c.sets(60.0, 1), 1e-3, format!("Fig. 11 ({})", if c.dvas { "DVAS" } else { "traditional" }))));
-        let mut series: Vec<SeriesRun> =
-            series.par_iter().map(|(sets, interval, what)| series_run(settings, sets, *interval, what)).collect::<Result<_>>()?;
-        let fig11 = series.split_off(1 + FIG10.len());
-        let fig10 = series.split_off(1);
-        let fig7 = series.pop().ok_or_else(|| Error::Input("the Fig. 7 run is missing".into()))?;
+        let fig11_run = |c: &Config| series_run(settings, &c.sets(60.0, 1), 1e-3, &format!("Fig. 11 ({})", structure_label(c.dvas)));
+        let (fig7, (fig10, fig11)) = rayon::join(
+            || series_run(settings, &FIG7.sets(40.0, 1), 1e-3, "Fig. 7"),
+            || {
+                rayon::join(
+                    || {
+                        FIG10
+                            .par_iter()
+                            .map(|&(e, v)| series_run(settings, &fig10_config(e).sets(v, 1), 1e-4, "Fig. 10"))
+                            .collect::<Result<Vec<_>>>()
+                    },
+                    || rayon::join(|| fig11_run(&FIG11[0]), || fig11_run(&FIG11[1])),
+                )
+            },
+        );
+        let (fig7, fig10, fig11) = (fig7?, fig10?, [fig11.0?, fig11.1?]);
         let fig10_files = write_fig10(&fig10, fig, tab)?;
         go()?;
         let speeds = floquet_speeds();
@@ -919,8 +927,7 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
     )?;
 
     // ---- Fig. 11: SMA, traditional vs DVAS, dry asphalt, 60 km/h
-    let mut fig11 = beside.fig11.into_iter().map(|run| run.take(&mut failures));
-    let (s11t, s11d) = (fig11.next().unwrap_or_default(), fig11.next().unwrap_or_default());
+    let [s11t, s11d] = beside.fig11.map(|run| run.take(&mut failures));
     let n = s11t.len().min(s11d.len());
     files.push(tab.join(write_series_csv(
         &tab.join("fig11_sma.csv"),
