@@ -231,6 +231,47 @@ pub(crate) fn correct_onto_flux<const M: usize>(e: &mut Electrics, y: &mut [f64;
     e.torque = torque;
 }
 
+/// The currents over one fine step `dt` from the corrected node `e` of the fast state `y`
+/// (docs/MODEL.md §8, "one motor evaluation per sub-step"): per conducting
+/// phase, the next flux target `ψ* = ψ + dt (U − R i_mid)` by the midpoint rule, with
+/// `i_mid = i + ½ dt di/dt`, into `psi_target`, and the Euler prediction `i + dt di/dt` into
+/// `y`, where the next node is evaluated; an open phase goes to zero. `supply` is the DC voltage
+/// and the phase resistance. Returns `Σ U i_mid` and `Σ R i_mid²` (the electrical and copper
+/// powers over the step).
+#[inline(always)]
+pub(crate) fn advance_currents<const M: usize>(
+    e: &Electrics,
+    y: &mut [f64; FAST_LEN],
+    switches: &[PhaseSwitch; MAX_PHASES],
+    (v_dc, resistance): (f64, f64),
+    dt: f64,
+    psi_target: &mut [f64; M],
+) -> (f64, f64) {
+    let mut energy_e = 0.0;
+    let mut energy_cu = 0.0;
+    for p in 0..M {
+        let i0 = y[p];
+        let on = i0 > 0.0 || switches[p] == PhaseSwitch::On;
+        if !on || e.inductance[p] <= 0.0 {
+            psi_target[p] = 0.0;
+            y[p] = 0.0;
+            continue;
+        }
+        let volts = match switches[p] {
+            PhaseSwitch::On => v_dc,
+            PhaseSwitch::Freewheel => 0.0,
+            PhaseSwitch::Off => -v_dc,
+        };
+        let di = (volts - resistance * i0 - y[OMEGA] * e.dpsi_dtheta[p]) / e.inductance[p];
+        let i_mid = (i0 + 0.5 * dt * di).max(0.0);
+        psi_target[p] = e.phase_flux[p] + dt * (volts - resistance * i_mid);
+        energy_e += volts * i_mid;
+        energy_cu += resistance * i_mid * i_mid;
+        y[p] = (i0 + dt * di).max(0.0);
+    }
+    (energy_e, energy_cu)
+}
+
 impl Corner {
     /// The slow group's rates at `c = τ − H/2` into the macro step with the fitted fast
     /// quantities `fit`: writes `dy`. The same model as [`Corner::mechanics`]: the road, the

@@ -34,8 +34,8 @@ use crate::integrate::{Rates, rk4_step_rates};
 use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
 use crate::motor::{ChoppingParams, CurrentChopper, DriveController, Electrics, MAX_PHASES, PhaseSwitch, Srm};
 use crate::multirate::{
-    E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SLOW_LEN, SlowTrend, THETA, correct_onto_flux,
-    currents_of, dense_weights, evaluate_node, fast_of, join, slow_of,
+    E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SLOW_LEN, SlowTrend, THETA, advance_currents,
+    correct_onto_flux, currents_of, dense_weights, evaluate_node, fast_of, join, slow_of,
 };
 use crate::series::{Column, columns};
 use crate::suspension::VERTICAL_LEN;
@@ -1117,28 +1117,7 @@ impl Stepper {
             // The currents: dψ/dt = U − R i by the midpoint rule gives the flux the next node's
             // current is corrected onto; the Euler prediction of the current is where it is
             // evaluated.
-            let mut energy_e = 0.0;
-            let mut energy_cu = 0.0;
-            for p in 0..M {
-                let i0 = y[p];
-                let on = i0 > 0.0 || u.phase_switch[p] == PhaseSwitch::On;
-                if !on || e.inductance[p] <= 0.0 {
-                    psi_target[p] = 0.0;
-                    y[p] = 0.0;
-                    continue;
-                }
-                let volts = match u.phase_switch[p] {
-                    PhaseSwitch::On => v_dc,
-                    PhaseSwitch::Freewheel => 0.0,
-                    PhaseSwitch::Off => -v_dc,
-                };
-                let di = (volts - resistance * i0 - y[OMEGA] * e.dpsi_dtheta[p]) / e.inductance[p];
-                let i_mid = (i0 + 0.5 * dt * di).max(0.0);
-                psi_target[p] = e.phase_flux[p] + dt * (volts - resistance * i_mid);
-                energy_e += volts * i_mid;
-                energy_cu += resistance * i_mid * i_mid;
-                y[p] = (i0 + dt * di).max(0.0);
-            }
+            let (energy_e, energy_cu) = advance_currents::<M>(&e, &mut y, &u.phase_switch, (v_dc, resistance), dt, &mut psi_target);
             y[E_ELEC] += dt * energy_e;
             y[E_CU] += dt * energy_cu;
             // The last macro step's metrics, one sub-step per sub-step.
