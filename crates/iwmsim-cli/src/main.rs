@@ -256,7 +256,8 @@ enum Command {
         /// Vehicle speed of the Fig. 5 map [km/h]; the paper's trends show at low speed.
         #[arg(long, default_value_t = 10.0)]
         speed_kmh: f64,
-        /// RK4 step of the Fig. 5 runs [s].
+        /// Step of the Fig. 5 runs [s], by the scenario's integrator (the multirate current update by
+        /// default, RK4 with --set simulation.integrator=reference).
         #[arg(long, default_value_t = 1e-5)]
         dt: f64,
         /// Print nothing on success.

@@ -70,14 +70,20 @@ enum Run {
     Multirate,
 }
 
+impl Run {
+    fn integrator(self) -> Integrator {
+        match self {
+            Run::Reference => Integrator::Reference,
+            Run::Multirate => Integrator::Multirate,
+        }
+    }
+}
+
 fn stop_80kmh(structure: Structure, run: Run, lead_in_s: f64) -> f64 {
     let mut s = Scenario::default();
     s.suspension.structure = structure;
     s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s };
-    s.simulation.integrator = match run {
-        Run::Reference => Integrator::Reference,
-        Run::Multirate => Integrator::Multirate,
-    };
+    s.simulation.integrator = run.integrator();
     let o = s.resolve().unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
     o.metrics.braking_distance_m.unwrap()
 }
@@ -128,21 +134,24 @@ fn motor_derivative(bencher: divan::Bencher) {
     });
 }
 
-/// The constant-speed engine (the motor alone under chopping, RK4 at 10 µs): one cell of the
-/// paper's Fig. 5 map at 10 km/h (2 periods to settle, 4 measured: 68 k steps).
-#[divan::bench(sample_count = 20)]
-fn constant_speed_fig5_cell() -> f64 {
+/// The constant-speed engine (the motor alone under chopping at 10 µs): one cell of the paper's
+/// Fig. 5 map at 10 km/h (2 periods to settle, 4 measured: 68 k steps), by RK4 (the reference)
+/// and by the multirate integrator's current update.
+#[divan::bench(args = [Run::Reference, Run::Multirate], sample_count = 20)]
+fn constant_speed_fig5_cell(run: Run) -> f64 {
     let s = Scenario::default();
     let srm = Srm::new(&s.motor.srm, Eccentricity::default(), s.motor.longitudinal_uemf);
     let c = ChoppingParams { theta_on_deg: Some(10.0), theta_off_deg: Some(40.0), ..s.motor.control };
     let omega = 10.0 / 3.6 / s.quarter_car.r_e;
-    iwmsim_core::analysis::constant_speed_torque(&srm, &c, divan::black_box(omega), 1e-5, 2, 4).mean
+    iwmsim_core::analysis::constant_speed_torque(&srm, &c, divan::black_box(omega), 1e-5, 2, 4, run.integrator()).mean
 }
 
 /// The Floquet analysis of the air gap at 20 km/h (3 periods to settle, one sampled, the
 /// monodromy of the vertical structure over it).
-#[divan::bench(sample_count = 20)]
-fn floquet_20kmh(bencher: divan::Bencher) {
-    let sim = Scenario::default().resolve().unwrap().build().unwrap();
+#[divan::bench(args = [Run::Reference, Run::Multirate], sample_count = 20)]
+fn floquet_20kmh(bencher: divan::Bencher, run: Run) {
+    let mut s = Scenario::default();
+    s.simulation.integrator = run.integrator();
+    let sim = s.resolve().unwrap().build().unwrap();
     bencher.bench_local(|| sim.floquet(divan::black_box(20.0 / 3.6)).map(|f| f.growth_rate));
 }

@@ -21,7 +21,7 @@ fn main() {
         for on in (-12..=6).map(f64::from) {
             for off in (16..=30).map(f64::from) {
                 let c = ChoppingParams { theta_on_deg: Some(on), theta_off_deg: Some(off), current_limit: 23.0, ..m.control };
-                let t = constant_speed_torque(&srm, &c, omega, 1e-5, 3, 4).mean;
+                let t = constant_speed_torque(&srm, &c, omega, 1e-5, 3, 4, iwmsim_core::Integrator::Reference).mean;
                 if t > best.0 {
                     best = (t, on, off);
                 }

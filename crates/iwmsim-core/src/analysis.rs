@@ -16,7 +16,8 @@
 //! this; a Floquet analysis can, without a braking run.
 //!
 //! Method: the motor alone runs at ω under the scenario's chopping for a few periods to settle
-//! (RK4 at the scenario step), then `k_e(t)` is sampled over one period; the vertical derivative
+//! (at the scenario step, by the scenario's integrator: RK4 on the currents for the reference, the
+//! multirate integrator's current update otherwise; docs/MODEL.md §8), then `k_e(t)` is sampled over one period; the vertical derivative
 //! of the scenario's structure (road flat, tire in contact) is integrated over the period with
 //! `F_sr = −k_e(t) ε_y` by RK4 on a step of twice the motor's (so every stage lands on a sample),
 //! from each unit vector; ρ is the spectral radius of Φ by Gelfand's formula
@@ -24,8 +25,10 @@
 //! 1/n; tested against the eigenvalues of Φ). The growth rate is `ln ρ / T`
 //! \[1/s\]: positive is unstable.
 
+use crate::Integrator;
 use crate::integrate::{Rates, rk4_step, rk4_step_rates};
 use crate::motor::{ChoppingParams, CurrentChopper, Electrics, MAX_PHASES, MotorOutputs, PhaseSwitch, Srm};
+use crate::multirate::{FAST_LEN, OMEGA, THETA, advance_currents, correct_onto_flux, currents_of, evaluate_node};
 use crate::sim::Simulation;
 use crate::suspension::{RoadInput, VERTICAL_LEN};
 use crate::tire::TireLoad;
@@ -67,7 +70,8 @@ impl Simulation {
         // An even number of motor steps per period, each within rounding of the scenario's step.
         let n = 2 * ((period / dt / 2.0).round().max(1.0) as usize);
         let h = period / n as f64;
-        let samples = stiffness_over_period(srm, chopper.controller, omega, h, n, chopper.every);
+        let integrator = if self.plan().multirate { Integrator::Multirate } else { Integrator::Reference };
+        let samples = stiffness_over_period(srm, chopper.controller, omega, h, n, chopper.every, integrator);
         let mean = samples.iter().sum::<f64>() / samples.len() as f64;
         let peak = samples.iter().copied().fold(0.0, f64::max);
 
@@ -147,10 +151,10 @@ impl Simulation {
 
 /// k_e(t) at `n` instants spaced `h` over one period, after the chopping has settled for
 /// three periods; the chopper samples every `every` steps.
-fn stiffness_over_period(srm: &Srm, chopper: CurrentChopper, omega: f64, h: f64, n: usize, every: u64) -> Vec<f64> {
+fn stiffness_over_period(srm: &Srm, chopper: CurrentChopper, omega: f64, h: f64, n: usize, every: u64, integrator: Integrator) -> Vec<f64> {
     let warm = 3 * n as u64;
     let mut samples = Vec::with_capacity(n);
-    run_constant_speed(srm, chopper, omega, h, warm + n as u64, every, |step, theta, i, _| {
+    run_constant_speed(srm, chopper, omega, h, warm + n as u64, every, integrator, |step, theta, i, _| {
         if step >= warm {
             samples.push(srm.uemf_stiffness(theta, i));
         }
@@ -170,9 +174,11 @@ pub struct TorqueStats {
 }
 
 /// Runs the motor alone at constant wheel speed `omega` \[rad/s\] under `chopper` (sampling every
-/// `every` steps) for `steps` RK4 steps of `h` \[s\], from zero current at rotor angle 0 (θ_0
-/// included). `visit(step, theta, currents, outputs)` sees the state and the motor outputs at the
+/// `every` steps) for `steps` steps of `h` \[s\] by `integrator` (RK4 on the currents for
+/// [`Integrator::Reference`], one motor evaluation per step for [`Integrator::Multirate`]), from
+/// zero current at rotor angle 0 (θ_0 included). `visit(step, theta, currents, outputs)` sees the state and the motor outputs at the
 /// start of every step. The shared engine of the Fig. 5 map and the Floquet analysis.
+#[allow(clippy::too_many_arguments)] // the run's settings, each a plain number or choice
 pub fn run_constant_speed(
     srm: &Srm,
     chopper: CurrentChopper,
@@ -180,9 +186,10 @@ pub fn run_constant_speed(
     h: f64,
     steps: u64,
     every: u64,
+    integrator: Integrator,
     visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs),
 ) {
-    ConstantSpeed { srm, chopper, omega, h, steps, every }.run(visit)
+    ConstantSpeed { srm, chopper, omega, h, steps, every, integrator }.run(visit)
 }
 
 /// One run of [`run_constant_speed`]: its settings, so that its two builds take them whole.
@@ -193,6 +200,7 @@ struct ConstantSpeed<'a> {
     h: f64,
     steps: u64,
     every: u64,
+    integrator: Integrator,
 }
 
 impl ConstantSpeed<'_> {
@@ -218,11 +226,49 @@ impl ConstantSpeed<'_> {
     /// is chosen once per run, not at every evaluation.
     #[inline(always)]
     fn run_baseline(self, visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
-        match self.srm.topology.phases {
-            3 => self.run_m::<3>(visit),
-            4 => self.run_m::<4>(visit),
-            5 => self.run_m::<5>(visit),
-            _ => self.run_m::<MAX_PHASES>(visit),
+        match (self.integrator, self.srm.topology.phases) {
+            (Integrator::Reference, 3) => self.run_m::<3>(visit),
+            (Integrator::Reference, 4) => self.run_m::<4>(visit),
+            (Integrator::Reference, 5) => self.run_m::<5>(visit),
+            (Integrator::Reference, _) => self.run_m::<MAX_PHASES>(visit),
+            (Integrator::Multirate, 3) => self.run_fast_m::<3>(visit),
+            (Integrator::Multirate, 4) => self.run_fast_m::<4>(visit),
+            (Integrator::Multirate, 5) => self.run_fast_m::<5>(visit),
+            (Integrator::Multirate, _) => self.run_fast_m::<MAX_PHASES>(visit),
+        }
+    }
+
+    /// [`ConstantSpeed::run`] for a machine of `M` phases with the multirate integrator's
+    /// current update (docs/MODEL.md §8): one lean motor evaluation per step at the predicted
+    /// currents, corrected onto the flux targets by one Newton step, the chopper deciding on the
+    /// corrected currents, then the midpoint rule for the next targets. The rotor angle advances
+    /// with RK4's operations on its constant rate, so it is the reference's at every step.
+    #[inline(always)]
+    fn run_fast_m<const M: usize>(self, mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
+        let Self { srm, mut chopper, omega, h, steps, every, .. } = self;
+        let mut y = [0.0; FAST_LEN];
+        y[OMEGA] = omega;
+        let mut sw = [PhaseSwitch::Off; MAX_PHASES];
+        let mut psi_target = [0.0; M];
+        y[THETA] = -srm.initial_angle;
+        for n in 0..steps {
+            let angles = srm.topology.phase_angles_m::<M>(y[THETA] + srm.initial_angle);
+            let mut e = evaluate_node::<M>(srm, &angles, &y, &sw);
+            if n > 0 {
+                correct_onto_flux::<M>(&mut e, &mut y, &psi_target, srm.pull_scale);
+            }
+            if n.is_multiple_of(every.max(1)) {
+                sw = chopper.decide_at::<M>(&angles, omega, &currents_of(&y));
+                // A phase switched on from rest was not evaluated: evaluate again.
+                if !e.energised && sw.contains(&PhaseSwitch::On) {
+                    e = evaluate_node::<M>(srm, &angles, &y, &sw);
+                }
+            }
+            visit(n, y[THETA], &currents_of(&y), &srm.outputs(&e, omega, 0.0));
+            advance_currents::<M>(&e, &mut y, &sw, (srm.dc_voltage, srm.resistance), h, &mut psi_target);
+            // The angle advances as RK4 advances it in the reference (the same operations on
+            // the constant rate), so a window edge that falls on a sample is decided alike.
+            y[THETA] += h / 6.0 * (omega + 2.0 * (omega + omega) + omega);
         }
     }
 
@@ -232,7 +278,7 @@ impl ConstantSpeed<'_> {
     /// for `visit`), so every value is the same to the last bit.
     #[inline(always)]
     fn run_m<const M: usize>(self, mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
-        let Self { srm, mut chopper, omega, h, steps, every } = self;
+        let Self { srm, mut chopper, omega, h, steps, every, .. } = self;
         // The state is the phase currents and the rotor angle, which advances at constant speed.
         let mut y = [0.0; MAX_PHASES + 1];
         y[MAX_PHASES] = -srm.initial_angle;
@@ -255,17 +301,26 @@ impl ConstantSpeed<'_> {
 }
 
 /// Runs the motor alone at constant wheel speed `omega` \[rad/s\] under current chopping, with
-/// RK4 steps `dt` \[s\] (the controller sampling at `control.sample_period`), for `warmup` and
-/// then `measure` electrical periods (one rotor pole pitch each), and returns the torque
-/// statistics over the measured periods (the braking torque of paper Fig. 5).
-pub fn constant_speed_torque(srm: &Srm, control: &ChoppingParams, omega: f64, dt: f64, warmup: u32, measure: u32) -> TorqueStats {
+/// steps `dt` \[s\] by `integrator` ([`run_constant_speed`]; the controller samples at
+/// `control.sample_period`), for `warmup` and then `measure` electrical periods (one rotor pole
+/// pitch each), and returns the torque statistics over the measured periods (the braking torque
+/// of paper Fig. 5).
+pub fn constant_speed_torque(
+    srm: &Srm,
+    control: &ChoppingParams,
+    omega: f64,
+    dt: f64,
+    warmup: u32,
+    measure: u32,
+    integrator: Integrator,
+) -> TorqueStats {
     let chopper = CurrentChopper::new(*control, srm.topology, srm.initial_angle, 1.0).without_cutoff();
     let period = srm.topology.pole_pitch / omega;
     let steps_warm = (warmup as f64 * period / dt).round() as u64;
     let steps_meas = (measure as f64 * period / dt).round().max(1.0) as u64;
     let every = (control.sample_period / dt).round().max(1.0) as u64;
     let (mut sum, mut sum2, mut peak) = (0.0, 0.0, 0.0f64);
-    run_constant_speed(srm, chopper, omega, dt, steps_warm + steps_meas, every, |n, _, i, o| {
+    run_constant_speed(srm, chopper, omega, dt, steps_warm + steps_meas, every, integrator, |n, _, i, o| {
         if n >= steps_warm {
             sum += o.torque;
             sum2 += o.torque * o.torque;

@@ -250,11 +250,14 @@ pub const DEFAULT_MACRO_DT: f64 = 5e-5;
 #[serde(rename_all = "snake_case")]
 pub enum Integrator {
     /// Every state by classic RK4 at `dt`: the reference the multirate integrator is checked
-    /// against.
+    /// against. The constant-speed analyses (the Fig. 5 map, the Floquet analysis) advance the
+    /// currents by RK4 too.
     Reference,
-    /// The currents, the wheel and the energies by Heun's method at `dt` (the chopper's rate),
-    /// the distance, speed and vertical structure by RK4 at `macro_dt`, coupled by extrapolated
-    /// slow quantities and fitted fast forces (default).
+    /// At `dt` (the chopper's rate) the currents by one motor evaluation per step, corrected onto
+    /// the flux, and the wheel and the energies by Heun's method; the distance, speed and
+    /// vertical structure by RK4 at `macro_dt`, coupled by extrapolated slow quantities and
+    /// fitted fast forces (default). The constant-speed analyses advance the currents by the
+    /// same update.
     #[default]
     Multirate,
 }

@@ -146,7 +146,7 @@ fn the_static_motoring_torque_has_the_sign_of_rotation() {
         }
         let c = ChoppingParams { theta_on_deg: Some(on), theta_off_deg: Some(off), ..m.control };
         let omega = kmh_to_ms(kmh) / 0.316;
-        let t = iwmsim_core::analysis::constant_speed_torque(&srm, &c, omega, 1e-5, 2, 3);
+        let t = iwmsim_core::analysis::constant_speed_torque(&srm, &c, omega, 1e-5, 2, 3, iwmsim_core::Integrator::Reference);
         assert!(t.mean > 5.0, "{kmh} km/h: chopped motoring torque {}", t.mean);
     }
 }
@@ -161,7 +161,7 @@ fn the_default_motoring_window_is_the_measured_optimum() {
     let (_, on, off) = PAPER_MOTORING_TABLE[2];
     let torque = |on: f64, off: f64| {
         let c = ChoppingParams { theta_on_deg: Some(on), theta_off_deg: Some(off), ..m.control };
-        iwmsim_core::analysis::constant_speed_torque(&srm, &c, omega, 1e-5, 3, 4).mean
+        iwmsim_core::analysis::constant_speed_torque(&srm, &c, omega, 1e-5, 3, 4, iwmsim_core::Integrator::Reference).mean
     };
     let best = torque(on, off);
     for (a, b) in [(on - 2.0, off), (on + 2.0, off), (on, off - 2.0), (on, off + 2.0)] {

@@ -253,7 +253,7 @@ fn chopping_keeps_the_current_in_its_band() {
     let c = ChoppingParams::default();
     for kmh in [10.0, 40.0, 80.0] {
         let omega = kmh / 3.6 / 0.316;
-        let stats = constant_speed_torque(&m, &c, omega, 1e-5, 2, 4);
+        let stats = constant_speed_torque(&m, &c, omega, 1e-5, 2, 4, iwmsim_core::Integrator::Reference);
         // Per sample the current can rise by at most V/L_u · T_s (the smallest inductance):
         // 96 V / 5 mH · 10 µs = 0.19 A, plus the back-EMF share at speed (≤ 0.13 A).
         assert!(stats.peak_current <= 23.5 + 0.33, "{kmh} km/h: peak {} A", stats.peak_current);
@@ -556,7 +556,7 @@ fn fig_5_trends_at_low_speed() {
     let omega = 10.0 / 3.6 / 0.316;
     let stats = |on: f64, off: f64| {
         let c = ChoppingParams { theta_on_deg: Some(on), theta_off_deg: Some(off), ..Default::default() };
-        constant_speed_torque(&m, &c, omega, 1e-5, 2, 4)
+        constant_speed_torque(&m, &c, omega, 1e-5, 2, 4, iwmsim_core::Integrator::Reference)
     };
     let ons: Vec<f64> = (22..=34).map(|x| x as f64).collect();
     let best = ons.iter().copied().min_by(|a, b| stats(*a, 60.0).mean.total_cmp(&stats(*b, 60.0).mean)).unwrap();
@@ -625,4 +625,106 @@ fn floquet_finds_the_parametric_resonance_of_the_undamped_bearing() {
     assert!(f.growth_rate > 10.0, "unstable: growth {} 1/s", f.growth_rate);
     // The defaults (c_sa = 500 N·s/m, k_u = 0.643) are stable there.
     assert!(Scenario::default().build().unwrap().floquet(62.0 / 3.6).unwrap().growth_rate < 0.0);
+}
+
+// ---------------------------------------------------------------- the constant-speed engine
+
+/// The multirate current update advances the rotor angle with RK4's own operations on the
+/// constant rate, so at every step both integrators see the same angle to the last bit: a turn-on
+/// or turn-off edge that falls exactly on a sample (a whole number of steps per period puts it
+/// there) is decided alike. 68.5 km/h is such a speed for the Floquet analysis.
+#[test]
+fn the_constant_speed_engines_see_the_same_angle_to_the_last_bit() {
+    let m = srm(Eccentricity::default());
+    let omega = 68.5 / 3.6 / 0.316;
+    let angles = |integrator: Integrator| {
+        let chopper = CurrentChopper::new(ChoppingParams::default(), m.topology, m.initial_angle, 1.0).without_cutoff();
+        let mut theta = Vec::new();
+        run_constant_speed(&m, chopper, omega, 1e-5, 20_000, 1, integrator, |_, t, _, _| theta.push(t.to_bits()));
+        theta
+    };
+    assert_eq!(angles(Integrator::Multirate), angles(Integrator::Reference));
+}
+
+/// The Fig. 5 statistics from the multirate current update against RK4 at 10 and 40 km/h, with
+/// the window's criterion (docs/MODEL.md §8): within max(10⁻⁴ |reference|, 2 × floor), the floor
+/// being the reference's own change when the current limit moves by ±10⁻⁵ A. The paper's cell
+/// (28°/60°), the map's corners and its middle pass it; 23°/58° at 10 km/h is one of the four
+/// cells of the 117 that pass only the documented exception (twice the reference's change for
+/// ±10⁻⁴ A), as the study `examples/constant_speed_accuracy.rs` prints.
+#[test]
+fn the_multirate_fig_5_statistics_match_the_reference() {
+    let m = srm(Eccentricity::default());
+    let stats = |c: &ChoppingParams, omega: f64, integrator: Integrator| {
+        let s = constant_speed_torque(&m, c, omega, 1e-5, 2, 4, integrator);
+        [s.mean, s.std, s.peak_current]
+    };
+    let floor = |c: &ChoppingParams, omega: f64, r: &[f64; 3], delta: f64| {
+        let mut f = [0.0f64; 3];
+        for d in [-delta, delta] {
+            let x = stats(&ChoppingParams { current_limit: c.current_limit + d, ..*c }, omega, Integrator::Reference);
+            for k in 0..3 {
+                f[k] = f[k].max((x[k] - r[k]).abs());
+            }
+        }
+        f
+    };
+    let cells = [(28.0, 60.0), (22.0, 52.0), (34.0, 60.0), (22.0, 60.0), (34.0, 52.0), (28.0, 56.0)];
+    for kmh in [10.0, 40.0] {
+        let omega = kmh / 3.6 / 0.316;
+        for (on, off) in cells {
+            let c = ChoppingParams { theta_on_deg: Some(on), theta_off_deg: Some(off), ..Default::default() };
+            let (r, x) = (stats(&c, omega, Integrator::Reference), stats(&c, omega, Integrator::Multirate));
+            let f = floor(&c, omega, &r, 1e-5);
+            for k in 0..3 {
+                let tol = (1e-4 * r[k].abs()).max(2.0 * f[k]);
+                assert!((x[k] - r[k]).abs() <= tol, "{kmh} km/h {on}°/{off}° statistic {k}: {} vs {} (tolerance {tol:e})", x[k], r[k]);
+            }
+        }
+    }
+    let omega = 10.0 / 3.6 / 0.316;
+    let c = ChoppingParams { theta_on_deg: Some(23.0), theta_off_deg: Some(58.0), ..Default::default() };
+    let (r, x) = (stats(&c, omega, Integrator::Reference), stats(&c, omega, Integrator::Multirate));
+    let (f, wide) = (floor(&c, omega, &r, 1e-5), floor(&c, omega, &r, 1e-4));
+    assert!((x[1] - r[1]).abs() > (1e-4 * r[1].abs()).max(2.0 * f[1]), "beyond the strict tolerance");
+    for k in 0..3 {
+        assert!(
+            (x[k] - r[k]).abs() <= (1e-4 * r[k].abs()).max(2.0 * wide[k]),
+            "statistic {k}: {} vs {} (±1e-4 A change {:e})",
+            x[k],
+            r[k],
+            wide[k]
+        );
+    }
+}
+
+/// The Floquet analysis with the multirate current update against RK4: the multiplier ρ and
+/// the mean and peak stiffness ratios within 10⁻⁴ relative, and the same verdict. 20 km/h is
+/// the benchmark's speed, 68.5 km/h one where a window edge falls on a sample, and 62 km/h with
+/// the undamped bearing at the Eq. (14) strength a parametric resonance.
+#[test]
+fn the_multirate_floquet_analysis_matches_the_reference() {
+    let sims = |c_sa: Option<f64>| {
+        [Integrator::Reference, Integrator::Multirate].map(|integrator| {
+            let mut s = Scenario::default();
+            if let Some(c) = c_sa {
+                s.suspension.traditional.c_sa = c;
+                s.motor.srm.uemf_scale = 1.0;
+            }
+            s.simulation.integrator = integrator;
+            s.build().unwrap()
+        })
+    };
+    let (default, resonant) = (sims(None), sims(Some(0.0)));
+    for (sims, kmh) in [(&default, 20.0), (&default, 68.5), (&resonant, 62.0)] {
+        let [r, m] = sims.each_ref().map(|s| s.floquet(kmh / 3.6).unwrap());
+        for (name, a, b) in [
+            ("ρ", m.multiplier, r.multiplier),
+            ("mean stiffness ratio", m.mean_stiffness_ratio, r.mean_stiffness_ratio),
+            ("peak stiffness ratio", m.peak_stiffness_ratio, r.peak_stiffness_ratio),
+        ] {
+            assert!((a / b - 1.0).abs() < 1e-4, "{kmh} km/h {name}: {a} vs {b}");
+        }
+        assert_eq!(m.growth_rate > 0.0, r.growth_rate > 0.0, "{kmh} km/h: growth {} vs {}", m.growth_rate, r.growth_rate);
+    }
 }

@@ -41,10 +41,14 @@ fn the_wide_build_gives_the_baseline_builds_results_bit_for_bit() {
 
 #[test]
 fn the_constant_speed_engine_and_floquet_agree_bit_for_bit() {
-    let sim = Scenario::default().build().unwrap();
-    let at = |baseline: bool| {
-        simd::force_baseline(baseline);
-        [15.0, 22.0].map(|v| sim.floquet(v).map(|f| (f.multiplier.to_bits(), f.peak_stiffness_ratio.to_bits())))
-    };
-    assert_eq!(at(false), at(true));
+    for integrator in [Integrator::Multirate, Integrator::Reference] {
+        let mut s = Scenario::default();
+        s.simulation.integrator = integrator;
+        let sim = s.build().unwrap();
+        let at = |baseline: bool| {
+            simd::force_baseline(baseline);
+            [15.0, 22.0].map(|v| sim.floquet(v).map(|f| (f.multiplier.to_bits(), f.peak_stiffness_ratio.to_bits())))
+        };
+        assert_eq!(at(false), at(true), "{integrator:?}");
+    }
 }

@@ -4,10 +4,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use iwmsim_core::ResolvedScenario;
 use iwmsim_core::analysis::{TorqueStats, constant_speed_torque};
 use iwmsim_core::motor::{ChoppingParams, Magnetics, MotorConfig, Srm, Topology};
 use iwmsim_core::units::kmh_to_ms;
+use iwmsim_core::{Integrator, ResolvedScenario};
 use rayon::prelude::*;
 
 use crate::error::{Error, IoContext, Result};
@@ -31,12 +31,15 @@ pub struct MapSettings {
     pub speed_kmh: f64,
     /// R_e \[m\].
     pub r_e: f64,
-    /// RK4 step \[s\].
+    /// Step \[s\].
     pub dt: f64,
     /// Electrical periods before the measurement.
     pub warmup: u32,
     /// Electrical periods measured.
     pub measure: u32,
+    /// How the currents advance: RK4 (the reference) or the multirate integrator's update with
+    /// one motor evaluation per step (the scenario's `simulation.integrator`).
+    pub integrator: Integrator,
 }
 
 /// One cell of the map.
@@ -63,7 +66,7 @@ pub fn fig5_map(motor: &MotorConfig, settings: MapSettings, ons: &[f64], offs: &
             MapCell {
                 theta_on_deg: on,
                 theta_off_deg: off,
-                stats: constant_speed_torque(&srm, &c, omega, settings.dt, settings.warmup, settings.measure),
+                stats: constant_speed_torque(&srm, &c, omega, settings.dt, settings.warmup, settings.measure, settings.integrator),
             }
         })
         .collect()
@@ -214,8 +217,8 @@ pub struct SrmMapReport {
     pub files: Vec<String>,
 }
 
-/// Fig. 3 and the Fig. 5 map of `resolved`'s motor at `speed_kmh` with RK4 steps `dt` \[s\],
-/// written into `out`.
+/// Fig. 3 and the Fig. 5 map of `resolved`'s motor at `speed_kmh` with steps `dt` \[s\] by
+/// `resolved`'s integrator, written into `out`.
 pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path) -> Result<SrmMapReport> {
     if !(speed_kmh.is_finite() && (1.0..=300.0).contains(&speed_kmh)) {
         return Err(Error::Input(format!("invalid --speed-kmh {speed_kmh}: expected a speed in [1, 300] km/h")));
@@ -227,7 +230,8 @@ pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path) -> 
     let topology = resolved.topology();
     let magnetics = Magnetics::new(&resolved.motor.srm.magnetics, topology.n_r);
     let mut files = write_fig3(&magnetics, out, "")?;
-    let settings = MapSettings { speed_kmh, r_e: resolved.quarter_car.r_e, dt, warmup: 2, measure: 4 };
+    let settings =
+        MapSettings { speed_kmh, r_e: resolved.quarter_car.r_e, dt, warmup: 2, measure: 4, integrator: resolved.simulation.integrator };
     let (ons, offs) = fig5_grid(&topology);
     let cells = fig5_map(&resolved.motor, settings, &ons, &offs);
     files.extend(write_fig5(&cells, settings, out, "")?);

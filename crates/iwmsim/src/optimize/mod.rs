@@ -498,6 +498,7 @@ impl Problem {
                 dt: base.simulation.dt,
                 warmup: 2,
                 measure: 4,
+                integrator: base.simulation.integrator,
             };
             let cell = crate::srm_map::fig5_map(&base.motor, settings, &[on], &[off])[0];
             for f in wanted(Kind::Motor) {

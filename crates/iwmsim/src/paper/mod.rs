@@ -470,7 +470,14 @@ fn floquet_speeds() -> Vec<f64> {
 
 /// The settings of the Fig. 5 map.
 fn fig5_settings(settings: &Settings, default: &ResolvedScenario) -> srm_map::MapSettings {
-    srm_map::MapSettings { speed_kmh: settings.fig5_speed_kmh, r_e: default.quarter_car.r_e, dt: 1e-5, warmup: 2, measure: 4 }
+    srm_map::MapSettings {
+        speed_kmh: settings.fig5_speed_kmh,
+        r_e: default.quarter_car.r_e,
+        dt: 1e-5,
+        warmup: 2,
+        measure: 4,
+        integrator: default.simulation.integrator,
+    }
 }
 
 impl Beside {
