@@ -17,8 +17,10 @@
 //!
 //! Method: the motor alone runs at ω under the scenario's chopping for a few periods to settle
 //! (at the scenario step, by the scenario's integrator: RK4 on the currents for the reference, the
-//! multirate integrator's current update otherwise; docs/MODEL.md §8), then `k_e(t)` is sampled over one period; the vertical derivative
-//! of the scenario's structure (road flat, tire in contact) is integrated over the period with
+//! multirate integrator's current update otherwise; docs/MODEL.md §8), then `k_e(t)` is sampled
+//! over one period from each step's own motor evaluation (its phase torques); the vertical
+//! derivative of the scenario's structure (road flat, tire in contact) is integrated over the
+//! period with
 //! `F_sr = −k_e(t) ε_y` by RK4 on a step of twice the motor's (so every stage lands on a sample),
 //! from each unit vector; ρ is the spectral radius of Φ by Gelfand's formula
 //! `ρ = lim ‖Φⁿ‖^{1/n}`, with n = 2³⁰ periods by repeated squaring (its error in ln ρ falls like
@@ -154,9 +156,10 @@ impl Simulation {
 fn stiffness_over_period(srm: &Srm, chopper: CurrentChopper, omega: f64, h: f64, n: usize, every: u64, integrator: Integrator) -> Vec<f64> {
     let warm = 3 * n as u64;
     let mut samples = Vec::with_capacity(n);
-    run_constant_speed(srm, chopper, omega, h, warm + n as u64, every, integrator, |step, theta, i, _| {
+    // The stiffness from the step's own motor evaluation: its phase torques.
+    run_constant_speed(srm, chopper, omega, h, warm + n as u64, every, integrator, |step, theta, _, o| {
         if step >= warm {
-            samples.push(srm.uemf_stiffness(theta, i));
+            samples.push(srm.uemf_stiffness_of(theta, &o.phase_torque));
         }
     });
     samples
