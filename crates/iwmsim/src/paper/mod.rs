@@ -424,6 +424,103 @@ fn write_fig10(runs: &[SeriesRun], fig: &Path, tab: &Path) -> Result<Vec<PathBuf
     Ok(files)
 }
 
+/// Fig. 7's target slip λ* on dry cobblestone (Table 1).
+const FIG7_TARGET: f64 = 0.40;
+
+/// Fig. 7's panels: file stem and caption.
+const FIG7_PANELS: [(&str, &str); 2] = [
+    (
+        "fig7a_braking_torque",
+        "Fig. 7a: the hydraulic brake torque synthesised by the slip PID (Eq. 17), and the SRM's braking torque (scaled ×10 to be visible).",
+    ),
+    (
+        "fig7b_slip_tracking",
+        "Fig. 7b: the slip ratio tracks λ* = 0.40 (the final rise is the hand-over to plain braking below 0.5 m/s, E21).",
+    ),
+];
+
+/// Writes Fig. 7's CSV into `tab` and its panels ([`FIG7_PANELS`]) into `fig`; returns the paths
+/// written, the CSV first.
+fn write_fig7(s7: &[Sample], fig: &Path, tab: &Path) -> Result<Vec<PathBuf>> {
+    let target = FIG7_TARGET;
+    let mut files = vec![tab.join(write_series_csv(
+        &tab.join("fig7_braking_torque_and_slip.csv"),
+        &["t [s]", "brake_torque_hyd [N*m]", "motor_torque [N*m]", "wheel_torque [N*m]", "slip [-]", "target_slip [-]"],
+        s7.iter().map(|s| vec![s.t, s.state.hydraulic_torque, s.outputs.motor.torque, s.outputs.wheel_torque, s.outputs.slip, target]),
+    )?)];
+    let pts = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> { s7.iter().map(|s| (s.t, f(s))).collect() };
+    let charts = [
+        Chart::new(
+            "Fig. 7a  Braking torque, dry cobblestone, 40 km/h, ISO-A, traditional",
+            "time since brake onset [s]",
+            "torque on the wheel [N·m]",
+            vec![
+                Series::new("hydraulic brake T_b", pts(&|s| s.outputs.brake_torque)),
+                Series::new("SRM T_m × 10", pts(&|s| 10.0 * s.outputs.motor.torque)),
+            ],
+        )
+        .legend(Legend::LowerRight),
+        Chart::new(
+            "Fig. 7b  Slip ratio tracking, dry cobblestone, 40 km/h",
+            "time since brake onset [s]",
+            "slip ratio λ [–]",
+            vec![Series::new("slip λ", pts(&|s| s.outputs.slip)), Series::new("target λ* = 0.40", pts(&|_| target))],
+        )
+        .legend(Legend::LowerRight),
+    ];
+    for ((stem, _), chart) in FIG7_PANELS.iter().zip(&charts) {
+        files.extend(render(chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
+    }
+    Ok(files)
+}
+
+/// Writes Fig. 11's CSV into `tab` and its figure into `fig` from the runs of [`FIG11`]; returns
+/// the paths written, the CSV first.
+fn write_fig11([t, d]: [&[Sample]; 2], fig: &Path, tab: &Path) -> Result<Vec<PathBuf>> {
+    let n = t.len().min(d.len());
+    let mut files = vec![tab.join(write_series_csv(
+        &tab.join("fig11_sma.csv"),
+        &["t [s]", "sma_traditional [m/s^2]", "sma_dvas [m/s^2]"],
+        (0..n).map(|k| vec![t[k].t, t[k].outputs.vertical.sprung_accel, d[k].outputs.vertical.sprung_accel]),
+    )?)];
+    let chart = Chart::new(
+        "Fig. 11  Sprung-mass acceleration, dry asphalt, 60 km/h, ISO-C",
+        "time since brake onset [s]",
+        "sprung-mass acceleration [m/s²]",
+        vec![
+            Series::new("traditional", t.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
+            Series::new("DVAS", d.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
+        ],
+    );
+    files.extend(render(&chart, &fig.join("fig11_sma"))?.iter().map(|f| fig.join(f)));
+    Ok(files)
+}
+
+/// Writes the Floquet analysis over speed (one scan per [`FLOQUET_STRUCTURES`] over
+/// [`floquet_speeds`]) as `stability_floquet.csv` into `tab` and its figure into `fig`; returns
+/// the paths written, the CSV first.
+fn write_floquet(floquet: &[Vec<iwmsim_core::Floquet>], fig: &Path, tab: &Path) -> Result<Vec<PathBuf>> {
+    let speeds = floquet_speeds();
+    let mut series = Vec::new();
+    let mut csv = String::from("structure,v [km/h],multiplier [-],growth_rate [1/s]\n");
+    for ((name, structure), f) in FLOQUET_STRUCTURES.iter().zip(floquet) {
+        for (v, x) in speeds.iter().zip(f) {
+            let _ = writeln!(csv, "{structure},{v},{},{}", x.multiplier, x.growth_rate);
+        }
+        series.push(Series::new(*name, speeds.iter().zip(f).map(|(v, x)| (*v, x.growth_rate)).collect()));
+    }
+    write_atomic(&tab.join("stability_floquet.csv"), csv.as_bytes())?;
+    let mut files = vec![tab.join("stability_floquet.csv")];
+    let chart = Chart::new(
+        "Air-gap stability: Floquet growth rate at constant speed (> 0 unstable)",
+        "speed [km/h]",
+        "growth rate ln(ρ)/T [1/s]",
+        series,
+    );
+    files.extend(render(&chart, &fig.join("stability_floquet"))?.iter().map(|f| fig.join(f)));
+    Ok(files)
+}
+
 /// The configuration of a Fig. 10 run.
 fn fig10_config(ecc: Ecc) -> Config {
     Config { dvas: false, class: "A", surface: "dry_asphalt", ecc }
@@ -448,16 +545,23 @@ struct Beside {
     fig5_files: Vec<String>,
     /// Fig. 7's time series.
     fig7: SeriesRun,
+    /// Its files (written): its CSV, then the panels of [`FIG7_PANELS`].
+    fig7_files: Vec<PathBuf>,
     /// Fig. 10's, in the order of [`FIG10`] (their samples are in its files).
     fig10: Vec<SeriesRun>,
     /// Fig. 10's files (written): its CSV, then the panels of [`FIG10_PANELS`].
     fig10_files: Vec<PathBuf>,
     /// Fig. 11's, in the order of [`FIG11`].
     fig11: [SeriesRun; 2],
-    /// The Floquet analysis over speed of the traditional structure and the DVAS.
-    floquet: Vec<Vec<iwmsim_core::Floquet>>,
+    /// Fig. 11's files (written): its CSV, then its figure.
+    fig11_files: Vec<PathBuf>,
+    /// The files of the Floquet analysis over speed of the traditional structure and the DVAS
+    /// (written): its CSV, then its figure.
+    floquet_files: Vec<PathBuf>,
     /// The parametric bands of the machine presets.
     machines: Vec<stability::MachineBands>,
+    /// Their files (written).
+    machines_files: Vec<PathBuf>,
 }
 
 /// The structures of the Floquet analysis over speed: name and `suspension.structure`.
@@ -482,7 +586,8 @@ fn fig5_settings(settings: &Settings, default: &ResolvedScenario) -> srm_map::Ma
 
 impl Beside {
     /// Computes it all, part by part, unless `stopped` is set before a part starts, and writes
-    /// the files of Figs. 3, 5 and 10 into the folders `fig` and `tab`.
+    /// its files (those of Figs. 3, 5, 7, 10 and 11, the Floquet analysis over speed and the
+    /// topology bands) into the folders `fig` and `tab`.
     fn compute(settings: &Settings, default: &ResolvedScenario, (fig, tab): (&Path, &Path), stopped: &AtomicBool) -> Result<Self> {
         let go = || if stopped.load(Ordering::Relaxed) { Err(Error::Interrupted) } else { Ok(()) };
         let topology = default.topology();
@@ -510,7 +615,9 @@ impl Beside {
             },
         );
         let (fig7, fig10, fig11) = (fig7?, fig10?, [fig11.0?, fig11.1?]);
+        let fig7_files = write_fig7(&fig7.samples, fig, tab)?;
         let fig10_files = write_fig10(&fig10, fig, tab)?;
+        let fig11_files = write_fig11([&fig11[0].samples, &fig11[1].samples], fig, tab)?;
         go()?;
         let speeds = floquet_speeds();
         let floquet = FLOQUET_STRUCTURES
@@ -529,10 +636,25 @@ impl Beside {
                     })
                     .collect::<Result<Vec<_>>>()
             })
-            .collect::<Result<_>>()?;
+            .collect::<Result<Vec<_>>>()?;
+        let floquet_files = write_floquet(&floquet, fig, tab)?;
         go()?;
         let machines = stability::topology_bands(&settings.base, (5.0, 220.0, settings.topology_step_kmh))?;
-        Ok(Self { fig3_files, fig5, fig5_files, fig7, fig10, fig10_files, fig11, floquet, machines })
+        let machines_files = stability::write_topology_bands(&machines, tab, fig)?;
+        Ok(Self {
+            fig3_files,
+            fig5,
+            fig5_files,
+            fig7,
+            fig7_files,
+            fig10,
+            fig10_files,
+            fig11,
+            fig11_files,
+            floquet_files,
+            machines,
+            machines_files,
+        })
     }
 }
 
@@ -670,43 +792,11 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
     });
 
     // ---- Fig. 7: braking torque and slip tracking, dry cobblestone, 40 km/h
-    let s7 = beside.fig7.take(&mut failures);
-    let target = 0.40;
-    files.push(tab.join(write_series_csv(
-        &tab.join("fig7_braking_torque_and_slip.csv"),
-        &["t [s]", "brake_torque_hyd [N*m]", "motor_torque [N*m]", "wheel_torque [N*m]", "slip [-]", "target_slip [-]"],
-        s7.iter().map(|s| vec![s.t, s.state.hydraulic_torque, s.outputs.motor.torque, s.outputs.wheel_torque, s.outputs.slip, target]),
-    )?));
-    let pts = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> { s7.iter().map(|s| (s.t, f(s))).collect() };
+    // Its files were written beside the ensemble.
+    beside.fig7.take(&mut failures);
+    files.extend(beside.fig7_files);
     items.push(Item::Heading("Fig. 7 — braking torque and slip tracking (dry cobblestone, 40 km/h)".into()));
-    for (stem, chart, caption) in [
-        (
-            "fig7a_braking_torque",
-            Chart::new(
-                "Fig. 7a  Braking torque, dry cobblestone, 40 km/h, ISO-A, traditional",
-                "time since brake onset [s]",
-                "torque on the wheel [N·m]",
-                vec![
-                    Series::new("hydraulic brake T_b", pts(&|s| s.outputs.brake_torque)),
-                    Series::new("SRM T_m × 10", pts(&|s| 10.0 * s.outputs.motor.torque)),
-                ],
-            )
-            .legend(Legend::LowerRight),
-            "Fig. 7a: the hydraulic brake torque synthesised by the slip PID (Eq. 17), and the SRM's braking torque (scaled ×10 to be visible).",
-        ),
-        (
-            "fig7b_slip_tracking",
-            Chart::new(
-                "Fig. 7b  Slip ratio tracking, dry cobblestone, 40 km/h",
-                "time since brake onset [s]",
-                "slip ratio λ [–]",
-                vec![Series::new("slip λ", pts(&|s| s.outputs.slip)), Series::new("target λ* = 0.40", pts(&|_| target))],
-            )
-            .legend(Legend::LowerRight),
-            "Fig. 7b: the slip ratio tracks λ* = 0.40 (the final rise is the hand-over to plain braking below 0.5 m/s, E21).",
-        ),
-    ] {
-        files.extend(render(&chart, &fig.join(stem))?.iter().map(|f| fig.join(f)));
+    for (stem, caption) in FIG7_PANELS {
         items.push(Item::Figure { file: format!("figures/{stem}.png"), caption: caption.into() });
     }
 
@@ -933,49 +1023,21 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
         &mut items,
     )?;
 
-    // ---- Fig. 11: SMA, traditional vs DVAS, dry asphalt, 60 km/h
-    let [s11t, s11d] = beside.fig11.map(|run| run.take(&mut failures));
-    let n = s11t.len().min(s11d.len());
-    files.push(tab.join(write_series_csv(
-        &tab.join("fig11_sma.csv"),
-        &["t [s]", "sma_traditional [m/s^2]", "sma_dvas [m/s^2]"],
-        (0..n).map(|k| vec![s11t[k].t, s11t[k].outputs.vertical.sprung_accel, s11d[k].outputs.vertical.sprung_accel]),
-    )?));
-    let chart = Chart::new(
-        "Fig. 11  Sprung-mass acceleration, dry asphalt, 60 km/h, ISO-C",
-        "time since brake onset [s]",
-        "sprung-mass acceleration [m/s²]",
-        vec![
-            Series::new("traditional", s11t.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
-            Series::new("DVAS", s11d.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
-        ],
-    );
-    files.extend(render(&chart, &fig.join("fig11_sma"))?.iter().map(|f| fig.join(f)));
+    // ---- Fig. 11: SMA, traditional vs DVAS, dry asphalt, 60 km/h (its files written beside
+    // the ensemble)
+    for run in beside.fig11 {
+        run.take(&mut failures);
+    }
+    files.extend(beside.fig11_files);
     items.push(Item::Heading("Fig. 11 — SMA, traditional against DVAS".into()));
     items.push(Item::Figure {
         file: "figures/fig11_sma.png".into(),
         caption: "Fig. 11: sprung-mass acceleration from the brake onset to the stop, same road (seed 1), traditional against DVAS.".into(),
     });
 
-    // ---- Beyond the paper: Floquet stability of the air gap over speed (docs/MODEL.md §11)
-    let speeds_f = floquet_speeds();
-    let mut series = Vec::new();
-    let mut csvf = String::from("structure,v [km/h],multiplier [-],growth_rate [1/s]\n");
-    for ((name, structure), f) in FLOQUET_STRUCTURES.iter().zip(&beside.floquet) {
-        for (v, x) in speeds_f.iter().zip(f) {
-            let _ = writeln!(csvf, "{structure},{v},{},{}", x.multiplier, x.growth_rate);
-        }
-        series.push(Series::new(*name, speeds_f.iter().zip(f).map(|(v, x)| (*v, x.growth_rate)).collect()));
-    }
-    write_atomic(&tab.join("stability_floquet.csv"), csvf.as_bytes())?;
-    files.push(tab.join("stability_floquet.csv"));
-    let chart = Chart::new(
-        "Air-gap stability: Floquet growth rate at constant speed (> 0 unstable)",
-        "speed [km/h]",
-        "growth rate ln(ρ)/T [1/s]",
-        series,
-    );
-    files.extend(render(&chart, &fig.join("stability_floquet"))?.iter().map(|f| fig.join(f)));
+    // ---- Beyond the paper: Floquet stability of the air gap over speed (docs/MODEL.md §11; its
+    // files written beside the ensemble)
+    files.extend(beside.floquet_files);
     items.push(Item::Heading("Beyond the paper — air-gap stability over speed".into()));
     items.push(Item::Figure {
         file: "figures/stability_floquet.png".into(),
@@ -991,7 +1053,7 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
 
     // ---- Beyond the paper: the machine topology moves the parametric bands
     let machines = beside.machines;
-    files.extend(stability::write_topology_bands(&machines, &tab, &fig)?);
+    files.extend(beside.machines_files);
     let described: Vec<String> = machines
         .iter()
         .map(|m| {
