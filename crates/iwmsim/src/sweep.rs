@@ -331,9 +331,14 @@ pub(crate) fn fnv1a(text: &str) -> String {
     format!("{h:016x}")
 }
 
-/// Runs one case into `dir` (its folder) and returns its record. Errors of the case itself
-/// (bad scenario, failed run) are recorded, not returned; only I/O errors are returned.
-fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<CaseResult> {
+/// Lands a case's files together ([`commit_all`]): at once, or handed to a thread that writes
+/// them beside the workers ([`run_all_here`]).
+type Commit<'a> = &'a (dyn Fn(Vec<AtomicFile>) -> Result<()> + Sync);
+
+/// Runs one case into `dir` (its folder) and returns its record; `commit` lands its files.
+/// Errors of the case itself (bad scenario, failed run) are recorded, not returned; only I/O
+/// errors are returned.
+fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool, commit: Commit<'_>) -> Result<CaseResult> {
     let sets = case.sets();
     let resolved = scenario_file::resolve(base, &case.overrides);
     let key = match &resolved {
@@ -390,7 +395,7 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool) -> Result<
     let mut file = AtomicFile::create(&record)?;
     file.writer().write_all((serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n").as_bytes()).io("write", &record)?;
     // The time series and the record land together: a record never lacks its series.
-    commit_all(series.into_iter().chain([file]).collect(), &[])?;
+    commit(series.into_iter().chain([file]).collect())?;
     Ok(result)
 }
 
@@ -519,23 +524,39 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
     let stop = AtomicBool::new(false);
     // The cases share their lead-ins across the workers, for this sweep only.
     let lead_ins = std::sync::Arc::new(iwmsim_core::SharedLeadIns::default());
-    let records: Vec<Result<CaseResult>> = cases
-        .par_iter()
-        .map(|case| {
-            if stop.load(Ordering::Relaxed) {
-                return Err(Error::Interrupted);
-            }
-            // The cases share their roads (one per seed and class), generated once per
-            // worker: the results are identical.
-            let r = iwmsim_core::road::with_shared_roads(|| {
-                iwmsim_core::with_shared_lead_ins(&lead_ins, || run_case(base, case, &cases_dir.join(case.id()), timeseries))
-            });
-            if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
-                stop.store(true, Ordering::Relaxed);
-            }
-            r
-        })
-        .collect();
+    // The cases' files land on a thread of their own, so that no worker waits for the disk's
+    // sync: each file is still synced before it replaces its destination, and every file
+    // handed over has landed (or its error is the case's) before this returns.
+    let (mut records, unwritten) = std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::channel::<(usize, Vec<AtomicFile>)>();
+        let writer =
+            scope.spawn(move || rx.into_iter().filter_map(|(k, files)| commit_all(files, &[]).err().map(|e| (k, e))).collect::<Vec<_>>());
+        let records: Vec<Result<CaseResult>> = cases
+            .par_iter()
+            .enumerate()
+            .map(|(k, case)| {
+                if stop.load(Ordering::Relaxed) {
+                    return Err(Error::Interrupted);
+                }
+                // Without the writer (it cannot have stopped unless it panicked) the files land here.
+                let commit = |files| tx.send((k, files)).or_else(|unsent| commit_all(unsent.0.1, &[]));
+                // The cases share their roads (one per seed and class), generated once per
+                // worker: the results are identical.
+                let r = iwmsim_core::road::with_shared_roads(|| {
+                    iwmsim_core::with_shared_lead_ins(&lead_ins, || run_case(base, case, &cases_dir.join(case.id()), timeseries, &commit))
+                });
+                if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
+                    stop.store(true, Ordering::Relaxed);
+                }
+                r
+            })
+            .collect();
+        drop(tx);
+        (records, writer.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+    });
+    for (k, e) in unwritten {
+        records[k] = Err(e);
+    }
     if stop.load(Ordering::Relaxed) {
         let recorded = records.iter().filter(|r| r.is_ok()).count();
         return Err(Error::Input(format!(
@@ -723,7 +744,7 @@ pub fn run_one(spec: &SweepFile, base: &Source, index: usize, out: &Path) -> Res
     let cases = expand(spec)?;
     let case = cases.get(index).ok_or_else(|| Error::Input(format!("case index {index}: the sweep has {} cases", cases.len())))?;
     let dir = out.join("cases").join(case.id());
-    run_case(base, case, &dir, spec.timeseries)
+    run_case(base, case, &dir, spec.timeseries, &|files| commit_all(files, &[]))
 }
 
 /// Joins the shards of one sweep (`iwmsim sweep --shard K/N` into each of `dirs`) into `out`:
