@@ -331,9 +331,20 @@ pub(crate) fn fnv1a(text: &str) -> String {
     format!("{h:016x}")
 }
 
-/// Lands a case's files together ([`commit_all`]): at once, or handed to a thread that writes
-/// them beside the workers ([`run_all_here`]).
-type Commit<'a> = &'a (dyn Fn(Vec<AtomicFile>) -> Result<()> + Sync);
+/// The writing of a case's files: its folder, its record and time series landing together.
+type Landing = Box<dyn FnOnce() -> Result<()> + Send>;
+
+/// Runs a case's [`Landing`]: at once, or on a thread that writes beside the workers
+/// ([`run_all_here`]).
+type Commit<'a> = &'a (dyn Fn(Landing) -> Result<()> + Sync);
+
+/// Creates a case's folder `dir`, clearing the temporary files a case stopped mid-write (the
+/// process killed) leaves.
+fn case_folder(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).io("create", dir)?;
+    remove_stale_files(dir);
+    Ok(())
+}
 
 /// Runs one case into `dir` (its folder) and returns its record; `commit` lands its files.
 /// Errors of the case itself (bad scenario, failed run) are recorded, not returned; only I/O
@@ -352,9 +363,10 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool, commit: Co
     {
         return Ok(CaseResult::from_record(&old));
     }
-    std::fs::create_dir_all(dir).io("create", dir)?;
-    // A case stopped mid-write (the process killed) leaves only temporary files: clear them.
-    remove_stale_files(dir);
+    // A time series streams into the folder during the run; a record alone is written with it.
+    if timeseries {
+        case_folder(dir)?;
+    }
     let values: serde_json::Map<String, serde_json::Value> =
         case.values.iter().map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null))).collect();
     let outcome = resolved.and_then(|resolved| run_resolved(&resolved, dir, timeseries));
@@ -392,10 +404,17 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool, commit: Co
     summary["case_key"] = key.into();
     summary["values"] = values.into();
     summary["sets"] = sets.into();
-    let mut file = AtomicFile::create(&record)?;
-    file.writer().write_all((serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n").as_bytes()).io("write", &record)?;
-    // The time series and the record land together: a record never lacks its series.
-    commit(series.into_iter().chain([file]).collect())?;
+    let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
+    let dir = dir.to_path_buf();
+    commit(Box::new(move || {
+        if !timeseries {
+            case_folder(&dir)?;
+        }
+        let mut file = AtomicFile::create(&record)?;
+        file.writer().write_all(text.as_bytes()).io("write", &record)?;
+        // The time series and the record land together: a record never lacks its series.
+        commit_all(series.into_iter().chain([file]).collect(), &[])
+    }))?;
     Ok(result)
 }
 
@@ -528,9 +547,8 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
     // sync: each file is still synced before it replaces its destination, and every file
     // handed over has landed (or its error is the case's) before this returns.
     let (mut records, unwritten) = std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::channel::<(usize, Vec<AtomicFile>)>();
-        let writer =
-            scope.spawn(move || rx.into_iter().filter_map(|(k, files)| commit_all(files, &[]).err().map(|e| (k, e))).collect::<Vec<_>>());
+        let (tx, rx) = std::sync::mpsc::channel::<(usize, Landing)>();
+        let writer = scope.spawn(move || rx.into_iter().filter_map(|(k, land)| land().err().map(|e| (k, e))).collect::<Vec<_>>());
         let records: Vec<Result<CaseResult>> = cases
             .par_iter()
             .enumerate()
@@ -539,7 +557,7 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
                     return Err(Error::Interrupted);
                 }
                 // Without the writer (it cannot have stopped unless it panicked) the files land here.
-                let commit = |files| tx.send((k, files)).or_else(|unsent| commit_all(unsent.0.1, &[]));
+                let commit = |land| tx.send((k, land)).or_else(|unsent| (unsent.0.1)());
                 // The cases share their roads (one per seed and class), generated once per
                 // worker: the results are identical.
                 let r = iwmsim_core::road::with_shared_roads(|| {
@@ -744,7 +762,7 @@ pub fn run_one(spec: &SweepFile, base: &Source, index: usize, out: &Path) -> Res
     let cases = expand(spec)?;
     let case = cases.get(index).ok_or_else(|| Error::Input(format!("case index {index}: the sweep has {} cases", cases.len())))?;
     let dir = out.join("cases").join(case.id());
-    run_case(base, case, &dir, spec.timeseries, &|files| commit_all(files, &[]))
+    run_case(base, case, &dir, spec.timeseries, &|land| land())
 }
 
 /// Joins the shards of one sweep (`iwmsim sweep --shard K/N` into each of `dirs`) into `out`:
