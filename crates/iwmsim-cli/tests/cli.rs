@@ -369,6 +369,29 @@ fn sweep_folders_are_locked_and_io_failures_are_retried() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("(1 run, 7 already done)"), "{}", String::from_utf8_lossy(&o.stdout));
 }
 
+/// A case without a time series is written by the sweep's writer thread, folder and all: a
+/// folder that cannot be created there is still that case's failure, the others land, and a
+/// re-run retries it.
+#[test]
+fn a_record_the_writer_thread_cannot_write_fails_its_case_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("s.toml"), SMALL_SWEEP).unwrap();
+    std::fs::create_dir_all(d.join("res/cases")).unwrap();
+    // A file where the case's folder goes.
+    std::fs::write(d.join("res/cases/c0003"), "").unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res", "-q"], d);
+    assert_eq!(o.status.code(), Some(2), "an I/O failure fails the sweep");
+    assert!(stderr(&o).contains("1 of 8 cases could not be written") && stderr(&o).contains("c0003"), "{}", stderr(&o));
+    for k in [1, 2, 4, 5, 6, 7, 8] {
+        assert!(d.join(format!("res/cases/c{k:04}/summary.json")).exists(), "case {k} landed");
+    }
+    std::fs::remove_file(d.join("res/cases/c0003")).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(1 run, 7 already done)"), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
 /// Reads a CSV written by iwmsim whose cells are all numbers: header with units, then rows.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let (header, rows) = read_table(path);
