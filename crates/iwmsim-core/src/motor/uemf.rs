@@ -128,13 +128,17 @@ impl Srm {
         let angles = self.topology.phase_angles(theta + self.initial_angle);
         let torques =
             std::array::from_fn(|k| if k < self.topology.phases { self.magnetics.eval(angles[k], currents[k]).torque } else { 0.0 });
-        self.uemf_stiffness_of(theta, &torques)
+        self.stiffness_at(&angles, &torques)
     }
 
     /// [`Srm::uemf_stiffness`] from the phase torques `phase_torque` \[N·m\] already evaluated at
     /// rotor angle `theta` (a motor evaluation's [`super::MotorOutputs::phase_torque`]).
     pub fn uemf_stiffness_of(&self, theta: f64, phase_torque: &[f64; MAX_PHASES]) -> f64 {
-        let angles = self.topology.phase_angles(theta + self.initial_angle);
+        self.stiffness_at(&self.topology.phase_angles(theta + self.initial_angle), phase_torque)
+    }
+
+    /// k_e from the phases' electrical positions `angles` and their torques.
+    fn stiffness_at(&self, angles: &[f64; MAX_PHASES], phase_torque: &[f64; MAX_PHASES]) -> f64 {
         let lg2 = self.air_gap * self.air_gap;
         (0..self.topology.phases)
             .map(|k| 2.0 / lg2 * self.pull_scale * phase_torque[k].abs() * self.overlap(angles[k]) * self.cos2(k))
