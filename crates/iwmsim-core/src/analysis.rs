@@ -256,7 +256,7 @@ impl ConstantSpeed<'_> {
         y[THETA] = -srm.initial_angle;
         for n in 0..steps {
             let angles = srm.topology.phase_angles_m::<M>(y[THETA] + srm.initial_angle);
-            let mut e = evaluate_node::<M>(srm, &angles, &y, &sw);
+            let mut e = evaluate_node::<M>(srm, y[THETA], &angles, &y, &sw);
             if n > 0 {
                 correct_onto_flux::<M>(&mut e, &mut y, &psi_target, srm.pull_scale);
             }
@@ -264,7 +264,7 @@ impl ConstantSpeed<'_> {
                 sw = chopper.decide_at::<M>(&angles, omega, &currents_of(&y));
                 // A phase switched on from rest was not evaluated: evaluate again.
                 if !e.energised && sw.contains(&PhaseSwitch::On) {
-                    e = evaluate_node::<M>(srm, &angles, &y, &sw);
+                    e = evaluate_node::<M>(srm, y[THETA], &angles, &y, &sw);
                 }
             }
             visit(n, y[THETA], &currents_of(&y), &srm.outputs(&e, omega, 0.0));

@@ -5,14 +5,21 @@
 //!
 //! - the **fast group**: the phase currents, the wheel speed ω and angle θ, the hydraulic torque
 //!   and the energy integrals. The currents switch with the chopper at 100 kHz and the wheel's
-//!   slip dynamics become stiff near lock and at low speed. They advance by Heun's method
-//!   (explicit trapezoid, two evaluations) at the fine step `dt`, the chopper sampling on its own
-//!   period as in the reference;
+//!   slip dynamics become stiff near lock and at low speed. They advance at the fine step `dt`,
+//!   the chopper sampling on its own period as in the reference: the currents by one motor
+//!   evaluation per sub-step corrected onto the flux ([`correct_onto_flux`],
+//!   [`advance_currents`]), the wheel by the linearly implicit trapezoid rule
+//!   ([`Corner::advance_wheel`]);
 //! - the **slow group**: the distance x, the speed v and the vertical structure. They advance by
 //!   RK4 at the macro step `H = K·dt`.
 //!
 //! Over one macro step the fast group sees the slow quantities it needs, the speed and the tire
 //! load, extrapolated linearly: `v(τ) = v_n + v̇_n τ`, `F_z(τ) = F_z,n + τ (F_z,n − F_z,n−1)/H`.
+//! The motor and the chopper see the rotor angle extrapolated from the macro step's start,
+//! `θ(τ) = θ_n + ω_n τ + ½ ω̇_n τ²`, while θ itself advances with the wheel: so a sub-step's
+//! motor evaluation does not wait for the previous sub-step's wheel, and the angle state stays
+//! the integral of ω. (The two differ by what ω̇ changes within the step: at most 1.7·10⁻⁷ rad
+//! at the end of a 50 µs macro step in the 80 km/h stop, under a millionth of a stroke.)
 //! The slow group sees the fast quantities it needs, the friction coefficient μ and the four UEMF
 //! pull factors g_k, as a mean plus a slope over the macro step, `q(τ) = q̄ + q′ (τ − H/2)`,
 //! fitted to the fast sub-steps by their own (trapezoid) quadrature: the impulse and the first
@@ -24,9 +31,10 @@
 //! the eccentricity at every fine sub-step for the UEMF metrics and the air-gap event, and the
 //! speed for the instant of the stop.
 
+use crate::control::Inputs;
 use crate::motor::{Electrics, MAX_PHASES, PhaseSwitch, Srm};
 use crate::suspension::{RoadInput, VERTICAL_LEN};
-use crate::vehicle::{Corner, State};
+use crate::vehicle::{Corner, State, Wheel};
 
 /// Length of the slow state: x, v and the vertical slots.
 pub(crate) const SLOW_LEN: usize = 2 + VERTICAL_LEN;
@@ -194,11 +202,12 @@ pub(crate) fn dense_weights(theta: f64) -> [f64; 4] {
 #[inline(always)]
 pub(crate) fn evaluate_node<const M: usize>(
     m: &Srm,
+    theta: f64,
     angles: &[f64; MAX_PHASES],
     y: &[f64; FAST_LEN],
     switches: &[PhaseSwitch; MAX_PHASES],
 ) -> Electrics {
-    m.electrics_at::<M, false>(y[THETA], Some(angles), y[OMEGA], &currents_of(y), switches, &mut [0.0; MAX_PHASES])
+    m.electrics_at::<M, false>(theta, Some(angles), y[OMEGA], &currents_of(y), switches, &mut [0.0; MAX_PHASES])
 }
 
 /// Corrects the electrics `e`, evaluated at the predicted currents in `y`, onto the flux-linkage
@@ -272,7 +281,48 @@ pub(crate) fn advance_currents<const M: usize>(
     (energy_e, energy_cu)
 }
 
+/// The wheel at a fast node, as [`Corner::advance_wheel`] needs it: its [`Wheel`], the slip's
+/// derivative ∂λ/∂ω \[s/rad\] ([`Corner::slip_slope`]), the friction curve's dμ/dλ there and
+/// the load F_z \[N\].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WheelNode {
+    pub wheel: Wheel,
+    pub dslip: f64,
+    pub dmu: f64,
+    pub f_z: f64,
+}
+
 impl Corner {
+    /// The wheel over one fine step `dt` \[s\] from `node` (docs/MODEL.md §8, "The wheel"):
+    /// ω by the linearly implicit trapezoid rule, a one-stage Rosenbrock method, second order
+    /// and A-stable, `ω_{j+1} = ω_j + Δt f(t_j + Δt/2, ω_j) / (1 − ½ Δt ∂f/∂ω)`, with f the
+    /// wheel's ω̇ at the inputs of the step's middle `(v, F_z, T_m)` (\[m/s\], \[N\], \[N·m\])
+    /// and ∂f/∂ω at the node ([`Corner::wheel_stiffness`]); T_hyd by the explicit midpoint rule
+    /// (its equation is linear: Heun's result); θ by the trapezoid of ω. μ at the middle is the
+    /// node's plus its slope times the change of slip, an error second order in that change.
+    /// Updates ω, θ and T_hyd in the fast state `y`.
+    #[inline(always)]
+    pub(crate) fn advance_wheel(
+        &self,
+        node: &WheelNode,
+        (v_mid, f_z_mid, torque_mid): (f64, f64, f64),
+        u: &Inputs,
+        dt: f64,
+        y: &mut [f64; FAST_LEN],
+    ) {
+        let a = &node.wheel;
+        let omega = y[OMEGA];
+        let hyd_mid = y[HYD] + 0.5 * dt * a.d_hydraulic;
+        let slip_m = self.slip(v_mid, omega);
+        let m = self.wheel_at(slip_m, a.mu + node.dmu * (slip_m - a.slip), omega, hyd_mid, f_z_mid, torque_mid, u);
+        // The step's gain Δt / (1 − ½ Δt ∂f/∂ω) is formed beside the middle's rate, not after it.
+        let gain = dt / (1.0 - 0.5 * dt * self.wheel_stiffness(node.dslip, node.dmu, omega, y[HYD], node.f_z, u));
+        let omega_new = omega + gain * m.d_omega;
+        y[THETA] += 0.5 * dt * (omega + omega_new);
+        y[OMEGA] = omega_new;
+        y[HYD] += dt * m.d_hydraulic;
+    }
+
     /// The slow group's rates at `c = τ − H/2` into the macro step with the fitted fast
     /// quantities `fit`: writes `dy`. The same model as [`Corner::mechanics`]: the road, the
     /// UEMF of [`crate::motor::Srm::forces`] at this stage's eccentricity, the vertical structure
@@ -328,6 +378,124 @@ mod tests {
         let l = fit(&|tau| tau * tau);
         let want = h * h / 3.0 + dt * dt / 6.0;
         assert!((l.mean - want).abs() < 1e-12 * want, "{} vs {want}", l.mean);
+    }
+
+    fn default_corner() -> Corner {
+        crate::Scenario::default().build().unwrap().corner().clone()
+    }
+
+    /// [`crate::tire::slip_ratio_slope`] returns the slip ratio bit for bit and its derivative
+    /// in ωR_e on every branch: braking above and below the denominator's floor, driving above
+    /// and below it, and zero where the slip is clamped (a wheel turning backwards).
+    #[test]
+    fn the_slip_slope_is_the_slip_ratios_derivative() {
+        use crate::tire::{slip_ratio, slip_ratio_slope};
+        let v_min = 0.1;
+        for (v, wr) in [(20.0, 18.5), (20.0, 0.3), (0.05, 0.02), (10.0, 11.0), (0.02, 0.06), (0.0, 0.05), (5.0, -1.0)] {
+            let (slip, slope) = slip_ratio_slope(v, wr, v_min);
+            assert_eq!(slip.to_bits(), slip_ratio(v, wr, v_min).to_bits(), "({v}, {wr})");
+            let h = 1e-7;
+            let fd = (slip_ratio(v, wr + h, v_min) - slip_ratio(v, wr - h, v_min)) / (2.0 * h);
+            assert!((slope - fd).abs() <= 1e-6 * fd.abs().max(1.0), "({v}, {wr}): {slope} vs {fd}");
+        }
+        assert_eq!(slip_ratio_slope(5.0, -1.0, v_min), (1.0, 0.0), "clamped: no slope");
+    }
+
+    /// [`Corner::wheel_stiffness`] is ∂ω̇/∂ω of [`Corner::wheel`] (central differences), inside
+    /// the brake's regularisation and outside it, braking and driving.
+    #[test]
+    fn the_wheel_stiffness_is_the_wheels_derivative() {
+        let c = default_corner();
+        let u = Inputs::default();
+        let (f_z, t_m) = (3500.0, -40.0);
+        for (v, omega, hyd) in [(20.0, 60.0, -900.0), (20.0, 0.02, -900.0), (3.0, 8.0, -300.0), (10.0, 33.0, 0.0), (0.05, 0.1, -200.0)] {
+            let (slip, dslip) = c.slip_slope(v, omega);
+            let (_, dmu) = c.friction.mu_slope(slip);
+            let k = c.wheel_stiffness(dslip, dmu, omega, hyd, f_z, &u);
+            let h = 1e-6;
+            let f = |w: f64| c.wheel(v, w, hyd, f_z, t_m, &u).d_omega;
+            let fd = (f(omega + h) - f(omega - h)) / (2.0 * h);
+            assert!((k - fd).abs() <= 1e-5 * fd.abs().max(1.0), "v {v}, ω {omega}: {k} vs {fd}");
+        }
+        assert_eq!(c.wheel_stiffness(-0.01, 20.0, 60.0, -900.0, f_z, &Inputs { hold_speed: true, ..u }), 0.0);
+    }
+
+    /// ω and T_hyd of a braked wheel with constant inputs from `omega0` over `t_end` \[s\] by
+    /// [`Corner::advance_wheel`] at step `dt`.
+    fn wheel_by_rosenbrock(c: &Corner, u: &Inputs, (v, f_z, t_m): (f64, f64, f64), omega0: f64, t_end: f64, dt: f64) -> (f64, f64) {
+        let mut y = [0.0; FAST_LEN];
+        y[OMEGA] = omega0;
+        for _ in 0..(t_end / dt).round() as usize {
+            let (slip, dslip) = c.slip_slope(v, y[OMEGA]);
+            let (mu, dmu) = c.friction.mu_slope(slip);
+            let wheel = c.wheel_at(slip, mu, y[OMEGA], y[HYD], f_z, t_m, u);
+            c.advance_wheel(&WheelNode { wheel, dslip, dmu, f_z }, (v, f_z, t_m), u, dt, &mut y);
+        }
+        (y[OMEGA], y[HYD])
+    }
+
+    /// The wheel's update is second order: halving the step quarters the error against RK4 at a
+    /// hundredth of the step (an independent method on the full wheel model), while the brake
+    /// torque builds up through the actuator's lag and the slip grows towards the friction peak.
+    #[test]
+    fn the_wheel_update_converges_at_second_order() {
+        let c = default_corner();
+        let u = Inputs { brake_torque_cmd: -1200.0, ..Default::default() };
+        let inputs = (20.0, 3500.0, -30.0);
+        let (t_end, omega0) = (10e-3, 20.0 / 0.316);
+        let rk4 = |dt: f64| {
+            let mut y = [omega0, 0.0];
+            let f = |y: [f64; 2]| {
+                let w = c.wheel(inputs.0, y[0], y[1], inputs.1, inputs.2, &u);
+                [w.d_omega, w.d_hydraulic]
+            };
+            for _ in 0..(t_end / dt).round() as usize {
+                let k1 = f(y);
+                let k2 = f([y[0] + 0.5 * dt * k1[0], y[1] + 0.5 * dt * k1[1]]);
+                let k3 = f([y[0] + 0.5 * dt * k2[0], y[1] + 0.5 * dt * k2[1]]);
+                let k4 = f([y[0] + dt * k3[0], y[1] + dt * k3[1]]);
+                for i in 0..2 {
+                    y[i] += dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+                }
+            }
+            y
+        };
+        let exact = rk4(1e-7);
+        let errors: Vec<f64> =
+            [2e-5, 1e-5, 5e-6].iter().map(|&dt| (wheel_by_rosenbrock(&c, &u, inputs, omega0, t_end, dt).0 - exact[0]).abs()).collect();
+        assert!(exact[0] < omega0 - 1.0, "the wheel decelerates: {} from {omega0}", exact[0]);
+        for pair in errors.windows(2) {
+            let ratio = pair[0] / pair[1];
+            assert!((3.5..4.5).contains(&ratio), "errors {errors:?}: ratio {ratio}");
+        }
+    }
+
+    /// The update is A-stable: a wheel rolling at 1 cm/s at 1 % slip, with the slip's floor lowered to
+    /// 1 mm/s, where the tire's slip stiffness is beyond the stability bound of any explicit
+    /// two-stage method at this step (Heun's needs |∂ω̇/∂ω| Δt ≤ 2), returns to free rolling
+    /// instead of diverging.
+    #[test]
+    fn the_wheel_update_is_stable_where_the_slip_is_stiff() {
+        let mut c = default_corner();
+        c.tire.slip_v_min = 1e-3;
+        let u = Inputs::default();
+        let r_e = c.suspension.car().r_e;
+        let (v, f_z, t_m) = (0.01, 3500.0, 0.0);
+        let dt = 1e-5;
+        let mut y = [0.0; FAST_LEN];
+        y[OMEGA] = 0.99 * v / r_e;
+        let (slip, dslip) = c.slip_slope(v, y[OMEGA]);
+        let (_, dmu) = c.friction.mu_slope(slip);
+        let z = c.wheel_stiffness(dslip, dmu, y[OMEGA], y[HYD], f_z, &u) * dt;
+        assert!(z < -5.0, "∂ω̇/∂ω Δt = {z}");
+        for _ in 0..200 {
+            let (slip, dslip) = c.slip_slope(v, y[OMEGA]);
+            let (mu, dmu) = c.friction.mu_slope(slip);
+            let wheel = c.wheel_at(slip, mu, y[OMEGA], y[HYD], f_z, t_m, &u);
+            c.advance_wheel(&WheelNode { wheel, dslip, dmu, f_z }, (v, f_z, t_m), &u, dt, &mut y);
+            assert!((y[OMEGA] * r_e - v).abs() <= 0.1 * v, "ω R_e = {} at v = {v}", y[OMEGA] * r_e);
+        }
+        assert!(c.slip(v, y[OMEGA]).abs() < 1e-9, "free rolling: slip {}", c.slip(v, y[OMEGA]));
     }
 
     /// The dense output's weights sum to θ (a constant rate is integrated exactly), are RK4's

@@ -679,7 +679,7 @@ pub const PARAMS: &[ParamInfo] = &[
         "",
         "",
         Choice(&["reference", "multirate"]),
-        "integrator of the window and of the constant-speed analyses (Fig. 5 map, Floquet scan): reference (RK4 at dt) | multirate (one motor evaluation per dt for the currents, Heun for the wheel, RK4 at macro_dt for the slow states)",
+        "integrator of the window and of the constant-speed analyses (Fig. 5 map, Floquet scan): reference (RK4 at dt) | multirate (one motor evaluation per dt for the currents, a linearly implicit trapezoid for the wheel, RK4 at macro_dt for the slow states)",
         "docs/MODEL.md §8 (multirate integrator)",
     ),
     p(

@@ -254,7 +254,7 @@ pub enum Integrator {
     /// currents by RK4 too.
     Reference,
     /// At `dt` (the chopper's rate) the currents by one motor evaluation per step, corrected onto
-    /// the flux, and the wheel and the energies by Heun's method; the distance, speed and
+    /// the flux, the wheel by the linearly implicit trapezoid rule; the distance, speed and
     /// vertical structure by RK4 at `macro_dt`, coupled by extrapolated slow quantities and
     /// fitted fast forces (default). The constant-speed analyses advance the currents by the
     /// same update.

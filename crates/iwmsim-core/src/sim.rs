@@ -34,7 +34,7 @@ use crate::integrate::{Rates, rk4_step_rates};
 use crate::metrics::{Accumulator, BrakingWindow, Metrics, MotorEnergy, Warning};
 use crate::motor::{ChoppingParams, CurrentChopper, DriveController, Electrics, MAX_PHASES, PhaseSwitch, Srm};
 use crate::multirate::{
-    E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SLOW_LEN, SlowTrend, THETA, advance_currents,
+    E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SLOW_LEN, SlowTrend, WheelNode, advance_currents,
     correct_onto_flux, currents_of, dense_weights, evaluate_node, fast_of, join, slow_of,
 };
 use crate::series::{Column, columns};
@@ -533,6 +533,9 @@ struct FastStart<'a> {
     s: &'a State,
     /// The slow quantities the fast group sees, extrapolated over the macro step.
     trend: SlowTrend,
+    /// The wheel's angular acceleration at the start \[rad/s²\]: the motor and the chopper see
+    /// the rotor angle extrapolated from the start by it.
+    alpha: f64,
     /// The time of the start \[s\].
     t: f64,
     /// The start's step in the window.
@@ -921,7 +924,7 @@ impl Stepper {
 
         // The fast group at dt, one motor evaluation per sub-step (module docs of
         // `crate::multirate`).
-        let (y, fit) = self.fast_group::<M>(&FastStart { s: &s, trend, t, w, k, abs, controlled: braking || driving });
+        let (y, fit) = self.fast_group::<M>(&FastStart { s: &s, trend, alpha: ds.omega, t, w, k, abs, controlled: braking || driving });
         let corner = &self.corner;
 
         // The slow group: RK4 at H with the fitted fast quantities, keeping its stages.
@@ -1034,7 +1037,7 @@ impl Stepper {
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
     fn fast_group<const M: usize>(&mut self, start: &FastStart<'_>) -> ([f64; FAST_LEN], FastFit) {
-        let FastStart { s, trend, t, w, k, abs, controlled } = *start;
+        let FastStart { s, trend, alpha, t, w, k, abs, controlled } = *start;
         let dt = self.plan.dt;
         let half = 0.5 * k as f64 * dt;
         let corner = &self.corner;
@@ -1051,9 +1054,12 @@ impl Stepper {
             let tau = j as f64 * dt;
             let (v_tau, f_z_tau) = trend.at(tau);
             // The phases' electrical positions, formed once for the motor and the chopper.
-            let angles = motor.map_or([0.0; MAX_PHASES], |m| m.topology.phase_angles_m::<M>(y[THETA] + m.initial_angle));
+            // The angle the motor and the chopper see, extrapolated from the macro step's start
+            // (module docs of `crate::multirate`): it does not wait for the wheel's sub-steps.
+            let theta = s.theta + tau * (s.omega + 0.5 * tau * alpha);
+            let angles = motor.map_or([0.0; MAX_PHASES], |m| m.topology.phase_angles_m::<M>(theta + m.initial_angle));
             let mut e = match motor {
-                Some(m) => evaluate_node::<M>(m, &angles, &y, &self.u.phase_switch),
+                Some(m) => evaluate_node::<M>(m, theta, &angles, &y, &self.u.phase_switch),
                 None => Electrics::default(),
             };
             if j > 0 {
@@ -1081,7 +1087,7 @@ impl Stepper {
                     v: v_tau,
                     omega: y[OMEGA],
                     slip: slip_ratio(v_tau, y[OMEGA] * r_e, corner.tire.slip_v_min),
-                    theta: y[THETA],
+                    theta,
                     currents: currents_of(&y),
                 };
                 c.tick_m::<M>(w + j as u64, &mj, &angles, &mut self.u);
@@ -1091,11 +1097,11 @@ impl Stepper {
                     && let Some(m) = motor
                     && self.u.phase_switch.contains(&PhaseSwitch::On)
                 {
-                    e = evaluate_node::<M>(m, &angles, &y, &self.u.phase_switch);
+                    e = evaluate_node::<M>(m, theta, &angles, &y, &self.u.phase_switch);
                 }
             }
             let u = &self.u;
-            let slip_a = corner.slip(v_tau, y[OMEGA]);
+            let (slip_a, dslip) = corner.slip_slope(v_tau, y[OMEGA]);
             let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a);
             let wa = corner.wheel_at(slip_a, mu_a, y[OMEGA], y[HYD], f_z_tau, e.torque, u);
             self.subs.push(SubStep {
@@ -1124,20 +1130,13 @@ impl Stepper {
             if let Some(sub) = self.pending.get(j) {
                 add_sub_step(&mut self.acc, motor, dt, sub);
             }
-            // The wheel by Heun, the motor torque at the predictor extrapolated from the last
-            // two nodes (the next node corrects it).
-            let torque_next = if torque_prev.is_nan() { e.torque } else { 2.0 * e.torque - torque_prev };
+            // The wheel by the linearly implicit trapezoid rule, the inputs at the sub-step's
+            // middle and the motor torque there extrapolated from the last two nodes.
+            let torque_mid = if torque_prev.is_nan() { e.torque } else { 1.5 * e.torque - 0.5 * torque_prev };
             torque_prev = e.torque;
-            let (v_next, f_z_next) = trend.at(tau + dt);
-            let (omega_p, hyd_p) = (y[OMEGA] + dt * wa.d_omega, y[HYD] + dt * wa.d_hydraulic);
-            // μ at the predictor from the node's slope (the change of slip over a sub-step is
-            // small: the error is second order in it).
-            let slip_b = corner.slip(v_next, omega_p);
-            let wb = corner.wheel_at(slip_b, mu_a + mu_slope * (slip_b - slip_a), omega_p, hyd_p, f_z_next, torque_next, u);
-            let omega_new = y[OMEGA] + 0.5 * dt * (wa.d_omega + wb.d_omega);
-            y[THETA] += 0.5 * dt * (y[OMEGA] + omega_new);
-            y[OMEGA] = omega_new;
-            y[HYD] += 0.5 * dt * (wa.d_hydraulic + wb.d_hydraulic);
+            let (v_mid, f_z_mid) = trend.at(tau + 0.5 * dt);
+            let node = WheelNode { wheel: wa, dslip, dmu: mu_slope, f_z: f_z_tau };
+            corner.advance_wheel(&node, (v_mid, f_z_mid, torque_mid), u, dt, &mut y);
         }
 
         // What is left of the last macro step's metrics (a longer one than this).

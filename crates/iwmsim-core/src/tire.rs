@@ -179,6 +179,25 @@ pub fn slip_ratio(v: f64, omega_r: f64, v_min: f64) -> f64 {
     fclamp(diff / den, -1.0, 1.0)
 }
 
+/// [`slip_ratio`] and its derivative ∂λ/∂(ωR_e) \[s/m\] at the same arguments: λ bit for bit,
+/// and the slope zero where λ is clamped at ±1 (the derivative of the branch in use; the floor
+/// `v_min` of the denominator has none).
+#[inline(always)]
+pub fn slip_ratio_slope(v: f64, omega_r: f64, v_min: f64) -> (f64, f64) {
+    let diff = v - omega_r;
+    // Braking (ωR_e ≤ v) divides by the vehicle speed; driving by the wheel's, which moves with ω.
+    let (den, dden) = if omega_r <= v {
+        (fmax(v, v_min), 0.0)
+    } else if omega_r > v_min {
+        (omega_r, 1.0)
+    } else {
+        (v_min, 0.0)
+    };
+    let q = diff / den;
+    let slope = if q.abs() < 1.0 { -(1.0 + q * dden) / den } else { 0.0 };
+    (fclamp(q, -1.0, 1.0), slope)
+}
+
 /// How the normal load used by the friction force is computed (E7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

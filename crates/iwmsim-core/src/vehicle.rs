@@ -29,7 +29,7 @@ use crate::math::fclamp;
 use crate::motor::{LongitudinalUemf, MAX_PHASES, MotorOutputs, Srm};
 use crate::road::Road;
 use crate::suspension::{RoadInput, StateVar, Suspension, VERTICAL_LEN, VerticalOutputs};
-use crate::tire::{Burckhardt, TireLoad, slip_ratio};
+use crate::tire::{Burckhardt, TireLoad, slip_ratio, slip_ratio_slope};
 use crate::units::G;
 
 /// Air drag per corner (docs/MODEL.md §0.2).
@@ -429,6 +429,32 @@ impl Corner {
     #[inline(always)]
     pub fn slip(&self, v: f64, omega: f64) -> f64 {
         slip_ratio(v, omega * self.suspension.car().r_e, self.tire.slip_v_min)
+    }
+
+    /// λ and ∂λ/∂ω \[s/rad\] at vehicle speed `v` \[m/s\] and wheel speed `omega` \[rad/s\]
+    /// ([`slip_ratio_slope`]; λ is [`Corner::slip`]'s bit for bit).
+    #[inline(always)]
+    pub fn slip_slope(&self, v: f64, omega: f64) -> (f64, f64) {
+        let r_e = self.suspension.car().r_e;
+        let (slip, slope) = slip_ratio_slope(v, omega * r_e, self.tire.slip_v_min);
+        (slip, slope * r_e)
+    }
+
+    /// ∂ω̇/∂ω \[1/s\] of [`Corner::wheel_at`] with the slip's derivative ∂λ/∂ω `dslip`
+    /// \[s/rad\] and the friction curve's dμ/dλ `dmu` at wheel speed `omega` \[rad/s\],
+    /// hydraulic torque `hydraulic_torque` \[N·m\] and load `f_z` \[N\]: the brake's
+    /// regularisation and the tire force through the slip (the motor torque is an input here).
+    /// Zero with the speed held.
+    #[inline(always)]
+    pub fn wheel_stiffness(&self, dslip: f64, dmu: f64, omega: f64, hydraulic_torque: f64, f_z: f64, u: &Inputs) -> f64 {
+        if u.hold_speed {
+            return 0.0;
+        }
+        let car = self.suspension.car();
+        let eps = self.tire.brake_omega_eps;
+        let d_brake = if omega.abs() < eps { hydraulic_torque / eps } else { 0.0 };
+        // ω̇ = (T_brake + T_m − R_e F_x)/J with F_x = −μ F_z.
+        (d_brake + car.r_e * f_z * dmu * dslip) / car.j_wheel
     }
 
     /// [`Corner::wheel`] with the slip λ and the friction coefficient μ given.

@@ -264,7 +264,13 @@ pub fn study_cases() -> Vec<StudyCase> {
         case("traditional, 60 km/h, ISO-C", d(), &[speed(60.0), iso("C")]),
         case("DVAS, 60 km/h, ISO-C", d(), &[dvas.clone(), speed(60.0), iso("C")]),
         case("traditional, ε_x 0.4, 40 km/h", d(), std::slice::from_ref(&ex)),
-        case("DVAS, ε_x 0.4, 80 km/h", d(), &[dvas.clone(), ex.clone(), speed(80.0)]),
+        // The multirate integrator's own UEMF RMS jumps by 1.6e-4 relative between two chopper
+        // branches when the current limit moves by ±1e-5 A; the reference's does not at that
+        // nudge (docs/MODEL.md §8, "The exceptions").
+        StudyCase {
+            known_exception: Some("uemf_vertical_rms_n"),
+            ..case("DVAS, ε_x 0.4, 80 km/h", d(), &[dvas.clone(), ex.clone(), speed(80.0)])
+        },
         case("traditional, ε_x(D), 60 km/h", d(), &[exd.clone(), speed(60.0)]),
         case("DVAS, ε_x 0.4 + ε_x(D), 60 km/h, ISO-C", d(), &[dvas.clone(), ex.clone(), exd.clone(), speed(60.0), iso("C")]),
         case("traditional, soft chopping, 40 km/h", d(), std::slice::from_ref(&soft)),

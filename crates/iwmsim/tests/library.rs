@@ -293,18 +293,20 @@ fn implausible_results_are_flagged() {
 }
 
 /// The multirate integrator reproduces the reference on every headline metric of every study
-/// case within max(1e-4 relative, 2 × the reference's floor) (docs/MODEL.md §8). One case is
-/// the exception the study documents: DVAS with soft chopping at 80 km/h, where no chopper
-/// decision moves when the current limit moves by ±1e-5 A (floor 0) but one does at +1e-4 A;
-/// there the difference must stay within twice that wider floor. The exception is still needed
-/// (its metric is beyond the strict tolerance): were it not, it should be removed.
+/// case within max(1e-4 relative, 2 × the reference's floor) (docs/MODEL.md §8). Two cases are
+/// the exceptions the study documents, each on its UEMF RMS: DVAS with soft chopping at 80 km/h,
+/// where no chopper decision moves when the current limit moves by ±1e-5 A (floor 0) but one
+/// does at +1e-4 A, and DVAS with ε_x 0.4 at 80 km/h, where the multirate result itself jumps
+/// between two chopper branches at ±1e-5 A; there the difference must stay within twice the
+/// ±1e-4 A floor. Each exception is still needed (its metric is beyond the strict tolerance):
+/// were it not, it should be removed.
 #[test]
 fn multirate_reproduces_the_reference_on_every_study_case() {
     use iwmsim::accuracy::Verdict;
     let results = iwmsim::accuracy::study(&[]).unwrap();
     assert_eq!(results.len(), iwmsim::accuracy::study_cases().len());
     let excepted: Vec<_> = results.iter().filter(|(c, _)| c.known_exception.is_some()).map(|(c, _)| c.name).collect();
-    assert_eq!(excepted, ["DVAS, soft chopping, 80 km/h"]);
+    assert_eq!(excepted, ["DVAS, ε_x 0.4, 80 km/h", "DVAS, soft chopping, 80 km/h"]);
     for (case, cmp) in &results {
         assert!(!cmp.metrics.is_empty(), "{}", case.name);
         let expected = if case.known_exception.is_some() { Verdict::KnownException } else { Verdict::Pass };
