@@ -102,6 +102,50 @@ pub fn exp_neg(x: f64) -> f64 {
     p * scale
 }
 
+/// [`exp_neg`] with its polynomial by Estrin's scheme: the same reduction and the same Taylor
+/// polynomial to r¹³, its terms paired and combined by powers of r² (four levels instead of a
+/// chain of thirteen), so the result waits about a third as long. Not the same rounding: it
+/// agrees with [`exp_neg`] to a few ulp (tested).
+#[inline(always)]
+pub fn exp_neg_estrin(x: f64) -> f64 {
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    if x < -708.0 {
+        return 0.0;
+    }
+    let k = (x * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    // 1/n! for n = 0 to 13.
+    const C: [f64; 14] = [
+        1.0,
+        1.0,
+        0.5,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40_320.0,
+        1.0 / 362_880.0,
+        1.0 / 3_628_800.0,
+        1.0 / 39_916_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 6_227_020_800.0,
+    ];
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let pair = |n: usize| C[n] + C[n + 1] * r;
+    let q0 = pair(0) + pair(2) * r2;
+    let q1 = pair(4) + pair(6) * r2;
+    let q2 = pair(8) + pair(10) * r2;
+    let q3 = pair(12);
+    let p = (q0 + q1 * r4) + (q2 + q3 * r4) * r8;
+    let scale = f64::from_bits(((k as i64 + 1023) as u64) << 52);
+    p * scale
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -118,6 +162,22 @@ mod tests {
         assert!(worst < 4e-16, "worst relative error {worst:e}");
         assert_eq!(exp_neg(0.0), 1.0);
         assert_eq!(exp_neg(-800.0), 0.0);
+    }
+
+    /// Estrin's evaluation of the same polynomial: within a few ulp of the standard library
+    /// and of the Horner evaluation, over the same range.
+    #[test]
+    fn exp_neg_estrin_matches_std() {
+        let (mut worst, mut worst_horner) = (0.0f64, 0.0f64);
+        for n in 0..400_000 {
+            let x = -(n as f64) * 1.7e-3 - (n % 11) as f64 * 1e-7;
+            let (a, b, h) = (exp_neg_estrin(x), x.exp(), exp_neg(x));
+            worst = worst.max(((a - b) / b.max(1e-300)).abs());
+            worst_horner = worst_horner.max(((a - h) / h.max(1e-300)).abs());
+        }
+        assert!(worst < 5e-16 && worst_horner < 5e-16, "worst relative error {worst:e} (against Horner {worst_horner:e})");
+        assert_eq!(exp_neg_estrin(0.0), 1.0);
+        assert_eq!(exp_neg_estrin(-800.0), 0.0);
     }
 
     /// Against the standard library over the range a run's rotor angle can take.

@@ -35,7 +35,7 @@
 //! | λ | `slip` | – |
 //! | v_min | `tire.slip_v_min` | m/s |
 
-use crate::math::{exp_neg, fclamp, fmax, fmin};
+use crate::math::{exp_neg, exp_neg_estrin, fclamp, fmax, fmin};
 use serde::{Deserialize, Serialize};
 
 /// Burckhardt friction coefficients, paper Eq. (5).
@@ -59,12 +59,14 @@ impl Burckhardt {
         if slip < 0.0 { -m } else { m }
     }
 
-    /// (μ(λ), dμ/dλ) from one exponential; μ is [`Burckhardt::mu`] bit for bit, the slope is
-    /// zero where |λ| is clamped to 1.
+    /// (μ(λ), dμ/dλ) from one exponential, for the multirate integrator's wheel: the slope is
+    /// zero where |λ| is clamped to 1, and μ is [`Burckhardt::mu`] to a few ulp (the
+    /// exponential by Estrin's scheme, whose result is ready sooner on the
+    /// wheel's chain of dependencies from one sub-step to the next).
     #[inline(always)]
     pub fn mu_slope(&self, slip: f64) -> (f64, f64) {
         let a = fmin(slip.abs(), 1.0);
-        let e = exp_neg(-self.c2 * a);
+        let e = exp_neg_estrin(-self.c2 * a);
         let m = self.c1 * (1.0 - e) - self.c3 * a;
         let d = if slip.abs() < 1.0 { self.c1 * self.c2 * e - self.c3 } else { 0.0 };
         (if slip < 0.0 { -m } else { m }, d)
