@@ -62,12 +62,28 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
-/// e^x for x ≤ 0 (the Burckhardt friction curve's e^{−c₂λ}), agreeing with the standard library
-/// to a few ulp (tested) in a fraction of its time: x = k ln 2 + r with |r| ≤ ln 2 / 2, a Taylor
-/// polynomial to r¹³ (truncation below 2e-17), and 2^k put into the exponent bits. Below −708
-/// (where e^x is subnormal) it returns 0.
+/// 1/n! for n = 0 to 13: the Taylor coefficients of e^r the exponentials sum.
+const EXP_TAYLOR: [f64; 14] = [
+    1.0,
+    1.0,
+    0.5,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+    1.0 / 40_320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
+    1.0 / 39_916_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 6_227_020_800.0,
+];
+
+/// e^x for x ≤ 0 from e^r by `poly`: x = k ln 2 + r with |r| ≤ ln 2 / 2 and 2^k put into the
+/// exponent bits; below −708 (where e^x is subnormal) 0.
 #[inline(always)]
-pub fn exp_neg(x: f64) -> f64 {
+fn exp_neg_by(x: f64, poly: impl Fn(f64) -> f64) -> f64 {
     // ln 2 split (fdlibm): the high part's low 32 bits are zero, so k·LN2_HI is exact.
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
@@ -77,29 +93,23 @@ pub fn exp_neg(x: f64) -> f64 {
     }
     let k = (x * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    // 1/n! for n = 13 down to 0 (evaluated at compile time).
-    const C: [f64; 14] = [
-        1.0 / 6_227_020_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 39_916_800.0,
-        1.0 / 3_628_800.0,
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-        1.0,
-    ];
-    let mut p = C[0];
-    for c in &C[1..] {
-        p = p * r + c;
-    }
     let scale = f64::from_bits(((k as i64 + 1023) as u64) << 52);
-    p * scale
+    poly(r) * scale
+}
+
+/// e^x for x ≤ 0 (the Burckhardt friction curve's e^{−c₂λ}), agreeing with the standard library
+/// to a few ulp (tested) in a fraction of its time: x = k ln 2 + r with |r| ≤ ln 2 / 2, a Taylor
+/// polynomial to r¹³ (truncation below 2e-17) by Horner's scheme, and 2^k put into the exponent
+/// bits. Below −708 (where e^x is subnormal) it returns 0.
+#[inline(always)]
+pub fn exp_neg(x: f64) -> f64 {
+    exp_neg_by(x, |r| {
+        let mut p = EXP_TAYLOR[13];
+        for c in EXP_TAYLOR[..13].iter().rev() {
+            p = p * r + c;
+        }
+        p
+    })
 }
 
 /// [`exp_neg`] with its polynomial by Estrin's scheme: the same reduction and the same Taylor
@@ -108,42 +118,16 @@ pub fn exp_neg(x: f64) -> f64 {
 /// agrees with [`exp_neg`] to a few ulp (tested).
 #[inline(always)]
 pub fn exp_neg_estrin(x: f64) -> f64 {
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    const SHIFTER: f64 = 6_755_399_441_055_744.0;
-    if x < -708.0 {
-        return 0.0;
-    }
-    let k = (x * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
-    let r = (x - k * LN2_HI) - k * LN2_LO;
-    // 1/n! for n = 0 to 13.
-    const C: [f64; 14] = [
-        1.0,
-        1.0,
-        0.5,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5040.0,
-        1.0 / 40_320.0,
-        1.0 / 362_880.0,
-        1.0 / 3_628_800.0,
-        1.0 / 39_916_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 6_227_020_800.0,
-    ];
-    let r2 = r * r;
-    let r4 = r2 * r2;
-    let r8 = r4 * r4;
-    let pair = |n: usize| C[n] + C[n + 1] * r;
-    let q0 = pair(0) + pair(2) * r2;
-    let q1 = pair(4) + pair(6) * r2;
-    let q2 = pair(8) + pair(10) * r2;
-    let q3 = pair(12);
-    let p = (q0 + q1 * r4) + (q2 + q3 * r4) * r8;
-    let scale = f64::from_bits(((k as i64 + 1023) as u64) << 52);
-    p * scale
+    exp_neg_by(x, |r| {
+        let c = &EXP_TAYLOR;
+        let (r2, pair) = (r * r, |n: usize| c[n] + c[n + 1] * r);
+        let r4 = r2 * r2;
+        let r8 = r4 * r4;
+        let q0 = pair(0) + pair(2) * r2;
+        let q1 = pair(4) + pair(6) * r2;
+        let q2 = pair(8) + pair(10) * r2;
+        (q0 + q1 * r4) + (q2 + pair(12) * r4) * r8
+    })
 }
 
 #[cfg(test)]
