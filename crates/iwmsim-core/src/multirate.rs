@@ -420,9 +420,9 @@ mod tests {
         assert_eq!(c.wheel_stiffness(-0.01, 20.0, 60.0, -900.0, f_z, &Inputs { hold_speed: true, ..u }), 0.0);
     }
 
-    /// ω and T_hyd of a braked wheel with constant inputs from `omega0` over `t_end` \[s\] by
+    /// ω of a braked wheel with constant inputs from `omega0` over `t_end` \[s\] by
     /// [`Corner::advance_wheel`] at step `dt`.
-    fn wheel_by_rosenbrock(c: &Corner, u: &Inputs, (v, f_z, t_m): (f64, f64, f64), omega0: f64, t_end: f64, dt: f64) -> (f64, f64) {
+    fn wheel_by_rosenbrock(c: &Corner, u: &Inputs, (v, f_z, t_m): (f64, f64, f64), omega0: f64, t_end: f64, dt: f64) -> f64 {
         let mut y = [0.0; FAST_LEN];
         y[OMEGA] = omega0;
         for _ in 0..(t_end / dt).round() as usize {
@@ -431,7 +431,7 @@ mod tests {
             let wheel = c.wheel_at(slip, mu, y[OMEGA], y[HYD], f_z, t_m, u);
             c.advance_wheel(&WheelNode { wheel, dslip, dmu, f_z }, (v, f_z, t_m), u, dt, &mut y);
         }
-        (y[OMEGA], y[HYD])
+        y[OMEGA]
     }
 
     /// The wheel's update is second order: halving the step quarters the error against RK4 at a
@@ -462,7 +462,7 @@ mod tests {
         };
         let exact = rk4(1e-7);
         let errors: Vec<f64> =
-            [2e-5, 1e-5, 5e-6].iter().map(|&dt| (wheel_by_rosenbrock(&c, &u, inputs, omega0, t_end, dt).0 - exact[0]).abs()).collect();
+            [2e-5, 1e-5, 5e-6].iter().map(|&dt| (wheel_by_rosenbrock(&c, &u, inputs, omega0, t_end, dt) - exact[0]).abs()).collect();
         assert!(exact[0] < omega0 - 1.0, "the wheel decelerates: {} from {omega0}", exact[0]);
         for pair in errors.windows(2) {
             let ratio = pair[0] / pair[1];

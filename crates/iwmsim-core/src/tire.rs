@@ -176,9 +176,8 @@ pub fn surface_preset(name: &str) -> Option<&'static SurfacePreset> {
 /// \[m/s\] (module docs). Result in \[−1, 1\].
 #[inline]
 pub fn slip_ratio(v: f64, omega_r: f64, v_min: f64) -> f64 {
-    let diff = v - omega_r;
-    let den = if omega_r <= v { fmax(v, v_min) } else { fmax(omega_r, v_min) };
-    fclamp(diff / den, -1.0, 1.0)
+    let (den, _) = slip_denominator(v, omega_r, v_min);
+    fclamp((v - omega_r) / den, -1.0, 1.0)
 }
 
 /// [`slip_ratio`] and its derivative ∂λ/∂(ωR_e) \[s/m\] at the same arguments: λ bit for bit,
@@ -186,18 +185,23 @@ pub fn slip_ratio(v: f64, omega_r: f64, v_min: f64) -> f64 {
 /// `v_min` of the denominator has none).
 #[inline(always)]
 pub fn slip_ratio_slope(v: f64, omega_r: f64, v_min: f64) -> (f64, f64) {
-    let diff = v - omega_r;
-    // Braking (ωR_e ≤ v) divides by the vehicle speed; driving by the wheel's, which moves with ω.
-    let (den, dden) = if omega_r <= v {
+    let (den, dden) = slip_denominator(v, omega_r, v_min);
+    let q = (v - omega_r) / den;
+    let slope = if q.abs() < 1.0 { -(1.0 + q * dden) / den } else { 0.0 };
+    (fclamp(q, -1.0, 1.0), slope)
+}
+
+/// The slip ratio's denominator and its derivative in ωR_e: braking (ωR_e ≤ v) divides by the
+/// vehicle speed, driving by the wheel's, which moves with ω; each floored at `v_min`.
+#[inline(always)]
+fn slip_denominator(v: f64, omega_r: f64, v_min: f64) -> (f64, f64) {
+    if omega_r <= v {
         (fmax(v, v_min), 0.0)
     } else if omega_r > v_min {
         (omega_r, 1.0)
     } else {
         (v_min, 0.0)
-    };
-    let q = diff / den;
-    let slope = if q.abs() < 1.0 { -(1.0 + q * dden) / den } else { 0.0 };
-    (fclamp(q, -1.0, 1.0), slope)
+    }
 }
 
 /// How the normal load used by the friction force is computed (E7).
