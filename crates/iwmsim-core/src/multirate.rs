@@ -198,8 +198,12 @@ pub(crate) fn dense_weights(theta: f64) -> [f64; 4] {
 
 /// The motor's lean evaluation at a fast node: the fast state `y` (its angle, speed and
 /// currents), the phases' electrical positions `angles` at that angle and the converter states
-/// `switches` ([`Srm::electrics_at`]).
+/// `switches` ([`Srm::electrics_at`]). A function of its own in each build (the AVX2 one or the
+/// baseline, as [`crate::simd`] chooses), not inlined into the fast group: the hottest piece of
+/// the sub-step is then compiled apart from the loop around it, the same whatever that loop
+/// holds (docs/PERFORMANCE.md). The same operations either way.
 #[inline(always)]
+#[allow(unsafe_code)]
 pub(crate) fn evaluate_node<const M: usize>(
     m: &Srm,
     theta: f64,
@@ -207,6 +211,36 @@ pub(crate) fn evaluate_node<const M: usize>(
     y: &[f64; FAST_LEN],
     switches: &[PhaseSwitch; MAX_PHASES],
 ) -> Electrics {
+    let node = (m, theta, angles, y, switches);
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::wide() {
+        // SAFETY: `wide()` holds only when the processor has AVX2 and FMA (detected at run
+        // time), the features `evaluate_node_wide` is compiled for.
+        return unsafe { evaluate_node_wide::<M>(node) };
+    }
+    evaluate_node_baseline::<M>(node)
+}
+
+/// What [`evaluate_node`] evaluates: the motor, the angle, the phases' positions, the fast state
+/// and the converter states.
+type Node<'a> = (&'a Srm, f64, &'a [f64; MAX_PHASES], &'a [f64; FAST_LEN], &'a [PhaseSwitch; MAX_PHASES]);
+
+/// [`evaluate_node`] compiled with AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+fn evaluate_node_wide<const M: usize>(node: Node<'_>) -> Electrics {
+    evaluate_lean::<M>(node)
+}
+
+/// [`evaluate_node`] in the baseline build.
+#[inline(never)]
+fn evaluate_node_baseline<const M: usize>(node: Node<'_>) -> Electrics {
+    evaluate_lean::<M>(node)
+}
+
+#[inline(always)]
+fn evaluate_lean<const M: usize>((m, theta, angles, y, switches): Node<'_>) -> Electrics {
     m.electrics_at::<M, false>(theta, Some(angles), y[OMEGA], &currents_of(y), switches, &mut [0.0; MAX_PHASES])
 }
 

@@ -531,11 +531,6 @@ struct SubStep {
 struct FastStart<'a> {
     /// The state at the macro step's start.
     s: &'a State,
-    /// The slow quantities the fast group sees, extrapolated over the macro step.
-    trend: SlowTrend,
-    /// The wheel's angular acceleration at the start \[rad/s²\]: the motor and the chopper see
-    /// the rotor angle extrapolated from the start by it.
-    alpha: f64,
     /// The time of the start \[s\].
     t: f64,
     /// The start's step in the window.
@@ -909,22 +904,20 @@ impl Stepper {
             c.tick(w, &m, &mut self.u);
         }
         self.corner.apply_ideal_actuator(&mut s, &self.u);
-        let mut ds = State::default();
-        let out = self.corner.derivative(&s, &self.u, &mut ds);
         if w.is_multiple_of(plan.output_every) {
+            // A recorded sample has the motor's full outputs (its powers, voltages and stored
+            // energy), which the fast group's evaluation does not form.
+            let out = self.corner.derivative(&s, &self.u, &mut State::default());
             rec.record(t, &s, &out, &self.u);
         }
         let abs = match &self.brake.controller {
             BrakeController::AbsPid(p) if braking => Some(*p),
             _ => None,
         };
-        let f_z = out.vertical.f_z;
-        let trend =
-            SlowTrend { v: s.v, dv: ds.v, f_z, df_z: self.fz_prev.map_or(0.0, |prev| (f_z - prev) / (plan.macro_every as f64 * dt)) };
-
         // The fast group at dt, one motor evaluation per sub-step (module docs of
         // `crate::multirate`).
-        let (y, fit) = self.fast_group::<M>(&FastStart { s: &s, trend, alpha: ds.omega, t, w, k, abs, controlled: braking || driving });
+        let (y, fit, out) = self.fast_group::<M>(&FastStart { s: &s, t, w, k, abs, controlled: braking || driving });
+        let f_z = out.vertical.f_z;
         let corner = &self.corner;
 
         // The slow group: RK4 at H with the fitted fast quantities, keeping its stages.
@@ -1036,8 +1029,8 @@ impl Stepper {
     /// group sees.
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
-    fn fast_group<const M: usize>(&mut self, start: &FastStart<'_>) -> ([f64; FAST_LEN], FastFit) {
-        let FastStart { s, trend, alpha, t, w, k, abs, controlled } = *start;
+    fn fast_group<const M: usize>(&mut self, start: &FastStart<'_>) -> ([f64; FAST_LEN], FastFit, Outputs) {
+        let FastStart { s, t, w, k, abs, controlled } = *start;
         let dt = self.plan.dt;
         let half = 0.5 * k as f64 * dt;
         let corner = &self.corner;
@@ -1049,10 +1042,15 @@ impl Stepper {
         let mut nodes = Nodes::default();
         let mut fit_mu = Moments::default();
         let mut fit_pull = [Moments::default(); M];
+        // The slow quantities the fast group sees, extrapolated over the macro step, and the
+        // wheel's angular acceleration at the start, by which the angle the motor and the
+        // chopper see is extrapolated: both from the derivative at the first node.
+        let mut trend = SlowTrend::default();
+        let mut alpha = 0.0;
+        let mut out = Outputs::default();
         self.subs.clear();
         for j in 0..=k {
             let tau = j as f64 * dt;
-            let (v_tau, f_z_tau) = trend.at(tau);
             // The phases' electrical positions, formed once for the motor and the chopper.
             // The angle the motor and the chopper see, extrapolated from the macro step's start
             // (module docs of `crate::multirate`): it does not wait for the wheel's sub-steps.
@@ -1064,7 +1062,17 @@ impl Stepper {
             };
             if j > 0 {
                 correct_onto_flux::<M>(&mut e, &mut y, &psi_target, motor.map_or(0.0, |m| m.pull_scale));
+            } else {
+                // The first node is the macro step's start (the angle is θ_n whatever α): its
+                // evaluation gives the derivative there, which sets the trend and α.
+                let mut ds = State::default();
+                out = corner.derivative_from(s, &self.u, &e, &mut ds);
+                let f_z = out.vertical.f_z;
+                let df_z = self.fz_prev.map_or(0.0, |prev| (f_z - prev) / (self.plan.macro_every as f64 * dt));
+                trend = SlowTrend { v: s.v, dv: ds.v, f_z, df_z };
+                alpha = ds.omega;
             }
+            let (v_tau, f_z_tau) = trend.at(tau);
             // The node's trapezoid weight over the macro step.
             let weight = if j == 0 || j == k { 0.5 * dt } else { dt };
             if j == k {
@@ -1149,7 +1157,7 @@ impl Stepper {
             mu: fit_mu.fit(&nodes),
             pull: std::array::from_fn(|p| if p < M { fit_pull[p].fit(&nodes) } else { Linear::default() }),
         };
-        (y, fit)
+        (y, fit, out)
     }
 
     /// Steps until the time reaches `t` \[s\] or the window ends, recording into `rec`. `t` must

@@ -26,7 +26,7 @@ use crate::control::{Actuator, Inputs, Measurements};
 use crate::error::Error;
 use crate::error::{Result, check};
 use crate::math::fclamp;
-use crate::motor::{LongitudinalUemf, MAX_PHASES, MotorOutputs, Srm};
+use crate::motor::{Electrics, LongitudinalUemf, MAX_PHASES, MotorOutputs, Srm};
 use crate::road::Road;
 use crate::suspension::{RoadInput, StateVar, Suspension, VERTICAL_LEN, VerticalOutputs};
 use crate::tire::{Burckhardt, TireLoad, slip_ratio, slip_ratio_slope};
@@ -374,6 +374,27 @@ impl Corner {
                 MotorOutputs::default()
             }
         };
+        self.derivative_rest(s, u, motor, ds)
+    }
+
+    /// [`Corner::derivative`] with the motor's electrical evaluation at `s` given: `e`, formed
+    /// at the state's angle, speed, currents and the switches of `u`, full or lean (the
+    /// multirate integrator's; only its torque and pull factors enter the mechanics). The
+    /// mechanics' rates and outputs are [`Corner::derivative`]'s to the bit; the motor's powers,
+    /// voltages and stored energy are those `e` carries (zero in a lean one).
+    #[inline(always)]
+    pub(crate) fn derivative_from(&self, s: &State, u: &Inputs, e: &Electrics, ds: &mut State) -> Outputs {
+        ds.currents = [0.0; MAX_PHASES];
+        let motor = match &self.motor {
+            Some(m) => m.outputs(e, s.omega, self.suspension.stator_rotor_offset(&s.vertical)),
+            None => MotorOutputs::default(),
+        };
+        self.derivative_rest(s, u, motor, ds)
+    }
+
+    /// What the derivative does after the motor: the energies' rates and [`Corner::mechanics`].
+    #[inline(always)]
+    fn derivative_rest(&self, s: &State, u: &Inputs, motor: MotorOutputs, ds: &mut State) -> Outputs {
         ds.energy_electrical = motor.power_electrical;
         ds.energy_copper = motor.power_copper;
         ds.energy_mechanical = motor.power_mechanical;

@@ -260,18 +260,17 @@ impl FourierMagnetics {
 
     /// (ψ, dψ/di, ∫₀ⁱ ψ di) of both flux curves (`[aligned, midway]`) at the four currents
     /// `i` ≥ 0: the polynomial up to i_fit, its tangent beyond. Dispatches to a version with the
-    /// polynomial length fixed at compile time, so the 6·M Horner chains unroll and pipeline.
+    /// polynomial length fixed at compile time, so the 6·M Horner chains unroll and pipeline:
+    /// five terms (the default and every preset) or [`MAX_FLUX_TERMS`]. A shorter polynomial runs
+    /// in the longer version to the same bits: its missing leading coefficients are zero, and
+    /// Horner's rule from a zero stays at +0 (`0·i + 0`, with i ≥ 0) until the first real
+    /// coefficient, which it then takes exactly (tested). One version per length would multiply
+    /// the hot loop's code by eight at every evaluation (docs/PERFORMANCE.md).
     #[inline(always)]
     fn curves<const M: usize>(&self, i: &[f64; M]) -> [[[f64; M]; 3]; 2] {
         match self.n {
-            1 => self.curves_n::<1, M>(i),
-            2 => self.curves_n::<2, M>(i),
-            3 => self.curves_n::<3, M>(i),
-            4 => self.curves_n::<4, M>(i),
             5 => self.curves_n::<5, M>(i),
-            6 => self.curves_n::<6, M>(i),
-            7 => self.curves_n::<7, M>(i),
-            _ => self.curves_n::<8, M>(i),
+            _ => self.curves_n::<MAX_FLUX_TERMS, M>(i),
         }
     }
 
@@ -733,5 +732,42 @@ impl MagneticsSpec {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`FourierMagnetics::curves`] runs a polynomial of any length but five in the longest
+    /// version: its results must be those of the version of its own length, to the bit.
+    #[test]
+    fn padded_polynomials_are_bit_identical_to_their_own_length() {
+        let aligned = [5.9e-2, -3.8e-3, 1.6e-4, -3.5e-6, 3.3e-8, -2.1e-10, 7.0e-13, -1.1e-15];
+        let midway = [2.5e-2, -9.3e-4, 2.7e-5, -4.8e-7, 3.9e-9, -1.7e-11, 4.4e-14, -6.0e-17];
+        // Inside the fitted range, at zero, and beyond it (the tangent continuation).
+        let i = [0.0, 0.3, 17.25, 45.0];
+        for n in 1..=MAX_FLUX_TERMS {
+            let m = FourierMagnetics::new(5e-3, &aligned[..n], &midway[..n], 30.0, 6.0);
+            let own = match n {
+                1 => m.curves_n::<1, 4>(&i),
+                2 => m.curves_n::<2, 4>(&i),
+                3 => m.curves_n::<3, 4>(&i),
+                4 => m.curves_n::<4, 4>(&i),
+                5 => m.curves_n::<5, 4>(&i),
+                6 => m.curves_n::<6, 4>(&i),
+                7 => m.curves_n::<7, 4>(&i),
+                _ => m.curves_n::<8, 4>(&i),
+            };
+            let got = m.curves::<4>(&i);
+            for (curve, (a, b)) in own.iter().zip(&got).enumerate() {
+                for (q, (x, y)) in a.iter().zip(b).enumerate() {
+                    let (x, y) = (x.map(f64::to_bits), y.map(f64::to_bits));
+                    assert_eq!(x, y, "{n} terms, curve {curve}, quantity {q}");
+                }
+            }
+            // And the curves are not trivially zero (the comparison would then be empty).
+            assert!(got[0][0][1] > 0.0 && got[1][2][3] != 0.0);
+        }
     }
 }
