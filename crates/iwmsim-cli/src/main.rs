@@ -523,7 +523,7 @@ fn dispatch(command: Command) -> Result<()> {
                     println!("{name}: {label} (reference {:.3} s, multirate {:.3} s)", cmp.reference_wall_s, cmp.multirate_wall_s);
                     println!(
                         "  {:<26} {:>15} {:>15} {:>10} {:>10} {:>10} {:>10}",
-                        "metric", "reference", "multirate", "|diff|", "floor", "tolerance", "floor 1e-4"
+                        "metric", "reference", "multirate", "|diff|", "floor", "tolerance", "wide floor"
                     );
                     for m in &cmp.metrics {
                         let mark = if m.pass {

@@ -14,12 +14,13 @@
 //!   RK4 at the macro step `H = K·dt`.
 //!
 //! Over one macro step the fast group sees the slow quantities it needs, the speed and the tire
-//! load, extrapolated linearly: `v(τ) = v_n + v̇_n τ`, `F_z(τ) = F_z,n + τ (F_z,n − F_z,n−1)/H`.
+//! load, extrapolated: `v(τ) = v_n + v̇_n τ`, and F_z by the parabola through its values at the
+//! last three macro steps' starts ([`SlowTrend::load`]).
 //! The motor and the chopper see the rotor angle extrapolated from the macro step's start,
 //! `θ(τ) = θ_n + ω_n τ + ½ ω̇_n τ²`, while θ itself advances with the wheel: so a sub-step's
 //! motor evaluation does not wait for the previous sub-step's wheel, and the angle state stays
-//! the integral of ω. (The two differ by what ω̇ changes within the step: at most 1.7·10⁻⁷ rad
-//! at the end of a 50 µs macro step in the 80 km/h stop, under a millionth of a stroke.)
+//! the integral of ω. (The two differ by what ω̇ changes within the step: at most 5.9·10⁻⁷ rad
+//! at the end of a 100 µs macro step in the 80 km/h stop, a few millionths of a stroke.)
 //! The slow group sees the fast quantities it needs, the friction coefficient μ and the four UEMF
 //! pull factors g_k, as a mean plus a slope over the macro step, `q(τ) = q̄ + q′ (τ − H/2)`,
 //! fitted to the fast sub-steps by their own (trapezoid) quadrature: the impulse and the first
@@ -117,20 +118,35 @@ pub(crate) struct FastFit {
     pub pull: [Linear; MAX_PHASES],
 }
 
-/// The slow quantities the fast group sees over a macro step.
+/// The slow quantities the fast group sees over a macro step: `v(τ) = v + dv τ` and
+/// `F_z(τ) = f_z + τ (df_z + d2f_z τ)`.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct SlowTrend {
     pub v: f64,
     pub dv: f64,
     pub f_z: f64,
     pub df_z: f64,
+    pub d2f_z: f64,
 }
 
 impl SlowTrend {
+    /// The load's trend from its value `f_z` \[N\] at this macro step's start and `prev`, its
+    /// values at the starts of the last two (the latest first), `h` \[s\] apart: the parabola
+    /// through the three (backward differences, error O(H³)), the line through two, or the
+    /// value held (docs/MODEL.md §8, "Coupling"). Returns (df_z, d2f_z).
+    #[inline(always)]
+    pub fn load(f_z: f64, prev: [Option<f64>; 2], h: f64) -> (f64, f64) {
+        match prev {
+            [Some(p1), Some(p2)] => ((3.0 * f_z - 4.0 * p1 + p2) / (2.0 * h), (f_z - 2.0 * p1 + p2) / (2.0 * h * h)),
+            [Some(p1), None] => ((f_z - p1) / h, 0.0),
+            _ => (0.0, 0.0),
+        }
+    }
+
     /// (v, F_z) at `tau` \[s\] into the macro step; the load stays ≥ 0 (lift-off).
     #[inline(always)]
     pub fn at(&self, tau: f64) -> (f64, f64) {
-        (self.v + self.dv * tau, (self.f_z + self.df_z * tau).max(0.0))
+        (self.v + self.dv * tau, (self.f_z + tau * (self.df_z + self.d2f_z * tau)).max(0.0))
     }
 }
 
@@ -389,6 +405,37 @@ impl Corner {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The load's trend from the last three macro steps' starts: a parabola in time is
+    /// extrapolated exactly over the next step (closed form), a line from two values, a constant
+    /// from one; and against a sine of the wheel-hop's frequency its error over the step falls
+    /// with the cube of H where the line's fell with the square.
+    #[test]
+    fn the_load_trend_extrapolates_a_parabola_exactly() {
+        let h = 1e-4;
+        let parabola = |t: f64| 5000.0 + 3.0e4 * t - 2.0e8 * t * t;
+        let at = |prev: [Option<f64>; 2], f: &dyn Fn(f64) -> f64, h: f64, tau: f64| {
+            let (d1, d2) = SlowTrend::load(f(0.0), prev, h);
+            SlowTrend { v: 0.0, dv: 0.0, f_z: f(0.0), df_z: d1, d2f_z: d2 }.at(tau).1
+        };
+        let three = [Some(parabola(-h)), Some(parabola(-2.0 * h))];
+        for tau in [0.0, 0.3 * h, h] {
+            let exact = parabola(tau);
+            assert!((at(three, &parabola, h, tau) - exact).abs() <= 1e-9 * exact, "τ = {tau}");
+        }
+        let line = |t: f64| 5000.0 + 3.0e4 * t;
+        assert!((at([Some(line(-h)), None], &line, h, h) - line(h)).abs() < 1e-9);
+        assert_eq!(at([None, None], &line, h, h), 5000.0);
+        // Third order: halving H divides the error at the step's end by about 8 (the line's by 4).
+        let wave = |t: f64| 5000.0 + 800.0 * (2.0 * std::f64::consts::PI * 180.0 * t + 1.0).sin();
+        let err = |h: f64, two: bool| {
+            let prev = if two { [Some(wave(-h)), Some(wave(-2.0 * h))] } else { [Some(wave(-h)), None] };
+            (at(prev, &wave, h, h) - wave(h)).abs()
+        };
+        let (q, l) = (err(1e-4, true) / err(5e-5, true), err(1e-4, false) / err(5e-5, false));
+        assert!((7.0..9.0).contains(&q), "parabola: {q}");
+        assert!((3.5..4.5).contains(&l), "line: {l}");
+    }
 
     /// The trapezoid-weighted line through the nodes of a macro step reproduces a line exactly,
     /// whatever its mean and slope, and its mean is the trapezoid integral of any curve.

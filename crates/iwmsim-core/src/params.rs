@@ -687,7 +687,7 @@ pub const PARAMS: &[ParamInfo] = &[
         "H",
         "s",
         Rule(
-            "a whole multiple of simulation.dt, up to 1e-3 s, dividing the output interval and the ABS sample period (default: the largest not above 5e-5 s)",
+            "a whole multiple of simulation.dt, up to 1e-3 s, dividing the output interval and the ABS sample period (default: the largest not above 1e-4 s)",
         ),
         "macro step of the slow states in the multirate integrator",
         "docs/MODEL.md §8 (convergence study)",

@@ -147,6 +147,15 @@ impl Manoeuvre {
         }
     }
 
+    /// The initial speed \[km/h\], to change it.
+    pub fn speed_kmh_mut(&mut self) -> &mut f64 {
+        match self {
+            Manoeuvre::EmergencyBraking { speed_kmh, .. }
+            | Manoeuvre::Cruise { speed_kmh, .. }
+            | Manoeuvre::Acceleration { speed_kmh, .. } => speed_kmh,
+        }
+    }
+
     /// Lead-in \[s\].
     pub fn lead_in_s(&self) -> f64 {
         match *self {
@@ -236,14 +245,14 @@ pub struct SimulationConfig {
     pub integrator: Integrator,
     /// H — macro step of the slow states (distance, speed, vertical structure) in the multirate
     /// integrator \[s\], a whole multiple of dt that divides the output interval and the ABS
-    /// sample period. Default: the largest such step not above 5e-5 s (docs/MODEL.md §8),
+    /// sample period. Default: the largest such step not above 1e-4 s (docs/MODEL.md §8),
     /// filled in when resolved.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub macro_dt: Option<f64>,
 }
 
 /// The default macro step of the multirate integrator \[s\] (docs/MODEL.md §8).
-pub const DEFAULT_MACRO_DT: f64 = 5e-5;
+pub const DEFAULT_MACRO_DT: f64 = 1e-4;
 
 /// How the measurement window is integrated (docs/MODEL.md §8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -315,7 +324,7 @@ impl Scenario {
         let lead_in_dt = s.simulation.lead_in_dt.unwrap_or(dt * (1e-4 / dt * (1.0 + 1e-9)).floor().max(1.0));
         s.simulation.lead_in_dt = Some(lead_in_dt);
         if s.simulation.macro_dt.is_none() {
-            // The largest whole multiple of dt not above 5e-5 s that divides the output interval
+            // The largest whole multiple of dt not above 1e-4 s that divides the output interval
             // and the ABS sample period (1 always does).
             let whole = |x: f64| (x / dt).round().max(1.0) as u64;
             let outputs = whole(s.simulation.output_interval);

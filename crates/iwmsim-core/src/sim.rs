@@ -414,7 +414,7 @@ impl Simulation {
             e_onset: s,
             end: None,
             failed: None,
-            fz_prev: None,
+            fz_prev: [None; 2],
             ride_pending: 0.0,
             subs: Vec::with_capacity(plan.macro_every as usize + 1),
             pending: Vec::with_capacity(plan.macro_every as usize + 1),
@@ -482,8 +482,8 @@ pub struct Stepper {
     e_onset: State,
     end: Option<End>,
     failed: Option<Error>,
-    /// F_z at the start of the previous macro step (multirate).
-    fz_prev: Option<f64>,
+    /// F_z at the starts of the last two macro steps, the latest first (multirate).
+    fz_prev: [Option<f64>; 2],
     /// The weight \[s\] the ride metrics still owe the current state: half of the last macro
     /// step (multirate).
     ride_pending: f64,
@@ -1017,7 +1017,7 @@ impl Stepper {
         // serial chain), in the same order, or by `finish`.
         std::mem::swap(&mut self.subs, &mut self.pending);
         self.pending.truncate(counted);
-        self.fz_prev = Some(f_z);
+        self.fz_prev = [Some(f_z), self.fz_prev[0]];
         self.s = next;
         self.n += k as u64;
         Ok(())
@@ -1068,8 +1068,8 @@ impl Stepper {
                 let mut ds = State::default();
                 out = corner.derivative_from(s, &self.u, &e, &mut ds);
                 let f_z = out.vertical.f_z;
-                let df_z = self.fz_prev.map_or(0.0, |prev| (f_z - prev) / (self.plan.macro_every as f64 * dt));
-                trend = SlowTrend { v: s.v, dv: ds.v, f_z, df_z };
+                let (df_z, d2f_z) = SlowTrend::load(f_z, self.fz_prev, self.plan.macro_every as f64 * dt);
+                trend = SlowTrend { v: s.v, dv: ds.v, f_z, df_z, d2f_z };
                 alpha = ds.omega;
             }
             let (v_tau, f_z_tau) = trend.at(tau);

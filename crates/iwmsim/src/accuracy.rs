@@ -46,6 +46,11 @@ pub const CURRENT_LIMIT_NUDGE_A: f64 = 1e-5;
 /// The wider move that gives [`MetricCheck::wide_floor`] \[A\].
 pub const WIDE_NUDGE_A: f64 = 1e-4;
 
+/// The move of the initial speed that gives [`MetricCheck::wide_floor`] in a driven window
+/// \[km/h\]: there the drive sets the chopping current at every sample, so no move of the
+/// current limit reaches a chopper decision, while this one (2.5·10⁻⁸ of 40 km/h) moves some.
+pub const DRIVEN_SPEED_NUDGE_KMH: f64 = 1e-6;
+
 /// One metric both ways.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MetricCheck {
@@ -65,6 +70,8 @@ pub struct MetricCheck {
     pub pass: bool,
     /// The reference's change when the current limit moves by ±1e-4 A instead: where no
     /// chopper decision moves at ±1e-5 A, the floor is 0 and misses the conditioning this shows.
+    /// In a driven window, which no move of the current limit reaches, the change when the
+    /// initial speed moves by ±[`DRIVEN_SPEED_NUDGE_KMH`].
     pub wide_floor: f64,
 }
 
@@ -105,7 +112,8 @@ pub fn ratio(m: &MetricCheck) -> f64 {
 }
 
 /// Runs `resolved` with the reference integrator, four times more with the current limit moved
-/// by ±1e-5 A and ±1e-4 A, and with the multirate integrator (whatever `simulation.integrator` says), in
+/// by ±1e-5 A and ±1e-4 A (in a driven window, the initial speed by ±1e-6 km/h instead of the
+/// second), and with the multirate integrator (whatever `simulation.integrator` says), in
 /// parallel, and compares the headline metrics. A run that fails is an error naming it.
 pub fn compare(resolved: &ResolvedScenario) -> Result<Comparison> {
     let base = resolved.scenario().clone();
@@ -115,13 +123,25 @@ pub fn compare(resolved: &ResolvedScenario) -> Result<Comparison> {
         s.motor.control.current_limit += nudge;
         s
     };
+    let driven = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?.drive().is_some();
+    let wide = |sign: f64| {
+        if driven {
+            let mut s = variant(Integrator::Reference, 0.0);
+            *s.manoeuvre.speed_kmh_mut() += sign * DRIVEN_SPEED_NUDGE_KMH;
+            let label = if sign > 0.0 { "reference, initial speed +1e-6 km/h" } else { "reference, initial speed -1e-6 km/h" };
+            (label, s)
+        } else {
+            let label = if sign > 0.0 { "reference, current limit +1e-4 A" } else { "reference, current limit -1e-4 A" };
+            (label, variant(Integrator::Reference, sign * WIDE_NUDGE_A))
+        }
+    };
     let runs = [
         ("reference", variant(Integrator::Reference, 0.0)),
         ("reference, current limit +1e-5 A", variant(Integrator::Reference, CURRENT_LIMIT_NUDGE_A)),
         ("reference, current limit -1e-5 A", variant(Integrator::Reference, -CURRENT_LIMIT_NUDGE_A)),
         ("multirate", variant(Integrator::Multirate, 0.0)),
-        ("reference, current limit +1e-4 A", variant(Integrator::Reference, WIDE_NUDGE_A)),
-        ("reference, current limit -1e-4 A", variant(Integrator::Reference, -WIDE_NUDGE_A)),
+        wide(1.0),
+        wide(-1.0),
     ];
     let results: Vec<Result<(Metrics, f64)>> = runs
         .par_iter()
@@ -173,8 +193,10 @@ pub struct StudyCase {
     /// Overrides on it.
     pub overrides: Vec<Override>,
     /// The one metric of this case that the study documents as ill-conditioned beyond its floor
-    /// (docs/MODEL.md §8): no chopper decision moves at ±1e-5 A, so its floor is 0, but one does
-    /// at ±1e-4 A. That metric is held to twice its [`MetricCheck::wide_floor`] instead.
+    /// (docs/MODEL.md §8): no chopper decision moves at ±1e-5 A (or none can, in a driven
+    /// window), so its floor is 0, but one does at ±1e-4 A (at ±1e-6 km/h of the initial speed,
+    /// in a driven window). That metric is held to twice its [`MetricCheck::wide_floor`]
+    /// instead.
     pub known_exception: Option<&'static str>,
 }
 
@@ -185,7 +207,7 @@ pub enum Verdict {
     /// Every metric within its tolerance.
     Pass,
     /// Every metric within its tolerance but the case's documented exception, which is beyond
-    /// it and within twice its ±1e-4 A floor.
+    /// it and within twice its wide floor ([`MetricCheck::wide_floor`]).
     KnownException,
     /// Some metric beyond what the case allows.
     Fail,
@@ -264,13 +286,7 @@ pub fn study_cases() -> Vec<StudyCase> {
         case("traditional, 60 km/h, ISO-C", d(), &[speed(60.0), iso("C")]),
         case("DVAS, 60 km/h, ISO-C", d(), &[dvas.clone(), speed(60.0), iso("C")]),
         case("traditional, ε_x 0.4, 40 km/h", d(), std::slice::from_ref(&ex)),
-        // The multirate integrator's own UEMF RMS jumps by 1.6e-4 relative between two chopper
-        // branches when the current limit moves by ±1e-5 A; the reference's does not at that
-        // nudge (docs/MODEL.md §8, "The exceptions").
-        StudyCase {
-            known_exception: Some("uemf_vertical_rms_n"),
-            ..case("DVAS, ε_x 0.4, 80 km/h", d(), &[dvas.clone(), ex.clone(), speed(80.0)])
-        },
+        case("DVAS, ε_x 0.4, 80 km/h", d(), &[dvas.clone(), ex.clone(), speed(80.0)]),
         case("traditional, ε_x(D), 60 km/h", d(), &[exd.clone(), speed(60.0)]),
         case("DVAS, ε_x 0.4 + ε_x(D), 60 km/h, ISO-C", d(), &[dvas.clone(), ex.clone(), exd.clone(), speed(60.0), iso("C")]),
         case("traditional, soft chopping, 40 km/h", d(), std::slice::from_ref(&soft)),
@@ -280,11 +296,17 @@ pub fn study_cases() -> Vec<StudyCase> {
         },
         case("cruise, ISO-C, 60 km/h (preset)", preset("cruise-iso-c-60kmh"), &[]),
         case("cruise, DVAS, ISO-C, 60 km/h", preset("cruise-iso-c-60kmh"), std::slice::from_ref(&dvas)),
-        case(
-            "driven cruise, traditional, ISO-A, 40 km/h",
-            preset("cruise-iso-c-60kmh"),
-            &[drive.clone(), five.clone(), iso("A"), speed(40.0)],
-        ),
+        // The reference's own UEMF peak moves by 1.7e-4 relative when the initial speed moves by
+        // 1e-6 km/h; no move of the current limit reaches a driven window, so its floor is 0
+        // (docs/MODEL.md §8, "The exceptions").
+        StudyCase {
+            known_exception: Some("uemf_vertical_peak_n"),
+            ..case(
+                "driven cruise, traditional, ISO-A, 40 km/h",
+                preset("cruise-iso-c-60kmh"),
+                &[drive.clone(), five.clone(), iso("A"), speed(40.0)],
+            )
+        },
         case("driven cruise, DVAS, ISO-A, 60 km/h", preset("cruise-iso-c-60kmh"), &[drive.clone(), five.clone(), dvas.clone(), iso("A")]),
         case("locked wheel, 80 km/h (preset)", preset("locked-wheel-asphalt-80kmh"), &[]),
         case("cobblestone, 40 km/h (preset)", preset("fig7-cobblestone-40kmh"), &[]),

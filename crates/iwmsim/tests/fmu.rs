@@ -124,15 +124,15 @@ fn with_hold_after_end_the_final_state_is_held() {
 #[test]
 fn communication_steps_off_the_internal_grid_are_refused() {
     let mut s = initialised(slave(&[]));
-    let err = s.do_step(0.0, 7.5e-5).unwrap_err().to_string();
-    assert!(err.contains("0.000075 s") && err.contains("whole multiple of the internal step 0.00005 s"), "{err}");
+    let err = s.do_step(0.0, 1.5e-4).unwrap_err().to_string();
+    assert!(err.contains("0.00015 s") && err.contains("whole multiple of the internal step 0.0001 s"), "{err}");
     let err = s.do_step(0.1, 1e-3).unwrap_err().to_string();
     assert!(err.contains("is not the FMU's time 0"), "{err}");
     // Nothing moved; a whole multiple of any size is taken.
     assert_eq!(s.time(), 0.0);
-    s.do_step(0.0, 5e-5).unwrap();
+    s.do_step(0.0, 1e-4).unwrap();
     s.do_step(s.time(), 3.5e-3).unwrap();
-    assert!((s.time() - 3.55e-3).abs() < 1e-12);
+    assert!((s.time() - 3.6e-3).abs() < 1e-12);
 }
 
 #[test]

@@ -294,19 +294,20 @@ fn implausible_results_are_flagged() {
 
 /// The multirate integrator reproduces the reference on every headline metric of every study
 /// case within max(1e-4 relative, 2 × the reference's floor) (docs/MODEL.md §8). Two cases are
-/// the exceptions the study documents, each on its UEMF RMS: DVAS with soft chopping at 80 km/h,
-/// where no chopper decision moves when the current limit moves by ±1e-5 A (floor 0) but one
-/// does at +1e-4 A, and DVAS with ε_x 0.4 at 80 km/h, where the multirate result itself jumps
-/// between two chopper branches at ±1e-5 A; there the difference must stay within twice the
-/// ±1e-4 A floor. Each exception is still needed (its metric is beyond the strict tolerance):
-/// were it not, it should be removed.
+/// the exceptions the study documents: DVAS with soft chopping at 80 km/h on its UEMF RMS, where
+/// no chopper decision moves when the current limit moves by ±1e-5 A (floor 0) but one does at
+/// +1e-4 A, and the traditional driven cruise on its UEMF peak, a driven window that no move of
+/// the current limit reaches (floor 0) and whose reference peak moves at ±1e-6 km/h of the
+/// initial speed; there the difference must stay within twice that wider change. Each exception
+/// is still needed (its metric is beyond the strict tolerance): were it not, it should be
+/// removed.
 #[test]
 fn multirate_reproduces_the_reference_on_every_study_case() {
     use iwmsim::accuracy::Verdict;
     let results = iwmsim::accuracy::study(&[]).unwrap();
     assert_eq!(results.len(), iwmsim::accuracy::study_cases().len());
     let excepted: Vec<_> = results.iter().filter(|(c, _)| c.known_exception.is_some()).map(|(c, _)| c.name).collect();
-    assert_eq!(excepted, ["DVAS, ε_x 0.4, 80 km/h", "DVAS, soft chopping, 80 km/h"]);
+    assert_eq!(excepted, ["DVAS, soft chopping, 80 km/h", "driven cruise, traditional, ISO-A, 40 km/h"]);
     for (case, cmp) in &results {
         assert!(!cmp.metrics.is_empty(), "{}", case.name);
         let expected = if case.known_exception.is_some() { Verdict::KnownException } else { Verdict::Pass };
@@ -332,10 +333,10 @@ fn multirate_reproduces_the_reference_on_every_study_case() {
 fn multirate_stepper_uses_the_macro_grid() {
     let sim = scenario_file::resolve(&Source::Default, &[Override::new("manoeuvre.lead_in_s", 0.0)]).unwrap().build().unwrap();
     let mut st = sim.start();
-    assert!((st.next_step_size() - 5e-5).abs() < 1e-15);
-    assert!(st.advance_to(3e-5, &mut NoRecorder).is_err(), "3e-5 s is not on the 50 us grid");
-    st.advance_to(1e-4, &mut NoRecorder).unwrap();
-    assert_eq!(st.steps(), 10);
+    assert!((st.next_step_size() - 1e-4).abs() < 1e-15);
+    assert!(st.advance_to(5e-5, &mut NoRecorder).is_err(), "5e-5 s is not on the 100 us grid");
+    st.advance_to(2e-4, &mut NoRecorder).unwrap();
+    assert_eq!(st.steps(), 20);
     while !st.done() {
         st.step(&mut NoRecorder).unwrap();
     }
