@@ -1025,8 +1025,10 @@ impl Stepper {
 
     /// The fast group of a macro step from `start` (module docs of [`crate::multirate`]): fills
     /// the sub-steps' records, adds the last macro step's per-sub-step metrics (`pending`) on
-    /// the way, and returns the fast state at the end and the fitted fast quantities the slow
-    /// group sees.
+    /// the way, and returns the fast state at the end, the fitted fast quantities the slow
+    /// group sees and the outputs of the derivative at the start (formed from the first node's
+    /// evaluation: the mechanics' to the bit, the motor's powers, voltages and stored energy
+    /// zero).
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
     fn fast_group<const M: usize>(&mut self, start: &FastStart<'_>) -> ([f64; FAST_LEN], FastFit, Outputs) {
