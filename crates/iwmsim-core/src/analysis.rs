@@ -222,22 +222,28 @@ impl ConstantSpeed<'_> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn run_wide(self, visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
-        self.run_baseline(visit)
+        self.run_in::<true>(visit)
     }
 
-    /// The body of [`ConstantSpeed::run`], inlined into each of its builds: the phase count
-    /// is chosen once per run, not at every evaluation.
+    /// [`ConstantSpeed::run`] in the baseline build.
     #[inline(always)]
     fn run_baseline(self, visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
+        self.run_in::<false>(visit)
+    }
+
+    /// The body of [`ConstantSpeed::run`], inlined into each of its builds (`WIDE` names the
+    /// AVX2 one): the phase count is chosen once per run, not at every evaluation.
+    #[inline(always)]
+    fn run_in<const WIDE: bool>(self, visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
         match (self.integrator, self.srm.topology.phases) {
             (Integrator::Reference, 3) => self.run_m::<3>(visit),
             (Integrator::Reference, 4) => self.run_m::<4>(visit),
             (Integrator::Reference, 5) => self.run_m::<5>(visit),
             (Integrator::Reference, _) => self.run_m::<MAX_PHASES>(visit),
-            (Integrator::Multirate, 3) => self.run_fast_m::<3>(visit),
-            (Integrator::Multirate, 4) => self.run_fast_m::<4>(visit),
-            (Integrator::Multirate, 5) => self.run_fast_m::<5>(visit),
-            (Integrator::Multirate, _) => self.run_fast_m::<MAX_PHASES>(visit),
+            (Integrator::Multirate, 3) => self.run_fast_m::<3, WIDE>(visit),
+            (Integrator::Multirate, 4) => self.run_fast_m::<4, WIDE>(visit),
+            (Integrator::Multirate, 5) => self.run_fast_m::<5, WIDE>(visit),
+            (Integrator::Multirate, _) => self.run_fast_m::<MAX_PHASES, WIDE>(visit),
         }
     }
 
@@ -247,7 +253,7 @@ impl ConstantSpeed<'_> {
     /// corrected currents, then the midpoint rule for the next targets. The rotor angle advances
     /// with RK4's operations on its constant rate, so it is the reference's at every step.
     #[inline(always)]
-    fn run_fast_m<const M: usize>(self, mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
+    fn run_fast_m<const M: usize, const WIDE: bool>(self, mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
         let Self { srm, mut chopper, omega, h, steps, every, .. } = self;
         let mut y = [0.0; FAST_LEN];
         y[OMEGA] = omega;
@@ -256,7 +262,7 @@ impl ConstantSpeed<'_> {
         y[THETA] = -srm.initial_angle;
         for n in 0..steps {
             let angles = srm.topology.phase_angles_m::<M>(y[THETA] + srm.initial_angle);
-            let mut e = evaluate_node::<M>(srm, y[THETA], &angles, &y, &sw);
+            let mut e = evaluate_node::<M, WIDE>(srm, y[THETA], &angles, &y, &sw);
             if n > 0 {
                 correct_onto_flux::<M>(&mut e, &mut y, &psi_target, srm.pull_scale);
             }
@@ -264,7 +270,7 @@ impl ConstantSpeed<'_> {
                 sw = chopper.decide_at::<M>(&angles, omega, &currents_of(&y));
                 // A phase switched on from rest was not evaluated: evaluate again.
                 if !e.energised && sw.contains(&PhaseSwitch::On) {
-                    e = evaluate_node::<M>(srm, y[THETA], &angles, &y, &sw);
+                    e = evaluate_node::<M, WIDE>(srm, y[THETA], &angles, &y, &sw);
                 }
             }
             visit(n, y[THETA], &currents_of(&y), &srm.outputs(&e, omega, 0.0));

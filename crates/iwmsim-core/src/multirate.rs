@@ -214,13 +214,13 @@ pub(crate) fn dense_weights(theta: f64) -> [f64; 4] {
 
 /// The motor's lean evaluation at a fast node: the fast state `y` (its angle, speed and
 /// currents), the phases' electrical positions `angles` at that angle and the converter states
-/// `switches` ([`Srm::electrics_at`]). A function of its own in each build (the AVX2 one or the
-/// baseline, as [`crate::simd`] chooses), not inlined into the fast group: the hottest piece of
-/// the sub-step is then compiled apart from the loop around it, the same whatever that loop
-/// holds (docs/PERFORMANCE.md). The same operations either way.
+/// `switches` ([`Srm::electrics_at`]). A function of its own in each build (the AVX2 one if
+/// `WIDE`, which the macro step it runs in was chosen by, else the baseline), not inlined into
+/// the fast group: the hottest piece of the sub-step is then compiled apart from the loop around
+/// it, the same whatever that loop holds (docs/PERFORMANCE.md). The same operations either way.
 #[inline(always)]
 #[allow(unsafe_code)]
-pub(crate) fn evaluate_node<const M: usize>(
+pub(crate) fn evaluate_node<const M: usize, const WIDE: bool>(
     m: &Srm,
     theta: f64,
     angles: &[f64; MAX_PHASES],
@@ -229,9 +229,10 @@ pub(crate) fn evaluate_node<const M: usize>(
 ) -> Electrics {
     let node = (m, theta, angles, y, switches);
     #[cfg(target_arch = "x86_64")]
-    if crate::simd::wide() {
-        // SAFETY: `wide()` holds only when the processor has AVX2 and FMA (detected at run
-        // time), the features `evaluate_node_wide` is compiled for.
+    if WIDE {
+        // SAFETY: `WIDE` is true only in the AVX2 build of the macro step, which runs only when
+        // the processor has AVX2 and FMA (detected at run time), the features
+        // `evaluate_node_wide` is compiled for.
         return unsafe { evaluate_node_wide::<M>(node) };
     }
     evaluate_node_baseline::<M>(node)

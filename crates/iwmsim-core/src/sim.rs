@@ -847,13 +847,13 @@ impl Stepper {
     #[target_feature(enable = "avx2,fma")]
     #[inline(never)]
     fn step_macro_wide<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
-        self.step_macro::<M>(rec)
+        self.step_macro::<M, true>(rec)
     }
 
     /// [`Stepper::step_macro`] in the baseline build.
     #[inline(never)]
     fn step_macro_baseline<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
-        self.step_macro::<M>(rec)
+        self.step_macro::<M, false>(rec)
     }
 
     /// One macro step of the multirate integrator (module docs of [`crate::multirate`]): the
@@ -863,7 +863,7 @@ impl Stepper {
     /// sub-step, as the reference resolves them to its step.
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
-    fn step_macro<const M: usize>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
+    fn step_macro<const M: usize, const WIDE: bool>(&mut self, rec: &mut dyn Recorder) -> Result<()> {
         let plan = self.plan;
         let braking = matches!(plan.window, Window::Braking);
         let n = self.n;
@@ -916,7 +916,7 @@ impl Stepper {
         };
         // The fast group at dt, one motor evaluation per sub-step (module docs of
         // `crate::multirate`).
-        let (y, fit, out) = self.fast_group::<M>(&FastStart { s: &s, t, w, k, abs, controlled: braking || driving });
+        let (y, fit, out) = self.fast_group::<M, WIDE>(&FastStart { s: &s, t, w, k, abs, controlled: braking || driving });
         let f_z = out.vertical.f_z;
         let corner = &self.corner;
 
@@ -1031,7 +1031,7 @@ impl Stepper {
     /// zero).
     #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
     #[inline(always)]
-    fn fast_group<const M: usize>(&mut self, start: &FastStart<'_>) -> ([f64; FAST_LEN], FastFit, Outputs) {
+    fn fast_group<const M: usize, const WIDE: bool>(&mut self, start: &FastStart<'_>) -> ([f64; FAST_LEN], FastFit, Outputs) {
         let FastStart { s, t, w, k, abs, controlled } = *start;
         let dt = self.plan.dt;
         let half = 0.5 * k as f64 * dt;
@@ -1059,7 +1059,7 @@ impl Stepper {
             let theta = s.theta + tau * (s.omega + 0.5 * tau * alpha);
             let angles = motor.map_or([0.0; MAX_PHASES], |m| m.topology.phase_angles_m::<M>(theta + m.initial_angle));
             let mut e = match motor {
-                Some(m) => evaluate_node::<M>(m, theta, &angles, &y, &self.u.phase_switch),
+                Some(m) => evaluate_node::<M, WIDE>(m, theta, &angles, &y, &self.u.phase_switch),
                 None => Electrics::default(),
             };
             if j > 0 {
@@ -1107,7 +1107,7 @@ impl Stepper {
                     && let Some(m) = motor
                     && self.u.phase_switch.contains(&PhaseSwitch::On)
                 {
-                    e = evaluate_node::<M>(m, theta, &angles, &y, &self.u.phase_switch);
+                    e = evaluate_node::<M, WIDE>(m, theta, &angles, &y, &self.u.phase_switch);
                 }
             }
             let u = &self.u;
