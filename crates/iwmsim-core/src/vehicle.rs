@@ -381,7 +381,8 @@ impl Corner {
     /// at the state's angle, speed, currents and the switches of `u`, full or lean (the
     /// multirate integrator's; only its torque and pull factors enter the mechanics). The
     /// mechanics' rates and outputs are [`Corner::derivative`]'s to the bit; the motor's powers,
-    /// voltages and stored energy are those `e` carries (zero in a lean one).
+    /// voltages and stored energy are those `e` carries (zero in a lean one), and the currents'
+    /// rates are left at zero (the fast group forms its own).
     #[inline(always)]
     pub(crate) fn derivative_from(&self, s: &State, u: &Inputs, e: &Electrics, ds: &mut State) -> Outputs {
         ds.currents = [0.0; MAX_PHASES];
