@@ -784,7 +784,7 @@ fn run_cmd(source: &Source, sets: &[String], out: Option<PathBuf>, options: &run
     if run::unfinished(&report.outcome) && !run::accelerated(&report.outcome) {
         eprintln!(
             "warning: the window ended at simulation.t_max = {} s before the manoeuvre completed (v = {:.3} m/s); braking metrics are absent. Raise simulation.t_max.",
-            resolved.simulation.t_max, report.outcome.final_state.v
+            resolved.simulation.t_max, report.outcome.final_state.body.v
         );
     }
     Ok(())
@@ -792,83 +792,87 @@ fn run_cmd(source: &Source, sets: &[String], out: Option<PathBuf>, options: &run
 
 fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     let o = &r.outcome;
-    let m = &o.metrics;
+    let (v, c) = (&o.metrics.vehicle, o.metrics.corner());
     let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
     println!("scenario        {} ({})", sc.name, o.stop.as_str());
     println!("structure       {:?}, surface {}, v0 {:.1} km/h", sc.suspension.structure, sc.road.surface, sc.manoeuvre.speed_kmh());
-    let driven = m.drive_saturated_s.is_some();
+    let driven = c.drive_saturated_s.is_some();
     match sc.manoeuvre.kind() {
         "emergency_braking" => {
             println!(
                 "braking         distance {} m, duration {} s, mean decel {} m/s^2",
-                opt(m.braking_distance_m, 1.0, 3),
-                opt(m.braking_duration_s, 1.0, 3),
-                opt(m.mean_deceleration_m_s2, 1.0, 2)
+                opt(v.braking_distance_m, 1.0, 3),
+                opt(v.braking_duration_s, 1.0, 3),
+                opt(v.mean_deceleration_m_s2, 1.0, 2)
             );
-            println!("vs ideal        {} x v0^2/(2 mu_p g)", opt(m.braking_distance_ratio, 1.0, 4));
+            println!("vs ideal        {} x v0^2/(2 mu_p g)", opt(v.braking_distance_ratio, 1.0, 4));
             println!(
                 "slip            peak {:.3}, ABS mean {}, target {}",
-                m.peak_slip,
-                opt(m.abs_mean_slip, 1.0, 3),
-                opt(m.target_slip, 1.0, 3)
+                c.peak_slip,
+                opt(c.abs_mean_slip, 1.0, 3),
+                opt(c.target_slip, 1.0, 3)
             );
         }
         "acceleration" => {
             println!(
                 "acceleration    time {} s, distance {} m, mean {} m/s^2; peak spin {:.3} (traction control {})",
-                opt(m.acceleration_time_s, 1.0, 3),
-                opt(m.acceleration_distance_m, 1.0, 2),
-                opt(m.mean_acceleration_m_s2, 1.0, 3),
-                m.peak_spin,
+                opt(v.acceleration_time_s, 1.0, 3),
+                opt(v.acceleration_distance_m, 1.0, 2),
+                opt(v.mean_acceleration_m_s2, 1.0, 3),
+                c.peak_spin,
                 if sc.motor.drive.traction_control { "on" } else { "off" }
             );
         }
         _ => {
             println!(
                 "cruise          {:.3} s, {:.1} m; speed mean {:.2} km/h (min {:.2}, max {:.2}); motor {}",
-                m.window_duration_s,
-                m.window_distance_m,
-                m.mean_speed_m_s * 3.6,
-                m.min_speed_m_s * 3.6,
-                m.peak_speed_m_s * 3.6,
+                v.window_duration_s,
+                v.window_distance_m,
+                v.mean_speed_m_s * 3.6,
+                v.min_speed_m_s * 3.6,
+                v.peak_speed_m_s * 3.6,
                 if driven { "driving" } else { "idle (speed prescribed)" }
             );
         }
     }
-    println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", m.sma_rms_m_s2, m.rs_rms_m * 1e3, m.td_rms_m * 1e3);
+    println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", v.sma_rms_m_s2, c.rs_rms_m * 1e3, c.td_rms_m * 1e3);
     if sc.motor.enabled {
+        let joules = |e: Option<f64>| e.map_or("- (no electrics)".to_string(), |x| format!("{x:.0}"));
         if driven {
             println!(
-                "motor           mean torque {:.1} N*m, peak current {:.1} A, bus {:.0} J, work {:.0} J, copper {:.0} J, efficiency {}, {} Wh/km",
-                m.motor_torque_mean_n_m,
-                m.peak_phase_current_a,
-                m.bus_energy_j,
-                m.motor_work_j,
-                m.copper_loss_j,
-                opt(m.motor_efficiency, 1.0, 3),
-                opt(m.energy_per_km_wh, 1.0, 2)
+                "motor           mean torque {:.1} N*m, peak current {:.1} A, bus {} J, work {:.0} J, copper {} J, efficiency {}, {} Wh/km",
+                c.motor_torque_mean_n_m,
+                c.peak_phase_current_a,
+                joules(c.bus_energy_j),
+                c.motor_work_j,
+                joules(c.copper_loss_j),
+                opt(c.motor_efficiency, 1.0, 3),
+                opt(v.energy_per_km_wh, 1.0, 2)
             );
         } else {
             println!(
-                "motor           mean torque {:.1} N*m, peak current {:.1} A, braking energy {:.0} J, recovered {:.0} J",
-                m.motor_torque_mean_n_m, m.peak_phase_current_a, m.motor_braking_energy_j, m.recovered_energy_j
+                "motor           mean torque {:.1} N*m, peak current {:.1} A, braking energy {:.0} J, recovered {} J",
+                c.motor_torque_mean_n_m,
+                c.peak_phase_current_a,
+                c.motor_braking_energy_j,
+                joules(c.recovered_energy_j)
             );
         }
+    }
+    if sc.motor.enabled && sc.motor.kind == iwmsim::core::motor::MachineKind::Srm {
         println!(
             "UEMF            vertical RMS {:.1} N (peak {:.0}), longitudinal mean {:.1} N (peak {:.0}), eccentricity {}, F_ul path {:?}",
-            m.uemf_vertical_rms_n,
-            m.uemf_vertical_peak_n,
-            m.uemf_longitudinal_mean_n,
-            m.uemf_longitudinal_peak_n,
+            c.uemf_vertical_rms_n,
+            c.uemf_vertical_peak_n,
+            c.uemf_longitudinal_mean_n,
+            c.uemf_longitudinal_peak_n,
             sc.motor.eccentricity.case(),
             sc.motor.longitudinal_uemf
         );
         println!(
             "bearing         dynamic vertical force RMS {:.1} N (peak {:.0}); longitudinal load F_ul RMS {:.1} N",
-            m.bearing_force_rms_n, m.bearing_force_peak_n, m.uemf_longitudinal_rms_n
+            c.bearing_force_rms_n, c.bearing_force_peak_n, c.uemf_longitudinal_rms_n
         );
-    }
-    if sc.motor.enabled {
         let note = |v: f64, default: f64, what: &'static str| if v == default { what } else { "" };
         println!(
             "not the paper's k_u = motor.srm.uemf_scale = {}{} on Eq. 14 (paper: 1); c_sa = {} N*s/m{}, bearing damping absent from Eq. 1; docs/MODEL.md",
@@ -877,6 +881,9 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             sc.suspension.traditional.c_sa,
             note(sc.suspension.traditional.c_sa, 500.0, " (assumed)")
         );
+    }
+    if sc.motor.enabled && sc.motor.kind == iwmsim::core::motor::MachineKind::Map {
+        println!("machine         torque map with a first-order lag (motor.kind = \"map\"): no electrics, no UEMF; docs/MODEL.md §14");
     }
     println!("run             {} steps in {:.3} s -> {}", o.steps, r.wall_time_s, r.out.display());
 }

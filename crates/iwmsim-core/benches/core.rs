@@ -1,40 +1,42 @@
 //! Benchmarks: the derivative of the coupled model, and whole braking runs.
 //! Run with `cargo bench -p iwmsim-core`.
 
-use iwmsim_core::control::Inputs;
-use iwmsim_core::motor::{
+use iwmsim_core::motor::MachineCommand;
+use iwmsim_core::motor::srm::{
     ChoppingParams, Eccentricity, LongitudinalUemf, MAX_PHASES, Magnetics, MagneticsSpec, PhaseSwitch, Srm, SrmParams,
 };
+use iwmsim_core::plant::{Inputs, Plant, PlantState};
 use iwmsim_core::suspension::Structure;
-use iwmsim_core::vehicle::{Corner, State};
 use iwmsim_core::{Integrator, Manoeuvre, NoRecorder, Scenario};
 
 fn main() {
     divan::main();
 }
 
-fn corner(structure: Structure, static_x: f64) -> (Corner, State) {
+/// The quarter car (one corner under its body) at 80 km/h, off equilibrium.
+fn corner(structure: Structure, static_x: f64) -> (Plant<1>, PlantState<1>) {
     let mut s = Scenario::default();
     s.suspension.structure = structure;
     s.motor.eccentricity.static_x = static_x;
-    let mut corner = s.build().unwrap().corner().clone();
-    let mut st = corner.initial_state(80.0 / 3.6);
+    let sim = s.build().unwrap();
+    let mut plant = Plant::new(sim.body().clone(), [sim.corners()[0].clone()]);
+    let mut st = plant.initial_state(80.0 / 3.6);
     // Off equilibrium: the sprung mass up 1 mm, the stator 2 µm off the rotor.
-    st.vertical[0] += 1e-3;
-    st.vertical[1] += 2e-6;
-    st.omega *= 0.85;
-    st.theta = 0.3;
-    corner.ensure_road(50.0);
-    (corner, st)
+    st.body.z += 1e-3;
+    st.corners[0].vertical[0] += 2e-6;
+    st.corners[0].omega *= 0.85;
+    st.corners[0].theta = 0.3;
+    plant.ensure_roads(50.0);
+    (plant, st)
 }
 
 /// One evaluation of f(t, x, u) with its outputs, motor de-energised (the lead-in).
 #[divan::bench(args = [Structure::Traditional, Structure::Dvas])]
 fn derivative_motor_off(bencher: divan::Bencher, structure: Structure) {
     let (c, st) = corner(structure, 0.0);
-    let u = Inputs { brake_torque_cmd: -1500.0, ..Default::default() };
+    let u = [Inputs { brake_torque_cmd: -1500.0, ..Default::default() }];
     bencher.bench_local(|| {
-        let mut ds = State::default();
+        let mut ds = PlantState::default();
         let o = c.derivative(divan::black_box(&st), &u, &mut ds);
         divan::black_box((ds, o))
     });
@@ -50,14 +52,14 @@ fn four_phases<T: Copy + Default>(a: [T; 4]) -> [T; MAX_PHASES] {
 #[divan::bench(args = [Structure::Traditional, Structure::Dvas])]
 fn derivative_full(bencher: divan::Bencher, structure: Structure) {
     let (c, mut st) = corner(structure, 0.4);
-    st.currents[..4].copy_from_slice(&[23.0, 0.0, 21.0, 22.5]);
-    let u = Inputs {
+    st.corners[0].machine[..4].copy_from_slice(&[23.0, 0.0, 21.0, 22.5]);
+    let u = [Inputs {
         brake_torque_cmd: -1500.0,
-        phase_switch: four_phases([PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On]),
+        machine: MachineCommand::Srm(four_phases([PhaseSwitch::On, PhaseSwitch::Off, PhaseSwitch::Off, PhaseSwitch::On])),
         ..Default::default()
-    };
+    }];
     bencher.bench_local(|| {
-        let mut ds = State::default();
+        let mut ds = PlantState::default();
         let o = c.derivative(divan::black_box(&st), &u, &mut ds);
         divan::black_box((ds, o))
     });
@@ -85,7 +87,7 @@ fn stop_80kmh(structure: Structure, run: Run, lead_in_s: f64) -> f64 {
     s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s };
     s.simulation.integrator = run.integrator();
     let o = s.resolve().unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
-    o.metrics.braking_distance_m.unwrap()
+    o.metrics.vehicle.braking_distance_m.unwrap()
 }
 
 /// The braking window of the 80 km/h ABS stop on ISO-A with the full SRM model (1.93 s

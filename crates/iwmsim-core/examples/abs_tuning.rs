@@ -33,8 +33,8 @@ fn main() {
                     }
                     match s.build().and_then(|sim| sim.run(&mut NoRecorder)) {
                         Ok(o) => {
-                            ratios.push(format!("{:.3}", o.metrics.braking_distance_ratio.unwrap_or(f64::NAN)));
-                            worst_err = worst_err.max(o.metrics.abs_slip_error_rms.unwrap_or(0.0));
+                            ratios.push(format!("{:.3}", o.metrics.vehicle.braking_distance_ratio.unwrap_or(f64::NAN)));
+                            worst_err = worst_err.max(o.metrics.corner().abs_slip_error_rms.unwrap_or(0.0));
                         }
                         Err(e) => ratios.push(format!("ERR {e}")),
                     }

@@ -16,7 +16,7 @@
 //! Run: `cargo run --release -p iwmsim-core --example constant_speed_accuracy`
 
 use iwmsim_core::analysis::{TorqueStats, constant_speed_torque};
-use iwmsim_core::motor::{ChoppingParams, Srm};
+use iwmsim_core::motor::srm::{ChoppingParams, Srm};
 use iwmsim_core::suspension::Structure;
 use iwmsim_core::{Integrator, Scenario};
 

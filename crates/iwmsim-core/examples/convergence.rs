@@ -25,18 +25,18 @@ fn row(label: &str, m: &Metrics, r: &Metrics) {
     let rel = |a: f64, b: f64| format!("{:.1e}", (a / b - 1.0).abs());
     println!(
         "| {label} | {:.4} | {} | {:.4} | {} | {:.4} | {} | {:.4} | {} | {:.4} | {} | {:.2} | {} |",
-        m.braking_distance_m.unwrap(),
-        rel(m.braking_distance_m.unwrap(), r.braking_distance_m.unwrap()),
-        m.braking_duration_s.unwrap(),
-        rel(m.braking_duration_s.unwrap(), r.braking_duration_s.unwrap()),
-        m.sma_rms_m_s2,
-        rel(m.sma_rms_m_s2, r.sma_rms_m_s2),
-        m.rs_rms_m * 1e3,
-        rel(m.rs_rms_m, r.rs_rms_m),
-        m.td_rms_m * 1e3,
-        rel(m.td_rms_m, r.td_rms_m),
-        m.uemf_vertical_rms_n,
-        rel(m.uemf_vertical_rms_n, r.uemf_vertical_rms_n),
+        m.vehicle.braking_distance_m.unwrap(),
+        rel(m.vehicle.braking_distance_m.unwrap(), r.vehicle.braking_distance_m.unwrap()),
+        m.vehicle.braking_duration_s.unwrap(),
+        rel(m.vehicle.braking_duration_s.unwrap(), r.vehicle.braking_duration_s.unwrap()),
+        m.vehicle.sma_rms_m_s2,
+        rel(m.vehicle.sma_rms_m_s2, r.vehicle.sma_rms_m_s2),
+        m.corner().rs_rms_m * 1e3,
+        rel(m.corner().rs_rms_m, r.corner().rs_rms_m),
+        m.corner().td_rms_m * 1e3,
+        rel(m.corner().td_rms_m, r.corner().td_rms_m),
+        m.corner().uemf_vertical_rms_n,
+        rel(m.corner().uemf_vertical_rms_n, r.corner().uemf_vertical_rms_n),
     );
 }
 

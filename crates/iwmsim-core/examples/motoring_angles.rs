@@ -6,8 +6,9 @@
 //! `cargo run --release -p iwmsim-core --example motoring_angles`
 
 use iwmsim_core::analysis::constant_speed_torque;
-use iwmsim_core::motor::drive::PAPER_MOTORING_TABLE;
-use iwmsim_core::motor::{ChoppingParams, MotorConfig, Srm};
+use iwmsim_core::motor::MotorConfig;
+use iwmsim_core::motor::srm::drive::PAPER_MOTORING_TABLE;
+use iwmsim_core::motor::srm::{ChoppingParams, Srm};
 use iwmsim_core::units::kmh_to_ms;
 
 fn main() {

@@ -17,7 +17,7 @@ fn distance(k_u: f64, speed_kmh: f64, eps_x: f64) -> f64 {
     s.motor.eccentricity.static_x = eps_x;
     s.motor.allow_unstable = true;
     let o = s.build().expect("valid").run(&mut NoRecorder).expect("run");
-    o.metrics.braking_distance_m.expect("stopped")
+    o.metrics.vehicle.braking_distance_m.expect("stopped")
 }
 
 fn mean_increase(k_u: f64) -> f64 {

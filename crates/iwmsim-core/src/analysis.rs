@@ -29,8 +29,9 @@
 
 use crate::Integrator;
 use crate::integrate::{Rates, rk4_step, rk4_step_rates};
-use crate::motor::{ChoppingParams, CurrentChopper, Electrics, MAX_PHASES, MotorOutputs, PhaseSwitch, Srm};
-use crate::multirate::{FAST_LEN, OMEGA, THETA, advance_currents, correct_onto_flux, currents_of, evaluate_node};
+use crate::motor::srm::fast::{CurrentUpdate, evaluate_node};
+use crate::motor::srm::{ChoppingParams, CurrentChopper, Electrics, MAX_PHASES, PhaseSwitch, Srm};
+use crate::motor::{MachineControl, MotorOutputs};
 use crate::sim::Simulation;
 use crate::suspension::{RoadInput, VERTICAL_LEN};
 use crate::tire::TireLoad;
@@ -59,10 +60,12 @@ impl Simulation {
     /// Floquet analysis of the stator–rotor gap at constant speed `speed` \[m/s\] (module docs),
     /// with the scenario's motor, chopping, structure and step. `None` without a motor.
     pub fn floquet(&self, speed: f64) -> Option<Floquet> {
-        let srm = self.corner().motor.as_ref()?;
-        let chopper = self.chopper()?;
+        let corner = &self.corners()[0];
+        let srm = corner.machine()?.srm()?;
+        let Some(MachineControl::Srm(control)) = self.machine_control(0) else { return None };
+        let chopper = &control.chopper;
         let dt = self.plan().dt;
-        let suspension = &self.corner().suspension;
+        let suspension = corner.suspension();
         let r_e = suspension.car().r_e;
         let omega = speed / r_e;
         let period = srm.topology.pole_pitch / omega;
@@ -80,7 +83,7 @@ impl Simulation {
         // 2. Monodromy of the linear periodic vertical system over the used slots.
         // The structure's own slots (the first 2 × bodies); unused slots stay zero.
         let m = suspension.state_vars().len();
-        let f_z0 = self.corner().static_load();
+        let f_z0 = corner.static_load();
         let f = |y: &[f64; VERTICAL_LEN], k: f64, dy: &mut [f64; VERTICAL_LEN]| {
             let f_sr = -k * suspension.stator_rotor_offset(y);
             suspension.derivative(y, RoadInput::default(), f_sr, TireLoad::Static, f_z0, dy);
@@ -248,36 +251,34 @@ impl ConstantSpeed<'_> {
     }
 
     /// [`ConstantSpeed::run`] for a machine of `M` phases with the multirate integrator's
-    /// current update (docs/MODEL.md §8): one lean motor evaluation per step at the predicted
-    /// currents, corrected onto the flux targets by one Newton step, the chopper deciding on the
-    /// corrected currents, then the midpoint rule for the next targets. The rotor angle advances
-    /// with RK4's operations on its constant rate, so it is the reference's at every step.
+    /// current update ([`crate::motor::srm::fast`], docs/MODEL.md §8): one lean motor
+    /// evaluation per step at the predicted currents, corrected onto the flux targets by one
+    /// Newton step, the chopper deciding on the corrected currents, then the midpoint rule for
+    /// the next targets. The rotor angle advances with RK4's operations on its constant rate, so
+    /// it is the reference's at every step.
     #[inline(always)]
     fn run_fast_m<const M: usize, const WIDE: bool>(self, mut visit: impl FnMut(u64, f64, &[f64; MAX_PHASES], &MotorOutputs)) {
         let Self { srm, mut chopper, omega, h, steps, every, .. } = self;
-        let mut y = [0.0; FAST_LEN];
-        y[OMEGA] = omega;
+        let mut currents = [0.0; MAX_PHASES];
         let mut sw = [PhaseSwitch::Off; MAX_PHASES];
-        let mut psi_target = [0.0; M];
-        y[THETA] = -srm.initial_angle;
+        let mut update = CurrentUpdate::<M>::default();
+        let mut e = Electrics::default();
+        let mut theta = -srm.initial_angle;
         for n in 0..steps {
-            let angles = srm.topology.phase_angles_m::<M>(y[THETA] + srm.initial_angle);
-            let mut e = evaluate_node::<M, WIDE>(srm, y[THETA], &angles, &y, &sw);
+            let angles = srm.topology.phase_angles_m::<M>(theta + srm.initial_angle);
+            evaluate_node::<M, WIDE>(srm, theta, &angles, omega, &currents, &sw, &mut e);
             if n > 0 {
-                correct_onto_flux::<M>(&mut e, &mut y, &psi_target, srm.pull_scale);
+                update.correct(srm, &mut e, &mut currents);
             }
             if n.is_multiple_of(every.max(1)) {
-                sw = chopper.decide_at::<M>(&angles, omega, &currents_of(&y));
-                // A phase switched on from rest was not evaluated: evaluate again.
-                if !e.energised && sw.contains(&PhaseSwitch::On) {
-                    e = evaluate_node::<M, WIDE>(srm, y[THETA], &angles, &y, &sw);
-                }
+                sw = chopper.decide_at::<M>(&angles, omega, &currents);
+                update.switched::<WIDE>(srm, &mut e, theta, &angles, omega, &currents, &sw);
             }
-            visit(n, y[THETA], &currents_of(&y), &srm.outputs(&e, omega, 0.0));
-            advance_currents::<M>(&e, &mut y, &sw, (srm.dc_voltage, srm.resistance), h, &mut psi_target);
+            visit(n, theta, &currents, &srm.outputs(&e, omega, 0.0));
+            update.advance(srm, &e, &mut currents, omega, &sw, h);
             // The angle advances as RK4 advances it in the reference (the same operations on
             // the constant rate), so a window edge that falls on a sample is decided alike.
-            y[THETA] += h / 6.0 * (omega + 2.0 * (omega + omega) + omega);
+            theta += h / 6.0 * (omega + 2.0 * (omega + omega) + omega);
         }
     }
 

@@ -1,12 +1,12 @@
 //! # iwmsim-core
 //!
 //! Physics and simulation of the coupled longitudinal–vertical braking dynamics of an
-//! in-wheel-motor electric-vehicle corner (quarter car), after *Study of Longitudinal–Vertical
+//! in-wheel-motor electric vehicle: a body and its corners (the quarter car: one corner), after *Study of Longitudinal–Vertical
 //! Dynamics for In-Wheel Motor-Driven Electric Vehicles*: the traditional 3-mass suspension
 //! (paper Eq. 1) and the dynamic vibration absorbing system (DVAS, Eq. 3), Burckhardt friction
 //! (Table 1), ISO 8608 roads (Eq. 6), the switched reluctance in-wheel motor with current
 //! chopping control and the unbalanced electromagnetic force from air-gap eccentricity
-//! (Eq. 7–16, [`motor::Srm`]), and the slip-tracking PID of the hydraulic brake (Eq. 17).
+//! (Eq. 7–16, [`motor::srm::Srm`]), and the slip-tracking PID of the hydraulic brake (Eq. 17).
 //!
 //! No file formats, no printing: the study library `iwmsim` and its shells (the CLI, Python,
 //! the FMU) do the I/O.
@@ -16,10 +16,12 @@
 //! The root holds the path from a scenario to a result: [`Scenario`] → [`ResolvedScenario`] →
 //! [`Simulation`] → [`Stepper`] or [`Simulation::run`] → [`Outcome`] with its [`Metrics`]; the
 //! parameter metadata ([`PARAMS`]) and the time-series channels ([`columns`]). The models are in
-//! their modules: [`vehicle`] (the coupled corner and its state), [`suspension`] (Eq. 1 and 3),
+//! their modules: [`plant`] (a body and its corners, their states), [`suspension`] (Eq. 1 and 3),
 //! [`tire`] (slip, Burckhardt friction, normal load), [`road`] (ISO 8608 and closed-form
-//! profiles), [`motor`] (the SRM: magnetics, converter and chopping, UEMF), [`control`] (the slip
-//! PID and the actuator), [`analysis`] (constant-speed characteristics, Floquet stability),
+//! profiles), [`motor`] (the machines behind one interface: the SRM with its magnetics,
+//! converter and chopping, drive map and UEMF; the torque map), [`control`] (the brake with its
+//! slip PID and actuator, the drive), [`sim`] (the time loop: the reference step and the
+//! multirate macro step), [`analysis`] (constant-speed characteristics, Floquet stability),
 //! [`metrics`], [`integrate`] (RK4) and [`units`].
 //!
 //! ## Frames and signs (stated once)
@@ -37,9 +39,9 @@
 //! let mut sim = scenario.build().expect("valid scenario");
 //! let outcome = sim.run(&mut NoRecorder).expect("run");
 //! let m = &outcome.metrics;
-//! let distance = m.braking_distance_m.expect("the vehicle stopped");
+//! let distance = m.vehicle.braking_distance_m.expect("the vehicle stopped");
 //! assert!(distance > 5.0 && distance < 7.0, "{distance}");
-//! assert!(m.motor_braking_energy_j > 0.0, "the in-wheel motor brakes too");
+//! assert!(m.corner().motor_braking_energy_j > 0.0, "the in-wheel motor brakes too");
 //! ```
 #![deny(missing_docs)]
 
@@ -51,17 +53,16 @@ mod linalg;
 mod math;
 pub mod metrics;
 pub mod motor;
-mod multirate;
 mod params;
+pub mod plant;
 pub mod road;
 mod scenario;
 mod series;
-mod sim;
+pub mod sim;
 pub mod simd;
 pub mod suspension;
 pub mod tire;
 pub mod units;
-pub mod vehicle;
 
 pub use analysis::Floquet;
 pub use error::{Error, Result};
@@ -70,6 +71,6 @@ pub use params::{Allowed, PARAMS, ParamInfo, param};
 pub use scenario::{BrakeConfig, Integrator, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
 pub use series::{Column, Variability, columns};
 pub use sim::{
-    ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, SharedLeadIns, Simulation, Stepper, StopReason, VecRecorder,
-    Window, with_shared_lead_ins,
+    CornerSample, ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, Shared, Simulation, SrmInputs, State, Stepper,
+    StopReason, VecRecorder, Window,
 };

@@ -28,18 +28,18 @@
 //! relative to the shortest harmonic's amplitude, `(k Δx)⁴/384 ≈ 1e-4` at the default grid. Each chunk restarts its sine recurrences from exact `sin`/`cos` values, so
 //! the profile does not depend on how far ahead it was generated.
 //!
-//! A sweep runs many cases on the same few roads (one per seed and class). Inside
-//! [`with_shared_roads`] the chunks a thread generates are kept and reused by the thread's later
-//! runs on the same road (the same class, waviness, band, harmonics, grid and seed, compared by
-//! their bits), so a road is summed once per worker thread rather than once per run. A reused
-//! chunk is the very array a fresh generation would produce: the results do not change.
+//! A sweep runs many cases on the same few roads (one per seed and class). With a
+//! [`RoadCache`] ([`Road::share`], which [`crate::Simulation::run_shared`] does) the chunks a run
+//! generates are kept and reused by later runs on the same road (the same class, waviness, band,
+//! harmonics, grid and seed, compared by their bits), so a road is summed once per study rather
+//! than once per run. A reused chunk is the very array a fresh generation would produce: the
+//! results do not change.
 //!
 //! Class levels `G_d(n0)` \[10⁻⁶ m³\]: geometric means A 16, B 64, C 256, D 1024, E 4096, F 16384,
 //! G 65536, H 262144 (default), or the class upper limits, twice those.
 
-use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -332,6 +332,13 @@ impl Road {
             r.ensure(x);
         }
     }
+
+    /// Shares an ISO road's chunks with the other runs that use `cache` ([`RoadCache`]).
+    pub fn share(&mut self, cache: &Arc<RoadCache>) {
+        if let Road::Iso(r) = self {
+            r.cache = Some(Arc::clone(cache));
+        }
+    }
 }
 
 /// Points per generated chunk of an ISO road.
@@ -358,37 +365,50 @@ pub struct IsoRoad {
     cos_step: Vec<f64>,
     /// The bits of the parameters that fix the harmonic set, the key of a shared chunk.
     key: Box<RoadKey>,
+    /// The chunks shared with other runs, if any ([`RoadCache`]).
+    cache: Option<Arc<RoadCache>>,
 }
 
 /// An ISO road's parameters by their bits: G_d(n0), waviness, n_min, n_max, harmonics, grid step
 /// and seed.
 type RoadKey = [u64; 7];
 
-/// Chunks kept per thread inside [`with_shared_roads`] (16 KiB each); past it the store starts
-/// again empty.
+/// Chunks a [`RoadCache`] keeps (16 KiB each); past it the cache starts again empty.
 const SHARED_CHUNKS_MAX: usize = 512;
 
-/// A thread's shared chunks by road and chunk index: the heights, then the slopes.
-type SharedChunks = HashMap<(RoadKey, usize), Rc<[f64]>>;
+/// ISO road chunks shared by the runs of a study (module docs), by road and chunk index: the
+/// heights, then the slopes. A run whose road is given the cache ([`Road::share`]) reuses the
+/// chunks an earlier run on the same road generated and keeps its own for later ones. Results
+/// are identical with and without it.
+#[derive(Debug, Default)]
+pub struct RoadCache(Mutex<Chunks>);
 
-thread_local! {
-    static SHARING: Cell<bool> = const { Cell::new(false) };
-    static SHARED: RefCell<SharedChunks> = RefCell::new(HashMap::new());
-}
+/// Road chunks by road and chunk index: the heights, then the slopes.
+type Chunks = HashMap<(RoadKey, usize), Arc<[f64]>>;
 
-/// Runs `f` with the ISO road chunks shared across the runs of this thread (module docs): a run
-/// inside it reuses the chunks an earlier run on the same road generated on this thread, and
-/// keeps its own for later ones. Results are identical with and without it.
-pub fn with_shared_roads<R>(f: impl FnOnce() -> R) -> R {
-    let was = SHARING.with(|s| s.replace(true));
-    let r = f();
-    SHARING.with(|s| s.set(was));
-    r
-}
+impl RoadCache {
+    /// The number of chunks kept.
+    pub fn len(&self) -> usize {
+        self.0.lock().map_or(0, |c| c.len())
+    }
 
-/// The number of road chunks this thread keeps for [`with_shared_roads`].
-pub fn shared_road_chunks() -> usize {
-    SHARED.with(|c| c.borrow().len())
+    /// Whether none is kept.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn get(&self, id: &(RoadKey, usize)) -> Option<Arc<[f64]>> {
+        self.0.lock().ok()?.get(id).cloned()
+    }
+
+    fn keep(&self, id: (RoadKey, usize), chunk: Arc<[f64]>) {
+        if let Ok(mut c) = self.0.lock() {
+            if c.len() >= SHARED_CHUNKS_MAX {
+                c.clear();
+            }
+            c.insert(id, chunk);
+        }
+    }
 }
 
 impl IsoRoad {
@@ -413,7 +433,7 @@ impl IsoRoad {
         let cos_step = wavenumber.iter().map(|w| (w * grid_step).cos()).collect();
         let key =
             Box::new([g_n0.to_bits(), waviness.to_bits(), n_min.to_bits(), n_max.to_bits(), harmonics as u64, grid_step.to_bits(), seed]);
-        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), slopes: Vec::new(), sin_step, cos_step, key }
+        Self { amplitude, wavenumber, phase, grid_step, heights: Vec::new(), slopes: Vec::new(), sin_step, cos_step, key, cache: None }
     }
 
     /// Variance of the harmonic set, Σ a_k²/2 \[m²\].
@@ -453,29 +473,19 @@ impl IsoRoad {
         }
     }
 
-    /// Appends the next chunk: a shared one if [`with_shared_roads`] holds it, else a new one
-    /// (kept for later runs inside [`with_shared_roads`]).
+    /// Appends the next chunk: the cache's if it holds it, else a new one (kept in the cache,
+    /// if the road has one).
     fn generate_chunk(&mut self) {
         let id = (*self.key, self.heights.len() / CHUNK);
-        if SHARING.with(Cell::get) {
-            if let Some(chunk) = SHARED.with(|c| c.borrow().get(&id).cloned()) {
-                self.heights.extend_from_slice(&chunk[..CHUNK]);
-                self.slopes.extend_from_slice(&chunk[CHUNK..]);
-                return;
-            }
-            self.compute_chunk();
-            let n = self.heights.len();
-            let chunk: Rc<[f64]> = self.heights[n - CHUNK..].iter().chain(&self.slopes[n - CHUNK..]).copied().collect();
-            SHARED.with(|c| {
-                let mut c = c.borrow_mut();
-                if c.len() >= SHARED_CHUNKS_MAX {
-                    c.clear();
-                }
-                c.insert(id, chunk);
-            });
-        } else {
-            self.compute_chunk();
+        let Some(cache) = self.cache.clone() else { return self.compute_chunk() };
+        if let Some(chunk) = cache.get(&id) {
+            self.heights.extend_from_slice(&chunk[..CHUNK]);
+            self.slopes.extend_from_slice(&chunk[CHUNK..]);
+            return;
         }
+        self.compute_chunk();
+        let n = self.heights.len();
+        cache.keep(id, self.heights[n - CHUNK..].iter().chain(&self.slopes[n - CHUNK..]).copied().collect());
     }
 
     #[allow(unsafe_code)]

@@ -8,17 +8,20 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, Sampled, SlipPid, SlipPidParams, whole_steps};
-use crate::error::{Result, check, invalid};
-use crate::motor::{
-    ChoppingParams, CurrentChopper, DriveController, DriveDemand, Magnetics, MotorConfig, MotorMode, Srm, Topology, stability_ratio,
+use crate::control::{
+    Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, DriveController, DriveDemand, Sampled, SlipPid, SlipPidParams,
+    whole_steps,
 };
+use crate::error::{Result, check, invalid};
+use crate::motor::srm::{ChoppingParams, CurrentChopper, Magnetics, Srm, SrmDrive, Topology, stability_ratio};
+use crate::motor::{Machine, MachineControl, MachineKind, MapMachine, MotorConfig, MotorMode, SrmControl};
+use crate::plant::{Aero, Body, Corner, Plant, TireParams};
 use crate::road::ProfileSpec;
-use crate::sim::{Plan, Simulation, Window};
+use crate::sim::shared::LeadInKey;
+use crate::sim::{Model, Plan, Simulation, Window};
 use crate::suspension::{DvasParams, QuarterCar, Structure, Suspension, TraditionalParams};
 use crate::tire::{Burckhardt, SURFACES, surface_preset};
-use crate::units::{deg_to_rad, kmh_to_ms};
-use crate::vehicle::{Aero, Corner, TireParams};
+use crate::units::{G, deg_to_rad, kmh_to_ms};
 
 /// A complete scenario. Every field has a default (the embedded default scenario: dry asphalt,
 /// ISO-A, 40 km/h emergency braking, traditional structure, paper Table 2).
@@ -339,11 +342,13 @@ impl Scenario {
         s.motor.drive.tc_target_slip = Some(s.motor.drive.tc_target_slip.unwrap_or(surface_slip));
         s.validate()?;
         // The topology-derived defaults: the conduction window and the pole-pair angles, the
-        // drive's angle table and its current limit.
+        // SRM drive's angle table and its current limit.
         let topology = s.motor.srm.topology("motor.srm")?;
-        s.motor.drive.angle_table = Some(s.motor.drive.table(&topology));
-        if s.motor.drive.current_max.is_none() {
-            s.motor.drive.current_max = Some(Magnetics::new(&s.motor.srm.magnetics, topology.n_r).fitted_current_max());
+        if s.motor.kind == MachineKind::Srm {
+            s.motor.drive.angle_table = Some(s.motor.drive.table(&topology));
+            if s.motor.drive.current_max.is_none() {
+                s.motor.drive.current_max = Some(Magnetics::new(&s.motor.srm.magnetics, topology.n_r).fitted_current_max());
+            }
         }
         let (on, off) = s.motor.control.window_deg(&topology);
         (s.motor.control.theta_on_deg, s.motor.control.theta_off_deg) = (Some(on), Some(off));
@@ -519,7 +524,15 @@ impl ResolvedScenario {
 
     /// The time-series channels of a run of this scenario (its structure and phase count).
     pub fn columns(&self) -> Vec<crate::series::Column> {
-        crate::series::columns(self.scenario.suspension.structure, self.topology.phases)
+        crate::series::columns(self.scenario.suspension.structure, self.phases())
+    }
+
+    /// The phase count of the channels: the SRM's (modelled or not); none for the map machine.
+    pub fn phases(&self) -> usize {
+        match self.scenario.motor.kind {
+            MachineKind::Srm => self.topology.phases,
+            MachineKind::Map => 0,
+        }
     }
 
     /// The conduction window (θ_on, θ_off) \[deg\] in use.
@@ -545,7 +558,8 @@ impl ResolvedScenario {
         self.lead_in_dt
     }
 
-    /// The vertical structure as the simulation builds it (its parameters are validated).
+    /// The vertical structure as the simulation builds it (its parameters are validated): the
+    /// quarter car's.
     pub fn suspension(&self) -> Suspension {
         let s = &self.scenario;
         Suspension::new(s.suspension.structure, s.quarter_car, s.suspension.traditional, s.suspension.dvas)
@@ -558,6 +572,7 @@ impl ResolvedScenario {
         let suspension = self.suspension();
         let road = s.road.profile.build(s.seed);
         let dt = s.simulation.dt;
+        let slope = deg_to_rad(s.road.slope_deg);
         // The drive is used in a driven cruise and in an acceleration (with the motor modelled).
         let demand = match s.manoeuvre {
             Manoeuvre::Cruise { speed_kmh, .. } if s.motor.enabled && s.motor.mode == MotorMode::Drive => {
@@ -566,53 +581,23 @@ impl ResolvedScenario {
             Manoeuvre::Acceleration { torque, .. } if s.motor.enabled => Some(DriveDemand::Torque(torque.unwrap_or(f64::INFINITY))),
             _ => None,
         };
-        let (motor, chopper, ratio) = if s.motor.enabled {
-            let srm = Srm::new(&s.motor.srm, s.motor.eccentricity, s.motor.longitudinal_uemf);
-            let k_bearing = suspension.bearing_stiffness();
-            let ratio = match demand {
-                None => stability_ratio(&srm, &s.motor.control, k_bearing),
-                // Driving, every motoring window of the table and the generating one (the
-                // regeneration) at the drive's largest current.
-                Some(_) => {
-                    let current_limit = s.motor.drive.current_max.expect("resolved");
-                    let hysteresis_band = s.motor.control.hysteresis_band.min(current_limit);
-                    let generating = ChoppingParams { current_limit, hysteresis_band, ..s.motor.control };
-                    s.motor.drive.table(&self.topology).iter().fold(stability_ratio(&srm, &generating, k_bearing), |worst, row| {
-                        let c =
-                            ChoppingParams { theta_on_deg: Some(row.theta_on_deg), theta_off_deg: Some(row.theta_off_deg), ..generating };
-                        worst.max(stability_ratio(&srm, &c, k_bearing))
-                    })
-                }
-            };
-            if ratio >= 1.0 && !s.motor.allow_unstable {
-                return Err(invalid(
-                    "motor",
-                    format!(
-                        "a peak linearised UEMF stiffness {:.3e} N/m = {:.2} × the bearing stiffness {} = {:.3e} N/m{}{}",
-                        ratio * k_bearing,
-                        ratio,
-                        suspension.bearing_stiffness_name(),
-                        k_bearing,
-                        if demand.is_some() { " with the drive at motor.drive.current_max" } else { "" },
-                        if s.motor.eccentricity.static_y != 0.0 {
-                            format!(
-                                " at the static equilibrium of the offset motor.eccentricity.static_y = {} (above 1: the pull outgrows the bearing before any equilibrium)",
-                                s.motor.eccentricity.static_y
-                            )
-                        } else {
-                            String::new()
-                        }
-                    ),
-                    "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale, motor.control.current_limit (motor.drive.current_max when driving) or the static offset, stiffen the bearing, or set motor.allow_unstable = true to run it anyway",
-                ));
+        let (machine, control, ratio) = match (s.motor.enabled, s.motor.kind) {
+            (false, _) => (None, None, None),
+            (true, MachineKind::Srm) => {
+                let (srm, control, ratio) = self.build_srm(&suspension, demand.is_some())?;
+                (Some(Machine::Srm(srm)), Some(control), Some(ratio))
             }
-            let chopper = CurrentChopper::new(s.motor.control, srm.topology, srm.initial_angle, s.quarter_car.r_e);
-            let sampled = Sampled::new(chopper, s.motor.control.sample_period, dt, "motor.control.sample_period")?;
-            (Some(srm), Some((sampled, s.motor.control)), Some(ratio))
-        } else {
-            (None, None, None)
+            (true, MachineKind::Map) => {
+                let map = MapMachine::new(s.motor.map.as_ref().expect("a validated map machine has its table"), s.quarter_car.r_e);
+                (Some(Machine::Map(map.clone())), Some(MachineControl::Map(map)), None)
+            }
         };
-        let corner = Corner::new(suspension, road, self.friction, s.tire, s.aero, s.brake.actuator, deg_to_rad(s.road.slope_deg), motor);
+        // The body over its one corner: the corner carries the whole sprung mass, and its static
+        // load is the quarter car's weight on the slope.
+        let body = Body::new(s.quarter_car.m_b, suspension.unsprung_masses(), s.aero, slope);
+        let f_z0 = body.mass() * G * slope.cos();
+        let corner = Corner::new(suspension, road, self.friction, s.tire, s.brake.actuator, machine, f_z0);
+        let plant = Plant::new(body, [corner]);
         let torque_max = s.brake.actuator.torque_max;
         let (controller, period, period_name) = match self.brake {
             ResolvedBrake::None => (BrakeController::None, dt, "simulation.dt"),
@@ -622,7 +607,7 @@ impl ResolvedScenario {
             ResolvedBrake::External => (BrakeController::External(ConstantBrake { command: 0.0 }), dt, "simulation.dt"),
             ResolvedBrake::AbsPid { params, target } => {
                 // T_ff = μ(λ*) F_z0 R_e: the brake torque that holds the target slip on this surface.
-                let feedforward = self.friction.mu(target) * corner.static_load() * s.quarter_car.r_e;
+                let feedforward = self.friction.mu(target) * f_z0 * s.quarter_car.r_e;
                 (
                     BrakeController::AbsPid(SlipPid::new(params, target, torque_max, feedforward)),
                     params.sample_period,
@@ -672,13 +657,14 @@ impl ResolvedScenario {
         };
         // The drive controller: T_ff = R_e (f_r F_z0 + ½ ρ C_d A v*² + M g sin α), the road load
         // at the cruise speed (none for a torque demand).
-        let drive = match (demand, &corner.motor) {
-            (Some(demand), Some(srm)) => {
+        let drive = match (demand, &control) {
+            (Some(demand), Some(machine)) => {
                 let feedforward = match demand {
-                    DriveDemand::Speed(v) => s.quarter_car.r_e * corner.road_load(v),
+                    DriveDemand::Speed(v) => s.quarter_car.r_e * plant.road_load(v),
                     DriveDemand::Torque(_) => 0.0,
                 };
-                let controller = DriveController::new(srm, &s.motor.drive, &s.motor.control, demand, feedforward);
+                let gains = s.motor.drive.gains();
+                let controller = DriveController::new(&gains, demand, feedforward, machine.torque_max());
                 let sampled = Sampled { every: whole_steps(s.motor.drive.sample_period, dt, "motor.drive.sample_period")?, controller };
                 if macro_every > 1 && !sampled.every.is_multiple_of(macro_every) {
                     return Err(invalid(
@@ -707,16 +693,73 @@ impl ResolvedScenario {
             v_stop: s.simulation.v_stop,
             t_max: s.simulation.t_max,
         };
-        Ok(Simulation::new(corner, brake, chopper, drive, ratio, plan, self.topology.phases).with_lead_in_key(self.lead_in_key()))
+        let controls = [crate::sim::CornerControl { brake, machine: control, drive }];
+        let model = Model {
+            plant,
+            controls,
+            uemf_stability_ratio: ratio,
+            plan,
+            phases: self.phases(),
+            lead_in_key: Some(LeadInKey(Box::new(self.lead_in_key()))),
+        };
+        Ok(Simulation::new(model))
     }
 
-    /// What the lead-in depends on, as text ([`crate::with_shared_lead_ins`]): the resolved
-    /// scenario with what acts only in the window set to fixed values. The lead-in holds the
-    /// speed and ω, so the surface and its friction reach no state (μ only forms the discarded
-    /// F_x), nor do the ABS and traction-control target slips the surface implies. The motor is
+    /// The SRM, its controllers and its static UEMF stability ratio against the bearing of
+    /// `suspension` (refused at or above 1 unless allowed), with its drive map when `driven`.
+    fn build_srm(&self, suspension: &Suspension, driven: bool) -> Result<(Srm, MachineControl, f64)> {
+        let s = &self.scenario;
+        let dt = s.simulation.dt;
+        let srm = Srm::new(&s.motor.srm, s.motor.eccentricity, s.motor.longitudinal_uemf);
+        let k_bearing = suspension.bearing_stiffness();
+        let ratio = if driven {
+            // Driving, every motoring window of the table and the generating one (the
+            // regeneration) at the drive's largest current.
+            let current_limit = s.motor.drive.current_max.expect("resolved");
+            let hysteresis_band = s.motor.control.hysteresis_band.min(current_limit);
+            let generating = ChoppingParams { current_limit, hysteresis_band, ..s.motor.control };
+            s.motor.drive.table(&self.topology).iter().fold(stability_ratio(&srm, &generating, k_bearing), |worst, row| {
+                let c = ChoppingParams { theta_on_deg: Some(row.theta_on_deg), theta_off_deg: Some(row.theta_off_deg), ..generating };
+                worst.max(stability_ratio(&srm, &c, k_bearing))
+            })
+        } else {
+            stability_ratio(&srm, &s.motor.control, k_bearing)
+        };
+        if ratio >= 1.0 && !s.motor.allow_unstable {
+            return Err(invalid(
+                "motor",
+                format!(
+                    "a peak linearised UEMF stiffness {:.3e} N/m = {:.2} × the bearing stiffness {} = {:.3e} N/m{}{}",
+                    ratio * k_bearing,
+                    ratio,
+                    suspension.bearing_stiffness_name(),
+                    k_bearing,
+                    if driven { " with the drive at motor.drive.current_max" } else { "" },
+                    if s.motor.eccentricity.static_y != 0.0 {
+                        format!(
+                            " at the static equilibrium of the offset motor.eccentricity.static_y = {} (above 1: the pull outgrows the bearing before any equilibrium)",
+                            s.motor.eccentricity.static_y
+                        )
+                    } else {
+                        String::new()
+                    }
+                ),
+                "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale, motor.control.current_limit (motor.drive.current_max when driving) or the static offset, stiffen the bearing, or set motor.allow_unstable = true to run it anyway",
+            ));
+        }
+        let chopper = CurrentChopper::new(s.motor.control, srm.topology, srm.initial_angle, s.quarter_car.r_e);
+        let chopper = Sampled::new(chopper, s.motor.control.sample_period, dt, "motor.control.sample_period")?;
+        let drive = driven.then(|| SrmDrive::new(&srm, &s.motor.drive, &s.motor.control));
+        Ok((srm, MachineControl::Srm(SrmControl { chopper, chopping: s.motor.control, drive }), ratio))
+    }
+
+    /// What the lead-in depends on ([`crate::Simulation::run_shared`]): the resolved scenario
+    /// with what acts only in the window set to fixed values. The lead-in holds the speed and ω,
+    /// so the surface and its friction reach no state (μ only forms the discarded F_x), nor do
+    /// the ABS and traction-control target slips the surface implies. The machine is
     /// de-energised in the lead-in (no current, so no force), so the static and dynamic
     /// longitudinal eccentricity reach none either. Everything else is part of the key.
-    pub(crate) fn lead_in_key(&self) -> String {
+    pub(crate) fn lead_in_key(&self) -> ResolvedScenario {
         let mut r = self.clone();
         r.scenario.road.surface = String::new();
         r.scenario.road.friction = None;
@@ -731,6 +774,6 @@ impl ResolvedScenario {
         r.scenario.motor.drive.tc_target_slip = None;
         r.scenario.motor.eccentricity.static_x = 0.0;
         r.scenario.motor.eccentricity.dynamic_x = false;
-        format!("{r:?}")
+        r
     }
 }

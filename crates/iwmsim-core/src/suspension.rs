@@ -37,6 +37,16 @@
 //! spring/damper `k_d, c_d`, `m_r` the rotor on the bearing `k_b, c_b` (c_b is not given by the
 //! paper: E13, default 500 N·s/m).
 //!
+//! # Body and corner
+//!
+//! In the plant ([`crate::plant`]) the sprung mass is the body's and the rest is the corner's:
+//! the corner takes the motion of its mount on the body (`z_b`, `ż_b`) and returns the force of
+//! its suspension spring and damper on the body, `−k_s (z_b − z_u) − c_s (ż_b − ż_u)` (`z_u` the
+//! body below the spring), and the body integrates `m_b z̈_b` from the forces of its corners
+//! ([`Suspension::corner_derivative`]). [`Suspension::derivative`] composes the two into the
+//! quarter car's equations above, in the slots of [`TraditionalState`] and [`DvasState`] (the
+//! linear analyses and the Floquet scan use it); the plant composes the same two pieces.
+//!
 //! # Ride outputs
 //!
 //! Sprung-mass acceleration SMA = `z̈_b`; rattle space RS = `z_b − z_sa` (traditional) or
@@ -47,8 +57,24 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, check};
 use crate::tire::{TireLoad, tire_forces};
 
-/// Number of vertical state slots (positions and velocities of up to four bodies).
+/// Number of vertical state slots of the quarter car (positions and velocities of up to four
+/// bodies: the body's heave and the corner's).
 pub const VERTICAL_LEN: usize = 8;
+
+/// Number of vertical state slots of a corner (positions and velocities of up to three
+/// unsprung bodies): the traditional structure's `z_sa, z_wa, ż_sa, ż_wa` (the last two slots
+/// zero), the DVAS's `z_s1, z_s, z_r, ż_s1, ż_s, ż_r`.
+pub const CORNER_VERTICAL_LEN: usize = 6;
+
+/// The motion of a corner's mount on the body: its height and vertical velocity, from static
+/// equilibrium.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Mount {
+    /// z — height of the mount \[m\].
+    pub z: f64,
+    /// ż — its vertical velocity \[m/s\].
+    pub vz: f64,
+}
 
 /// Parameters shared by both structures (paper Table 2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -277,13 +303,20 @@ impl DvasState {
     }
 }
 
+/// The traditional corner's state variables in slot order ([`TraditionalState::VARS`] without
+/// the body's).
+const TRADITIONAL_CORNER_VARS: [StateVar; 4] =
+    [TraditionalState::VARS[1], TraditionalState::VARS[2], TraditionalState::VARS[4], TraditionalState::VARS[5]];
+
+/// The DVAS corner's state variables in slot order ([`DvasState::VARS`] without the body's).
+const DVAS_CORNER_VARS: [StateVar; 6] =
+    [DvasState::VARS[1], DvasState::VARS[2], DvasState::VARS[3], DvasState::VARS[5], DvasState::VARS[6], DvasState::VARS[7]];
+
 /// What the vertical dynamics report alongside the derivative.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct VerticalOutputs {
     /// F_z — normal tire load \[N\] (the static load in `static` mode).
     pub f_z: f64,
-    /// z̈_b — sprung-mass acceleration \[m/s²\].
-    pub sprung_accel: f64,
     /// Rattle space (suspension deflection) \[m\].
     pub rattle: f64,
     /// Tire deflection z_w − z_r \[m\].
@@ -430,6 +463,13 @@ impl Suspension {
         }
     }
 
+    /// The corner's unsprung masses \[kg\], in its bodies' order (the stator and axle, the rotor
+    /// and tire; or the knuckle, stator and rotor): every body but the sprung mass.
+    pub fn unsprung_masses(&self) -> Vec<f64> {
+        let (m, _) = self.mass_stiffness();
+        m[1..self.bodies()].to_vec()
+    }
+
     /// Number of bodies (3 or 4).
     pub fn bodies(&self) -> usize {
         match self {
@@ -488,8 +528,112 @@ impl Suspension {
         }
     }
 
-    /// Vertical derivative (module docs). `f_sr` is the stator–rotor force \[N\] (+ on the rotor),
-    /// `f_z0` the static tire load \[N\]. Writes `dy` and returns the ride outputs.
+    /// The corner's state variables, in slot order (the first `2 × (bodies − 1)` slots of a
+    /// corner; any further slot is unused and stays zero): the quarter car's without the body's.
+    pub fn corner_state_vars(&self) -> &'static [StateVar] {
+        match self {
+            Suspension::Traditional(_) => &TRADITIONAL_CORNER_VARS,
+            Suspension::Dvas(_) => &DVAS_CORNER_VARS,
+        }
+    }
+
+    /// The quarter car's slots from the body's heave `mount` and the corner's slots `c`.
+    #[inline(always)]
+    pub fn quarter_slots(&self, mount: Mount, c: &[f64; CORNER_VERTICAL_LEN]) -> [f64; VERTICAL_LEN] {
+        match self {
+            Suspension::Traditional(_) => [mount.z, c[0], c[1], mount.vz, c[2], c[3], 0.0, 0.0],
+            Suspension::Dvas(_) => [mount.z, c[0], c[1], c[2], mount.vz, c[3], c[4], c[5]],
+        }
+    }
+
+    /// The body's heave and the corner's slots from the quarter car's slots `y`
+    /// ([`Suspension::quarter_slots`] undone).
+    #[inline(always)]
+    pub fn split_slots(&self, y: &[f64; VERTICAL_LEN]) -> (Mount, [f64; CORNER_VERTICAL_LEN]) {
+        match self {
+            Suspension::Traditional(_) => (Mount { z: y[0], vz: y[3] }, [y[1], y[2], y[4], y[5], 0.0, 0.0]),
+            Suspension::Dvas(_) => (Mount { z: y[0], vz: y[4] }, [y[1], y[2], y[3], y[5], y[6], y[7]]),
+        }
+    }
+
+    /// z_stator − z_rotor at the corner's slots `c` \[m\].
+    #[inline(always)]
+    pub fn corner_offset(&self, c: &[f64; CORNER_VERTICAL_LEN]) -> f64 {
+        match self {
+            Suspension::Traditional(_) => c[0] - c[1],
+            Suspension::Dvas(_) => c[1] - c[2],
+        }
+    }
+
+    /// The corner's slots for a rigid offset `z0` of every body.
+    pub fn corner_rigid_offset(&self, z0: f64) -> [f64; CORNER_VERTICAL_LEN] {
+        self.split_slots(&self.rigid_offset(z0)).1
+    }
+
+    /// The corner's vertical derivative under the body (module docs): its slots' rates into
+    /// `dy` from its slots `y`, the `mount`'s motion, the road under the tire, the stator–rotor
+    /// force `f_sr` \[N\] (+ on the rotor) and the static tire load `f_z0` \[N\]. Returns the
+    /// force of the corner's suspension on the body \[N\] (upward positive) and the ride outputs.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn corner_derivative(
+        &self,
+        y: &[f64; CORNER_VERTICAL_LEN],
+        mount: Mount,
+        road: RoadInput,
+        f_sr: f64,
+        load: TireLoad,
+        f_z0: f64,
+        dy: &mut [f64; CORNER_VERTICAL_LEN],
+    ) -> (f64, VerticalOutputs) {
+        let (z_b, vz_b) = (mount.z, mount.vz);
+        match self {
+            Suspension::Traditional(s) => {
+                let (c, p) = (&s.car, &s.p);
+                let [z_sa, z_wa, vz_sa, vz_wa, _, _] = *y;
+                let (f_z, f_t) = tire_forces(load, f_z0, c.k_t, c.c_t, road.z - z_wa, road.vz - vz_wa);
+                let f_susp = c.k_s * (z_b - z_sa) + c.c_s * (vz_b - vz_sa);
+                let f_bear = p.k_sa * (z_sa - z_wa) + p.c_sa * (vz_sa - vz_wa);
+                let a_sa = (f_susp - f_bear - f_sr) / p.m_sa;
+                let a_wa = (f_t + f_bear + f_sr) / p.m_wa;
+                *dy = [vz_sa, vz_wa, a_sa, a_wa, 0.0, 0.0];
+                let out = VerticalOutputs {
+                    f_z,
+                    rattle: z_b - z_sa,
+                    tire_deflection: z_wa - road.z,
+                    stator_rotor_offset: z_sa - z_wa,
+                    bearing_force: f_bear,
+                };
+                (-f_susp, out)
+            }
+            Suspension::Dvas(s) => {
+                let (c, p) = (&s.car, &s.p);
+                let [z_s1, z_s, z_r, vz_s1, vz_s, vz_r] = *y;
+                let (f_z, f_t) = tire_forces(load, f_z0, c.k_t, c.c_t, road.z - z_s1, road.vz - vz_s1);
+                let f_susp = c.k_s * (z_b - z_s1) + c.c_s * (vz_b - vz_s1);
+                let f_dvas = p.k_d * (z_s - z_s1) + p.c_d * (vz_s - vz_s1);
+                let f_bear = p.k_b * (z_r - z_s) + p.c_b * (vz_r - vz_s);
+                let a_r = (-f_bear + f_sr) / p.m_r;
+                let a_s = (-f_dvas + f_bear - f_sr) / p.m_s;
+                let a_s1 = (f_t + f_susp + f_dvas) / p.m_s1;
+                *dy = [vz_s1, vz_s, vz_r, a_s1, a_s, a_r];
+                let out = VerticalOutputs {
+                    f_z,
+                    rattle: z_b - z_s1,
+                    tire_deflection: z_s1 - road.z,
+                    stator_rotor_offset: z_s - z_r,
+                    bearing_force: -f_bear,
+                };
+                (-f_susp, out)
+            }
+        }
+    }
+
+    /// The quarter car's vertical derivative (module docs) in the slots of [`TraditionalState`]
+    /// or [`DvasState`]: the corner's ([`Suspension::corner_derivative`]) under its body, whose
+    /// acceleration is the corner's force over m_b. `f_sr` is the stator–rotor force \[N\] (+ on
+    /// the rotor), `f_z0` the static tire load \[N\]. Writes `dy` and returns the ride outputs
+    /// and the sprung-mass acceleration z̈_b \[m/s²\].
     #[inline(always)]
     pub fn derivative(
         &self,
@@ -499,50 +643,13 @@ impl Suspension {
         load: TireLoad,
         f_z0: f64,
         dy: &mut [f64; VERTICAL_LEN],
-    ) -> VerticalOutputs {
-        match self {
-            Suspension::Traditional(s) => {
-                let (c, p) = (&s.car, &s.p);
-                let x = TraditionalState::from_slots(y);
-                let (f_z, f_t) = tire_forces(load, f_z0, c.k_t, c.c_t, road.z - x.z_wa, road.vz - x.vz_wa);
-                let f_susp = c.k_s * (x.z_b - x.z_sa) + c.c_s * (x.vz_b - x.vz_sa);
-                let f_bear = p.k_sa * (x.z_sa - x.z_wa) + p.c_sa * (x.vz_sa - x.vz_wa);
-                let a_b = -f_susp / c.m_b;
-                let a_sa = (f_susp - f_bear - f_sr) / p.m_sa;
-                let a_wa = (f_t + f_bear + f_sr) / p.m_wa;
-                *dy = TraditionalState { z_b: x.vz_b, z_sa: x.vz_sa, z_wa: x.vz_wa, vz_b: a_b, vz_sa: a_sa, vz_wa: a_wa }.to_slots();
-                VerticalOutputs {
-                    f_z,
-                    sprung_accel: a_b,
-                    rattle: x.z_b - x.z_sa,
-                    tire_deflection: x.z_wa - road.z,
-                    stator_rotor_offset: x.z_sa - x.z_wa,
-                    bearing_force: f_bear,
-                }
-            }
-            Suspension::Dvas(s) => {
-                let (c, p) = (&s.car, &s.p);
-                let x = DvasState::from_slots(y);
-                let (f_z, f_t) = tire_forces(load, f_z0, c.k_t, c.c_t, road.z - x.z_s1, road.vz - x.vz_s1);
-                let f_susp = c.k_s * (x.z_b - x.z_s1) + c.c_s * (x.vz_b - x.vz_s1);
-                let f_dvas = p.k_d * (x.z_s - x.z_s1) + p.c_d * (x.vz_s - x.vz_s1);
-                let f_bear = p.k_b * (x.z_r - x.z_s) + p.c_b * (x.vz_r - x.vz_s);
-                let a_b = -f_susp / c.m_b;
-                let a_r = (-f_bear + f_sr) / p.m_r;
-                let a_s = (-f_dvas + f_bear - f_sr) / p.m_s;
-                let a_s1 = (f_t + f_susp + f_dvas) / p.m_s1;
-                *dy = DvasState { z_b: x.vz_b, z_s1: x.vz_s1, z_s: x.vz_s, z_r: x.vz_r, vz_b: a_b, vz_s1: a_s1, vz_s: a_s, vz_r: a_r }
-                    .to_slots();
-                VerticalOutputs {
-                    f_z,
-                    sprung_accel: a_b,
-                    rattle: x.z_b - x.z_s1,
-                    tire_deflection: x.z_s1 - road.z,
-                    stator_rotor_offset: x.z_s - x.z_r,
-                    bearing_force: -f_bear,
-                }
-            }
-        }
+    ) -> (VerticalOutputs, f64) {
+        let (mount, c) = self.split_slots(y);
+        let mut dc = [0.0; CORNER_VERTICAL_LEN];
+        let (f_body, out) = self.corner_derivative(&c, mount, road, f_sr, load, f_z0, &mut dc);
+        let a_b = f_body / self.car().m_b;
+        *dy = self.quarter_slots(Mount { z: mount.vz, vz: a_b }, &dc);
+        (out, a_b)
     }
 
     /// The structure linearised with the tire in contact (module docs; exact, since the

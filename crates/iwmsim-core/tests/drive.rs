@@ -4,8 +4,9 @@
 
 #![allow(clippy::field_reassign_with_default)]
 
-use iwmsim_core::motor::drive::{PAPER_MOTORING_TABLE, window_torque};
-use iwmsim_core::motor::*;
+use iwmsim_core::motor::srm::drive::{PAPER_MOTORING_TABLE, window_torque};
+use iwmsim_core::motor::srm::*;
+use iwmsim_core::motor::{MotorConfig, MotorMode};
 use iwmsim_core::units::{G, kmh_to_ms};
 use iwmsim_core::*;
 
@@ -27,10 +28,10 @@ fn cruise(mut s: Scenario, speed_kmh: f64, duration_s: f64) -> Scenario {
 /// (the mean tire load is the static one, F_z0 = M g cos α).
 fn road_load(s: &Scenario, v: f64) -> f64 {
     let sim = s.build().unwrap();
-    let c = sim.corner();
+    let mass = sim.body().mass();
     let alpha = s.road.slope_deg.to_radians();
     let a = &s.aero;
-    let f = s.tire.rolling_resistance * c.mass() * G * alpha.cos() + 0.5 * a.rho * a.cd * a.area * v * v + c.mass() * G * alpha.sin();
+    let f = s.tire.rolling_resistance * mass * G * alpha.cos() + 0.5 * a.rho * a.cd * a.area * v * v + mass * G * alpha.sin();
     f * s.quarter_car.r_e
 }
 
@@ -49,17 +50,17 @@ fn a_driven_cruise_holds_60_kmh_on_iso_a() {
     assert_eq!(o.stop, StopReason::WindowComplete);
     assert!(o.warnings.is_empty(), "{:?}", o.warnings);
     let v_star = kmh_to_ms(60.0);
-    let worst = samples.iter().filter(|x| x.t >= 2.0).map(|x| (x.state.v - v_star).abs()).fold(0.0, f64::max);
+    let worst = samples.iter().filter(|x| x.t >= 2.0).map(|x| (x.body.v - v_star).abs()).fold(0.0, f64::max);
     assert!(worst * 3.6 <= 0.5, "speed error {} km/h after 2 s", worst * 3.6);
-    assert!(o.metrics.motor_torque_mean_n_m > 20.0, "the motor drives: {}", o.metrics.motor_torque_mean_n_m);
-    assert!(samples.iter().any(|x| x.inputs.motor_torque_cmd > 0.0));
+    assert!(o.metrics.corner().motor_torque_mean_n_m > 20.0, "the motor drives: {}", o.metrics.corner().motor_torque_mean_n_m);
+    assert!(samples.iter().any(|x| x.corner().inputs.motor_torque_cmd > 0.0));
 
     let mut idle = s.clone();
     idle.motor.mode = MotorMode::Idle;
     let (oi, si) = run(&idle);
-    assert!(si.iter().all(|x| x.state.v == v_star), "idle: the speed is prescribed");
-    assert_eq!((oi.metrics.motor_torque_mean_n_m, oi.metrics.bus_energy_j), (0.0, 0.0));
-    assert_eq!(oi.metrics.drive_saturated_s, None);
+    assert!(si.iter().all(|x| x.body.v == v_star), "idle: the speed is prescribed");
+    assert_eq!((oi.metrics.corner().motor_torque_mean_n_m, oi.metrics.corner().bus_energy_j.unwrap()), (0.0, 0.0));
+    assert_eq!(oi.metrics.corner().drive_saturated_s, None);
 }
 
 /// At steady state the mean motor torque is the road load (F_aero + F_roll + m g sin α)·R_e
@@ -78,13 +79,17 @@ fn the_mean_torque_matches_the_road_load_flat_and_on_a_3_percent_slope() {
         let tail: Vec<&Sample> = samples.iter().filter(|x| x.t >= 2.0).collect();
         let mut area = 0.0;
         for w in tail.windows(2) {
-            area += 0.5 * (w[0].outputs.motor.torque + w[1].outputs.motor.torque) * (w[1].t - w[0].t);
+            area += 0.5 * (w[0].corner().outputs.motor.torque + w[1].corner().outputs.motor.torque) * (w[1].t - w[0].t);
         }
         let mean = area / (tail.last().unwrap().t - tail[0].t);
         let load = road_load(&s, kmh_to_ms(60.0));
         assert!((mean / load - 1.0).abs() < 0.02, "{name}: mean torque {mean} vs road load {load}");
         // The whole window's mean too (the metric), which includes the first seconds.
-        assert!((o.metrics.motor_torque_mean_n_m / load - 1.0).abs() < 0.02, "{name}: {}", o.metrics.motor_torque_mean_n_m);
+        assert!(
+            (o.metrics.corner().motor_torque_mean_n_m / load - 1.0).abs() < 0.02,
+            "{name}: {}",
+            o.metrics.corner().motor_torque_mean_n_m
+        );
         assert!(o.warnings.is_empty(), "{name}: {:?}", o.warnings);
     }
 }
@@ -98,9 +103,9 @@ fn downhill_the_drive_regenerates() {
     let (o, _) = run(&s);
     let load = road_load(&s, kmh_to_ms(60.0));
     assert!(load < 0.0);
-    assert!((o.metrics.motor_torque_mean_n_m / load - 1.0).abs() < 0.02, "{} vs {load}", o.metrics.motor_torque_mean_n_m);
-    assert!(o.metrics.bus_energy_j < 0.0 && o.metrics.motor_work_j < 0.0);
-    let eta = o.metrics.motor_efficiency.unwrap();
+    assert!((o.metrics.corner().motor_torque_mean_n_m / load - 1.0).abs() < 0.02, "{} vs {load}", o.metrics.corner().motor_torque_mean_n_m);
+    assert!(o.metrics.corner().bus_energy_j.unwrap() < 0.0 && o.metrics.corner().motor_work_j < 0.0);
+    let eta = o.metrics.corner().motor_efficiency.unwrap();
     assert!(eta > 0.5 && eta < 1.0, "{eta}");
 }
 
@@ -117,14 +122,21 @@ fn the_energy_balance_closes_and_the_efficiency_is_below_one() {
             s.simulation.integrator = integrator;
             let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
             let m = &o.metrics;
-            let residual = m.bus_energy_j - m.motor_work_j - m.copper_loss_j - m.magnetic_energy_change_j;
-            assert!(residual.abs() <= 1e-3 * m.bus_energy_j.abs(), "{name} {integrator:?}: residual {residual} of {}", m.bus_energy_j);
-            assert!(m.bus_energy_j > 0.0 && m.motor_work_j > 0.0 && m.copper_loss_j > 0.0);
-            let eta = m.motor_efficiency.unwrap();
+            let residual = m.corner().bus_energy_j.unwrap()
+                - m.corner().motor_work_j
+                - m.corner().copper_loss_j.unwrap()
+                - m.corner().magnetic_energy_change_j.unwrap();
+            assert!(
+                residual.abs() <= 1e-3 * m.corner().bus_energy_j.unwrap().abs(),
+                "{name} {integrator:?}: residual {residual} of {:?}",
+                m.corner().bus_energy_j
+            );
+            assert!(m.corner().bus_energy_j.unwrap() > 0.0 && m.corner().motor_work_j > 0.0 && m.corner().copper_loss_j.unwrap() > 0.0);
+            let eta = m.corner().motor_efficiency.unwrap();
             assert!(eta < 1.0 && eta > 0.6, "{name} {integrator:?}: efficiency {eta}");
-            assert_eq!(eta, m.motor_work_j / m.bus_energy_j);
-            let wh_km = m.energy_per_km_wh.unwrap();
-            assert!((wh_km - m.bus_energy_j / 3.6 / m.window_distance_m).abs() <= 1e-12 * wh_km, "{wh_km}");
+            assert_eq!(eta, m.corner().motor_work_j / m.corner().bus_energy_j.unwrap());
+            let wh_km = m.vehicle.energy_per_km_wh.unwrap();
+            assert!((wh_km - m.corner().bus_energy_j.unwrap() / 3.6 / m.vehicle.window_distance_m).abs() <= 1e-12 * wh_km, "{wh_km}");
         }
     }
 }
@@ -176,10 +188,10 @@ fn without_eccentricity_the_vertical_uemf_is_zero() {
     let mut s = cruise(Scenario::default(), 60.0, 2.0);
     s.motor.eccentricity.dynamic_y = false;
     let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
-    assert_eq!((o.metrics.uemf_vertical_rms_n, o.metrics.uemf_vertical_peak_n), (0.0, 0.0));
-    assert!(o.metrics.motor_torque_mean_n_m > 20.0);
+    assert_eq!((o.metrics.corner().uemf_vertical_rms_n, o.metrics.corner().uemf_vertical_peak_n), (0.0, 0.0));
+    assert!(o.metrics.corner().motor_torque_mean_n_m > 20.0);
     let with = cruise(Scenario::default(), 60.0, 2.0).build().unwrap().run(&mut NoRecorder).unwrap();
-    assert!(with.metrics.uemf_vertical_rms_n > 10.0, "{}", with.metrics.uemf_vertical_rms_n);
+    assert!(with.metrics.corner().uemf_vertical_rms_n > 10.0, "{}", with.metrics.corner().uemf_vertical_rms_n);
 }
 
 /// An acceleration from 20 to 60 km/h on snow with the traction preset at full torque: traction
@@ -194,17 +206,17 @@ fn traction_control_bounds_the_spin_on_snow() {
     assert_eq!(o.stop, StopReason::TargetReached);
     assert!(o.warnings.is_empty(), "full torque stays within the fitted current: {:?}", o.warnings);
     let target = s.resolve().unwrap().motor.drive.tc_target_slip.unwrap();
-    assert!(o.metrics.peak_spin < 2.0 * target, "peak spin {} vs target {target}", o.metrics.peak_spin);
-    let t = o.metrics.acceleration_time_s.unwrap();
+    assert!(o.metrics.corner().peak_spin < 2.0 * target, "peak spin {} vs target {target}", o.metrics.corner().peak_spin);
+    let t = o.metrics.vehicle.acceleration_time_s.unwrap();
     // Bounded by the friction limit: no faster than μ_p g (the drive cannot beat the tire).
     let mu_p = s.resolve().unwrap().friction().peak_mu();
-    assert!(o.metrics.mean_acceleration_m_s2.unwrap() < mu_p * G, "{:?}", o.metrics.mean_acceleration_m_s2);
-    assert!(t > 0.0 && samples.iter().all(|x| x.outputs.slip > -2.0 * target));
+    assert!(o.metrics.vehicle.mean_acceleration_m_s2.unwrap() < mu_p * G, "{:?}", o.metrics.vehicle.mean_acceleration_m_s2);
+    assert!(t > 0.0 && samples.iter().all(|x| x.corner().outputs.slip > -2.0 * target));
     let mut off = s.clone();
     off.motor.drive.traction_control = false;
     let o_off = off.build().unwrap().run(&mut NoRecorder).unwrap();
-    assert!(o_off.metrics.peak_spin > 0.5, "without traction control the wheel spins: {}", o_off.metrics.peak_spin);
-    assert!(o_off.metrics.acceleration_time_s.unwrap() > t, "spinning is slower");
+    assert!(o_off.metrics.corner().peak_spin > 0.5, "without traction control the wheel spins: {}", o_off.metrics.corner().peak_spin);
+    assert!(o_off.metrics.vehicle.acceleration_time_s.unwrap() > t, "spinning is slower");
 }
 
 /// A cruise the machine cannot hold is flagged: the paper's machine at 100 km/h.
@@ -214,7 +226,7 @@ fn a_cruise_the_machine_cannot_hold_is_flagged() {
     s.motor.eccentricity.dynamic_y = false;
     let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
     assert!(o.warnings.iter().any(|w| w.code() == "drive_saturated"), "{:?}", o.warnings);
-    assert!(o.metrics.min_speed_m_s < kmh_to_ms(99.7), "{}", o.metrics.min_speed_m_s * 3.6);
+    assert!(o.metrics.vehicle.min_speed_m_s < kmh_to_ms(99.7), "{}", o.metrics.vehicle.min_speed_m_s * 3.6);
 }
 
 /// The multirate integrator reproduces the reference on a driven cruise's headline metrics.
@@ -225,11 +237,11 @@ fn the_multirate_integrator_reproduces_a_driven_cruise() {
     r.simulation.integrator = Integrator::Reference;
     let (a, b) = (base.build().unwrap().run(&mut NoRecorder).unwrap(), r.build().unwrap().run(&mut NoRecorder).unwrap());
     for (what, x, y, tol) in [
-        ("mean torque", a.metrics.motor_torque_mean_n_m, b.metrics.motor_torque_mean_n_m, 2e-3),
-        ("bus energy", a.metrics.bus_energy_j, b.metrics.bus_energy_j, 2e-3),
-        ("SMA RMS", a.metrics.sma_rms_m_s2, b.metrics.sma_rms_m_s2, 2e-3),
-        ("F_uv RMS", a.metrics.uemf_vertical_rms_n, b.metrics.uemf_vertical_rms_n, 1e-2),
-        ("distance", a.metrics.window_distance_m, b.metrics.window_distance_m, 1e-5),
+        ("mean torque", a.metrics.corner().motor_torque_mean_n_m, b.metrics.corner().motor_torque_mean_n_m, 2e-3),
+        ("bus energy", a.metrics.corner().bus_energy_j.unwrap(), b.metrics.corner().bus_energy_j.unwrap(), 2e-3),
+        ("SMA RMS", a.metrics.vehicle.sma_rms_m_s2, b.metrics.vehicle.sma_rms_m_s2, 2e-3),
+        ("F_uv RMS", a.metrics.corner().uemf_vertical_rms_n, b.metrics.corner().uemf_vertical_rms_n, 1e-2),
+        ("distance", a.metrics.vehicle.window_distance_m, b.metrics.vehicle.window_distance_m, 1e-5),
     ] {
         assert!((x / y - 1.0).abs() < tol, "{what}: multirate {x} vs reference {y}");
     }
@@ -308,39 +320,43 @@ fn the_traction_preset_is_the_paper_machine_rescaled() {
 fn an_external_torque_demand_replaces_the_speed_loop_and_hands_back_bumplessly() {
     let s = cruise(Scenario::default(), 40.0, 10.0);
     let sim = s.build().unwrap();
-    let (mass, r_e, j) = (sim.corner().mass(), s.quarter_car.r_e, s.quarter_car.j_wheel);
+    let (mass, r_e, j) = (sim.body().mass(), s.quarter_car.r_e, s.quarter_car.j_wheel);
     let mut st = sim.start();
     st.advance_to(1.0, &mut NoRecorder).unwrap();
     let t_load = road_load(&s, kmh_to_ms(40.0));
     let demand = t_load + 8.0;
     st.set_inputs(ExternalInputs { motor_torque_demand: Some(demand), ..Default::default() }).unwrap();
-    let (v_start, dt) = (st.state().v, 1e-3);
+    let (v_start, dt) = (st.state().body.v, 1e-3);
     let (mut impulse, mut torque, mut steps) = (0.0, 0.0, 0);
     for k in 1..=3000 {
         let before = st.sample();
         st.advance_to(1.0 + k as f64 * dt, &mut NoRecorder).unwrap();
         let after = st.sample();
         if k > 1 {
-            assert_eq!(after.inputs.motor_torque_cmd, demand, "the held command is the demand");
+            assert_eq!(after.corner().inputs.motor_torque_cmd, demand, "the held command is the demand");
         }
         // The trapezoid of the recorded outputs at 1 ms (the ripple averages out over a pole pitch).
-        let f = |x: &Sample| x.outputs.motor.torque / r_e - x.outputs.f_roll - x.outputs.f_air;
+        let f = |x: &Sample| x.corner().outputs.motor.torque / r_e - x.corner().outputs.f_roll - x.body_outputs.f_air;
         impulse += 0.5 * (f(&before) + f(&after)) * dt;
-        torque += 0.5 * (before.outputs.motor.torque + after.outputs.motor.torque) * dt;
+        torque += 0.5 * (before.corner().outputs.motor.torque + after.corner().outputs.motor.torque) * dt;
         steps += 1;
     }
     let mean = torque / (steps as f64 * dt);
     assert!((mean / demand - 1.0).abs() < 0.05, "delivered {mean} N*m against the demand {demand}");
-    let dv = st.state().v - v_start;
+    let dv = st.state().body.v - v_start;
     let expected = impulse / (mass + j / (r_e * r_e));
     assert!(dv > 0.1 && (dv / expected - 1.0).abs() < 0.01, "Δv {dv} m/s against {expected} from the balance");
 
     st.set_inputs(ExternalInputs::default()).unwrap();
     st.advance_to(4.0 + dt, &mut NoRecorder).unwrap();
-    let first = st.sample().inputs.motor_torque_cmd;
+    let first = st.sample().corner().inputs.motor_torque_cmd;
     assert!((first - demand).abs() < 1.0, "bumpless: {first} N*m just after the hand-back, {demand} before");
     st.advance_to(10.0, &mut NoRecorder).unwrap();
-    assert!((st.state().v - kmh_to_ms(40.0)).abs() * 3.6 < 0.5, "the speed loop brings the speed back: {} km/h", st.state().v * 3.6);
+    assert!(
+        (st.state().body.v - kmh_to_ms(40.0)).abs() * 3.6 < 0.5,
+        "the speed loop brings the speed back: {} km/h",
+        st.state().body.v * 3.6
+    );
     // A demand that is not a number is refused and names the input.
     let e = st.set_inputs(ExternalInputs { motor_torque_demand: Some(f64::NAN), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("inputs.motor_torque_demand"), "{e}");
@@ -362,19 +378,19 @@ fn uemf_propulsion_at_a_driven_cruise_is_flagged() {
     let flagged = |o: &Outcome| o.warnings.iter().any(|w| w.code() == "uemf_propulsion");
     let paper = with(0.4, LongitudinalUemf::Paper);
     assert!(flagged(&paper), "{:?}", paper.warnings);
-    let (w_ul, w_m) = (paper.metrics.uemf_longitudinal_work_j, paper.metrics.motor_work_j);
+    let (w_ul, w_m) = (paper.metrics.corner().uemf_longitudinal_work_j, paper.metrics.corner().motor_work_j);
     assert!(w_ul > 0.8 * (w_ul + w_m), "F_ul carries the road load: {w_ul} J against the motor's {w_m} J");
     let none = with(0.4, LongitudinalUemf::None);
     let zero = with(0.0, LongitudinalUemf::None);
     assert!(!flagged(&none) && !flagged(&with(0.0, LongitudinalUemf::Paper)));
-    assert_eq!(none.metrics.uemf_longitudinal_work_j, 0.0);
+    assert_eq!(none.metrics.corner().uemf_longitudinal_work_j, 0.0);
     let (a, b) = (&none.metrics, &zero.metrics);
-    assert!(a.uemf_longitudinal_rms_n > 500.0 && b.uemf_longitudinal_rms_n == 0.0);
+    assert!(a.corner().uemf_longitudinal_rms_n > 500.0 && b.corner().uemf_longitudinal_rms_n == 0.0);
     for (name, x, y) in [
-        ("sma", a.sma_rms_m_s2, b.sma_rms_m_s2),
-        ("f_uv", a.uemf_vertical_rms_n, b.uemf_vertical_rms_n),
-        ("bearing", a.bearing_force_rms_n, b.bearing_force_rms_n),
-        ("bus", a.bus_energy_j, b.bus_energy_j),
+        ("sma", a.vehicle.sma_rms_m_s2, b.vehicle.sma_rms_m_s2),
+        ("f_uv", a.corner().uemf_vertical_rms_n, b.corner().uemf_vertical_rms_n),
+        ("bearing", a.corner().bearing_force_rms_n, b.corner().bearing_force_rms_n),
+        ("bus", a.corner().bus_energy_j.unwrap(), b.corner().bus_energy_j.unwrap()),
     ] {
         assert_eq!(x, y, "{name}: ε_x reaches it");
     }

@@ -6,7 +6,7 @@
 use iwmsim_core::analysis::*;
 use iwmsim_core::control::*;
 use iwmsim_core::integrate::rk4_step;
-use iwmsim_core::motor::*;
+use iwmsim_core::motor::srm::*;
 use iwmsim_core::road::*;
 use iwmsim_core::suspension::*;
 use iwmsim_core::tire::*;
@@ -46,10 +46,10 @@ fn stop_energy_residual(magnetics: MagneticsSpec, static_x: f64) -> (Outcome, f6
     s.motor.srm.magnetics = magnetics;
     let sim = s.build().unwrap();
     let o = sim.run(&mut NoRecorder).unwrap();
-    let f = o.final_state;
-    let m = sim.corner().motor().unwrap();
+    let f = *o.final_state.corner();
+    let m = sim.corners()[0].machine().and_then(|m| m.srm()).unwrap();
     let angles = phase_angles(f.theta + m.initial_angle);
-    let w_mag: f64 = (0..4).map(|k| m.magnetics.eval(angles[k], f.currents[k]).energy(f.currents[k])).sum();
+    let w_mag: f64 = (0..4).map(|k| m.magnetics.eval(angles[k], f.machine[k]).energy(f.machine[k])).sum();
     let residual = f.energy_electrical - f.energy_mechanical - f.energy_copper - w_mag;
     (o, residual)
 }
@@ -177,10 +177,10 @@ fn generic_magnetics_meet_their_figures() {
 #[test]
 fn generic_magnetics_energy_balance_closes_in_a_stop() {
     let (o, residual) = stop_energy_residual(generic_spec(), 0.0);
-    let f = o.final_state;
+    let f = *o.final_state.corner();
     assert!(f.energy_mechanical < -500.0, "the motor brakes: {} J", f.energy_mechanical);
     assert!(residual.abs() < 1e-3 * f.energy_mechanical.abs(), "residual {residual} J of {} J", f.energy_mechanical);
-    assert!(o.metrics.braking_distance_m.is_some_and(|d| d > 10.0));
+    assert!(o.metrics.vehicle.braking_distance_m.is_some_and(|d| d > 10.0));
 }
 
 /// A table built from the Fourier model reproduces it between its nodes (1° × 0.5 A grid).
@@ -272,10 +272,10 @@ fn chopping_keeps_the_current_in_its_band() {
     let mut checked = 0;
     let mut reached = [false; 4];
     for x in rec.samples.iter().filter(|x| x.t >= 0.0) {
-        let angles = phase_angles(x.state.theta);
+        let angles = phase_angles(x.corner().state.theta);
         for k in 0..4 {
             let a = angles[k].to_degrees();
-            let i = x.state.currents[k];
+            let i = x.corner().state.machine[k];
             if (28.0..59.9).contains(&a) {
                 if reached[k] {
                     assert!((22.5 - 0.35..=23.5 + 0.35).contains(&i), "t = {}: phase {k} at {a:.2}° carries {i} A", x.t);
@@ -299,15 +299,19 @@ fn chopping_keeps_the_current_in_its_band() {
 #[test]
 fn motor_energy_balance_closes() {
     let (o, residual) = stop_energy_residual(MagneticsSpec::default(), 0.4);
-    let f = o.final_state;
+    let f = *o.final_state.corner();
     assert!(f.energy_mechanical < -500.0, "the motor brakes: {} J", f.energy_mechanical);
     // Each demagnetisation ends with the current clamped at zero, removing at most
     // ½ L_u (0.19 A)² ≈ 1e-4 J per stroke end; ~100 stroke ends per second per phase.
     assert!(residual.abs() < 1e-3 * f.energy_mechanical.abs(), "residual {residual} J of {} J", f.energy_mechanical);
     let met = &o.metrics;
-    assert!((met.motor_braking_energy_j + f.energy_mechanical).abs() < 1e-9 * met.motor_braking_energy_j, "window is the whole run here");
     assert!(
-        met.recovered_energy_j > 0.5 * met.motor_braking_energy_j && met.recovered_energy_j < met.motor_braking_energy_j,
+        (met.corner().motor_braking_energy_j + f.energy_mechanical).abs() < 1e-9 * met.corner().motor_braking_energy_j,
+        "window is the whole run here"
+    );
+    assert!(
+        met.corner().recovered_energy_j.unwrap() > 0.5 * met.corner().motor_braking_energy_j
+            && met.corner().recovered_energy_j.unwrap() < met.corner().motor_braking_energy_j,
         "regeneration with copper loss"
     );
 }
@@ -365,7 +369,10 @@ fn uemf_matches_the_two_fraction_form_of_eq_15_16() {
         let eps_dyn = 1.3e-4;
         let o = m.derivative(theta, 30.0, &cur, &sw, eps_dyn, &mut d);
         let angles = phase_angles(theta);
-        let g: [f64; MAX_PHASES] = std::array::from_fn(|k| m.uemf_scale * o.phase_torque[k].abs() * m.overlap(angles[k]));
+        // Eq. (14) with |T_k| (E11) and the strength factor k_u, one pole pair per phase.
+        let k_u = SrmParams::default().uemf_scale;
+        assert_eq!(m.topology.pole_pairs, 1);
+        let g: [f64; MAX_PHASES] = std::array::from_fn(|k| k_u * o.phase_torque[k].abs() * m.overlap(angles[k]));
         let (fuv, ful) = m.uemf(&g, 0.4 * 8e-4, 0.1 * 8e-4 + eps_dyn);
         assert!(
             (o.f_uv - fuv).abs() < 1e-9 * (1.0 + fuv.abs()) && (o.f_ul - ful).abs() < 1e-9 * (1.0 + ful.abs()),
@@ -497,7 +504,7 @@ fn a_large_bump_closes_the_air_gap() {
     assert!(matches!(s.build().unwrap().run(&mut NoRecorder), Err(Error::AirGapClosed { .. })));
     s.suspension.structure = Structure::Dvas;
     let m = s.build().unwrap().run(&mut NoRecorder).unwrap().metrics;
-    assert!(m.min_air_gap_m.unwrap() > 0.0);
+    assert!(m.corner().min_air_gap_m.unwrap() > 0.0);
 }
 
 /// With the calibrated defaults both structures stay stable over 20–80 km/h in all three of
@@ -514,9 +521,13 @@ fn both_structures_stable_and_tracking_over_the_paper_speeds() {
                 s.motor.eccentricity.dynamic_x = dynamic_x;
                 let o = s.build().unwrap().run(&mut NoRecorder).unwrap_or_else(|e| panic!("{structure:?} {v} {static_x} {dynamic_x}: {e}"));
                 let m = &o.metrics;
-                assert!(m.min_air_gap_m.unwrap() > 0.5 * 8e-4, "{structure:?} {v}: gap {:?}", m.min_air_gap_m);
-                assert!((m.abs_mean_slip.unwrap() - 0.17).abs() < 0.02, "{structure:?} {v}: mean slip {:?}", m.abs_mean_slip);
-                assert!(m.motor_torque_mean_n_m < -10.0, "the motor brakes: {}", m.motor_torque_mean_n_m);
+                assert!(m.corner().min_air_gap_m.unwrap() > 0.5 * 8e-4, "{structure:?} {v}: gap {:?}", m.corner().min_air_gap_m);
+                assert!(
+                    (m.corner().abs_mean_slip.unwrap() - 0.17).abs() < 0.02,
+                    "{structure:?} {v}: mean slip {:?}",
+                    m.corner().abs_mean_slip
+                );
+                assert!(m.corner().motor_torque_mean_n_m < -10.0, "the motor brakes: {}", m.corner().motor_torque_mean_n_m);
             }
         }
     }
@@ -538,13 +549,13 @@ fn static_eccentricity_lengthens_the_stop_only_through_the_paper_path() {
     let stat = dist(0.4, false, LongitudinalUemf::Paper);
     let dynx = dist(0.0, true, LongitudinalUemf::Paper);
     let none = dist(0.4, false, LongitudinalUemf::None);
-    let s0 = base.braking_distance_m.unwrap();
-    assert!(stat.braking_distance_m.unwrap() > 1.1 * s0, "{:?} vs {s0}", stat.braking_distance_m);
-    assert!(stat.uemf_longitudinal_mean_n > 500.0, "{}", stat.uemf_longitudinal_mean_n);
-    assert!((dynx.braking_distance_m.unwrap() / s0 - 1.0).abs() < 0.01, "{:?} vs {s0}", dynx.braking_distance_m);
-    assert!(dynx.uemf_longitudinal_mean_n.abs() < 0.1 * stat.uemf_longitudinal_mean_n, "zero-mean ε_x(D)");
-    assert!((none.braking_distance_m.unwrap() / s0 - 1.0).abs() < 0.005, "an internal force does not slow the car");
-    assert_eq!(base.uemf_longitudinal_rms_n, 0.0);
+    let s0 = base.vehicle.braking_distance_m.unwrap();
+    assert!(stat.vehicle.braking_distance_m.unwrap() > 1.1 * s0, "{:?} vs {s0}", stat.vehicle.braking_distance_m);
+    assert!(stat.corner().uemf_longitudinal_mean_n > 500.0, "{}", stat.corner().uemf_longitudinal_mean_n);
+    assert!((dynx.vehicle.braking_distance_m.unwrap() / s0 - 1.0).abs() < 0.01, "{:?} vs {s0}", dynx.vehicle.braking_distance_m);
+    assert!(dynx.corner().uemf_longitudinal_mean_n.abs() < 0.1 * stat.corner().uemf_longitudinal_mean_n, "zero-mean ε_x(D)");
+    assert!((none.vehicle.braking_distance_m.unwrap() / s0 - 1.0).abs() < 0.005, "an internal force does not slow the car");
+    assert_eq!(base.corner().uemf_longitudinal_rms_n, 0.0);
 }
 
 /// Paper Fig. 5 trends at a low speed (10 km/h; docs/VALIDATION.md shows how they move with
@@ -573,9 +584,12 @@ fn a_disabled_motor_contributes_nothing() {
     s.motor.enabled = false;
     s.motor.eccentricity.static_x = 0.4;
     let sim = s.build().unwrap();
-    assert!(sim.corner().motor().is_none() && sim.uemf_stability_ratio().is_none());
+    assert!(sim.corners()[0].machine().is_none() && sim.uemf_stability_ratio().is_none());
     let m = sim.run(&mut NoRecorder).unwrap().metrics;
-    assert_eq!((m.motor_braking_energy_j, m.uemf_vertical_rms_n, m.peak_phase_current_a, m.min_air_gap_m), (0.0, 0.0, 0.0, None));
+    assert_eq!(
+        (m.corner().motor_braking_energy_j, m.corner().uemf_vertical_rms_n, m.corner().peak_phase_current_a, m.corner().min_air_gap_m),
+        (0.0, 0.0, 0.0, None)
+    );
 }
 
 // ---------------------------------------------------------------- Floquet stability
@@ -591,7 +605,7 @@ fn floquet_without_uemf_is_the_exponential_of_the_state_matrix() {
         s.motor.srm.uemf_scale = 0.0;
         let sim = s.build().unwrap();
         let f = sim.floquet(50.0 / 3.6).unwrap();
-        let susp = sim.corner().suspension();
+        let susp = sim.corners()[0].suspension();
         // The structure's own slots, the first 2 × bodies.
         let m = susp.state_vars().len();
         assert_eq!(m, if structure == Structure::Traditional { 6 } else { 8 });
@@ -599,7 +613,7 @@ fn floquet_without_uemf_is_the_exponential_of_the_state_matrix() {
             let mut y = [0.0; VERTICAL_LEN];
             y[j] = 1.0;
             let mut dy = [0.0; VERTICAL_LEN];
-            susp.derivative(&y, RoadInput::default(), 0.0, TireLoad::Static, sim.corner().static_load(), &mut dy);
+            susp.derivative(&y, RoadInput::default(), 0.0, TireLoad::Static, sim.corners()[0].static_load(), &mut dy);
             dy[i]
         });
         let expected = a.complex_eigenvalues().iter().map(|l| (l.re * f.period).exp()).fold(0.0, f64::max);

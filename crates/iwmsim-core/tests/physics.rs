@@ -173,43 +173,45 @@ fn a_road_sampled_beyond_its_generated_grid_is_exact() {
     }
 }
 
-/// Inside `with_shared_roads` a second run on the same road reuses the chunks the first generated
-/// (the store does not grow) and gets the very heights and slopes a fresh generation gives; a road
-/// that differs in any parameter is generated anew.
+/// With a road cache a second run on the same road reuses the chunks the first generated (the
+/// cache does not grow) and gets the very heights and slopes a fresh generation gives; a road
+/// that differs in any parameter is generated anew; a road without the cache keeps nothing.
 #[test]
 fn shared_road_chunks_are_reused_and_identical_to_fresh_ones() {
-    let fresh = |seed: u64| {
-        let mut r = iso_road(IsoClass::A, 500, 0.025, seed);
+    let cache = std::sync::Arc::new(RoadCache::default());
+    let fresh = |seed: u64, shared: bool| {
+        let mut r = Road::Iso(iso_road(IsoClass::A, 500, 0.025, seed));
+        if shared {
+            r.share(&cache);
+        }
         r.ensure(60.0);
-        r
+        match r {
+            Road::Iso(r) => r,
+            _ => unreachable!(),
+        }
     };
-    let reference = fresh(7);
+    let reference = fresh(7, false);
     let chunks = reference.heights().len() / 1024;
     assert!(chunks >= 3, "{chunks}");
-    std::thread::spawn(move || {
-        with_shared_roads(|| {
-            let first = fresh(7);
-            assert_eq!(shared_road_chunks(), chunks);
-            let second = fresh(7);
-            assert_eq!(shared_road_chunks(), chunks, "the second road reused the first's chunks");
-            for r in [&first, &second] {
-                assert!(r.heights().iter().zip(reference.heights()).all(|(a, b)| a.to_bits() == b.to_bits()));
-                for i in 0..200 {
-                    let x = 0.2913 * i as f64;
-                    let (a, b) = (Road::Iso(r.clone()).sample(x), Road::Iso(reference.clone()).sample(x));
-                    assert!(a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits(), "x = {x}");
-                }
-            }
-            let other = fresh(8);
-            assert_eq!(shared_road_chunks(), 2 * chunks, "another seed is another road");
-            assert!(other.heights()[1..].iter().zip(&reference.heights()[1..]).all(|(a, b)| a != b));
-        });
-        // Outside it nothing is shared or kept.
-        let _ = fresh(9);
-        assert_eq!(shared_road_chunks(), 2 * chunks);
-    })
-    .join()
-    .unwrap();
+    assert!(cache.is_empty());
+    let first = fresh(7, true);
+    assert_eq!(cache.len(), chunks);
+    let second = fresh(7, true);
+    assert_eq!(cache.len(), chunks, "the second road reused the first's chunks");
+    for r in [&first, &second] {
+        assert!(r.heights().iter().zip(reference.heights()).all(|(a, b)| a.to_bits() == b.to_bits()));
+        for i in 0..200 {
+            let x = 0.2913 * i as f64;
+            let (a, b) = (Road::Iso(r.clone()).sample(x), Road::Iso(reference.clone()).sample(x));
+            assert!(a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits(), "x = {x}");
+        }
+    }
+    let other = fresh(8, true);
+    assert_eq!(cache.len(), 2 * chunks, "another seed is another road");
+    assert!(other.heights()[1..].iter().zip(&reference.heights()[1..]).all(|(a, b)| a != b));
+    // Without the cache nothing is shared or kept.
+    let _ = fresh(9, false);
+    assert_eq!(cache.len(), 2 * chunks);
 }
 
 /// The Hermite-interpolated grid agrees with the exact harmonic sum in height and slope, and lazy
@@ -361,7 +363,7 @@ fn linear_model_is_the_derivative_with_the_tire_in_contact() {
             let road = RoadInput { z: 0.01 * next(), vz: 0.1 * next() };
             let (f_sr, k_e) = (200.0 * next(), 3e5 * (next() + 0.5));
             let mut dy = [0.0; VERTICAL_LEN];
-            let out = s.derivative(&y, road, f_sr, TireLoad::Static, 4000.0, &mut dy);
+            let (out, sprung_accel) = s.derivative(&y, road, f_sr, TireLoad::Static, 4000.0, &mut dy);
             let lk = lm.with_uemf_stiffness(k_e);
             let eps = y[lm.stator_body] - y[lm.rotor_body];
             let mut dy_fb = [0.0; VERTICAL_LEN];
@@ -386,7 +388,7 @@ fn linear_model_is_the_derivative_with_the_tire_in_contact() {
                 assert_eq!(dy[i], y[n + i]);
                 assert!((lm.c[i][0] - lm.c[0][i]).abs() == 0.0 && lm.k[i][0] == lm.k[0][i]);
             }
-            assert_eq!(out.sprung_accel, dy[n]);
+            assert_eq!(sprung_accel, dy[n]);
             assert_eq!(out.rattle, y[0] - y[lm.rattle_body]);
             assert_eq!(out.tire_deflection, y[lm.tire_body] - road.z);
             assert_eq!(out.stator_rotor_offset, eps);
@@ -410,7 +412,7 @@ fn linear_model_is_the_derivative_with_the_tire_in_contact() {
 fn static_equilibrium_is_a_fixed_point() {
     for s in structures() {
         let mut dy = [1.0; VERTICAL_LEN];
-        let out = s.derivative(&[0.0; VERTICAL_LEN], RoadInput::default(), 0.0, TireLoad::Dynamic, 4000.0, &mut dy);
+        let (out, _) = s.derivative(&[0.0; VERTICAL_LEN], RoadInput::default(), 0.0, TireLoad::Dynamic, 4000.0, &mut dy);
         assert!(dy.iter().all(|d| *d == 0.0), "{dy:?}");
         assert_eq!(out.f_z, 4000.0);
     }
@@ -422,10 +424,11 @@ fn static_equilibrium_is_a_fixed_point() {
         // The speed prescribed (the drive holds it only on average).
         sc.motor.mode = MotorMode::Idle;
         let o = run(&sc);
-        assert!(o.final_state.vertical.iter().all(|y| *y == 0.0));
-        assert_eq!(o.metrics.sma_rms_m_s2, 0.0);
-        assert!((o.final_state.v - 50.0 / 3.6).abs() < 1e-12, "cruise holds the speed");
-        assert!((o.metrics.window_distance_m - 50.0 / 3.6).abs() < 1e-6);
+        assert!(o.final_state.body.z == 0.0 && o.final_state.body.vz == 0.0);
+        assert!(o.final_state.corner().vertical.iter().all(|y| *y == 0.0));
+        assert_eq!(o.metrics.vehicle.sma_rms_m_s2, 0.0);
+        assert!((o.final_state.body.v - 50.0 / 3.6).abs() < 1e-12, "cruise holds the speed");
+        assert!((o.metrics.vehicle.window_distance_m - 50.0 / 3.6).abs() < 1e-6);
     }
 }
 
@@ -444,7 +447,7 @@ fn passive_energy_balance_closes() {
             let power = |y: &[f64; VERTICAL_LEN], t: f64| {
                 let (q, dq) = road.sample(v * t);
                 let mut dy = [0.0; VERTICAL_LEN];
-                let out = s.derivative(y, RoadInput { z: q, vz: dq * v }, 0.0, load, f_z0, &mut dy);
+                let (out, _) = s.derivative(y, RoadInput { z: q, vz: dq * v }, 0.0, load, f_z0, &mut dy);
                 let f_t = match load {
                     TireLoad::Static => s.car().k_t * (-out.tire_deflection),
                     TireLoad::Dynamic => out.f_z - f_z0,
@@ -511,9 +514,17 @@ fn constant_friction_stop_matches_closed_form() {
         let dur = (v0 - vs) / (mu * G);
         let m = &o.metrics;
         assert_eq!(o.stop, StopReason::Stopped);
-        assert!((m.braking_distance_m.unwrap() / dist - 1.0).abs() < 2e-3, "{v0_kmh}: {} vs {dist}", m.braking_distance_m.unwrap());
-        assert!((m.braking_duration_s.unwrap() / dur - 1.0).abs() < 5e-3, "{v0_kmh}: {} vs {dur}", m.braking_duration_s.unwrap());
-        assert!(m.peak_slip > 0.99, "the wheel locks");
+        assert!(
+            (m.vehicle.braking_distance_m.unwrap() / dist - 1.0).abs() < 2e-3,
+            "{v0_kmh}: {} vs {dist}",
+            m.vehicle.braking_distance_m.unwrap()
+        );
+        assert!(
+            (m.vehicle.braking_duration_s.unwrap() / dur - 1.0).abs() < 5e-3,
+            "{v0_kmh}: {} vs {dur}",
+            m.vehicle.braking_duration_s.unwrap()
+        );
+        assert!(m.corner().peak_slip > 0.99, "the wheel locks");
     }
 }
 
@@ -537,8 +548,15 @@ fn slope_changes_the_stop_as_in_closed_form() {
         let a = slope_deg.to_radians();
         let (v0, vs) = (60.0 / 3.6, s.simulation.v_stop);
         let dist = (v0 * v0 - vs * vs) / (2.0 * G * (mu * a.cos() + a.sin()));
-        assert!((m.braking_distance_m.unwrap() / dist - 1.0).abs() < 2e-3, "{slope_deg}°: {} vs {dist}", m.braking_distance_m.unwrap());
-        assert!((m.braking_distance_ratio.unwrap() - m.braking_distance_m.unwrap() / dist).abs() < 1e-9, "ideal bound includes the slope");
+        assert!(
+            (m.vehicle.braking_distance_m.unwrap() / dist - 1.0).abs() < 2e-3,
+            "{slope_deg}°: {} vs {dist}",
+            m.vehicle.braking_distance_m.unwrap()
+        );
+        assert!(
+            (m.vehicle.braking_distance_ratio.unwrap() - m.vehicle.braking_distance_m.unwrap() / dist).abs() < 1e-9,
+            "ideal bound includes the slope"
+        );
     }
 }
 
@@ -551,13 +569,13 @@ fn abs_tracks_target_slip_and_stops_near_ideal_bound() {
         for v in [40.0, 60.0, 80.0] {
             let o = run(&braking(surface, v));
             let m = &o.metrics;
-            let mean = m.abs_mean_slip.unwrap();
+            let mean = m.corner().abs_mean_slip.unwrap();
             assert!((mean - target).abs() < 0.02, "{surface} {v}: mean slip {mean} vs λ* {target}");
-            assert!(m.abs_slip_error_rms.unwrap() < 0.06, "{surface} {v}: tracking error {:?}", m.abs_slip_error_rms);
-            let ratio = m.braking_distance_ratio.unwrap();
+            assert!(m.corner().abs_slip_error_rms.unwrap() < 0.06, "{surface} {v}: tracking error {:?}", m.corner().abs_slip_error_rms);
+            let ratio = m.vehicle.braking_distance_ratio.unwrap();
             assert!(ratio < 1.03, "{surface} {v}: {ratio} of the ideal bound");
             assert!(ratio > 0.95, "{surface} {v}: drag cannot explain {ratio}");
-            assert!(m.abs_peak_slip.unwrap() < 0.6, "{surface} {v}: ABS let the wheel lock");
+            assert!(m.corner().abs_peak_slip.unwrap() < 0.6, "{surface} {v}: ABS let the wheel lock");
         }
     }
 }
@@ -580,15 +598,15 @@ fn the_abs_onset_loses_little_against_the_ideal_bound() {
         s
     };
     for v in [40.0, 80.0] {
-        let ratio = run(&flat(v, true)).metrics.braking_distance_ratio.unwrap();
+        let ratio = run(&flat(v, true)).metrics.vehicle.braking_distance_ratio.unwrap();
         assert!(ratio < 1.02 && ratio > 1.0, "{v} km/h: {ratio} × the ideal bound");
-        let from_zero = run(&flat(v, false)).metrics.braking_distance_ratio.unwrap();
+        let from_zero = run(&flat(v, false)).metrics.vehicle.braking_distance_ratio.unwrap();
         assert!(from_zero > ratio, "{v} km/h: the pre-fill gains ({from_zero} before)");
         let mut iso = braking("dry_asphalt", v);
         iso.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: v, lead_in_s: 2.0 };
-        let with = run(&iso).metrics.abs_slip_error_rms.unwrap();
+        let with = run(&iso).metrics.corner().abs_slip_error_rms.unwrap();
         before_prefill(&mut iso);
-        let without = run(&iso).metrics.abs_slip_error_rms.unwrap();
+        let without = run(&iso).metrics.corner().abs_slip_error_rms.unwrap();
         assert!(with <= without, "{v} km/h: slip error {with} with the pre-fill, {without} without");
     }
 }
@@ -609,7 +627,7 @@ fn duration_linear_and_distance_quadratic_in_speed() {
         .iter()
         .map(|&v| {
             let m = run(&braking("dry_asphalt", v)).metrics;
-            (v / 3.6, m.braking_duration_s.unwrap(), m.braking_distance_m.unwrap())
+            (v / 3.6, m.vehicle.braking_duration_s.unwrap(), m.vehicle.braking_distance_m.unwrap())
         })
         .collect();
     let t_per_v: Vec<f64> = res.iter().map(|(v, t, _)| t / v).collect();
@@ -636,12 +654,12 @@ fn braking_invariants_hold_at_every_sample() {
     let braking: Vec<&Sample> = rec.samples.iter().filter(|x| x.t >= 0.0).collect();
     assert!(braking.len() > 100);
     for w in braking.windows(2) {
-        assert!(w[1].state.v <= w[0].state.v + 1e-9, "speed rose at t = {}", w[1].t);
+        assert!(w[1].body.v <= w[0].body.v + 1e-9, "speed rose at t = {}", w[1].t);
     }
     for x in &braking {
-        assert!(x.outputs.vertical.f_z >= 0.0);
-        assert!((0.0..=1.0).contains(&x.outputs.slip), "slip {} at {}", x.outputs.slip, x.t);
-        assert!(x.inputs.brake_torque_cmd <= 0.0 && x.inputs.brake_torque_cmd >= -3000.0);
+        assert!(x.corner().outputs.vertical.f_z >= 0.0);
+        assert!((0.0..=1.0).contains(&x.corner().outputs.slip), "slip {} at {}", x.corner().outputs.slip, x.t);
+        assert!(x.corner().inputs.brake_torque_cmd <= 0.0 && x.corner().inputs.brake_torque_cmd >= -3000.0);
     }
 }
 
@@ -660,10 +678,11 @@ fn runs_are_bitwise_deterministic() {
     assert_eq!(a, b);
     assert_eq!(sa.len(), sb.len());
     for (x, y) in sa.iter().zip(&sb) {
-        assert_eq!(x.state.to_array().map(f64::to_bits), y.state.to_array().map(f64::to_bits));
+        assert_eq!(x.body.to_array().map(f64::to_bits), y.body.to_array().map(f64::to_bits));
+        assert_eq!(x.corner().state.to_array().map(f64::to_bits), y.corner().state.to_array().map(f64::to_bits));
     }
     let (c, _) = collect(6);
-    assert_ne!(a.metrics.sma_rms_m_s2, c.metrics.sma_rms_m_s2);
+    assert_ne!(a.metrics.vehicle.sma_rms_m_s2, c.metrics.vehicle.sma_rms_m_s2);
 }
 
 /// A rougher road gives larger ride responses (paper Table 3a vs 3d) and the DVAS lowers SMA
@@ -683,9 +702,17 @@ fn rougher_road_worse_ride_and_dvas_lowers_sma() {
     };
     let a = ride(IsoClass::A, Structure::Traditional);
     let c = ride(IsoClass::C, Structure::Traditional);
-    assert!(c.sma_rms_m_s2 > 3.0 * a.sma_rms_m_s2 && c.td_rms_m > 3.0 * a.td_rms_m, "ISO-C ×4 amplitude of ISO-A");
+    assert!(
+        c.vehicle.sma_rms_m_s2 > 3.0 * a.vehicle.sma_rms_m_s2 && c.corner().td_rms_m > 3.0 * a.corner().td_rms_m,
+        "ISO-C ×4 amplitude of ISO-A"
+    );
     let d = ride(IsoClass::C, Structure::Dvas);
-    assert!(d.sma_rms_m_s2 < c.sma_rms_m_s2, "DVAS SMA {} vs traditional {}", d.sma_rms_m_s2, c.sma_rms_m_s2);
+    assert!(
+        d.vehicle.sma_rms_m_s2 < c.vehicle.sma_rms_m_s2,
+        "DVAS SMA {} vs traditional {}",
+        d.vehicle.sma_rms_m_s2,
+        c.vehicle.sma_rms_m_s2
+    );
 }
 
 // ---------------------------------------------------------------- loop and numerics
@@ -702,10 +729,10 @@ fn metrics_converge_with_the_step() {
     };
     let (a, b) = (metric(1e-5), metric(5e-6));
     for (x, y) in [
-        (a.braking_distance_m.unwrap(), b.braking_distance_m.unwrap()),
-        (a.braking_duration_s.unwrap(), b.braking_duration_s.unwrap()),
-        (a.sma_rms_m_s2, b.sma_rms_m_s2),
-        (a.td_rms_m, b.td_rms_m),
+        (a.vehicle.braking_distance_m.unwrap(), b.vehicle.braking_distance_m.unwrap()),
+        (a.vehicle.braking_duration_s.unwrap(), b.vehicle.braking_duration_s.unwrap()),
+        (a.vehicle.sma_rms_m_s2, b.vehicle.sma_rms_m_s2),
+        (a.corner().td_rms_m, b.corner().td_rms_m),
     ] {
         assert!((x / y - 1.0).abs() < 1e-3, "{x} vs {y}");
     }
@@ -739,7 +766,7 @@ fn abs_command_is_held_between_samples() {
     s.build().unwrap().run(&mut rec).unwrap();
     let mut changes = 0;
     for w in rec.samples.windows(2) {
-        if w[1].inputs.brake_torque_cmd != w[0].inputs.brake_torque_cmd {
+        if w[1].corner().inputs.brake_torque_cmd != w[0].corner().inputs.brake_torque_cmd {
             changes += 1;
             let k = (w[1].t / 1e-3).round();
             assert!((w[1].t - k * 1e-3).abs() < 1e-9, "command changed off-sample at t = {}", w[1].t);
@@ -759,11 +786,11 @@ fn lift_off_is_reported() {
     // traditional structure (`a_large_bump_closes_the_air_gap` in tests/motor.rs).
     s.motor.enabled = false;
     let m = run(&s).metrics;
-    assert_eq!(m.min_tire_load_n, 0.0);
-    assert!(m.liftoff_duration_s > 0.005, "{}", m.liftoff_duration_s);
+    assert_eq!(m.corner().min_tire_load_n, 0.0);
+    assert!(m.corner().liftoff_duration_s > 0.005, "{}", m.corner().liftoff_duration_s);
     s.tire.load = TireLoad::Static;
     let m = run(&s).metrics;
-    assert!(m.liftoff_duration_s == 0.0, "static load never lifts off");
+    assert!(m.corner().liftoff_duration_s == 0.0, "static load never lifts off");
 }
 
 // ---------------------------------------------------------------- validation errors
@@ -815,7 +842,7 @@ fn invalid_parameters_are_named() {
     assert!(expected.contains("50.000 s"), "500 m at 10 m/s: {expected}");
 }
 
-/// Inside `with_shared_lead_ins` a run whose scenario differs from an earlier one only in what
+/// Sharing a store ([`Shared`]), a run whose scenario differs from an earlier one only in what
 /// acts in the window alone (the surface and its friction, the ABS target slip, the static and
 /// dynamic longitudinal eccentricity) starts its window from the kept onset, and its outcome is
 /// the one it has on its own to the last bit; a run whose lead-in differs (here the road class)
@@ -849,7 +876,7 @@ fn shared_lead_ins_change_no_result() {
     let onset = |sim: &Simulation| {
         let mut st = sim.start();
         st.advance_to(0.0, &mut NoRecorder).unwrap();
-        *st.state()
+        st.state()
     };
     let base_onset = onset(&base);
     for sim in &same {
@@ -857,27 +884,20 @@ fn shared_lead_ins_change_no_result() {
     }
     assert_ne!(format!("{:?}", onset(&other)), format!("{base_onset:?}"));
     let alone: Vec<Outcome> = same.iter().chain([&other, &base]).map(|s| s.run(&mut NoRecorder).unwrap()).collect();
-    let store = std::sync::Arc::new(SharedLeadIns::default());
-    let inside = std::sync::Arc::clone(&store);
-    std::thread::spawn(move || {
-        with_shared_lead_ins(&inside, || {
-            assert_eq!(base.run(&mut NoRecorder).unwrap(), alone[alone.len() - 1]);
-            assert_eq!(inside.len(), 1, "the base's lead-in is kept");
-            for (sim, expected) in same.iter().zip(&alone) {
-                assert_eq!(&sim.run(&mut NoRecorder).unwrap(), expected);
-            }
-            assert_eq!(inside.len(), 1, "the variants took the base's lead-in");
-            assert_eq!(other.run(&mut NoRecorder).unwrap(), alone[alone.len() - 2]);
-            assert_eq!(inside.len(), 2, "another road is another lead-in");
-            // A recorder that wants the lead-in's samples runs its own.
-            let mut rec = VecRecorder::default();
-            assert_eq!(same[0].run(&mut rec).unwrap(), alone[0]);
-            assert!(rec.samples.iter().any(|s| s.t < 0.0));
-        });
-        // Outside it nothing is shared or kept.
-        let _ = base.run(&mut NoRecorder).unwrap();
-    })
-    .join()
-    .unwrap();
-    assert_eq!(store.len(), 2);
+    let store = Shared::default();
+    assert_eq!(base.run_shared(&mut NoRecorder, &store).unwrap(), alone[alone.len() - 1]);
+    assert_eq!(store.lead_ins(), 1, "the base's lead-in is kept");
+    for (sim, expected) in same.iter().zip(&alone) {
+        assert_eq!(&sim.run_shared(&mut NoRecorder, &store).unwrap(), expected);
+    }
+    assert_eq!(store.lead_ins(), 1, "the variants took the base's lead-in");
+    assert_eq!(other.run_shared(&mut NoRecorder, &store).unwrap(), alone[alone.len() - 2]);
+    assert_eq!(store.lead_ins(), 2, "another road is another lead-in");
+    // A recorder that wants the lead-in's samples runs its own.
+    let mut rec = VecRecorder::default();
+    assert_eq!(same[0].run_shared(&mut rec, &store).unwrap(), alone[0]);
+    assert!(rec.samples.iter().any(|s| s.t < 0.0));
+    // Without the store nothing is shared or kept.
+    let _ = base.run(&mut NoRecorder).unwrap();
+    assert_eq!(store.lead_ins(), 2);
 }

@@ -2,7 +2,7 @@
 //! operations in the same order, so the same results to the last bit. Each test binary is its
 //! own process under nextest, and the switch is process-wide.
 
-use iwmsim_core::motor::Chopping;
+use iwmsim_core::motor::srm::Chopping;
 use iwmsim_core::simd;
 use iwmsim_core::suspension::Structure;
 use iwmsim_core::{Integrator, Manoeuvre, Scenario, VecRecorder};

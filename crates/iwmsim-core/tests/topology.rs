@@ -4,7 +4,7 @@
 
 #![allow(clippy::field_reassign_with_default)]
 
-use iwmsim_core::motor::*;
+use iwmsim_core::motor::srm::*;
 use iwmsim_core::*;
 
 mod common;
@@ -142,22 +142,26 @@ fn every_preset_stops_with_the_papers_torque_and_a_closed_energy_balance() {
         let mut s = preset(name);
         s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 40.0, lead_in_s: 0.0 };
         // The rating, with the default eccentricity (ε_y from the ride only).
-        torques.push((name, s.build().unwrap().run(&mut NoRecorder).unwrap().metrics.motor_torque_mean_n_m));
+        torques.push((name, s.build().unwrap().run(&mut NoRecorder).unwrap().metrics.corner().motor_torque_mean_n_m));
         s.motor.eccentricity.static_x = 0.4;
         let sim = s.build().unwrap();
         let o = sim.run(&mut NoRecorder).unwrap();
-        let f = o.final_state;
-        let m = sim.corner().motor().unwrap();
+        let f = *o.final_state.corner();
+        let m = sim.corners()[0].machine().and_then(|m| m.srm()).unwrap();
         let angles = m.topology.phase_angles(f.theta + m.initial_angle);
-        let w_mag: f64 = (0..m.topology.phases).map(|k| m.magnetics.eval(angles[k], f.currents[k]).energy(f.currents[k])).sum();
+        let w_mag: f64 = (0..m.topology.phases).map(|k| m.magnetics.eval(angles[k], f.machine[k]).energy(f.machine[k])).sum();
         let residual = f.energy_electrical - f.energy_mechanical - f.energy_copper - w_mag;
         assert!(f.energy_mechanical < -200.0, "{name}: the motor brakes ({} J)", f.energy_mechanical);
         assert!(residual.abs() < 1e-3 * f.energy_mechanical.abs(), "{name}: residual {residual} J of {} J", f.energy_mechanical);
-        assert!(o.metrics.uemf_longitudinal_rms_n > 0.0, "{name}: the static ε_x pulls");
+        assert!(o.metrics.corner().uemf_longitudinal_rms_n > 0.0, "{name}: the static ε_x pulls");
 
         s.motor.eccentricity = Eccentricity { dynamic_y: false, ..Default::default() };
         let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
-        assert_eq!((o.metrics.uemf_vertical_rms_n, o.metrics.uemf_longitudinal_rms_n), (0.0, 0.0), "{name}: no eccentricity, no UEMF");
+        assert_eq!(
+            (o.metrics.corner().uemf_vertical_rms_n, o.metrics.corner().uemf_longitudinal_rms_n),
+            (0.0, 0.0),
+            "{name}: no eccentricity, no UEMF"
+        );
     }
     let paper = torques.iter().find(|t| t.0 == "srm-8-6").unwrap().1;
     for (name, t) in &torques {
@@ -251,12 +255,12 @@ fn the_6_4_uemf_follows_from_its_pull_and_its_bearing() {
         let sim = s.build().unwrap();
         let mut rec = VecRecorder::default();
         let o = sim.run(&mut rec).unwrap();
-        let m = sim.corner().motor().unwrap();
+        let m = sim.corners()[0].machine().and_then(|m| m.srm()).unwrap();
         let lg2 = m.air_gap * m.air_gap;
         let (mut n, mut ke, mut ey2, mut f2) = (0.0, 0.0, 0.0, 0.0);
         for x in rec.samples.iter().filter(|x| x.t >= 0.0) {
-            let k = m.uemf_stiffness(x.state.theta, &x.state.currents);
-            let (ey, f) = (x.outputs.motor.eps_y, x.outputs.motor.f_uv);
+            let k = m.uemf_stiffness(x.corner().state.theta, &x.corner().state.machine);
+            let (ey, f) = (x.corner().outputs.motor.eps_y, x.corner().outputs.motor.f_uv);
             n += 1.0;
             ke += k;
             ey2 += ey * ey;
@@ -264,7 +268,7 @@ fn the_6_4_uemf_follows_from_its_pull_and_its_bearing() {
             let bound = (k * ey).abs() * ey * ey / (lg2 - ey * ey);
             assert!((f + k * ey).abs() <= bound * (1.0 + 1e-6) + 1e-9, "{name} at {} s: F_uv {f} against −k_e ε_y {}", x.t, -k * ey);
         }
-        assert!(o.metrics.uemf_vertical_rms_n > 0.0);
+        assert!(o.metrics.corner().uemf_vertical_rms_n > 0.0);
         (ke / n, (ey2 / n).sqrt(), (f2 / n).sqrt())
     };
     let (k64, e64, f64_) = stats("srm-6-4");

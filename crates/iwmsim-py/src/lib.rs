@@ -387,10 +387,11 @@ fn presets() -> Vec<(String, String)> {
         .collect()
 }
 
-/// The stepping API's external inputs: (name, unit, meaning), the library's list.
+/// The stepping API's external inputs of every machine: (name, unit, meaning), the library's
+/// declarations ([`ExternalInputs::all_vars`]).
 #[pyfunction]
 fn input_vars() -> Vec<(&'static str, &'static str, &'static str)> {
-    ExternalInputs::VARS.iter().map(|v| (v.name, v.unit, v.description)).collect()
+    ExternalInputs::all_vars().map(|v| (v.name, v.unit, v.description)).collect()
 }
 
 /// One run in progress, stepped from Python (the library's `Stepper`).
@@ -399,6 +400,7 @@ struct Simulation {
     stepper: Option<Stepper>,
     resolved: ResolvedScenario,
     columns: Vec<iwmsim::core::Column>,
+    inputs: Vec<&'static iwmsim::core::InputVar>,
 }
 
 impl Simulation {
@@ -417,7 +419,7 @@ impl Simulation {
     fn new(source: Option<(String, String)>, sets: Vec<(String, String)>) -> PyResult<Self> {
         let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
         let sim = resolved.build().map_err(|error| to_py(iwmsim::Error::Scenario { origin: resolved.name.clone(), error }))?;
-        Ok(Self { stepper: Some(sim.start()), columns: sim.columns(), resolved })
+        Ok(Self { stepper: Some(sim.start()), columns: sim.columns(), inputs: sim.input_vars(), resolved })
     }
 
     /// One integration step.
@@ -469,31 +471,32 @@ impl Simulation {
         Ok(d)
     }
 
-    /// The external inputs in force.
+    /// This simulation's external inputs: (name, unit, meaning), from their declarations.
+    fn input_vars(&self) -> Vec<(&'static str, &'static str, &'static str)> {
+        self.inputs.iter().map(|v| (v.name, v.unit, v.description)).collect()
+    }
+
+    /// The external inputs in force, by name (through their declarations).
     fn get_inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let i = self.st()?.inputs();
         let d = PyDict::new(py);
-        d.set_item("brake_torque_cmd", i.brake_torque_cmd)?;
-        d.set_item("theta_on_deg", i.theta_on_deg)?;
-        d.set_item("theta_off_deg", i.theta_off_deg)?;
-        d.set_item("current_limit", i.current_limit)?;
-        d.set_item("road_z", i.road_z)?;
-        d.set_item("motor_torque_demand", i.motor_torque_demand)?;
+        for v in &self.inputs {
+            d.set_item(v.name, v.get(i))?;
+        }
         Ok(d)
     }
 
-    /// Sets the external inputs (each checked; an invalid one changes nothing).
-    #[pyo3(signature = (brake_torque_cmd=0.0, theta_on_deg=None, theta_off_deg=None, current_limit=None, road_z=0.0, motor_torque_demand=None))]
-    fn set_inputs(
-        &mut self,
-        brake_torque_cmd: f64,
-        theta_on_deg: Option<f64>,
-        theta_off_deg: Option<f64>,
-        current_limit: Option<f64>,
-        road_z: f64,
-        motor_torque_demand: Option<f64>,
-    ) -> PyResult<()> {
-        let inputs = ExternalInputs { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand };
+    /// Sets the external inputs by name (each checked; an invalid one changes nothing): a
+    /// missing input takes its default (an override unset, a command zero).
+    fn set_inputs(&mut self, values: std::collections::HashMap<String, Option<f64>>) -> PyResult<()> {
+        if let Some(name) = values.keys().find(|k| !self.inputs.iter().any(|v| v.name == k.as_str())) {
+            let known: Vec<&str> = self.inputs.iter().map(|v| v.name).collect();
+            return Err(ScenarioFailure::new_err((format!("unknown input `{name}`"), name.clone(), String::new(), known.join(", "))));
+        }
+        let mut inputs = ExternalInputs::default();
+        for v in &self.inputs {
+            v.set(&mut inputs, values.get(v.name).copied().flatten());
+        }
         self.st_mut()?.set_inputs(inputs).map_err(|error| to_py(iwmsim::Error::Scenario { origin: "inputs".into(), error }))
     }
 

@@ -21,7 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{:>6} {:>8} {:>7} {:>10}", "t [s]", "v [m/s]", "slip", "T_cmd [N*m]");
     while !st.done() {
         let slip = st.channel("slip").unwrap_or(0.0);
-        let v = st.state().v;
+        let v = st.state().body.v;
         // A PI on the slip error with anti-windup, held at low speed like a production ABS.
         let error = slip - target;
         let cmd = if v > 0.3 {
@@ -41,9 +41,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let m = &outcome.metrics;
     println!(
         "stopped in {:.3} m and {:.3} s ({:.3} x the ideal bound); the built-in ABS: run `iwmsim run`",
-        m.braking_distance_m.unwrap_or(f64::NAN),
-        m.braking_duration_s.unwrap_or(f64::NAN),
-        m.braking_distance_ratio.unwrap_or(f64::NAN)
+        m.vehicle.braking_distance_m.unwrap_or(f64::NAN),
+        m.vehicle.braking_duration_s.unwrap_or(f64::NAN),
+        m.vehicle.braking_distance_ratio.unwrap_or(f64::NAN)
     );
     Ok(())
 }

@@ -20,21 +20,21 @@ pub type MetricOf = fn(&Metrics) -> Option<f64>;
 
 /// The headline metrics the multirate integrator must reproduce: name, and how to read it.
 pub const HEADLINE: [(&str, MetricOf); 15] = [
-    ("braking_distance_m", |m| m.braking_distance_m),
-    ("braking_duration_s", |m| m.braking_duration_s),
-    ("mean_deceleration_m_s2", |m| m.mean_deceleration_m_s2),
-    ("sma_rms_m_s2", |m| Some(m.sma_rms_m_s2)),
-    ("rs_rms_m", |m| Some(m.rs_rms_m)),
-    ("td_rms_m", |m| Some(m.td_rms_m)),
-    ("motor_torque_mean_n_m", |m| Some(m.motor_torque_mean_n_m)),
-    ("motor_braking_energy_j", |m| Some(m.motor_braking_energy_j)),
-    ("recovered_energy_j", |m| Some(m.recovered_energy_j)),
-    ("uemf_vertical_rms_n", |m| Some(m.uemf_vertical_rms_n)),
-    ("uemf_vertical_peak_n", |m| Some(m.uemf_vertical_peak_n)),
-    ("uemf_longitudinal_rms_n", |m| Some(m.uemf_longitudinal_rms_n)),
-    ("uemf_longitudinal_peak_n", |m| Some(m.uemf_longitudinal_peak_n)),
-    ("min_air_gap_m", |m| m.min_air_gap_m),
-    ("energy_per_km_wh", |m| m.energy_per_km_wh),
+    ("braking_distance_m", |m| m.vehicle.braking_distance_m),
+    ("braking_duration_s", |m| m.vehicle.braking_duration_s),
+    ("mean_deceleration_m_s2", |m| m.vehicle.mean_deceleration_m_s2),
+    ("sma_rms_m_s2", |m| Some(m.vehicle.sma_rms_m_s2)),
+    ("rs_rms_m", |m| Some(m.corner().rs_rms_m)),
+    ("td_rms_m", |m| Some(m.corner().td_rms_m)),
+    ("motor_torque_mean_n_m", |m| Some(m.corner().motor_torque_mean_n_m)),
+    ("motor_braking_energy_j", |m| Some(m.corner().motor_braking_energy_j)),
+    ("recovered_energy_j", |m| m.corner().recovered_energy_j),
+    ("uemf_vertical_rms_n", |m| Some(m.corner().uemf_vertical_rms_n)),
+    ("uemf_vertical_peak_n", |m| Some(m.corner().uemf_vertical_peak_n)),
+    ("uemf_longitudinal_rms_n", |m| Some(m.corner().uemf_longitudinal_rms_n)),
+    ("uemf_longitudinal_peak_n", |m| Some(m.corner().uemf_longitudinal_peak_n)),
+    ("min_air_gap_m", |m| m.corner().min_air_gap_m),
+    ("energy_per_km_wh", |m| m.vehicle.energy_per_km_wh),
 ];
 
 /// The relative part of the tolerance.
@@ -123,7 +123,7 @@ pub fn compare(resolved: &ResolvedScenario) -> Result<Comparison> {
         s.motor.control.current_limit += nudge;
         s
     };
-    let driven = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?.drive().is_some();
+    let driven = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?.driven();
     let wide = |sign: f64| {
         if driven {
             let mut s = variant(Integrator::Reference, 0.0);

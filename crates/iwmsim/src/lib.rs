@@ -33,7 +33,7 @@
 //!
 //! let resolved = scenario_file::resolve(&Source::Default, &[Override::new("manoeuvre.speed_kmh", 60.0)])?;
 //! let outcome = resolved.build()?.run(&mut iwmsim::NoRecorder)?;
-//! assert!(outcome.metrics.braking_distance_m.unwrap() > 10.0);
+//! assert!(outcome.metrics.vehicle.braking_distance_m.unwrap() > 10.0);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![deny(missing_docs)]

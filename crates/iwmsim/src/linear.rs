@@ -87,7 +87,7 @@ pub fn uemf_stiffness(resolved: &ResolvedScenario, speed_kmh: f64) -> Result<f64
     sc.motor.allow_unstable = true; // the linearisation is wanted even where a run would be refused
     let sim = sc.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
     let f = sim.floquet(kmh_to_ms(speed_kmh)).ok_or_else(|| Error::Input("the scenario has no current chopper to linearise".into()))?;
-    Ok(f.mean_stiffness_ratio * sim.corner().suspension().bearing_stiffness())
+    Ok(f.mean_stiffness_ratio * sim.corners()[0].suspension().bearing_stiffness())
 }
 
 impl Linearised {

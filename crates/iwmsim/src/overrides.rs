@@ -112,8 +112,9 @@ pub fn apply(table: &mut toml::Table, ov: &Override, defaults: &toml::Value) -> 
         node = entry.as_table_mut().ok_or_else(|| ov.error(format!("`{k}` is a value, not a table")))?;
     }
     if key == "kind" && node.get("kind") != Some(&ov.value) {
-        // Switching a kind: every key of the old kind goes, the new kind's defaults apply.
-        node.clear();
+        // Switching a kind: every key of the old kind goes, the new kind's defaults apply (the
+        // keys every kind has stay).
+        node.retain(|k, _| param(&format!("{section}.{k}")).is_none_or(|p| p.variant.is_none()));
     }
     node.insert(key.to_string(), ov.value.clone());
     Ok(())

@@ -7,9 +7,7 @@ use std::time::Instant;
 
 use std::io::Write as _;
 
-use iwmsim_core::control::Inputs;
-use iwmsim_core::vehicle::{Outputs, State};
-use iwmsim_core::{NoRecorder, Outcome, Recorder, ResolvedScenario, Simulation, StopReason};
+use iwmsim_core::{NoRecorder, Outcome, Recorder, ResolvedScenario, Sample, Shared, Simulation, StopReason};
 
 use crate::error::{Error, IoContext, Result};
 use crate::table::{Format, Table, Values};
@@ -111,7 +109,7 @@ fn run_into(resolved: &ResolvedScenario, sim: &Simulation, out: &Path, options: 
         }
     }
     let Recorded { outcome, summary, wall_time_s, series } =
-        run_recorded(resolved, sim, options.timeseries.then_some((ts_path.as_path(), options.format)), options.lead_in_rows)?;
+        run_recorded(resolved, sim, options.timeseries.then_some((ts_path.as_path(), options.format)), options.lead_in_rows, None)?;
     let json = serde_json::to_string_pretty(&summary).map_err(|e| Error::Input(format!("cannot write the summary: {e}")))? + "\n";
     let mut summary_file = AtomicFile::create(&summary_path)?;
     summary_file.writer().write_all(json.as_bytes()).io("write", &summary_path)?;
@@ -141,18 +139,24 @@ pub(crate) struct Recorded {
 
 /// Runs `sim` (built from `resolved`), streaming the time series into a staged file at
 /// `timeseries` if given (the lead-in's rows too with `lead_in_rows`), and makes its summary: the
-/// one run of both `run_to_folder` and a sweep's case.
+/// one run of both `run_to_folder` and a sweep's case, whose runs share road chunks and
+/// lead-ins through `shared`.
 pub(crate) fn run_recorded(
     resolved: &ResolvedScenario,
     sim: &Simulation,
     timeseries: Option<(&Path, Format)>,
     lead_in_rows: bool,
+    shared: Option<&Shared>,
 ) -> Result<Recorded> {
     let started = Instant::now();
+    let run = |rec: &mut dyn Recorder| match shared {
+        Some(shared) => sim.run_shared(rec, shared),
+        None => sim.run(rec),
+    };
     let (outcome, series) = match timeseries {
         Some((path, Format::Csv)) => {
             let mut rec = CsvRecorder::new(path, sim.columns())?;
-            let outcome = if lead_in_rows { sim.run(&mut rec) } else { sim.run(&mut WindowOnly(&mut rec)) }.map_err(Error::Run)?;
+            let outcome = if lead_in_rows { run(&mut rec) } else { run(&mut WindowOnly(&mut rec)) }.map_err(Error::Run)?;
             let rows = rec.rows;
             (outcome, Some((rec.finish()?, rows)))
         }
@@ -160,7 +164,7 @@ pub(crate) fn run_recorded(
             // Parquet and MAT files are written whole: the samples are kept in memory.
             let columns = sim.columns();
             let mut rec = iwmsim_core::VecRecorder::default();
-            let outcome = if lead_in_rows { sim.run(&mut rec) } else { sim.run(&mut WindowOnly(&mut rec)) }.map_err(Error::Run)?;
+            let outcome = if lead_in_rows { run(&mut rec) } else { run(&mut WindowOnly(&mut rec)) }.map_err(Error::Run)?;
             let table = Table {
                 headers: columns.iter().map(|c| c.header()).collect(),
                 columns: columns.iter().map(|c| Values::Numbers(rec.samples.iter().map(|s| Some(c.value(s))).collect())).collect(),
@@ -169,7 +173,7 @@ pub(crate) fn run_recorded(
             file.writer().write_all(&table.to_bytes(format, "timeseries")?).io("write", path)?;
             (outcome, Some((file, rec.samples.len() as u64)))
         }
-        None => (sim.run(&mut NoRecorder).map_err(Error::Run)?, None),
+        None => (run(&mut NoRecorder).map_err(Error::Run)?, None),
     };
     let wall_time_s = started.elapsed().as_secs_f64();
     let summary = summary_json(resolved, sim, &outcome, wall_time_s);
@@ -180,9 +184,9 @@ pub(crate) fn run_recorded(
 struct WindowOnly<'a, R: Recorder>(&'a mut R);
 
 impl<R: Recorder> Recorder for WindowOnly<'_, R> {
-    fn record(&mut self, t: f64, s: &State, o: &Outputs, u: &Inputs) {
-        if t >= 0.0 {
-            self.0.record(t, s, o, u);
+    fn record(&mut self, sample: Sample) {
+        if sample.t >= 0.0 {
+            self.0.record(sample);
         }
     }
 
@@ -212,12 +216,12 @@ pub fn summary_json(resolved: &ResolvedScenario, sim: &Simulation, outcome: &Out
 /// Facts of the built model that a reader of the results needs.
 pub fn model_facts(resolved: &ResolvedScenario, sim: &Simulation) -> serde_json::Value {
     let friction = resolved.friction();
-    let corner = sim.corner();
+    let corner = &sim.corners()[0];
     let s = corner.suspension();
     let motor = resolved.motor.enabled;
     serde_json::json!({
         "structure": s.structure(),
-        "total_mass_kg": corner.mass(),
+        "total_mass_kg": sim.body().mass(),
         "static_tire_load_n": corner.static_load(),
         "natural_frequencies_hz": s.natural_frequencies(),
         "surface_peak_slip": friction.peak_slip(),
@@ -240,15 +244,24 @@ pub fn model_facts(resolved: &ResolvedScenario, sim: &Simulation) -> serde_json:
 /// model supplies that work).
 pub fn energy_balance(resolved: &ResolvedScenario, sim: &Simulation, outcome: &Outcome) -> serde_json::Value {
     let m = &outcome.metrics;
-    let kinetic = 0.5 * sim.corner().mass() * m.initial_speed_m_s * m.initial_speed_m_s;
+    let v0 = m.vehicle.initial_speed_m_s;
+    let kinetic = 0.5 * sim.body().mass() * v0 * v0;
+    let sum = |f: fn(&iwmsim_core::metrics::CornerMetrics) -> f64| sum_from_first(m.corners.iter().map(f));
+    let uemf_work = sum(|c| c.uemf_longitudinal_work_j);
     serde_json::json!({
         "initial_kinetic_energy_j": kinetic,
-        "hydraulic_brake_j": m.hydraulic_brake_energy_j,
-        "motor_braking_j": m.motor_braking_energy_j,
-        "uemf_longitudinal_work_j": m.uemf_longitudinal_work_j,
-        "uemf_work_share_of_kinetic": if kinetic > 0.0 { m.uemf_longitudinal_work_j / kinetic } else { 0.0 },
+        "hydraulic_brake_j": sum(|c| c.hydraulic_brake_energy_j),
+        "motor_braking_j": sum(|c| c.motor_braking_energy_j),
+        "uemf_longitudinal_work_j": uemf_work,
+        "uemf_work_share_of_kinetic": if kinetic > 0.0 { uemf_work / kinetic } else { 0.0 },
         "longitudinal_uemf_mode": if resolved.motor.enabled { Some(resolved.motor.longitudinal_uemf) } else { None },
     })
+}
+
+/// The sum of `values` from the first (one value is itself, to the bit).
+fn sum_from_first(mut values: impl Iterator<Item = f64>) -> f64 {
+    let first = values.next().unwrap_or(0.0);
+    values.fold(first, |a, b| a + b)
 }
 
 /// Whether the run was flagged as accelerating under braking.

@@ -5,7 +5,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use iwmsim_core::analysis::{TorqueStats, constant_speed_torque};
-use iwmsim_core::motor::{ChoppingParams, Magnetics, MotorConfig, Srm, Topology};
+use iwmsim_core::motor::MotorConfig;
+use iwmsim_core::motor::srm::{ChoppingParams, Magnetics, Srm, Topology};
 use iwmsim_core::units::kmh_to_ms;
 use iwmsim_core::{Integrator, ResolvedScenario};
 use rayon::prelude::*;

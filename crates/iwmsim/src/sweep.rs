@@ -349,7 +349,14 @@ fn case_folder(dir: &Path) -> Result<()> {
 /// Runs one case into `dir` (its folder) and returns its record; `commit` lands its files.
 /// Errors of the case itself (bad scenario, failed run) are recorded, not returned; only I/O
 /// errors are returned.
-fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool, commit: Commit<'_>) -> Result<CaseResult> {
+fn run_case(
+    base: &Source,
+    case: &Case,
+    dir: &Path,
+    timeseries: bool,
+    commit: Commit<'_>,
+    shared: &iwmsim_core::Shared,
+) -> Result<CaseResult> {
     let sets = case.sets();
     let resolved = scenario_file::resolve(base, &case.overrides);
     let key = match &resolved {
@@ -369,7 +376,7 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool, commit: Co
     }
     let values: serde_json::Map<String, serde_json::Value> =
         case.values.iter().map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null))).collect();
-    let outcome = resolved.and_then(|resolved| run_resolved(&resolved, dir, timeseries));
+    let outcome = resolved.and_then(|resolved| run_resolved(&resolved, dir, timeseries, shared));
     let mut series = None;
     let (mut summary, result) = match outcome {
         // Reading or writing failed: not a property of the case. No record is kept, so a
@@ -420,10 +427,15 @@ fn run_case(base: &Source, case: &Case, dir: &Path, timeseries: bool, commit: Co
 
 /// Builds and runs one resolved case and returns its summary and, if asked, its time series
 /// staged in `dir` (committed with the record).
-fn run_resolved(resolved: &ResolvedScenario, dir: &Path, timeseries: bool) -> Result<(serde_json::Value, Option<AtomicFile>)> {
+fn run_resolved(
+    resolved: &ResolvedScenario,
+    dir: &Path,
+    timeseries: bool,
+    shared: &iwmsim_core::Shared,
+) -> Result<(serde_json::Value, Option<AtomicFile>)> {
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
     let ts_path = dir.join("timeseries.csv");
-    let run = run_recorded(resolved, &sim, timeseries.then_some((ts_path.as_path(), crate::table::Format::Csv)), true)?;
+    let run = run_recorded(resolved, &sim, timeseries.then_some((ts_path.as_path(), crate::table::Format::Csv)), true, Some(shared))?;
     Ok((run.summary, run.series.map(|(file, _)| file)))
 }
 
@@ -541,8 +553,9 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
     std::fs::create_dir_all(&cases_dir).io("create", &cases_dir)?;
     let done = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
-    // The cases share their lead-ins across the workers, for this sweep only.
-    let lead_ins = std::sync::Arc::new(iwmsim_core::SharedLeadIns::default());
+    // The cases share their roads (one per seed and class, generated once) and their lead-ins
+    // across the workers, for this sweep only: the results are identical.
+    let shared = iwmsim_core::Shared::default();
     // The cases' files land on a thread of their own, so that no worker waits for the disk's
     // sync: each file is still synced before it replaces its destination, and every file
     // handed over has landed (or its error is the case's) before this returns.
@@ -558,11 +571,7 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
                 }
                 // Without the writer (it cannot have stopped unless it panicked) the files land here.
                 let commit = |land| tx.send((k, land)).or_else(|unsent| (unsent.0.1)());
-                // The cases share their roads (one per seed and class), generated once per
-                // worker: the results are identical.
-                let r = iwmsim_core::road::with_shared_roads(|| {
-                    iwmsim_core::with_shared_lead_ins(&lead_ins, || run_case(base, case, &cases_dir.join(case.id()), timeseries, &commit))
-                });
+                let r = run_case(base, case, &cases_dir.join(case.id()), timeseries, &commit, &shared);
                 if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
                     stop.store(true, Ordering::Relaxed);
                 }
@@ -607,9 +616,10 @@ fn metric_cells(metrics: &serde_json::Value, names: &[String]) -> Vec<String> {
         .collect()
 }
 
-/// The metric names, in alphabetical order.
+/// The metric names of a quarter car (the vehicle's and its corner's), in alphabetical order.
 pub fn metric_names() -> Vec<String> {
-    match serde_json::to_value(iwmsim_core::Metrics::default()) {
+    let one = iwmsim_core::Metrics { corners: vec![Default::default()], ..Default::default() };
+    match serde_json::to_value(one) {
         Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
         _ => Vec::new(),
     }
@@ -762,7 +772,7 @@ pub fn run_one(spec: &SweepFile, base: &Source, index: usize, out: &Path) -> Res
     let cases = expand(spec)?;
     let case = cases.get(index).ok_or_else(|| Error::Input(format!("case index {index}: the sweep has {} cases", cases.len())))?;
     let dir = out.join("cases").join(case.id());
-    run_case(base, case, &dir, spec.timeseries, &|land| land())
+    run_case(base, case, &dir, spec.timeseries, &|land| land(), &iwmsim_core::Shared::default())
 }
 
 /// Joins the shards of one sweep (`iwmsim sweep --shard K/N` into each of `dirs`) into `out`:

@@ -144,7 +144,7 @@ fn dashboard_panels(run: &RunFolder, ts: &TimeSeries) -> Vec<Chart> {
         [("hydraulic T_hyd", "brake_torque_hyd"), ("motor T_m", "motor_torque")].iter().filter_map(|(l, n)| ts.series(l, n, 1.0)).collect();
     panels.push(Chart::new("Hydraulic and motor torque", t, "torque [N·m]", torques).legend(Legend::LowerLeft));
     let currents: Vec<Series> =
-        (1..=iwmsim_core::motor::MAX_PHASES).filter_map(|k| ts.series(&format!("i_{k}"), &format!("i_{k}"), 1.0)).collect();
+        (1..=iwmsim_core::motor::MACHINE_SLOTS).filter_map(|k| ts.series(&format!("i_{k}"), &format!("i_{k}"), 1.0)).collect();
     panels.push(Chart::new("Phase currents", t, "current [A]", currents));
     let uemf: Vec<Series> =
         [("vertical F_uv", "f_uv"), ("longitudinal F_ul", "f_ul")].iter().filter_map(|(l, n)| ts.series(l, n, 1.0)).collect();

@@ -7,8 +7,6 @@ use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use iwmsim_core::control::Inputs;
-use iwmsim_core::vehicle::{Outputs, State};
 use iwmsim_core::{Column, Recorder, Sample};
 
 use crate::error::{Error, IoContext, Result};
@@ -190,12 +188,11 @@ impl CsvRecorder {
 }
 
 impl Recorder for CsvRecorder {
-    fn record(&mut self, t: f64, s: &State, o: &Outputs, u: &Inputs) {
+    fn record(&mut self, sample: Sample) {
         use std::fmt::Write as _;
         if self.error.is_some() {
             return;
         }
-        let sample = Sample { t, state: *s, outputs: *o, inputs: *u };
         self.line.clear();
         for (i, c) in self.columns.iter().enumerate() {
             if i > 0 {

@@ -63,10 +63,15 @@ fn the_variables_are_the_metadata_tables() {
     assert_eq!(m_b.start, Some(Value::Real(resolved.quarter_car.m_b)));
     assert_eq!(vars.by_name("seed").unwrap().start, Some(Value::Integer(resolved.seed as i32)));
     assert_eq!(vars.by_name("motor.control.theta_on_deg").unwrap().variability, FmiVariability::Tunable);
-    // The inputs, and every channel but the time as an output; the two channels named like an
-    // input carry `_out`.
+    // The inputs (every model's, then the SRM's chopper overrides), and every channel but the
+    // time as an output; the two channels named like an input carry `_out`.
     let inputs: Vec<&str> = list.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect();
-    assert_eq!(inputs, ["brake_torque_cmd", "theta_on_deg", "theta_off_deg", "current_limit", "road_z", "motor_torque_demand"]);
+    assert_eq!(inputs, ["brake_torque_cmd", "road_z", "motor_torque_demand", "theta_on_deg", "theta_off_deg", "current_limit"]);
+    // Without a machine there is no chopper to override, nor a tunable chopper parameter.
+    let bare = ModelVariables::new(&resolve(&[("motor.enabled", false.into())])).unwrap();
+    let inputs: Vec<&str> = bare.list().iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect();
+    assert_eq!(inputs, ["brake_torque_cmd", "road_z", "motor_torque_demand"]);
+    assert_eq!(bare.by_name("motor.control.theta_on_deg").unwrap().variability, FmiVariability::Fixed);
     let columns = resolved.build().unwrap().columns();
     let outputs = list.iter().filter(|v| v.causality == Causality::Output).count();
     assert_eq!(outputs, columns.len() - 1 + 1, "every channel but t, and `done`");
@@ -91,11 +96,11 @@ fn the_instance_reproduces_the_run_bit_for_bit() {
     // Samples every 1 ms and the final one at the end: the FMU's states after each step.
     assert_eq!(window.len(), traj.len());
     for (r, f) in window.iter().zip(&traj) {
-        let want = [r.t, r.state.v, r.state.x, r.state.currents[0], r.outputs.motor.f_uv];
+        let want = [r.t, r.body.v, r.body.x, r.corner().state.machine[0], r.corner().outputs.motor.f_uv];
         assert_eq!(want.map(f64::to_bits), f.map(f64::to_bits), "at t = {}", r.t);
     }
     assert_eq!(outcome.stop, iwmsim::StopReason::Stopped);
-    assert_eq!(outcome.final_state.x.to_bits(), traj.last().unwrap()[2].to_bits());
+    assert_eq!(outcome.final_state.body.x.to_bits(), traj.last().unwrap()[2].to_bits());
     assert!(s.ended());
     // A step after the end is refused, unless the FMU holds.
     let err = s.do_step(s.time(), 1e-3).unwrap_err().to_string();

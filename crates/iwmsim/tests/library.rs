@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use iwmsim::core::SrmInputs;
 use iwmsim::core::control::{BrakeControllerSpec, SlipPidParams};
 use iwmsim::core::road::ProfileSpec;
 use iwmsim::core::tire::slip_ratio;
@@ -25,7 +26,7 @@ fn running_the_same_simulation_twice_gives_the_same_result() {
     let second = sim.run(&mut b).unwrap();
     assert_eq!(first, second);
     assert_eq!(a.samples, b.samples);
-    assert!(first.metrics.braking_distance_m.unwrap() > 5.0);
+    assert!(first.metrics.vehicle.braking_distance_m.unwrap() > 5.0);
 }
 
 /// Stepping by hand, one step at a time or in 1 ms communication steps, is the same run as
@@ -56,8 +57,8 @@ fn stepping_by_hand_is_the_run() {
         // Every channel is readable after each communication step, from the same evaluation
         // the time series records.
         let s = stepper.sample();
-        assert_eq!(stepper.channel("v"), Some(s.state.v));
-        assert_eq!(stepper.channel("slip"), Some(s.outputs.slip));
+        assert_eq!(stepper.channel("v"), Some(s.body.v));
+        assert_eq!(stepper.channel("slip"), Some(s.corner().outputs.slip));
         assert_eq!(stepper.channel("no_such_channel"), None);
     }
     assert_eq!(stepper.finish(&mut rec), expected);
@@ -78,8 +79,14 @@ fn off_grid_times_and_bad_inputs_are_refused() {
     assert!(e.contains("not before the current time"), "{e}");
     for (inputs, field) in [
         (ExternalInputs { brake_torque_cmd: f64::NAN, ..Default::default() }, "inputs.brake_torque_cmd"),
-        (ExternalInputs { theta_off_deg: Some(20.0), ..Default::default() }, "inputs.theta_off_deg"),
-        (ExternalInputs { current_limit: Some(-1.0), ..Default::default() }, "inputs.current_limit"),
+        (
+            ExternalInputs { srm: SrmInputs { theta_off_deg: Some(20.0), ..Default::default() }, ..Default::default() },
+            "inputs.theta_off_deg",
+        ),
+        (
+            ExternalInputs { srm: SrmInputs { current_limit: Some(-1.0), ..Default::default() }, ..Default::default() },
+            "inputs.current_limit",
+        ),
     ] {
         let e = st.set_inputs(inputs).unwrap_err().to_string();
         assert!(e.contains(field), "{e}");
@@ -135,14 +142,15 @@ fn an_external_pid_closes_the_brake_loop_like_the_built_in_one() {
         }
     }
     // The feed-forward torque that holds the target slip at the static load.
-    let prefill = p.prefill * builtin.friction().mu(target) * sim.corner().static_load() * r_e;
+    let prefill = p.prefill * builtin.friction().mu(target) * sim.corners()[0].static_load() * r_e;
     let mut pid = Pid { p, target, t_max: scenario.brake.actuator.torque_max, prefill, prev: 0.0, deriv: 0.0, k: 0, out: 0.0 };
     let mut st = sim.start();
     st.advance_to(0.0, &mut NoRecorder).unwrap();
     let mut k = 0u64;
     while !st.done() {
         let s = st.state();
-        let cmd = pid.sample(slip_ratio(s.v, s.omega * r_e, v_min), s.v);
+        let (v, omega) = (s.body.v, s.corner().omega);
+        let cmd = pid.sample(slip_ratio(v, omega * r_e, v_min), v);
         st.set_inputs(ExternalInputs { brake_torque_cmd: cmd, ..Default::default() }).unwrap();
         k += 1;
         st.advance_to(k as f64 * p.sample_period, &mut NoRecorder).unwrap();
@@ -150,16 +158,16 @@ fn an_external_pid_closes_the_brake_loop_like_the_built_in_one() {
     let got = st.finish(&mut NoRecorder);
     assert_eq!(got.stop, StopReason::Stopped);
     for (name, a, b) in [
-        ("distance", got.metrics.braking_distance_m.unwrap(), expected.metrics.braking_distance_m.unwrap()),
-        ("duration", got.metrics.braking_duration_s.unwrap(), expected.metrics.braking_duration_s.unwrap()),
-        ("hydraulic energy", got.metrics.hydraulic_brake_energy_j, expected.metrics.hydraulic_brake_energy_j),
+        ("distance", got.metrics.vehicle.braking_distance_m.unwrap(), expected.metrics.vehicle.braking_distance_m.unwrap()),
+        ("duration", got.metrics.vehicle.braking_duration_s.unwrap(), expected.metrics.vehicle.braking_duration_s.unwrap()),
+        ("hydraulic energy", got.metrics.corner().hydraulic_brake_energy_j, expected.metrics.corner().hydraulic_brake_energy_j),
     ] {
         assert!((a / b - 1.0).abs() < 1e-9, "{name}: external {a} vs built-in {b}");
     }
     // Without the loop closed (no command) the car barely slows: the input really brakes.
     let mut idle = sim.start();
     idle.advance_to(0.5, &mut NoRecorder).unwrap();
-    assert!(idle.state().v > 0.9 * 40.0 / 3.6, "{}", idle.state().v);
+    assert!(idle.state().body.v > 0.9 * 40.0 / 3.6, "{}", idle.state().body.v);
 }
 
 /// The chopper overrides act between steps: a lower current limit lowers the peak current and
@@ -169,7 +177,7 @@ fn chopper_overrides_change_the_motor_between_steps() {
     let sim = resolve(&[]).build().unwrap();
     let run = |limit: Option<f64>| {
         let mut st = sim.start();
-        st.set_inputs(ExternalInputs { current_limit: limit, ..Default::default() }).unwrap();
+        st.set_inputs(ExternalInputs { srm: SrmInputs { current_limit: limit, ..Default::default() }, ..Default::default() }).unwrap();
         while !st.done() {
             st.step(&mut NoRecorder).unwrap();
         }
@@ -177,12 +185,12 @@ fn chopper_overrides_change_the_motor_between_steps() {
     };
     let (base, low) = (run(None), run(Some(12.0)));
     assert!(
-        base.peak_phase_current_a > 22.0 && low.peak_phase_current_a < 13.0,
+        base.corner().peak_phase_current_a > 22.0 && low.corner().peak_phase_current_a < 13.0,
         "{} {}",
-        base.peak_phase_current_a,
-        low.peak_phase_current_a
+        base.corner().peak_phase_current_a,
+        low.corner().peak_phase_current_a
     );
-    assert!(low.motor_torque_mean_n_m > base.motor_torque_mean_n_m, "less braking torque (negative brakes)");
+    assert!(low.corner().motor_torque_mean_n_m > base.corner().motor_torque_mean_n_m, "less braking torque (negative brakes)");
 }
 
 /// An external road: the corner follows a 10 mm step in the road height set between steps, to
@@ -198,7 +206,7 @@ fn an_external_road_height_drives_the_corner() {
     st.set_inputs(ExternalInputs { road_z: 0.01, ..Default::default() }).unwrap();
     st.advance_to(2.5, &mut NoRecorder).unwrap();
     let s = st.sample();
-    assert_eq!(s.outputs.road_z, 0.01);
+    assert_eq!(s.corner().outputs.road_z, 0.01);
     for name in ["z_b", "z_sa", "z_wa"] {
         let z = st.channel(name).unwrap();
         assert!((z - 0.01).abs() < 2e-4, "{name} = {z}");
@@ -274,7 +282,7 @@ fn implausible_results_are_flagged() {
     match o.warnings.as_slice() {
         [Warning::AcceleratedUnderBraking { v0, peak_speed, uemf_work, .. }] => {
             assert!(*peak_speed > 1.2 * v0 && *uemf_work > 0.0, "{peak_speed} {uemf_work}");
-            assert_eq!(*uemf_work, o.metrics.uemf_longitudinal_work_j);
+            assert_eq!(*uemf_work, o.metrics.corner().uemf_longitudinal_work_j);
         }
         w => panic!("{w:?}"),
     }
@@ -287,9 +295,9 @@ fn implausible_results_are_flagged() {
     assert!(run(&[]).warnings.is_empty());
     let o = run(&[("motor.eccentricity.static_x", 0.4.into())]);
     assert!(o.warnings.is_empty(), "{:?}", o.warnings);
-    assert!(o.metrics.uemf_longitudinal_work_j > 0.0, "the paper path's work is reported");
+    assert!(o.metrics.corner().uemf_longitudinal_work_j > 0.0, "the paper path's work is reported");
     let none = run(&[("motor.eccentricity.static_x", 0.4.into()), ("motor.longitudinal_uemf", "none".into())]);
-    assert_eq!(none.metrics.uemf_longitudinal_work_j, 0.0, "an internal force does no work on the vehicle");
+    assert_eq!(none.metrics.corner().uemf_longitudinal_work_j, 0.0, "an internal force does no work on the vehicle");
 }
 
 /// The multirate integrator reproduces the reference on every headline metric of every study
@@ -393,8 +401,8 @@ fn a_stepped_run_finished_early_counts_every_sub_step() {
     };
     let (fast, reference) = (early("multirate"), early("reference"));
     let rel = |a: f64, b: f64| ((a - b) / b).abs();
-    let torque = rel(fast.motor_torque_mean_n_m, reference.motor_torque_mean_n_m);
-    let uemf_y = rel(fast.uemf_vertical_rms_n, reference.uemf_vertical_rms_n);
-    let uemf_x = rel(fast.uemf_longitudinal_rms_n, reference.uemf_longitudinal_rms_n);
+    let torque = rel(fast.corner().motor_torque_mean_n_m, reference.corner().motor_torque_mean_n_m);
+    let uemf_y = rel(fast.corner().uemf_vertical_rms_n, reference.corner().uemf_vertical_rms_n);
+    let uemf_x = rel(fast.corner().uemf_longitudinal_rms_n, reference.corner().uemf_longitudinal_rms_n);
     assert!(torque < 2e-5 && uemf_y < 2e-5 && uemf_x < 2e-5, "relative differences: torque {torque:e}, F_uv {uemf_y:e}, F_ul {uemf_x:e}");
 }

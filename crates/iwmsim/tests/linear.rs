@@ -114,12 +114,14 @@ fn analytic_ride_rms_matches_long_cruises_within_one_percent() {
         let r = resolved(&sets);
         let outcome = r.build().unwrap().run(&mut iwmsim::NoRecorder).unwrap();
         let m = &outcome.metrics;
-        assert!(m.min_tire_load_n > 0.0, "the tire stayed on the ground");
+        assert!(m.corner().min_tire_load_n > 0.0, "the tire stayed on the ground");
         let l = linear::linearise(&r).unwrap();
         let band = IsoBand::of(&r, None);
         assert_eq!(band.class, if class == "A" { IsoClass::A } else { IsoClass::B });
         let a = linear::ride_rms(&l.model, &band, iwmsim::core::units::kmh_to_ms(speed));
-        for (name, td, an) in [("SMA", m.sma_rms_m_s2, a.sma_m_s2), ("RS", m.rs_rms_m, a.rs_m), ("TD", m.td_rms_m, a.td_m)] {
+        for (name, td, an) in
+            [("SMA", m.vehicle.sma_rms_m_s2, a.sma_m_s2), ("RS", m.corner().rs_rms_m, a.rs_m), ("TD", m.corner().td_rms_m, a.td_m)]
+        {
             let rel = td / an - 1.0;
             eprintln!("{structure} ISO-{class} {speed} km/h {name}: time domain {td:.6e}, analytic {an:.6e}, {rel:+.2e}");
             assert!(rel.abs() < 0.01, "{structure} ISO-{class} {speed} km/h {name}: {td} vs {an}");

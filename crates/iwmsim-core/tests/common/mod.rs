@@ -1,6 +1,6 @@
 //! Helpers shared by the integration tests.
 
-use iwmsim_core::motor::MagneticsSpec;
+use iwmsim_core::motor::srm::MagneticsSpec;
 
 /// Asserts that `got` is the Fourier magnetics `paper` rescaled by flux × `a` and current × `b`
 /// (ψ′(i′) = a ψ(i′/b)): c_n′ = a c_n / bⁿ, L_u′ = a L_u / b, i_fit′ = b i_fit, to 1e-12

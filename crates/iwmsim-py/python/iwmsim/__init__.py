@@ -193,10 +193,10 @@ class Simulation:
     ``step()`` advances one integration step, ``advance_to(t)`` to a time on the step grid
     (negative times are the constant-speed lead-in; t = 0 is the brake onset). Between steps set
     ``inputs`` (a dict: ``brake_torque_cmd`` [N*m, <= 0 brakes], used with
-    ``brake.controller.kind = "external"``; ``theta_on_deg``, ``theta_off_deg``,
-    ``current_limit`` override the braking chopper; ``road_z`` [m] with ``road.profile.kind =
+    ``brake.controller.kind = "external"``; ``road_z`` [m] with ``road.profile.kind =
     "external"``; ``motor_torque_demand`` [N*m] replaces the drive's own demand in a driven
-    cruise or an acceleration).
+    cruise or an acceleration; with the SRM, ``theta_on_deg``, ``theta_off_deg`` and
+    ``current_limit`` override its braking chopper). ``input_vars()`` lists this simulation's.
     ``outputs`` has every time-series channel by name; ``time`` and ``done`` say where the run is;
     ``finish()`` returns the metrics.
     """
@@ -236,12 +236,16 @@ class Simulation:
 
     @inputs.setter
     def inputs(self, values: Mapping[str, Any]) -> None:
-        known = [name for name, _, _ in _native.input_vars()]
+        known = [name for name, _, _ in self._sim.input_vars()]
         unknown = set(values) - set(known)
         if unknown:
             name = sorted(unknown)[0]
             raise ScenarioError(f"unknown input `{name}`", name, "", ", ".join(known))
-        _call(self._sim.set_inputs, **{k: (None if v is None else float(v)) for k, v in values.items()})
+        _call(self._sim.set_inputs, {k: (None if v is None else float(v)) for k, v in values.items()})
+
+    def input_vars(self) -> list:
+        """This simulation's external inputs, from their declarations: (name, unit, meaning)."""
+        return list(self._sim.input_vars())
 
     def abs_settings(self) -> Optional[dict]:
         """The scenario's slip PID settings and target (None if its brake is not the ABS)."""

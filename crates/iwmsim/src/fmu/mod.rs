@@ -25,7 +25,7 @@ use iwmsim_core::ResolvedScenario;
 
 pub use description::model_description;
 pub use slave::{LogEntry, Phase, Slave, StepStatus};
-pub use variables::{BaseType, Causality, FmiVariability, ModelVariables, Role, TUNABLE, Value, Variable};
+pub use variables::{BaseType, Causality, FmiVariability, ModelVariables, Role, Value, Variable, inputs_of, tunable};
 pub use zip::{ZipEntry, zip};
 
 use crate::error::{Error, IoContext, Result};

@@ -13,12 +13,13 @@
 //! bytes are small (a few hundred bytes plus 50 per input change); the replay costs what the run
 //! so far cost.
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 
 use iwmsim_core::{Column, ExternalInputs, NoRecorder, ParamInfo, Sample, Stepper};
 use serde::{Deserialize, Serialize};
 
-use super::variables::{BaseType, CHOPPER_INPUTS, Causality, FmiVariability, ModelVariables, Role, TUNABLE, Value};
+use super::variables::{BaseType, Causality, FmiVariability, ModelVariables, Role, Value};
 use super::{Category, guid};
 use crate::error::{Error, Result};
 use crate::scenario_file;
@@ -49,35 +50,29 @@ pub enum StepStatus {
     Ended(f64),
 }
 
-/// Inputs in force, in the journal of a run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-struct InputsRecord {
-    brake_torque_cmd: f64,
-    theta_on_deg: Option<f64>,
-    theta_off_deg: Option<f64>,
-    current_limit: Option<f64>,
-    road_z: f64,
-    /// Absent from a state saved before the input existed.
-    #[serde(default)]
-    motor_torque_demand: Option<f64>,
-}
+/// Inputs in force, in the journal of a run: every declared input that has a value, by its
+/// name ([`ExternalInputs::all_vars`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct InputsRecord(BTreeMap<String, f64>);
 
 impl From<ExternalInputs> for InputsRecord {
     fn from(e: ExternalInputs) -> Self {
-        let ExternalInputs { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand } = e;
-        Self { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand }
+        Self(ExternalInputs::all_vars().filter_map(|v| v.get(&e).map(|x| (v.name.to_string(), x))).collect())
     }
 }
 
-impl From<InputsRecord> for ExternalInputs {
-    fn from(e: InputsRecord) -> Self {
-        let InputsRecord { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand } = e;
-        Self { brake_torque_cmd, theta_on_deg, theta_off_deg, current_limit, road_z, motor_torque_demand }
+impl From<&InputsRecord> for ExternalInputs {
+    fn from(r: &InputsRecord) -> Self {
+        let mut e = ExternalInputs::default();
+        for v in ExternalInputs::all_vars() {
+            v.set(&mut e, r.0.get(v.name).copied());
+        }
+        e
     }
 }
 
 /// One journal entry: the inputs changed, or so many steps were taken.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 enum Entry {
     Inputs(InputsRecord),
     Steps(u64),
@@ -102,7 +97,7 @@ impl Run {
         match (self.journal.last_mut(), entry) {
             (Some(Entry::Steps(n)), Entry::Steps(m)) => *n += m,
             (Some(Entry::Inputs(last)), Entry::Inputs(new)) if len > 1 => *last = new,
-            _ => self.journal.push(entry),
+            (_, entry) => self.journal.push(entry),
         }
     }
 }
@@ -115,7 +110,7 @@ struct Saved {
     phase: Phase,
     start_time: f64,
     values: Vec<Option<SavedValue>>,
-    input_set: Vec<bool>,
+    inputs_set: Vec<String>,
     run: Option<SavedRun>,
 }
 
@@ -161,7 +156,7 @@ fn param_error(error: iwmsim_core::Error) -> Error {
     Error::Scenario { origin: "the FMU's parameters".into(), error }
 }
 
-const STATE_FORMAT: &str = "iwmsim-fmu-state-1";
+const STATE_FORMAT: &str = "iwmsim-fmu-state-2";
 
 /// A log message: category (one of [`super::LOG_CATEGORIES`]), status and text.
 #[derive(Debug, Clone, PartialEq)]
@@ -181,9 +176,9 @@ pub struct Slave {
     columns: Arc<Vec<Column>>,
     /// The current value of each parameter and input (None for outputs).
     values: Vec<Option<Value>>,
-    /// Whether each input of [`ExternalInputs::VARS`] has been set (the chopper overrides apply
-    /// only once set; until then the tunable parameters do).
-    input_set: [bool; ExternalInputs::VARS.len()],
+    /// The inputs that have been set, by name (an override applies only once set; until then
+    /// its tunable parameter does).
+    inputs_set: BTreeSet<&'static str>,
     /// The inputs or tunable parameters changed since the run last took them.
     dirty: bool,
     phase: Phase,
@@ -220,7 +215,7 @@ impl Slave {
             vars: Arc::new(vars),
             columns: Arc::new(columns),
             values,
-            input_set: [false; ExternalInputs::VARS.len()],
+            inputs_set: BTreeSet::new(),
             dirty: false,
             phase: Phase::Instantiated,
             start_time: 0.0,
@@ -322,7 +317,7 @@ impl Slave {
     /// `fmi2Reset`: back to the state after instantiation, every variable at its start value.
     pub fn reset(&mut self) {
         self.values = self.vars.list().iter().map(|v| v.start.clone()).collect();
-        self.input_set = [false; ExternalInputs::VARS.len()];
+        self.inputs_set.clear();
         self.dirty = false;
         self.phase = Phase::Instantiated;
         self.start_time = 0.0;
@@ -360,23 +355,21 @@ impl Slave {
         self.vars.list().iter().zip(&self.values).any(|(v, x)| v.role == Role::HoldAfterEnd && *x == Some(Value::Boolean(true)))
     }
 
-    /// The external inputs the run takes: the inputs as set; a chopper override not set yet is
-    /// its tunable parameter.
+    /// The external inputs the run takes, bound through their declarations: the inputs as set;
+    /// an override not set yet is the parameter it overrides (tunable), or none (the drive's
+    /// own torque demand).
     fn external(&self) -> ExternalInputs {
-        let input = |k: usize| self.vars.list().iter().position(|v| v.role == Role::Input(k)).and_then(|i| self.real(i)).unwrap_or(0.0);
-        let chop = |j: usize| {
-            let k = CHOPPER_INPUTS[j];
-            if self.input_set[k] { Some(input(k)) } else { self.param_info(TUNABLE[j]).and_then(|(i, _)| self.real(i)) }
-        };
-        ExternalInputs {
-            brake_torque_cmd: input(0),
-            theta_on_deg: chop(0),
-            theta_off_deg: chop(1),
-            current_limit: chop(2),
-            road_z: input(4),
-            // Used once set: until then the drive's own demand.
-            motor_torque_demand: self.input_set[5].then(|| input(5)),
+        let mut e = ExternalInputs::default();
+        for (i, v) in self.vars.list().iter().enumerate() {
+            let Role::Input(var) = v.role else { continue };
+            let value = if self.inputs_set.contains(var.name) || !var.optional {
+                self.real(i)
+            } else {
+                var.overrides.and_then(|path| self.param_info(path)).and_then(|(j, _)| self.real(j))
+            };
+            var.set(&mut e, value);
         }
+        e
     }
 
     /// The scenario overrides of the parameters changed from their start values.
@@ -424,13 +417,13 @@ impl Slave {
         let inputs_error = |error| Error::Scenario { origin: "the FMU's inputs".into(), error };
         let mut entries = journal.iter();
         if let Some(Entry::Inputs(first)) = entries.next() {
-            stepper.set_inputs((*first).into()).map_err(inputs_error)?;
+            stepper.set_inputs(first.into()).map_err(inputs_error)?;
         }
         stepper.advance_to(0.0, &mut NoRecorder).map_err(Error::Run)?;
         for entry in entries {
-            match *entry {
+            match entry {
                 Entry::Inputs(e) => stepper.set_inputs(e.into()).map_err(inputs_error)?,
-                Entry::Steps(n) => {
+                &Entry::Steps(n) => {
                     for _ in 0..n {
                         stepper.step(&mut NoRecorder).map_err(Error::Run)?;
                     }
@@ -488,8 +481,8 @@ impl Slave {
         }
         self.values[vr as usize] = Some(value);
         match role {
-            Role::Input(k) => {
-                self.input_set[k] = true;
+            Role::Input(var) => {
+                self.inputs_set.insert(var.name);
                 self.dirty = true;
             }
             Role::Parameter(_) if variability == FmiVariability::Tunable => self.dirty = true,
@@ -586,7 +579,7 @@ impl Slave {
             let outcome = run.stepper.clone().finish(&mut NoRecorder);
             let m = &outcome.metrics;
             let mut text = format!("the window ended at t = {end:.6} s ({})", outcome.stop.as_str());
-            if let (Some(d), Some(s)) = (m.braking_distance_m, m.braking_duration_s) {
+            if let (Some(d), Some(s)) = (m.vehicle.braking_distance_m, m.vehicle.braking_duration_s) {
                 text.push_str(&format!(": braking distance {d} m in {s} s"));
             }
             self.emit(Category::Events, text);
@@ -632,7 +625,7 @@ impl Slave {
             phase: self.phase,
             start_time: self.start_time,
             values: self.values.iter().map(|v| v.as_ref().map(SavedValue::from)).collect(),
-            input_set: self.input_set.to_vec(),
+            inputs_set: self.inputs_set.iter().map(|n| n.to_string()).collect(),
             run: self.run.as_ref().map(|r| SavedRun { journal: r.journal.clone(), held: r.held, reported_end: r.reported_end }),
         };
         serde_json::to_vec(&saved).map_err(|e| Error::Input(format!("cannot serialise the FMU state: {e}")))
@@ -649,13 +642,20 @@ impl Slave {
                 saved.format, saved.guid, self.guid
             )));
         }
-        if saved.values.len() != self.values.len() || saved.input_set.len() != self.input_set.len() {
+        if saved.values.len() != self.values.len() {
             return Err(Error::Input("the serialised state has another number of variables than this FMU".into()));
+        }
+        let mut inputs_set = BTreeSet::new();
+        for name in &saved.inputs_set {
+            let Some(Role::Input(var)) = self.vars.by_name(name).map(|v| v.role) else {
+                return Err(Error::Input(format!("the serialised state sets the input `{name}`, which this FMU does not have")));
+            };
+            inputs_set.insert(var.name);
         }
         let mut out = self.snapshot();
         out.reset();
         out.values = saved.values.into_iter().map(|v| v.map(Value::from)).collect();
-        out.input_set.copy_from_slice(&saved.input_set);
+        out.inputs_set = inputs_set;
         out.phase = saved.phase;
         out.start_time = saved.start_time;
         if let Some(r) = saved.run {

@@ -100,8 +100,8 @@ mod tests {
         // Lists (the flux polynomials, in Wb/A^n) are not FMU variables.
         let params = iwmsim_core::PARAMS.iter().filter(|p| !matches!(p.allowed, iwmsim_core::Allowed::Numbers(_))).map(|p| p.unit);
         let columns =
-            iwmsim_core::columns(iwmsim_core::suspension::Structure::Dvas, iwmsim_core::motor::MAX_PHASES).into_iter().map(|c| c.unit);
-        let inputs = iwmsim_core::ExternalInputs::VARS.iter().map(|v| v.unit);
+            iwmsim_core::columns(iwmsim_core::suspension::Structure::Dvas, iwmsim_core::motor::MACHINE_SLOTS).into_iter().map(|c| c.unit);
+        let inputs = iwmsim_core::ExternalInputs::all_vars().map(|v| v.unit);
         for unit in params.chain(columns).chain(inputs).filter_map(declared) {
             parse(unit).unwrap_or_else(|e| panic!("{e}"));
         }

@@ -1,12 +1,14 @@
 //! The FMU's variables, generated from the library's one metadata declaration: every scalar
 //! scenario parameter ([`iwmsim_core::PARAMS`], named by its scenario path, with the resolved
-//! scenario's value as `start`), the external inputs ([`ExternalInputs::VARS`]) and every
-//! time-series channel ([`Simulation::columns`], named as in `timeseries.csv` without the unit).
+//! scenario's value as `start`), the external inputs of the model's machine
+//! ([`ExternalInputs::vars`], bound through their declarations' accessors) and every
+//! time-series channel ([`iwmsim_core::Simulation::columns`], named as in `timeseries.csv`
+//! without the unit).
 //!
 //! The value reference of a variable is its index in [`ModelVariables::list`]: unique over all
 //! types, which FMI 2.0 allows.
 
-use iwmsim_core::{Allowed, ExternalInputs, PARAMS, ParamInfo, ResolvedScenario, Variability};
+use iwmsim_core::{Allowed, ExternalInputs, InputVar, PARAMS, ParamInfo, ResolvedScenario, Variability};
 
 use super::units;
 use crate::error::{Error, Result};
@@ -126,8 +128,8 @@ pub enum Role {
     /// The FMU's own option: after the window has ended, hold the final state and keep
     /// stepping instead of returning `fmi2Discard`.
     HoldAfterEnd,
-    /// An external input: the index in [`ExternalInputs::VARS`].
-    Input(usize),
+    /// An external input, by its declaration.
+    Input(&'static InputVar),
     /// A time-series channel: the index in [`iwmsim_core::Simulation::columns`].
     Output(usize),
     /// Whether the window has ended.
@@ -161,13 +163,18 @@ pub struct Variable {
     pub role: Role,
 }
 
-/// The parameters that can change between steps: the chopping controller's window and limit,
-/// which the run re-reads at every chopper sample.
-pub const TUNABLE: [&str; 3] = ["motor.control.theta_on_deg", "motor.control.theta_off_deg", "motor.control.current_limit"];
+/// The inputs of `resolved`'s model ([`ExternalInputs::vars`] of its machine).
+pub fn inputs_of(resolved: &ResolvedScenario) -> Vec<&'static InputVar> {
+    let motor = &resolved.motor;
+    ExternalInputs::vars(motor.enabled.then_some(motor.kind))
+}
 
-/// The inputs the tunable parameters are the defaults of, in [`ExternalInputs::VARS`] order
-/// (`theta_on_deg`, `theta_off_deg`, `current_limit`).
-pub(crate) const CHOPPER_INPUTS: [usize; 3] = [1, 2, 3];
+/// The parameters that can change between steps: those an input overrides (the SRM chopper's
+/// window and limit, which the run re-reads at every chopper sample), each the default of its
+/// input until the input is set.
+pub fn tunable(inputs: &[&'static InputVar]) -> Vec<&'static str> {
+    inputs.iter().filter_map(|v| v.overrides).collect()
+}
 
 /// Every variable of the FMU of one scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -179,6 +186,8 @@ impl ModelVariables {
     /// The variables of `resolved`'s FMU.
     pub fn new(resolved: &ResolvedScenario) -> Result<Self> {
         let tree = toml::Value::try_from(resolved.scenario()).map_err(|e| Error::Input(format!("cannot list the parameters: {e}")))?;
+        let inputs = inputs_of(resolved);
+        let tunables = tunable(&inputs);
         let mut list = Vec::new();
         let mut push = |mut v: Variable| {
             v.value_reference = list.len() as u32;
@@ -202,7 +211,7 @@ impl ModelVariables {
                 Allowed::Integer(lo, hi) => (Some(lo as f64), Some((hi as f64).min(f64::from(i32::MAX)))),
                 _ => (None, None),
             };
-            let tunable = TUNABLE.contains(&info.path);
+            let tunable = tunables.contains(&info.path);
             let mut description = info.description.to_string();
             if !info.symbol.is_empty() {
                 description = format!("{} ({description})", info.symbol);
@@ -239,16 +248,11 @@ impl ModelVariables {
             max: None,
             role: Role::HoldAfterEnd,
         });
-        let control = tree.get("motor").and_then(|m| m.get("control"));
-        for (k, var) in ExternalInputs::VARS.iter().enumerate() {
-            // The chopper overrides start at the scenario's own values, so an input left alone
-            // changes nothing.
-            let start = CHOPPER_INPUTS
-                .iter()
-                .position(|&i| i == k)
-                .and_then(|j| control.and_then(|c| c.get(TUNABLE[j].rsplit('.').next().unwrap_or_default())))
-                .and_then(toml::Value::as_float)
-                .unwrap_or(0.0);
+        let value_of = |path: &str| path.split('.').try_fold(&tree, |node, key| node.get(key)).and_then(toml::Value::as_float);
+        for &var in &inputs {
+            // An override starts at the scenario's own value, so an input left alone changes
+            // nothing.
+            let start = var.overrides.and_then(value_of).unwrap_or(0.0);
             push(Variable {
                 name: var.name.to_string(),
                 value_reference: 0,
@@ -260,15 +264,15 @@ impl ModelVariables {
                 start: Some(Value::Real(start)),
                 min: None,
                 max: None,
-                role: Role::Input(k),
+                role: Role::Input(var),
             });
         }
-        let inputs: Vec<&str> = ExternalInputs::VARS.iter().map(|v| v.name).collect();
+        let names: Vec<&str> = inputs.iter().map(|v| v.name).collect();
         for (k, column) in resolved.columns().iter().enumerate() {
             if column.name == "t" {
                 continue; // the FMU's time is the independent variable
             }
-            let name = if inputs.contains(&column.name) { format!("{}_out", column.name) } else { column.name.to_string() };
+            let name = if names.contains(&column.name) { format!("{}_out", column.name) } else { column.name.to_string() };
             push(Variable {
                 name,
                 value_reference: 0,

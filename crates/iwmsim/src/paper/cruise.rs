@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use iwmsim_core::motor::LongitudinalUemf;
+use iwmsim_core::motor::srm::LongitudinalUemf;
 
 use super::{Config, Ecc, Ensemble, Item, Settings, Stat, ensemble_cases, series_run, stat_caption, structure_label, trimmed};
 use crate::error::Result;
@@ -250,7 +250,7 @@ pub(super) fn run(
         let config = Config { dvas, class: "A", surface: "dry_asphalt", ecc: Ecc::Zero };
         let what = format!("the {} cruise spectrum", structure_label(dvas));
         let samples = series_run(&with_own, &config.sets(v, 1), interval, &what)?.take(failures);
-        let x: Vec<f64> = samples.iter().map(|s| s.outputs.motor.f_uv).collect();
+        let x: Vec<f64> = samples.iter().map(|s| s.corner().outputs.motor.f_uv).collect();
         // At least four segments (seven with the overlap), at most 4096 samples (2.4 Hz bins).
         let quarter = (x.len() / 4).max(1);
         let segment = (1usize << (usize::BITS - 1 - quarter.leading_zeros())).clamp(8, 4096);

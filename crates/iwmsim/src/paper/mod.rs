@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use iwmsim_core::motor::{Magnetics, Topology};
+use iwmsim_core::motor::srm::{Magnetics, Topology};
 use iwmsim_core::{ResolvedScenario, Sample, VecRecorder};
 use rayon::prelude::*;
 
@@ -400,7 +400,7 @@ fn write_fig10(runs: &[SeriesRun], fig: &Path, tab: &Path) -> Result<Vec<PathBuf
     let mut csv10 = String::from("eccentricity,v0 [km/h],t [s],f_ul [N],f_uv [N]\n");
     for (e, v, s) in &runs10 {
         for x in *s {
-            let _ = writeln!(csv10, "{},{v},{},{},{}", e.label(), x.t, x.outputs.motor.f_ul, x.outputs.motor.f_uv);
+            let _ = writeln!(csv10, "{},{v},{},{},{}", e.label(), x.t, x.corner().outputs.motor.f_ul, x.corner().outputs.motor.f_uv);
         }
     }
     write_atomic(&tab.join("fig10_uemf.csv"), csv10.as_bytes())?;
@@ -413,7 +413,7 @@ fn write_fig10(runs: &[SeriesRun], fig: &Path, tab: &Path) -> Result<Vec<PathBuf
             .map(|(_, v, s)| {
                 let series = vec![Series::new(
                     "",
-                    s.iter().map(|x| (x.t, if vertical { x.outputs.motor.f_uv } else { x.outputs.motor.f_ul })).collect(),
+                    s.iter().map(|x| (x.t, if vertical { x.corner().outputs.motor.f_uv } else { x.corner().outputs.motor.f_ul })).collect(),
                 )];
                 Chart::new(format!("{v} km/h"), "time since brake onset [s]", if vertical { "F_uv [N]" } else { "F_ul [N]" }, series)
                     .legend(Legend::None)
@@ -446,7 +446,16 @@ fn write_fig7(s7: &[Sample], fig: &Path, tab: &Path) -> Result<Vec<PathBuf>> {
     let mut files = vec![tab.join(write_series_csv(
         &tab.join("fig7_braking_torque_and_slip.csv"),
         &["t [s]", "brake_torque_hyd [N*m]", "motor_torque [N*m]", "wheel_torque [N*m]", "slip [-]", "target_slip [-]"],
-        s7.iter().map(|s| vec![s.t, s.state.hydraulic_torque, s.outputs.motor.torque, s.outputs.wheel_torque, s.outputs.slip, target]),
+        s7.iter().map(|s| {
+            vec![
+                s.t,
+                s.corner().state.hydraulic_torque,
+                s.corner().outputs.motor.torque,
+                s.corner().outputs.wheel_torque,
+                s.corner().outputs.slip,
+                target,
+            ]
+        }),
     )?)];
     let pts = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> { s7.iter().map(|s| (s.t, f(s))).collect() };
     let charts = [
@@ -455,8 +464,8 @@ fn write_fig7(s7: &[Sample], fig: &Path, tab: &Path) -> Result<Vec<PathBuf>> {
             "time since brake onset [s]",
             "torque on the wheel [N·m]",
             vec![
-                Series::new("hydraulic brake T_b", pts(&|s| s.outputs.brake_torque)),
-                Series::new("SRM T_m × 10", pts(&|s| 10.0 * s.outputs.motor.torque)),
+                Series::new("hydraulic brake T_b", pts(&|s| s.corner().outputs.brake_torque)),
+                Series::new("SRM T_m × 10", pts(&|s| 10.0 * s.corner().outputs.motor.torque)),
             ],
         )
         .legend(Legend::LowerRight),
@@ -464,7 +473,7 @@ fn write_fig7(s7: &[Sample], fig: &Path, tab: &Path) -> Result<Vec<PathBuf>> {
             "Fig. 7b  Slip ratio tracking, dry cobblestone, 40 km/h",
             "time since brake onset [s]",
             "slip ratio λ [–]",
-            vec![Series::new("slip λ", pts(&|s| s.outputs.slip)), Series::new("target λ* = 0.40", pts(&|_| target))],
+            vec![Series::new("slip λ", pts(&|s| s.corner().outputs.slip)), Series::new("target λ* = 0.40", pts(&|_| target))],
         )
         .legend(Legend::LowerRight),
     ];
@@ -481,15 +490,15 @@ fn write_fig11([t, d]: [&[Sample]; 2], fig: &Path, tab: &Path) -> Result<Vec<Pat
     let mut files = vec![tab.join(write_series_csv(
         &tab.join("fig11_sma.csv"),
         &["t [s]", "sma_traditional [m/s^2]", "sma_dvas [m/s^2]"],
-        (0..n).map(|k| vec![t[k].t, t[k].outputs.vertical.sprung_accel, d[k].outputs.vertical.sprung_accel]),
+        (0..n).map(|k| vec![t[k].t, t[k].body_outputs.sprung_accel, d[k].body_outputs.sprung_accel]),
     )?)];
     let chart = Chart::new(
         "Fig. 11  Sprung-mass acceleration, dry asphalt, 60 km/h, ISO-C",
         "time since brake onset [s]",
         "sprung-mass acceleration [m/s²]",
         vec![
-            Series::new("traditional", t.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
-            Series::new("DVAS", d.iter().map(|s| (s.t, s.outputs.vertical.sprung_accel)).collect()),
+            Series::new("traditional", t.iter().map(|s| (s.t, s.body_outputs.sprung_accel)).collect()),
+            Series::new("DVAS", d.iter().map(|s| (s.t, s.body_outputs.sprung_accel)).collect()),
         ],
     );
     files.extend(render(&chart, &fig.join("fig11_sma"))?.iter().map(|f| fig.join(f)));

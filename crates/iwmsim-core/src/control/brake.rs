@@ -1,8 +1,5 @@
-//! Sampled controllers and the hydraulic brake actuator.
-//!
-//! Controllers run outside the derivative, each at its own sample period (an integer number of
-//! integration steps); their outputs are held over the steps in between (zero-order hold). This
-//! is the synchronize/advance split of Chrono::Vehicle.
+//! The hydraulic brake: its actuator and its controllers (the slip-tracking PID of paper Eq. 17,
+//! a constant torque, an external command).
 //!
 //! # Slip-tracking PID (paper Eq. 17, signed as in E17)
 //!
@@ -30,8 +27,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check, invalid};
-use crate::motor::{CurrentChopper, MAX_PHASES, PhaseSwitch};
+use super::{Controller, Measurements};
+use crate::error::{Result, check};
 
 /// The hydraulic brake actuator (docs/MODEL.md §0.2: τ = 10 ms, |T| ≤ 3000 N·m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -175,42 +172,6 @@ impl Default for BrakeControllerSpec {
     }
 }
 
-/// What a controller can measure at a sample instant.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Measurements {
-    /// t — time \[s\] (0 at the brake onset).
-    pub t: f64,
-    /// v — vehicle speed \[m/s\].
-    pub v: f64,
-    /// ω — wheel speed \[rad/s\].
-    pub omega: f64,
-    /// λ — slip ratio \[–\].
-    pub slip: f64,
-    /// θ — wheel (rotor) angle \[rad\].
-    pub theta: f64,
-    /// i_k — motor phase currents \[A\].
-    pub currents: [f64; MAX_PHASES],
-}
-
-/// Inputs held over a step (zero-order hold), written by the controllers.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Inputs {
-    /// T_cmd — commanded hydraulic brake torque \[N·m\], ≤ 0.
-    pub brake_torque_cmd: f64,
-    /// Converter state of each motor phase, set by the current chopper.
-    pub phase_switch: [PhaseSwitch; MAX_PHASES],
-    /// Whether the longitudinal motion is prescribed (constant speed: lead-in, an idle cruise).
-    pub hold_speed: bool,
-    /// T_cmd — the drive's motor torque command \[N·m\] (0 outside a driven window).
-    pub motor_torque_cmd: f64,
-}
-
-/// A sampled controller: it reads measurements and writes the inputs it owns.
-pub trait Controller {
-    /// Runs one sample.
-    fn sample(&mut self, m: &Measurements, u: &mut Inputs);
-}
-
 /// Slip PID state (paper Eq. 17), in incremental (velocity) form.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlipPid {
@@ -244,9 +205,11 @@ impl SlipPid {
 }
 
 impl Controller for SlipPid {
-    fn sample(&mut self, m: &Measurements, u: &mut Inputs) {
+    type Command = f64;
+
+    fn sample(&mut self, m: &Measurements, command: &mut f64) {
         if !self.active(m.v) {
-            u.brake_torque_cmd = self.output;
+            *command = self.output;
             return;
         }
         let ts = self.p.sample_period;
@@ -271,7 +234,7 @@ impl Controller for SlipPid {
         // The pre-fill pulse on the command (not on the accumulated output).
         let boost = if (self.samples as f64) * ts < self.p.prefill_boost_s - 0.5 * ts { -prefill } else { 0.0 };
         self.samples += 1;
-        u.brake_torque_cmd = (self.output + boost).clamp(-self.torque_max, 0.0);
+        *command = (self.output + boost).clamp(-self.torque_max, 0.0);
     }
 }
 
@@ -283,8 +246,10 @@ pub struct ConstantBrake {
 }
 
 impl Controller for ConstantBrake {
-    fn sample(&mut self, _m: &Measurements, u: &mut Inputs) {
-        u.brake_torque_cmd = self.command;
+    type Command = f64;
+
+    fn sample(&mut self, _m: &Measurements, command: &mut f64) {
+        *command = self.command;
     }
 }
 
@@ -302,56 +267,14 @@ pub enum BrakeController {
 }
 
 impl Controller for BrakeController {
-    fn sample(&mut self, m: &Measurements, u: &mut Inputs) {
+    type Command = f64;
+
+    fn sample(&mut self, m: &Measurements, command: &mut f64) {
         match self {
-            BrakeController::None => u.brake_torque_cmd = 0.0,
-            BrakeController::Constant(c) => c.sample(m, u),
-            BrakeController::AbsPid(c) => c.sample(m, u),
-            BrakeController::External(c) => c.sample(m, u),
+            BrakeController::None => *command = 0.0,
+            BrakeController::Constant(c) => c.sample(m, command),
+            BrakeController::AbsPid(c) => c.sample(m, command),
+            BrakeController::External(c) => c.sample(m, command),
         }
-    }
-}
-
-/// A controller with its sample period expressed as a whole number of integration steps.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sampled<C> {
-    /// The controller.
-    pub controller: C,
-    /// It samples every `every` steps (≥ 1), starting at the first step of its phase.
-    pub every: u64,
-}
-
-impl<C: Controller> Sampled<C> {
-    /// Wraps `controller` sampled at `period` \[s\] on a loop of step `dt` \[s\]; the period must be
-    /// a whole multiple of the step. `name` is used in the error.
-    pub fn new(controller: C, period: f64, dt: f64, name: &str) -> Result<Self> {
-        Ok(Self { controller, every: whole_steps(period, dt, name)? })
-    }
-
-    /// Samples if `step` (counted from the start of the controller's phase) is a sample instant.
-    #[inline(always)]
-    pub fn tick(&mut self, step: u64, m: &Measurements, u: &mut Inputs) {
-        if step.is_multiple_of(self.every) {
-            self.controller.sample(m, u);
-        }
-    }
-}
-
-/// The number of steps of size `dt` \[s\] in `period` \[s\], which must be a whole multiple (≥ 1) of
-/// the step; `name` is the parameter named in the error.
-pub fn whole_steps(period: f64, dt: f64, name: &str) -> Result<u64> {
-    let ratio = period / dt;
-    let every = ratio.round();
-    if every >= 1.0 && (ratio - every).abs() <= 1e-6 * ratio.max(1.0) {
-        Ok(every as u64)
-    } else {
-        Err(invalid(name, period, format!("a whole multiple (>= 1) of simulation.dt = {dt} s")))
-    }
-}
-
-impl Controller for CurrentChopper {
-    #[inline(always)]
-    fn sample(&mut self, m: &Measurements, u: &mut Inputs) {
-        u.phase_switch = self.decide(m.theta, m.omega, &m.currents);
     }
 }

@@ -83,6 +83,14 @@ pub enum LongitudinalUemf {
 }
 
 impl Srm {
+    /// g_k = (k_u/q) |T_k| δ_k — the UEMF pull factor of each of a phase's q pole pairs \[N·m\]
+    /// from its torque `torque` \[N·m\] and pole overlap `overlap` \[rad\] (module docs): the one
+    /// place Eq. (14) with |T_k| (E11) is written.
+    #[inline(always)]
+    pub fn pull_factor(&self, torque: f64, overlap: f64) -> f64 {
+        self.pull_scale * torque.abs() * overlap
+    }
+
     /// δ — pole overlap \[rad\] at electrical position `theta_k` ∈ [0, α_r).
     #[inline]
     pub fn overlap(&self, theta_k: f64) -> f64 {
@@ -205,7 +213,7 @@ impl Srm {
             for k in 0..self.topology.phases {
                 if super::converter::in_window(angles[k], on, off, self.topology.pole_pitch) {
                     let p = self.magnetics.eval(angles[k], current);
-                    g[k] = self.pull_scale * p.torque.abs() * self.overlap(angles[k]);
+                    g[k] = self.pull_factor(p.torque, self.overlap(angles[k]));
                 }
             }
             let pull = |e: f64| -> (f64, f64) {

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{MAX_PHASES, Topology};
-use crate::control::{Inputs, Measurements, Sampled};
+use crate::control::Sampled;
 use crate::error::{Result, check, invalid};
 use crate::units::deg_to_rad;
 
@@ -228,13 +228,30 @@ impl CurrentChopper {
 }
 
 impl Sampled<CurrentChopper> {
+    /// Samples at `step` (counted from the start of the window) if a sample is due: the switches
+    /// for rotor angle `theta` \[rad\], wheel speed `omega` \[rad/s\] and phase currents
+    /// `currents` \[A\] into `switches` (held in between).
+    #[inline(always)]
+    pub fn tick(&mut self, step: u64, theta: f64, omega: f64, currents: &[f64; MAX_PHASES], switches: &mut [PhaseSwitch; MAX_PHASES]) {
+        if self.due(step) {
+            *switches = self.controller.decide(theta, omega, currents);
+        }
+    }
+
     /// [`Sampled::tick`] with [`CurrentChopper::decide_at`]: the multirate integrator's
     /// sub-step, whose phase count is a constant and whose phase angles `angles` the motor's
     /// evaluation has formed (the chopper and the motor share the initial angle and topology).
     #[inline(always)]
-    pub(crate) fn tick_m<const M: usize>(&mut self, step: u64, m: &Measurements, angles: &[f64; MAX_PHASES], u: &mut Inputs) {
-        if step.is_multiple_of(self.every) {
-            u.phase_switch = self.controller.decide_at::<M>(angles, m.omega, &m.currents);
+    pub(crate) fn tick_at<const M: usize>(
+        &mut self,
+        step: u64,
+        angles: &[f64; MAX_PHASES],
+        omega: f64,
+        currents: &[f64; MAX_PHASES],
+        switches: &mut [PhaseSwitch; MAX_PHASES],
+    ) {
+        if self.due(step) {
+            *switches = self.controller.decide_at::<M>(angles, omega, currents);
         }
     }
 }
@@ -273,9 +290,10 @@ mod tests {
         s.motor.srm.initial_angle_deg = 7.3;
         s.motor.allow_unstable = true; // only built, never run: the 6/4 machine's UEMF is too stiff
         let sim = s.build().unwrap();
-        let srm = sim.corner().motor.as_ref().unwrap();
+        let srm = sim.corners()[0].machine().and_then(|m| m.srm()).unwrap();
         assert_eq!(srm.topology.phases, M);
-        let mut own = sim.chopper().unwrap().controller;
+        let Some(crate::motor::MachineControl::Srm(control)) = sim.machine_control(0) else { panic!("an SRM has its chopper") };
+        let mut own = control.chopper.controller;
         let mut shared = own;
         let limit = own.p.current_limit;
         let mut seen = [false; 3];

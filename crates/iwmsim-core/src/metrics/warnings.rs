@@ -1,0 +1,159 @@
+//! What is physically implausible about a result, or outside a model's validity: flagged with
+//! the outcome, never silently reported ([`Warning`]), and the checks a finished run makes.
+
+use super::Metrics;
+use crate::control::DriveDemand;
+
+/// A result that is physically implausible or outside a model's validity, flagged with the
+/// outcome (never silently reported).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Warning {
+    /// The vehicle sped up during a braking window.
+    AcceleratedUnderBraking {
+        /// v0 \[m/s\].
+        v0: f64,
+        /// The largest speed reached \[m/s\].
+        peak_speed: f64,
+        /// Mean of F_ul over the window \[N\].
+        f_ul_mean: f64,
+        /// ∫ F_ul v dt over the window \[J\].
+        uemf_work: f64,
+    },
+    /// The drive could not hold a cruise's speed: its speed loop sat at the machine's torque
+    /// limit for a share of the window.
+    DriveSaturated {
+        /// Time at the limit \[s\].
+        saturated_s: f64,
+        /// Length of the window \[s\].
+        window_s: f64,
+        /// The cruise speed \[m/s\].
+        target: f64,
+        /// The smallest speed in the window \[m/s\].
+        min_speed: f64,
+    },
+    /// In a driven window, the longitudinal UEMF did a sizeable share of the work that moves the
+    /// vehicle (the `paper` path, where F_ul is an outside force on the vehicle): the motor's
+    /// torque, work and energy per km are then understated by a force no source supplies.
+    UemfPropulsion {
+        /// ∫ F_ul v dt over the window \[J\].
+        uemf_work: f64,
+        /// ∫ T_m ω dt over the window \[J\].
+        motor_work: f64,
+        /// Mean of F_ul over the window \[N\].
+        f_ul_mean: f64,
+    },
+    /// A phase current left the range the magnetics were fitted over.
+    CurrentBeyondFit {
+        /// The largest phase current \[A\].
+        peak_current: f64,
+        /// The top of the fitted range \[A\].
+        fitted_max: f64,
+    },
+}
+
+impl Warning {
+    /// A short stable code (`accelerated_under_braking`, `current_beyond_fit`, `drive_saturated`,
+    /// `uemf_propulsion`).
+    pub fn code(&self) -> &'static str {
+        match self {
+            Warning::AcceleratedUnderBraking { .. } => "accelerated_under_braking",
+            Warning::CurrentBeyondFit { .. } => "current_beyond_fit",
+            Warning::DriveSaturated { .. } => "drive_saturated",
+            Warning::UemfPropulsion { .. } => "uemf_propulsion",
+        }
+    }
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Warning::AcceleratedUnderBraking { v0, peak_speed, f_ul_mean, uemf_work } => write!(
+                f,
+                "the vehicle accelerated under braking, from {v0:.2} to {peak_speed:.2} m/s: the longitudinal UEMF (mean {f_ul_mean:.0} N) \
+                 outweighed the braking force. In the `paper` path F_ul acts on the vehicle as an outside force, and it injected \
+                 {uemf_work:.0} J that no source in the model supplies. This is not a physical stop: lower \
+                 motor.eccentricity.static_x, or set motor.longitudinal_uemf = \"none\" (F_ul as an internal force)"
+            ),
+            Warning::DriveSaturated { saturated_s, window_s, target, min_speed } => write!(
+                f,
+                "the drive was at the machine's torque limit for {saturated_s:.2} of the {window_s:.2} s cruise: the motor cannot \
+                 hold {:.1} km/h against this road load (the speed fell to {:.1} km/h), so this is not a cruise at that speed. \
+                 Lower the speed or the slope, raise motor.drive.current_max, or use a stronger machine",
+                target * 3.6,
+                min_speed * 3.6
+            ),
+            Warning::UemfPropulsion { uemf_work, motor_work, f_ul_mean } => write!(
+                f,
+                "the longitudinal UEMF (mean {f_ul_mean:.1} N) did {uemf_work:.0} J of work on the vehicle beside the motor's \
+                 {motor_work:.0} J: in the `paper` path F_ul is an outside force on the vehicle, so part of the propulsion came \
+                 from no source in the model, and the motor torque, efficiency and energy per km understate what the road load \
+                 needs. For the drive's energy set motor.longitudinal_uemf = \"none\" (F_ul as an internal force)"
+            ),
+            Warning::CurrentBeyondFit { peak_current, fitted_max } => write!(
+                f,
+                "a phase current reached {peak_current:.1} A, past the {fitted_max:.1} A the magnetics were fitted over: the flux \
+                 there is the tangent continuation, an extrapolation, so torque and UEMF are uncertain (soft chopping does not \
+                 limit a braking current; consider motor.control.mode = \"hard\" or a lower current limit)"
+            ),
+        }
+    }
+}
+
+/// What a finished run's checks need beyond its metrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RunFacts {
+    /// v0 \[m/s\].
+    pub v0: f64,
+    /// Whether the window was a braking one.
+    pub braking: bool,
+    /// Whether the window was a cruise.
+    pub cruise: bool,
+}
+
+/// What a finished run's checks need of each corner beyond its metrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CornerFacts {
+    /// The drive's demand and the time it spent saturated \[s\], in a driven window.
+    pub drive: Option<(DriveDemand, f64)>,
+    /// The top of the range the machine's magnetics were fitted over \[A\], for an SRM.
+    pub fitted_current_max: Option<f64>,
+}
+
+/// The warnings of a finished run with metrics `m`, in the order they are checked: the
+/// vehicle's, then each corner's.
+pub(crate) fn check(run: RunFacts, m: &Metrics, corners: &[CornerFacts]) -> Vec<Warning> {
+    let mut warnings = Vec::new();
+    let v = &m.vehicle;
+    let v0 = run.v0;
+    // A braking window whose speed rose by more than 1 % of v0 (or 0.05 m/s): the motor's
+    // first milliseconds may lift it by a hair before the brake builds up, never by this.
+    if run.braking && v.peak_speed_m_s > v0 + (0.01 * v0).max(0.05) {
+        // Summed from the first corner's (one corner's are its own, to the bit).
+        let (first, rest) = m.corners.split_first().expect("a plant has at least one corner");
+        let (f_ul_mean, uemf_work) = rest.iter().fold((first.uemf_longitudinal_mean_n, first.uemf_longitudinal_work_j), |(a, b), c| {
+            (a + c.uemf_longitudinal_mean_n, b + c.uemf_longitudinal_work_j)
+        });
+        warnings.push(Warning::AcceleratedUnderBraking { v0, peak_speed: v.peak_speed_m_s, f_ul_mean, uemf_work });
+    }
+    for (c, facts) in m.corners.iter().zip(corners) {
+        if let Some((demand, saturated_s)) = facts.drive
+            && run.cruise
+            && saturated_s > 0.05 * v.window_duration_s
+            && let DriveDemand::Speed(target) = demand
+        {
+            warnings.push(Warning::DriveSaturated { saturated_s, window_s: v.window_duration_s, target, min_speed: v.min_speed_m_s });
+        }
+        // F_ul's work beside the motor's: 5 % of the propulsion is far above any zero-mean
+        // fluctuation's residue and well below the static ε_x = 0.4 case's nineteen twentieths.
+        let (w_ul, w_m) = (c.uemf_longitudinal_work_j, c.motor_work_j);
+        if facts.drive.is_some() && w_ul.abs() > 0.05 * (w_ul.abs() + w_m.abs()) {
+            warnings.push(Warning::UemfPropulsion { uemf_work: w_ul, motor_work: w_m, f_ul_mean: c.uemf_longitudinal_mean_n });
+        }
+        if let Some(fitted_max) = facts.fitted_current_max
+            && c.peak_phase_current_a > fitted_max
+        {
+            warnings.push(Warning::CurrentBeyondFit { peak_current: c.peak_phase_current_a, fitted_max });
+        }
+    }
+    warnings
+}

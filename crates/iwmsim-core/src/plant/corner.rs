@@ -1,0 +1,539 @@
+//! A corner: the wheel with its tire, its road, its suspension below the body, its brake
+//! actuator and its in-wheel machine (paper Eq. 1, rows 2, 4 and 5, and Eq. 3 without the body).
+//! It takes the motion of its mount on the body and returns the forces it puts on the body;
+//! it knows nothing of how many corners there are, nor the body of what machine it has beyond
+//! the machine's interface ([`crate::motor::Machine`]).
+//!
+//! # Equations
+//!
+//! ```text
+//! J ω̇   = T_wheel − R_e F_x,          T_wheel = T_brake + T_m
+//! θ̇ = ω,   τ Ṫ_hyd = T_cmd − T_hyd
+//! F_x   = −μ(λ) F_z                    (braking slip gives a rearward force)
+//! F_roll = f_r F_z clamp(v / v_roll, −1, 1)
+//! ```
+//!
+//! with the vertical structure below the mount ([`crate::suspension`]), `T_brake = T_hyd ·
+//! clamp(ω/ω_ε, −1, 1)` (see [`crate::control::brake`]) and `T_m` the machine's torque, whose
+//! states are part of the corner's. The corner returns to the body its suspension's force at the
+//! mount, its net longitudinal force `F_x − F_roll` and, in the SRM's `paper` UEMF path, F_ul
+//! (E16). With `hold_speed` (lead-in and cruise) the wheel rolls freely: `ω̇ = 0`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::Actuator;
+use crate::error::{Result, check};
+use crate::math::fclamp;
+use crate::motor::{MACHINE_SLOTS, Machine, MachineCommand, MotorOutputs};
+use crate::road::Road;
+use crate::suspension::{CORNER_VERTICAL_LEN, Mount, RoadInput, StateVar, Suspension, VerticalOutputs};
+use crate::tire::{Burckhardt, TireLoad, slip_ratio, slip_ratio_slope};
+
+/// Tire settings beyond the quarter-car stiffness.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TireParams {
+    /// Normal load model (E7) (default: dynamic).
+    pub load: TireLoad,
+    /// f_r — rolling resistance coefficient \[–\]. Assumption (default: 0.013).
+    pub rolling_resistance: f64,
+    /// v_min — smallest slip denominator \[m/s\] (E21) (default: 0.1).
+    pub slip_v_min: f64,
+    /// v_roll — speed over which rolling resistance fades in from zero \[m/s\] (default: 0.1).
+    pub rolling_v_eps: f64,
+    /// ω_ε — wheel speed over which the brake friction torque builds up \[rad/s\] (default: 0.05).
+    pub brake_omega_eps: f64,
+}
+
+impl Default for TireParams {
+    fn default() -> Self {
+        Self { load: TireLoad::Dynamic, rolling_resistance: 0.013, slip_v_min: 0.1, rolling_v_eps: 0.1, brake_omega_eps: 0.05 }
+    }
+}
+
+impl TireParams {
+    /// Validates; errors named under `prefix`.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        // `load` is an enum: serde has already admitted only its variants.
+        let Self { load: _, rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps } = *self;
+        for (key, value) in [
+            ("rolling_resistance", rolling_resistance),
+            ("slip_v_min", slip_v_min),
+            ("rolling_v_eps", rolling_v_eps),
+            ("brake_omega_eps", brake_omega_eps),
+        ] {
+            check(&format!("{prefix}.{key}"), value)?;
+        }
+        Ok(())
+    }
+}
+
+/// Number of corner states.
+pub const CORNER_LEN: usize = 3 + MACHINE_SLOTS + 3 + CORNER_VERTICAL_LEN;
+
+/// The machine slots' index in the flat vector.
+const MACHINE: usize = 3;
+/// The energy integrals' index, after the machine slots.
+const ENERGIES: usize = MACHINE + MACHINE_SLOTS;
+/// The vertical slots' index, after the energies.
+const VERTICAL: usize = ENERGIES + 3;
+
+/// The state of a corner.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CornerState {
+    /// ω — wheel (and rotor) angular speed \[rad/s\].
+    pub omega: f64,
+    /// θ — wheel (and rotor) angle \[rad\].
+    pub theta: f64,
+    /// T_hyd — hydraulic actuator torque \[N·m\], ≤ 0 (the brake torque on the wheel is
+    /// [`CornerOutputs::brake_torque`]).
+    pub hydraulic_torque: f64,
+    /// The machine's slots ([`crate::motor`]): the SRM's phase currents i_k \[A\], ≥ 0 (lanes past
+    /// its phases stay 0); the map machine's torque T_m \[N·m\] in the first.
+    pub machine: [f64; MACHINE_SLOTS],
+    /// ∫ Σ U_k i_k dt — electrical energy drawn from the bus \[J\] (negative: recovered).
+    pub energy_electrical: f64,
+    /// ∫ R Σ i_k² dt — copper loss \[J\].
+    pub energy_copper: f64,
+    /// ∫ T_m ω dt — mechanical work of the motor on the wheel \[J\] (negative when braking).
+    pub energy_mechanical: f64,
+    /// Vertical slots below the mount, interpreted by the structure
+    /// ([`Suspension::corner_state_vars`]).
+    pub vertical: [f64; CORNER_VERTICAL_LEN],
+}
+
+impl CornerState {
+    /// The leading (non-vertical) state variables, in vector order; the structure's
+    /// [`Suspension::corner_state_vars`] follow. The machine slots are named as the SRM's phase
+    /// currents (the map machine's torque is the first).
+    pub const HEAD_VARS: [StateVar; VERTICAL] = [
+        StateVar { name: "omega", unit: "rad/s", description: "wheel (and rotor) angular speed", limit: 1e5 },
+        StateVar { name: "theta", unit: "rad", description: "wheel (and rotor) angle", limit: 1e9 },
+        StateVar { name: "brake_torque_hyd", unit: "N*m", description: "hydraulic actuator torque", limit: 1e6 },
+        StateVar { name: "i_1", unit: "A", description: "phase 1 current", limit: 1e4 },
+        StateVar { name: "i_2", unit: "A", description: "phase 2 current", limit: 1e4 },
+        StateVar { name: "i_3", unit: "A", description: "phase 3 current", limit: 1e4 },
+        StateVar { name: "i_4", unit: "A", description: "phase 4 current", limit: 1e4 },
+        StateVar { name: "i_5", unit: "A", description: "phase 5 current", limit: 1e4 },
+        StateVar { name: "i_6", unit: "A", description: "phase 6 current", limit: 1e4 },
+        StateVar { name: "energy_electrical", unit: "J", description: "electrical energy drawn from the bus", limit: 1e10 },
+        StateVar { name: "energy_copper", unit: "J", description: "copper loss", limit: 1e10 },
+        StateVar { name: "energy_mechanical", unit: "J", description: "mechanical work of the motor on the wheel", limit: 1e10 },
+    ];
+
+    /// As a flat vector.
+    #[inline(always)]
+    pub fn to_array(&self) -> [f64; CORNER_LEN] {
+        let mut a = [0.0; CORNER_LEN];
+        a[0] = self.omega;
+        a[1] = self.theta;
+        a[2] = self.hydraulic_torque;
+        a[MACHINE..ENERGIES].copy_from_slice(&self.machine);
+        a[ENERGIES] = self.energy_electrical;
+        a[ENERGIES + 1] = self.energy_copper;
+        a[ENERGIES + 2] = self.energy_mechanical;
+        a[VERTICAL..].copy_from_slice(&self.vertical);
+        a
+    }
+
+    /// Whether every state is within its bound in `limits` (false for a NaN): the states in
+    /// place, not copied into a vector first (this runs after every step).
+    #[inline(always)]
+    pub fn within(&self, limits: &Self) -> bool {
+        let mut ok = (self.omega.abs() <= limits.omega) & (self.theta.abs() <= limits.theta);
+        ok &= self.hydraulic_torque.abs() <= limits.hydraulic_torque;
+        for (x, l) in self.machine.iter().zip(&limits.machine) {
+            ok &= x.abs() <= *l;
+        }
+        ok &= self.energy_electrical.abs() <= limits.energy_electrical;
+        ok &= self.energy_copper.abs() <= limits.energy_copper;
+        ok &= self.energy_mechanical.abs() <= limits.energy_mechanical;
+        for (x, l) in self.vertical.iter().zip(&limits.vertical) {
+            ok &= x.abs() <= *l;
+        }
+        ok
+    }
+
+    /// From a flat vector.
+    #[inline(always)]
+    pub fn from_array(a: &[f64; CORNER_LEN]) -> Self {
+        let mut vertical = [0.0; CORNER_VERTICAL_LEN];
+        vertical.copy_from_slice(&a[VERTICAL..]);
+        let mut machine = [0.0; MACHINE_SLOTS];
+        machine.copy_from_slice(&a[MACHINE..ENERGIES]);
+        Self {
+            omega: a[0],
+            theta: a[1],
+            hydraulic_torque: a[2],
+            machine,
+            energy_electrical: a[ENERGIES],
+            energy_copper: a[ENERGIES + 1],
+            energy_mechanical: a[ENERGIES + 2],
+            vertical,
+        }
+    }
+}
+
+/// Inputs of a corner held over a step (zero-order hold), written by its controllers.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Inputs {
+    /// T_cmd — commanded hydraulic brake torque \[N·m\], ≤ 0.
+    pub brake_torque_cmd: f64,
+    /// Whether the longitudinal motion is prescribed (constant speed: lead-in, an idle cruise).
+    pub hold_speed: bool,
+    /// T_cmd — the drive's motor torque command \[N·m\] (0 outside a driven window).
+    pub motor_torque_cmd: f64,
+    /// The machine's command (the SRM's converter states, the map machine's command).
+    pub machine: MachineCommand,
+}
+
+/// The forces a corner puts on the body.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CornerForces {
+    /// The suspension's vertical force on the body at the mount, upward positive \[N\].
+    pub f_z: f64,
+    /// The net longitudinal force on the vehicle, F_x − F_roll, forward positive \[N\].
+    pub f_x: f64,
+    /// The longitudinal UEMF on the vehicle \[N\]: F_ul in the SRM's `paper` path, 0 otherwise.
+    pub f_ul: f64,
+}
+
+/// Everything a corner's derivative computes besides its rates.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CornerOutputs {
+    /// λ — slip ratio \[–\].
+    pub slip: f64,
+    /// μ — friction coefficient in use \[–\].
+    pub mu: f64,
+    /// F_x — longitudinal tire force on the vehicle, forward positive \[N\].
+    pub f_x: f64,
+    /// F_roll — rolling resistance \[N\].
+    pub f_roll: f64,
+    /// The longitudinal UEMF acting on the vehicle \[N\]: F_ul in the `paper` path, 0 otherwise.
+    pub f_ul_vehicle: f64,
+    /// T_brake — hydraulic brake torque on the wheel \[N·m\].
+    pub brake_torque: f64,
+    /// T_wheel — total torque on the wheel from brake and motor \[N·m\].
+    pub wheel_torque: f64,
+    /// z_r — road height under the tire \[m\].
+    pub road_z: f64,
+    /// Vertical outputs (F_z, RS, TD, ε_y, bearing force).
+    pub vertical: VerticalOutputs,
+    /// Machine outputs (torque, UEMF, phase voltages, powers); zero without a machine.
+    pub motor: MotorOutputs,
+}
+
+/// The wheel's part of one evaluation ([`Corner::wheel`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Wheel {
+    /// λ — slip ratio \[–\].
+    pub slip: f64,
+    /// μ — friction coefficient in use \[–\].
+    pub mu: f64,
+    /// F_x — longitudinal tire force on the vehicle \[N\].
+    pub f_x: f64,
+    /// T_brake — hydraulic brake torque on the wheel \[N·m\].
+    pub brake_torque: f64,
+    /// T_wheel — brake plus motor torque \[N·m\].
+    pub wheel_torque: f64,
+    /// ω̇ \[rad/s²\].
+    pub d_omega: f64,
+    /// Ṫ_hyd \[N·m/s\].
+    pub d_hydraulic: f64,
+}
+
+/// A corner, ready to run. Its parts are read through accessors.
+#[derive(Debug, Clone)]
+pub struct Corner {
+    pub(crate) suspension: Suspension,
+    pub(crate) road: Road,
+    pub(crate) friction: Burckhardt,
+    pub(crate) tire: TireParams,
+    pub(crate) actuator: Actuator,
+    pub(crate) machine: Option<Machine>,
+    f_z0: f64,
+}
+
+impl Corner {
+    /// Composes the corner with its static tire load `f_z0` \[N\] (its share of the body's
+    /// weight and its own, on the slope).
+    pub fn new(
+        suspension: Suspension,
+        road: Road,
+        friction: Burckhardt,
+        tire: TireParams,
+        actuator: Actuator,
+        machine: Option<Machine>,
+        f_z0: f64,
+    ) -> Self {
+        Self { suspension, road, friction, tire, actuator, machine, f_z0 }
+    }
+
+    /// The vertical structure (its quarter-car parameters and the structure's).
+    pub fn suspension(&self) -> &Suspension {
+        &self.suspension
+    }
+
+    /// The road profile.
+    pub fn road(&self) -> &Road {
+        &self.road
+    }
+
+    /// Generates the road profile up to `x` \[m\] (see [`Road::ensure`]).
+    pub fn ensure_road(&mut self, x: f64) {
+        self.road.ensure(x);
+    }
+
+    /// The friction curve.
+    pub fn friction(&self) -> &Burckhardt {
+        &self.friction
+    }
+
+    /// Tire settings.
+    pub fn tire(&self) -> &TireParams {
+        &self.tire
+    }
+
+    /// The hydraulic actuator.
+    pub fn actuator(&self) -> &Actuator {
+        &self.actuator
+    }
+
+    /// The in-wheel machine, if modelled.
+    pub fn machine(&self) -> Option<&Machine> {
+        self.machine.as_ref()
+    }
+
+    /// F_z0 — static tire load \[N\].
+    pub fn static_load(&self) -> f64 {
+        self.f_z0
+    }
+
+    /// R_e — effective rolling radius \[m\].
+    #[inline(always)]
+    pub fn r_e(&self) -> f64 {
+        self.suspension.car().r_e
+    }
+
+    /// The corner at the start of a run at speed `v0` \[m/s\] over the road height `q0` \[m\]:
+    /// a free-rolling wheel, every body in static equilibrium.
+    pub fn initial_state(&self, v0: f64, q0: f64) -> CornerState {
+        CornerState { omega: v0 / self.r_e(), vertical: self.suspension.corner_rigid_offset(q0), ..CornerState::default() }
+    }
+
+    /// z_stator − z_rotor at state `s` \[m\]: the dynamic part of the vertical eccentricity.
+    #[inline(always)]
+    pub fn stator_rotor_offset(&self, s: &CornerState) -> f64 {
+        self.suspension.corner_offset(&s.vertical)
+    }
+
+    /// The corner's derivative under its body: writes `ds` and returns the forces on the body
+    /// and the outputs, at state `s`, the `mount`'s motion, the road position `x` \[m\] and
+    /// speed `v` \[m/s\] of the wheel, and the held inputs `u`. Allocation-free and infallible.
+    /// Always inlined: where the outputs are unused (the inner RK4 stages) the compiler drops
+    /// their computation. It is the machine's derivative followed by [`Corner::mechanics`].
+    #[inline(always)]
+    pub fn derivative(
+        &self,
+        s: &CornerState,
+        mount: Mount,
+        x: f64,
+        v: f64,
+        u: &Inputs,
+        ds: &mut CornerState,
+    ) -> (CornerForces, CornerOutputs) {
+        let motor = match &self.machine {
+            Some(m) => m.derivative(s.theta, s.omega, &s.machine, &u.machine, self.stator_rotor_offset(s), &mut ds.machine),
+            None => {
+                ds.machine = [0.0; MACHINE_SLOTS];
+                MotorOutputs::default()
+            }
+        };
+        self.derivative_rest(s, mount, x, v, u, motor, ds)
+    }
+
+    /// What the derivative does after the machine: the energies' rates and [`Corner::mechanics`].
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn derivative_rest(
+        &self,
+        s: &CornerState,
+        mount: Mount,
+        x: f64,
+        v: f64,
+        u: &Inputs,
+        motor: MotorOutputs,
+        ds: &mut CornerState,
+    ) -> (CornerForces, CornerOutputs) {
+        ds.energy_electrical = motor.power_electrical;
+        ds.energy_copper = motor.power_copper;
+        ds.energy_mechanical = motor.power_mechanical;
+        self.mechanics(s, mount, x, v, u, motor, ds)
+    }
+
+    /// The mechanical part of the derivative (the wheel, the actuator and the vertical
+    /// structure) with the machine's torque and UEMF given in `motor`: writes every rate of `ds`
+    /// but the machine's and the energies', and returns the forces on the body and the outputs.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn mechanics(
+        &self,
+        s: &CornerState,
+        mount: Mount,
+        x: f64,
+        v: f64,
+        u: &Inputs,
+        motor: MotorOutputs,
+        ds: &mut CornerState,
+    ) -> (CornerForces, CornerOutputs) {
+        let (q, dq_dx) = self.road.sample(x);
+        let road = RoadInput { z: q, vz: dq_dx * v };
+        let f_ul_vehicle = self.uemf_on_vehicle(motor.f_ul);
+        let mut dvert = [0.0; CORNER_VERTICAL_LEN];
+        let (f_body, vert) = self.suspension.corner_derivative(&s.vertical, mount, road, motor.f_uv, self.tire.load, self.f_z0, &mut dvert);
+        ds.vertical = dvert;
+
+        let w = self.wheel(v, s.omega, s.hydraulic_torque, vert.f_z, motor.torque, u);
+        let f_roll = self.rolling_resistance(v, vert.f_z);
+        ds.theta = s.omega;
+        ds.hydraulic_torque = w.d_hydraulic;
+        ds.omega = w.d_omega;
+        let forces = CornerForces { f_z: f_body, f_x: w.f_x - f_roll, f_ul: f_ul_vehicle };
+        let outputs = CornerOutputs {
+            slip: w.slip,
+            mu: w.mu,
+            f_x: w.f_x,
+            f_roll,
+            f_ul_vehicle,
+            brake_torque: w.brake_torque,
+            wheel_torque: w.wheel_torque,
+            road_z: q,
+            vertical: vert,
+            motor,
+        };
+        (forces, outputs)
+    }
+
+    /// F_roll — rolling resistance at speed `v` \[m/s\] under the normal load `f_z` \[N\] \[N\].
+    #[inline(always)]
+    pub fn rolling_resistance(&self, v: f64, f_z: f64) -> f64 {
+        self.tire.rolling_resistance * f_z * fclamp(v / self.tire.rolling_v_eps, -1.0, 1.0)
+    }
+
+    /// The wheel: slip, tire force and the rotational balance at vehicle speed `v` \[m/s\],
+    /// wheel speed `omega` \[rad/s\], hydraulic torque `hydraulic_torque` \[N·m\], normal load
+    /// `f_z` \[N\] and motor torque `motor_torque` \[N·m\], with the held inputs `u`.
+    #[inline(always)]
+    pub fn wheel(&self, v: f64, omega: f64, hydraulic_torque: f64, f_z: f64, motor_torque: f64, u: &Inputs) -> Wheel {
+        let slip = self.slip(v, omega);
+        let mu = self.friction.mu(slip);
+        self.wheel_at(slip, mu, omega, hydraulic_torque, f_z, motor_torque, u)
+    }
+
+    /// λ — the slip ratio at vehicle speed `v` \[m/s\] and wheel speed `omega` \[rad/s\].
+    #[inline(always)]
+    pub fn slip(&self, v: f64, omega: f64) -> f64 {
+        slip_ratio(v, omega * self.suspension.car().r_e, self.tire.slip_v_min)
+    }
+
+    /// λ and ∂λ/∂ω \[s/rad\] at vehicle speed `v` \[m/s\] and wheel speed `omega` \[rad/s\]
+    /// ([`slip_ratio_slope`]; λ is [`Corner::slip`]'s bit for bit).
+    #[inline(always)]
+    pub fn slip_slope(&self, v: f64, omega: f64) -> (f64, f64) {
+        let r_e = self.suspension.car().r_e;
+        let (slip, slope) = slip_ratio_slope(v, omega * r_e, self.tire.slip_v_min);
+        (slip, slope * r_e)
+    }
+
+    /// ∂ω̇/∂ω \[1/s\] of [`Corner::wheel_at`] with the slip's derivative ∂λ/∂ω `dslip`
+    /// \[s/rad\] and the friction curve's dμ/dλ `dmu` at wheel speed `omega` \[rad/s\],
+    /// hydraulic torque `hydraulic_torque` \[N·m\] and load `f_z` \[N\]: the brake's
+    /// regularisation and the tire force through the slip (the motor torque is an input here).
+    /// Zero with the speed held.
+    #[inline(always)]
+    pub fn wheel_stiffness(&self, dslip: f64, dmu: f64, omega: f64, hydraulic_torque: f64, f_z: f64, u: &Inputs) -> f64 {
+        if u.hold_speed {
+            return 0.0;
+        }
+        let car = self.suspension.car();
+        let eps = self.tire.brake_omega_eps;
+        let d_brake = if omega.abs() < eps { hydraulic_torque / eps } else { 0.0 };
+        // ω̇ = (T_brake + T_m − R_e F_x)/J with F_x = −μ F_z.
+        (d_brake + car.r_e * f_z * dmu * dslip) / car.j_wheel
+    }
+
+    /// [`Corner::wheel`] with the slip λ and the friction coefficient μ given.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn wheel_at(&self, slip: f64, mu: f64, omega: f64, hydraulic_torque: f64, f_z: f64, motor_torque: f64, u: &Inputs) -> Wheel {
+        let car = self.suspension.car();
+        let f_x = -mu * f_z;
+        let brake_torque = hydraulic_torque * fclamp(omega / self.tire.brake_omega_eps, -1.0, 1.0);
+        let wheel_torque = brake_torque + motor_torque;
+        let d_hydraulic = if self.actuator.tau > 0.0 { (u.brake_torque_cmd - hydraulic_torque) / self.actuator.tau } else { 0.0 };
+        let d_omega = if u.hold_speed { 0.0 } else { (wheel_torque - car.r_e * f_x) / car.j_wheel };
+        Wheel { slip, mu, f_x, brake_torque, wheel_torque, d_omega, d_hydraulic }
+    }
+
+    /// The longitudinal UEMF that acts on the vehicle: F_ul in the `paper` path, 0 otherwise.
+    #[inline(always)]
+    pub fn uemf_on_vehicle(&self, f_ul: f64) -> f64 {
+        match &self.machine {
+            Some(m) => m.uemf_on_vehicle(f_ul),
+            None => 0.0,
+        }
+    }
+
+    /// With an ideal actuator (τ = 0) the hydraulic torque follows the command at once: sets
+    /// `T_hyd = T_cmd` at the start of a step (a lagging actuator integrates instead).
+    #[inline]
+    pub fn apply_ideal_actuator(&self, s: &mut CornerState, u: &Inputs) {
+        if self.actuator.tau == 0.0 {
+            s.hydraulic_torque = u.brake_torque_cmd;
+        }
+    }
+
+    /// The phase currents \[A\] at state `s`: the SRM's machine slots; zero for a machine without
+    /// electrics.
+    #[inline(always)]
+    pub fn phase_currents(&self, s: &CornerState) -> [f64; MACHINE_SLOTS] {
+        match self.machine {
+            Some(Machine::Map(_)) => [0.0; MACHINE_SLOTS],
+            _ => s.machine,
+        }
+    }
+
+    /// The diodes of the SRM's half bridges block a reverse current: a step that ends a
+    /// demagnetisation overshoots zero by at most one step's decay, which is removed here.
+    #[inline]
+    pub fn clamp_diodes(&self, s: &mut CornerState) {
+        if let Some(Machine::Srm(_)) = self.machine {
+            for i in s.machine.iter_mut() {
+                *i = i.max(0.0);
+            }
+        }
+    }
+
+    /// The bound of every state in vector order, past which it counts as diverged.
+    pub fn state_limits(&self) -> [f64; CORNER_LEN] {
+        let vars = self.suspension.corner_state_vars();
+        std::array::from_fn(
+            |i| if i < VERTICAL { CornerState::HEAD_VARS[i].limit } else { vars.get(i - VERTICAL).map_or(0.0, |v| v.limit) },
+        )
+    }
+
+    /// The name of the state at index `i` of the flat vector.
+    pub fn state_name(&self, i: usize) -> &'static str {
+        if i < VERTICAL { CornerState::HEAD_VARS[i].name } else { self.suspension.corner_state_vars()[i - VERTICAL].name }
+    }
+
+    /// The air gap's eccentricities (ε_x, ε_y) \[m\] and the gap l_g \[m\] at state `s`, for a
+    /// machine that has one.
+    #[inline]
+    pub fn air_gap_at(&self, offset: f64) -> Option<((f64, f64), f64)> {
+        match &self.machine {
+            Some(Machine::Srm(m)) => Some((m.eccentricities(offset), m.air_gap)),
+            _ => None,
+        }
+    }
+}

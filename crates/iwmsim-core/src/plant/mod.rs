@@ -1,0 +1,205 @@
+//! The plant: a body ([`body`]) and `N` corners ([`corner`]) hanging from it at their mounts.
+//! Each corner takes the motion of its mount and returns the forces it puts on the body; the
+//! body integrates them. The derivative `f(t, x, u) → ẋ` writes the rates of every state into a
+//! caller's buffer, with the outputs (forces, slip, ride quantities) from the same evaluation.
+//!
+//! The quarter car of the paper is one corner under a body that heaves ([`Plant<1>`]): its body
+//! carries the sprung mass, the air drag and the slope; its corner the wheel, the tire, the
+//! road, the suspension below the body, the brake and the in-wheel machine.
+
+pub mod body;
+pub mod corner;
+
+pub use body::{Aero, BODY_LEN, Body, BodyOutputs, BodyState};
+pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, Inputs, TireParams, Wheel};
+
+use crate::control::Measurements;
+use crate::error::{Error, Result};
+
+/// The state of a plant of `N` corners.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantState<const N: usize> {
+    /// The body's.
+    pub body: BodyState,
+    /// Each corner's.
+    pub corners: [CornerState; N],
+}
+
+impl<const N: usize> Default for PlantState<N> {
+    fn default() -> Self {
+        Self { body: BodyState::default(), corners: [CornerState::default(); N] }
+    }
+}
+
+/// Everything a plant's derivative computes besides its rates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantOutputs<const N: usize> {
+    /// The body's.
+    pub body: BodyOutputs,
+    /// Each corner's.
+    pub corners: [CornerOutputs; N],
+}
+
+impl<const N: usize> Default for PlantOutputs<N> {
+    fn default() -> Self {
+        Self { body: BodyOutputs::default(), corners: [CornerOutputs::default(); N] }
+    }
+}
+
+/// A body and `N` corners, ready to run.
+#[derive(Debug, Clone)]
+pub struct Plant<const N: usize> {
+    pub(crate) body: Body,
+    pub(crate) corners: [Corner; N],
+}
+
+impl<const N: usize> Plant<N> {
+    /// Composes the plant.
+    pub fn new(body: Body, corners: [Corner; N]) -> Self {
+        Self { body, corners }
+    }
+
+    /// The body.
+    pub fn body(&self) -> &Body {
+        &self.body
+    }
+
+    /// The corners.
+    pub fn corners(&self) -> &[Corner; N] {
+        &self.corners
+    }
+
+    /// The state at the start of a run at speed `v0` \[m/s\]: free-rolling wheels, every body in
+    /// static equilibrium over the road height at x = 0 (of the first corner's road: a body that
+    /// only heaves sits on one height).
+    pub fn initial_state(&mut self, v0: f64) -> PlantState<N> {
+        for c in &mut self.corners {
+            c.road.ensure(0.0);
+        }
+        let (q0, _) = self.corners[0].road.sample(0.0);
+        PlantState {
+            body: BodyState { x: 0.0, v: v0, z: q0, vz: 0.0 },
+            corners: std::array::from_fn(|c| self.corners[c].initial_state(v0, q0)),
+        }
+    }
+
+    /// Generates every corner's road up to `x` \[m\] (see [`crate::road::Road::ensure`]).
+    pub fn ensure_roads(&mut self, x: f64) {
+        for c in &mut self.corners {
+            c.road.ensure(x);
+        }
+    }
+
+    /// Measurements available to corner `c`'s controllers at state `s` and time `t`.
+    #[inline]
+    pub fn measure(&self, c: usize, t: f64, s: &PlantState<N>) -> Measurements {
+        let corner = &self.corners[c];
+        let cs = &s.corners[c];
+        Measurements { t, v: s.body.v, omega: cs.omega, slip: corner.slip(s.body.v, cs.omega) }
+    }
+
+    /// The derivative: writes `ds` and returns the outputs, with each corner's held inputs `u`.
+    /// Allocation-free and infallible; always inlined, so that where the outputs are unused (the
+    /// inner RK4 stages) the compiler drops their computation.
+    #[inline(always)]
+    pub fn derivative(&self, s: &PlantState<N>, u: &[Inputs; N], ds: &mut PlantState<N>) -> PlantOutputs<N> {
+        // Loops rather than closures: the compiler may leave a closure out of line in the hot
+        // loop's AVX2 build (docs/ARCHITECTURE.md).
+        let mount = self.body.mount(&s.body);
+        let mut forces = [CornerForces::default(); N];
+        let mut out = PlantOutputs::default();
+        for c in 0..N {
+            (forces[c], out.corners[c]) = self.corners[c].derivative(&s.corners[c], mount, s.body.x, s.body.v, &u[c], &mut ds.corners[c]);
+        }
+        out.body = self.body.rates(&s.body, &forces, u[0].hold_speed, &mut ds.body);
+        out
+    }
+
+    /// [`Plant::derivative`] with each corner's machine outputs given in `motors` (the multirate
+    /// integrator's first nodes, full or lean: only their torque and UEMF enter the mechanics).
+    /// The mechanics' rates and outputs are [`Plant::derivative`]'s to the bit; the machines'
+    /// powers, voltages and stored energy are those `motors` carry, and the machines' slot rates
+    /// are left at zero (the fast group forms its own).
+    #[inline(always)]
+    pub(crate) fn derivative_with(
+        &self,
+        s: &PlantState<N>,
+        u: &[Inputs; N],
+        motors: &[crate::motor::MotorOutputs; N],
+        ds: &mut PlantState<N>,
+    ) -> PlantOutputs<N> {
+        let mount = self.body.mount(&s.body);
+        let mut forces = [CornerForces::default(); N];
+        let mut out = PlantOutputs::default();
+        for c in 0..N {
+            let d = &mut ds.corners[c];
+            d.machine = [0.0; crate::motor::MACHINE_SLOTS];
+            (forces[c], out.corners[c]) = self.corners[c].derivative_rest(&s.corners[c], mount, s.body.x, s.body.v, &u[c], motors[c], d);
+        }
+        out.body = self.body.rates(&s.body, &forces, u[0].hold_speed, &mut ds.body);
+        out
+    }
+
+    /// F_roll + F_air + M g sin α at speed `v` \[m/s\] and the static loads \[N\]: the road load a
+    /// drive holds at that speed.
+    pub fn road_load(&self, v: f64) -> f64 {
+        // Summed from the first corner's (one corner's is its own, to the bit).
+        let mut rolling = self.corners.iter().map(|c| c.rolling_resistance(v, c.static_load()));
+        let first = rolling.next().expect("a plant has at least one corner");
+        let rolling = rolling.fold(first, |a, b| a + b);
+        rolling + self.body.air_drag(v) + self.body.grade_force()
+    }
+
+    /// The bound of every state, past which it counts as diverged: the body's and each
+    /// corner's in vector order.
+    pub fn state_limits(&self) -> StateLimits<N> {
+        StateLimits {
+            body: BodyState::from_array(&BodyState::VARS.map(|v| v.limit)),
+            corners: std::array::from_fn(|c| CornerState::from_array(&self.corners[c].state_limits())),
+        }
+    }
+
+    /// The checks after a step that ended at `t` \[s\] in state `next`: every corner's air gap
+    /// first (a closing gap is the physical cause of any blow-up that follows), then every state
+    /// for divergence against `limits`.
+    #[inline]
+    pub fn check_step(&self, t: f64, next: &PlantState<N>, limits: &StateLimits<N>) -> Result<()> {
+        for (corner, cs) in self.corners.iter().zip(&next.corners) {
+            if let Some(((ex, ey), air_gap)) = corner.air_gap_at(corner.stator_rotor_offset(cs)) {
+                for (axis, e) in [("y", ey), ("x", ex)] {
+                    if e.abs() >= air_gap {
+                        return Err(Error::AirGapClosed { t, axis, eccentricity: e, air_gap });
+                    }
+                }
+            }
+        }
+        // Branch-free check on the states in place (NaN fails `<=`); the offending state is
+        // looked up only on failure.
+        let mut ok = next.body.within(&limits.body);
+        for (cs, l) in next.corners.iter().zip(&limits.corners) {
+            ok &= cs.within(l);
+        }
+        if ok {
+            return Ok(());
+        }
+        let bad = |x: f64, l: f64| x.is_nan() || x.abs() > l;
+        let (body, bounds) = (next.body.to_array(), limits.body.to_array());
+        if let Some(i) = (0..BODY_LEN).find(|&i| bad(body[i], bounds[i])) {
+            return Err(Error::Diverged { t, state: BodyState::VARS[i].name, value: body[i], limit: bounds[i] });
+        }
+        for (c, (cs, l)) in next.corners.iter().zip(&limits.corners).enumerate() {
+            let (x, l) = (cs.to_array(), l.to_array());
+            if let Some(i) = (0..CORNER_LEN).find(|&i| bad(x[i], l[i])) {
+                return Err(Error::Diverged { t, state: self.corners[c].state_name(i), value: x[i], limit: l[i] });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The divergence bounds of a plant's states ([`Plant::state_limits`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateLimits<const N: usize> {
+    body: BodyState,
+    corners: [CornerState; N],
+}

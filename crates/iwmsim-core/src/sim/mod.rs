@@ -1,0 +1,466 @@
+//! The time loop: controllers sample, inputs are held over the step (zero-order hold), the plant
+//! advances by one step of its integrator, a recorder receives samples at the output rate, stop
+//! conditions end the run, and the metrics accumulate on the fly.
+//!
+//! A [`Simulation`] is the built model; it is never changed by running it, so running it twice
+//! gives the same result bit for bit. [`Simulation::start`] gives a [`Stepper`], one run in
+//! progress, which a caller advances step by step ([`Stepper::step`], [`Stepper::advance_to`]),
+//! setting [`ExternalInputs`] between steps and reading every channel after each step
+//! ([`Stepper::sample`], [`Stepper::channel`]): the synchronize/advance split of
+//! Chrono::Vehicle and of an FMI co-simulation step. [`Simulation::run`] is that same stepper
+//! driven to the end.
+//!
+//! One step of the reference integrator, at time `t` in state `s`: (1) at the brake onset the
+//! onset state is kept for the window's distance and energies; (2) from the onset, in a braking
+//! or driven window, each corner's controllers sample (each on its own period: the brake, the
+//! drive, the machine's; an `external` brake takes the input `brake_torque_cmd`); (3) an ideal
+//! actuator takes the command; (4) the derivative and its outputs at `(t, s)`, recorded at the
+//! output rate and added to the metrics; (5) one RK4 step with the inputs held; (6) the plant's
+//! checks (air gaps, then divergence); (7) the diode clamp; (8) the stop rules. The multirate
+//! integrator's macro step is `multirate`.
+//!
+//! Time `t` is 0 at the brake onset (the start of the measurement window); an optional lead-in
+//! at constant speed runs before it, at negative times and at its own step `lead_in_dt` (the brake
+//! released and the machines de-energised), so the suspension enters the window in its
+//! stationary random response rather than at rest.
+//!
+//! Files: [`record`] (snapshots, samples, recorders), [`shared`] (what a study's runs share),
+//! `run` (one run of a plant of `N` corners: the stepping, the reference step and the end),
+//! `multirate` (the multirate macro step).
+
+pub(crate) mod multirate;
+pub mod record;
+mod run;
+pub mod shared;
+
+pub use record::{CornerSample, NoRecorder, Recorder, Sample, State, VecRecorder};
+pub use shared::Shared;
+
+pub(crate) use run::{CornerControl, Model, Run};
+
+use crate::error::Result;
+use crate::metrics::{Metrics, Warning};
+use crate::motor::{MachineControl, MachineKind};
+use crate::plant::{Body, Corner, Inputs};
+use crate::series::Column;
+
+/// What the measurement window of a run is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Window {
+    /// Brake from the onset until the speed falls below `v_stop`.
+    Braking,
+    /// Cruise for a duration \[s\] or a distance \[m\], whichever is given: the speed prescribed
+    /// (motor idle) or held by the drive.
+    Cruise {
+        /// Window length \[s\].
+        duration: Option<f64>,
+        /// Window length \[m\].
+        distance: Option<f64>,
+    },
+    /// Accelerate with the drive until the speed reaches `target` \[m/s\].
+    Acceleration {
+        /// The speed that ends the window \[m/s\].
+        target: f64,
+    },
+}
+
+/// Time grid and stop rules of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    /// Δt — integration step \[s\].
+    pub dt: f64,
+    /// Record every this many steps.
+    pub output_every: u64,
+    /// The multirate integrator in the window ([`crate::Integrator`]); otherwise the reference.
+    pub multirate: bool,
+    /// K — fine steps per macro step of the multirate integrator (1 with the reference).
+    pub macro_every: u64,
+    /// Steps of constant-speed lead-in before the window.
+    pub lead_in_steps: u64,
+    /// Step of the lead-in \[s\], a whole multiple of `dt`: the lead-in runs at constant speed
+    /// with the brake released and the machines de-energised, the machine-free model, which is
+    /// converged at a coarser step (docs/MODEL.md).
+    pub lead_in_dt: f64,
+    /// Record every this many lead-in steps.
+    pub lead_in_output_every: u64,
+    /// v0 — initial speed \[m/s\].
+    pub v0: f64,
+    /// The window.
+    pub window: Window,
+    /// v_stop — speed that ends a braking run \[m/s\].
+    pub v_stop: f64,
+    /// Longest window \[s\]; a braking run that has not stopped by then ends with
+    /// [`StopReason::TimeLimit`].
+    pub t_max: f64,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The speed fell below v_stop.
+    Stopped,
+    /// The cruise window was complete.
+    WindowComplete,
+    /// An acceleration reached its target speed.
+    TargetReached,
+    /// The time limit was reached first.
+    TimeLimit,
+    /// A stepped run was finished by its caller before the window ended.
+    Incomplete,
+}
+
+impl StopReason {
+    /// Lower-case name for summaries.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::Stopped => "stopped",
+            StopReason::WindowComplete => "window_complete",
+            StopReason::TargetReached => "target_reached",
+            StopReason::TimeLimit => "time_limit",
+            StopReason::Incomplete => "incomplete",
+        }
+    }
+}
+
+/// Result of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Metrics over the window.
+    pub metrics: Metrics,
+    /// Why it ended.
+    pub stop: StopReason,
+    /// Final state.
+    pub final_state: State,
+    /// Integration steps taken (lead-in included); in the window, fine steps of dt (with the
+    /// multirate integrator, its sub-steps).
+    pub steps: u64,
+    /// What is implausible about this result, if anything.
+    pub warnings: Vec<Warning>,
+}
+
+/// The inputs a caller sets between steps ([`Stepper::set_inputs`]). Each is used only where
+/// the scenario asks for it; the others are ignored. They are declared once, with their
+/// accessors, in [`ExternalInputs::VARS`] and the machine's ([`SrmInputs::VARS`]): the FMU's
+/// input variables and the Python inputs are bound through those declarations.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ExternalInputs {
+    /// T_cmd — hydraulic brake torque command \[N·m\], signed as the wheel torque (≤ 0 brakes),
+    /// clamped to the actuator's \[−T_max, 0\]. Used when `brake.controller.kind = "external"`,
+    /// at every step from the brake onset.
+    pub brake_torque_cmd: f64,
+    /// z_r — road height under the tire \[m\], held over each step. Used when
+    /// `road.profile.kind = "external"`.
+    pub road_z: f64,
+    /// T* — the motor torque demand \[N·m\] in a driven window (a cruise with `motor.mode =
+    /// "drive"`, an acceleration), replacing the speed loop's or the manoeuvre's while set
+    /// (None: the drive's own). Clamped to what the machine gives at the speed; traction control
+    /// still caps it; negative regenerates.
+    pub motor_torque_demand: Option<f64>,
+    /// The SRM's command overrides (its current chopper's).
+    pub srm: SrmInputs,
+}
+
+/// The SRM's inputs: overrides of its current chopper in a braking window (a driven window's
+/// chopper is commanded by the drive).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SrmInputs {
+    /// θ_on override of the current chopper \[deg\] (None: the scenario's).
+    pub theta_on_deg: Option<f64>,
+    /// θ_off override of the current chopper \[deg\] (None: the scenario's).
+    pub theta_off_deg: Option<f64>,
+    /// i_ref override of the current chopper \[A\] (None: the scenario's).
+    pub current_limit: Option<f64>,
+}
+
+/// One external input, declared once: name (the FMU's input variable, the Python input), unit,
+/// meaning and when it is used, and its accessors on [`ExternalInputs`].
+#[derive(Debug, Clone, Copy)]
+pub struct InputVar {
+    /// Name.
+    pub name: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// Meaning, and when it is used.
+    pub description: &'static str,
+    /// Whether it is an override that is unset until set (None: the scenario's own value).
+    pub optional: bool,
+    /// The scenario parameter it overrides while set, if any (its value is the input's
+    /// default: the FMU declares that parameter tunable).
+    pub overrides: Option<&'static str>,
+    get: fn(&ExternalInputs) -> Option<f64>,
+    set: fn(&mut ExternalInputs, Option<f64>),
+}
+
+/// Inputs are the same input when they have the same name (their accessors are functions,
+/// which are not compared).
+impl PartialEq for InputVar {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+    }
+}
+
+impl InputVar {
+    /// Its value in `inputs` (None: an override not set).
+    pub fn get(&self, inputs: &ExternalInputs) -> Option<f64> {
+        (self.get)(inputs)
+    }
+
+    /// Sets it in `inputs` to `value` (None unsets an override; for a plain input, 0).
+    pub fn set(&self, inputs: &mut ExternalInputs, value: Option<f64>) {
+        (self.set)(inputs, value)
+    }
+}
+
+impl ExternalInputs {
+    /// The inputs every model has, declared once.
+    pub const VARS: [InputVar; 3] = [
+        InputVar {
+            name: "brake_torque_cmd",
+            unit: "N*m",
+            description: "hydraulic brake torque command, signed (<= 0 brakes), used when brake.controller.kind = \"external\"",
+            optional: false,
+            overrides: None,
+            get: |i| Some(i.brake_torque_cmd),
+            set: |i, v| i.brake_torque_cmd = v.unwrap_or(0.0),
+        },
+        InputVar {
+            name: "road_z",
+            unit: "m",
+            description: "road height under the tire, used when road.profile.kind = \"external\"",
+            optional: false,
+            overrides: None,
+            get: |i| Some(i.road_z),
+            set: |i, v| i.road_z = v.unwrap_or(0.0),
+        },
+        InputVar {
+            name: "motor_torque_demand",
+            unit: "N*m",
+            description: "motor torque demand in a driven window (a driven cruise, an acceleration), replacing the drive's speed loop or the manoeuvre's torque from the first time it is set; clamped to the machine's torque at the speed, capped by traction control, negative regenerates",
+            optional: true,
+            overrides: None,
+            get: |i| i.motor_torque_demand,
+            set: |i, v| i.motor_torque_demand = v,
+        },
+    ];
+
+    /// Every input declared, of every machine: [`ExternalInputs::VARS`], then each machine's.
+    pub fn all_vars() -> impl Iterator<Item = &'static InputVar> {
+        Self::VARS.iter().chain(&SrmInputs::VARS)
+    }
+
+    /// The inputs of a model whose machine is `machine`: [`ExternalInputs::VARS`], then the
+    /// machine's own ([`SrmInputs::VARS`] for an SRM).
+    pub fn vars(machine: Option<MachineKind>) -> Vec<&'static InputVar> {
+        let own: &'static [InputVar] = match machine {
+            Some(MachineKind::Srm) => &SrmInputs::VARS,
+            Some(MachineKind::Map) | None => &[],
+        };
+        Self::VARS.iter().chain(own).collect()
+    }
+}
+
+impl SrmInputs {
+    /// The SRM's inputs, declared once.
+    pub const VARS: [InputVar; 3] = [
+        InputVar {
+            name: "theta_on_deg",
+            unit: "deg",
+            description: "turn-on angle of the current chopper, overriding the scenario's while set",
+            optional: true,
+            overrides: Some("motor.control.theta_on_deg"),
+            get: |i| i.srm.theta_on_deg,
+            set: |i, v| i.srm.theta_on_deg = v,
+        },
+        InputVar {
+            name: "theta_off_deg",
+            unit: "deg",
+            description: "turn-off angle of the current chopper, overriding the scenario's while set",
+            optional: true,
+            overrides: Some("motor.control.theta_off_deg"),
+            get: |i| i.srm.theta_off_deg,
+            set: |i, v| i.srm.theta_off_deg = v,
+        },
+        InputVar {
+            name: "current_limit",
+            unit: "A",
+            description: "chopping current limit, overriding the scenario's while set",
+            optional: true,
+            overrides: Some("motor.control.current_limit"),
+            get: |i| i.srm.current_limit,
+            set: |i, v| i.srm.current_limit = v,
+        },
+    ];
+}
+
+/// A model ready to run: the plant, its controllers and the plan. Running it does not change
+/// it (each run starts from a copy of its initial controllers and state).
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    model: Model<1>,
+}
+
+// The entry points that run the time loop take `&mut dyn Recorder`: the loop is compiled once,
+// here, not once per recorder type in every crate that runs it (docs/ARCHITECTURE.md). Should
+// one become generic, these coercions stop compiling.
+const _: fn(&Simulation, &mut dyn Recorder) -> Result<Outcome> = Simulation::run;
+const _: fn(&mut Stepper, &mut dyn Recorder) -> Result<()> = Stepper::step;
+const _: fn(&mut Stepper, f64, &mut dyn Recorder) -> Result<()> = Stepper::advance_to;
+const _: fn(Stepper, &mut dyn Recorder) -> Outcome = Stepper::finish;
+
+impl Simulation {
+    /// Wraps a built model (from [`crate::ResolvedScenario::build`]).
+    pub(crate) fn new(model: Model<1>) -> Self {
+        Self { model }
+    }
+
+    /// The body, as built.
+    pub fn body(&self) -> &Body {
+        self.model.plant.body()
+    }
+
+    /// The corners, as built (their roads not yet generated).
+    pub fn corners(&self) -> &[Corner] {
+        self.model.plant.corners()
+    }
+
+    /// The time grid and window.
+    pub fn plan(&self) -> &Plan {
+        &self.model.plan
+    }
+
+    /// Whether the window is driven (a cruise with `motor.mode = "drive"`, an acceleration):
+    /// each corner's drive sets its machine's torque.
+    pub fn driven(&self) -> bool {
+        self.model.controls.iter().any(|c| c.drive.is_some())
+    }
+
+    /// Corner `c`'s machine controllers (with its machine modelled).
+    pub fn machine_control(&self, c: usize) -> Option<&MachineControl> {
+        self.model.controls.get(c)?.machine.as_ref()
+    }
+
+    /// Static UEMF stability ratio: peak linearised UEMF stiffness over the bearing stiffness
+    /// (with an SRM modelled; ≥ 1 is statically unstable).
+    pub fn uemf_stability_ratio(&self) -> Option<f64> {
+        self.model.uemf_stability_ratio
+    }
+
+    /// ABS target slip of the first corner, if its brake is an ABS.
+    pub fn abs_target(&self) -> Option<f64> {
+        self.model.abs_target(0)
+    }
+
+    /// The time-series channels of this model, in CSV order.
+    pub fn columns(&self) -> Vec<Column> {
+        self.model.columns()
+    }
+
+    /// The external inputs of this model, in declaration order ([`ExternalInputs::vars`]).
+    pub fn input_vars(&self) -> Vec<&'static InputVar> {
+        ExternalInputs::vars(self.corners()[0].machine().map(|m| m.kind()))
+    }
+
+    /// A fresh run at the start of the lead-in.
+    pub fn start(&self) -> Stepper {
+        Stepper { run: self.model.start() }
+    }
+
+    /// Runs to the end of the window, sending samples to `rec`.
+    pub fn run(&self, rec: &mut dyn Recorder) -> Result<Outcome> {
+        self.model.run(rec, None)
+    }
+
+    /// [`Simulation::run`] sharing the road chunks and the lead-ins of the other runs that use
+    /// `shared` ([`Shared`]): a run whose recorder discards the lead-in's samples starts its
+    /// window from the onset state of an earlier run with the same lead-in, and keeps its own
+    /// for later ones. Two runs have the same lead-in when their scenarios differ only in what
+    /// acts in the window alone (the surface, the target slips it implies, the longitudinal
+    /// eccentricity). Results are identical with and without it.
+    pub fn run_shared(&self, rec: &mut dyn Recorder, shared: &Shared) -> Result<Outcome> {
+        self.model.run(rec, Some(shared))
+    }
+}
+
+/// One run in progress (module docs): step it, set its inputs between steps, read its channels.
+#[derive(Debug, Clone)]
+pub struct Stepper {
+    run: Run<1>,
+}
+
+impl Stepper {
+    /// Time of the current state \[s\] (negative during the lead-in, 0 at the brake onset).
+    pub fn time(&self) -> f64 {
+        self.run.time()
+    }
+
+    /// The step that the next [`Stepper::step`] takes \[s\].
+    pub fn next_step_size(&self) -> f64 {
+        self.run.next_step_size()
+    }
+
+    /// Whether the window has ended (a stop, a complete cruise or the time limit).
+    pub fn done(&self) -> bool {
+        self.run.done()
+    }
+
+    /// Integration steps taken so far (lead-in included).
+    pub fn steps(&self) -> u64 {
+        self.run.steps()
+    }
+
+    /// The current state.
+    pub fn state(&self) -> State {
+        self.run.state()
+    }
+
+    /// The inputs held over the last step, per corner (written by the controllers).
+    pub fn held_inputs(&self) -> &[Inputs] {
+        self.run.held_inputs()
+    }
+
+    /// The external inputs in force.
+    pub fn inputs(&self) -> &ExternalInputs {
+        self.run.inputs()
+    }
+
+    /// Sets the external inputs for the following steps. Each value is checked (finite; the
+    /// chopper overrides against the scenario's own rules); an invalid one is refused and
+    /// nothing changes.
+    pub fn set_inputs(&mut self, inputs: ExternalInputs) -> Result<()> {
+        self.run.set_inputs(inputs)
+    }
+
+    /// The outputs at the current state with the inputs held over the last step, as the
+    /// time series records them.
+    pub fn sample(&self) -> Sample {
+        self.run.sample()
+    }
+
+    /// One time-series channel by name (as in the CSV header, without the unit) at the
+    /// current state, or None for an unknown name.
+    pub fn channel(&self, name: &str) -> Option<f64> {
+        self.run.channel(name)
+    }
+
+    /// Advances by one step (module docs), sending the step's sample to `rec` at the output
+    /// rate. A step after the end does nothing. A failed step (an air gap closed, a state
+    /// diverged) ends the run: the state stays the one before it, and every later step
+    /// returns the same error.
+    pub fn step(&mut self, rec: &mut dyn Recorder) -> Result<()> {
+        self.run.step(rec)
+    }
+
+    /// Steps until the time reaches `t` \[s\] or the window ends, recording into `rec`. `t` must
+    /// lie on the time grid (a whole number of steps from the start, within a millionth of a
+    /// step) and not before the current time; otherwise nothing is done and the error names it.
+    pub fn advance_to(&mut self, t: f64, rec: &mut dyn Recorder) -> Result<()> {
+        self.run.advance_to(t, rec)
+    }
+
+    /// Ends the run: records the final sample into `rec` and returns the metrics over the
+    /// window. Before the window has ended the outcome says [`StopReason::Incomplete`].
+    pub fn finish(self, rec: &mut dyn Recorder) -> Outcome {
+        self.run.finish(rec)
+    }
+}
