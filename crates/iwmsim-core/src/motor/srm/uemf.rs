@@ -149,7 +149,7 @@ impl Srm {
     fn stiffness_at(&self, angles: &[f64; MAX_PHASES], phase_torque: &[f64; MAX_PHASES]) -> f64 {
         let lg2 = self.air_gap * self.air_gap;
         (0..self.topology.phases)
-            .map(|k| 2.0 / lg2 * self.pull_scale * phase_torque[k].abs() * self.overlap(angles[k]) * self.cos2(k))
+            .map(|k| 2.0 / lg2 * self.pull_factor(phase_torque[k], self.overlap(angles[k])) * self.cos2(k))
             .sum()
     }
 
