@@ -18,7 +18,7 @@ use iwmsim::core::suspension::{Structure, Suspension};
 use iwmsim::core::tire::SURFACES;
 use iwmsim::sweep::SweepFile;
 use iwmsim::table::Format;
-use iwmsim::{Override, PRESETS, ResolvedScenario, Source, accuracy, paper, run, scenario_file, srm_map, stability, sweep};
+use iwmsim::{Override, PRESETS, ResolvedScenario, Source, accuracy, paper, run, scenario_file, srm_map, stability, sweep, torque_map};
 
 #[derive(Parser)]
 #[command(name = "iwmsim", version, about = "Coupled longitudinal-vertical braking dynamics of an in-wheel-motor EV corner")]
@@ -260,6 +260,11 @@ enum Command {
         /// default, RK4 with --set simulation.integrator=reference).
         #[arg(long, default_value_t = 1e-5)]
         dt: f64,
+        /// Also write the torque-map machine's tables of this SRM (motor.kind = "map"): T_b(omega)
+        /// under the braking chopper and T(omega, command) under the drive map, each cell by the
+        /// Fig. 5 engine, as a TOML file for motor.map.file (default: <out>/map.toml).
+        #[arg(long, value_name = "FILE", num_args = 0..=1)]
+        export_map: Option<Option<PathBuf>>,
         /// Print nothing on success.
         #[arg(long, short)]
         quiet: bool,
@@ -604,9 +609,19 @@ fn dispatch(command: Command) -> Result<()> {
             }
             Ok(())
         }
-        Command::SrmMap { scenario, out, speed_kmh, dt, quiet } => {
+        Command::SrmMap { scenario, out, speed_kmh, dt, export_map, quiet } => {
             let resolved = scenario.resolve()?;
             let started = Instant::now();
+            // The map first: an SRM it cannot be computed from is refused before Fig. 5 runs.
+            let map = match &export_map {
+                Some(path) => {
+                    let path = path.clone().unwrap_or_else(|| out.join("map.toml"));
+                    let map = torque_map::export(&resolved, dt)?;
+                    torque_map::write(&map, &path)?;
+                    Some((path, map))
+                }
+                None => None,
+            };
             let r = srm_map::run(&resolved, speed_kmh, dt, &out)?;
             if !quiet {
                 println!(
@@ -622,6 +637,15 @@ fn dispatch(command: Command) -> Result<()> {
                     );
                 }
                 println!("files           {}", r.files.join(", "));
+                if let Some((path, map)) = &map {
+                    println!(
+                        "torque map      {} speeds x {} commands, tau {:.2} ms -> {} (use: --set motor.kind=map --set motor.map.file=<path>)",
+                        map.speeds_rad_s.len(),
+                        map.demands_n_m.len(),
+                        map.time_constant * 1e3,
+                        path.display()
+                    );
+                }
             }
             Ok(())
         }
@@ -837,12 +861,14 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     }
     println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", v.sma_rms_m_s2, c.rs_rms_m * 1e3, c.td_rms_m * 1e3);
     if sc.motor.enabled {
-        let joules = |e: Option<f64>| e.map_or("- (no electrics)".to_string(), |x| format!("{x:.0}"));
+        // A machine without electrics has no currents, bus or copper energy: "-" there.
+        let joules = |e: Option<f64>| e.map_or("-".to_string(), |x| format!("{x:.0} J"));
+        let amperes = |i: Option<f64>| i.map_or("-".to_string(), |x| format!("{x:.1} A"));
         if driven {
             println!(
-                "motor           mean torque {:.1} N*m, peak current {:.1} A, bus {} J, work {:.0} J, copper {} J, efficiency {}, {} Wh/km",
+                "motor           mean torque {:.1} N*m, peak current {}, bus {}, work {:.0} J, copper {}, efficiency {}, {} Wh/km",
                 c.motor_torque_mean_n_m,
-                c.peak_phase_current_a,
+                amperes(c.peak_phase_current_a),
                 joules(c.bus_energy_j),
                 c.motor_work_j,
                 joules(c.copper_loss_j),
@@ -851,9 +877,9 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             );
         } else {
             println!(
-                "motor           mean torque {:.1} N*m, peak current {:.1} A, braking energy {:.0} J, recovered {} J",
+                "motor           mean torque {:.1} N*m, peak current {}, braking energy {:.0} J, recovered {}",
                 c.motor_torque_mean_n_m,
-                c.peak_phase_current_a,
+                amperes(c.peak_phase_current_a),
                 c.motor_braking_energy_j,
                 joules(c.recovered_energy_j)
             );

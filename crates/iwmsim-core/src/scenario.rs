@@ -341,6 +341,23 @@ impl Scenario {
         }
         s.motor.drive.tc_target_slip = Some(s.motor.drive.tc_target_slip.unwrap_or(surface_slip));
         s.validate()?;
+        // RK4 on the map machine's lag (the lead-in's, and the reference integrator's window) is
+        // stable up to h = 2.78 τ; the multirate integrator advances it exactly.
+        if let (MachineKind::Map, Some(map)) = (s.motor.kind, &s.motor.map) {
+            let reference = s.simulation.integrator == Integrator::Reference;
+            for (field, h) in [("simulation.lead_in_dt", lead_in_dt), ("simulation.dt", if reference { dt } else { 0.0 })] {
+                if h > 2.5 * map.time_constant {
+                    return Err(invalid(
+                        field,
+                        h,
+                        format!(
+                            "a step of at most 2.5 x motor.map.time_constant = {:.3e} s: RK4 on the map machine's torque lag is unstable beyond 2.78 x (lower the step or raise the time constant)",
+                            2.5 * map.time_constant
+                        ),
+                    ));
+                }
+            }
+        }
         // The topology-derived defaults: the conduction window and the pole-pair angles, the
         // SRM drive's angle table and its current limit.
         let topology = s.motor.srm.topology("motor.srm")?;

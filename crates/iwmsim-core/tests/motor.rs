@@ -587,7 +587,12 @@ fn a_disabled_motor_contributes_nothing() {
     assert!(sim.corners()[0].machine().is_none() && sim.uemf_stability_ratio().is_none());
     let m = sim.run(&mut NoRecorder).unwrap().metrics;
     assert_eq!(
-        (m.corner().motor_braking_energy_j, m.corner().uemf_vertical_rms_n, m.corner().peak_phase_current_a, m.corner().min_air_gap_m),
+        (
+            m.corner().motor_braking_energy_j,
+            m.corner().uemf_vertical_rms_n,
+            m.corner().peak_phase_current_a.unwrap(),
+            m.corner().min_air_gap_m
+        ),
         (0.0, 0.0, 0.0, None)
     );
 }

@@ -15,6 +15,7 @@
 //! - [`design`]: sweep designs beyond a grid (Monte Carlo, Latin hypercube, Sobol, Halton) and
 //!   the parameters' distributions;
 //! - [`paper`]: the paper's whole study (with [`html`], its report page); [`srm_map`]: the motor's Fig. 3 and Fig. 5;
+//!   [`torque_map`]: the map machine's tables from an SRM, their file and its reading;
 //!   [`stability`]: the air gap's Floquet stability over speed;
 //! - [`linear`]: the vertical structure's damped modes, frequency responses and analytic ISO 8608
 //!   ride RMS (`iwmsim modes`, `iwmsim frf`); [`optimize`]: the particle swarm and CMA-ES over
@@ -57,6 +58,7 @@ pub mod stability;
 pub mod stats;
 pub mod sweep;
 pub mod table;
+pub mod torque_map;
 pub mod view;
 pub mod write;
 

@@ -2,7 +2,7 @@
 //! or the embedded default, with typed [`Override`]s applied; unknown keys reported with a
 //! suggestion; and writing a scenario back as TOML.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use iwmsim_core::{ResolvedScenario, Scenario};
 
@@ -32,6 +32,7 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "srm-10-8", text: include_str!("../../../scenarios/srm-10-8.toml") },
     Preset { name: "srm-12-8", text: include_str!("../../../scenarios/srm-12-8.toml") },
     Preset { name: "traction-8-6", text: include_str!("../../../scenarios/traction-8-6.toml") },
+    Preset { name: "map-default", text: include_str!("../../../scenarios/map-default.toml") },
 ];
 
 /// Where a scenario comes from.
@@ -77,10 +78,16 @@ pub fn preset(name: &str) -> Result<&'static Preset> {
     })
 }
 
-/// Loads a scenario and applies the overrides in order (not yet validated).
+/// Loads a scenario and applies the overrides in order (not yet validated). A map file the
+/// scenario names (`motor.map.file`) is read relative to the scenario file's folder (the working
+/// folder for a preset or text) and its tables put in ([`crate::torque_map::inline`]).
 pub fn load(source: &Source, overrides: &[Override]) -> Result<Scenario> {
     let text = source.text()?;
-    parse(&text, &source.origin(), overrides)
+    let base = match source {
+        Source::File(path) => path.parent().unwrap_or(Path::new("")).to_path_buf(),
+        _ => PathBuf::new(),
+    };
+    parse_in(&text, &source.origin(), &base, overrides)
 }
 
 /// Loads, overrides and resolves (validates) a scenario.
@@ -89,17 +96,23 @@ pub fn resolve(source: &Source, overrides: &[Override]) -> Result<ResolvedScenar
 }
 
 /// Parses TOML text, applies the overrides to its value tree and deserialises. `origin` names
-/// the text in errors.
+/// the text in errors; a map file it names is read relative to the working folder.
 pub fn parse(text: &str, origin: &str, overrides: &[Override]) -> Result<Scenario> {
+    parse_in(text, origin, Path::new(""), overrides)
+}
+
+/// [`parse`] with a map file (`motor.map.file`) read relative to `base`.
+pub fn parse_in(text: &str, origin: &str, base: &Path, overrides: &[Override]) -> Result<Scenario> {
     let parse_error = |message: String| Error::Parse { what: "scenario", origin: origin.to_string(), message: explain(&message) };
     let mut table: toml::Table = toml::from_str(text).map_err(|e| parse_error(e.to_string()))?;
     let defaults = toml::Value::try_from(Scenario::default()).map_err(|e| parse_error(e.to_string()))?;
     for ov in overrides {
         apply(&mut table, ov, &defaults)?;
     }
+    let map_file = crate::torque_map::inline(&mut table, base, &defaults)?;
     // Every key against the metadata first: the error names the key, its unit and range.
     check_tree(&mut table, &defaults).map_err(|(field, message)| Error::Key { origin: origin.to_string(), field, message })?;
-    if overrides.is_empty() && !added_kind(text, &table) {
+    if overrides.is_empty() && map_file.is_none() && !added_kind(text, &table) {
         // Untouched text: serde's own errors point at the line.
         return toml::from_str::<Scenario>(text).map_err(|e| parse_error(e.to_string()));
     }

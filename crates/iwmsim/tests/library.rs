@@ -185,8 +185,8 @@ fn chopper_overrides_change_the_motor_between_steps() {
     };
     let (base, low) = (run(None), run(Some(12.0)));
     assert!(
-        base.corner().peak_phase_current_a > 22.0 && low.corner().peak_phase_current_a < 13.0,
-        "{} {}",
+        base.corner().peak_phase_current_a.unwrap() > 22.0 && low.corner().peak_phase_current_a.unwrap() < 13.0,
+        "{:?} {:?}",
         base.corner().peak_phase_current_a,
         low.corner().peak_phase_current_a
     );
@@ -241,8 +241,8 @@ fn a_sweep_from_rust_equals_its_cases_run_alone() {
 fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/baseline");
     // The machine presets came after the records (srm-8-6 is the default's machine, checked
-    // against the default in the motor tests).
-    let added_since = ["srm-6-4", "srm-8-6", "srm-10-8", "srm-12-8", "traction-8-6"];
+    // against the default in the motor tests; map-default against the SRM in tests/map.rs).
+    let added_since = ["srm-6-4", "srm-8-6", "srm-10-8", "srm-12-8", "traction-8-6", "map-default"];
     for preset in PRESETS.iter().filter(|p| !added_since.contains(&p.name)) {
         let text = std::fs::read_to_string(dir.join(format!("{}.json", preset.name))).unwrap();
         let recorded: serde_json::Value = serde_json::from_str(&text).unwrap();

@@ -144,8 +144,8 @@ pub struct CornerMetrics {
     pub min_air_gap_m: Option<f64>,
     /// Mean motor torque on the wheel \[N·m\] (negative brakes).
     pub motor_torque_mean_n_m: f64,
-    /// Largest phase current \[A\].
-    pub peak_phase_current_a: f64,
+    /// Largest phase current \[A\] (None for a machine without electrics).
+    pub peak_phase_current_a: Option<f64>,
     /// −∫ T_m ω dt — mechanical energy the motor took from the wheel \[J\].
     pub motor_braking_energy_j: f64,
     /// −∫ Σ U_k i_k dt — electrical energy returned to the DC bus \[J\].
@@ -388,7 +388,7 @@ impl CornerAccumulator {
             eps_y_rms_m: rms(self.eps_y2),
             min_air_gap_m: machine.air_gap.map(|g| g - self.eps_peak),
             motor_torque_mean_n_m: if time > 0.0 { self.motor_torque / time } else { 0.0 },
-            peak_phase_current_a: self.peak_current,
+            peak_phase_current_a: electrics.then_some(self.peak_current),
             motor_braking_energy_j: -energy.mechanical,
             recovered_energy_j: electrics.then_some(-energy.electrical),
             copper_loss_j: electrics.then_some(energy.copper),

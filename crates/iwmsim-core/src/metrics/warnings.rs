@@ -149,10 +149,10 @@ pub(crate) fn check(run: RunFacts, m: &Metrics, corners: &[CornerFacts]) -> Vec<
         if facts.drive.is_some() && w_ul.abs() > 0.05 * (w_ul.abs() + w_m.abs()) {
             warnings.push(Warning::UemfPropulsion { uemf_work: w_ul, motor_work: w_m, f_ul_mean: c.uemf_longitudinal_mean_n });
         }
-        if let Some(fitted_max) = facts.fitted_current_max
-            && c.peak_phase_current_a > fitted_max
+        if let (Some(fitted_max), Some(peak_current)) = (facts.fitted_current_max, c.peak_phase_current_a)
+            && peak_current > fitted_max
         {
-            warnings.push(Warning::CurrentBeyondFit { peak_current: c.peak_phase_current_a, fitted_max });
+            warnings.push(Warning::CurrentBeyondFit { peak_current, fitted_max });
         }
     }
     warnings

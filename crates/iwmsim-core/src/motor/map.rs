@@ -257,3 +257,94 @@ impl MapMachine {
         target + (torque - target) * (-dt / self.time_constant).exp()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 3 × 3 table: T(ω, d) = 2 d + ω / 10 on ω ∈ {0, 10, 30}, d ∈ {−10, 0, 20} (bilinear
+    /// interpolation reproduces a function linear in each variable exactly), and the braking
+    /// torque −(5 + ω).
+    fn machine() -> MapMachine {
+        let speeds = vec![0.0, 10.0, 30.0];
+        let demands = vec![-10.0, 0.0, 20.0];
+        let p = MapParams {
+            torque_n_m: speeds.iter().map(|w| demands.iter().map(|d| 2.0 * d + w / 10.0).collect()).collect(),
+            braking_torque_n_m: speeds.iter().map(|w| -(5.0 + w)).collect(),
+            speeds_rad_s: speeds,
+            demands_n_m: demands,
+            time_constant: 0.004,
+            cutoff_speed: 1.0,
+            ..MapParams::default()
+        };
+        p.validate("motor.map").unwrap();
+        MapMachine::new(&p, 0.5)
+    }
+
+    #[test]
+    fn the_table_is_interpolated_bilinearly_and_held_past_its_ends() {
+        let m = machine();
+        for (w, d) in [(0.0, -10.0), (10.0, 0.0), (30.0, 20.0), (4.0, 7.5), (25.0, -3.0), (12.5, 19.0)] {
+            assert!((m.torque_at(w, d) - (2.0 * d + w / 10.0)).abs() < 1e-12, "({w}, {d})");
+        }
+        // Held: past the top speed and the top command; the table is for forward rolling (|ω|).
+        assert_eq!(m.torque_at(50.0, 40.0), m.torque_at(30.0, 20.0));
+        assert_eq!(m.torque_at(-4.0, 7.5), m.torque_at(4.0, 7.5));
+        assert_eq!(m.torque_at(4.0, -50.0), m.torque_at(4.0, -10.0));
+        let e = m.envelope(10.0);
+        assert!((e.max - 41.0).abs() < 1e-12 && (e.min + 19.0).abs() < 1e-12, "{e:?}");
+    }
+
+    /// The braking torque is off at or below the cut-off ω_c = v_c / R_e = 2 rad/s, linear above.
+    #[test]
+    fn the_braking_torque_is_off_below_the_cut_off() {
+        let m = machine();
+        assert_eq!(m.braking_at(2.0), 0.0);
+        assert_eq!(m.braking_at(1.0), 0.0);
+        assert!((m.braking_at(2.0 + 1e-9) + 7.0).abs() < 1e-8);
+        assert!((m.braking_at(20.0) + 25.0).abs() < 1e-12);
+        assert_eq!(m.target(20.0, MapCommand::Off), 0.0);
+        assert_eq!(m.target(20.0, MapCommand::Brake), m.braking_at(20.0));
+        assert_eq!(m.target(20.0, MapCommand::Demand(5.0)), m.torque_at(20.0, 5.0));
+    }
+
+    /// The lag's update is its exact solution: two half steps are one whole (to rounding), and
+    /// over a vanishing step it moves at the derivative's rate (T* − T) / τ.
+    #[test]
+    fn the_lag_is_advanced_by_its_exact_solution() {
+        let m = machine();
+        let (t0, target, h) = (3.0, -12.0, 0.003);
+        let whole = m.advance(t0, target, h);
+        let halves = m.advance(m.advance(t0, target, h / 2.0), target, h / 2.0);
+        assert!((whole - halves).abs() < 1e-13, "{whole} {halves}");
+        assert!((whole - (target + (t0 - target) * (-h / 0.004f64).exp())).abs() < 1e-14);
+        let mut rate = 0.0;
+        let out = m.derivative(t0, 10.0, MapCommand::Demand(-6.5), &mut rate);
+        assert_eq!(out.torque, t0);
+        assert_eq!(out.power_mechanical, t0 * 10.0);
+        let eps = 1e-8;
+        assert!(((m.advance(t0, target, eps) - t0) / eps - rate).abs() < 1e-4 * rate.abs(), "{rate}");
+    }
+
+    #[test]
+    fn a_bad_table_is_refused_by_name() {
+        let mut p = MapParams {
+            speeds_rad_s: vec![0.0, 10.0, 10.0],
+            demands_n_m: vec![0.0, 1.0],
+            torque_n_m: vec![vec![0.0, 1.0]; 3],
+            braking_torque_n_m: vec![0.0; 3],
+            ..MapParams::default()
+        };
+        let e = p.validate("motor.map").unwrap_err().to_string();
+        assert!(e.contains("motor.map.speeds_rad_s[2]") && e.contains("increasing"), "{e}");
+        p.speeds_rad_s[2] = 20.0;
+        p.torque_n_m[1] = vec![0.0];
+        let e = p.validate("motor.map").unwrap_err().to_string();
+        assert!(e.contains("motor.map.torque_n_m[1]") && e.contains("2 values"), "{e}");
+        p.torque_n_m[1] = vec![0.0, f64::NAN];
+        let e = p.validate("motor.map").unwrap_err().to_string();
+        assert!(e.contains("motor.map.torque_n_m[1][1]"), "{e}");
+        let e = MapParams::default().validate("motor.map").unwrap_err().to_string();
+        assert!(e.contains("--export-map"), "{e}");
+    }
+}

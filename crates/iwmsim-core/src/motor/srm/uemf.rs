@@ -148,9 +148,7 @@ impl Srm {
     /// k_e from the phases' electrical positions `angles` and their torques.
     fn stiffness_at(&self, angles: &[f64; MAX_PHASES], phase_torque: &[f64; MAX_PHASES]) -> f64 {
         let lg2 = self.air_gap * self.air_gap;
-        (0..self.topology.phases)
-            .map(|k| 2.0 / lg2 * self.pull_factor(phase_torque[k], self.overlap(angles[k])) * self.cos2(k))
-            .sum()
+        (0..self.topology.phases).map(|k| 2.0 / lg2 * self.pull_factor(phase_torque[k], self.overlap(angles[k])) * self.cos2(k)).sum()
     }
 
     /// The largest linearised UEMF stiffness over a stroke \[N/m\] when every phase inside the

@@ -1,0 +1,50 @@
+//! The torque-map machine against the SRM it is exported from (docs/MODEL.md §14): the stop from
+//! 80 km/h on the default scenario, the braking window (no lead-in) and the whole run (with the
+//! 2 s lead-in), each with the SRM at its steps (10 µs, 100 µs macro steps) and with the map at
+//! its own (200 µs, 1 ms, a 1 ms lead-in). A fresh run synthesises its ISO road (1.4 ms for the
+//! stop's 25 m, whatever the machine); `shared` runs take the road from a study's shared cache,
+//! as a sweep's cases and repeated runs do. Run with `cargo bench -p iwmsim --bench map`.
+
+use iwmsim::core::Shared;
+use iwmsim::{NoRecorder, Override, Simulation, Source, scenario_file, torque_map};
+
+fn main() {
+    divan::main();
+}
+
+const CASES: [&str; 4] = ["srm-window", "map-window", "srm-whole", "map-whole"];
+
+fn simulation(case: &str) -> Simulation {
+    let mut sets = vec![Override::new("manoeuvre.speed_kmh", 80.0)];
+    if case.ends_with("window") {
+        sets.push(Override::new("manoeuvre.lead_in_s", 0.0));
+    }
+    if case.starts_with("map") {
+        let srm = scenario_file::resolve(&Source::Default, &[]).unwrap();
+        let file = std::env::temp_dir().join(format!("iwmsim-bench-map-{}.toml", std::process::id()));
+        torque_map::write(&torque_map::export(&srm, 1e-5).unwrap(), &file).unwrap();
+        sets.extend([
+            Override::new("motor.kind", "map"),
+            Override::new("motor.map.file", file.display().to_string().as_str()),
+            Override::new("simulation.dt", 2e-4),
+            Override::new("simulation.macro_dt", 1e-3),
+            Override::new("simulation.lead_in_dt", 1e-3),
+        ]);
+    }
+    scenario_file::resolve(&Source::Default, &sets).unwrap().build().unwrap()
+}
+
+#[divan::bench(args = CASES, sample_count = 10)]
+fn stop_80kmh_fresh(bencher: divan::Bencher, case: &str) {
+    let sim = simulation(case);
+    bencher.bench(|| sim.run(&mut NoRecorder).unwrap().metrics.vehicle.braking_distance_m);
+}
+
+/// The windows only: a shared lead-in would be run once and kept.
+#[divan::bench(args = ["srm-window", "map-window"], sample_count = 10)]
+fn stop_80kmh_shared(bencher: divan::Bencher, case: &str) {
+    let sim = simulation(case);
+    let shared = Shared::default();
+    sim.run_shared(&mut NoRecorder, &shared).unwrap();
+    bencher.bench(|| sim.run_shared(&mut NoRecorder, &shared).unwrap().metrics.vehicle.braking_distance_m);
+}
