@@ -109,9 +109,9 @@ fn run<'py>(
     let started = std::time::Instant::now();
     let mut rec = VecRecorder::default();
     let outcome = run_stepper(py, sim.start(), &mut rec)?;
-    let summary = iwmsim::run::summary_json(&resolved, &sim, &outcome, started.elapsed().as_secs_f64());
+    let summary = iwmsim::summary::RunSummary::of(&resolved, &sim, &outcome, started.elapsed().as_secs_f64());
     let out = PyDict::new(py);
-    out.set_item("summary", summary.to_string())?;
+    out.set_item("summary", summary.to_value().to_string())?;
     let columns = sim.columns();
     out.set_item("columns", columns.iter().map(|c| c.name).collect::<Vec<_>>())?;
     out.set_item("units", columns.iter().map(|c| c.unit).collect::<Vec<_>>())?;
@@ -181,7 +181,7 @@ fn sweep_case(py: Python<'_>, spec: String, out: String, index: usize, source: O
     let base = self::source(source)?;
     let out = PathBuf::from(out);
     let r = py.detach(|| iwmsim::sweep::run_one(&spec, &base, index, &out)).map_err(to_py)?;
-    Ok(r.status)
+    Ok(r.status.as_str().to_string())
 }
 
 /// Regenerates the paper's study into `out`; returns the report as a dict.

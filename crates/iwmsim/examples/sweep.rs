@@ -28,16 +28,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     eprintln!();
     println!("{:>10} {:>5} {:>12} {:>8} {:>8} {:>10}", "k_d [N/m]", "seed", "SMA [m/s^2]", "RS [mm]", "TD [mm]", "S_bra [m]");
     for (case, r) in report.cases.iter().zip(&report.results) {
-        let m = &r.metrics;
-        let f = |name: &str, scale: f64| m[name].as_f64().map_or(f64::NAN, |x| x * scale);
+        // A failed case has no metrics: its row shows NaN.
+        let f =
+            |metric: fn(&iwmsim::Metrics) -> Option<f64>, scale: f64| r.metrics.as_ref().and_then(metric).map_or(f64::NAN, |x| x * scale);
         println!(
             "{:>10} {:>5} {:>12.3} {:>8.2} {:>8.2} {:>10.3}",
             case.values[0].1,
             r.seed.unwrap_or(0),
-            f("sma_rms_m_s2", 1.0),
-            f("rs_rms_m", 1e3),
-            f("td_rms_m", 1e3),
-            f("braking_distance_m", 1.0)
+            f(|m| Some(m.vehicle.sma_rms_m_s2), 1.0),
+            f(|m| Some(m.corner().rs_rms_m), 1e3),
+            f(|m| Some(m.corner().td_rms_m), 1e3),
+            f(|m| m.vehicle.braking_distance_m, 1.0)
         );
     }
     println!(

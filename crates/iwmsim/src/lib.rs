@@ -8,7 +8,8 @@
 //!
 //! - [`scenario_file`]: scenario files (TOML read and write), the embedded presets;
 //! - [`overrides`]: typed `path = value` overrides checked against the parameter metadata;
-//! - [`run`]: one run into a folder, with its summary;
+//! - [`run`]: one run into a folder, with its summary; [`summary`]: the typed records a run and a
+//!   sweep case leave;
 //! - [`sweep`]: grid × seeds, parallel, resumable, one tidy results table;
 //! - [`sensitivity`]: the Saltelli design and Sobol indices with bootstrap intervals;
 //! - [`stats`]: group statistics of a results table (`iwmsim stats`);
@@ -56,6 +57,7 @@ pub mod spectrum;
 pub mod srm_map;
 pub mod stability;
 pub mod stats;
+pub mod summary;
 pub mod sweep;
 pub mod table;
 pub mod torque_map;

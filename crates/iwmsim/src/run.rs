@@ -10,6 +10,7 @@ use std::io::Write as _;
 use iwmsim_core::{NoRecorder, Outcome, Recorder, ResolvedScenario, Sample, Shared, Simulation, StopReason};
 
 use crate::error::{Error, IoContext, Result};
+use crate::summary::RunSummary;
 use crate::table::{Format, Table, Values};
 use crate::write::{AtomicFile, CsvRecorder, commit_all, remove_stale_files};
 
@@ -22,7 +23,7 @@ pub struct RunReport {
     /// The outcome: metrics, stop reason, final state.
     pub outcome: Outcome,
     /// The summary written to `summary.json`.
-    pub summary: serde_json::Value,
+    pub summary: RunSummary,
     /// Wall time of the simulation \[s\].
     pub wall_time_s: f64,
     /// The folder written.
@@ -131,7 +132,7 @@ fn run_into(resolved: &ResolvedScenario, sim: &Simulation, out: &Path, options: 
 /// A run with its summary and, if asked, its time series staged (not yet committed).
 pub(crate) struct Recorded {
     pub(crate) outcome: Outcome,
-    pub(crate) summary: serde_json::Value,
+    pub(crate) summary: RunSummary,
     pub(crate) wall_time_s: f64,
     /// The staged `timeseries.csv` and its row count.
     pub(crate) series: Option<(AtomicFile, u64)>,
@@ -176,7 +177,7 @@ pub(crate) fn run_recorded(
         None => (run(&mut NoRecorder).map_err(Error::Run)?, None),
     };
     let wall_time_s = started.elapsed().as_secs_f64();
-    let summary = summary_json(resolved, sim, &outcome, wall_time_s);
+    let summary = RunSummary::of(resolved, sim, &outcome, wall_time_s);
     Ok(Recorded { outcome, summary, wall_time_s, series })
 }
 
@@ -193,75 +194,6 @@ impl<R: Recorder> Recorder for WindowOnly<'_, R> {
     fn records_lead_in(&self) -> bool {
         false
     }
-}
-
-/// The summary of one run: version, seed, status, metrics, model facts, run facts and the fully
-/// resolved scenario.
-pub fn summary_json(resolved: &ResolvedScenario, sim: &Simulation, outcome: &Outcome, wall_time_s: f64) -> serde_json::Value {
-    serde_json::json!({
-        "iwmsim_version": env!("CARGO_PKG_VERSION"),
-        "git_commit": option_env!("IWMSIM_GIT_COMMIT"),
-        "seed": resolved.seed,
-        "status": "ok",
-        "stop_reason": outcome.stop.as_str(),
-        "metrics": outcome.metrics,
-        "warnings": outcome.warnings.iter().map(|w| serde_json::json!({ "code": w.code(), "message": w.to_string() })).collect::<Vec<_>>(),
-        "model": model_facts(resolved, sim),
-        "energy_balance": energy_balance(resolved, sim, outcome),
-        "run": { "steps": outcome.steps, "dt_s": resolved.simulation.dt, "wall_time_s": wall_time_s },
-        "scenario": resolved,
-    })
-}
-
-/// Facts of the built model that a reader of the results needs.
-pub fn model_facts(resolved: &ResolvedScenario, sim: &Simulation) -> serde_json::Value {
-    let friction = resolved.friction();
-    let corner = &sim.corners()[0];
-    let s = corner.suspension();
-    let motor = resolved.motor.enabled;
-    serde_json::json!({
-        "structure": s.structure(),
-        "total_mass_kg": sim.body().mass(),
-        "static_tire_load_n": corner.static_load(),
-        "natural_frequencies_hz": s.natural_frequencies(),
-        "surface_peak_slip": friction.peak_slip(),
-        "surface_peak_mu": friction.peak_mu(),
-        "motor": motor,
-        "eccentricity_case": if motor { Some(resolved.motor.eccentricity.case()) } else { None },
-        "longitudinal_uemf_mode": if motor { Some(resolved.motor.longitudinal_uemf) } else { None },
-        "uemf_stability_ratio": sim.uemf_stability_ratio(),
-        "lead_in_dt_s": resolved.lead_in_dt(),
-        "integrator": resolved.simulation.integrator.as_str(),
-        "macro_dt_s": match resolved.simulation.integrator {
-            iwmsim_core::Integrator::Multirate => resolved.simulation.macro_dt,
-            iwmsim_core::Integrator::Reference => None,
-        },
-    })
-}
-
-/// The energies of the window against the kinetic energy at the onset, with what the
-/// longitudinal UEMF's `paper` path injects (an outside force on the vehicle: no source in the
-/// model supplies that work).
-pub fn energy_balance(resolved: &ResolvedScenario, sim: &Simulation, outcome: &Outcome) -> serde_json::Value {
-    let m = &outcome.metrics;
-    let v0 = m.vehicle.initial_speed_m_s;
-    let kinetic = 0.5 * sim.body().mass() * v0 * v0;
-    let sum = |f: fn(&iwmsim_core::metrics::CornerMetrics) -> f64| sum_from_first(m.corners.iter().map(f));
-    let uemf_work = sum(|c| c.uemf_longitudinal_work_j);
-    serde_json::json!({
-        "initial_kinetic_energy_j": kinetic,
-        "hydraulic_brake_j": sum(|c| c.hydraulic_brake_energy_j),
-        "motor_braking_j": sum(|c| c.motor_braking_energy_j),
-        "uemf_longitudinal_work_j": uemf_work,
-        "uemf_work_share_of_kinetic": if kinetic > 0.0 { uemf_work / kinetic } else { 0.0 },
-        "longitudinal_uemf_mode": if resolved.motor.enabled { Some(resolved.motor.longitudinal_uemf) } else { None },
-    })
-}
-
-/// The sum of `values` from the first (one value is itself, to the bit).
-fn sum_from_first(mut values: impl Iterator<Item = f64>) -> f64 {
-    let first = values.next().unwrap_or(0.0);
-    values.fold(first, |a, b| a + b)
 }
 
 /// Whether the run was flagged as accelerating under braking.

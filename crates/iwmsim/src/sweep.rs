@@ -21,6 +21,7 @@ use crate::error::{Error, IoContext, Result};
 use crate::overrides::Override;
 use crate::run::run_recorded;
 use crate::scenario_file::{self, Source};
+use crate::summary::{CaseRecord, RunSummary};
 use crate::write::{AtomicFile, commit_all, remove_stale_files, write_atomic};
 
 /// A sweep file (or the same definition built in code).
@@ -285,40 +286,31 @@ pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
     Ok(cases)
 }
 
-/// The record of a finished case.
-#[derive(Debug, Clone)]
-pub struct CaseResult {
-    /// `ok` or `failed`.
-    pub status: String,
-    /// The error of a failed case.
-    pub error: Option<String>,
-    /// The case's metrics (null for a failed case).
-    pub metrics: serde_json::Value,
-    /// The resolved scenario's seed.
-    pub seed: Option<u64>,
-    /// Whether this invocation computed it (false: read back from an earlier run).
-    pub computed: bool,
-    /// The codes of the result's warnings (what is implausible about it).
-    pub warnings: Vec<String>,
+/// A case's `summary.json`: the run's summary (or the failed case's record) beside the case's
+/// own fields: its id, the key that tells whether the record is still the case's, the values
+/// it sets and the overrides.
+#[derive(serde::Serialize)]
+struct CaseFile<'a> {
+    #[serde(flatten)]
+    record: CaseFileRecord<'a>,
+    case: String,
+    case_key: String,
+    values: serde_json::Map<String, serde_json::Value>,
+    sets: Vec<String>,
 }
 
-impl CaseResult {
-    /// The result read back from a case's recorded `summary.json` (not computed now).
-    fn from_record(record: &serde_json::Value) -> Self {
-        CaseResult {
-            status: record["status"].as_str().unwrap_or("failed").to_string(),
-            error: record["error"].as_str().map(str::to_string),
-            metrics: record["metrics"].clone(),
-            seed: record["seed"].as_u64(),
-            computed: false,
-            warnings: warning_codes(record),
-        }
-    }
-}
-
-/// The warning codes of a summary.
-fn warning_codes(summary: &serde_json::Value) -> Vec<String> {
-    summary["warnings"].as_array().map_or_else(Vec::new, |w| w.iter().filter_map(|x| x["code"].as_str().map(str::to_string)).collect())
+/// What a case's `summary.json` holds besides the case's fields.
+#[derive(serde::Serialize)]
+#[serde(untagged)]
+enum CaseFileRecord<'a> {
+    /// The run's summary.
+    Ran(&'a RunSummary),
+    /// A failed case: the version and the record (its status, error and seed).
+    Failed {
+        iwmsim_version: &'static str,
+        #[serde(flatten)]
+        record: &'a CaseRecord,
+    },
 }
 
 /// FNV-1a 64: a stable hash of the case key text.
@@ -356,7 +348,7 @@ fn run_case(
     timeseries: bool,
     commit: Commit<'_>,
     shared: &iwmsim_core::Shared,
-) -> Result<CaseResult> {
+) -> Result<CaseRecord> {
     let sets = case.sets();
     let resolved = scenario_file::resolve(base, &case.overrides);
     let key = match &resolved {
@@ -367,8 +359,9 @@ fn run_case(
     if let Ok(text) = std::fs::read_to_string(&record)
         && let Ok(old) = serde_json::from_str::<serde_json::Value>(&text)
         && old["case_key"] == key.as_str()
+        && let Some(kept) = CaseRecord::read(&old)
     {
-        return Ok(CaseResult::from_record(&old));
+        return Ok(kept);
     }
     // A time series streams into the folder during the run; a record alone is written with it.
     if timeseries {
@@ -378,39 +371,22 @@ fn run_case(
         case.values.iter().map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null))).collect();
     let outcome = resolved.and_then(|resolved| run_resolved(&resolved, dir, timeseries, shared));
     let mut series = None;
-    let (mut summary, result) = match outcome {
+    let (ran, result) = match outcome {
         // Reading or writing failed: not a property of the case. No record is kept, so a
         // re-run retries it.
         Err(e @ Error::Io { .. }) => return Err(e),
         Ok((summary, staged)) => {
             series = staged;
-            let r = CaseResult {
-                status: "ok".into(),
-                error: None,
-                metrics: summary["metrics"].clone(),
-                seed: summary["seed"].as_u64(),
-                computed: true,
-                warnings: warning_codes(&summary),
-            };
-            (summary, r)
+            let r = CaseRecord::ran(&summary);
+            (Some(summary), r)
         }
-        Err(e) => {
-            let msg = error_chain(&e);
-            let r = CaseResult {
-                status: "failed".into(),
-                error: Some(msg.clone()),
-                metrics: serde_json::Value::Null,
-                seed: case.seed,
-                computed: true,
-                warnings: Vec::new(),
-            };
-            (serde_json::json!({ "iwmsim_version": env!("CARGO_PKG_VERSION"), "status": "failed", "error": msg, "seed": case.seed }), r)
-        }
+        Err(e) => (None, CaseRecord::failed(error_chain(&e), case.seed)),
     };
-    summary["case"] = case.id().into();
-    summary["case_key"] = key.into();
-    summary["values"] = values.into();
-    summary["sets"] = sets.into();
+    let record_of = match &ran {
+        Some(summary) => CaseFileRecord::Ran(summary),
+        None => CaseFileRecord::Failed { iwmsim_version: env!("CARGO_PKG_VERSION"), record: &result },
+    };
+    let summary = CaseFile { record: record_of, case: case.id(), case_key: key, values, sets };
     let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
     let dir = dir.to_path_buf();
     commit(Box::new(move || {
@@ -432,7 +408,7 @@ fn run_resolved(
     dir: &Path,
     timeseries: bool,
     shared: &iwmsim_core::Shared,
-) -> Result<(serde_json::Value, Option<AtomicFile>)> {
+) -> Result<(RunSummary, Option<AtomicFile>)> {
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
     let ts_path = dir.join("timeseries.csv");
     let run = run_recorded(resolved, &sim, timeseries.then_some((ts_path.as_path(), crate::table::Format::Csv)), true, Some(shared))?;
@@ -541,13 +517,13 @@ pub fn run_all(
     jobs: Option<usize>,
     timeseries: bool,
     progress: Progress<'_>,
-) -> Result<Vec<CaseResult>> {
+) -> Result<Vec<CaseRecord>> {
     worker_pool(jobs)?.install(|| run_all_here(base, cases, out, timeseries, progress))
 }
 
 /// [`run_all`] on the threads of the rayon pool it is called from (the global pool outside
 /// one), so that a caller can run other work on the same threads beside the cases.
-pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool, progress: Progress<'_>) -> Result<Vec<CaseResult>> {
+pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool, progress: Progress<'_>) -> Result<Vec<CaseRecord>> {
     let _lock = FolderLock::acquire(out)?;
     let cases_dir = out.join("cases");
     std::fs::create_dir_all(&cases_dir).io("create", &cases_dir)?;
@@ -562,7 +538,7 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
     let (mut records, unwritten) = std::thread::scope(|scope| {
         let (tx, rx) = std::sync::mpsc::channel::<(usize, Landing)>();
         let writer = scope.spawn(move || rx.into_iter().filter_map(|(k, land)| land().err().map(|e| (k, e))).collect::<Vec<_>>());
-        let records: Vec<Result<CaseResult>> = cases
+        let records: Vec<Result<CaseRecord>> = cases
             .par_iter()
             .enumerate()
             .map(|(k, case)| {
@@ -604,8 +580,10 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
     Ok(records.into_iter().filter_map(|r| r.ok()).collect())
 }
 
-/// Flattens a metrics object into (name, cell) pairs in a fixed order.
-fn metric_cells(metrics: &serde_json::Value, names: &[String]) -> Vec<String> {
+/// A case's metrics as cells under `names` ([`metric_names`], the same serialisation), empty
+/// for a failed case.
+fn metric_cells(metrics: Option<&iwmsim_core::Metrics>, names: &[String]) -> Vec<String> {
+    let metrics = metrics.map_or(serde_json::Value::Null, |m| serde_json::to_value(m).unwrap_or_default());
     names
         .iter()
         .map(|n| match &metrics[n] {
@@ -630,7 +608,7 @@ fn csv_escape(s: &str) -> String {
 }
 
 /// Writes the tidy results table: one row per case, in case order.
-pub fn write_results(path: &Path, cases: &[Case], results: &[CaseResult]) -> Result<()> {
+pub fn write_results(path: &Path, cases: &[Case], results: &[CaseRecord]) -> Result<()> {
     let paths: Vec<String> = cases.first().map(|c| c.values.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
     let names = metric_names();
     let mut text = String::from("case");
@@ -656,12 +634,12 @@ pub fn write_results(path: &Path, cases: &[Case], results: &[CaseResult]) -> Res
         text.push(',');
         text.push_str(&r.seed.map(|s| s.to_string()).unwrap_or_default());
         text.push(',');
-        text.push_str(&r.status);
+        text.push_str(r.status.as_str());
         text.push(',');
         text.push_str(&csv_escape(r.error.as_deref().unwrap_or("")));
         text.push(',');
-        text.push_str(&r.warnings.join(";"));
-        for cell in metric_cells(&r.metrics, &names) {
+        text.push_str(&r.warning_codes().join(";"));
+        for cell in metric_cells(r.metrics.as_ref(), &names) {
             text.push(',');
             text.push_str(&cell);
         }
@@ -678,7 +656,7 @@ pub struct SweepReport {
     /// The cases, in order.
     pub cases: Vec<Case>,
     /// Their records, in case order.
-    pub results: Vec<CaseResult>,
+    pub results: Vec<CaseRecord>,
     /// The folder written (`results.csv`, `sweep.json`, `cases/`).
     pub out: PathBuf,
     /// Wall time \[s\].
@@ -688,7 +666,7 @@ pub struct SweepReport {
 impl SweepReport {
     /// Cases whose record says failed.
     pub fn failed(&self) -> usize {
-        self.results.iter().filter(|r| r.status != "ok").count()
+        self.results.iter().filter(|r| !r.ok()).count()
     }
 
     /// Cases this invocation computed (the others were read back from earlier records).
@@ -768,7 +746,7 @@ pub fn run_sweep(
 /// does (a worker of a distributed sweep; [`run_sweep`] on the same `out` then reads every
 /// record back and writes the table). Takes no folder lock: the cases of one sweep are
 /// independent, each written atomically.
-pub fn run_one(spec: &SweepFile, base: &Source, index: usize, out: &Path) -> Result<CaseResult> {
+pub fn run_one(spec: &SweepFile, base: &Source, index: usize, out: &Path) -> Result<CaseRecord> {
     let cases = expand(spec)?;
     let case = cases.get(index).ok_or_else(|| Error::Input(format!("case index {index}: the sweep has {} cases", cases.len())))?;
     let dir = out.join("cases").join(case.id());
@@ -835,7 +813,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
                 }
             }
         }
-        results.push(CaseResult::from_record(&record));
+        results.push(CaseRecord::read(&record).ok_or_else(|| {
+            Error::Input(format!("merge: the record of case {} in {} does not read as a case record", case.id(), dir.display()))
+        })?);
     }
     if !missing.is_empty() {
         return Err(Error::Input(format!(

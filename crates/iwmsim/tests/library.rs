@@ -226,10 +226,17 @@ fn a_sweep_from_rust_equals_its_cases_run_alone() {
     assert_eq!((report.cases.len(), report.failed(), report.computed()), (4, 0, 4));
     for (case, result) in report.cases.iter().zip(&report.results) {
         let alone = scenario_file::resolve(&Source::Default, &case.overrides).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
-        assert_eq!(result.metrics, serde_json::to_value(&alone.metrics).unwrap(), "{}", case.id());
+        assert_eq!(result.metrics.as_ref(), Some(&alone.metrics), "{}", case.id());
     }
     let again = run_sweep(&spec, &Source::Default, "t", dir.path(), &SweepOptions { jobs: Some(1), shard: None }, &|_, _| true).unwrap();
     assert_eq!(again.computed(), 0);
+    // The records read back are the computed ones, every metric to the bit.
+    for (kept, computed) in again.results.iter().zip(&report.results) {
+        assert_eq!(
+            (&kept.status, &kept.metrics, &kept.seed, &kept.warnings),
+            (&computed.status, &computed.metrics, &computed.seed, &computed.warnings)
+        );
+    }
     assert_eq!(std::fs::read_to_string(dir.path().join("results.csv")).unwrap().lines().count(), 5);
 }
 

@@ -12,7 +12,7 @@ pub mod warnings;
 
 pub use warnings::Warning;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::motor::MACHINE_SLOTS;
 use crate::plant::{BodyOutputs, BodyState, CornerOutputs};
@@ -61,8 +61,30 @@ impl Serialize for Metrics {
     }
 }
 
+/// Reads what [`Metrics`]'s `Serialize` writes: the flat table of one corner, or the vehicle's
+/// with a list of `corners`.
+impl<'de> Deserialize<'de> for Metrics {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        struct Any {
+            #[serde(flatten)]
+            vehicle: VehicleMetrics,
+            #[serde(default)]
+            corners: Option<Vec<CornerMetrics>>,
+            #[serde(flatten)]
+            corner: Option<CornerMetrics>,
+        }
+        let Any { vehicle, corners, corner } = Any::deserialize(deserializer)?;
+        match (corners, corner) {
+            (Some(corners), _) => Ok(Metrics { vehicle, corners }),
+            (None, Some(corner)) => Ok(Metrics { vehicle, corners: vec![corner] }),
+            (None, None) => Err(serde::de::Error::custom("metrics without a corner's (neither a flat table nor `corners`)")),
+        }
+    }
+}
+
 /// The vehicle's metrics (all SI; `None` where a metric does not apply to the manoeuvre).
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct VehicleMetrics {
     /// v0 — speed at the start of the window \[m/s\].
     pub initial_speed_m_s: f64,
@@ -103,7 +125,7 @@ pub struct VehicleMetrics {
 
 /// A corner's metrics (all SI; `None` where a metric does not apply to the manoeuvre or the
 /// machine: the electrical ones need a machine with electrics).
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct CornerMetrics {
     /// Largest slip ratio in the window \[–\].
     pub peak_slip: f64,

@@ -456,7 +456,7 @@ impl Problem {
             sc.motor.allow_unstable = true; // the figure is wanted even where a run would be refused
             let sim = sc.build().map_err(|error| Error::Scenario { origin: base.name.clone(), error })?;
             let floquet = sim.floquet(kmh_to_ms(base.manoeuvre.speed_kmh()));
-            let facts = crate::run::model_facts(&base, &sim);
+            let facts = serde_json::to_value(crate::summary::ModelFacts::of(&base, &sim)).unwrap_or_default();
             for f in wanted(Kind::Model) {
                 let v = match f.as_str() {
                     "stability.growth_rate_per_s" => floquet.as_ref().map(|q| q.growth_rate),
@@ -554,7 +554,7 @@ fn num(v: &toml::Value) -> Option<f64> {
 fn run_summary(resolved: &ResolvedScenario) -> Result<Value> {
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
     let outcome = sim.run(&mut iwmsim_core::NoRecorder).map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
-    Ok(crate::run::summary_json(resolved, &sim, &outcome, 0.0))
+    Ok(crate::summary::RunSummary::of(resolved, &sim, &outcome, 0.0).to_value())
 }
 
 /// Options of an optimisation run.

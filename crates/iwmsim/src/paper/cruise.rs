@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use iwmsim_core::motor::srm::LongitudinalUemf;
 
-use super::{Config, Ecc, Ensemble, Item, Settings, Stat, ensemble_cases, series_run, stat_caption, structure_label, trimmed};
+use super::{Config, Ecc, Ensemble, Item, Settings, Stat, ensemble_cases, metric, series_run, stat_caption, structure_label, trimmed};
 use crate::error::Result;
 use crate::overrides::Override;
 use crate::plot::{Chart, Legend, Series, render, render_panels};
@@ -69,18 +69,18 @@ fn configs() -> Vec<Config> {
 }
 
 /// The metrics of the cruise table: key, column name, unit, scale, digits in Markdown.
-const METRICS: [(&str, &str, &str, f64, usize); 11] = [
-    ("sma_rms_m_s2", "SMA", "m/s^2", 1.0, 3),
-    ("rs_rms_m", "RS", "mm", 1e3, 2),
-    ("td_rms_m", "TD", "mm", 1e3, 3),
-    ("uemf_vertical_rms_n", "F_uv RMS", "N", 1.0, 1),
-    ("uemf_vertical_peak_n", "F_uv peak", "N", 1.0, 0),
-    ("uemf_longitudinal_rms_n", "F_ul RMS", "N", 1.0, 1),
-    ("bearing_force_rms_n", "bearing RMS", "N", 1.0, 1),
-    ("bearing_force_peak_n", "bearing peak", "N", 1.0, 0),
-    ("motor_torque_mean_n_m", "T_m mean", "N*m", 1.0, 2),
-    ("energy_per_km_wh", "energy", "Wh/km", 1.0, 2),
-    ("motor_efficiency", "efficiency", "-", 1.0, 3),
+const METRICS: [(metric::Of, &str, &str, f64, usize); 11] = [
+    (metric::SMA_RMS, "SMA", "m/s^2", 1.0, 3),
+    (metric::RS_RMS, "RS", "mm", 1e3, 2),
+    (metric::TD_RMS, "TD", "mm", 1e3, 3),
+    (metric::UEMF_VERTICAL_RMS, "F_uv RMS", "N", 1.0, 1),
+    (metric::UEMF_VERTICAL_PEAK, "F_uv peak", "N", 1.0, 0),
+    (metric::UEMF_LONGITUDINAL_RMS, "F_ul RMS", "N", 1.0, 1),
+    (metric::BEARING_FORCE_RMS, "bearing RMS", "N", 1.0, 1),
+    (metric::BEARING_FORCE_PEAK, "bearing peak", "N", 1.0, 0),
+    (metric::MOTOR_TORQUE_MEAN, "T_m mean", "N*m", 1.0, 2),
+    (metric::ENERGY_PER_KM, "energy", "Wh/km", 1.0, 2),
+    (metric::MOTOR_EFFICIENCY, "efficiency", "-", 1.0, 3),
 ];
 
 /// Runs the cruise study into `out` (its runs under `runs-cruise/`), adding its tables and
@@ -104,8 +104,8 @@ pub(super) fn run(
     let flagged: Vec<String> = cases
         .iter()
         .zip(&results)
-        .filter(|(_, r)| r.status == "ok" && !r.warnings.is_empty())
-        .map(|((c, v, s), r)| format!("{} at {v} km/h, seed {s}: {}", c.describe(), r.warnings.join(", ")))
+        .filter(|(_, r)| r.ok() && !r.warnings.is_empty())
+        .map(|((c, v, s), r)| format!("{} at {v} km/h, seed {s}: {}", c.describe(), r.warning_codes().join(", ")))
         .collect();
     let ens = Ensemble { cases, results };
     failures.extend(ens.failures().into_iter().map(|f| format!("driven cruise, {f}")));
@@ -173,7 +173,7 @@ pub(super) fn run(
     }
 
     // ---- ride, UEMF and bearing against speed
-    let line = |config: &Config, metric: &str, scale: f64| -> Series {
+    let line = |config: &Config, metric: metric::Of, scale: f64| -> Series {
         let stats: Vec<(f64, Stat)> = study.speeds.iter().map(|&v| (v, ens.stat(config, v, metric))).collect();
         Series::new(
             format!("{}, {}", structure_label(config.dvas), config.ecc.symbol()),
@@ -181,21 +181,21 @@ pub(super) fn run(
         )
         .with_errors(stats.iter().map(|(_, s)| s.std * scale).collect())
     };
-    let panels = |list: &[(&str, &str, f64, &str)]| -> Vec<Chart> {
+    let panels = |list: &[(metric::Of, &str, f64, &str)]| -> Vec<Chart> {
         // One legend, in the first panel's corner the rising lines leave free.
         list.iter()
             .enumerate()
             .map(|(k, (metric, label, scale, title))| {
-                Chart::new(*title, "cruise speed [km/h]", *label, configs().iter().map(|c| line(c, metric, *scale)).collect())
+                Chart::new(*title, "cruise speed [km/h]", *label, configs().iter().map(|c| line(c, *metric, *scale)).collect())
                     .legend(if k == 0 { Legend::LowerRight } else { Legend::None })
                     .markers(true)
             })
             .collect()
     };
     let ride = panels(&[
-        ("sma_rms_m_s2", "SMA RMS [m/s²]", 1.0, "sprung-mass acceleration"),
-        ("rs_rms_m", "RS RMS [mm]", 1e3, "rattle space"),
-        ("td_rms_m", "TD RMS [mm]", 1e3, "tire deflection"),
+        (metric::SMA_RMS, "SMA RMS [m/s²]", 1.0, "sprung-mass acceleration"),
+        (metric::RS_RMS, "RS RMS [mm]", 1e3, "rattle space"),
+        (metric::TD_RMS, "TD RMS [mm]", 1e3, "tire deflection"),
     ]);
     files.extend(render_panels("Ride RMS at a driven cruise, ISO-A", &ride, 3, &fig.join("cruise_ride"))?.iter().map(|f| fig.join(f)));
     items.push(Item::Figure {
@@ -206,9 +206,9 @@ pub(super) fn run(
         ),
     });
     let loads = panels(&[
-        ("uemf_vertical_rms_n", "F_uv RMS [N]", 1.0, "vertical UEMF"),
-        ("uemf_longitudinal_rms_n", "F_ul RMS [N]", 1.0, "longitudinal UEMF"),
-        ("bearing_force_rms_n", "bearing force RMS [N]", 1.0, "motor bearing, vertical"),
+        (metric::UEMF_VERTICAL_RMS, "F_uv RMS [N]", 1.0, "vertical UEMF"),
+        (metric::UEMF_LONGITUDINAL_RMS, "F_ul RMS [N]", 1.0, "longitudinal UEMF"),
+        (metric::BEARING_FORCE_RMS, "bearing force RMS [N]", 1.0, "motor bearing, vertical"),
     ]);
     files.extend(
         render_panels("UEMF and bearing load at a driven cruise, ISO-A", &loads, 3, &fig.join("cruise_uemf_bearing"))?
@@ -223,7 +223,7 @@ pub(super) fn run(
     // ---- energy per km
     let energy: Vec<Series> = [false, true]
         .iter()
-        .map(|&dvas| line(&Config { dvas, class: "A", surface: "dry_asphalt", ecc: Ecc::Zero }, "energy_per_km_wh", 1.0))
+        .map(|&dvas| line(&Config { dvas, class: "A", surface: "dry_asphalt", ecc: Ecc::Zero }, metric::ENERGY_PER_KM, 1.0))
         .collect();
     let chart =
         Chart::new("Energy from the bus per km at a driven cruise, ISO-A, ε_x = 0", "cruise speed [km/h]", "energy [Wh/km]", energy)

@@ -20,7 +20,8 @@ use crate::plot::{Chart, Legend, Series, render, render_panels};
 use crate::scenario_file::{self, Source};
 use crate::srm_map;
 use crate::stability;
-use crate::sweep::{self, Case, CaseResult, Progress};
+use crate::summary::CaseRecord;
+use crate::sweep::{self, Case, Progress};
 use crate::write::write_atomic;
 
 mod cruise;
@@ -215,20 +216,58 @@ impl Stat {
     }
 }
 
+/// The metrics the study reads, each a field of [`iwmsim_core::Metrics`] read by a function (the
+/// compiler checks the names; the first corner's for a corner's metric).
+pub(crate) mod metric {
+    use iwmsim_core::Metrics;
+
+    /// A metric of a run's metrics (None where it does not apply).
+    pub(crate) type Of = fn(&Metrics) -> Option<f64>;
+
+    /// `braking_distance_m`.
+    pub(crate) const BRAKING_DISTANCE: Of = |m| m.vehicle.braking_distance_m;
+    /// `braking_duration_s`.
+    pub(crate) const BRAKING_DURATION: Of = |m| m.vehicle.braking_duration_s;
+    /// `uemf_longitudinal_mean_n`.
+    pub(crate) const UEMF_LONGITUDINAL_MEAN: Of = |m| Some(m.corner().uemf_longitudinal_mean_n);
+    /// `sma_rms_m_s2`.
+    pub(crate) const SMA_RMS: Of = |m| Some(m.vehicle.sma_rms_m_s2);
+    /// `rs_rms_m`.
+    pub(crate) const RS_RMS: Of = |m| Some(m.corner().rs_rms_m);
+    /// `td_rms_m`.
+    pub(crate) const TD_RMS: Of = |m| Some(m.corner().td_rms_m);
+    /// `uemf_vertical_rms_n`.
+    pub(crate) const UEMF_VERTICAL_RMS: Of = |m| Some(m.corner().uemf_vertical_rms_n);
+    /// `uemf_vertical_peak_n`.
+    pub(crate) const UEMF_VERTICAL_PEAK: Of = |m| Some(m.corner().uemf_vertical_peak_n);
+    /// `uemf_longitudinal_rms_n`.
+    pub(crate) const UEMF_LONGITUDINAL_RMS: Of = |m| Some(m.corner().uemf_longitudinal_rms_n);
+    /// `bearing_force_rms_n`.
+    pub(crate) const BEARING_FORCE_RMS: Of = |m| Some(m.corner().bearing_force_rms_n);
+    /// `bearing_force_peak_n`.
+    pub(crate) const BEARING_FORCE_PEAK: Of = |m| Some(m.corner().bearing_force_peak_n);
+    /// `motor_torque_mean_n_m`.
+    pub(crate) const MOTOR_TORQUE_MEAN: Of = |m| Some(m.corner().motor_torque_mean_n_m);
+    /// `energy_per_km_wh`.
+    pub(crate) const ENERGY_PER_KM: Of = |m| m.vehicle.energy_per_km_wh;
+    /// `motor_efficiency`.
+    pub(crate) const MOTOR_EFFICIENCY: Of = |m| m.corner().motor_efficiency;
+}
+
 /// The ensemble: every (config, speed, seed) case and its record.
 struct Ensemble {
     cases: Vec<(Config, f64, u64)>,
-    results: Vec<CaseResult>,
+    results: Vec<CaseRecord>,
 }
 
 impl Ensemble {
-    fn stat(&self, config: &Config, speed: f64, metric: &str) -> Stat {
+    fn stat(&self, config: &Config, speed: f64, metric: metric::Of) -> Stat {
         let values: Vec<(u64, f64)> = self
             .cases
             .iter()
             .zip(&self.results)
-            .filter(|((c, v, _), r)| c == config && *v == speed && r.status == "ok")
-            .filter_map(|((_, _, seed), r)| r.metrics[metric].as_f64().map(|x| (*seed, x)))
+            .filter(|((c, v, _), _)| c == config && *v == speed)
+            .filter_map(|((_, _, seed), r)| r.metrics.as_ref().and_then(metric).map(|x| (*seed, x)))
             .collect();
         Stat::of(&values)
     }
@@ -237,7 +276,7 @@ impl Ensemble {
         self.cases
             .iter()
             .zip(&self.results)
-            .filter(|(_, r)| r.status != "ok")
+            .filter(|(_, r)| !r.ok())
             .map(|((c, v, s), r)| format!("{} at {v} km/h, seed {s}: {}", c.describe(), r.error.as_deref().unwrap_or("?")))
             .collect()
     }
@@ -825,11 +864,11 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
             let (mut ds_sum, mut dt_sum) = (0.0, 0.0);
             for &v in &settings.speeds {
                 let (s, t, f) = (
-                    ens.stat(&c, v, "braking_distance_m"),
-                    ens.stat(&c, v, "braking_duration_s"),
-                    ens.stat(&c, v, "uemf_longitudinal_mean_n"),
+                    ens.stat(&c, v, metric::BRAKING_DISTANCE),
+                    ens.stat(&c, v, metric::BRAKING_DURATION),
+                    ens.stat(&c, v, metric::UEMF_LONGITUDINAL_MEAN),
                 );
-                let (s0, t0) = (ens.stat(&z, v, "braking_distance_m"), ens.stat(&z, v, "braking_duration_s"));
+                let (s0, t0) = (ens.stat(&z, v, metric::BRAKING_DISTANCE), ens.stat(&z, v, metric::BRAKING_DURATION));
                 let (ds, dt) = (s.mean / s0.mean - 1.0, t.mean / t0.mean - 1.0);
                 ds_sum += ds;
                 dt_sum += dt;
@@ -866,8 +905,18 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
     files.push(tab.join("fig8_9_braking.csv"));
     files.push(tab.join("fig8_9_braking.md"));
     for (stem, metric, title, ylabel) in [
-        ("fig8_braking_distance", "braking_distance_m", "Fig. 8  Braking distance, ISO-A (mean over seeds)", "braking distance S_bra [m]"),
-        ("fig9_braking_duration", "braking_duration_s", "Fig. 9  Braking duration, ISO-A (mean over seeds)", "braking duration t_bra [s]"),
+        (
+            "fig8_braking_distance",
+            metric::BRAKING_DISTANCE,
+            "Fig. 8  Braking distance, ISO-A (mean over seeds)",
+            "braking distance S_bra [m]",
+        ),
+        (
+            "fig9_braking_duration",
+            metric::BRAKING_DURATION,
+            "Fig. 9  Braking duration, ISO-A (mean over seeds)",
+            "braking duration t_bra [s]",
+        ),
     ] {
         let mut series = Vec::new();
         for surface in ["dry_asphalt", "dry_cobblestone"] {
@@ -953,9 +1002,14 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
                 md.push_str("| v0 [km/h] | SMA [m/s²] | RS [mm] | TD [mm] | paper SMA / RS / TD |\n|---|---|---|---|---|\n");
             }
             for &v in &settings.speeds {
-                let st = |m: &str| ens.stat(config, v, m);
-                let (s, t, a, r, d) =
-                    (st("braking_distance_m"), st("braking_duration_s"), st("sma_rms_m_s2"), st("rs_rms_m"), st("td_rms_m"));
+                let st = |m: metric::Of| ens.stat(config, v, m);
+                let (s, t, a, r, d) = (
+                    st(metric::BRAKING_DISTANCE),
+                    st(metric::BRAKING_DURATION),
+                    st(metric::SMA_RMS),
+                    st(metric::RS_RMS),
+                    st(metric::TD_RMS),
+                );
                 let p = paper.and_then(|k| paper_table3(k, v));
                 if with_braking {
                     let _ = writeln!(
