@@ -8,21 +8,26 @@
 //! and an edited one recomputes only what changed. `results.csv` is written last, atomically, so
 //! a file of that name is always complete.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
-use iwmsim_core::ResolvedScenario;
 use rayon::prelude::*;
 use serde::Deserialize;
 
 use crate::error::{Error, IoContext, Result};
 use crate::overrides::Override;
-use crate::run::run_recorded;
 use crate::scenario_file::{self, Source};
-use crate::summary::{CaseRecord, RunSummary};
-use crate::write::{AtomicFile, commit_all, remove_stale_files, write_atomic};
+use crate::summary::CaseRecord;
+use crate::write::write_atomic;
+
+mod case;
+mod lock;
+mod results;
+pub(crate) use case::fnv1a;
+use case::{Landing, run_case};
+pub use lock::FolderLock;
+pub use results::{merge, metric_names, write_results};
 
 /// A sweep file (or the same definition built in code).
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, serde::Serialize)]
@@ -286,199 +291,6 @@ pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
     Ok(cases)
 }
 
-/// A case's `summary.json`: the run's summary (or the failed case's record) beside the case's
-/// own fields: its id, the key that tells whether the record is still the case's, the values
-/// it sets and the overrides.
-#[derive(serde::Serialize)]
-struct CaseFile<'a> {
-    #[serde(flatten)]
-    record: CaseFileRecord<'a>,
-    case: String,
-    case_key: String,
-    values: serde_json::Map<String, serde_json::Value>,
-    sets: Vec<String>,
-}
-
-/// What a case's `summary.json` holds besides the case's fields.
-#[derive(serde::Serialize)]
-#[serde(untagged)]
-enum CaseFileRecord<'a> {
-    /// The run's summary.
-    Ran(&'a RunSummary),
-    /// A failed case: the version and the record (its status, error and seed).
-    Failed {
-        iwmsim_version: &'static str,
-        #[serde(flatten)]
-        record: &'a CaseRecord,
-    },
-}
-
-/// FNV-1a 64: a stable hash of the case key text.
-pub(crate) fn fnv1a(text: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
-
-/// The writing of a case's files: its folder, its record and time series landing together.
-type Landing = Box<dyn FnOnce() -> Result<()> + Send>;
-
-/// Runs a case's [`Landing`]: at once, or on a thread that writes beside the workers
-/// ([`run_all_here`]).
-type Commit<'a> = &'a (dyn Fn(Landing) -> Result<()> + Sync);
-
-/// Creates a case's folder `dir`, clearing the temporary files a case stopped mid-write (the
-/// process killed) leaves.
-fn case_folder(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).io("create", dir)?;
-    remove_stale_files(dir);
-    Ok(())
-}
-
-/// Runs one case into `dir` (its folder) and returns its record; `commit` lands its files.
-/// Errors of the case itself (bad scenario, failed run) are recorded, not returned; only I/O
-/// errors are returned.
-fn run_case(
-    base: &Source,
-    case: &Case,
-    dir: &Path,
-    timeseries: bool,
-    commit: Commit<'_>,
-    shared: &iwmsim_core::Shared,
-) -> Result<CaseRecord> {
-    let sets = case.sets();
-    let resolved = scenario_file::resolve(base, &case.overrides);
-    let key = match &resolved {
-        Ok(s) => fnv1a(&format!("{}{}", env!("CARGO_PKG_VERSION"), serde_json::to_string(s).unwrap_or_default())),
-        Err(e) => fnv1a(&format!("{}{}{:?}", env!("CARGO_PKG_VERSION"), error_chain(e), sets)),
-    };
-    let record = dir.join("summary.json");
-    if let Ok(text) = std::fs::read_to_string(&record)
-        && let Ok(old) = serde_json::from_str::<serde_json::Value>(&text)
-        && old["case_key"] == key.as_str()
-        && let Some(kept) = CaseRecord::read(&old)
-    {
-        return Ok(kept);
-    }
-    // A time series streams into the folder during the run; a record alone is written with it.
-    if timeseries {
-        case_folder(dir)?;
-    }
-    let values: serde_json::Map<String, serde_json::Value> =
-        case.values.iter().map(|(k, v)| (k.clone(), serde_json::to_value(v).unwrap_or(serde_json::Value::Null))).collect();
-    let outcome = resolved.and_then(|resolved| run_resolved(&resolved, dir, timeseries, shared));
-    let mut series = None;
-    let (ran, result) = match outcome {
-        // Reading or writing failed: not a property of the case. No record is kept, so a
-        // re-run retries it.
-        Err(e @ Error::Io { .. }) => return Err(e),
-        Ok((summary, staged)) => {
-            series = staged;
-            let r = CaseRecord::ran(&summary);
-            (Some(summary), r)
-        }
-        Err(e) => (None, CaseRecord::failed(error_chain(&e), case.seed)),
-    };
-    let record_of = match &ran {
-        Some(summary) => CaseFileRecord::Ran(summary),
-        None => CaseFileRecord::Failed { iwmsim_version: env!("CARGO_PKG_VERSION"), record: &result },
-    };
-    let summary = CaseFile { record: record_of, case: case.id(), case_key: key, values, sets };
-    let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
-    let dir = dir.to_path_buf();
-    commit(Box::new(move || {
-        if !timeseries {
-            case_folder(&dir)?;
-        }
-        let mut file = AtomicFile::create(&record)?;
-        file.writer().write_all(text.as_bytes()).io("write", &record)?;
-        // The time series and the record land together: a record never lacks its series.
-        commit_all(series.into_iter().chain([file]).collect(), &[])
-    }))?;
-    Ok(result)
-}
-
-/// Builds and runs one resolved case and returns its summary and, if asked, its time series
-/// staged in `dir` (committed with the record).
-fn run_resolved(
-    resolved: &ResolvedScenario,
-    dir: &Path,
-    timeseries: bool,
-    shared: &iwmsim_core::Shared,
-) -> Result<(RunSummary, Option<AtomicFile>)> {
-    let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
-    let ts_path = dir.join("timeseries.csv");
-    let run = run_recorded(resolved, &sim, timeseries.then_some((ts_path.as_path(), crate::table::Format::Csv)), true, Some(shared))?;
-    Ok((run.summary, run.series.map(|(file, _)| file)))
-}
-
-/// A lock on a sweep folder: one writer at a time. The lock file holds the writer's process
-/// id; a lock whose process no longer runs is taken over.
-#[derive(Debug)]
-pub struct FolderLock {
-    path: PathBuf,
-}
-
-impl FolderLock {
-    /// Takes the lock of `dir` (creating `dir/.iwmsim.lock`), or says who holds it.
-    pub fn acquire(dir: &Path) -> Result<Self> {
-        std::fs::create_dir_all(dir).io("create", dir)?;
-        let path = dir.join(".iwmsim.lock");
-        for _ in 0..2 {
-            match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(mut f) => {
-                    f.write_all(std::process::id().to_string().as_bytes()).io("write", &path)?;
-                    return Ok(Self { path });
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
-                    let pid = holder.trim().parse::<u32>().ok();
-                    let proc = Path::new("/proc");
-                    let stale =
-                        proc.join("self").exists() && pid.is_some_and(|p| p != std::process::id() && !proc.join(p.to_string()).exists());
-                    if !stale {
-                        return Err(Error::Input(format!(
-                            "{} is in use by another iwmsim (process {}): wait for it to finish, or give another --out (if no such process runs, delete {})",
-                            dir.display(),
-                            pid.map_or("?".to_string(), |p| p.to_string()),
-                            path.display()
-                        )));
-                    }
-                    let _ = std::fs::remove_file(&path);
-                }
-                Err(e) => return Err(Error::io("create", &path, e)),
-            }
-        }
-        Err(Error::Input(format!("cannot take the lock {}", path.display())))
-    }
-}
-
-impl Drop for FolderLock {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
-    }
-}
-
-/// An error with its causes, as one line (the form recorded in a case's summary): a model's
-/// error as the core words it.
-fn error_chain(e: &Error) -> String {
-    use std::error::Error as _;
-    if let Error::Run(core) | Error::Scenario { error: core, .. } = e {
-        return core.to_string();
-    }
-    let mut text = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        text.push_str(": ");
-        text.push_str(&c.to_string());
-        cause = c.source();
-    }
-    text
-}
-
 impl Case {
     /// The overrides in their text form, `path=value`.
     pub fn sets(&self) -> Vec<String> {
@@ -578,74 +390,6 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
         )));
     }
     Ok(records.into_iter().filter_map(|r| r.ok()).collect())
-}
-
-/// A case's metrics as cells under `names` ([`metric_names`], the same serialisation), empty
-/// for a failed case.
-fn metric_cells(metrics: Option<&iwmsim_core::Metrics>, names: &[String]) -> Vec<String> {
-    let metrics = metrics.map_or(serde_json::Value::Null, |m| serde_json::to_value(m).unwrap_or_default());
-    names
-        .iter()
-        .map(|n| match &metrics[n] {
-            serde_json::Value::Number(x) => x.to_string(),
-            serde_json::Value::Null => String::new(),
-            other => other.to_string(),
-        })
-        .collect()
-}
-
-/// The metric names of a quarter car (the vehicle's and its corner's), in alphabetical order.
-pub fn metric_names() -> Vec<String> {
-    let one = iwmsim_core::Metrics { corners: vec![Default::default()], ..Default::default() };
-    match serde_json::to_value(one) {
-        Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
-        _ => Vec::new(),
-    }
-}
-
-fn csv_escape(s: &str) -> String {
-    if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
-}
-
-/// Writes the tidy results table: one row per case, in case order.
-pub fn write_results(path: &Path, cases: &[Case], results: &[CaseRecord]) -> Result<()> {
-    let paths: Vec<String> = cases.first().map(|c| c.values.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
-    let names = metric_names();
-    let mut text = String::from("case");
-    for p in &paths {
-        text.push(',');
-        text.push_str(&csv_escape(p));
-    }
-    text.push_str(",seed,status,error,warnings");
-    for n in &names {
-        text.push(',');
-        text.push_str(n);
-    }
-    text.push('\n');
-    for (c, r) in cases.iter().zip(results) {
-        text.push_str(&c.id());
-        for (_, v) in &c.values {
-            text.push(',');
-            text.push_str(&csv_escape(&match v {
-                toml::Value::String(s) => s.clone(),
-                other => other.to_string(),
-            }));
-        }
-        text.push(',');
-        text.push_str(&r.seed.map(|s| s.to_string()).unwrap_or_default());
-        text.push(',');
-        text.push_str(r.status.as_str());
-        text.push(',');
-        text.push_str(&csv_escape(r.error.as_deref().unwrap_or("")));
-        text.push(',');
-        text.push_str(&r.warning_codes().join(";"));
-        for cell in metric_cells(r.metrics.as_ref(), &names) {
-            text.push(',');
-            text.push_str(&cell);
-        }
-        text.push('\n');
-    }
-    write_atomic(path, text.as_bytes())
 }
 
 /// What [`run_sweep`] did.
@@ -751,88 +495,6 @@ pub fn run_one(spec: &SweepFile, base: &Source, index: usize, out: &Path) -> Res
     let case = cases.get(index).ok_or_else(|| Error::Input(format!("case index {index}: the sweep has {} cases", cases.len())))?;
     let dir = out.join("cases").join(case.id());
     run_case(base, case, &dir, spec.timeseries, &|land| land(), &iwmsim_core::Shared::default())
-}
-
-/// Joins the shards of one sweep (`iwmsim sweep --shard K/N` into each of `dirs`) into `out`:
-/// every case record is copied once, the table and `sweep.json` written. Refuses folders of
-/// different sweeps, a case recorded differently in two folders, and a case no folder has.
-/// Merging again gives the same result.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
-    let started = Instant::now();
-    let read = |d: &Path| -> Result<serde_json::Value> {
-        let p = d.join("sweep.json");
-        let text = std::fs::read_to_string(&p).io("read", &p)?;
-        serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", p.display())))
-    };
-    let first = dirs.first().ok_or_else(|| Error::Input("merge: give at least one sweep folder".into()))?;
-    let head = read(first)?;
-    for d in &dirs[1..] {
-        let other = read(d)?;
-        for key in ["iwmsim_version", "spec", "cases"] {
-            if other[key] != head[key] {
-                return Err(Error::Input(format!(
-                    "merge: {} and {} are not shards of one sweep (their `{key}` differ)",
-                    first.display(),
-                    d.display()
-                )));
-            }
-        }
-    }
-    let spec: SweepFile =
-        toml::from_str(head["spec"].as_str().unwrap_or_default()).map_err(|e| Error::Input(format!("merge: the recorded sweep: {e}")))?;
-    let cases = expand(&spec)?;
-    let _lock = FolderLock::acquire(out)?;
-    let mut results = Vec::with_capacity(cases.len());
-    let mut missing = Vec::new();
-    for case in &cases {
-        let mut found: Option<(PathBuf, serde_json::Value)> = None;
-        for d in dirs {
-            let dir = d.join("cases").join(case.id());
-            let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else { continue };
-            let record: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", dir.display())))?;
-            match &found {
-                Some((_, r)) if r["case_key"] != record["case_key"] => {
-                    return Err(Error::Input(format!("merge: case {} is recorded differently in two folders", case.id())));
-                }
-                Some(_) => {}
-                None => found = Some((dir, record)),
-            }
-        }
-        let Some((dir, record)) = found else {
-            missing.push(case.id());
-            continue;
-        };
-        let dest = out.join("cases").join(case.id());
-        if dest != dir {
-            std::fs::create_dir_all(&dest).io("create", &dest)?;
-            for entry in std::fs::read_dir(&dir).io("read", &dir)?.flatten() {
-                let name = entry.file_name();
-                if !name.to_string_lossy().starts_with('.') {
-                    let bytes = std::fs::read(entry.path()).io("read", &entry.path())?;
-                    write_atomic(&dest.join(&name), &bytes)?;
-                }
-            }
-        }
-        results.push(CaseRecord::read(&record).ok_or_else(|| {
-            Error::Input(format!("merge: the record of case {} in {} does not read as a case record", case.id(), dir.display()))
-        })?);
-    }
-    if !missing.is_empty() {
-        return Err(Error::Input(format!(
-            "merge: {} of {} cases have no record in any folder (first: {})",
-            missing.len(),
-            cases.len(),
-            missing[0]
-        )));
-    }
-    write_results(&out.join("results.csv"), &cases, &results)?;
-    let mut sweep_json = head.clone();
-    if let Some(o) = sweep_json.as_object_mut() {
-        o.remove("shard");
-    }
-    write_atomic(&out.join("sweep.json"), (serde_json::to_string_pretty(&sweep_json).unwrap_or_default() + "\n").as_bytes())?;
-    let name = head["name"].as_str().unwrap_or("sweep").to_string();
-    Ok(SweepReport { name, cases, results, out: out.to_path_buf(), wall_time_s: started.elapsed().as_secs_f64() })
 }
 
 #[cfg(test)]

@@ -1,0 +1,306 @@
+//! The analyses of one scenario: `accuracy`, `srm-map`, `stability`, `modes` and `frf`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Result;
+use iwmsim::core::road::IsoClass;
+use iwmsim::{accuracy, srm_map, stability, torque_map};
+
+use crate::{ScenarioArgs, overrides, parse_class};
+
+#[derive(clap::Args)]
+pub(crate) struct AccuracyArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Run the study's cases instead of one scenario.
+    #[arg(long, conflicts_with_all = ["scenario", "preset"])]
+    study: bool,
+    /// Print the comparison as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct SrmMapArgs {
+    /// The scenario whose `[motor]` section is mapped (e.g. --preset srm-6-4).
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Output folder.
+    #[arg(long, default_value = "out/srm-map")]
+    out: PathBuf,
+    /// Vehicle speed of the Fig. 5 map [km/h]; the paper's trends show at low speed.
+    #[arg(long, default_value_t = 10.0)]
+    speed_kmh: f64,
+    /// Step of the Fig. 5 runs [s], by the scenario's integrator (the multirate current update by
+    /// default, RK4 with --set simulation.integrator=reference).
+    #[arg(long, default_value_t = 1e-5)]
+    dt: f64,
+    /// Also write the torque-map machine's tables of this SRM (motor.kind = "map"): T_b(omega)
+    /// under the braking chopper and T(omega, command) under the drive map, each cell by the
+    /// Fig. 5 engine, as a TOML file for motor.map.file (default: <out>/map.toml).
+    #[arg(long, value_name = "FILE", num_args = 0..=1)]
+    export_map: Option<Option<PathBuf>>,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct StabilityArgs {
+    /// The scenario whose structure and motor are analysed (default: the embedded one).
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Lowest speed [km/h].
+    #[arg(long, default_value_t = 20.0)]
+    from_kmh: f64,
+    /// Highest speed [km/h].
+    #[arg(long, default_value_t = 80.0)]
+    to_kmh: f64,
+    /// Speed step [km/h]: resonance bands can be 1–2 km/h wide.
+    #[arg(long, default_value_t = 0.5)]
+    step_kmh: f64,
+    /// Output folder.
+    #[arg(long, default_value = "out/stability")]
+    out: PathBuf,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct ModesArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Also the modes with the UEMF stiffness linearised at this speed [km/h].
+    #[arg(long)]
+    speed_kmh: Option<f64>,
+    /// Output folder (modes.csv, modes.json).
+    #[arg(long, default_value = "out/modes")]
+    out: PathBuf,
+    /// Print the modes as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct FrfArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Speed [km/h] (default: the scenario's).
+    #[arg(long)]
+    speed_kmh: Option<f64>,
+    /// ISO 8608 class A-H of the ride RMS (default: the scenario road's, or A).
+    #[arg(long, value_parser = parse_class)]
+    class: Option<IsoClass>,
+    /// Include the linearised UEMF stiffness of the chopping steady state at that speed.
+    #[arg(long)]
+    uemf: bool,
+    /// Lowest frequency [Hz].
+    #[arg(long, default_value_t = 0.1)]
+    from_hz: f64,
+    /// Highest frequency [Hz].
+    #[arg(long, default_value_t = 1000.0)]
+    to_hz: f64,
+    /// Number of log-spaced frequencies.
+    #[arg(long, default_value_t = 600)]
+    points: usize,
+    /// Output folder (frf.csv, frf.json, frf-road and frf-force plots).
+    #[arg(long, default_value = "out/frf")]
+    out: PathBuf,
+    /// Print the RMS and peaks as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `iwmsim accuracy`.
+pub(crate) fn accuracy(args: AccuracyArgs) -> Result<()> {
+    let AccuracyArgs { scenario, study, json } = args;
+    let judged: Vec<(String, accuracy::Judged)> = if study {
+        accuracy::study(&overrides(&scenario.sets)?)?.into_iter().map(|(c, cmp)| (c.name.to_string(), c.judge(cmp))).collect()
+    } else {
+        let cmp = accuracy::compare(&scenario.resolve()?)?;
+        vec![(cmp.scenario.clone(), accuracy::Judged::new(cmp, None))]
+    };
+    if json {
+        let all: Vec<&accuracy::Judged> = judged.iter().map(|(_, j)| j).collect();
+        println!("{}", serde_json::to_string_pretty(&all).map_err(|e| anyhow::anyhow!("{e}"))?);
+    } else {
+        for (name, j) in &judged {
+            let cmp = &j.comparison;
+            let label = match j.verdict {
+                accuracy::Verdict::Pass => "pass".to_string(),
+                accuracy::Verdict::KnownException => format!(
+                    "pass with the documented exception ({} beyond the tolerance, within twice the reference's own change at ±1e-4 A; docs/MODEL.md §8)",
+                    j.known_exception.unwrap_or_default()
+                ),
+                accuracy::Verdict::Fail => "FAIL".to_string(),
+            };
+            println!("{name}: {label} (reference {:.3} s, multirate {:.3} s)", cmp.reference_wall_s, cmp.multirate_wall_s);
+            println!(
+                "  {:<26} {:>15} {:>15} {:>10} {:>10} {:>10} {:>10}",
+                "metric", "reference", "multirate", "|diff|", "floor", "tolerance", "wide floor"
+            );
+            for m in &cmp.metrics {
+                let mark = if m.pass {
+                    ""
+                } else if j.is_excepted(m) {
+                    "  <- beyond the tolerance: the documented exception"
+                } else {
+                    "  <- beyond the tolerance"
+                };
+                println!(
+                    "  {:<26} {:>15.9e} {:>15.9e} {:>10.2e} {:>10.2e} {:>10.2e} {:>10.2e}{mark}",
+                    m.metric, m.reference, m.multirate, m.difference, m.floor, m.tolerance, m.wide_floor,
+                );
+            }
+        }
+    }
+    if judged.iter().all(|(_, j)| j.verdict != accuracy::Verdict::Fail) {
+        Ok(())
+    } else {
+        Err(anyhow::anyhow!(
+            "the multirate integrator is beyond the tolerance on some metric (above); run with simulation.integrator = \"reference\""
+        ))
+    }
+}
+
+/// `iwmsim srm-map`.
+pub(crate) fn srm_map(args: SrmMapArgs) -> Result<()> {
+    let SrmMapArgs { scenario, out, speed_kmh, dt, export_map, quiet } = args;
+    let resolved = scenario.resolve()?;
+    let started = Instant::now();
+    // The map first: an SRM it cannot be computed from is refused before Fig. 5 runs.
+    let map = match &export_map {
+        Some(path) => {
+            let path = path.clone().unwrap_or_else(|| out.join("map.toml"));
+            let map = torque_map::export(&resolved, dt)?;
+            torque_map::write(&map, &path)?;
+            Some((path, map))
+        }
+        None => None,
+    };
+    let r = srm_map::run(&resolved, speed_kmh, dt, &out)?;
+    if !quiet {
+        println!(
+            "srm-map         Fig. 3 and Fig. 5 at {speed_kmh} km/h ({} cells) in {:.2} s -> {}",
+            r.cells.len(),
+            started.elapsed().as_secs_f64(),
+            out.display()
+        );
+        for (label, c) in [("strongest", r.strongest), ("smoothest", r.smoothest)] {
+            println!(
+                "{label:<15} theta_on {} deg, theta_off {} deg: T_b-mean {:.2} N*m, T_b-std {:.2} N*m",
+                c.theta_on_deg, c.theta_off_deg, c.stats.mean, c.stats.std
+            );
+        }
+        println!("files           {}", r.files.join(", "));
+        if let Some((path, map)) = &map {
+            println!(
+                "torque map      {} speeds x {} commands, tau {:.2} ms -> {} (use: --set motor.kind=map --set motor.map.file=<path>)",
+                map.speeds_rad_s.len(),
+                map.demands_n_m.len(),
+                map.time_constant * 1e3,
+                path.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// `iwmsim stability`.
+pub(crate) fn stability(args: StabilityArgs) -> Result<()> {
+    let StabilityArgs { scenario, from_kmh, to_kmh, step_kmh, out, quiet } = args;
+    let resolved = scenario.resolve()?;
+    let scan = stability::scan(&resolved, (from_kmh, to_kmh, step_kmh))?;
+    let structure = format!("{:?}", resolved.suspension.structure);
+    let csv = stability::write(&scan, &structure, &out)?;
+    if !quiet {
+        println!(
+            "stability       {structure}, {from_kmh}-{to_kmh} km/h every {step_kmh} km/h ({} speeds): largest growth rate {:+.2} 1/s -> {}",
+            scan.speeds_kmh.len(),
+            scan.worst(),
+            csv.display()
+        );
+        if scan.bands.is_empty() {
+            println!("unstable bands  none: every small stator-rotor offset decays");
+        }
+        for (a, b, g) in &scan.bands {
+            println!("unstable band   {a}-{b} km/h, growth up to {g:+.2} 1/s (e-folding in {:.3} s)", 1.0 / g);
+        }
+    }
+    Ok(())
+}
+
+/// `iwmsim modes`.
+pub(crate) fn modes(args: ModesArgs) -> Result<()> {
+    let ModesArgs { scenario, speed_kmh, out, json } = args;
+    let resolved = scenario.resolve()?;
+    let report = iwmsim::linear::modes_report(&resolved, speed_kmh)?;
+    let files = report.write(&out)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+        return Ok(());
+    }
+    let mut cases = vec![("without the UEMF", &report.modes)];
+    if let (Some(with), Some((k_e, k_b))) = (&report.modes_with_uemf, report.uemf_stiffness) {
+        println!(
+            "UEMF stiffness  k_e {k_e:.4e} N/m at {} km/h ({:.3} of the bearing's {k_b:.4e} N/m)",
+            speed_kmh.unwrap_or(0.0),
+            k_e / k_b
+        );
+        cases.push(("with the UEMF", with));
+    }
+    for (case, modes) in cases {
+        println!("{} modes, {case}:", report.structure);
+        println!("  {:>4} {:>12} {:>12} {:>9}  shape", "mode", "f_n [Hz]", "f_d [Hz]", "zeta [-]");
+        for (k, m) in modes.iter().enumerate() {
+            let shape: Vec<String> = m.shape.iter().map(|(d, v)| format!("{d} {v:+.3}")).collect();
+            println!(
+                "  {:>4} {:>12.4} {:>12.4} {:>9.4}  {}",
+                k + 1,
+                m.frequency_hz,
+                m.damped_frequency_hz,
+                m.damping_ratio,
+                shape.join(", ")
+            );
+        }
+    }
+    println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+    Ok(())
+}
+
+/// `iwmsim frf`.
+pub(crate) fn frf(args: FrfArgs) -> Result<()> {
+    let FrfArgs { scenario, speed_kmh, class, uemf, from_hz, to_hz, points, out, json } = args;
+    let resolved = scenario.resolve()?;
+    let report = iwmsim::linear::frf_report(&resolved, speed_kmh, class, uemf, (from_hz, to_hz, points))?;
+    let files = report.write(&out)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+        return Ok(());
+    }
+    let r = &report.rms;
+    println!(
+        "frf             {}, {} km/h, ISO {:?} (G_d(n0) {:.3e} m^3, {}-{} cycles/m){}",
+        report.structure,
+        report.speed_kmh,
+        report.band.class,
+        report.band.g_n0,
+        report.band.n_min,
+        report.band.n_max,
+        if uemf { format!(", UEMF stiffness {:.4e} N/m", report.uemf_stiffness) } else { String::new() }
+    );
+    println!(
+        "ride RMS        SMA {:.4} m/s^2, RS {:.3} mm, TD {:.3} mm, eps_y {:.4} mm (analytic)",
+        r.sma_m_s2,
+        1e3 * r.rs_m,
+        1e3 * r.td_m,
+        1e3 * r.eps_y_m
+    );
+    for (name, gain, f) in &report.peaks {
+        println!("peak            {name:<14} {gain:.4e} at {f:.3} Hz");
+    }
+    println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+    Ok(())
+}

@@ -1,0 +1,245 @@
+//! `iwmsim run`, `check` and `fmu`: a scenario run into its folder, a scenario checked, a
+//! scenario written as an FMU.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use iwmsim::table::Format;
+use iwmsim::{ResolvedScenario, Source, run};
+
+use crate::{ScenarioArgs, parse_format, resolve, source_of};
+
+#[derive(clap::Args)]
+pub(crate) struct RunArgs {
+    /// Scenario file (TOML).
+    scenario: Option<PathBuf>,
+    /// Run an embedded preset instead of a file (see `iwmsim presets`).
+    #[arg(long, conflicts_with = "scenario")]
+    preset: Option<String>,
+    /// Override a field: --set manoeuvre.speed_kmh=60 (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+    /// Output folder (default: out/<scenario name>, or out/<name>-<hash> with --set).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Do not write the time series, only summary.json.
+    #[arg(long)]
+    no_timeseries: bool,
+    /// Leave the lead-in's rows (negative times) out of the time series.
+    #[arg(long)]
+    no_lead_in: bool,
+    /// Table format: csv, parquet or mat (the time series: timeseries.csv, .parquet or .mat).
+    #[arg(long, default_value = "csv", value_parser = parse_format)]
+    format: Format,
+    /// Replace the results of a different scenario in the output folder.
+    #[arg(long)]
+    force: bool,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct FmuArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// The FMU to write.
+    #[arg(long, value_name = "FILE.fmu")]
+    out: PathBuf,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct CheckArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+    /// Override a field (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+}
+
+/// `iwmsim run`.
+pub(crate) fn run(args: RunArgs) -> Result<()> {
+    let RunArgs { scenario, preset, sets, out, no_timeseries, no_lead_in, format, force, quiet } = args;
+    let source = source_of(scenario, preset);
+    let options = run::RunOptions { timeseries: !no_timeseries, lead_in_rows: !no_lead_in, force, format };
+    run_cmd(&source, &sets, out, &options, quiet)
+}
+
+/// `iwmsim fmu`.
+pub(crate) fn fmu(args: FmuArgs) -> Result<()> {
+    let FmuArgs { scenario, out, quiet } = args;
+    let resolved = scenario.resolve()?;
+    let report = iwmsim::fmu::write_fmu(&resolved, &iwmsim::fmu::find_binary()?, &out)?;
+    if !quiet {
+        let (parameters, inputs, outputs) = report.counts;
+        println!(
+            "wrote {} ({:.1} MB): FMI 2.0 Co-Simulation, GUID {}, {parameters} parameters, {inputs} inputs, {outputs} outputs",
+            report.path.display(),
+            report.bytes as f64 / 1e6,
+            report.guid
+        );
+    }
+    Ok(())
+}
+
+/// `iwmsim check`.
+pub(crate) fn check(args: CheckArgs) -> Result<()> {
+    let CheckArgs { scenario, sets } = args;
+    check_file(&scenario, &sets)
+}
+
+fn run_cmd(source: &Source, sets: &[String], out: Option<PathBuf>, options: &run::RunOptions, quiet: bool) -> Result<()> {
+    let resolved = resolve(source, sets)?;
+    let out = out.unwrap_or_else(|| run::default_out_dir(&resolved, !sets.is_empty()));
+    let report = run::run_to_folder(&resolved, &out, options)?;
+    if !quiet {
+        print_summary(&resolved, &report);
+    }
+    for w in &report.outcome.warnings {
+        eprintln!("warning: {w}");
+    }
+    if run::unfinished(&report.outcome) && !run::accelerated(&report.outcome) {
+        eprintln!(
+            "warning: the window ended at simulation.t_max = {} s before the manoeuvre completed (v = {:.3} m/s); braking metrics are absent. Raise simulation.t_max.",
+            resolved.simulation.t_max, report.outcome.final_state.body.v
+        );
+    }
+    Ok(())
+}
+
+fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
+    let o = &r.outcome;
+    let (v, c) = (&o.metrics.vehicle, o.metrics.corner());
+    let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
+    println!("scenario        {} ({})", sc.name, o.stop.as_str());
+    println!("structure       {:?}, surface {}, v0 {:.1} km/h", sc.suspension.structure, sc.road.surface, sc.manoeuvre.speed_kmh());
+    let driven = c.drive_saturated_s.is_some();
+    match sc.manoeuvre.kind() {
+        "emergency_braking" => {
+            println!(
+                "braking         distance {} m, duration {} s, mean decel {} m/s^2",
+                opt(v.braking_distance_m, 1.0, 3),
+                opt(v.braking_duration_s, 1.0, 3),
+                opt(v.mean_deceleration_m_s2, 1.0, 2)
+            );
+            println!("vs ideal        {} x v0^2/(2 mu_p g)", opt(v.braking_distance_ratio, 1.0, 4));
+            println!(
+                "slip            peak {:.3}, ABS mean {}, target {}",
+                c.peak_slip,
+                opt(c.abs_mean_slip, 1.0, 3),
+                opt(c.target_slip, 1.0, 3)
+            );
+        }
+        "acceleration" => {
+            println!(
+                "acceleration    time {} s, distance {} m, mean {} m/s^2; peak spin {:.3} (traction control {})",
+                opt(v.acceleration_time_s, 1.0, 3),
+                opt(v.acceleration_distance_m, 1.0, 2),
+                opt(v.mean_acceleration_m_s2, 1.0, 3),
+                c.peak_spin,
+                if sc.motor.drive.traction_control { "on" } else { "off" }
+            );
+        }
+        _ => {
+            println!(
+                "cruise          {:.3} s, {:.1} m; speed mean {:.2} km/h (min {:.2}, max {:.2}); motor {}",
+                v.window_duration_s,
+                v.window_distance_m,
+                v.mean_speed_m_s * 3.6,
+                v.min_speed_m_s * 3.6,
+                v.peak_speed_m_s * 3.6,
+                if driven { "driving" } else { "idle (speed prescribed)" }
+            );
+        }
+    }
+    println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", v.sma_rms_m_s2, c.rs_rms_m * 1e3, c.td_rms_m * 1e3);
+    if sc.motor.enabled {
+        // A machine without electrics has no currents, bus or copper energy: "-" there.
+        let joules = |e: Option<f64>| e.map_or("-".to_string(), |x| format!("{x:.0} J"));
+        let amperes = |i: Option<f64>| i.map_or("-".to_string(), |x| format!("{x:.1} A"));
+        if driven {
+            println!(
+                "motor           mean torque {:.1} N*m, peak current {}, bus {}, work {:.0} J, copper {}, efficiency {}, {} Wh/km",
+                c.motor_torque_mean_n_m,
+                amperes(c.peak_phase_current_a),
+                joules(c.bus_energy_j),
+                c.motor_work_j,
+                joules(c.copper_loss_j),
+                opt(c.motor_efficiency, 1.0, 3),
+                opt(v.energy_per_km_wh, 1.0, 2)
+            );
+        } else {
+            println!(
+                "motor           mean torque {:.1} N*m, peak current {}, braking energy {:.0} J, recovered {}",
+                c.motor_torque_mean_n_m,
+                amperes(c.peak_phase_current_a),
+                c.motor_braking_energy_j,
+                joules(c.recovered_energy_j)
+            );
+        }
+    }
+    if sc.motor.enabled && sc.motor.kind == iwmsim::core::motor::MachineKind::Srm {
+        println!(
+            "UEMF            vertical RMS {:.1} N (peak {:.0}), longitudinal mean {:.1} N (peak {:.0}), eccentricity {}, F_ul path {:?}",
+            c.uemf_vertical_rms_n,
+            c.uemf_vertical_peak_n,
+            c.uemf_longitudinal_mean_n,
+            c.uemf_longitudinal_peak_n,
+            sc.motor.eccentricity.case(),
+            sc.motor.longitudinal_uemf
+        );
+        println!(
+            "bearing         dynamic vertical force RMS {:.1} N (peak {:.0}); longitudinal load F_ul RMS {:.1} N",
+            c.bearing_force_rms_n, c.bearing_force_peak_n, c.uemf_longitudinal_rms_n
+        );
+        let note = |v: f64, default: f64, what: &'static str| if v == default { what } else { "" };
+        println!(
+            "not the paper's k_u = motor.srm.uemf_scale = {}{} on Eq. 14 (paper: 1); c_sa = {} N*s/m{}, bearing damping absent from Eq. 1; docs/MODEL.md",
+            sc.motor.srm.uemf_scale,
+            note(sc.motor.srm.uemf_scale, 0.643, " (calibrated)"),
+            sc.suspension.traditional.c_sa,
+            note(sc.suspension.traditional.c_sa, 500.0, " (assumed)")
+        );
+    }
+    if sc.motor.enabled && sc.motor.kind == iwmsim::core::motor::MachineKind::Map {
+        println!("machine         torque map with a first-order lag (motor.kind = \"map\"): no electrics, no UEMF; docs/MODEL.md §14");
+    }
+    println!("run             {} steps in {:.3} s -> {}", o.steps, r.wall_time_s, r.out.display());
+}
+
+fn check_file(path: &Path, sets: &[String]) -> Result<()> {
+    let resolved = resolve(&Source::File(path.to_path_buf()), sets)?;
+    let sim = resolved.build().map_err(|error| iwmsim::Error::Scenario { origin: path.display().to_string(), error })?;
+    println!(
+        "{}: ok ({:?}, {}, {:.1} km/h)",
+        path.display(),
+        resolved.suspension.structure,
+        resolved.road.surface,
+        resolved.manoeuvre.speed_kmh()
+    );
+    if let Some(r) = sim.uemf_stability_ratio() {
+        let t = resolved.topology();
+        let (on, off) = resolved.window_deg();
+        println!(
+            "motor: SRM {}/{} on ({} phases of {} pole pair{}, stroke {} deg, window {on}-{off} deg), eccentricity {}, F_ul path {:?}; static UEMF stiffness {:.2} x the bearing's (stable below 1)",
+            t.stator_poles,
+            t.rotor_poles,
+            t.phases,
+            t.pole_pairs,
+            if t.pole_pairs == 1 { "" } else { "s" },
+            360.0 / f64::from(t.strokes_per_rev()),
+            resolved.motor.eccentricity.case(),
+            resolved.motor.longitudinal_uemf,
+            r
+        );
+        if r > 0.8 {
+            println!(
+                "caution: the static margin is thin (above 0.8): the road and the commutation can still close the gap in a run; see `iwmsim stability` and docs/MODEL.md §11"
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,174 @@
+//! `sweep`: parallel and resumed sweeps, failed cases, folder locks.
+
+use std::process::Command;
+
+use super::*;
+
+const SMALL_SWEEP: &str = r#"
+name = "small"
+preset = "default"
+seeds = [1, 2]
+[set]
+"manoeuvre.lead_in_s" = 0.2
+[grid]
+"manoeuvre.speed_kmh" = [20.0, 30.0]
+"motor.eccentricity.static_x" = [0.0, 0.4]
+"#;
+
+#[test]
+fn a_parallel_sweep_equals_the_same_cases_run_one_at_a_time() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("s.toml"), SMALL_SWEEP).unwrap();
+    let a = iwmsim(&["sweep", "s.toml", "--out", "par", "--jobs", "2", "-q"], tmp.path());
+    assert!(a.status.success(), "{}", stderr(&a));
+    let b = iwmsim(&["sweep", "s.toml", "--out", "ser", "--jobs", "1", "-q"], tmp.path());
+    assert!(b.status.success(), "{}", stderr(&b));
+    let par = std::fs::read_to_string(tmp.path().join("par/results.csv")).unwrap();
+    let ser = std::fs::read_to_string(tmp.path().join("ser/results.csv")).unwrap();
+    assert_eq!(par, ser, "bit-identical tables");
+    let (h, rows) = read_table(&tmp.path().join("par/results.csv"));
+    assert_eq!(rows.len(), 8, "2 speeds × 2 eccentricities × 2 seeds");
+    let (v, e, seed, status, dist) = (
+        col(&h, "manoeuvre.speed_kmh"),
+        col(&h, "motor.eccentricity.static_x"),
+        col(&h, "seed"),
+        col(&h, "status"),
+        col(&h, "braking_distance_m"),
+    );
+    assert!(rows.iter().all(|r| r[status] == "ok"));
+    // The last grid path varies fastest, seeds innermost.
+    let order: Vec<(String, String, String)> = rows.iter().map(|r| (r[v].clone(), r[e].clone(), r[seed].clone())).collect();
+    assert_eq!(order[0], ("20.0".into(), "0.0".into(), "1".into()));
+    assert_eq!(order[1], ("20.0".into(), "0.0".into(), "2".into()));
+    assert_eq!(order[2], ("20.0".into(), "0.4".into(), "1".into()));
+    assert_eq!(order[7], ("30.0".into(), "0.4".into(), "2".into()));
+    let d: Vec<f64> = rows.iter().map(|r| r[dist].parse().unwrap()).collect();
+    assert!(d[2] > 1.1 * d[0] && d[6] > 1.1 * d[4], "static eccentricity lengthens the stop: {d:?}");
+}
+
+/// Regressions: a sweep folder is locked against a second writer (a stale lock is
+/// taken over), and a case that could not be written is not recorded, so a re-run retries it.
+#[test]
+fn sweep_folders_are_locked_and_io_failures_are_retried() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("s.toml"), SMALL_SWEEP.replace("seeds = [1, 2]", "seeds = [1, 2]\ntimeseries = true")).unwrap();
+    std::fs::create_dir_all(d.join("res")).unwrap();
+    std::fs::write(d.join("res/.iwmsim.lock"), std::process::id().to_string()).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res", "-q"], d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("in use by another iwmsim"), "{}", stderr(&o));
+    std::fs::write(d.join("res/.iwmsim.lock"), "4294967").unwrap();
+    std::fs::create_dir_all(d.join("res/cases/c0002/timeseries.csv")).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res", "-q"], d);
+    assert_eq!(o.status.code(), Some(2), "an I/O failure fails the sweep");
+    assert!(stderr(&o).contains("1 of 8 cases could not be written"), "{}", stderr(&o));
+    assert!(!d.join("res/cases/c0002/summary.json").exists(), "not recorded as a result");
+    assert!(d.join("res/cases/c0001/summary.json").exists() && !d.join("res/results.csv").exists());
+    assert!(!d.join("res/.iwmsim.lock").exists(), "the lock is released");
+    std::fs::remove_dir(d.join("res/cases/c0002/timeseries.csv")).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(1 run, 7 already done)"), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
+/// A case without a time series is written by the sweep's writer thread, folder and all: a
+/// folder that cannot be created there is still that case's failure, the others land, and a
+/// re-run retries it.
+#[test]
+fn a_record_the_writer_thread_cannot_write_fails_its_case_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("s.toml"), SMALL_SWEEP).unwrap();
+    std::fs::create_dir_all(d.join("res/cases")).unwrap();
+    // A file where the case's folder goes.
+    std::fs::write(d.join("res/cases/c0003"), "").unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res", "-q"], d);
+    assert_eq!(o.status.code(), Some(2), "an I/O failure fails the sweep");
+    assert!(stderr(&o).contains("1 of 8 cases could not be written") && stderr(&o).contains("c0003"), "{}", stderr(&o));
+    for k in [1, 2, 4, 5, 6, 7, 8] {
+        assert!(d.join(format!("res/cases/c{k:04}/summary.json")).exists(), "case {k} landed");
+    }
+    std::fs::remove_file(d.join("res/cases/c0003")).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(1 run, 7 already done)"), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
+#[test]
+fn an_interrupted_sweep_resumes_and_completes_every_case_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = SMALL_SWEEP.replace("[20.0, 30.0]", "[40.0, 50.0, 60.0]").replace("seeds = [1, 2]", "seeds = [1, 2, 3]");
+    std::fs::write(tmp.path().join("s.toml"), &sweep).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_iwmsim"))
+        .args(["sweep", "s.toml", "--out", "res", "--jobs", "1", "-q"])
+        .current_dir(tmp.path())
+        .spawn()
+        .unwrap();
+    let first = tmp.path().join("res/cases/c0001/summary.json");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while !first.exists() && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    let done_before = files_in(&tmp.path().join("res/cases"))
+        .iter()
+        .filter(|c| tmp.path().join("res/cases").join(c).join("summary.json").exists())
+        .count();
+    if !status.success() {
+        assert!(!tmp.path().join("res/results.csv").exists(), "an interrupted sweep leaves no results table");
+        assert!((1..18).contains(&done_before), "{done_before} cases were done when it was stopped");
+    }
+    // Every record on disk is complete (written under a temporary name and renamed).
+    for c in files_in(&tmp.path().join("res/cases")) {
+        let record = tmp.path().join("res/cases").join(&c).join("summary.json");
+        if let Ok(text) = std::fs::read_to_string(&record) {
+            let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{c}: a half-written record: {e}"));
+            assert_eq!(v["status"], "ok", "{c}");
+        }
+    }
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res", "--jobs", "2"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains(&format!("({} run, {done_before} already done)", 18 - done_before)), "{out}");
+    for c in files_in(&tmp.path().join("res/cases")) {
+        assert!(
+            files_in(&tmp.path().join("res/cases").join(&c)).iter().all(|f| !f.ends_with(".tmp")),
+            "stale temporary files are cleared in {c}"
+        );
+    }
+    let (h, rows) = read_table(&tmp.path().join("res/results.csv"));
+    let ids: Vec<&String> = rows.iter().map(|r| &r[0]).collect();
+    let expected: Vec<String> = (1..=18).map(|k| format!("c{k:04}")).collect();
+    assert_eq!(ids, expected.iter().collect::<Vec<_>>(), "every case exactly once, in order");
+    assert!(rows.iter().all(|r| r[col(&h, "status")] == "ok"));
+    // The resumed table equals a fresh one.
+    let fresh = iwmsim(&["sweep", "s.toml", "--out", "fresh", "-q"], tmp.path());
+    assert!(fresh.status.success());
+    assert_eq!(
+        std::fs::read_to_string(tmp.path().join("res/results.csv")).unwrap(),
+        std::fs::read_to_string(tmp.path().join("fresh/results.csv")).unwrap()
+    );
+}
+
+#[test]
+fn a_failing_case_is_recorded_and_does_not_stop_the_others() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = SMALL_SWEEP.replace("[20.0, 30.0]", "[20.0, 900.0]").replace("seeds = [1, 2]", "seeds = [1]");
+    std::fs::write(tmp.path().join("s.toml"), &sweep).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--out", "res"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 case(s) failed"), "{}", stderr(&o));
+    let (h, rows) = read_table(&tmp.path().join("res/results.csv"));
+    let (status, error) = (col(&h, "status"), col(&h, "error"));
+    assert_eq!(rows.iter().filter(|r| r[status] == "ok").count(), 2);
+    for r in rows.iter().filter(|r| r[status] == "failed") {
+        assert!(r[error].contains("manoeuvre.speed_kmh") && r[error].contains("900"), "{}", r[error]);
+    }
+    let bad = "name = \"x\"\n[grid]\n\"manoeuvre.speed_kmh\" = 40\n";
+    std::fs::write(tmp.path().join("b.toml"), bad).unwrap();
+    let o = iwmsim(&["sweep", "b.toml", "--out", "b"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("grid.\"manoeuvre.speed_kmh\"") && stderr(&o).contains("array"), "{}", stderr(&o));
+}

@@ -1,0 +1,160 @@
+//! The sweep's results table (`results.csv`), and the merge of a sharded sweep's folders into
+//! one.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::{Case, FolderLock, SweepFile, SweepReport, expand};
+use crate::error::{Error, IoContext, Result};
+use crate::summary::CaseRecord;
+use crate::write::write_atomic;
+
+/// A case's metrics as cells under `names` ([`metric_names`], the same serialisation), empty
+/// for a failed case.
+fn metric_cells(metrics: Option<&iwmsim_core::Metrics>, names: &[String]) -> Vec<String> {
+    let metrics = metrics.map_or(serde_json::Value::Null, |m| serde_json::to_value(m).unwrap_or_default());
+    names
+        .iter()
+        .map(|n| match &metrics[n] {
+            serde_json::Value::Number(x) => x.to_string(),
+            serde_json::Value::Null => String::new(),
+            other => other.to_string(),
+        })
+        .collect()
+}
+
+/// The metric names of a quarter car (the vehicle's and its corner's), in alphabetical order.
+pub fn metric_names() -> Vec<String> {
+    let one = iwmsim_core::Metrics { corners: vec![Default::default()], ..Default::default() };
+    match serde_json::to_value(one) {
+        Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+        _ => Vec::new(),
+    }
+}
+
+fn csv_escape(s: &str) -> String {
+    if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+}
+
+/// Writes the tidy results table: one row per case, in case order.
+pub fn write_results(path: &Path, cases: &[Case], results: &[CaseRecord]) -> Result<()> {
+    let paths: Vec<String> = cases.first().map(|c| c.values.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
+    let names = metric_names();
+    let mut text = String::from("case");
+    for p in &paths {
+        text.push(',');
+        text.push_str(&csv_escape(p));
+    }
+    text.push_str(",seed,status,error,warnings");
+    for n in &names {
+        text.push(',');
+        text.push_str(n);
+    }
+    text.push('\n');
+    for (c, r) in cases.iter().zip(results) {
+        text.push_str(&c.id());
+        for (_, v) in &c.values {
+            text.push(',');
+            text.push_str(&csv_escape(&match v {
+                toml::Value::String(s) => s.clone(),
+                other => other.to_string(),
+            }));
+        }
+        text.push(',');
+        text.push_str(&r.seed.map(|s| s.to_string()).unwrap_or_default());
+        text.push(',');
+        text.push_str(r.status.as_str());
+        text.push(',');
+        text.push_str(&csv_escape(r.error.as_deref().unwrap_or("")));
+        text.push(',');
+        text.push_str(&r.warning_codes().join(";"));
+        for cell in metric_cells(r.metrics.as_ref(), &names) {
+            text.push(',');
+            text.push_str(&cell);
+        }
+        text.push('\n');
+    }
+    write_atomic(path, text.as_bytes())
+}
+
+/// Joins the shards of one sweep (`iwmsim sweep --shard K/N` into each of `dirs`) into `out`:
+/// every case record is copied once, the table and `sweep.json` written. Refuses folders of
+/// different sweeps, a case recorded differently in two folders, and a case no folder has.
+/// Merging again gives the same result.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
+    let started = Instant::now();
+    let read = |d: &Path| -> Result<serde_json::Value> {
+        let p = d.join("sweep.json");
+        let text = std::fs::read_to_string(&p).io("read", &p)?;
+        serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", p.display())))
+    };
+    let first = dirs.first().ok_or_else(|| Error::Input("merge: give at least one sweep folder".into()))?;
+    let head = read(first)?;
+    for d in &dirs[1..] {
+        let other = read(d)?;
+        for key in ["iwmsim_version", "spec", "cases"] {
+            if other[key] != head[key] {
+                return Err(Error::Input(format!(
+                    "merge: {} and {} are not shards of one sweep (their `{key}` differ)",
+                    first.display(),
+                    d.display()
+                )));
+            }
+        }
+    }
+    let spec: SweepFile =
+        toml::from_str(head["spec"].as_str().unwrap_or_default()).map_err(|e| Error::Input(format!("merge: the recorded sweep: {e}")))?;
+    let cases = expand(&spec)?;
+    let _lock = FolderLock::acquire(out)?;
+    let mut results = Vec::with_capacity(cases.len());
+    let mut missing = Vec::new();
+    for case in &cases {
+        let mut found: Option<(PathBuf, serde_json::Value)> = None;
+        for d in dirs {
+            let dir = d.join("cases").join(case.id());
+            let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else { continue };
+            let record: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", dir.display())))?;
+            match &found {
+                Some((_, r)) if r["case_key"] != record["case_key"] => {
+                    return Err(Error::Input(format!("merge: case {} is recorded differently in two folders", case.id())));
+                }
+                Some(_) => {}
+                None => found = Some((dir, record)),
+            }
+        }
+        let Some((dir, record)) = found else {
+            missing.push(case.id());
+            continue;
+        };
+        let dest = out.join("cases").join(case.id());
+        if dest != dir {
+            std::fs::create_dir_all(&dest).io("create", &dest)?;
+            for entry in std::fs::read_dir(&dir).io("read", &dir)?.flatten() {
+                let name = entry.file_name();
+                if !name.to_string_lossy().starts_with('.') {
+                    let bytes = std::fs::read(entry.path()).io("read", &entry.path())?;
+                    write_atomic(&dest.join(&name), &bytes)?;
+                }
+            }
+        }
+        results.push(CaseRecord::read(&record).ok_or_else(|| {
+            Error::Input(format!("merge: the record of case {} in {} does not read as a case record", case.id(), dir.display()))
+        })?);
+    }
+    if !missing.is_empty() {
+        return Err(Error::Input(format!(
+            "merge: {} of {} cases have no record in any folder (first: {})",
+            missing.len(),
+            cases.len(),
+            missing[0]
+        )));
+    }
+    write_results(&out.join("results.csv"), &cases, &results)?;
+    let mut sweep_json = head.clone();
+    if let Some(o) = sweep_json.as_object_mut() {
+        o.remove("shard");
+    }
+    write_atomic(&out.join("sweep.json"), (serde_json::to_string_pretty(&sweep_json).unwrap_or_default() + "\n").as_bytes())?;
+    let name = head["name"].as_str().unwrap_or("sweep").to_string();
+    Ok(SweepReport { name, cases, results, out: out.to_path_buf(), wall_time_s: started.elapsed().as_secs_f64() })
+}
