@@ -51,17 +51,7 @@ pub enum Error {
 /// Result alias of the core.
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// ` unit`, or nothing for a unitless value.
 fn with_space(unit: &str) -> String {
     if unit.is_empty() { String::new() } else { format!(" {unit}") }
 }
-
-/// An invalid-parameter error naming the field, the value (with the field's unit from the
-/// parameter metadata, an index such as `[2]` ignored for the look-up) and what is allowed.
-pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
-    let base = name.split('[').next().unwrap_or(name);
-    let unit = crate::params::param(base).map(|p| p.unit_text()).unwrap_or_default();
-    Error::InvalidParameter { name: name.into(), value: value.to_string(), unit, expected: expected.into() }
-}
-
-/// Checks `value` against the declared range of the parameter `path` (its metadata).
-pub(crate) use crate::params::check;

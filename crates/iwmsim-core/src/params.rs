@@ -122,6 +122,14 @@ pub fn param(path: &str) -> Option<&'static ParamInfo> {
     PARAMS.iter().find(|p| p.path == path)
 }
 
+/// An invalid-parameter error naming the field, the value (with the field's unit from the
+/// parameter metadata, an index such as `[2]` ignored for the look-up) and what is allowed.
+pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
+    let base = name.split('[').next().unwrap_or(name);
+    let unit = param(base).map(|p| p.unit_text()).unwrap_or_default();
+    Error::InvalidParameter { name: name.into(), value: value.to_string(), unit, expected: expected.into() }
+}
+
 /// Checks `value` against the declared range of `path` (an index such as `[2]` ignored for the
 /// look-up).
 pub(crate) fn check(path: &str, value: f64) -> Result<()> {

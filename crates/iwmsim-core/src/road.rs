@@ -45,8 +45,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check, invalid};
+use crate::error::Result;
 use crate::math::fmax;
+use crate::params::{check, invalid};
 
 /// ISO 8608 roughness class.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -1,10 +1,57 @@
-//! The time-series channels: one metadata table (name, unit, meaning, FMI variability,
+//! The time series: a recorded sample ([`Sample`]: the body's and each corner's state, outputs
+//! and held inputs) and its channels: one metadata table (name, unit, meaning, FMI variability,
 //! accessor) that feeds the CSV header and its values, the stepping API's outputs by name and
 //! the bindings, so a header can never disagree with its column.
 
 use crate::motor::MACHINE_SLOTS;
-use crate::sim::{CornerSample, Sample};
+use crate::plant::{BodyOutputs, BodyState, CornerOutputs, CornerState, Inputs, PlantOutputs, PlantState};
 use crate::suspension::{DvasState, Structure, TraditionalState};
+
+/// One corner of a recorded sample: its state, the outputs of the same evaluation and its held
+/// inputs.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CornerSample {
+    /// State.
+    pub state: CornerState,
+    /// Outputs.
+    pub outputs: CornerOutputs,
+    /// Held inputs.
+    pub inputs: Inputs,
+}
+
+/// One recorded sample: the time, the body's state and outputs, and each corner's.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sample {
+    /// t \[s\].
+    pub t: f64,
+    /// The body's state.
+    pub body: BodyState,
+    /// The body's outputs.
+    pub body_outputs: BodyOutputs,
+    /// Each corner's, in the corners' order.
+    pub corners: Vec<CornerSample>,
+}
+
+impl Sample {
+    /// The sample of state `s` with outputs `o` of the same evaluation and held inputs `u` at
+    /// time `t` \[s\].
+    pub(crate) fn of<const N: usize>(t: f64, s: &PlantState<N>, o: &PlantOutputs<N>, u: &[Inputs; N]) -> Self {
+        Self {
+            t,
+            body: s.body,
+            body_outputs: o.body,
+            corners: (0..N).map(|c| CornerSample { state: s.corners[c], outputs: o.corners[c], inputs: u[c] }).collect(),
+        }
+    }
+
+    /// The first corner's (the quarter car's only corner).
+    ///
+    /// # Panics
+    /// Without a corner.
+    pub fn corner(&self) -> &CornerSample {
+        &self.corners[0]
+    }
+}
 
 /// How a channel varies in time, as an FMI 2.0 `variability` (every channel has causality
 /// `output`).

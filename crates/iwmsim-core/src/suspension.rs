@@ -54,7 +54,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check};
+use crate::error::Result;
+use crate::params::check;
 use crate::tire::{TireLoad, tire_forces};
 
 /// Number of vertical state slots of the quarter car (positions and velocities of up to four

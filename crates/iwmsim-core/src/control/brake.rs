@@ -28,7 +28,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Controller, Measurements};
-use crate::error::{Result, check};
+use crate::error::Result;
+use crate::params::check;
 
 /// The hydraulic brake actuator (docs/MODEL.md §0.2: τ = 10 ms, |T| ≤ 3000 N·m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

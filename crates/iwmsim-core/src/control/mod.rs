@@ -13,7 +13,8 @@ pub mod drive;
 pub use brake::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, SlipPid, SlipPidParams};
 pub use drive::{DriveController, DriveDemand, DriveGains, TorqueEnvelope, TractionGains};
 
-use crate::error::{Result, invalid};
+use crate::error::Result;
+use crate::params::invalid;
 
 /// What a corner's controllers can measure at a sample instant.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -25,7 +25,8 @@ use serde::{Deserialize, Serialize};
 
 use super::MotorOutputs;
 use crate::control::TorqueEnvelope;
-use crate::error::{Result, check, invalid};
+use crate::error::Result;
+use crate::params::{check, invalid};
 
 /// The map machine's table and dynamics (scenario `[motor.map]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -25,7 +25,8 @@ pub use map::{MapCommand, MapMachine, MapParams};
 use serde::{Deserialize, Serialize};
 
 use crate::control::{DriveGains, Sampled, TorqueEnvelope, TractionGains};
-use crate::error::{Result, check, invalid};
+use crate::error::Result;
+use crate::params::{check, invalid};
 use srm::{AnglePoint, ChoppingParams, CurrentChopper, Eccentricity, LongitudinalUemf, MAX_PHASES, PhaseSwitch, Srm, SrmDrive, SrmParams};
 
 /// The number of machine state slots of a corner (the SRM's largest phase count).

@@ -19,7 +19,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::corner::CornerForces;
-use crate::error::{Result, check};
+use crate::error::Result;
+use crate::params::check;
 use crate::suspension::{Mount, StateVar};
 use crate::units::G;
 

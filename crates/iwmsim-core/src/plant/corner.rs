@@ -22,9 +22,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::Actuator;
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::math::fclamp;
 use crate::motor::{MACHINE_SLOTS, Machine, MachineCommand, MotorOutputs};
+use crate::params::check;
 use crate::road::Road;
 use crate::suspension::{CORNER_VERTICAL_LEN, Mount, RoadInput, StateVar, Suspension, VerticalOutputs};
 use crate::tire::{Burckhardt, TireLoad, slip_ratio, slip_ratio_slope};

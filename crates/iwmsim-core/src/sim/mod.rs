@@ -28,6 +28,7 @@
 //! `run` (one run of a plant of `N` corners: the stepping, the reference step and the end),
 //! `multirate` (the multirate macro step).
 
+mod build;
 pub(crate) mod multirate;
 pub mod record;
 mod run;

@@ -1,7 +1,8 @@
 //! What a run hands out: its state as a snapshot ([`State`]), its samples ([`Sample`]) and the
 //! recorders that receive them at the output rate ([`Recorder`]).
 
-use crate::plant::{BodyOutputs, BodyState, CornerOutputs, CornerState, Inputs, PlantOutputs, PlantState};
+use crate::plant::{BodyState, CornerState, PlantState};
+pub use crate::series::{CornerSample, Sample};
 
 /// A snapshot of a plant's state: the body's and each corner's, in the corners' order.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -29,52 +30,6 @@ impl State {
     /// The plant state of `N` corners this is a snapshot of, if it has `N` corners.
     pub(crate) fn plant<const N: usize>(&self) -> Option<PlantState<N>> {
         Some(PlantState { body: self.body, corners: self.corners.as_slice().try_into().ok()? })
-    }
-}
-
-/// One corner of a recorded sample: its state, the outputs of the same evaluation and its held
-/// inputs.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct CornerSample {
-    /// State.
-    pub state: CornerState,
-    /// Outputs.
-    pub outputs: CornerOutputs,
-    /// Held inputs.
-    pub inputs: Inputs,
-}
-
-/// One recorded sample: the time, the body's state and outputs, and each corner's.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Sample {
-    /// t \[s\].
-    pub t: f64,
-    /// The body's state.
-    pub body: BodyState,
-    /// The body's outputs.
-    pub body_outputs: BodyOutputs,
-    /// Each corner's, in the corners' order.
-    pub corners: Vec<CornerSample>,
-}
-
-impl Sample {
-    /// The sample of state `s` with outputs `o` of the same evaluation and held inputs `u` at
-    /// time `t` \[s\].
-    pub(crate) fn of<const N: usize>(t: f64, s: &PlantState<N>, o: &PlantOutputs<N>, u: &[Inputs; N]) -> Self {
-        Self {
-            t,
-            body: s.body,
-            body_outputs: o.body,
-            corners: (0..N).map(|c| CornerSample { state: s.corners[c], outputs: o.corners[c], inputs: u[c] }).collect(),
-        }
-    }
-
-    /// The first corner's (the quarter car's only corner).
-    ///
-    /// # Panics
-    /// Without a corner.
-    pub fn corner(&self) -> &CornerSample {
-        &self.corners[0]
     }
 }
 

@@ -8,11 +8,12 @@ use super::record::{Recorder, Sample, State};
 use super::shared::{LeadInKey, Shared};
 use super::{ExternalInputs, Outcome, Plan, StopReason, Window};
 use crate::control::{BrakeController, DriveController, Measurements, Sampled};
-use crate::error::{Error, Result, invalid};
+use crate::error::{Error, Result};
 use crate::metrics::warnings::{self, CornerFacts, RunFacts};
 use crate::metrics::{Accumulator, BrakingWindow, CornerAccumulator, MachineFacts, Metrics, MotorEnergy};
 use crate::motor::srm::ChoppingParams;
 use crate::motor::{Machine, MachineControl};
+use crate::params::invalid;
 use crate::plant::{BODY_LEN, CORNER_LEN, Inputs, Plant, PlantOutputs, PlantState, StateLimits};
 use crate::series::{Column, columns};
 

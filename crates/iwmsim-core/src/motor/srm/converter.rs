@@ -4,7 +4,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{MAX_PHASES, Topology};
 use crate::control::Sampled;
-use crate::error::{Result, check, invalid};
+use crate::error::Result;
+use crate::params::{check, invalid};
 use crate::units::deg_to_rad;
 
 /// State of one half bridge.

@@ -31,8 +31,9 @@ use serde::{Deserialize, Serialize};
 use super::converter::normalised_window;
 use super::{ChoppingParams, Srm, Topology};
 use crate::control::TorqueEnvelope;
-use crate::error::{Result, invalid};
+use crate::error::Result;
 use crate::motor::DriveParams;
+use crate::params::invalid;
 use crate::units::{deg_to_rad, kmh_to_ms};
 
 /// The default motoring angle table of the 8/6 machine (60° pitch): (speed \[km/h\], θ_on
@@ -69,7 +70,7 @@ impl DriveParams {
     pub fn validate_srm(&self, prefix: &str, topology: &Topology) -> Result<()> {
         let key = |k: &str| format!("{prefix}.{k}");
         if let Some(i) = self.current_max {
-            crate::error::check(&key("current_max"), i)?;
+            crate::params::check(&key("current_max"), i)?;
             if i <= 0.0 {
                 return Err(invalid(&key("current_max"), i, "a positive current in A"));
             }

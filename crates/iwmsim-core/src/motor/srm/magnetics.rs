@@ -61,8 +61,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::MAX_PHASES;
-use crate::error::{Result, check, invalid};
+use crate::error::Result;
 use crate::math::fmin;
+use crate::params::{check, invalid};
 use crate::units::deg_to_rad;
 
 /// How the flux linkage ψ(θ, i) of one phase is given.

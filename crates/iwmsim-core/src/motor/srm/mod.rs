@@ -53,8 +53,9 @@ use super::MotorOutputs;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, check, invalid};
+use crate::error::Result;
 use crate::math::{fmax, sin_cos};
+use crate::params::{check, invalid};
 use crate::units::deg_to_rad;
 
 /// The machine: magnetics, electrical and geometric data.

@@ -27,8 +27,9 @@
 //! symmetric poles it has positions of zero torque for every current, which its real designs
 //! avoid by stepped rotor poles this model cannot represent.
 
-use crate::error::{Result, invalid};
+use crate::error::Result;
 use crate::math::fclamp;
+use crate::params::invalid;
 
 /// Largest number of phases: the lanes of every per-phase array.
 pub const MAX_PHASES: usize = 6;

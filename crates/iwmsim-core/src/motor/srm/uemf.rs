@@ -21,8 +21,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::{ChoppingParams, MAX_PHASES, Srm};
-use crate::error::{Result, check};
+use crate::error::Result;
 use crate::math::fclamp;
+use crate::params::check;
 
 /// Air-gap eccentricity (paper §3.2, E12, E14, E15).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

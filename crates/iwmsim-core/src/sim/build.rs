@@ -1,0 +1,212 @@
+//! From a resolved scenario to a runnable simulation: the plant (body and corners), each corner's
+//! sampled controllers and the plan of the run. The scenario module describes and validates; this
+//! one builds, so that the scenario depends on no part of the time loop.
+
+use super::shared::LeadInKey;
+use super::{CornerControl, Model, Plan, Simulation, Window};
+use crate::control::{BrakeController, ConstantBrake, DriveController, DriveDemand, Sampled, SlipPid, whole_steps};
+use crate::error::Result;
+use crate::motor::srm::{ChoppingParams, CurrentChopper, Srm, SrmDrive, stability_ratio};
+use crate::motor::{Machine, MachineControl, MachineKind, MapMachine, MotorMode, SrmControl};
+use crate::params::invalid;
+use crate::plant::{Body, Corner, Plant};
+use crate::scenario::{Integrator, Manoeuvre, ResolvedBrake, ResolvedScenario, Scenario};
+use crate::suspension::Suspension;
+use crate::units::{G, deg_to_rad, kmh_to_ms};
+
+impl Scenario {
+    /// Resolves, validates and builds a runnable simulation (`self.resolve()?.build()`).
+    pub fn build(&self) -> Result<Simulation> {
+        self.resolve()?.build()
+    }
+}
+
+impl ResolvedScenario {
+    /// Builds a runnable simulation. Fails only on what needs the built model: the static UEMF
+    /// stability check and the whole-step rules of the sample periods.
+    pub fn build(&self) -> Result<Simulation> {
+        let s = &self.scenario;
+        let suspension = self.suspension();
+        let road = s.road.profile.build(s.seed);
+        let dt = s.simulation.dt;
+        let slope = deg_to_rad(s.road.slope_deg);
+        // The drive is used in a driven cruise and in an acceleration (with the motor modelled).
+        let demand = match s.manoeuvre {
+            Manoeuvre::Cruise { speed_kmh, .. } if s.motor.enabled && s.motor.mode == MotorMode::Drive => {
+                Some(DriveDemand::Speed(kmh_to_ms(speed_kmh)))
+            }
+            Manoeuvre::Acceleration { torque, .. } if s.motor.enabled => Some(DriveDemand::Torque(torque.unwrap_or(f64::INFINITY))),
+            _ => None,
+        };
+        let (machine, control, ratio) = match (s.motor.enabled, s.motor.kind) {
+            (false, _) => (None, None, None),
+            (true, MachineKind::Srm) => {
+                let (srm, control, ratio) = self.build_srm(&suspension, demand.is_some())?;
+                (Some(Machine::Srm(srm)), Some(control), Some(ratio))
+            }
+            (true, MachineKind::Map) => {
+                let map = MapMachine::new(s.motor.map.as_ref().expect("a validated map machine has its table"), s.quarter_car.r_e);
+                (Some(Machine::Map(map.clone())), Some(MachineControl::Map(map)), None)
+            }
+        };
+        // The body over its one corner: the corner carries the whole sprung mass, and its static
+        // load is the quarter car's weight on the slope.
+        let body = Body::new(s.quarter_car.m_b, suspension.unsprung_masses(), s.aero, slope);
+        let f_z0 = body.mass() * G * slope.cos();
+        let corner = Corner::new(suspension, road, self.friction, s.tire, s.brake.actuator, machine, f_z0);
+        let plant = Plant::new(body, [corner]);
+        let torque_max = s.brake.actuator.torque_max;
+        let (controller, period, period_name) = match self.brake {
+            ResolvedBrake::None => (BrakeController::None, dt, "simulation.dt"),
+            ResolvedBrake::Constant { torque } => {
+                (BrakeController::Constant(ConstantBrake { command: -torque.min(torque_max) }), dt, "simulation.dt")
+            }
+            ResolvedBrake::External => (BrakeController::External(ConstantBrake { command: 0.0 }), dt, "simulation.dt"),
+            ResolvedBrake::AbsPid { params, target } => {
+                // T_ff = μ(λ*) F_z0 R_e: the brake torque that holds the target slip on this surface.
+                let feedforward = self.friction.mu(target) * f_z0 * s.quarter_car.r_e;
+                (
+                    BrakeController::AbsPid(SlipPid::new(params, target, torque_max, feedforward)),
+                    params.sample_period,
+                    "brake.controller.sample_period",
+                )
+            }
+        };
+        let brake = Sampled::new(controller, period, dt, period_name)?;
+        let output_every = whole_steps(s.simulation.output_interval, dt, "simulation.output_interval")?;
+        let macro_every = match s.simulation.integrator {
+            Integrator::Reference => 1,
+            Integrator::Multirate => {
+                let macro_dt = s.simulation.macro_dt.unwrap_or(dt);
+                let k = whole_steps(macro_dt, dt, "simulation.macro_dt")?;
+                let must_divide = |every: u64, what: &str, value: f64| {
+                    if every.is_multiple_of(k) {
+                        Ok(())
+                    } else {
+                        Err(invalid(
+                            what,
+                            value,
+                            format!(
+                                "a whole multiple of simulation.macro_dt = {macro_dt} s with the multirate integrator (or set simulation.integrator = \"reference\")"
+                            ),
+                        ))
+                    }
+                };
+                must_divide(output_every, "simulation.output_interval", s.simulation.output_interval)?;
+                if let BrakeController::AbsPid(_) = brake.controller {
+                    must_divide(brake.every, "brake.controller.sample_period", period)?;
+                }
+                k
+            }
+        };
+        let lead_in_dt = self.lead_in_dt;
+        whole_steps(lead_in_dt, dt, "simulation.lead_in_dt")?;
+        let lead_in_steps = (s.manoeuvre.lead_in_s() / lead_in_dt).round() as u64;
+        let lead_in_output_every = if s.simulation.output_interval <= lead_in_dt {
+            1
+        } else {
+            whole_steps(s.simulation.output_interval, lead_in_dt, "simulation.output_interval")?
+        };
+        let window = match s.manoeuvre {
+            Manoeuvre::EmergencyBraking { .. } => Window::Braking,
+            Manoeuvre::Cruise { duration_s, distance_m, .. } => Window::Cruise { duration: duration_s, distance: distance_m },
+            Manoeuvre::Acceleration { target_speed_kmh, .. } => Window::Acceleration { target: kmh_to_ms(target_speed_kmh) },
+        };
+        // The drive controller: T_ff = R_e (f_r F_z0 + ½ ρ C_d A v*² + M g sin α), the road load
+        // at the cruise speed (none for a torque demand).
+        let drive = match (demand, &control) {
+            (Some(demand), Some(machine)) => {
+                let feedforward = match demand {
+                    DriveDemand::Speed(v) => s.quarter_car.r_e * plant.road_load(v),
+                    DriveDemand::Torque(_) => 0.0,
+                };
+                let gains = s.motor.drive.gains();
+                let controller = DriveController::new(&gains, demand, feedforward, machine.torque_max());
+                let sampled = Sampled { every: whole_steps(s.motor.drive.sample_period, dt, "motor.drive.sample_period")?, controller };
+                if macro_every > 1 && !sampled.every.is_multiple_of(macro_every) {
+                    return Err(invalid(
+                        "motor.drive.sample_period",
+                        s.motor.drive.sample_period,
+                        format!(
+                            "a whole multiple of simulation.macro_dt = {} s with the multirate integrator (or set simulation.integrator = \"reference\")",
+                            s.simulation.macro_dt.unwrap_or(dt)
+                        ),
+                    ));
+                }
+                Some(sampled)
+            }
+            _ => None,
+        };
+        let plan = Plan {
+            dt,
+            output_every,
+            multirate: s.simulation.integrator == Integrator::Multirate,
+            macro_every,
+            lead_in_steps,
+            lead_in_dt,
+            lead_in_output_every,
+            v0: kmh_to_ms(s.manoeuvre.speed_kmh()),
+            window,
+            v_stop: s.simulation.v_stop,
+            t_max: s.simulation.t_max,
+        };
+        let controls = [CornerControl { brake, machine: control, drive }];
+        let model = Model {
+            plant,
+            controls,
+            uemf_stability_ratio: ratio,
+            plan,
+            phases: self.phases(),
+            lead_in_key: Some(LeadInKey(Box::new(self.lead_in_key()))),
+        };
+        Ok(Simulation::new(model))
+    }
+
+    /// The SRM, its controllers and its static UEMF stability ratio against the bearing of
+    /// `suspension` (refused at or above 1 unless allowed), with its drive map when `driven`.
+    fn build_srm(&self, suspension: &Suspension, driven: bool) -> Result<(Srm, MachineControl, f64)> {
+        let s = &self.scenario;
+        let dt = s.simulation.dt;
+        let srm = Srm::new(&s.motor.srm, s.motor.eccentricity, s.motor.longitudinal_uemf);
+        let k_bearing = suspension.bearing_stiffness();
+        let ratio = if driven {
+            // Driving, every motoring window of the table and the generating one (the
+            // regeneration) at the drive's largest current.
+            let current_limit = s.motor.drive.current_max.expect("resolved");
+            let hysteresis_band = s.motor.control.hysteresis_band.min(current_limit);
+            let generating = ChoppingParams { current_limit, hysteresis_band, ..s.motor.control };
+            s.motor.drive.table(&self.topology).iter().fold(stability_ratio(&srm, &generating, k_bearing), |worst, row| {
+                let c = ChoppingParams { theta_on_deg: Some(row.theta_on_deg), theta_off_deg: Some(row.theta_off_deg), ..generating };
+                worst.max(stability_ratio(&srm, &c, k_bearing))
+            })
+        } else {
+            stability_ratio(&srm, &s.motor.control, k_bearing)
+        };
+        if ratio >= 1.0 && !s.motor.allow_unstable {
+            return Err(invalid(
+                "motor",
+                format!(
+                    "a peak linearised UEMF stiffness {:.3e} N/m = {:.2} × the bearing stiffness {} = {:.3e} N/m{}{}",
+                    ratio * k_bearing,
+                    ratio,
+                    suspension.bearing_stiffness_name(),
+                    k_bearing,
+                    if driven { " with the drive at motor.drive.current_max" } else { "" },
+                    if s.motor.eccentricity.static_y != 0.0 {
+                        format!(
+                            " at the static equilibrium of the offset motor.eccentricity.static_y = {} (above 1: the pull outgrows the bearing before any equilibrium)",
+                            s.motor.eccentricity.static_y
+                        )
+                    } else {
+                        String::new()
+                    }
+                ),
+                "a ratio below 1 (statically stable stator-rotor gap): lower motor.srm.uemf_scale, motor.control.current_limit (motor.drive.current_max when driving) or the static offset, stiffen the bearing, or set motor.allow_unstable = true to run it anyway",
+            ));
+        }
+        let chopper = CurrentChopper::new(s.motor.control, srm.topology, srm.initial_angle, s.quarter_car.r_e);
+        let chopper = Sampled::new(chopper, s.motor.control.sample_period, dt, "motor.control.sample_period")?;
+        let drive = driven.then(|| SrmDrive::new(&srm, &s.motor.drive, &s.motor.control));
+        Ok((srm, MachineControl::Srm(SrmControl { chopper, chopping: s.motor.control, drive }), ratio))
+    }
+}
