@@ -61,9 +61,22 @@ pub fn scenario_hash(resolved: &ResolvedScenario) -> String {
 /// `out/<name>-<hash>` when overrides changed it (so a varied run never lands on the
 /// baseline's results).
 pub fn default_out_dir(resolved: &ResolvedScenario, overridden: bool) -> PathBuf {
-    let s: String = resolved.name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
-    let name = if s.is_empty() { "run".to_string() } else { s };
+    let name = folder_name(&resolved.name, "run");
     Path::new("out").join(if overridden { format!("{name}-{}", scenario_hash(resolved)) } else { name })
+}
+
+/// `name` as one folder name: every character but ASCII letters, digits, `-` and `_` becomes
+/// `_`, so that no name (`../../x`, `/abs/path`) leads out of the folder it is joined to;
+/// `fallback` for an empty name.
+pub fn folder_name(name: &str, fallback: &str) -> String {
+    let s: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
+    if s.is_empty() { fallback.to_string() } else { s }
+}
+
+/// The default folder of a study named `name` (a sweep, an optimisation): `out/<name>`, the name
+/// made one folder name ([`folder_name`]).
+pub fn study_out_dir(name: &str) -> PathBuf {
+    Path::new("out").join(folder_name(name, "study"))
 }
 
 /// Refuses to replace the results of a different scenario in `out` unless `force`.

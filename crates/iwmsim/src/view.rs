@@ -182,6 +182,12 @@ pub fn plot_run(run_dir: &Path, out: &Path, channels: Option<&[String]>) -> Resu
             run_dir.display()
         ))
     })?;
+    if ts.columns.first().is_none_or(|c| c.is_empty()) {
+        return Err(Error::Input(format!(
+            "{}: the time series has no samples (a header only): nothing to plot; run the scenario again with its time series",
+            run_dir.display()
+        )));
+    }
     std::fs::create_dir_all(out).io("create the output folder", out)?;
     let (stem, panels, title) = match channels {
         None => ("dashboard", dashboard_panels(&run, ts), format!("Dashboard of {}", run.name())),

@@ -123,6 +123,18 @@ fn bad_problems_are_named() {
         "{base}[[objective]]\nminimize = {{ sma_rms_m_s2 = 1.0 }}\n[[objective]]\nminimize = {{ td_rms_m = 1.0 }}\n[[objective]]\nminimize = {{ rs_rms_m = 1.0 }}\n"
     ));
     assert!(e.contains("3 objectives"), "{e}");
+    // An objective's name heads a column of history.csv: a comma, a quote or a line break would
+    // break the table a resume reads back, and two objectives of one name would share a column.
+    for name in ["a,b", "two\\nlines", "q\\\"uote", ""] {
+        let e = err(&format!("{base}[[objective]]\nname = \"{name}\"\nminimize = {{ sma_rms_m_s2 = 1.0 }}\n"));
+        assert!(e.contains("objective 1: name = ") && e.contains("history.csv"), "{name}: {e}");
+    }
+    let e = err(&format!(
+        "{base}[[objective]]\nname = \"ride\"\nminimize = {{ sma_rms_m_s2 = 1.0 }}\n[[objective]]\nname = \"ride\"\nminimize = {{ td_rms_m = 1.0 }}\n"
+    ));
+    assert!(e.contains("objective 2: name = \"ride\" is the name of another objective"), "{e}");
+    let e = err(&format!("{base}[set]\n\"suspension.dvas.k_d\" = 50000.0\n[[objective]]\nminimize = {{ sma_rms_m_s2 = 1.0 }}\n"));
+    assert!(e.contains("\"suspension.dvas.k_d\" is both fixed in [set] and a parameter"), "{e}");
 }
 
 /// The shipped problems are valid, and each runs an initial swarm.

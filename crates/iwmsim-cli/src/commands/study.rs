@@ -9,7 +9,7 @@ use anyhow::Result;
 use clap::Subcommand;
 use iwmsim::sweep::SweepFile;
 use iwmsim::table::Format;
-use iwmsim::{paper, scenario_file, sweep};
+use iwmsim::{paper, run, scenario_file, sweep};
 
 use crate::{ScenarioArgs, overrides, parse_format, source_of};
 
@@ -156,7 +156,7 @@ pub(crate) fn paper(args: PaperArgs) -> Result<()> {
 pub(crate) fn optimize(args: OptimizeArgs) -> Result<()> {
     let OptimizeArgs { problem, out, jobs, force, quiet } = args;
     let p = iwmsim::optimize::Problem::read(&problem)?;
-    let out = out.unwrap_or_else(|| Path::new("out").join(&p.name));
+    let out = out.unwrap_or_else(|| run::study_out_dir(&p.name));
     let started = Instant::now();
     let names = p.objective_names.clone();
     let report = iwmsim::optimize::run(&p, &out, iwmsim::optimize::Options { jobs, force }, &|it, total, best| {
@@ -238,7 +238,7 @@ fn sweep_cmd(file: &Path, out: Option<PathBuf>, options: sweep::SweepOptions, fo
     let spec = SweepFile::read(file)?;
     let base = spec.base(file.parent().unwrap_or(Path::new(".")))?;
     let name = spec.name.clone().unwrap_or_else(|| file.file_stem().map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned()));
-    let out = out.unwrap_or_else(|| Path::new("out").join(&name));
+    let out = out.unwrap_or_else(|| run::study_out_dir(&name));
     let bar = ProgressBar::new(quiet);
     let report = sweep::run_sweep(&spec, &base, &name, &out, &options, &|done, total| {
         bar.show(done, total);

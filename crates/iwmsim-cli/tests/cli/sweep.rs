@@ -172,3 +172,25 @@ fn a_failing_case_is_recorded_and_does_not_stop_the_others() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("grid.\"manoeuvre.speed_kmh\"") && stderr(&o).contains("array"), "{}", stderr(&o));
 }
+
+/// A sweep's or an optimisation's `name` makes one folder under `out/`, whatever it holds:
+/// `../../x` and an absolute path stay inside (as `run` cleans a scenario's name).
+#[test]
+fn a_study_name_cannot_lead_out_of_out() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cwd = tmp.path().join("a/b");
+    std::fs::create_dir_all(&cwd).unwrap();
+    let sweep = "name = \"../../x\"\npreset = \"default\"\n[set]\n\"manoeuvre.lead_in_s\" = 0.0\n\"manoeuvre.speed_kmh\" = 20.0\n[grid]\n\"seed\" = [1]\n";
+    std::fs::write(cwd.join("s.toml"), sweep).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "-q"], &cwd);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!tmp.path().join("a/x").exists() && !tmp.path().join("x").exists(), "the sweep left out/");
+    assert!(cwd.join("out/______x/results.csv").exists(), "{:?}", files_in(&cwd.join("out")));
+    let absolute = format!("{}/y", tmp.path().display());
+    std::fs::write(cwd.join("s.toml"), sweep.replace("../../x", &absolute)).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "-q"], &cwd);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!tmp.path().join("y").exists(), "the sweep wrote to its absolute name");
+    let cleaned: String = absolute.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
+    assert!(cwd.join("out").join(cleaned).join("results.csv").exists(), "{:?}", files_in(&cwd.join("out")));
+}

@@ -54,6 +54,13 @@ fn plot_draws_the_dashboard_and_chosen_channels_and_names_an_unknown_one() {
     assert!(from_parquet.replace("Dashboard of q", "Dashboard of r") == svg, "the same figure from the Parquet time series");
     let o = iwmsim(&["plot", "missing"], dir.path());
     assert!(stderr(&o).contains("is not a run folder"), "{}", stderr(&o));
+    // A time series with its header and no row: an error, and no empty dashboard.
+    let csv = std::fs::read_to_string(dir.path().join("r/timeseries.csv")).unwrap();
+    std::fs::write(dir.path().join("r/timeseries.csv"), format!("{}\n", csv.lines().next().unwrap())).unwrap();
+    let o = iwmsim(&["plot", "r", "--out", "empty"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("the time series has no samples"), "{}", stderr(&o));
+    assert!(!dir.path().join("empty").exists());
 }
 
 #[test]

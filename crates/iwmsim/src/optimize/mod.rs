@@ -262,6 +262,9 @@ impl Problem {
         let (mut paths, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new());
         let mut log = Vec::new();
         for (path, range) in &spec.parameters {
+            if spec.set.contains_key(path) {
+                return Err(bad(format!("\"{path}\" is both fixed in [set] and a parameter: give it in one of them")));
+            }
             let arr = range.as_array();
             let scale = arr.and_then(|a| a.get(2)).map(|v| v.as_str());
             let is_log = match scale {
@@ -325,7 +328,18 @@ impl Problem {
                     return Err(bad(format!("objective {}: weight of `{f}` = {w}: expected a finite number", k + 1)));
                 }
             }
-            objective_names.push(o.name.clone().unwrap_or_else(|| format!("objective_{}", k + 1)));
+            let name = o.name.clone().unwrap_or_else(|| format!("objective_{}", k + 1));
+            // The name heads a column of history.csv, which a resume reads back.
+            if name.is_empty() || !name.chars().all(|c| c.is_alphanumeric() || "_-.".contains(c)) {
+                return Err(bad(format!(
+                    "objective {}: name = {name:?}: expected letters, digits, `_`, `-` or `.` (it heads a column of history.csv), e.g. \"ride\"",
+                    k + 1
+                )));
+            }
+            if objective_names.contains(&name) {
+                return Err(bad(format!("objective {}: name = {name:?} is the name of another objective: give each its own", k + 1)));
+            }
+            objective_names.push(name);
         }
         for c in &spec.constraint {
             check(&c.figure, "constraint".into())?;

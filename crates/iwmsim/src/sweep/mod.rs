@@ -73,6 +73,10 @@ pub enum Seeds {
     List(Vec<u64>),
 }
 
+/// The keys of a `[sample]` table that set the design, not a parameter (its `seed` is the
+/// design's, not the road's).
+const SAMPLE_OPTIONS: [&str; 5] = ["n", "method", "seed", "scramble", "levels"];
+
 /// The sampled points of a `[sample]` table: each a list of (path, value).
 fn sample_points(table: &toml::Table) -> Result<Vec<Vec<(String, toml::Value)>>> {
     let bad = |why: String| Error::Input(format!("invalid sweep: [sample] {why}"));
@@ -107,7 +111,7 @@ fn sample_points(table: &toml::Table) -> Result<Vec<Vec<(String, toml::Value)>>>
         if saltelli || morris { crate::design::Method::Sobol { scramble } } else { crate::design::Method::parse(method_name, scramble)? };
     let mut params = Vec::new();
     for (path, v) in table {
-        if ["n", "method", "seed", "scramble", "levels"].contains(&path.as_str()) {
+        if SAMPLE_OPTIONS.contains(&path.as_str()) {
             continue;
         }
         let toml::Value::String(text) = v else {
@@ -256,6 +260,28 @@ pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
         && let Some(path) = spec.zip.keys().find(|p| t.contains_key(*p))
     {
         return Err(Error::Input(format!("invalid sweep: \"{path}\" is varied twice (in [zip] and [sample])")));
+    }
+    // A path fixed in [set] and varied too: one of the two would win in silence.
+    let sampled_paths = spec.sample.iter().flat_map(|t| t.keys()).filter(|k| !SAMPLE_OPTIONS.contains(&k.as_str()));
+    let varied =
+        spec.grid.keys().map(|p| (p, "[grid]")).chain(spec.zip.keys().map(|p| (p, "[zip]"))).chain(sampled_paths.map(|p| (p, "[sample]")));
+    for (path, table) in varied {
+        if spec.set.contains_key(path) {
+            return Err(Error::Input(format!(
+                "invalid sweep: \"{path}\" is both fixed in [set] and varied in {table}: give it in one of them"
+            )));
+        }
+        // The road seed is a parameter too: `seeds` varies it.
+        if path == "seed" && spec.seeds.is_some() {
+            return Err(Error::Input(format!(
+                "invalid sweep: the road seed is varied twice, by `seeds` and by {table} \"seed\": give the seeds in one of them"
+            )));
+        }
+    }
+    if spec.seeds.is_some() && spec.set.contains_key("seed") {
+        return Err(Error::Input(
+            "invalid sweep: the road seed is both fixed in [set] \"seed\" and varied by `seeds`: give it in one of them".into(),
+        ));
     }
     // The design's points (outermost, so a grown sample appends cases and keeps the old ones
     // at their places), then the zipped rows, then the grid, then the seeds.
@@ -521,6 +547,34 @@ mod tests {
             n += 1;
         }
         assert!(n >= 1);
+    }
+
+    /// A parameter given twice (fixed and varied, or the road seed by `seeds` and a table) is
+    /// refused, naming it and both places; a `[sample]` table's own `seed` is the design's.
+    #[test]
+    fn a_parameter_varied_twice_is_refused() {
+        let refused = |text: &str, expect: &[&str]| {
+            let spec: SweepFile = toml::from_str(text).unwrap();
+            let e = expand(&spec).unwrap_err().to_string();
+            for x in expect {
+                assert!(e.contains(x), "{text}: {e}");
+            }
+        };
+        refused("seeds = 2\n[grid]\n\"seed\" = [1, 2, 3]\n", &["road seed is varied twice", "`seeds`", "[grid] \"seed\""]);
+        refused("seeds = [4]\n[zip]\n\"seed\" = [1, 2]\n", &["road seed is varied twice", "[zip] \"seed\""]);
+        refused("seeds = [4]\n[set]\n\"seed\" = 3\n", &["fixed in [set] \"seed\" and varied by `seeds`"]);
+        refused(
+            "[set]\n\"manoeuvre.speed_kmh\" = 40.0\n[grid]\n\"manoeuvre.speed_kmh\" = [20.0, 60.0]\n",
+            &["\"manoeuvre.speed_kmh\" is both fixed in [set] and varied in [grid]"],
+        );
+        refused(
+            "[set]\n\"quarter_car.m_b\" = 330.0\n[sample]\nn = 4\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n",
+            &["\"quarter_car.m_b\" is both fixed in [set] and varied in [sample]"],
+        );
+        // The design's own seed beside `seeds` is no conflict.
+        let spec: SweepFile =
+            toml::from_str("seeds = 2\n[sample]\nn = 2\nseed = 7\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n").unwrap();
+        assert_eq!(expand(&spec).unwrap().len(), 4);
     }
 
     #[test]
