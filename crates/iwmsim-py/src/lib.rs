@@ -127,6 +127,15 @@ fn run<'py>(
     Ok(out)
 }
 
+/// Tells Python (a `UserWarning`) when `jobs` is past the workers the library runs
+/// (`iwmsim::sweep::capped_jobs`).
+fn warn_jobs(py: Python<'_>, jobs: Option<usize>) -> PyResult<()> {
+    if let (_, Some(note)) = iwmsim::sweep::capped_jobs(jobs) {
+        py.import("warnings")?.call_method1("warn", (format!("jobs: {note}"),))?;
+    }
+    Ok(())
+}
+
 /// Runs a sweep file's definition (TOML text) on a base scenario into `out`; returns the path
 /// of `results.csv`.
 #[pyfunction]
@@ -136,6 +145,7 @@ fn sweep(py: Python<'_>, spec: String, out: String, source: Option<(String, Stri
     let spec = sweep_spec(&spec)?;
     let base = self::source(source)?;
     let out = PathBuf::from(out);
+    warn_jobs(py, jobs)?;
     let options = iwmsim::sweep::SweepOptions { jobs, shard: None };
     // The sweep runs on its own thread; this (the Python main) thread watches for Ctrl-C and
     // tells the sweep to stop, which it does after the cases in progress (all recorded).
@@ -210,6 +220,7 @@ fn paper<'py>(
     settings.source = self::source(source)?;
     resolve(&settings.source, &settings.base)?;
     let out = PathBuf::from(out);
+    warn_jobs(py, jobs)?;
     let report = py.detach(|| iwmsim::paper::run(&out, &settings, jobs, &|_, _| true)).map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("index", report.index.display().to_string())?;
@@ -336,6 +347,7 @@ fn optimize(
     jobs: Option<usize>,
     force: bool,
 ) -> PyResult<String> {
+    warn_jobs(py, jobs)?;
     py.detach(|| {
         let p = match (problem, problem_json) {
             (Some(path), _) => iwmsim::optimize::Problem::read(&PathBuf::from(path))?,
@@ -345,7 +357,7 @@ fn optimize(
             }
             (None, None) => return Err(iwmsim::Error::Input("give an optimisation problem: a file or a dict".into())),
         };
-        let out = out.map_or_else(|| PathBuf::from("out").join(&p.name), PathBuf::from);
+        let out = out.map_or_else(|| iwmsim::run::study_out_dir(&p.name), PathBuf::from);
         iwmsim::optimize::run(&p, &out, iwmsim::optimize::Options { jobs, force }, &|_, _, _| {})?;
         let manifest = out.join("optimization.json");
         std::fs::read_to_string(&manifest).map_err(|e| iwmsim::Error::Input(format!("cannot read {}: {e}", manifest.display())))

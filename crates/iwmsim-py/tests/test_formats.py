@@ -95,5 +95,5 @@ def test_a_sampled_sweep_stats_and_sensitivity_from_python(tmp_path):
     got = pd.read_csv([f for f in files if f.endswith("stats.csv")][0])
     assert got["count"][0] == 16 and np.isclose(got["mean"][0], table["braking_distance_m"].mean(), rtol=1e-14)
     # seeds = N and zip through Python.
-    t = iwmsim.sweep(set=fast, zip={"manoeuvre.speed_kmh": [15.0, 20.0], "quarter_car.m_b": [300.0, 340.0]}, seeds=2)
+    t = iwmsim.sweep(set={"manoeuvre.lead_in_s": 0.05}, zip={"manoeuvre.speed_kmh": [15.0, 20.0], "quarter_car.m_b": [300.0, 340.0]}, seeds=2)
     assert len(t) == 4 and sorted(t["seed"].tolist()) == [1, 1, 2, 2]

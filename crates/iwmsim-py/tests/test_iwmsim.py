@@ -112,6 +112,19 @@ def test_sweep_equals_the_cli_sweep(tmp_path):
         pd.testing.assert_frame_equal(got, expected)
 
 
+
+def test_a_seed_given_twice_is_refused_and_a_huge_job_count_is_capped(tmp_path):
+    fast = {"manoeuvre.lead_in_s": 0.0, "manoeuvre.speed_kmh": 20.0}
+    # The road seed varied by the grid: the default seeds give way to it.
+    t = iwmsim.sweep(set=fast, grid={"seed": [1, 2]})
+    assert sorted(t["seed"].tolist()) == [1, 2]
+    # Given beside it, the seed would be varied twice: refused, naming both.
+    with pytest.raises(iwmsim.ScenarioError, match="road seed is varied twice"):
+        iwmsim.sweep(set=fast, grid={"seed": [1, 2]}, seeds=2)
+    with pytest.warns(UserWarning, match="workers asked for, capped at"):
+        t = iwmsim.sweep(set=fast, jobs=10**6)
+    assert len(t) == 1
+
 def test_params_and_presets_list_the_library_tables():
     rows = {p["path"]: p for p in iwmsim.params()}
     assert rows["quarter_car.m_b"]["unit"] == "kg" and rows["quarter_car.m_b"]["default"] == "332.0"

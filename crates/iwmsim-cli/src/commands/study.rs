@@ -128,6 +128,7 @@ pub(crate) fn paper(args: PaperArgs) -> Result<()> {
         settings.speeds = speeds;
     }
     let bar = ProgressBar::new(quiet);
+    warn_jobs(jobs);
     let report = paper::run(&out, &settings, jobs, &|done, total| {
         bar.show(done, total);
         true
@@ -159,6 +160,7 @@ pub(crate) fn optimize(args: OptimizeArgs) -> Result<()> {
     let out = out.unwrap_or_else(|| run::study_out_dir(&p.name));
     let started = Instant::now();
     let names = p.objective_names.clone();
+    warn_jobs(jobs);
     let report = iwmsim::optimize::run(&p, &out, iwmsim::optimize::Options { jobs, force }, &|it, total, best| {
         if !quiet {
             let what = if names.len() == 1 { format!("best {} {best:.6e}", names[0]) } else { format!("front of {best} points") };
@@ -218,6 +220,7 @@ pub(crate) fn sweep(args: SweepArgs) -> Result<()> {
         }
         None => {
             let shard = shard.map(|s| parse_shard(&s)).transpose()?;
+            warn_jobs(jobs);
             sweep_cmd(&sweep.unwrap_or_default(), out, sweep::SweepOptions { jobs, shard }, format, quiet)
         }
     }
@@ -297,5 +300,12 @@ impl ProgressBar {
         if done == total {
             let _ = writeln!(err);
         }
+    }
+}
+
+/// Says on stderr when `--jobs` is past the workers the library runs ([`sweep::capped_jobs`]).
+fn warn_jobs(jobs: Option<usize>) {
+    if let (_, Some(note)) = sweep::capped_jobs(jobs) {
+        eprintln!("warning: --jobs: {note}");
     }
 }

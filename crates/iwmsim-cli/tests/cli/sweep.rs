@@ -194,3 +194,15 @@ fn a_study_name_cannot_lead_out_of_out() {
     let cleaned: String = absolute.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
     assert!(cwd.join("out").join(cleaned).join("results.csv").exists(), "{:?}", files_in(&cwd.join("out")));
 }
+
+/// `--jobs` far past the cores is capped, said on stderr, and the sweep finishes.
+#[test]
+fn a_huge_job_count_is_capped_and_said() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = "preset = \"default\"\n[set]\n\"manoeuvre.lead_in_s\" = 0.0\n\"manoeuvre.speed_kmh\" = 20.0\n[grid]\n\"seed\" = [1, 2]\n";
+    std::fs::write(tmp.path().join("s.toml"), sweep).unwrap();
+    let o = iwmsim(&["sweep", "s.toml", "--jobs", "100000", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: --jobs: 100000 workers asked for, capped at"), "{}", stderr(&o));
+    assert!(tmp.path().join("out/s/results.csv").exists());
+}

@@ -141,7 +141,13 @@ def sweep(
 
 def _sweep_spec(set, grid, seeds, zip=None, sample=None) -> str:
     """A sweep definition in the sweep file's TOML (the format `iwmsim sweep` reads)."""
-    seeds = int(seeds) if isinstance(seeds, int) else [int(s) for s in seeds]
+    # The default seeds (1,) give way to a road seed the design names itself; seeds given
+    # beside one are refused by the sweep (the seed would be varied twice).
+    names_seed = any("seed" in (t or {}) for t in (set, grid, zip))
+    if seeds == (1,) and names_seed:
+        seeds = None
+    elif seeds is not None:
+        seeds = int(seeds) if isinstance(seeds, int) else [int(s) for s in seeds]
     spec = {"seeds": seeds, "set": dict(set or {}), "grid": {k: list(v) for k, v in (grid or {}).items()}}
     spec["zip"] = {k: list(v) for k, v in (zip or {}).items()}
     spec["sample"] = dict(sample) if sample else None
@@ -149,7 +155,7 @@ def _sweep_spec(set, grid, seeds, zip=None, sample=None) -> str:
 
 
 def _toml(spec: dict) -> str:
-    lines = [f"seeds = {json.dumps(spec['seeds'])}"]
+    lines = [] if spec["seeds"] is None else [f"seeds = {json.dumps(spec['seeds'])}"]
     for section in ("set", "grid", "zip", "sample"):
         if spec.get(section) is None:
             continue

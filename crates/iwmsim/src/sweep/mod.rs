@@ -338,9 +338,32 @@ pub struct SweepOptions {
     pub shard: Option<(usize, usize)>,
 }
 
-/// A pool of `jobs` worker threads (all cores if None); the error names the count asked for.
+/// Worker threads per core at the most: more only queue for the cores (each worker computes,
+/// none waits on the disk), and a count in the thousands exhausts the process's threads.
+pub const JOBS_PER_CORE: usize = 4;
+
+/// The workers a study runs on when `jobs` are asked for: `jobs` up to [`JOBS_PER_CORE`] × the
+/// machine's cores (all cores if None), and, where the request was cut, a sentence saying so for
+/// the shells to show.
+pub fn capped_jobs(jobs: Option<usize>) -> (Option<usize>, Option<String>) {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let limit = JOBS_PER_CORE * cores;
+    match jobs {
+        Some(n) if n > limit => (
+            Some(limit),
+            Some(format!(
+                "{n} workers asked for, capped at {limit} ({JOBS_PER_CORE} per core on this machine's {cores}): more would only queue for the cores"
+            )),
+        ),
+        other => (other, None),
+    }
+}
+
+/// A pool of `jobs` worker threads (all cores if None, at most [`capped_jobs`]'s); the error
+/// names the count asked for.
 pub fn worker_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new().num_threads(jobs.unwrap_or(0)).build().map_err(|e| {
+    let (workers, _) = capped_jobs(jobs);
+    rayon::ThreadPoolBuilder::new().num_threads(workers.unwrap_or(0)).build().map_err(|e| {
         let count = jobs.map_or_else(|| "the".to_string(), |n| n.to_string());
         Error::Input(format!("cannot start {count} worker threads: {e}"))
     })
@@ -575,6 +598,18 @@ mod tests {
         let spec: SweepFile =
             toml::from_str("seeds = 2\n[sample]\nn = 2\nseed = 7\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n").unwrap();
         assert_eq!(expand(&spec).unwrap().len(), 4);
+    }
+
+    /// A worker count past the cap is cut to it and said; one within it is kept as asked.
+    #[test]
+    fn the_workers_are_capped_at_a_multiple_of_the_cores() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let (n, note) = capped_jobs(Some(1_000_000));
+        assert_eq!(n, Some(JOBS_PER_CORE * cores));
+        assert!(note.unwrap().contains("1000000 workers asked for, capped at"));
+        assert_eq!(capped_jobs(Some(cores)), (Some(cores), None));
+        assert_eq!(capped_jobs(None), (None, None));
+        assert_eq!(worker_pool(Some(1_000_000)).unwrap().current_num_threads(), JOBS_PER_CORE * cores);
     }
 
     #[test]
