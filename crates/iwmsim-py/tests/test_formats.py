@@ -86,14 +86,14 @@ def test_a_sampled_sweep_stats_and_sensitivity_from_python(tmp_path):
     import iwmsim
 
     fast = {"manoeuvre.lead_in_s": 0.05, "manoeuvre.speed_kmh": 15.0}
-    sample = {"n": 4, "method": "saltelli", "motor.eccentricity.static_x": "uniform(0, 0.4)", "quarter_car.m_b": "uniform(300, 360)"}
+    sample = {"n": 16, "method": "saltelli", "motor.eccentricity.static_x": "uniform(0, 0.4)", "quarter_car.m_b": "uniform(300, 360)"}
     table = iwmsim.sweep(set=fast, sample=sample, out=str(tmp_path / "sw"))
-    assert len(table) == 4 * 4 and list(table["saltelli"][:2]) == ["A", "B"]
-    s = iwmsim.sensitivity(str(tmp_path / "sw" / "results.csv"), "braking_distance_m", resamples=50)
+    assert len(table) == 16 * 4 and list(table["saltelli"][:2]) == ["A", "B"]
+    s = iwmsim.sensitivity(str(tmp_path / "sw" / "results.csv"), "braking_distance_m", resamples=100)
     assert s["kind"] == "sobol" and set(s["indices"]) == {"motor.eccentricity.static_x", "quarter_car.m_b"}
     files = iwmsim.stats(str(tmp_path / "sw" / "results.csv"), metrics=["braking_distance_m"])
     got = pd.read_csv([f for f in files if f.endswith("stats.csv")][0])
-    assert got["count"][0] == 16 and np.isclose(got["mean"][0], table["braking_distance_m"].mean(), rtol=1e-14)
+    assert got["count"][0] == 64 and np.isclose(got["mean"][0], table["braking_distance_m"].mean(), rtol=1e-14)
     # seeds = N and zip through Python.
     t = iwmsim.sweep(set={"manoeuvre.lead_in_s": 0.05}, zip={"manoeuvre.speed_kmh": [15.0, 20.0], "quarter_car.m_b": [300.0, 340.0]}, seeds=2)
     assert len(t) == 4 and sorted(t["seed"].tolist()) == [1, 1, 2, 2]

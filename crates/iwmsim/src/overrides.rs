@@ -68,14 +68,30 @@ impl fmt::Display for Override {
     }
 }
 
+/// The entries of a table (whose order is alphabetical) with every `kind` key first: a key that
+/// belongs to a kind (`manoeuvre.duration_s` to `manoeuvre.kind = "cruise"`) is applied after
+/// the kind it needs, as `--set` applies them in the order given.
+pub fn kinds_first<'a>(entries: impl Iterator<Item = (&'a String, &'a toml::Value)>) -> Vec<(&'a String, &'a toml::Value)> {
+    let is_kind = |k: &str| k == "kind" || k.ends_with(".kind");
+    let (mut kinds, rest): (Vec<_>, Vec<_>) = entries.partition(|(k, _)| is_kind(k));
+    kinds.extend(rest);
+    kinds
+}
+
+/// The overrides of a `[set]` table (a sweep's, an optimisation's), every `kind` first
+/// ([`kinds_first`]).
+pub fn of_table(set: &toml::Table) -> Vec<Override> {
+    kinds_first(set.iter()).into_iter().map(|(k, v)| Override::new(k.clone(), v.clone())).collect()
+}
+
 /// Applies `ov` to a scenario's value tree `table`; `defaults` is the default scenario's tree
 /// (for the kind of a section the table does not spell out).
 pub fn apply(table: &mut toml::Table, ov: &Override, defaults: &toml::Value) -> Result<()> {
     if let toml::Value::Table(sub) = &ov.value
         && param(&ov.path).is_none()
     {
-        // A table value sets each of its keys.
-        for (key, value) in sub {
+        // A table value sets each of its keys, its `kind` first (the keys of a kind need it).
+        for (key, value) in kinds_first(sub.iter()) {
             apply(table, &Override::new(format!("{}.{key}", ov.path), value.clone()), defaults)?;
         }
         return Ok(());

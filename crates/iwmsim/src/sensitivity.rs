@@ -51,6 +51,13 @@ pub fn saltelli_unit(n: usize, d: usize, seed: u64) -> Result<Vec<(usize, Vec<f6
     Ok(out)
 }
 
+/// The fewest base points of a Saltelli design the indices are estimated from: with fewer, a
+/// bootstrap resample holds a handful of distinct points and the intervals say nothing.
+pub const MIN_BASE_POINTS: usize = 16;
+
+/// The fewest bootstrap resamples of the 95 % intervals (their 2.5 and 97.5 % quantiles).
+pub const MIN_RESAMPLES: usize = 100;
+
 /// One parameter's indices.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Indices {
@@ -66,6 +73,23 @@ pub struct Indices {
     pub st_ci: (f64, f64),
 }
 
+impl Indices {
+    /// What is implausible about the indices, if anything: an index whose whole 95 % interval
+    /// lies outside [0, 1], where no index can be (too few base points for this output, or an
+    /// output the design does not resolve).
+    pub fn implausible(&self) -> Option<String> {
+        let outside = |(lo, hi): (f64, f64)| !(lo.is_finite() && hi.is_finite()) || hi < 0.0 || lo > 1.0;
+        let mut what = Vec::new();
+        if outside(self.s1_ci) {
+            what.push(format!("S1 = {:.3} with its interval [{:.3}, {:.3}]", self.s1, self.s1_ci.0, self.s1_ci.1));
+        }
+        if outside(self.st_ci) {
+            what.push(format!("ST = {:.3} with its interval [{:.3}, {:.3}]", self.st, self.st_ci.0, self.st_ci.1));
+        }
+        (!what.is_empty()).then(|| format!("{}: {} outside [0, 1]: more base points are needed", self.name, what.join(" and ")))
+    }
+}
+
 fn estimate(fa: &[f64], fb: &[f64], fab: &[Vec<f64>], rows: &[usize]) -> Vec<(f64, f64)> {
     let n = rows.len() as f64;
     let all: Vec<f64> = rows.iter().flat_map(|&j| [fa[j], fb[j]]).collect();
@@ -73,7 +97,9 @@ fn estimate(fa: &[f64], fb: &[f64], fab: &[Vec<f64>], rows: &[usize]) -> Vec<(f6
     let var = all.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / all.len() as f64;
     fab.iter()
         .map(|f| {
-            let s1 = rows.iter().map(|&j| fb[j] * (f[j] - fa[j])).sum::<f64>() / n / var;
+            // Centred: f_B − f̄ in place of f_B, so that an offset of the outputs changes nothing
+            // (uncentred, the estimator's error grows with mean / spread).
+            let s1 = rows.iter().map(|&j| (fb[j] - mean) * (f[j] - fa[j])).sum::<f64>() / n / var;
             let st = rows.iter().map(|&j| (fa[j] - f[j]).powi(2)).sum::<f64>() / n / (2.0 * var);
             (s1, st)
         })
@@ -176,6 +202,16 @@ pub fn analyze(results: &Path, metric: &str, resamples: usize, out: &Path) -> Re
             }
         }
     }
+    if n < MIN_BASE_POINTS {
+        return Err(Error::Input(format!(
+            "the Saltelli design has {n} base points: the indices and their intervals need at least {MIN_BASE_POINTS} ([sample] n = {MIN_BASE_POINTS} or more; 512 or more for two digits)"
+        )));
+    }
+    if resamples < MIN_RESAMPLES {
+        return Err(Error::Input(format!(
+            "--resamples {resamples}: the 95 % intervals need at least {MIN_RESAMPLES} bootstrap resamples (default 1000)"
+        )));
+    }
     let idx = sobol_indices(&params, &fa, &fb, &fab, resamples, 1);
     std::fs::create_dir_all(out).io("create the output folder", out)?;
     let stem = crate::write::file_stem(metric);
@@ -191,6 +227,9 @@ pub fn analyze(results: &Path, metric: &str, resamples: usize, out: &Path) -> Re
             "| `{}` | {:.3} | [{:.3}, {:.3}] | {:.3} | [{:.3}, {:.3}] |",
             x.name, x.s1, x.s1_ci.0, x.s1_ci.1, x.st, x.st_ci.0, x.st_ci.1
         );
+    }
+    for note in idx.iter().filter_map(Indices::implausible) {
+        let _ = writeln!(md, "\n**Implausible:** {note}.");
     }
     let mut files = vec![out.join(format!("sensitivity_{stem}.csv")), out.join(format!("sensitivity_{stem}.md"))];
     write_atomic(&files[0], csv.as_bytes())?;
@@ -371,6 +410,41 @@ mod tests {
             assert!(x.st_ci.0 <= st && st <= x.st_ci.1, "{}: ST {st} outside {:?} (estimate {})", x.name, x.st_ci, x.st);
             assert!(x.s1_ci.1 - x.s1_ci.0 < 0.1, "{}: the interval is informative", x.name);
         }
+    }
+
+    /// The estimator is centred: Ishigami + 1000 has Ishigami's indices (to rounding), and so do
+    /// their intervals.
+    #[test]
+    fn an_offset_of_the_outputs_changes_no_index() {
+        let (a, b) = (7.0, 0.1);
+        let f = |x: &[f64]| x[0].sin() + a * x[1].sin().powi(2) + b * x[2].powi(4) * x[0].sin();
+        let pts = saltelli_unit(256, 3, 5).unwrap();
+        let map = |u: &[f64]| u.iter().map(|v| std::f64::consts::PI * (2.0 * v - 1.0)).collect::<Vec<_>>();
+        let split = |offset: f64| {
+            let (mut fa, mut fb, mut fab) = (Vec::new(), Vec::new(), vec![Vec::new(); 3]);
+            for (role, u) in &pts {
+                let y = f(&map(u)) + offset;
+                match role {
+                    0 => fa.push(y),
+                    1 => fb.push(y),
+                    i => fab[i - 2].push(y),
+                }
+            }
+            (fa, fb, fab)
+        };
+        let names: Vec<String> = ["x1", "x2", "x3"].iter().map(|s| s.to_string()).collect();
+        let (fa, fb, fab) = split(0.0);
+        let plain = sobol_indices(&names, &fa, &fb, &fab, 200, 3);
+        let (fa, fb, fab) = split(1000.0);
+        let offset = sobol_indices(&names, &fa, &fb, &fab, 200, 3);
+        for (p, q) in plain.iter().zip(&offset) {
+            for (x, y) in [(p.s1, q.s1), (p.s1_ci.0, q.s1_ci.0), (p.s1_ci.1, q.s1_ci.1), (p.st, q.st)] {
+                assert!((x - y).abs() < 1e-9, "{}: {x} against {y} with the offset", p.name);
+            }
+            assert!(p.implausible().is_none(), "{:?}", p.implausible());
+        }
+        let wild = Indices { name: "k".into(), s1: 269.8, s1_ci: (269.8, 269.8), st: 0.5, st_ci: (0.4, 0.6) };
+        assert!(wild.implausible().unwrap().contains("S1 = 269.800"));
     }
 
     #[test]

@@ -99,10 +99,10 @@ fn the_shipped_sweeps_expand() {
 fn a_saltelli_sweep_gives_sobol_indices_and_refuses_to_be_crossed() {
     let dir = tempfile::tempdir().unwrap();
     let s = spec(&format!(
-        "{FAST}[sample]\nn = 8\nmethod = \"saltelli\"\n\"motor.eccentricity.static_x\" = \"uniform(0, 0.4)\"\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n"
+        "{FAST}[sample]\nn = 16\nmethod = \"saltelli\"\n\"motor.eccentricity.static_x\" = \"uniform(0, 0.4)\"\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n"
     ));
     let cases = expand(&s).unwrap();
-    assert_eq!(cases.len(), 8 * (2 + 2));
+    assert_eq!(cases.len(), 16 * (2 + 2));
     let roles: Vec<String> =
         cases[..4].iter().map(|c| c.values.iter().find(|(k, _)| k == "saltelli").unwrap().1.as_str().unwrap().to_string()).collect();
     assert_eq!(roles, ["A", "B", "AB:motor.eccentricity.static_x", "AB:quarter_car.m_b"]);
@@ -119,6 +119,15 @@ fn a_saltelli_sweep_gives_sobol_indices_and_refuses_to_be_crossed() {
     assert_eq!(idx.len(), 2);
     assert!(idx.iter().all(|x| x.st.is_finite() && x.st_ci.0 <= x.st_ci.1));
     assert!(files.iter().any(|f| f.extension().is_some_and(|e| e == "png")));
+    // Too few resamples for an interval: refused, naming the count.
+    let e = iwmsim::sensitivity::analyze(&dir.path().join("results.csv"), "braking_distance_m", 0, &dir.path().join("s0")).unwrap_err();
+    assert!(e.to_string().contains("--resamples 0") && e.to_string().contains("at least 100"), "{e}");
+    // Too few base points: refused, naming them and the least.
+    let small = spec(&format!("{FAST}[sample]\nn = 8\nmethod = \"saltelli\"\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n"));
+    let few = tempfile::tempdir().unwrap();
+    run_sweep(&small, &Source::Default, "few", few.path(), &SweepOptions { jobs: Some(2), shard: None }, &|_, _| true).unwrap();
+    let e = iwmsim::sensitivity::analyze(&few.path().join("results.csv"), "braking_distance_m", 200, &few.path().join("s")).unwrap_err();
+    assert!(e.to_string().contains("8 base points") && e.to_string().contains("at least 16"), "{e}");
     // Crossed with seeds, the design is refused by the estimator.
     let crossed = spec(&format!("seeds = 2\n{FAST}[sample]\nn = 2\nmethod = \"saltelli\"\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n"));
     let other = tempfile::tempdir().unwrap();

@@ -137,6 +137,9 @@ pub(crate) fn sensitivity(args: SensitivityArgs) -> Result<()> {
                     x.name, x.s1, x.s1_ci.0, x.s1_ci.1, x.st, x.st_ci.0, x.st_ci.1
                 );
             }
+            for note in idx.iter().filter_map(|x| x.implausible()) {
+                eprintln!("warning: {note}");
+            }
         }
         iwmsim::sensitivity::Kind::Morris => {
             println!("{:<36} {:>12} {:>12}", "parameter", "mu*", "sigma");

@@ -258,7 +258,7 @@ impl Problem {
             (None, Some(p)) => Source::Preset(p.clone()),
             (None, None) => Source::Default,
         };
-        let fixed: Vec<Override> = spec.set.iter().map(|(k, v)| Override::new(k.clone(), v.clone())).collect();
+        let fixed: Vec<Override> = crate::overrides::of_table(&spec.set);
         let (mut paths, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new());
         let mut log = Vec::new();
         for (path, range) in &spec.parameters {

@@ -197,10 +197,42 @@ impl Case {
     }
 }
 
+/// The most cases a sweep may have: each case is a folder with its record, and the cases are
+/// held in memory while they run.
+pub const MAX_CASES: usize = 1_000_000;
+
+/// The number of cases `spec` makes (the sample's points × the zipped rows × the grid × the
+/// seeds), counted without making them, saturating.
+fn design_size(spec: &SweepFile) -> u128 {
+    let len = |v: &toml::Value| v.as_array().map_or(1, |a| a.len().max(1)) as u128;
+    let sampled = spec.sample.as_ref().map_or(1, |t| {
+        let n = t.get("n").and_then(toml::Value::as_integer).unwrap_or(1).max(1) as u128;
+        let d = t.keys().filter(|k| !SAMPLE_OPTIONS.contains(&k.as_str())).count() as u128;
+        match t.get("method").and_then(toml::Value::as_str) {
+            Some("saltelli") => n.saturating_mul(d + 2),
+            Some("morris") => n.saturating_mul(d + 1),
+            _ => n,
+        }
+    });
+    let zipped = spec.zip.values().next().map_or(1, len);
+    let seeds = match &spec.seeds {
+        Some(Seeds::Count(n)) => u128::from(*n).max(1),
+        Some(Seeds::List(s)) => s.len().max(1) as u128,
+        None => 1,
+    };
+    spec.grid.values().fold(sampled.saturating_mul(zipped).saturating_mul(seeds), |acc, v| acc.saturating_mul(len(v)))
+}
+
 /// Expands a sweep file into its cases: the grid paths in alphabetical order, the last path
 /// varying fastest, seeds innermost.
 pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
-    let fixed: Vec<Override> = spec.set.iter().map(|(k, v)| Override::new(k.clone(), v.clone())).collect();
+    let size = design_size(spec);
+    if size > MAX_CASES as u128 {
+        return Err(Error::Input(format!(
+            "invalid sweep: the design makes {size} cases, more than the {MAX_CASES} a sweep may have: split it into several sweeps, or use a sampled design ([sample] n) to cover the space with fewer"
+        )));
+    }
+    let fixed: Vec<Override> = crate::overrides::of_table(&spec.set);
     let mut axes: Vec<(String, Vec<toml::Value>)> = Vec::new();
     for (path, values) in &spec.grid {
         let toml::Value::Array(values) = values else {
@@ -311,6 +343,10 @@ pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
             if let Some(s) = seed {
                 overrides.push(Override::new("seed", *s as i64));
             }
+            // A kind the design varies comes before the keys that need it, wherever they are.
+            let (kinds, rest): (Vec<Override>, Vec<Override>) =
+                overrides.into_iter().partition(|o| o.path() == "kind" || o.path().ends_with(".kind"));
+            let overrides = [kinds, rest].concat();
             cases.push(Case { index: cases.len(), values: p.clone(), seed: *seed, overrides });
         }
     }
@@ -610,6 +646,55 @@ mod tests {
         assert_eq!(capped_jobs(Some(cores)), (Some(cores), None));
         assert_eq!(capped_jobs(None), (None, None));
         assert_eq!(worker_pool(Some(1_000_000)).unwrap().current_num_threads(), JOBS_PER_CORE * cores);
+    }
+
+    /// `[set]` applies a kind before the keys that need it (a table's keys are alphabetical), and
+    /// a kind varied in `[grid]` before the `[set]` keys of that kind, as `run --set` accepts
+    /// them in the order given.
+    #[test]
+    fn a_kind_is_applied_before_its_keys() {
+        let spec: SweepFile =
+            toml::from_str("[set]\n\"manoeuvre.kind\" = \"cruise\"\n\"manoeuvre.duration_s\" = 0.5\n\"manoeuvre.lead_in_s\" = 0.0\n")
+                .unwrap();
+        let cases = expand(&spec).unwrap();
+        assert_eq!(cases[0].sets()[0], "manoeuvre.kind=\"cruise\"");
+        let r = scenario_file::resolve(&Source::Default, &cases[0].overrides).unwrap();
+        assert_eq!(r.manoeuvre.kind(), "cruise");
+        let spec: SweepFile = toml::from_str("[set]\n\"manoeuvre.duration_s\" = 0.5\n[grid]\n\"manoeuvre.kind\" = [\"cruise\"]\n").unwrap();
+        let cases = expand(&spec).unwrap();
+        scenario_file::resolve(&Source::Default, &cases[0].overrides).unwrap();
+        // An inline table's keys: its kind first too.
+        let spec: SweepFile = toml::from_str("[set]\n\"manoeuvre\" = { duration_s = 0.5, kind = \"cruise\", speed_kmh = 30.0 }\n").unwrap();
+        let cases = expand(&spec).unwrap();
+        assert_eq!(scenario_file::resolve(&Source::Default, &cases[0].overrides).unwrap().manoeuvre.kind(), "cruise");
+    }
+
+    /// A design past [`MAX_CASES`] is refused with the count it would make, before any case is
+    /// made (a billion seeds, a billion-point sample, a huge grid), and one at the limit counts
+    /// right.
+    #[test]
+    fn a_huge_design_is_refused_before_it_is_made() {
+        for (text, count) in [
+            ("seeds = 1000000000\n", "1000000000 cases"),
+            ("[sample]\nn = 1000000000\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n", "1000000000 cases"),
+            (
+                "[sample]\nn = 300000\nmethod = \"saltelli\"\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n\"quarter_car.m_w\" = \"uniform(30, 50)\"\n",
+                "1200000 cases",
+            ),
+            (
+                "seeds = 1000\n[grid]\n\"manoeuvre.speed_kmh\" = [10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 100.0]\n\"quarter_car.m_b\" = [300.0, 310.0, 320.0, 330.0, 340.0, 350.0, 360.0, 370.0, 380.0, 390.0, 400.0]\n\"road.surface\" = [\"dry_asphalt\", \"snow\", \"ice\", \"wet_asphalt\", \"concrete\", \"dry_cobblestone\", \"wet_cobblestone\", \"dry_asphalt\", \"snow\", \"ice\"]\n",
+                "1100000 cases",
+            ),
+        ] {
+            let spec: SweepFile = toml::from_str(text).unwrap();
+            let e = expand(&spec).unwrap_err().to_string();
+            assert!(e.contains(count) && e.contains("more than the 1000000"), "{text}: {e}");
+        }
+        let spec: SweepFile =
+            toml::from_str("seeds = 3\n[zip]\n\"manoeuvre.speed_kmh\" = [20.0, 30.0]\n[grid]\n\"quarter_car.m_b\" = [300.0, 320.0]\n")
+                .unwrap();
+        assert_eq!(design_size(&spec), 12);
+        assert_eq!(expand(&spec).unwrap().len(), 12);
     }
 
     #[test]
