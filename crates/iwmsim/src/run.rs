@@ -100,6 +100,7 @@ fn check_replace(resolved: &ResolvedScenario, out: &Path, force: bool) -> Result
 /// the folder never mixes two runs.
 pub fn run_to_folder(resolved: &ResolvedScenario, out: &Path, options: &RunOptions) -> Result<RunReport> {
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
+    crate::sweep::refuse_another_kind(out, "summary.json")?;
     check_replace(resolved, out, options.force)?;
     let created = !out.exists();
     std::fs::create_dir_all(out).io("create the output folder", out)?;

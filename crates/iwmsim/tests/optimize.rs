@@ -109,6 +109,33 @@ iterations = 3
 }
 
 /// Bad problems name what is wrong.
+/// A study's folder holds one kind of study: an optimisation refuses a sweep's or a run's
+/// folder, and a sweep and a run refuse an optimisation's, before writing anything.
+#[test]
+fn a_folder_of_another_kind_of_study_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let quiet = |_: usize, _: usize, _: f64| {};
+    for (mark, what) in [("sweep.json", "holds a sweep (sweep.json), not an optimisation"), ("summary.json", "holds a run (summary.json)")]
+    {
+        let dir = tmp.path().join(mark);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(mark), "{}").unwrap();
+        let e = optimize::run(&abs(1), &dir, Options::default(), &quiet).unwrap_err().to_string();
+        assert!(e.contains(what), "{e}");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "nothing written beside {mark}");
+    }
+    let dir = tmp.path().join("opt");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("optimization.json"), "{}").unwrap();
+    let spec: iwmsim::sweep::SweepFile = toml::from_str("[grid]\n\"manoeuvre.speed_kmh\" = [20.0]\n").unwrap();
+    let e = iwmsim::sweep::run_sweep(&spec, &iwmsim::Source::Default, "s", &dir, &Default::default(), &|_, _| true).unwrap_err();
+    assert!(e.to_string().contains("holds an optimisation (optimization.json), not a sweep"), "{e}");
+    let resolved = iwmsim::scenario_file::resolve(&iwmsim::Source::Default, &[]).unwrap();
+    let e = iwmsim::run::run_to_folder(&resolved, &dir, &Default::default()).unwrap_err();
+    assert!(e.to_string().contains("holds an optimisation (optimization.json), not a run"), "{e}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+}
+
 #[test]
 fn bad_problems_are_named() {
     let err = |text: &str| Problem::new(toml::from_str(text).unwrap(), Path::new("."), "t").unwrap_err().to_string();

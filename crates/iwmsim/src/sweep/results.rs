@@ -105,6 +105,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
     let spec: SweepFile =
         toml::from_str(head["spec"].as_str().unwrap_or_default()).map_err(|e| Error::Input(format!("merge: the recorded sweep: {e}")))?;
     let cases = expand(&spec)?;
+    super::refuse_another_kind(out, "sweep.json")?;
     let _lock = FolderLock::acquire(out)?;
     let mut results = Vec::with_capacity(cases.len());
     let mut missing = Vec::new();
