@@ -530,7 +530,8 @@ impl Simulation {
         let st = self.stepper.take().ok_or_else(|| PyRuntimeError::new_err("the simulation was finished"))?;
         let o = st.finish(&mut iwmsim::NoRecorder);
         let warnings: Vec<String> = o.warnings.iter().map(|w| w.to_string()).collect();
-        Ok(serde_json::json!({ "metrics": o.metrics, "stop_reason": o.stop.as_str(), "warnings": warnings }).to_string())
+        let error = o.failure.as_ref().map(|e| e.to_string());
+        Ok(serde_json::json!({ "metrics": o.metrics, "stop_reason": o.stop.as_str(), "warnings": warnings, "error": error }).to_string())
     }
 }
 

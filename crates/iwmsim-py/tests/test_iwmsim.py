@@ -125,6 +125,16 @@ def test_a_seed_given_twice_is_refused_and_a_huge_job_count_is_capped(tmp_path):
         t = iwmsim.sweep(set=fast, jobs=10**6)
     assert len(t) == 1
 
+
+def test_finish_after_a_failed_step_says_it_failed():
+    # A bearing mode RK4 cannot take at 1 ms: the state diverges in the lead-in.
+    sim = iwmsim.Simulation(set={"suspension.traditional.k_sa": 1e10, "simulation.dt": 1e-3, "motor.enabled": False, "brake.controller.sample_period": 1e-3})
+    with pytest.raises(Exception) as failed:
+        sim.advance_to(1.0)
+    done = sim.finish()
+    assert done["stop_reason"] == "failed"
+    assert done["error"] and done["error"] in str(failed.value)
+
 def test_params_and_presets_list_the_library_tables():
     rows = {p["path"]: p for p in iwmsim.params()}
     assert rows["quarter_car.m_b"]["unit"] == "kg" and rows["quarter_car.m_b"]["default"] == "332.0"

@@ -109,6 +109,9 @@ pub enum StopReason {
     TimeLimit,
     /// A stepped run was finished by its caller before the window ended.
     Incomplete,
+    /// A step failed (the air gap closed, a state diverged): [`Outcome::failure`] says how. Only
+    /// a stepped run finished after the failure ends so; [`Simulation::run`] returns the error.
+    Failed,
 }
 
 impl StopReason {
@@ -120,6 +123,7 @@ impl StopReason {
             StopReason::TargetReached => "target_reached",
             StopReason::TimeLimit => "time_limit",
             StopReason::Incomplete => "incomplete",
+            StopReason::Failed => "failed",
         }
     }
 }
@@ -138,6 +142,9 @@ pub struct Outcome {
     pub steps: u64,
     /// What is implausible about this result, if anything.
     pub warnings: Vec<Warning>,
+    /// The error of the step that failed, if one did (a stepped run finished after it; the
+    /// metrics are those up to the failure).
+    pub failure: Option<crate::Error>,
 }
 
 /// The inputs a caller sets between steps ([`Stepper::set_inputs`]). Each is used only where

@@ -606,7 +606,8 @@ impl<const N: usize> Run<N> {
     /// Ends the run: records the final sample into `rec` and returns the metrics over the
     /// window (see [`super::Stepper::finish`]).
     pub fn finish(self, rec: &mut dyn Recorder) -> Outcome {
-        let end = self.end.unwrap_or(End { stop: StopReason::Incomplete, braking: None, reached: None, t: self.time() });
+        let unfinished = if self.failed.is_some() { StopReason::Failed } else { StopReason::Incomplete };
+        let end = self.end.unwrap_or(End { stop: unfinished, braking: None, reached: None, t: self.time() });
         let s = self.s;
         let mut ds = PlantState::default();
         let out: PlantOutputs<N> = self.plant.derivative(&s, &self.u, &mut ds);
@@ -681,7 +682,7 @@ impl<const N: usize> Run<N> {
             cruise: matches!(self.plan.window, Window::Cruise { .. }),
         };
         let warnings = warnings::check(facts, &metrics, &corner_facts);
-        Outcome { metrics, stop: end.stop, final_state: State::of(&s), steps: self.n, warnings }
+        Outcome { metrics, stop: end.stop, final_state: State::of(&s), steps: self.n, warnings, failure: self.failed }
     }
 }
 

@@ -282,6 +282,20 @@ fn divergence_is_detected_and_named() {
         }
         other => panic!("expected divergence, got {other}"),
     }
+    // Stepped, the failed step's error is kept: a step after it repeats it, and the outcome of
+    // finishing the run says it failed and how, rather than "incomplete".
+    let sim = s.build().unwrap();
+    let mut st = sim.start();
+    let first = loop {
+        if let Err(e) = st.step(&mut NoRecorder) {
+            break e;
+        }
+    };
+    assert_eq!(st.step(&mut NoRecorder).unwrap_err(), first);
+    let o = st.finish(&mut NoRecorder);
+    assert_eq!(o.stop, StopReason::Failed);
+    assert_eq!(o.stop.as_str(), "failed");
+    assert_eq!(o.failure, Some(first));
 }
 
 /// The ABS samples at 1 kHz: its command changes only on sample instants (zero-order hold).
