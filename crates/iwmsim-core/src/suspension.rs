@@ -20,7 +20,8 @@
 //! `m_sa` is the stator + axle + wheel-carrier mass, `m_wa` the rotor + tire mass; the tire acts
 //! on `m_wa`. `F_t` is the dynamic tire force of [`crate::tire::tire_forces`] (`k_t (z_r − z_wa)`
 //! while in contact, as in Eq. 1). The bearing damping `c_sa` is absent from Eq. (1); it defaults
-//! to the 500 N·s/m assumed for the DVAS bearing (E13), a 1.3 % damping ratio: without
+//! to the 500 N·s/m assumed for the DVAS bearing (E13), a 1.76 % damping ratio of the bearing
+//! mode (`iwmsim modes`, mode 3 at 118.4 Hz; 1.3 % for the two masses on the bearing alone): without
 //! it the UEMF's negative stiffness, modulated by the commutation, closes the air gap on rough
 //! roads (docs/MODEL.md §11). `c_sa = 0` is Eq. (1) as printed.
 //!

@@ -395,3 +395,20 @@ fn uemf_propulsion_at_a_driven_cruise_is_flagged() {
         assert_eq!(x, y, "{name}: ε_x reaches it");
     }
 }
+
+/// An acceleration up a 30° climb the paper's machine cannot take: the car rolls backwards, and
+/// the outcome says so (`rolled_back`), rather than reporting the run as an acceleration. The
+/// same acceleration on the flat is not flagged.
+#[test]
+fn a_climb_that_rolls_backwards_is_flagged() {
+    let mut s = Scenario::default();
+    s.manoeuvre = Manoeuvre::Acceleration { speed_kmh: 20.0, target_speed_kmh: 40.0, torque: None, lead_in_s: 0.0 };
+    s.simulation.t_max = 3.0;
+    let flat = s.build().unwrap().run(&mut NoRecorder).unwrap();
+    assert!(flat.warnings.iter().all(|w| w.code() != "rolled_back"), "{:?}", flat.warnings);
+    s.road.slope_deg = 30.0;
+    let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
+    assert!(o.metrics.vehicle.min_speed_m_s < -0.05, "{}", o.metrics.vehicle.min_speed_m_s);
+    let w = o.warnings.iter().find(|w| w.code() == "rolled_back").expect("flagged");
+    assert!(w.to_string().contains("rolled backwards"), "{w}");
+}

@@ -42,6 +42,12 @@ pub enum Warning {
         /// Mean of F_ul over the window \[N\].
         f_ul_mean: f64,
     },
+    /// The vehicle rolled backwards: it could not hold its manoeuvre (a climb steeper than its
+    /// traction or its machine can take).
+    RolledBack {
+        /// The smallest speed reached \[m/s\] (negative: backwards).
+        min_speed: f64,
+    },
     /// A phase current left the range the magnetics were fitted over.
     CurrentBeyondFit {
         /// The largest phase current \[A\].
@@ -53,12 +59,13 @@ pub enum Warning {
 
 impl Warning {
     /// A short stable code (`accelerated_under_braking`, `current_beyond_fit`, `drive_saturated`,
-    /// `uemf_propulsion`).
+    /// `rolled_back`, `uemf_propulsion`).
     pub fn code(&self) -> &'static str {
         match self {
             Warning::AcceleratedUnderBraking { .. } => "accelerated_under_braking",
             Warning::CurrentBeyondFit { .. } => "current_beyond_fit",
             Warning::DriveSaturated { .. } => "drive_saturated",
+            Warning::RolledBack { .. } => "rolled_back",
             Warning::UemfPropulsion { .. } => "uemf_propulsion",
         }
     }
@@ -88,6 +95,12 @@ impl std::fmt::Display for Warning {
                  {motor_work:.0} J: in the `paper` path F_ul is an outside force on the vehicle, so part of the propulsion came \
                  from no source in the model, and the motor torque, efficiency and energy per km understate what the road load \
                  needs. For the drive's energy set motor.longitudinal_uemf = \"none\" (F_ul as an internal force)"
+            ),
+            Warning::RolledBack { min_speed } => write!(
+                f,
+                "the vehicle rolled backwards (its speed fell to {min_speed:.2} m/s): it could not hold this manoeuvre, so its \
+                 metrics are not those of the manoeuvre asked for. Lower road.slope_deg, or give the machine more torque \
+                 (motor.drive.current_max, a stronger machine) or the tire more grip"
             ),
             Warning::CurrentBeyondFit { peak_current, fitted_max } => write!(
                 f,
@@ -134,6 +147,10 @@ pub(crate) fn check(run: RunFacts, m: &Metrics, corners: &[CornerFacts]) -> Vec<
             (a + c.uemf_longitudinal_mean_n, b + c.uemf_longitudinal_work_j)
         });
         warnings.push(Warning::AcceleratedUnderBraking { v0, peak_speed: v.peak_speed_m_s, f_ul_mean, uemf_work });
+    }
+    // Backwards by more than the 0.05 m/s a stop's last step may undershoot by.
+    if v.min_speed_m_s < -0.05 {
+        warnings.push(Warning::RolledBack { min_speed: v.min_speed_m_s });
     }
     for (c, facts) in m.corners.iter().zip(corners) {
         if let Some((demand, saturated_s)) = facts.drive
