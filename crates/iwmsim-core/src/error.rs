@@ -55,3 +55,39 @@ pub type Result<T> = std::result::Result<T, Error>;
 fn with_space(unit: &str) -> String {
     if unit.is_empty() { String::new() } else { format!(" {unit}") }
 }
+
+/// A number as an error shows it: in full where that is short, in exponent form where the full
+/// decimal would run to hundreds of digits (1e300) or to many zeros (1e-12).
+pub(crate) fn readable(x: f64) -> String {
+    if x.is_finite() && x != 0.0 && !(1e-4..1e15).contains(&x.abs()) { format!("{x:e}") } else { x.to_string() }
+}
+
+/// [`readable`] for a value given as text: a number written out to more than 24 characters is
+/// shown in exponent form; any other text as it is.
+pub(crate) fn readable_text(text: String) -> String {
+    match text.parse::<f64>() {
+        Ok(x) if text.len() > 24 => readable(x),
+        _ => text,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{check, invalid};
+
+    /// An error shows a huge or tiny number in exponent form, not as hundreds of digits, and an
+    /// ordinary one as it is.
+    #[test]
+    fn numbers_in_errors_are_readable() {
+        let e = check("quarter_car.m_b", 1e300).unwrap_err().to_string();
+        assert!(e.contains("= 1e300 kg"), "{e}");
+        let e = check("quarter_car.m_b", -3.5).unwrap_err().to_string();
+        assert!(e.contains("= -3.5 kg"), "{e}");
+        assert_eq!(readable(2.5e-7), "2.5e-7");
+        assert_eq!(readable(332.0), "332");
+        assert_eq!(readable(f64::INFINITY), "inf");
+        let e = invalid("quarter_car.m_b", 1e300, "less");
+        assert!(e.to_string().contains("= 1e300 kg"), "{e}");
+    }
+}

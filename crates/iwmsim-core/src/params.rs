@@ -10,7 +10,7 @@
 //! Keys of a tagged section (`manoeuvre`, `road.profile`, `brake.controller`,
 //! `motor.srm.magnetics`) exist only for one `kind`: [`ParamInfo::variant`] names it.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, readable, readable_text};
 
 /// What values a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,7 +104,7 @@ impl ParamInfo {
         } else {
             Err(Error::InvalidParameter {
                 name: name.to_string(),
-                value: value.to_string(),
+                value: readable(value),
                 unit: self.unit_text(),
                 expected: self.allowed.describe(self.unit),
             })
@@ -113,7 +113,12 @@ impl ParamInfo {
 
     /// An invalid-parameter error for this parameter with `value` and what is `expected`.
     pub fn error(&self, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
-        Error::InvalidParameter { name: self.path.to_string(), value: value.to_string(), unit: self.unit_text(), expected: expected.into() }
+        Error::InvalidParameter {
+            name: self.path.to_string(),
+            value: readable_text(value.to_string()),
+            unit: self.unit_text(),
+            expected: expected.into(),
+        }
     }
 }
 
@@ -127,7 +132,7 @@ pub fn param(path: &str) -> Option<&'static ParamInfo> {
 pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
     let base = name.split('[').next().unwrap_or(name);
     let unit = param(base).map(|p| p.unit_text()).unwrap_or_default();
-    Error::InvalidParameter { name: name.into(), value: value.to_string(), unit, expected: expected.into() }
+    Error::InvalidParameter { name: name.into(), value: readable_text(value.to_string()), unit, expected: expected.into() }
 }
 
 /// Checks `value` against the declared range of `path` (an index such as `[2]` ignored for the
@@ -137,7 +142,7 @@ pub(crate) fn check(path: &str, value: f64) -> Result<()> {
         Some(p) => p.check_as(path, value),
         None => Err(Error::InvalidParameter {
             name: path.to_string(),
-            value: value.to_string(),
+            value: readable(value),
             unit: String::new(),
             expected: "a declared parameter (an undeclared one is a bug in iwmsim)".into(),
         }),
