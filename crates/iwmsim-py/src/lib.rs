@@ -553,7 +553,10 @@ fn sensitivity(results: String, metric: String, resamples: usize, out: String) -
         .map(|x| {
             (
                 x.name.clone(),
-                serde_json::json!({ "s1": x.s1, "s1_ci": [x.s1_ci.0, x.s1_ci.1], "st": x.st, "st_ci": [x.st_ci.0, x.st_ci.1] }),
+                serde_json::json!({
+                    "s1": x.s1, "s1_ci": [x.s1_ci.0, x.s1_ci.1], "st": x.st, "st_ci": [x.st_ci.0, x.st_ci.1],
+                    "implausible": if kind == iwmsim::sensitivity::Kind::Sobol { x.implausible() } else { None },
+                }),
             )
         })
         .collect();

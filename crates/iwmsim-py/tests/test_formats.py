@@ -91,6 +91,9 @@ def test_a_sampled_sweep_stats_and_sensitivity_from_python(tmp_path):
     assert len(table) == 16 * 4 and list(table["saltelli"][:2]) == ["A", "B"]
     s = iwmsim.sensitivity(str(tmp_path / "sw" / "results.csv"), "braking_distance_m", resamples=100)
     assert s["kind"] == "sobol" and set(s["indices"]) == {"motor.eccentricity.static_x", "quarter_car.m_b"}
+    for name, x in s["indices"].items():
+        lo, hi = x["s1_ci"]
+        assert (x["implausible"] is not None) == (hi < 0 or lo > 1 or x["st_ci"][1] < 0 or x["st_ci"][0] > 1), name
     files = iwmsim.stats(str(tmp_path / "sw" / "results.csv"), metrics=["braking_distance_m"])
     got = pd.read_csv([f for f in files if f.endswith("stats.csv")][0])
     assert got["count"][0] == 64 and np.isclose(got["mean"][0], table["braking_distance_m"].mean(), rtol=1e-14)

@@ -295,7 +295,9 @@ def stats(results: str, *, by: Sequence[str] = (), metrics: Sequence[str] = (), 
 def sensitivity(results: str, metric: str, *, resamples: int = 1000, out: Optional[str] = None) -> dict:
     """Sobol indices of ``metric`` from a Saltelli sweep's results (``iwmsim sensitivity``), or
     Morris's measures from a Morris sweep's: ``kind`` ("sobol" or "morris") and per parameter
-    ``s1``, ``s1_ci``, ``st``, ``st_ci`` (for Morris: mu* in ``s1``, sigma in ``st``), and ``files``."""
+    ``s1``, ``s1_ci``, ``st``, ``st_ci`` (for Morris: mu* in ``s1``, sigma in ``st``) and
+    ``implausible`` (a sentence when a Sobol index's whole interval lies outside [0, 1], else
+    None), and ``files``."""
     out = os.path.join(os.path.dirname(results), "sensitivity") if out is None else out
     return json.loads(_call(_native.sensitivity, results, metric, resamples, out))
 
