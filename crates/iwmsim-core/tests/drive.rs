@@ -412,3 +412,41 @@ fn a_climb_that_rolls_backwards_is_flagged() {
     let w = o.warnings.iter().find(|w| w.code() == "rolled_back").expect("flagged");
     assert!(w.to_string().contains("rolled backwards"), "{w}");
 }
+
+/// An acceleration pulls away from walking pace: below the regenerative cut-off (1.5 m/s,
+/// 5.4 km/h) a motoring command still excites the machine (the cut-off is a braking rule), so
+/// the traction preset reaches 20 km/h from 3 km/h, its torque positive from the first
+/// samples; the same run's braking chopper keeps the cut-off.
+#[test]
+fn an_acceleration_pulls_away_below_the_regenerative_cut_off() {
+    for start_kmh in [1.0, 3.0, 5.0] {
+        let mut s = traction();
+        s.manoeuvre = Manoeuvre::Acceleration { speed_kmh: start_kmh, target_speed_kmh: 20.0, torque: None, lead_in_s: 0.0 };
+        s.simulation.t_max = 10.0;
+        let (o, samples) = run(&s);
+        assert_eq!(o.stop, StopReason::TargetReached, "from {start_kmh} km/h: {:?}", o.warnings);
+        assert!(o.warnings.is_empty(), "{:?}", o.warnings);
+        let early: Vec<&Sample> = samples.iter().filter(|x| x.t > 0.05 && x.t < 0.2).collect();
+        assert!(
+            !early.is_empty() && early.iter().all(|x| x.corner().outputs.motor.torque > 0.0),
+            "from {start_kmh} km/h the motor drives at once"
+        );
+        assert!(o.metrics.vehicle.min_speed_m_s >= kmh_to_ms(start_kmh) - 0.01, "{}", o.metrics.vehicle.min_speed_m_s);
+    }
+}
+
+/// A descent the regeneration cannot hold is flagged as a saturated drive: a 60 km/h cruise on
+/// a −20° slope, where the slope's pull (m g sin 20° R_e ≈ 330 N·m on the quarter car) is far
+/// past the paper machine's generating limit. The time at the limit is counted in
+/// `drive_saturated_s`, and the warning names the generating limit and the speed it rose to.
+#[test]
+fn a_descent_past_the_regenerative_limit_is_flagged() {
+    let mut s = cruise(Scenario::default(), 60.0, 2.0);
+    s.road.slope_deg = -20.0;
+    let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
+    assert!(o.metrics.vehicle.peak_speed_m_s > kmh_to_ms(62.0), "{}", o.metrics.vehicle.peak_speed_m_s * 3.6);
+    let saturated = o.metrics.corner().drive_saturated_s.unwrap();
+    assert!(saturated > 1.5, "pinned at the limit for most of the 2 s: {saturated}");
+    let w = o.warnings.iter().find(|w| w.code() == "drive_saturated").expect("flagged");
+    assert!(w.to_string().contains("generating") && w.to_string().contains("rose to"), "{w}");
+}

@@ -82,6 +82,12 @@ pub struct DriveController {
     external: Option<f64>,
 }
 
+/// Whether the demand `t` \[N·m\] is at or past the motoring limit, or past the generating limit,
+/// of `envelope`.
+fn at_a_limit(t: f64, envelope: TorqueEnvelope) -> bool {
+    t >= envelope.max || t < envelope.min
+}
+
 impl DriveController {
     /// A controller for `demand` with gains `g`, the feed-forward road-load torque
     /// `feedforward` \[N·m\] and the machine's largest torque `torque_max` \[N·m\] (traction
@@ -113,8 +119,9 @@ impl DriveController {
         self.external = torque;
     }
 
-    /// Whether the last sample's demand was past what the machine can give (the speed loop
-    /// saturated at the torque limit).
+    /// Whether the last sample's demand was past what the machine can give: at or beyond its
+    /// largest motoring torque, or beyond its largest generating torque (a speed loop that
+    /// cannot hold the speed downhill, the regeneration pinned at its limit).
     pub fn saturated(&self) -> bool {
         self.saturated
     }
@@ -131,7 +138,7 @@ impl DriveController {
         let (t_max, t_min) = (envelope.max, envelope.min);
         let demand = match (self.external, self.demand) {
             (Some(t), demand) => {
-                self.saturated = t >= t_max;
+                self.saturated = at_a_limit(t, envelope);
                 let t = t.clamp(t_min, t_max);
                 // Tracking: the integral the speed loop would need to give this command now.
                 if let DriveDemand::Speed(target) = demand {
@@ -150,11 +157,11 @@ impl DriveController {
                     self.integral += step;
                 }
                 let t = self.feedforward + self.kp * e + self.integral;
-                self.saturated = t >= t_max;
+                self.saturated = at_a_limit(t, envelope);
                 t.clamp(t_min, t_max)
             }
             (None, DriveDemand::Torque(t)) => {
-                self.saturated = t >= t_max;
+                self.saturated = at_a_limit(t, envelope);
                 t.clamp(t_min, t_max)
             }
         };

@@ -30,6 +30,8 @@ pub enum Warning {
         target: f64,
         /// The smallest speed in the window \[m/s\].
         min_speed: f64,
+        /// The largest speed in the window \[m/s\].
+        peak_speed: f64,
     },
     /// In a driven window, the longitudinal UEMF did a sizeable share of the work that moves the
     /// vehicle (the `paper` path, where F_ul is an outside force on the vehicle): the motor's
@@ -81,7 +83,20 @@ impl std::fmt::Display for Warning {
                  {uemf_work:.0} J that no source in the model supplies. This is not a physical stop: lower \
                  motor.eccentricity.static_x, or set motor.longitudinal_uemf = \"none\" (F_ul as an internal force)"
             ),
-            Warning::DriveSaturated { saturated_s, window_s, target, min_speed } => write!(
+            // Overspeed beyond underspeed: the regeneration was pinned at its limit (downhill).
+            Warning::DriveSaturated { saturated_s, window_s, target, min_speed, peak_speed }
+                if peak_speed - target > target - min_speed =>
+            {
+                write!(
+                    f,
+                    "the drive was at the machine's generating (regenerative) torque limit for {saturated_s:.2} of the {window_s:.2} s \
+                     cruise: the motor cannot hold {:.1} km/h on this descent (the speed rose to {:.1} km/h), so this is not a cruise \
+                     at that speed. Lower the slope, raise motor.drive.current_max, add friction braking, or use a stronger machine",
+                    target * 3.6,
+                    peak_speed * 3.6
+                )
+            }
+            Warning::DriveSaturated { saturated_s, window_s, target, min_speed, peak_speed: _ } => write!(
                 f,
                 "the drive was at the machine's torque limit for {saturated_s:.2} of the {window_s:.2} s cruise: the motor cannot \
                  hold {:.1} km/h against this road load (the speed fell to {:.1} km/h), so this is not a cruise at that speed. \
@@ -158,7 +173,13 @@ pub(crate) fn check(run: RunFacts, m: &Metrics, corners: &[CornerFacts]) -> Vec<
             && saturated_s > 0.05 * v.window_duration_s
             && let DriveDemand::Speed(target) = demand
         {
-            warnings.push(Warning::DriveSaturated { saturated_s, window_s: v.window_duration_s, target, min_speed: v.min_speed_m_s });
+            warnings.push(Warning::DriveSaturated {
+                saturated_s,
+                window_s: v.window_duration_s,
+                target,
+                min_speed: v.min_speed_m_s,
+                peak_speed: v.peak_speed_m_s,
+            });
         }
         // F_ul's work beside the motor's: 5 % of the propulsion is far above any zero-mean
         // fluctuation's residue and well below the static ε_x = 0.4 case's nineteen twentieths.

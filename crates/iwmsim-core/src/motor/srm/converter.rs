@@ -137,6 +137,9 @@ pub struct CurrentChopper {
     theta_off: f64,
     initial_angle: f64,
     cutoff_omega: f64,
+    /// The regenerative cut-off ω_c = v_c / R_e \[rad/s\], which [`CurrentChopper::configure`]
+    /// applies to a generating command and lifts for a motoring one.
+    regen_cutoff_omega: f64,
     topology: Topology,
     state: [PhaseSwitch; MAX_PHASES],
 }
@@ -146,13 +149,24 @@ impl CurrentChopper {
     /// \[rad\] on a wheel of radius `r_e` \[m\].
     pub fn new(p: ChoppingParams, topology: Topology, initial_angle: f64, r_e: f64) -> Self {
         let (theta_on, theta_off) = normalised_window(p.window(&topology), topology.pole_pitch);
-        Self { p, theta_on, theta_off, initial_angle, cutoff_omega: p.cutoff_speed / r_e, topology, state: [PhaseSwitch::Off; MAX_PHASES] }
+        let cutoff_omega = p.cutoff_speed / r_e;
+        Self {
+            p,
+            theta_on,
+            theta_off,
+            initial_angle,
+            cutoff_omega,
+            regen_cutoff_omega: cutoff_omega,
+            topology,
+            state: [PhaseSwitch::Off; MAX_PHASES],
+        }
     }
 
     /// The same chopper with the regenerative cut-off disabled (it excites at every speed), for
     /// the constant-speed characteristics.
     pub fn without_cutoff(mut self) -> Self {
         self.cutoff_omega = 0.0;
+        self.regen_cutoff_omega = 0.0;
         self
     }
 
@@ -168,9 +182,12 @@ impl CurrentChopper {
     /// Moves the conduction window, the current limit and the hysteresis band to those of `p`
     /// (already checked; θ_on may be negative, before the unaligned position, as a motoring
     /// window's is): the drive controller's command to the chopper at each of its samples.
-    pub fn configure(&mut self, p: &ChoppingParams) {
+    /// The regenerative cut-off is a braking rule: a `motoring` command excites at every speed,
+    /// standstill included (a car must be able to pull away), a generating one stops below it.
+    pub fn configure(&mut self, p: &ChoppingParams, motoring: bool) {
         self.set_window(p);
         self.p.hysteresis_band = p.hysteresis_band;
+        self.cutoff_omega = if motoring { f64::NEG_INFINITY } else { self.regen_cutoff_omega };
     }
 
     /// The machine's topology.
