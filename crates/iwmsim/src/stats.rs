@@ -2,6 +2,12 @@
 //! metric, the count, mean, standard deviation (n − 1), minimum, the 5/50/95 % quantiles
 //! (linear interpolation between order statistics, NumPy's default) and maximum, with the failed
 //! cases counted and their reasons; written as CSV and Markdown with an ECDF plot per metric.
+//!
+//! Nothing is dropped in silence: a value that is not finite (NaN, ±inf, or a number too large
+//! for a double, which the CSV reader makes inf) in a case that succeeded is left out of the
+//! statistics and counted in `non_finite`, and the console and `stats.md` name the metrics that
+//! have any. The moments are computed on the values scaled by their largest magnitude, so values
+//! near the top of the double range give a finite mean and spread.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -15,8 +21,10 @@ use crate::write::write_atomic;
 /// The statistics of one metric in one group.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
-    /// Values present.
+    /// Finite values present (the statistics are of these).
     pub count: usize,
+    /// Values present that are not finite (NaN, ±inf), left out of the statistics.
+    pub non_finite: usize,
     /// Mean.
     pub mean: f64,
     /// Sample standard deviation (n − 1; 0 for one value).
@@ -44,15 +52,25 @@ pub fn quantile(sorted: &[f64], p: f64) -> f64 {
 }
 
 impl Summary {
-    /// The statistics of `values` (NaN ones left out).
+    /// The statistics of `values`: the finite ones, the others counted in `non_finite`.
     pub fn of(values: &[f64]) -> Self {
         let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
         v.sort_by(f64::total_cmp);
         let n = v.len();
-        let mean = if n == 0 { f64::NAN } else { v.iter().sum::<f64>() / n as f64 };
-        let std = if n < 2 { 0.0 } else { (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() };
+        // Scaled by the largest magnitude, so that neither the sum nor the squares overflow.
+        let scale = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let (mean, std) = if n == 0 {
+            (f64::NAN, 0.0)
+        } else if scale == 0.0 {
+            (0.0, 0.0)
+        } else {
+            let m = v.iter().map(|x| x / scale).sum::<f64>() / n as f64;
+            let sd = if n < 2 { 0.0 } else { (v.iter().map(|x| (x / scale - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() };
+            (m * scale, sd * scale)
+        };
         Summary {
             count: n,
+            non_finite: values.len() - n,
             mean,
             std,
             min: v.first().copied().unwrap_or(f64::NAN),
@@ -79,6 +97,11 @@ pub struct Group {
     values: Vec<Vec<f64>>,
 }
 
+/// Whether a column holds numbers.
+fn numeric(c: &Values) -> bool {
+    matches!(c, Values::Numbers(_) | Values::Integers(_))
+}
+
 /// The statistics of `table` grouped by `by` for `metrics` (all numeric columns but the `by`
 /// ones, `seed` and the swept parameters when empty).
 pub fn group_stats(table: &Table, by: &[String], metrics: &[String]) -> Result<Vec<Group>> {
@@ -89,24 +112,35 @@ pub fn group_stats(table: &Table, by: &[String], metrics: &[String]) -> Result<V
             .position(|h| h == name)
             .ok_or_else(|| Error::Input(format!("`{name}` is not a column of the results table; it has {}", table.headers.join(", "))))
     };
+    if let Some(h) = table.headers.iter().enumerate().find_map(|(k, h)| table.headers[..k].contains(h).then_some(h)) {
+        return Err(Error::Input(format!(
+            "the results table has two columns named `{h}`: a column's statistics would be another's; rename or drop one"
+        )));
+    }
+    for (what, names) in [("--by", by), ("--metric", metrics)] {
+        if let Some(n) = names.iter().enumerate().find_map(|(k, n)| names[..k].contains(n).then_some(n)) {
+            return Err(Error::Input(format!("{what} `{n}` is given twice")));
+        }
+    }
     let by_cols: Vec<usize> = by.iter().map(|b| col(b)).collect::<Result<_>>()?;
     let status = table.headers.iter().position(|h| h == "status");
     let error = table.headers.iter().position(|h| h == "error");
     let metric_cols: Vec<usize> = if metrics.is_empty() {
         // Every numeric column after the status columns (the metrics of a sweep's table).
         let first = table.headers.iter().position(|h| h == "warnings").map_or(0, |w| w + 1);
-        (first..table.headers.len()).filter(|&k| matches!(table.columns[k], Values::Numbers(_)) && !by_cols.contains(&k)).collect()
+        (first..table.headers.len()).filter(|&k| numeric(&table.columns[k]) && !by_cols.contains(&k)).collect()
     } else {
         metrics.iter().map(|m| col(m)).collect::<Result<_>>()?
     };
     for &k in &metric_cols {
-        if !matches!(table.columns[k], Values::Numbers(_)) {
+        if !numeric(&table.columns[k]) {
             return Err(Error::Input(format!("`{}` is not a numeric column", table.headers[k])));
         }
     }
     let text = |k: usize, r: usize| match &table.columns[k] {
         Values::Text(v) => v[r].clone(),
         Values::Numbers(v) => v[r].map_or(String::new(), |x| x.to_string()),
+        Values::Integers(v) => v[r].map_or(String::new(), |x| x.to_string()),
     };
     let mut groups: BTreeMap<Vec<String>, Vec<usize>> = BTreeMap::new();
     for r in 0..table.rows() {
@@ -129,15 +163,21 @@ pub fn group_stats(table: &Table, by: &[String], metrics: &[String]) -> Result<V
             let values: Vec<Vec<f64>> = metric_cols
                 .iter()
                 .map(|&k| match &table.columns[k] {
-                    Values::Numbers(v) => {
-                        let mut x: Vec<f64> = ok_rows.iter().filter_map(|&r| v[r]).filter(|x| x.is_finite()).collect();
-                        x.sort_by(f64::total_cmp);
-                        x
-                    }
+                    Values::Numbers(v) => ok_rows.iter().filter_map(|&r| v[r]).collect(),
+                    Values::Integers(v) => ok_rows.iter().filter_map(|&r| v[r].map(|x| x as f64)).collect(),
                     Values::Text(_) => Vec::new(),
                 })
                 .collect();
             let metrics = metric_cols.iter().zip(&values).map(|(&k, v)| (table.headers[k].clone(), Summary::of(v))).collect();
+            // The ECDF's values: the finite ones, sorted.
+            let values = values
+                .into_iter()
+                .map(|mut x| {
+                    x.retain(|x| x.is_finite());
+                    x.sort_by(f64::total_cmp);
+                    x
+                })
+                .collect();
             Group { key, cases: rows.len(), failures, metrics, values }
         })
         .collect())
@@ -151,26 +191,35 @@ pub fn write_stats(results: &Path, by: &[String], metrics: &[String], out: &Path
     let groups = group_stats(&table, by, metrics)?;
     std::fs::create_dir_all(out).io("create the output folder", out)?;
     let mut csv = String::new();
-    let _ = writeln!(csv, "{}{}metric,count,failed,mean,std,min,q05,q50,q95,max", by.join(","), if by.is_empty() { "" } else { "," });
+    let _ = writeln!(
+        csv,
+        "{}{}metric,count,non_finite,failed,mean,std,min,q05,q50,q95,max",
+        by.join(","),
+        if by.is_empty() { "" } else { "," }
+    );
     let mut md = format!("# Statistics of {}\n\n", results.display());
     let _ = writeln!(
         md,
-        "| {}metric | n | failed | mean | std | min | 5 % | median | 95 % | max |",
+        "| {}metric | n | not finite | failed | mean | std | min | 5 % | median | 95 % | max |",
         by.iter().map(|b| format!("{b} | ")).collect::<String>()
     );
-    let _ = writeln!(md, "|{}", "---|".repeat(by.len() + 10));
+    let _ = writeln!(md, "|{}", "---|".repeat(by.len() + 11));
     for g in &groups {
         let failed: usize = g.failures.values().sum();
         for (name, s) in &g.metrics {
             let key: String = g.key.iter().map(|k| format!("{k},")).collect();
-            let _ =
-                writeln!(csv, "{key}{name},{},{failed},{},{},{},{},{},{},{}", s.count, s.mean, s.std, s.min, s.q05, s.q50, s.q95, s.max);
+            let _ = writeln!(
+                csv,
+                "{key}{name},{},{},{failed},{},{},{},{},{},{},{}",
+                s.count, s.non_finite, s.mean, s.std, s.min, s.q05, s.q50, s.q95, s.max
+            );
             let f = |x: f64| format!("{x:.6e}");
             let _ = writeln!(
                 md,
-                "| {}{name} | {} | {failed} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {}{name} | {} | {} | {failed} | {} | {} | {} | {} | {} | {} | {} |",
                 g.key.iter().map(|k| format!("{k} | ")).collect::<String>(),
                 s.count,
+                s.non_finite,
                 f(s.mean),
                 f(s.std),
                 f(s.min),
@@ -179,6 +228,13 @@ pub fn write_stats(results: &Path, by: &[String], metrics: &[String], out: &Path
                 f(s.q95),
                 f(s.max)
             );
+        }
+    }
+    let non_finite = non_finite_metrics(&groups);
+    if !non_finite.is_empty() {
+        md.push_str("\n## Values that are not finite\n\nLeft out of the statistics above (NaN, ±inf, or too large for a double):\n\n");
+        for (name, n) in &non_finite {
+            let _ = writeln!(md, "- `{name}`: {n}");
         }
     }
     let failures: Vec<(String, usize)> = groups.iter().flat_map(|g| g.failures.iter().map(|(r, n)| (r.clone(), *n))).collect();
@@ -226,6 +282,21 @@ pub fn write_stats(results: &Path, by: &[String], metrics: &[String], out: &Path
     Ok((groups, files))
 }
 
+/// The metrics with values that are not finite in any group, with their count over the groups,
+/// in column order.
+pub fn non_finite_metrics(groups: &[Group]) -> Vec<(String, usize)> {
+    let mut out: Vec<(String, usize)> = Vec::new();
+    for g in groups {
+        for (name, s) in g.metrics.iter().filter(|(_, s)| s.non_finite > 0) {
+            match out.iter_mut().find(|(n, _)| n == name) {
+                Some((_, n)) => *n += s.non_finite,
+                None => out.push((name.clone(), s.non_finite)),
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -254,5 +325,31 @@ mod tests {
         assert_eq!(g[1].failures.get("air gap closed"), Some(&1));
         assert_eq!(g[1].metrics[0].1.count, 1);
         assert!(group_stats(&t, &["nope".into()], &[]).unwrap_err().to_string().contains("not a column"));
+    }
+
+    /// NaN, inf and a number past the double range (read as inf) in cases that succeeded are
+    /// counted, not dropped in silence; values near the top of the range give a finite mean
+    /// and spread (1e308 and 1.5e308: mean 1.25e308, std 0.5e308/√2).
+    #[test]
+    fn values_that_are_not_finite_are_counted_and_huge_ones_do_not_overflow() {
+        let t = Table::from_csv("case,status,warnings,d,e\nc1,ok,,1.0,1e308\nc2,ok,,NaN,1.5e308\nc3,ok,,inf,\nc4,ok,,1e999,\n").unwrap();
+        let g = group_stats(&t, &[], &[]).unwrap();
+        let (d, e) = (&g[0].metrics[0].1, &g[0].metrics[1].1);
+        assert_eq!((d.count, d.non_finite, d.mean), (1, 3, 1.0));
+        assert_eq!(non_finite_metrics(&g), vec![("d".to_string(), 3)]);
+        assert_eq!(e.non_finite, 0);
+        assert!((e.mean / 1.25e308 - 1.0).abs() < 1e-15, "{}", e.mean);
+        assert!((e.std / (0.5e308 / 2f64.sqrt()) - 1.0).abs() < 1e-15, "{}", e.std);
+    }
+
+    /// A column given twice, in the table or in the request, is refused by name.
+    #[test]
+    fn a_column_given_twice_is_refused() {
+        let t = Table::from_csv("case,status,warnings,d,d\nc1,ok,,1.0,2.0\n").unwrap();
+        let e = group_stats(&t, &[], &[]).unwrap_err().to_string();
+        assert!(e.contains("two columns named `d`"), "{e}");
+        let t = Table::from_csv("case,status,warnings,d\nc1,ok,,1.0\n").unwrap();
+        let e = group_stats(&t, &[], &["d".into(), "d".into()]).unwrap_err().to_string();
+        assert!(e.contains("--metric `d` is given twice"), "{e}");
     }
 }

@@ -5,7 +5,16 @@
 //! A [`Table`] is read from the CSV text a writer produced (header `name [unit],...`), so every
 //! table of iwmsim (a time series, a sweep's results, the paper's tables) converts the same way:
 //! a column whose every cell is a number (or empty) is a column of doubles (an empty cell is
-//! missing: null in Parquet, NaN in MATLAB); any other is text.
+//! missing: null in Parquet, NaN in MATLAB), and so is a column with no value at all (a metric a
+//! braking sweep does not measure), so that tables of different runs concatenate and average;
+//! the columns iwmsim declares as text ([`TEXT_COLUMNS`], e.g. `warnings`) stay text, empty or not,
+//! and those it declares as whole numbers ([`INTEGER_COLUMNS`], e.g. `seed`) are 64-bit integers;
+//! any other column is text. The CSV is read as RFC 4180 has it: a quoted cell may hold commas,
+//! doubled quotes and line breaks.
+//!
+//! A column's unit is the header's `[unit]`; a header without one (a sweep's `results.csv`) takes
+//! the unit of the scenario parameter it names (`manoeuvre.speed_kmh`: km/h) or of its name's
+//! suffix (`braking_distance_m`: m, `motor_torque_mean_n_m`: N*m), as iwmsim's metrics carry it.
 //!
 //! - Parquet: one row group, uncompressed; the column names are the CSV header's (`v [m/s]`)
 //!   and the units are also in the file's key-value metadata `iwmsim.units` (JSON, name → unit).
@@ -22,6 +31,8 @@ use crate::error::{Error, Result};
 pub enum Values {
     /// Numbers; None where the cell was empty.
     Numbers(Vec<Option<f64>>),
+    /// Whole numbers (a column of [`INTEGER_COLUMNS`]); None where the cell was empty.
+    Integers(Vec<Option<i64>>),
     /// Text.
     Text(Vec<String>),
 }
@@ -97,48 +108,132 @@ pub fn convert_dir(dir: &std::path::Path, format: Format) -> Result<Vec<std::pat
     Ok(out)
 }
 
-/// Splits one CSV line on commas outside double quotes, unquoting.
-fn split_csv(line: &str) -> Vec<String> {
-    let (mut cells, mut cell, mut quoted) = (Vec::new(), String::new(), false);
-    let mut chars = line.chars().peekable();
+/// The columns iwmsim's writers declare as text: they stay text when every cell is empty (a sweep
+/// without a failure or a warning).
+pub const TEXT_COLUMNS: &[&str] = &["error", "warnings", "status", "case"];
+
+/// The columns iwmsim's writers declare as whole numbers: a sweep's `seed`, a paper table's
+/// `n_seeds`.
+pub const INTEGER_COLUMNS: &[&str] = &["seed", "n_seeds"];
+
+/// Unit of a metric by its name's suffix, longest first (iwmsim's metrics carry their unit in
+/// their name: docs/MODEL.md).
+const SUFFIX_UNITS: &[(&str, &str)] = &[
+    ("_m_s2", "m/s^2"),
+    ("_rad_s", "rad/s"),
+    ("_m_s", "m/s"),
+    ("_n_m", "N*m"),
+    ("_kmh", "km/h"),
+    ("_deg", "deg"),
+    ("_wh", "Wh"),
+    ("_mm", "mm"),
+    ("_hz", "Hz"),
+    ("_kg", "kg"),
+    ("_m", "m"),
+    ("_s", "s"),
+    ("_n", "N"),
+    ("_j", "J"),
+    ("_a", "A"),
+    ("_w", "W"),
+];
+
+/// The unit of a column named `name` whose header has no `[unit]`: the scenario parameter's, or
+/// its suffix's ([`SUFFIX_UNITS`]); empty when neither says.
+fn implied_unit(name: &str) -> &'static str {
+    if let Some(p) = iwmsim_core::param(name) {
+        return p.unit;
+    }
+    if name.contains('.') {
+        return "";
+    }
+    SUFFIX_UNITS.iter().find(|(suffix, _)| name.ends_with(suffix)).map_or("", |(_, unit)| unit)
+}
+
+/// The records of CSV text (RFC 4180): cells split on commas outside double quotes, unquoted
+/// (`""` inside quotes is one quote), records split on line breaks outside quotes (`\r\n` or
+/// `\n`); blank lines are skipped. Each record comes with the line it starts on.
+fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>> {
+    let mut out = Vec::new();
+    let (mut cells, mut cell, mut quoted, mut line, mut start) = (Vec::new(), String::new(), false, 1, 1);
+    let mut blank = true;
+    let mut chars = text.chars().peekable();
     while let Some(c) = chars.next() {
         match c {
             '"' if quoted && chars.peek() == Some(&'"') => {
                 cell.push('"');
                 chars.next();
             }
-            '"' => quoted = !quoted,
-            ',' if !quoted => cells.push(std::mem::take(&mut cell)),
-            c => cell.push(c),
+            '"' => {
+                quoted = !quoted;
+                blank = false;
+            }
+            ',' if !quoted => {
+                cells.push(std::mem::take(&mut cell));
+                blank = false;
+            }
+            '\r' if !quoted && chars.peek() == Some(&'\n') => {}
+            '\n' if !quoted => {
+                if !blank {
+                    cells.push(std::mem::take(&mut cell));
+                    out.push((start, std::mem::take(&mut cells)));
+                }
+                line += 1;
+                start = line;
+                blank = true;
+            }
+            c => {
+                if c == '\n' {
+                    line += 1;
+                }
+                cell.push(c);
+                blank = false;
+            }
         }
     }
-    cells.push(cell);
-    cells
+    if quoted {
+        return Err(Error::Input(format!("table line {start}: a quoted cell is not closed")));
+    }
+    if !blank {
+        cells.push(cell);
+        out.push((start, cells));
+    }
+    Ok(out)
 }
 
 impl Table {
-    /// The table of CSV text with a header line.
+    /// The table of CSV text with a header line (module docs: how the columns are typed).
     pub fn from_csv(text: &str) -> Result<Self> {
-        let mut lines = text.lines().filter(|l| !l.is_empty());
-        let headers = split_csv(lines.next().ok_or_else(|| Error::Input("the table is empty".into()))?);
+        let mut records = records(text)?.into_iter();
+        let (_, headers) = records.next().ok_or_else(|| Error::Input("the table is empty".into()))?;
         let mut cells: Vec<Vec<String>> = vec![Vec::new(); headers.len()];
-        for (row, line) in lines.enumerate() {
-            let values = split_csv(line);
+        for (line, values) in records {
             if values.len() != headers.len() {
-                return Err(Error::Input(format!("table row {}: {} cells for {} columns", row + 2, values.len(), headers.len())));
+                return Err(Error::Input(format!("table line {line}: {} cells for {} columns", values.len(), headers.len())));
             }
             for (c, v) in cells.iter_mut().zip(values) {
                 c.push(v);
             }
         }
-        let columns = cells
-            .into_iter()
-            .map(|c| {
+        let columns = headers
+            .iter()
+            .zip(cells)
+            .map(|(h, c)| {
+                let name = h.split_once(" [").map_or(h.as_str(), |(n, _)| n);
+                if TEXT_COLUMNS.contains(&name) {
+                    return Values::Text(c);
+                }
+                if INTEGER_COLUMNS.contains(&name) {
+                    let whole: Option<Vec<Option<i64>>> =
+                        c.iter().map(|v| if v.is_empty() { Some(None) } else { v.parse::<i64>().ok().map(Some) }).collect();
+                    if let Some(w) = whole {
+                        return Values::Integers(w);
+                    }
+                }
                 let numbers: Option<Vec<Option<f64>>> =
                     c.iter().map(|v| if v.is_empty() { Some(None) } else { v.parse::<f64>().ok().map(Some) }).collect();
                 match numbers {
-                    Some(n) if c.iter().any(|v| !v.is_empty()) || c.is_empty() => Values::Numbers(n),
-                    _ => Values::Text(c),
+                    Some(n) => Values::Numbers(n),
+                    None => Values::Text(c),
                 }
             })
             .collect();
@@ -149,14 +244,16 @@ impl Table {
     pub fn rows(&self) -> usize {
         self.columns.first().map_or(0, |c| match c {
             Values::Numbers(v) => v.len(),
+            Values::Integers(v) => v.len(),
             Values::Text(v) => v.len(),
         })
     }
 
-    /// The name of column `k` without its unit, and the unit.
+    /// The name of column `k` without its unit, and the unit (the header's, or the one its name
+    /// implies: module docs).
     pub fn name_and_unit(&self, k: usize) -> (&str, &str) {
         let h = &self.headers[k];
-        h.split_once(" [").map_or((h.as_str(), ""), |(n, u)| (n, u.trim_end_matches(']')))
+        h.split_once(" [").map_or((h.as_str(), implied_unit(h)), |(n, u)| (n, u.trim_end_matches(']')))
     }
 
     /// The table in `format`, as the bytes of a file; `name` names a MATLAB variable.
@@ -203,6 +300,11 @@ impl Table {
             .iter()
             .map(|c| match c {
                 Values::Numbers(v) => mat::double_column("", &v.iter().map(|x| x.unwrap_or(f64::NAN)).collect::<Vec<_>>()),
+                // MATLAB's integers have no missing value: a column with a gap is doubles (NaN).
+                Values::Integers(v) => match v.iter().copied().collect::<Option<Vec<i64>>>() {
+                    Some(whole) => mat::int64_column("", &whole),
+                    None => mat::double_column("", &v.iter().map(|x| x.map_or(f64::NAN, |x| x as f64)).collect::<Vec<_>>()),
+                },
                 Values::Text(v) => mat::cell_column("", v),
             })
             .collect();
@@ -223,12 +325,14 @@ mod mat {
     const MI_INT32: u32 = 5;
     const MI_UINT32: u32 = 6;
     const MI_DOUBLE: u32 = 9;
+    const MI_INT64: u32 = 12;
     const MI_MATRIX: u32 = 14;
     const MI_COMPRESSED: u32 = 15;
     const MX_CELL: u32 = 1;
     const MX_STRUCT: u32 = 2;
     const MX_CHAR: u32 = 4;
     const MX_DOUBLE: u32 = 6;
+    const MX_INT64: u32 = 14;
     /// The longest field name plus its terminating NUL.
     const NAME_LEN: usize = 64;
 
@@ -273,6 +377,11 @@ mod mat {
     pub fn double_column(name: &str, v: &[f64]) -> Vec<u8> {
         let data: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
         matrix(MX_DOUBLE, &[v.len() as u32, 1], name, &element(MI_DOUBLE, &data))
+    }
+
+    pub fn int64_column(name: &str, v: &[i64]) -> Vec<u8> {
+        let data: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+        matrix(MX_INT64, &[v.len() as u32, 1], name, &element(MI_INT64, &data))
     }
 
     pub fn char_row(name: &str, s: &str) -> Vec<u8> {
@@ -324,7 +433,7 @@ mod parquet_io {
     use std::sync::Arc;
 
     use parquet::basic::{LogicalType, Repetition, Type as PhysicalType};
-    use parquet::data_type::{ByteArray, ByteArrayType, DoubleType};
+    use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
     use parquet::file::metadata::KeyValue;
     use parquet::file::properties::WriterProperties;
     use parquet::file::writer::SerializedFileWriter;
@@ -341,6 +450,7 @@ mod parquet_io {
         for (h, c) in t.headers.iter().zip(&t.columns) {
             let f = match c {
                 Values::Numbers(_) => Type::primitive_type_builder(h, PhysicalType::DOUBLE).with_repetition(Repetition::OPTIONAL),
+                Values::Integers(_) => Type::primitive_type_builder(h, PhysicalType::INT64).with_repetition(Repetition::OPTIONAL),
                 Values::Text(_) => Type::primitive_type_builder(h, PhysicalType::BYTE_ARRAY)
                     .with_repetition(Repetition::REQUIRED)
                     .with_logical_type(Some(LogicalType::String)),
@@ -364,6 +474,11 @@ mod parquet_io {
                     let present: Vec<f64> = v.iter().flatten().copied().collect();
                     let def: Vec<i16> = v.iter().map(|x| i16::from(x.is_some())).collect();
                     col.typed::<DoubleType>().write_batch(&present, Some(&def), None).map_err(err)?;
+                }
+                Values::Integers(v) => {
+                    let present: Vec<i64> = v.iter().flatten().copied().collect();
+                    let def: Vec<i16> = v.iter().map(|x| i16::from(x.is_some())).collect();
+                    col.typed::<Int64Type>().write_batch(&present, Some(&def), None).map_err(err)?;
                 }
                 Values::Text(v) => {
                     let bytes: Vec<ByteArray> = v.iter().map(|s| ByteArray::from(s.as_str())).collect();
@@ -389,7 +504,11 @@ mod parquet_io {
         let mut columns: Vec<Values> = schema
             .columns()
             .iter()
-            .map(|c| if c.physical_type() == PhysicalType::DOUBLE { Values::Numbers(Vec::new()) } else { Values::Text(Vec::new()) })
+            .map(|c| match c.physical_type() {
+                PhysicalType::DOUBLE => Values::Numbers(Vec::new()),
+                PhysicalType::INT64 => Values::Integers(Vec::new()),
+                _ => Values::Text(Vec::new()),
+            })
             .collect();
         for row in reader.get_row_iter(None).map_err(rerr)? {
             let row = row.map_err(rerr)?;
@@ -397,6 +516,8 @@ mod parquet_io {
                 match (&mut columns[k], field) {
                     (Values::Numbers(v), Field::Double(x)) => v.push(Some(*x)),
                     (Values::Numbers(v), Field::Null) => v.push(None),
+                    (Values::Integers(v), Field::Long(x)) => v.push(Some(*x)),
+                    (Values::Integers(v), Field::Null) => v.push(None),
                     (Values::Text(v), Field::Str(s)) => v.push(s.clone()),
                     (_, other) => return Err(Error::Input(format!("unexpected Parquet value {other:?} in column `{}`", headers[k]))),
                 }
@@ -414,7 +535,7 @@ mod tests {
     use super::*;
 
     fn sample() -> Table {
-        Table::from_csv("t [s],v [m/s],status,note\n0,1.5,ok,\"a, quoted\"\n0.001,,failed,x\n").unwrap()
+        Table::from_csv("t [s],v [m/s],status,note,seed,peak_spin,warnings\n0,1.5,ok,\"a, quoted\",1,,\n0.001,,failed,x,2,,\n").unwrap()
     }
 
     #[test]
@@ -424,8 +545,36 @@ mod tests {
         assert_eq!(t.columns[1], Values::Numbers(vec![Some(1.5), None]));
         assert_eq!(t.columns[2], Values::Text(vec!["ok".into(), "failed".into()]));
         assert_eq!(t.columns[3], Values::Text(vec!["a, quoted".into(), "x".into()]));
+        assert_eq!(t.columns[4], Values::Integers(vec![Some(1), Some(2)]), "a declared whole-number column");
+        assert_eq!(t.columns[5], Values::Numbers(vec![None, None]), "a column with no value is numbers, all missing");
+        assert_eq!(t.columns[6], Values::Text(vec![String::new(), String::new()]), "a declared text column stays text");
         assert_eq!(t.name_and_unit(1), ("v", "m/s"));
-        assert!(Table::from_csv("a,b\n1\n").is_err());
+        let e = Table::from_csv("a,b\n1\n").unwrap_err().to_string();
+        assert!(e.contains("line 2: 1 cells for 2 columns"), "{e}");
+    }
+
+    /// RFC 4180: a quoted cell holds line breaks and doubled quotes; CRLF ends a record; the
+    /// line numbers of errors count the physical lines.
+    #[test]
+    fn quoted_line_breaks_and_crlf_are_read_as_rfc_4180_has_them() {
+        let t = Table::from_csv("case,error\r\nc1,\"two\nlines, \"\"quoted\"\"\"\r\nc2,\r\n").unwrap();
+        assert_eq!(t.columns[1], Values::Text(vec!["two\nlines, \"quoted\"".into(), String::new()]));
+        assert_eq!(t.rows(), 2);
+        let e = Table::from_csv("a,b\n1,\"2\n3\n4,5,6\n").unwrap_err().to_string();
+        assert!(e.contains("not closed"), "{e}");
+        let e = Table::from_csv("a,b\n1,\"2\n3\"\n4,5,6\n").unwrap_err().to_string();
+        assert!(e.contains("line 4: 3 cells"), "{e}");
+    }
+
+    /// A header without `[unit]` takes the parameter's or the metric name's unit.
+    #[test]
+    fn a_sweep_header_implies_its_units() {
+        let t = Table::from_csv(
+            "case,manoeuvre.speed_kmh,quarter_car.k_s,motor.eccentricity.static_x,braking_distance_m,motor_torque_mean_n_m,sma_rms_m_s2,peak_slip\nc1,20,1,0,1,1,1,0.1\n",
+        )
+        .unwrap();
+        let units: Vec<&str> = (0..t.headers.len()).map(|k| t.name_and_unit(k).1).collect();
+        assert_eq!(units, ["", "km/h", "N/m", "-", "m", "N*m", "m/s^2", ""]);
     }
 
     #[test]
@@ -435,6 +584,10 @@ mod tests {
         assert_eq!(&bytes[124..128], &[0x00, 0x01, b'I', b'M']);
         assert_eq!(u32::from_le_bytes(bytes[128..132].try_into().unwrap()), 15, "miCOMPRESSED");
         assert_eq!(mat::identifier("1st col [x]"), "x1st_col__x_");
+        // The whole-number column is an int64 array (class 14) with int64 data (type 12).
+        let column = mat::int64_column("", &[1, 2]);
+        assert_eq!(u32::from_le_bytes(column[16..20].try_into().unwrap()), 14, "mxINT64_CLASS");
+        assert_eq!(column[column.len() - 24..column.len() - 20], 12u32.to_le_bytes(), "miINT64");
     }
 
     #[cfg(feature = "parquet")]

@@ -45,6 +45,14 @@ impl TimeSeries {
                     .enumerate()
                     .map(|(r, x)| x.ok_or_else(|| Error::Input(format!("{} row {}: column `{h}` has no value", path.display(), r + 2))))
                     .collect(),
+                Values::Integers(v) => v
+                    .iter()
+                    .enumerate()
+                    .map(|(r, x)| {
+                        x.map(|x| x as f64)
+                            .ok_or_else(|| Error::Input(format!("{} row {}: column `{h}` has no value", path.display(), r + 2)))
+                    })
+                    .collect(),
                 Values::Text(_) => Err(Error::Input(format!("{}: column `{h}` holds text where numbers are expected", path.display()))),
             })
             .collect::<Result<_>>()?;

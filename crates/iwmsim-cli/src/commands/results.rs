@@ -117,6 +117,11 @@ pub(crate) fn stats(args: StatsArgs) -> Result<()> {
             println!("  {name:<28} mean {:.6e}  std {:.3e}  5% {:.6e}  50% {:.6e}  95% {:.6e}", s.mean, s.std, s.q05, s.q50, s.q95);
         }
     }
+    for (name, n) in iwmsim::stats::non_finite_metrics(&groups) {
+        eprintln!(
+            "warning: `{name}` has {n} value(s) that are not finite (NaN, inf, or too large for a double) in cases that succeeded; they are left out of its statistics and counted in `non_finite`"
+        );
+    }
     for f in files {
         println!("{}", f.display());
     }
