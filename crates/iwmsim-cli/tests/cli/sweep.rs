@@ -206,3 +206,57 @@ fn a_huge_job_count_is_capped_and_said() {
     assert!(stderr(&o).contains("warning: --jobs: 100000 workers asked for, capped at"), "{}", stderr(&o));
     assert!(tmp.path().join("out/s/results.csv").exists());
 }
+
+/// A merge refuses what would mix results: shards run before and after the base scenario was
+/// edited (m_b 332 kg and 900 kg), a shard folder holding another sweep's record of a case, and a
+/// record that is not a whole case record (`{"case_key": 5}`); a refused merge leaves no file in
+/// its output folder. The same shards on one base merge.
+#[test]
+fn a_merge_refuses_shards_of_edited_bases_stale_records_and_crafted_ones() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let sweep = SMALL_SWEEP.replace("preset = \"default\"", "scenario = \"base.toml\"").replace("seeds = [1, 2]", "seeds = [1]");
+    std::fs::write(d.join("s.toml"), &sweep).unwrap();
+    let ok = |args: &[&str]| {
+        let o = iwmsim(args, d);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    };
+    let refused = |dirs: &[&str], out: &str, want: &str| {
+        let mut args = vec!["sweep", "merge"];
+        args.extend(dirs);
+        args.extend(["--out", out, "-q"]);
+        let o = iwmsim(&args, d);
+        assert_eq!(o.status.code(), Some(2), "{dirs:?} must be refused");
+        assert!(stderr(&o).contains(want), "{dirs:?}: {}", stderr(&o));
+        assert!(!d.join(out).join("results.csv").exists() && !d.join(out).join("cases").exists(), "nothing written into {out}");
+    };
+    std::fs::write(d.join("base.toml"), "[quarter_car]\nm_b = 332.0\n").unwrap();
+    ok(&["sweep", "s.toml", "--shard", "1/2", "--out", "a", "-q"]);
+    std::fs::write(d.join("base.toml"), "[quarter_car]\nm_b = 900.0\n").unwrap();
+    ok(&["sweep", "s.toml", "--shard", "2/2", "--out", "b", "-q"]);
+    refused(&["a", "b"], "m1", "different base scenarios");
+    // Shard 2 again on the edited base, into a folder that still holds shard 1's cases from the
+    // first base: those are another base's records.
+    std::fs::write(d.join("base.toml"), "[quarter_car]\nm_b = 332.0\n").unwrap();
+    ok(&["sweep", "s.toml", "--shard", "2/2", "--out", "b2", "-q"]);
+    for entry in std::fs::read_dir(d.join("a/cases")).unwrap() {
+        let e = entry.unwrap();
+        let dest = d.join("b2/cases").join(e.file_name());
+        std::fs::create_dir_all(&dest).unwrap();
+        std::fs::copy(e.path().join("summary.json"), dest.join("summary.json")).unwrap();
+    }
+    std::fs::write(d.join("base.toml"), "[quarter_car]\nm_b = 900.0\n").unwrap();
+    ok(&["sweep", "s.toml", "--shard", "2/2", "--out", "b2", "-q"]);
+    ok(&["sweep", "s.toml", "--shard", "1/2", "--out", "a2", "-q"]);
+    refused(&["a2", "b2"], "m2", "another base scenario");
+    // A crafted record.
+    ok(&["sweep", "s.toml", "--shard", "2/2", "--out", "b3", "-q"]);
+    let case = std::fs::read_dir(d.join("b3/cases")).unwrap().next().unwrap().unwrap().path();
+    std::fs::write(case.join("summary.json"), r#"{"case_key": 5}"#).unwrap();
+    refused(&["a2", "b3"], "m3", "is not a case record");
+    // The consistent shards merge.
+    ok(&["sweep", "s.toml", "--shard", "2/2", "--out", "b4", "-q"]);
+    ok(&["sweep", "merge", "a2", "b4", "--out", "m4", "-q"]);
+    let (_, rows) = read_table(&d.join("m4/results.csv"));
+    assert_eq!(rows.len(), 4);
+}

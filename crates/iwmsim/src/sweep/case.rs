@@ -22,6 +22,7 @@ struct CaseFile<'a> {
     record: CaseFileRecord<'a>,
     case: String,
     case_key: String,
+    base_key: &'a str,
     values: serde_json::Map<String, serde_json::Value>,
     sets: Vec<String>,
 }
@@ -50,6 +51,18 @@ pub(crate) fn fnv1a(text: &str) -> String {
     format!("{h:016x}")
 }
 
+/// The key of a sweep's base scenario: the hash of the version and the resolved base (its
+/// referenced files' contents included), or, when the base alone does not resolve (it needs a
+/// case's settings), of its text. Each case records it, and `sweep.json` too, so that a merge
+/// refuses shards run on different bases and records left by another sweep.
+pub(crate) fn base_key(base: &Source) -> String {
+    let version = env!("CARGO_PKG_VERSION");
+    match scenario_file::resolve(base, &[]) {
+        Ok(s) => fnv1a(&format!("{version}{}", serde_json::to_string(&s).unwrap_or_default())),
+        Err(_) => fnv1a(&format!("{version}{}{}", base.origin(), base.text().unwrap_or_default())),
+    }
+}
+
 /// The writing of a case's files: its folder, its record and time series landing together.
 pub(super) type Landing = Box<dyn FnOnce() -> Result<()> + Send>;
 
@@ -70,6 +83,7 @@ fn case_folder(dir: &Path) -> Result<()> {
 /// errors are returned.
 pub(super) fn run_case(
     base: &Source,
+    base_key: &str,
     case: &Case,
     dir: &Path,
     timeseries: bool,
@@ -86,6 +100,7 @@ pub(super) fn run_case(
     if let Ok(text) = std::fs::read_to_string(&record)
         && let Ok(old) = serde_json::from_str::<serde_json::Value>(&text)
         && old["case_key"] == key.as_str()
+        && old["base_key"] == base_key
         && let Some(kept) = CaseRecord::read(&old)
     {
         return Ok(kept);
@@ -113,7 +128,7 @@ pub(super) fn run_case(
         Some(summary) => CaseFileRecord::Ran(summary),
         None => CaseFileRecord::Failed { iwmsim_version: env!("CARGO_PKG_VERSION"), record: &result },
     };
-    let summary = CaseFile { record: record_of, case: case.id(), case_key: key, values, sets };
+    let summary = CaseFile { record: record_of, case: case.id(), case_key: key, base_key, values, sets };
     let text = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
     let dir = dir.to_path_buf();
     commit(Box::new(move || {

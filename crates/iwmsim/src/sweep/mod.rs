@@ -430,6 +430,7 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
     // The cases share their roads (one per seed and class, generated once) and their lead-ins
     // across the workers, for this sweep only: the results are identical.
     let shared = iwmsim_core::Shared::default();
+    let base_key = case::base_key(base);
     // The cases' files land on a thread of their own, so that no worker waits for the disk's
     // sync: each file is still synced before it replaces its destination, and every file
     // handed over has landed (or its error is the case's) before this returns.
@@ -445,7 +446,7 @@ pub fn run_all_here(base: &Source, cases: &[Case], out: &Path, timeseries: bool,
                 }
                 // Without the writer (it cannot have stopped unless it panicked) the files land here.
                 let commit = |land| tx.send((k, land)).or_else(|unsent| (unsent.0.1)());
-                let r = run_case(base, case, &cases_dir.join(case.id()), timeseries, &commit, &shared);
+                let r = run_case(base, &base_key, case, &cases_dir.join(case.id()), timeseries, &commit, &shared);
                 if !progress(done.fetch_add(1, Ordering::Relaxed) + 1, cases.len()) {
                     stop.store(true, Ordering::Relaxed);
                 }
@@ -565,6 +566,7 @@ pub fn run_sweep(
         "description": spec.description,
         "cases": all.iter().map(|c| serde_json::json!({ "case": c.id(), "sets": c.sets() })).collect::<Vec<_>>(),
         "spec": toml::to_string(spec).unwrap_or_default(),
+        "base_key": case::base_key(base),
     });
     if let Some((k, n)) = shard {
         sweep_json["shard"] = serde_json::json!([k, n]);
@@ -581,7 +583,7 @@ pub fn run_one(spec: &SweepFile, base: &Source, index: usize, out: &Path) -> Res
     let cases = expand(spec)?;
     let case = cases.get(index).ok_or_else(|| Error::Input(format!("case index {index}: the sweep has {} cases", cases.len())))?;
     let dir = out.join("cases").join(case.id());
-    run_case(base, case, &dir, spec.timeseries, &|land| land(), &iwmsim_core::Shared::default())
+    run_case(base, &case::base_key(base), case, &dir, spec.timeseries, &|land| land(), &iwmsim_core::Shared::default())
 }
 
 #[cfg(test)]

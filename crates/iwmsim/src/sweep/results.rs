@@ -79,7 +79,11 @@ pub fn write_results(path: &Path, cases: &[Case], results: &[CaseRecord]) -> Res
 
 /// Joins the shards of one sweep (`iwmsim sweep --shard K/N` into each of `dirs`) into `out`:
 /// every case record is copied once, the table and `sweep.json` written. Refuses folders of
-/// different sweeps, a case recorded differently in two folders, and a case no folder has.
+/// different sweeps or of one sweep run on different base scenarios (`base_key`), a record left
+/// by another sweep or another base (its `base_key`, case id or settings differ from the
+/// sweep's), a record that is not a whole case record, a case recorded differently in two
+/// folders, and a case no folder has. Every record is checked before any file is copied, so a
+/// refused merge writes nothing; an I/O error while copying removes the case folders it made.
 /// Merging again gives the same result.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
     let started = Instant::now();
@@ -92,22 +96,35 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
     let head = read(first)?;
     for d in &dirs[1..] {
         let other = read(d)?;
-        for key in ["iwmsim_version", "spec", "cases"] {
+        for key in ["iwmsim_version", "spec", "cases", "base_key"] {
             if other[key] != head[key] {
+                let why = if key == "base_key" {
+                    "they were run on different base scenarios: the base scenario file, or a file it names, was edited between them"
+                        .to_string()
+                } else {
+                    format!("their `{key}` differ")
+                };
                 return Err(Error::Input(format!(
-                    "merge: {} and {} are not shards of one sweep (their `{key}` differ)",
+                    "merge: {} and {} are not shards of one sweep ({why}); re-run the shards on one base",
                     first.display(),
                     d.display()
                 )));
             }
         }
     }
+    let base_key = head["base_key"].as_str().ok_or_else(|| {
+        Error::Input(format!(
+            "merge: {} has no `base_key`: it was written by an older iwmsim; re-run the shards",
+            first.join("sweep.json").display()
+        ))
+    })?;
     let spec: SweepFile =
         toml::from_str(head["spec"].as_str().unwrap_or_default()).map_err(|e| Error::Input(format!("merge: the recorded sweep: {e}")))?;
     let cases = expand(&spec)?;
     super::refuse_another_kind(out, "sweep.json")?;
     let _lock = FolderLock::acquire(out)?;
-    let mut results = Vec::with_capacity(cases.len());
+    // First every record is found and checked; nothing is written until all are.
+    let mut found_all = Vec::with_capacity(cases.len());
     let mut missing = Vec::new();
     for case in &cases {
         let mut found: Option<(PathBuf, serde_json::Value)> = None;
@@ -115,6 +132,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
             let dir = d.join("cases").join(case.id());
             let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else { continue };
             let record: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", dir.display())))?;
+            check_record(&record, case, base_key, &dir)?;
             match &found {
                 Some((_, r)) if r["case_key"] != record["case_key"] => {
                     return Err(Error::Input(format!("merge: case {} is recorded differently in two folders", case.id())));
@@ -123,24 +141,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
                 None => found = Some((dir, record)),
             }
         }
-        let Some((dir, record)) = found else {
-            missing.push(case.id());
-            continue;
-        };
-        let dest = out.join("cases").join(case.id());
-        if dest != dir {
-            std::fs::create_dir_all(&dest).io("create", &dest)?;
-            for entry in std::fs::read_dir(&dir).io("read", &dir)?.flatten() {
-                let name = entry.file_name();
-                if !name.to_string_lossy().starts_with('.') {
-                    let bytes = std::fs::read(entry.path()).io("read", &entry.path())?;
-                    write_atomic(&dest.join(&name), &bytes)?;
-                }
-            }
+        match found {
+            Some(f) => found_all.push(f),
+            None => missing.push(case.id()),
         }
-        results.push(CaseRecord::read(&record).ok_or_else(|| {
-            Error::Input(format!("merge: the record of case {} in {} does not read as a case record", case.id(), dir.display()))
-        })?);
     }
     if !missing.is_empty() {
         return Err(Error::Input(format!(
@@ -150,6 +154,41 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
             missing[0]
         )));
     }
+    let mut results = Vec::with_capacity(cases.len());
+    for (dir, record) in &found_all {
+        results.push(
+            CaseRecord::read(record)
+                .ok_or_else(|| Error::Input(format!("merge: {} does not read as a case record", dir.join("summary.json").display())))?,
+        );
+    }
+    // Then the copies; an I/O error removes the case folders this merge made.
+    let mut made: Vec<PathBuf> = Vec::new();
+    let copied = (|| -> Result<()> {
+        for (case, (dir, _)) in cases.iter().zip(&found_all) {
+            let dest = out.join("cases").join(case.id());
+            if dest == *dir {
+                continue;
+            }
+            if !dest.exists() {
+                made.push(dest.clone());
+            }
+            std::fs::create_dir_all(&dest).io("create", &dest)?;
+            for entry in std::fs::read_dir(dir).io("read", dir)?.flatten() {
+                let name = entry.file_name();
+                if !name.to_string_lossy().starts_with('.') {
+                    let bytes = std::fs::read(entry.path()).io("read", &entry.path())?;
+                    write_atomic(&dest.join(&name), &bytes)?;
+                }
+            }
+        }
+        Ok(())
+    })();
+    if let Err(e) = copied {
+        for d in made {
+            let _ = std::fs::remove_dir_all(d);
+        }
+        return Err(e);
+    }
     write_results(&out.join("results.csv"), &cases, &results)?;
     let mut sweep_json = head.clone();
     if let Some(o) = sweep_json.as_object_mut() {
@@ -158,4 +197,37 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
     write_atomic(&out.join("sweep.json"), (serde_json::to_string_pretty(&sweep_json).unwrap_or_default() + "\n").as_bytes())?;
     let name = head["name"].as_str().unwrap_or("sweep").to_string();
     Ok(SweepReport { name, cases, results, out: out.to_path_buf(), wall_time_s: started.elapsed().as_secs_f64() })
+}
+
+/// Checks that `record` (read from `dir`) is `case`'s record in a sweep on the base of key
+/// `base_key`: a whole case record (its id, key and status), of that base, with the case's
+/// settings.
+fn check_record(record: &serde_json::Value, case: &Case, base_key: &str, dir: &Path) -> Result<()> {
+    let at = dir.join("summary.json");
+    let whole = record["case"].is_string() && record["case_key"].is_string() && record["status"].is_string();
+    if !whole || CaseRecord::read(record).is_none() {
+        return Err(Error::Input(format!(
+            "merge: {} is not a case record (it needs `case`, `case_key`, `status` and the run's fields); delete it and re-run its shard",
+            at.display()
+        )));
+    }
+    let sets: Vec<String> = case.sets();
+    let recorded_sets: Option<Vec<String>> = serde_json::from_value(record["sets"].clone()).ok();
+    if record["case"] != case.id().as_str() || recorded_sets.as_ref() != Some(&sets) {
+        return Err(Error::Input(format!(
+            "merge: {} is not this sweep's case {}: it records {} with settings {}, the sweep's are {}; it was left by another sweep: delete it and re-run its shard",
+            at.display(),
+            case.id(),
+            record["case"],
+            record["sets"],
+            serde_json::Value::from(sets)
+        )));
+    }
+    if record["base_key"] != base_key {
+        return Err(Error::Input(format!(
+            "merge: {} was run on another base scenario than this sweep's (the base, or a file it names, was edited since, or the folder was reused); delete it and re-run its shard",
+            at.display()
+        )));
+    }
+    Ok(())
 }
