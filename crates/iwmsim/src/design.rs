@@ -16,6 +16,13 @@
 //! Distributions: `uniform(lo, hi)`, `normal(mu, sigma)` and `lognormal(mu, sigma)` (of the
 //! logarithm), both truncated to the parameter's valid range by inverse-CDF sampling of the
 //! truncated law, and `discrete([a, b, ...])`, each value with equal probability.
+//!
+//! Each distribution is checked against the parameter's range before any point is drawn
+//! ([`Dist::check`]): a uniform's bounds and a discrete's values must lie inside it; a normal or
+//! lognormal must have at least half its mass inside (else the truncated law piles up at a bound,
+//! e.g. `normal(100, 1)` on a range ±0.95 would make every sample 0.95), and a lognormal needs a
+//! range with positive values. A value rounds back into the range when the arithmetic lands a
+//! hair outside (exp(ln 1000) = 999.9999999999998).
 
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -265,6 +272,74 @@ impl Dist {
         }
     }
 
+    /// Checks the distribution against the parameter `path`'s valid range `[lo, hi]` (infinite
+    /// where unbounded; `unit` its unit) before sampling (module docs); `text` is how the sweep
+    /// wrote it.
+    pub fn check(&self, path: &str, text: &str, (lo, hi): (f64, f64), unit: &str) -> Result<()> {
+        let u = if unit.is_empty() || unit == "-" { String::new() } else { format!(" {unit}") };
+        let range = match (lo.is_finite(), hi.is_finite()) {
+            (true, true) => format!("[{lo}, {hi}]{u}"),
+            (true, false) if lo == f64::MIN_POSITIVE => format!("> 0{u}"),
+            (true, false) => format!(">= {lo}{u}"),
+            (false, true) => format!("<= {hi}{u}"),
+            (false, false) => "any number".to_string(),
+        };
+        let bad = |why: String| Error::Input(format!("invalid sweep: sample.\"{path}\" = \"{text}\": {why}"));
+        // The share of a normal (μ, σ) inside [a, b].
+        let inside = |m: f64, s: f64, a: f64, b: f64| {
+            let cdf = |x: f64| {
+                if x == f64::INFINITY {
+                    1.0
+                } else if x == f64::NEG_INFINITY {
+                    0.0
+                } else {
+                    phi((x - m) / s)
+                }
+            };
+            cdf(b) - cdf(a)
+        };
+        let share = match self {
+            Dist::Uniform(a, b) => {
+                if *a < lo || *b > hi {
+                    return Err(bad(format!("the bounds reach outside the parameter's range {range}; give bounds inside it")));
+                }
+                return Ok(());
+            }
+            Dist::Discrete(values) => {
+                for v in values {
+                    let x = match v {
+                        toml::Value::Float(x) => *x,
+                        toml::Value::Integer(i) => *i as f64,
+                        _ => continue,
+                    };
+                    if !(x >= lo && x <= hi) {
+                        return Err(bad(format!("the value {v} is outside the parameter's range {range}")));
+                    }
+                }
+                return Ok(());
+            }
+            Dist::Normal(m, s) => inside(*m, *s, lo, hi),
+            Dist::LogNormal(m, s) => {
+                if hi <= 0.0 {
+                    return Err(bad(format!(
+                        "a lognormal's values are positive, and the parameter's range {range} has none; use normal or uniform"
+                    )));
+                }
+                let l = if lo > 0.0 { lo.ln() } else { f64::NEG_INFINITY };
+                let h = if hi.is_finite() { hi.ln() } else { f64::INFINITY };
+                inside(*m, *s, l, h)
+            }
+        };
+        if share.is_nan() || share < 0.5 {
+            return Err(bad(format!(
+                "only {:.3} % of its mass lies in the parameter's range {range} (at least 50 % is needed): the truncated law would pile \
+                 up at a bound. Give a distribution centred inside the range (a lognormal's mu is the mean of the logarithm)",
+                100.0 * share.max(0.0)
+            )));
+        }
+        Ok(())
+    }
+
     /// The value at unit-cube coordinate `u` ∈ \[0, 1), within `[lo, hi]` (the parameter's
     /// valid range; infinite where unbounded).
     pub fn value(&self, u: f64, (lo, hi): (f64, f64)) -> toml::Value {
@@ -275,11 +350,12 @@ impl Dist {
             (m + s * phi_inv(p)).clamp(lo, hi)
         };
         match self {
-            Dist::Uniform(a, b) => toml::Value::Float(a + u * (b - a)),
+            // Rounded back into the range when the arithmetic lands a hair outside.
+            Dist::Uniform(a, b) => toml::Value::Float((a + u * (b - a)).clamp(lo, hi)),
             Dist::Normal(m, s) => toml::Value::Float(truncated(*m, *s, lo, hi)),
             Dist::LogNormal(m, s) => {
                 let (l, h) = (if lo > 0.0 { lo.ln() } else { f64::NEG_INFINITY }, if hi.is_finite() { hi.ln() } else { f64::INFINITY });
-                toml::Value::Float(truncated(*m, *s, l, h).exp())
+                toml::Value::Float(truncated(*m, *s, l, h).exp().clamp(lo, hi))
             }
             Dist::Discrete(v) => v[((u * v.len() as f64) as usize).min(v.len() - 1)].clone(),
         }
@@ -428,6 +504,36 @@ mod tests {
         }
         assert!(Dist::parse("x", "uniform(2, 1)").is_err() && Dist::parse("x", "beta(1, 2)").is_err());
         assert_eq!(Dist::parse("x", "discrete([1, 2, 4])").unwrap().value(0.99, (0.0, 9.0)), toml::Value::Integer(4));
+    }
+
+    /// Distributions are checked against the range before sampling: mostly outside (normal(100, 1)
+    /// on ±0.95: every sample would be 0.95), a lognormal on a range without positive values (NaN
+    /// before), a normal on a positive-only parameter centred below 0, a uniform or a discrete
+    /// value past a bound; a lognormal at its bound rounds back inside (exp(ln 1000) is
+    /// 999.9999999999998).
+    #[test]
+    fn distributions_are_checked_against_the_range_and_values_stay_inside() {
+        let check = |text: &str, range: (f64, f64)| Dist::parse("p", text).unwrap().check("p", text, range, "m");
+        let e = check("normal(100, 1)", (-0.95, 0.95)).unwrap_err().to_string();
+        assert!(e.contains("only 0.000 % of its mass") && e.contains("[-0.95, 0.95] m"), "{e}");
+        let e = check("lognormal(0, 1)", (-5.0, -1.0)).unwrap_err().to_string();
+        assert!(e.contains("has none"), "{e}");
+        let e = check("normal(-5, 1)", (f64::MIN_POSITIVE, f64::INFINITY)).unwrap_err().to_string();
+        assert!(e.contains("> 0 m"), "{e}");
+        assert!(check("uniform(0, 2)", (0.0, 1.0)).unwrap_err().to_string().contains("reach outside"));
+        assert!(check("discrete([0.5, 3])", (0.0, 1.0)).unwrap_err().to_string().contains("the value 3 is outside"));
+        // Half or more inside is accepted: normal(0.9, 0.1) on ±0.95 has Φ(0.5) = 69 %; lognormal
+        // (-1, 0.5) on ±0.95 (its median 0.37) Φ(1.9) = 97 %; lognormal(0, 1) there has Φ(−0.05) = 48 %.
+        assert!(check("normal(0.9, 0.1)", (-0.95, 0.95)).is_ok() && check("lognormal(-1, 0.5)", (-0.95, 0.95)).is_ok());
+        assert!(check("lognormal(0, 1)", (-0.95, 0.95)).unwrap_err().to_string().contains("only 47.9"));
+        assert!(check("normal(332, 30)", (f64::MIN_POSITIVE, f64::INFINITY)).is_ok());
+        // At the lower bound a lognormal rounds back in.
+        let d = Dist::parse("k", "lognormal(6.907755278982137, 0.5)").unwrap();
+        let lo = 1000.0;
+        for u in [0.0, 1e-12, 0.5] {
+            let toml::Value::Float(v) = d.value(u, (lo, 1e9)) else { panic!() };
+            assert!(v >= lo, "{v}");
+        }
     }
 
     #[test]

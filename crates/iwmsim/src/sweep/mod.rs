@@ -126,7 +126,22 @@ fn sample_points(table: &toml::Table) -> Result<Vec<Vec<(String, toml::Value)>>>
             _ => (f64::NEG_INFINITY, f64::INFINITY),
         };
         let integer = matches!(info.allowed, iwmsim_core::Allowed::Integer(..));
-        params.push((path.clone(), crate::design::Dist::parse(path, text)?, range, integer));
+        let dist = crate::design::Dist::parse(path, text)?;
+        let numeric = matches!(
+            info.allowed,
+            iwmsim_core::Allowed::Range(..)
+                | iwmsim_core::Allowed::Integer(..)
+                | iwmsim_core::Allowed::Positive
+                | iwmsim_core::Allowed::Rule(_)
+        );
+        if !numeric && !matches!(dist, crate::design::Dist::Discrete(_)) {
+            return Err(bad(format!(
+                "\"{path}\" = \"{text}\": the parameter takes {}, so only discrete([...]) of its values can sample it",
+                info.allowed.describe(info.unit)
+            )));
+        }
+        dist.check(path, text, range, info.unit)?;
+        params.push((path.clone(), dist, range, integer));
     }
     if params.is_empty() {
         return Err(bad("samples no parameter: give \"path\" = \"distribution\" entries".into()));
