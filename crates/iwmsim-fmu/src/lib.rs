@@ -9,13 +9,22 @@
 //! boundary; it becomes `fmi2Error` with its message logged, and the instance refuses every
 //! later call but `fmi2FreeInstance`.
 //!
+//! A registry holds every live instance and FMU state this library made. A call on an instance
+//! that is not live (freed, or never made here) returns `fmi2Error` without touching it; a
+//! second `fmi2FreeInstance` is a no-op (the function returns nothing to report with). An FMU
+//! state that is not live (freed, or another library's) is refused with `fmi2Error`, logged;
+//! freeing an instance frees its states. So a double free, a call after free and a stale or
+//! foreign state never abort the importer.
+//!
 //! The functions are `unsafe`: their contracts (valid pointers and array lengths from the
 //! importer) are those of the FMI 2.0 standard.
 #![allow(non_snake_case)] // the FMI function names
 #![allow(clippy::missing_safety_doc)] // the safety contract of every function is the FMI 2.0 standard's
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::{Mutex, MutexGuard};
 
 use iwmsim::fmu::{BaseType, Category, Slave, StepStatus, Value, resource_path};
 
@@ -71,6 +80,49 @@ struct Instance {
     last_error: Option<String>,
 }
 
+/// The live instances and FMU states (by address), each state with the instance that made it.
+struct Registry {
+    instances: BTreeSet<usize>,
+    states: BTreeMap<usize, usize>,
+}
+
+static REGISTRY: Mutex<Registry> = Mutex::new(Registry { instances: BTreeSet::new(), states: BTreeMap::new() });
+
+/// The registry (a panic while it was held leaves it consistent: each change is one insert or
+/// remove).
+fn registry() -> MutexGuard<'static, Registry> {
+    REGISTRY.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// An instance made live: its handle.
+fn register(instance: Box<Instance>) -> Component {
+    let c: Component = Box::into_raw(instance).cast();
+    registry().instances.insert(c as usize);
+    c
+}
+
+/// A new FMU state of instance `c`, made live: its handle.
+fn register_state(c: Component, state: Slave) -> *mut c_void {
+    let s: *mut c_void = Box::into_raw(Box::new(state)).cast();
+    registry().states.insert(s as usize, c as usize);
+    s
+}
+
+/// The FMU state `state`, if it is live.
+fn live_state<'a>(state: *mut c_void) -> iwmsim::Result<&'a mut Slave> {
+    if state.is_null() {
+        return Err(refuse("FMUstate is NULL"));
+    }
+    if !registry().states.contains_key(&(state as usize)) {
+        return Err(refuse(format!(
+            "FMUstate {state:p} is not a live state of this FMU (freed, or not made by fmi2GetFMUstate or fmi2DeSerializeFMUstate)"
+        )));
+    }
+    // SAFETY: a live state is a `Slave` this library boxed and has not freed; the standard
+    // forbids concurrent calls on one instance and its states.
+    Ok(unsafe { &mut *state.cast::<Slave>() })
+}
+
 fn status_of(category: Category) -> Status {
     match category {
         Category::Warning => WARNING,
@@ -119,12 +171,12 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// Runs `f` on the instance `c` with every error and panic turned into a logged `fmi2Error`.
 fn with_instance(c: Component, call: &str, f: impl FnOnce(&mut Instance) -> iwmsim::Result<Status>) -> Status {
-    if c.is_null() {
+    if c.is_null() || !registry().instances.contains(&(c as usize)) {
         return ERROR;
     }
     let ptr = c.cast::<Instance>();
-    // SAFETY: `c` is a pointer fmi2Instantiate returned and fmi2FreeInstance has not freed;
-    // the standard forbids concurrent calls on one instance.
+    // SAFETY: `c` is live: a pointer fmi2Instantiate returned and fmi2FreeInstance has not
+    // freed; the standard forbids concurrent calls on one instance.
     let inst = unsafe { &mut *ptr };
     if inst.poisoned {
         inst.log(Category::Error, &format!("{call}: the instance is unusable after an internal error; free it"));
@@ -236,7 +288,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         Ok(Box::new(Instance { name: name.clone(), slave, callbacks, strings: Vec::new(), poisoned: false, last_error: None }))
     };
     match catch_unwind(AssertUnwindSafe(build)) {
-        Ok(Ok(instance)) => Box::into_raw(instance).cast(),
+        Ok(Ok(instance)) => register(instance),
         Ok(Err(e)) => {
             emit(callbacks.as_ref(), &name, Category::Error, &format!("fmi2Instantiate: {e}"));
             std::ptr::null_mut()
@@ -256,11 +308,26 @@ pub unsafe extern "C" fn fmi2Instantiate(
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
-    if !c.is_null() {
-        // SAFETY: a pointer from fmi2Instantiate, freed once (the standard's contract). Dropping
-        // the instance cannot unwind into C: a panic in a destructor is caught here.
-        let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(c.cast::<Instance>()) })));
-    }
+    // Only a live instance is freed, once, with its states; anything else is a no-op.
+    let states: Vec<usize> = {
+        let mut r = registry();
+        if c.is_null() || !r.instances.remove(&(c as usize)) {
+            return;
+        }
+        let mine: Vec<usize> = r.states.iter().filter(|&(_, &owner)| owner == c as usize).map(|(&s, _)| s).collect();
+        for s in &mine {
+            r.states.remove(s);
+        }
+        mine
+    };
+    // SAFETY: the instance and its states were live and are now out of the registry, so they
+    // are freed exactly once. Dropping cannot unwind into C: a panic in a destructor is caught.
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        for s in states {
+            drop(unsafe { Box::from_raw(s as *mut Slave) });
+        }
+        drop(unsafe { Box::from_raw(c.cast::<Instance>()) })
+    }));
 }
 
 #[unsafe(no_mangle)]
@@ -422,12 +489,12 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut *mut c_void) 
             return Err(refuse("FMUstate is NULL"));
         }
         let snapshot = inst.slave.snapshot();
-        // SAFETY: `state` points at NULL or at a state this FMU allocated (the standard's contract).
+        // SAFETY: `state` is writable (the standard's contract); what it points at is checked.
         unsafe {
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snapshot)).cast();
+                *state = register_state(c, snapshot);
             } else {
-                *(*state).cast::<Slave>() = snapshot;
+                *live_state(*state)? = snapshot;
             }
         }
         Ok(OK)
@@ -437,11 +504,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut *mut c_void) 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: *mut c_void) -> Status {
     with_instance(c, "fmi2SetFMUstate", |inst| {
-        if state.is_null() {
-            return Err(refuse("FMUstate is NULL"));
-        }
-        // SAFETY: a state this FMU allocated.
-        let snapshot = unsafe { &*state.cast::<Slave>() };
+        let snapshot = live_state(state)?;
         inst.slave.restore(snapshot)?;
         Ok(OK)
     })
@@ -450,9 +513,12 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: *mut c_void) -> St
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut *mut c_void) -> Status {
     with_instance(c, "fmi2FreeFMUstate", |_| {
-        // SAFETY: `state` points at NULL or at a state this FMU allocated, freed once.
+        // SAFETY: `state` is NULL or writable (the standard's contract); what it points at is
+        // freed only if live, and leaves the registry first, so it is freed once.
         unsafe {
             if !state.is_null() && !(*state).is_null() {
+                live_state(*state)?;
+                registry().states.remove(&(*state as usize));
                 drop(Box::from_raw((*state).cast::<Slave>()));
                 *state = std::ptr::null_mut();
             }
@@ -464,11 +530,12 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut *mut c_void)
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, state: *mut c_void, size: *mut usize) -> Status {
     with_instance(c, "fmi2SerializedFMUstateSize", |_| {
-        if state.is_null() || size.is_null() {
-            return Err(refuse("FMUstate or size is NULL"));
+        if size.is_null() {
+            return Err(refuse("size is NULL"));
         }
-        // SAFETY: a state this FMU allocated; `size` is writable.
-        unsafe { *size = (*state.cast::<Slave>()).serialize()?.len() };
+        let len = live_state(state)?.serialize()?.len();
+        // SAFETY: `size` is writable.
+        unsafe { *size = len };
         Ok(OK)
     })
 }
@@ -476,11 +543,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, state: *mut c_
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Component, state: *mut c_void, bytes: *mut c_char, size: usize) -> Status {
     with_instance(c, "fmi2SerializeFMUstate", |_| {
-        if state.is_null() {
-            return Err(refuse("FMUstate is NULL"));
-        }
-        // SAFETY: a state this FMU allocated.
-        let data = unsafe { (*state.cast::<Slave>()).serialize()? };
+        let data = live_state(state)?.serialize()?;
         if data.len() > size {
             return Err(refuse(format!("the buffer holds {size} bytes; the state needs {} (fmi2SerializedFMUstateSize)", data.len())));
         }
@@ -500,12 +563,12 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Component, bytes: *const c_c
         // SAFETY: `size` bytes from the importer.
         let data = unsafe { array(bytes.cast::<u8>(), size, "serializedState")? };
         let restored = inst.slave.deserialize(data)?;
-        // SAFETY: `state` points at NULL or at a state this FMU allocated.
+        // SAFETY: `state` is writable (the standard's contract); what it points at is checked.
         unsafe {
             if (*state).is_null() {
-                *state = Box::into_raw(Box::new(restored)).cast();
+                *state = register_state(c, restored);
             } else {
-                *(*state).cast::<Slave>() = restored;
+                *live_state(*state)? = restored;
             }
         }
         Ok(OK)
@@ -631,7 +694,7 @@ mod tests {
             poisoned: false,
             last_error: None,
         };
-        let c: Component = Box::into_raw(Box::new(instance)).cast();
+        let c = register(Box::new(instance));
         assert_eq!(with_instance(c, "fmi2DoStep", |_| panic!("boom")), ERROR);
         assert!(last_error(c).contains("fmi2DoStep: internal error") && last_error(c).contains("boom"), "{}", last_error(c));
         assert_eq!(with_instance(c, "fmi2GetReal", |_| Ok(OK)), ERROR, "a poisoned instance refuses every call");
@@ -679,6 +742,57 @@ mod tests {
             assert!(bad.is_null());
             let me = fmi2Instantiate(c"b".as_ptr(), 0, guid.as_ptr(), location.as_ptr(), std::ptr::null(), 0, 0);
             assert!(me.is_null());
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A double free, a call after free, and a stale or foreign FMU state are errors or no-ops,
+    /// never an abort (each of them was a SIGABRT or worse before the registry).
+    #[test]
+    fn freed_instances_and_stale_or_foreign_states_are_refused() {
+        let dir = std::env::temp_dir().join(format!("iwmsim-fmu-registry-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = scenario_text();
+        std::fs::write(dir.join("scenario.toml"), &text).unwrap();
+        let guid = CString::new(iwmsim::fmu::guid(&text)).unwrap();
+        let location = CString::new(format!("file://{}", dir.display())).unwrap();
+        // SAFETY: valid strings and handles of this test; the stale and foreign ones are what is
+        // being tested, and the registry keeps them from being touched.
+        unsafe {
+            let make = || fmi2Instantiate(c"r".as_ptr(), CO_SIMULATION, guid.as_ptr(), location.as_ptr(), std::ptr::null(), 0, 0);
+            let c = make();
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(c), OK);
+            assert_eq!(fmi2ExitInitializationMode(c), OK);
+            let mut state: *mut c_void = std::ptr::null_mut();
+            assert_eq!(fmi2GetFMUstate(c, &mut state), OK);
+            let stale = state;
+            assert_eq!(fmi2FreeFMUstate(c, &mut state), OK);
+            assert!(state.is_null());
+            assert_eq!(fmi2SetFMUstate(c, stale), ERROR, "a freed state");
+            assert!(last_error(c).contains("not a live state"), "{}", last_error(c));
+            let mut again = stale;
+            assert_eq!(fmi2FreeFMUstate(c, &mut again), ERROR, "a state freed twice");
+            let mut size = 0usize;
+            assert_eq!(fmi2SerializedFMUstateSize(c, stale, &mut size), ERROR);
+            // A foreign pointer: memory this library never handed out as a state.
+            let mut foreign = [0u8; 64];
+            assert_eq!(fmi2SetFMUstate(c, foreign.as_mut_ptr().cast()), ERROR, "a foreign state");
+            // A state outlives nothing: freeing the instance frees its states.
+            let mut kept: *mut c_void = std::ptr::null_mut();
+            assert_eq!(fmi2GetFMUstate(c, &mut kept), OK);
+            let other = make();
+            assert_eq!(fmi2SetFMUstate(other, kept), OK, "another live instance's state restores");
+            fmi2FreeInstance(c);
+            assert_eq!(fmi2SetFMUstate(other, kept), ERROR, "freed with its instance");
+            // Calls after free and a double free.
+            assert_eq!(fmi2DoStep(c, 0.0, 1e-3, 1), ERROR);
+            let mut out = [0.0];
+            assert_eq!(fmi2GetReal(c, [0].as_ptr(), 1, out.as_mut_ptr()), ERROR);
+            fmi2FreeInstance(c);
+            fmi2FreeInstance(foreign.as_mut_ptr().cast());
+            fmi2FreeInstance(other);
+            fmi2FreeInstance(other);
         }
         let _ = std::fs::remove_dir_all(&dir);
     }

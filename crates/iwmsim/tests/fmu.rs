@@ -159,6 +159,31 @@ fn a_restored_state_replays_the_same_trajectory_bit_for_bit() {
     assert!(slave(&[("manoeuvre.speed_kmh", 50.0.into())]).deserialize(&bytes).unwrap_err().to_string().contains("GUID"));
 }
 
+/// A crafted state whose journal claims more steps than the window holds (10^15, or more than
+/// 2^64 in sum) is refused before any replay, and so is one that steps past the window's end
+/// within the bound; the genuine state still restores.
+#[test]
+fn a_crafted_journal_is_refused_without_replaying_it() {
+    let mut s = initialised(slave(&[]));
+    trajectory(&mut s, 1e-3, 20);
+    let bytes = s.serialize().unwrap();
+    let text = String::from_utf8(bytes.clone()).unwrap();
+    // The journal's one Steps entry (20 communication steps of the internal step), swapped out.
+    let at = text.find("{\"Steps\":").expect("a journal of steps");
+    let end = at + text[at..].find('}').unwrap() + 1;
+    let crafted = |steps: &str| format!("{}{steps}{}", &text[..at], &text[end..]).into_bytes();
+    let started = std::time::Instant::now();
+    let e = s.deserialize(&crafted("{\"Steps\":1000000000000000}")).unwrap_err().to_string();
+    assert!(e.contains("claims 1000000000000000 steps") && e.contains("at most"), "{e}");
+    let e = s.deserialize(&crafted("{\"Steps\":18446744073709551615},{\"Steps\":2}")).unwrap_err().to_string();
+    assert!(e.contains("more than 2^64"), "{e}");
+    assert!(started.elapsed().as_secs() < 5, "refused before replaying");
+    // Within t_max (20 s, 200 000 steps) but past the 40 km/h stop's end (about 1.3 s).
+    let e = s.deserialize(&crafted("{\"Steps\":30000}")).unwrap_err().to_string();
+    assert!(e.contains("steps past the end of the window"), "{e}");
+    assert!(s.deserialize(&bytes).is_ok());
+}
+
 #[test]
 fn input_changes_are_journaled_and_replayed() {
     let mut s = initialised(slave(&[("brake.controller.kind", "external".into())]));
@@ -172,6 +197,13 @@ fn input_changes_are_journaled_and_replayed() {
     for name in ["v", "x", "omega", "brake_torque_hyd", "i_2", "sma"] {
         assert_eq!(real(&mut s, name).to_bits(), real(&mut r, name).to_bits(), "{name}");
     }
+    // The size docs/FMU.md states: about 2.4 KB for the parameters and values, plus about 150 B
+    // per input change in the journal (300 changes here).
+    let base = initialised(slave(&[("brake.controller.kind", "external".into())])).serialize().unwrap().len();
+    let per_change = (bytes.len() - base) as f64 / 300.0;
+    eprintln!("serialised state: {base} B, {per_change:.0} B per input change");
+    assert!((2000..3000).contains(&base), "{base} B");
+    assert!((100.0..200.0).contains(&per_change), "{per_change} B per change");
 }
 
 #[test]

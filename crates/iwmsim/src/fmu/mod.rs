@@ -241,11 +241,12 @@ structure (suspension, road kind, brake controller kind, integrator) is fixed by
 <li><b>Time.</b> <code>fmi2ExitInitializationMode</code> runs the scenario's constant-speed lead-in; the start time is the brake
 onset (t = 0 of <code>iwmsim run</code>).</li>
 <li><b>Steps.</b> <code>fmi2DoStep</code> takes any communication step that is a whole multiple of the internal step
-({step} s here); any other is refused with a logged error.</li>
+({step} s here), so the smallest communication step is {step} s; any other is refused with a logged error.</li>
 <li><b>The end of the window</b> (the stop below <code>simulation.v_stop</code>, a complete cruise, the time limit):
 the step returns <code>fmi2Discard</code>, <code>fmi2GetBooleanStatus(fmi2Terminated)</code> is true and
 <code>fmi2LastSuccessfulTime</code> is the end. With <code>fmu.hold_after_end = true</code> the FMU holds the final state and
-keeps stepping instead.</li>
+keeps stepping instead: set it for masters that take <code>fmi2Discard</code> as a failure (libcosim) or run to their own
+stop time (Simulink).</li>
 <li><b>Inputs.</b> <code>brake_torque_cmd</code> is used with <code>brake.controller.kind = "external"</code>, <code>road_z</code>
 with <code>road.profile.kind = "external"</code>; <code>theta_on_deg</code>, <code>theta_off_deg</code> and <code>current_limit</code>
 override the chopping controller once set (until then the tunable parameters of the same name apply).</li>

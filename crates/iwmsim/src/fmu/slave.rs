@@ -420,11 +420,34 @@ impl Slave {
             stepper.set_inputs(first.into()).map_err(inputs_error)?;
         }
         stepper.advance_to(0.0, &mut NoRecorder).map_err(Error::Run)?;
+        // A journal is bounded by the window: doStep never steps past its end, so a journal of
+        // more steps than simulation.t_max holds is not one this FMU wrote. Refused before any
+        // replay (a crafted 10^15 steps would replay for hours).
+        let most = (resolved.simulation.t_max / stepper.next_step_size()).ceil() as u64 + 1;
+        let claimed = journal.iter().try_fold(0u64, |sum, e| match e {
+            Entry::Steps(n) => sum.checked_add(*n),
+            Entry::Inputs(_) => Some(sum),
+        });
+        if claimed.is_none_or(|n| n > most) {
+            return Err(Error::Input(format!(
+                "the serialised state's journal claims {} steps; the window holds at most {most} (simulation.t_max = {} s at {} s a step): it was not written by this FMU",
+                claimed.map_or("more than 2^64".to_string(), |n| n.to_string()),
+                resolved.simulation.t_max,
+                stepper.next_step_size()
+            )));
+        }
         for entry in entries {
             match entry {
                 Entry::Inputs(e) => stepper.set_inputs(e.into()).map_err(inputs_error)?,
                 &Entry::Steps(n) => {
-                    for _ in 0..n {
+                    for k in 0..n {
+                        if stepper.done() {
+                            return Err(Error::Input(format!(
+                                "the serialised state's journal steps past the end of the window ({} of {n} steps left at t = {} s): it was not written by this FMU",
+                                n - k,
+                                stepper.time()
+                            )));
+                        }
                         stepper.step(&mut NoRecorder).map_err(Error::Run)?;
                     }
                 }
