@@ -9,7 +9,7 @@ import iwmsim
 
 sim = iwmsim.Simulation(set={"brake.controller.kind": "external"})
 kp, ki, target, ts = 8000.0, 1.5e5, 0.17, 1e-3
-integral = 0.0
+integral, cmd = 0.0, 0.0
 sim.advance_to(0.0)  # the lead-in at constant speed
 k = 0
 while not sim.done:
@@ -18,8 +18,7 @@ while not sim.done:
     if o["v"] > 0.5:
         integral = min(0.0, max(-3000.0, integral + ki * ts * error))
         cmd = min(0.0, max(-3000.0, kp * error + integral))
-    else:
-        cmd = sim.inputs["brake_torque_cmd"]  # hold near standstill
+    # Near standstill the last command is held.
     sim.inputs = {"brake_torque_cmd": cmd}
     k += 1
     sim.advance_to(k * ts)

@@ -17,6 +17,7 @@ class Result:
     warnings: list
     timeseries: dict[str, np.ndarray]
     units: dict[str, str]
+    def __init__(self, raw: dict) -> None: ...
     def to_pandas(self) -> Any: ...
     def to_polars(self) -> Any: ...
 
@@ -58,6 +59,8 @@ def presets() -> dict[str, str]: ...
 def paper(
     out: str = ...,
     *,
+    scenario: Any = ...,
+    preset: Optional[str] = ...,
     seeds: Optional[int] = ...,
     speeds: Optional[Sequence[float]] = ...,
     quick: bool = ...,
