@@ -442,12 +442,20 @@ impl Simulation {
     /// Steps until the time reaches `t` [s] (on the step grid) or the window ends.
     fn advance_to(&mut self, py: Python<'_>, t: f64) -> PyResult<()> {
         let st = self.stepper.as_mut().ok_or_else(|| PyRuntimeError::new_err("the simulation was finished"))?;
-        py.detach(|| st.advance_to(t, &mut iwmsim::NoRecorder)).map_err(|e| match e {
-            iwmsim::core::Error::InvalidParameter { name, value, expected, .. } => {
-                ScenarioFailure::new_err((format!("invalid `{name}` = {value}: expected {expected}"), name, value, expected))
+        // In parts of 2000 steps (about 0.2 s of simulated time, a few milliseconds), so that
+        // Ctrl-C is seen between them; the steps are the same as in one advance.
+        loop {
+            let reached = py.detach(|| st.advance_toward(t, 2000, &mut iwmsim::NoRecorder)).map_err(|e| match e {
+                iwmsim::core::Error::InvalidParameter { name, value, expected, .. } => {
+                    ScenarioFailure::new_err((format!("invalid `{name}` = {value}: expected {expected}"), name, value, expected))
+                }
+                other => to_py(iwmsim::Error::Run(other)),
+            })?;
+            if reached {
+                return Ok(());
             }
-            other => to_py(iwmsim::Error::Run(other)),
-        })
+            py.check_signals()?;
+        }
     }
 
     /// Time of the current state [s].

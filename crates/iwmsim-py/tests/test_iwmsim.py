@@ -342,3 +342,42 @@ def test_design_studies_from_python_are_the_cli_s(tmp_path):
     assert 20000.0 <= d["best"]["parameters"]["suspension.dvas.k_d"] <= 120000.0
     with pytest.raises(iwmsim.ScenarioError, match="unknown figure"):
         iwmsim.optimize({"parameters": {"suspension.dvas.k_d": [2e4, 1e5]}, "objective": [{"minimize": {"nope": 1.0}}]}, out=str(tmp_path / "bad"))
+
+
+def test_python_values_no_parameter_takes_are_scenario_errors():
+    for bad, shown in [(float("nan"), "nan"), (float("inf"), "inf"), (None, "None"), (object(), "object")]:
+        with pytest.raises(iwmsim.ScenarioError) as e:
+            iwmsim.run(set={"manoeuvre.speed_kmh": bad}, timeseries=False)
+        assert e.value.field == "manoeuvre.speed_kmh" and shown in str(e.value), str(e.value)
+    # Text where a number belongs, an emoji included, is the library's error on that field.
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        iwmsim.run(set={"road.surface": "\N{GRINNING FACE}"}, timeseries=False)
+    assert e.value.field == "road.surface", str(e.value)
+    # Seeds are whole numbers: no silent truncation of 1.7, no True for 1.
+    for seeds in ([1.7], [True], 2.5, "3"):
+        with pytest.raises(iwmsim.ScenarioError) as e:
+            iwmsim.sweep(set={"manoeuvre.lead_in_s": 0.2}, seeds=seeds)
+        assert e.value.field == "seeds", str(e.value)
+
+
+def test_a_missing_scenario_file_is_file_not_found(tmp_path):
+    for missing in [str(tmp_path / "missing.toml"), "missing.toml", tmp_path / "nope.toml"]:
+        with pytest.raises(FileNotFoundError):
+            iwmsim.run(missing, timeseries=False)
+    # One line of TOML text is still text.
+    assert iwmsim.run('name = "one-liner"', timeseries=False).scenario["name"] == "one-liner"
+
+
+def test_ctrl_c_interrupts_a_long_advance():
+    import signal
+    import threading
+
+    sim = iwmsim.Simulation(set={"manoeuvre.kind": "cruise", "manoeuvre.duration_s": 600.0, "simulation.t_max": 700.0, "road.profile.kind": "flat"})
+    timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            sim.advance_to(600.0)
+    finally:
+        timer.cancel()
+    assert 0.0 < sim.time < 600.0, sim.time

@@ -466,6 +466,13 @@ impl Stepper {
         self.run.advance_to(t, rec)
     }
 
+    /// [`Stepper::advance_to`] in at most `budget` steps: whether `t` (or the end of the window)
+    /// was reached. Splitting an advance changes no number (the same steps are taken), so a
+    /// binding can look for an interrupt between the parts.
+    pub fn advance_toward(&mut self, t: f64, budget: u64, rec: &mut dyn Recorder) -> Result<bool> {
+        self.run.advance_toward(t, budget, rec)
+    }
+
     /// Ends the run: records the final sample into `rec` and returns the metrics over the
     /// window. Before the window has ended the outcome says [`StopReason::Incomplete`].
     pub fn finish(self, rec: &mut dyn Recorder) -> Outcome {

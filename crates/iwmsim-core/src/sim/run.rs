@@ -574,14 +574,25 @@ impl<const N: usize> Run<N> {
     /// Steps until the time reaches `t` \[s\] or the window ends (see
     /// [`super::Stepper::advance_to`]).
     pub fn advance_to(&mut self, t: f64, rec: &mut dyn Recorder) -> Result<()> {
+        self.advance_toward(t, u64::MAX, rec).map(|_| ())
+    }
+
+    /// [`Run::advance_to`] in at most `budget` steps: whether `t` (or the end) was reached. The
+    /// steps are the same however the advance is split.
+    pub fn advance_toward(&mut self, t: f64, budget: u64, rec: &mut dyn Recorder) -> Result<bool> {
         let target = self.step_index(t)?;
         if target < self.n && self.end.is_none() {
             return Err(invalid("t", t, format!("a time not before the current time {} s", self.time())));
         }
+        let mut taken = 0;
         while self.n < target && self.end.is_none() {
+            if taken == budget {
+                return Ok(false);
+            }
             self.step(rec)?;
+            taken += 1;
         }
-        Ok(())
+        Ok(true)
     }
 
     /// The step count at which the time is `t`, if `t` is on the grid.

@@ -18,7 +18,9 @@ problem. The GIL is released while the engine runs.
 from __future__ import annotations
 
 import csv
+import errno
 import json
+import math
 import os
 import tempfile
 from typing import Any, Mapping, Optional, Sequence
@@ -57,14 +59,51 @@ def _source(scenario: Any, preset: Optional[str]) -> dict:
     if isinstance(scenario, Mapping):
         return {"source": ("json", json.dumps(scenario))}
     if isinstance(scenario, os.PathLike) or (isinstance(scenario, str) and "\n" not in scenario and os.path.exists(scenario)):
-        return {"source": ("file", os.fspath(scenario))}
+        path = os.fspath(scenario)
+        if not os.path.exists(path):
+            raise FileNotFoundError(errno.ENOENT, "no such scenario file", path)
+        return {"source": ("file", path)}
+    # One line without `=` and not a table header is not TOML text: a path that does not exist.
+    if isinstance(scenario, str) and "\n" not in scenario and (scenario.strip().endswith(".toml") or ("=" not in scenario and not scenario.lstrip().startswith("["))):
+        raise FileNotFoundError(errno.ENOENT, "no such scenario file (and not TOML text)", scenario)
     if isinstance(scenario, str):
         return {"source": ("text", scenario)}
     raise ScenarioError(f"scenario must be a path, a TOML string or a dict, not {type(scenario).__name__}", "scenario", repr(scenario), "a path, a TOML string or a dict")
 
 
+def _check_value(field: str, v: Any) -> None:
+    """Refuses a Python value no scenario parameter takes, naming the field."""
+    allowed = "a finite number, a whole number, true/false, text, or a list of these"
+    if isinstance(v, bool) or isinstance(v, int) or isinstance(v, str):
+        return
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            raise ScenarioError(f"invalid `{field}` = {v!r}: expected a finite number", field, repr(v), "a finite number")
+        return
+    if isinstance(v, (list, tuple)):
+        for x in v:
+            _check_value(field, x)
+        return
+    if v is None:
+        raise ScenarioError(f"invalid `{field}` = None: leave the key out to keep its default", field, "None", allowed)
+    raise ScenarioError(f"invalid `{field}` = {v!r}: a {type(v).__name__} is not a scenario value; expected {allowed}", field, repr(v), allowed)
+
+
 def _sets(set: Optional[Mapping[str, Any]]) -> list:
-    return [(str(k), json.dumps(v)) for k, v in (set or {}).items()]
+    out = []
+    for k, v in (set or {}).items():
+        if not isinstance(k, str):
+            raise ScenarioError(f"a parameter path must be text, not {k!r}", "set", repr(k), "a dotted path such as manoeuvre.speed_kmh")
+        _check_value(k, v)
+        out.append((k, json.dumps(v)))
+    return out
+
+
+def _seed(s: Any) -> int:
+    """A road seed: a whole number (not a bool, not a fraction)."""
+    if isinstance(s, bool) or not isinstance(s, (int, float)) or (isinstance(s, float) and not s.is_integer()):
+        raise ScenarioError(f"invalid seeds: {s!r} is not a whole number", "seeds", repr(s), "a whole number >= 0, a list of them, or a count N for 1..=N")
+    return int(s)
 
 
 class Result:
@@ -147,7 +186,10 @@ def _sweep_spec(set, grid, seeds, zip=None, sample=None) -> str:
     if seeds == (1,) and names_seed:
         seeds = None
     elif seeds is not None:
-        seeds = int(seeds) if isinstance(seeds, int) else [int(s) for s in seeds]
+        if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+            seeds = _seed(seeds)
+        else:
+            seeds = [_seed(s) for s in seeds]
     spec = {"seeds": seeds, "set": dict(set or {}), "grid": {k: list(v) for k, v in (grid or {}).items()}}
     spec["zip"] = {k: list(v) for k, v in (zip or {}).items()}
     spec["sample"] = dict(sample) if sample else None
