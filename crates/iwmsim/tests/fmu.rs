@@ -231,6 +231,21 @@ fn parameters_are_checked_and_set_in_the_right_state() {
     assert_eq!(s.phase(), Phase::StepMode, "and nothing was stepped");
     s.set(vr(&s, "motor.control.theta_on_deg"), Value::Real(20.0)).unwrap();
     s.do_step(s.time(), 1e-3).unwrap();
+    // A chopper input out of its own range is refused where it is set, naming it and showing the
+    // number readably; nothing is kept, so the next step runs.
+    for (name, bad, shown) in
+        [("theta_on_deg", -1.0, "-1"), ("theta_on_deg", 1e300, "1e300"), ("theta_off_deg", 0.0, "0"), ("current_limit", -5.0, "-5")]
+    {
+        let err = s.set(vr(&s, name), Value::Real(bad)).unwrap_err().to_string();
+        assert!(err.contains(&format!("inputs.{name}")) && err.contains(shown), "{name} = {bad}: {err}");
+    }
+    let err = s.set(vr(&s, "motor.control.theta_on_deg"), Value::Real(1e300)).unwrap_err().to_string();
+    assert!(err.contains("theta_on_deg") && err.contains("1e300"), "{err}");
+    s.do_step(s.time(), 1e-3).unwrap();
+    // One angle at a time through an invalid pair is allowed; the pair is checked at the step.
+    s.set(vr(&s, "theta_off_deg"), Value::Real(15.0)).unwrap();
+    s.set(vr(&s, "theta_on_deg"), Value::Real(5.0)).unwrap();
+    s.do_step(s.time(), 1e-3).unwrap();
 }
 
 #[test]

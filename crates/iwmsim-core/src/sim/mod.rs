@@ -439,6 +439,13 @@ impl Stepper {
         self.run.set_inputs(inputs)
     }
 
+    /// Checks one input's value alone before it is set (finite; a chopper override within its
+    /// own range); the rules between inputs are [`Stepper::set_inputs`]'s. A binding calls it at
+    /// set time, so that a bad value is refused where it was given, named `inputs.<name>`.
+    pub fn check_input(&self, name: &str, value: f64) -> Result<()> {
+        self.run.check_input(name, value)
+    }
+
     /// The outputs at the current state with the inputs held over the last step, as the
     /// time series records them.
     pub fn sample(&self) -> Sample {

@@ -302,6 +302,23 @@ impl<const N: usize> Run<N> {
         self.controls.iter().any(|c| c.drive.is_some())
     }
 
+    /// Checks the value of one input `name` (an [`InputVar`](super::InputVar)'s name) alone,
+    /// before it is set: finite, and a chopper override within its own range on each SRM corner
+    /// ([`ChoppingParams::check_input`]).
+    pub fn check_input(&self, name: &str, value: f64) -> Result<()> {
+        if !value.is_finite() {
+            return Err(invalid(&format!("inputs.{name}"), value, "a finite number"));
+        }
+        for ctl in &self.controls {
+            if let Some(MachineControl::Srm(sc)) = &ctl.machine
+                && matches!(name, "theta_on_deg" | "theta_off_deg" | "current_limit")
+            {
+                ChoppingParams::check_input(name, value, sc.chopper.controller.topology())?;
+            }
+        }
+        Ok(())
+    }
+
     /// Sets the external inputs for the following steps (see [`super::Stepper::set_inputs`]).
     /// Everything is checked before anything changes.
     pub fn set_inputs(&mut self, inputs: ExternalInputs) -> Result<()> {

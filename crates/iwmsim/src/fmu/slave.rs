@@ -488,7 +488,15 @@ impl Slave {
             _ => self.expect(&[Phase::Instantiated, Phase::Initialization, Phase::StepMode], &format!("setting `{name}`"))?,
         }
         match (&role, &value) {
-            (Role::Parameter(info), Value::Real(x)) => info.check(*x).map_err(param_error)?,
+            (Role::Parameter(info), Value::Real(x)) => {
+                info.check(*x).map_err(param_error)?;
+                // A tunable chopper setting is the input it backs: checked alone as that input is.
+                if let (Some(run), Some(input)) = (&self.run, info.path.strip_prefix("motor.control."))
+                    && variability == FmiVariability::Tunable
+                {
+                    run.stepper.check_input(input, *x).map_err(param_error)?;
+                }
+            }
             (Role::Parameter(info), Value::Integer(i)) => info.check(f64::from(*i)).map_err(param_error)?,
             (Role::Parameter(info), Value::String(s)) => {
                 if let iwmsim_core::Allowed::Choice(names) = info.allowed
@@ -499,6 +507,14 @@ impl Slave {
             }
             (Role::Input(_), Value::Real(x)) if !x.is_finite() => {
                 return Err(Error::Input(format!("input `{name}` = {x}: expected a finite number")));
+            }
+            // With a run, the value is checked alone now (a chopper angle in the pole pitch, the
+            // current limit in its range), so that the call that gave it is the one refused;
+            // the rules between inputs apply at the next step.
+            (Role::Input(var), Value::Real(x)) if self.run.is_some() => {
+                if let Some(run) = &self.run {
+                    run.stepper.check_input(var.name, *x).map_err(|error| Error::Scenario { origin: "the FMU's inputs".into(), error })?;
+                }
             }
             _ => {}
         }

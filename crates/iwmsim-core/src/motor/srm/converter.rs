@@ -113,6 +113,32 @@ impl ChoppingParams {
         check(&key("cutoff_speed"), cutoff_speed)
     }
 
+    /// Checks one chopper override of the stepping API alone, against the rules that hold
+    /// whatever the other two are (θ_on in \[0, pitch), θ_off in (0, pitch], i_ref as the
+    /// parameter): `name` is `theta_on_deg`, `theta_off_deg` or `current_limit`, errors named
+    /// `inputs.<name>`. That θ_off follows θ_on is checked when the inputs take effect, since a
+    /// master may move the window one angle at a time.
+    pub fn check_input(name: &str, value: f64, topology: &Topology) -> Result<()> {
+        let pitch = topology.pole_pitch_deg();
+        let (ok, expected) = match name {
+            "theta_on_deg" => {
+                ((0.0..pitch).contains(&value), format!("a number in [0, {pitch}) deg, inside the {pitch}° rotor pole pitch"))
+            }
+            "theta_off_deg" => {
+                (value > 0.0 && value <= pitch, format!("a number in (0, {pitch}] deg, inside the {pitch}° rotor pole pitch"))
+            }
+            _ => {
+                return check(&format!("motor.control.{name}"), value).map_err(|e| match e {
+                    crate::Error::InvalidParameter { value, unit, expected, .. } => {
+                        crate::Error::InvalidParameter { name: format!("inputs.{name}"), value, unit, expected }
+                    }
+                    other => other,
+                });
+            }
+        };
+        if ok { Ok(()) } else { Err(invalid(&format!("inputs.{name}"), value, expected)) }
+    }
+
     /// (θ_on, θ_off) \[deg\]: the given angles, or the paper's window scaled to the machine's
     /// pole pitch ([`Topology::default_window_deg`]).
     pub fn window_deg(&self, topology: &Topology) -> (f64, f64) {
