@@ -56,14 +56,37 @@ pub struct Floquet {
     pub monodromy: Vec<Vec<f64>>,
 }
 
+/// The chopping a Floquet analysis linearises about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FloquetChopping {
+    /// The scenario's braking chopping (`motor.control`: θ_on, θ_off, i_ref).
+    #[default]
+    Braking,
+    /// The drive's chopping at a steady cruise at the speed: the window and current its drive map
+    /// gives for the road load there (a motoring window on the flat, the regenerative one
+    /// downhill). Needs a driven window (a cruise with `motor.mode = "drive"`).
+    Drive,
+}
+
 impl Simulation {
     /// Floquet analysis of the stator–rotor gap at constant speed `speed` \[m/s\] (module docs),
-    /// with the scenario's motor, chopping, structure and step. `None` without a motor.
+    /// with the scenario's motor, braking chopping, structure and step. `None` without a motor.
     pub fn floquet(&self, speed: f64) -> Option<Floquet> {
+        self.floquet_with(speed, FloquetChopping::Braking)
+    }
+
+    /// [`Simulation::floquet`] about the chopping `mode`; `None` without an SRM, or for
+    /// [`FloquetChopping::Drive`] without a driven window.
+    pub fn floquet_with(&self, speed: f64, mode: FloquetChopping) -> Option<Floquet> {
         let corner = &self.corners()[0];
         let srm = corner.machine()?.srm()?;
         let Some(MachineControl::Srm(control)) = self.machine_control(0) else { return None };
-        let chopper = &control.chopper;
+        let mut chopper = control.chopper.clone();
+        if mode == FloquetChopping::Drive {
+            let torque = corner.suspension().car().r_e * self.road_load(speed);
+            chopper.controller.configure(&control.drive.as_ref()?.chopping_for(torque, speed), torque >= 0.0);
+        }
+        let chopper = &chopper;
         let dt = self.plan().dt;
         let suspension = corner.suspension();
         let r_e = suspension.car().r_e;

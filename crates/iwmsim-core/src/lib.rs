@@ -64,7 +64,7 @@ pub mod suspension;
 pub mod tire;
 pub mod units;
 
-pub use analysis::Floquet;
+pub use analysis::{Floquet, FloquetChopping};
 pub use error::{Error, Result};
 pub use metrics::Metrics;
 pub use params::{Allowed, PARAMS, ParamInfo, param};

@@ -260,7 +260,7 @@ fn srm_map<'py>(
 /// The Floquet stability of the air gap over a speed range; returns speeds, growth rates,
 /// multipliers and the unstable bands, and writes the table and plot into `out`.
 #[pyfunction]
-#[pyo3(signature = (out, source=None, sets=Vec::new(), from_kmh=20.0, to_kmh=80.0, step_kmh=0.5))]
+#[pyo3(signature = (out, source=None, sets=Vec::new(), from_kmh=20.0, to_kmh=80.0, step_kmh=0.5, mode="auto"))]
 #[allow(clippy::too_many_arguments)]
 fn stability<'py>(
     py: Python<'py>,
@@ -270,13 +270,14 @@ fn stability<'py>(
     from_kmh: f64,
     to_kmh: f64,
     step_kmh: f64,
+    mode: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     let out = PathBuf::from(out);
     let structure = format!("{:?}", resolved.suspension.structure);
     let scan = py
         .detach(|| {
-            let scan = iwmsim::stability::scan(&resolved, (from_kmh, to_kmh, step_kmh))?;
+            let scan = iwmsim::stability::scan_with(&resolved, (from_kmh, to_kmh, step_kmh), iwmsim::stability::Mode::parse(mode)?)?;
             iwmsim::stability::write(&scan, &structure, &out)?;
             Ok::<_, iwmsim::Error>(scan)
         })

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use iwmsim_core::units::kmh_to_ms;
-use iwmsim_core::{Floquet, ResolvedScenario};
+use iwmsim_core::{Floquet, FloquetChopping, ResolvedScenario};
 use rayon::prelude::*;
 
 use crate::error::{Error, IoContext, Result};
@@ -32,9 +32,42 @@ impl StabilityScan {
     }
 }
 
+/// The chopping a stability scan linearises about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// The scenario's own: the drive's chopping in a driven window (a cruise with
+    /// `motor.mode = "drive"`), the braking chopping otherwise.
+    #[default]
+    Auto,
+    /// The braking chopping (`motor.control`), as in the paper's emergency stop.
+    Braking,
+    /// The drive's chopping of a steady cruise at each speed (the motoring window and current
+    /// for the road load there); a scenario that is not a driven cruise is analysed as one.
+    Drive,
+}
+
+impl Mode {
+    /// Parses `auto`, `braking` or `drive`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "auto" => Ok(Mode::Auto),
+            "braking" => Ok(Mode::Braking),
+            "drive" => Ok(Mode::Drive),
+            other => Err(Error::Input(format!("--mode `{other}`: expected auto, braking or drive"))),
+        }
+    }
+}
+
 /// The Floquet analysis of `resolved`'s structure and motor from `from` to `to` km/h every
-/// `step` km/h, in parallel. A scenario the static check would refuse is analysed anyway.
-pub fn scan(resolved: &ResolvedScenario, (from, to, step): (f64, f64, f64)) -> Result<StabilityScan> {
+/// `step` km/h, in parallel, about the braking chopping ([`scan_with`] with [`Mode::Braking`]).
+pub fn scan(resolved: &ResolvedScenario, range: (f64, f64, f64)) -> Result<StabilityScan> {
+    scan_with(resolved, range, Mode::Braking)
+}
+
+/// [`scan`] about the chopping `mode`: the braking chopping, or the drive's at a steady cruise
+/// at each speed (whose mean UEMF stiffness differs, and so the bands). A scenario the static
+/// check would refuse is analysed anyway.
+pub fn scan_with(resolved: &ResolvedScenario, (from, to, step): (f64, f64, f64), mode: Mode) -> Result<StabilityScan> {
     if !(from.is_finite() && to.is_finite() && (5.0..=300.0).contains(&from) && (from..=300.0).contains(&to)) {
         return Err(Error::Input(format!("invalid speed range --from-kmh {from} --to-kmh {to}: expected 5 <= from <= to <= 300 km/h")));
     }
@@ -46,10 +79,31 @@ pub fn scan(resolved: &ResolvedScenario, (from, to, step): (f64, f64, f64)) -> R
     }
     let mut sc = resolved.scenario().clone();
     sc.motor.allow_unstable = true; // analyse it even if the static check would refuse it
+    let driven_cruise =
+        matches!(sc.manoeuvre, iwmsim_core::Manoeuvre::Cruise { .. }) && sc.motor.mode == iwmsim_core::motor::MotorMode::Drive;
+    let chopping = match mode {
+        Mode::Braking => FloquetChopping::Braking,
+        Mode::Auto if driven_cruise => FloquetChopping::Drive,
+        Mode::Auto => FloquetChopping::Braking,
+        Mode::Drive => {
+            if !driven_cruise {
+                // The same corner as a driven cruise: the drive map is built for it.
+                let speed_kmh = sc.manoeuvre.speed_kmh();
+                sc.manoeuvre = iwmsim_core::Manoeuvre::Cruise { speed_kmh, duration_s: Some(1.0), distance_m: None, lead_in_s: 0.0 };
+                sc.motor.mode = iwmsim_core::motor::MotorMode::Drive;
+            }
+            FloquetChopping::Drive
+        }
+    };
     let sim = sc.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
     let n = ((to - from) / step).floor() as usize + 1;
     let speeds_kmh: Vec<f64> = (0..n).map(|k| from + k as f64 * step).collect();
-    let results: Vec<Floquet> = speeds_kmh.par_iter().filter_map(|v| sim.floquet(kmh_to_ms(*v))).collect();
+    let results: Vec<Floquet> = speeds_kmh.par_iter().filter_map(|v| sim.floquet_with(kmh_to_ms(*v), chopping)).collect();
+    if results.len() != speeds_kmh.len() {
+        return Err(Error::Input(
+            "the scenario's machine is not an SRM (motor.kind = \"srm\"): its UEMF is not modelled, so there is nothing to analyse".into(),
+        ));
+    }
     let mut bands: Vec<(f64, f64, f64)> = Vec::new();
     for (v, f) in speeds_kmh.iter().zip(&results) {
         if f.growth_rate > 0.0 {
@@ -63,6 +117,21 @@ pub fn scan(resolved: &ResolvedScenario, (from, to, step): (f64, f64, f64)) -> R
         }
     }
     Ok(StabilityScan { speeds_kmh, results, bands })
+}
+
+/// For a driven cruise with an SRM: the Floquet analysis at its speed about the drive's chopping,
+/// when the air gap is unstable there (growth rate > 0: the cruise sits in a parametric
+/// resonance band, and a run of it is a saturated limit cycle, not a ride). None for any other
+/// scenario, or a stable cruise.
+pub fn driven_cruise_in_band(resolved: &ResolvedScenario) -> Result<Option<Floquet>> {
+    let iwmsim_core::Manoeuvre::Cruise { speed_kmh, .. } = resolved.manoeuvre else { return Ok(None) };
+    if !(resolved.motor.enabled && resolved.motor.mode == iwmsim_core::motor::MotorMode::Drive) {
+        return Ok(None);
+    }
+    let mut sc = resolved.scenario().clone();
+    sc.motor.allow_unstable = true;
+    let sim = sc.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
+    Ok(sim.floquet_with(kmh_to_ms(speed_kmh), FloquetChopping::Drive).filter(|f| f.growth_rate > 0.0))
 }
 
 /// Writes `stability.csv` and the plot (`stability.svg`, `stability.png`) into `out`; returns

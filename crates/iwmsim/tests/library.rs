@@ -413,3 +413,33 @@ fn a_stepped_run_finished_early_counts_every_sub_step() {
     let uemf_x = rel(fast.corner().uemf_longitudinal_rms_n, reference.corner().uemf_longitudinal_rms_n);
     assert!(torque < 2e-5 && uemf_y < 2e-5 && uemf_x < 2e-5, "relative differences: torque {torque:e}, F_uv {uemf_y:e}, F_ul {uemf_x:e}");
 }
+
+/// `stability --mode drive` analyses the drive's chopping: the driven cruise's mean UEMF stiffness
+/// (0.27 of the bearing's at 60 km/h, against 0.14 under braking chopping) moves the principal band
+/// from 64.5–66.5 km/h (braking) down over 60 km/h, so the README's old 60 km/h driven cruise sits
+/// in it; `check`'s test (`driven_cruise_in_band`) says so at 60 km/h and not at 50 km/h. `auto`
+/// on a driven cruise is `drive`, on the braking default `braking`.
+#[test]
+fn the_drive_s_chopping_has_its_own_band_and_a_cruise_in_it_is_caught() {
+    use iwmsim::stability::{Mode, driven_cruise_in_band, scan_with};
+    let base = resolve(&[]);
+    let range = (55.0, 70.0, 0.5);
+    let braking = scan_with(&base, range, Mode::Braking).unwrap();
+    let drive = scan_with(&base, range, Mode::Drive).unwrap();
+    let band_of = |s: &iwmsim::stability::StabilityScan| s.bands.iter().map(|b| (b.0, b.1)).collect::<Vec<_>>();
+    assert!(band_of(&braking).iter().all(|&(a, b)| !(a..=b).contains(&60.0)), "braking: {:?}", band_of(&braking));
+    assert!(band_of(&braking).iter().any(|&(a, b)| (a..=b).contains(&65.0)), "braking: {:?}", band_of(&braking));
+    assert!(band_of(&drive).iter().any(|&(a, b)| (a..=b).contains(&60.0)), "drive: {:?}", band_of(&drive));
+    let ratio_at =
+        |s: &iwmsim::stability::StabilityScan, v: f64| s.results[s.speeds_kmh.iter().position(|&x| x == v).unwrap()].mean_stiffness_ratio;
+    let (kb, kd) = (ratio_at(&braking, 60.0), ratio_at(&drive, 60.0));
+    assert!(kb > 0.1 && kb < 0.2 && kd > 0.22 && kd < 0.32, "mean stiffness ratios: braking {kb}, drive {kd}");
+    assert_eq!(scan_with(&base, range, Mode::Auto).unwrap().bands, braking.bands, "auto on a braking scenario");
+    let cruise =
+        |v: f64| resolve(&[("manoeuvre.kind", "cruise".into()), ("manoeuvre.speed_kmh", v.into()), ("manoeuvre.duration_s", 2.0.into())]);
+    assert_eq!(scan_with(&cruise(60.0), range, Mode::Auto).unwrap().bands, drive.bands, "auto on a driven cruise");
+    let f = driven_cruise_in_band(&cruise(60.0)).unwrap().expect("60 km/h is in the drive's band");
+    assert!(f.growth_rate > 1.0, "{}", f.growth_rate);
+    assert!(driven_cruise_in_band(&cruise(50.0)).unwrap().is_none());
+    assert!(driven_cruise_in_band(&base).unwrap().is_none(), "a braking stop is not a cruise");
+}

@@ -60,6 +60,10 @@ pub(crate) struct StabilityArgs {
     /// Speed step [km/h]: resonance bands can be 1–2 km/h wide.
     #[arg(long, default_value_t = 0.5)]
     step_kmh: f64,
+    /// The chopping analysed: `braking` (motor.control), `drive` (the drive's at a steady cruise
+    /// at each speed), or `auto`, the scenario's own (drive for a driven cruise).
+    #[arg(long, default_value = "auto")]
+    mode: String,
     /// Output folder.
     #[arg(long, default_value = "out/stability")]
     out: PathBuf,
@@ -210,9 +214,10 @@ pub(crate) fn srm_map(args: SrmMapArgs) -> Result<()> {
 
 /// `iwmsim stability`.
 pub(crate) fn stability(args: StabilityArgs) -> Result<()> {
-    let StabilityArgs { scenario, from_kmh, to_kmh, step_kmh, out, quiet } = args;
+    let StabilityArgs { scenario, from_kmh, to_kmh, step_kmh, mode, out, quiet } = args;
+    let mode = stability::Mode::parse(&mode)?;
     let resolved = scenario.resolve()?;
-    let scan = stability::scan(&resolved, (from_kmh, to_kmh, step_kmh))?;
+    let scan = stability::scan_with(&resolved, (from_kmh, to_kmh, step_kmh), mode)?;
     let structure = format!("{:?}", resolved.suspension.structure);
     let csv = stability::write(&scan, &structure, &out)?;
     if !quiet {

@@ -241,5 +241,13 @@ fn check_file(path: &Path, sets: &[String]) -> Result<()> {
             );
         }
     }
+    if let Some(f) = iwmsim::stability::driven_cruise_in_band(&resolved)? {
+        println!(
+            "warning: the driven cruise at {:.1} km/h sits in a parametric resonance band of the air gap: under the drive's chopping (mean UEMF stiffness {:.3} x the bearing's) a stator-rotor offset grows at {:+.2} 1/s, so a run is a saturated limit cycle, not a ride. Move the speed out of the band (`iwmsim stability --mode drive`), or raise the bearing damping",
+            resolved.manoeuvre.speed_kmh(),
+            f.mean_stiffness_ratio,
+            f.growth_rate
+        );
+    }
     Ok(())
 }

@@ -337,6 +337,12 @@ impl Simulation {
         &self.model.plan
     }
 
+    /// The road load F_roll + F_air + M g sin α at speed `v` \[m/s\] and the static loads \[N\]:
+    /// what a drive holds at that speed.
+    pub fn road_load(&self, v: f64) -> f64 {
+        self.model.plant.road_load(v)
+    }
+
     /// Whether the window is driven (a cruise with `motor.mode = "drive"`, an acceleration):
     /// each corner's drive sets its machine's torque.
     pub fn driven(&self) -> bool {

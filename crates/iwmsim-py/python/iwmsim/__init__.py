@@ -391,7 +391,8 @@ def compare(*runs: str, out: str = "out/compare") -> dict:
     return json.loads(_call(_native.compare, list(runs), out))
 
 
-def stability(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/stability", from_kmh: float = 20.0, to_kmh: float = 80.0, step_kmh: float = 0.5) -> dict:
+def stability(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/stability", from_kmh: float = 20.0, to_kmh: float = 80.0, step_kmh: float = 0.5, mode: str = "auto") -> dict:
     """The Floquet stability of the air gap over speed (``iwmsim stability``); returns
-    ``speeds_kmh``, ``growth_rate`` [1/s] (> 0 unstable), ``multiplier`` and ``bands``."""
-    return _call(_native.stability, out, sets=_sets(set), from_kmh=from_kmh, to_kmh=to_kmh, step_kmh=step_kmh, **_source(scenario, preset))
+    ``speeds_kmh``, ``growth_rate`` [1/s] (> 0 unstable), ``multiplier`` and ``bands``. ``mode``:
+    the chopping analysed, ``"braking"``, ``"drive"`` or ``"auto"`` (the scenario's own)."""
+    return _call(_native.stability, out, sets=_sets(set), from_kmh=from_kmh, to_kmh=to_kmh, step_kmh=step_kmh, mode=mode, **_source(scenario, preset))

@@ -90,4 +90,5 @@ def stability(
     from_kmh: float = ...,
     to_kmh: float = ...,
     step_kmh: float = ...,
+    mode: str = ...,
 ) -> dict: ...
