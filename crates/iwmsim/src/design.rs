@@ -245,7 +245,10 @@ impl Dist {
         };
         let t = text.trim();
         let (name, rest) = t.split_once('(').ok_or_else(|| bad("no distribution"))?;
-        let args = rest.strip_suffix(')').ok_or_else(|| bad("a missing `)`"))?;
+        let (args, after) = rest.rsplit_once(')').ok_or_else(|| bad("no closing `)`"))?;
+        if !after.trim().is_empty() {
+            return Err(bad(&format!("text after the closing `)`: `{}`", after.trim())));
+        }
         if name.trim() == "discrete" {
             let v: toml::Table = toml::from_str(&format!("v = {args}")).map_err(|_| bad("the values are not a TOML array"))?;
             return match v.get("v") {

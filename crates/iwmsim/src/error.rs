@@ -55,8 +55,8 @@ pub enum Error {
     Io {
         /// What was being done, with the path.
         what: String,
-        /// The operating system's error.
-        #[source]
+        /// The operating system's error (in the message already, so not also a `source`: a
+        /// reader that prints the causes would print it twice).
         error: std::io::Error,
     },
     /// Stopped from outside before it finished (Ctrl-C, a progress callback saying stop).
@@ -95,5 +95,25 @@ pub(crate) trait IoContext<T> {
 impl<T> IoContext<T> for std::io::Result<T> {
     fn io(self, what: &str, path: &Path) -> Result<T> {
         self.map_err(|e| Error::io(what, path, e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file error says the OS's reason once, whether a reader prints the message alone or
+    /// the message with its causes (it was printed twice).
+    #[test]
+    fn an_io_error_says_its_reason_once() {
+        let e = std::fs::read_to_string("/nonexistent/iwmsim.toml").io("read", Path::new("/nonexistent/iwmsim.toml")).unwrap_err();
+        let mut text = e.to_string();
+        let mut cause = std::error::Error::source(&e);
+        while let Some(c) = cause {
+            text.push_str(&format!(": {c}"));
+            cause = c.source();
+        }
+        assert_eq!(text.matches("No such file").count(), 1, "{text}");
+        assert!(text.starts_with("cannot read /nonexistent/iwmsim.toml: "), "{text}");
     }
 }

@@ -36,6 +36,14 @@ pub fn role_label(role: usize, params: &[String]) -> String {
 /// The unit-cube points of a Saltelli design of `n` base points in `d` dimensions, with each
 /// point's role (0: A, 1: B, 2 + i: AB with parameter i from B).
 pub fn saltelli_unit(n: usize, d: usize, seed: u64) -> Result<Vec<(usize, Vec<f64>)>> {
+    // Each base point is two Sobol points of d parameters side by side: 2d dimensions.
+    if 2 * d > crate::design::SOBOL_MAX_DIM {
+        return Err(crate::error::Error::Input(format!(
+            "invalid sweep: a Saltelli design samples at most {} parameters ({} Sobol dimensions, two per parameter), not {d}",
+            crate::design::SOBOL_MAX_DIM / 2,
+            crate::design::SOBOL_MAX_DIM
+        )));
+    }
     let base = unit_points(Method::Sobol { scramble: true }, n, 2 * d, seed)?;
     let mut out = Vec::with_capacity(n * (d + 2));
     for p in &base {

@@ -162,6 +162,14 @@ fn bad_problems_are_named() {
     assert!(e.contains("objective 2: name = \"ride\" is the name of another objective"), "{e}");
     let e = err(&format!("{base}[set]\n\"suspension.dvas.k_d\" = 50000.0\n[[objective]]\nminimize = {{ sma_rms_m_s2 = 1.0 }}\n"));
     assert!(e.contains("\"suspension.dvas.k_d\" is both fixed in [set] and a parameter"), "{e}");
+    // An unsatisfiable constraint, an empty archive and a bad seed count, in words.
+    let one = "[[objective]]\nminimize = { sma_rms_m_s2 = 1.0 }\n";
+    let e = err(&format!("{base}{one}[[constraint]]\nfigure = \"rs_rms_m\"\nmin = 0.02\nmax = 0.01\n"));
+    assert!(e.contains("min = 0.02 is above max = 0.01"), "{e}");
+    let e = err(&format!("{base}{one}[swarm]\narchive = 0\n"));
+    assert!(e.contains("archive = 0: expected at least 1"), "{e}");
+    let e = err(&format!("seeds = 0\n{base}{one}"));
+    assert!(e.contains("seeds = 0: expected a count in 1..=1000") && !e.contains("Count("), "{e}");
 }
 
 /// The shipped problems are valid, and each runs an initial swarm.

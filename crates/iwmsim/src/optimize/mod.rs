@@ -346,6 +346,14 @@ impl Problem {
             if c.min.is_none() && c.max.is_none() || c.min.is_some_and(|v| !v.is_finite()) || c.max.is_some_and(|v| !v.is_finite()) {
                 return Err(bad(format!("constraint on `{}`: give a finite min, max or both", c.figure)));
             }
+            if let (Some(lo), Some(hi)) = (c.min, c.max)
+                && lo > hi
+            {
+                return Err(bad(format!(
+                    "constraint on `{}`: min = {lo} is above max = {hi}, so no point can satisfy it; expected min <= max",
+                    c.figure
+                )));
+            }
         }
         figures.sort();
         let s = spec.swarm;
@@ -355,11 +363,17 @@ impl Problem {
                 s.particles, s.iterations
             )));
         }
+        if s.archive == 0 {
+            return Err(bad("[swarm] archive = 0: expected at least 1 (the Pareto archive keeps that many non-dominated points)".into()));
+        }
         let seeds = match &spec.seeds {
             None => Vec::new(),
             Some(Seeds::Count(n)) if (1..=1000).contains(n) => (1..=*n).collect(),
             Some(Seeds::List(l)) if !l.is_empty() => l.clone(),
-            Some(other) => return Err(bad(format!("seeds = {other:?}: expected a count 1..=1000 or a non-empty list"))),
+            Some(Seeds::Count(n)) => {
+                return Err(bad(format!("seeds = {n}: expected a count in 1..=1000 (seeds 1..=N) or a non-empty list")));
+            }
+            Some(Seeds::List(_)) => return Err(bad("seeds = []: expected a count in 1..=1000 (seeds 1..=N) or a non-empty list".into())),
         };
         let name = spec.name.clone().unwrap_or_else(|| stem.to_string());
         Ok(Self { spec, name, base, paths, lo, hi, log, objective_names, figures, seeds, fixed })

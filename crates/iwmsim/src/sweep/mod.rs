@@ -24,11 +24,13 @@ use crate::write::write_atomic;
 mod case;
 mod lock;
 mod results;
+mod seeds;
 pub(crate) use case::fnv1a;
 use case::{Landing, run_case};
 pub use lock::FolderLock;
 pub(crate) use lock::refuse_another_kind;
 pub use results::{merge, metric_names, write_results};
+pub use seeds::Seeds;
 
 /// A sweep file (or the same definition built in code).
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, serde::Serialize)]
@@ -64,16 +66,6 @@ pub struct SweepFile {
     pub sample: Option<toml::Table>,
 }
 
-/// The road seeds of a sweep: a list, or a count N (seeds 1..=N).
-#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
-#[serde(untagged)]
-pub enum Seeds {
-    /// Seeds 1..=N.
-    Count(u64),
-    /// These seeds.
-    List(Vec<u64>),
-}
-
 /// The keys of a `[sample]` table that set the design, not a parameter (its `seed` is the
 /// design's, not the road's).
 const SAMPLE_OPTIONS: [&str; 5] = ["n", "method", "seed", "scramble", "levels"];
@@ -103,6 +95,15 @@ fn sample_points(table: &toml::Table) -> Result<Vec<Vec<(String, toml::Value)>>>
     };
     let saltelli = method_name == "saltelli";
     let morris = method_name == "morris";
+    // An option the method does not use is refused, not ignored.
+    for (option, used_by) in [("scramble", "sobol"), ("levels", "morris")] {
+        if table.contains_key(option) && method_name != used_by {
+            return Err(bad(format!(
+                "{option} = {} does nothing with method = \"{method_name}\": it is an option of method = \"{used_by}\" only; remove it",
+                table[option]
+            )));
+        }
+    }
     let levels = match table.get("levels") {
         Some(toml::Value::Integer(l)) if *l >= 2 && *l % 2 == 0 => *l as usize,
         Some(other) => return Err(bad(format!("levels = {other}: expected an even whole number >= 2 (Morris)"))),
@@ -564,7 +565,12 @@ pub fn run_sweep(
         None => all.clone(),
     };
     if cases.is_empty() {
-        return Err(Error::Input(format!("shard {shard:?} of a sweep of {} cases has no case", all.len())));
+        let which = shard.map_or("the sweep".to_string(), |(k, n)| format!("--shard {k}/{n}"));
+        return Err(Error::Input(format!(
+            "{which} of a sweep of {} cases has no case: a shard K/N takes every N-th case from the K-th, so N may be at most {}",
+            all.len(),
+            all.len()
+        )));
     }
     // Refuse a sweep whose first case does not even parse: a typo in a path would otherwise
     // fail every case.
@@ -653,6 +659,64 @@ mod tests {
         let spec: SweepFile =
             toml::from_str("seeds = 2\n[sample]\nn = 2\nseed = 7\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n").unwrap();
         assert_eq!(expand(&spec).unwrap().len(), 4);
+    }
+
+    /// Errors in the sweep's own words: a bad `seeds` names what is allowed (not "untagged enum
+    /// Seeds"), text after a distribution's `)` is named as such, an option the method ignores is
+    /// refused, and a Saltelli design counts its parameters, not its Sobol dimensions.
+    #[test]
+    fn sweep_errors_are_sentences_about_the_field() {
+        let e = toml::from_str::<SweepFile>("seeds = \"x\"\n").unwrap_err().to_string();
+        assert!(e.contains("expected a count N of road seeds") && !e.contains("untagged"), "{e}");
+        let e = toml::from_str::<SweepFile>("seeds = [1, 2.5]\n").unwrap_err().to_string();
+        assert!(e.contains("the seed 2.5 is not a whole number"), "{e}");
+        let refused = |text: &str, expect: &str| {
+            let spec: SweepFile = toml::from_str(text).unwrap();
+            let e = expand(&spec).unwrap_err().to_string();
+            assert!(e.contains(expect), "{text}: {e}");
+        };
+        refused("[sample]\nn = 4\n\"quarter_car.m_b\" = \"uniform(300, 360) x\"\n", "text after the closing `)`: `x`");
+        refused(
+            "[sample]\nn = 4\nmethod = \"lhs\"\nscramble = false\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n",
+            "scramble = false does nothing with method = \"lhs\"",
+        );
+        refused(
+            "[sample]\nn = 4\nlevels = 4\n\"quarter_car.m_b\" = \"uniform(300, 360)\"\n",
+            "levels = 4 does nothing with method = \"sobol\"",
+        );
+        let many: String = [
+            "quarter_car.m_b",
+            "quarter_car.k_s",
+            "quarter_car.c_s",
+            "quarter_car.k_t",
+            "quarter_car.c_t",
+            "quarter_car.r_e",
+            "quarter_car.j_wheel",
+            "motor.eccentricity.static_x",
+            "suspension.traditional.k_sa",
+            "suspension.traditional.c_sa",
+            "tire.rolling_resistance",
+            "aero.cd",
+            "aero.area",
+            "aero.rho",
+        ]
+        .iter()
+        .map(|p| (p, iwmsim_core::param(p).unwrap_or_else(|| panic!("{p} is a parameter"))))
+        .map(|(p, i)| {
+            let (lo, hi) = match i.allowed {
+                iwmsim_core::Allowed::Range(lo, hi) => (lo, hi),
+                _ => (1.0, 2.0),
+            };
+            let (a, b) = if hi.is_finite() { (lo + 0.4 * (hi - lo), lo + 0.6 * (hi - lo)) } else { (lo + 1.0, lo + 2.0) };
+            format!("\"{p}\" = \"uniform({a}, {b})\"\n")
+        })
+        .collect();
+        let d = many.lines().count();
+        assert!(d > 13, "{d} parameters");
+        refused(
+            &format!("[sample]\nn = 4\nmethod = \"saltelli\"\n{many}"),
+            &format!("at most 13 parameters (26 Sobol dimensions, two per parameter), not {d}"),
+        );
     }
 
     /// A worker count past the cap is cut to it and said; one within it is kept as asked.
