@@ -373,6 +373,8 @@ def test_ctrl_c_interrupts_a_long_advance():
     import threading
 
     sim = iwmsim.Simulation(set={"manoeuvre.kind": "cruise", "manoeuvre.duration_s": 600.0, "simulation.t_max": 700.0, "road.profile.kind": "flat"})
+    # Python's own Ctrl-C handler (a Dask cluster started by an earlier test replaces it).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
     timer.start()
     try:
@@ -380,4 +382,5 @@ def test_ctrl_c_interrupts_a_long_advance():
             sim.advance_to(600.0)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert 0.0 < sim.time < 600.0, sim.time
