@@ -15,8 +15,18 @@ use crate::error::{Error, IoContext, Result};
 use crate::plot::{Chart, HeatMap, Legend, Series, render, render_heat};
 use crate::write::write_atomic;
 
-/// Currents of the inductance and torque families \[A\].
+/// Currents of the inductance and torque families of the paper's machine \[A\] (its chopping
+/// current, 23 A, among them).
 pub const FAMILY_CURRENTS: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 23.0, 25.0];
+
+/// The paper machine's chopping current \[A\], the scale of [`FAMILY_CURRENTS`].
+const PAPER_RATED_A: f64 = 23.0;
+
+/// The families' currents for a machine of chopping current `rated` \[A\]: the paper's scaled by
+/// rated / 23 A and rounded to 0.01 A, for readable labels (exactly the paper's at 23 A).
+pub fn family_currents(rated: f64) -> [f64; 6] {
+    FAMILY_CURRENTS.map(|i| (rated * i / PAPER_RATED_A * 100.0).round() / 100.0)
+}
 
 /// The θ_on / θ_off grid of paper Fig. 5 \[deg\] (22–34° by 52–60° of the 8/6 machine's 60° pole
 /// pitch), scaled to the pole pitch of `topology` (the same electrical angles).
@@ -74,7 +84,8 @@ pub fn fig5_map(motor: &MotorConfig, settings: MapSettings, ons: &[f64], offs: &
 }
 
 /// Writes Fig. 3 (a–c) into `dir` as CSV + SVG + PNG; returns the file names written.
-pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>> {
+pub fn write_fig3(m: &Magnetics, rated: f64, dir: &Path, prefix: &str) -> Result<Vec<String>> {
+    let family = family_currents(rated);
     let mut files = Vec::new();
     let deg = |x: f64| x.to_radians();
     // The rotor pole pitch and the aligned position (60° and 30° for the 8/6 machine).
@@ -82,7 +93,9 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     let pitch = pitch_deg.to_radians();
     let (mid, aligned) = (90.0 / m.n_r(), 180.0 / m.n_r());
     // (a) flux linkage against current at unaligned (0°), midway and aligned.
-    let currents: Vec<f64> = (0..=120).map(|k| 0.25 * k as f64).collect();
+    // 0 to 30/23 of the chopping current (0–30 A for the paper's 23 A), in 120 steps.
+    let step = rated * 30.0 / PAPER_RATED_A / 120.0;
+    let currents: Vec<f64> = (0..=120).map(|k| step * k as f64).collect();
     let positions = [("unaligned, 0°".to_string(), 0.0), (format!("midway, {mid}°"), mid), (format!("aligned, {aligned}°"), aligned)];
     let mut csv = String::from("i [A],psi_unaligned [Wb],psi_midway [Wb],psi_aligned [Wb]\n");
     for &i in &currents {
@@ -102,7 +115,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     let angles: Vec<f64> = (0..=240).map(|k| pitch_deg / 240.0 * k as f64).collect();
     let mut csv_b = String::from("theta [deg]");
     let mut csv_c = String::from("theta [deg]");
-    for i in FAMILY_CURRENTS {
+    for i in family {
         let _ = write!(csv_b, ",L_{i}A [H]");
         let _ = write!(csv_c, ",T_{i}A [N*m]");
     }
@@ -112,7 +125,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
         let th = deg(a).min(pitch * (1.0 - 1e-12));
         let _ = write!(csv_b, "{a}");
         let _ = write!(csv_c, "{a}");
-        for i in FAMILY_CURRENTS {
+        for i in family {
             let p = m.eval(th, i);
             let _ = write!(csv_b, ",{}", m.inductance(th, i));
             let _ = write!(csv_c, ",{}", p.torque);
@@ -125,7 +138,7 @@ pub fn write_fig3(m: &Magnetics, dir: &Path, prefix: &str) -> Result<Vec<String>
     files.push(csv_file(dir, &stem_b, &csv_b)?);
     files.push(csv_file(dir, &stem_c, &csv_c)?);
     let fam = |f: &dyn Fn(f64, f64) -> f64| -> Vec<Series> {
-        FAMILY_CURRENTS
+        family
             .iter()
             .map(|&i| Series::new(format!("{i} A"), angles.iter().map(|&a| (a, f(deg(a).min(pitch * (1.0 - 1e-12)), i))).collect()))
             .collect()
@@ -230,7 +243,7 @@ pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path) -> 
     std::fs::create_dir_all(out).io("create the output folder", out)?;
     let topology = resolved.topology();
     let magnetics = Magnetics::new(&resolved.motor.srm.magnetics, topology.n_r);
-    let mut files = write_fig3(&magnetics, out, "")?;
+    let mut files = write_fig3(&magnetics, resolved.motor.control.current_limit, out, "")?;
     let settings =
         MapSettings { speed_kmh, r_e: resolved.quarter_car.r_e, dt, warmup: 2, measure: 4, integrator: resolved.simulation.integrator };
     let (ons, offs) = fig5_grid(&topology);
@@ -242,4 +255,17 @@ pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path) -> 
         _ => return Err(Error::Input("the Fig. 5 grid is empty".into())),
     };
     Ok(SrmMapReport { cells, strongest, smoothest, files })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The families are the paper's at its 23 A, and scale with another machine's chopping
+    /// current (srm-12-8's 30.67 A: 6.67 to 33.33 A).
+    #[test]
+    fn the_fig3_families_scale_with_the_chopping_current() {
+        assert_eq!(family_currents(23.0), FAMILY_CURRENTS);
+        assert_eq!(family_currents(30.666666666666664), [6.67, 13.33, 20.0, 26.67, 30.67, 33.33]);
+    }
 }

@@ -228,7 +228,11 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
                 180.0 / topology.n_r
             ),
         ),
-        ("fig3b_inductance", "Fig. 3b: secant phase inductance ψ/i against rotor angle for 5–25 A.".into()),
+        ("fig3b_inductance", {
+            // The paper's 5–25 A, scaled to the machine's chopping current.
+            let f = crate::srm_map::family_currents(default.motor.control.current_limit);
+            format!("Fig. 3b: secant phase inductance ψ/i against rotor angle for {}–{} A.", f[0], f[5])
+        }),
         (
             "fig3c_static_torque",
             "Fig. 3c: static phase torque T = ∂W′/∂θ against rotor angle: motoring from unaligned to aligned, braking after.".into(),

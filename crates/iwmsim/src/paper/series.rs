@@ -291,7 +291,8 @@ impl Beside {
     ) -> Result<Self> {
         let go = || if stopped.load(Ordering::Relaxed) { Err(Error::Interrupted) } else { Ok(()) };
         let topology = default.topology();
-        let fig3_files = srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics, topology.n_r), fig, "")?;
+        let fig3_files =
+            srm_map::write_fig3(&Magnetics::new(&default.motor.srm.magnetics, topology.n_r), default.motor.control.current_limit, fig, "")?;
         let scale = topology.pole_pitch_deg() / 60.0;
         let scaled = |grid: &[f64]| -> Vec<f64> { grid.iter().map(|a| a * scale).collect() };
         let map_settings = fig5_settings(settings, default);
