@@ -154,7 +154,18 @@ pub fn suggestion(word: &str, candidates: &[&str]) -> String {
     if word.chars().count() < 3 {
         return String::new();
     }
-    let best = candidates.iter().map(|c| (levenshtein(word, c), *c)).min_by_key(|(d, _)| *d);
+    // A name the word begins (`manoeuvre.speed` of `manoeuvre.speed_kmh`: the unit left off) is
+    // the likeliest meaning, whatever the edit distance; then the nearest by edit distance, ties
+    // going to the longer common prefix.
+    if let Some(c) = candidates.iter().filter(|c| c.starts_with(word) && c.len() > word.len()).min_by_key(|c| c.len()) {
+        return format!(", did you mean `{c}`?");
+    }
+    let common = |c: &str| word.chars().zip(c.chars()).take_while(|(a, b)| a == b).count();
+    let best = candidates
+        .iter()
+        .map(|c| (levenshtein(word, c), usize::MAX - common(c), *c))
+        .min_by_key(|(d, p, _)| (*d, *p))
+        .map(|(d, _, c)| (d, c));
     match best {
         Some((d, c)) if d <= (word.len().max(3) / 2) => format!(", did you mean `{c}`?"),
         _ => String::new(),
@@ -191,6 +202,10 @@ mod tests {
     fn suggestion_picks_nearest_and_refuses_far() {
         assert_eq!(suggestion("m_bb", &["m_b", "k_s"]), ", did you mean `m_b`?");
         assert_eq!(suggestion("zzzzzzzz", &["m_b", "k_s"]), "");
+        // The unit left off: the name it begins, not the nearest by edits (`kind` was suggested).
+        let paths: Vec<&str> = iwmsim_core::PARAMS.iter().map(|p| p.path).collect();
+        assert_eq!(suggestion("manoeuvre.speed", &paths), ", did you mean `manoeuvre.speed_kmh`?");
+        assert_eq!(suggestion("quarter_car.m_bb", &paths), ", did you mean `quarter_car.m_b`?");
     }
 
     #[test]
