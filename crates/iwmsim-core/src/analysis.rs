@@ -84,7 +84,7 @@ impl Simulation {
         let mut chopper = control.chopper.clone();
         if mode == FloquetChopping::Drive {
             let torque = corner.suspension().car().r_e * self.road_load(speed);
-            chopper.controller.configure(&control.drive.as_ref()?.chopping_for(torque, speed), torque >= 0.0);
+            control.drive.as_ref()?.command(&mut chopper.controller, torque, speed);
         }
         let chopper = &chopper;
         let dt = self.plan().dt;

@@ -21,12 +21,13 @@
 #![allow(non_snake_case)] // the FMI function names
 #![allow(clippy::missing_safety_doc)] // the safety contract of every function is the FMI 2.0 standard's
 
-use std::collections::{BTreeMap, BTreeSet};
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::{Mutex, MutexGuard};
 
 use iwmsim::fmu::{BaseType, Category, Slave, StepStatus, Value, resource_path};
+
+mod registry;
+use registry::{live_state, register, register_state, registry};
 
 /// `fmi2Component`.
 pub type Component = *mut c_void;
@@ -78,49 +79,6 @@ struct Instance {
     poisoned: bool,
     /// The last message logged with an error status (also for importers without a logger).
     last_error: Option<String>,
-}
-
-/// The live instances and FMU states (by address), each state with the instance that made it.
-struct Registry {
-    instances: BTreeSet<usize>,
-    states: BTreeMap<usize, usize>,
-}
-
-static REGISTRY: Mutex<Registry> = Mutex::new(Registry { instances: BTreeSet::new(), states: BTreeMap::new() });
-
-/// The registry (a panic while it was held leaves it consistent: each change is one insert or
-/// remove).
-fn registry() -> MutexGuard<'static, Registry> {
-    REGISTRY.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
-}
-
-/// An instance made live: its handle.
-fn register(instance: Box<Instance>) -> Component {
-    let c: Component = Box::into_raw(instance).cast();
-    registry().instances.insert(c as usize);
-    c
-}
-
-/// A new FMU state of instance `c`, made live: its handle.
-fn register_state(c: Component, state: Slave) -> *mut c_void {
-    let s: *mut c_void = Box::into_raw(Box::new(state)).cast();
-    registry().states.insert(s as usize, c as usize);
-    s
-}
-
-/// The FMU state `state`, if it is live.
-fn live_state<'a>(state: *mut c_void) -> iwmsim::Result<&'a mut Slave> {
-    if state.is_null() {
-        return Err(refuse("FMUstate is NULL"));
-    }
-    if !registry().states.contains_key(&(state as usize)) {
-        return Err(refuse(format!(
-            "FMUstate {state:p} is not a live state of this FMU (freed, or not made by fmi2GetFMUstate or fmi2DeSerializeFMUstate)"
-        )));
-    }
-    // SAFETY: a live state is a `Slave` this library boxed and has not freed; the standard
-    // forbids concurrent calls on one instance and its states.
-    Ok(unsafe { &mut *state.cast::<Slave>() })
 }
 
 fn status_of(category: Category) -> Status {
@@ -679,6 +637,18 @@ mod tests {
         iwmsim::scenario_file::to_toml(resolved.scenario()).unwrap()
     }
 
+    /// An unpacked FMU's resources for test `tag`: its folder (with the default scenario), the
+    /// GUID and the resource location to instantiate it with.
+    fn unpacked(tag: &str) -> (std::path::PathBuf, CString, CString) {
+        let dir = std::env::temp_dir().join(format!("iwmsim-fmu-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = scenario_text();
+        std::fs::write(dir.join("scenario.toml"), &text).unwrap();
+        let guid = CString::new(iwmsim::fmu::guid(&text)).unwrap();
+        let location = CString::new(format!("file://{}", dir.display())).unwrap();
+        (dir, guid, location)
+    }
+
     fn last_error(c: Component) -> String {
         // SAFETY: a live instance of this test.
         unsafe { &*c.cast::<Instance>() }.last_error.clone().unwrap_or_default()
@@ -705,12 +675,7 @@ mod tests {
 
     #[test]
     fn the_c_functions_instantiate_step_and_refuse() {
-        let dir = std::env::temp_dir().join(format!("iwmsim-fmu-test-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let text = scenario_text();
-        std::fs::write(dir.join("scenario.toml"), &text).unwrap();
-        let guid = CString::new(iwmsim::fmu::guid(&text)).unwrap();
-        let location = CString::new(format!("file://{}", dir.display())).unwrap();
+        let (dir, guid, location) = unpacked("test");
         // SAFETY: valid strings; no callbacks (the FMU then logs nothing).
         let c = unsafe { fmi2Instantiate(c"a".as_ptr(), CO_SIMULATION, guid.as_ptr(), location.as_ptr(), std::ptr::null(), 0, 0) };
         assert!(!c.is_null());
@@ -750,12 +715,7 @@ mod tests {
     /// never an abort (each of them was a SIGABRT or worse before the registry).
     #[test]
     fn freed_instances_and_stale_or_foreign_states_are_refused() {
-        let dir = std::env::temp_dir().join(format!("iwmsim-fmu-registry-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let text = scenario_text();
-        std::fs::write(dir.join("scenario.toml"), &text).unwrap();
-        let guid = CString::new(iwmsim::fmu::guid(&text)).unwrap();
-        let location = CString::new(format!("file://{}", dir.display())).unwrap();
+        let (dir, guid, location) = unpacked("registry");
         // SAFETY: valid strings and handles of this test; the stale and foreign ones are what is
         // being tested, and the registry keeps them from being touched.
         unsafe {

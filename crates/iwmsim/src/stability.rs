@@ -58,6 +58,11 @@ impl Mode {
     }
 }
 
+/// Whether `s` is a cruise its motor drives (the window whose chopping the drive sets).
+fn driven_cruise(s: &iwmsim_core::Scenario) -> bool {
+    matches!(s.manoeuvre, iwmsim_core::Manoeuvre::Cruise { .. }) && s.motor.enabled && s.motor.mode == iwmsim_core::motor::MotorMode::Drive
+}
+
 /// The Floquet analysis of `resolved`'s structure and motor from `from` to `to` km/h every
 /// `step` km/h, in parallel, about the braking chopping ([`scan_with`] with [`Mode::Braking`]).
 pub fn scan(resolved: &ResolvedScenario, range: (f64, f64, f64)) -> Result<StabilityScan> {
@@ -79,8 +84,7 @@ pub fn scan_with(resolved: &ResolvedScenario, (from, to, step): (f64, f64, f64),
     }
     let mut sc = resolved.scenario().clone();
     sc.motor.allow_unstable = true; // analyse it even if the static check would refuse it
-    let driven_cruise =
-        matches!(sc.manoeuvre, iwmsim_core::Manoeuvre::Cruise { .. }) && sc.motor.mode == iwmsim_core::motor::MotorMode::Drive;
+    let driven_cruise = driven_cruise(&sc);
     let chopping = match mode {
         Mode::Braking => FloquetChopping::Braking,
         Mode::Auto if driven_cruise => FloquetChopping::Drive,
@@ -124,10 +128,10 @@ pub fn scan_with(resolved: &ResolvedScenario, (from, to, step): (f64, f64, f64),
 /// resonance band, and a run of it is a saturated limit cycle, not a ride). None for any other
 /// scenario, or a stable cruise.
 pub fn driven_cruise_in_band(resolved: &ResolvedScenario) -> Result<Option<Floquet>> {
-    let iwmsim_core::Manoeuvre::Cruise { speed_kmh, .. } = resolved.manoeuvre else { return Ok(None) };
-    if !(resolved.motor.enabled && resolved.motor.mode == iwmsim_core::motor::MotorMode::Drive) {
+    if !driven_cruise(resolved.scenario()) {
         return Ok(None);
     }
+    let speed_kmh = resolved.manoeuvre.speed_kmh();
     let mut sc = resolved.scenario().clone();
     sc.motor.allow_unstable = true;
     let sim = sc.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;

@@ -476,7 +476,7 @@ impl MachineControl {
         match self {
             MachineControl::Srm(c) => {
                 if let Some(d) = &c.drive {
-                    c.chopper.controller.configure(&d.chopping_for(command, v), command >= 0.0);
+                    d.command(&mut c.chopper.controller, command, v);
                 }
             }
             MachineControl::Map(_) => *held = MachineCommand::Map(MapCommand::Demand(command)),

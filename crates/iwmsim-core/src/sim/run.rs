@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 use crate::metrics::warnings::{self, CornerFacts, RunFacts};
 use crate::metrics::{Accumulator, BrakingWindow, CornerAccumulator, MachineFacts, Metrics, MotorEnergy};
 use crate::motor::srm::ChoppingParams;
+use crate::motor::srm::converter::as_input_error;
 use crate::motor::{Machine, MachineControl};
 use crate::params::invalid;
 use crate::plant::{BODY_LEN, CORNER_LEN, Inputs, Plant, PlantOutputs, PlantState, StateLimits};
@@ -346,12 +347,7 @@ impl<const N: usize> Run<N> {
                             current_limit: srm.current_limit.unwrap_or(base.current_limit),
                             ..base
                         };
-                        p.validate("motor.control", sc.chopper.controller.topology()).map_err(|e| match e {
-                            Error::InvalidParameter { name, value, unit, expected } => {
-                                Error::InvalidParameter { name: name.replace("motor.control.", "inputs."), value, unit, expected }
-                            }
-                            other => other,
-                        })?;
+                        p.validate("motor.control", sc.chopper.controller.topology()).map_err(as_input_error)?;
                         windows[c] = Some(p);
                     }
                 }

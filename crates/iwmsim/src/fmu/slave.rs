@@ -511,7 +511,7 @@ impl Slave {
             // With a run, the value is checked alone now (a chopper angle in the pole pitch, the
             // current limit in its range), so that the call that gave it is the one refused;
             // the rules between inputs apply at the next step.
-            (Role::Input(var), Value::Real(x)) if self.run.is_some() => {
+            (Role::Input(var), Value::Real(x)) => {
                 if let Some(run) = &self.run {
                     run.stepper.check_input(var.name, *x).map_err(|error| Error::Scenario { origin: "the FMU's inputs".into(), error })?;
                 }

@@ -127,18 +127,18 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
     let mut found_all = Vec::with_capacity(cases.len());
     let mut missing = Vec::new();
     for case in &cases {
-        let mut found: Option<(PathBuf, serde_json::Value)> = None;
+        let mut found: Option<(PathBuf, serde_json::Value, CaseRecord)> = None;
         for d in dirs {
             let dir = d.join("cases").join(case.id());
             let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else { continue };
             let record: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Input(format!("{}: {e}", dir.display())))?;
-            check_record(&record, case, base_key, &dir)?;
+            let read = check_record(&record, case, base_key, &dir)?;
             match &found {
-                Some((_, r)) if r["case_key"] != record["case_key"] => {
+                Some((_, r, _)) if r["case_key"] != record["case_key"] => {
                     return Err(Error::Input(format!("merge: case {} is recorded differently in two folders", case.id())));
                 }
                 Some(_) => {}
-                None => found = Some((dir, record)),
+                None => found = Some((dir, record, read)),
             }
         }
         match found {
@@ -154,17 +154,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
             missing[0]
         )));
     }
-    let mut results = Vec::with_capacity(cases.len());
-    for (dir, record) in &found_all {
-        results.push(
-            CaseRecord::read(record)
-                .ok_or_else(|| Error::Input(format!("merge: {} does not read as a case record", dir.join("summary.json").display())))?,
-        );
-    }
+    let results: Vec<CaseRecord> = found_all.iter().map(|(_, _, r)| r.clone()).collect();
     // Then the copies; an I/O error removes the case folders this merge made.
     let mut made: Vec<PathBuf> = Vec::new();
     let copied = (|| -> Result<()> {
-        for (case, (dir, _)) in cases.iter().zip(&found_all) {
+        for (case, (dir, _, _)) in cases.iter().zip(&found_all) {
             let dest = out.join("cases").join(case.id());
             if dest == *dir {
                 continue;
@@ -201,16 +195,16 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
 
 /// Checks that `record` (read from `dir`) is `case`'s record in a sweep on the base of key
 /// `base_key`: a whole case record (its id, key and status), of that base, with the case's
-/// settings.
-fn check_record(record: &serde_json::Value, case: &Case, base_key: &str, dir: &Path) -> Result<()> {
+/// settings; returns it read.
+fn check_record(record: &serde_json::Value, case: &Case, base_key: &str, dir: &Path) -> Result<CaseRecord> {
     let at = dir.join("summary.json");
     let whole = record["case"].is_string() && record["case_key"].is_string() && record["status"].is_string();
-    if !whole || CaseRecord::read(record).is_none() {
+    let Some(read) = CaseRecord::read(record).filter(|_| whole) else {
         return Err(Error::Input(format!(
             "merge: {} is not a case record (it needs `case`, `case_key`, `status` and the run's fields); delete it and re-run its shard",
             at.display()
         )));
-    }
+    };
     let sets: Vec<String> = case.sets();
     let recorded_sets: Option<Vec<String>> = serde_json::from_value(record["sets"].clone()).ok();
     if record["case"] != case.id().as_str() || recorded_sets.as_ref() != Some(&sets) {
@@ -229,5 +223,5 @@ fn check_record(record: &serde_json::Value, case: &Case, base_key: &str, dir: &P
             at.display()
         )));
     }
-    Ok(())
+    Ok(read)
 }

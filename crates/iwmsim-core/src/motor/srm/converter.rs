@@ -73,6 +73,17 @@ impl Default for ChoppingParams {
     }
 }
 
+/// An error about a chopper setting `motor.control.<name>` renamed to the stepping API's input
+/// `inputs.<name>` that overrides it.
+pub(crate) fn as_input_error(e: crate::Error) -> crate::Error {
+    match e {
+        crate::Error::InvalidParameter { name, value, unit, expected } => {
+            crate::Error::InvalidParameter { name: name.replace("motor.control.", "inputs."), value, unit, expected }
+        }
+        other => other,
+    }
+}
+
 impl ChoppingParams {
     /// Validates for a machine of topology `topology`; errors named under `prefix`.
     pub fn validate(&self, prefix: &str, topology: &Topology) -> Result<()> {
@@ -127,14 +138,7 @@ impl ChoppingParams {
             "theta_off_deg" => {
                 (value > 0.0 && value <= pitch, format!("a number in (0, {pitch}] deg, inside the {pitch}° rotor pole pitch"))
             }
-            _ => {
-                return check(&format!("motor.control.{name}"), value).map_err(|e| match e {
-                    crate::Error::InvalidParameter { value, unit, expected, .. } => {
-                        crate::Error::InvalidParameter { name: format!("inputs.{name}"), value, unit, expected }
-                    }
-                    other => other,
-                });
-            }
+            _ => return check(&format!("motor.control.{name}"), value).map_err(as_input_error),
         };
         if ok { Ok(()) } else { Err(invalid(&format!("inputs.{name}"), value, expected)) }
     }

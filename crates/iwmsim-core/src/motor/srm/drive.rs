@@ -29,7 +29,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::converter::normalised_window;
-use super::{ChoppingParams, Srm, Topology};
+use super::{ChoppingParams, CurrentChopper, Srm, Topology};
 use crate::control::TorqueEnvelope;
 use crate::error::Result;
 use crate::motor::DriveParams;
@@ -292,5 +292,12 @@ impl SrmDrive {
             hysteresis_band: self.base.hysteresis_band.min(current),
             ..self.base
         }
+    }
+
+    /// Moves `chopper` to the settings that realise `command` \[N·m\] at speed `v` \[m/s\]
+    /// ([`SrmDrive::chopping_for`]), the regenerative cut-off lifted for a motoring command
+    /// ([`CurrentChopper::configure`]): the one place a drive command reaches the chopper.
+    pub fn command(&self, chopper: &mut CurrentChopper, command: f64, v: f64) {
+        chopper.configure(&self.chopping_for(command, v), command >= 0.0);
     }
 }
