@@ -14,8 +14,12 @@ fn main() {
     if let Some(c) = commit {
         println!("cargo:rustc-env=IWMSIM_GIT_COMMIT={c}");
     }
-    // A new commit or checkout moves HEAD or a ref: build again then.
+    // A new commit or checkout moves HEAD or a ref: build again then. Only paths that exist: a
+    // missing one (`packed-refs` before git first packs its refs) counts as changed on every
+    // build, which recompiled this crate, and all that depends on it, each time.
     for path in ["../../.git/HEAD", "../../.git/refs/heads", "../../.git/packed-refs"] {
-        println!("cargo:rerun-if-changed={path}");
+        if std::path::Path::new(path).exists() {
+            println!("cargo:rerun-if-changed={path}");
+        }
     }
 }

@@ -72,7 +72,8 @@ pub(crate) fn run(args: RunArgs) -> Result<()> {
 pub(crate) fn fmu(args: FmuArgs) -> Result<()> {
     let FmuArgs { scenario, out, quiet } = args;
     let resolved = scenario.resolve()?;
-    let report = iwmsim::fmu::write_fmu(&resolved, &iwmsim::fmu::find_binary()?, &out)?;
+    let report =
+        iwmsim::fmu::write_fmu(&resolved, &iwmsim::fmu::find_binary(Some(std::path::Path::new(env!("IWMSIM_BUILD_DEPS_DIR"))))?, &out)?;
     if !quiet {
         let (parameters, inputs, outputs) = report.counts;
         println!(

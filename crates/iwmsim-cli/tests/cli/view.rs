@@ -23,6 +23,37 @@ fn fmu_writes_an_archive_and_refuses_a_bad_override_without_writing() {
     assert!(!dir.path().join("bad.fmu").exists());
 }
 
+/// `cargo install --path crates/iwmsim-cli` copies the binary out of the build tree, without the
+/// FMU's shared library beside it: the binary finds the library in the build tree it was built
+/// in. Without that fallback this copy fails ("not found"), as it did with the library looked for
+/// beside the executable only.
+#[test]
+fn fmu_from_a_binary_copied_out_of_the_build_tree() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = dir.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let installed = bin.join("iwmsim");
+    std::fs::copy(env!("CARGO_BIN_EXE_iwmsim"), &installed).unwrap();
+    let o = Command::new(&installed)
+        .args(["fmu", "--out", "corner.fmu", "-q"])
+        .current_dir(dir.path())
+        .env_remove("IWMSIM_FMU_LIB")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("corner.fmu").is_file());
+    // A library pointed at that does not exist is named, and nothing is written.
+    let o = Command::new(&installed)
+        .args(["fmu", "--out", "other.fmu", "-q"])
+        .current_dir(dir.path())
+        .env("IWMSIM_FMU_LIB", dir.path().join("missing.so"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("IWMSIM_FMU_LIB") && stderr(&o).contains("missing.so"), "{}", stderr(&o));
+    assert!(!dir.path().join("other.fmu").exists());
+}
+
 #[test]
 fn plot_draws_the_dashboard_and_chosen_channels_and_names_an_unknown_one() {
     let dir = tempfile::tempdir().unwrap();

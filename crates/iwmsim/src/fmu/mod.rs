@@ -115,8 +115,10 @@ pub fn guid(text: &str) -> String {
 }
 
 /// The shared library to pack: `IWMSIM_FMU_LIB` if set, else `libiwmsim_fmu.so` beside the
-/// running executable or in its `deps/` (where cargo builds it with the `iwmsim` command).
-pub fn find_binary() -> Result<PathBuf> {
+/// running executable, in its `deps/` (where cargo builds it with the `iwmsim` command), or in
+/// `build_deps`, the build tree's `deps/` folder the executable was compiled in (so that a binary
+/// installed by `cargo install --path` finds the library of its own build).
+pub fn find_binary(build_deps: Option<&Path>) -> Result<PathBuf> {
     if let Some(path) = std::env::var_os("IWMSIM_FMU_LIB") {
         let path = PathBuf::from(path);
         return if path.is_file() {
@@ -130,14 +132,15 @@ pub fn find_binary() -> Result<PathBuf> {
     }
     let exe = std::env::current_exe().map_err(|e| Error::Input(format!("cannot locate the running executable: {e}")))?;
     let dir = exe.parent().unwrap_or(Path::new("."));
-    let candidates = [dir.join(LIBRARY_FILE), dir.join("deps").join(LIBRARY_FILE)];
+    let mut candidates = vec![dir.join(LIBRARY_FILE), dir.join("deps").join(LIBRARY_FILE)];
+    candidates.extend(build_deps.map(|d| d.join(LIBRARY_FILE)));
     candidates.iter().find(|p| p.is_file()).cloned().ok_or_else(|| {
+        let looked: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
         Error::Input(format!(
-            "the FMU's shared library {LIBRARY_FILE} is not beside {} (looked in {} and {}): build it with `cargo build --release -p \
-             iwmsim-fmu` or point IWMSIM_FMU_LIB at it",
+            "the FMU's shared library {LIBRARY_FILE} was not found for {} (looked in {}): build it with `cargo build --release -p \
+             iwmsim-fmu` in the source tree (a `cargo clean` removes it) or point IWMSIM_FMU_LIB at it",
             exe.display(),
-            candidates[0].display(),
-            candidates[1].display()
+            looked.join(", ")
         ))
     })
 }
