@@ -2,7 +2,8 @@
 1 kHz, drives the corner's hydraulic brake through the stepping API (brake.controller.kind =
 "external"), and the stop is compared with the built-in slip PID's.
 
-Run: python examples/python/abs_controller.py   (after `pip install ./crates/iwmsim-py`)
+Run: python examples/python/abs_controller.py
+Needs: iwmsim with numpy only (`pip install ./crates/iwmsim-py`).
 """
 
 import iwmsim

@@ -2,7 +2,8 @@
 analytic ride RMS on ISO C at 60 km/h, and a small particle-swarm tuning of the absorber's k_d
 and c_d for comfort against road holding (the Pareto front).
 
-Run: python examples/python/design_study.py   (after `pip install ./crates/iwmsim-py`)
+Run: python examples/python/design_study.py
+Needs: iwmsim with numpy only (`pip install ./crates/iwmsim-py`).
 """
 
 import os

@@ -2,10 +2,16 @@
 against tire deflection (road holding) on an ISO-C road at 60 km/h, three road seeds each,
 swept in parallel by iwmsim and plotted if matplotlib is installed.
 
-Run: python examples/python/dvas_tradeoff.py   (after `pip install ./crates/iwmsim-py`)
+Run: python examples/python/dvas_tradeoff.py
+Needs: pandas (`pip install "./crates/iwmsim-py[pandas]"`); matplotlib for the plot (`[plot]`).
 """
 
 import iwmsim
+
+try:
+    import pandas  # noqa: F401  (iwmsim.sweep returns a DataFrame when pandas is installed)
+except ImportError:
+    raise SystemExit('this example needs pandas: pip install "./crates/iwmsim-py[pandas]"')
 
 table = iwmsim.sweep(
     preset="dvas-asphalt-60kmh",

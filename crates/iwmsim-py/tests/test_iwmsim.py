@@ -31,6 +31,17 @@ def test_run_equals_the_cli_summary_bit_for_bit(preset, tmp_path):
     assert r.status == "ok" and r.stop_reason == summary["stop_reason"]
 
 
+def test_a_missing_optional_dependency_names_the_extra_that_installs_it(monkeypatch):
+    r = iwmsim.run(set={"manoeuvre.speed_kmh": 20, "manoeuvre.lead_in_s": 0.1})
+    # An entry of None in sys.modules makes the import fail as if the package were absent.
+    monkeypatch.setitem(__import__("sys").modules, "polars", None)
+    monkeypatch.setitem(__import__("sys").modules, "pandas", None)
+    for call, extra in [(r.to_polars, "polars"), (r.to_pandas, "pandas")]:
+        with pytest.raises(ModuleNotFoundError) as e:
+            call()
+        assert f"iwmsim-py[{extra}]" in str(e.value) and e.value.name == extra
+
+
 def test_run_takes_a_dict_a_toml_string_and_a_path(tmp_path):
     base = iwmsim.run(set={"manoeuvre.speed_kmh": 30.0}, timeseries=False).metrics
     text = "[manoeuvre]\nspeed_kmh = 30.0\n"
@@ -268,7 +279,9 @@ def test_ctrl_c_stops_a_long_run_cleanly(tmp_path):
     assert "interrupted" in out and time.time() - started < 10
 
 
-@pytest.mark.parametrize("name, expect", [("abs_controller.py", "braking_distance_m"), ("design_study.py", "knee:")])
+@pytest.mark.parametrize(
+    "name, expect", [("abs_controller.py", "braking_distance_m"), ("design_study.py", "knee:"), ("dvas_tradeoff.py", "sma_rms_m_s2")]
+)
 def test_the_examples_run(name, expect, tmp_path):
     here = os.path.dirname(os.path.abspath(__file__))
     example = os.path.join(here, "..", "..", "..", "examples", "python", name)

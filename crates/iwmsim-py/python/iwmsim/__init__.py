@@ -129,14 +129,12 @@ class Result:
 
     def to_pandas(self):
         """The time series as a pandas DataFrame (columns named as in ``timeseries.csv``)."""
-        import pandas as pd
-
+        pd = _optional("pandas", "Result.to_pandas()")
         return pd.DataFrame({f"{n} [{u}]": self.timeseries[n] for n, u in self.units.items()})
 
     def to_polars(self):
         """The time series as a polars DataFrame."""
-        import polars as pl
-
+        pl = _optional("polars", "Result.to_polars()")
         return pl.DataFrame({f"{n} [{u}]": self.timeseries[n] for n, u in self.units.items()})
 
     def __repr__(self) -> str:
@@ -215,6 +213,22 @@ def _toml_value(v: Any) -> str:
     if isinstance(v, float):
         return repr(v)
     return json.dumps(v)
+
+
+def _optional(module: str, what: str, extra: str | None = None):
+    """Import an optional dependency, or say which extra of the package installs it."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as e:
+        extra = extra or module
+        raise ModuleNotFoundError(
+            f"{what} needs {module}, which is not installed: pip install {module} "
+            f"(or the package's extra: pip install './crates/iwmsim-py[{extra}]' from the source tree, "
+            f"'[all]' for every optional dependency)",
+            name=module,
+        ) from e
 
 
 def _read_table(path: str):
