@@ -196,19 +196,32 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             "bearing         dynamic vertical force RMS {:.1} N (peak {:.0}); longitudinal load F_ul RMS {:.1} N",
             c.bearing_force_rms_n, c.bearing_force_peak_n, c.uemf_longitudinal_rms_n
         );
-        let note = |v: f64, default: f64, what: &'static str| if v == default { what } else { "" };
-        println!(
-            "not the paper's k_u = motor.srm.uemf_scale = {}{} on Eq. 14 (paper: 1); c_sa = {} N*s/m{}, bearing damping absent from Eq. 1; docs/MODEL.md",
-            sc.motor.srm.uemf_scale,
-            note(sc.motor.srm.uemf_scale, 0.643, " (calibrated)"),
-            sc.suspension.traditional.c_sa,
-            note(sc.suspension.traditional.c_sa, 500.0, " (assumed)")
-        );
+        println!("model           {}", paper_values_note(sc.motor.srm.uemf_scale, sc.suspension.traditional.c_sa));
     }
     if sc.motor.enabled && sc.motor.kind == iwmsim::core::motor::MachineKind::Map {
         println!("machine         torque map with a first-order lag (motor.kind = \"map\"): no electrics, no UEMF; docs/MODEL.md §14");
     }
     println!("run             {} steps in {:.3} s -> {}", o.steps, r.wall_time_s, r.out.display());
+}
+
+/// Which of the two values that are not the paper's this run uses: k_u on Eq. 14 (the paper's
+/// is 1, the calibrated default 0.643) and the bearing damping c_sa (absent from Eq. 1, so the
+/// paper's is 0; the assumed default 500 N*s/m). A run on the paper's own values says so.
+fn paper_values_note(k_u: f64, c_sa: f64) -> String {
+    let mut differ = Vec::new();
+    if k_u != 1.0 {
+        let why = if k_u == 0.643 { " (calibrated)" } else { "" };
+        differ.push(format!("k_u = motor.srm.uemf_scale = {k_u}{why} on Eq. 14 (paper: 1)"));
+    }
+    if c_sa != 0.0 {
+        let why = if c_sa == 500.0 { " (assumed)" } else { "" };
+        differ.push(format!("bearing damping c_sa = {c_sa} N*s/m{why}, absent from Eq. 1"));
+    }
+    if differ.is_empty() {
+        "the paper's equations: k_u = 1 on Eq. 14 and no bearing damping (c_sa = 0), as in Eq. 1; docs/MODEL.md".to_string()
+    } else {
+        format!("not the paper's: {}; docs/MODEL.md", differ.join("; "))
+    }
 }
 
 fn check_file(path: &Path, sets: &[String]) -> Result<()> {

@@ -57,6 +57,27 @@ fn default_run_writes_series_and_summary() {
 
 /// The summary carries the git commit of the build, when built from a checkout (as this test
 /// is), so a result names the code that made it.
+/// The summary's model line names only the values that differ from the paper's: the default
+/// run both, `paper-equations` (k_u = 1) the bearing damping alone, and a run on the paper's
+/// Eq. 1 and Eq. 14 neither. It once printed "not the paper's k_u = 1 (paper: 1)".
+#[test]
+fn the_model_line_names_only_the_values_that_are_not_the_papers() {
+    let dir = tempfile::tempdir().unwrap();
+    let model_line = |args: &[&str]| {
+        let mut all = vec!["run", "--no-timeseries", "--set", "manoeuvre.speed_kmh=20", "--set", "manoeuvre.lead_in_s=0.1"];
+        all.extend_from_slice(args);
+        let o = iwmsim(&all, dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8_lossy(&o.stdout).lines().find(|l| l.starts_with("model ")).expect("a model line").to_string()
+    };
+    let default = model_line(&[]);
+    assert!(default.contains("not the paper's") && default.contains("0.643 (calibrated)") && default.contains("c_sa = 500"), "{default}");
+    let equations = model_line(&["--preset", "paper-equations"]);
+    assert!(!equations.contains("k_u") && equations.contains("c_sa = 500 N*s/m (assumed)"), "{equations}");
+    let printed = model_line(&["--preset", "paper-equations", "--set", "suspension.traditional.c_sa=0"]);
+    assert!(printed.contains("the paper's equations") && !printed.contains("not the paper's"), "{printed}");
+}
+
 #[test]
 fn summary_names_the_commit_it_was_built_from() {
     let tmp = tempfile::tempdir().unwrap();
