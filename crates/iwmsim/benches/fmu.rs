@@ -1,7 +1,7 @@
 //! The cost of the co-simulation layer: the default scenario at 80 km/h with the lead-in (the
 //! whole run) through the FMU's instance (`iwmsim::fmu::Slave`, the code behind `fmi2DoStep`)
-//! at communication steps of 1 ms and of one internal step (50 µs), against `Simulation::run`
-//! of the same scenario. Every output is read after every step, as a master would. Run with
+//! at communication steps of 1 ms and of one internal step (100 µs, the multirate macro step),
+//! against `Simulation::run` of the same scenario. Every output is read after every step, as a master would. Run with
 //! `cargo bench -p iwmsim --bench fmu`.
 
 use iwmsim::fmu::{BaseType, Slave, StepStatus};
@@ -21,7 +21,7 @@ fn simulation_run(bencher: divan::Bencher) {
     bencher.bench(|| sim.run(&mut NoRecorder).unwrap());
 }
 
-#[divan::bench(args = [1e-3, 5e-5], sample_count = 5)]
+#[divan::bench(args = [1e-3, 1e-4], sample_count = 5)]
 fn fmu_instance(bencher: divan::Bencher, h: f64) {
     let text = scenario_file::to_toml(resolved().scenario()).unwrap();
     let base = Slave::new(&text, None).unwrap();
