@@ -106,6 +106,15 @@ iterations = 3
     for f in ["history.csv", "front.csv", "best.toml", "front.svg", "convergence-1.svg", "optimization.json"] {
         assert!(tmp.path().join(f).is_file(), "{f}");
     }
+    // best.toml is the ride the figures describe: a long cruise at 60 km/h with the motor idle,
+    // whose run gives the analytic RMS within 1 % (the base scenario's stop gave others).
+    assert!(matches!(best.manoeuvre, iwmsim::core::Manoeuvre::Cruise { duration_s: Some(d), .. } if d >= 60.0));
+    assert_eq!(best.motor.mode, iwmsim::core::motor::MotorMode::Idle);
+    let outcome = best.build().unwrap().run(&mut iwmsim::NoRecorder).unwrap();
+    let (v, c) = (&outcome.metrics.vehicle, outcome.metrics.corner());
+    for (run, analytic, what) in [(v.sma_rms_m_s2, rms.sma_m_s2, "SMA"), (c.rs_rms_m, rms.rs_m, "RS"), (c.td_rms_m, rms.td_m, "TD")] {
+        assert!((run / analytic - 1.0).abs() < 0.01, "{what}: run {run} against the analytic {analytic}");
+    }
 }
 
 /// Bad problems name what is wrong.

@@ -59,6 +59,8 @@ use crate::overrides::Override;
 use crate::scenario_file::{self, Source};
 use crate::sweep::{FolderLock, Seeds};
 use crate::write::write_atomic;
+use iwmsim_core::Manoeuvre;
+use iwmsim_core::motor::MotorMode;
 use pso::{Evaluation, Point, Settings};
 
 /// An optimisation problem file (or the same definition built in code).
@@ -152,6 +154,11 @@ impl Default for Swarm {
         Self { particles: 16, iterations: 20, seed: 1, archive: 100 }
     }
 }
+
+/// The length of the cruise `best.toml` describes when the problem's figures are the linear
+/// analysis's \[s\]: long enough for its time-domain ride RMS to be within about 1 % of the
+/// analytic ones on an ISO 8608 road (docs/DESIGN-STUDIES.md).
+const LINEAR_CRUISE_S: f64 = 60.0;
 
 /// The linear-analysis figures.
 pub const LINEAR: [&str; 10] = [
@@ -490,6 +497,24 @@ pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'
                 writeln!(text, "# Its run figures are means over the road seeds {:?}: run it with --set seed=S for each.", problem.seeds);
         }
         let mut named = sc.scenario().clone();
+        // Figures of the linear analysis alone (the analytic ride RMS of the stationary ride on
+        // the scenario's road): the scenario they describe is that ride, a long cruise at the
+        // speed with the motor idle (no UEMF, as in the linear model), not the base scenario's
+        // manoeuvre, whose run figures are others.
+        let linear_only = problem.figures.iter().all(|f| !matches!(kind(f), Kind::Run))
+            && problem.figures.iter().any(|f| matches!(kind(f), Kind::Linear));
+        if linear_only {
+            let (speed_kmh, lead_in_s) = (named.manoeuvre.speed_kmh(), named.manoeuvre.lead_in_s());
+            named.manoeuvre = Manoeuvre::Cruise { speed_kmh, duration_s: Some(LINEAR_CRUISE_S), distance_m: None, lead_in_s };
+            named.motor.mode = MotorMode::Idle;
+            named.simulation.t_max = named.simulation.t_max.max(LINEAR_CRUISE_S + 1.0);
+            let _ = writeln!(
+                text,
+                "# Its figures are the linear analysis's (the analytic ride RMS on this road at {speed_kmh} km/h, `iwmsim frf` on this\n\
+                 # file prints them): this is the stationary ride they describe, a {LINEAR_CRUISE_S} s cruise with the motor idle (no\n\
+                 # UEMF, as in the linear model); its run's SMA, RS and TD RMS approach them as the cruise lengthens."
+            );
+        }
         named.name = format!("{}-best", problem.name);
         named.description = format!(
             "The {} of optimisation `{}`: {}.",
