@@ -24,13 +24,13 @@ fn to_py(e: iwmsim::Error) -> PyErr {
         iwmsim::Error::Scenario { error: iwmsim::core::Error::InvalidParameter { name, value, expected, .. }, .. } => {
             ScenarioFailure::new_err((message, name.clone(), value.clone(), expected.clone()))
         }
-        iwmsim::Error::Override { set, field, message: m } => {
+        // Python's words, not the command line's: `set={...}` names the field and its value.
+        iwmsim::Error::Override { set, field, message: m, allowed } => {
             let value = set.split_once('=').map_or("", |(_, v)| v).to_string();
-            ScenarioFailure::new_err((message.clone(), field.clone(), value, m.clone()))
+            let shown = if field.is_empty() { format!("set {set}: {m}") } else { format!("set {field} = {value}: {m}") };
+            ScenarioFailure::new_err((shown, field.clone(), value, allowed.clone()))
         }
-        iwmsim::Error::Key { field, message: m, .. } => {
-            ScenarioFailure::new_err((message.clone(), field.clone(), String::new(), m.clone()))
-        }
+        iwmsim::Error::Key { field, allowed, .. } => ScenarioFailure::new_err((message, field.clone(), String::new(), allowed.clone())),
         iwmsim::Error::Interrupted => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
         iwmsim::Error::Parse { .. } | iwmsim::Error::Input(_) => {
             ScenarioFailure::new_err((message, String::new(), String::new(), String::new()))

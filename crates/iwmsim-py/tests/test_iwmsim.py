@@ -77,6 +77,30 @@ def test_a_bad_set_raises_scenario_error_naming_the_field(overrides, field):
     assert isinstance(e.value, ValueError) and e.value.allowed
 
 
+@pytest.mark.parametrize(
+    "overrides, allowed",
+    [
+        ({"quarter_car.m_b": "abc"}, "a finite number in [1, 100000] kg"),
+        ({"quarter_car.m_b": -1}, "a finite number in [1, 100000] kg"),
+        ({"road.surface": "mud"}, "one of dry_asphalt, wet_asphalt, dry_concrete, wet_cobblestone, dry_cobblestone, snow, ice"),
+    ],
+)
+def test_allowed_holds_what_is_allowed_alone_in_python_words(overrides, allowed):
+    """Regression: .allowed held the whole message, and the message spoke of --set."""
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        iwmsim.run(set=overrides)
+    assert e.value.allowed == allowed
+    assert "--set" not in str(e.value) and str(e.value).startswith(f"set {e.value.field} = ")
+
+
+def test_an_unknown_key_lists_its_sections_keys_as_allowed():
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        iwmsim.run(set={"manoeuvre.speed": 30})
+    assert "manoeuvre.speed_kmh" in str(e.value)
+    keys = e.value.allowed.split(", ")
+    assert "manoeuvre.speed_kmh" in keys and "manoeuvre.kind" in keys and all(k.startswith("manoeuvre.") for k in keys)
+
+
 def test_a_python_pid_closes_the_brake_loop_like_the_built_in_one():
     """The library's slip PID written in Python (slip_pid.py), with the built-in's gains and
     sample period, drives the `external` brake: the stop is the built-in one within 1e-9."""

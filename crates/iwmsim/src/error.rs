@@ -36,6 +36,9 @@ pub enum Error {
         field: String,
         /// What is wrong and what is allowed.
         message: String,
+        /// What is allowed alone (a range with its unit, the names of a choice, the keys of
+        /// the section), empty where the message is all there is.
+        allowed: String,
     },
     /// An override `path = value` that cannot be applied.
     #[error("--set `{set}`: {message}")]
@@ -46,6 +49,8 @@ pub enum Error {
         field: String,
         /// What is wrong and what is allowed.
         message: String,
+        /// What is allowed alone, as for [`Error::Key`].
+        allowed: String,
     },
     /// A run that failed (the air gap closed, a state diverged).
     #[error("the run failed: {0}")]

@@ -31,7 +31,7 @@ impl Override {
     /// Parses the command-line form `path=value`: the value is a TOML literal (number,
     /// boolean, quoted string, array, inline table) or else a bare string.
     pub fn parse(set: &str) -> Result<Self> {
-        let bad = |message: String| Error::Override { set: set.to_string(), field: String::new(), message };
+        let bad = |message: String| Error::Override { set: set.to_string(), field: String::new(), message, allowed: "path=value".into() };
         let (path, raw) = set.split_once('=').ok_or_else(|| bad("expected path=value, e.g. manoeuvre.speed_kmh=60".into()))?;
         let path = path.trim();
         if path.is_empty() || path.split('.').any(str::is_empty) {
@@ -55,8 +55,8 @@ impl Override {
         &self.value
     }
 
-    fn error(&self, message: impl Into<String>) -> Error {
-        Error::Override { set: self.to_string(), field: self.path.clone(), message: message.into() }
+    fn error(&self, message: impl Into<String>, allowed: impl Into<String>) -> Error {
+        Error::Override { set: self.to_string(), field: self.path.clone(), message: message.into(), allowed: allowed.into() }
     }
 }
 
@@ -98,17 +98,23 @@ pub fn apply(table: &mut toml::Table, ov: &Override, defaults: &toml::Value) -> 
     }
     let info = param(&ov.path).ok_or_else(|| {
         let paths: Vec<&str> = PARAMS.iter().map(|p| p.path).collect();
-        ov.error(format!("unknown parameter `{}`{} (`iwmsim params` lists them all)", ov.path, suggestion(&ov.path, &paths)))
+        ov.error(
+            format!("unknown parameter `{}`{} (`iwmsim params` lists them all)", ov.path, suggestion(&ov.path, &paths)),
+            section_keys(ov.path.rsplit_once('.').map_or("", |(s, _)| s)),
+        )
     })?;
     let (section, key) = ov.path.rsplit_once('.').map_or(("", ov.path.as_str()), |(s, k)| (s, k));
     if let Some(variant) = info.variant {
         let kind = current_kind(table, defaults, section);
         if kind.as_deref() != Some(variant) {
-            return Err(ov.error(format!(
-                "`{}` applies only when {section}.kind = \"{variant}\" (here it is \"{}\"); set {section}.kind first",
-                ov.path,
-                kind.unwrap_or_default()
-            )));
+            return Err(ov.error(
+                format!(
+                    "`{}` applies only when {section}.kind = \"{variant}\" (here it is \"{}\"); set {section}.kind first",
+                    ov.path,
+                    kind.unwrap_or_default()
+                ),
+                format!("{section}.kind = \"{variant}\""),
+            ));
         }
     }
     check_value(ov, info)?;
@@ -125,7 +131,7 @@ pub fn apply(table: &mut toml::Table, ov: &Override, defaults: &toml::Value) -> 
             }
             toml::Value::Table(t)
         });
-        node = entry.as_table_mut().ok_or_else(|| ov.error(format!("`{k}` is a value, not a table")))?;
+        node = entry.as_table_mut().ok_or_else(|| ov.error(format!("`{k}` is a value, not a table"), ""))?;
     }
     if key == "kind" && node.get("kind") != Some(&ov.value) {
         // Switching a kind: every key of the old kind goes, the new kind's defaults apply (the
@@ -149,7 +155,7 @@ fn current_kind(table: &toml::Table, defaults: &toml::Value, section: &str) -> O
 
 /// Checks the type and the range of the value against the metadata.
 fn check_value(ov: &Override, info: &ParamInfo) -> Result<()> {
-    check_leaf(info, &ov.value).map_err(|message| ov.error(message))
+    check_leaf(info, &ov.value).map_err(|message| ov.error(message, info.allowed.describe(info.unit)))
 }
 
 /// Checks a value's type and range against its metadata; the error says what is allowed.
@@ -201,7 +207,10 @@ pub(crate) fn check_leaf(info: &ParamInfo, v: &toml::Value) -> std::result::Resu
 /// a key of another `kind` than its section's, or a value of the wrong type or range is an
 /// error naming the key (as a dotted path) and what is allowed. A tagged section without a
 /// `kind` is given the default scenario's first.
-pub(crate) fn check_tree(table: &mut toml::Table, defaults: &toml::Value) -> std::result::Result<(), (String, String)> {
+/// A key's error: the key, what is wrong, and what is allowed alone.
+pub(crate) type KeyError = (String, String, String);
+
+pub(crate) fn check_tree(table: &mut toml::Table, defaults: &toml::Value) -> std::result::Result<(), KeyError> {
     add_default_kinds(table, defaults);
     walk(table, "")
 }
@@ -231,7 +240,13 @@ fn section_mut<'a>(table: &'a mut toml::Table, keys: &[&str]) -> Option<&'a mut 
     }
 }
 
-fn walk(table: &toml::Table, prefix: &str) -> std::result::Result<(), (String, String)> {
+/// The keys of `section` (its parameters' paths, of every kind), as a list to choose from.
+fn section_keys(section: &str) -> String {
+    let keys: Vec<&str> = PARAMS.iter().map(|p| p.path).filter(|p| p.rsplit_once('.').map_or("", |(s, _)| s) == section).collect();
+    keys.join(", ")
+}
+
+fn walk(table: &toml::Table, prefix: &str) -> std::result::Result<(), KeyError> {
     let kind = table.get("kind").and_then(|k| k.as_str());
     for (key, value) in table {
         let path = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
@@ -243,9 +258,10 @@ fn walk(table: &toml::Table, prefix: &str) -> std::result::Result<(), (String, S
                     return Err((
                         path.clone(),
                         format!("is a key of {prefix}.kind = \"{variant}\", not of \"{}\"", kind.unwrap_or_default()),
+                        format!("{prefix}.kind = \"{variant}\""),
                     ));
                 }
-                check_leaf(info, value).map_err(|m| (path.clone(), m))?;
+                check_leaf(info, value).map_err(|m| (path.clone(), m, info.allowed.describe(info.unit)))?;
             }
             None => match value {
                 toml::Value::Table(sub) if PARAMS.iter().any(|p| p.path.starts_with(&format!("{path}."))) => walk(sub, &path)?,
@@ -256,7 +272,7 @@ fn walk(table: &toml::Table, prefix: &str) -> std::result::Result<(), (String, S
                         .filter_map(|p| p.path.strip_prefix(&format!("{prefix}.")).or(if prefix.is_empty() { Some(p.path) } else { None }))
                         .map(|rest| rest.split('.').next().unwrap_or(rest))
                         .collect();
-                    return Err((path.clone(), format!("is not a parameter{}", suggestion(key, &siblings))));
+                    return Err((path.clone(), format!("is not a parameter{}", suggestion(key, &siblings)), section_keys(prefix)));
                 }
             },
         }

@@ -111,7 +111,12 @@ pub fn parse_in(text: &str, origin: &str, base: &Path, overrides: &[Override]) -
     }
     let map_file = crate::torque_map::inline(&mut table, base, &defaults)?;
     // Every key against the metadata first: the error names the key, its unit and range.
-    check_tree(&mut table, &defaults).map_err(|(field, message)| Error::Key { origin: origin.to_string(), field, message })?;
+    check_tree(&mut table, &defaults).map_err(|(field, message, allowed)| Error::Key {
+        origin: origin.to_string(),
+        field,
+        message,
+        allowed,
+    })?;
     if overrides.is_empty() && map_file.is_none() && !added_kind(text, &table) {
         // Untouched text: serde's own errors point at the line.
         return toml::from_str::<Scenario>(text).map_err(|e| parse_error(e.to_string()));

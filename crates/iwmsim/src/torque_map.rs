@@ -161,10 +161,11 @@ pub fn inline(table: &mut toml::Table, base: &Path, defaults: &toml::Value) -> R
     // The file's keys against the metadata of [motor.map], under their scenario names.
     let mut wrapped = toml::Table::new();
     wrapped.insert("motor".into(), toml::Value::Table(toml::Table::from_iter([("map".to_string(), toml::Value::Table(tables.clone()))])));
-    crate::overrides::check_tree(&mut wrapped, defaults).map_err(|(field, message)| Error::Key {
+    crate::overrides::check_tree(&mut wrapped, defaults).map_err(|(field, message, allowed)| Error::Key {
         origin: origin.clone(),
         field,
         message,
+        allowed,
     })?;
     if tables.contains_key("file") {
         return Err(Error::Input(format!("{origin}: a map file cannot name another (motor.map.file)")));
