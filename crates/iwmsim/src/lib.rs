@@ -41,6 +41,7 @@
 #![deny(missing_docs)]
 
 pub mod accuracy;
+pub mod check;
 pub mod design;
 mod error;
 pub mod fmu;

@@ -219,6 +219,24 @@ fn kinds_switch_through_set_and_default_when_absent() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+/// `check` reports every error of a file at once, each naming its field (it reported the
+/// first only); `run` stops at the first.
+#[test]
+fn check_reports_every_error_at_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("three.toml"), "[quarter_car]\nm_bb = 3.0\nm_b = -5.0\n[road]\nsurface = \"mud\"\n").unwrap();
+    let o = iwmsim(&["check", "three.toml"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    for field in ["quarter_car.m_bb", "quarter_car.m_b`", "road.surface"] {
+        assert!(e.contains(field), "`{field}` missing from: {e}");
+    }
+    assert!(e.contains("three.toml: 3 errors"), "{e}");
+    let o = iwmsim(&["run", "three.toml", "--out", "r"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!stderr(&o).contains("3 errors") && !tmp.path().join("r").exists());
+}
+
 #[test]
 fn bad_set_and_missing_file_are_errors() {
     let tmp = tempfile::tempdir().unwrap();
