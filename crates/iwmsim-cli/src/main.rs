@@ -94,8 +94,9 @@ enum Command {
     Optimize(commands::study::OptimizeArgs),
     /// List the named presets: surfaces, road classes, structures, scenarios.
     Presets,
-    /// List every scenario parameter with its unit, default and source.
-    Params,
+    /// List the scenario parameters: path, unit, default and allowed range (--long adds the
+    /// symbol, the meaning and the source).
+    Params(commands::info::ParamsArgs),
 }
 
 fn main() -> ExitCode {
@@ -159,6 +160,6 @@ fn dispatch(command: Command) -> Result<()> {
             info::presets();
             Ok(())
         }
-        Command::Params => info::params(),
+        Command::Params(args) => info::params(args),
     }
 }

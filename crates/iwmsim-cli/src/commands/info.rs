@@ -56,16 +56,54 @@ pub(crate) fn presets() {
     }
 }
 
-/// `iwmsim params`.
-pub(crate) fn params() -> Result<()> {
-    println!("{:<40} {:<10} {:<9} {:<22} {:<48} {:<40} source", "path", "symbol", "unit", "default", "meaning", "allowed");
-    for (p, default) in iwmsim::params_with_defaults()? {
-        let allowed = p.allowed.describe(p.unit);
-        let meaning = match p.variant {
-            Some(kind) => format!("{} (kind = {kind})", p.description),
-            None => p.description.to_string(),
-        };
-        println!("{:<40} {:<10} {:<9} {:<22} {:<48} {:<40} {}", p.path, p.symbol, p.unit, default, meaning, allowed, p.source);
+/// `iwmsim params` arguments.
+#[derive(clap::Args)]
+pub(crate) struct ParamsArgs {
+    /// Only the parameters whose path contains this text (case-insensitive), e.g. `dvas` or
+    /// `motor.control`.
+    pattern: Option<String>,
+    /// Each parameter in full: symbol, unit, default, allowed values, meaning, kind and source.
+    #[arg(long)]
+    long: bool,
+}
+
+/// `iwmsim params`: a compact table (path, unit, default, allowed), or with `--long` each
+/// parameter in full.
+pub(crate) fn params(args: ParamsArgs) -> Result<()> {
+    let ParamsArgs { pattern, long } = args;
+    let needle = pattern.as_deref().map(str::to_lowercase);
+    let rows: Vec<_> = iwmsim::params_with_defaults()?
+        .into_iter()
+        .filter(|(p, _)| needle.as_deref().is_none_or(|n| p.path.to_lowercase().contains(n)))
+        .collect();
+    if rows.is_empty() {
+        anyhow::bail!("no parameter path contains `{}`: `iwmsim params` lists them all", pattern.unwrap_or_default());
+    }
+    if long {
+        for (p, default) in &rows {
+            println!("{}", p.path);
+            println!("  symbol   {}", p.symbol);
+            println!("  unit     {}", if p.unit.is_empty() { "-" } else { p.unit });
+            println!("  default  {default}");
+            println!("  allowed  {}", p.allowed.describe(p.unit));
+            println!("  meaning  {}", p.description);
+            if let Some(kind) = p.variant {
+                println!("  kind     applies when the section's kind = \"{kind}\"");
+            }
+            println!("  source   {}", p.source);
+        }
+        return Ok(());
+    }
+    // A long default (a table of angles) or rule is cut in the compact table; --long has it whole.
+    let cut =
+        |d: &str, n: usize| if d.chars().count() > n { format!("{}…", d.chars().take(n - 1).collect::<String>()) } else { d.to_string() };
+    let short = |d: &str| cut(d, 24);
+    let wp = rows.iter().map(|(p, _)| p.path.len()).max().unwrap_or(0).max(4);
+    let wu = rows.iter().map(|(p, _)| p.unit.chars().count()).max().unwrap_or(0).max(4);
+    let wd = rows.iter().map(|(_, d)| short(d).chars().count()).max().unwrap_or(0).max(7);
+    println!("{:<wp$}  {:<wu$}  {:<wd$}  allowed", "path", "unit", "default");
+    for (p, default) in &rows {
+        println!("{:<wp$}  {:<wu$}  {:<wd$}  {}", p.path, p.unit, short(default), cut(&p.allowed.describe(p.unit), 72));
     }
     Ok(())
 }

@@ -144,6 +144,32 @@ fn embedded_presets_are_the_shipped_files_and_default_is_the_builtin() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+/// The compact listing fits a terminal (it had lines of up to 696 characters), a pattern
+/// filters it, `--long` gives the meaning and source, and a pattern that matches nothing says so.
+#[test]
+fn params_is_compact_filtered_and_long_on_request() {
+    let tmp = tempfile::tempdir().unwrap();
+    let all = iwmsim(&["params"], tmp.path());
+    let all = String::from_utf8_lossy(&all.stdout).into_owned();
+    let widest = all.lines().map(|l| l.chars().count()).max().unwrap();
+    assert!(widest <= 170, "a line of {widest} characters");
+    let o = iwmsim(&["params", "DVAS"], tmp.path());
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    let rows: Vec<&str> = out.lines().skip(1).collect();
+    assert!(!rows.is_empty() && rows.iter().all(|l| l.starts_with("suspension.dvas.")), "{out}");
+    assert!(rows.iter().any(|l| l.starts_with("suspension.dvas.k_d ") && l.contains("N/m")), "{out}");
+    let o = iwmsim(&["params", "quarter_car.m_b", "--long"], tmp.path());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("  meaning  sprung mass") && out.contains("  source   paper Table 2") && out.contains("  allowed  a finite number"),
+        "{out}"
+    );
+    let o = iwmsim(&["params", "nothing-like-this"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no parameter path contains `nothing-like-this`"), "{}", stderr(&o));
+}
+
 #[test]
 fn params_lists_every_scalar_with_its_default() {
     let tmp = tempfile::tempdir().unwrap();
@@ -170,7 +196,7 @@ fn params_lists_every_scalar_with_its_default() {
         assert!(out.contains(p.path), "{} listed", p.path);
     }
     let line = out.lines().find(|l| l.starts_with("quarter_car.m_b ")).unwrap();
-    assert!(line.contains("332") && line.contains("kg") && line.contains("paper Table 2"), "{line}");
+    assert!(line.contains("332") && line.contains("kg") && line.contains("[1, 100000]"), "{line}");
 }
 
 #[test]
