@@ -8,9 +8,7 @@
 //! error is therefore found with the earlier fields at their defaults, and a field is reported
 //! once.
 
-use std::path::{Path, PathBuf};
-
-use iwmsim_core::Scenario;
+use iwmsim_core::{ResolvedScenario, Scenario};
 
 use crate::error::Error;
 use crate::overrides::{Override, apply, check_tree};
@@ -19,32 +17,32 @@ use crate::scenario_file::Source;
 /// At most this many validation rounds (each removes one field).
 const MAX_ROUNDS: usize = 64;
 
-/// Every error of `source` with `overrides`, in the order found; empty if it resolves.
-pub fn check_all(source: &Source, overrides: &[Override]) -> Vec<Error> {
+/// The resolved scenario of `source` with `overrides`, or every error, in the order found (at
+/// least one).
+pub fn check_all(source: &Source, overrides: &[Override]) -> Result<ResolvedScenario, Vec<Error>> {
     // The first error as loading reports it (with the line of a syntax error and the
-    // suggestions of an unknown name), and none if the scenario resolves.
-    let Err(first) = crate::scenario_file::resolve(source, overrides) else { return Vec::new() };
+    // suggestions of an unknown name).
+    let first = match crate::scenario_file::resolve(source, overrides) {
+        Ok(resolved) => return Ok(resolved),
+        Err(e) => e,
+    };
     let origin = source.origin();
-    let Ok(text) = source.text() else { return vec![first] };
-    let Ok(mut table) = toml::from_str::<toml::Table>(&text) else { return vec![first] };
-    let Ok(defaults) = toml::Value::try_from(Scenario::default()) else { return vec![first] };
+    let Ok(text) = source.text() else { return Err(vec![first]) };
+    let Ok(mut table) = toml::from_str::<toml::Table>(&text) else { return Err(vec![first]) };
+    let Ok(defaults) = toml::Value::try_from(Scenario::default()) else { return Err(vec![first]) };
     let mut errors = Vec::new();
     for ov in overrides {
         if let Err(e) = apply(&mut table, ov, &defaults) {
             errors.push(e);
         }
     }
-    let base = match source {
-        Source::File(path) => path.parent().unwrap_or(Path::new("")).to_path_buf(),
-        _ => PathBuf::new(),
-    };
-    if let Err(e) = crate::torque_map::inline(&mut table, &base, &defaults) {
+    if let Err(e) = crate::torque_map::inline(&mut table, &source.base_dir(), &defaults) {
         errors.push(e);
-        return errors;
+        return Err(errors);
     }
     // Loading failed, so the search finds at least one error; should it not, the first stands.
     let errors = find(&mut table, &defaults, &origin, errors);
-    if errors.is_empty() { vec![first] } else { errors }
+    Err(if errors.is_empty() { vec![first] } else { errors })
 }
 
 /// The key and validation errors of `table` after the overrides' `errors`.
@@ -106,7 +104,7 @@ mod tests {
         let path = dir.path().join("s.toml");
         std::fs::write(&path, text).unwrap();
         let ovs: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
-        check_all(&Source::File(path), &ovs).iter().map(|e| e.field().unwrap_or("").to_string()).collect()
+        check_all(&Source::File(path), &ovs).err().unwrap_or_default().iter().map(|e| e.field().unwrap_or("").to_string()).collect()
     }
 
     /// Three errors of three kinds (an unknown key, a key out of range, a value that fails

@@ -96,14 +96,14 @@ pub fn apply(table: &mut toml::Table, ov: &Override, defaults: &toml::Value) -> 
         }
         return Ok(());
     }
+    let (section, key) = ov.path.rsplit_once('.').map_or(("", ov.path.as_str()), |(s, k)| (s, k));
     let info = param(&ov.path).ok_or_else(|| {
         let paths: Vec<&str> = PARAMS.iter().map(|p| p.path).collect();
         ov.error(
             format!("unknown parameter `{}`{} (`iwmsim params` lists them all)", ov.path, suggestion(&ov.path, &paths)),
-            section_keys(ov.path.rsplit_once('.').map_or("", |(s, _)| s)),
+            section_keys(section),
         )
     })?;
-    let (section, key) = ov.path.rsplit_once('.').map_or(("", ov.path.as_str()), |(s, k)| (s, k));
     if let Some(variant) = info.variant {
         let kind = current_kind(table, defaults, section);
         if kind.as_deref() != Some(variant) {

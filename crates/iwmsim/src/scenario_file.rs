@@ -49,6 +49,15 @@ pub enum Source {
 }
 
 impl Source {
+    /// The folder a file the scenario names (`motor.map.file`) is read relative to: the
+    /// scenario file's, or the working folder for a preset or text.
+    pub fn base_dir(&self) -> PathBuf {
+        match self {
+            Source::File(path) => path.parent().unwrap_or(Path::new("")).to_path_buf(),
+            _ => PathBuf::new(),
+        }
+    }
+
     /// Where it came from, in words (for messages).
     pub fn origin(&self) -> String {
         match self {
@@ -83,11 +92,7 @@ pub fn preset(name: &str) -> Result<&'static Preset> {
 /// folder for a preset or text) and its tables put in ([`crate::torque_map::inline`]).
 pub fn load(source: &Source, overrides: &[Override]) -> Result<Scenario> {
     let text = source.text()?;
-    let base = match source {
-        Source::File(path) => path.parent().unwrap_or(Path::new("")).to_path_buf(),
-        _ => PathBuf::new(),
-    };
-    parse_in(&text, &source.origin(), &base, overrides)
+    parse_in(&text, &source.origin(), &source.base_dir(), overrides)
 }
 
 /// Loads, overrides and resolves (validates) a scenario.

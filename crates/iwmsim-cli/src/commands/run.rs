@@ -226,14 +226,16 @@ fn paper_values_note(k_u: f64, c_sa: f64) -> String {
 
 fn check_file(path: &Path, sets: &[String]) -> Result<()> {
     // Every error at once (each later one found with the earlier fields at their defaults).
-    let errors = iwmsim::check::check_all(&Source::File(path.to_path_buf()), &crate::overrides(sets)?);
-    if errors.len() > 1 {
-        for e in &errors {
-            eprintln!("error: {e}");
+    let resolved = match iwmsim::check::check_all(&Source::File(path.to_path_buf()), &crate::overrides(sets)?) {
+        Ok(resolved) => resolved,
+        Err(mut errors) if errors.len() == 1 => return Err(errors.remove(0).into()),
+        Err(errors) => {
+            for e in &errors {
+                eprintln!("error: {e}");
+            }
+            anyhow::bail!("{}: {} errors", path.display(), errors.len());
         }
-        anyhow::bail!("{}: {} errors", path.display(), errors.len());
-    }
-    let resolved = resolve(&Source::File(path.to_path_buf()), sets)?;
+    };
     let sim = resolved.build().map_err(|error| iwmsim::Error::Scenario { origin: path.display().to_string(), error })?;
     println!(
         "{}: ok ({:?}, {}, {:.1} km/h)",

@@ -215,17 +215,17 @@ def _toml_value(v: Any) -> str:
     return json.dumps(v)
 
 
-def _optional(module: str, what: str, extra: str | None = None):
-    """Import an optional dependency, or say which extra of the package installs it."""
+def _optional(module: str, what: str):
+    """Import an optional dependency, or say which extra of the package installs it (each
+    extra is named after its module)."""
     import importlib
 
     try:
         return importlib.import_module(module)
     except ImportError as e:
-        extra = extra or module
         raise ModuleNotFoundError(
             f"{what} needs {module}, which is not installed: pip install {module} "
-            f"(or the package's extra: pip install './crates/iwmsim-py[{extra}]' from the source tree, "
+            f"(or the package's extra: pip install './crates/iwmsim-py[{module}]' from the source tree, "
             f"'[all]' for every optional dependency)",
             name=module,
         ) from e
