@@ -205,16 +205,17 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
 }
 
 /// Which of the two values that are not the paper's this run uses: k_u on Eq. 14 (the paper's
-/// is 1, the calibrated default 0.643) and the bearing damping c_sa (absent from Eq. 1, so the
-/// paper's is 0; the assumed default 500 N*s/m). A run on the paper's own values says so.
+/// is 1, the default is the calibrated value) and the bearing damping c_sa (absent from Eq. 1, so
+/// the paper's is 0; the default is assumed). A run on the paper's own values says so.
 fn paper_values_note(k_u: f64, c_sa: f64) -> String {
+    let defaults = iwmsim::Scenario::default();
     let mut differ = Vec::new();
     if k_u != 1.0 {
-        let why = if k_u == 0.643 { " (calibrated)" } else { "" };
+        let why = if k_u == defaults.motor.srm.uemf_scale { " (calibrated)" } else { "" };
         differ.push(format!("k_u = motor.srm.uemf_scale = {k_u}{why} on Eq. 14 (paper: 1)"));
     }
     if c_sa != 0.0 {
-        let why = if c_sa == 500.0 { " (assumed)" } else { "" };
+        let why = if c_sa == defaults.suspension.traditional.c_sa { " (assumed)" } else { "" };
         differ.push(format!("bearing damping c_sa = {c_sa} N*s/m{why}, absent from Eq. 1"));
     }
     if differ.is_empty() {
