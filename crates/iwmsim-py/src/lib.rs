@@ -196,7 +196,7 @@ fn sweep_case(py: Python<'_>, spec: String, out: String, index: usize, source: O
 
 /// Regenerates the paper's study into `out`; returns the report as a dict.
 #[pyfunction]
-#[pyo3(signature = (out, seeds=None, speeds=None, quick=false, sets=Vec::new(), jobs=None, source=None, extended=false))]
+#[pyo3(signature = (out, seeds=None, speeds=None, quick=false, sets=Vec::new(), jobs=None, source=None, extended=false, force=false))]
 #[allow(clippy::too_many_arguments)]
 fn paper<'py>(
     py: Python<'py>,
@@ -208,6 +208,7 @@ fn paper<'py>(
     jobs: Option<usize>,
     source: Option<(String, String)>,
     extended: bool,
+    force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut settings = iwmsim::paper::Settings::of(quick, extended);
     if let Some(s) = seeds {
@@ -221,7 +222,7 @@ fn paper<'py>(
     resolve(&settings.source, &settings.base)?;
     let out = PathBuf::from(out);
     warn_jobs(py, jobs)?;
-    let report = py.detach(|| iwmsim::paper::run(&out, &settings, jobs, &|_, _| true)).map_err(to_py)?;
+    let report = py.detach(|| iwmsim::paper::run(&out, &settings, jobs, force, &|_, _| true)).map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("index", report.index.display().to_string())?;
     d.set_item("runs", report.runs)?;
@@ -234,7 +235,7 @@ fn paper<'py>(
 
 /// The motor's Fig. 3 and Fig. 5 into `out`; returns the map's cells and the files.
 #[pyfunction]
-#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=10.0, dt=1e-5))]
+#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=10.0, dt=1e-5, force=false))]
 #[allow(clippy::too_many_arguments)]
 fn srm_map<'py>(
     py: Python<'py>,
@@ -243,10 +244,11 @@ fn srm_map<'py>(
     sets: Vec<(String, String)>,
     speed_kmh: f64,
     dt: f64,
+    force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     let out = PathBuf::from(out);
-    let r = py.detach(|| iwmsim::srm_map::run(&resolved, speed_kmh, dt, &out)).map_err(to_py)?;
+    let r = py.detach(|| iwmsim::srm_map::run(&resolved, speed_kmh, dt, &out, force)).map_err(to_py)?;
     let d = PyDict::new(py);
     let cells: Vec<(f64, f64, f64, f64, f64)> =
         r.cells.iter().map(|c| (c.theta_on_deg, c.theta_off_deg, c.stats.mean, c.stats.std, c.stats.peak_current)).collect();
@@ -260,7 +262,7 @@ fn srm_map<'py>(
 /// The Floquet stability of the air gap over a speed range; returns speeds, growth rates,
 /// multipliers and the unstable bands, and writes the table and plot into `out`.
 #[pyfunction]
-#[pyo3(signature = (out, source=None, sets=Vec::new(), from_kmh=20.0, to_kmh=80.0, step_kmh=0.5, mode="auto"))]
+#[pyo3(signature = (out, source=None, sets=Vec::new(), from_kmh=20.0, to_kmh=80.0, step_kmh=0.5, mode="auto", force=false))]
 #[allow(clippy::too_many_arguments)]
 fn stability<'py>(
     py: Python<'py>,
@@ -271,16 +273,12 @@ fn stability<'py>(
     to_kmh: f64,
     step_kmh: f64,
     mode: &str,
+    force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     let out = PathBuf::from(out);
-    let structure = format!("{:?}", resolved.suspension.structure);
-    let scan = py
-        .detach(|| {
-            let scan = iwmsim::stability::scan_with(&resolved, (from_kmh, to_kmh, step_kmh), iwmsim::stability::Mode::parse(mode)?)?;
-            iwmsim::stability::write(&scan, &structure, &out)?;
-            Ok::<_, iwmsim::Error>(scan)
-        })
+    let (scan, _) = py
+        .detach(|| iwmsim::stability::run(&resolved, (from_kmh, to_kmh, step_kmh), iwmsim::stability::Mode::parse(mode)?, &out, force))
         .map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("speeds_kmh", scan.speeds_kmh.clone())?;
@@ -292,18 +290,19 @@ fn stability<'py>(
 
 /// The damped modes (`iwmsim modes`), written into `out`; returns their JSON.
 #[pyfunction]
-#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=None))]
+#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=None, force=false))]
 fn modes(
     py: Python<'_>,
     out: String,
     source: Option<(String, String)>,
     sets: Vec<(String, String)>,
     speed_kmh: Option<f64>,
+    force: bool,
 ) -> PyResult<String> {
     let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     py.detach(|| {
         let report = iwmsim::linear::modes_report(&resolved, speed_kmh)?;
-        report.write(&PathBuf::from(out))?;
+        report.write(&PathBuf::from(out), force)?;
         Ok::<_, iwmsim::Error>(report.to_json().to_string())
     })
     .map_err(to_py)
@@ -312,7 +311,7 @@ fn modes(
 /// The frequency responses and the analytic ride RMS (`iwmsim frf`), written into `out`;
 /// returns the RMS and peaks as JSON.
 #[pyfunction]
-#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=None, iso_class=None, uemf=false, from_hz=0.1, to_hz=1000.0, points=600))]
+#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=None, iso_class=None, uemf=false, from_hz=0.1, to_hz=1000.0, points=600, force=false))]
 #[allow(clippy::too_many_arguments)]
 fn frf(
     py: Python<'_>,
@@ -325,12 +324,13 @@ fn frf(
     from_hz: f64,
     to_hz: f64,
     points: usize,
+    force: bool,
 ) -> PyResult<String> {
     let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     let class = iso_class.map(|c| iwmsim::linear::parse_class(&c)).transpose().map_err(to_py)?;
     py.detach(|| {
         let report = iwmsim::linear::frf_report(&resolved, speed_kmh, class, uemf, (from_hz, to_hz, points))?;
-        report.write(&PathBuf::from(out))?;
+        report.write(&PathBuf::from(out), force)?;
         Ok::<_, iwmsim::Error>(report.to_json().to_string())
     })
     .map_err(to_py)

@@ -347,10 +347,14 @@ def test_design_studies_from_python_are_the_cli_s(tmp_path):
     m = iwmsim.modes(set={"suspension.structure": "dvas"}, speed_kmh=40.0, out=str(tmp_path / "pm"))
     assert m == json.loads(done.stdout)
     assert len(m["modes"]) == 4 and m["modes_with_uemf"][3]["frequency_hz"] < m["modes"][3]["frequency_hz"]
-    done = cli("frf", "--class", "C", "--speed-kmh", "60", "--json", "--out", "f", cwd=tmp_path)
+    done = cli("frf", "--iso-class", "C", "--speed-kmh", "60", "--json", "--out", "f", cwd=tmp_path)
     f = iwmsim.frf(iso_class="C", speed_kmh=60.0, out=str(tmp_path / "pf"))
     assert f == json.loads(done.stdout)
     assert f["rms"]["sma_m_s2"] > 0 and os.path.exists(tmp_path / "pf" / "frf.csv")
+    # The command line's overwrite policy: other inputs need force=True.
+    with pytest.raises(iwmsim.ScenarioError, match=r'class: "C" there, "A" here'):
+        iwmsim.frf(iso_class="A", speed_kmh=60.0, out=str(tmp_path / "pf"))
+    assert iwmsim.frf(iso_class="A", speed_kmh=60.0, out=str(tmp_path / "pf"), force=True)["rms"]["sma_m_s2"] < f["rms"]["sma_m_s2"]
     with pytest.raises(iwmsim.ScenarioError, match="ISO 8608 class"):
         iwmsim.frf(iso_class="Z", out=str(tmp_path / "bad"))
     problem = tmp_path / "p.toml"

@@ -45,6 +45,7 @@ pub mod check;
 pub mod design;
 mod error;
 pub mod fmu;
+pub mod folder;
 pub mod html;
 pub mod linear;
 pub mod optimize;

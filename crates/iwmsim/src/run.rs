@@ -79,29 +79,13 @@ pub fn study_out_dir(name: &str) -> PathBuf {
     Path::new("out").join(folder_name(name, "study"))
 }
 
-/// Refuses to replace the results of a different scenario in `out` unless `force`.
-fn check_replace(resolved: &ResolvedScenario, out: &Path, force: bool) -> Result<()> {
-    let Ok(text) = std::fs::read_to_string(out.join("summary.json")) else { return Ok(()) };
-    let Ok(old) = serde_json::from_str::<serde_json::Value>(&text) else { return Ok(()) };
-    let new = serde_json::to_value(resolved).unwrap_or_default();
-    if force || old.get("scenario") == Some(&new) {
-        return Ok(());
-    }
-    let name = old["scenario"]["name"].as_str().unwrap_or("?");
-    Err(Error::Input(format!(
-        "{} holds the results of a different scenario (\"{name}\"); give another --out, or --force to replace them",
-        out.display()
-    )))
-}
-
 /// Builds and runs `resolved` into `out`: `summary.json` and (with `timeseries`)
 /// `timeseries.csv`, committed together when the run has succeeded. A failed run commits no
 /// file and leaves no folder it created; a run without a time series removes an old one, so
 /// the folder never mixes two runs.
 pub fn run_to_folder(resolved: &ResolvedScenario, out: &Path, options: &RunOptions) -> Result<RunReport> {
     let sim = resolved.build().map_err(|error| Error::Scenario { origin: resolved.name.clone(), error })?;
-    crate::sweep::refuse_another_kind(out, "summary.json")?;
-    check_replace(resolved, out, options.force)?;
+    crate::folder::check_run(out, &serde_json::to_value(resolved).unwrap_or_default(), options.force)?;
     let created = !out.exists();
     std::fs::create_dir_all(out).io("create the output folder", out)?;
     remove_stale_files(out);

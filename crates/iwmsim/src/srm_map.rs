@@ -11,7 +11,7 @@ use iwmsim_core::units::kmh_to_ms;
 use iwmsim_core::{Integrator, ResolvedScenario};
 use rayon::prelude::*;
 
-use crate::error::{Error, IoContext, Result};
+use crate::error::{Error, Result};
 use crate::plot::{Chart, HeatMap, Legend, Series, render, render_heat};
 use crate::write::write_atomic;
 
@@ -232,15 +232,16 @@ pub struct SrmMapReport {
 }
 
 /// Fig. 3 and the Fig. 5 map of `resolved`'s motor at `speed_kmh` with steps `dt` \[s\] by
-/// `resolved`'s integrator, written into `out`.
-pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path) -> Result<SrmMapReport> {
+/// `resolved`'s integrator, written into `out` under the folder policy of [`crate::folder`]
+/// (`force` replaces a map of other inputs).
+pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path, force: bool) -> Result<SrmMapReport> {
     if !(speed_kmh.is_finite() && (1.0..=300.0).contains(&speed_kmh)) {
         return Err(Error::Input(format!("invalid --speed-kmh {speed_kmh}: expected a speed in [1, 300] km/h")));
     }
     if !(dt.is_finite() && (1e-7..=1e-4).contains(&dt)) {
         return Err(Error::Input(format!("invalid --dt {dt}: expected a step in [1e-7, 1e-4] s")));
     }
-    std::fs::create_dir_all(out).io("create the output folder", out)?;
+    crate::folder::claim(out, "srm-map", &serde_json::json!({"scenario": resolved, "speed_kmh": speed_kmh, "dt": dt}), force)?;
     let topology = resolved.topology();
     let magnetics = Magnetics::new(&resolved.motor.srm.magnetics, topology.n_r);
     let mut files = write_fig3(&magnetics, resolved.motor.control.current_limit, out, "")?;

@@ -158,6 +158,25 @@ pub fn write(scan: &StabilityScan, structure: &str, out: &Path) -> Result<PathBu
     Ok(path)
 }
 
+/// `iwmsim stability`: claims `out` under the folder policy of [`crate::folder`] (`force`
+/// replaces a scan of other inputs), scans `resolved` over `range` about `mode`
+/// ([`scan_with`]) and writes the table and the plot ([`write`]); returns the scan and the
+/// table's path.
+pub fn run(resolved: &ResolvedScenario, range: (f64, f64, f64), mode: Mode, out: &Path, force: bool) -> Result<(StabilityScan, PathBuf)> {
+    let inputs = serde_json::json!({
+        "scenario": resolved,
+        "from_kmh": range.0,
+        "to_kmh": range.1,
+        "step_kmh": range.2,
+        "mode": format!("{mode:?}").to_lowercase(),
+    });
+    crate::folder::check(out, "stability", &inputs, force)?;
+    let scan = scan_with(resolved, range, mode)?;
+    crate::folder::claim(out, "stability", &inputs, force)?;
+    let csv = write(&scan, &format!("{:?}", resolved.suspension.structure), out)?;
+    Ok((scan, csv))
+}
+
 /// The machine presets of the topology study.
 pub const MACHINE_PRESETS: [&str; 4] = ["srm-6-4", "srm-8-6", "srm-10-8", "srm-12-8"];
 

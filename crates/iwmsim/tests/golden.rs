@@ -152,7 +152,8 @@ fn file_digests(dir: &Path) -> BTreeMap<String, Value> {
             }
             let name = path.strip_prefix(dir).unwrap().to_string_lossy().replace('\\', "/");
             let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-            if ["svg", "png", "pdf", "html"].contains(&ext) || name == "index.md" {
+            // The manifest records the inputs and the version, not results.
+            if ["svg", "png", "pdf", "html"].contains(&ext) || name == "index.md" || name == iwmsim::folder::MANIFEST {
                 continue;
             }
             let bytes = std::fs::read(&path).unwrap();
@@ -222,29 +223,27 @@ fn the_analysis_commands_reproduce_their_golden_records() {
     };
     for preset in ["default", "srm-12-8"] {
         case(format!("srm-map {preset}"), &|dir| {
-            iwmsim::srm_map::run(&resolved(preset), 10.0, 1e-5, dir).unwrap();
+            iwmsim::srm_map::run(&resolved(preset), 10.0, 1e-5, dir, false).unwrap();
         });
     }
     for preset in ["default", "dvas-asphalt-60kmh", "srm-10-8"] {
         case(format!("stability {preset}"), &|dir| {
-            let r = resolved(preset);
-            let scan = iwmsim::stability::scan(&r, (20.0, 80.0, 0.5)).unwrap();
-            iwmsim::stability::write(&scan, &format!("{:?}", r.suspension.structure), dir).unwrap();
+            iwmsim::stability::run(&resolved(preset), (20.0, 80.0, 0.5), iwmsim::stability::Mode::Braking, dir, false).unwrap();
         });
     }
     for preset in ["default", "dvas-asphalt-60kmh"] {
         case(format!("modes {preset}"), &|dir| {
-            iwmsim::linear::modes_report(&resolved(preset), None).unwrap().write(dir).unwrap();
+            iwmsim::linear::modes_report(&resolved(preset), None).unwrap().write(dir, false).unwrap();
         });
         case(format!("modes {preset} --speed-kmh 40"), &|dir| {
-            iwmsim::linear::modes_report(&resolved(preset), Some(40.0)).unwrap().write(dir).unwrap();
+            iwmsim::linear::modes_report(&resolved(preset), Some(40.0)).unwrap().write(dir, false).unwrap();
         });
         case(format!("frf {preset}"), &|dir| {
-            iwmsim::linear::frf_report(&resolved(preset), None, None, false, (0.1, 1000.0, 600)).unwrap().write(dir).unwrap();
+            iwmsim::linear::frf_report(&resolved(preset), None, None, false, (0.1, 1000.0, 600)).unwrap().write(dir, false).unwrap();
         });
         case(format!("frf {preset} --uemf --class C"), &|dir| {
             let class = Some(iwmsim::core::road::IsoClass::C);
-            iwmsim::linear::frf_report(&resolved(preset), None, class, true, (0.1, 1000.0, 600)).unwrap().write(dir).unwrap();
+            iwmsim::linear::frf_report(&resolved(preset), None, class, true, (0.1, 1000.0, 600)).unwrap().write(dir, false).unwrap();
         });
     }
     check_or_write(&records().join("commands/analyses.json"), &serde_json::to_value(record).unwrap());
@@ -255,6 +254,6 @@ fn the_analysis_commands_reproduce_their_golden_records() {
 fn the_quick_paper_reproduces_its_golden_record() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("paper");
-    iwmsim::paper::run(&out, &iwmsim::paper::Settings::of(true, false), None, &|_, _| true).unwrap();
+    iwmsim::paper::run(&out, &iwmsim::paper::Settings::of(true, false), None, false, &|_, _| true).unwrap();
     check_or_write(&records().join("commands/paper-quick.json"), &serde_json::to_value(file_digests(&out)).unwrap());
 }

@@ -29,6 +29,10 @@ pub(crate) struct SrmMapArgs {
     /// Output folder.
     #[arg(long, default_value = "out/srm-map")]
     out: PathBuf,
+    /// Replace the output of other inputs in the folder (a re-run with the same inputs replaces
+    /// its own without it; another command's folder is refused).
+    #[arg(long)]
+    force: bool,
     /// Vehicle speed of the Fig. 5 map [km/h]; the paper's trends show at low speed.
     #[arg(long, default_value_t = 10.0)]
     speed_kmh: f64,
@@ -67,6 +71,10 @@ pub(crate) struct StabilityArgs {
     /// Output folder.
     #[arg(long, default_value = "out/stability")]
     out: PathBuf,
+    /// Replace the output of other inputs in the folder (a re-run with the same inputs replaces
+    /// its own without it; another command's folder is refused).
+    #[arg(long)]
+    force: bool,
     /// Print nothing on success.
     #[arg(long, short)]
     quiet: bool,
@@ -82,6 +90,10 @@ pub(crate) struct ModesArgs {
     /// Output folder (modes.csv, modes.json).
     #[arg(long, default_value = "out/modes")]
     out: PathBuf,
+    /// Replace the output of other inputs in the folder (a re-run with the same inputs replaces
+    /// its own without it; another command's folder is refused).
+    #[arg(long)]
+    force: bool,
     /// Print the modes as JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -95,8 +107,8 @@ pub(crate) struct FrfArgs {
     #[arg(long)]
     speed_kmh: Option<f64>,
     /// ISO 8608 class A-H of the ride RMS (default: the scenario road's, or A).
-    #[arg(long, value_parser = parse_class)]
-    class: Option<IsoClass>,
+    #[arg(long, value_parser = parse_class, alias = "class")]
+    iso_class: Option<IsoClass>,
     /// Include the linearised UEMF stiffness of the chopping steady state at that speed.
     #[arg(long)]
     uemf: bool,
@@ -112,6 +124,10 @@ pub(crate) struct FrfArgs {
     /// Output folder (frf.csv, frf.json, frf-road and frf-force plots).
     #[arg(long, default_value = "out/frf")]
     out: PathBuf,
+    /// Replace the output of other inputs in the folder (a re-run with the same inputs replaces
+    /// its own without it; another command's folder is refused).
+    #[arg(long)]
+    force: bool,
     /// Print the RMS and peaks as JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -171,20 +187,18 @@ pub(crate) fn accuracy(args: AccuracyArgs) -> Result<()> {
 
 /// `iwmsim srm-map`.
 pub(crate) fn srm_map(args: SrmMapArgs) -> Result<()> {
-    let SrmMapArgs { scenario, out, speed_kmh, dt, export_map, quiet } = args;
+    let SrmMapArgs { scenario, out, force, speed_kmh, dt, export_map, quiet } = args;
     let resolved = scenario.resolve()?;
     let started = Instant::now();
     // The map first: an SRM it cannot be computed from is refused before Fig. 5 runs.
     let map = match &export_map {
-        Some(path) => {
-            let path = path.clone().unwrap_or_else(|| out.join("map.toml"));
-            let map = torque_map::export(&resolved, dt)?;
-            torque_map::write(&map, &path)?;
-            Some((path, map))
-        }
+        Some(path) => Some((path.clone().unwrap_or_else(|| out.join("map.toml")), torque_map::export(&resolved, dt)?)),
         None => None,
     };
-    let r = srm_map::run(&resolved, speed_kmh, dt, &out)?;
+    let r = srm_map::run(&resolved, speed_kmh, dt, &out, force)?;
+    if let Some((path, map)) = &map {
+        torque_map::write(map, path)?;
+    }
     if !quiet {
         println!(
             "srm-map         Fig. 3 and Fig. 5 at {speed_kmh} km/h ({} cells) in {:.2} s -> {}",
@@ -214,12 +228,11 @@ pub(crate) fn srm_map(args: SrmMapArgs) -> Result<()> {
 
 /// `iwmsim stability`.
 pub(crate) fn stability(args: StabilityArgs) -> Result<()> {
-    let StabilityArgs { scenario, from_kmh, to_kmh, step_kmh, mode, out, quiet } = args;
+    let StabilityArgs { scenario, from_kmh, to_kmh, step_kmh, mode, out, force, quiet } = args;
     let mode = stability::Mode::parse(&mode)?;
     let resolved = scenario.resolve()?;
-    let scan = stability::scan_with(&resolved, (from_kmh, to_kmh, step_kmh), mode)?;
+    let (scan, csv) = stability::run(&resolved, (from_kmh, to_kmh, step_kmh), mode, &out, force)?;
     let structure = format!("{:?}", resolved.suspension.structure);
-    let csv = stability::write(&scan, &structure, &out)?;
     if !quiet {
         println!(
             "stability       {structure}, {from_kmh}-{to_kmh} km/h every {step_kmh} km/h ({} speeds): largest growth rate {:+.2} 1/s -> {}",
@@ -239,10 +252,10 @@ pub(crate) fn stability(args: StabilityArgs) -> Result<()> {
 
 /// `iwmsim modes`.
 pub(crate) fn modes(args: ModesArgs) -> Result<()> {
-    let ModesArgs { scenario, speed_kmh, out, json } = args;
+    let ModesArgs { scenario, speed_kmh, out, force, json } = args;
     let resolved = scenario.resolve()?;
     let report = iwmsim::linear::modes_report(&resolved, speed_kmh)?;
-    let files = report.write(&out)?;
+    let files = report.write(&out, force)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&report.to_json())?);
         return Ok(());
@@ -277,10 +290,10 @@ pub(crate) fn modes(args: ModesArgs) -> Result<()> {
 
 /// `iwmsim frf`.
 pub(crate) fn frf(args: FrfArgs) -> Result<()> {
-    let FrfArgs { scenario, speed_kmh, class, uemf, from_hz, to_hz, points, out, json } = args;
+    let FrfArgs { scenario, speed_kmh, iso_class, uemf, from_hz, to_hz, points, out, force, json } = args;
     let resolved = scenario.resolve()?;
-    let report = iwmsim::linear::frf_report(&resolved, speed_kmh, class, uemf, (from_hz, to_hz, points))?;
-    let files = report.write(&out)?;
+    let report = iwmsim::linear::frf_report(&resolved, speed_kmh, iso_class, uemf, (from_hz, to_hz, points))?;
+    let files = report.write(&out, force)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&report.to_json())?);
         return Ok(());

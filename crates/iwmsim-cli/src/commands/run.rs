@@ -31,7 +31,8 @@ pub(crate) struct RunArgs {
     /// Table format: csv, parquet or mat (the time series: timeseries.csv, .parquet or .mat).
     #[arg(long, default_value = "csv", value_parser = parse_format)]
     format: Format,
-    /// Replace the results of a different scenario in the output folder.
+    /// Replace the results of a run from other inputs in the folder (a re-run of the same
+    /// scenario replaces its own without it; another command's folder is refused).
     #[arg(long)]
     force: bool,
     /// Print nothing on success.

@@ -44,6 +44,10 @@ pub(crate) struct PaperArgs {
     /// Output folder.
     #[arg(long, default_value = "out/paper")]
     out: PathBuf,
+    /// Replace a study of other settings in the folder (a re-run with the same settings replaces
+    /// its own without it; another command's folder is refused).
+    #[arg(long)]
+    force: bool,
     /// Road seeds per configuration (mean ± std over seeds 1..=N) (default: 10, or 2 with --quick).
     #[arg(long)]
     seeds: Option<u64>,
@@ -112,7 +116,7 @@ pub(crate) enum SweepAction {
 
 /// `iwmsim paper`.
 pub(crate) fn paper(args: PaperArgs) -> Result<()> {
-    let PaperArgs { out, seeds, speeds, quick, extended, scenario, jobs, format, quiet } = args;
+    let PaperArgs { out, force, seeds, speeds, quick, extended, scenario, jobs, format, quiet } = args;
     let mut settings = paper::Settings::of(quick, extended);
     if let Some(seeds) = seeds {
         settings.seeds = seeds;
@@ -129,7 +133,7 @@ pub(crate) fn paper(args: PaperArgs) -> Result<()> {
     }
     let bar = ProgressBar::new(quiet);
     warn_jobs(jobs);
-    let report = paper::run(&out, &settings, jobs, &|done, total| {
+    let report = paper::run(&out, &settings, jobs, force, &|done, total| {
         bar.show(done, total);
         true
     })?;

@@ -103,7 +103,7 @@ fn srm_map_and_stability_work_for_every_machine_preset() {
                 "--step-kmh",
                 "1",
                 "--out",
-                preset,
+                &format!("{preset}-stability"),
             ],
             tmp.path(),
         );
@@ -140,7 +140,7 @@ fn modes_and_frf_report_json() {
     assert!(tmp.path().join("m/modes.csv").is_file() && tmp.path().join("m/modes.json").is_file());
 
     let rms = |class: &str| {
-        let o = iwmsim(&["frf", "--speed-kmh", "60", "--class", class, "--json", "--out", "f"], tmp.path());
+        let o = iwmsim(&["frf", "--speed-kmh", "60", "--iso-class", class, "--json", "--out", &format!("f{class}")], tmp.path());
         assert!(o.status.success(), "{}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         ["sma_m_s2", "rs_m", "td_m"].map(|k| v["rms"][k].as_f64().unwrap())
@@ -150,10 +150,56 @@ fn modes_and_frf_report_json() {
         assert!((y / x - 4.0).abs() < 1e-9, "ISO C has 16 times the PSD of A: {y} / {x}");
     }
     for f in ["frf.csv", "frf.json", "frf-road.svg", "frf-road.png", "frf-force.svg"] {
-        assert!(tmp.path().join("f").join(f).is_file(), "{f}");
+        assert!(tmp.path().join("fA").join(f).is_file(), "{f}");
     }
-    let bad = iwmsim(&["frf", "--class", "Z"], tmp.path());
+    let bad = iwmsim(&["frf", "--iso-class", "Z"], tmp.path());
     assert!(!bad.status.success() && stderr(&bad).contains("expected one of A, B"), "{}", stderr(&bad));
+}
+
+/// One overwrite policy for `paper`, `srm-map`, `stability`, `modes` and `frf`, as for `run`: a
+/// re-run with the same inputs replaces its own output; other inputs need --force (and the
+/// refusal names what differs); another command's folder is refused, --force or not. The
+/// refusals come before any work and leave the folder as it was.
+#[test]
+fn every_analysis_command_keeps_one_overwrite_policy() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let scan = ["stability", "--from-kmh", "40", "--to-kmh", "42", "--step-kmh", "1", "-q", "--out", "s"];
+    assert!(iwmsim(&scan, d).status.success());
+    assert!(iwmsim(&scan, d).status.success(), "a re-run replaces its own scan");
+    let csv = std::fs::read(d.join("s/stability.csv")).unwrap();
+    let other = [&scan[..], &["--set", "suspension.structure=dvas"]].concat();
+    let o = iwmsim(&other, d);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds the output of `iwmsim stability` from other inputs (scenario."), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(d.join("s/stability.csv")).unwrap(), csv, "the refused folder is as it was");
+    assert!(iwmsim(&[&other[..], &["--force"]].concat(), d).status.success());
+    assert_ne!(std::fs::read(d.join("s/stability.csv")).unwrap(), csv, "--force replaced the scan");
+
+    assert!(iwmsim(&["modes", "--out", "m"], d).status.success());
+    let o = iwmsim(&["modes", "--out", "m", "--speed-kmh", "40"], d);
+    assert!(stderr(&o).contains("(speed_kmh: null there, 40.0 here)"), "{}", stderr(&o));
+    for cmd in [&["frf", "--out", "m", "--force"][..], &["stability", "--out", "m", "--force"], &["srm-map", "--out", "m", "--force"]] {
+        let o = iwmsim(cmd, d);
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}");
+        assert!(stderr(&o).contains("holds the output of `iwmsim modes`"), "{cmd:?}: {}", stderr(&o));
+    }
+    assert!(iwmsim(&["run", "-q", "--no-timeseries", "--out", "r"], d).status.success());
+    let o = iwmsim(&["frf", "--out", "r", "--force"], d);
+    assert!(stderr(&o).contains("holds a run (summary.json)"), "{}", stderr(&o));
+    let o = iwmsim(&["run", "-q", "--out", "m", "--force"], d);
+    assert!(stderr(&o).contains("holds the output of `iwmsim modes`"), "{}", stderr(&o));
+    // The long commands refuse before their work: a folder of other inputs.
+    for (cmd, args) in [("paper", &["paper", "--quick", "-q", "--out", "p"][..]), ("srm-map", &["srm-map", "-q", "--out", "p2"])] {
+        let dir = d.join(args[args.len() - 1]);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("manifest.json"), format!(r#"{{"command": "{cmd}", "inputs": {{"seeds": 99}}}}"#)).unwrap();
+        let o = iwmsim(args, d);
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        assert!(stderr(&o).contains(&format!("holds the output of `iwmsim {cmd}` from other inputs")), "{}", stderr(&o));
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "{cmd} wrote nothing");
+    }
 }
 
 /// `iwmsim accuracy` on one scenario: its JSON carries the verdict and the comparison's fields,

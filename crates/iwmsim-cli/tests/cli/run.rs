@@ -358,7 +358,7 @@ fn a_failed_run_commits_no_file_and_leaves_nothing_behind() {
 }
 
 /// Regression: runs no longer overwrite each other silently. A varied run goes to its
-/// own folder; replacing a different scenario's results needs --force.
+/// own folder; replacing another scenario's results needs --force.
 #[test]
 fn runs_do_not_overwrite_each_other() {
     let tmp = tempfile::tempdir().unwrap();
@@ -374,7 +374,11 @@ fn runs_do_not_overwrite_each_other() {
     assert_eq!(std::fs::read(d.join("out/default/summary.json")).unwrap(), baseline, "baseline intact");
     let o = iwmsim(&["run", "--out", "out/default", "--no-timeseries", "--set", "manoeuvre.speed_kmh=60"], d);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("different scenario") && stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("holds the results of a run from other inputs (manoeuvre.") && stderr(&o).contains("--force"),
+        "{}",
+        stderr(&o)
+    );
     assert_eq!(std::fs::read(d.join("out/default/summary.json")).unwrap(), baseline);
     let o = iwmsim(&["run", "--out", "out/default", "--no-timeseries", "--force", "-q", "--set", "manoeuvre.speed_kmh=60"], d);
     assert!(o.status.success());

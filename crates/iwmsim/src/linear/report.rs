@@ -12,7 +12,7 @@ use nalgebra::Complex;
 use serde_json::{Value, json};
 
 use super::{Input, IsoBand, Mode, Outputs, RideRms, frequency_response, linearise, log_grid, modes, peak, ride_rms, uemf_stiffness};
-use crate::error::{Error, IoContext, Result};
+use crate::error::{Error, Result};
 use crate::plot::{Chart, Legend, Series, render_panels};
 use crate::write::write_atomic;
 
@@ -29,12 +29,17 @@ pub struct ModesReport {
     pub uemf_stiffness: Option<(f64, f64)>,
     /// The modes with the UEMF stiffness across the bearing.
     pub modes_with_uemf: Option<Vec<Mode>>,
+    /// What the report is of: the resolved scenario and the speed, recorded in the folder's
+    /// manifest ([`crate::folder`]).
+    pub inputs: Value,
 }
 
 /// The modes of `resolved`'s structure, and with the UEMF stiffness at `speed_kmh` if given.
 pub fn modes_report(resolved: &ResolvedScenario, speed_kmh: Option<f64>) -> Result<ModesReport> {
     let l = linearise(resolved)?;
-    let mut report = ModesReport { structure: l.structure, modes: modes(&l.model), speed_kmh, uemf_stiffness: None, modes_with_uemf: None };
+    let inputs = json!({"scenario": resolved, "speed_kmh": speed_kmh});
+    let mut report =
+        ModesReport { structure: l.structure, modes: modes(&l.model), speed_kmh, uemf_stiffness: None, modes_with_uemf: None, inputs };
     if let Some(v) = speed_kmh {
         let k_e = uemf_stiffness(resolved, v)?;
         report.uemf_stiffness = Some((k_e, l.bearing_stiffness));
@@ -69,9 +74,10 @@ impl ModesReport {
         v
     }
 
-    /// Writes `modes.csv` (one row per mode and case) and `modes.json` into `out`.
-    pub fn write(&self, out: &Path) -> Result<Vec<PathBuf>> {
-        std::fs::create_dir_all(out).io("create the output folder", out)?;
+    /// Writes `modes.csv` (one row per mode and case) and `modes.json` into `out`, under the
+    /// folder policy of [`crate::folder`] (`force` replaces the modes of other inputs).
+    pub fn write(&self, out: &Path, force: bool) -> Result<Vec<PathBuf>> {
+        crate::folder::claim(out, "modes", &self.inputs, force)?;
         let dofs: Vec<&str> = self.modes.first().map(|m| m.shape.iter().map(|s| s.0).collect()).unwrap_or_default();
         let mut csv =
             String::from("case,mode,frequency [Hz],damped_frequency [Hz],damping_ratio [-],eigenvalue_re [1/s],eigenvalue_im [1/s]");
@@ -131,6 +137,9 @@ pub struct FrfReport {
     pub rms: RideRms,
     /// The peaks: (name, largest |H|, its frequency \[Hz\]).
     pub peaks: Vec<(&'static str, f64, f64)>,
+    /// What the report is of: the resolved scenario and the command's settings, recorded in
+    /// the folder's manifest ([`crate::folder`]).
+    pub inputs: Value,
 }
 
 /// The names of the peak gains of [`FrfReport::peaks`], in order.
@@ -186,6 +195,15 @@ pub fn frf_report(
         force,
         rms: ride_rms(&l.model, &band, kmh_to_ms(speed_kmh)),
         peaks: peaks(&l.model, from, to),
+        inputs: json!({
+            "scenario": resolved,
+            "speed_kmh": speed_kmh,
+            "class": format!("{:?}", band.class),
+            "uemf": uemf,
+            "from_hz": from,
+            "to_hz": to,
+            "points": points,
+        }),
     })
 }
 
@@ -208,9 +226,10 @@ impl FrfReport {
     }
 
     /// Writes `frf.csv`, `frf.json` and the Bode plots `frf-road` and `frf-force` (SVG, PNG,
-    /// PDF) into `out`.
-    pub fn write(&self, out: &Path) -> Result<Vec<PathBuf>> {
-        std::fs::create_dir_all(out).io("create the output folder", out)?;
+    /// PDF) into `out`, under the folder policy of [`crate::folder`] (`force` replaces the
+    /// responses of other inputs).
+    pub fn write(&self, out: &Path, force: bool) -> Result<Vec<PathBuf>> {
+        crate::folder::claim(out, "frf", &self.inputs, force)?;
         let mut csv = String::from("f [Hz]");
         let units = [("road", ["(m/s2)/m", "m/m", "m/m", "m/m"]), ("force", ["(m/s2)/N", "m/N", "m/N", "m/N"])];
         for (input, u) in units {

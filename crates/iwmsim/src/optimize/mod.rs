@@ -416,7 +416,7 @@ pub type Progress<'a> = &'a (dyn Fn(usize, usize, f64) + Sync);
 
 /// Runs the problem into `out` (module docs).
 pub fn run(problem: &Problem, out: &Path, options: Options, progress: Progress<'_>) -> Result<Report> {
-    crate::sweep::refuse_another_kind(out, "optimization.json")?;
+    crate::folder::refuse_another_kind(out, crate::folder::OPTIMIZATION)?;
     let _lock = FolderLock::acquire(out)?;
     let key = problem.key()?;
     let manifest = out.join("optimization.json");

@@ -147,7 +147,6 @@ enum Item {
     Text(String),
 }
 
-/// `iwmsim paper`.
 /// What [`run`] did.
 #[derive(Debug, Clone)]
 pub struct PaperReport {
@@ -168,11 +167,24 @@ pub struct PaperReport {
 }
 
 /// Regenerates the paper's study into `out` on `jobs` threads (all cores if None), telling
-/// `progress` of each finished ensemble run.
-pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, progress: Progress<'_>) -> Result<PaperReport> {
+/// `progress` of each finished ensemble run, under the folder policy of [`crate::folder`]
+/// (`force` replaces a study of other settings).
+pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, force: bool, progress: Progress<'_>) -> Result<PaperReport> {
     if settings.seeds == 0 {
         return Err(Error::Input("invalid --seeds 0: expected at least 1 road seed".into()));
     }
+    let default = scenario_file::resolve(&settings.source, &settings.base)?;
+    let inputs = serde_json::json!({
+        "scenario": default,
+        "seeds": settings.seeds,
+        "speeds_kmh": settings.speeds,
+        "fig5_on_deg": settings.fig5_on,
+        "fig5_off_deg": settings.fig5_off,
+        "fig5_speed_kmh": settings.fig5_speed_kmh,
+        "topology_step_kmh": settings.topology_step_kmh,
+        "cruise": format!("{:?}", settings.cruise),
+    });
+    crate::folder::claim(out, "paper", &inputs, force)?;
     // One pool of `jobs` workers runs every part of the study.
     sweep::worker_pool(jobs)?.install(|| study(out, settings, progress))
 }

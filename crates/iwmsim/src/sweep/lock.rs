@@ -1,5 +1,4 @@
-//! The lock on a study's folder (one writer at a time), and what marks a folder as one kind of
-//! study's.
+//! The lock on a study's folder (one writer at a time).
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -51,22 +50,4 @@ impl Drop for FolderLock {
     fn drop(&mut self) {
         let _ = std::fs::remove_file(&self.path);
     }
-}
-
-/// The files that mark a folder as a study's: a run's, a sweep's, an optimisation's.
-const MARKS: [(&str, &str); 3] = [("summary.json", "a run"), ("sweep.json", "a sweep"), ("optimization.json", "an optimisation")];
-
-/// Refuses the folder `dir` for a study whose mark is `mark` (one of the [`MARKS`] files) if it
-/// holds another kind of study: their files would mix, and neither could be resumed or read.
-pub(crate) fn refuse_another_kind(dir: &Path, mark: &str) -> Result<()> {
-    let this = MARKS.iter().find(|(f, _)| *f == mark).map_or("this study", |(_, w)| w);
-    for (file, what) in MARKS {
-        if file != mark && dir.join(file).is_file() {
-            return Err(Error::Input(format!(
-                "{} holds {what} ({file}), not {this}: give {this} a folder of its own (another --out)",
-                dir.display()
-            )));
-        }
-    }
-    Ok(())
 }

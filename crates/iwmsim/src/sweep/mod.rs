@@ -28,7 +28,6 @@ mod seeds;
 pub(crate) use case::fnv1a;
 use case::{Landing, run_case};
 pub use lock::FolderLock;
-pub(crate) use lock::refuse_another_kind;
 pub use results::{merge, metric_names, write_results};
 pub use seeds::Seeds;
 
@@ -576,7 +575,7 @@ pub fn run_sweep(
     // fail every case.
     scenario_file::load(base, &cases[0].overrides)
         .map_err(|e| Error::Input(format!("invalid sweep: its first case is not a valid scenario: {e}")))?;
-    refuse_another_kind(out, "sweep.json")?;
+    crate::folder::refuse_another_kind(out, crate::folder::SWEEP)?;
     std::fs::create_dir_all(out).io("create the output folder", out)?;
     let started = Instant::now();
     let results = run_all(base, &cases, out, jobs, spec.timeseries, progress)?;

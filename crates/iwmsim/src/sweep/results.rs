@@ -121,7 +121,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<SweepReport> {
     let spec: SweepFile =
         toml::from_str(head["spec"].as_str().unwrap_or_default()).map_err(|e| Error::Input(format!("merge: the recorded sweep: {e}")))?;
     let cases = expand(&spec)?;
-    super::refuse_another_kind(out, "sweep.json")?;
+    crate::folder::refuse_another_kind(out, crate::folder::SWEEP)?;
     let _lock = FolderLock::acquire(out)?;
     // First every record is found and checked; nothing is written until all are.
     let mut found_all = Vec::with_capacity(cases.len());
