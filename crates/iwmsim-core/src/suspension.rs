@@ -194,6 +194,16 @@ pub enum Structure {
     Dvas,
 }
 
+impl Structure {
+    /// Lower-case name, as in a scenario file (`suspension.structure`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Structure::Traditional => "traditional",
+            Structure::Dvas => "dvas",
+        }
+    }
+}
+
 /// One state variable: name, unit, meaning, and the bound past which it counts as diverged.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StateVar {

@@ -107,10 +107,13 @@ def test_the_fmu_validates(fmus):
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
 
 
-def test_simulate_fmu_reproduces_the_cli_time_series(fmus, tmp_path):
+def test_simulate_fmu_reproduces_the_cli_time_series(fmus, tmp_path, capfd):
     cli("run", "--out", "run", "-q", cwd=tmp_path)
     csv = window(tmp_path / "run")
+    capfd.readouterr()
     r = simulate_fmu(str(fmus / "corner.fmu"), output_interval=1e-3, output=CHANNELS)
+    printed = capfd.readouterr()
+    assert printed.out + printed.err == "", "a normal stop logs nothing without debug logging"
     fmu = pd.DataFrame({c: r[c] for c in CHANNELS}, index=np.round(r["time"] / 1e-3).astype(int))
     common = csv.index.intersection(fmu.index)
     assert len(common) == len(csv) == len(fmu), "the same instants, the stop included"

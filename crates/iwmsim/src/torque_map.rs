@@ -54,8 +54,9 @@ const MEASURE: u32 = 4;
 pub fn export(resolved: &ResolvedScenario, dt: f64) -> Result<MapParams> {
     if resolved.motor.kind != MachineKind::Srm || !resolved.motor.enabled {
         return Err(Error::Input(format!(
-            "motor.kind = {:?} (enabled = {}): --export-map computes the table from an enabled SRM (motor.kind = \"srm\")",
-            resolved.motor.kind, resolved.motor.enabled
+            "motor.kind = \"{}\" (enabled = {}): --export-map computes the table from an enabled SRM (motor.kind = \"srm\")",
+            resolved.motor.kind.as_str(),
+            resolved.motor.enabled
         )));
     }
     if !(dt.is_finite() && (1e-7..=1e-4).contains(&dt)) {

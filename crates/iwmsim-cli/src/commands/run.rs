@@ -117,7 +117,7 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     let (v, c) = (&o.metrics.vehicle, o.metrics.corner());
     let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
     println!("scenario        {} ({})", sc.name, o.stop.as_str());
-    println!("structure       {:?}, surface {}, v0 {:.1} km/h", sc.suspension.structure, sc.road.surface, sc.manoeuvre.speed_kmh());
+    println!("structure       {}, surface {}, v0 {:.1} km/h", sc.suspension.structure.as_str(), sc.road.surface, sc.manoeuvre.speed_kmh());
     let driven = c.drive_saturated_s.is_some();
     match sc.manoeuvre.kind() {
         "emergency_braking" => {
@@ -185,13 +185,13 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     }
     if sc.motor.enabled && sc.motor.kind == iwmsim::core::motor::MachineKind::Srm {
         println!(
-            "UEMF            vertical RMS {:.1} N (peak {:.0}), longitudinal mean {:.1} N (peak {:.0}), eccentricity {}, F_ul path {:?}",
+            "UEMF            vertical RMS {:.1} N (peak {:.0}), longitudinal mean {:.1} N (peak {:.0}), eccentricity {}, F_ul path {}",
             c.uemf_vertical_rms_n,
             c.uemf_vertical_peak_n,
             c.uemf_longitudinal_mean_n,
             c.uemf_longitudinal_peak_n,
             sc.motor.eccentricity.case(),
-            sc.motor.longitudinal_uemf
+            sc.motor.longitudinal_uemf.as_str()
         );
         println!(
             "bearing         dynamic vertical force RMS {:.1} N (peak {:.0}); longitudinal load F_ul RMS {:.1} N",
@@ -240,9 +240,9 @@ fn check_file(path: &Path, sets: &[String]) -> Result<()> {
     };
     let sim = resolved.build().map_err(|error| iwmsim::Error::Scenario { origin: path.display().to_string(), error })?;
     println!(
-        "{}: ok ({:?}, {}, {:.1} km/h)",
+        "{}: ok ({}, {}, {:.1} km/h)",
         path.display(),
-        resolved.suspension.structure,
+        resolved.suspension.structure.as_str(),
         resolved.road.surface,
         resolved.manoeuvre.speed_kmh()
     );
@@ -250,7 +250,7 @@ fn check_file(path: &Path, sets: &[String]) -> Result<()> {
         let t = resolved.topology();
         let (on, off) = resolved.window_deg();
         println!(
-            "motor: SRM {}/{} on ({} phases of {} pole pair{}, stroke {} deg, window {on}-{off} deg), eccentricity {}, F_ul path {:?}; static UEMF stiffness {:.2} x the bearing's (stable below 1)",
+            "motor: SRM {}/{} on ({} phases of {} pole pair{}, stroke {} deg, window {on}-{off} deg), eccentricity {}, F_ul path {}; static UEMF stiffness {:.2} x the bearing's (stable below 1)",
             t.stator_poles,
             t.rotor_poles,
             t.phases,
@@ -258,7 +258,7 @@ fn check_file(path: &Path, sets: &[String]) -> Result<()> {
             if t.pole_pairs == 1 { "" } else { "s" },
             360.0 / f64::from(t.strokes_per_rev()),
             resolved.motor.eccentricity.case(),
-            resolved.motor.longitudinal_uemf,
+            resolved.motor.longitudinal_uemf.as_str(),
             r
         );
         if r > 0.8 {

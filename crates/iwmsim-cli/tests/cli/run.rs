@@ -78,6 +78,26 @@ fn the_model_line_names_only_the_values_that_are_not_the_papers() {
     assert!(printed.contains("the paper's equations") && !printed.contains("not the paper's"), "{printed}");
 }
 
+/// The console spells every choice as a scenario file does: the words it prints for the
+/// structure, the surface and the F_ul path are accepted back by `--set` (it printed
+/// `Traditional` and `Paper`, which `--set` refuses).
+#[test]
+fn the_console_prints_the_words_set_accepts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = iwmsim(&["run", "--no-timeseries", "--set", "suspension.structure=dvas"], tmp.path());
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    let word = |line: &str, after: &str| {
+        let l = out.lines().find(|l| l.starts_with(line)).unwrap_or_else(|| panic!("{line}: {out}"));
+        l.split(after).nth(1).unwrap().split([',', ' ']).find(|w| !w.is_empty()).unwrap().to_string()
+    };
+    let (structure, surface, path) = (word("structure", "structure"), word("structure", "surface"), word("UEMF", "F_ul path"));
+    assert_eq!((structure.as_str(), surface.as_str(), path.as_str()), ("dvas", "dry_asphalt", "paper"), "{out}");
+    let sets = [format!("suspension.structure={structure}"), format!("road.surface={surface}"), format!("motor.longitudinal_uemf={path}")];
+    let o =
+        iwmsim(&["run", "-q", "--no-timeseries", "--out", "again", "--set", &sets[0], "--set", &sets[1], "--set", &sets[2]], tmp.path());
+    assert!(o.status.success(), "{sets:?}: {}", stderr(&o));
+}
+
 #[test]
 fn summary_names_the_commit_it_was_built_from() {
     let tmp = tempfile::tempdir().unwrap();

@@ -63,7 +63,8 @@ pub enum Category {
     Calls,
     /// A warning: a result flagged as implausible.
     Warning,
-    /// A step that ended early: the window ended inside it.
+    /// A step that ended early: the window ended inside it (the normal end of a run, which the
+    /// step's `fmi2Discard` and `fmi2Terminated` report; logged only with debug logging on).
     Discard,
     /// A refused call, a failed step or an internal error caught at the C boundary, with the
     /// reason.
@@ -82,9 +83,10 @@ impl Category {
         LOG_CATEGORIES[self as usize].0
     }
 
-    /// Whether it reports a status (warning and worse): such messages are always logged.
+    /// Whether it reports a problem (a warning or an error): such messages are always logged.
+    /// The normal end of a run is not one.
     pub fn is_status(self) -> bool {
-        matches!(self, Category::Warning | Category::Discard | Category::Error)
+        matches!(self, Category::Warning | Category::Error)
     }
 }
 
@@ -93,7 +95,7 @@ pub const LOG_CATEGORIES: [(&str, &str); 6] = [
     ("logEvents", "what the run does: initialisation, the end of the window with its metrics (debug logging)"),
     ("logCalls", "every FMI call with its arguments (debug logging)"),
     ("logStatusWarning", "a result flagged as physically implausible (always logged)"),
-    ("logStatusDiscard", "a step cut short: the window ended inside it (always logged)"),
+    ("logStatusDiscard", "a step cut short: the window ended inside it, the normal end of a run (debug logging)"),
     ("logStatusError", "a refused call, a failed step or an internal error caught at the C boundary, with the reason (always logged)"),
     ("logAll", "every category"),
 ];

@@ -408,8 +408,10 @@ impl Slave {
         let structure = resolved.columns();
         if structure.len() != self.columns.len() || structure.iter().zip(self.columns.iter()).any(|(a, b)| a.name != b.name) {
             return Err(Error::Input(format!(
-                "suspension.structure = {:?} with a {}/{} motor changes the FMU's outputs (the structure's states, the motor's phase channels): generate an FMU of that structure and machine instead",
-                resolved.suspension.structure, resolved.motor.srm.stator_poles, resolved.motor.srm.rotor_poles
+                "suspension.structure = \"{}\" with a {}/{} motor changes the FMU's outputs (the structure's states, the motor's phase channels): generate an FMU of that structure and machine instead",
+                resolved.suspension.structure.as_str(),
+                resolved.motor.srm.stator_poles,
+                resolved.motor.srm.rotor_poles
             )));
         }
         let sim = resolved.build().map_err(|error| Error::Scenario { origin: "the FMU's parameters".into(), error })?;

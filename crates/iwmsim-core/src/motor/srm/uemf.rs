@@ -83,6 +83,16 @@ pub enum LongitudinalUemf {
     Paper,
 }
 
+impl LongitudinalUemf {
+    /// Lower-case name, as in a scenario file (`motor.longitudinal_uemf`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LongitudinalUemf::None => "none",
+            LongitudinalUemf::Paper => "paper",
+        }
+    }
+}
+
 impl Srm {
     /// g_k = (k_u/q) |T_k| δ_k — the UEMF pull factor of each of a phase's q pole pairs \[N·m\]
     /// from its torque `torque` \[N·m\] and pole overlap `overlap` \[rad\] (module docs): the one
