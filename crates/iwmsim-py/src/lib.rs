@@ -196,11 +196,11 @@ fn sweep_case(py: Python<'_>, spec: String, out: String, index: usize, source: O
 
 /// Regenerates the paper's study into `out`; returns the report as a dict.
 #[pyfunction]
-#[pyo3(signature = (out, seeds=None, speeds=None, quick=false, sets=Vec::new(), jobs=None, source=None, extended=false, force=false))]
+#[pyo3(signature = (out=None, seeds=None, speeds=None, quick=false, sets=Vec::new(), jobs=None, source=None, extended=false, force=false))]
 #[allow(clippy::too_many_arguments)]
 fn paper<'py>(
     py: Python<'py>,
-    out: String,
+    out: Option<String>,
     seeds: Option<u64>,
     speeds: Option<Vec<f64>>,
     quick: bool,
@@ -220,7 +220,10 @@ fn paper<'py>(
     settings.base = overrides(sets)?;
     settings.source = self::source(source)?;
     resolve(&settings.source, &settings.base)?;
-    let out = PathBuf::from(out);
+    let out = match out {
+        Some(out) => PathBuf::from(out),
+        None => settings.default_out_dir().map_err(to_py)?,
+    };
     warn_jobs(py, jobs)?;
     let report = py.detach(|| iwmsim::paper::run(&out, &settings, jobs, force, &|_, _| true)).map_err(to_py)?;
     let d = PyDict::new(py);
@@ -235,11 +238,11 @@ fn paper<'py>(
 
 /// The motor's Fig. 3 and Fig. 5 into `out`; returns the map's cells and the files.
 #[pyfunction]
-#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=10.0, dt=1e-5, force=false))]
+#[pyo3(signature = (out=None, source=None, sets=Vec::new(), speed_kmh=iwmsim::srm_map::DEFAULT_SPEED_KMH, dt=iwmsim::srm_map::DEFAULT_DT, force=false))]
 #[allow(clippy::too_many_arguments)]
 fn srm_map<'py>(
     py: Python<'py>,
-    out: String,
+    out: Option<String>,
     source: Option<(String, String)>,
     sets: Vec<(String, String)>,
     speed_kmh: f64,
@@ -247,7 +250,10 @@ fn srm_map<'py>(
     force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
-    let out = PathBuf::from(out);
+    let out = match out {
+        Some(out) => PathBuf::from(out),
+        None => iwmsim::srm_map::default_out(&resolved, speed_kmh, dt).map_err(to_py)?,
+    };
     let r = py.detach(|| iwmsim::srm_map::run(&resolved, speed_kmh, dt, &out, force)).map_err(to_py)?;
     let d = PyDict::new(py);
     let cells: Vec<(f64, f64, f64, f64, f64)> =
@@ -262,11 +268,11 @@ fn srm_map<'py>(
 /// The Floquet stability of the air gap over a speed range; returns speeds, growth rates,
 /// multipliers and the unstable bands, and writes the table and plot into `out`.
 #[pyfunction]
-#[pyo3(signature = (out, source=None, sets=Vec::new(), from_kmh=20.0, to_kmh=80.0, step_kmh=0.5, mode="auto", force=false))]
+#[pyo3(signature = (out=None, source=None, sets=Vec::new(), from_kmh=iwmsim::stability::DEFAULT_RANGE.0, to_kmh=iwmsim::stability::DEFAULT_RANGE.1, step_kmh=iwmsim::stability::DEFAULT_RANGE.2, mode="auto", force=false))]
 #[allow(clippy::too_many_arguments)]
 fn stability<'py>(
     py: Python<'py>,
-    out: String,
+    out: Option<String>,
     source: Option<(String, String)>,
     sets: Vec<(String, String)>,
     from_kmh: f64,
@@ -276,10 +282,12 @@ fn stability<'py>(
     force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
-    let out = PathBuf::from(out);
-    let (scan, _) = py
-        .detach(|| iwmsim::stability::run(&resolved, (from_kmh, to_kmh, step_kmh), iwmsim::stability::Mode::parse(mode)?, &out, force))
-        .map_err(to_py)?;
+    let (range, mode) = ((from_kmh, to_kmh, step_kmh), iwmsim::stability::Mode::parse(mode).map_err(to_py)?);
+    let out = match out {
+        Some(out) => PathBuf::from(out),
+        None => iwmsim::stability::default_out(&resolved, range, mode).map_err(to_py)?,
+    };
+    let (scan, _) = py.detach(|| iwmsim::stability::run(&resolved, range, mode, &out, force)).map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("speeds_kmh", scan.speeds_kmh.clone())?;
     d.set_item("growth_rate", scan.results.iter().map(|f| f.growth_rate).collect::<Vec<_>>())?;
@@ -290,10 +298,10 @@ fn stability<'py>(
 
 /// The damped modes (`iwmsim modes`), written into `out`; returns their JSON.
 #[pyfunction]
-#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=None, force=false))]
+#[pyo3(signature = (out=None, source=None, sets=Vec::new(), speed_kmh=None, force=false))]
 fn modes(
     py: Python<'_>,
-    out: String,
+    out: Option<String>,
     source: Option<(String, String)>,
     sets: Vec<(String, String)>,
     speed_kmh: Option<f64>,
@@ -301,8 +309,12 @@ fn modes(
 ) -> PyResult<String> {
     let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     py.detach(|| {
+        let out = match out {
+            Some(out) => PathBuf::from(out),
+            None => iwmsim::linear::modes_default_out(&resolved, speed_kmh)?,
+        };
         let report = iwmsim::linear::modes_report(&resolved, speed_kmh)?;
-        report.write(&PathBuf::from(out), force)?;
+        report.write(&out, force)?;
         Ok::<_, iwmsim::Error>(report.to_json().to_string())
     })
     .map_err(to_py)
@@ -311,11 +323,11 @@ fn modes(
 /// The frequency responses and the analytic ride RMS (`iwmsim frf`), written into `out`;
 /// returns the RMS and peaks as JSON.
 #[pyfunction]
-#[pyo3(signature = (out, source=None, sets=Vec::new(), speed_kmh=None, iso_class=None, uemf=false, from_hz=0.1, to_hz=1000.0, points=600, force=false))]
+#[pyo3(signature = (out=None, source=None, sets=Vec::new(), speed_kmh=None, iso_class=None, uemf=false, from_hz=iwmsim::linear::FRF_DEFAULT_RANGE.0, to_hz=iwmsim::linear::FRF_DEFAULT_RANGE.1, points=iwmsim::linear::FRF_DEFAULT_RANGE.2, force=false))]
 #[allow(clippy::too_many_arguments)]
 fn frf(
     py: Python<'_>,
-    out: String,
+    out: Option<String>,
     source: Option<(String, String)>,
     sets: Vec<(String, String)>,
     speed_kmh: Option<f64>,
@@ -329,8 +341,13 @@ fn frf(
     let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
     let class = iso_class.map(|c| iwmsim::linear::parse_class(&c)).transpose().map_err(to_py)?;
     py.detach(|| {
-        let report = iwmsim::linear::frf_report(&resolved, speed_kmh, class, uemf, (from_hz, to_hz, points))?;
-        report.write(&PathBuf::from(out), force)?;
+        let range = (from_hz, to_hz, points);
+        let out = match out {
+            Some(out) => PathBuf::from(out),
+            None => iwmsim::linear::frf_default_out(&resolved, speed_kmh, class, uemf, range)?,
+        };
+        let report = iwmsim::linear::frf_report(&resolved, speed_kmh, class, uemf, range)?;
+        report.write(&out, force)?;
         Ok::<_, iwmsim::Error>(report.to_json().to_string())
     })
     .map_err(to_py)

@@ -12,8 +12,9 @@
 //! - the same command from the same inputs replaces its own results (a re-run);
 //! - a missing or empty folder, or one without a mark, is written.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use iwmsim_core::ResolvedScenario;
 use serde_json::{Value, json};
 
 use crate::error::{Error, IoContext, Result};
@@ -126,6 +127,23 @@ pub(crate) fn check_run(dir: &Path, inputs: &Value, force: bool) -> Result<()> {
         return Ok(());
     }
     Err(other_inputs(dir, "the results of a run", old, inputs))
+}
+
+/// The default folder of `iwmsim <command>` given `inputs`: `out/<command>` for the command's
+/// defaults (`default_inputs`: the embedded default scenario and the command's default
+/// settings), `out/<command>-<hash>` for any other inputs. As for `run`, a varied analysis never
+/// lands by default on the folder of another, and a re-run lands on its own.
+pub fn default_dir(command: &str, inputs: &Value, default_inputs: &Value) -> PathBuf {
+    if inputs == default_inputs {
+        Path::new("out").join(command)
+    } else {
+        Path::new("out").join(format!("{command}-{}", &crate::sweep::fnv1a(&inputs.to_string())[..8]))
+    }
+}
+
+/// The embedded default scenario, resolved (the scenario of every command's default folder).
+pub(crate) fn default_scenario() -> Result<ResolvedScenario> {
+    crate::scenario_file::resolve(&crate::scenario_file::Source::Default, &[])
 }
 
 /// The policy (module docs) for `iwmsim <command>` with `inputs` into `dir`, without writing:

@@ -91,3 +91,8 @@ pub fn params_with_defaults() -> Result<Vec<(&'static ParamInfo, String)>> {
         })
         .collect())
 }
+
+/// The README's Rust block, compiled and run as a doc test (so it runs as written).
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctest;

@@ -2,7 +2,7 @@
 //! map (Fig. 5), as CSV tables and SVG/PNG plots.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use iwmsim_core::analysis::{TorqueStats, constant_speed_torque};
 use iwmsim_core::motor::MotorConfig;
@@ -231,6 +231,22 @@ pub struct SrmMapReport {
     pub files: Vec<String>,
 }
 
+/// The speed of `iwmsim srm-map` by default \[km/h\].
+pub const DEFAULT_SPEED_KMH: f64 = 10.0;
+/// The step of `iwmsim srm-map` by default \[s\].
+pub const DEFAULT_DT: f64 = 1e-5;
+
+/// What a map is of, as its folder's manifest records it ([`crate::folder`]).
+pub fn inputs(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64) -> serde_json::Value {
+    serde_json::json!({"scenario": resolved, "speed_kmh": speed_kmh, "dt": dt})
+}
+
+/// The default folder of `iwmsim srm-map` ([`crate::folder::default_dir`]).
+pub fn default_out(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64) -> Result<PathBuf> {
+    let defaults = inputs(&crate::folder::default_scenario()?, DEFAULT_SPEED_KMH, DEFAULT_DT);
+    Ok(crate::folder::default_dir("srm-map", &inputs(resolved, speed_kmh, dt), &defaults))
+}
+
 /// Fig. 3 and the Fig. 5 map of `resolved`'s motor at `speed_kmh` with steps `dt` \[s\] by
 /// `resolved`'s integrator, written into `out` under the folder policy of [`crate::folder`]
 /// (`force` replaces a map of other inputs).
@@ -241,7 +257,7 @@ pub fn run(resolved: &ResolvedScenario, speed_kmh: f64, dt: f64, out: &Path, for
     if !(dt.is_finite() && (1e-7..=1e-4).contains(&dt)) {
         return Err(Error::Input(format!("invalid --dt {dt}: expected a step in [1e-7, 1e-4] s")));
     }
-    crate::folder::claim(out, "srm-map", &serde_json::json!({"scenario": resolved, "speed_kmh": speed_kmh, "dt": dt}), force)?;
+    crate::folder::claim(out, "srm-map", &inputs(resolved, speed_kmh, dt), force)?;
     let topology = resolved.topology();
     let magnetics = Magnetics::new(&resolved.motor.srm.magnetics, topology.n_r);
     let mut files = write_fig3(&magnetics, resolved.motor.control.current_limit, out, "")?;

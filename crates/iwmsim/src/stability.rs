@@ -158,22 +158,36 @@ pub fn write(scan: &StabilityScan, structure: &str, out: &Path) -> Result<PathBu
     Ok(path)
 }
 
-/// `iwmsim stability`: claims `out` under the folder policy of [`crate::folder`] (`force`
-/// replaces a scan of other inputs), scans `resolved` over `range` about `mode`
-/// ([`scan_with`]) and writes the table and the plot ([`write`]); returns the scan and the
-/// table's path.
-pub fn run(resolved: &ResolvedScenario, range: (f64, f64, f64), mode: Mode, out: &Path, force: bool) -> Result<(StabilityScan, PathBuf)> {
-    let inputs = serde_json::json!({
+/// The speed range of `iwmsim stability` by default: (from, to, step) \[km/h\].
+pub const DEFAULT_RANGE: (f64, f64, f64) = (20.0, 80.0, 0.5);
+
+/// What a scan is of, as its folder's manifest records it ([`crate::folder`]).
+pub fn inputs(resolved: &ResolvedScenario, range: (f64, f64, f64), mode: Mode) -> serde_json::Value {
+    serde_json::json!({
         "scenario": resolved,
         "from_kmh": range.0,
         "to_kmh": range.1,
         "step_kmh": range.2,
         "mode": format!("{mode:?}").to_lowercase(),
-    });
+    })
+}
+
+/// The default folder of `iwmsim stability` ([`crate::folder::default_dir`]).
+pub fn default_out(resolved: &ResolvedScenario, range: (f64, f64, f64), mode: Mode) -> Result<PathBuf> {
+    let defaults = inputs(&crate::folder::default_scenario()?, DEFAULT_RANGE, Mode::Auto);
+    Ok(crate::folder::default_dir("stability", &inputs(resolved, range, mode), &defaults))
+}
+
+/// `iwmsim stability`: claims `out` under the folder policy of [`crate::folder`] (`force`
+/// replaces a scan of other inputs), scans `resolved` over `range` about `mode`
+/// ([`scan_with`]) and writes the table and the plot ([`write`]); returns the scan and the
+/// table's path.
+pub fn run(resolved: &ResolvedScenario, range: (f64, f64, f64), mode: Mode, out: &Path, force: bool) -> Result<(StabilityScan, PathBuf)> {
+    let inputs = inputs(resolved, range, mode);
     crate::folder::check(out, "stability", &inputs, force)?;
     let scan = scan_with(resolved, range, mode)?;
     crate::folder::claim(out, "stability", &inputs, force)?;
-    let csv = write(&scan, &format!("{:?}", resolved.suspension.structure), out)?;
+    let csv = write(&scan, resolved.suspension.structure.as_str(), out)?;
     Ok((scan, csv))
 }
 

@@ -26,19 +26,20 @@ pub(crate) struct SrmMapArgs {
     /// The scenario whose `[motor]` section is mapped (e.g. --preset srm-6-4).
     #[command(flatten)]
     scenario: ScenarioArgs,
-    /// Output folder.
-    #[arg(long, default_value = "out/srm-map")]
-    out: PathBuf,
+    /// Output folder (default: out/srm-map for the default scenario and settings, else
+    /// out/srm-map-<hash>).
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Replace the output of other inputs in the folder (a re-run with the same inputs replaces
     /// its own without it; another command's folder is refused).
     #[arg(long)]
     force: bool,
     /// Vehicle speed of the Fig. 5 map [km/h]; the paper's trends show at low speed.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = srm_map::DEFAULT_SPEED_KMH)]
     speed_kmh: f64,
     /// Step of the Fig. 5 runs [s], by the scenario's integrator (the multirate current update by
     /// default, RK4 with --set simulation.integrator=reference).
-    #[arg(long, default_value_t = 1e-5)]
+    #[arg(long, default_value_t = srm_map::DEFAULT_DT)]
     dt: f64,
     /// Also write the torque-map machine's tables of this SRM (motor.kind = "map"): T_b(omega)
     /// under the braking chopper and T(omega, command) under the drive map, each cell by the
@@ -56,21 +57,22 @@ pub(crate) struct StabilityArgs {
     #[command(flatten)]
     scenario: ScenarioArgs,
     /// Lowest speed [km/h].
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = stability::DEFAULT_RANGE.0)]
     from_kmh: f64,
     /// Highest speed [km/h].
-    #[arg(long, default_value_t = 80.0)]
+    #[arg(long, default_value_t = stability::DEFAULT_RANGE.1)]
     to_kmh: f64,
     /// Speed step [km/h]: resonance bands can be 1–2 km/h wide.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = stability::DEFAULT_RANGE.2)]
     step_kmh: f64,
     /// The chopping analysed: `braking` (motor.control), `drive` (the drive's at a steady cruise
     /// at each speed), or `auto`, the scenario's own (drive for a driven cruise).
     #[arg(long, default_value = "auto")]
     mode: String,
-    /// Output folder.
-    #[arg(long, default_value = "out/stability")]
-    out: PathBuf,
+    /// Output folder (default: out/stability for the default scenario and settings, else
+    /// out/stability-<hash>).
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Replace the output of other inputs in the folder (a re-run with the same inputs replaces
     /// its own without it; another command's folder is refused).
     #[arg(long)]
@@ -87,9 +89,10 @@ pub(crate) struct ModesArgs {
     /// Also the modes with the UEMF stiffness linearised at this speed [km/h].
     #[arg(long)]
     speed_kmh: Option<f64>,
-    /// Output folder (modes.csv, modes.json).
-    #[arg(long, default_value = "out/modes")]
-    out: PathBuf,
+    /// Output folder of modes.csv and modes.json (default: out/modes for the default scenario
+    /// and settings, else out/modes-<hash>).
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Replace the output of other inputs in the folder (a re-run with the same inputs replaces
     /// its own without it; another command's folder is refused).
     #[arg(long)]
@@ -113,17 +116,18 @@ pub(crate) struct FrfArgs {
     #[arg(long)]
     uemf: bool,
     /// Lowest frequency [Hz].
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = iwmsim::linear::FRF_DEFAULT_RANGE.0)]
     from_hz: f64,
     /// Highest frequency [Hz].
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, default_value_t = iwmsim::linear::FRF_DEFAULT_RANGE.1)]
     to_hz: f64,
     /// Number of log-spaced frequencies.
-    #[arg(long, default_value_t = 600)]
+    #[arg(long, default_value_t = iwmsim::linear::FRF_DEFAULT_RANGE.2)]
     points: usize,
-    /// Output folder (frf.csv, frf.json, frf-road and frf-force plots).
-    #[arg(long, default_value = "out/frf")]
-    out: PathBuf,
+    /// Output folder of frf.csv, frf.json and the frf-road and frf-force plots (default:
+    /// out/frf for the default scenario and settings, else out/frf-<hash>).
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Replace the output of other inputs in the folder (a re-run with the same inputs replaces
     /// its own without it; another command's folder is refused).
     #[arg(long)]
@@ -189,6 +193,10 @@ pub(crate) fn accuracy(args: AccuracyArgs) -> Result<()> {
 pub(crate) fn srm_map(args: SrmMapArgs) -> Result<()> {
     let SrmMapArgs { scenario, out, force, speed_kmh, dt, export_map, quiet } = args;
     let resolved = scenario.resolve()?;
+    let out = match out {
+        Some(out) => out,
+        None => srm_map::default_out(&resolved, speed_kmh, dt)?,
+    };
     let started = Instant::now();
     // The map first: an SRM it cannot be computed from is refused before Fig. 5 runs.
     let map = match &export_map {
@@ -231,8 +239,13 @@ pub(crate) fn stability(args: StabilityArgs) -> Result<()> {
     let StabilityArgs { scenario, from_kmh, to_kmh, step_kmh, mode, out, force, quiet } = args;
     let mode = stability::Mode::parse(&mode)?;
     let resolved = scenario.resolve()?;
-    let (scan, csv) = stability::run(&resolved, (from_kmh, to_kmh, step_kmh), mode, &out, force)?;
-    let structure = format!("{:?}", resolved.suspension.structure);
+    let range = (from_kmh, to_kmh, step_kmh);
+    let out = match out {
+        Some(out) => out,
+        None => stability::default_out(&resolved, range, mode)?,
+    };
+    let (scan, csv) = stability::run(&resolved, range, mode, &out, force)?;
+    let structure = resolved.suspension.structure.as_str();
     if !quiet {
         println!(
             "stability       {structure}, {from_kmh}-{to_kmh} km/h every {step_kmh} km/h ({} speeds): largest growth rate {:+.2} 1/s -> {}",
@@ -254,6 +267,10 @@ pub(crate) fn stability(args: StabilityArgs) -> Result<()> {
 pub(crate) fn modes(args: ModesArgs) -> Result<()> {
     let ModesArgs { scenario, speed_kmh, out, force, json } = args;
     let resolved = scenario.resolve()?;
+    let out = match out {
+        Some(out) => out,
+        None => iwmsim::linear::modes_default_out(&resolved, speed_kmh)?,
+    };
     let report = iwmsim::linear::modes_report(&resolved, speed_kmh)?;
     let files = report.write(&out, force)?;
     if json {
@@ -292,7 +309,12 @@ pub(crate) fn modes(args: ModesArgs) -> Result<()> {
 pub(crate) fn frf(args: FrfArgs) -> Result<()> {
     let FrfArgs { scenario, speed_kmh, iso_class, uemf, from_hz, to_hz, points, out, force, json } = args;
     let resolved = scenario.resolve()?;
-    let report = iwmsim::linear::frf_report(&resolved, speed_kmh, iso_class, uemf, (from_hz, to_hz, points))?;
+    let range = (from_hz, to_hz, points);
+    let out = match out {
+        Some(out) => out,
+        None => iwmsim::linear::frf_default_out(&resolved, speed_kmh, iso_class, uemf, range)?,
+    };
+    let report = iwmsim::linear::frf_report(&resolved, speed_kmh, iso_class, uemf, range)?;
     let files = report.write(&out, force)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&report.to_json())?);

@@ -41,9 +41,10 @@ pub(crate) struct SweepArgs {
 
 #[derive(clap::Args)]
 pub(crate) struct PaperArgs {
-    /// Output folder.
-    #[arg(long, default_value = "out/paper")]
-    out: PathBuf,
+    /// Output folder (default: out/paper for the paper's study; out/paper-quick,
+    /// out/paper-extended or out/paper-quick-extended; out/paper-<hash> for other settings).
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Replace a study of other settings in the folder (a re-run with the same settings replaces
     /// its own without it; another command's folder is refused).
     #[arg(long)]
@@ -131,6 +132,10 @@ pub(crate) fn paper(args: PaperArgs) -> Result<()> {
         }
         settings.speeds = speeds;
     }
+    let out = match out {
+        Some(out) => out,
+        None => settings.default_out_dir()?,
+    };
     let bar = ProgressBar::new(quiet);
     warn_jobs(jobs);
     let report = paper::run(&out, &settings, jobs, force, &|done, total| {

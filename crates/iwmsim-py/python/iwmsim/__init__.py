@@ -330,8 +330,9 @@ def presets() -> dict:
     return dict(_native.presets())
 
 
-def paper(out: str = "out/paper", *, scenario: Any = None, preset: Optional[str] = None, seeds: Optional[int] = None, speeds: Optional[Sequence[float]] = None, quick: bool = False, extended: bool = False, set: Optional[Mapping[str, Any]] = None, jobs: Optional[int] = None, force: bool = False) -> dict:
-    """Regenerates the paper's study into ``out`` (``iwmsim paper``), every run starting from
+def paper(out: Optional[str] = None, *, scenario: Any = None, preset: Optional[str] = None, seeds: Optional[int] = None, speeds: Optional[Sequence[float]] = None, quick: bool = False, extended: bool = False, set: Optional[Mapping[str, Any]] = None, jobs: Optional[int] = None, force: bool = False) -> dict:
+    """Regenerates the paper's study into ``out`` (``iwmsim paper``; default ``out/paper``, or
+    ``out/paper-quick``, ``out/paper-extended``, ``out/paper-<hash>`` as the command's), every run starting from
     ``scenario`` or ``preset`` (default: the embedded one, the paper's machine; e.g.
     ``preset="srm-6-4"`` for another topology); ``extended`` adds the driven cruise
     (``iwmsim paper --extended``: ride, UEMF, bearing load and energy per km against speed, the
@@ -359,19 +360,21 @@ def sensitivity(results: str, metric: str, *, resamples: int = 1000, out: Option
     return json.loads(_call(_native.sensitivity, results, metric, resamples, out))
 
 
-def modes(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/modes", speed_kmh: Optional[float] = None, force: bool = False) -> dict:
+def modes(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: Optional[str] = None, speed_kmh: Optional[float] = None, force: bool = False) -> dict:
     """The damped modes of the vertical structure (``iwmsim modes``): ``modes``, a list of
     ``frequency_hz``, ``damped_frequency_hz``, ``damping_ratio``, ``eigenvalue``, ``shape`` and
     ``phase_deg`` (dicts by body); with ``speed_kmh`` also ``modes_with_uemf`` and
-    ``uemf_stiffness_n_m``. Writes ``modes.csv`` and ``modes.json`` into ``out`` (``force``: replace
-    the modes of other inputs there, as ``--force``)."""
+    ``uemf_stiffness_n_m``. Writes ``modes.csv`` and ``modes.json`` into ``out`` (default as the
+    command's: ``out/modes``, or ``out/modes-<hash>`` for other inputs; ``force``: replace the
+    modes of other inputs there, as ``--force``)."""
     return json.loads(_call(_native.modes, out, sets=_sets(set), speed_kmh=speed_kmh, force=force, **_source(scenario, preset)))
 
 
-def frf(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/frf", speed_kmh: Optional[float] = None, iso_class: Optional[str] = None, uemf: bool = False, from_hz: float = 0.1, to_hz: float = 1000.0, points: int = 600, force: bool = False) -> dict:
+def frf(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: Optional[str] = None, speed_kmh: Optional[float] = None, iso_class: Optional[str] = None, uemf: bool = False, from_hz: float = 0.1, to_hz: float = 1000.0, points: int = 600, force: bool = False) -> dict:
     """Frequency responses, peaks and the analytic ISO 8608 ride RMS (``iwmsim frf``): ``rms``
     (``sma_m_s2``, ``rs_m``, ``td_m``, ``eps_y_m``), ``peaks`` and the band. The responses are in
-    ``out/frf.csv`` (``pandas.read_csv``), the Bode plots beside it (``force``: replace the
+    ``frf.csv`` of ``out`` (``pandas.read_csv``), the Bode plots beside it (default as the
+    command's: ``out/frf``, or ``out/frf-<hash>`` for other inputs; ``force``: replace the
     responses of other inputs there, as ``--force``)."""
     return json.loads(_call(_native.frf, out, sets=_sets(set), speed_kmh=speed_kmh, iso_class=iso_class, uemf=uemf, from_hz=from_hz, to_hz=to_hz, points=points, force=force, **_source(scenario, preset)))
 
@@ -386,9 +389,9 @@ def optimize(problem: Any, *, out: Optional[str] = None, jobs: Optional[int] = N
     return json.loads(_call(_native.optimize, os.fspath(problem), out=out, jobs=jobs, force=force))
 
 
-def srm_map(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/srm-map", speed_kmh: float = 10.0, dt: float = 1e-5, force: bool = False) -> dict:
+def srm_map(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: Optional[str] = None, speed_kmh: float = 10.0, dt: float = 1e-5, force: bool = False) -> dict:
     """The motor's static characteristics (Fig. 3) and theta_on/theta_off map (Fig. 5) into
-    ``out``; returns ``cells`` (theta_on, theta_off, mean torque, std, peak current),
+    ``out`` (default as the command's: ``out/srm-map``, or ``out/srm-map-<hash>``); returns ``cells`` (theta_on, theta_off, mean torque, std, peak current),
     ``strongest``, ``smoothest`` and ``files`` (``force``: replace a map of other inputs there, as
     ``--force``)."""
     return _call(_native.srm_map, out, sets=_sets(set), speed_kmh=speed_kmh, dt=dt, force=force, **_source(scenario, preset))
@@ -409,9 +412,10 @@ def compare(*runs: str, out: str = "out/compare") -> dict:
     return json.loads(_call(_native.compare, list(runs), out))
 
 
-def stability(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: str = "out/stability", from_kmh: float = 20.0, to_kmh: float = 80.0, step_kmh: float = 0.5, mode: str = "auto", force: bool = False) -> dict:
+def stability(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: Optional[str] = None, from_kmh: float = 20.0, to_kmh: float = 80.0, step_kmh: float = 0.5, mode: str = "auto", force: bool = False) -> dict:
     """The Floquet stability of the air gap over speed (``iwmsim stability``); returns
     ``speeds_kmh``, ``growth_rate`` [1/s] (> 0 unstable), ``multiplier`` and ``bands``. ``mode``:
     the chopping analysed, ``"braking"``, ``"drive"`` or ``"auto"`` (the scenario's own);
+    ``out`` defaults as the command's (``out/stability``, or ``out/stability-<hash>``);
     ``force``: replace a scan of other inputs in ``out``, as ``--force``."""
     return _call(_native.stability, out, sets=_sets(set), from_kmh=from_kmh, to_kmh=to_kmh, step_kmh=step_kmh, mode=mode, force=force, **_source(scenario, preset))

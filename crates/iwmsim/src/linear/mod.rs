@@ -47,7 +47,10 @@ use crate::error::{Error, Result};
 
 mod report;
 mod ride;
-pub use report::{FrfReport, ModesReport, PEAKS, frf_report, modes_report, peaks};
+pub use report::{
+    FRF_DEFAULT_RANGE, FrfReport, ModesReport, PEAKS, frf_default_out, frf_inputs, frf_report, modes_default_out, modes_inputs,
+    modes_report, peaks,
+};
 pub use ride::{IsoBand, RMS_PANELS, RideRms, parse_class, ride_rms, ride_rms_panels};
 
 /// The vertical structure of a scenario, linearised, with the UEMF stiffness if asked.

@@ -34,10 +34,21 @@ pub struct ModesReport {
     pub inputs: Value,
 }
 
+/// What a modes report is of (its [`ModesReport::inputs`]).
+pub fn modes_inputs(resolved: &ResolvedScenario, speed_kmh: Option<f64>) -> Value {
+    json!({"scenario": resolved, "speed_kmh": speed_kmh})
+}
+
+/// The default folder of `iwmsim modes` ([`crate::folder::default_dir`]).
+pub fn modes_default_out(resolved: &ResolvedScenario, speed_kmh: Option<f64>) -> Result<PathBuf> {
+    let defaults = modes_inputs(&crate::folder::default_scenario()?, None);
+    Ok(crate::folder::default_dir("modes", &modes_inputs(resolved, speed_kmh), &defaults))
+}
+
 /// The modes of `resolved`'s structure, and with the UEMF stiffness at `speed_kmh` if given.
 pub fn modes_report(resolved: &ResolvedScenario, speed_kmh: Option<f64>) -> Result<ModesReport> {
     let l = linearise(resolved)?;
-    let inputs = json!({"scenario": resolved, "speed_kmh": speed_kmh});
+    let inputs = modes_inputs(resolved, speed_kmh);
     let mut report =
         ModesReport { structure: l.structure, modes: modes(&l.model), speed_kmh, uemf_stiffness: None, modes_with_uemf: None, inputs };
     if let Some(v) = speed_kmh {
@@ -157,6 +168,41 @@ pub fn peaks(lm: &LinearModel, from: f64, to: f64) -> Vec<(&'static str, f64, f6
     out
 }
 
+/// The frequency range of `iwmsim frf` by default: (from \[Hz\], to \[Hz\], points).
+pub const FRF_DEFAULT_RANGE: (f64, f64, usize) = (0.1, 1000.0, 600);
+
+/// What an FRF report is of (its [`FrfReport::inputs`]): the speed and the class resolved
+/// (the scenario's when `None`).
+pub fn frf_inputs(
+    resolved: &ResolvedScenario,
+    speed_kmh: Option<f64>,
+    class: Option<IsoClass>,
+    uemf: bool,
+    (from, to, points): (f64, f64, usize),
+) -> Value {
+    json!({
+        "scenario": resolved,
+        "speed_kmh": speed_kmh.unwrap_or(resolved.manoeuvre.speed_kmh()),
+        "class": format!("{:?}", IsoBand::of(resolved, class).class),
+        "uemf": uemf,
+        "from_hz": from,
+        "to_hz": to,
+        "points": points,
+    })
+}
+
+/// The default folder of `iwmsim frf` ([`crate::folder::default_dir`]).
+pub fn frf_default_out(
+    resolved: &ResolvedScenario,
+    speed_kmh: Option<f64>,
+    class: Option<IsoClass>,
+    uemf: bool,
+    range: (f64, f64, usize),
+) -> Result<PathBuf> {
+    let defaults = frf_inputs(&crate::folder::default_scenario()?, None, None, false, FRF_DEFAULT_RANGE);
+    Ok(crate::folder::default_dir("frf", &frf_inputs(resolved, speed_kmh, class, uemf, range), &defaults))
+}
+
 /// The linear analysis of `resolved` at `speed_kmh` (the scenario's speed if `None`) on the ISO
 /// band of its road (class replaced by `class`), with the UEMF stiffness at that speed if `uemf`,
 /// on `points` log-spaced frequencies from `from` to `to` Hz.
@@ -195,15 +241,7 @@ pub fn frf_report(
         force,
         rms: ride_rms(&l.model, &band, kmh_to_ms(speed_kmh)),
         peaks: peaks(&l.model, from, to),
-        inputs: json!({
-            "scenario": resolved,
-            "speed_kmh": speed_kmh,
-            "class": format!("{:?}", band.class),
-            "uemf": uemf,
-            "from_hz": from,
-            "to_hz": to,
-            "points": points,
-        }),
+        inputs: frf_inputs(resolved, Some(speed_kmh), class, uemf, (from, to, points)),
     })
 }
 

@@ -84,6 +84,38 @@ impl Settings {
         s
     }
 
+    /// What the study is of, as the folder's manifest records it ([`crate::folder`]): the
+    /// resolved scenario every run starts from and the study's own settings.
+    pub fn inputs(&self) -> Result<serde_json::Value> {
+        Ok(serde_json::json!({
+            "scenario": scenario_file::resolve(&self.source, &self.base)?,
+            "seeds": self.seeds,
+            "speeds_kmh": self.speeds,
+            "fig5_on_deg": self.fig5_on,
+            "fig5_off_deg": self.fig5_off,
+            "fig5_speed_kmh": self.fig5_speed_kmh,
+            "topology_step_kmh": self.topology_step_kmh,
+            "cruise": format!("{:?}", self.cruise),
+        }))
+    }
+
+    /// The default folder of the study: `out/paper` for the paper's study ([`Settings::of`]
+    /// `(false, false)`), `out/paper-quick`, `out/paper-extended` and `out/paper-quick-extended`
+    /// for the other three of [`Settings::of`], and `out/paper-<hash>` for any other settings
+    /// (seeds, speeds, a scenario or overrides). So, as for `run`, no study lands by default on
+    /// the folder of another.
+    pub fn default_out_dir(&self) -> Result<PathBuf> {
+        let inputs = self.inputs()?;
+        for (quick, extended, name) in
+            [(false, false, "paper"), (true, false, "paper-quick"), (false, true, "paper-extended"), (true, true, "paper-quick-extended")]
+        {
+            if inputs == Self::of(quick, extended).inputs()? {
+                return Ok(Path::new("out").join(name));
+            }
+        }
+        Ok(Path::new("out").join(format!("paper-{}", &sweep::fnv1a(&inputs.to_string())[..8])))
+    }
+
     /// A reduced study for tests: 2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid.
     pub fn quick() -> Self {
         Self {
@@ -109,9 +141,11 @@ pub fn model_choices(resolved: &iwmsim_core::ResolvedScenario) -> String {
          (the paper's equation is 1; 0.643 was calibrated once, on the +24 % dry-asphalt braking distance at ε_x = 0.4, and every other figure here is a prediction), \
          and the traditional structure's bearing damping is c_sa = suspension.traditional.c_sa = {} N·s/m (absent from the paper's Eq. 1; without it the commutated UEMF \
          closes the air gap on rough roads). `iwmsim paper --set motor.srm.uemf_scale=1` (or the preset `paper-equations`) gives the study with the paper's Eq. (14). \
-         The longitudinal UEMF enters the vehicle's force balance (`motor.longitudinal_uemf = {:?}`), as the paper's braking results imply; the tire load is dynamic \
+         The longitudinal UEMF enters the vehicle's force balance (`motor.longitudinal_uemf = \"{}\"`), as the paper's braking results imply; the tire load is dynamic \
          (the tire deflection sets it); ε_x(D) is a zero-mean signal with the variance of ε_y; the brake is a slip PID with a 10 ms actuator lag; every choice is in docs/MODEL.md.",
-        m.srm.uemf_scale, resolved.suspension.traditional.c_sa, m.longitudinal_uemf
+        m.srm.uemf_scale,
+        resolved.suspension.traditional.c_sa,
+        m.longitudinal_uemf.as_str()
     )
 }
 
@@ -173,18 +207,7 @@ pub fn run(out: &Path, settings: &Settings, jobs: Option<usize>, force: bool, pr
     if settings.seeds == 0 {
         return Err(Error::Input("invalid --seeds 0: expected at least 1 road seed".into()));
     }
-    let default = scenario_file::resolve(&settings.source, &settings.base)?;
-    let inputs = serde_json::json!({
-        "scenario": default,
-        "seeds": settings.seeds,
-        "speeds_kmh": settings.speeds,
-        "fig5_on_deg": settings.fig5_on,
-        "fig5_off_deg": settings.fig5_off,
-        "fig5_speed_kmh": settings.fig5_speed_kmh,
-        "topology_step_kmh": settings.topology_step_kmh,
-        "cruise": format!("{:?}", settings.cruise),
-    });
-    crate::folder::claim(out, "paper", &inputs, force)?;
+    crate::folder::claim(out, "paper", &settings.inputs()?, force)?;
     // One pool of `jobs` workers runs every part of the study.
     sweep::worker_pool(jobs)?.install(|| study(out, settings, progress))
 }
@@ -437,4 +460,27 @@ fn write_index(
     write_atomic(&out.join("index.md"), index.as_bytes())?;
     write_atomic(&out.join("index.html"), crate::html::page("iwmsim: the paper's study", &index).as_bytes())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each study of `Settings::of` has its own default folder, and other settings another, so
+    /// `iwmsim paper` then `iwmsim paper --extended` (the README's) do not meet in one folder.
+    #[test]
+    fn every_study_has_its_own_default_folder() {
+        let dir = |s: &Settings| s.default_out_dir().unwrap().to_string_lossy().into_owned();
+        assert_eq!(dir(&Settings::of(false, false)), "out/paper");
+        assert_eq!(dir(&Settings::of(true, false)), "out/paper-quick");
+        assert_eq!(dir(&Settings::of(false, true)), "out/paper-extended");
+        assert_eq!(dir(&Settings::of(true, true)), "out/paper-quick-extended");
+        let mut seeds = Settings::of(false, false);
+        seeds.seeds = 3;
+        let mut preset = Settings::of(false, false);
+        preset.source = Source::Preset("srm-12-8".into());
+        let (a, b) = (dir(&seeds), dir(&preset));
+        assert!(a.starts_with("out/paper-") && b.starts_with("out/paper-") && a != b, "{a} {b}");
+        assert_eq!(a, dir(&seeds.clone()), "the same settings, the same folder");
+    }
 }
