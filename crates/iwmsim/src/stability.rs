@@ -180,7 +180,7 @@ pub fn default_out(resolved: &ResolvedScenario, range: (f64, f64, f64), mode: Mo
 
 /// `iwmsim stability`: claims `out` under the folder policy of [`crate::folder`] (`force`
 /// replaces a scan of other inputs), scans `resolved` over `range` about `mode`
-/// ([`scan_with`]) and writes the table and the plot ([`write`]); returns the scan and the
+/// ([`scan_with`]) and writes the table and the plot ([`write()`]); returns the scan and the
 /// table's path.
 pub fn run(resolved: &ResolvedScenario, range: (f64, f64, f64), mode: Mode, out: &Path, force: bool) -> Result<(StabilityScan, PathBuf)> {
     let inputs = inputs(resolved, range, mode);
