@@ -596,9 +596,10 @@ fn sensitivity(results: String, metric: String, resamples: usize, out: String) -
 
 /// The dashboard of a run folder (or the given channels) into `out`; returns the files.
 #[pyfunction]
-#[pyo3(signature = (run_dir, out, channels=None))]
-fn plot(run_dir: String, out: String, channels: Option<Vec<String>>) -> PyResult<Vec<String>> {
-    let files = iwmsim::view::plot_run(std::path::Path::new(&run_dir), std::path::Path::new(&out), channels.as_deref()).map_err(to_py)?;
+#[pyo3(signature = (run_dir, out, channels=None, lead_in=false))]
+fn plot(run_dir: String, out: String, channels: Option<Vec<String>>, lead_in: bool) -> PyResult<Vec<String>> {
+    let (run_dir, out) = (std::path::Path::new(&run_dir), std::path::Path::new(&out));
+    let files = iwmsim::view::plot_run(run_dir, out, channels.as_deref(), lead_in).map_err(to_py)?;
     Ok(files.iter().map(|f| f.display().to_string()).collect())
 }
 

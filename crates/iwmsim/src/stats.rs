@@ -272,7 +272,7 @@ pub fn write_stats(results: &Path, by: &[String], metrics: &[String], out: &Path
                 Some(Series::new(label, pts))
             })
             .collect();
-        let chart = Chart::new(format!("ECDF of {name}"), name.clone(), "cumulative fraction [–]", series)
+        let chart = Chart::new(format!("ECDF of {name}"), crate::table::axis_label(name), "cumulative fraction [–]", series)
             .legend(Legend::LowerRight)
             .markers(false)
             .y_range(0.0, 1.0);

@@ -119,6 +119,7 @@ pub const INTEGER_COLUMNS: &[&str] = &["seed", "n_seeds"];
 /// Unit of a metric by its name's suffix, longest first (iwmsim's metrics carry their unit in
 /// their name: docs/MODEL.md).
 const SUFFIX_UNITS: &[(&str, &str)] = &[
+    ("_per_km_wh", "Wh/km"),
     ("_m_s2", "m/s^2"),
     ("_rad_s", "rad/s"),
     ("_m_s", "m/s"),
@@ -147,6 +148,33 @@ fn implied_unit(name: &str) -> &'static str {
         return "";
     }
     SUFFIX_UNITS.iter().find(|(suffix, _)| name.ends_with(suffix)).map_or("", |(_, unit)| unit)
+}
+
+/// An axis label for the column `name`: the header as it is when it carries `[unit]`, else the
+/// name in words with its unit (`braking_distance_m` → `braking distance [m]`,
+/// `sma_rms_m_s2` → `SMA RMS [m/s²]`; a scenario path keeps its name and takes its parameter's
+/// unit), `[–]` where no unit is known (a ratio, a slip).
+pub fn axis_label(name: &str) -> String {
+    let pretty = |u: &str| if u.is_empty() { "–".to_string() } else { u.replace("^2", "²").replace('*', "·") };
+    if name.contains(" [") {
+        return name.to_string();
+    }
+    if let Some(p) = iwmsim_core::param(name) {
+        return format!("{name} [{}]", pretty(p.unit));
+    }
+    if name.contains('.') {
+        return format!("{name} [–]");
+    }
+    let words = |n: &str| -> String {
+        n.split('_')
+            .map(|w| if ["sma", "rs", "td", "rms", "uemf", "abs"].contains(&w) { w.to_uppercase() } else { w.to_string() })
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    match SUFFIX_UNITS.iter().find(|(suffix, _)| name.ends_with(suffix) && name.len() > suffix.len()) {
+        Some((suffix, unit)) => format!("{} [{}]", words(&name[..name.len() - suffix.len()]), pretty(unit)),
+        None => format!("{} [–]", words(name)),
+    }
 }
 
 /// The records of CSV text (RFC 4180): cells split on commas outside double quotes, unquoted
@@ -536,6 +564,18 @@ mod tests {
 
     fn sample() -> Table {
         Table::from_csv("t [s],v [m/s],status,note,seed,peak_spin,warnings\n0,1.5,ok,\"a, quoted\",1,,\n0.001,,failed,x,2,,\n").unwrap()
+    }
+
+    /// Axis labels name the quantity and its unit, never the raw column name alone.
+    #[test]
+    fn axis_labels_are_words_with_units() {
+        assert_eq!(axis_label("braking_distance_m"), "braking distance [m]");
+        assert_eq!(axis_label("sma_rms_m_s2"), "SMA RMS [m/s²]");
+        assert_eq!(axis_label("motor_torque_mean_n_m"), "motor torque mean [N·m]");
+        assert_eq!(axis_label("energy_per_km_wh"), "energy [Wh/km]");
+        assert_eq!(axis_label("braking_distance_ratio"), "braking distance ratio [–]");
+        assert_eq!(axis_label("manoeuvre.speed_kmh"), "manoeuvre.speed_kmh [km/h]");
+        assert_eq!(axis_label("v [m/s]"), "v [m/s]");
     }
 
     #[test]

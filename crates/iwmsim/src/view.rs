@@ -69,6 +69,18 @@ impl TimeSeries {
         self.names.iter().position(|n| n == name).map(|k| self.units[k].as_str())
     }
 
+    /// The rows of the window, t ≥ 0 (the lead-in at constant speed left out); the whole
+    /// series when no row is in the window.
+    pub fn window(&self) -> TimeSeries {
+        let Some(t) = self.get("t") else { return self.clone() };
+        let Some(first) = t.iter().position(|t| *t >= 0.0) else { return self.clone() };
+        TimeSeries {
+            names: self.names.clone(),
+            units: self.units.clone(),
+            columns: self.columns.iter().map(|c| c[first..].to_vec()).collect(),
+        }
+    }
+
     fn series(&self, label: &str, name: &str, scale: f64) -> Option<Series> {
         let (t, y) = (self.get("t")?, self.get(name)?);
         Some(Series::new(label, t.iter().zip(y).map(|(t, y)| (*t, scale * y)).collect()))
@@ -181,21 +193,29 @@ pub fn default_plot_dir(run_dir: &Path) -> PathBuf {
 }
 
 /// `iwmsim plot`: the dashboard of the run in `run_dir` (or, with `channels`, one panel per
-/// channel) into `out`; returns the files written.
-pub fn plot_run(run_dir: &Path, out: &Path, channels: Option<&[String]>) -> Result<Vec<PathBuf>> {
+/// channel) into `out`, over the window (t ≥ 0), and with the lead-in before it if `lead_in`;
+/// returns the files written.
+pub fn plot_run(run_dir: &Path, out: &Path, channels: Option<&[String]>, lead_in: bool) -> Result<Vec<PathBuf>> {
     let run = RunFolder::read(run_dir)?;
-    let ts = run.series.as_ref().ok_or_else(|| {
+    let whole = run.series.as_ref().ok_or_else(|| {
         Error::Input(format!(
             "{} has no timeseries.csv or timeseries.parquet (the run was made without its time series, or as .mat): nothing to plot",
             run_dir.display()
         ))
     })?;
-    if ts.columns.first().is_none_or(|c| c.is_empty()) {
+    if whole.columns.first().is_none_or(|c| c.is_empty()) {
         return Err(Error::Input(format!(
             "{}: the time series has no samples (a header only): nothing to plot; run the scenario again with its time series",
             run_dir.display()
         )));
     }
+    let window;
+    let ts = if lead_in {
+        whole
+    } else {
+        window = whole.window();
+        &window
+    };
     std::fs::create_dir_all(out).io("create the output folder", out)?;
     let (stem, panels, title) = match channels {
         None => ("dashboard", dashboard_panels(&run, ts), format!("Dashboard of {}", run.name())),

@@ -14,6 +14,10 @@ pub(crate) struct PlotArgs {
     /// Plot these channels instead, one panel each: --channels v,slip,f_uv.
     #[arg(long, value_delimiter = ',')]
     channels: Option<Vec<String>>,
+    /// Also show the lead-in at constant speed before the window (t < 0); by default the plots
+    /// show the window alone.
+    #[arg(long)]
+    lead_in: bool,
 }
 
 #[derive(clap::Args)]
@@ -58,9 +62,9 @@ pub(crate) struct SensitivityArgs {
 
 /// `iwmsim plot`.
 pub(crate) fn plot(args: PlotArgs) -> Result<()> {
-    let PlotArgs { run, out, channels } = args;
+    let PlotArgs { run, out, channels, lead_in } = args;
     let out = out.unwrap_or_else(|| iwmsim::view::default_plot_dir(&run));
-    for f in iwmsim::view::plot_run(&run, &out, channels.as_deref())? {
+    for f in iwmsim::view::plot_run(&run, &out, channels.as_deref(), lead_in)? {
         println!("{}", f.display());
     }
     Ok(())

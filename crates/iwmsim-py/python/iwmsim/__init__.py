@@ -397,12 +397,13 @@ def srm_map(scenario: Any = None, *, preset: Optional[str] = None, set: Optional
     return _call(_native.srm_map, out, sets=_sets(set), speed_kmh=speed_kmh, dt=dt, force=force, **_source(scenario, preset))
 
 
-def plot(run_dir: str, *, out: Optional[str] = None, channels: Optional[Sequence[str]] = None) -> list:
+def plot(run_dir: str, *, out: Optional[str] = None, channels: Optional[Sequence[str]] = None, lead_in: bool = False) -> list:
     """The dashboard of a run folder (``iwmsim plot``: speeds, slip, torques, currents, UEMF, air
     gap, ride), or one panel per channel of ``channels``, as SVG, 300 dpi PNG and PDF into ``out``
-    (default ``run_dir/plots``); returns the files."""
+    (default ``run_dir/plots``), over the window (t >= 0), with the lead-in before it if
+    ``lead_in`` (``--lead-in``); returns the files."""
     out = os.path.join(run_dir, "plots") if out is None else out
-    return _call(_native.plot, run_dir, out, channels=None if channels is None else list(channels))
+    return _call(_native.plot, run_dir, out, channels=None if channels is None else list(channels), lead_in=lead_in)
 
 
 def compare(*runs: str, out: str = "out/compare") -> dict:

@@ -7,8 +7,9 @@
 //! system font is needed) at 7–8 pt, the Okabe–Ito colour-blind-safe palette, and every series
 //! told apart by colour, line style and, for sparse data, marker. Labels take Unicode symbols
 //! (ε_x, θ_on, λ, m/s²). The figure's title is not drawn on it: it is the SVG's `<title>` and the
-//! caption of the report; a panel of a grid carries a short heading. Every file is written under a
-//! temporary name and renamed.
+//! caption of the report; a panel of a grid carries a short heading. A legend never lies over the
+//! data: it takes a free corner or goes outside the plotting area (`legend.rs`). Every file is
+//! written under a temporary name and renamed.
 
 use std::path::Path;
 use std::sync::Once;
@@ -19,7 +20,13 @@ use plotters::prelude::*;
 use crate::error::{Error, Result};
 use crate::write::write_atomic;
 
-const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+mod heat;
+mod legend;
+pub use heat::HeatMap;
+use heat::draw_heat;
+pub use legend::{Layout, Rect, capture};
+
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 /// Drawing units per CSS pixel (1/96 in): plotters draws on an integer grid, so the canvas is
 /// drawn at 4× and declared at its physical size.
@@ -101,7 +108,8 @@ pub struct Chart {
     pub x_log: bool,
 }
 
-/// Legend corner.
+/// The legend's preferred corner: it goes there unless its box would cover data, and then to
+/// the first free place, or outside the plotting area (legend.rs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Legend {
     /// Upper right (default).
@@ -155,27 +163,6 @@ impl Chart {
         self.y_range = Some((lo, hi));
         self
     }
-}
-
-/// A heat map on a regular grid, with a colour bar and an optional marked point.
-#[derive(Debug, Clone)]
-pub struct HeatMap {
-    /// What it shows.
-    pub title: String,
-    /// x-axis label with its unit.
-    pub x_label: String,
-    /// y-axis label with its unit.
-    pub y_label: String,
-    /// The colour bar's label with its unit.
-    pub z_label: String,
-    /// Cell centres along x (ascending, evenly spaced).
-    pub xs: Vec<f64>,
-    /// Cell centres along y (ascending, evenly spaced).
-    pub ys: Vec<f64>,
-    /// `z[j][i]` at (xs\[i\], ys\[j\]); NaN for a cell without a value (drawn grey).
-    pub z: Vec<Vec<f64>>,
-    /// A point to mark, with its label.
-    pub mark: Option<(f64, f64, String)>,
 }
 
 fn register_font() {
@@ -339,13 +326,65 @@ where
             })
         }))
     });
-    let mut c = ChartBuilder::on(&area)
-        .margin(pt(3.0))
-        .margin_right(pt(6.0))
-        .x_label_area_size(pt(24.0))
-        .y_label_area_size(pt(36.0))
-        .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)
-        .map_err(e)?;
+    let sparse = chart.series.iter().map(|s| s.points.len()).max().unwrap_or(0) <= 40;
+    let markers = chart.markers.unwrap_or(sparse);
+    let line = pt(1.0) as u32;
+    // The legend's entries and box size, known before the chart is laid out (legend.rs).
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let font = TextStyle::from((FAMILY, pt(7.0) as f64).into_font()).color(&BLACK).pos(Pos::new(HPos::Left, VPos::Center));
+    let (row, sample, inset) = (pt(9.5), pt(14.0), pt(3.0));
+    let labelled: Vec<(usize, &Series)> = chart.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty()).collect();
+    let with_legend = chart.legend != Legend::None && !labelled.is_empty();
+    let text_width =
+        labelled.iter().map(|(_, s)| root.estimate_text_size(&s.label, &font).map(|(w, _)| w as i32).unwrap_or(0)).max().unwrap_or(0);
+    let (bw, bh) = (sample + pt(4.0) + text_width + pt(6.0), row * labelled.len() as i32 + pt(4.0));
+    let build = |right: i32, top: i32| {
+        ChartBuilder::on(&area)
+            .margin(pt(3.0))
+            .margin_right(pt(6.0) + right)
+            .margin_top(pt(3.0) + top)
+            .x_label_area_size(pt(24.0))
+            .y_label_area_size(pt(36.0))
+            .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)
+    };
+    let occupancy = |c: &ChartContext<DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>| {
+        let r = c.plotting_area().get_pixel_range();
+        let plot: legend::Rect = (r.0.start, r.1.start, r.0.end, r.1.end);
+        let mut o = legend::Occupancy::new(plot, pt(1.0));
+        for s in &chart.series {
+            let pix: Vec<(i32, i32)> = s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|p| c.backend_coord(p)).collect();
+            if s.scatter || markers {
+                for p in &pix {
+                    o.point(*p, pt(2.0));
+                }
+            }
+            if !s.scatter {
+                for w in pix.windows(2) {
+                    o.segment(w[0], w[1]);
+                }
+            }
+            for (p, err) in s.points.iter().zip(s.errors.iter().flatten()) {
+                o.segment(c.backend_coord(&(p.0, p.1 - err)), c.backend_coord(&(p.0, p.1 + err)));
+            }
+        }
+        (plot, o)
+    };
+    let mut c = build(0, 0).map_err(e)?;
+    let mut placed: Option<(legend::Rect, bool)> = None;
+    if with_legend {
+        let (plot, o) = occupancy(&c);
+        placed =
+            legend::candidates(plot, (bw, bh), inset, chart.legend).into_iter().find(|r| o.covered(*r, pt(1.0)) == 0).map(|r| (r, false));
+        if placed.is_none() {
+            // Every place inside covers data: beside the plot if the box is narrow, else above.
+            let (w, _) = area.dim_in_pixel();
+            let beside = bw + 2 * inset <= (w as i32) * 2 / 5;
+            c = if beside { build(bw + 2 * inset, 0) } else { build(0, bh + inset) }.map_err(e)?;
+            let r = c.plotting_area().get_pixel_range();
+            let (x0, y0) = if beside { (r.0.end + inset, r.1.start) } else { (r.0.end - bw, r.1.start - bh - inset) };
+            placed = Some(((x0, y0, x0 + bw, y0 + bh), true));
+        }
+    }
     let log_label = |v: &f64| format_log_tick(*v);
     let mut mesh = c.configure_mesh();
     if chart.x_log {
@@ -363,9 +402,6 @@ where
         .y_labels(6)
         .draw()
         .map_err(e)?;
-    let sparse = chart.series.iter().map(|s| s.points.len()).max().unwrap_or(0) <= 40;
-    let markers = chart.markers.unwrap_or(sparse);
-    let line = pt(1.0) as u32;
     for (k, s) in chart.series.iter().enumerate() {
         let color = PALETTE[k % PALETTE.len()];
         let pix: Vec<(i32, i32)> = s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|p| c.backend_coord(p)).collect();
@@ -396,26 +432,15 @@ where
             }
         }
     }
-    let labelled: Vec<(usize, &Series)> = chart.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty()).collect();
-    if chart.legend != Legend::None && !labelled.is_empty() && (chart.series.len() > 1 || !labelled.is_empty()) {
-        use plotters::style::text_anchor::{HPos, Pos, VPos};
-        let font = TextStyle::from((FAMILY, pt(7.0) as f64).into_font()).color(&BLACK).pos(Pos::new(HPos::Left, VPos::Center));
-        let row = pt(9.5);
-        let sample = pt(14.0);
-        let width =
-            labelled.iter().map(|(_, s)| root.estimate_text_size(&s.label, &font).map(|(w, _)| w as i32).unwrap_or(0)).max().unwrap_or(0);
-        let (bw, bh) = (sample + pt(4.0) + width + pt(6.0), row * labelled.len() as i32 + pt(4.0));
-        let ((px0, py0), (px1, py1)) = {
-            let r = c.plotting_area().get_pixel_range();
-            ((r.0.start, r.1.start), (r.0.end, r.1.end))
-        };
-        let inset = pt(3.0);
-        let (x0, y0) = match chart.legend {
-            Legend::UpperRight => (px1 - bw - inset, py0 + inset),
-            Legend::LowerRight => (px1 - bw - inset, py1 - bh - inset),
-            Legend::UpperLeft => (px0 + inset, py0 + inset),
-            Legend::LowerLeft | Legend::None => (px0 + inset, py1 - bh - inset),
-        };
+    let (plot, o) = occupancy(&c);
+    legend::record(legend::Layout {
+        title: chart.title.clone(),
+        legend: placed.map(|p| p.0),
+        plot,
+        covered: placed.map_or(0, |(r, _)| o.covered(r, 0)),
+        outside: placed.is_some_and(|p| p.1),
+    });
+    if let Some(((x0, y0, _, _), _)) = placed {
         root.draw(&Rectangle::new([(x0, y0), (x0 + bw, y0 + bh)], WHITE.mix(0.9).filled())).map_err(e)?;
         root.draw(&Rectangle::new([(x0, y0), (x0 + bw, y0 + bh)], RGBColor(190, 190, 190).stroke_width(pt(0.4) as u32))).map_err(e)?;
         for (r, (k, s)) in labelled.iter().enumerate() {
@@ -452,121 +477,6 @@ fn float_round(x: f64) -> f64 {
     let e = x.abs().log10().floor() as i32 - 2;
     let p = 10f64.powi(-e);
     (x * p).round() / p
-}
-
-/// Viridis at `u` ∈ \[0, 1\] (eleven anchors of the matplotlib map, linearly interpolated).
-fn viridis(u: f64) -> RGBColor {
-    const V: [(u8, u8, u8); 11] = [
-        (68, 1, 84),
-        (72, 36, 117),
-        (65, 68, 135),
-        (53, 95, 141),
-        (42, 120, 142),
-        (33, 145, 140),
-        (34, 168, 132),
-        (68, 191, 112),
-        (122, 209, 81),
-        (189, 223, 38),
-        (253, 231, 37),
-    ];
-    let x = u.clamp(0.0, 1.0) * 10.0;
-    let i = (x.floor() as usize).min(9);
-    let f = x - i as f64;
-    let mix = |a: u8, b: u8| (a as f64 + f * (b as f64 - a as f64)).round() as u8;
-    let (a, b) = (V[i], V[i + 1]);
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
-
-fn draw_heat<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, map: &HeatMap) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let e = |x: DrawError<DB>| Error::Input(format!("cannot draw `{}`: {x:?}", map.title));
-    let (w, _) = root.dim_in_pixel();
-    let (main, bar) = root.split_horizontally(w as i32 - pt(58.0));
-    let half = |v: &[f64]| if v.len() > 1 { 0.5 * (v[1] - v[0]) } else { 0.5 };
-    let (hx, hy) = (half(&map.xs), half(&map.ys));
-    let (x0, x1) = (map.xs[0] - hx, map.xs[map.xs.len() - 1] + hx);
-    let (y0, y1) = (map.ys[0] - hy, map.ys[map.ys.len() - 1] + hy);
-    let finite = || map.z.iter().flatten().copied().filter(|v| v.is_finite());
-    let (zmin, zmax) = finite().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    let (zmin, zmax) = if zmin.is_finite() && zmax > zmin { (zmin, zmax) } else { (0.0, 1.0) };
-    let mut c = ChartBuilder::on(&main)
-        .margin(pt(3.0))
-        .x_label_area_size(pt(24.0))
-        .y_label_area_size(pt(30.0))
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(e)?;
-    c.configure_mesh()
-        .disable_mesh()
-        .x_desc(&map.x_label)
-        .y_desc(&map.y_label)
-        .label_style((FAMILY, pt(7.0) as f64))
-        .axis_desc_style((FAMILY, pt(8.0) as f64))
-        .axis_style(BLACK.stroke_width(pt(0.6) as u32))
-        .set_all_tick_mark_size(pt(2.0))
-        .draw()
-        .map_err(e)?;
-    for (j, &y) in map.ys.iter().enumerate() {
-        for (i, &x) in map.xs.iter().enumerate() {
-            let v = map.z.get(j).and_then(|r| r.get(i)).copied().unwrap_or(f64::NAN);
-            let color = if v.is_finite() { viridis((v - zmin) / (zmax - zmin)) } else { RGBColor(200, 200, 200) };
-            // In drawing units, each cell overlapping its neighbours by a hair: no anti-aliased
-            // seams between cells.
-            let (a, b) = (c.backend_coord(&(x - hx, y + hy)), c.backend_coord(&(x + hx, y - hy)));
-            root.draw(&Rectangle::new([(a.0 - 1, a.1 - 1), (b.0 + 1, b.1 + 1)], color.filled())).map_err(e)?;
-        }
-    }
-    if let Some((mx, my, label)) = &map.mark {
-        let p = c.backend_coord(&(*mx, *my));
-        let r = pt(3.5);
-        for (st, grow) in [(WHITE.stroke_width(pt(2.2) as u32), 1), (BLACK.stroke_width(pt(0.9) as u32), 1)] {
-            root.draw(&PathElement::new(vec![(p.0 - r * grow, p.1 - r * grow), (p.0 + r * grow, p.1 + r * grow)], st)).map_err(e)?;
-            root.draw(&PathElement::new(vec![(p.0 - r * grow, p.1 + r * grow), (p.0 + r * grow, p.1 - r * grow)], st)).map_err(e)?;
-        }
-        let font = (FAMILY, pt(7.0) as f64).into_font().color(&BLACK);
-        let size = root.estimate_text_size(label, &font).unwrap_or((0, 0));
-        let (w, h) = (size.0 as i32, size.1 as i32);
-        let plot = c.plotting_area().get_pixel_range();
-        // Beside the mark, inside the plot: to its left near the right edge, below it near the top.
-        let x = if p.0 + r + pt(2.0) + w < plot.0.end { p.0 + r + pt(2.0) } else { p.0 - r - pt(2.0) - w };
-        let y = if p.1 - r - pt(1.0) - h > plot.1.start { p.1 - r - pt(1.0) - h } else { p.1 + r + pt(1.0) };
-        let text_at = (x, y);
-        root.draw(&Rectangle::new(
-            [(text_at.0 - pt(1.0), text_at.1 - pt(1.0)), (text_at.0 + size.0 as i32 + pt(1.0), text_at.1 + size.1 as i32 + pt(1.0))],
-            WHITE.mix(0.85).filled(),
-        ))
-        .map_err(e)?;
-        root.draw(&Text::new(label.clone(), text_at, font)).map_err(e)?;
-    }
-    // The colour bar.
-    let mut b = ChartBuilder::on(&bar)
-        .margin_top(pt(3.0))
-        .margin_bottom(pt(24.0) + pt(3.0))
-        .margin_left(pt(4.0))
-        .margin_right(pt(2.0))
-        .y_label_area_size(pt(0.0))
-        .right_y_label_area_size(pt(38.0))
-        .build_cartesian_2d(0.0..1.0, zmin..zmax)
-        .map_err(e)?
-        .set_secondary_coord(0.0..1.0, zmin..zmax);
-    let steps = 64;
-    for k in 0..steps {
-        let (lo, hi) = (zmin + (zmax - zmin) * k as f64 / steps as f64, zmin + (zmax - zmin) * (k + 1) as f64 / steps as f64);
-        let (p0, p1) = (b.backend_coord(&(0.0, hi)), b.backend_coord(&(1.0, lo)));
-        root.draw(&Rectangle::new([(p0.0, p0.1 - 1), (p1.0, p1.1 + 1)], viridis((k as f64 + 0.5) / steps as f64).filled())).map_err(e)?;
-    }
-    b.configure_secondary_axes()
-        .y_desc(&map.z_label)
-        .label_style((FAMILY, pt(7.0) as f64))
-        .axis_desc_style((FAMILY, pt(8.0) as f64))
-        .axis_style(BLACK.stroke_width(pt(0.6) as u32))
-        .set_all_tick_mark_size(pt(2.0))
-        .x_labels(0)
-        .y_labels(6)
-        .draw()
-        .map_err(e)?;
-    Ok(())
 }
 
 /// What to draw.
@@ -729,13 +639,6 @@ pub fn render_heat(map: &HeatMap, base: &Path) -> Result<Vec<String>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_viridis_ends_are_matplotlib_s() {
-        assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
-        assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
-        assert_eq!(viridis(0.5), RGBColor(33, 145, 140));
-    }
 
     #[test]
     fn a_figure_declares_its_physical_size_and_title() {
