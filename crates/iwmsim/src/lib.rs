@@ -48,6 +48,7 @@ pub mod fmu;
 pub mod folder;
 pub mod html;
 pub mod linear;
+pub mod number;
 pub mod optimize;
 pub mod overrides;
 pub mod paper;

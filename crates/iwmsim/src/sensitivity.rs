@@ -372,14 +372,24 @@ fn analyze_morris(table: &Table, k: usize, metric: &str, out: &Path, results: &P
     );
     for x in &m {
         let _ = writeln!(csv, "{},{},{},{}", x.name, x.mu_star, x.mu, x.sigma);
-        let _ = writeln!(md, "| `{}` | {:.4e} | {:.4e} | {:.4e} |", x.name, x.mu_star, x.mu, x.sigma);
+        let f = |v: f64| crate::number::metric(metric, v);
+        let _ = writeln!(md, "| `{}` | {} | {} | {} |", x.name, f(x.mu_star), f(x.mu), f(x.sigma));
     }
     let mut files = vec![out.join(format!("morris_{stem}.csv")), out.join(format!("morris_{stem}.md"))];
     write_atomic(&files[0], csv.as_bytes())?;
     write_atomic(&files[1], md.as_bytes())?;
     let series: Vec<Series> = m.iter().map(|x| Series::new(x.name.clone(), vec![(x.mu_star, x.sigma)])).collect();
-    let chart = Chart::new(format!("Morris screening of {metric}"), "μ* (mean |elementary effect|)", "σ (std of the effects)", series)
-        .markers(true);
+    let unit = match crate::table::display_unit(metric) {
+        u if u.is_empty() => "–".to_string(),
+        u => u,
+    };
+    let chart = Chart::new(
+        format!("Morris screening of {metric}"),
+        format!("μ* (mean |elementary effect|) [{unit}]"),
+        format!("σ (std of the effects) [{unit}]"),
+        series,
+    )
+    .markers(true);
     files.extend(render(&chart, &out.join(format!("morris_{stem}")))?.iter().map(|f| out.join(f)));
     // Reported as indices: μ* in `s1`, σ in `st` (no intervals).
     let idx = m

@@ -213,7 +213,7 @@ pub fn write_stats(results: &Path, by: &[String], metrics: &[String], out: &Path
                 "{key}{name},{},{},{failed},{},{},{},{},{},{},{}",
                 s.count, s.non_finite, s.mean, s.std, s.min, s.q05, s.q50, s.q95, s.max
             );
-            let f = |x: f64| format!("{x:.6e}");
+            let f = |x: f64| crate::number::metric(name, x);
             let _ = writeln!(
                 md,
                 "| {}{name} | {} | {} | {failed} | {} | {} | {} | {} | {} | {} | {} |",

@@ -150,6 +150,17 @@ fn implied_unit(name: &str) -> &'static str {
     SUFFIX_UNITS.iter().find(|(suffix, _)| name.ends_with(suffix)).map_or("", |(_, unit)| unit)
 }
 
+/// The unit of the column or metric `name` for people (`m/s²`, `N·m`; empty when none is
+/// known): the implied unit of a header without `[unit]` (module docs), of the last part of a
+/// dotted figure name (`linear.sma_rms_m_s2`: m/s²) when it names no scenario parameter.
+pub fn display_unit(name: &str) -> String {
+    let unit = match (implied_unit(name), name.rsplit_once('.')) {
+        ("", Some((_, last))) if iwmsim_core::param(name).is_none() => implied_unit(last),
+        (u, _) => u,
+    };
+    unit.replace("^2", "²").replace('*', "·")
+}
+
 /// An axis label for the column `name`: the header as it is when it carries `[unit]`, else the
 /// name in words with its unit (`braking_distance_m` → `braking distance [m]`,
 /// `sma_rms_m_s2` → `SMA RMS [m/s²]`; a scenario path keeps its name and takes its parameter's
@@ -576,6 +587,9 @@ mod tests {
         assert_eq!(axis_label("braking_distance_ratio"), "braking distance ratio [–]");
         assert_eq!(axis_label("manoeuvre.speed_kmh"), "manoeuvre.speed_kmh [km/h]");
         assert_eq!(axis_label("v [m/s]"), "v [m/s]");
+        assert_eq!(display_unit("linear.sma_rms_m_s2"), "m/s²");
+        assert_eq!(display_unit("suspension.dvas.k_d"), "N/m");
+        assert_eq!(display_unit("motor_efficiency"), "");
     }
 
     #[test]

@@ -291,8 +291,9 @@ fn leaves(prefix: &str, v: &Value, out: &mut BTreeMap<String, String>) {
     }
 }
 
-fn fmt(v: Option<f64>) -> String {
-    v.map_or("–".to_string(), |x| format!("{x:.6e}"))
+/// A metric's value for the Markdown table (its unit from its name; the CSV keeps every digit).
+fn fmt(name: &str, v: Option<f64>) -> String {
+    v.map_or("–".to_string(), |x| crate::number::metric(name, x))
 }
 
 /// `iwmsim compare`: the metrics of `dirs` side by side with their differences from the first,
@@ -368,9 +369,9 @@ pub fn compare(dirs: &[PathBuf], out: &Path) -> Result<Comparison> {
         let (d, r) = (row.diffs(), row.relative());
         let _ = write!(md, "| {} |", row.name);
         for k in 0..names.len() {
-            let _ = write!(md, " {} |", fmt(row.values[k]));
+            let _ = write!(md, " {} |", fmt(&row.name, row.values[k]));
             if k > 0 {
-                let _ = write!(md, " {} | {} |", fmt(d[k]), r[k].map_or("–".into(), |x| format!("{:+.3e}", x)));
+                let _ = write!(md, " {} | {} |", fmt(&row.name, d[k]), r[k].map_or("–".into(), crate::number::percent));
             }
             let cell = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
             let _ = writeln!(csv, "{},{},{},{},{}", row.name, names[k].replace(',', ";"), cell(row.values[k]), cell(d[k]), cell(r[k]));

@@ -7,7 +7,14 @@ use anyhow::Result;
 use iwmsim::core::road::IsoClass;
 use iwmsim::{accuracy, srm_map, stability, torque_map};
 
+use iwmsim::number::quantity;
+
 use crate::{ScenarioArgs, overrides, parse_class};
+
+/// A ratio as a share in per cent, unsigned (0.184 → 18.4 %).
+fn percent_of(r: f64) -> String {
+    iwmsim::number::percent(r).trim_start_matches('+').to_string()
+}
 
 #[derive(clap::Args)]
 pub(crate) struct AccuracyArgs {
@@ -280,9 +287,11 @@ pub(crate) fn modes(args: ModesArgs) -> Result<()> {
     let mut cases = vec![("without the UEMF", &report.modes)];
     if let (Some(with), Some((k_e, k_b))) = (&report.modes_with_uemf, report.uemf_stiffness) {
         println!(
-            "UEMF stiffness  k_e {k_e:.4e} N/m at {} km/h ({:.3} of the bearing's {k_b:.4e} N/m)",
+            "UEMF stiffness  k_e {} at {} km/h ({} of the bearing's {})",
+            quantity(k_e, "N/m"),
             speed_kmh.unwrap_or(0.0),
-            k_e / k_b
+            percent_of(k_e / k_b),
+            quantity(k_b, "N/m")
         );
         cases.push(("with the UEMF", with));
     }
@@ -322,24 +331,24 @@ pub(crate) fn frf(args: FrfArgs) -> Result<()> {
     }
     let r = &report.rms;
     println!(
-        "frf             {}, {} km/h, ISO {:?} (G_d(n0) {:.3e} m^3, {}-{} cycles/m){}",
+        "frf             {}, {} km/h, ISO {:?} (G_d(n0) {}, {}-{} cycles/m){}",
         report.structure,
         report.speed_kmh,
         report.band.class,
-        report.band.g_n0,
+        quantity(report.band.g_n0, "m³"),
         report.band.n_min,
         report.band.n_max,
-        if uemf { format!(", UEMF stiffness {:.4e} N/m", report.uemf_stiffness) } else { String::new() }
+        if uemf { format!(", UEMF stiffness {}", quantity(report.uemf_stiffness, "N/m")) } else { String::new() }
     );
     println!(
-        "ride RMS        SMA {:.4} m/s^2, RS {:.3} mm, TD {:.3} mm, eps_y {:.4} mm (analytic)",
+        "ride RMS        SMA {:.4} m/s², RS {:.3} mm, TD {:.3} mm, eps_y {:.4} mm (analytic)",
         r.sma_m_s2,
         1e3 * r.rs_m,
         1e3 * r.td_m,
         1e3 * r.eps_y_m
     );
     for (name, gain, f) in &report.peaks {
-        println!("peak            {name:<14} {gain:.4e} at {f:.3} Hz");
+        println!("peak            {name:<14} {} at {}", quantity(*gain, iwmsim::linear::peak_unit(name)), quantity(*f, "Hz"));
     }
     println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
     Ok(())

@@ -85,13 +85,13 @@ pub(crate) fn compare(args: CompareArgs) -> Result<()> {
     println!("{:<30} {:>16} {:>16} {:>12}", "metric", c.runs[0].chars().take(16).collect::<String>(), "last - first", "relative");
     for m in &c.metrics {
         let last = m.values.len() - 1;
-        let f = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.6e}"));
+        let f = |v: Option<f64>| v.map_or("-".to_string(), |x| iwmsim::number::metric(&m.name, x));
         println!(
             "{:<30} {:>16} {:>16} {:>12}",
             m.name,
             f(m.values[0]),
             f(m.diffs()[last]),
-            m.relative()[last].map_or("-".into(), |x| format!("{x:+.2e}"))
+            m.relative()[last].map_or("-".into(), iwmsim::number::percent)
         );
     }
     for f in &c.files {
@@ -118,7 +118,8 @@ pub(crate) fn stats(args: StatsArgs) -> Result<()> {
         } else {
             usize::MAX
         }) {
-            println!("  {name:<28} mean {:.6e}  std {:.3e}  5% {:.6e}  50% {:.6e}  95% {:.6e}", s.mean, s.std, s.q05, s.q50, s.q95);
+            let f = |x: f64| iwmsim::number::metric(name, x);
+            println!("  {name:<28} mean {}  std {}  5% {}  50% {}  95% {}", f(s.mean), f(s.std), f(s.q05), f(s.q50), f(s.q95));
         }
     }
     for (name, n) in iwmsim::stats::non_finite_metrics(&groups) {
@@ -153,7 +154,7 @@ pub(crate) fn sensitivity(args: SensitivityArgs) -> Result<()> {
         iwmsim::sensitivity::Kind::Morris => {
             println!("{:<36} {:>12} {:>12}", "parameter", "mu*", "sigma");
             for x in &idx {
-                println!("{:<36} {:>12.4e} {:>12.4e}", x.name, x.s1, x.st);
+                println!("{:<36} {:>12} {:>12}", x.name, iwmsim::number::sig(x.s1, 4), iwmsim::number::sig(x.st, 4));
             }
         }
     }

@@ -190,14 +190,15 @@ pub(crate) fn optimize(args: OptimizeArgs) -> Result<()> {
         match &report.chosen {
             Some((pt, rec)) => {
                 let label = if names.len() == 1 { "best" } else { "knee" };
+                use iwmsim::number::{metric, quantity};
                 for (path, v) in p.paths.iter().zip(&pt.x) {
-                    println!("{label:<15} {path} = {v}");
+                    println!("{label:<15} {path} = {}", quantity(*v, &iwmsim::table::display_unit(path)));
                 }
-                for (n, v) in names.iter().zip(&pt.eval.objectives) {
-                    println!("objective       {n} = {v:.6e}");
+                for (k, (n, v)) in names.iter().zip(&pt.eval.objectives).enumerate() {
+                    println!("objective       {n} = {}", quantity(*v, &p.objective_unit(k)));
                 }
                 for (f, v) in &rec.figures {
-                    println!("figure          {f} = {v:.6e}");
+                    println!("figure          {f} = {}", metric(f, *v));
                 }
             }
             None => println!("best            no feasible point was found: relax the constraints or widen the bounds"),

@@ -121,6 +121,16 @@ fn compare_lists_the_differing_parameters_and_the_metric_differences() {
     let row = csv.lines().find(|l| l.starts_with("braking_distance_m,b")).unwrap();
     let cells: Vec<f64> = row.split(',').skip(2).map(|c| c.parse().unwrap()).collect();
     assert_eq!(cells, [db, db - da, db / da - 1.0]);
+    // The console and the Markdown print for engineers: four significant digits with the unit,
+    // the relative change in per cent; the CSV above keeps every digit.
+    let eng = |x: f64, unit: &str| iwmsim::number::quantity(x, unit);
+    let printed = String::from_utf8_lossy(&o.stdout).to_string();
+    let line = printed.lines().find(|l| l.starts_with("braking_distance_m ")).unwrap();
+    let want = [eng(da, "m"), eng(db - da, "m"), iwmsim::number::percent(db / da - 1.0)];
+    assert!(want.iter().all(|w| line.contains(w.as_str())) && line.contains(" m ") && line.ends_with(" %"), "{line} / {want:?}");
+    assert!(!line["braking_distance_m".len()..].contains('e'), "no exponent on a value of metres: {line}");
+    let md_row = md.lines().find(|l| l.starts_with("| braking_distance_m |")).unwrap();
+    assert_eq!(md_row, format!("| braking_distance_m | {} | {} | {} | {} |", want[0], eng(db, "m"), want[1], want[2]));
     assert!(dir.path().join("cmp/comparison.png").is_file());
     // A sweep's case folders compare the same way.
     std::fs::write(dir.path().join("s.toml"), "seeds = [1, 2]\n[set]\n\"manoeuvre.lead_in_s\" = 0.1\n\"manoeuvre.speed_kmh\" = 20.0\n")

@@ -49,7 +49,7 @@ mod report;
 mod ride;
 pub use report::{
     FRF_DEFAULT_RANGE, FrfReport, ModesReport, PEAKS, frf_default_out, frf_inputs, frf_report, modes_default_out, modes_inputs,
-    modes_report, peaks,
+    modes_report, peak_unit, peaks,
 };
 pub use ride::{IsoBand, RMS_PANELS, RideRms, parse_class, ride_rms, ride_rms_panels};
 

@@ -156,6 +156,18 @@ pub struct FrfReport {
 /// The names of the peak gains of [`FrfReport::peaks`], in order.
 pub const PEAKS: [&str; 6] = ["road_to_sma", "road_to_rs", "road_to_td", "force_to_sma", "force_to_rs", "force_to_td"];
 
+/// The unit of the peak gain `name` of [`PEAKS`]: output per unit road height \[m\] or per
+/// unit stator–rotor force \[N\].
+pub fn peak_unit(name: &str) -> &'static str {
+    match name {
+        "road_to_sma" => "(m/s²)/m",
+        "road_to_rs" | "road_to_td" => "m/m",
+        "force_to_sma" => "(m/s²)/N",
+        "force_to_rs" | "force_to_td" => "m/N",
+        _ => "",
+    }
+}
+
 /// The peak gains of `lm` over `[from, to]` Hz, named as [`PEAKS`].
 pub fn peaks(lm: &LinearModel, from: f64, to: f64) -> Vec<(&'static str, f64, f64)> {
     let pick: [fn(&Outputs) -> Complex<f64>; 3] = [|o| o.sma, |o| o.rs, |o| o.td];

@@ -154,11 +154,21 @@ pub(super) fn plots(
         }
         series.push(Series::new(problem.objective_names[k].clone(), pts));
     }
+    let label = |k: usize| {
+        let unit = problem.objective_unit(k);
+        format!("{} [{}]", problem.objective_names[k], if unit.is_empty() { "weighted sum" } else { unit.as_str() })
+    };
     let charts: Vec<Chart> = series
         .into_iter()
-        .map(|s| {
-            Chart::new(format!("Convergence of {}, {}", s.label, problem.name), "iteration", format!("best feasible {}", s.label), vec![s])
-                .legend(Legend::None)
+        .enumerate()
+        .map(|(k, s)| {
+            Chart::new(
+                format!("Convergence of {}, {}", s.label, problem.name),
+                "iteration [–]",
+                format!("best feasible {}", label(k)),
+                vec![s],
+            )
+            .legend(Legend::None)
         })
         .collect();
     for (k, c) in charts.iter().enumerate() {
@@ -171,8 +181,8 @@ pub(super) fn plots(
         let front: Vec<(f64, f64)> = best.iter().map(|r| (r.0.eval.objectives[0], r.0.eval.objectives[1])).collect();
         let chart = Chart::new(
             format!("Pareto front, {}", problem.name),
-            problem.objective_names[0].clone(),
-            problem.objective_names[1].clone(),
+            label(0),
+            label(1),
             vec![Series::new("feasible evaluations", all).scatter(), Series::new("Pareto front", front)],
         )
         .markers(true);

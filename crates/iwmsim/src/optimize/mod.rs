@@ -246,6 +246,18 @@ pub struct Record {
 }
 
 impl Problem {
+    /// The unit of objective `k`: its figures' when they share one and every weight is 1 in
+    /// size (`sma_rms` = 1 × linear.sma_rms_m_s2: m/s²), else empty (a weighted sum).
+    pub fn objective_unit(&self, k: usize) -> String {
+        let Some(o) = self.spec.objective.get(k) else { return String::new() };
+        let units: Vec<String> = o.minimize.iter().chain(&o.maximize).map(|(f, _)| crate::table::display_unit(f)).collect();
+        let unit_weights = o.minimize.values().chain(o.maximize.values()).all(|w| w.abs() == 1.0);
+        match units.first() {
+            Some(u) if unit_weights && units.iter().all(|x| x == u) => u.clone(),
+            _ => String::new(),
+        }
+    }
+
     /// Reads a problem file.
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).io("read", path)?;

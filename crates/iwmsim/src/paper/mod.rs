@@ -286,7 +286,7 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
     items.push(Item::Figure {
         file: "figures/fig5a_mean_braking_torque.png".into(),
         caption: format!(
-            "Fig. 5a: mean braking torque T_b-mean over θ_on, one line per θ_off, at {} km/h under current chopping at {} A. Strongest: θ_on {}°, θ_off {}° ({:.2} N·m).",
+            "Fig. 5a: mean braking torque T_b-mean [N·m] as a heat map over the turn-on angle θ_on (across) and the turn-off angle θ_off (up), at {} km/h under current chopping at {} A; the more negative, the stronger the braking. The cross marks the strongest cell: θ_on {}°, θ_off {}° ({:.2} N·m).",
             settings.fig5_speed_kmh,
             trimmed(default.motor.control.current_limit),
             trimmed(best.theta_on_deg),
@@ -296,7 +296,8 @@ fn study(out: &Path, settings: &Settings, progress: Progress<'_>) -> Result<Pape
     });
     items.push(Item::Figure {
         file: "figures/fig5b_braking_torque_std.png".into(),
-        caption: "Fig. 5b: its standard deviation T_b-std (ripple).".into(),
+        caption: "Fig. 5b: the torque ripple, the standard deviation T_b-std [N·m] of the braking torque, on the same θ_on/θ_off grid."
+            .into(),
     });
 
     // ---- Fig. 7: braking torque and slip tracking, dry cobblestone, 40 km/h

@@ -122,6 +122,10 @@ pub(super) fn candidates(plot: Rect, (w, h): (i32, i32), inset: i32, preferred: 
 pub struct Layout {
     /// The chart's title.
     pub title: String,
+    /// The x-axis label.
+    pub x_label: String,
+    /// The y-axis label.
+    pub y_label: String,
     /// The legend box (None: the chart has no legend).
     pub legend: Option<Rect>,
     /// The plotting area.

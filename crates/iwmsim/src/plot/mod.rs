@@ -435,6 +435,8 @@ where
     let (plot, o) = occupancy(&c);
     legend::record(legend::Layout {
         title: chart.title.clone(),
+        x_label: chart.x_label.clone(),
+        y_label: chart.y_label.clone(),
         legend: placed.map(|p| p.0),
         plot,
         covered: placed.map_or(0, |(r, _)| o.covered(r, 0)),
