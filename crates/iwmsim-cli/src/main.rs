@@ -11,6 +11,32 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 
+/// `println!` that ends the process quietly when stdout is closed (`iwmsim params | head`)
+/// instead of panicking as the standard one does; another write error ends it with a message.
+/// It shadows the standard macro in every module below.
+macro_rules! println {
+    () => {
+        $crate::print_line(format_args!(""))
+    };
+    ($($arg:tt)*) => {
+        $crate::print_line(format_args!($($arg)*))
+    };
+}
+
+/// One line on stdout (the [`println!`] of this crate).
+fn print_line(args: std::fmt::Arguments) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args).and_then(|()| out.write_all(b"\n")) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            // The reader has what it wanted (`head`): stop, as a pipe's writer does.
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write to stdout: {e}");
+        std::process::exit(2);
+    }
+}
+
 mod commands;
 use iwmsim::core::road::IsoClass;
 use iwmsim::table::Format;

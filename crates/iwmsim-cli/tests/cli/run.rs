@@ -190,6 +190,26 @@ fn params_is_compact_filtered_and_long_on_request() {
     assert!(stderr(&o).contains("no parameter path contains `nothing-like-this`"), "{}", stderr(&o));
 }
 
+/// A closed stdout (`iwmsim params | head`) ends the command quietly with exit 0, not with a
+/// panic: the reading end is closed before the command writes its first line.
+#[test]
+fn a_closed_pipe_ends_the_command_quietly() {
+    let tmp = tempfile::tempdir().unwrap();
+    for args in [&["params", "--long"][..], &["presets"]] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_iwmsim"))
+            .args(args)
+            .current_dir(tmp.path())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+    }
+}
+
 #[test]
 fn params_lists_every_scalar_with_its_default() {
     let tmp = tempfile::tempdir().unwrap();
