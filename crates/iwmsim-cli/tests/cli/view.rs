@@ -34,21 +34,25 @@ fn fmu_from_a_binary_copied_out_of_the_build_tree() {
     std::fs::create_dir(&bin).unwrap();
     let installed = bin.join("iwmsim");
     std::fs::copy(env!("CARGO_BIN_EXE_iwmsim"), &installed).unwrap();
-    let o = Command::new(&installed)
-        .args(["fmu", "--out", "corner.fmu", "-q"])
-        .current_dir(dir.path())
-        .env_remove("IWMSIM_FMU_LIB")
-        .output()
-        .unwrap();
+    // Another test's process, forked while the copy was open for writing, holds that descriptor
+    // until its own exec: the copy is "busy" for that instant (ETXTBSY). Try again then.
+    let run = |c: &mut Command| {
+        for _ in 0..100 {
+            match c.output() {
+                Err(e) if e.kind() == std::io::ErrorKind::ExecutableFileBusy => std::thread::sleep(std::time::Duration::from_millis(20)),
+                other => return other.unwrap(),
+            }
+        }
+        panic!("{} stayed busy", installed.display())
+    };
+    let o = run(Command::new(&installed).args(["fmu", "--out", "corner.fmu", "-q"]).current_dir(dir.path()).env_remove("IWMSIM_FMU_LIB"));
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(dir.path().join("corner.fmu").is_file());
     // A library pointed at that does not exist is named, and nothing is written.
-    let o = Command::new(&installed)
+    let o = run(Command::new(&installed)
         .args(["fmu", "--out", "other.fmu", "-q"])
         .current_dir(dir.path())
-        .env("IWMSIM_FMU_LIB", dir.path().join("missing.so"))
-        .output()
-        .unwrap();
+        .env("IWMSIM_FMU_LIB", dir.path().join("missing.so")));
     assert!(!o.status.success());
     assert!(stderr(&o).contains("IWMSIM_FMU_LIB") && stderr(&o).contains("missing.so"), "{}", stderr(&o));
     assert!(!dir.path().join("other.fmu").exists());
