@@ -605,9 +605,9 @@ fn plot(run_dir: String, out: String, channels: Option<Vec<String>>, lead_in: bo
 
 /// The comparison of run folders into `out`, as JSON text.
 #[pyfunction]
-fn compare(runs: Vec<String>, out: String) -> PyResult<String> {
+fn compare(runs: Vec<String>, out: String, lead_in: bool) -> PyResult<String> {
     let dirs: Vec<std::path::PathBuf> = runs.iter().map(std::path::PathBuf::from).collect();
-    let c = iwmsim::view::compare(&dirs, std::path::Path::new(&out)).map_err(to_py)?;
+    let c = iwmsim::view::compare(&dirs, std::path::Path::new(&out), lead_in).map_err(to_py)?;
     let metrics: Vec<serde_json::Value> = c
         .metrics
         .iter()

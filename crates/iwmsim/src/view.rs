@@ -297,8 +297,9 @@ fn fmt(name: &str, v: Option<f64>) -> String {
 }
 
 /// `iwmsim compare`: the metrics of `dirs` side by side with their differences from the first,
-/// the scenario parameters that differ, and overlaid plots of the main channels, into `out`.
-pub fn compare(dirs: &[PathBuf], out: &Path) -> Result<Comparison> {
+/// the scenario parameters that differ, and overlaid plots of the main channels over the window
+/// (t ≥ 0; with the lead-in before it if `lead_in`), into `out`.
+pub fn compare(dirs: &[PathBuf], out: &Path, lead_in: bool) -> Result<Comparison> {
     if dirs.len() < 2 {
         return Err(Error::Input(format!("compare needs two run folders or more, got {}", dirs.len())));
     }
@@ -382,7 +383,9 @@ pub fn compare(dirs: &[PathBuf], out: &Path) -> Result<Comparison> {
     write_atomic(&files[0], md.as_bytes())?;
     write_atomic(&files[1], csv.as_bytes())?;
     // The overlays, where the runs have time series.
-    let with_series: Vec<(&String, &TimeSeries)> = names.iter().zip(&runs).filter_map(|(n, r)| Some((n, r.series.as_ref()?))).collect();
+    let shown: Vec<Option<TimeSeries>> =
+        runs.iter().map(|r| r.series.as_ref().map(|ts| if lead_in { ts.clone() } else { ts.window() })).collect();
+    let with_series: Vec<(&String, &TimeSeries)> = names.iter().zip(&shown).filter_map(|(n, ts)| Some((n, ts.as_ref()?))).collect();
     if with_series.len() >= 2 {
         let t = "t [s] (0 at the brake onset)";
         let panels: Vec<Chart> = [
@@ -401,4 +404,25 @@ pub fn compare(dirs: &[PathBuf], out: &Path) -> Result<Comparison> {
         }
     }
     Ok(Comparison { runs: names, metrics, differences, files })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The window is the rows from t = 0 on (the lead-in's negative times left out), every column
+    /// cut alike; a series without a row in the window stays whole.
+    #[test]
+    fn the_window_leaves_the_lead_in_out() {
+        let ts = TimeSeries {
+            names: vec!["t".into(), "v".into()],
+            units: vec!["s".into(), "m/s".into()],
+            columns: vec![vec![-0.2, -0.1, 0.0, 0.1], vec![11.0, 11.0, 10.9, 10.8]],
+        };
+        let w = ts.window();
+        assert_eq!(w.columns, vec![vec![0.0, 0.1], vec![10.9, 10.8]]);
+        assert_eq!((w.names.clone(), w.units.clone()), (ts.names.clone(), ts.units.clone()));
+        let lead_in_only = TimeSeries { columns: vec![vec![-0.2, -0.1], vec![11.0, 11.0]], ..ts.clone() };
+        assert_eq!(lead_in_only.window(), lead_in_only);
+    }
 }

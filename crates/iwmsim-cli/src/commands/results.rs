@@ -28,6 +28,10 @@ pub(crate) struct CompareArgs {
     /// Output folder for comparison.md, comparison.csv and the plots.
     #[arg(long, default_value = "out/compare")]
     out: PathBuf,
+    /// Also overlay the lead-in at constant speed before the window (t < 0); by default the
+    /// overlays show the window alone.
+    #[arg(long)]
+    lead_in: bool,
 }
 
 #[derive(clap::Args)]
@@ -72,8 +76,8 @@ pub(crate) fn plot(args: PlotArgs) -> Result<()> {
 
 /// `iwmsim compare`.
 pub(crate) fn compare(args: CompareArgs) -> Result<()> {
-    let CompareArgs { runs, out } = args;
-    let c = iwmsim::view::compare(&runs, &out)?;
+    let CompareArgs { runs, out, lead_in } = args;
+    let c = iwmsim::view::compare(&runs, &out, lead_in)?;
     if c.differences.is_empty() {
         println!("scenarios: the same (but for the name)");
     } else {

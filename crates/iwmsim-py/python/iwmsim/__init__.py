@@ -406,11 +406,12 @@ def plot(run_dir: str, *, out: Optional[str] = None, channels: Optional[Sequence
     return _call(_native.plot, run_dir, out, channels=None if channels is None else list(channels), lead_in=lead_in)
 
 
-def compare(*runs: str, out: str = "out/compare") -> dict:
+def compare(*runs: str, out: str = "out/compare", lead_in: bool = False) -> dict:
     """Compares run folders (``iwmsim compare``; the first is the base): ``metrics`` (each with
     ``values``, ``diff`` and ``relative`` per run), ``differences`` (the scenario parameters that
-    differ: path -> values) and the ``files`` written into ``out``."""
-    return json.loads(_call(_native.compare, list(runs), out))
+    differ: path -> values) and the ``files`` written into ``out`` (the overlays over the window,
+    with the lead-in before it if ``lead_in``)."""
+    return json.loads(_call(_native.compare, list(runs), out, lead_in))
 
 
 def stability(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: Optional[str] = None, from_kmh: float = 20.0, to_kmh: float = 80.0, step_kmh: float = 0.5, mode: str = "auto", force: bool = False) -> dict:
