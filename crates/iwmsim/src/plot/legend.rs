@@ -138,8 +138,13 @@ pub struct Layout {
 
 static CAPTURED: Mutex<Option<Vec<Layout>>> = Mutex::new(None);
 
-/// Records `layout` while [`capture`] runs.
-pub(super) fn record(layout: Layout) {
+/// Records the layout `layout` computes, while [`capture`] runs; outside a capture (every
+/// figure a user draws) it is not computed.
+pub(super) fn record(layout: impl FnOnce() -> Layout) {
+    if !CAPTURED.lock().is_ok_and(|c| c.is_some()) {
+        return;
+    }
+    let layout = layout();
     if let Ok(mut c) = CAPTURED.lock()
         && let Some(v) = c.as_mut()
     {

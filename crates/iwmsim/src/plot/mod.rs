@@ -432,15 +432,17 @@ where
             }
         }
     }
-    let (plot, o) = occupancy(&c);
-    legend::record(legend::Layout {
-        title: chart.title.clone(),
-        x_label: chart.x_label.clone(),
-        y_label: chart.y_label.clone(),
-        legend: placed.map(|p| p.0),
-        plot,
-        covered: placed.map_or(0, |(r, _)| o.covered(r, 0)),
-        outside: placed.is_some_and(|p| p.1),
+    legend::record(|| {
+        let (plot, o) = occupancy(&c);
+        legend::Layout {
+            title: chart.title.clone(),
+            x_label: chart.x_label.clone(),
+            y_label: chart.y_label.clone(),
+            legend: placed.map(|p| p.0),
+            plot,
+            covered: placed.map_or(0, |(r, _)| o.covered(r, 0)),
+            outside: placed.is_some_and(|p| p.1),
+        }
     });
     if let Some(((x0, y0, _, _), _)) = placed {
         root.draw(&Rectangle::new([(x0, y0), (x0 + bw, y0 + bh)], WHITE.mix(0.9).filled())).map_err(e)?;
