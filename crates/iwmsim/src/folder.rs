@@ -23,21 +23,19 @@ use crate::write::write_atomic;
 /// The file that marks the folder of `paper`, `srm-map`, `stability`, `modes` and `frf`.
 pub const MANIFEST: &str = "manifest.json";
 
-/// A kind of folder: the file that marks it, how it is named, and where its inputs are in
-/// that file (a JSON pointer).
+/// A kind of study folder: the file that marks it and how it is named.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Kind {
     file: &'static str,
     what: &'static str,
-    inputs: &'static str,
 }
 
-/// A run's folder.
-pub const RUN: Kind = Kind { file: "summary.json", what: "a run", inputs: "/scenario" };
+/// A run's folder (its inputs: the resolved scenario in `summary.json`, at `/scenario`).
+pub const RUN: Kind = Kind { file: "summary.json", what: "a run" };
 /// A sweep's folder.
-pub const SWEEP: Kind = Kind { file: "sweep.json", what: "a sweep", inputs: "/base_key" };
+pub const SWEEP: Kind = Kind { file: "sweep.json", what: "a sweep" };
 /// An optimisation's folder.
-pub const OPTIMIZATION: Kind = Kind { file: "optimization.json", what: "an optimisation", inputs: "/key" };
+pub const OPTIMIZATION: Kind = Kind { file: "optimization.json", what: "an optimisation" };
 
 const MARKED: [Kind; 3] = [RUN, SWEEP, OPTIMIZATION];
 
@@ -48,13 +46,19 @@ fn manifest_command(dir: &Path) -> Option<(String, Value)> {
     Some((v.get("command")?.as_str()?.to_string(), v))
 }
 
-/// Refuses `dir` for a folder of `kind` (or, with `command`, of that manifest command) if
-/// another kind of command wrote it.
-fn refuse_another(dir: &Path, kind: Option<Kind>, command: Option<&str>) -> Result<()> {
-    let this = match (kind, command) {
-        (Some(k), _) => k.what.to_string(),
-        (None, Some(c)) => format!("`iwmsim {c}`"),
-        (None, None) => "this command".to_string(),
+/// What is about to write a folder: a study marked by its own file, or a command with a
+/// [`MANIFEST`].
+#[derive(Clone, Copy)]
+enum Writer<'a> {
+    Study(Kind),
+    Command(&'a str),
+}
+
+/// Refuses `dir` for `writer` if another kind of command wrote it.
+fn refuse_another(dir: &Path, writer: Writer<'_>) -> Result<()> {
+    let (kind, command, this) = match writer {
+        Writer::Study(k) => (Some(k), None, k.what.to_string()),
+        Writer::Command(c) => (None, Some(c), format!("`iwmsim {c}`")),
     };
     for other in MARKED {
         if Some(other) != kind && dir.join(other.file).is_file() {
@@ -80,7 +84,7 @@ fn refuse_another(dir: &Path, kind: Option<Kind>, command: Option<&str>) -> Resu
 /// Refuses `dir` for a study of `kind` if another kind of command wrote it (the first rule of
 /// the module docs; a sweep and an optimisation resume, so they keep their own test of inputs).
 pub(crate) fn refuse_another_kind(dir: &Path, kind: Kind) -> Result<()> {
-    refuse_another(dir, Some(kind), None)
+    refuse_another(dir, Writer::Study(kind))
 }
 
 /// Up to three leaves where `old` and `new` differ, as `path: old → new`.
@@ -122,7 +126,7 @@ pub(crate) fn check_run(dir: &Path, inputs: &Value, force: bool) -> Result<()> {
     refuse_another_kind(dir, RUN)?;
     let Ok(text) = std::fs::read_to_string(dir.join(RUN.file)) else { return Ok(()) };
     let Ok(old) = serde_json::from_str::<Value>(&text) else { return Ok(()) };
-    let old = old.pointer(RUN.inputs);
+    let old = old.get("scenario");
     if force || old == Some(inputs) {
         return Ok(());
     }
@@ -149,7 +153,7 @@ pub(crate) fn default_scenario() -> Result<ResolvedScenario> {
 /// The policy (module docs) for `iwmsim <command>` with `inputs` into `dir`, without writing:
 /// a command that computes before it writes refuses a folder before its work.
 pub fn check(dir: &Path, command: &str, inputs: &Value, force: bool) -> Result<()> {
-    refuse_another(dir, None, Some(command))?;
+    refuse_another(dir, Writer::Command(command))?;
     if let Some((_, old)) = manifest_command(dir) {
         let old = old.get("inputs");
         if !force && old != Some(inputs) {

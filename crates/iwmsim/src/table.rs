@@ -158,6 +158,11 @@ pub fn display_unit(name: &str) -> String {
         ("", Some((_, last))) if iwmsim_core::param(name).is_none() => implied_unit(last),
         (u, _) => u,
     };
+    for_people(unit)
+}
+
+/// A unit as people write it: `m/s^2` → `m/s²`, `N*m` → `N·m`.
+fn for_people(unit: &str) -> String {
     unit.replace("^2", "²").replace('*', "·")
 }
 
@@ -166,7 +171,7 @@ pub fn display_unit(name: &str) -> String {
 /// `sma_rms_m_s2` → `SMA RMS [m/s²]`; a scenario path keeps its name and takes its parameter's
 /// unit), `[–]` where no unit is known (a ratio, a slip).
 pub fn axis_label(name: &str) -> String {
-    let pretty = |u: &str| if u.is_empty() { "–".to_string() } else { u.replace("^2", "²").replace('*', "·") };
+    let pretty = |u: &str| if u.is_empty() { "–".to_string() } else { for_people(u) };
     if name.contains(" [") {
         return name.to_string();
     }

@@ -106,14 +106,13 @@ impl Settings {
     /// the folder of another.
     pub fn default_out_dir(&self) -> Result<PathBuf> {
         let inputs = self.inputs()?;
-        for (quick, extended, name) in
-            [(false, false, "paper"), (true, false, "paper-quick"), (false, true, "paper-extended"), (true, true, "paper-quick-extended")]
+        for (quick, extended, name) in [(true, false, "paper-quick"), (false, true, "paper-extended"), (true, true, "paper-quick-extended")]
         {
             if inputs == Self::of(quick, extended).inputs()? {
                 return Ok(Path::new("out").join(name));
             }
         }
-        Ok(Path::new("out").join(format!("paper-{}", &sweep::fnv1a(&inputs.to_string())[..8])))
+        Ok(crate::folder::default_dir("paper", &inputs, &Self::of(false, false).inputs()?))
     }
 
     /// A reduced study for tests: 2 seeds, 20 and 40 km/h, a coarse Fig. 5 grid.
