@@ -40,6 +40,19 @@ pub enum Error {
         /// the section), empty where the message is all there is.
         allowed: String,
     },
+    /// A tyre property file (`.tir`) that cannot be used: a line that does not parse, a value
+    /// that is not a number, a missing section, an unknown FITTYP.
+    #[error("tyre file {file}{}: {message}", line.map_or(String::new(), |l| format!(", line {l}")))]
+    Tire {
+        /// The file, as given.
+        file: String,
+        /// The line (1-based), where there is one.
+        line: Option<usize>,
+        /// The key, empty where the error is about the file or a section.
+        key: String,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
     /// An override `path = value` that cannot be applied.
     #[error("--set `{set}`: {message}")]
     Override {

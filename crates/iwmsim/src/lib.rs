@@ -63,6 +63,7 @@ pub mod stats;
 pub mod summary;
 pub mod sweep;
 pub mod table;
+pub mod tir;
 pub mod torque_map;
 pub mod view;
 pub mod write;

@@ -35,6 +35,8 @@
 //! | λ | `slip` | – |
 //! | v_min | `tire.slip_v_min` | m/s |
 
+pub mod mf;
+
 use crate::math::{exp_neg, exp_neg_estrin, fclamp, fmax, fmin};
 use serde::{Deserialize, Serialize};
 
