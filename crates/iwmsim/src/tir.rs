@@ -1,5 +1,5 @@
 //! Tyre property files (`.tir`, the MF-Tyre / ADAMS format) read into a
-//! [`MagicFormula`](iwmsim_core::tire::mf::MagicFormula).
+//! [`MagicFormula`].
 //!
 //! A property file is a list of sections (`[LONGITUDINAL_COEFFICIENTS]`) of `KEY = value`
 //! lines. The reader takes:
