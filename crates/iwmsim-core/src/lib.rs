@@ -67,7 +67,7 @@ pub mod units;
 pub use analysis::{Floquet, FloquetChopping};
 pub use error::{Error, Result};
 pub use metrics::Metrics;
-pub use params::{Allowed, PARAMS, ParamInfo, param};
+pub use params::{Allowed, PARAMS, ParamInfo, is_section, param};
 pub use scenario::{BrakeConfig, Integrator, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
 pub use series::{Column, Variability, columns};
 pub use sim::{

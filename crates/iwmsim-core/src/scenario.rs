@@ -17,7 +17,8 @@ use crate::params::{check, invalid};
 use crate::plant::{Aero, TireParams};
 use crate::road::ProfileSpec;
 use crate::suspension::{DvasParams, QuarterCar, Structure, Suspension, TraditionalParams};
-use crate::tire::{Burckhardt, SURFACES, surface_preset};
+use crate::tire::mf::{MagicFormula, MfCoefficients, MfLongitudinal};
+use crate::tire::{Burckhardt, Friction, SURFACES, TireKind, surface_preset};
 use crate::units::kmh_to_ms;
 
 /// A complete scenario. Every field has a default (the embedded default scenario: dry asphalt,
@@ -296,6 +297,47 @@ impl Default for SimulationConfig {
 }
 
 impl Scenario {
+    /// The quarter car's static tire load on its slope \[N\]: the body's and the unsprung
+    /// masses' weight.
+    pub(crate) fn static_load(&self) -> f64 {
+        let slope = crate::units::deg_to_rad(self.road.slope_deg);
+        let suspension = Suspension::new(self.suspension.structure, self.quarter_car, self.suspension.traditional, self.suspension.dvas);
+        crate::plant::Body::new(self.quarter_car.m_b, suspension.unsprung_masses(), self.aero, slope).mass() * crate::units::G * slope.cos()
+    }
+
+    /// The Magic Formula tyre of `tire.mf` and its pure longitudinal curve (`tire.kind =
+    /// "magic_formula"`), each key checked by name. The file's coefficients hold the friction:
+    /// `road.surface` only names the road they were fitted to, and `road.friction` is refused.
+    fn magic_formula(&self) -> Result<MfLongitudinal> {
+        if let Some(f) = self.road.friction {
+            return Err(invalid(
+                "road.friction",
+                format!("{{c1 = {}, c2 = {}, c3 = {}}}", f.c1, f.c2, f.c3),
+                "no Burckhardt coefficients with tire.kind = \"magic_formula\": the tyre's property file holds the friction (scale it with tire.mf.LMUX)",
+            ));
+        }
+        if self.tire.mf.is_empty() {
+            return Err(invalid(
+                "tire.mf",
+                "{}",
+                "the Magic Formula's coefficients: tire.file = \"tyre.tir\" (read relative to the scenario file) or a [tire.mf] table",
+            ));
+        }
+        let mut c = MfCoefficients::default();
+        for (key, value) in &self.tire.mf {
+            if !c.set(key, *value) {
+                return Err(invalid(&format!("tire.mf.{key}"), value, "a key of a Magic Formula property file, in upper case (PCX1, LMUX, …)"));
+            }
+        }
+        let named = |m: String| {
+            let key = m.split(' ').next().unwrap_or("").to_string();
+            let value = self.tire.mf.get(&key).map_or("(default)".to_string(), |v| v.to_string());
+            invalid(&format!("tire.mf.{key}"), value, m)
+        };
+        let tire = MagicFormula::new(c).map_err(named)?;
+        MfLongitudinal::new(&tire, None).map_err(named)
+    }
+
     /// Fills in every preset-derived default (surface coefficients, ABS target slip, lead-in
     /// step) and validates every field: the only way to a [`ResolvedScenario`].
     pub fn resolve(&self) -> Result<ResolvedScenario> {
@@ -304,11 +346,25 @@ impl Scenario {
             let names: Vec<&str> = SURFACES.iter().map(|p| p.name).collect();
             invalid("road.surface", format!("\"{}\"", s.road.surface), format!("one of {}", names.join(", ")))
         })?;
-        let friction = s.road.friction.unwrap_or(preset.coefficients);
-        s.road.friction = Some(friction);
-        // The surface's reference slip λ*, the default of the ABS target and of traction
-        // control's: Table 1's printed value on a preset surface, the curve's peak otherwise.
-        let surface_slip = if friction == preset.coefficients { preset.printed_target_slip } else { friction.peak_slip() };
+        let (friction, surface_slip) = match s.tire.kind {
+            TireKind::Burckhardt => {
+                if !s.tire.mf.is_empty() {
+                    return Err(invalid("tire.mf", format!("{} keys", s.tire.mf.len()), "no Magic Formula coefficients with tire.kind = \"burckhardt\" (set tire.kind = \"magic_formula\")"));
+                }
+                let friction = s.road.friction.unwrap_or(preset.coefficients);
+                s.road.friction = Some(friction);
+                // The surface's reference slip λ*, the default of the ABS target and of traction
+                // control's: Table 1's printed value on a preset surface, the curve's peak otherwise.
+                let slip = if friction == preset.coefficients { preset.printed_target_slip } else { friction.peak_slip() };
+                (Friction::Burckhardt(friction), slip)
+            }
+            TireKind::MagicFormula => {
+                let friction = Friction::MagicFormula(Box::new(s.magic_formula()?));
+                // The curve's braking peak at the static load.
+                let slip = friction.peak_slip(s.static_load());
+                (friction, slip)
+            }
+        };
         let brake = match &mut s.brake.controller {
             BrakeControllerSpec::None => ResolvedBrake::None,
             BrakeControllerSpec::Constant { torque } => ResolvedBrake::Constant { torque: *torque },
@@ -490,7 +546,7 @@ impl Scenario {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResolvedScenario {
     pub(crate) scenario: Scenario,
-    pub(crate) friction: Burckhardt,
+    pub(crate) friction: Friction,
     pub(crate) brake: ResolvedBrake,
     pub(crate) lead_in_dt: f64,
     pub(crate) topology: Topology,
@@ -553,9 +609,10 @@ impl ResolvedScenario {
         self.scenario.motor.control.window_deg(&self.topology)
     }
 
-    /// The friction curve in use (the surface preset's, or the scenario's own coefficients).
-    pub fn friction(&self) -> Burckhardt {
-        self.friction
+    /// The friction curve in use: the surface preset's, the scenario's own Burckhardt
+    /// coefficients, or the Magic Formula tyre's.
+    pub fn friction(&self) -> &Friction {
+        &self.friction
     }
 
     /// λ* of the ABS, if the brake is an ABS.
@@ -588,7 +645,10 @@ impl ResolvedScenario {
         let mut r = self.clone();
         r.scenario.road.surface = String::new();
         r.scenario.road.friction = None;
-        r.friction = Burckhardt { c1: 0.0, c2: 0.0, c3: 0.0 };
+        r.friction = Friction::Burckhardt(Burckhardt { c1: 0.0, c2: 0.0, c3: 0.0 });
+        r.scenario.tire.kind = TireKind::Burckhardt;
+        r.scenario.tire.mf.clear();
+        r.scenario.tire.source = None;
         if let BrakeControllerSpec::AbsPid(p) = &mut r.scenario.brake.controller {
             p.target_slip = None;
         }

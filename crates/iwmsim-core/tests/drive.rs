@@ -209,7 +209,7 @@ fn traction_control_bounds_the_spin_on_snow() {
     assert!(o.metrics.corner().peak_spin < 2.0 * target, "peak spin {} vs target {target}", o.metrics.corner().peak_spin);
     let t = o.metrics.vehicle.acceleration_time_s.unwrap();
     // Bounded by the friction limit: no faster than μ_p g (the drive cannot beat the tire).
-    let mu_p = s.resolve().unwrap().friction().peak_mu();
+    let mu_p = s.resolve().unwrap().friction().peak_mu(0.0);
     assert!(o.metrics.vehicle.mean_acceleration_m_s2.unwrap() < mu_p * G, "{:?}", o.metrics.vehicle.mean_acceleration_m_s2);
     assert!(t > 0.0 && samples.iter().all(|x| x.corner().outputs.slip > -2.0 * target));
     let mut off = s.clone();

@@ -264,7 +264,7 @@ fn walk(table: &toml::Table, prefix: &str) -> std::result::Result<(), KeyError> 
                 check_leaf(info, value).map_err(|m| (path.clone(), m, info.allowed.describe(info.unit)))?;
             }
             None => match value {
-                toml::Value::Table(sub) if PARAMS.iter().any(|p| p.path.starts_with(&format!("{path}."))) => walk(sub, &path)?,
+                toml::Value::Table(sub) if iwmsim_core::is_section(&path) => walk(sub, &path)?,
                 _ => {
                     // Suggest among the keys of the same section (of any kind).
                     let siblings: Vec<&str> = PARAMS

@@ -33,6 +33,8 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "srm-12-8", text: include_str!("../../../scenarios/srm-12-8.toml") },
     Preset { name: "traction-8-6", text: include_str!("../../../scenarios/traction-8-6.toml") },
     Preset { name: "map-default", text: include_str!("../../../scenarios/map-default.toml") },
+    Preset { name: "mf-dry-asphalt", text: include_str!("../../../scenarios/mf-dry-asphalt.toml") },
+    Preset { name: "mf-wet-asphalt", text: include_str!("../../../scenarios/mf-wet-asphalt.toml") },
 ];
 
 /// Where a scenario comes from.
@@ -115,6 +117,7 @@ pub fn parse_in(text: &str, origin: &str, base: &Path, overrides: &[Override]) -
         apply(&mut table, ov, &defaults)?;
     }
     let map_file = crate::torque_map::inline(&mut table, base, &defaults)?;
+    let tire_file = crate::tir::inline(&mut table, base)?;
     // Every key against the metadata first: the error names the key, its unit and range.
     check_tree(&mut table, &defaults).map_err(|(field, message, allowed)| Error::Key {
         origin: origin.to_string(),
@@ -122,7 +125,7 @@ pub fn parse_in(text: &str, origin: &str, base: &Path, overrides: &[Override]) -
         message,
         allowed,
     })?;
-    if overrides.is_empty() && map_file.is_none() && !added_kind(text, &table) {
+    if overrides.is_empty() && map_file.is_none() && tire_file.is_none() && !added_kind(text, &table) {
         // Untouched text: serde's own errors point at the line.
         return toml::from_str::<Scenario>(text).map_err(|e| parse_error(e.to_string()));
     }

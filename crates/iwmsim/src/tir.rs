@@ -22,7 +22,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use iwmsim_core::tire::mf::{Dimension, MF_IGNORED_SECTIONS, MF_KEYS, MagicFormula, MfCoefficients, MfVersion, mf_key};
+use iwmsim_core::tire::mf::{Dimension, MF_IGNORED_SECTIONS, MF_KEYS, MagicFormula, MfCoefficients, mf_key};
 
 use crate::error::{Error, Result};
 
@@ -49,7 +49,6 @@ pub struct TireFile {
 /// `[MODEL]` keys the reader knows and the model does not need (bookkeeping of the solvers the
 /// file was written for).
 const MODEL_KEYS: &[&str] = &[
-    "FITTYP",
     "PROPERTY_FILE_FORMAT",
     "USE_MODE",
     "TYRESIDE",
@@ -168,7 +167,7 @@ pub fn parse_tir(text: &str, file: &str) -> Result<TireFile> {
 
     let mut c = MfCoefficients::default();
     let mut given = Vec::new();
-    let (mut fittyp, mut format, mut tyre_side, mut use_mode) = (None, None, None, None);
+    let (mut format, mut tyre_side, mut use_mode) = (None, None, None);
     for (key, (value, n, sec)) in &values {
         if sec == "UNITS" {
             continue;
@@ -182,8 +181,6 @@ pub fn parse_tir(text: &str, file: &str) -> Result<TireFile> {
             continue;
         }
         match (key.as_str(), value) {
-            ("FITTYP", Value::Number(x)) => fittyp = Some((*x, *n)),
-            ("FITTYP", Value::Text(t)) => return Err(err(Some(*n), key, format!("FITTYP must be a number, not '{t}'"))),
             ("PROPERTY_FILE_FORMAT", Value::Text(t)) => format = Some(t.to_ascii_uppercase()),
             ("TYRESIDE", Value::Text(t)) => tyre_side = Some(t.clone()),
             ("USE_MODE", Value::Number(x)) => use_mode = Some(*x),
@@ -191,15 +188,12 @@ pub fn parse_tir(text: &str, file: &str) -> Result<TireFile> {
             _ => warnings.push(format!("line {n}: {key} in [{sec}] is not a key of the Magic Formula; ignored")),
         }
     }
-    let version = match (fittyp, format.as_deref()) {
-        (Some((x, n)), _) => MfVersion::from_fittyp(x).ok_or_else(|| {
-            err(Some(n), "FITTYP", format!("FITTYP = {x}: allowed are 6, 21 or 52 (MF 5.2), 61 (MF 6.1) and 62 (MF 6.2)"))
-        })?,
-        (None, Some("PAC2002" | "MF_05" | "MF-TYRE 5.2")) => MfVersion::Mf52,
-        (None, _) => {
-            return Err(err(None, "FITTYP", "no FITTYP in [MODEL] (and no PROPERTY_FILE_FORMAT = 'PAC2002' to take MF 5.2 from)".into()));
+    if !given.contains(&"FITTYP") {
+        match format.as_deref() {
+            Some("PAC2002" | "MF_05" | "MF-TYRE 5.2") => c.FITTYP = 52.0,
+            _ => return Err(err(None, "FITTYP", "no FITTYP in [MODEL] (and no PROPERTY_FILE_FORMAT = 'PAC2002' to take MF 5.2 from)".into())),
         }
-    };
+    }
     for required in ["FNOMIN", "UNLOADED_RADIUS"] {
         if !given.contains(&required) {
             return Err(err(None, required, format!("no {required}: the Magic Formula divides by it")));
@@ -208,8 +202,7 @@ pub fn parse_tir(text: &str, file: &str) -> Result<TireFile> {
     if !given.contains(&"INFLPRES") {
         c.INFLPRES = c.NOMPRES;
     }
-    let tire = MagicFormula { version, c };
-    tire.validate().map_err(|m| {
+    let tire = MagicFormula::new(c).map_err(|m| {
         let key = m.split(' ').next().unwrap_or("").to_string();
         err(values.get(&key).map(|v| v.1), &key, m)
     })?;
@@ -378,3 +371,62 @@ impl Units {
 
 #[cfg(test)]
 mod tests;
+
+/// The property files shipped with iwmsim (`scenarios/tires/`), by the name the shipped
+/// scenarios give them: [`inline`] takes one of these where its name is given and no such file
+/// is on disk (a preset, a scenario copied elsewhere).
+pub const SHIPPED_TIRES: &[(&str, &str)] = &[
+    ("tires/burckhardt-dry-asphalt.tir", include_str!("../../../scenarios/tires/burckhardt-dry-asphalt.tir")),
+    ("tires/burckhardt-wet-asphalt.tir", include_str!("../../../scenarios/tires/burckhardt-wet-asphalt.tir")),
+];
+
+/// Reads the property file that `table`'s `tire.file` names (a scenario's TOML tree), relative
+/// to `base` (the scenario file's folder; the working folder for a preset or scenario text),
+/// and puts its values into `tire.mf`, under the keys the scenario does not set itself (so that
+/// `--set tire.mf.LMUX=0.9` scales the file's tyre). Removes `tire.file`, sets `tire.kind =
+/// "magic_formula"` where the scenario leaves it out, and writes into `tire.source` the file,
+/// its version and what the reader passed over. Returns the file read, if any.
+pub fn inline(table: &mut toml::Table, base: &Path) -> Result<Option<TireFile>> {
+    let Some(tire) = table.get_mut("tire").and_then(|t| t.as_table_mut()) else { return Ok(None) };
+    let Some(file) = tire.remove("file") else { return Ok(None) };
+    let Some(name) = file.as_str() else {
+        return Err(Error::Input(format!("tire.file = {file}: expected the path of a .tir property file, as a string")));
+    };
+    match tire.get("kind").map(|k| k.as_str()) {
+        None => {
+            tire.insert("kind".into(), toml::Value::String("magic_formula".into()));
+        }
+        Some(Some("magic_formula")) => {}
+        Some(other) => {
+            return Err(Error::Input(format!(
+                "tire.file = \"{name}\" is read with tire.kind = \"magic_formula\", not {}",
+                other.map_or("a non-text kind".to_string(), |k| format!("\"{k}\""))
+            )));
+        }
+    }
+    let path = base.join(name);
+    let read = match std::fs::read_to_string(&path) {
+        Ok(text) => parse_tir(&text, &path.display().to_string())?,
+        Err(e) => match SHIPPED_TIRES.iter().find(|(shipped, _)| *shipped == name) {
+            Some((_, text)) if e.kind() == std::io::ErrorKind::NotFound => parse_tir(text, &format!("{name} (shipped with iwmsim)"))?,
+            _ => return Err(Error::io("cannot read the tyre file (tire.file)", &path, e)),
+        },
+    };
+    let mf = tire.entry("mf").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(mf) = mf.as_table_mut() else {
+        return Err(Error::Input("tire.mf must be a table of Magic Formula coefficients".into()));
+    };
+    for k in MF_KEYS.iter().filter(|k| !read.defaulted.contains(&k.name)) {
+        if !mf.contains_key(k.name) {
+            mf.insert(k.name.into(), toml::Value::Float(read.tire.c.get(k.name).unwrap_or(k.default)));
+        }
+    }
+    if !tire.contains_key("source") {
+        let mut source = format!("{name} ({})", read.tire.version.as_str());
+        if !read.warnings.is_empty() {
+            source += &format!("; the reader passed over: {}", read.warnings.join("; "));
+        }
+        tire.insert("source".into(), toml::Value::String(source));
+    }
+    Ok(Some(read))
+}

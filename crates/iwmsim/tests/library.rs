@@ -142,7 +142,7 @@ fn an_external_pid_closes_the_brake_loop_like_the_built_in_one() {
         }
     }
     // The feed-forward torque that holds the target slip at the static load.
-    let prefill = p.prefill * builtin.friction().mu(target) * sim.corners()[0].static_load() * r_e;
+    let prefill = p.prefill * builtin.friction().mu(target, 0.0) * sim.corners()[0].static_load() * r_e;
     let mut pid = Pid { p, target, t_max: scenario.brake.actuator.torque_max, prefill, prev: 0.0, deriv: 0.0, k: 0, out: 0.0 };
     let mut st = sim.start();
     st.advance_to(0.0, &mut NoRecorder).unwrap();

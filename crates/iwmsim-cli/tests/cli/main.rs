@@ -24,6 +24,11 @@ fn files_in(dir: &Path) -> Vec<String> {
     v
 }
 
+/// The scenario files of a folder (its `.toml` files; `scenarios/tires/` holds the tyres).
+fn scenario_files(dir: &Path) -> Vec<String> {
+    files_in(dir).into_iter().filter(|f| f.ends_with(".toml")).collect()
+}
+
 fn bad(scenario: &str, expect: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     std::fs::write(tmp.path().join("bad.toml"), scenario).unwrap();

@@ -132,7 +132,7 @@ fn summary_reproduces_the_run() {
 fn every_shipped_scenario_checks_and_runs() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = scenarios_dir();
-    let files = files_in(&dir);
+    let files = scenario_files(&dir);
     assert!(files.len() >= 5, "{files:?}");
     for f in files {
         let path = dir.join(&f);
@@ -156,7 +156,7 @@ fn embedded_presets_are_the_shipped_files_and_default_is_the_builtin() {
     let tmp = tempfile::tempdir().unwrap();
     let o = iwmsim(&["presets"], tmp.path());
     let out = String::from_utf8_lossy(&o.stdout);
-    for name in files_in(&scenarios_dir()) {
+    for name in scenario_files(&scenarios_dir()) {
         assert!(out.contains(name.trim_end_matches(".toml")), "preset {name} listed");
     }
     assert!(out.contains("dry_cobblestone") && out.contains("0.3995"), "E1-corrected peak slip listed: {out}");

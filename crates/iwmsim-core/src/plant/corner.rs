@@ -28,12 +28,28 @@ use crate::motor::{MACHINE_SLOTS, Machine, MachineCommand, MotorOutputs};
 use crate::params::check;
 use crate::road::Road;
 use crate::suspension::{CORNER_VERTICAL_LEN, Mount, RoadInput, StateVar, Suspension, VerticalOutputs};
-use crate::tire::{Burckhardt, TireLoad, slip_ratio, slip_ratio_slope};
+use crate::tire::{Friction, TireKind, TireLoad, slip_ratio, slip_ratio_slope};
+use std::collections::BTreeMap;
 
 /// Tire settings beyond the quarter-car stiffness.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TireParams {
+    /// Friction model (default: burckhardt, the road surface's curve).
+    pub kind: TireKind,
+    /// The Magic Formula's coefficients (`kind = "magic_formula"`) by their property-file
+    /// names, SI, the keys a file or the scenario gives; every other key takes its default
+    /// ([`crate::tire::mf::MF_KEYS`]). The study layer fills it from `tire.file`.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub mf: BTreeMap<String, f64>,
+    /// A Magic Formula property file (`.tir`), read by the study library relative to the
+    /// scenario file and replaced by its coefficients in `mf` when the scenario is loaded; the
+    /// core takes the coefficients themselves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Where the Magic Formula's coefficients come from (free text; the property file read).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
     /// Normal load model (E7) (default: dynamic).
     pub load: TireLoad,
     /// f_r — rolling resistance coefficient \[–\]. Assumption (default: 0.013).
@@ -48,7 +64,17 @@ pub struct TireParams {
 
 impl Default for TireParams {
     fn default() -> Self {
-        Self { load: TireLoad::Dynamic, rolling_resistance: 0.013, slip_v_min: 0.1, rolling_v_eps: 0.1, brake_omega_eps: 0.05 }
+        Self {
+            kind: TireKind::Burckhardt,
+            mf: BTreeMap::new(),
+            file: None,
+            source: None,
+            load: TireLoad::Dynamic,
+            rolling_resistance: 0.013,
+            slip_v_min: 0.1,
+            rolling_v_eps: 0.1,
+            brake_omega_eps: 0.05,
+        }
     }
 }
 
@@ -56,7 +82,15 @@ impl TireParams {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         // `load` is an enum: serde has already admitted only its variants.
-        let Self { load: _, rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps } = *self;
+        let Self { kind: _, mf: _, file, source: _, load: _, rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps } = self;
+        if let Some(f) = file {
+            return Err(crate::params::invalid(
+                &format!("{prefix}.file"),
+                format!("\"{f}\""),
+                "a file read by the study library (the iwmsim command, Python, the FMU) when it loads the scenario; the core takes the coefficients themselves (tire.mf)",
+            ));
+        }
+        let (rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps) = (*rolling_resistance, *slip_v_min, *rolling_v_eps, *brake_omega_eps);
         for (key, value) in [
             ("rolling_resistance", rolling_resistance),
             ("slip_v_min", slip_v_min),
@@ -248,7 +282,7 @@ pub struct Wheel {
 pub struct Corner {
     pub(crate) suspension: Suspension,
     pub(crate) road: Road,
-    pub(crate) friction: Burckhardt,
+    pub(crate) friction: Friction,
     pub(crate) tire: TireParams,
     pub(crate) actuator: Actuator,
     pub(crate) machine: Option<Machine>,
@@ -261,7 +295,7 @@ impl Corner {
     pub fn new(
         suspension: Suspension,
         road: Road,
-        friction: Burckhardt,
+        friction: Friction,
         tire: TireParams,
         actuator: Actuator,
         machine: Option<Machine>,
@@ -286,7 +320,7 @@ impl Corner {
     }
 
     /// The friction curve.
-    pub fn friction(&self) -> &Burckhardt {
+    pub fn friction(&self) -> &Friction {
         &self.friction
     }
 
@@ -427,7 +461,7 @@ impl Corner {
     #[inline(always)]
     pub fn wheel(&self, v: f64, omega: f64, hydraulic_torque: f64, f_z: f64, motor_torque: f64, u: &Inputs) -> Wheel {
         let slip = self.slip(v, omega);
-        let mu = self.friction.mu(slip);
+        let mu = self.friction.mu(slip, f_z);
         self.wheel_at(slip, mu, omega, hydraulic_torque, f_z, motor_torque, u)
     }
 

@@ -53,7 +53,7 @@ impl ResolvedScenario {
         // load is the quarter car's weight on the slope.
         let body = Body::new(s.quarter_car.m_b, suspension.unsprung_masses(), s.aero, slope);
         let f_z0 = body.mass() * G * slope.cos();
-        let corner = Corner::new(suspension, road, self.friction, s.tire, s.brake.actuator, machine, f_z0);
+        let corner = Corner::new(suspension, road, self.friction.clone(), s.tire.clone(), s.brake.actuator, machine, f_z0);
         let plant = Plant::new(body, [corner]);
         let torque_max = s.brake.actuator.torque_max;
         let (controller, period, period_name) = match self.brake {
@@ -64,7 +64,7 @@ impl ResolvedScenario {
             ResolvedBrake::External => (BrakeController::External(ConstantBrake { command: 0.0 }), dt, "simulation.dt"),
             ResolvedBrake::AbsPid { params, target } => {
                 // T_ff = μ(λ*) F_z0 R_e: the brake torque that holds the target slip on this surface.
-                let feedforward = self.friction.mu(target) * f_z0 * s.quarter_car.r_e;
+                let feedforward = self.friction.mu(target, f_z0) * f_z0 * s.quarter_car.r_e;
                 (
                     BrakeController::AbsPid(SlipPid::new(params, target, torque_max, feedforward)),
                     params.sample_period,

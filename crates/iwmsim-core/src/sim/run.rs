@@ -68,7 +68,7 @@ impl<const N: usize> Model<N> {
         let plan = self.plan;
         let s = plant.initial_state(plan.v0);
         let limits = plant.state_limits();
-        let peak_mu = plant.corners[0].friction.peak_mu();
+        let peak_mu = plant.corners[0].friction.peak_mu(plant.corners[0].static_load());
         let macro_steps = plan.macro_every as usize + 1;
         let hold = Inputs { hold_speed: true, ..Default::default() };
         Run {

@@ -231,3 +231,71 @@ pub fn tire_forces(load: TireLoad, f_z0: f64, k_t: f64, c_t: f64, compression: f
         }
     }
 }
+
+/// Which friction model a tyre uses (`tire.kind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TireKind {
+    /// Burckhardt's μ(λ) of the road surface (paper Eq. 5).
+    #[default]
+    Burckhardt,
+    /// The Magic Formula of a property file ([`mf`]).
+    MagicFormula,
+}
+
+impl TireKind {
+    /// The name as a scenario file writes it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TireKind::Burckhardt => "burckhardt",
+            TireKind::MagicFormula => "magic_formula",
+        }
+    }
+}
+
+/// The friction curve a corner's wheel uses: `F_x = −μ(λ, F_z) F_z`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Friction {
+    /// Burckhardt's curve, the same at every load.
+    Burckhardt(Burckhardt),
+    /// The Magic Formula's pure longitudinal curve, which depends on the load.
+    MagicFormula(Box<mf::MfLongitudinal>),
+}
+
+impl Friction {
+    /// μ at slip λ and load `f_z` \[N\].
+    #[inline(always)]
+    pub fn mu(&self, slip: f64, f_z: f64) -> f64 {
+        match self {
+            Friction::Burckhardt(b) => b.mu(slip),
+            Friction::MagicFormula(m) => m.mu_slope(slip, f_z).0,
+        }
+    }
+
+    /// (μ, dμ/dλ) at slip λ and load `f_z` \[N\] (for Burckhardt, [`Burckhardt::mu_slope`]).
+    #[inline(always)]
+    pub fn mu_slope(&self, slip: f64, f_z: f64) -> (f64, f64) {
+        match self {
+            Friction::Burckhardt(b) => b.mu_slope(slip),
+            Friction::MagicFormula(m) => m.mu_slope(slip, f_z),
+        }
+    }
+
+    /// The braking slip of maximum friction on \[0, 1\] at load `f_z` \[N\] (closed form for
+    /// Burckhardt, E3; for the Magic Formula a scan refined by golden sections, as
+    /// [`mf::MagicFormula::peak_longitudinal`]).
+    pub fn peak_slip(&self, f_z: f64) -> f64 {
+        match self {
+            Friction::Burckhardt(b) => b.peak_slip(),
+            Friction::MagicFormula(m) => mf::maximise(|l| m.mu_slope(l, f_z).0, 1.0).0,
+        }
+    }
+
+    /// μ_p, the maximum braking friction at load `f_z` \[N\].
+    pub fn peak_mu(&self, f_z: f64) -> f64 {
+        match self {
+            Friction::Burckhardt(b) => b.peak_mu(),
+            Friction::MagicFormula(m) => mf::maximise(|l| m.mu_slope(l, f_z).0, 1.0).1,
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! The property-file reader: syntax, units, defaults, warnings and errors.
 
 use super::*;
+use iwmsim_core::tire::mf::MfVersion;
 
 /// A small MF 6.1 file in millimetres, kilonewtons, degrees and bar, written in every comment
 /// style, with keys out of order and in lower case, a table section, a section the reader
@@ -116,7 +117,7 @@ fn missing_coefficients_take_their_defaults_and_are_listed() {
     assert!(t.defaulted.contains(&"PEX1") && t.defaulted.contains(&"LMUX") && t.defaulted.contains(&"PKY4"));
     assert!(!t.defaulted.contains(&"PCX1") && !t.defaulted.contains(&"FNOMIN"));
     assert_eq!((t.tire.c.PEX1, t.tire.c.LMUX, t.tire.c.PKY4), (0.0, 1.0, 2.0));
-    assert_eq!(t.defaulted.len(), MF_KEYS.len() - 11, "{} given", MF_KEYS.len() - t.defaulted.len());
+    assert_eq!(t.defaulted.len(), MF_KEYS.len() - 12, "{} given", MF_KEYS.len() - t.defaulted.len());
 }
 
 fn error_of(text: &str) -> (Option<usize>, String, String) {

@@ -474,7 +474,7 @@ fn sub_step<F: FastMachine, const WIDE: bool>(
     let torque = F::torque(e);
     let pull = F::pull(e);
     let (slip_a, dslip) = corner.slip_slope(v_tau, y[OMEGA]);
-    let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a);
+    let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a, f_z_tau);
     let wa = corner.wheel_at(slip_a, mu_a, y[OMEGA], y[HYD], f_z_tau, torque, u);
     b.subs.push(SubStep {
         pull,
@@ -586,7 +586,7 @@ mod tests {
         let (f_z, t_m) = (3500.0, -40.0);
         for (v, omega, hyd) in [(20.0, 60.0, -900.0), (20.0, 0.02, -900.0), (3.0, 8.0, -300.0), (10.0, 33.0, 0.0), (0.05, 0.1, -200.0)] {
             let (slip, dslip) = c.slip_slope(v, omega);
-            let (_, dmu) = c.friction.mu_slope(slip);
+            let (_, dmu) = c.friction.mu_slope(slip, f_z);
             let k = c.wheel_stiffness(dslip, dmu, omega, hyd, f_z, &u);
             let h = 1e-6;
             let f = |w: f64| c.wheel(v, w, hyd, f_z, t_m, &u).d_omega;
@@ -603,7 +603,7 @@ mod tests {
         y[OMEGA] = omega0;
         for _ in 0..(t_end / dt).round() as usize {
             let (slip, dslip) = c.slip_slope(v, y[OMEGA]);
-            let (mu, dmu) = c.friction.mu_slope(slip);
+            let (mu, dmu) = c.friction.mu_slope(slip, f_z);
             let wheel = c.wheel_at(slip, mu, y[OMEGA], y[HYD], f_z, t_m, u);
             c.advance_wheel(&WheelNode { wheel, dslip, dmu, f_z }, (v, f_z, t_m), u, dt, &mut y);
         }
@@ -661,12 +661,12 @@ mod tests {
         let mut y = [0.0; FAST_LEN];
         y[OMEGA] = 0.99 * v / r_e;
         let (slip, dslip) = c.slip_slope(v, y[OMEGA]);
-        let (_, dmu) = c.friction.mu_slope(slip);
+        let (_, dmu) = c.friction.mu_slope(slip, f_z);
         let z = c.wheel_stiffness(dslip, dmu, y[OMEGA], y[HYD], f_z, &u) * dt;
         assert!(z < -5.0, "∂ω̇/∂ω Δt = {z}");
         for _ in 0..200 {
             let (slip, dslip) = c.slip_slope(v, y[OMEGA]);
-            let (mu, dmu) = c.friction.mu_slope(slip);
+            let (mu, dmu) = c.friction.mu_slope(slip, f_z);
             let wheel = c.wheel_at(slip, mu, y[OMEGA], y[HYD], f_z, t_m, &u);
             c.advance_wheel(&WheelNode { wheel, dslip, dmu, f_z }, (v, f_z, t_m), &u, dt, &mut y);
             assert!((y[OMEGA] * r_e - v).abs() <= 0.1 * v, "ω R_e = {} at v = {v}", y[OMEGA] * r_e);

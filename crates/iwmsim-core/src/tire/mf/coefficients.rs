@@ -123,6 +123,7 @@ const INF: f64 = f64::INFINITY;
 
 mf_table! {
     "MODEL" {
+        FITTYP: None = 61.0,
         LONGVL: Speed = 16.7,
         VXLOW: Speed = 1.0,
     }

@@ -45,9 +45,11 @@
 
 mod coefficients;
 mod eval;
+mod quarter;
 
 pub use coefficients::{Dimension, MF_IGNORED_SECTIONS, MF_KEYS, MfCoefficients, MfKey, mf_key};
 pub use eval::{MfInput, MfOutput};
+pub use quarter::MfLongitudinal;
 
 use serde::{Deserialize, Serialize};
 
@@ -106,6 +108,16 @@ pub struct MfPeak {
 }
 
 impl MagicFormula {
+    /// The tyre of coefficients `c`, its version from `c.FITTYP`, checked
+    /// ([`MagicFormula::validate`]).
+    pub fn new(c: MfCoefficients) -> Result<Self, String> {
+        let version = MfVersion::from_fittyp(c.FITTYP)
+            .ok_or_else(|| format!("FITTYP = {}: allowed are 6, 21 or 52 (MF 5.2), 61 (MF 6.1) and 62 (MF 6.2)", c.FITTYP))?;
+        let tire = Self { version, c };
+        tire.validate()?;
+        Ok(tire)
+    }
+
     /// Checks what the equations divide by: FNOMIN, UNLOADED_RADIUS and LONGVL above zero, VXLOW
     /// above zero, and each value finite or an infinite range limit. Names the key.
     pub fn validate(&self) -> Result<(), String> {
@@ -151,7 +163,7 @@ impl MagicFormula {
 
 /// The maximum of `f` on \[0, `hi`\]: the best of a 400-point scan, refined by golden sections
 /// between its neighbours. Returns (argument, value).
-fn maximise(f: impl Fn(f64) -> f64, hi: f64) -> (f64, f64) {
+pub(crate) fn maximise(f: impl Fn(f64) -> f64, hi: f64) -> (f64, f64) {
     const N: usize = 400;
     let x = |i: usize| hi * i as f64 / N as f64;
     let best = (0..=N).max_by(|&a, &b| f(x(a)).total_cmp(&f(x(b)))).unwrap_or(0);

@@ -291,3 +291,28 @@ fn a_tyre_off_the_ground_carries_nothing_and_bad_values_are_named() {
     bad.c.PDX1 = f64::NAN;
     assert!(bad.validate().unwrap_err().starts_with("PDX1 = NaN"));
 }
+
+/// The corner's projection is the full evaluation's F_x0, as μ = −F_x0/F_z of the slip ratio
+/// (braking κ = −λ, driving κ = −λ/(1 + λ)), off the nominal load and pressure; its slope is
+/// the central difference of μ; and ∂F_x0/∂κ is the difference quotient of F_x0.
+#[test]
+fn the_corners_curve_is_the_pure_longitudinal_force() {
+    let t = test_tire();
+    let q = MfLongitudinal::new(&t, Some(2.6e5)).unwrap();
+    for f_z in [900.0, 4000.0, 6500.0] {
+        for slip in [-0.6, -0.2, -0.03, 0.0, 0.02, 0.12, 0.5, 1.0] {
+            let kappa = if slip >= 0.0 { -slip } else { -slip / (1.0 + slip) };
+            let full = at(&t, kappa, 0.0, 0.0, f_z, Some(2.6e5)).f_x0;
+            let (mu, dmu) = q.mu_slope(slip, f_z);
+            assert!((mu * f_z + full).abs() <= 1e-12 * full.abs().max(1.0), "{f_z} N, λ {slip}: {} vs {full}", -mu * f_z);
+            let h = 1e-7;
+            if slip != 0.0 {
+                let fd = (q.mu_slope(slip + h, f_z).0 - q.mu_slope(slip - h, f_z).0) / (2.0 * h);
+                assert!((dmu - fd).abs() <= 1e-6 * fd.abs().max(1.0), "{f_z} N, λ {slip}: {dmu} vs {fd}");
+            }
+        }
+    }
+    let mut speedy = t;
+    speedy.c.LMUV = 0.1;
+    assert!(MfLongitudinal::new(&speedy, None).unwrap_err().starts_with("LMUV = 0.1"));
+}

@@ -10,6 +10,10 @@
 //! Keys of a tagged section (`manoeuvre`, `road.profile`, `brake.controller`,
 //! `motor.srm.magnetics`) exist only for one `kind`: [`ParamInfo::variant`] names it.
 
+mod mf;
+
+pub use mf::is_section;
+use mf::mf_param;
 use crate::error::{Error, Result, readable, readable_text};
 
 /// What values a parameter takes.
@@ -122,10 +126,12 @@ impl ParamInfo {
     }
 }
 
-/// The metadata of `path`, if it is a declared parameter.
+/// The metadata of `path`, if it is a declared parameter: one of [`PARAMS`], or a Magic
+/// Formula coefficient `tire.mf.<KEY>` by its property-file name ([`crate::tire::mf::MF_KEYS`]).
 pub fn param(path: &str) -> Option<&'static ParamInfo> {
-    PARAMS.iter().find(|p| p.path == path)
+    PARAMS.iter().find(|p| p.path == path).or_else(|| path.strip_prefix("tire.mf.").and_then(mf_param))
 }
+
 
 /// An invalid-parameter error naming the field, the value (with the field's unit from the
 /// parameter metadata, an index such as `[2]` ignored for the look-up) and what is allowed.
@@ -292,6 +298,24 @@ pub const PARAMS: &[ParamInfo] = &[
     p("suspension.dvas.k_b", "k_b", "N/m", Range(1e3, 1e10), "motor bearing stiffness", PAPER_T2),
     p("suspension.dvas.c_b", "c_b", "N*s/m", Range(0.0, 1e6), "motor bearing damping (not given by the paper)", "docs/MODEL.md §4"),
     // ---- tire
+    p(
+        "tire.kind",
+        "",
+        "",
+        Choice(&["burckhardt", "magic_formula"]),
+        "friction model: burckhardt (the road surface's curve, Eq. 5) | magic_formula (a .tir property file)",
+        "docs/MODEL.md §2",
+    ),
+    v(
+        "magic_formula",
+        "tire.file",
+        "",
+        "",
+        Text,
+        "a Magic Formula property file (.tir), relative to the scenario file; read when the scenario is loaded into tire.mf",
+        "docs/MODEL.md §2",
+    ),
+    v("magic_formula", "tire.source", "", "", Text, "where the Magic Formula's coefficients come from (free text)", "-"),
     p(
         "tire.load",
         "",

@@ -1,0 +1,25 @@
+//! The Magic Formula's coefficients as parameters: `tire.mf.<KEY>`, one for each key of the
+//! property file's table.
+
+use super::{PARAMS, ParamInfo};
+
+/// Whether `path` is a section of parameters (a table of a scenario file): a prefix of a
+/// declared path, or `tire.mf`.
+pub fn is_section(path: &str) -> bool {
+    path == "tire.mf" || PARAMS.iter().any(|p| p.path.len() > path.len() && p.path.starts_with(path) && p.path.as_bytes()[path.len()] == b'.')
+}
+
+/// The metadata of the Magic Formula coefficient `key` (`LMUX`).
+pub(super) fn mf_param(key: &str) -> Option<&'static ParamInfo> {
+    static MF: std::sync::LazyLock<Vec<ParamInfo>> = std::sync::LazyLock::new(|| {
+        crate::tire::mf::MF_KEYS
+            .iter()
+            .map(|k| {
+                let path: &'static str = Box::leak(format!("tire.mf.{}", k.name).into_boxed_str());
+                let description: &'static str = Box::leak(format!("Magic Formula {} of [{}]", k.name, k.section).into_boxed_str());
+                super::p(path, k.name, k.dimension.si_unit(), super::Allowed::Rule("a finite number"), description, "the tyre's property file (.tir)")
+            })
+            .collect()
+    });
+    MF.iter().find(|p| p.symbol == key)
+}

@@ -1,0 +1,108 @@
+//! The Magic Formula's pure longitudinal curve as the corner's wheel uses it: upright, at a
+//! fixed pressure, as a friction coefficient of the slip ratio λ and the load, with its slope.
+
+use super::MagicFormula;
+
+/// F_x0(κ, F_z) of a [`MagicFormula`] at γ = 0 and a fixed pressure, with every factor that
+/// does not depend on the load folded in (4.E9–4.E18). Upright, MF 5.2 and 6.x share this
+/// curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MfLongitudinal {
+    fz0p: f64,
+    cx: f64,
+    mu0: f64,
+    mu1: f64,
+    k0: f64,
+    k1: f64,
+    k_exp: f64,
+    e0: f64,
+    e1: f64,
+    e2: f64,
+    e_asym: f64,
+    h0: f64,
+    h1: f64,
+    v0: f64,
+    v1: f64,
+    /// The tyre it came from.
+    tire: MagicFormula,
+}
+
+/// The smallest 1 + λ of the driving branch: κ = −λ/(1 + λ) stays ≤ 99.
+const DRIVE_FLOOR: f64 = 0.01;
+
+impl MfLongitudinal {
+    /// The curve of `tire` at inflation pressure `pressure` \[Pa\] (`None`: the file's
+    /// INFLPRES). Fails when the file's friction decays with slip speed (LMUV ≠ 0), which this
+    /// projection, without the wheel's speed, cannot hold.
+    pub fn new(tire: &MagicFormula, pressure: Option<f64>) -> Result<Self, String> {
+        let c = &tire.c;
+        if c.LMUV != 0.0 {
+            return Err(format!("LMUV = {}: speed-decaying friction is not part of the corner's tyre (set LMUV = 0)", c.LMUV));
+        }
+        let p = pressure.unwrap_or(c.INFLPRES);
+        let dpi = if c.NOMPRES > 0.0 { (p - c.NOMPRES) / c.NOMPRES } else { 0.0 };
+        let mu_p = (1.0 + c.PPX3 * dpi + c.PPX4 * dpi * dpi) * c.LMUX;
+        let k_p = (1.0 + c.PPX1 * dpi + c.PPX2 * dpi * dpi) * c.LKX;
+        Ok(Self {
+            fz0p: c.LFZO * c.FNOMIN,
+            cx: c.PCX1 * c.LCX,
+            mu0: c.PDX1 * mu_p,
+            mu1: c.PDX2 * mu_p,
+            k0: c.PKX1 * k_p,
+            k1: c.PKX2 * k_p,
+            k_exp: c.PKX3,
+            e0: c.PEX1 * c.LEX,
+            e1: c.PEX2 * c.LEX,
+            e2: c.PEX3 * c.LEX,
+            e_asym: c.PEX4,
+            h0: c.PHX1 * c.LHX,
+            h1: c.PHX2 * c.LHX,
+            v0: c.PVX1 * c.LVX * c.LMUX,
+            v1: c.PVX2 * c.LVX * c.LMUX,
+            tire: tire.clone(),
+        })
+    }
+
+    /// The tyre the curve came from.
+    pub fn tire(&self) -> &MagicFormula {
+        &self.tire
+    }
+
+    /// (F_x0, ∂F_x0/∂κ) \[N\], \[N\] at slip κ and load `f_z` \[N\] > 0.
+    #[inline(always)]
+    pub fn force_slope(&self, kappa: f64, f_z: f64) -> (f64, f64) {
+        let dfz = (f_z - self.fz0p) / self.fz0p;
+        let mu = self.mu0 + self.mu1 * dfz;
+        let d = mu * f_z;
+        let k = f_z * (self.k0 + self.k1 * dfz) * (self.k_exp * dfz).exp();
+        let b = k / (self.cx * d + 1e-6 * if d >= 0.0 { 1.0 } else { -1.0 });
+        let x = kappa + self.h0 + self.h1 * dfz;
+        let e_sign = if x >= 0.0 { 1.0 } else { -1.0 };
+        let e = ((self.e0 + self.e1 * dfz + self.e2 * dfz * dfz) * (1.0 - self.e_asym * e_sign)).min(1.0);
+        let bx = b * x;
+        let psi = bx - e * (bx - bx.atan());
+        let phi = self.cx * psi.atan();
+        let force = d * phi.sin() + f_z * (self.v0 + self.v1 * dfz);
+        let dpsi = b * (1.0 - e + e / (1.0 + bx * bx));
+        let slope = d * phi.cos() * self.cx / (1.0 + psi * psi) * dpsi;
+        (force, slope)
+    }
+
+    /// (μ, dμ/dλ) at the slip ratio λ (braking positive, [`crate::tire::slip_ratio`]) and
+    /// load `f_z` \[N\], where `F_x = −μ F_z` as for Burckhardt's curve. Braking, κ = −λ;
+    /// driving, λ's denominator is the wheel's speed and κ's the vehicle's, so
+    /// κ = −λ/(1 + λ) (1 + λ floored at 0.01). A load ≤ 1 N is taken as 1 N (the force,
+    /// −μ F_z, is then all but zero).
+    #[inline(always)]
+    pub fn mu_slope(&self, slip: f64, f_z: f64) -> (f64, f64) {
+        let f_z = f_z.max(1.0);
+        let (kappa, dkappa) = if slip >= 0.0 {
+            (-slip, -1.0)
+        } else {
+            let q = (1.0 + slip).max(DRIVE_FLOOR);
+            (-slip / q, if 1.0 + slip > DRIVE_FLOOR { -1.0 / (q * q) } else { 0.0 })
+        };
+        let (force, slope) = self.force_slope(kappa, f_z);
+        (-force / f_z, -slope * dkappa / f_z)
+    }
+}
