@@ -326,7 +326,11 @@ impl Scenario {
         let mut c = MfCoefficients::default();
         for (key, value) in &self.tire.mf {
             if !c.set(key, *value) {
-                return Err(invalid(&format!("tire.mf.{key}"), value, "a key of a Magic Formula property file, in upper case (PCX1, LMUX, …)"));
+                return Err(invalid(
+                    &format!("tire.mf.{key}"),
+                    value,
+                    "a key of a Magic Formula property file, in upper case (PCX1, LMUX, …)",
+                ));
             }
         }
         let named = |m: String| {
@@ -349,7 +353,11 @@ impl Scenario {
         let (friction, surface_slip) = match s.tire.kind {
             TireKind::Burckhardt => {
                 if !s.tire.mf.is_empty() {
-                    return Err(invalid("tire.mf", format!("{} keys", s.tire.mf.len()), "no Magic Formula coefficients with tire.kind = \"burckhardt\" (set tire.kind = \"magic_formula\")"));
+                    return Err(invalid(
+                        "tire.mf",
+                        format!("{} keys", s.tire.mf.len()),
+                        "no Magic Formula coefficients with tire.kind = \"burckhardt\" (set tire.kind = \"magic_formula\")",
+                    ));
                 }
                 let friction = s.road.friction.unwrap_or(preset.coefficients);
                 s.road.friction = Some(friction);

@@ -191,7 +191,13 @@ pub fn parse_tir(text: &str, file: &str) -> Result<TireFile> {
     if !given.contains(&"FITTYP") {
         match format.as_deref() {
             Some("PAC2002" | "MF_05" | "MF-TYRE 5.2") => c.FITTYP = 52.0,
-            _ => return Err(err(None, "FITTYP", "no FITTYP in [MODEL] (and no PROPERTY_FILE_FORMAT = 'PAC2002' to take MF 5.2 from)".into())),
+            _ => {
+                return Err(err(
+                    None,
+                    "FITTYP",
+                    "no FITTYP in [MODEL] (and no PROPERTY_FILE_FORMAT = 'PAC2002' to take MF 5.2 from)".into(),
+                ));
+            }
         }
     }
     for required in ["FNOMIN", "UNLOADED_RADIUS"] {

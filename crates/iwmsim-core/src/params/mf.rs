@@ -6,7 +6,8 @@ use super::{PARAMS, ParamInfo};
 /// Whether `path` is a section of parameters (a table of a scenario file): a prefix of a
 /// declared path, or `tire.mf`.
 pub fn is_section(path: &str) -> bool {
-    path == "tire.mf" || PARAMS.iter().any(|p| p.path.len() > path.len() && p.path.starts_with(path) && p.path.as_bytes()[path.len()] == b'.')
+    path == "tire.mf"
+        || PARAMS.iter().any(|p| p.path.len() > path.len() && p.path.starts_with(path) && p.path.as_bytes()[path.len()] == b'.')
 }
 
 /// The metadata of the Magic Formula coefficient `key` (`LMUX`).
@@ -17,7 +18,14 @@ pub(super) fn mf_param(key: &str) -> Option<&'static ParamInfo> {
             .map(|k| {
                 let path: &'static str = Box::leak(format!("tire.mf.{}", k.name).into_boxed_str());
                 let description: &'static str = Box::leak(format!("Magic Formula {} of [{}]", k.name, k.section).into_boxed_str());
-                super::p(path, k.name, k.dimension.si_unit(), super::Allowed::Rule("a finite number"), description, "the tyre's property file (.tir)")
+                super::p(
+                    path,
+                    k.name,
+                    k.dimension.si_unit(),
+                    super::Allowed::Rule("a finite number"),
+                    description,
+                    "the tyre's property file (.tir)",
+                )
             })
             .collect()
     });

@@ -12,9 +12,9 @@
 
 mod mf;
 
+use crate::error::{Error, Result, readable, readable_text};
 pub use mf::is_section;
 use mf::mf_param;
-use crate::error::{Error, Result, readable, readable_text};
 
 /// What values a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,7 +131,6 @@ impl ParamInfo {
 pub fn param(path: &str) -> Option<&'static ParamInfo> {
     PARAMS.iter().find(|p| p.path == path).or_else(|| path.strip_prefix("tire.mf.").and_then(mf_param))
 }
-
 
 /// An invalid-parameter error naming the field, the value (with the field's unit from the
 /// parameter metadata, an index such as `[2]` ignored for the look-up) and what is allowed.

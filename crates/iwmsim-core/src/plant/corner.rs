@@ -90,7 +90,8 @@ impl TireParams {
                 "a file read by the study library (the iwmsim command, Python, the FMU) when it loads the scenario; the core takes the coefficients themselves (tire.mf)",
             ));
         }
-        let (rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps) = (*rolling_resistance, *slip_v_min, *rolling_v_eps, *brake_omega_eps);
+        let (rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps) =
+            (*rolling_resistance, *slip_v_min, *rolling_v_eps, *brake_omega_eps);
         for (key, value) in [
             ("rolling_resistance", rolling_resistance),
             ("slip_v_min", slip_v_min),

@@ -1,0 +1,120 @@
+//! The Magic Formula tyre in a run: a `.tir` file beside the scenario, scaled by an override,
+//! its errors, a resolved scenario that no longer needs the file, the stop to standstill on each
+//! shipped tyre, and the agreement with the Burckhardt curve the shipped files were fitted to.
+
+use std::path::Path;
+
+use iwmsim::tir::SHIPPED_TIRES;
+use iwmsim::{Error, NoRecorder, Override, Source, VecRecorder, scenario_file};
+
+fn write_case(dir: &Path, tyre: &str, extra: &str) -> std::path::PathBuf {
+    std::fs::create_dir_all(dir.join("tyres")).unwrap();
+    std::fs::write(dir.join("tyres/front.tir"), tyre).unwrap();
+    let path = dir.join("case.toml");
+    std::fs::write(&path, format!("name = \"case\"\n[tire]\nkind = \"magic_formula\"\nfile = \"tyres/front.tir\"\n{extra}")).unwrap();
+    path
+}
+
+fn braking_distance(source: &Source, sets: &[Override]) -> f64 {
+    let outcome = scenario_file::resolve(source, sets).unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
+    outcome.metrics.vehicle.braking_distance_m.unwrap()
+}
+
+/// The file is read relative to the scenario file, its values land in `tire.mf` (SI), the
+/// source names it, and `--set tire.mf.LMUX=0.8` scales its friction: the stop lengthens by
+/// about 1/0.8 (the ABS target follows the scaled curve's peak, which LMUX leaves in place).
+#[test]
+fn a_tir_file_beside_the_scenario_is_read_and_scaled_by_an_override() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = write_case(tmp.path(), SHIPPED_TIRES[0].1, "");
+    let source = Source::File(path);
+    let r = scenario_file::resolve(&source, &[]).unwrap();
+    assert!(r.tire.file.is_none(), "the file is read into tire.mf");
+    assert!(r.tire.source.as_deref().unwrap().starts_with("tyres/front.tir (MF 6.1)"), "{:?}", r.tire.source);
+    assert_eq!(r.tire.mf["FNOMIN"], 4334.5393);
+    let full = braking_distance(&source, &[]);
+    let scaled = braking_distance(&source, &[Override::parse("tire.mf.LMUX=0.8").unwrap()]);
+    let ratio = scaled / full;
+    assert!((1.15..1.35).contains(&ratio), "{full} m, then {scaled} m with LMUX = 0.8: {ratio}");
+}
+
+/// What cannot be used is refused with its name: an unknown coefficient, a file with the
+/// Burckhardt tyre (an override switching the kind drops the file instead), Burckhardt coefficients with the Magic Formula, a missing file, and a
+/// malformed line (file, line and key).
+#[test]
+fn a_bad_tyre_is_refused_with_its_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = write_case(tmp.path(), SHIPPED_TIRES[0].1, "");
+    let source = Source::File(path.clone());
+    let e = scenario_file::resolve(&source, &[Override::parse("tire.mf.PCX9=1").unwrap()]).unwrap_err();
+    assert!(matches!(&e, Error::Override { field, .. } if field == "tire.mf.PCX9") || e.to_string().contains("tire.mf.PCX9"), "{e}");
+    // Switching the kind by an override drops the other kind's keys, the file with them.
+    let r = scenario_file::resolve(&source, &[Override::parse("tire.kind=burckhardt").unwrap()]).unwrap();
+    assert!(matches!(r.friction(), iwmsim::core::tire::Friction::Burckhardt(_)) && r.tire.mf.is_empty());
+    let text = "[tire]\nkind = \"burckhardt\"\nfile = \"tyres/front.tir\"\n";
+    let e = scenario_file::resolve(&Source::Text(text.into()), &[]).unwrap_err().to_string();
+    assert!(e.contains("tire.file = \"tyres/front.tir\" is read with tire.kind = \"magic_formula\", not \"burckhardt\""), "{e}");
+    let e = scenario_file::resolve(&source, &[Override::parse("road.friction={c1 = 1.2, c2 = 25.0, c3 = 0.5}").unwrap()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("road.friction") && e.contains("tire.kind = \"magic_formula\""), "{e}");
+    let e = scenario_file::resolve(&source, &[Override::parse("tire.mf.FNOMIN=-1").unwrap()]).unwrap_err().to_string();
+    assert!(e.contains("tire.mf.FNOMIN") && e.contains("must be above zero"), "{e}");
+    std::fs::remove_file(tmp.path().join("tyres/front.tir")).unwrap();
+    let e = scenario_file::resolve(&source, &[]).unwrap_err().to_string();
+    assert!(e.contains("cannot read the tyre file (tire.file)") && e.contains("front.tir"), "{e}");
+    let broken = SHIPPED_TIRES[0].1.replacen("PKX1                     =", "PKX1                     = x", 1);
+    write_case(tmp.path(), &broken, "");
+    match scenario_file::resolve(&source, &[]).unwrap_err() {
+        Error::Tire { line: Some(_), key, .. } => assert_eq!(key, "PKX1"),
+        other => panic!("expected a tyre-file error, got {other}"),
+    }
+}
+
+/// A resolved scenario carries the coefficients: written as TOML it runs without the file, to
+/// the same metrics bit for bit.
+#[test]
+fn a_resolved_scenario_needs_no_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let source = Source::File(write_case(tmp.path(), SHIPPED_TIRES[1].1, ""));
+    let r = scenario_file::resolve(&source, &[]).unwrap();
+    let text = scenario_file::to_toml(r.scenario()).unwrap();
+    let again = scenario_file::resolve(&Source::Text(text), &[]).unwrap();
+    assert_eq!(&again, &r);
+    let a = r.build().unwrap().run(&mut NoRecorder).unwrap();
+    let b = again.build().unwrap().run(&mut NoRecorder).unwrap();
+    assert_eq!(a.metrics, b.metrics);
+}
+
+/// An ABS stop from 80 km/h on each shipped tyre reaches v_stop. After the ABS hands over
+/// (v < 0.5 m/s) the brake force keeps its sign (braking, never pushing) and the wheel does
+/// not jitter: F_x, sampled every 0.1 ms, changes direction at most twice (into the locked
+/// wheel's sliding force, then its smooth drift as the slip's denominator meets its floor).
+#[test]
+fn an_abs_stop_from_80_kmh_reaches_standstill_without_jitter_on_each_shipped_tyre() {
+    for preset in ["mf-dry-asphalt", "mf-wet-asphalt", "default"] {
+        let sets = [Override::parse("manoeuvre.speed_kmh=80").unwrap(), Override::parse("simulation.output_interval=1e-4").unwrap()];
+        let sim = scenario_file::resolve(&Source::Preset(preset.into()), &sets).unwrap().build().unwrap();
+        let mut rec = VecRecorder::default();
+        let outcome = sim.run(&mut rec).unwrap();
+        assert_eq!(outcome.stop, iwmsim::StopReason::Stopped, "{preset}");
+        let after: Vec<f64> = rec.samples.iter().filter(|s| s.t > 0.0 && s.body.v < 0.5).map(|s| s.corner().outputs.f_x).collect();
+        assert!(after.len() > 100, "{preset}: {} samples after the hand-over", after.len());
+        assert!(after.iter().all(|&f| f < 0.0), "{preset}: a braking force throughout");
+        let turns = after.windows(3).filter(|w| (w[1] - w[0]) * (w[2] - w[1]) < 0.0).count();
+        assert!(turns <= 2, "{preset}: F_x changes direction {turns} times after the hand-over");
+    }
+}
+
+/// The shipped dry-asphalt tyre, fitted to the paper's dry-asphalt curve, stops the default
+/// car within 3 % of the Burckhardt run (1.3 % shorter: the fit's peak friction is 1.5 % higher,
+/// docs/VALIDATION.md); the wet one within 3 % of the wet Burckhardt stop.
+#[test]
+fn the_shipped_tyres_agree_with_the_curves_they_were_fitted_to() {
+    for (preset, surface) in [("mf-dry-asphalt", "dry_asphalt"), ("mf-wet-asphalt", "wet_asphalt")] {
+        let mf = braking_distance(&Source::Preset(preset.into()), &[]);
+        let burckhardt = braking_distance(&Source::Default, &[Override::parse(&format!("road.surface={surface}")).unwrap()]);
+        let diff = mf / burckhardt - 1.0;
+        assert!(diff.abs() < 0.03, "{preset}: {mf} m vs Burckhardt {burckhardt} m ({:+.2} %)", 100.0 * diff);
+    }
+}
