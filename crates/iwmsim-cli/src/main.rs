@@ -114,6 +114,10 @@ enum Command {
     /// Frequency responses from the road and from the stator-rotor force to SMA, RS and TD
     /// (Bode plots, CSV), their peaks, and the analytic ride RMS on the ISO 8608 road.
     Frf(commands::analysis::FrfArgs),
+    /// A Magic Formula tyre's characteristics from its property file (.tir): the peak μx, μy
+    /// and the slips where they peak at three loads, and plots of Fx(κ), Fy(α), the
+    /// combined-slip friction ellipse and Mz(α).
+    Tire(commands::analysis::TireArgs),
     /// Optimise scenario parameters within bounds by particle swarm or CMA-ES
     /// (docs/DESIGN-STUDIES.md): one objective or a Pareto front of two, with constraints; seeded,
     /// parallel, resumable.
@@ -175,6 +179,7 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Stability(args) => analysis::stability(args),
         Command::Modes(args) => analysis::modes(args),
         Command::Frf(args) => analysis::frf(args),
+        Command::Tire(args) => analysis::tire(args),
         Command::Sweep(args) => study::sweep(args),
         Command::Paper(args) => study::paper(args),
         Command::Optimize(args) => study::optimize(args),

@@ -64,6 +64,7 @@ pub mod summary;
 pub mod sweep;
 pub mod table;
 pub mod tir;
+pub mod tire_report;
 pub mod torque_map;
 pub mod view;
 pub mod write;

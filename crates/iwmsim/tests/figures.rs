@@ -1,6 +1,6 @@
 //! The figures a reviewer sees: no legend lies over plotted data, on every figure of the paper's
 //! study (`paper --quick`), the stability scan, the ECDF of `stats`, the Bode plots, an
-//! optimisation's convergence and front, and the run dashboard; every axis names its unit. The layouts come from the drawing itself (`iwmsim::plot::capture`).
+//! optimisation's convergence and front, the run dashboard and `iwmsim tire`'s curves; every axis names its unit. The layouts come from the drawing itself (`iwmsim::plot::capture`).
 
 use std::path::Path;
 
@@ -24,6 +24,8 @@ fn every_figure(dir: &Path) {
     iwmsim::run::run_to_folder(&default, &run, &iwmsim::run::RunOptions::default()).unwrap();
     iwmsim::view::plot_run(&run, &run.join("plots"), None, false).unwrap();
     iwmsim::view::plot_run(&run, &run.join("plots-lead-in"), None, true).unwrap();
+    let tyre = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/tires/burckhardt-dry-asphalt.tir");
+    iwmsim::tire_report::tire_report(&tyre).unwrap().write(&dir.join("tire"), false).unwrap();
 }
 
 #[test]
@@ -47,7 +49,8 @@ fn no_legend_covers_plotted_data() {
         }
     }
     // The figures the review named are among them, each with its legend.
-    for title in ["Floquet growth rate", "Parametric bands of the bearing", "ECDF of braking_distance_m", "Fig. 3a"] {
+    for title in ["Floquet growth rate", "Parametric bands of the bearing", "ECDF of braking_distance_m", "Fig. 3a", "Combined slip at F_z"]
+    {
         assert!(with_legend.iter().any(|l| l.title.starts_with(title)), "no `{title}` with a legend among {}", layouts.len());
     }
     assert!(with_legend.len() >= 20, "{} charts with a legend", with_legend.len());

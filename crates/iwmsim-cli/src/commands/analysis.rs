@@ -353,3 +353,65 @@ pub(crate) fn frf(args: FrfArgs) -> Result<()> {
     println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
     Ok(())
 }
+
+#[derive(clap::Args)]
+pub(crate) struct TireArgs {
+    /// The tyre's property file (.tir, MF 5.2, 6.1 or 6.2).
+    file: PathBuf,
+    /// Output folder of report.json and the curves' CSV and plots (default: out/tire-<file
+    /// name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace the output of another tyre file in the folder (a re-run with the same file
+    /// replaces its own without it; another command's folder is refused).
+    #[arg(long)]
+    force: bool,
+    /// Print the report as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(crate) fn tire(args: TireArgs) -> Result<()> {
+    let TireArgs { file, out, force, json } = args;
+    let report = iwmsim::tire_report::tire_report(&file)?;
+    let out = out.unwrap_or_else(|| report.default_out());
+    report.write(&out, force)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+        return Ok(());
+    }
+    let t = &report.file.tire;
+    println!(
+        "tyre            {} ({}), FNOMIN {}, R0 {}",
+        report.file.file,
+        t.version.as_str(),
+        quantity(t.c.FNOMIN, "N"),
+        quantity(t.c.UNLOADED_RADIUS, "m")
+    );
+    let keys = iwmsim::core::tire::mf::MF_KEYS.len();
+    println!("defaults        {} of {keys} keys at their documented defaults (listed in report.json)", report.file.defaulted.len());
+    if report.file.warnings.is_empty() {
+        println!("warnings        none");
+    }
+    for w in &report.file.warnings {
+        println!("warning         {w}");
+    }
+    println!(
+        "  {:>9} {:>12} {:>9} {:>12} {:>9} {:>8} {:>11}",
+        "F_z [N]", "mu_x brake", "kappa", "mu_x drive", "kappa", "mu_y", "alpha [deg]"
+    );
+    for p in &report.peaks {
+        println!(
+            "  {:>9.0} {:>12.4} {:>9.4} {:>12.4} {:>9.4} {:>8.4} {:>11.2}",
+            p.f_z,
+            p.braking.mu,
+            p.braking.slip,
+            p.driving.mu,
+            p.driving.slip,
+            p.lateral.mu,
+            p.lateral.slip.to_degrees()
+        );
+    }
+    println!("written         {}", out.display());
+    Ok(())
+}

@@ -217,3 +217,27 @@ fn accuracy_reports_a_verdict_per_scenario() {
     assert!(metrics.iter().all(|m| m["pass"] == true && m["difference"].as_f64().unwrap() <= m["tolerance"].as_f64().unwrap()));
     assert!(metrics.iter().any(|m| m["metric"] == "braking_distance_m"));
 }
+
+/// `iwmsim tire` prints the peaks at three loads and writes the curves; the shipped dry-asphalt
+/// tyre peaks at the fit's μ = 1.187 at κ = −0.155 (scenarios/tires/derive.py); a broken line
+/// is an error naming the file, the line and the key, and nothing is written.
+#[test]
+fn tire_prints_the_peaks_and_refuses_a_broken_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let tyre = scenarios_dir().join("tires/burckhardt-dry-asphalt.tir");
+    let o = iwmsim(&["tire", tyre.to_str().unwrap(), "--out", "t"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("(MF 6.1), FNOMIN 4335 N"), "{stdout}");
+    assert!(stdout.contains("4335       1.1870   -0.1546"), "{stdout}");
+    for f in ["report.json", "fx_kappa.svg", "fy_alpha.csv", "friction_ellipse.png", "mz_alpha.pdf"] {
+        assert!(tmp.path().join("t").join(f).exists(), "{f}");
+    }
+    let text = std::fs::read_to_string(&tyre).unwrap().replacen("PDX1                     =", "PDX1                     = one", 1);
+    std::fs::write(tmp.path().join("broken.tir"), text).unwrap();
+    let o = iwmsim(&["tire", "broken.tir", "--out", "b"], tmp.path());
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("tyre file broken.tir, line") && e.contains("is neither a number nor a quoted string"), "{e}");
+    assert!(!tmp.path().join("b").exists(), "nothing written");
+}
