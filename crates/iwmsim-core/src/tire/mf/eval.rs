@@ -83,11 +83,38 @@ fn magic(b: f64, c: f64, d: f64, e: f64, x: f64) -> f64 {
     d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
 }
 
-/// The combined-slip weighting `cos(C atan(B x − E (B x − atan(B x))))`.
+/// The combined-slip weighting `cos(C atan(B x − E (B x − atan(B x))))`; exactly 1 at x = 0.
 #[inline(always)]
 fn weight(b: f64, c: f64, e: f64, x: f64) -> f64 {
+    if x == 0.0 {
+        return 1.0;
+    }
     let bx = b * x;
     (c * (bx - e * (bx - bx.atan())).atan()).cos()
+}
+
+/// x^e, exactly 1 for e = 0 and x for e = 1 without a call to `powf`.
+#[inline(always)]
+fn pow(x: f64, e: f64) -> f64 {
+    if e == 0.0 {
+        1.0
+    } else if e == 1.0 {
+        x
+    } else {
+        x.powf(e)
+    }
+}
+
+/// e^x, exactly 1 at x = 0 without a call to `exp`.
+#[inline(always)]
+fn exp_or_one(x: f64) -> f64 {
+    if x == 0.0 { 1.0 } else { x.exp() }
+}
+
+/// cos(atan x) = 1/√(1 + x²).
+#[inline(always)]
+fn cos_atan(x: f64) -> f64 {
+    1.0 / (1.0 + x * x).sqrt()
 }
 
 /// What the forces share: the load and pressure increments and the friction scalings.
@@ -140,7 +167,7 @@ impl MagicFormula {
         let cx = c.PCX1 * c.LCX; // (4.E11)
         let mu_x = (c.PDX1 + c.PDX2 * dfz) * (1.0 + c.PPX3 * dpi + c.PPX4 * dpi * dpi) * (1.0 - c.PDX3 * gamma * gamma) * b.lmux_s; // (4.E13)
         let dx = mu_x * b.f_z; // (4.E12)
-        let k_xk = b.f_z * (c.PKX1 + c.PKX2 * dfz) * (c.PKX3 * dfz).exp() * (1.0 + c.PPX1 * dpi + c.PPX2 * dpi * dpi) * c.LKX; // (4.E15)
+        let k_xk = b.f_z * (c.PKX1 + c.PKX2 * dfz) * exp_or_one(c.PKX3 * dfz) * (1.0 + c.PPX1 * dpi + c.PPX2 * dpi * dpi) * c.LKX; // (4.E15)
         let bx = k_xk / (cx * dx + EPS * sgn(dx)); // (4.E16)
         let s_hx = (c.PHX1 + c.PHX2 * dfz) * c.LHX; // (4.E17)
         let s_vx = b.f_z * (c.PVX1 + c.PVX2 * dfz) * c.LVX * b.lmux_s; // (4.E18), λ'μx = λ*μx
@@ -200,15 +227,15 @@ impl MagicFormula {
 
         // Combined slip: F_x = G_xα F_x0 (4.E50–4.E57).
         let e_xa = (c.REX1 + c.REX2 * b.dfz).min(1.0);
-        let b_xa = (c.RBX1 + c.RBX3 * gs * gs) * (c.RBX2 * kappa).atan().cos() * c.LXAL;
+        let b_xa = (c.RBX1 + c.RBX3 * gs * gs) * cos_atan(c.RBX2 * kappa) * c.LXAL;
         let g_xa = weight(b_xa, c.RCX1, e_xa, b.alpha_s + c.RHX1) / weight(b_xa, c.RCX1, e_xa, c.RHX1);
         let f_x = g_xa * f_x0;
         // F_y = G_yκ F_y0 + S_Vyκ (4.E58–4.E67).
-        let d_vyk = lat.mu_y * b.f_z * (c.RVY1 + c.RVY2 * b.dfz + c.RVY3 * gs) * (c.RVY4 * b.alpha_s).atan().cos();
-        let s_vyk = d_vyk * (c.RVY5 * (c.RVY6 * kappa).atan()).sin() * c.LVYKA;
+        let d_vyk = lat.mu_y * b.f_z * (c.RVY1 + c.RVY2 * b.dfz + c.RVY3 * gs) * cos_atan(c.RVY4 * b.alpha_s);
+        let s_vyk = if d_vyk == 0.0 { 0.0 } else { d_vyk * (c.RVY5 * (c.RVY6 * kappa).atan()).sin() * c.LVYKA };
         let s_hyk = c.RHY1 + c.RHY2 * b.dfz;
         let e_yk = (c.REY1 + c.REY2 * b.dfz).min(1.0);
-        let b_yk = (c.RBY1 + c.RBY4 * gs * gs) * (c.RBY2 * (b.alpha_s - c.RBY3)).atan().cos() * c.LYKA;
+        let b_yk = (c.RBY1 + c.RBY4 * gs * gs) * cos_atan(c.RBY2 * (b.alpha_s - c.RBY3)) * c.LYKA;
         let g_yk = weight(b_yk, c.RCY1, e_yk, kappa + s_hyk) / weight(b_yk, c.RCY1, e_yk, s_hyk);
         let f_y = g_yk * lat.f_y0 + s_vyk;
 
@@ -255,15 +282,15 @@ impl MagicFormula {
                 * ((c.QDZ6 + c.QDZ7 * dfz) * c.LRES
                     + ((c.QDZ8 + c.QDZ9 * dfz) * (1.0 + c.PPZ2 * dpi) + (c.QDZ10 + c.QDZ11 * dfz) * gs.abs()) * gs * c.LKZC)
                 * b.lmuy_s
-                * i.alpha.cos()
+                * cos_atan(b.alpha_s)
         }; // (4.E47)
         // The equivalent slip angles of combined slip (4.E77, 4.E78).
         let kk = (k_xk / k_ya_p * i.kappa).powi(2);
-        let a_teq = (a_t.tan().powi(2) + kk).sqrt().atan() * sgn(a_t);
-        let a_req = (a_r.tan().powi(2) + kk).sqrt().atan() * sgn(a_r);
-        let cos_a = i.alpha.cos(); // cos α' (4.E6) with V_cy = V_sy
+        let a_teq = ((a_t.tan().powi(2) + kk).sqrt()).atan() * sgn(a_t);
+        let a_req = ((a_r.tan().powi(2) + kk).sqrt()).atan() * sgn(a_r);
+        let cos_a = cos_atan(b.alpha_s); // cos α' (4.E6) with V_cy = V_sy; cos α = 1/√(1 + tan²α)
         let trail = magic_cos(b_t, c_t, d_t, e_t, a_teq) * cos_a; // (4.E73)
-        let m_zr = d_r * (b_r * a_req).atan().cos(); // (4.E75), C_r = 1
+        let m_zr = if d_r == 0.0 { 0.0 } else { d_r * cos_atan(b_r * a_req) }; // (4.E75), C_r = 1
         let s = r0 * (c.SSZ1 + c.SSZ2 * (f_y / b.fz0p) + (c.SSZ3 + c.SSZ4 * dfz) * gs) * c.LS; // (4.E76)
         let m_z = match self.version {
             MfVersion::Mf52 => -trail * (f_y - s_vyk) + m_zr + s * f_x,
@@ -286,7 +313,13 @@ impl MagicFormula {
             * c.LMX
             * (c.QSX1 * c.LVMX - c.QSX2 * g * (1.0 + c.PPMX1 * b.dpi)
                 + c.QSX3 * f_y / fz0
-                + c.QSX4 * (c.QSX5 * (c.QSX6 * fz / fz0).powi(2).atan()).cos() * (c.QSX7 * g + c.QSX8 * (c.QSX9 * f_y / fz0).atan()).sin()
+                + if c.QSX4 == 0.0 {
+                    0.0
+                } else {
+                    c.QSX4
+                        * (c.QSX5 * ((c.QSX6 * fz / fz0).powi(2)).atan()).cos()
+                        * (c.QSX7 * g + c.QSX8 * (c.QSX9 * f_y / fz0).atan()).sin()
+                }
                 + c.QSX10 * (c.QSX11 * fz / fz0).atan() * g)
             + c.UNLOADED_RADIUS * c.LMX * (f_y * (c.QSX13 + c.QSX14 * g.abs()) - fz * c.QSX12 * g * g.abs())
     }
@@ -302,12 +335,12 @@ impl MagicFormula {
             MfVersion::Mf52 => -c.UNLOADED_RADIUS * i.f_z * c.LMY * speed_terms,
             MfVersion::Mf61 | MfVersion::Mf62 => {
                 let p = i.pressure.unwrap_or(c.INFLPRES);
-                let pressure = if c.NOMPRES > 0.0 && p > 0.0 { (p / c.NOMPRES).powf(c.QSY8) } else { 1.0 };
+                let pressure = if c.NOMPRES > 0.0 && p > 0.0 { pow(p / c.NOMPRES, c.QSY8) } else { 1.0 };
                 -c.UNLOADED_RADIUS
                     * fz0
                     * c.LMY
                     * (speed_terms + (c.QSY5 + c.QSY6 * i.f_z / fz0) * i.gamma * i.gamma)
-                    * (i.f_z / fz0).powf(c.QSY7)
+                    * pow(i.f_z / fz0, c.QSY7)
                     * pressure
             }
         };

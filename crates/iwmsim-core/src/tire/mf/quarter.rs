@@ -74,7 +74,7 @@ impl MfLongitudinal {
         let dfz = (f_z - self.fz0p) / self.fz0p;
         let mu = self.mu0 + self.mu1 * dfz;
         let d = mu * f_z;
-        let k = f_z * (self.k0 + self.k1 * dfz) * (self.k_exp * dfz).exp();
+        let k = f_z * (self.k0 + self.k1 * dfz) * if self.k_exp == 0.0 { 1.0 } else { (self.k_exp * dfz).exp() };
         let b = k / (self.cx * d + 1e-6 * if d >= 0.0 { 1.0 } else { -1.0 });
         let x = kappa + self.h0 + self.h1 * dfz;
         let e_sign = if x >= 0.0 { 1.0 } else { -1.0 };
