@@ -224,7 +224,7 @@ fn accuracy_reports_a_verdict_per_scenario() {
 #[test]
 fn tire_prints_the_peaks_and_refuses_a_broken_file() {
     let tmp = tempfile::tempdir().unwrap();
-    let tyre = scenarios_dir().join("tires/burckhardt-dry-asphalt.tir");
+    let tyre = crate::run::scenarios_dir().join("tires/burckhardt-dry-asphalt.tir");
     let o = iwmsim(&["tire", tyre.to_str().unwrap(), "--out", "t"], tmp.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
