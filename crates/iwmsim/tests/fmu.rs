@@ -274,3 +274,20 @@ fn the_structure_cannot_change_under_the_outputs() {
     let err = s.exit_initialization().unwrap_err().to_string();
     assert!(err.contains("suspension.structure") && err.contains("generate an FMU"), "{err}");
 }
+
+/// A Magic Formula tyre goes into the FMU as its coefficients (the resolved scenario carries
+/// them; no file is needed beside the FMU), and the instance reproduces the run bit for bit.
+#[test]
+fn a_magic_formula_tyre_travels_inside_the_fmu() {
+    let resolved = scenario_file::resolve(&Source::Preset("mf-dry-asphalt".into()), &[]).unwrap();
+    let text = scenario_file::to_toml(resolved.scenario()).unwrap();
+    assert!(text.contains("[tire.mf]") && text.contains("PKX1 = ") && !text.contains("file = "), "{text}");
+    let mut rec = VecRecorder::default();
+    resolved.build().unwrap().run(&mut rec).unwrap();
+    let mut s = initialised(Slave::new(&text, Some(&iwmsim::fmu::guid(&text))).unwrap());
+    let traj = trajectory(&mut s, 1e-3, 100_000);
+    let window: Vec<_> = rec.samples.iter().filter(|r| r.t > 0.0).collect();
+    assert_eq!(window.len(), traj.len());
+    let (r, f) = (window.last().unwrap(), traj.last().unwrap());
+    assert_eq!([r.t, r.body.v, r.body.x].map(f64::to_bits), [f[0], f[1], f[2]].map(f64::to_bits));
+}
