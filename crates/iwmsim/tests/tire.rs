@@ -118,3 +118,26 @@ fn the_shipped_tyres_agree_with_the_curves_they_were_fitted_to() {
         assert!(diff.abs() < 0.03, "{preset}: {mf} m vs Burckhardt {burckhardt} m ({:+.2} %)", 100.0 * diff);
     }
 }
+
+/// A run that leaves the file's fit range is flagged with the time outside, nothing clamped:
+/// none on the shipped tyre's own range, the load with FZMAX under the stop's peak load, the
+/// slip with KPUMIN above the locked wheel's κ; and the stop is the same as without the flag.
+#[test]
+fn leaving_the_fit_range_is_counted_and_flagged() {
+    let run = |sets: &[&str]| {
+        let sets: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        scenario_file::resolve(&Source::Preset("mf-dry-asphalt".into()), &sets).unwrap().build().unwrap().run(&mut NoRecorder).unwrap()
+    };
+    let inside = run(&[]);
+    assert!(inside.warnings.is_empty(), "{:?}", inside.warnings);
+    let heavy = run(&["tire.mf.FZMAX=4400"]);
+    let slippy = run(&["tire.mf.KPUMIN=-0.5"]);
+    for (o, what) in [(&heavy, "load"), (&slippy, "slip")] {
+        let w = o.warnings.iter().find(|w| w.code() == "tire_beyond_fit").unwrap_or_else(|| panic!("{what}: {:?}", o.warnings));
+        let iwmsim::core::metrics::Warning::TireBeyondFit { tally, window_s } = w else { unreachable!() };
+        let t = if what == "load" { tally.load_s } else { tally.slip_s };
+        assert!(t > 0.0 && t < *window_s, "{what}: {t} s of {window_s} s");
+        assert!(w.to_string().contains(&format!("the {}", if what == "load" { "load" } else { "slip ratio" })), "{w}");
+        assert_eq!(o.metrics, inside.metrics, "{what}: the range is a flag, not a clamp");
+    }
+}

@@ -274,9 +274,39 @@ impl Accumulator {
     }
 }
 
+/// The range a tyre's fit holds over (a Magic Formula file's `*_RANGE` sections), as the
+/// corner's accumulator checks it: the normal load \[N\] and the slip ratio λ (from the file's
+/// κ range: braking λ = −κ, driving λ = −κ/(1 + κ)).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FitRange {
+    /// (FZMIN, FZMAX) \[N\].
+    pub load: (f64, f64),
+    /// The λ range of (KPUMIN, KPUMAX).
+    pub slip: (f64, f64),
+}
+
+/// How long a window spent outside its tyre's [`FitRange`], and how far it went.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FitTally {
+    /// The range.
+    pub range: FitRange,
+    /// Time with the load outside its range \[s\] (macro steps).
+    pub load_s: f64,
+    /// Time with the slip outside its range \[s\] (the wheel's steps).
+    pub slip_s: f64,
+    /// The smallest and the largest load \[N\].
+    pub load_seen: (f64, f64),
+    /// The smallest and the largest slip λ.
+    pub slip_seen: (f64, f64),
+}
+
 /// Running sums for [`CornerMetrics`].
 #[derive(Debug, Clone, Default)]
 pub struct CornerAccumulator {
+    fit: Option<FitRange>,
+    outside_load: f64,
+    outside_slip: f64,
+    max_load: f64,
     started: bool,
     rs2: f64,
     td2: f64,
@@ -306,6 +336,22 @@ pub struct CornerAccumulator {
 }
 
 impl CornerAccumulator {
+    /// An accumulator that also counts the time outside the tyre's fit range `fit`.
+    pub fn with_fit(fit: Option<FitRange>) -> Self {
+        Self { fit, ..Self::default() }
+    }
+
+    /// The time outside the fit range and the extremes, for a tyre that has one.
+    pub fn fit_tally(&self) -> Option<FitTally> {
+        self.fit.map(|range| FitTally {
+            range,
+            load_s: self.outside_load,
+            slip_s: self.outside_slip,
+            load_seen: (if self.started { self.min_load } else { 0.0 }, self.max_load),
+            slip_seen: (self.min_slip, self.peak_slip),
+        })
+    }
+
     /// Adds one step of length `dt` with the corner's outputs `o`, its wheel speed `omega`
     /// \[rad/s\] and machine slots `slots`, and the vehicle speed `v` \[m/s\] at its start.
     /// `abs_target` is `Some(λ*)` while the ABS is active. It is [`CornerAccumulator::add_ride`],
@@ -338,6 +384,12 @@ impl CornerAccumulator {
         if vert.f_z <= 0.0 {
             self.liftoff += dt;
         }
+        if let Some(fit) = &self.fit {
+            self.max_load = self.max_load.max(vert.f_z);
+            if vert.f_z < fit.load.0 || vert.f_z > fit.load.1 {
+                self.outside_load += dt;
+            }
+        }
         self.uemf_work += o.f_ul_vehicle * v * dt;
     }
 
@@ -359,6 +411,11 @@ impl CornerAccumulator {
     ) {
         self.peak_slip = self.peak_slip.max(slip);
         self.min_slip = self.min_slip.min(slip);
+        if let Some(fit) = &self.fit
+            && (slip < fit.slip.0 || slip > fit.slip.1)
+        {
+            self.outside_slip += dt;
+        }
         self.motor_torque += motor_torque * dt;
         // The phases' largest current by pairs, then the running peak: a maximum ignores the
         // order of its arguments, so this is the running fold's value with a shorter chain.

@@ -1,7 +1,7 @@
 //! What is physically implausible about a result, or outside a model's validity: flagged with
 //! the outcome, never silently reported ([`Warning`]), and the checks a finished run makes.
 
-use super::Metrics;
+use super::{FitTally, Metrics};
 use crate::control::DriveDemand;
 
 /// A result that is physically implausible or outside a model's validity, flagged with the
@@ -50,6 +50,13 @@ pub enum Warning {
         /// The smallest speed reached \[m/s\] (negative: backwards).
         min_speed: f64,
     },
+    /// The tyre left the range its Magic Formula file was fitted over (its load or its slip).
+    TireBeyondFit {
+        /// The time, range and extremes.
+        tally: FitTally,
+        /// Length of the window \[s\].
+        window_s: f64,
+    },
     /// A phase current left the range the magnetics were fitted over.
     CurrentBeyondFit {
         /// The largest phase current \[A\].
@@ -61,13 +68,14 @@ pub enum Warning {
 
 impl Warning {
     /// A short stable code (`accelerated_under_braking`, `current_beyond_fit`, `drive_saturated`,
-    /// `rolled_back`, `uemf_propulsion`).
+    /// `rolled_back`, `tire_beyond_fit`, `uemf_propulsion`).
     pub fn code(&self) -> &'static str {
         match self {
             Warning::AcceleratedUnderBraking { .. } => "accelerated_under_braking",
             Warning::CurrentBeyondFit { .. } => "current_beyond_fit",
             Warning::DriveSaturated { .. } => "drive_saturated",
             Warning::RolledBack { .. } => "rolled_back",
+            Warning::TireBeyondFit { .. } => "tire_beyond_fit",
             Warning::UemfPropulsion { .. } => "uemf_propulsion",
         }
     }
@@ -117,6 +125,28 @@ impl std::fmt::Display for Warning {
                  metrics are not those of the manoeuvre asked for. Lower road.slope_deg, or give the machine more torque \
                  (motor.drive.current_max, a stronger machine) or the tire more grip"
             ),
+            Warning::TireBeyondFit { tally, window_s } => {
+                let FitTally { range, load_s, slip_s, load_seen, slip_seen } = tally;
+                let mut parts = Vec::new();
+                if load_s > 0.0 {
+                    parts.push(format!(
+                        "the load for {load_s:.3} s (it ranged over {:.0}–{:.0} N; the file's FZMIN–FZMAX is {:.0}–{:.0} N)",
+                        load_seen.0, load_seen.1, range.load.0, range.load.1
+                    ));
+                }
+                if slip_s > 0.0 {
+                    parts.push(format!(
+                        "the slip ratio for {slip_s:.3} s (λ over {:.3}–{:.3}; the file's KPUMIN–KPUMAX is λ {:.3}–{:.3})",
+                        slip_seen.0, slip_seen.1, range.slip.0, range.slip.1
+                    ));
+                }
+                write!(
+                    f,
+                    "the tyre left the range its Magic Formula file was fitted over in {} of the {window_s:.3} s window: the forces \
+                     there are the formula's extrapolation, not the fit (nothing is clamped)",
+                    parts.join(" and ")
+                )
+            }
             Warning::CurrentBeyondFit { peak_current, fitted_max } => write!(
                 f,
                 "a phase current reached {peak_current:.1} A, past the {fitted_max:.1} A the magnetics were fitted over: the flux \
@@ -145,6 +175,8 @@ pub(crate) struct CornerFacts {
     pub drive: Option<(DriveDemand, f64)>,
     /// The top of the range the machine's magnetics were fitted over \[A\], for an SRM.
     pub fitted_current_max: Option<f64>,
+    /// The time outside the tyre's fit range, for a Magic Formula tyre.
+    pub tire_fit: Option<FitTally>,
 }
 
 /// The warnings of a finished run with metrics `m`, in the order they are checked: the
@@ -186,6 +218,11 @@ pub(crate) fn check(run: RunFacts, m: &Metrics, corners: &[CornerFacts]) -> Vec<
         let (w_ul, w_m) = (c.uemf_longitudinal_work_j, c.motor_work_j);
         if facts.drive.is_some() && w_ul.abs() > 0.05 * (w_ul.abs() + w_m.abs()) {
             warnings.push(Warning::UemfPropulsion { uemf_work: w_ul, motor_work: w_m, f_ul_mean: c.uemf_longitudinal_mean_n });
+        }
+        if let Some(tally) = facts.tire_fit
+            && (tally.load_s > 0.0 || tally.slip_s > 0.0)
+        {
+            warnings.push(Warning::TireBeyondFit { tally, window_s: v.window_duration_s });
         }
         if let (Some(fitted_max), Some(peak_current)) = (facts.fitted_current_max, c.peak_phase_current_a)
             && peak_current > fitted_max

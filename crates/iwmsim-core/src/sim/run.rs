@@ -10,7 +10,7 @@ use super::{ExternalInputs, Outcome, Plan, StopReason, Window};
 use crate::control::{BrakeController, DriveController, Measurements, Sampled};
 use crate::error::{Error, Result};
 use crate::metrics::warnings::{self, CornerFacts, RunFacts};
-use crate::metrics::{Accumulator, BrakingWindow, CornerAccumulator, MachineFacts, Metrics, MotorEnergy};
+use crate::metrics::{Accumulator, BrakingWindow, CornerAccumulator, FitRange, MachineFacts, Metrics, MotorEnergy};
 use crate::motor::srm::ChoppingParams;
 use crate::motor::srm::converter::as_input_error;
 use crate::motor::{Machine, MachineControl};
@@ -84,7 +84,9 @@ impl<const N: usize> Model<N> {
             u: [hold; N],
             inputs: ExternalInputs::default(),
             acc: Accumulator::default(),
-            corner_acc: std::array::from_fn(|_| CornerAccumulator::default()),
+            corner_acc: std::array::from_fn(|c| {
+                CornerAccumulator::with_fit(self.plant.corners[c].friction.fit_range().map(|(load, slip)| FitRange { load, slip }))
+            }),
             x_onset: 0.0,
             e_onset: s,
             end: None,
@@ -684,6 +686,7 @@ impl<const N: usize> Run<N> {
             corner_facts.push(CornerFacts {
                 drive: drive.map(|d| (d.controller.demand(), self.saturated_time[c])),
                 fitted_current_max: machine.and_then(Machine::srm).map(|m| m.magnetics.fitted_current_max()),
+                tire_fit: corner_acc[c].fit_tally(),
             });
             metrics.corners.push(m);
         }

@@ -291,6 +291,20 @@ impl Friction {
         }
     }
 
+    /// The range the Magic Formula's fit holds over, as (FZMIN, FZMAX) \[N\] and the slip
+    /// ratios λ of (KPUMIN, KPUMAX) (braking λ = −κ, driving λ = −κ/(1 + κ)); `None` for
+    /// Burckhardt's curve, which has none.
+    pub fn fit_range(&self) -> Option<((f64, f64), (f64, f64))> {
+        match self {
+            Friction::Burckhardt(_) => None,
+            Friction::MagicFormula(m) => {
+                let c = &m.tire().c;
+                let lambda = |k: f64| if k <= 0.0 { -k } else { -k / (1.0 + k) };
+                Some(((c.FZMIN, c.FZMAX), (lambda(c.KPUMAX), lambda(c.KPUMIN))))
+            }
+        }
+    }
+
     /// μ_p, the maximum braking friction at load `f_z` \[N\].
     pub fn peak_mu(&self, f_z: f64) -> f64 {
         match self {
