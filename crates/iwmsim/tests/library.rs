@@ -248,8 +248,9 @@ fn a_sweep_from_rust_equals_its_cases_run_alone() {
 fn recorded_metrics_of_every_preset_are_reproduced_bit_for_bit() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/baseline");
     // The machine presets came after the records (srm-8-6 is the default's machine, checked
-    // against the default in the motor tests; map-default against the SRM in tests/map.rs).
-    let added_since = ["srm-6-4", "srm-8-6", "srm-10-8", "srm-12-8", "traction-8-6", "map-default"];
+    // against the default in the motor tests; map-default against the SRM in tests/map.rs; the
+    // Magic Formula presets by their golden records, tests/golden.rs).
+    let added_since = ["srm-6-4", "srm-8-6", "srm-10-8", "srm-12-8", "traction-8-6", "map-default", "mf-dry-asphalt", "mf-wet-asphalt"];
     for preset in PRESETS.iter().filter(|p| !added_since.contains(&p.name)) {
         let text = std::fs::read_to_string(dir.join(format!("{}.json", preset.name))).unwrap();
         let recorded: serde_json::Value = serde_json::from_str(&text).unwrap();
