@@ -425,3 +425,24 @@ def test_ctrl_c_interrupts_a_long_advance():
         timer.cancel()
         signal.signal(signal.SIGINT, previous)
     assert 0.0 < sim.time < 600.0, sim.time
+
+
+def test_a_magic_formula_tyre_runs_and_sweeps_by_its_coefficients_names(tmp_path):
+    """A .tir beside a scenario file is read relative to it; a sweep axis is a coefficient by its
+    property-file name (tire.mf.LMUX); less friction, a longer stop; an unknown coefficient is a
+    ScenarioError naming it."""
+    import pandas as pd
+
+    tyre = os.path.join(os.path.dirname(__file__), "..", "..", "..", "scenarios", "tires", "burckhardt-dry-asphalt.tir")
+    (tmp_path / "tyres").mkdir()
+    (tmp_path / "tyres" / "t.tir").write_text(open(tyre).read())
+    (tmp_path / "s.toml").write_text('[tire]\nkind = "magic_formula"\nfile = "tyres/t.tir"\n')
+    r = iwmsim.run(str(tmp_path / "s.toml"), set={"manoeuvre.lead_in_s": 0.2}, timeseries=False)
+    preset = iwmsim.run(preset="mf-dry-asphalt", set={"manoeuvre.lead_in_s": 0.2}, timeseries=False)
+    assert r.metrics["braking_distance_m"] == preset.metrics["braking_distance_m"]
+    t = iwmsim.sweep(str(tmp_path / "s.toml"), set={"manoeuvre.lead_in_s": 0.2}, grid={"tire.mf.LMUX": [1.0, 0.7]}, out=str(tmp_path / "sw"))
+    d = t.set_index("tire.mf.LMUX")["braking_distance_m"]
+    assert d[0.7] > 1.3 * d[1.0], d
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        iwmsim.run(preset="mf-dry-asphalt", set={"tire.mf.PCX9": 1.0})
+    assert "tire.mf.PCX9" in str(e.value)

@@ -67,10 +67,20 @@ pub struct ModelFacts {
     pub static_tire_load_n: f64,
     /// The first corner's undamped natural frequencies \[Hz\].
     pub natural_frequencies_hz: Vec<f64>,
-    /// λ_p of the surface.
+    /// λ_p of the friction curve in use (the surface's, or the Magic Formula tyre's at the
+    /// static load).
     pub surface_peak_slip: f64,
-    /// μ_p of the surface.
+    /// μ_p of the friction curve in use.
     pub surface_peak_mu: f64,
+    /// The tyre: `burckhardt` or `magic_formula`.
+    pub tire: String,
+    /// A Magic Formula tyre's version and source (the file), None for Burckhardt's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tire_source: Option<String>,
+    /// A Magic Formula tyre's keys at their documented defaults (neither the file nor the
+    /// scenario gave them), None for Burckhardt's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tire_defaulted_keys: Option<Vec<String>>,
     /// Whether the machine is on.
     pub motor: bool,
     /// Which machine (None without one).
@@ -180,6 +190,15 @@ impl ModelFacts {
             natural_frequencies_hz: s.natural_frequencies(),
             surface_peak_slip: friction.peak_slip(corner.static_load()),
             surface_peak_mu: friction.peak_mu(corner.static_load()),
+            tire: resolved.tire.kind.as_str().to_string(),
+            tire_source: resolved.tire.source.clone(),
+            tire_defaulted_keys: (resolved.tire.kind == iwmsim_core::tire::TireKind::MagicFormula).then(|| {
+                iwmsim_core::tire::mf::MF_KEYS
+                    .iter()
+                    .filter(|k| !resolved.tire.mf.contains_key(k.name))
+                    .map(|k| k.name.to_string())
+                    .collect()
+            }),
             motor,
             machine: motor.then_some(resolved.motor.kind),
             eccentricity_case: srm(&resolved.motor).map(|m| m.eccentricity.case().to_string()),

@@ -118,6 +118,15 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
     println!("scenario        {} ({})", sc.name, o.stop.as_str());
     println!("structure       {}, surface {}, v0 {:.1} km/h", sc.suspension.structure.as_str(), sc.road.surface, sc.manoeuvre.speed_kmh());
+    let m = &r.summary.model;
+    if let Some(source) = &m.tire_source {
+        println!(
+            "tyre            magic_formula {source}, peak mu {:.3} at slip {:.3}, {} keys at their defaults",
+            m.surface_peak_mu,
+            m.surface_peak_slip,
+            m.tire_defaulted_keys.as_ref().map_or(0, Vec::len)
+        );
+    }
     let driven = c.drive_saturated_s.is_some();
     match sc.manoeuvre.kind() {
         "emergency_braking" => {
