@@ -31,6 +31,7 @@ fn to_py(e: iwmsim::Error) -> PyErr {
             ScenarioFailure::new_err((shown, field.clone(), value, allowed.clone()))
         }
         iwmsim::Error::Key { field, allowed, .. } => ScenarioFailure::new_err((message, field.clone(), String::new(), allowed.clone())),
+        iwmsim::Error::Tire { key, .. } => ScenarioFailure::new_err((message, key.clone(), String::new(), String::new())),
         iwmsim::Error::Interrupted => pyo3::exceptions::PyKeyboardInterrupt::new_err(message),
         iwmsim::Error::Parse { .. } | iwmsim::Error::Input(_) => {
             ScenarioFailure::new_err((message, String::new(), String::new(), String::new()))
@@ -294,6 +295,20 @@ fn stability<'py>(
     d.set_item("multiplier", scan.results.iter().map(|f| f.multiplier).collect::<Vec<_>>())?;
     d.set_item("bands", scan.bands.clone())?;
     Ok(d)
+}
+
+/// A Magic Formula tyre's report (`iwmsim tire`) of the property file `file`, written into
+/// `out` (the command's default folder if None); returns its JSON.
+#[pyfunction]
+#[pyo3(signature = (file, out=None, force=false))]
+fn tire(py: Python<'_>, file: String, out: Option<String>, force: bool) -> PyResult<String> {
+    py.detach(|| {
+        let report = iwmsim::tire_report::tire_report(std::path::Path::new(&file))?;
+        let out = out.map_or_else(|| report.default_out(), PathBuf::from);
+        report.write(&out, force)?;
+        Ok::<_, iwmsim::Error>(report.to_json().to_string())
+    })
+    .map_err(to_py)
 }
 
 /// The damped modes (`iwmsim modes`), written into `out`; returns their JSON.
@@ -628,6 +643,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(srm_map, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(tire, m)?)?;
     m.add_function(wrap_pyfunction!(frf, m)?)?;
     m.add_function(wrap_pyfunction!(optimize, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_case, m)?)?;

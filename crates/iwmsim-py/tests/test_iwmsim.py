@@ -446,3 +446,19 @@ def test_a_magic_formula_tyre_runs_and_sweeps_by_its_coefficients_names(tmp_path
     with pytest.raises(iwmsim.ScenarioError) as e:
         iwmsim.run(preset="mf-dry-asphalt", set={"tire.mf.PCX9": 1.0})
     assert "tire.mf.PCX9" in str(e.value)
+
+
+def test_tire_reports_the_peaks_and_names_a_bad_key(tmp_path):
+    """``iwmsim.tire`` is ``iwmsim tire``: the shipped dry tyre peaks at mu 1.187 at kappa
+    -0.155 (scenarios/tires/derive.py); a non-numeric value raises ScenarioError naming its key."""
+    tyre = os.path.join(os.path.dirname(__file__), "..", "..", "..", "scenarios", "tires", "burckhardt-dry-asphalt.tir")
+    r = iwmsim.tire(tyre, out=str(tmp_path / "t"))
+    assert r["version"] == "MF 6.1" and len(r["peaks"]) == 3
+    nominal = r["peaks"][1]
+    assert abs(nominal["mu_x_braking"] - 1.18704) < 1e-4 and abs(nominal["kappa_braking"] + 0.1546) < 1e-3
+    assert (tmp_path / "t" / "friction_ellipse.svg").exists()
+    bad = tmp_path / "bad.tir"
+    bad.write_text(open(tyre).read().replace("PCX1                     =", "PCX1                     = x", 1))
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        iwmsim.tire(str(bad), out=str(tmp_path / "b"))
+    assert e.value.field == "PCX1" and "line" in str(e.value)

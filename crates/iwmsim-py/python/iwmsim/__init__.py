@@ -29,7 +29,7 @@ import numpy as np
 
 from . import _native
 
-__all__ = ["ScenarioError", "Result", "Simulation", "run", "sweep", "params", "presets", "paper", "srm_map", "stability", "modes", "frf", "optimize", "plot", "compare", "stats", "sensitivity"]
+__all__ = ["ScenarioError", "Result", "Simulation", "run", "sweep", "params", "presets", "paper", "srm_map", "stability", "modes", "tire", "frf", "optimize", "plot", "compare", "stats", "sensitivity"]
 
 
 class ScenarioError(ValueError):
@@ -368,6 +368,16 @@ def modes(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[M
     command's: ``out/modes``, or ``out/modes-<hash>`` for other inputs; ``force``: replace the
     modes of other inputs there, as ``--force``)."""
     return json.loads(_call(_native.modes, out, sets=_sets(set), speed_kmh=speed_kmh, force=force, **_source(scenario, preset)))
+
+
+def tire(file: str, *, out: Optional[str] = None, force: bool = False) -> dict:
+    """A Magic Formula tyre's characteristics from its property file (``iwmsim tire``):
+    ``version``, ``fnomin_n``, ``unloaded_radius_m``, ``peaks`` at three loads (``f_z_n``,
+    ``mu_x_braking`` at ``kappa_braking``, ``mu_x_driving`` at ``kappa_driving``, ``mu_y`` at
+    ``alpha_rad``), the ``defaulted`` keys and the reader's ``warnings``. Writes ``report.json``
+    and the curves' CSV and plots into ``out`` (default as the command's: ``out/tire-<file
+    name>``). A file that cannot be read raises ScenarioError naming the key (``field``)."""
+    return json.loads(_call(_native.tire, str(file), out=out, force=force))
 
 
 def frf(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: Optional[str] = None, speed_kmh: Optional[float] = None, iso_class: Optional[str] = None, uemf: bool = False, from_hz: float = 0.1, to_hz: float = 1000.0, points: int = 600, force: bool = False) -> dict:
