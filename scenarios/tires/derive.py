@@ -15,8 +15,9 @@ electric vehicles..." as iwmsim corrects it):
   [0.01, 1] and alpha in [0, 0.35] rad; G_ykappa takes the same numbers by symmetry.
 
 The aligning and overturning moments are zero (Burckhardt's model has none); rolling resistance
-is iwmsim's f_r = 0.013 (QSY1, QSY7 = 1), the vertical stiffness and loaded radius the paper's
-(k_t = 220 kN/m, R_e = 0.316 m, so R0 = R_e + F_z0/k_t).
+is iwmsim's f_r = 0.013 (QSY1, QSY7 = 1), the vertical stiffness and the radius the paper's
+(k_t = 220 kN/m; R0 = R_e + F_z0/k_t and FREFF = 1, so that the effective rolling radius at the
+nominal load is the paper's R_e = 0.316 m).
 
 Run from this folder:  python3 derive.py   (numpy only; prints the fit's largest errors).
 """
@@ -130,7 +131,7 @@ LONGVL                   = 16.7              $Measurement speed
 VXLOW                    = 1                 $Lower boundary of slip calculation
 $----------------------------------------------------------------dimensions
 [DIMENSION]
-UNLOADED_RADIUS          = {r0:.6f}          $R_e + F_z0/k_t
+UNLOADED_RADIUS          = {r0:.12f}    $R_e + F_z0/k_t
 $------------------------------------------------------operating conditions
 [OPERATING_CONDITIONS]
 INFLPRES                 = 220000            $Pressure effects are off (PPX*, PPY* = 0)
@@ -140,6 +141,7 @@ $------------------------------------------------------------------vertical
 FNOMIN                   = {FNOMIN}         $The default quarter car's static load
 VERTICAL_STIFFNESS       = {K_T:.0f}            $The paper's k_t
 VERTICAL_DAMPING         = 0
+FREFF                    = 1                 $R_e = R0 - F_z/k_t: the loaded radius, as the paper's R_e
 $-----------------------------------------------------------------ranges
 [LONG_SLIP_RANGE]
 KPUMIN                   = -1

@@ -18,7 +18,7 @@ use crate::plant::{Aero, TireParams};
 use crate::road::ProfileSpec;
 use crate::suspension::{DvasParams, QuarterCar, Structure, Suspension, TraditionalParams};
 use crate::tire::mf::{MagicFormula, MfCoefficients, MfLongitudinal};
-use crate::tire::{Burckhardt, Friction, SURFACES, TireKind, surface_preset};
+use crate::tire::{Burckhardt, Friction, SURFACES, TireGeometry, TireKind, surface_preset};
 use crate::units::kmh_to_ms;
 
 /// A complete scenario. Every field has a default (the embedded default scenario: dry asphalt,
@@ -367,7 +367,22 @@ impl Scenario {
                 (Friction::Burckhardt(friction), slip)
             }
             TireKind::MagicFormula => {
-                let friction = Friction::MagicFormula(Box::new(s.magic_formula()?));
+                let curve = s.magic_formula()?;
+                let geometry = *s.tire.geometry.get_or_insert(TireGeometry::File);
+                if let (TireGeometry::File, Some((k_t, r_e))) = (geometry, curve.tire().vertical(s.static_load())) {
+                    if r_e <= 0.0 {
+                        return Err(invalid(
+                            "tire.mf.UNLOADED_RADIUS",
+                            curve.tire().c.UNLOADED_RADIUS,
+                            format!(
+                                "an unloaded radius that leaves an effective rolling radius above zero at the static load (it gives {r_e} m)"
+                            ),
+                        ));
+                    }
+                    s.quarter_car.k_t = k_t;
+                    s.quarter_car.r_e = r_e;
+                }
+                let friction = Friction::MagicFormula(Box::new(curve));
                 // The curve's braking peak at the static load.
                 let slip = friction.peak_slip(s.static_load());
                 (friction, slip)
@@ -657,6 +672,7 @@ impl ResolvedScenario {
         r.scenario.tire.kind = TireKind::Burckhardt;
         r.scenario.tire.mf.clear();
         r.scenario.tire.source = None;
+        r.scenario.tire.geometry = None;
         if let BrakeControllerSpec::AbsPid(p) = &mut r.scenario.brake.controller {
             p.target_slip = None;
         }

@@ -141,3 +141,31 @@ fn leaving_the_fit_range_is_counted_and_flagged() {
         assert_eq!(o.metrics, inside.metrics, "{what}: the range is a flag, not a clamp");
     }
 }
+
+/// With the file's geometry (the default) k_t is VERTICAL_STIFFNESS (1 + PFZ1 dpi) and R_e the
+/// effective rolling radius at the static load, R0 − (F_z0/C_z)(DREFF atan(BREFF F_z/F_z0) +
+/// FREFF F_z/F_z0) (Pacejka 2012, A3), here with every term non-zero; `tire.geometry =
+/// "scenario"` keeps the quarter car's; the shipped files give the paper's k_t and R_e.
+#[test]
+fn the_files_vertical_stiffness_and_rolling_radius_replace_the_quarter_cars() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = SHIPPED_TIRES[0]
+        .1
+        .replace("VERTICAL_STIFFNESS       = 220000", "VERTICAL_STIFFNESS = 250000\nPFZ1 = 0.5\nBREFF = 8\nDREFF = 0.25")
+        .replace("FREFF                    = 1 ", "FREFF = 0.01 ")
+        .replace("INFLPRES                 = 220000", "INFLPRES = 240000");
+    let source = Source::File(write_case(tmp.path(), &text, ""));
+    let r = scenario_file::resolve(&source, &[]).unwrap();
+    let (fz0, f_z): (f64, f64) = (4334.5393, 442.0 * 9.80665);
+    let c_z = 250000.0 * (1.0 + 0.5 * (240000.0 - 220000.0) / 220000.0);
+    let r0 = 0.316 + fz0 / 220000.0;
+    let r_e = r0 - fz0 / c_z * (0.25 * (8.0 * f_z / fz0).atan() + 0.01 * f_z / fz0);
+    assert!((r.quarter_car.k_t - c_z).abs() < 1e-6 * c_z, "k_t {} vs {c_z}", r.quarter_car.k_t);
+    assert!((r.quarter_car.r_e - r_e).abs() < 1e-6, "R_e {} vs {r_e}", r.quarter_car.r_e);
+    assert_eq!(r.tire.geometry, Some(iwmsim::core::tire::TireGeometry::File));
+    let kept = scenario_file::resolve(&source, &[Override::parse("tire.geometry=scenario").unwrap()]).unwrap();
+    assert_eq!((kept.quarter_car.k_t, kept.quarter_car.r_e), (220000.0, 0.316));
+    let shipped = scenario_file::resolve(&Source::Preset("mf-dry-asphalt".into()), &[]).unwrap();
+    assert_eq!(shipped.quarter_car.k_t, 220000.0);
+    assert!((shipped.quarter_car.r_e - 0.316).abs() < 1e-12, "{}", shipped.quarter_car.r_e);
+}

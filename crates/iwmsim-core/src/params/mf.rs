@@ -3,6 +3,14 @@
 
 use super::{PARAMS, ParamInfo};
 
+/// `tire.kind`'s meaning.
+pub(super) const KIND: &str = "friction model: burckhardt (the road surface's curve, Eq. 5) | magic_formula (a .tir property file)";
+/// `tire.file`'s meaning.
+pub(super) const FILE: &str =
+    "a Magic Formula property file (.tir), relative to the scenario file; read when the scenario is loaded into tire.mf";
+/// `tire.geometry`'s meaning.
+pub(super) const GEOMETRY: &str = "where k_t and R_e come from: file (VERTICAL_STIFFNESS and the effective rolling radius at the static load) | scenario (quarter_car.k_t, r_e)";
+
 /// Whether `path` is a section of parameters (a table of a scenario file): a prefix of a
 /// declared path, or `tire.mf`.
 pub fn is_section(path: &str) -> bool {

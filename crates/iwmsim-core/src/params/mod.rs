@@ -297,23 +297,9 @@ pub const PARAMS: &[ParamInfo] = &[
     p("suspension.dvas.k_b", "k_b", "N/m", Range(1e3, 1e10), "motor bearing stiffness", PAPER_T2),
     p("suspension.dvas.c_b", "c_b", "N*s/m", Range(0.0, 1e6), "motor bearing damping (not given by the paper)", "docs/MODEL.md §4"),
     // ---- tire
-    p(
-        "tire.kind",
-        "",
-        "",
-        Choice(&["burckhardt", "magic_formula"]),
-        "friction model: burckhardt (the road surface's curve, Eq. 5) | magic_formula (a .tir property file)",
-        "docs/MODEL.md §2",
-    ),
-    v(
-        "magic_formula",
-        "tire.file",
-        "",
-        "",
-        Text,
-        "a Magic Formula property file (.tir), relative to the scenario file; read when the scenario is loaded into tire.mf",
-        "docs/MODEL.md §2",
-    ),
+    p("tire.kind", "", "", Choice(&["burckhardt", "magic_formula"]), mf::KIND, "docs/MODEL.md §3"),
+    v("magic_formula", "tire.file", "", "", Text, mf::FILE, "docs/MODEL.md §3"),
+    v("magic_formula", "tire.geometry", "", "", Choice(&["file", "scenario"]), mf::GEOMETRY, "docs/MODEL.md §3"),
     v("magic_formula", "tire.source", "", "", Text, "where the Magic Formula's coefficients come from (free text)", "-"),
     p(
         "tire.load",

@@ -28,7 +28,7 @@ use crate::motor::{MACHINE_SLOTS, Machine, MachineCommand, MotorOutputs};
 use crate::params::check;
 use crate::road::Road;
 use crate::suspension::{CORNER_VERTICAL_LEN, Mount, RoadInput, StateVar, Suspension, VerticalOutputs};
-use crate::tire::{Friction, TireKind, TireLoad, slip_ratio, slip_ratio_slope};
+use crate::tire::{Friction, TireGeometry, TireKind, TireLoad, slip_ratio, slip_ratio_slope};
 use std::collections::BTreeMap;
 
 /// Tire settings beyond the quarter-car stiffness.
@@ -47,6 +47,10 @@ pub struct TireParams {
     /// core takes the coefficients themselves.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub file: Option<String>,
+    /// Where a Magic Formula tyre's k_t and R_e come from (default with `kind =
+    /// "magic_formula"`: the file's, where it gives a vertical stiffness).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geometry: Option<TireGeometry>,
     /// Where the Magic Formula's coefficients come from (free text; the property file read).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,
@@ -68,6 +72,7 @@ impl Default for TireParams {
             kind: TireKind::Burckhardt,
             mf: BTreeMap::new(),
             file: None,
+            geometry: None,
             source: None,
             load: TireLoad::Dynamic,
             rolling_resistance: 0.013,
@@ -82,7 +87,8 @@ impl TireParams {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         // `load` is an enum: serde has already admitted only its variants.
-        let Self { kind: _, mf: _, file, source: _, load: _, rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps } = self;
+        let Self { kind: _, mf: _, file, geometry: _, source: _, load: _, rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps } =
+            self;
         if let Some(f) = file {
             return Err(crate::params::invalid(
                 &format!("{prefix}.file"),

@@ -253,6 +253,18 @@ impl TireKind {
     }
 }
 
+/// Where a Magic Formula tyre's vertical stiffness and rolling radius come from
+/// (`tire.geometry`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TireGeometry {
+    /// The file's: k_t = VERTICAL_STIFFNESS (1 + PFZ1 dpi) and R_e its effective rolling
+    /// radius at the static load (where the file gives a vertical stiffness).
+    File,
+    /// The scenario's `quarter_car.k_t` and `quarter_car.r_e`.
+    Scenario,
+}
+
 /// The friction curve a corner's wheel uses: `F_x = −μ(λ, F_z) F_z`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Friction {

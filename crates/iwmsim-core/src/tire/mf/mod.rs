@@ -142,6 +142,23 @@ impl MagicFormula {
         Ok(())
     }
 
+    /// The vertical stiffness C_z = VERTICAL_STIFFNESS (1 + PFZ1 dpi) \[N/m\] at the file's
+    /// pressure, and the effective rolling radius of the free-rolling tyre at load `f_z` \[N\]
+    /// at rest (Ω = 0): R_e = R0 Q_RE0 − (F_z0/C_z)(DREFF atan(BREFF F_z/F_z0) + FREFF F_z/F_z0)
+    /// \[m\] (Pacejka 2012, A3; the MF-Tyre 6.1 form). `None` where the file gives no
+    /// vertical stiffness.
+    pub fn vertical(&self, f_z: f64) -> Option<(f64, f64)> {
+        let c = &self.c;
+        if c.VERTICAL_STIFFNESS <= 0.0 {
+            return None;
+        }
+        let dpi = if c.NOMPRES > 0.0 { (c.INFLPRES - c.NOMPRES) / c.NOMPRES } else { 0.0 };
+        let c_z = c.VERTICAL_STIFFNESS * (1.0 + c.PFZ1 * dpi);
+        let rho = f_z / c.FNOMIN;
+        let r_e = c.UNLOADED_RADIUS * c.Q_RE0 - c.FNOMIN / c_z * (c.DREFF * (c.BREFF * rho).atan() + c.FREFF * rho);
+        Some((c_z, r_e))
+    }
+
     /// The peak of |F_x0(κ)|/F_z over κ ∈ \[0, 1\] (`driving`) or \[−1, 0\] (braking), at load
     /// `f_z` \[N\], upright, at the file's pressure: a scan of 400 points refined by golden
     /// sections to 1e-9 in κ.
