@@ -306,3 +306,35 @@ iterations = 1
     assert!(f.growth_rate < 0.0);
     assert_eq!(rec.figures["model.uemf_stability_ratio"], sim.uemf_stability_ratio().unwrap());
 }
+
+/// A Magic Formula coefficient is a design parameter by its property-file name: the friction
+/// scaling LMUX on the shipped dry tyre, for the shortest stop, ends at the top of its bounds
+/// (more friction, a shorter stop), and its best point's figures are a run of that LMUX.
+#[test]
+fn a_tyre_coefficient_is_a_design_parameter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = problem(
+        r#"
+preset = "mf-dry-asphalt"
+seeds = [1]
+[set]
+"manoeuvre.lead_in_s" = 0.2
+[parameters]
+"tire.mf.LMUX" = [0.6, 1.0]
+[[objective]]
+minimize = { braking_distance_m = 1.0 }
+[swarm]
+particles = 4
+iterations = 3
+seed = 2
+"#,
+    );
+    let r = optimize::run(&p, &tmp.path().join("o"), Options::default(), &|_, _, _| {}).unwrap();
+    let (best, report) = r.chosen.unwrap();
+    let lmux = best.x[0];
+    assert!(lmux > 0.9, "LMUX {lmux}");
+    let sets = [iwmsim::Override::new("manoeuvre.lead_in_s", 0.2), iwmsim::Override::new("tire.mf.LMUX", lmux)];
+    let resolved = iwmsim::scenario_file::resolve(&iwmsim::Source::Preset("mf-dry-asphalt".into()), &sets).unwrap();
+    let run = resolved.build().unwrap().run(&mut iwmsim::NoRecorder).unwrap();
+    assert_eq!(report.figures["braking_distance_m"], run.metrics.vehicle.braking_distance_m.unwrap());
+}
