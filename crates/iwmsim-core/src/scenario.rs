@@ -17,7 +17,7 @@ use crate::params::{check, invalid};
 use crate::plant::{Aero, TireParams};
 use crate::road::ProfileSpec;
 use crate::suspension::{DvasParams, QuarterCar, Structure, Suspension, TraditionalParams};
-use crate::tire::mf::{MagicFormula, MfCoefficients, MfLongitudinal};
+use crate::tire::mf::{MagicFormula, MfCoefficients, MfError, MfLongitudinal};
 use crate::tire::{Burckhardt, Friction, SURFACES, TireGeometry, TireKind, surface_preset};
 use crate::units::kmh_to_ms;
 
@@ -333,10 +333,9 @@ impl Scenario {
                 ));
             }
         }
-        let named = |m: String| {
-            let key = m.split(' ').next().unwrap_or("").to_string();
-            let value = self.tire.mf.get(&key).map_or("(default)".to_string(), |v| v.to_string());
-            invalid(&format!("tire.mf.{key}"), value, m)
+        let named = |e: MfError| {
+            let value = self.tire.mf.get(e.key).map_or("(default)".to_string(), |v| v.to_string());
+            invalid(&format!("tire.mf.{}", e.key), value, e.message)
         };
         let tire = MagicFormula::new(c).map_err(named)?;
         MfLongitudinal::new(&tire, None).map_err(named)

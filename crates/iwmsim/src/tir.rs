@@ -208,10 +208,7 @@ pub fn parse_tir(text: &str, file: &str) -> Result<TireFile> {
     if !given.contains(&"INFLPRES") {
         c.INFLPRES = c.NOMPRES;
     }
-    let tire = MagicFormula::new(c).map_err(|m| {
-        let key = m.split(' ').next().unwrap_or("").to_string();
-        err(values.get(&key).map(|v| v.1), &key, m)
-    })?;
+    let tire = MagicFormula::new(c).map_err(|e| err(values.get(e.key).map(|v| v.1), e.key, e.message))?;
     let defaulted = MF_KEYS.iter().map(|k| k.name).filter(|k| !given.contains(k)).collect();
     Ok(TireFile { file: file.into(), tire, defaulted, warnings, tyre_side, use_mode, header })
 }
@@ -375,9 +372,6 @@ impl Units {
     }
 }
 
-#[cfg(test)]
-mod tests;
-
 /// The property files shipped with iwmsim (`scenarios/tires/`), by the name the shipped
 /// scenarios give them: [`inline`] takes one of these where its name is given and no such file
 /// is on disk (a preset, a scenario copied elsewhere).
@@ -436,3 +430,6 @@ pub fn inline(table: &mut toml::Table, base: &Path) -> Result<Option<TireFile>> 
     }
     Ok(Some(read))
 }
+
+#[cfg(test)]
+mod tests;

@@ -98,6 +98,21 @@ pub struct MagicFormula {
     pub c: MfCoefficients,
 }
 
+/// A tyre that cannot be evaluated: the key at fault and what is wrong with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MfError {
+    /// The property-file key (`FNOMIN`).
+    pub key: &'static str,
+    /// What is wrong and what is allowed, starting with `KEY = value`.
+    pub message: String,
+}
+
+impl std::fmt::Display for MfError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
 /// A peak of a pure-slip curve: the friction coefficient |F|/F_z and the slip where it is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MfPeak {
@@ -110,9 +125,11 @@ pub struct MfPeak {
 impl MagicFormula {
     /// The tyre of coefficients `c`, its version from `c.FITTYP`, checked
     /// ([`MagicFormula::validate`]).
-    pub fn new(c: MfCoefficients) -> Result<Self, String> {
-        let version = MfVersion::from_fittyp(c.FITTYP)
-            .ok_or_else(|| format!("FITTYP = {}: allowed are 6, 21 or 52 (MF 5.2), 61 (MF 6.1) and 62 (MF 6.2)", c.FITTYP))?;
+    pub fn new(c: MfCoefficients) -> Result<Self, MfError> {
+        let version = MfVersion::from_fittyp(c.FITTYP).ok_or_else(|| MfError {
+            key: "FITTYP",
+            message: format!("FITTYP = {}: allowed are 6, 21 or 52 (MF 5.2), 61 (MF 6.1) and 62 (MF 6.2)", c.FITTYP),
+        })?;
         let tire = Self { version, c };
         tire.validate()?;
         Ok(tire)
@@ -120,12 +137,12 @@ impl MagicFormula {
 
     /// Checks what the equations divide by: FNOMIN, UNLOADED_RADIUS and LONGVL above zero, VXLOW
     /// above zero, and each value finite or an infinite range limit. Names the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), MfError> {
         for k in MF_KEYS {
             let v = self.c.get(k.name).unwrap_or(f64::NAN);
             let range_limit = k.section.ends_with("_RANGE");
             if v.is_nan() || (v.is_infinite() && !range_limit) {
-                return Err(format!("{} = {v}: must be a finite number", k.name));
+                return Err(MfError { key: k.name, message: format!("{} = {v}: must be a finite number", k.name) });
             }
         }
         for (name, v, unit) in [
@@ -136,7 +153,7 @@ impl MagicFormula {
             ("LFZO", self.c.LFZO, "-"),
         ] {
             if v <= 0.0 {
-                return Err(format!("{name} = {v} {unit}: must be above zero"));
+                return Err(MfError { key: name, message: format!("{name} = {v} {unit}: must be above zero") });
             }
         }
         Ok(())

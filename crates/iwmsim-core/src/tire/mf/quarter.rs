@@ -1,7 +1,7 @@
 //! The Magic Formula's pure longitudinal curve as the corner's wheel uses it: upright, at a
 //! fixed pressure, as a friction coefficient of the slip ratio λ and the load, with its slope.
 
-use super::MagicFormula;
+use super::{MagicFormula, MfError};
 
 /// F_x0(κ, F_z) of a [`MagicFormula`] at γ = 0 and a fixed pressure, with every factor that
 /// does not depend on the load folded in (4.E9–4.E18). Upright, MF 5.2 and 6.x share this
@@ -34,10 +34,13 @@ impl MfLongitudinal {
     /// The curve of `tire` at inflation pressure `pressure` \[Pa\] (`None`: the file's
     /// INFLPRES). Fails when the file's friction decays with slip speed (LMUV ≠ 0), which this
     /// projection, without the wheel's speed, cannot hold.
-    pub fn new(tire: &MagicFormula, pressure: Option<f64>) -> Result<Self, String> {
+    pub fn new(tire: &MagicFormula, pressure: Option<f64>) -> Result<Self, MfError> {
         let c = &tire.c;
         if c.LMUV != 0.0 {
-            return Err(format!("LMUV = {}: speed-decaying friction is not part of the corner's tyre (set LMUV = 0)", c.LMUV));
+            return Err(MfError {
+                key: "LMUV",
+                message: format!("LMUV = {}: speed-decaying friction is not part of the corner's tyre (set LMUV = 0)", c.LMUV),
+            });
         }
         let p = pressure.unwrap_or(c.INFLPRES);
         let dpi = if c.NOMPRES > 0.0 { (p - c.NOMPRES) / c.NOMPRES } else { 0.0 };

@@ -286,10 +286,12 @@ fn a_tyre_off_the_ground_carries_nothing_and_bad_values_are_named() {
     assert!(t.validate().is_ok());
     let mut bad = t.clone();
     bad.c.FNOMIN = 0.0;
-    assert!(bad.validate().unwrap_err().starts_with("FNOMIN = 0 N"));
+    let e = bad.validate().unwrap_err();
+    assert!(e.key == "FNOMIN" && e.message.starts_with("FNOMIN = 0 N"), "{e:?}");
     let mut bad = t;
     bad.c.PDX1 = f64::NAN;
-    assert!(bad.validate().unwrap_err().starts_with("PDX1 = NaN"));
+    let e = bad.validate().unwrap_err();
+    assert!(e.key == "PDX1" && e.message.starts_with("PDX1 = NaN"), "{e:?}");
 }
 
 /// The corner's projection is the full evaluation's F_x0, as μ = −F_x0/F_z of the slip ratio
@@ -314,5 +316,6 @@ fn the_corners_curve_is_the_pure_longitudinal_force() {
     }
     let mut speedy = t;
     speedy.c.LMUV = 0.1;
-    assert!(MfLongitudinal::new(&speedy, None).unwrap_err().starts_with("LMUV = 0.1"));
+    let e = MfLongitudinal::new(&speedy, None).unwrap_err();
+    assert!(e.key == "LMUV" && e.message.starts_with("LMUV = 0.1"), "{e:?}");
 }
