@@ -179,8 +179,8 @@ fn srm(motor: &MotorConfig) -> Option<&MotorConfig> {
 impl ModelFacts {
     /// The facts of `sim`, built from `resolved`.
     pub fn of(resolved: &ResolvedScenario, sim: &Simulation) -> Self {
-        let friction = resolved.friction();
         let corner = &sim.corners()[0];
+        let (peak_slip, peak_mu) = resolved.friction().peak(corner.static_load());
         let s = corner.suspension();
         let motor = resolved.motor.enabled;
         ModelFacts {
@@ -188,8 +188,8 @@ impl ModelFacts {
             total_mass_kg: sim.body().mass(),
             static_tire_load_n: corner.static_load(),
             natural_frequencies_hz: s.natural_frequencies(),
-            surface_peak_slip: friction.peak_slip(corner.static_load()),
-            surface_peak_mu: friction.peak_mu(corner.static_load()),
+            surface_peak_slip: peak_slip,
+            surface_peak_mu: peak_mu,
             tire: resolved.tire.kind.as_str().to_string(),
             tire_source: resolved.tire.source.clone(),
             tire_defaulted_keys: (resolved.tire.kind == iwmsim_core::tire::TireKind::MagicFormula).then(|| {

@@ -293,14 +293,24 @@ impl Friction {
         }
     }
 
-    /// The braking slip of maximum friction on \[0, 1\] at load `f_z` \[N\] (closed form for
-    /// Burckhardt, E3; for the Magic Formula a scan refined by golden sections, as
-    /// [`mf::MagicFormula::peak_longitudinal`]).
-    pub fn peak_slip(&self, f_z: f64) -> f64 {
+    /// The braking peak at load `f_z` \[N\]: (λ_p, μ_p) on λ ∈ \[0, 1\]. Closed form for
+    /// Burckhardt (E3); for the Magic Formula a scan refined by golden sections, as
+    /// [`mf::MagicFormula::peak_longitudinal`].
+    pub fn peak(&self, f_z: f64) -> (f64, f64) {
         match self {
-            Friction::Burckhardt(b) => b.peak_slip(),
-            Friction::MagicFormula(m) => mf::maximise(|l| m.mu_slope(l, f_z).0, 1.0).0,
+            Friction::Burckhardt(b) => (b.peak_slip(), b.peak_mu()),
+            Friction::MagicFormula(m) => mf::maximise(|l| m.mu_slope(l, f_z).0, 1.0),
         }
+    }
+
+    /// λ_p of [`Friction::peak`].
+    pub fn peak_slip(&self, f_z: f64) -> f64 {
+        self.peak(f_z).0
+    }
+
+    /// μ_p of [`Friction::peak`].
+    pub fn peak_mu(&self, f_z: f64) -> f64 {
+        self.peak(f_z).1
     }
 
     /// The range the Magic Formula's fit holds over, as (FZMIN, FZMAX) \[N\] and the slip
@@ -314,14 +324,6 @@ impl Friction {
                 let lambda = |k: f64| if k <= 0.0 { -k } else { -k / (1.0 + k) };
                 Some(((c.FZMIN, c.FZMAX), (lambda(c.KPUMAX), lambda(c.KPUMIN))))
             }
-        }
-    }
-
-    /// μ_p, the maximum braking friction at load `f_z` \[N\].
-    pub fn peak_mu(&self, f_z: f64) -> f64 {
-        match self {
-            Friction::Burckhardt(b) => b.peak_mu(),
-            Friction::MagicFormula(m) => mf::maximise(|l| m.mu_slope(l, f_z).0, 1.0).1,
         }
     }
 }

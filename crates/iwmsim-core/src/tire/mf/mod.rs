@@ -195,12 +195,13 @@ impl MagicFormula {
     }
 }
 
-/// The maximum of `f` on \[0, `hi`\]: the best of a 400-point scan, refined by golden sections
-/// between its neighbours. Returns (argument, value).
+/// The maximum of `f` on \[0, `hi`\]: the best of a 400-point scan (the last of equal
+/// values), refined by golden sections between its neighbours; `f` is evaluated once per
+/// point. Returns (argument, value).
 pub(crate) fn maximise(f: impl Fn(f64) -> f64, hi: f64) -> (f64, f64) {
     const N: usize = 400;
     let x = |i: usize| hi * i as f64 / N as f64;
-    let best = (0..=N).max_by(|&a, &b| f(x(a)).total_cmp(&f(x(b)))).unwrap_or(0);
+    let (best, f_best) = (0..=N).map(|i| (i, f(x(i)))).max_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((0, f(0.0)));
     let (mut a, mut b) = (x(best.saturating_sub(1)), x((best + 1).min(N)));
     let r = (5f64.sqrt() - 1.0) / 2.0;
     while b - a > 1e-9 * hi {
@@ -208,7 +209,8 @@ pub(crate) fn maximise(f: impl Fn(f64) -> f64, hi: f64) -> (f64, f64) {
         if f(c) >= f(d) { b = d } else { a = c }
     }
     let m = 0.5 * (a + b);
-    if f(m) >= f(x(best)) { (m, f(m)) } else { (x(best), f(x(best))) }
+    let f_m = f(m);
+    if f_m >= f_best { (m, f_m) } else { (x(best), f_best) }
 }
 
 #[cfg(test)]
