@@ -5,7 +5,7 @@
 //! - F_y(α) at the three loads;
 //! - the combined-slip friction ellipse at FNOMIN: F_y against F_x over κ ∈ \[−1, 1\] at α = 1,
 //!   2, 4 and 8°;
-//! - M_z(α) at the three loads.
+//! - M_z(α) at the three loads (its values are in `fy_alpha.csv`, beside F_y).
 //!
 //! Each is upright, at the file's pressure and its measurement speed LONGVL.
 
@@ -102,7 +102,7 @@ impl TireReport {
         })
     }
 
-    /// Writes `report.json`, the four curves' CSV and charts (SVG, PNG, PDF) into `out` under
+    /// Writes `report.json`, the curves' CSV (three files) and four charts (SVG, PNG, PDF) into `out` under
     /// the folder policy ([`crate::folder`]); returns the files written.
     pub fn write(&self, out: &Path, force: bool) -> Result<Vec<PathBuf>> {
         crate::folder::claim(out, "tire", &self.inputs(), force)?;
@@ -148,11 +148,12 @@ impl TireReport {
         fy_csv.push('\n');
         charts.push((
             "fx_kappa",
-            fx_csv,
+            Some(fx_csv),
             Chart::new("Longitudinal force, pure slip", "slip ratio kappa [-]", "F_x [N]", series(fx)).legend(Legend::LowerRight),
         ));
-        charts.push(("fy_alpha", fy_csv.clone(), Chart::new("Lateral force, pure slip", "slip angle alpha [deg]", "F_y [N]", series(fy))));
-        charts.push(("mz_alpha", fy_csv, Chart::new("Aligning moment, pure slip", "slip angle alpha [deg]", "M_z [N*m]", series(mz))));
+        // F_y and M_z of the same points share fy_alpha.csv.
+        charts.push(("fy_alpha", Some(fy_csv), Chart::new("Lateral force, pure slip", "slip angle alpha [deg]", "F_y [N]", series(fy))));
+        charts.push(("mz_alpha", None, Chart::new("Aligning moment, pure slip", "slip angle alpha [deg]", "M_z [N*m]", series(mz))));
 
         // The friction ellipse at FNOMIN.
         let f_z = t.c.FNOMIN;
@@ -171,14 +172,16 @@ impl TireReport {
         }
         charts.push((
             "friction_ellipse",
-            csv,
+            Some(csv),
             Chart::new(format!("Combined slip at F_z = {} N", crate::number::sig(f_z, 4)), "F_x [N]", "F_y [N]", ellipse),
         ));
 
         for (stem, csv, chart) in charts {
-            let path = out.join(format!("{stem}.csv"));
-            write_atomic(&path, csv.as_bytes())?;
-            files.push(path);
+            if let Some(csv) = csv {
+                let path = out.join(format!("{stem}.csv"));
+                write_atomic(&path, csv.as_bytes())?;
+                files.push(path);
+            }
             for name in render(&chart, &out.join(stem))? {
                 files.push(out.join(name));
             }
