@@ -30,7 +30,7 @@ pub(super) fn mf_param(key: &str) -> Option<&'static ParamInfo> {
                     path,
                     k.name,
                     k.dimension.si_unit(),
-                    super::Allowed::Rule("a finite number"),
+                    super::Allowed::Range(f64::NEG_INFINITY, f64::INFINITY),
                     description,
                     "the tyre's property file (.tir)",
                 )

@@ -12,7 +12,7 @@ use crate::params::invalid;
 use crate::plant::{Body, Corner, Plant};
 use crate::scenario::{Integrator, Manoeuvre, ResolvedBrake, ResolvedScenario, Scenario};
 use crate::suspension::Suspension;
-use crate::units::{G, deg_to_rad, kmh_to_ms};
+use crate::units::{deg_to_rad, kmh_to_ms};
 
 impl Scenario {
     /// Resolves, validates and builds a runnable simulation (`self.resolve()?.build()`).
@@ -52,7 +52,7 @@ impl ResolvedScenario {
         // The body over its one corner: the corner carries the whole sprung mass, and its static
         // load is the quarter car's weight on the slope.
         let body = Body::new(s.quarter_car.m_b, suspension.unsprung_masses(), s.aero, slope);
-        let f_z0 = body.mass() * G * slope.cos();
+        let f_z0 = s.static_load();
         let corner = Corner::new(suspension, road, self.friction.clone(), s.tire.clone(), s.brake.actuator, machine, f_z0);
         let plant = Plant::new(body, [corner]);
         let torque_max = s.brake.actuator.torque_max;
