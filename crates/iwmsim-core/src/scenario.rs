@@ -18,6 +18,7 @@ use crate::plant::{Aero, TireParams};
 use crate::road::ProfileSpec;
 use crate::suspension::{DvasParams, QuarterCar, Structure, Suspension, TraditionalParams};
 use crate::tire::mf::{MagicFormula, MfCoefficients, MfError, MfLongitudinal};
+use crate::tire::relaxation::Relaxation;
 use crate::tire::{Burckhardt, Friction, SURFACES, TireGeometry, TireKind, surface_preset};
 use crate::units::kmh_to_ms;
 
@@ -445,7 +446,9 @@ impl Scenario {
         let (on, off) = s.motor.control.window_deg(&topology);
         (s.motor.control.theta_on_deg, s.motor.control.theta_off_deg) = (Some(on), Some(off));
         s.motor.srm.phase_structure_deg = Some(s.motor.srm.phase_structure(&topology));
-        Ok(ResolvedScenario { scenario: s, friction, brake, lead_in_dt, topology })
+        let relaxation = Relaxation::new(&s.tire.relaxation, &friction, s.static_load(), s.quarter_car.j_wheel, s.quarter_car.r_e)
+            .map_err(|e| invalid(&e.field, e.value, e.expected))?;
+        Ok(ResolvedScenario { scenario: s, friction, relaxation, brake, lead_in_dt, topology })
     }
 
     /// Validates every field; destructures each section, so a new field cannot be left out.
@@ -569,6 +572,7 @@ impl Scenario {
 pub struct ResolvedScenario {
     pub(crate) scenario: Scenario,
     pub(crate) friction: Friction,
+    pub(crate) relaxation: Option<Relaxation>,
     pub(crate) brake: ResolvedBrake,
     pub(crate) lead_in_dt: f64,
     pub(crate) topology: Topology,
@@ -635,6 +639,11 @@ impl ResolvedScenario {
     /// coefficients, or the Magic Formula tyre's.
     pub fn friction(&self) -> &Friction {
         &self.friction
+    }
+
+    /// The tyre's transient slip, if on (`tire.relaxation`).
+    pub fn relaxation(&self) -> Option<&Relaxation> {
+        self.relaxation.as_ref()
     }
 
     /// λ* of the ABS, if the brake is an ABS.

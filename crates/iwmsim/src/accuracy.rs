@@ -275,6 +275,8 @@ pub fn study_cases() -> Vec<StudyCase> {
     let soft = ("motor.control.mode", toml::Value::from("soft"));
     let drive = ("motor.mode", toml::Value::from("drive"));
     let five = ("manoeuvre.duration_s", toml::Value::from(5.0));
+    let relax = ("tire.relaxation.kind", toml::Value::from("length"));
+    let sigma = |l: f64| ("tire.relaxation.length", toml::Value::from(l));
     let d = || Source::Default;
     let preset = |p: &str| Source::Preset(p.into());
     vec![
@@ -310,6 +312,14 @@ pub fn study_cases() -> Vec<StudyCase> {
         case("driven cruise, DVAS, ISO-A, 60 km/h", preset("cruise-iso-c-60kmh"), &[drive.clone(), five.clone(), dvas.clone(), iso("A")]),
         case("locked wheel, 80 km/h (preset)", preset("locked-wheel-asphalt-80kmh"), &[]),
         case("cobblestone, 40 km/h (preset)", preset("fig7-cobblestone-40kmh"), &[]),
+        case("Magic Formula, dry, 80 km/h (preset)", preset("mf-dry-asphalt"), &[speed(80.0)]),
+        case("Magic Formula, dry, transient slip σ 0.15 m, 80 km/h", preset("mf-dry-asphalt"), &[speed(80.0), relax.clone(), sigma(0.15)]),
+        case(
+            "Magic Formula, wet, transient slip σ 0.3 m, DVAS, 40 km/h",
+            preset("mf-wet-asphalt"),
+            &[relax.clone(), sigma(0.3), dvas.clone()],
+        ),
+        case("Burckhardt, transient slip σ 0.05 m, 80 km/h", d(), &[speed(80.0), relax.clone(), sigma(0.05)]),
     ]
 }
 

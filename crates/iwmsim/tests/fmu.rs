@@ -276,12 +276,15 @@ fn the_structure_cannot_change_under_the_outputs() {
 }
 
 /// A Magic Formula tyre goes into the FMU as its coefficients (the resolved scenario carries
-/// them; no file is needed beside the FMU), and the instance reproduces the run bit for bit.
+/// them; no file is needed beside the FMU), with its transient slip, and the instance
+/// reproduces the run bit for bit.
 #[test]
 fn a_magic_formula_tyre_travels_inside_the_fmu() {
-    let resolved = scenario_file::resolve(&Source::Preset("mf-dry-asphalt".into()), &[]).unwrap();
+    let sets = [Override::new("tire.relaxation.kind", "length"), Override::new("tire.relaxation.length", 0.2)];
+    let resolved = scenario_file::resolve(&Source::Preset("mf-dry-asphalt".into()), &sets).unwrap();
     let text = scenario_file::to_toml(resolved.scenario()).unwrap();
     assert!(text.contains("[tire.mf]") && text.contains("PKX1 = ") && !text.contains("file = "), "{text}");
+    assert!(text.contains("[tire.relaxation]") && text.contains("length = 0.2"), "{text}");
     let mut rec = VecRecorder::default();
     resolved.build().unwrap().run(&mut rec).unwrap();
     let mut s = initialised(Slave::new(&text, Some(&iwmsim::fmu::guid(&text))).unwrap());

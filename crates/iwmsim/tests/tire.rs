@@ -86,15 +86,21 @@ fn a_resolved_scenario_needs_no_file() {
     assert_eq!(a.metrics, b.metrics);
 }
 
-/// An ABS stop from 80 km/h on each shipped tyre reaches v_stop. After the ABS hands over
-/// (v < 0.5 m/s) the brake force keeps its sign (braking, never pushing) and the wheel does
-/// not jitter: F_x, sampled every 0.1 ms, changes direction at most twice (into the locked
-/// wheel's sliding force, then its smooth drift as the slip's denominator meets its floor).
+/// An ABS stop from 80 km/h on each shipped tyre (and Burckhardt's), with and without transient
+/// slip (σ_κ = 0.3 m), reaches v_stop. After the ABS hands over (v < 0.5 m/s) the brake force
+/// keeps its sign (braking, never pushing) and the wheel does not jitter: F_x, sampled every
+/// 0.1 ms, changes direction at most twice (into the locked wheel's sliding force, then its
+/// smooth drift as the slip's denominator meets its floor); neither the carcass spring nor the
+/// low-speed damping of transient slip makes it ring.
 #[test]
 fn an_abs_stop_from_80_kmh_reaches_standstill_without_jitter_on_each_shipped_tyre() {
-    for preset in ["mf-dry-asphalt", "mf-wet-asphalt", "default"] {
-        let sets = [Override::parse("manoeuvre.speed_kmh=80").unwrap(), Override::parse("simulation.output_interval=1e-4").unwrap()];
+    let transient: &[&str] = &["tire.relaxation.kind=length", "tire.relaxation.length=0.3"];
+    for (preset, extra) in ["mf-dry-asphalt", "mf-wet-asphalt", "default"].into_iter().flat_map(|p| [(p, &[][..]), (p, transient)]) {
+        let mut sets =
+            vec![Override::parse("manoeuvre.speed_kmh=80").unwrap(), Override::parse("simulation.output_interval=1e-4").unwrap()];
+        sets.extend(extra.iter().map(|s| Override::parse(s).unwrap()));
         let sim = scenario_file::resolve(&Source::Preset(preset.into()), &sets).unwrap().build().unwrap();
+        let preset = format!("{preset}{}", if extra.is_empty() { "" } else { " (transient)" });
         let mut rec = VecRecorder::default();
         let outcome = sim.run(&mut rec).unwrap();
         assert_eq!(outcome.stop, iwmsim::StopReason::Stopped, "{preset}");

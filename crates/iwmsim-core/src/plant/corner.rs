@@ -28,6 +28,7 @@ use crate::motor::{MACHINE_SLOTS, Machine, MachineCommand, MotorOutputs};
 use crate::params::check;
 use crate::road::Road;
 use crate::suspension::{CORNER_VERTICAL_LEN, Mount, RoadInput, StateVar, Suspension, VerticalOutputs};
+use crate::tire::relaxation::{Relaxation, RelaxationParams};
 use crate::tire::{Friction, TireGeometry, TireKind, TireLoad, slip_ratio, slip_ratio_slope};
 use std::collections::BTreeMap;
 
@@ -54,6 +55,9 @@ pub struct TireParams {
     /// Where the Magic Formula's coefficients come from (free text; the property file read).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,
+    /// Transient slip (default: off; [`crate::tire::relaxation`]).
+    #[serde(skip_serializing_if = "RelaxationParams::is_default")]
+    pub relaxation: RelaxationParams,
     /// Normal load model (E7) (default: dynamic).
     pub load: TireLoad,
     /// f_r — rolling resistance coefficient \[–\]. Assumption (default: 0.013).
@@ -74,6 +78,7 @@ impl Default for TireParams {
             file: None,
             geometry: None,
             source: None,
+            relaxation: RelaxationParams::default(),
             load: TireLoad::Dynamic,
             rolling_resistance: 0.013,
             slip_v_min: 0.1,
@@ -86,9 +91,21 @@ impl Default for TireParams {
 impl TireParams {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        // `load` is an enum: serde has already admitted only its variants.
-        let Self { kind: _, mf: _, file, geometry: _, source: _, load: _, rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps } =
-            self;
+        // `load` is an enum: serde has already admitted only its variants. The relaxation is
+        // checked where it is resolved, against the friction curve (`Relaxation::new`).
+        let Self {
+            kind: _,
+            mf: _,
+            file,
+            geometry: _,
+            source: _,
+            relaxation: _,
+            load: _,
+            rolling_resistance,
+            slip_v_min,
+            rolling_v_eps,
+            brake_omega_eps,
+        } = self;
         if let Some(f) = file {
             return Err(crate::params::invalid(
                 &format!("{prefix}.file"),
@@ -111,10 +128,10 @@ impl TireParams {
 }
 
 /// Number of corner states.
-pub const CORNER_LEN: usize = 3 + MACHINE_SLOTS + 3 + CORNER_VERTICAL_LEN;
+pub const CORNER_LEN: usize = 4 + MACHINE_SLOTS + 3 + CORNER_VERTICAL_LEN;
 
 /// The machine slots' index in the flat vector.
-const MACHINE: usize = 3;
+const MACHINE: usize = 4;
 /// The energy integrals' index, after the machine slots.
 const ENERGIES: usize = MACHINE + MACHINE_SLOTS;
 /// The vertical slots' index, after the energies.
@@ -130,6 +147,9 @@ pub struct CornerState {
     /// T_hyd — hydraulic actuator torque \[N·m\], ≤ 0 (the brake torque on the wheel is
     /// [`CornerOutputs::brake_torque`]).
     pub hydraulic_torque: f64,
+    /// κ' — the tyre's transient slip \[–\] (MF sign: positive driving), with
+    /// `tire.relaxation` on ([`crate::tire::relaxation`]); 0 otherwise.
+    pub slip_transient: f64,
     /// The machine's slots ([`crate::motor`]): the SRM's phase currents i_k \[A\], ≥ 0 (lanes past
     /// its phases stay 0); the map machine's torque T_m \[N·m\] in the first.
     pub machine: [f64; MACHINE_SLOTS],
@@ -152,6 +172,7 @@ impl CornerState {
         StateVar { name: "omega", unit: "rad/s", description: "wheel (and rotor) angular speed", limit: 1e5 },
         StateVar { name: "theta", unit: "rad", description: "wheel (and rotor) angle", limit: 1e9 },
         StateVar { name: "brake_torque_hyd", unit: "N*m", description: "hydraulic actuator torque", limit: 1e6 },
+        StateVar { name: "slip_transient", unit: "-", description: "the tyre's transient slip", limit: 1e3 },
         StateVar { name: "i_1", unit: "A", description: "phase 1 current", limit: 1e4 },
         StateVar { name: "i_2", unit: "A", description: "phase 2 current", limit: 1e4 },
         StateVar { name: "i_3", unit: "A", description: "phase 3 current", limit: 1e4 },
@@ -170,6 +191,7 @@ impl CornerState {
         a[0] = self.omega;
         a[1] = self.theta;
         a[2] = self.hydraulic_torque;
+        a[3] = self.slip_transient;
         a[MACHINE..ENERGIES].copy_from_slice(&self.machine);
         a[ENERGIES] = self.energy_electrical;
         a[ENERGIES + 1] = self.energy_copper;
@@ -184,6 +206,7 @@ impl CornerState {
     pub fn within(&self, limits: &Self) -> bool {
         let mut ok = (self.omega.abs() <= limits.omega) & (self.theta.abs() <= limits.theta);
         ok &= self.hydraulic_torque.abs() <= limits.hydraulic_torque;
+        ok &= self.slip_transient.abs() <= limits.slip_transient;
         for (x, l) in self.machine.iter().zip(&limits.machine) {
             ok &= x.abs() <= *l;
         }
@@ -207,6 +230,7 @@ impl CornerState {
             omega: a[0],
             theta: a[1],
             hydraulic_torque: a[2],
+            slip_transient: a[3],
             machine,
             energy_electrical: a[ENERGIES],
             energy_copper: a[ENERGIES + 1],
@@ -293,6 +317,7 @@ pub struct Corner {
     pub(crate) tire: TireParams,
     pub(crate) actuator: Actuator,
     pub(crate) machine: Option<Machine>,
+    pub(crate) relaxation: Option<Relaxation>,
     f_z0: f64,
 }
 
@@ -308,7 +333,19 @@ impl Corner {
         machine: Option<Machine>,
         f_z0: f64,
     ) -> Self {
-        Self { suspension, road, friction, tire, actuator, machine, f_z0 }
+        Self { suspension, road, friction, tire, actuator, machine, relaxation: None, f_z0 }
+    }
+
+    /// The corner with the tyre's transient slip `relaxation` (`None`: the force follows the
+    /// kinematic slip at once).
+    pub fn with_relaxation(mut self, relaxation: Option<Relaxation>) -> Self {
+        self.relaxation = relaxation;
+        self
+    }
+
+    /// The tyre's transient slip, if on.
+    pub fn relaxation(&self) -> Option<&Relaxation> {
+        self.relaxation.as_ref()
     }
 
     /// The vertical structure (its quarter-car parameters and the structure's).
@@ -435,7 +472,17 @@ impl Corner {
         let (f_body, vert) = self.suspension.corner_derivative(&s.vertical, mount, road, motor.f_uv, self.tire.load, self.f_z0, &mut dvert);
         ds.vertical = dvert;
 
-        let w = self.wheel(v, s.omega, s.hydraulic_torque, vert.f_z, motor.torque, u);
+        let w = match &self.relaxation {
+            None => {
+                ds.slip_transient = 0.0;
+                self.wheel(v, s.omega, s.hydraulic_torque, vert.f_z, motor.torque, u)
+            }
+            Some(r) => {
+                let (w, rate) = self.wheel_transient(r, v, s, vert.f_z, motor.torque, u);
+                ds.slip_transient = rate;
+                w
+            }
+        };
         let f_roll = self.rolling_resistance(v, vert.f_z);
         ds.theta = s.omega;
         ds.hydraulic_torque = w.d_hydraulic;

@@ -53,7 +53,8 @@ impl ResolvedScenario {
         // load is the quarter car's weight on the slope.
         let body = Body::new(s.quarter_car.m_b, suspension.unsprung_masses(), s.aero, slope);
         let f_z0 = s.static_load();
-        let corner = Corner::new(suspension, road, self.friction.clone(), s.tire.clone(), s.brake.actuator, machine, f_z0);
+        let corner = Corner::new(suspension, road, self.friction.clone(), s.tire.clone(), s.brake.actuator, machine, f_z0)
+            .with_relaxation(self.relaxation.clone());
         let plant = Plant::new(body, [corner]);
         let torque_max = s.brake.actuator.torque_max;
         let (controller, period, period_name) = match self.brake {

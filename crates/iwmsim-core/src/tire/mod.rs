@@ -36,6 +36,7 @@
 //! | v_min | `tire.slip_v_min` | m/s |
 
 pub mod mf;
+pub mod relaxation;
 
 use crate::math::{exp_neg, exp_neg_estrin, fclamp, fmax, fmin};
 use serde::{Deserialize, Serialize};

@@ -8,6 +8,7 @@
 //! had an interface, so the SRM's sub-step is the same code.
 
 use super::parts::{E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SlowTrend, THETA, slots_mut, slots_of};
+use super::transient::{Tangent, TransientNode};
 use crate::control::{Sampled, SlipPid};
 use crate::metrics::CornerAccumulator;
 use crate::motor::srm::fast::{CurrentUpdate, evaluate_node};
@@ -380,6 +381,8 @@ pub(crate) struct FastBuffers<'a> {
 /// the fast state, the last node's torque and the running fits.
 struct FastLoop {
     y: [f64; FAST_LEN],
+    /// The friction curve's tangent over the macro step, with transient slip on.
+    tangent: Tangent,
     torque_prev: f64,
     nodes: Nodes,
     fit_mu: Moments,
@@ -392,7 +395,7 @@ struct FastLoop {
 /// way, holds the machine's command at the end into the inputs, and returns the fast state at
 /// the end and the fitted fast quantities the slow group sees.
 #[inline(always)]
-pub(crate) fn fast_group<F: FastMachine, const WIDE: bool>(
+pub(crate) fn fast_group<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
     corner: &Corner,
     machine: &mut F,
     e: &mut F::Node,
@@ -400,8 +403,13 @@ pub(crate) fn fast_group<F: FastMachine, const WIDE: bool>(
     mut b: FastBuffers<'_>,
 ) -> ([f64; FAST_LEN], FastFit) {
     let FastStart { s, k, dt, .. } = *start;
+    let tangent = match corner.relaxation() {
+        Some(r) if TRANSIENT => Tangent::new(corner, r, start),
+        _ => Tangent::default(),
+    };
     let mut l = FastLoop {
         y: super::parts::fast_of(s),
+        tangent,
         torque_prev: f64::NAN,
         nodes: Nodes::default(),
         fit_mu: Moments::default(),
@@ -416,7 +424,7 @@ pub(crate) fn fast_group<F: FastMachine, const WIDE: bool>(
             machine.node::<WIDE>(angle_at(s, start.alpha, j as f64 * dt), &l.y, e);
             machine.correct(e, &mut l.y);
         }
-        if !sub_step::<F, WIDE>(corner, machine, start, &mut b, &mut l, j, e) {
+        if !sub_step::<F, WIDE, TRANSIENT>(corner, machine, start, &mut b, &mut l, j, e) {
             break;
         }
     }
@@ -440,7 +448,7 @@ pub(crate) fn fast_group<F: FastMachine, const WIDE: bool>(
 /// only its share of the fits. Returns whether the fast group goes on.
 #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
 #[inline(always)]
-fn sub_step<F: FastMachine, const WIDE: bool>(
+fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
     corner: &Corner,
     machine: &mut F,
     start: &FastStart<'_>,
@@ -457,8 +465,12 @@ fn sub_step<F: FastMachine, const WIDE: bool>(
     let (v_tau, f_z_tau) = trend.at(tau);
     // The node's trapezoid weight over the macro step.
     let weight = if j == 0 || j == k { 0.5 * dt } else { dt };
+    let relaxation = if TRANSIENT { corner.relaxation() } else { None };
     if j == k {
-        let wz = corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, F::torque(e), u);
+        let wz = match relaxation {
+            Some(r) => corner.transient_node(r, &l.tangent, v_tau, y, f_z_tau, F::torque(e), u).wheel,
+            None => corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, F::torque(e), u),
+        };
         l.nodes.add(weight, half);
         l.fit_mu.add(weight, wz.mu, half);
         let pull = F::pull(e);
@@ -473,9 +485,20 @@ fn sub_step<F: FastMachine, const WIDE: bool>(
     }
     let torque = F::torque(e);
     let pull = F::pull(e);
-    let (slip_a, dslip) = corner.slip_slope(v_tau, y[OMEGA]);
-    let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a, f_z_tau);
-    let wa = corner.wheel_at(slip_a, mu_a, y[OMEGA], y[HYD], f_z_tau, torque, u);
+    // The wheel at the node: with transient slip on the macro step's tangent of the curve,
+    // without it the curve itself (and its slope, for the update).
+    let (wa, node) = match relaxation {
+        Some(r) => {
+            let n = corner.transient_node(r, &l.tangent, v_tau, y, f_z_tau, torque, u);
+            (n.wheel, Node::Transient(n))
+        }
+        None => {
+            let (slip_a, dslip) = corner.slip_slope(v_tau, y[OMEGA]);
+            let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a, f_z_tau);
+            let wa = corner.wheel_at(slip_a, mu_a, y[OMEGA], y[HYD], f_z_tau, torque, u);
+            (wa, Node::Kinematic(WheelNode { wheel: wa, dslip, dmu: mu_slope, f_z: f_z_tau }))
+        }
+    };
     b.subs.push(SubStep {
         pull,
         slip: wa.slip,
@@ -504,9 +527,20 @@ fn sub_step<F: FastMachine, const WIDE: bool>(
     let torque_mid = if l.torque_prev.is_nan() { torque } else { 1.5 * torque - 0.5 * l.torque_prev };
     l.torque_prev = torque;
     let (v_mid, f_z_mid) = trend.at(tau + 0.5 * dt);
-    let node = WheelNode { wheel: wa, dslip, dmu: mu_slope, f_z: f_z_tau };
-    corner.advance_wheel(&node, (v_mid, f_z_mid, torque_mid), u, dt, y);
+    match (node, relaxation) {
+        (Node::Kinematic(node), _) => corner.advance_wheel(&node, (v_mid, f_z_mid, torque_mid), u, dt, y),
+        (Node::Transient(node), Some(r)) => corner.advance_transient(r, &l.tangent, &node, (v_mid, f_z_mid, torque_mid), u, dt, y),
+        (Node::Transient(_), None) => unreachable!("a transient node comes with its relaxation"),
+    }
     true
+}
+
+/// The wheel at a fast node, as its update needs it.
+enum Node {
+    /// Without transient slip ([`Corner::advance_wheel`]).
+    Kinematic(WheelNode),
+    /// With it ([`Corner::advance_transient`]).
+    Transient(TransientNode),
 }
 
 /// The wheel at a fast node, as [`Corner::advance_wheel`] needs it: its [`Wheel`], the slip's

@@ -36,6 +36,7 @@
 
 pub(crate) mod fast;
 pub(crate) mod parts;
+pub(crate) mod transient;
 
 pub(crate) use fast::{SubStep, add_sub_step};
 pub(crate) use parts::dense_weights;
@@ -233,7 +234,14 @@ impl<const N: usize> Run<N> {
                 let trend = SlowTrend { v: s.body.v, dv: ds.body.v, f_z, df_z, d2f_z };
                 let start = FastStart { s: &s.corners[c], w, k, dt, abs: abs[c], trend, alpha: ds.corners[c].omega };
                 let buffers = FastBuffers { u: &mut u[c], acc: &mut corner_acc[c], subs: &mut subs[c], pending: &mut pending[c] };
-                (fast[c], fits[c]) = fast_group::<_, WIDE>(&plant.corners[c], &mut machines[c], &mut first[c], &start, buffers);
+                // The tyre's transient slip is a fast group of its own, so that the one without
+                // it stays the same code.
+                let corner = &plant.corners[c];
+                (fast[c], fits[c]) = if corner.relaxation().is_some() {
+                    fast_group::<_, WIDE, true>(corner, &mut machines[c], &mut first[c], &start, buffers)
+                } else {
+                    fast_group::<_, WIDE, false>(corner, &mut machines[c], &mut first[c], &start, buffers)
+                };
                 loads[c] = f_z;
             }
             out

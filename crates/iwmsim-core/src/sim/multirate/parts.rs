@@ -17,9 +17,11 @@ pub(crate) const E_ELEC: usize = OMEGA + 3;
 pub(crate) const E_CU: usize = OMEGA + 4;
 /// Fast state index of the mechanical work integral.
 pub(crate) const E_MECH: usize = OMEGA + 5;
-/// Length of a corner's fast state: the machine's slots, ω, θ, T_hyd and the three energy
-/// integrals.
-pub(crate) const FAST_LEN: usize = MACHINE_SLOTS + 6;
+/// Fast state index of the tyre's transient slip κ'.
+pub(crate) const KAPPA: usize = OMEGA + 6;
+/// Length of a corner's fast state: the machine's slots, ω, θ, T_hyd, the three energy
+/// integrals and κ'.
+pub(crate) const FAST_LEN: usize = MACHINE_SLOTS + 7;
 
 /// A quantity over a macro step as a mean and a slope: `q(τ) = mean + slope (τ − H/2)`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -127,6 +129,7 @@ pub(crate) fn fast_of(s: &CornerState) -> [f64; FAST_LEN] {
     y[E_ELEC] = s.energy_electrical;
     y[E_CU] = s.energy_copper;
     y[E_MECH] = s.energy_mechanical;
+    y[KAPPA] = s.slip_transient;
     y
 }
 
@@ -208,6 +211,7 @@ pub(crate) fn join<const N: usize>(fast: &[[f64; FAST_LEN]; N], slow: &Slow<N>) 
             omega: y[OMEGA],
             theta: y[THETA],
             hydraulic_torque: y[HYD],
+            slip_transient: y[KAPPA],
             machine: *slots_of(y),
             energy_electrical: y[E_ELEC],
             energy_copper: y[E_CU],

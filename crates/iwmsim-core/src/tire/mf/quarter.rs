@@ -71,6 +71,14 @@ impl MfLongitudinal {
         &self.tire
     }
 
+    /// K_xκ — the slip stiffness \[N\] at load `f_z` \[N\] (4.E15): F_z (PKX1 + PKX2 dfz)
+    /// exp(PKX3 dfz), with the pressure and LKX folded in.
+    #[inline]
+    pub fn slip_stiffness(&self, f_z: f64) -> f64 {
+        let dfz = (f_z - self.fz0p) / self.fz0p;
+        f_z * (self.k0 + self.k1 * dfz) * if self.k_exp == 0.0 { 1.0 } else { (self.k_exp * dfz).exp() }
+    }
+
     /// (F_x0, ∂F_x0/∂κ) \[N\], \[N\] at slip κ and load `f_z` \[N\] > 0.
     #[inline(always)]
     pub fn force_slope(&self, kappa: f64, f_z: f64) -> (f64, f64) {

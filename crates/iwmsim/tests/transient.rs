@@ -1,0 +1,70 @@
+//! The tyre's transient slip in a run (`tire.relaxation`, docs/MODEL.md §3): its length from a
+//! property file by its published forms, the stop as the length shrinks to zero, and the errors
+//! (the stop to standstill is `tire.rs`'s, with and without transient slip).
+
+use iwmsim::{NoRecorder, Override, Source, scenario_file};
+
+fn sets(list: &[&str]) -> Vec<Override> {
+    list.iter().map(|s| Override::parse(s).unwrap()).collect()
+}
+
+fn braking_distance(source: &Source, list: &[&str]) -> f64 {
+    let sim = scenario_file::resolve(source, &sets(list)).unwrap().build().unwrap();
+    sim.run(&mut NoRecorder).unwrap().metrics.vehicle.braking_distance_m.unwrap()
+}
+
+/// `kind = "file"` takes σ_κ from the property file: MF 6.1, K_xκ/C_x (Pacejka 2012, A3.9) with
+/// C_x = LONGITUDINAL_STIFFNESS (1 + PCFX1 dfz + PCFX2 dfz²) (A3.10); MF 5.2, F_z (PTX1 + PTX2 dfz)
+/// exp(PTX3 dfz) R0/F_z0. Each by hand from the shipped dry tyre's coefficients (PKX2 = PKX3 = 0,
+/// LKX = LFZO = LSGKP = 1, no pressure effect). A file without them is refused by the key.
+#[test]
+fn the_relaxation_length_comes_from_the_file_by_its_version() {
+    let mf = Source::Preset("mf-dry-asphalt".into());
+    let r = scenario_file::resolve(
+        &mf,
+        &sets(&["tire.relaxation.kind=file", "tire.mf.LONGITUDINAL_STIFFNESS=400000", "tire.mf.PCFX1=0.2", "tire.mf.PCFX2=0.1"]),
+    )
+    .unwrap();
+    let (fnomin, pkx1, r0) = (r.tire.mf["FNOMIN"], r.tire.mf["PKX1"], r.tire.mf["UNLOADED_RADIUS"]);
+    let f_z = 1.3 * fnomin;
+    let hand = f_z * pkx1 / (400000.0 * (1.0 + 0.2 * 0.3 + 0.1 * 0.09));
+    let sigma = r.relaxation().unwrap().sigma(f_z, r.friction());
+    assert!((sigma - hand).abs() < 1e-12 * hand, "MF 6.1: {sigma} m vs {hand} m");
+
+    let r = scenario_file::resolve(
+        &mf,
+        &sets(&["tire.relaxation.kind=file", "tire.mf.FITTYP=52", "tire.mf.PTX1=0.3", "tire.mf.PTX2=0.1", "tire.mf.PTX3=0.2"]),
+    )
+    .unwrap();
+    let hand = f_z * (0.3 + 0.1 * 0.3) * (0.2 * 0.3_f64).exp() * r0 / fnomin;
+    let sigma = r.relaxation().unwrap().sigma(f_z, r.friction());
+    assert!((sigma - hand).abs() < 1e-12 * hand, "MF 5.2: {sigma} m vs {hand} m");
+
+    let e = scenario_file::resolve(&mf, &sets(&["tire.relaxation.kind=file"])).unwrap_err().to_string();
+    assert!(e.contains("tire.mf.LONGITUDINAL_STIFFNESS") && e.contains("[STRUCTURAL]"), "{e}");
+    let e = scenario_file::resolve(&mf, &sets(&["tire.relaxation.kind=file", "tire.mf.FITTYP=52"])).unwrap_err().to_string();
+    assert!(e.contains("tire.mf.PTX1"), "{e}");
+    let e = scenario_file::resolve(&Source::Default, &sets(&["tire.relaxation.kind=file"])).unwrap_err().to_string();
+    assert!(e.contains("tire.relaxation.kind") && e.contains("burckhardt"), "{e}");
+    let e = scenario_file::resolve(&Source::Default, &sets(&["tire.relaxation.kind=length"])).unwrap_err().to_string();
+    assert!(e.contains("tire.relaxation.length"), "{e}");
+    let e = scenario_file::resolve(&Source::Default, &sets(&["tire.relaxation.length=0.1"])).unwrap_err().to_string();
+    assert!(e.contains("tire.relaxation.kind = \"length\""), "{e}");
+}
+
+/// As σ_κ shrinks the transient tyre becomes the kinematic one: the 80 km/h stop's distance
+/// approaches the stop without relaxation (within 1e-4 at 1 cm, and five times closer at 1 cm
+/// than at 5 cm), and a longer carcass lengthens the stop (the force lags the ABS's cycles).
+#[test]
+fn the_stop_tends_to_the_kinematic_tyres_as_the_relaxation_length_shrinks() {
+    let d = Source::Default;
+    let off = braking_distance(&d, &["manoeuvre.speed_kmh=80"]);
+    let at = |l: f64| {
+        let length = format!("tire.relaxation.length={l}");
+        braking_distance(&d, &["manoeuvre.speed_kmh=80", "tire.relaxation.kind=length", &length])
+    };
+    let (cm, five, thirty) = (at(0.01), at(0.05), at(0.3));
+    assert!(((cm - off) / off).abs() < 1e-4, "σ 1 cm: {cm} m vs {off} m");
+    assert!((cm - off).abs() < 0.2 * (five - off).abs(), "{off} m, 1 cm {cm} m, 5 cm {five} m");
+    assert!(thirty > five && five > off, "{off} < {five} < {thirty} m");
+}
