@@ -1,7 +1,8 @@
 //! The Magic Formula tyre's cost (docs/PERFORMANCE.md): one combined-slip evaluation (F_x, F_y,
 //! M_z with M_x, M_y) of the shipped dry-asphalt tyre, the corner's pure longitudinal curve
 //! with its slope (what the wheel's 10 µs step evaluates), Burckhardt's for comparison, and the
-//! 80 km/h braking window (ISO-A, the SRM, no lead-in, multirate) on each tyre. Run with
+//! 80 km/h braking window (ISO-A, the SRM, no lead-in, multirate) on each tyre, with and without
+//! transient slip. Run with
 //! `cargo bench -p iwmsim --bench tire`.
 
 use iwmsim::core::tire::mf::{MfInput, MfLongitudinal};
@@ -46,10 +47,16 @@ fn wheel_friction_64_points(bencher: divan::Bencher, kind: &str) {
     bencher.bench_local(|| points.iter().map(|&(s, f)| friction.mu_slope(divan::black_box(s), f).1).sum::<f64>());
 }
 
-/// The 80 km/h braking window on each tyre.
-#[divan::bench(args = ["default", "mf-dry-asphalt"], sample_count = 10)]
-fn braking_window_80kmh(bencher: divan::Bencher, preset: &str) {
-    let sets = [Override::new("manoeuvre.speed_kmh", 80.0), Override::new("manoeuvre.lead_in_s", 0.0)];
+/// The 80 km/h braking window on each tyre, and on each with the tyre's transient slip
+/// (σ_κ = 0.15 m), whose curve the multirate wheel evaluates once per macro step.
+#[divan::bench(args = ["default", "mf-dry-asphalt", "default+transient", "mf-dry-asphalt+transient"], sample_count = 10)]
+fn braking_window_80kmh(bencher: divan::Bencher, case: &str) {
+    let (preset, transient) = case.split_once('+').map_or((case, false), |(p, _)| (p, true));
+    let mut sets = vec![Override::new("manoeuvre.speed_kmh", 80.0), Override::new("manoeuvre.lead_in_s", 0.0)];
+    if transient {
+        sets.push(Override::new("tire.relaxation.kind", "length"));
+        sets.push(Override::new("tire.relaxation.length", 0.15));
+    }
     let sim = scenario_file::resolve(&Source::Preset(preset.into()), &sets).unwrap().build().unwrap();
     bencher.bench(|| sim.run(&mut NoRecorder).unwrap().metrics.vehicle.braking_distance_m);
 }
