@@ -368,6 +368,16 @@ impl Scenario {
             }
             TireKind::MagicFormula => {
                 let curve = s.magic_formula()?;
+                let f_r = TireParams::default().rolling_resistance;
+                if s.tire.rolling_resistance != f_r {
+                    return Err(invalid(
+                        "tire.rolling_resistance",
+                        s.tire.rolling_resistance,
+                        format!(
+                            "its default {f_r} with tire.kind = \"magic_formula\": the file's rolling resistance moment M_y (QSY1 to QSY8) acts instead (scale it with tire.mf.LMY)"
+                        ),
+                    ));
+                }
                 let geometry = *s.tire.geometry.get_or_insert(TireGeometry::File);
                 if let (TireGeometry::File, Some((k_t, r_e))) = (geometry, curve.tire().vertical(s.static_load())) {
                     if r_e <= 0.0 {

@@ -1,6 +1,7 @@
 //! The Magic Formula tyre in a run: a `.tir` file beside the scenario, scaled by an override,
 //! its errors, a resolved scenario that no longer needs the file, the stop to standstill on each
-//! shipped tyre, and the agreement with the Burckhardt curve the shipped files were fitted to.
+//! shipped tyre, the agreement with the Burckhardt curve the shipped files were fitted to, and
+//! the file's rolling resistance.
 
 use std::path::Path;
 
@@ -174,4 +175,22 @@ fn the_files_vertical_stiffness_and_rolling_radius_replace_the_quarter_cars() {
     let shipped = scenario_file::resolve(&Source::Preset("mf-dry-asphalt".into()), &[]).unwrap();
     assert_eq!(shipped.quarter_car.k_t, 220000.0);
     assert!((shipped.quarter_car.r_e - 0.316).abs() < 1e-12, "{}", shipped.quarter_car.r_e);
+}
+
+/// With a Magic Formula tyre the rolling resistance is the file's moment over the rolling
+/// radius, −M_y/R_e: by hand for the shipped dry tyre (MF 6.1, QSY1 = 0.013, QSY7 = 1, the other
+/// QSY zero), R0 QSY1 F_z / R_e above VXLOW and half of it at VXLOW/2; f_r is then refused.
+#[test]
+fn a_magic_formula_tyres_rolling_resistance_is_its_moment_over_the_radius() {
+    let r = scenario_file::resolve(&Source::Preset("mf-dry-asphalt".into()), &[]).unwrap();
+    let (r0, qsy1, vxlow) = (r.tire.mf["UNLOADED_RADIUS"], r.tire.mf["QSY1"], r.tire.mf["VXLOW"]);
+    let sim = r.build().unwrap();
+    let c = &sim.corners()[0];
+    let hand = r0 * qsy1 * 4000.0 / c.r_e();
+    assert!((c.rolling_resistance(20.0, 4000.0, -3000.0) - hand).abs() < 1e-12 * hand, "{}", c.rolling_resistance(20.0, 4000.0, 0.0));
+    assert!((c.rolling_resistance(0.5 * vxlow, 4000.0, 0.0) - 0.5 * hand).abs() < 1e-12 * hand);
+    assert_eq!(c.rolling_resistance(0.0, 4000.0, 0.0), 0.0);
+    let e = scenario_file::resolve(&Source::Preset("mf-dry-asphalt".into()), &[Override::parse("tire.rolling_resistance=0.02").unwrap()])
+        .unwrap_err();
+    assert!(e.to_string().contains("tire.rolling_resistance") && e.to_string().contains("M_y"), "{e}");
 }

@@ -483,7 +483,7 @@ impl Corner {
                 w
             }
         };
-        let f_roll = self.rolling_resistance(v, vert.f_z);
+        let f_roll = self.rolling_resistance(v, vert.f_z, w.f_x);
         ds.theta = s.omega;
         ds.hydraulic_torque = w.d_hydraulic;
         ds.omega = w.d_omega;
@@ -503,10 +503,15 @@ impl Corner {
         (forces, outputs)
     }
 
-    /// F_roll — rolling resistance at speed `v` \[m/s\] under the normal load `f_z` \[N\] \[N\].
+    /// F_roll — rolling resistance \[N\] at speed `v` \[m/s\] under the normal load `f_z` \[N\]
+    /// with the tire force `f_x` \[N\]: f_r F_z, faded in over v_roll; with a Magic Formula
+    /// tyre the file's rolling resistance moment over the rolling radius, −M_y/R_e.
     #[inline(always)]
-    pub fn rolling_resistance(&self, v: f64, f_z: f64) -> f64 {
-        self.tire.rolling_resistance * f_z * fclamp(v / self.tire.rolling_v_eps, -1.0, 1.0)
+    pub fn rolling_resistance(&self, v: f64, f_z: f64, f_x: f64) -> f64 {
+        match &self.friction {
+            Friction::Burckhardt(_) => self.tire.rolling_resistance * f_z * fclamp(v / self.tire.rolling_v_eps, -1.0, 1.0),
+            Friction::MagicFormula(m) => -m.rolling_moment(f_z, v, f_x) / self.r_e(),
+        }
     }
 
     /// The wheel: slip, tire force and the rotational balance at vehicle speed `v` \[m/s\],

@@ -142,10 +142,10 @@ impl<const N: usize> Plant<N> {
     }
 
     /// F_roll + F_air + M g sin α at speed `v` \[m/s\] and the static loads \[N\]: the road load a
-    /// drive holds at that speed.
+    /// drive holds at that speed (a Magic Formula tyre's rolling resistance taken at F_x = 0).
     pub fn road_load(&self, v: f64) -> f64 {
         // Summed from the first corner's (one corner's is its own, to the bit).
-        let mut rolling = self.corners.iter().map(|c| c.rolling_resistance(v, c.static_load()));
+        let mut rolling = self.corners.iter().map(|c| c.rolling_resistance(v, c.static_load(), 0.0));
         let first = rolling.next().expect("a plant has at least one corner");
         let rolling = rolling.fold(first, |a, b| a + b);
         rolling + self.body.air_drag(v) + self.body.grade_force()

@@ -78,7 +78,7 @@ impl<const N: usize> Plant<N> {
             let (f_body, vert) =
                 corner.suspension.corner_derivative(vertical, mount, road, f_uv, corner.tire.load, corner.static_load(), &mut dvert);
             let f_x = -fit.mu.at(c) * vert.f_z;
-            let f_roll = corner.rolling_resistance(v, vert.f_z);
+            let f_roll = corner.rolling_resistance(v, vert.f_z, f_x);
             forces[k] = CornerForces { f_z: f_body, f_x: f_x - f_roll, f_ul: corner.uemf_on_vehicle(f_ul) };
             dy.corners[k] = dvert;
         }

@@ -1,7 +1,7 @@
 //! The Magic Formula's steady-state forces and moments (module docs of [`super`] for the
 //! equations and the choices among their published forms).
 
-use super::{MagicFormula, MfVersion};
+use super::{MagicFormula, MfCoefficients, MfVersion};
 use std::f64::consts::FRAC_2_PI;
 
 /// What the Magic Formula is evaluated at, in the tyre's W-axis system (ISO sign convention as
@@ -324,28 +324,48 @@ impl MagicFormula {
             + c.UNLOADED_RADIUS * c.LMX * (f_y * (c.QSX13 + c.QSX14 * g.abs()) - fz * c.QSX12 * g * g.abs())
     }
 
-    /// M_y, the rolling resistance moment (4.E70 in its MF-Tyre 6.1 form; MF 5.2's in
-    /// proportion to F_z), faded in over the first VXLOW of speed so that it vanishes at
-    /// standstill instead of jumping with the sign of V_x.
+    /// M_y, the rolling resistance moment ([`rolling_moment`]).
     fn my(&self, i: &MfInput, f_x: f64) -> f64 {
         let c = &self.c;
-        let (fz0, v) = (c.FNOMIN, i.v_x / c.LONGVL);
-        let speed_terms = c.QSY1 + c.QSY2 * f_x / fz0 + c.QSY3 * v.abs() + c.QSY4 * v.powi(4);
-        let m = match self.version {
-            MfVersion::Mf52 => -c.UNLOADED_RADIUS * i.f_z * c.LMY * speed_terms,
-            MfVersion::Mf61 | MfVersion::Mf62 => {
-                let p = i.pressure.unwrap_or(c.INFLPRES);
-                let pressure = if c.NOMPRES > 0.0 && p > 0.0 { pow(p / c.NOMPRES, c.QSY8) } else { 1.0 };
-                -c.UNLOADED_RADIUS
-                    * fz0
-                    * c.LMY
-                    * (speed_terms + (c.QSY5 + c.QSY6 * i.f_z / fz0) * i.gamma * i.gamma)
-                    * pow(i.f_z / fz0, c.QSY7)
-                    * pressure
-            }
-        };
-        m * (i.v_x / c.VXLOW).clamp(-1.0, 1.0)
+        rolling_moment(c, self.version, RollingInput { f_z: i.f_z, v_x: i.v_x, f_x, gamma: i.gamma }, pressure_factor(c, i.pressure))
     }
+}
+
+/// (p/p_0)^QSY8, the rolling resistance's pressure factor at `pressure` \[Pa\] (`None`: INFLPRES).
+pub(crate) fn pressure_factor(c: &MfCoefficients, pressure: Option<f64>) -> f64 {
+    let p = pressure.unwrap_or(c.INFLPRES);
+    if c.NOMPRES > 0.0 && p > 0.0 { pow(p / c.NOMPRES, c.QSY8) } else { 1.0 }
+}
+
+/// What the rolling resistance moment depends on: F_z, V_x, F_x \[N, m/s, N\] and γ \[rad\].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RollingInput {
+    pub f_z: f64,
+    pub v_x: f64,
+    pub f_x: f64,
+    pub gamma: f64,
+}
+
+/// M_y \[N·m\], the rolling resistance moment (4.E70 in its MF-Tyre 6.1 form; MF 5.2's in
+/// proportion to F_z) with the pressure factor `pressure` = (p/p_0)^QSY8, faded in over the
+/// first VXLOW of speed so that it vanishes at standstill instead of jumping with the sign of
+/// V_x. Negative when rolling forward: it opposes the spin.
+#[inline]
+pub(crate) fn rolling_moment(c: &MfCoefficients, version: MfVersion, i: RollingInput, pressure: f64) -> f64 {
+    let (fz0, v) = (c.FNOMIN, i.v_x / c.LONGVL);
+    let speed_terms = c.QSY1 + c.QSY2 * i.f_x / fz0 + c.QSY3 * v.abs() + c.QSY4 * v.powi(4);
+    let m = match version {
+        MfVersion::Mf52 => -c.UNLOADED_RADIUS * i.f_z * c.LMY * speed_terms,
+        MfVersion::Mf61 | MfVersion::Mf62 => {
+            -c.UNLOADED_RADIUS
+                * fz0
+                * c.LMY
+                * (speed_terms + (c.QSY5 + c.QSY6 * i.f_z / fz0) * i.gamma * i.gamma)
+                * pow(i.f_z / fz0, c.QSY7)
+                * pressure
+        }
+    };
+    m * (i.v_x / c.VXLOW).clamp(-1.0, 1.0)
 }
 
 /// The trail's cosine form, `D cos(C atan(B x − E (B x − atan(B x))))`.

@@ -1,6 +1,7 @@
 //! The Magic Formula's pure longitudinal curve as the corner's wheel uses it: upright, at a
 //! fixed pressure, as a friction coefficient of the slip ratio λ and the load, with its slope.
 
+use super::eval::{RollingInput, pressure_factor, rolling_moment};
 use super::{MagicFormula, MfError};
 
 /// F_x0(κ, F_z) of a [`MagicFormula`] at γ = 0 and a fixed pressure, with every factor that
@@ -23,6 +24,8 @@ pub struct MfLongitudinal {
     h1: f64,
     v0: f64,
     v1: f64,
+    /// (p/p_0)^QSY8 at the curve's pressure.
+    pressure_my: f64,
     /// The tyre it came from.
     tire: MagicFormula,
 }
@@ -62,8 +65,18 @@ impl MfLongitudinal {
             h1: c.PHX2 * c.LHX,
             v0: c.PVX1 * c.LVX * c.LMUX,
             v1: c.PVX2 * c.LVX * c.LMUX,
+            pressure_my: pressure_factor(c, Some(p)),
             tire: tire.clone(),
         })
+    }
+
+    /// M_y \[N·m\], the upright tyre's rolling resistance moment at load `f_z` \[N\], speed `v`
+    /// \[m/s\] and longitudinal force `f_x` \[N\] (forward positive), at the curve's pressure:
+    /// the full evaluation's, negative when rolling forward.
+    #[inline]
+    pub fn rolling_moment(&self, f_z: f64, v: f64, f_x: f64) -> f64 {
+        let input = RollingInput { f_z, v_x: v, f_x, gamma: 0.0 };
+        rolling_moment(&self.tire.c, self.tire.version, input, self.pressure_my)
     }
 
     /// The tyre the curve came from.
