@@ -56,6 +56,15 @@ pub struct RunFacts {
     pub wall_time_s: f64,
 }
 
+/// The low-speed damping of transient slip (docs/MODEL.md §3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LowSpeedDamping {
+    /// d_0 — its weight on the slip speed at standstill \[s/m\].
+    pub d0_s_per_m: f64,
+    /// V_low — the speed below which it fades in \[m/s\].
+    pub v_low_m_s: f64,
+}
+
 /// Facts of the built model that a reader of the results needs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelFacts {
@@ -81,6 +90,14 @@ pub struct ModelFacts {
     /// scenario gave them), None for Burckhardt's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tire_defaulted_keys: Option<Vec<String>>,
+    /// With transient slip on (`tire.relaxation`): σ_κ at the first corner's static load \[m\],
+    /// None without it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tire_relaxation_length_m: Option<f64>,
+    /// With transient slip on: the low-speed damping d_0 at standstill \[s/m\] and the speed
+    /// V_low below which it fades in \[m/s\], None without it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tire_low_speed_damping: Option<LowSpeedDamping>,
     /// Whether the machine is on.
     pub motor: bool,
     /// Which machine (None without one).
@@ -199,6 +216,8 @@ impl ModelFacts {
                     .map(|k| k.name.to_string())
                     .collect()
             }),
+            tire_relaxation_length_m: corner.relaxation().map(|r| r.sigma(corner.static_load(), corner.friction())),
+            tire_low_speed_damping: corner.relaxation().map(|r| LowSpeedDamping { d0_s_per_m: r.damping(), v_low_m_s: r.v_low() }),
             motor,
             machine: motor.then_some(resolved.motor.kind),
             eccentricity_case: srm(&resolved.motor).map(|m| m.eccentricity.case().to_string()),

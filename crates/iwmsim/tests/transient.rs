@@ -30,6 +30,12 @@ fn the_relaxation_length_comes_from_the_file_by_its_version() {
     let hand = f_z * pkx1 / (400000.0 * (1.0 + 0.2 * 0.3 + 0.1 * 0.09));
     let sigma = r.relaxation().unwrap().sigma(f_z, r.friction());
     assert!((sigma - hand).abs() < 1e-12 * hand, "MF 6.1: {sigma} m vs {hand} m");
+    // The summary names σ_κ at the static load and the low-speed damping.
+    let sim = r.build().unwrap();
+    let facts = iwmsim::summary::ModelFacts::of(&r, &sim);
+    let corner = &sim.corners()[0];
+    assert_eq!(facts.tire_relaxation_length_m, Some(r.relaxation().unwrap().sigma(corner.static_load(), r.friction())));
+    assert_eq!(facts.tire_low_speed_damping.map(|d| d.v_low_m_s), Some(r.tire.mf["VXLOW"]));
 
     let r = scenario_file::resolve(
         &mf,

@@ -127,6 +127,9 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             m.tire_defaulted_keys.as_ref().map_or(0, Vec::len)
         );
     }
+    if let Some(sigma) = m.tire_relaxation_length_m {
+        println!("transient slip  relaxation length {sigma:.3} m at the static load");
+    }
     let driven = c.drive_saturated_s.is_some();
     match sc.manoeuvre.kind() {
         "emergency_braking" => {

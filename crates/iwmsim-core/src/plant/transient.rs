@@ -28,13 +28,15 @@ impl Corner {
     /// The wheel at speed `v` \[m/s\] and corner state `s` under load `f_z` \[N\] and motor
     /// torque `motor_torque` \[N·m\] with transient slip `r`: the [`Wheel`] (its `slip` the
     /// kinematic slip ratio, what the ABS measures; its `mu` the curve's at the tyre's slip) and
-    /// dκ'/dt \[1/s\].
+    /// dκ'/dt \[1/s\] (0 with the speed held).
     #[inline(always)]
     pub fn wheel_transient(&self, r: &Relaxation, v: f64, s: &CornerState, f_z: f64, motor_torque: f64, u: &Inputs) -> (Wheel, f64) {
         let t = self.tire_slip(r, v, s.omega, s.slip_transient);
         let mu = self.friction.mu(t.slip, f_z);
         let w = self.wheel_at(self.slip(v, s.omega), mu, s.omega, s.hydraulic_torque, f_z, motor_torque, u);
-        let rate = transient_rate(s.slip_transient, v, s.omega * self.r_e(), r.sigma(f_z, &self.friction));
+        // With the speed held (the lead-in, an idle cruise) the wheel rolls freely and κ' stays:
+        // its relaxation there would only integrate the round-off of ωR_e − v.
+        let rate = if u.hold_speed { 0.0 } else { transient_rate(s.slip_transient, v, s.omega * self.r_e(), r.sigma(f_z, &self.friction)) };
         (w, rate)
     }
 }
@@ -121,5 +123,7 @@ mod tests {
         assert_eq!(w.mu, c.friction().mu(0.05, f_z));
         assert_eq!(w.slip, c.slip(v, s.omega), "the wheel's slip is the kinematic one, what the ABS measures");
         assert_eq!(w.f_x, -w.mu * f_z);
+        let held = Inputs { hold_speed: true, ..Inputs::default() };
+        assert_eq!(c.wheel_transient(r, v, &s, f_z, 0.0, &held).1, 0.0, "with the speed held κ' stays");
     }
 }
