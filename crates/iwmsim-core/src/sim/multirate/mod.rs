@@ -4,9 +4,9 @@
 //! The plant's states split in two groups by their time scale:
 //!
 //! - the **fast group**, per corner: the machine's slots (the SRM's phase currents), the wheel
-//!   speed ω and angle θ, the hydraulic torque and the energy integrals. The currents switch
-//!   with the chopper at 100 kHz and the wheel's slip dynamics become stiff near lock and at
-//!   low speed. They advance at the fine step `dt`, the chopper sampling on its own period as in
+//!   speed ω and angle θ, the hydraulic torque, the energy integrals and the tyre's relaxed slip
+//!   κ' (with transient slip on, [`transient`]). The currents switch with the chopper at
+//!   100 kHz and the wheel's slip dynamics become stiff near lock and at low speed. They advance at the fine step `dt`, the chopper sampling on its own period as in
 //!   the reference: the SRM's currents by one motor evaluation per sub-step corrected onto the
 //!   flux ([`crate::motor::srm::fast`]), the map machine's torque by its lag's exact solution,
 //!   the wheel by the linearly implicit trapezoid rule ([`crate::plant::Corner::advance_wheel`]);
