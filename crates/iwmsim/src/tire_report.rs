@@ -1,6 +1,7 @@
 //! `iwmsim tire FILE.tir`: a Magic Formula tyre's characteristics. The pure-slip peaks at three
-//! loads (half, one and one and a half times FNOMIN, kept inside the file's load range), and
-//! four charts with their CSV:
+//! loads (half, one and one and a half times FNOMIN, kept inside the file's load range), with
+//! the relaxation lengths σ_κ and σ_α there where the file gives them, and four charts with
+//! their CSV:
 //! - F_x(κ) at the three loads;
 //! - F_y(α) at the three loads;
 //! - the combined-slip friction ellipse at FNOMIN: F_y against F_x over κ ∈ \[−1, 1\] at α = 1,
@@ -19,6 +20,7 @@ use crate::error::Result;
 use crate::plot::{Chart, Legend, Series, render};
 use crate::tir::{TireFile, read_tir};
 use crate::write::write_atomic;
+use iwmsim_core::tire::relaxation::{file_lateral_length, file_longitudinal_length};
 
 /// The peaks at one load.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +33,11 @@ pub struct LoadPeaks {
     pub driving: MfPeak,
     /// The peak of |F_y0|/F_z and its α \[rad\].
     pub lateral: MfPeak,
+    /// σ_κ, the longitudinal relaxation length \[m\], where the file gives one
+    /// ([`iwmsim_core::tire::relaxation::file_longitudinal_length`]).
+    pub sigma_kappa: Option<f64>,
+    /// σ_α, the lateral relaxation length \[m\], where the file gives one.
+    pub sigma_alpha: Option<f64>,
 }
 
 /// A tyre file's report (module docs).
@@ -59,6 +66,8 @@ pub fn tire_report(path: &Path) -> Result<TireReport> {
             braking: t.peak_longitudinal(f_z, false),
             driving: t.peak_longitudinal(f_z, true),
             lateral: t.peak_lateral(f_z),
+            sigma_kappa: file_longitudinal_length(t, f_z),
+            sigma_alpha: file_lateral_length(t, f_z),
         })
         .collect();
     Ok(TireReport { file, peaks })
@@ -88,6 +97,7 @@ impl TireReport {
                     "mu_x_braking": p.braking.mu, "kappa_braking": p.braking.slip,
                     "mu_x_driving": p.driving.mu, "kappa_driving": p.driving.slip,
                     "mu_y": p.lateral.mu, "alpha_rad": p.lateral.slip,
+                    "sigma_kappa_m": p.sigma_kappa, "sigma_alpha_m": p.sigma_alpha,
                 })
             })
             .collect();

@@ -1,6 +1,7 @@
 //! The tyre's transient slip in a run (`tire.relaxation`, docs/MODEL.md §3): its length from a
-//! property file by its published forms, the stop as the length shrinks to zero, and the errors
-//! (the stop to standstill is `tire.rs`'s, with and without transient slip).
+//! property file by its published forms (and the lateral one, in `iwmsim tire`), the stop as the
+//! length shrinks to zero, and the errors (the stop to standstill is `tire.rs`'s, with and
+//! without transient slip).
 
 use iwmsim::{NoRecorder, Override, Source, scenario_file};
 
@@ -73,4 +74,44 @@ fn the_stop_tends_to_the_kinematic_tyres_as_the_relaxation_length_shrinks() {
     assert!(((cm - off) / off).abs() < 1e-4, "σ 1 cm: {cm} m vs {off} m");
     assert!((cm - off).abs() < 0.2 * (five - off).abs(), "{off} m, 1 cm {cm} m, 5 cm {five} m");
     assert!(thirty > five && five > off, "{off} < {five} < {thirty} m");
+}
+
+/// `iwmsim tire` gives a file's relaxation lengths at its three loads by the same forms: σ_κ =
+/// K_xκ/C_x and σ_α = K_yα/C_y for MF 6.1 (here K_yα = |PKY1| FNOMIN sin(atan(F_z/(PKY2
+/// FNOMIN))) with PKY4 = 1, by hand), σ_α = PTY1 sin(2 atan(F_z/(PTY2 FNOMIN))) R0 for MF 5.2,
+/// and none for a file that gives no stiffness.
+#[test]
+fn the_tyre_report_gives_the_files_relaxation_lengths() {
+    let tmp = tempfile::tempdir().unwrap();
+    let shipped = iwmsim::tir::SHIPPED_TIRES[0].1;
+    let structural =
+        shipped.replacen("[VERTICAL]", "[STRUCTURAL]\nLONGITUDINAL_STIFFNESS = 400000\nLATERAL_STIFFNESS = 150000\n[VERTICAL]", 1);
+    let path = tmp.path().join("st.tir");
+    std::fs::write(&path, &structural).unwrap();
+    let r = iwmsim::tire_report::tire_report(&path).unwrap();
+    let c = &r.file.tire.c;
+    for p in &r.peaks {
+        let k_x = p.f_z * c.PKX1;
+        let k_y = c.PKY1.abs() * c.FNOMIN * (p.f_z / (c.PKY2 * c.FNOMIN)).atan().sin();
+        let (sk, sa) = (p.sigma_kappa.unwrap(), p.sigma_alpha.unwrap());
+        assert!((sk - k_x / 400000.0).abs() < 1e-12 * sk, "σ_κ {sk} at {} N", p.f_z);
+        assert!((sa - k_y / 150000.0).abs() < 1e-9 * sa, "σ_α {sa} at {} N", p.f_z);
+    }
+    let mf52 = shipped.replacen("FITTYP                   = 61", "FITTYP = 52", 1).replacen(
+        "[LATERAL_COEFFICIENTS]",
+        "[LATERAL_COEFFICIENTS]\nPTY1 = 2.1\nPTY2 = 1.9",
+        1,
+    );
+    std::fs::write(&path, &mf52).unwrap();
+    let r = iwmsim::tire_report::tire_report(&path).unwrap();
+    let c = &r.file.tire.c;
+    for p in &r.peaks {
+        let hand = 2.1 * (2.0 * (p.f_z / (1.9 * c.FNOMIN)).atan()).sin() * c.UNLOADED_RADIUS;
+        assert!((p.sigma_alpha.unwrap() - hand).abs() < 1e-12 * hand);
+        assert_eq!(p.sigma_kappa, None, "no PTX1");
+    }
+    std::fs::write(&path, shipped).unwrap();
+    let r = iwmsim::tire_report::tire_report(&path).unwrap();
+    assert!(r.peaks.iter().all(|p| p.sigma_kappa.is_none() && p.sigma_alpha.is_none()));
+    assert!(r.to_json()["peaks"][0]["sigma_kappa_m"].is_null());
 }

@@ -412,6 +412,15 @@ pub(crate) fn tire(args: TireArgs) -> Result<()> {
             p.lateral.slip.to_degrees()
         );
     }
+    let length = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3}"));
+    if report.peaks.iter().any(|p| p.sigma_kappa.is_some() || p.sigma_alpha.is_some()) {
+        let at = |f: fn(&iwmsim::tire_report::LoadPeaks) -> Option<f64>| {
+            report.peaks.iter().map(|p| length(f(p))).collect::<Vec<_>>().join(", ")
+        };
+        println!("relaxation      sigma_kappa [m] {} and sigma_alpha [m] {} at these loads", at(|p| p.sigma_kappa), at(|p| p.sigma_alpha));
+    } else {
+        println!("relaxation      the file gives no relaxation length (tire.relaxation.kind = \"length\" sets one)");
+    }
     println!("written         {}", out.display());
     Ok(())
 }

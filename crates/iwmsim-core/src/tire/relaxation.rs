@@ -247,6 +247,44 @@ impl Relaxation {
     }
 }
 
+/// σ_κ \[m\] of a property file at load `f_z` \[N\], upright at the file's pressure (module
+/// docs: K_xκ/C_x for MF 6.x, PTX1–PTX3 for MF 5.2), or `None` where the file gives neither
+/// LONGITUDINAL_STIFFNESS (6.x) nor PTX1 (5.2).
+pub fn file_longitudinal_length(t: &MagicFormula, f_z: f64) -> Option<f64> {
+    let length = Relaxation::of_file(t).ok()?;
+    let curve = Friction::MagicFormula(Box::new(super::mf::MfLongitudinal::new(t, None).ok()?));
+    Some(Relaxation { length, v_low: 1.0, d0: 0.0 }.sigma(f_z, &curve))
+}
+
+/// σ_α \[m\], the lateral relaxation length of a property file at load `f_z` \[N\], upright at
+/// the file's pressure: MF 6.x K_yα/C_y with C_y = LATERAL_STIFFNESS (1 + PCFY1 dfz + PCFY2
+/// dfz²)(1 + PCFY3 dpi) (Pacejka 2012, A3.9–A3.10); MF 5.2 PTY1 sin(2 atan(F_z/(PTY2 F_z0')))
+/// R0 LFZO LSGAL. `None` where the file gives neither LATERAL_STIFFNESS (6.x) nor PTY1 (5.2).
+/// For the vehicle's slip angles; the quarter car has none.
+pub fn file_lateral_length(t: &MagicFormula, f_z: f64) -> Option<f64> {
+    let c = &t.c;
+    let fz0p = c.LFZO * c.FNOMIN;
+    let sigma = match t.version {
+        MfVersion::Mf52 => {
+            if c.PTY1 <= 0.0 || c.PTY2 == 0.0 {
+                return None;
+            }
+            c.PTY1 * (2.0 * (f_z / (c.PTY2 * fz0p)).atan()).sin() * c.UNLOADED_RADIUS * c.LFZO * c.LSGAL
+        }
+        _ => {
+            if c.LATERAL_STIFFNESS <= 0.0 {
+                return None;
+            }
+            let dfz = (f_z - fz0p) / fz0p;
+            let dpi = if c.NOMPRES > 0.0 { (c.INFLPRES - c.NOMPRES) / c.NOMPRES } else { 0.0 };
+            let c_y = c.LATERAL_STIFFNESS * (1.0 + dfz * (c.PCFY1 + c.PCFY2 * dfz)) * (1.0 + c.PCFY3 * dpi);
+            let k_ya = t.evaluate(&super::mf::MfInput::lateral(t, 0.0, f_z)).k_ya.abs();
+            if c_y > 0.0 { k_ya / c_y } else { return None }
+        }
+    };
+    Some(sigma.max(SIGMA_MIN))
+}
+
 /// dκ'/dt \[1/s\] at transient slip `kappa`, speed `v` \[m/s\], wheel rim speed `omega_r` = ωR_e
 /// \[m/s\] and relaxation length `sigma` \[m\].
 #[inline(always)]
