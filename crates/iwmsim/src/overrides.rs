@@ -109,9 +109,9 @@ pub fn apply(table: &mut toml::Table, ov: &Override, defaults: &toml::Value) -> 
         if kind.as_deref() != Some(variant) {
             return Err(ov.error(
                 format!(
-                    "`{}` applies only when {section}.kind = \"{variant}\" (here it is \"{}\"); set {section}.kind first",
+                    "`{}` applies only when {section}.kind = \"{variant}\" ({}); set {section}.kind first",
                     ov.path,
-                    kind.unwrap_or_default()
+                    kind.map_or("here it is not set, so the default".to_string(), |k| format!("here it is \"{k}\""))
                 ),
                 format!("{section}.kind = \"{variant}\""),
             ));
@@ -257,7 +257,10 @@ fn walk(table: &toml::Table, prefix: &str) -> std::result::Result<(), KeyError> 
                 {
                     return Err((
                         path.clone(),
-                        format!("is a key of {prefix}.kind = \"{variant}\", not of \"{}\"", kind.unwrap_or_default()),
+                        format!(
+                            "is a key of {prefix}.kind = \"{variant}\", not of {}",
+                            kind.map_or("the default (no kind set)".to_string(), |k| format!("\"{k}\""))
+                        ),
                         format!("{prefix}.kind = \"{variant}\""),
                     ));
                 }

@@ -56,7 +56,10 @@ fn the_relaxation_length_comes_from_the_file_by_its_version() {
     let e = scenario_file::resolve(&Source::Default, &sets(&["tire.relaxation.kind=length"])).unwrap_err().to_string();
     assert!(e.contains("tire.relaxation.length"), "{e}");
     let e = scenario_file::resolve(&Source::Default, &sets(&["tire.relaxation.length=0.1"])).unwrap_err().to_string();
-    assert!(e.contains("tire.relaxation.kind = \"length\""), "{e}");
+    assert!(e.contains("tire.relaxation.kind = \"length\"") && e.contains("not set, so the default"), "{e}");
+    let text = "[tire.relaxation]\nlength = 0.1\n";
+    let e = scenario_file::resolve(&Source::Text(text.into()), &[]).unwrap_err().to_string();
+    assert!(e.contains("tire.relaxation.length") && e.contains("not of the default (no kind set)"), "{e}");
 }
 
 /// As σ_κ shrinks the transient tyre becomes the kinematic one: the 80 km/h stop's distance
