@@ -187,7 +187,7 @@ impl Relaxation {
     fn of_file(t: &MagicFormula) -> Result<Length, (&'static str, String)> {
         let c = &t.c;
         let fz0p = c.LFZO * c.FNOMIN;
-        let dpi = if c.NOMPRES > 0.0 { (c.INFLPRES - c.NOMPRES) / c.NOMPRES } else { 0.0 };
+        let dpi = c.dpi(c.INFLPRES);
         match t.version {
             MfVersion::Mf52 => {
                 if c.PTX1 <= 0.0 {
@@ -276,7 +276,7 @@ pub fn file_lateral_length(t: &MagicFormula, f_z: f64) -> Option<f64> {
                 return None;
             }
             let dfz = (f_z - fz0p) / fz0p;
-            let dpi = if c.NOMPRES > 0.0 { (c.INFLPRES - c.NOMPRES) / c.NOMPRES } else { 0.0 };
+            let dpi = c.dpi(c.INFLPRES);
             let c_y = c.LATERAL_STIFFNESS * (1.0 + dfz * (c.PCFY1 + c.PCFY2 * dfz)) * (1.0 + c.PCFY3 * dpi);
             let k_ya = t.evaluate(&super::mf::MfInput::lateral(t, 0.0, f_z)).k_ya.abs();
             if c_y > 0.0 { k_ya / c_y } else { return None }

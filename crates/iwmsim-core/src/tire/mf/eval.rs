@@ -107,7 +107,7 @@ fn pow(x: f64, e: f64) -> f64 {
 
 /// e^x, exactly 1 at x = 0 without a call to `exp`.
 #[inline(always)]
-fn exp_or_one(x: f64) -> f64 {
+pub(super) fn exp_or_one(x: f64) -> f64 {
     if x == 0.0 { 1.0 } else { x.exp() }
 }
 
@@ -148,7 +148,7 @@ impl MagicFormula {
         let fz0p = c.LFZO * c.FNOMIN; // (4.E1)
         let dfz = (i.f_z - fz0p) / fz0p; // (4.E2a)
         let p = i.pressure.unwrap_or(c.INFLPRES);
-        let dpi = if c.NOMPRES > 0.0 { (p - c.NOMPRES) / c.NOMPRES } else { 0.0 }; // (4.E2b)
+        let dpi = c.dpi(p); // (4.E2b)
         let v = i.v_x.abs();
         let slip_speed = v * i.kappa.hypot(i.alpha.tan()); // |V_s| from (4.E5) and (2.12)
         let decay = 1.0 + c.LMUV * slip_speed / c.LONGVL; // (4.E7)

@@ -98,6 +98,15 @@ pub struct MagicFormula {
     pub c: MfCoefficients,
 }
 
+impl MfCoefficients {
+    /// dpi — the pressure increment (p − NOMPRES)/NOMPRES at pressure `p` \[Pa\] (4.E2b); 0
+    /// where the file gives no nominal pressure.
+    #[inline]
+    pub fn dpi(&self, p: f64) -> f64 {
+        if self.NOMPRES > 0.0 { (p - self.NOMPRES) / self.NOMPRES } else { 0.0 }
+    }
+}
+
 /// A tyre that cannot be evaluated: the key at fault and what is wrong with it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MfError {
@@ -169,7 +178,7 @@ impl MagicFormula {
         if c.VERTICAL_STIFFNESS <= 0.0 {
             return None;
         }
-        let dpi = if c.NOMPRES > 0.0 { (c.INFLPRES - c.NOMPRES) / c.NOMPRES } else { 0.0 };
+        let dpi = c.dpi(c.INFLPRES);
         let c_z = c.VERTICAL_STIFFNESS * (1.0 + c.PFZ1 * dpi);
         let rho = f_z / c.FNOMIN;
         let r_e = c.UNLOADED_RADIUS * c.Q_RE0 - c.FNOMIN / c_z * (c.DREFF * (c.BREFF * rho).atan() + c.FREFF * rho);

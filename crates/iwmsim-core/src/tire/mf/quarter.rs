@@ -1,7 +1,7 @@
 //! The Magic Formula's pure longitudinal curve as the corner's wheel uses it: upright, at a
 //! fixed pressure, as a friction coefficient of the slip ratio λ and the load, with its slope.
 
-use super::eval::{RollingInput, pressure_factor, rolling_moment};
+use super::eval::{RollingInput, exp_or_one, pressure_factor, rolling_moment};
 use super::{MagicFormula, MfError};
 
 /// F_x0(κ, F_z) of a [`MagicFormula`] at γ = 0 and a fixed pressure, with every factor that
@@ -46,7 +46,7 @@ impl MfLongitudinal {
             });
         }
         let p = pressure.unwrap_or(c.INFLPRES);
-        let dpi = if c.NOMPRES > 0.0 { (p - c.NOMPRES) / c.NOMPRES } else { 0.0 };
+        let dpi = c.dpi(p);
         let mu_p = (1.0 + c.PPX3 * dpi + c.PPX4 * dpi * dpi) * c.LMUX;
         let k_p = (1.0 + c.PPX1 * dpi + c.PPX2 * dpi * dpi) * c.LKX;
         Ok(Self {
@@ -86,10 +86,10 @@ impl MfLongitudinal {
 
     /// K_xκ — the slip stiffness \[N\] at load `f_z` \[N\] (4.E15): F_z (PKX1 + PKX2 dfz)
     /// exp(PKX3 dfz), with the pressure and LKX folded in.
-    #[inline]
+    #[inline(always)]
     pub fn slip_stiffness(&self, f_z: f64) -> f64 {
         let dfz = (f_z - self.fz0p) / self.fz0p;
-        f_z * (self.k0 + self.k1 * dfz) * if self.k_exp == 0.0 { 1.0 } else { (self.k_exp * dfz).exp() }
+        f_z * (self.k0 + self.k1 * dfz) * exp_or_one(self.k_exp * dfz)
     }
 
     /// (F_x0, ∂F_x0/∂κ) \[N\], \[N\] at slip κ and load `f_z` \[N\] > 0.
@@ -98,7 +98,7 @@ impl MfLongitudinal {
         let dfz = (f_z - self.fz0p) / self.fz0p;
         let mu = self.mu0 + self.mu1 * dfz;
         let d = mu * f_z;
-        let k = f_z * (self.k0 + self.k1 * dfz) * if self.k_exp == 0.0 { 1.0 } else { (self.k_exp * dfz).exp() };
+        let k = self.slip_stiffness(f_z);
         let b = k / (self.cx * d + 1e-6 * if d >= 0.0 { 1.0 } else { -1.0 });
         let x = kappa + self.h0 + self.h1 * dfz;
         let e_sign = if x >= 0.0 { 1.0 } else { -1.0 };
