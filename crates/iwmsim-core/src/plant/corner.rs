@@ -91,15 +91,16 @@ impl Default for TireParams {
 impl TireParams {
     /// Validates; errors named under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        // `load` is an enum: serde has already admitted only its variants. The relaxation is
-        // checked where it is resolved, against the friction curve (`Relaxation::new`).
+        // `load` is an enum: serde has already admitted only its variants. The relaxation's
+        // values are checked here; what needs the friction curve (a length where one is needed,
+        // a file that gives one) where it is resolved (`Relaxation::new`).
         let Self {
             kind: _,
             mf: _,
             file,
             geometry: _,
             source: _,
-            relaxation: _,
+            relaxation,
             load: _,
             rolling_resistance,
             slip_v_min,
@@ -115,6 +116,12 @@ impl TireParams {
         }
         let (rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps) =
             (*rolling_resistance, *slip_v_min, *rolling_v_eps, *brake_omega_eps);
+        let RelaxationParams { kind: _, length, v_low, damping_ratio } = *relaxation;
+        for (key, value) in [("length", length), ("v_low", v_low), ("damping_ratio", Some(damping_ratio))] {
+            if let Some(value) = value {
+                check(&format!("{prefix}.relaxation.{key}"), value)?;
+            }
+        }
         for (key, value) in [
             ("rolling_resistance", rolling_resistance),
             ("slip_v_min", slip_v_min),

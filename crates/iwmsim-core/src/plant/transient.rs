@@ -110,6 +110,25 @@ mod tests {
         assert!(k.last().unwrap().abs() < 0.02e-4, "decayed: {}", k.last().unwrap());
     }
 
+    /// The relaxation's values are checked against the parameter table with the scenario, each
+    /// error naming its field.
+    #[test]
+    fn bad_relaxation_values_name_their_field() {
+        for (field, set) in [
+            ("tire.relaxation.damping_ratio", &(|p: &mut RelaxationParams| p.damping_ratio = -1.0) as &dyn Fn(&mut RelaxationParams)),
+            ("tire.relaxation.length", &|p: &mut RelaxationParams| p.length = Some(0.0)),
+            ("tire.relaxation.v_low", &|p: &mut RelaxationParams| p.v_low = Some(f64::NAN)),
+        ] {
+            let mut s = crate::Scenario::default();
+            s.tire.relaxation = RelaxationParams { kind: RelaxationKind::Length, length: Some(0.1), ..RelaxationParams::default() };
+            set(&mut s.tire.relaxation);
+            match s.resolve().unwrap_err() {
+                crate::Error::InvalidParameter { name, .. } => assert_eq!(name, field),
+                other => panic!("{field}: {other}"),
+            }
+        }
+    }
+
     /// The corner's rates are the equations': dκ'/dt = (ωR_e − v − |v| κ')/σ, and the force is
     /// the curve's at κ_eff (above V_low, κ' itself).
     #[test]

@@ -136,6 +136,9 @@ pub struct RelaxationError {
 impl Relaxation {
     /// The relaxation of `p` for the friction curve `friction` at the static load `f_z0` \[N\],
     /// on a wheel of inertia `j_wheel` \[kg·m²\] and rolling radius `r_e` \[m\]; `None` when off.
+    /// The values' ranges are the parameter table's, checked with the scenario
+    /// (`TireParams::validate`); this checks what needs the curve: a length where one is
+    /// needed, a file that gives one.
     pub fn new(p: &RelaxationParams, friction: &Friction, f_z0: f64, j_wheel: f64, r_e: f64) -> Result<Option<Self>, RelaxationError> {
         let err = |field: &str, value: String, expected: &str| RelaxationError { field: field.into(), value, expected: expected.into() };
         let mf = match friction {
@@ -145,8 +148,7 @@ impl Relaxation {
         let length = match p.kind {
             RelaxationKind::Off => return Ok(None),
             RelaxationKind::Length => match p.length {
-                Some(l) if l.is_finite() && (SIGMA_MIN..=10.0).contains(&l) => Length::Constant(l),
-                Some(l) => return Err(err("tire.relaxation.length", l.to_string(), "a finite number in [0.001, 10] m")),
+                Some(l) => Length::Constant(l),
                 None => {
                     return Err(err(
                         "tire.relaxation.length",
@@ -168,12 +170,6 @@ impl Relaxation {
             }
         };
         let v_low = p.v_low.or(mf.map(|t| t.c.VXLOW)).unwrap_or(1.0);
-        if !(v_low.is_finite() && v_low > 0.0 && v_low <= 10.0) {
-            return Err(err("tire.relaxation.v_low", v_low.to_string(), "a finite number in (0, 10] m/s"));
-        }
-        if !(p.damping_ratio.is_finite() && (0.0..=10.0).contains(&p.damping_ratio)) {
-            return Err(err("tire.relaxation.damping_ratio", p.damping_ratio.to_string(), "a finite number in [0, 10] (1: critical)"));
-        }
         let mut r = Self { length, v_low, d0: 0.0 };
         // C_Fκ at the static load: F_z0 |dμ/dλ| at λ = 0.
         let c_fk = f_z0 * friction.mu_slope(0.0, f_z0).1.abs();
@@ -370,8 +366,6 @@ mod tests {
         assert_eq!(Relaxation::new(&none, &f, 3000.0, 0.9, 0.3).unwrap_err().field, "tire.relaxation.length");
         let file = RelaxationParams { kind: RelaxationKind::File, ..RelaxationParams::default() };
         assert_eq!(Relaxation::new(&file, &f, 3000.0, 0.9, 0.3).unwrap_err().field, "tire.relaxation.kind");
-        let zeta = RelaxationParams { kind: RelaxationKind::Length, length: Some(0.1), v_low: None, damping_ratio: -1.0 };
-        assert_eq!(Relaxation::new(&zeta, &f, 3000.0, 0.9, 0.3).unwrap_err().field, "tire.relaxation.damping_ratio");
         assert_eq!(Relaxation::new(&RelaxationParams::default(), &f, 3000.0, 0.9, 0.3), Ok(None));
     }
 }
