@@ -679,9 +679,10 @@ impl ResolvedScenario {
     /// What the lead-in depends on ([`crate::Simulation::run_shared`]): the resolved scenario
     /// with what acts only in the window set to fixed values. The lead-in holds the speed and ω,
     /// so the surface and its friction reach no state (μ only forms the discarded F_x), nor do
-    /// the ABS and traction-control target slips the surface implies. The machine is
-    /// de-energised in the lead-in (no current, so no force), so the static and dynamic
-    /// longitudinal eccentricity reach none either. Everything else is part of the key.
+    /// the ABS and traction-control target slips the surface implies, nor the tyre's transient
+    /// slip (held with the speed). The machine is de-energised in the lead-in (no current, so no
+    /// force), so the static and dynamic longitudinal eccentricity reach none either.
+    /// Everything else is part of the key.
     pub(crate) fn lead_in_key(&self) -> ResolvedScenario {
         let mut r = self.clone();
         r.scenario.road.surface = String::new();
@@ -691,6 +692,8 @@ impl ResolvedScenario {
         r.scenario.tire.mf.clear();
         r.scenario.tire.source = None;
         r.scenario.tire.geometry = None;
+        r.scenario.tire.relaxation = Default::default();
+        r.relaxation = None;
         if let BrakeControllerSpec::AbsPid(p) = &mut r.scenario.brake.controller {
             p.target_slip = None;
         }

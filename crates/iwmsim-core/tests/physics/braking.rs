@@ -405,6 +405,10 @@ fn shared_lead_ins_change_no_result() {
         scenario(&|s| s.motor.eccentricity.static_x = 0.4),
         scenario(&|s| s.motor.eccentricity.dynamic_x = true),
         scenario(&|s| {
+            s.tire.relaxation.kind = iwmsim_core::tire::relaxation::RelaxationKind::Length;
+            s.tire.relaxation.length = Some(0.2);
+        }),
+        scenario(&|s| {
             if let BrakeControllerSpec::AbsPid(p) = &mut s.brake.controller {
                 p.target_slip = Some(0.12);
             }
