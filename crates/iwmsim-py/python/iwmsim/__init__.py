@@ -374,7 +374,8 @@ def tire(file: str, *, out: Optional[str] = None, force: bool = False) -> dict:
     """A Magic Formula tyre's characteristics from its property file (``iwmsim tire``):
     ``version``, ``fnomin_n``, ``unloaded_radius_m``, ``peaks`` at three loads (``f_z_n``,
     ``mu_x_braking`` at ``kappa_braking``, ``mu_x_driving`` at ``kappa_driving``, ``mu_y`` at
-    ``alpha_rad``), the ``defaulted`` keys and the reader's ``warnings``. Writes ``report.json``
+    ``alpha_rad``, and the relaxation lengths ``sigma_kappa_m`` and ``sigma_alpha_m``, None where
+    the file gives none), the ``defaulted`` keys and the reader's ``warnings``. Writes ``report.json``
     and the curves' CSV and plots into ``out`` (default as the command's: ``out/tire-<file
     name>``). A file that cannot be read raises ScenarioError naming the key (``field``)."""
     return json.loads(_call(_native.tire, str(file), out=out, force=force))
