@@ -1,20 +1,32 @@
 //! The body (chassis): its mass, its air drag, the road's slope under it and its own states,
-//! the longitudinal motion and the heave of the sprung mass (paper Eq. 1, rows 1 and 3). Its
-//! corners ([`super::corner`]) hang from it at their mounts; it integrates the forces they
-//! return.
+//! the longitudinal motion, the heave of the sprung mass (paper Eq. 1, rows 1 and 3) and, for a
+//! body with axles, its pitch. Its corners ([`super::corner`]) hang from it at their mounts; it
+//! integrates the forces they return.
 //!
 //! # Equations
 //!
 //! ```text
 //! M v̇     = Σ_c (F_x,c − F_roll,c) − F_air − M g sin α (+ Σ_c F_ul,c in the `paper` UEMF mode, E16)
 //! m_b z̈_b = Σ_c F_s,c                     (F_s,c the force of corner c's suspension on the body)
+//! I_y θ̈   = Σ_c [F_s,c x_c + (F_x,c − F_roll,c + F_ul,c − m_u,c (v̇ + g sin α)) d_c + T_w,c]
 //! ẋ = v,   F_air = ½ ρ C_d A v |v|
 //! ```
 //!
 //! `M` is the translating mass, the body's and every corner's unsprung masses (`m_b + m_sa +
 //! m_wa` for the traditional quarter car, `m_b + m_s1 + m_s + m_r` for the DVAS), `α` the road
-//! slope (uphill positive). With the speed held (the lead-in and an idle cruise) `v̇ = 0`. This
-//! body has no pitch or roll: every corner's mount moves with its heave.
+//! slope (uphill positive). With the speed held (the lead-in and an idle cruise) `v̇ = 0`.
+//!
+//! The quarter car's body does not pitch: its one corner hangs at the centre of mass and moves
+//! with the heave. A body with axles ([`Pitch`]) pitches about its centre of mass by θ (nose
+//! up positive, small angles): corner c's mount, its wheel centre `x_c` ahead of the centre of
+//! mass, moves by `z_b + x_c θ`. The pitch moment is that of the free body of the sprung mass:
+//! the suspension forces at the mounts, the horizontal force each wheel carrier passes to the
+//! body at the wheel centre, `d_c = h − R_c` below the centre of mass (the ground force less
+//! what the carrier's own mass `m_u,c` takes to accelerate), and the reaction of the wheel
+//! torque `T_w,c` (motor and brake), whose stator and caliper the body holds (a suspension
+//! without anti-dive or anti-squat geometry). Load transfer comes from these forces through
+//! the suspension and the tyres, not from a formula: at a steady deceleration the axle loads
+//! move by `(m_b h + Σ m_u,c R_c) a / L` plus the wheels' spin inertia `Σ J_c ω̇_c / L`.
 
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +35,51 @@ use crate::error::Result;
 use crate::params::check;
 use crate::suspension::{Mount, StateVar};
 use crate::units::G;
+
+/// Where a corner hangs from a body that pitches.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MountPoint {
+    /// x_c — how far the corner's wheel centre lies ahead of the sprung mass's centre of mass
+    /// \[m\] (behind it: negative).
+    pub x: f64,
+    /// d_c = h − R_c — the height of the sprung mass's centre of mass above the corner's wheel
+    /// centre \[m\].
+    pub depth: f64,
+    /// m_u,c — the corner's unsprung masses \[kg\].
+    pub unsprung: f64,
+}
+
+/// The pitch of a body with axles (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pitch {
+    inertia: f64,
+    mounts: Vec<MountPoint>,
+    locked: bool,
+}
+
+impl Pitch {
+    /// A pitch of inertia `inertia` \[kg·m²\] about the sprung mass's centre of mass over
+    /// corners hanging at `mounts` (in the corners' order); `locked` holds θ at zero (the body
+    /// then only heaves, though its corners keep their places).
+    pub fn new(inertia: f64, mounts: Vec<MountPoint>, locked: bool) -> Self {
+        Self { inertia, mounts, locked }
+    }
+
+    /// I_y — the pitch inertia about the sprung mass's centre of mass \[kg·m²\].
+    pub fn inertia(&self) -> f64 {
+        self.inertia
+    }
+
+    /// The corners' mounts, in the corners' order.
+    pub fn mounts(&self) -> &[MountPoint] {
+        &self.mounts
+    }
+
+    /// Whether θ is held at zero.
+    pub fn locked(&self) -> bool {
+        self.locked
+    }
+}
 
 /// Air drag (docs/MODEL.md §0.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -55,7 +112,7 @@ impl Aero {
 }
 
 /// Number of body states.
-pub const BODY_LEN: usize = 4;
+pub const BODY_LEN: usize = 6;
 
 /// The body's state.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -68,6 +125,11 @@ pub struct BodyState {
     pub z: f64,
     /// ż_b — its vertical velocity \[m/s\].
     pub vz: f64,
+    /// θ — pitch of the sprung mass, nose up positive \[rad\] (zero for a body that does not
+    /// pitch).
+    pub theta: f64,
+    /// θ̇ — its rate \[rad/s\].
+    pub q: f64,
 }
 
 impl BodyState {
@@ -77,25 +139,32 @@ impl BodyState {
         StateVar { name: "v", unit: "m/s", description: "vehicle speed", limit: 1e3 },
         StateVar { name: "z_b", unit: "m", description: "sprung-mass displacement from static equilibrium", limit: 1.0 },
         StateVar { name: "vz_b", unit: "m/s", description: "sprung-mass vertical velocity", limit: 1e3 },
+        StateVar { name: "pitch", unit: "rad", description: "sprung-mass pitch, nose up positive", limit: 1.0 },
+        StateVar { name: "pitch_rate", unit: "rad/s", description: "sprung-mass pitch rate", limit: 1e3 },
     ];
 
     /// As a flat vector.
     #[inline(always)]
     pub fn to_array(&self) -> [f64; BODY_LEN] {
-        [self.x, self.v, self.z, self.vz]
+        [self.x, self.v, self.z, self.vz, self.theta, self.q]
     }
 
     /// Whether every state is within its bound in `limits` (false for a NaN).
     #[inline(always)]
     pub fn within(&self, limits: &Self) -> bool {
-        (self.x.abs() <= limits.x) & (self.v.abs() <= limits.v) & (self.z.abs() <= limits.z) & (self.vz.abs() <= limits.vz)
+        (self.x.abs() <= limits.x)
+            & (self.v.abs() <= limits.v)
+            & (self.z.abs() <= limits.z)
+            & (self.vz.abs() <= limits.vz)
+            & (self.theta.abs() <= limits.theta)
+            & (self.q.abs() <= limits.q)
     }
 
     /// From a flat vector.
     #[inline(always)]
     pub fn from_array(a: &[f64; BODY_LEN]) -> Self {
-        let [x, v, z, vz] = *a;
-        Self { x, v, z, vz }
+        let [x, v, z, vz, theta, q] = *a;
+        Self { x, v, z, vz, theta, q }
     }
 }
 
@@ -108,6 +177,8 @@ pub struct BodyOutputs {
     pub accel: f64,
     /// z̈_b — sprung-mass acceleration (SMA) \[m/s²\].
     pub sprung_accel: f64,
+    /// θ̈ — pitch acceleration \[rad/s²\] (zero for a body that does not pitch).
+    pub pitch_accel: f64,
 }
 
 /// The body, ready to run.
@@ -118,6 +189,7 @@ pub struct Body {
     aero: Aero,
     slope: f64,
     f_grade: f64,
+    pitch: Option<Pitch>,
 }
 
 impl Body {
@@ -127,7 +199,19 @@ impl Body {
     pub fn new(m_b: f64, unsprung: impl IntoIterator<Item = f64>, aero: Aero, slope: f64) -> Self {
         // Summed in order from m_b: the quarter car's (m_b + m_sa) + m_wa.
         let mass = unsprung.into_iter().fold(m_b, |m, u| m + u);
-        Self { m_b, mass, aero, slope, f_grade: mass * G * slope.sin() }
+        Self { m_b, mass, aero, slope, f_grade: mass * G * slope.sin(), pitch: None }
+    }
+
+    /// The body pitching as `pitch` says (None: it only heaves, every mount at the centre of
+    /// mass).
+    pub fn with_pitch(mut self, pitch: Option<Pitch>) -> Self {
+        self.pitch = pitch;
+        self
+    }
+
+    /// Its pitch, if it has axles.
+    pub fn pitch(&self) -> Option<&Pitch> {
+        self.pitch.as_ref()
     }
 
     /// m_b — the sprung mass \[kg\].
@@ -155,10 +239,17 @@ impl Body {
         self.f_grade
     }
 
-    /// The motion of every mount at state `s`: the body's heave (a body without pitch or roll).
+    /// The motion of corner `c`'s mount at state `s`: the heave, and the pitch's at the mount
+    /// for a body with axles.
     #[inline(always)]
-    pub fn mount(&self, s: &BodyState) -> Mount {
-        Mount { z: s.z, vz: s.vz }
+    pub fn mount(&self, s: &BodyState, c: usize) -> Mount {
+        match &self.pitch {
+            None => Mount { z: s.z, vz: s.vz },
+            Some(p) => {
+                let x = p.mounts[c].x;
+                Mount { z: s.z + x * s.theta, vz: s.vz + x * s.q }
+            }
+        }
     }
 
     /// F_air — air drag at speed `v` \[m/s\] \[N\].
@@ -182,7 +273,20 @@ impl Body {
         }
         let accel = if hold_speed { 0.0 } else { (f_x - f_air - self.f_grade + f_ul) / self.mass };
         let sprung_accel = f_z / self.m_b;
-        *ds = BodyState { x: s.v, v: accel, z: s.vz, vz: sprung_accel };
-        BodyOutputs { f_air, accel, sprung_accel }
+        let pitch_accel = match &self.pitch {
+            Some(p) if !p.locked => {
+                // What each wheel carrier's own mass takes to move with the body, in the
+                // accelerating frame on the slope.
+                let a = accel + G * self.slope.sin();
+                let mut moment = 0.0;
+                for (f, m) in forces.iter().zip(&p.mounts) {
+                    moment += f.f_z * m.x + (f.f_x + f.f_ul - m.unsprung * a) * m.depth + f.t_w;
+                }
+                moment / p.inertia
+            }
+            _ => 0.0,
+        };
+        *ds = BodyState { x: s.v, v: accel, z: s.vz, vz: sprung_accel, theta: s.q, q: pitch_accel };
+        BodyOutputs { f_air, accel, sprung_accel, pitch_accel }
     }
 }

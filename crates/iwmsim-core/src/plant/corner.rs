@@ -269,6 +269,10 @@ pub struct CornerForces {
     pub f_x: f64,
     /// The longitudinal UEMF on the vehicle \[N\]: F_ul in the SRM's `paper` path, 0 otherwise.
     pub f_ul: f64,
+    /// T_w — the wheel torque from brake and motor \[N·m\], whose reaction the body takes
+    /// through the stator and the caliper (nose up positive on the body for a positive, driving
+    /// torque).
+    pub t_w: f64,
 }
 
 /// Everything a corner's derivative computes besides its rates.
@@ -326,6 +330,7 @@ pub struct Corner {
     pub(crate) machine: Option<Machine>,
     pub(crate) relaxation: Option<Relaxation>,
     f_z0: f64,
+    road_ahead: f64,
 }
 
 impl Corner {
@@ -340,7 +345,20 @@ impl Corner {
         machine: Option<Machine>,
         f_z0: f64,
     ) -> Self {
-        Self { suspension, road, friction, tire, actuator, machine, relaxation: None, f_z0 }
+        Self { suspension, road, friction, tire, actuator, machine, relaxation: None, f_z0, road_ahead: 0.0 }
+    }
+
+    /// The corner with its wheel `ahead` \[m\] ahead of the point whose travel the body's x
+    /// measures (a front axle of a body measured at its rear axle: the wheelbase).
+    pub fn with_road_ahead(mut self, ahead: f64) -> Self {
+        self.road_ahead = ahead;
+        self
+    }
+
+    /// Where on its road the wheel is when the body has travelled `x` \[m\].
+    #[inline(always)]
+    pub fn road_position(&self, x: f64) -> f64 {
+        x + self.road_ahead
     }
 
     /// The corner with the tyre's transient slip `relaxation` (`None`: the force follows the
@@ -494,7 +512,7 @@ impl Corner {
         ds.theta = s.omega;
         ds.hydraulic_torque = w.d_hydraulic;
         ds.omega = w.d_omega;
-        let forces = CornerForces { f_z: f_body, f_x: w.f_x - f_roll, f_ul: f_ul_vehicle };
+        let forces = CornerForces { f_z: f_body, f_x: w.f_x - f_roll, f_ul: f_ul_vehicle, t_w: w.wheel_torque };
         let outputs = CornerOutputs {
             slip: w.slip,
             mu: w.mu,

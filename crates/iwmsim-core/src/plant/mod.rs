@@ -71,23 +71,34 @@ impl<const N: usize> Plant<N> {
     }
 
     /// The state at the start of a run at speed `v0` \[m/s\]: free-rolling wheels, every body in
-    /// static equilibrium over the road height at x = 0 (of the first corner's road: a body that
-    /// only heaves sits on one height).
+    /// static equilibrium over the road at x = 0. A body that only heaves sits on its first
+    /// corner's road height; a body that pitches on the line through its corners' road heights
+    /// (exact for two axles; least squares beyond).
     pub fn initial_state(&mut self, v0: f64) -> PlantState<N> {
-        for c in &mut self.corners {
-            c.road.ensure(0.0);
-        }
-        let (q0, _) = self.corners[0].road.sample(0.0);
-        PlantState {
-            body: BodyState { x: 0.0, v: v0, z: q0, vz: 0.0 },
-            corners: std::array::from_fn(|c| self.corners[c].initial_state(v0, q0)),
-        }
+        self.ensure_roads(0.0);
+        let heights: [f64; N] = std::array::from_fn(|c| self.corners[c].road.sample(self.corners[c].road_position(0.0)).0);
+        let (z, theta) = match self.body.pitch() {
+            Some(p) if !p.locked() => {
+                let xs: Vec<f64> = p.mounts().iter().map(|m| m.x).collect();
+                let n = N as f64;
+                let (x_mean, q_mean) = (xs.iter().sum::<f64>() / n, heights.iter().sum::<f64>() / n);
+                let sxx: f64 = xs.iter().map(|x| (x - x_mean).powi(2)).sum();
+                let sxq: f64 = xs.iter().zip(&heights).map(|(x, q)| (x - x_mean) * (q - q_mean)).sum();
+                let theta = if sxx > 0.0 { sxq / sxx } else { 0.0 };
+                (q_mean - theta * x_mean, theta)
+            }
+            _ => (heights[0], 0.0),
+        };
+        let body = BodyState { x: 0.0, v: v0, z, vz: 0.0, theta, q: 0.0 };
+        PlantState { body, corners: std::array::from_fn(|c| self.corners[c].initial_state(v0, self.body.mount(&body, c).z)) }
     }
 
-    /// Generates every corner's road up to `x` \[m\] (see [`crate::road::Road::ensure`]).
+    /// Generates every corner's road up to where it is when the body has travelled `x` \[m\]
+    /// (see [`crate::road::Road::ensure`]).
     pub fn ensure_roads(&mut self, x: f64) {
         for c in &mut self.corners {
-            c.road.ensure(x);
+            let at = c.road_position(x);
+            c.road.ensure(at);
         }
     }
 
@@ -106,11 +117,12 @@ impl<const N: usize> Plant<N> {
     pub fn derivative(&self, s: &PlantState<N>, u: &[Inputs; N], ds: &mut PlantState<N>) -> PlantOutputs<N> {
         // Loops rather than closures: the compiler may leave a closure out of line in the hot
         // loop's AVX2 build (docs/ARCHITECTURE.md).
-        let mount = self.body.mount(&s.body);
         let mut forces = [CornerForces::default(); N];
         let mut out = PlantOutputs::default();
         for c in 0..N {
-            (forces[c], out.corners[c]) = self.corners[c].derivative(&s.corners[c], mount, s.body.x, s.body.v, &u[c], &mut ds.corners[c]);
+            let (corner, mount) = (&self.corners[c], self.body.mount(&s.body, c));
+            (forces[c], out.corners[c]) =
+                corner.derivative(&s.corners[c], mount, corner.road_position(s.body.x), s.body.v, &u[c], &mut ds.corners[c]);
         }
         out.body = self.body.rates(&s.body, &forces, u[0].hold_speed, &mut ds.body);
         out
@@ -129,13 +141,14 @@ impl<const N: usize> Plant<N> {
         motors: &[crate::motor::MotorOutputs; N],
         ds: &mut PlantState<N>,
     ) -> PlantOutputs<N> {
-        let mount = self.body.mount(&s.body);
         let mut forces = [CornerForces::default(); N];
         let mut out = PlantOutputs::default();
         for c in 0..N {
             let d = &mut ds.corners[c];
             d.machine = [0.0; crate::motor::MACHINE_SLOTS];
-            (forces[c], out.corners[c]) = self.corners[c].derivative_rest(&s.corners[c], mount, s.body.x, s.body.v, &u[c], motors[c], d);
+            let (corner, mount) = (&self.corners[c], self.body.mount(&s.body, c));
+            (forces[c], out.corners[c]) =
+                corner.derivative_rest(&s.corners[c], mount, corner.road_position(s.body.x), s.body.v, &u[c], motors[c], d);
         }
         out.body = self.body.rates(&s.body, &forces, u[0].hold_speed, &mut ds.body);
         out

@@ -61,11 +61,10 @@ impl<const N: usize> Plant<N> {
     pub(crate) fn slow_rates(&self, c: f64, y: &Slow<N>, fits: &[FastFit; N], hold_speed: bool, dy: &mut Slow<N>) {
         let body = BodyState::from_array(&y.body);
         let (x, v) = (body.x, body.v);
-        let mount = self.body.mount(&body);
         let mut forces = [CornerForces::default(); N];
         for (k, corner) in self.corners.iter().enumerate() {
-            let (fit, vertical) = (&fits[k], &y.corners[k]);
-            let (q, dq_dx) = corner.road.sample(x);
+            let (fit, vertical, mount) = (&fits[k], &y.corners[k], self.body.mount(&body, k));
+            let (q, dq_dx) = corner.road.sample(corner.road_position(x));
             let road = RoadInput { z: q, vz: dq_dx * v };
             let (f_uv, f_ul) = match &corner.machine {
                 Some(m) => {
@@ -79,7 +78,9 @@ impl<const N: usize> Plant<N> {
                 corner.suspension.corner_derivative(vertical, mount, road, f_uv, corner.tire.load, corner.static_load(), &mut dvert);
             let f_x = -fit.mu.at(c) * vert.f_z;
             let f_roll = corner.rolling_resistance(v, vert.f_z, f_x);
-            forces[k] = CornerForces { f_z: f_body, f_x: f_x - f_roll, f_ul: corner.uemf_on_vehicle(f_ul) };
+            // The wheel torque's reaction enters only a body that pitches, which the multirate
+            // integrator does not advance (refused when the model is built).
+            forces[k] = CornerForces { f_z: f_body, f_x: f_x - f_roll, f_ul: corner.uemf_on_vehicle(f_ul), t_w: 0.0 };
             dy.corners[k] = dvert;
         }
         let mut db = BodyState::default();
