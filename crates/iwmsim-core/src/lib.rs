@@ -68,8 +68,10 @@ pub use analysis::{Floquet, FloquetChopping};
 pub use error::{Error, Result};
 pub use metrics::Metrics;
 pub use params::{Allowed, PARAMS, ParamInfo, is_section, param};
-pub use scenario::{BrakeConfig, Integrator, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig};
-pub use series::{Column, Variability, columns};
+pub use scenario::{
+    BrakeConfig, HalfCar, Integrator, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig, VehicleConfig,
+};
+pub use series::{Column, Variability, columns, corner_suffixes, vehicle_columns};
 pub use sim::{
     CornerSample, ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, Shared, Simulation, SrmInputs, State, Stepper,
     StopReason, VecRecorder, Window,

@@ -22,6 +22,9 @@ use crate::tire::relaxation::Relaxation;
 use crate::tire::{Burckhardt, Friction, SURFACES, TireGeometry, TireKind, surface_preset};
 use crate::units::kmh_to_ms;
 
+mod vehicle;
+pub use vehicle::{HalfCar, VehicleConfig};
+
 /// A complete scenario. Every field has a default (the embedded default scenario: dry asphalt,
 /// ISO-A, 40 km/h emergency braking, traditional structure, paper Table 2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,6 +54,9 @@ pub struct Scenario {
     pub motor: MotorConfig,
     /// Time step, output rate, limits.
     pub simulation: SimulationConfig,
+    /// The vehicle the corners make (default: the quarter car, not written).
+    #[serde(skip_serializing_if = "VehicleConfig::is_quarter")]
+    pub vehicle: VehicleConfig,
 }
 
 impl Default for Scenario {
@@ -68,6 +74,7 @@ impl Default for Scenario {
             brake: BrakeConfig::default(),
             motor: MotorConfig::default(),
             simulation: SimulationConfig::default(),
+            vehicle: VehicleConfig::Quarter,
         }
     }
 }
@@ -345,6 +352,41 @@ impl Scenario {
     /// Fills in every preset-derived default (surface coefficients, ABS target slip, lead-in
     /// step) and validates every field: the only way to a [`ResolvedScenario`].
     pub fn resolve(&self) -> Result<ResolvedScenario> {
+        match self.vehicle {
+            VehicleConfig::Quarter => self.resolve_corner(),
+            VehicleConfig::Half(half) => self.resolve_half(half),
+        }
+    }
+
+    /// The half car (`vehicle.kind = "half"`): its geometry checked and its defaults filled in,
+    /// and each axle resolved as the quarter car of its corner, with its share of the sprung
+    /// mass (module `vehicle`).
+    fn resolve_half(&self, half: HalfCar) -> Result<ResolvedScenario> {
+        half.validate()?;
+        if self.simulation.integrator == Integrator::Multirate {
+            return Err(invalid(
+                "simulation.integrator",
+                "\"multirate\"",
+                "\"reference\" with vehicle.kind = \"half\": the multirate integrator advances a body that only heaves",
+            ));
+        }
+        let m_s = 2.0 * self.quarter_car.m_b;
+        let axle = |m_b: f64| {
+            let mut q = self.clone();
+            q.vehicle = VehicleConfig::Quarter;
+            q.quarter_car.m_b = m_b;
+            q.resolve_corner()
+        };
+        let (front, rear) = half.shares(m_s);
+        let axles = vec![axle(front)?, axle(rear)?];
+        let mut whole = axle(self.quarter_car.m_b)?;
+        whole.scenario.vehicle = VehicleConfig::Half(half.resolved(m_s));
+        whole.axles = axles;
+        Ok(whole)
+    }
+
+    /// [`Scenario::resolve`] of one corner (the quarter car, or one axle of a vehicle).
+    fn resolve_corner(&self) -> Result<ResolvedScenario> {
         let mut s = self.clone();
         let preset = surface_preset(&s.road.surface).ok_or_else(|| {
             let names: Vec<&str> = SURFACES.iter().map(|p| p.name).collect();
@@ -458,13 +500,27 @@ impl Scenario {
         s.motor.srm.phase_structure_deg = Some(s.motor.srm.phase_structure(&topology));
         let relaxation = Relaxation::new(&s.tire.relaxation, &friction, s.static_load(), s.quarter_car.j_wheel, s.quarter_car.r_e)
             .map_err(|e| invalid(&e.field, e.value, e.expected))?;
-        Ok(ResolvedScenario { scenario: s, friction, relaxation, brake, lead_in_dt, topology })
+        Ok(ResolvedScenario { scenario: s, friction, relaxation, brake, lead_in_dt, topology, axles: Vec::new() })
     }
 
     /// Validates every field; destructures each section, so a new field cannot be left out.
     fn validate(&self) -> Result<()> {
-        let Scenario { name: _, description: _, seed: _, manoeuvre, road, quarter_car, suspension, tire, aero, brake, motor, simulation } =
-            self;
+        // The vehicle is validated where it is resolved (`resolve_half`).
+        let Scenario {
+            name: _,
+            description: _,
+            seed: _,
+            manoeuvre,
+            road,
+            quarter_car,
+            suspension,
+            tire,
+            aero,
+            brake,
+            motor,
+            simulation,
+            vehicle: _,
+        } = self;
         match *manoeuvre {
             Manoeuvre::EmergencyBraking { speed_kmh, lead_in_s } => {
                 check("manoeuvre.speed_kmh", speed_kmh)?;
@@ -586,6 +642,9 @@ pub struct ResolvedScenario {
     pub(crate) brake: ResolvedBrake,
     pub(crate) lead_in_dt: f64,
     pub(crate) topology: Topology,
+    /// A vehicle's axles, front first, each resolved as the quarter car of its corner (empty
+    /// for the quarter car).
+    pub(crate) axles: Vec<ResolvedScenario>,
 }
 
 /// The brake controller with its target slip decided.
@@ -629,7 +688,8 @@ impl ResolvedScenario {
 
     /// The time-series channels of a run of this scenario (its structure and phase count).
     pub fn columns(&self) -> Vec<crate::series::Column> {
-        crate::series::columns(self.scenario.suspension.structure, self.phases())
+        let suffixes = crate::series::corner_suffixes(self.scenario.vehicle.corners());
+        crate::series::vehicle_columns(self.scenario.suspension.structure, self.phases(), suffixes)
     }
 
     /// The phase count of the channels: the SRM's (modelled or not); none for the map machine.

@@ -66,7 +66,8 @@ pub enum Variability {
 /// One column of the time series.
 #[derive(Debug, Clone, Copy)]
 pub struct Column {
-    /// Column name.
+    /// Column name (a vehicle's corner channels end in their corner's suffix: `slip_f`,
+    /// `slip_r`).
     pub name: &'static str,
     /// SI unit (ASCII).
     pub unit: &'static str,
@@ -75,12 +76,17 @@ pub struct Column {
     /// FMI variability.
     pub variability: Variability,
     get: Get,
+    /// The corner a corner channel reads.
+    corner: usize,
 }
 
 #[derive(Debug, Clone, Copy)]
 enum Get {
-    Fixed(fn(&Sample) -> f64),
-    /// A vertical slot of the first corner.
+    /// A quantity of the body (or the time).
+    Body(fn(&Sample) -> f64),
+    /// A quantity of the column's corner.
+    Corner(fn(&CornerSample) -> f64),
+    /// A vertical slot of the column's corner.
     Vertical(usize),
 }
 
@@ -89,8 +95,9 @@ impl Column {
     #[inline]
     pub fn value(&self, s: &Sample) -> f64 {
         match self.get {
-            Get::Fixed(f) => f(s),
-            Get::Vertical(i) => s.corners[0].state.vertical[i],
+            Get::Body(f) => f(s),
+            Get::Corner(f) => f(&s.corners[self.corner]),
+            Get::Vertical(i) => s.corners[self.corner].state.vertical[i],
         }
     }
 
@@ -98,91 +105,128 @@ impl Column {
     pub fn header(&self) -> String {
         format!("{} [{}]", self.name, self.unit)
     }
+
+    /// Whether it is a corner's channel (false: the body's, or the time).
+    pub fn is_corner(&self) -> bool {
+        !matches!(self.get, Get::Body(_))
+    }
+
+    /// This corner channel for corner `corner`, named with `suffix`.
+    fn of_corner(self, corner: usize, suffix: &str) -> Self {
+        Self { corner, name: intern(self.name, suffix), ..self }
+    }
 }
 
-/// The first corner of a sample (the quarter car's only one).
-#[inline(always)]
-fn c0(s: &Sample) -> &CornerSample {
-    &s.corners[0]
+/// `name` + `suffix` as a name that lives as long as the program: a vehicle's corner channels
+/// are a small, fixed set of names, each made once.
+fn intern(name: &'static str, suffix: &str) -> &'static str {
+    use std::collections::BTreeMap;
+    use std::sync::{Mutex, OnceLock};
+    if suffix.is_empty() {
+        return name;
+    }
+    static NAMES: OnceLock<Mutex<BTreeMap<String, &'static str>>> = OnceLock::new();
+    let full = format!("{name}{suffix}");
+    let mut names = NAMES.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
+    names.entry(full.clone()).or_insert_with(|| Box::leak(full.into_boxed_str()))
 }
 
 const fn c(name: &'static str, unit: &'static str, description: &'static str, f: fn(&Sample) -> f64) -> Column {
-    Column { name, unit, description, variability: Variability::Continuous, get: Get::Fixed(f) }
+    Column { name, unit, description, variability: Variability::Continuous, get: Get::Body(f), corner: 0 }
 }
 
-const fn held(name: &'static str, unit: &'static str, description: &'static str, f: fn(&Sample) -> f64) -> Column {
-    Column { name, unit, description, variability: Variability::Discrete, get: Get::Fixed(f) }
+const fn cc(name: &'static str, unit: &'static str, description: &'static str, f: fn(&CornerSample) -> f64) -> Column {
+    Column { name, unit, description, variability: Variability::Continuous, get: Get::Corner(f), corner: 0 }
+}
+
+const fn heldc(name: &'static str, unit: &'static str, description: &'static str, f: fn(&CornerSample) -> f64) -> Column {
+    Column { name, unit, description, variability: Variability::Discrete, get: Get::Corner(f), corner: 0 }
 }
 
 const FIXED_HEAD: &[Column] = &[
     c("t", "s", "time, 0 at the brake onset", |s| s.t),
     c("x", "m", "distance from the start of the run", |s| s.body.x),
     c("v", "m/s", "vehicle speed", |s| s.body.v),
-    c("omega", "rad/s", "wheel angular speed", |s| c0(s).state.omega),
-    c("theta", "rad", "wheel angle", |s| c0(s).state.theta),
-    c("slip", "-", "slip ratio", |s| c0(s).outputs.slip),
-    c("mu", "-", "friction coefficient in use", |s| c0(s).outputs.mu),
-    c("f_x", "N", "longitudinal tire force, forward positive", |s| c0(s).outputs.f_x),
-    c("f_z", "N", "normal tire load", |s| c0(s).outputs.vertical.f_z),
-    c("f_roll", "N", "rolling resistance", |s| c0(s).outputs.f_roll),
+    cc("omega", "rad/s", "wheel angular speed", |s| s.state.omega),
+    cc("theta", "rad", "wheel angle", |s| s.state.theta),
+    cc("slip", "-", "slip ratio", |s| s.outputs.slip),
+    cc("mu", "-", "friction coefficient in use", |s| s.outputs.mu),
+    cc("f_x", "N", "longitudinal tire force, forward positive", |s| s.outputs.f_x),
+    cc("f_z", "N", "normal tire load", |s| s.outputs.vertical.f_z),
+    cc("f_roll", "N", "rolling resistance", |s| s.outputs.f_roll),
     c("f_air", "N", "air drag", |s| s.body_outputs.f_air),
     c("accel", "m/s^2", "longitudinal acceleration", |s| s.body_outputs.accel),
-    held("brake_torque_cmd", "N*m", "commanded hydraulic brake torque (signed, <= 0 brakes), held between samples", |s| {
-        c0(s).inputs.brake_torque_cmd
+    heldc("brake_torque_cmd", "N*m", "commanded hydraulic brake torque (signed, <= 0 brakes), held between samples", |s| {
+        s.inputs.brake_torque_cmd
     }),
-    c("brake_torque_hyd", "N*m", "hydraulic actuator torque T_hyd (signed, <= 0 brakes)", |s| c0(s).state.hydraulic_torque),
-    c("brake_torque", "N*m", "brake torque acting on the wheel", |s| c0(s).outputs.brake_torque),
-    c("motor_torque", "N*m", "SRM torque on the wheel (negative brakes)", |s| c0(s).outputs.motor.torque),
-    c("wheel_torque", "N*m", "total torque on the wheel", |s| c0(s).outputs.wheel_torque),
-    c("road_z", "m", "road height under the tire", |s| c0(s).outputs.road_z),
+    cc("brake_torque_hyd", "N*m", "hydraulic actuator torque T_hyd (signed, <= 0 brakes)", |s| s.state.hydraulic_torque),
+    cc("brake_torque", "N*m", "brake torque acting on the wheel", |s| s.outputs.brake_torque),
+    cc("motor_torque", "N*m", "SRM torque on the wheel (negative brakes)", |s| s.outputs.motor.torque),
+    cc("wheel_torque", "N*m", "total torque on the wheel", |s| s.outputs.wheel_torque),
+    cc("road_z", "m", "road height under the tire", |s| s.outputs.road_z),
 ];
 
 const FIXED_TAIL: &[Column] = &[
     c("sma", "m/s^2", "sprung-mass acceleration", |s| s.body_outputs.sprung_accel),
-    c("rs", "m", "rattle space (suspension deflection)", |s| c0(s).outputs.vertical.rattle),
-    c("td", "m", "tire deflection", |s| c0(s).outputs.vertical.tire_deflection),
-    c("eps_y", "m", "vertical air-gap eccentricity in use (static + z_stator - z_rotor)", |s| c0(s).outputs.motor.eps_y),
-    c("eps_x", "m", "longitudinal air-gap eccentricity in use", |s| c0(s).outputs.motor.eps_x),
-    c("f_uv", "N", "vertical UEMF (+ on the rotor, - on the stator)", |s| c0(s).outputs.motor.f_uv),
-    c("f_ul", "N", "longitudinal UEMF", |s| c0(s).outputs.motor.f_ul),
+    cc("rs", "m", "rattle space (suspension deflection)", |s| s.outputs.vertical.rattle),
+    cc("td", "m", "tire deflection", |s| s.outputs.vertical.tire_deflection),
+    cc("eps_y", "m", "vertical air-gap eccentricity in use (static + z_stator - z_rotor)", |s| s.outputs.motor.eps_y),
+    cc("eps_x", "m", "longitudinal air-gap eccentricity in use", |s| s.outputs.motor.eps_x),
+    cc("f_uv", "N", "vertical UEMF (+ on the rotor, - on the stator)", |s| s.outputs.motor.f_uv),
+    cc("f_ul", "N", "longitudinal UEMF", |s| s.outputs.motor.f_ul),
 ];
 
 /// The phase currents i_1..i_6 and voltages u_1..u_6; a run has its machine's phase count of each.
 const PHASE_CURRENTS: [Column; MACHINE_SLOTS] = [
-    c("i_1", "A", "phase 1 current", |s| c0(s).state.machine[0]),
-    c("i_2", "A", "phase 2 current", |s| c0(s).state.machine[1]),
-    c("i_3", "A", "phase 3 current", |s| c0(s).state.machine[2]),
-    c("i_4", "A", "phase 4 current", |s| c0(s).state.machine[3]),
-    c("i_5", "A", "phase 5 current", |s| c0(s).state.machine[4]),
-    c("i_6", "A", "phase 6 current", |s| c0(s).state.machine[5]),
+    cc("i_1", "A", "phase 1 current", |s| s.state.machine[0]),
+    cc("i_2", "A", "phase 2 current", |s| s.state.machine[1]),
+    cc("i_3", "A", "phase 3 current", |s| s.state.machine[2]),
+    cc("i_4", "A", "phase 4 current", |s| s.state.machine[3]),
+    cc("i_5", "A", "phase 5 current", |s| s.state.machine[4]),
+    cc("i_6", "A", "phase 6 current", |s| s.state.machine[5]),
 ];
 const PHASE_VOLTAGES: [Column; MACHINE_SLOTS] = [
-    c("u_1", "V", "phase 1 voltage", |s| c0(s).outputs.motor.phase_voltage[0]),
-    c("u_2", "V", "phase 2 voltage", |s| c0(s).outputs.motor.phase_voltage[1]),
-    c("u_3", "V", "phase 3 voltage", |s| c0(s).outputs.motor.phase_voltage[2]),
-    c("u_4", "V", "phase 4 voltage", |s| c0(s).outputs.motor.phase_voltage[3]),
-    c("u_5", "V", "phase 5 voltage", |s| c0(s).outputs.motor.phase_voltage[4]),
-    c("u_6", "V", "phase 6 voltage", |s| c0(s).outputs.motor.phase_voltage[5]),
+    cc("u_1", "V", "phase 1 voltage", |s| s.outputs.motor.phase_voltage[0]),
+    cc("u_2", "V", "phase 2 voltage", |s| s.outputs.motor.phase_voltage[1]),
+    cc("u_3", "V", "phase 3 voltage", |s| s.outputs.motor.phase_voltage[2]),
+    cc("u_4", "V", "phase 4 voltage", |s| s.outputs.motor.phase_voltage[3]),
+    cc("u_5", "V", "phase 5 voltage", |s| s.outputs.motor.phase_voltage[4]),
+    cc("u_6", "V", "phase 6 voltage", |s| s.outputs.motor.phase_voltage[5]),
 ];
 
 const FIXED_END: &[Column] = &[
-    c("p_electrical", "W", "electrical power drawn from the DC bus (negative: recovered)", |s| c0(s).outputs.motor.power_electrical),
-    c("p_mechanical", "W", "motor mechanical power on the wheel (negative when braking)", |s| c0(s).outputs.motor.power_mechanical),
-    c("energy_recovered", "J", "electrical energy returned to the bus since the start of the run", |s| -c0(s).state.energy_electrical),
-    held("motor_torque_cmd", "N*m", "the drive's motor torque command (0 outside a driven window), held between samples", |s| {
-        c0(s).inputs.motor_torque_cmd
+    cc("p_electrical", "W", "electrical power drawn from the DC bus (negative: recovered)", |s| s.outputs.motor.power_electrical),
+    cc("p_mechanical", "W", "motor mechanical power on the wheel (negative when braking)", |s| s.outputs.motor.power_mechanical),
+    cc("energy_recovered", "J", "electrical energy returned to the bus since the start of the run", |s| -s.state.energy_electrical),
+    heldc("motor_torque_cmd", "N*m", "the drive's motor torque command (0 outside a driven window), held between samples", |s| {
+        s.inputs.motor_torque_cmd
     }),
-    c(
+    cc(
         "bearing_force",
         "N",
         "the motor bearing's dynamic force on the rotor, upward positive (spring and damper across the stator-rotor offset, from static equilibrium)",
-        |s| c0(s).outputs.vertical.bearing_force,
+        |s| s.outputs.vertical.bearing_force,
     ),
 ];
 
+/// The pitch channels of a body that pitches.
+const PITCH: &[Column] = &[
+    c("pitch", "rad", "sprung-mass pitch, nose up positive", |s| s.body.theta),
+    c("pitch_rate", "rad/s", "sprung-mass pitch rate", |s| s.body.q),
+    c("pitch_accel", "rad/s^2", "sprung-mass pitch acceleration", |s| s.body_outputs.pitch_accel),
+];
+
 /// Every column for a run of the given structure and machine phase count (the 8/6 machine's 4;
-/// 0 for a machine without phases), in CSV order.
+/// 0 for a machine without phases), in CSV order: the quarter car's.
 pub fn columns(structure: Structure, phases: usize) -> Vec<Column> {
+    vehicle_columns(structure, phases, &[""])
+}
+
+/// Every column of a vehicle whose corners' channels carry the suffixes `suffixes` (in the
+/// corners' order; the quarter car's one corner has none): the quarter car's columns in its
+/// order for one corner; for more, the body's channels and its pitch, then every corner's
+/// channels, corner by corner.
+pub fn vehicle_columns(structure: Structure, phases: usize, suffixes: &[&str]) -> Vec<Column> {
     // The quarter car's vertical states in the order of its slots: the body's heave, then the
     // corner's (their slots in the corner's state).
     let vertical = |v: crate::suspension::StateVar, get: Get| Column {
@@ -191,6 +235,7 @@ pub fn columns(structure: Structure, phases: usize) -> Vec<Column> {
         description: v.description,
         variability: Variability::Continuous,
         get,
+        corner: 0,
     };
     let body_z = |s: &Sample| s.body.z;
     let body_vz = |s: &Sample| s.body.vz;
@@ -198,10 +243,10 @@ pub fn columns(structure: Structure, phases: usize) -> Vec<Column> {
         Structure::Traditional => {
             let v = TraditionalState::VARS;
             vec![
-                vertical(v[0], Get::Fixed(body_z)),
+                vertical(v[0], Get::Body(body_z)),
                 vertical(v[1], Get::Vertical(0)),
                 vertical(v[2], Get::Vertical(1)),
-                vertical(v[3], Get::Fixed(body_vz)),
+                vertical(v[3], Get::Body(body_vz)),
                 vertical(v[4], Get::Vertical(2)),
                 vertical(v[5], Get::Vertical(3)),
             ]
@@ -209,23 +254,44 @@ pub fn columns(structure: Structure, phases: usize) -> Vec<Column> {
         Structure::Dvas => {
             let v = DvasState::VARS;
             vec![
-                vertical(v[0], Get::Fixed(body_z)),
+                vertical(v[0], Get::Body(body_z)),
                 vertical(v[1], Get::Vertical(0)),
                 vertical(v[2], Get::Vertical(1)),
                 vertical(v[3], Get::Vertical(2)),
-                vertical(v[4], Get::Fixed(body_vz)),
+                vertical(v[4], Get::Body(body_vz)),
                 vertical(v[5], Get::Vertical(3)),
                 vertical(v[6], Get::Vertical(4)),
                 vertical(v[7], Get::Vertical(5)),
             ]
         }
     };
-    let mut cols = FIXED_HEAD.to_vec();
-    cols.extend(vars);
-    cols.extend_from_slice(FIXED_TAIL);
+    let mut one = FIXED_HEAD.to_vec();
+    one.extend(vars);
+    one.extend_from_slice(FIXED_TAIL);
     let phases = phases.min(MACHINE_SLOTS);
-    cols.extend_from_slice(&PHASE_CURRENTS[..phases]);
-    cols.extend_from_slice(&PHASE_VOLTAGES[..phases]);
-    cols.extend_from_slice(FIXED_END);
+    one.extend_from_slice(&PHASE_CURRENTS[..phases]);
+    one.extend_from_slice(&PHASE_VOLTAGES[..phases]);
+    one.extend_from_slice(FIXED_END);
+    if let [suffix] = suffixes {
+        return one.into_iter().map(|c| if c.is_corner() { c.of_corner(0, suffix) } else { c }).collect();
+    }
+    let mut cols: Vec<Column> = one.iter().copied().filter(|c| !c.is_corner()).collect();
+    cols.extend_from_slice(PITCH);
+    for (k, suffix) in suffixes.iter().enumerate() {
+        cols.extend(one.iter().filter(|c| c.is_corner()).map(|c| c.of_corner(k, suffix)));
+    }
     cols
+}
+
+/// The suffixes of the corner channels of a vehicle of `n` corners: none for the quarter car,
+/// `_f`/`_r` for the half car's front and rear.
+///
+/// # Panics
+/// For a number of corners no vehicle has.
+pub fn corner_suffixes(n: usize) -> &'static [&'static str] {
+    match n {
+        1 => &[""],
+        2 => &["_f", "_r"],
+        _ => panic!("no vehicle has {n} corners"),
+    }
 }

@@ -26,7 +26,10 @@
 //! torque `T_w,c` (motor and brake), whose stator and caliper the body holds (a suspension
 //! without anti-dive or anti-squat geometry). Load transfer comes from these forces through
 //! the suspension and the tyres, not from a formula: at a steady deceleration the axle loads
-//! move by `(m_b h + Σ m_u,c R_c) a / L` plus the wheels' spin inertia `Σ J_c ω̇_c / L`.
+//! move by `(m_b h + Σ m_u,c R_c) a / L` plus the wheels' spin inertia `Σ J_c ω̇_c / L`. With
+//! the speed held (the lead-in, an idle cruise) what holds it acts at the wheel centres and
+//! balances the wheels' longitudinal forces and torques: the pitch then feels only the
+//! suspension.
 
 use serde::{Deserialize, Serialize};
 
@@ -275,12 +278,20 @@ impl Body {
         let sprung_accel = f_z / self.m_b;
         let pitch_accel = match &self.pitch {
             Some(p) if !p.locked => {
-                // What each wheel carrier's own mass takes to move with the body, in the
-                // accelerating frame on the slope.
-                let a = accel + G * self.slope.sin();
                 let mut moment = 0.0;
-                for (f, m) in forces.iter().zip(&p.mounts) {
-                    moment += f.f_z * m.x + (f.f_x + f.f_ul - m.unsprung * a) * m.depth + f.t_w;
+                if hold_speed {
+                    // What holds the speed (and the wheels' spin) acts at the wheel centres and
+                    // balances their longitudinal forces and torques: only the suspension pitches.
+                    for (f, m) in forces.iter().zip(&p.mounts) {
+                        moment += f.f_z * m.x;
+                    }
+                } else {
+                    // What each wheel carrier's own mass takes to move with the body, in the
+                    // accelerating frame on the slope.
+                    let a = accel + G * self.slope.sin();
+                    for (f, m) in forces.iter().zip(&p.mounts) {
+                        moment += f.f_z * m.x + (f.f_x + f.f_ul - m.unsprung * a) * m.depth + f.t_w;
+                    }
                 }
                 moment / p.inertia
             }

@@ -11,7 +11,7 @@ pub mod body;
 pub mod corner;
 pub mod transient;
 
-pub use body::{Aero, BODY_LEN, Body, BodyOutputs, BodyState};
+pub use body::{Aero, BODY_LEN, Body, BodyOutputs, BodyState, MountPoint, Pitch};
 pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, Inputs, TireParams, Wheel};
 
 use crate::control::Measurements;

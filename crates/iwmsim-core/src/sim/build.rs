@@ -9,8 +9,8 @@ use crate::error::Result;
 use crate::motor::srm::{ChoppingParams, CurrentChopper, Srm, SrmDrive, stability_ratio};
 use crate::motor::{Machine, MachineControl, MachineKind, MapMachine, MotorMode, SrmControl};
 use crate::params::invalid;
-use crate::plant::{Body, Corner, Plant};
-use crate::scenario::{Integrator, Manoeuvre, ResolvedBrake, ResolvedScenario, Scenario};
+use crate::plant::{Aero, Body, Corner, MountPoint, Pitch, Plant};
+use crate::scenario::{HalfCar, Integrator, Manoeuvre, ResolvedBrake, ResolvedScenario, Scenario, VehicleConfig};
 use crate::suspension::Suspension;
 use crate::units::{deg_to_rad, kmh_to_ms};
 
@@ -25,6 +25,50 @@ impl ResolvedScenario {
     /// Builds a runnable simulation. Fails only on what needs the built model: the static UEMF
     /// stability check and the whole-step rules of the sample periods.
     pub fn build(&self) -> Result<Simulation> {
+        match (&self.scenario.vehicle, self.axles.as_slice()) {
+            (VehicleConfig::Half(half), [front, rear]) => Ok(Simulation::half(self.build_half(half, front, rear)?)),
+            _ => Ok(Simulation::new(self.build_corner()?)),
+        }
+    }
+
+    /// The half car: each axle's corner and controllers as its quarter car builds them, under
+    /// one body of the whole sprung mass that pitches (module `vehicle` of the scenario).
+    fn build_half(&self, half: &HalfCar, front: &ResolvedScenario, rear: &ResolvedScenario) -> Result<Model<2>> {
+        let s = &self.scenario;
+        let (f, r) = (front.build_corner()?, rear.build_corner()?);
+        let (a, b) = (half.a(), half.b());
+        let inertia = half.pitch_inertia.expect("resolved");
+        let mount = |corner: &Corner, x: f64| MountPoint {
+            x,
+            depth: half.cg_height - corner.r_e(),
+            unsprung: corner.suspension().unsprung_masses().iter().sum(),
+        };
+        let front_corner = f.plant.corners()[0].clone().with_road_ahead(half.wheelbase);
+        let rear_corner = r.plant.corners()[0].clone();
+        let mounts = vec![mount(&front_corner, a), mount(&rear_corner, -b)];
+        let unsprung = front_corner.suspension().unsprung_masses().into_iter().chain(rear_corner.suspension().unsprung_masses());
+        // Each corner's share of the frontal area, as the quarter car's.
+        let aero = Aero { area: 2.0 * s.aero.area, ..s.aero };
+        let m_s = 2.0 * s.quarter_car.m_b;
+        let body =
+            Body::new(m_s, unsprung, aero, deg_to_rad(s.road.slope_deg)).with_pitch(Some(Pitch::new(inertia, mounts, half.lock_pitch)));
+        let ratio = match (f.uemf_stability_ratio, r.uemf_stability_ratio) {
+            (Some(x), Some(y)) => Some(x.max(y)),
+            (x, y) => x.or(y),
+        };
+        let [fc, rc] = [f.controls, r.controls].map(|[c]| c);
+        Ok(Model {
+            plant: Plant::new(body, [front_corner, rear_corner]),
+            controls: [fc, rc],
+            uemf_stability_ratio: ratio,
+            plan: f.plan,
+            phases: f.phases,
+            lead_in_key: Some(LeadInKey(Box::new(self.lead_in_key()))),
+        })
+    }
+
+    /// The quarter car of this scenario's corner.
+    fn build_corner(&self) -> Result<Model<1>> {
         let s = &self.scenario;
         let suspension = self.suspension();
         let road = s.road.profile.build(s.seed);
@@ -160,7 +204,7 @@ impl ResolvedScenario {
             phases: self.phases(),
             lead_in_key: Some(LeadInKey(Box::new(self.lead_in_key()))),
         };
-        Ok(Simulation::new(model))
+        Ok(model)
     }
 
     /// The SRM, its controllers and its static UEMF stability ratio against the bearing of

@@ -305,7 +305,41 @@ impl SrmInputs {
 /// it (each run starts from a copy of its initial controllers and state).
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    model: Model<1>,
+    model: Models,
+}
+
+/// The built model, by its number of corners.
+#[derive(Debug, Clone)]
+enum Models {
+    Quarter(Box<Model<1>>),
+    Half(Box<Model<2>>),
+}
+
+/// A run in progress, by its number of corners.
+#[derive(Debug, Clone)]
+enum Runs {
+    Quarter(Box<Run<1>>),
+    Half(Box<Run<2>>),
+}
+
+/// `$e` with `$m` bound to the model of whichever number of corners `$x` holds.
+macro_rules! each {
+    ($x:expr, $m:ident => $e:expr) => {
+        match $x {
+            Models::Quarter($m) => $e,
+            Models::Half($m) => $e,
+        }
+    };
+}
+
+/// [`each!`] for a run.
+macro_rules! each_run {
+    ($x:expr, $m:ident => $e:expr) => {
+        match $x {
+            Runs::Quarter($m) => $e,
+            Runs::Half($m) => $e,
+        }
+    };
 }
 
 // The entry points that run the time loop take `&mut dyn Recorder`: the loop is compiled once,
@@ -317,57 +351,71 @@ const _: fn(&mut Stepper, f64, &mut dyn Recorder) -> Result<()> = Stepper::advan
 const _: fn(Stepper, &mut dyn Recorder) -> Outcome = Stepper::finish;
 
 impl Simulation {
-    /// Wraps a built model (from [`crate::ResolvedScenario::build`]).
+    /// Wraps a built quarter car (from [`crate::ResolvedScenario::build`]).
     pub(crate) fn new(model: Model<1>) -> Self {
-        Self { model }
+        Self { model: Models::Quarter(Box::new(model)) }
+    }
+
+    /// Wraps a built half car.
+    pub(crate) fn half(model: Model<2>) -> Self {
+        Self { model: Models::Half(Box::new(model)) }
+    }
+
+    /// The quarter car's model, if this is one.
+    #[cfg(test)]
+    pub(crate) fn quarter(&self) -> Option<&Model<1>> {
+        match &self.model {
+            Models::Quarter(m) => Some(m),
+            Models::Half(_) => None,
+        }
     }
 
     /// The body, as built.
     pub fn body(&self) -> &Body {
-        self.model.plant.body()
+        each!(&self.model, m => m.plant.body())
     }
 
     /// The corners, as built (their roads not yet generated).
     pub fn corners(&self) -> &[Corner] {
-        self.model.plant.corners()
+        each!(&self.model, m => &m.plant.corners()[..])
     }
 
     /// The time grid and window.
     pub fn plan(&self) -> &Plan {
-        &self.model.plan
+        each!(&self.model, m => &m.plan)
     }
 
     /// The road load F_roll + F_air + M g sin α at speed `v` \[m/s\] and the static loads \[N\]:
     /// what a drive holds at that speed.
     pub fn road_load(&self, v: f64) -> f64 {
-        self.model.plant.road_load(v)
+        each!(&self.model, m => m.plant.road_load(v))
     }
 
     /// Whether the window is driven (a cruise with `motor.mode = "drive"`, an acceleration):
     /// each corner's drive sets its machine's torque.
     pub fn driven(&self) -> bool {
-        self.model.controls.iter().any(|c| c.drive.is_some())
+        each!(&self.model, m => m.controls.iter().any(|c| c.drive.is_some()))
     }
 
     /// Corner `c`'s machine controllers (with its machine modelled).
     pub fn machine_control(&self, c: usize) -> Option<&MachineControl> {
-        self.model.controls.get(c)?.machine.as_ref()
+        each!(&self.model, m => m.controls.get(c)?.machine.as_ref())
     }
 
     /// Static UEMF stability ratio: peak linearised UEMF stiffness over the bearing stiffness
     /// (with an SRM modelled; ≥ 1 is statically unstable).
     pub fn uemf_stability_ratio(&self) -> Option<f64> {
-        self.model.uemf_stability_ratio
+        each!(&self.model, m => m.uemf_stability_ratio)
     }
 
     /// ABS target slip of the first corner, if its brake is an ABS.
     pub fn abs_target(&self) -> Option<f64> {
-        self.model.abs_target(0)
+        each!(&self.model, m => m.abs_target(0))
     }
 
     /// The time-series channels of this model, in CSV order.
     pub fn columns(&self) -> Vec<Column> {
-        self.model.columns()
+        each!(&self.model, m => m.columns())
     }
 
     /// The external inputs of this model, in declaration order ([`ExternalInputs::vars`]).
@@ -377,12 +425,12 @@ impl Simulation {
 
     /// A fresh run at the start of the lead-in.
     pub fn start(&self) -> Stepper {
-        Stepper { run: self.model.start() }
+        Stepper { run: each!(&self.model, m => m.start().into()) }
     }
 
     /// Runs to the end of the window, sending samples to `rec`.
     pub fn run(&self, rec: &mut dyn Recorder) -> Result<Outcome> {
-        self.model.run(rec, None)
+        each!(&self.model, m => m.run(rec, None))
     }
 
     /// [`Simulation::run`] sharing the road chunks and the lead-ins of the other runs that use
@@ -392,76 +440,88 @@ impl Simulation {
     /// acts in the window alone (the surface, the target slips it implies, the longitudinal
     /// eccentricity). Results are identical with and without it.
     pub fn run_shared(&self, rec: &mut dyn Recorder, shared: &Shared) -> Result<Outcome> {
-        self.model.run(rec, Some(shared))
+        each!(&self.model, m => m.run(rec, Some(shared)))
     }
 }
 
 /// One run in progress (module docs): step it, set its inputs between steps, read its channels.
 #[derive(Debug, Clone)]
 pub struct Stepper {
-    run: Run<1>,
+    run: Runs,
+}
+
+impl From<Run<1>> for Runs {
+    fn from(run: Run<1>) -> Self {
+        Runs::Quarter(Box::new(run))
+    }
+}
+
+impl From<Run<2>> for Runs {
+    fn from(run: Run<2>) -> Self {
+        Runs::Half(Box::new(run))
+    }
 }
 
 impl Stepper {
     /// Time of the current state \[s\] (negative during the lead-in, 0 at the brake onset).
     pub fn time(&self) -> f64 {
-        self.run.time()
+        each_run!(&self.run, r => r.time())
     }
 
     /// The step that the next [`Stepper::step`] takes \[s\].
     pub fn next_step_size(&self) -> f64 {
-        self.run.next_step_size()
+        each_run!(&self.run, r => r.next_step_size())
     }
 
     /// Whether the window has ended (a stop, a complete cruise or the time limit).
     pub fn done(&self) -> bool {
-        self.run.done()
+        each_run!(&self.run, r => r.done())
     }
 
     /// Integration steps taken so far (lead-in included).
     pub fn steps(&self) -> u64 {
-        self.run.steps()
+        each_run!(&self.run, r => r.steps())
     }
 
     /// The current state.
     pub fn state(&self) -> State {
-        self.run.state()
+        each_run!(&self.run, r => r.state())
     }
 
     /// The inputs held over the last step, per corner (written by the controllers).
     pub fn held_inputs(&self) -> &[Inputs] {
-        self.run.held_inputs()
+        each_run!(&self.run, r => r.held_inputs())
     }
 
     /// The external inputs in force.
     pub fn inputs(&self) -> &ExternalInputs {
-        self.run.inputs()
+        each_run!(&self.run, r => r.inputs())
     }
 
     /// Sets the external inputs for the following steps. Each value is checked (finite; the
     /// chopper overrides against the scenario's own rules); an invalid one is refused and
     /// nothing changes.
     pub fn set_inputs(&mut self, inputs: ExternalInputs) -> Result<()> {
-        self.run.set_inputs(inputs)
+        each_run!(&mut self.run, r => r.set_inputs(inputs))
     }
 
     /// Checks one input's value alone before it is set (finite; a chopper override within its
     /// own range); the rules between inputs are [`Stepper::set_inputs`]'s. A binding calls it at
     /// set time, so that a bad value is refused where it was given, named `inputs.<name>`.
     pub fn check_input(&self, name: &str, value: f64) -> Result<()> {
-        self.run.check_input(name, value)
+        each_run!(&self.run, r => r.check_input(name, value))
     }
 
     /// The outputs at the current state with the inputs held over the last step, as the
     /// time series records them.
     pub fn sample(&self) -> Sample {
-        self.run.sample()
+        each_run!(&self.run, r => r.sample())
     }
 
     /// One time-series channel by name (as in the CSV header, without the unit) at the
     /// current state, or None for an unknown name.
     pub fn channel(&self, name: &str) -> Option<f64> {
-        self.run.channel(name)
+        each_run!(&self.run, r => r.channel(name))
     }
 
     /// Advances by one step (module docs), sending the step's sample to `rec` at the output
@@ -469,26 +529,26 @@ impl Stepper {
     /// diverged) ends the run: the state stays the one before it, and every later step
     /// returns the same error.
     pub fn step(&mut self, rec: &mut dyn Recorder) -> Result<()> {
-        self.run.step(rec)
+        each_run!(&mut self.run, r => r.step(rec))
     }
 
     /// Steps until the time reaches `t` \[s\] or the window ends, recording into `rec`. `t` must
     /// lie on the time grid (a whole number of steps from the start, within a millionth of a
     /// step) and not before the current time; otherwise nothing is done and the error names it.
     pub fn advance_to(&mut self, t: f64, rec: &mut dyn Recorder) -> Result<()> {
-        self.run.advance_to(t, rec)
+        each_run!(&mut self.run, r => r.advance_to(t, rec))
     }
 
     /// [`Stepper::advance_to`] in at most `budget` steps: whether `t` (or the end of the window)
     /// was reached. Splitting an advance changes no number (the same steps are taken), so a
     /// binding can look for an interrupt between the parts.
     pub fn advance_toward(&mut self, t: f64, budget: u64, rec: &mut dyn Recorder) -> Result<bool> {
-        self.run.advance_toward(t, budget, rec)
+        each_run!(&mut self.run, r => r.advance_toward(t, budget, rec))
     }
 
     /// Ends the run: records the final sample into `rec` and returns the metrics over the
     /// window. Before the window has ended the outcome says [`StopReason::Incomplete`].
     pub fn finish(self, rec: &mut dyn Recorder) -> Outcome {
-        self.run.finish(rec)
+        each_run!(self.run, r => r.finish(rec))
     }
 }

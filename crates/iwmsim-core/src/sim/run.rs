@@ -16,7 +16,7 @@ use crate::motor::srm::converter::as_input_error;
 use crate::motor::{Machine, MachineControl};
 use crate::params::invalid;
 use crate::plant::{BODY_LEN, CORNER_LEN, Inputs, Plant, PlantOutputs, PlantState, StateLimits};
-use crate::series::{Column, columns};
+use crate::series::{Column, corner_suffixes, vehicle_columns};
 
 /// A corner's controllers: its brake, its machine's, and its drive in a driven window.
 #[derive(Debug, Clone)]
@@ -54,7 +54,7 @@ impl<const N: usize> Model<N> {
 
     /// The time-series channels, in CSV order.
     pub fn columns(&self) -> Vec<Column> {
-        columns(self.plant.corners()[0].suspension().structure(), self.phases)
+        vehicle_columns(self.plant.corners()[0].suspension().structure(), self.phases, corner_suffixes(N))
     }
 
     /// A fresh run at the start of the lead-in, its roads sharing `shared`'s chunks if given.
@@ -393,7 +393,8 @@ impl<const N: usize> Run<N> {
 
     /// One time-series channel by name at the current state, or None for an unknown name.
     pub fn channel(&self, name: &str) -> Option<f64> {
-        let column = columns(self.plant.corners()[0].suspension().structure(), self.phases).into_iter().find(|c| c.name == name)?;
+        let structure = self.plant.corners()[0].suspension().structure();
+        let column = vehicle_columns(structure, self.phases, corner_suffixes(N)).into_iter().find(|c| c.name == name)?;
         Some(column.value(&self.sample()))
     }
 
@@ -724,7 +725,7 @@ mod tests {
     /// quarter car's does, and every force on the body is `n` times the quarter car's (exact in
     /// floating point for `n` = 2, a power of two).
     fn side_by_side<const N: usize>(sim: &super::super::Simulation) -> Model<N> {
-        let q = &sim.model;
+        let q = sim.quarter().expect("a quarter car");
         let (body, corner) = (q.plant.body(), &q.plant.corners()[0]);
         let n = N as f64;
         // The body of N corners: N times the sprung mass, each unsprung mass scaled so that the

@@ -1,0 +1,205 @@
+//! The half car (`vehicle.kind = "half"`): its reduction to the quarter car, the load transfer
+//! at a steady deceleration and its bounce and pitch modes, each against a closed form; and its
+//! refusal of a geometry that cannot stand.
+
+use iwmsim_core::control::BrakeControllerSpec;
+use iwmsim_core::plant::{Inputs, Plant, PlantState};
+use iwmsim_core::road::ProfileSpec;
+use iwmsim_core::suspension::Structure;
+use iwmsim_core::*;
+
+fn half(s: &mut Scenario, edit: impl FnOnce(&mut HalfCar)) {
+    let mut h = HalfCar::default();
+    edit(&mut h);
+    s.vehicle = VehicleConfig::Half(h);
+    s.simulation.integrator = Integrator::Reference;
+}
+
+fn record(s: &Scenario) -> (Outcome, Vec<Sample>) {
+    let mut rec = VecRecorder::default();
+    let out = s.build().expect("valid scenario").run(&mut rec).expect("run completes");
+    (out, rec.samples)
+}
+
+/// With its pitch locked, on a flat road, the centre of mass midway and the machines' UEMF and
+/// eccentricity on, each corner of the half car is the quarter car's corner: its state and its
+/// outputs at every sample within 1e-9 of the quarter car's (relative to the channel's largest
+/// magnitude over the run), for both structures. Not to the bit: the body's mass sums the four
+/// unsprung masses in another order than twice the quarter car's.
+#[test]
+fn a_half_car_with_its_pitch_locked_is_two_quarter_cars() {
+    for structure in [Structure::Traditional, Structure::Dvas] {
+        let mut q = Scenario::default();
+        q.suspension.structure = structure;
+        q.simulation.integrator = Integrator::Reference;
+        q.road.profile = ProfileSpec::Flat;
+        q.motor.eccentricity.static_x = 0.4;
+        q.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 60.0, lead_in_s: 0.3 };
+        let mut h = q.clone();
+        half(&mut h, |h| h.lock_pitch = true);
+        let ((qo, qs), (ho, hs)) = (record(&q), record(&h));
+        assert_eq!(qs.len(), hs.len(), "{structure:?}");
+        let close = |a: f64, b: f64, scale: f64, what: &str| {
+            assert!((a - b).abs() <= 1e-9 * scale.max(1e-12), "{structure:?} {what}: {a} vs {b} (scale {scale})");
+        };
+        let quarter_rows: Vec<Vec<f64>> = qs.iter().map(|x| corner_row(&x.corners[0])).collect();
+        let scales: Vec<f64> = (0..quarter_rows[0].len()).map(|i| quarter_rows.iter().map(|r| r[i].abs()).fold(0.0, f64::max)).collect();
+        for (k, (x, y)) in qs.iter().zip(&hs).enumerate() {
+            assert_eq!(x.t, y.t);
+            close(y.body.v, x.body.v, 30.0, "v");
+            close(y.body.z, x.body.z, 1e-3, "z_b");
+            assert_eq!(y.body.theta, 0.0, "locked");
+            for corner in &y.corners {
+                for (i, (a, b)) in corner_row(corner).iter().zip(&quarter_rows[k]).enumerate() {
+                    close(*a, *b, scales[i], &format!("corner channel {i} at t = {}", x.t));
+                }
+            }
+        }
+        let (dq, dh) = (qo.metrics.vehicle.braking_distance_m.unwrap(), ho.metrics.vehicle.braking_distance_m.unwrap());
+        close(dh, dq, dq, "braking distance");
+        assert_eq!(ho.metrics.corners.len(), 2);
+        for c in &ho.metrics.corners {
+            let qc = qo.metrics.corner();
+            close(c.uemf_vertical_rms_n, qc.uemf_vertical_rms_n, qc.uemf_vertical_rms_n, "UEMF RMS");
+        }
+        assert!(qo.metrics.corner().uemf_longitudinal_mean_n > 100.0, "the UEMF acts");
+    }
+}
+
+/// A corner's states and main outputs, as one row.
+fn corner_row(c: &CornerSample) -> Vec<f64> {
+    let mut row = c.state.to_array().to_vec();
+    let o = &c.outputs;
+    row.extend([o.slip, o.f_x, o.vertical.f_z, o.vertical.rattle, o.motor.eps_y, o.motor.f_uv, o.motor.torque]);
+    row
+}
+
+/// At a steady deceleration a, once the pitch has settled, the front axle's tyre load grows and
+/// the rear's falls by the closed form of the whole vehicle's moment balance about the ground
+/// under its centre of mass: ΔF_z,f = −[a (m_s h + Σ m_u,c R_c) + Σ J_c ω̇_c] / L, the
+/// m a h / L of the textbook with h the centre of mass of the sprung and unsprung masses, plus
+/// the wheels' spin inertia. A constant brake torque on a flat road without rolling resistance
+/// or drag, the centre of mass ahead of midway, 5 s into a 7.9 s stop (the pitch mode has
+/// decayed by then below 0.05 % of the transfer); within 1 % (the run gives 0.05 %, the spin inertia 1.3 % of the transfer).
+#[test]
+fn the_axle_loads_move_by_the_moment_of_the_deceleration() {
+    let mut s = Scenario::default();
+    s.road.profile = ProfileSpec::Flat;
+    s.motor.enabled = false;
+    s.tire.rolling_resistance = 0.0;
+    s.aero.cd = 0.0;
+    s.brake.controller = BrakeControllerSpec::Constant { torque: 600.0 };
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 120.0, lead_in_s: 0.2 };
+    let (l, a_cg, h) = (2.7, 1.2, 0.55);
+    half(&mut s, |hc| {
+        hc.wheelbase = l;
+        hc.cg_to_front = Some(a_cg);
+        hc.cg_height = h;
+    });
+    let sim = s.build().unwrap();
+    let (m_s, corners) = (sim.body().sprung_mass(), sim.corners());
+    let car = corners[0].suspension().car();
+    let (r, j) = (car.r_e, car.j_wheel);
+    let m_u: f64 = corners.iter().map(|c| c.suspension().unsprung_masses().iter().sum::<f64>()).sum();
+    let static_f = [corners[0].static_load(), corners[1].static_load()];
+    // The static loads share the sprung mass by the lever rule.
+    let m_u1 = m_u / 2.0;
+    let g = iwmsim_core::units::G;
+    assert!((static_f[0] - (m_s * (l - a_cg) / l + m_u1) * g).abs() < 1e-9 * static_f[0]);
+    let mut rec = VecRecorder::default();
+    sim.run(&mut rec).unwrap();
+    let settled: Vec<&Sample> = rec.samples.iter().filter(|x| (5.0..=6.0).contains(&x.t)).collect();
+    assert!(settled.len() > 100, "the stop lasts past 6 s");
+    let mut worst: f64 = 0.0;
+    for w in settled.windows(2) {
+        let (x, y) = (w[0], w[1]);
+        let a = x.body_outputs.accel;
+        let omega_dot: f64 = (0..2).map(|c| (y.corners[c].state.omega - x.corners[c].state.omega) / (y.t - x.t)).sum();
+        let expected = -(a * (m_s * h + m_u * r) + j * omega_dot) / l;
+        for (c, sign) in [(0, 1.0), (1, -1.0)] {
+            let moved = x.corners[c].outputs.vertical.f_z - static_f[c];
+            worst = worst.max((moved - sign * expected).abs() / expected.abs());
+        }
+        assert!(a < -3.0, "a steady deceleration: {a}");
+    }
+    assert!(worst < 0.01, "load transfer off the closed form by {:.3} %", 100.0 * worst);
+}
+
+/// The half car's bounce and pitch frequencies, its unsprung masses locked (rigid tyres), are
+/// those of the closed-form two-degree-of-freedom pitch-plane model: M = diag(m_s, I_y),
+/// K = [[k_f + k_r, k_f a − k_r b], [k_f a − k_r b, k_f a² + k_r b²]], the roots of
+/// det(K − ω² M) = 0 by the quadratic formula. The plant's stiffness is its derivative taken
+/// numerically in the body's heave and pitch with every corner's states held; within 0.5 %.
+#[test]
+fn the_bounce_and_pitch_frequencies_are_the_two_degree_of_freedom_model() {
+    let mut s = Scenario::default();
+    s.road.profile = ProfileSpec::Flat;
+    s.motor.enabled = false;
+    let (l, a, inertia) = (2.7, 1.1, 1150.0);
+    half(&mut s, |h| {
+        h.wheelbase = l;
+        h.cg_to_front = Some(a);
+        h.pitch_inertia = Some(inertia);
+    });
+    let sim = s.build().unwrap();
+    let mut plant = Plant::new(sim.body().clone(), [sim.corners()[0].clone(), sim.corners()[1].clone()]);
+    let s0: PlantState<2> = plant.initial_state(20.0);
+    let u = [Inputs { hold_speed: true, ..Inputs::default() }; 2];
+    let rates = |st: &PlantState<2>| {
+        let mut ds = PlantState::default();
+        plant.derivative(st, &u, &mut ds);
+        (ds.body.vz, ds.body.q)
+    };
+    let (z0, q0) = rates(&s0);
+    let step = 1e-6;
+    let mut jac = [[0.0; 2]; 2];
+    for (col, perturb) in
+        [|st: &mut PlantState<2>, h: f64| st.body.z += h, |st: &mut PlantState<2>, h: f64| st.body.theta += h].into_iter().enumerate()
+    {
+        let mut st = s0;
+        perturb(&mut st, step);
+        let (z1, q1) = rates(&st);
+        jac[0][col] = (z1 - z0) / step;
+        jac[1][col] = (q1 - q0) / step;
+    }
+    // −J = M⁻¹ K: its eigenvalues are ω².
+    let (p, q, rr, t) = (-jac[0][0], -jac[0][1], -jac[1][0], -jac[1][1]);
+    let (tr, det) = (p + t, p * t - q * rr);
+    let disc = (tr * tr / 4.0 - det).sqrt();
+    let plant_f = [(tr / 2.0 - disc).sqrt(), (tr / 2.0 + disc).sqrt()].map(|w| w / std::f64::consts::TAU);
+    // The closed form, from the parameters alone.
+    let (k, m_s) = (s.quarter_car.k_s, 2.0 * s.quarter_car.m_b);
+    let b = l - a;
+    let (k11, k12, k22) = (2.0 * k, k * (a - b), k * (a * a + b * b));
+    let (qa, qb, qc) = (m_s * inertia, -(k11 * inertia + k22 * m_s), k11 * k22 - k12 * k12);
+    let root = (qb * qb - 4.0 * qa * qc).sqrt();
+    let closed = [(-qb - root) / (2.0 * qa), (-qb + root) / (2.0 * qa)].map(|w2: f64| w2.sqrt() / std::f64::consts::TAU);
+    for (f, c) in plant_f.iter().zip(&closed) {
+        assert!((f - c).abs() < 5e-3 * c, "plant {plant_f:?} Hz vs closed form {closed:?} Hz");
+    }
+    assert!(closed[0] > 0.8 && closed[1] < 2.5 && closed[1] / closed[0] > 1.02, "two distinct body modes: {closed:?}");
+    plant.ensure_roads(1.0);
+}
+
+/// A centre of mass outside the wheelbase, a wheelbase out of range and the multirate
+/// integrator are refused with the field named; nothing is built.
+#[test]
+fn a_half_car_that_cannot_stand_is_refused_by_name() {
+    for (edit, field) in [
+        (Box::new(|h: &mut HalfCar| h.cg_to_front = Some(3.0)) as Box<dyn Fn(&mut HalfCar)>, "vehicle.cg_to_front"),
+        (Box::new(|h: &mut HalfCar| h.cg_to_front = Some(-0.1)), "vehicle.cg_to_front"),
+        (Box::new(|h: &mut HalfCar| h.wheelbase = -2.0), "vehicle.wheelbase"),
+        (Box::new(|h: &mut HalfCar| h.cg_height = 0.0), "vehicle.cg_height"),
+        (Box::new(|h: &mut HalfCar| h.pitch_inertia = Some(-5.0)), "vehicle.pitch_inertia"),
+    ] {
+        let mut s = Scenario::default();
+        half(&mut s, edit);
+        let e = s.build().unwrap_err().to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    }
+    let mut s = Scenario::default();
+    half(&mut s, |_| {});
+    s.simulation.integrator = Integrator::Multirate;
+    let e = s.build().unwrap_err().to_string();
+    assert!(e.contains("simulation.integrator") && e.contains("half"), "{e}");
+}
