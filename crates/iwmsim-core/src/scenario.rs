@@ -363,13 +363,6 @@ impl Scenario {
     /// mass (module `vehicle`).
     fn resolve_half(&self, half: HalfCar) -> Result<ResolvedScenario> {
         half.validate()?;
-        if self.simulation.integrator == Integrator::Multirate {
-            return Err(invalid(
-                "simulation.integrator",
-                "\"multirate\"",
-                "\"reference\" with vehicle.kind = \"half\": the multirate integrator advances a body that only heaves",
-            ));
-        }
         let m_s = 2.0 * self.quarter_car.m_b;
         let axle = |m_b: f64| {
             let mut q = self.clone();

@@ -74,6 +74,9 @@ pub struct ModelFacts {
     pub total_mass_kg: f64,
     /// The first corner's static tire load \[N\].
     pub static_tire_load_n: f64,
+    /// Every corner's static tire load, front first \[N\] (a vehicle of more than one corner).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner_static_loads_n: Option<Vec<f64>>,
     /// The first corner's undamped natural frequencies \[Hz\].
     pub natural_frequencies_hz: Vec<f64>,
     /// λ_p of the friction curve in use (the surface's, or the Magic Formula tyre's at the
@@ -204,6 +207,7 @@ impl ModelFacts {
             structure: s.structure(),
             total_mass_kg: sim.body().mass(),
             static_tire_load_n: corner.static_load(),
+            corner_static_loads_n: (sim.corners().len() > 1).then(|| sim.corners().iter().map(|c| c.static_load()).collect()),
             natural_frequencies_hz: s.natural_frequencies(),
             surface_peak_slip: peak_slip,
             surface_peak_mu: peak_mu,

@@ -114,10 +114,22 @@ fn run_cmd(source: &Source, sets: &[String], out: Option<PathBuf>, options: &run
 
 fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     let o = &r.outcome;
-    let (v, c) = (&o.metrics.vehicle, o.metrics.corner());
+    let v = &o.metrics.vehicle;
     let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
     println!("scenario        {} ({})", sc.name, o.stop.as_str());
     println!("structure       {}, surface {}, v0 {:.1} km/h", sc.suspension.structure.as_str(), sc.road.surface, sc.manoeuvre.speed_kmh());
+    if let iwmsim::core::VehicleConfig::Half(h) = &sc.vehicle {
+        println!(
+            "vehicle         half car: L {} m, a {:.3} m, h {} m, I_y {:.0} kg*m^2{}; peak pitch {} deg, front brake energy share {}",
+            h.wheelbase,
+            h.a(),
+            h.cg_height,
+            h.pitch_inertia.unwrap_or(0.0),
+            if h.lock_pitch { " (pitch locked)" } else { "" },
+            opt(v.pitch_at_peak_rad, 180.0 / std::f64::consts::PI, 3),
+            opt(v.front_brake_energy_share, 1.0, 3)
+        );
+    }
     let m = &r.summary.model;
     if let Some(source) = &m.tire_source {
         println!(
@@ -130,7 +142,7 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     if let Some(sigma) = m.tire_relaxation_length_m {
         println!("transient slip  relaxation length {sigma:.3} m at the static load");
     }
-    let driven = c.drive_saturated_s.is_some();
+    let driven = o.metrics.corner().drive_saturated_s.is_some();
     match sc.manoeuvre.kind() {
         "emergency_braking" => {
             println!(
@@ -140,20 +152,13 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
                 opt(v.mean_deceleration_m_s2, 1.0, 2)
             );
             println!("vs ideal        {} x v0^2/(2 mu_p g)", opt(v.braking_distance_ratio, 1.0, 4));
-            println!(
-                "slip            peak {:.3}, ABS mean {}, target {}",
-                c.peak_slip,
-                opt(c.abs_mean_slip, 1.0, 3),
-                opt(c.target_slip, 1.0, 3)
-            );
         }
         "acceleration" => {
             println!(
-                "acceleration    time {} s, distance {} m, mean {} m/s^2; peak spin {:.3} (traction control {})",
+                "acceleration    time {} s, distance {} m, mean {} m/s^2 (traction control {})",
                 opt(v.acceleration_time_s, 1.0, 3),
                 opt(v.acceleration_distance_m, 1.0, 2),
                 opt(v.mean_acceleration_m_s2, 1.0, 3),
-                c.peak_spin,
                 if sc.motor.drive.traction_control { "on" } else { "off" }
             );
         }
@@ -169,35 +174,81 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             );
         }
     }
-    println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", v.sma_rms_m_s2, c.rs_rms_m * 1e3, c.td_rms_m * 1e3);
-    if sc.motor.enabled {
-        // A machine without electrics has no currents, bus or copper energy: "-" there.
-        let joules = |e: Option<f64>| e.map_or("-".to_string(), |x| format!("{x:.0} J"));
-        let amperes = |i: Option<f64>| i.map_or("-".to_string(), |x| format!("{x:.1} A"));
-        if driven {
-            println!(
-                "motor           mean torque {:.1} N*m, peak current {}, bus {}, work {:.0} J, copper {}, efficiency {}, {} Wh/km",
-                c.motor_torque_mean_n_m,
-                amperes(c.peak_phase_current_a),
-                joules(c.bus_energy_j),
-                c.motor_work_j,
-                joules(c.copper_loss_j),
-                opt(c.motor_efficiency, 1.0, 3),
-                opt(v.energy_per_km_wh, 1.0, 2)
-            );
-        } else {
-            println!(
-                "motor           mean torque {:.1} N*m, peak current {}, braking energy {:.0} J, recovered {}",
-                c.motor_torque_mean_n_m,
-                amperes(c.peak_phase_current_a),
-                c.motor_braking_energy_j,
-                joules(c.recovered_energy_j)
-            );
+    let names: &[&str] = if o.metrics.corners.len() == 1 { &[""] } else { &["front", "rear"] };
+    if names.len() > 1 {
+        println!("ride (RMS)      SMA {:.3} m/s^2", v.sma_rms_m_s2);
+    }
+    for (c, name) in o.metrics.corners.iter().zip(names) {
+        // "slip" for the quarter car's one corner, "slip (front)" for a vehicle's.
+        let label = |what: &str| format!("{:<16}", if name.is_empty() { what.to_string() } else { format!("{what} ({name})") });
+        match sc.manoeuvre.kind() {
+            "emergency_braking" => println!(
+                "{}peak {:.3}, ABS mean {}, target {}",
+                label("slip"),
+                c.peak_slip,
+                opt(c.abs_mean_slip, 1.0, 3),
+                opt(c.target_slip, 1.0, 3)
+            ),
+            "acceleration" => println!("{}peak spin {:.3}", label("slip"), c.peak_spin),
+            _ => {}
         }
+        if name.is_empty() {
+            println!("ride (RMS)      SMA {:.3} m/s^2, RS {:.3} mm, TD {:.3} mm", v.sma_rms_m_s2, c.rs_rms_m * 1e3, c.td_rms_m * 1e3);
+        } else {
+            println!("{}RS RMS {:.3} mm, TD RMS {:.3} mm", label("ride"), c.rs_rms_m * 1e3, c.td_rms_m * 1e3);
+        }
+        print_machine(sc, c, driven, v.energy_per_km_wh, &label);
     }
     if sc.motor.enabled && sc.motor.kind == iwmsim::core::motor::MachineKind::Srm {
+        println!("model           {}", paper_values_note(sc.motor.srm.uemf_scale, sc.suspension.traditional.c_sa));
+    }
+    if sc.motor.enabled && sc.motor.kind == iwmsim::core::motor::MachineKind::Map {
+        println!("machine         torque map with a first-order lag (motor.kind = \"map\"): no electrics, no UEMF; docs/MODEL.md §14");
+    }
+    println!("run             {} steps in {:.3} s -> {}", o.steps, r.wall_time_s, r.out.display());
+}
+
+/// One corner's machine lines: its motor, and an SRM's UEMF and bearing.
+fn print_machine(
+    sc: &ResolvedScenario,
+    c: &iwmsim::core::metrics::CornerMetrics,
+    driven: bool,
+    energy_per_km_wh: Option<f64>,
+    label: &dyn Fn(&str) -> String,
+) {
+    if !sc.motor.enabled {
+        return;
+    }
+    let opt = |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |x| format!("{x:.digits$}"));
+    // A machine without electrics has no currents, bus or copper energy: "-" there.
+    let joules = |e: Option<f64>| e.map_or("-".to_string(), |x| format!("{x:.0} J"));
+    let amperes = |i: Option<f64>| i.map_or("-".to_string(), |x| format!("{x:.1} A"));
+    if driven {
         println!(
-            "UEMF            vertical RMS {:.1} N (peak {:.0}), longitudinal mean {:.1} N (peak {:.0}), eccentricity {}, F_ul path {}",
+            "{}mean torque {:.1} N*m, peak current {}, bus {}, work {:.0} J, copper {}, efficiency {}, {} Wh/km",
+            label("motor"),
+            c.motor_torque_mean_n_m,
+            amperes(c.peak_phase_current_a),
+            joules(c.bus_energy_j),
+            c.motor_work_j,
+            joules(c.copper_loss_j),
+            opt(c.motor_efficiency, 3),
+            opt(energy_per_km_wh, 2)
+        );
+    } else {
+        println!(
+            "{}mean torque {:.1} N*m, peak current {}, braking energy {:.0} J, recovered {}",
+            label("motor"),
+            c.motor_torque_mean_n_m,
+            amperes(c.peak_phase_current_a),
+            c.motor_braking_energy_j,
+            joules(c.recovered_energy_j)
+        );
+    }
+    if sc.motor.kind == iwmsim::core::motor::MachineKind::Srm {
+        println!(
+            "{}vertical RMS {:.1} N (peak {:.0}), longitudinal mean {:.1} N (peak {:.0}), eccentricity {}, F_ul path {}",
+            label("UEMF"),
             c.uemf_vertical_rms_n,
             c.uemf_vertical_peak_n,
             c.uemf_longitudinal_mean_n,
@@ -206,15 +257,14 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             sc.motor.longitudinal_uemf.as_str()
         );
         println!(
-            "bearing         dynamic vertical force RMS {:.1} N (peak {:.0}); longitudinal load F_ul RMS {:.1} N",
-            c.bearing_force_rms_n, c.bearing_force_peak_n, c.uemf_longitudinal_rms_n
+            "{}dynamic vertical force RMS {:.1} N (peak {:.0}); longitudinal load F_ul RMS {:.1} N; air-gap margin {}",
+            label("bearing"),
+            c.bearing_force_rms_n,
+            c.bearing_force_peak_n,
+            c.uemf_longitudinal_rms_n,
+            c.min_air_gap_m.map_or("-".to_string(), |g| format!("{:.3} mm", g * 1e3))
         );
-        println!("model           {}", paper_values_note(sc.motor.srm.uemf_scale, sc.suspension.traditional.c_sa));
     }
-    if sc.motor.enabled && sc.motor.kind == iwmsim::core::motor::MachineKind::Map {
-        println!("machine         torque map with a first-order lag (motor.kind = \"map\"): no electrics, no UEMF; docs/MODEL.md §14");
-    }
-    println!("run             {} steps in {:.3} s -> {}", o.steps, r.wall_time_s, r.out.display());
 }
 
 /// Which of the two values that are not the paper's this run uses: k_u on Eq. 14 (the paper's

@@ -121,6 +121,16 @@ pub struct VehicleMetrics {
     /// Bus energy of every machine per distance in a driven window (cruise with the drive,
     /// acceleration) \[Wh/km\].
     pub energy_per_km_wh: Option<f64>,
+    /// Largest |θ|, the body's pitch, in the window \[rad\] (a vehicle with axles).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_pitch_rad: Option<f64>,
+    /// The pitch at the largest |θ|, signed (nose up positive) \[rad\] (a vehicle with axles).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_at_peak_rad: Option<f64>,
+    /// The front axle's share of the brake energy, hydraulic and motor, of every corner \[–\]
+    /// (a vehicle with axles that braked).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_brake_energy_share: Option<f64>,
 }
 
 /// A corner's metrics (all SI; `None` where a metric does not apply to the manoeuvre or the
@@ -223,6 +233,7 @@ pub struct Accumulator {
     peak_speed: f64,
     min_speed: f64,
     distance_speed: f64,
+    peak_pitch: f64,
 }
 
 impl Accumulator {
@@ -245,6 +256,14 @@ impl Accumulator {
         self.peak_speed = self.peak_speed.max(s.v);
         self.min_speed = self.min_speed.min(s.v);
         self.distance_speed += s.v * dt;
+        if s.theta.abs() > self.peak_pitch.abs() {
+            self.peak_pitch = s.theta;
+        }
+    }
+
+    /// The pitch of the largest |θ| so far, signed \[rad\].
+    pub fn peak_pitch(&self) -> f64 {
+        self.peak_pitch
     }
 
     /// The vehicle's metrics: `v0` the initial speed \[m/s\], `window_distance` the distance

@@ -697,6 +697,17 @@ impl<const N: usize> Run<N> {
         {
             metrics.vehicle.energy_per_km_wh = Some(electrical / 3600.0 / (distance / 1000.0));
         }
+        if self.plant.body.pitch().is_some() {
+            metrics.vehicle.peak_pitch_rad = Some(acc.peak_pitch().abs());
+            metrics.vehicle.pitch_at_peak_rad = Some(acc.peak_pitch());
+            // The front axle's corners are the first half (front, then rear).
+            let braked = |m: &crate::metrics::CornerMetrics| m.hydraulic_brake_energy_j + m.motor_braking_energy_j;
+            let total: f64 = metrics.corners.iter().map(braked).sum();
+            let front: f64 = metrics.corners[..N / 2].iter().map(braked).sum();
+            if total > 0.0 {
+                metrics.vehicle.front_brake_energy_share = Some(front / total);
+            }
+        }
         if let Some((duration, reached_distance)) = end.reached {
             metrics.vehicle.acceleration_time_s = Some(duration);
             metrics.vehicle.acceleration_distance_m = Some(reached_distance);

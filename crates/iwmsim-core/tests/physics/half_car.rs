@@ -181,8 +181,8 @@ fn the_bounce_and_pitch_frequencies_are_the_two_degree_of_freedom_model() {
     plant.ensure_roads(1.0);
 }
 
-/// A centre of mass outside the wheelbase, a wheelbase out of range and the multirate
-/// integrator are refused with the field named; nothing is built.
+/// A centre of mass outside the wheelbase and a wheelbase, height or inertia out of range are
+/// refused with the field named; nothing is built.
 #[test]
 fn a_half_car_that_cannot_stand_is_refused_by_name() {
     for (edit, field) in [
@@ -197,9 +197,35 @@ fn a_half_car_that_cannot_stand_is_refused_by_name() {
         let e = s.build().unwrap_err().to_string();
         assert!(e.contains(field), "{field}: {e}");
     }
-    let mut s = Scenario::default();
-    half(&mut s, |_| {});
-    s.simulation.integrator = Integrator::Multirate;
-    let e = s.build().unwrap_err().to_string();
-    assert!(e.contains("simulation.integrator") && e.contains("half"), "{e}");
+}
+
+/// The multirate integrator (the default) on the half car: the wheel torque's reaction on the
+/// pitch from the fast group's fit over each macro step. Against the reference integrator (RK4
+/// on every state at dt) on an ISO-A road of wet cobblestone with the UEMF on, for both structures, the braking
+/// distance within 1e-6, the peak pitch within 1e-5 and each corner's UEMF RMS within 1e-4
+/// (relative; the quarter car's accuracy study holds its metrics to 1e-4).
+#[test]
+fn the_multirate_half_car_tracks_the_reference() {
+    for structure in [Structure::Traditional, Structure::Dvas] {
+        let mut s = Scenario::default();
+        s.suspension.structure = structure;
+        // Wet cobblestone: at 3.8 m/s² the traditional structure's front air gap keeps 0.56 mm
+        // of its 0.8 mm (on asphalt the load transfer closes it: docs/VALIDATION.md).
+        s.road.surface = "wet_cobblestone".into();
+        s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 30.0, lead_in_s: 0.5 };
+        half(&mut s, |_| {});
+        let reference = s.build().unwrap().run(&mut NoRecorder).unwrap();
+        s.simulation.integrator = Integrator::Multirate;
+        let multirate = s.build().unwrap().run(&mut NoRecorder).unwrap();
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        let (r, m) = (&reference.metrics, &multirate.metrics);
+        let d = rel(m.vehicle.braking_distance_m.unwrap(), r.vehicle.braking_distance_m.unwrap());
+        assert!(d < 1e-6, "{structure:?}: braking distance {d:e}");
+        let p = rel(m.vehicle.pitch_at_peak_rad.unwrap(), r.vehicle.pitch_at_peak_rad.unwrap());
+        assert!(p < 1e-5 && r.vehicle.pitch_at_peak_rad.unwrap() < -0.01, "{structure:?}: peak pitch {p:e} ({:?})", r.vehicle);
+        for (a, b) in m.corners.iter().zip(&r.corners) {
+            let u = rel(a.uemf_vertical_rms_n, b.uemf_vertical_rms_n);
+            assert!(u < 1e-4, "{structure:?}: UEMF RMS {u:e}");
+        }
+    }
 }

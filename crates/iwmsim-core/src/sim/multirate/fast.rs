@@ -386,6 +386,7 @@ struct FastLoop {
     torque_prev: f64,
     nodes: Nodes,
     fit_mu: Moments,
+    fit_wheel_torque: Moments,
     fit_pull: [Moments; MACHINE_SLOTS],
 }
 
@@ -413,6 +414,7 @@ pub(crate) fn fast_group<F: FastMachine, const WIDE: bool, const TRANSIENT: bool
         torque_prev: f64::NAN,
         nodes: Nodes::default(),
         fit_mu: Moments::default(),
+        fit_wheel_torque: Moments::default(),
         fit_pull: [Moments::default(); MACHINE_SLOTS],
     };
     b.subs.clear();
@@ -438,6 +440,7 @@ pub(crate) fn fast_group<F: FastMachine, const WIDE: bool, const TRANSIENT: bool
     // Lanes past the machine's pull factors have no nodes: their pull is zero.
     let fit = FastFit {
         mu: l.fit_mu.fit(&l.nodes),
+        wheel_torque: l.fit_wheel_torque.fit(&l.nodes),
         pull: std::array::from_fn(|p| if p < F::PULLS { l.fit_pull[p].fit(&l.nodes) } else { Linear::default() }),
     };
     (l.y, fit)
@@ -473,6 +476,7 @@ fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
         };
         l.nodes.add(weight, half);
         l.fit_mu.add(weight, wz.mu, half);
+        l.fit_wheel_torque.add(weight, wz.wheel_torque, half);
         let pull = F::pull(e);
         for p in 0..F::PULLS {
             l.fit_pull[p].add(weight, pull[p], half);
@@ -511,6 +515,7 @@ fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
     });
     l.nodes.add(weight, tau - half);
     l.fit_mu.add(weight, wa.mu, tau - half);
+    l.fit_wheel_torque.add(weight, wa.wheel_torque, tau - half);
     for p in 0..F::PULLS {
         l.fit_pull[p].add(weight, pull[p], tau - half);
     }

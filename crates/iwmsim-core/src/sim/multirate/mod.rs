@@ -78,9 +78,8 @@ impl<const N: usize> Plant<N> {
                 corner.suspension.corner_derivative(vertical, mount, road, f_uv, corner.tire.load, corner.static_load(), &mut dvert);
             let f_x = -fit.mu.at(c) * vert.f_z;
             let f_roll = corner.rolling_resistance(v, vert.f_z, f_x);
-            // The wheel torque's reaction enters only a body that pitches, which the multirate
-            // integrator does not advance (refused when the model is built).
-            forces[k] = CornerForces { f_z: f_body, f_x: f_x - f_roll, f_ul: corner.uemf_on_vehicle(f_ul), t_w: 0.0 };
+            let t_w = fit.wheel_torque.at(c);
+            forces[k] = CornerForces { f_z: f_body, f_x: f_x - f_roll, f_ul: corner.uemf_on_vehicle(f_ul), t_w };
             dy.corners[k] = dvert;
         }
         let mut db = BodyState::default();

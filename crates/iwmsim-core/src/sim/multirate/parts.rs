@@ -83,6 +83,8 @@ impl Nodes {
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct FastFit {
     pub mu: Linear,
+    /// T_w, the wheel torque from brake and motor, whose reaction pitches a body with axles.
+    pub wheel_torque: Linear,
     pub pull: [Linear; MACHINE_SLOTS],
 }
 
