@@ -97,6 +97,20 @@ fn braking_window_80kmh((structure, run): (Structure, Run)) -> f64 {
     stop_80kmh(structure, run, 0.0)
 }
 
+/// The half car's braking window as [`braking_window_80kmh`]'s (DVAS at both axles, each
+/// corner with its SRM; the traditional structure's front air gap closes in this stop): what a
+/// second corner costs.
+#[divan::bench(args = [Run::Reference, Run::Multirate], sample_count = 10)]
+fn half_car_braking_window_80kmh(run: Run) -> f64 {
+    let mut s = Scenario::default();
+    s.suspension.structure = Structure::Dvas;
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s: 0.0 };
+    s.simulation.integrator = run.integrator();
+    s.vehicle = iwmsim_core::VehicleConfig::Half(iwmsim_core::HalfCar::default());
+    let o = s.resolve().unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
+    o.metrics.vehicle.braking_distance_m.unwrap()
+}
+
 /// [`braking_window_80kmh`] in the time loop's baseline x86-64 build (src/simd.rs), for the
 /// comparison with the AVX2 build that runs by default where the processor has it.
 #[divan::bench(args = [Run::Reference, Run::Multirate], sample_count = 10)]

@@ -79,7 +79,9 @@ fn overrides(sets: Vec<(String, String)>) -> PyResult<Vec<Override>> {
 }
 
 fn resolve(src: &Source, ovs: &[Override]) -> PyResult<ResolvedScenario> {
-    scenario_file::resolve(src, ovs).map_err(to_py)
+    let resolved = scenario_file::resolve(src, ovs).map_err(to_py)?;
+    iwmsim::quarter_car_only(&resolved, "the Python package").map_err(to_py)?;
+    Ok(resolved)
 }
 
 /// Steps to the end, checking for Ctrl-C every `SIGNAL_EVERY` steps (the GIL is released).

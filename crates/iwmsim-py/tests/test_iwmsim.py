@@ -68,6 +68,8 @@ def test_timeseries_are_numpy_arrays_with_units():
         ({"quarter_car.m_bb": 3.0}, "quarter_car.m_bb"),
         ({"road.profile.height": 0.1}, "road.profile.height"),
         ({"motor.eccentricity.static_x": 40.0}, "motor.eccentricity.static_x"),
+        # The Python package models the quarter car only so far.
+        ({"vehicle.kind": "half"}, "vehicle.kind"),
     ],
 )
 def test_a_bad_set_raises_scenario_error_naming_the_field(overrides, field):

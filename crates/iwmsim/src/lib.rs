@@ -78,6 +78,25 @@ pub use iwmsim_core::{
 pub use overrides::Override;
 pub use scenario_file::{PRESETS, Preset, Source};
 
+/// Refuses a vehicle of more than one corner where `what` models the quarter car only so far:
+/// the error names `vehicle.kind` and what takes a vehicle.
+pub fn quarter_car_only(resolved: &ResolvedScenario, what: &str) -> Result<()> {
+    if resolved.vehicle.is_quarter() {
+        return Ok(());
+    }
+    Err(Error::Scenario {
+        origin: resolved.name.clone(),
+        error: iwmsim_core::Error::InvalidParameter {
+            name: "vehicle.kind".into(),
+            value: format!("\"{}\"", resolved.vehicle.as_str()),
+            unit: String::new(),
+            expected: format!(
+                "\"quarter\" here: {what} models the quarter car only so far (`iwmsim run`, `check`, `plot`, `compare`, `accuracy` take a vehicle, as does the stepping API in Rust; docs/MODEL.md §15)"
+            ),
+        },
+    })
+}
+
 /// Every parameter with its default in the resolved default scenario, as text (`-` where the
 /// default scenario has none, e.g. a key of another `kind`): the `iwmsim params` listing.
 pub fn params_with_defaults() -> Result<Vec<(&'static ParamInfo, String)>> {

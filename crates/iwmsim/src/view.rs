@@ -144,45 +144,57 @@ impl RunFolder {
     }
 }
 
-/// The panels of the dashboard of `run`: speeds, slip, torques, currents, UEMF, air gap, ride.
+/// The panels of the dashboard of `run`: speeds, slip, torques, currents, UEMF, air gap, ride;
+/// a vehicle's corner channels one line per corner (the front's and the rear's), and its pitch.
 fn dashboard_panels(run: &RunFolder, ts: &TimeSeries) -> Vec<Chart> {
     let t = "t [s] (0 at the brake onset)";
     let mut panels = Vec::new();
+    // The corners by their channels' suffix: the quarter car's none, a half car's _f and _r.
+    let corners: &[(&str, &str)] = if ts.get("slip_f").is_some() { &[("_f", " (front)"), ("_r", " (rear)")] } else { &[("", "")] };
+    let each = |label: &str, name: &str, scale: f64| -> Vec<Series> {
+        corners.iter().filter_map(|(suffix, tag)| ts.series(&format!("{label}{tag}"), &format!("{name}{suffix}"), scale)).collect()
+    };
     let r_e = run.number("/scenario/quarter_car/r_e");
     let mut speeds: Vec<Series> = ts.series("vehicle v", "v", 1.0).into_iter().collect();
     if let Some(r) = r_e {
-        speeds.extend(ts.series("wheel ωR_e", "omega", r));
+        speeds.extend(each("wheel ωR_e", "omega", r));
     }
     panels.push(Chart::new("Vehicle and wheel speed", t, "speed [m/s]", speeds));
-    let mut slip: Vec<Series> = ts.series("slip λ", "slip", 1.0).into_iter().collect();
+    let mut slip = each("slip λ", "slip", 1.0);
     if let (Some(target), Some(tt)) = (run.number("/metrics/target_slip"), ts.get("t")) {
         let (t0, t1) = (tt.iter().copied().fold(f64::INFINITY, f64::min), tt.iter().copied().fold(f64::NEG_INFINITY, f64::max));
         slip.push(Series::new(format!("target λ* = {target}"), vec![(t0.max(0.0), target), (t1, target)]));
     }
     panels.push(Chart::new("Slip against its target", t, "slip ratio λ [–]", slip).legend(Legend::UpperLeft));
     let torques: Vec<Series> =
-        [("hydraulic T_hyd", "brake_torque_hyd"), ("motor T_m", "motor_torque")].iter().filter_map(|(l, n)| ts.series(l, n, 1.0)).collect();
+        [("hydraulic T_hyd", "brake_torque_hyd"), ("motor T_m", "motor_torque")].iter().flat_map(|(l, n)| each(l, n, 1.0)).collect();
     panels.push(Chart::new("Hydraulic and motor torque", t, "torque [N·m]", torques).legend(Legend::LowerLeft));
+    // The first corner's currents alone (every corner's phases in one panel is unreadable).
+    let (first, first_tag) = corners[0];
     let currents: Vec<Series> =
-        (1..=iwmsim_core::motor::MACHINE_SLOTS).filter_map(|k| ts.series(&format!("i_{k}"), &format!("i_{k}"), 1.0)).collect();
-    panels.push(Chart::new("Phase currents", t, "current [A]", currents));
-    let uemf: Vec<Series> =
-        [("vertical F_uv", "f_uv"), ("longitudinal F_ul", "f_ul")].iter().filter_map(|(l, n)| ts.series(l, n, 1.0)).collect();
+        (1..=iwmsim_core::motor::MACHINE_SLOTS).filter_map(|k| ts.series(&format!("i_{k}"), &format!("i_{k}{first}"), 1.0)).collect();
+    panels.push(Chart::new(format!("Phase currents{first_tag}"), t, "current [A]", currents));
+    let uemf: Vec<Series> = [("vertical F_uv", "f_uv"), ("longitudinal F_ul", "f_ul")].iter().flat_map(|(l, n)| each(l, n, 1.0)).collect();
     panels.push(Chart::new("UEMF components", t, "force [N]", uemf));
     // The smallest radial air gap g₀ − |ε| (the eccentricity in use, static and dynamic).
     let mut gap = Vec::new();
-    if let (Some(g0), Some(tt), Some(ex), Some(ey)) =
-        (run.number("/scenario/motor/srm/air_gap"), ts.get("t"), ts.get("eps_x"), ts.get("eps_y"))
-    {
-        let pts = tt.iter().zip(ex.iter().zip(ey)).map(|(t, (x, y))| (*t, 1e3 * (g0 - x.hypot(*y)))).collect();
-        gap.push(Series::new("g₀ − |ε|", pts));
+    for (suffix, tag) in corners {
+        if let (Some(g0), Some(tt), Some(ex), Some(ey)) =
+            (run.number("/scenario/motor/srm/air_gap"), ts.get("t"), ts.get(&format!("eps_x{suffix}")), ts.get(&format!("eps_y{suffix}")))
+        {
+            let pts = tt.iter().zip(ex.iter().zip(ey)).map(|(t, (x, y))| (*t, 1e3 * (g0 - x.hypot(*y)))).collect();
+            gap.push(Series::new(format!("g₀ − |ε|{tag}"), pts));
+        }
     }
-    panels.push(Chart::new("Air gap", t, "air gap [mm]", gap).legend(Legend::None));
+    let gap_legend = if corners.len() > 1 { Legend::LowerLeft } else { Legend::None };
+    panels.push(Chart::new("Air gap", t, "air gap [mm]", gap).legend(gap_legend));
     panels.push(
         Chart::new("Sprung-mass acceleration", t, "SMA [m/s²]", ts.series("SMA", "sma", 1.0).into_iter().collect()).legend(Legend::None),
     );
-    let rs_td: Vec<Series> = [("RS", "rs"), ("TD", "td")].iter().filter_map(|(l, n)| ts.series(l, n, 1e3)).collect();
+    let rs_td: Vec<Series> = [("RS", "rs"), ("TD", "td")].iter().flat_map(|(l, n)| each(l, n, 1e3)).collect();
     panels.push(Chart::new("Rattle space and tire deflection", t, "deflection [mm]", rs_td));
+    let pitch: Vec<Series> = ts.series("pitch θ", "pitch", 180.0 / std::f64::consts::PI).into_iter().collect();
+    panels.push(Chart::new("Body pitch (nose up positive)", t, "pitch [deg]", pitch).legend(Legend::None));
     panels.retain(|c| c.series.iter().any(|s| !s.points.is_empty()));
     panels
 }

@@ -466,3 +466,44 @@ fn an_unstable_motor_is_refused_unless_allowed() {
     assert!(stderr(&o).contains("motor.allow_unstable") && stderr(&o).contains("suspension.traditional.k_sa"), "{}", stderr(&o));
     assert!(!tmp.path().join("u").exists());
 }
+
+/// A half car runs from a scenario file: every corner's lines on the console, the corner
+/// channels suffixed after the body's and the pitch in the time series, every corner's metrics
+/// and the pitch in the summary, and a dashboard with a line per corner. A command that models
+/// the quarter car only refuses it by name, writing nothing; a geometry that cannot stand is
+/// refused by name by `check` and `run`, writing nothing.
+#[test]
+fn a_half_car_runs_and_what_models_a_quarter_car_refuses_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let scenario = "[vehicle]\nkind = \"half\"\ncg_to_front = 1.2\n\n[road]\nsurface = \"wet_cobblestone\"\n";
+    std::fs::write(d.join("half.toml"), scenario).unwrap();
+    let o = iwmsim(&["run", "half.toml", "--out", "h"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    for line in ["vehicle         half car: L 2.7 m, a 1.200 m", "slip (front)", "slip (rear)", "bearing (front)", "bearing (rear)"] {
+        assert!(stdout.contains(line), "`{line}` missing: {stdout}");
+    }
+    let (header, rows) = read_csv(&d.join("h/timeseries.csv"));
+    for name in ["pitch [rad]", "slip_f [-]", "slip_r [-]", "eps_y_f [m]", "bearing_force_r [N]"] {
+        assert!(header.iter().any(|h| h == name), "{name} missing from {header:?}");
+    }
+    assert!(!header.iter().any(|h| h == "slip [-]"), "no unsuffixed corner channel: {header:?}");
+    let pitch = col(&header, "pitch [rad]");
+    assert!(rows.iter().map(|r| r[pitch]).fold(0.0, f64::min) < -0.02, "the body dives under braking");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("h/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["metrics"]["corners"].as_array().map(Vec::len), Some(2), "{}", summary["metrics"]);
+    let share = summary["metrics"]["front_brake_energy_share"].as_f64().unwrap();
+    assert!(share > 0.5 && share < 0.8, "the loaded front axle brakes more: {share}");
+    let loads = summary["model"]["corner_static_loads_n"].as_array().unwrap();
+    assert!(loads[0].as_f64().unwrap() > loads[1].as_f64().unwrap(), "the centre of mass ahead of midway loads the front");
+    let o = iwmsim(&["plot", "h"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for cmd in [&["modes", "half.toml"][..], &["frf", "half.toml", "--out", "f"][..]] {
+        let o = iwmsim(cmd, d);
+        assert!(!o.status.success(), "{cmd:?}");
+        assert!(stderr(&o).contains("`vehicle.kind` = \"half\"") && stderr(&o).contains("quarter car only"), "{cmd:?}: {}", stderr(&o));
+    }
+    assert!(!d.join("f").exists());
+    bad("[vehicle]\nkind = \"half\"\ncg_to_front = 3.0\n", &["vehicle.cg_to_front", "inside the wheelbase"]);
+}

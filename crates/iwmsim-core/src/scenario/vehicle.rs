@@ -57,6 +57,14 @@ impl VehicleConfig {
         matches!(self, Self::Quarter)
     }
 
+    /// Its `kind`, as a scenario names it.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Quarter => "quarter",
+            Self::Half(_) => "half",
+        }
+    }
+
     /// Number of corners.
     pub fn corners(&self) -> usize {
         match self {

@@ -195,6 +195,7 @@ pub struct FmuReport {
 /// Writes the FMU of `resolved` to `out` (atomically: a failed write leaves no partial file),
 /// packing the shared library `binary`.
 pub fn write_fmu(resolved: &ResolvedScenario, binary: &Path, out: &Path) -> Result<FmuReport> {
+    crate::quarter_car_only(resolved, "the FMU")?;
     let text = scenario_file::to_toml(resolved.scenario())?;
     let vars = ModelVariables::new(resolved)?;
     // The instance reads the scenario back from the archive: it must see the same variables.

@@ -68,6 +68,7 @@ pub struct Linearised {
 
 /// The structure of `resolved`, linearised with the tire in contact.
 pub fn linearise(resolved: &ResolvedScenario) -> Result<Linearised> {
+    crate::quarter_car_only(resolved, "the linear analysis (`modes`, `frf`, the linear objectives)")?;
     let suspension = &resolved.suspension();
     let structure = match suspension.structure() {
         iwmsim_core::suspension::Structure::Traditional => "traditional",

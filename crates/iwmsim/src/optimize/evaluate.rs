@@ -46,7 +46,9 @@ impl Problem {
         if let Some(s) = seed {
             o.push(Override::new("seed", s as i64));
         }
-        scenario_file::resolve(&self.base, &o)
+        let resolved = scenario_file::resolve(&self.base, &o)?;
+        crate::quarter_car_only(&resolved, "`optimize`")?;
+        Ok(resolved)
     }
 
     /// The objective values and violation of a point's figures.
