@@ -67,9 +67,10 @@ pub mod units;
 pub use analysis::{Floquet, FloquetChopping};
 pub use error::{Error, Result};
 pub use metrics::Metrics;
-pub use params::{Allowed, PARAMS, ParamInfo, is_section, param};
+pub use params::{AXLE_SECTIONS, Allowed, PARAMS, ParamInfo, axle_key, is_section, param};
 pub use scenario::{
-    BrakeConfig, HalfCar, Integrator, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig, SuspensionConfig, VehicleConfig,
+    AxleConfig, AxleMotor, BrakeConfig, HalfCar, Integrator, Manoeuvre, ResolvedScenario, RoadConfig, Scenario, SimulationConfig,
+    SuspensionConfig, VehicleConfig,
 };
 pub use series::{Column, Variability, columns, corner_suffixes, vehicle_columns};
 pub use sim::{

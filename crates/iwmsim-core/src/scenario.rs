@@ -23,7 +23,7 @@ use crate::tire::{Burckhardt, Friction, SURFACES, TireGeometry, TireKind, surfac
 use crate::units::kmh_to_ms;
 
 mod vehicle;
-pub use vehicle::{HalfCar, VehicleConfig};
+pub use vehicle::{AxleConfig, AxleMotor, HalfCar, VehicleConfig};
 
 /// A complete scenario. Every field has a default (the embedded default scenario: dry asphalt,
 /// ISO-A, 40 km/h emergency braking, traditional structure, paper Table 2).
@@ -358,28 +358,8 @@ impl Scenario {
         }
     }
 
-    /// The half car (`vehicle.kind = "half"`): its geometry checked and its defaults filled in,
-    /// and each axle resolved as the quarter car of its corner, with its share of the sprung
-    /// mass (module `vehicle`).
-    fn resolve_half(&self, half: HalfCar) -> Result<ResolvedScenario> {
-        half.validate()?;
-        let m_s = 2.0 * self.quarter_car.m_b;
-        let axle = |m_b: f64| {
-            let mut q = self.clone();
-            q.vehicle = VehicleConfig::Quarter;
-            q.quarter_car.m_b = m_b;
-            q.resolve_corner()
-        };
-        let (front, rear) = half.shares(m_s);
-        let axles = vec![axle(front)?, axle(rear)?];
-        let mut whole = axle(self.quarter_car.m_b)?;
-        whole.scenario.vehicle = VehicleConfig::Half(half.resolved(m_s));
-        whole.axles = axles;
-        Ok(whole)
-    }
-
     /// [`Scenario::resolve`] of one corner (the quarter car, or one axle of a vehicle).
-    fn resolve_corner(&self) -> Result<ResolvedScenario> {
+    pub(crate) fn resolve_corner(&self) -> Result<ResolvedScenario> {
         let mut s = self.clone();
         let preset = surface_preset(&s.road.surface).ok_or_else(|| {
             let names: Vec<&str> = SURFACES.iter().map(|p| p.name).collect();
@@ -674,6 +654,12 @@ impl ResolvedScenario {
         &self.scenario
     }
 
+    /// A vehicle's axles, front first, each resolved as the quarter car of its corner (its own
+    /// sections and its share of the sprung mass); empty for the quarter car.
+    pub fn axles(&self) -> &[ResolvedScenario] {
+        &self.axles
+    }
+
     /// The motor's topology (phases, pole pairs, angles) from N_s and N_r.
     pub fn topology(&self) -> Topology {
         self.topology
@@ -682,7 +668,11 @@ impl ResolvedScenario {
     /// The time-series channels of a run of this scenario (its structure and phase count).
     pub fn columns(&self) -> Vec<crate::series::Column> {
         let suffixes = crate::series::corner_suffixes(self.scenario.vehicle.corners());
-        crate::series::vehicle_columns(self.scenario.suspension.structure, self.phases(), suffixes)
+        let structures: Vec<Structure> = match self.axles.as_slice() {
+            [] => vec![self.scenario.suspension.structure],
+            axles => axles.iter().map(|a| a.scenario.suspension.structure).collect(),
+        };
+        crate::series::vehicle_columns(&structures, self.phases(), suffixes)
     }
 
     /// The phase count of the channels: the SRM's (modelled or not); none for the map machine.

@@ -219,14 +219,32 @@ const PITCH: &[Column] = &[
 /// Every column for a run of the given structure and machine phase count (the 8/6 machine's 4;
 /// 0 for a machine without phases), in CSV order: the quarter car's.
 pub fn columns(structure: Structure, phases: usize) -> Vec<Column> {
-    vehicle_columns(structure, phases, &[""])
+    one_corner(structure, phases).into_iter().map(|c| if c.is_corner() { c.of_corner(0, "") } else { c }).collect()
 }
 
-/// Every column of a vehicle whose corners' channels carry the suffixes `suffixes` (in the
-/// corners' order; the quarter car's one corner has none): the quarter car's columns in its
-/// order for one corner; for more, the body's channels and its pitch, then every corner's
-/// channels, corner by corner.
-pub fn vehicle_columns(structure: Structure, phases: usize, suffixes: &[&str]) -> Vec<Column> {
+/// Every column of a vehicle whose corners have the structures `structures` and whose corner
+/// channels carry the suffixes `suffixes` (both in the corners' order): for one corner the
+/// quarter car's columns in its order ([`columns`]); for more, the body's channels (of the first
+/// corner's list) and its pitch, then every corner's channels, corner by corner, each of its own
+/// structure.
+///
+/// # Panics
+/// If the two lists differ in length.
+pub fn vehicle_columns(structures: &[Structure], phases: usize, suffixes: &[&str]) -> Vec<Column> {
+    assert_eq!(structures.len(), suffixes.len(), "a structure and a suffix per corner");
+    if let ([structure], [suffix]) = (structures, suffixes) {
+        return one_corner(*structure, phases).into_iter().map(|c| if c.is_corner() { c.of_corner(0, suffix) } else { c }).collect();
+    }
+    let mut cols: Vec<Column> = one_corner(structures[0], phases).into_iter().filter(|c| !c.is_corner()).collect();
+    cols.extend_from_slice(PITCH);
+    for (k, (structure, suffix)) in structures.iter().zip(suffixes).enumerate() {
+        cols.extend(one_corner(*structure, phases).into_iter().filter(|c| c.is_corner()).map(|c| c.of_corner(k, suffix)));
+    }
+    cols
+}
+
+/// The columns of one corner of `structure` under its body, in the quarter car's order.
+fn one_corner(structure: Structure, phases: usize) -> Vec<Column> {
     // The quarter car's vertical states in the order of its slots: the body's heave, then the
     // corner's (their slots in the corner's state).
     let vertical = |v: crate::suspension::StateVar, get: Get| Column {
@@ -272,15 +290,7 @@ pub fn vehicle_columns(structure: Structure, phases: usize, suffixes: &[&str]) -
     one.extend_from_slice(&PHASE_CURRENTS[..phases]);
     one.extend_from_slice(&PHASE_VOLTAGES[..phases]);
     one.extend_from_slice(FIXED_END);
-    if let [suffix] = suffixes {
-        return one.into_iter().map(|c| if c.is_corner() { c.of_corner(0, suffix) } else { c }).collect();
-    }
-    let mut cols: Vec<Column> = one.iter().copied().filter(|c| !c.is_corner()).collect();
-    cols.extend_from_slice(PITCH);
-    for (k, suffix) in suffixes.iter().enumerate() {
-        cols.extend(one.iter().filter(|c| c.is_corner()).map(|c| c.of_corner(k, suffix)));
-    }
-    cols
+    one
 }
 
 /// The suffixes of the corner channels of a vehicle of `n` corners: none for the quarter car,

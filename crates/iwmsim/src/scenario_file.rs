@@ -118,6 +118,7 @@ pub fn parse_in(text: &str, origin: &str, base: &Path, overrides: &[Override]) -
     }
     let map_file = crate::torque_map::inline(&mut table, base, &defaults)?;
     let tire_file = crate::tir::inline(&mut table, base)?;
+    lay_axles_over(&mut table, &defaults);
     // Every key against the metadata first: the error names the key, its unit and range.
     check_tree(&mut table, &defaults).map_err(|(field, message, allowed)| Error::Key {
         origin: origin.to_string(),
@@ -133,6 +134,58 @@ pub fn parse_in(text: &str, origin: &str, base: &Path, overrides: &[Override]) -
         let sets: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
         parse_error(format!("{} (after the overrides {})", e.to_string().trim_end(), sets.join(", ")))
     })
+}
+
+/// Lays each vehicle axle's own sections over the scenario's: `[vehicle.rear.quarter_car]
+/// k_s = 2e4` becomes the scenario's `[quarter_car]` (as the text gives it; the defaults fill
+/// the rest) with that k_s. A section whose `kind` the axle changes starts from the axle's keys
+/// alone; a section without a kind takes the default's, as the scenario's own sections do.
+fn lay_axles_over(table: &mut toml::Table, defaults: &toml::Value) {
+    let at = |t: &toml::Table, path: &str| -> Option<toml::Table> {
+        let mut node = t;
+        for k in path.split('.') {
+            node = node.get(k)?.as_table()?;
+        }
+        Some(node.clone())
+    };
+    for axle in ["front", "rear"] {
+        for section in iwmsim_core::AXLE_SECTIONS {
+            let Some(own) = at(table, &format!("vehicle.{axle}.{section}")) else { continue };
+            let base = at(table, section).unwrap_or_default();
+            let default = section.split('.').try_fold(defaults, |d, k| d.get(k));
+            let merged = lay_over(&base, &own, default);
+            // Back into vehicle.<axle>.<section>, whose tables exist (`own` was read there).
+            let mut node = &mut *table;
+            for k in format!("vehicle.{axle}.{section}").split('.') {
+                node = node.get_mut(k).and_then(toml::Value::as_table_mut).expect("read above");
+            }
+            *node = merged;
+        }
+    }
+}
+
+/// `own`'s keys over `base` (module docs of [`lay_axles_over`]), `default` the default tree there.
+fn lay_over(base: &toml::Table, own: &toml::Table, default: Option<&toml::Value>) -> toml::Table {
+    let default_kind = default.and_then(|d| d.get("kind"));
+    let base_kind = base.get("kind").or(default_kind);
+    let mut out = match own.get("kind") {
+        Some(kind) if Some(kind) != base_kind => toml::Table::new(),
+        _ => base.clone(),
+    };
+    for (key, value) in own {
+        let merged = match (out.get(key), value) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => toml::Value::Table(lay_over(b, o, default.and_then(|d| d.get(key)))),
+            (None, toml::Value::Table(o)) => toml::Value::Table(lay_over(&toml::Table::new(), o, default.and_then(|d| d.get(key)))),
+            _ => value.clone(),
+        };
+        out.insert(key.clone(), merged);
+    }
+    if let Some(kind) = default_kind
+        && !out.contains_key("kind")
+    {
+        out.insert("kind".into(), kind.clone());
+    }
+    out
 }
 
 /// Whether the key check filled in a `kind` the text did not have.

@@ -117,7 +117,11 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     let v = &o.metrics.vehicle;
     let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
     println!("scenario        {} ({})", sc.name, o.stop.as_str());
-    println!("structure       {}, surface {}, v0 {:.1} km/h", sc.suspension.structure.as_str(), sc.road.surface, sc.manoeuvre.speed_kmh());
+    let structure = match sc.axles() {
+        [front, rear] => format!("{} (front), {} (rear)", front.suspension.structure.as_str(), rear.suspension.structure.as_str()),
+        _ => sc.suspension.structure.as_str().to_string(),
+    };
+    println!("structure       {structure}, surface {}, v0 {:.1} km/h", sc.road.surface, sc.manoeuvre.speed_kmh());
     if let iwmsim::core::VehicleConfig::Half(h) = &sc.vehicle {
         println!(
             "vehicle         half car: L {} m, a {:.3} m, h {} m, I_y {:.0} kg*m^2{}; peak pitch {} deg, front brake energy share {}",

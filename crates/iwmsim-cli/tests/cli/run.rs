@@ -507,3 +507,32 @@ fn a_half_car_runs_and_what_models_a_quarter_car_refuses_it() {
     assert!(!d.join("f").exists());
     bad("[vehicle]\nkind = \"half\"\ncg_to_front = 3.0\n", &["vehicle.cg_to_front", "inside the wheelbase"]);
 }
+
+/// An axle's own sections give only what differs: the loader lays `[vehicle.rear.quarter_car]`
+/// over the file's `[quarter_car]` (and `--set` reaches an axle's keys), the resolved scenario
+/// spells the axle's sections out, and a key an axle cannot have is refused by name.
+#[test]
+fn an_axle_section_gives_only_what_differs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let scenario = "[quarter_car]\nc_s = 1500.0\n\n[road]\nsurface = \"snow\"\n\n[vehicle]\nkind = \"half\"\n\n[vehicle.rear.quarter_car]\nk_s = 20000.0\n";
+    std::fs::write(d.join("axle.toml"), scenario).unwrap();
+    let sets = ["--set", "vehicle.rear.suspension.structure=dvas", "--set", "vehicle.front.motor.eccentricity.static_x=0.3"];
+    let o = iwmsim(&[&["run", "axle.toml", "--out", "a", "--no-timeseries"][..], &sets[..]].concat(), d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("structure       traditional (front), dvas (rear)"));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("a/summary.json")).unwrap()).unwrap();
+    let v = &summary["scenario"]["vehicle"];
+    assert_eq!(v["rear"]["quarter_car"]["k_s"], 20000.0, "{v}");
+    assert_eq!(v["rear"]["quarter_car"]["c_s"], 1500.0, "the file's [quarter_car] under the axle's: {v}");
+    assert_eq!(v["rear"]["suspension"]["structure"], "dvas", "{v}");
+    assert_eq!(v["front"]["motor"]["eccentricity"]["static_x"], 0.3, "{v}");
+    assert!(v["front"].get("quarter_car").is_none(), "the front gives no quarter_car of its own: {v}");
+    for (set, field) in
+        [("vehicle.rear.quarter_car.kss=1", "vehicle.rear.quarter_car.kss"), ("vehicle.rear.tire.kind=magic_formula", "vehicle.rear.tire")]
+    {
+        let o = iwmsim(&["check", "axle.toml", "--set", set], d);
+        assert!(!o.status.success(), "{set}");
+        assert!(stderr(&o).contains(field), "{set}: {}", stderr(&o));
+    }
+}

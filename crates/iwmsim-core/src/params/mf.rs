@@ -14,6 +14,13 @@ pub(super) const GEOMETRY: &str = "where k_t and R_e come from: file (VERTICAL_S
 /// Whether `path` is a section of parameters (a table of a scenario file): a prefix of a
 /// declared path, or `tire.mf`.
 pub fn is_section(path: &str) -> bool {
+    // A vehicle's axle, and the motor section that holds an axle's eccentricity.
+    if matches!(path, "vehicle.front" | "vehicle.rear" | "vehicle.front.motor" | "vehicle.rear.motor") {
+        return true;
+    }
+    if let Some(own) = super::axle_key(path) {
+        return is_section(own);
+    }
     path == "tire.mf"
         || PARAMS.iter().any(|p| p.path.len() > path.len() && p.path.starts_with(path) && p.path.as_bytes()[path.len()] == b'.')
 }

@@ -16,12 +16,26 @@ mod mf;
 use crate::error::{Error, Result, readable, readable_text};
 pub use info::{Allowed, ParamInfo};
 pub use mf::is_section;
+
 use mf::mf_param;
 
 /// The metadata of `path`, if it is a declared parameter: one of [`PARAMS`], or a Magic
 /// Formula coefficient `tire.mf.<KEY>` by its property-file name ([`crate::tire::mf::MF_KEYS`]).
 pub fn param(path: &str) -> Option<&'static ParamInfo> {
+    if let Some(own) = axle_key(path) {
+        return param(own);
+    }
     PARAMS.iter().find(|p| p.path == path).or_else(|| path.strip_prefix("tire.mf.").and_then(mf_param))
+}
+
+/// The sections a vehicle's axle may give of its own (`vehicle.front.quarter_car.k_s`).
+pub const AXLE_SECTIONS: [&str; 4] = ["quarter_car", "suspension", "brake", "motor.eccentricity"];
+
+/// For a key of an axle's own section (`vehicle.rear.suspension.structure`), the scenario's key
+/// it stands for (`suspension.structure`).
+pub fn axle_key(path: &str) -> Option<&str> {
+    let rest = path.strip_prefix("vehicle.front.").or_else(|| path.strip_prefix("vehicle.rear."))?;
+    AXLE_SECTIONS.iter().any(|s| rest.strip_prefix(s).is_some_and(|r| r.is_empty() || r.starts_with('.'))).then_some(rest)
 }
 
 /// An invalid-parameter error naming the field, the value (with the field's unit from the

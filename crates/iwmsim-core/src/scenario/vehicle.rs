@@ -6,14 +6,57 @@
 //! cars (`2 m_b`), shared between the axles by the centre of mass's position (the front corner
 //! carries `2 m_b b / L`, the rear `2 m_b a / L`); its frontal area is two corners' `aero.area`.
 //! Each corner is the scenario's quarter-car corner (its suspension structure, unsprung masses,
-//! tyre, brake and machine) with that share of the body above it.
+//! tyre, brake and machine) with that share of the body above it, except where its axle's
+//! section (`[vehicle.front]`, `[vehicle.rear]`) gives its own `quarter_car`, `suspension`,
+//! `brake` or `motor.eccentricity`. A scenario file gives only what differs there: the loader
+//! lays the axle's keys over the scenario's section (the resolved scenario then spells the
+//! whole section out).
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
+use crate::motor::srm::Eccentricity;
 use crate::params::{check, invalid};
+use crate::scenario::{BrakeConfig, ResolvedScenario, Scenario, SuspensionConfig};
+use crate::suspension::QuarterCar;
+
+/// What one axle's corner has of its own (None: the scenario's section).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AxleConfig {
+    /// The axle's quarter-car parameters (its `m_b` is the vehicle's share, not given here).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quarter_car: Option<QuarterCar>,
+    /// The axle's vertical structure and its parameters.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub suspension: Option<SuspensionConfig>,
+    /// The axle's brake: controller (a constant torque sets the axle's share) and actuator.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub brake: Option<BrakeConfig>,
+    /// The axle's machine: its eccentricity (the machine itself is the scenario's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motor: Option<AxleMotor>,
+}
+
+/// An axle's machine settings of its own.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AxleMotor {
+    /// The axle's air-gap eccentricity.
+    pub eccentricity: Eccentricity,
+}
+
+impl AxleConfig {
+    /// Whether it gives nothing of its own (not written into a resolved scenario).
+    pub fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
+}
 
 /// The vehicle (module docs).
+// A scenario is described once per run: the half car's size beside the quarter car's nothing
+// costs nothing, and a box would cost `Copy`.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum VehicleConfig {
@@ -43,11 +86,25 @@ pub struct HalfCar {
     pub pitch_inertia: Option<f64>,
     /// Hold the pitch at zero (the body then only heaves; default: false).
     pub lock_pitch: bool,
+    /// The front axle's own sections.
+    #[serde(skip_serializing_if = "AxleConfig::is_empty")]
+    pub front: AxleConfig,
+    /// The rear axle's own sections.
+    #[serde(skip_serializing_if = "AxleConfig::is_empty")]
+    pub rear: AxleConfig,
 }
 
 impl Default for HalfCar {
     fn default() -> Self {
-        Self { wheelbase: 2.7, cg_to_front: None, cg_height: 0.55, pitch_inertia: None, lock_pitch: false }
+        Self {
+            wheelbase: 2.7,
+            cg_to_front: None,
+            cg_height: 0.55,
+            pitch_inertia: None,
+            lock_pitch: false,
+            front: AxleConfig::default(),
+            rear: AxleConfig::default(),
+        }
     }
 }
 
@@ -119,5 +176,61 @@ impl HalfCar {
             check("vehicle.pitch_inertia", i)?;
         }
         Ok(())
+    }
+}
+
+impl Scenario {
+    /// The half car (`vehicle.kind = "half"`): its geometry checked and its defaults filled in,
+    /// and each axle resolved as the quarter car of its corner, with its share of the sprung
+    /// mass (module `vehicle`).
+    pub(super) fn resolve_half(&self, half: HalfCar) -> Result<ResolvedScenario> {
+        half.validate()?;
+        let m_s = 2.0 * self.quarter_car.m_b;
+        // The quarter car of an axle: the scenario with the axle's own sections and its share
+        // of the sprung mass; an error in one of its own sections named under the axle.
+        let axle = |own: &AxleConfig, name: &str, m_b: f64| -> Result<ResolvedScenario> {
+            let mut q = self.clone();
+            q.vehicle = VehicleConfig::Quarter;
+            let mut sections = Vec::new();
+            if let Some(car) = own.quarter_car {
+                if car.m_b != self.quarter_car.m_b {
+                    return Err(invalid(
+                        &format!("vehicle.{name}.quarter_car.m_b"),
+                        car.m_b,
+                        format!(
+                            "quarter_car.m_b = {} kg or unset: the half car's sprung mass is 2 quarter_car.m_b, shared between the axles by vehicle.cg_to_front",
+                            self.quarter_car.m_b
+                        ),
+                    ));
+                }
+                q.quarter_car = car;
+                sections.push("quarter_car.");
+            }
+            if let Some(suspension) = own.suspension {
+                q.suspension = suspension;
+                sections.push("suspension.");
+            }
+            if let Some(brake) = own.brake {
+                q.brake = brake;
+                sections.push("brake.");
+            }
+            if let Some(motor) = own.motor {
+                q.motor.eccentricity = motor.eccentricity;
+                sections.push("motor.eccentricity.");
+            }
+            q.quarter_car.m_b = m_b;
+            q.resolve_corner().map_err(|e| match e {
+                crate::Error::InvalidParameter { name: field, value, unit, expected } if sections.iter().any(|p| field.starts_with(p)) => {
+                    crate::Error::InvalidParameter { name: format!("vehicle.{name}.{field}"), value, unit, expected }
+                }
+                e => e,
+            })
+        };
+        let (front, rear) = half.shares(m_s);
+        let axles = vec![axle(&half.front, "front", front)?, axle(&half.rear, "rear", rear)?];
+        let mut whole = axle(&AxleConfig::default(), "", self.quarter_car.m_b)?;
+        whole.scenario.vehicle = VehicleConfig::Half(half.resolved(m_s));
+        whole.axles = axles;
+        Ok(whole)
     }
 }

@@ -54,7 +54,8 @@ impl<const N: usize> Model<N> {
 
     /// The time-series channels, in CSV order.
     pub fn columns(&self) -> Vec<Column> {
-        vehicle_columns(self.plant.corners()[0].suspension().structure(), self.phases, corner_suffixes(N))
+        let structures = self.plant.corners().each_ref().map(|c| c.suspension().structure());
+        vehicle_columns(&structures, self.phases, corner_suffixes(N))
     }
 
     /// A fresh run at the start of the lead-in, its roads sharing `shared`'s chunks if given.
@@ -393,8 +394,8 @@ impl<const N: usize> Run<N> {
 
     /// One time-series channel by name at the current state, or None for an unknown name.
     pub fn channel(&self, name: &str) -> Option<f64> {
-        let structure = self.plant.corners()[0].suspension().structure();
-        let column = vehicle_columns(structure, self.phases, corner_suffixes(N)).into_iter().find(|c| c.name == name)?;
+        let structures = self.plant.corners().each_ref().map(|c| c.suspension().structure());
+        let column = vehicle_columns(&structures, self.phases, corner_suffixes(N)).into_iter().find(|c| c.name == name)?;
         Some(column.value(&self.sample()))
     }
 

@@ -229,3 +229,48 @@ fn the_multirate_half_car_tracks_the_reference() {
         }
     }
 }
+
+/// Each axle's own sections: a DVAS rear with its own spring under a traditional front. The
+/// corners are built from them (the rear's structure and k_s, the front's the scenario's), the
+/// time series has each corner's own vertical channels, the DVAS rear keeps its air gap where
+/// the traditional front loses some of its own, and an axle's bad value or its own m_b is
+/// refused under the axle's name.
+#[test]
+fn each_axle_may_have_its_own_structure_and_spring() {
+    let mut s = Scenario::default();
+    s.road.surface = "snow".into();
+    let mut rear_car = s.quarter_car;
+    rear_car.k_s = 20_000.0;
+    let rear_suspension = SuspensionConfig { structure: Structure::Dvas, ..s.suspension };
+    half(&mut s, |h| {
+        h.rear.quarter_car = Some(rear_car);
+        h.rear.suspension = Some(rear_suspension);
+    });
+    let resolved = s.resolve().unwrap();
+    assert_eq!(resolved.axles()[1].suspension.structure, Structure::Dvas);
+    let sim = resolved.build().unwrap();
+    let (front, rear) = (&sim.corners()[0], &sim.corners()[1]);
+    assert_eq!(front.suspension().structure(), Structure::Traditional);
+    assert_eq!((rear.suspension().structure(), rear.suspension().car().k_s), (Structure::Dvas, 20_000.0));
+    assert_eq!(front.suspension().car().k_s, s.quarter_car.k_s);
+    let names: Vec<&str> = sim.columns().iter().map(|c| c.name).collect();
+    assert!(names.contains(&"z_sa_f") && names.contains(&"z_s1_r") && !names.contains(&"z_sa_r"), "{names:?}");
+    let out = sim.run(&mut NoRecorder).unwrap();
+    let (f, r) = (&out.metrics.corners[0], &out.metrics.corners[1]);
+    assert!(r.min_air_gap_m.unwrap() > f.min_air_gap_m.unwrap() + 0.05e-3, "DVAS rear {r:?}, traditional front {f:?}");
+    assert!(r.uemf_vertical_rms_n * 3.0 < f.uemf_vertical_rms_n);
+    for (edit, field) in [
+        (
+            Box::new(|h: &mut HalfCar| h.rear.quarter_car.as_mut().unwrap().k_s = -1.0) as Box<dyn Fn(&mut HalfCar)>,
+            "vehicle.rear.quarter_car.k_s",
+        ),
+        (Box::new(|h: &mut HalfCar| h.rear.quarter_car.as_mut().unwrap().m_b = 500.0), "vehicle.rear.quarter_car.m_b"),
+    ] {
+        let mut bad = s.clone();
+        if let VehicleConfig::Half(h) = &mut bad.vehicle {
+            edit(h);
+        }
+        let e = bad.build().unwrap_err().to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    }
+}
