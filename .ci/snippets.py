@@ -117,8 +117,13 @@ def toml_file(lines: list[str], where: str, cwd: Path, env: dict) -> None:
         path = cwd / "snippet-sweep.toml"
         path.write_text(text)
         run([str(BIN), "sweep", str(path), "-q", "--shard", "1/100000", "--out", "snippet-sweep"], cwd, where, env)
+    elif re.search(r"^\[(vehicle|quarter_car|suspension|road|tire|brake|motor|manoeuvre|simulation|aero)[.\]]", text, re.M):
+        # A scenario, or the part of one a section shows: it must resolve and build.
+        path = cwd / "snippet-scenario.toml"
+        path.write_text(text)
+        run([str(BIN), "check", str(path)], cwd, where, env)
     else:
-        raise SystemExit(f"{where}: a toml block that is neither a sweep nor an optimisation problem")
+        raise SystemExit(f"{where}: a toml block that is neither a sweep, an optimisation problem nor a scenario")
 
 
 def main() -> None:

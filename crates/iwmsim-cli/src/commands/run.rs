@@ -117,11 +117,7 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     let v = &o.metrics.vehicle;
     let opt = |v: Option<f64>, scale: f64, digits: usize| v.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
     println!("scenario        {} ({})", sc.name, o.stop.as_str());
-    let structure = match sc.axles() {
-        [front, rear] => format!("{} (front), {} (rear)", front.suspension.structure.as_str(), rear.suspension.structure.as_str()),
-        _ => sc.suspension.structure.as_str().to_string(),
-    };
-    println!("structure       {structure}, surface {}, v0 {:.1} km/h", sc.road.surface, sc.manoeuvre.speed_kmh());
+    println!("structure       {}, surface {}, v0 {:.1} km/h", structures(sc), sc.road.surface, sc.manoeuvre.speed_kmh());
     if let iwmsim::core::VehicleConfig::Half(h) = &sc.vehicle {
         println!(
             "vehicle         half car: L {} m, a {:.3} m, h {} m, I_y {:.0} kg*m^2{}; peak pitch {} deg, front brake energy share {}",
@@ -210,6 +206,15 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
         println!("machine         torque map with a first-order lag (motor.kind = \"map\"): no electrics, no UEMF; docs/MODEL.md §14");
     }
     println!("run             {} steps in {:.3} s -> {}", o.steps, r.wall_time_s, r.out.display());
+}
+
+/// The structure, or a vehicle's at each axle (`traditional (front), dvas (rear)`), with the
+/// vehicle's kind for a vehicle.
+fn structures(sc: &ResolvedScenario) -> String {
+    match sc.axles() {
+        [front, rear] => format!("{} (front), {} (rear)", front.suspension.structure.as_str(), rear.suspension.structure.as_str()),
+        _ => sc.suspension.structure.as_str().to_string(),
+    }
 }
 
 /// One corner's machine lines: its motor, and an SRM's UEMF and bearing.
@@ -306,9 +311,10 @@ fn check_file(path: &Path, sets: &[String]) -> Result<()> {
     };
     let sim = resolved.build().map_err(|error| iwmsim::Error::Scenario { origin: path.display().to_string(), error })?;
     println!(
-        "{}: ok ({}, {}, {:.1} km/h)",
+        "{}: ok ({}{}, {}, {:.1} km/h)",
         path.display(),
-        resolved.suspension.structure.as_str(),
+        if resolved.vehicle.is_quarter() { String::new() } else { format!("{} car, ", resolved.vehicle.as_str()) },
+        structures(&resolved),
         resolved.road.surface,
         resolved.manoeuvre.speed_kmh()
     );
