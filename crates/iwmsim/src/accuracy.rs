@@ -37,6 +37,20 @@ pub const HEADLINE: [(&str, MetricOf); 15] = [
     ("energy_per_km_wh", |m| m.vehicle.energy_per_km_wh),
 ];
 
+/// A vehicle's metrics beyond [`HEADLINE`] (whose corner metrics are the first corner's, a half
+/// car's front): its pitch and the rear corner's (None for the quarter car, so not compared).
+pub const VEHICLE: [(&str, MetricOf); 9] = [
+    ("peak_pitch_rad", |m| m.vehicle.peak_pitch_rad),
+    ("front_brake_energy_share", |m| m.vehicle.front_brake_energy_share),
+    ("rs_rms_m_r", |m| m.corners.get(1).map(|c| c.rs_rms_m)),
+    ("td_rms_m_r", |m| m.corners.get(1).map(|c| c.td_rms_m)),
+    ("motor_braking_energy_j_r", |m| m.corners.get(1).map(|c| c.motor_braking_energy_j)),
+    ("uemf_vertical_rms_n_r", |m| m.corners.get(1).map(|c| c.uemf_vertical_rms_n)),
+    ("uemf_vertical_peak_n_r", |m| m.corners.get(1).map(|c| c.uemf_vertical_peak_n)),
+    ("uemf_longitudinal_rms_n_r", |m| m.corners.get(1).map(|c| c.uemf_longitudinal_rms_n)),
+    ("min_air_gap_m_r", |m| m.corners.get(1).and_then(|c| c.min_air_gap_m)),
+];
+
 /// The relative part of the tolerance.
 pub const RELATIVE_TOLERANCE: f64 = 1e-4;
 
@@ -161,6 +175,7 @@ pub fn compare(resolved: &ResolvedScenario) -> Result<Comparison> {
         <[_; 6]>::try_from(out).expect("six runs");
     let metrics = HEADLINE
         .iter()
+        .chain(&VEHICLE)
         .filter_map(|(name, get)| {
             let (r, f) = (get(&reference)?, get(&fast)?);
             let change = |a: &Metrics, b: &Metrics| [get(a), get(b)].into_iter().flatten().map(|x| (x - r).abs()).fold(0.0, f64::max);
@@ -259,7 +274,8 @@ impl StudyCase {
 
 /// The cases the multirate integrator is checked on (docs/MODEL.md §8): both structures at
 /// their defaults, ISO A and C, ε_x 0 and 0.4, ε_x(D), hard and soft chopping, 20–80 km/h, the
-/// shipped cruise (idle) and two driven cruises, a locked wheel and the cobblestone stop.
+/// shipped cruise (idle) and two driven cruises, a locked wheel, the cobblestone stop, the
+/// Magic Formula tyre with and without transient slip, and the half car.
 pub fn study_cases() -> Vec<StudyCase> {
     let case = |name, source: Source, overrides: &[(&str, toml::Value)]| StudyCase {
         name,
@@ -277,6 +293,7 @@ pub fn study_cases() -> Vec<StudyCase> {
     let five = ("manoeuvre.duration_s", toml::Value::from(5.0));
     let relax = ("tire.relaxation.kind", toml::Value::from("length"));
     let sigma = |l: f64| ("tire.relaxation.length", toml::Value::from(l));
+    let half = ("vehicle.kind", toml::Value::from("half"));
     let d = || Source::Default;
     let preset = |p: &str| Source::Preset(p.into());
     vec![
@@ -320,6 +337,12 @@ pub fn study_cases() -> Vec<StudyCase> {
             &[relax.clone(), sigma(0.3), dvas.clone()],
         ),
         case("Burckhardt, transient slip σ 0.05 m, 80 km/h", d(), &[speed(80.0), relax.clone(), sigma(0.05)]),
+        case("half car, DVAS, 80 km/h", d(), &[half.clone(), dvas.clone(), speed(80.0)]),
+        case(
+            "half car, traditional, wet cobblestone, 40 km/h",
+            d(),
+            &[half.clone(), ("road.surface", toml::Value::from("wet_cobblestone"))],
+        ),
     ]
 }
 
