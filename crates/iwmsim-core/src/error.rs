@@ -34,9 +34,11 @@ pub enum Error {
     /// The stator–rotor air gap closed: the rotor touched the stator (a physical failure of the
     /// configuration, not a numerical one).
     #[error(
-        "the motor air gap closed at t = {t:.6} s: {axis} eccentricity {eccentricity:e} m reached the {air_gap:e} m gap (rotor against stator). The UEMF negative stiffness overcame the bearing; see the stability check in docs/MODEL.md"
+        "the {corner}motor air gap closed at t = {t:.6} s: {axis} eccentricity {eccentricity:e} m reached the {air_gap:e} m gap (rotor against stator). The UEMF negative stiffness overcame the bearing; see the stability check in docs/MODEL.md"
     )]
     AirGapClosed {
+        /// Whose: empty for the quarter car's one corner, `front ` or `rear ` for a half car's.
+        corner: &'static str,
         /// Simulation time \[s\].
         t: f64,
         /// `x` or `y`.

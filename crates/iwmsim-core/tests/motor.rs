@@ -485,7 +485,8 @@ fn an_unstable_bearing_closes_the_air_gap_and_is_reported() {
     let sim = s.build().unwrap();
     assert!(sim.uemf_stability_ratio().unwrap() < 1.0, "statically stable");
     match sim.run(&mut NoRecorder).unwrap_err() {
-        Error::AirGapClosed { axis, air_gap, eccentricity, t } => {
+        Error::AirGapClosed { corner, axis, air_gap, eccentricity, t } => {
+            assert_eq!(corner, "", "the quarter car's message names no corner");
             assert_eq!(axis, "y");
             assert!(eccentricity.abs() >= air_gap && t > 0.0);
         }

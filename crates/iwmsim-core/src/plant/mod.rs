@@ -17,6 +17,16 @@ pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, I
 use crate::control::Measurements;
 use crate::error::{Error, Result};
 
+/// Corner `c`'s name in a message, with its space, of a plant of `n` corners: none for the
+/// quarter car's one corner, `front ` or `rear ` for a half car's.
+pub fn corner_name(n: usize, c: usize) -> &'static str {
+    match (n, c) {
+        (2, 0) => "front ",
+        (2, 1) => "rear ",
+        _ => "",
+    }
+}
+
 /// The state of a plant of `N` corners.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantState<const N: usize> {
@@ -178,11 +188,11 @@ impl<const N: usize> Plant<N> {
     /// for divergence against `limits`.
     #[inline]
     pub fn check_step(&self, t: f64, next: &PlantState<N>, limits: &StateLimits<N>) -> Result<()> {
-        for (corner, cs) in self.corners.iter().zip(&next.corners) {
+        for (c, (corner, cs)) in self.corners.iter().zip(&next.corners).enumerate() {
             if let Some(((ex, ey), air_gap)) = corner.air_gap_at(corner.stator_rotor_offset(cs)) {
                 for (axis, e) in [("y", ey), ("x", ex)] {
                     if e.abs() >= air_gap {
-                        return Err(Error::AirGapClosed { t, axis, eccentricity: e, air_gap });
+                        return Err(Error::AirGapClosed { corner: corner_name(N, c), t, axis, eccentricity: e, air_gap });
                     }
                 }
             }

@@ -230,6 +230,27 @@ fn the_multirate_half_car_tracks_the_reference() {
     }
 }
 
+/// The traditional structure passes the load transfer through the motor bearing: in the default
+/// half car's 40 km/h stop on dry asphalt (11.4 m/s²) the front motor's air gap closes shortly
+/// after the onset (docs/VALIDATION.md §8), and the error names the front corner; the DVAS car
+/// stops with its air gap open.
+#[test]
+fn the_load_transfer_closes_the_traditional_front_air_gap_and_the_error_names_it() {
+    let mut s = Scenario::default();
+    half(&mut s, |_| {});
+    s.simulation.integrator = Integrator::Multirate;
+    match s.build().unwrap().run(&mut NoRecorder) {
+        Err(e @ Error::AirGapClosed { corner: "front ", t, .. }) => {
+            assert!(t > 0.1 && t < 0.4, "{e}");
+            assert!(e.to_string().starts_with("the front motor air gap closed"), "{e}");
+        }
+        other => panic!("expected the front air gap to close: {other:?}"),
+    }
+    s.suspension.structure = Structure::Dvas;
+    let out = s.build().unwrap().run(&mut NoRecorder).unwrap();
+    assert!(out.metrics.corners.iter().all(|c| c.min_air_gap_m.unwrap() > 0.7e-3), "{:?}", out.metrics.corners);
+}
+
 /// Each axle's own sections: a DVAS rear with its own spring under a traditional front. The
 /// corners are built from them (the rear's structure and k_s, the front's the scenario's), the
 /// time series has each corner's own vertical channels, the DVAS rear keeps its air gap where

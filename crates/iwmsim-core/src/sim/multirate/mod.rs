@@ -292,7 +292,8 @@ impl<const N: usize> Run<N> {
                 let (ex, ey) = motor.eccentricities(offset);
                 for (axis, e) in [("y", ey), ("x", ex)] {
                     if e.abs() >= motor.air_gap {
-                        let e = Error::AirGapClosed { t: t + j as f64 * dt, axis, eccentricity: e, air_gap: motor.air_gap };
+                        let corner = crate::plant::corner_name(N, c);
+                        let e = Error::AirGapClosed { corner, t: t + j as f64 * dt, axis, eccentricity: e, air_gap: motor.air_gap };
                         self.failed = Some(e.clone());
                         return Err(e);
                     }
