@@ -149,8 +149,14 @@ impl RunFolder {
 fn dashboard_panels(run: &RunFolder, ts: &TimeSeries) -> Vec<Chart> {
     let t = "t [s] (0 at the brake onset)";
     let mut panels = Vec::new();
-    // The corners by their channels' suffix: the quarter car's none, a half car's _f and _r.
-    let corners: &[(&str, &str)] = if ts.get("slip_f").is_some() { &[("_f", " (front)"), ("_r", " (rear)")] } else { &[("", "")] };
+    // The corners by their channels' suffix (the quarter car's none, a half car's _f and _r),
+    // each labelled with its name.
+    let n = if ts.get("slip_f").is_some() { 2 } else { 1 };
+    let corners: Vec<(&str, String)> = iwmsim_core::corner_suffixes(n)
+        .iter()
+        .zip(iwmsim_core::plant::corner_names(n))
+        .map(|(suffix, name)| (*suffix, if name.is_empty() { String::new() } else { format!(" ({name})") }))
+        .collect();
     let each = |label: &str, name: &str, scale: f64| -> Vec<Series> {
         corners.iter().filter_map(|(suffix, tag)| ts.series(&format!("{label}{tag}"), &format!("{name}{suffix}"), scale)).collect()
     };
@@ -170,7 +176,7 @@ fn dashboard_panels(run: &RunFolder, ts: &TimeSeries) -> Vec<Chart> {
         [("hydraulic T_hyd", "brake_torque_hyd"), ("motor T_m", "motor_torque")].iter().flat_map(|(l, n)| each(l, n, 1.0)).collect();
     panels.push(Chart::new("Hydraulic and motor torque", t, "torque [N·m]", torques).legend(Legend::LowerLeft));
     // The first corner's currents alone (every corner's phases in one panel is unreadable).
-    let (first, first_tag) = corners[0];
+    let (first, first_tag) = &corners[0];
     let currents: Vec<Series> =
         (1..=iwmsim_core::motor::MACHINE_SLOTS).filter_map(|k| ts.series(&format!("i_{k}"), &format!("i_{k}{first}"), 1.0)).collect();
     panels.push(Chart::new(format!("Phase currents{first_tag}"), t, "current [A]", currents));
@@ -178,7 +184,7 @@ fn dashboard_panels(run: &RunFolder, ts: &TimeSeries) -> Vec<Chart> {
     panels.push(Chart::new("UEMF components", t, "force [N]", uemf));
     // The smallest radial air gap g₀ − |ε| (the eccentricity in use, static and dynamic).
     let mut gap = Vec::new();
-    for (suffix, tag) in corners {
+    for (suffix, tag) in &corners {
         if let (Some(g0), Some(tt), Some(ex), Some(ey)) =
             (run.number("/scenario/motor/srm/air_gap"), ts.get("t"), ts.get(&format!("eps_x{suffix}")), ts.get(&format!("eps_y{suffix}")))
         {

@@ -174,7 +174,7 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             );
         }
     }
-    let names: &[&str] = if o.metrics.corners.len() == 1 { &[""] } else { &["front", "rear"] };
+    let names = iwmsim::core::plant::corner_names(o.metrics.corners.len());
     if names.len() > 1 {
         println!("ride (RMS)      SMA {:.3} m/s^2", v.sma_rms_m_s2);
     }

@@ -192,6 +192,8 @@ pub struct Body {
     aero: Aero,
     slope: f64,
     f_grade: f64,
+    /// g sin α: what the slope adds to a wheel carrier's acceleration in the pitch moment.
+    g_slope: f64,
     pitch: Option<Pitch>,
 }
 
@@ -202,7 +204,7 @@ impl Body {
     pub fn new(m_b: f64, unsprung: impl IntoIterator<Item = f64>, aero: Aero, slope: f64) -> Self {
         // Summed in order from m_b: the quarter car's (m_b + m_sa) + m_wa.
         let mass = unsprung.into_iter().fold(m_b, |m, u| m + u);
-        Self { m_b, mass, aero, slope, f_grade: mass * G * slope.sin(), pitch: None }
+        Self { m_b, mass, aero, slope, f_grade: mass * G * slope.sin(), g_slope: G * slope.sin(), pitch: None }
     }
 
     /// The body pitching as `pitch` says (None: it only heaves, every mount at the centre of
@@ -288,7 +290,7 @@ impl Body {
                 } else {
                     // What each wheel carrier's own mass takes to move with the body, in the
                     // accelerating frame on the slope.
-                    let a = accel + G * self.slope.sin();
+                    let a = accel + self.g_slope;
                     for (f, m) in forces.iter().zip(&p.mounts) {
                         moment += f.f_z * m.x + (f.f_x + f.f_ul - m.unsprung * a) * m.depth + f.t_w;
                     }

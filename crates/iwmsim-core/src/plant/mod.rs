@@ -17,8 +17,18 @@ pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, I
 use crate::control::Measurements;
 use crate::error::{Error, Result};
 
+/// The corners' names of a plant of `n` corners, in the corners' order: none for the quarter
+/// car's one corner, `front` and `rear` for a half car's (their channels' suffixes are
+/// [`crate::corner_suffixes`]).
+pub fn corner_names(n: usize) -> &'static [&'static str] {
+    match n {
+        2 => &["front", "rear"],
+        _ => &[""],
+    }
+}
+
 /// Corner `c`'s name in a message, with its space, of a plant of `n` corners: none for the
-/// quarter car's one corner, `front ` or `rear ` for a half car's.
+/// quarter car's one corner, `front ` or `rear ` for a half car's ([`corner_names`]).
 pub fn corner_name(n: usize, c: usize) -> &'static str {
     match (n, c) {
         (2, 0) => "front ",
