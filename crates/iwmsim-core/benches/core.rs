@@ -111,6 +111,20 @@ fn half_car_braking_window_80kmh(run: Run) -> f64 {
     o.metrics.vehicle.braking_distance_m.unwrap()
 }
 
+/// The full vehicle's 80 km/h ABS stop on ISO-A, dry asphalt, four SRM corners of the DVAS
+/// structure (the traditional one's front air gaps close in a full stop on dry asphalt, as the
+/// half car's), the window only.
+#[divan::bench(args = [Run::Reference, Run::Multirate], sample_count = 10)]
+fn full_car_braking_window_80kmh(run: Run) -> f64 {
+    let mut s = Scenario::default();
+    s.suspension.structure = Structure::Dvas;
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s: 0.0 };
+    s.simulation.integrator = run.integrator();
+    s.vehicle = iwmsim_core::VehicleConfig::Full(iwmsim_core::FullCar::default());
+    let o = s.resolve().unwrap().build().unwrap().run(&mut NoRecorder).unwrap();
+    o.metrics.vehicle.braking_distance_m.unwrap()
+}
+
 /// [`braking_window_80kmh`] in the time loop's baseline x86-64 build (src/simd.rs), for the
 /// comparison with the AVX2 build that runs by default where the processor has it.
 #[divan::bench(args = [Run::Reference, Run::Multirate], sample_count = 10)]

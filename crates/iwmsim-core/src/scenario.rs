@@ -23,7 +23,7 @@ use crate::tire::{Burckhardt, Friction, SURFACES, TireGeometry, TireKind, surfac
 use crate::units::kmh_to_ms;
 
 mod vehicle;
-pub use vehicle::{AxleConfig, AxleMotor, HalfCar, VehicleConfig};
+pub use vehicle::{AxleConfig, AxleMotor, FULL_CORNERS, FullCar, HalfCar, RIGHT_TRACK_SEED, Tracks, VehicleConfig};
 
 /// A complete scenario. Every field has a default (the embedded default scenario: dry asphalt,
 /// ISO-A, 40 km/h emergency braking, traditional structure, paper Table 2).
@@ -352,9 +352,10 @@ impl Scenario {
     /// Fills in every preset-derived default (surface coefficients, ABS target slip, lead-in
     /// step) and validates every field: the only way to a [`ResolvedScenario`].
     pub fn resolve(&self) -> Result<ResolvedScenario> {
-        match self.vehicle {
+        match &self.vehicle {
             VehicleConfig::Quarter => self.resolve_corner(),
             VehicleConfig::Half(half) => self.resolve_half(half),
+            VehicleConfig::Full(full) => self.resolve_full(full),
         }
     }
 

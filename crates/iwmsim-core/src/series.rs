@@ -216,6 +216,21 @@ const PITCH: &[Column] = &[
     c("pitch_accel", "rad/s^2", "sprung-mass pitch acceleration", |s| s.body_outputs.pitch_accel),
 ];
 
+/// The channels of a body that moves in the plane and rolls.
+const PLANE: &[Column] = &[
+    c("v_y", "m/s", "lateral velocity in the body frame, left positive", |s| s.body.vy),
+    c("lateral_accel", "m/s^2", "lateral acceleration, left positive", |s| s.body_outputs.lateral_accel),
+    c("yaw", "rad", "yaw (heading), counter-clockwise positive", |s| s.body.psi),
+    c("yaw_rate", "rad/s", "yaw rate", |s| s.body.r),
+    c("roll", "rad", "sprung-mass roll, left side up positive", |s| s.body.phi),
+    c("roll_rate", "rad/s", "sprung-mass roll rate", |s| s.body.p),
+    c("x_global", "m", "position along the start's heading", |s| s.body.gx),
+    c("y_global", "m", "position left of the start's heading (lateral deviation)", |s| s.body.gy),
+    heldc("steer", "rad", "the wheel's steering angle, left positive, held between samples", |s| s.inputs.steer),
+    cc("f_y", "N", "lateral tire force in the wheel's frame, left positive", |s| s.outputs.f_y),
+    cc("slip_lateral", "-", "lateral slip tan(alpha), the wheel sliding to its left positive", |s| s.outputs.slip_lateral),
+];
+
 /// Every column for a run of the given structure and machine phase count (the 8/6 machine's 4;
 /// 0 for a machine without phases), in CSV order: the quarter car's.
 pub fn columns(structure: Structure, phases: usize) -> Vec<Column> {
@@ -225,8 +240,9 @@ pub fn columns(structure: Structure, phases: usize) -> Vec<Column> {
 /// Every column of a vehicle whose corners have the structures `structures` and whose corner
 /// channels carry the suffixes `suffixes` (both in the corners' order): for one corner the
 /// quarter car's columns in its order ([`columns`]); for more, the body's channels (of the first
-/// corner's list) and its pitch, then every corner's channels, corner by corner, each of its own
-/// structure.
+/// corner's list) and its pitch (and for four corners its lateral, yaw and roll channels), then
+/// every corner's channels, corner by corner, each of its own structure (and for four corners
+/// its steering, lateral force and lateral slip).
 ///
 /// # Panics
 /// If the two lists differ in length.
@@ -235,10 +251,17 @@ pub fn vehicle_columns(structures: &[Structure], phases: usize, suffixes: &[&str
     if let ([structure], [suffix]) = (structures, suffixes) {
         return one_corner(*structure, phases).into_iter().map(|c| if c.is_corner() { c.of_corner(0, suffix) } else { c }).collect();
     }
+    let plane = structures.len() == 4;
     let mut cols: Vec<Column> = one_corner(structures[0], phases).into_iter().filter(|c| !c.is_corner()).collect();
     cols.extend_from_slice(PITCH);
+    if plane {
+        cols.extend(PLANE.iter().filter(|c| !c.is_corner()).copied());
+    }
     for (k, (structure, suffix)) in structures.iter().zip(suffixes).enumerate() {
         cols.extend(one_corner(*structure, phases).into_iter().filter(|c| c.is_corner()).map(|c| c.of_corner(k, suffix)));
+        if plane {
+            cols.extend(PLANE.iter().filter(|c| c.is_corner()).map(|c| c.of_corner(k, suffix)));
+        }
     }
     cols
 }
@@ -294,7 +317,8 @@ fn one_corner(structure: Structure, phases: usize) -> Vec<Column> {
 }
 
 /// The suffixes of the corner channels of a vehicle of `n` corners: none for the quarter car,
-/// `_f`/`_r` for the half car's front and rear.
+/// `_f`/`_r` for the half car's front and rear, `_fl`, `_fr`, `_rl`, `_rr` for the full
+/// vehicle's.
 ///
 /// # Panics
 /// For a number of corners no vehicle has.
@@ -302,6 +326,7 @@ pub fn corner_suffixes(n: usize) -> &'static [&'static str] {
     match n {
         1 => &[""],
         2 => &["_f", "_r"],
+        4 => &["_fl", "_fr", "_rl", "_rr"],
         _ => panic!("no vehicle has {n} corners"),
     }
 }

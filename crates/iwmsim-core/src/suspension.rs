@@ -76,6 +76,9 @@ pub struct Mount {
     pub z: f64,
     /// ż — its vertical velocity \[m/s\].
     pub vz: f64,
+    /// F_bar — a force in parallel with the suspension spring, on the corner upward (on the
+    /// body downward) \[N\]: an anti-roll bar's at this corner (zero without one).
+    pub f_bar: f64,
 }
 
 /// Parameters shared by both structures (paper Table 2).
@@ -563,9 +566,17 @@ impl Suspension {
     #[inline(always)]
     pub fn split_slots(&self, y: &[f64; VERTICAL_LEN]) -> (Mount, [f64; CORNER_VERTICAL_LEN]) {
         match self {
-            Suspension::Traditional(_) => (Mount { z: y[0], vz: y[3] }, [y[1], y[2], y[4], y[5], 0.0, 0.0]),
-            Suspension::Dvas(_) => (Mount { z: y[0], vz: y[4] }, [y[1], y[2], y[3], y[5], y[6], y[7]]),
+            Suspension::Traditional(_) => (Mount { z: y[0], vz: y[3], f_bar: 0.0 }, [y[1], y[2], y[4], y[5], 0.0, 0.0]),
+            Suspension::Dvas(_) => (Mount { z: y[0], vz: y[4], f_bar: 0.0 }, [y[1], y[2], y[3], y[5], y[6], y[7]]),
         }
+    }
+
+    /// The height of the corner's body the suspension spring holds (the traditional structure's
+    /// m_sa, the DVAS's m_s1) at the corner's slots `c` \[m\]: an anti-roll bar's end.
+    #[inline(always)]
+    pub fn corner_upper(&self, c: &[f64; CORNER_VERTICAL_LEN]) -> f64 {
+        // The first slot in both structures.
+        c[0]
     }
 
     /// z_stator − z_rotor at the corner's slots `c` \[m\].
@@ -604,7 +615,7 @@ impl Suspension {
                 let (c, p) = (&s.car, &s.p);
                 let [z_sa, z_wa, vz_sa, vz_wa, _, _] = *y;
                 let (f_z, f_t) = tire_forces(load, f_z0, c.k_t, c.c_t, road.z - z_wa, road.vz - vz_wa);
-                let f_susp = c.k_s * (z_b - z_sa) + c.c_s * (vz_b - vz_sa);
+                let f_susp = c.k_s * (z_b - z_sa) + c.c_s * (vz_b - vz_sa) + mount.f_bar;
                 let f_bear = p.k_sa * (z_sa - z_wa) + p.c_sa * (vz_sa - vz_wa);
                 let a_sa = (f_susp - f_bear - f_sr) / p.m_sa;
                 let a_wa = (f_t + f_bear + f_sr) / p.m_wa;
@@ -622,7 +633,7 @@ impl Suspension {
                 let (c, p) = (&s.car, &s.p);
                 let [z_s1, z_s, z_r, vz_s1, vz_s, vz_r] = *y;
                 let (f_z, f_t) = tire_forces(load, f_z0, c.k_t, c.c_t, road.z - z_s1, road.vz - vz_s1);
-                let f_susp = c.k_s * (z_b - z_s1) + c.c_s * (vz_b - vz_s1);
+                let f_susp = c.k_s * (z_b - z_s1) + c.c_s * (vz_b - vz_s1) + mount.f_bar;
                 let f_dvas = p.k_d * (z_s - z_s1) + p.c_d * (vz_s - vz_s1);
                 let f_bear = p.k_b * (z_r - z_s) + p.c_b * (vz_r - vz_s);
                 let a_r = (-f_bear + f_sr) / p.m_r;
@@ -660,7 +671,7 @@ impl Suspension {
         let mut dc = [0.0; CORNER_VERTICAL_LEN];
         let (f_body, out) = self.corner_derivative(&c, mount, road, f_sr, load, f_z0, &mut dc);
         let a_b = f_body / self.car().m_b;
-        *dy = self.quarter_slots(Mount { z: mount.vz, vz: a_b }, &dc);
+        *dy = self.quarter_slots(Mount { z: mount.vz, vz: a_b, f_bar: 0.0 }, &dc);
         (out, a_b)
     }
 

@@ -104,16 +104,17 @@ pub fn apply(table: &mut toml::Table, ov: &Override, defaults: &toml::Value) -> 
             section_keys(section),
         )
     })?;
-    if let Some(variant) = info.variant {
+    if info.variant.is_some() {
         let kind = current_kind(table, defaults, section);
-        if kind.as_deref() != Some(variant) {
+        if !info.of_kind(kind.as_deref()) {
+            let kinds = info.kinds_text();
             return Err(ov.error(
                 format!(
-                    "`{}` applies only when {section}.kind = \"{variant}\" ({}); set {section}.kind first",
+                    "`{}` applies only when {section}.kind = {kinds} ({}); set {section}.kind first",
                     ov.path,
                     kind.map_or("here it is not set, so the default".to_string(), |k| format!("here it is \"{k}\""))
                 ),
-                format!("{section}.kind = \"{variant}\""),
+                format!("{section}.kind = {kinds}"),
             ));
         }
     }
@@ -252,16 +253,15 @@ fn walk(table: &toml::Table, prefix: &str) -> std::result::Result<(), KeyError> 
         let path = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
         match param(&path) {
             Some(info) => {
-                if let Some(variant) = info.variant
-                    && kind != Some(variant)
-                {
+                if !info.of_kind(kind) {
+                    let kinds = info.kinds_text();
                     return Err((
                         path.clone(),
                         format!(
-                            "is a key of {prefix}.kind = \"{variant}\", not of {}",
+                            "is a key of {prefix}.kind = {kinds}, not of {}",
                             kind.map_or("the default (no kind set)".to_string(), |k| format!("\"{k}\""))
                         ),
-                        format!("{prefix}.kind = \"{variant}\""),
+                        format!("{prefix}.kind = {kinds}"),
                     ));
                 }
                 check_leaf(info, value).map_err(|m| (path.clone(), m, info.allowed.describe(info.unit)))?;
@@ -364,7 +364,7 @@ mod tests {
         let d = defaults();
         for p in PARAMS {
             let mut t = toml::Table::new();
-            if let Some(kind) = p.variant {
+            if let Some(kind) = p.variant.and_then(|v| v.split('|').next()) {
                 let section = p.path.rsplit_once('.').unwrap().0;
                 apply(&mut t, &Override::new(format!("{section}.kind"), kind), &d).unwrap();
             }

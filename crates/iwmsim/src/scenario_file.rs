@@ -138,7 +138,8 @@ pub fn parse_in(text: &str, origin: &str, base: &Path, overrides: &[Override]) -
 
 /// Lays each vehicle axle's own sections over the scenario's: `[vehicle.rear.quarter_car]
 /// k_s = 2e4` becomes the scenario's `[quarter_car]` (as the text gives it; the defaults fill
-/// the rest) with that k_s. A section whose `kind` the axle changes starts from the axle's keys
+/// the rest) with that k_s; a full vehicle's corner's (`[vehicle.rear_left.quarter_car]`) over
+/// its axle's, where that gives the section, else over the scenario's. A section whose `kind` the axle changes starts from the axle's keys
 /// alone; a section without a kind takes the default's, as the scenario's own sections do.
 fn lay_axles_over(table: &mut toml::Table, defaults: &toml::Value) {
     let at = |t: &toml::Table, path: &str| -> Option<toml::Table> {
@@ -148,10 +149,12 @@ fn lay_axles_over(table: &mut toml::Table, defaults: &toml::Value) {
         }
         Some(node.clone())
     };
-    for axle in ["front", "rear"] {
+    // The axles first, then each corner over its axle's (laid already) or the scenario's.
+    for axle in iwmsim_core::AXLES {
+        let under = axle.split('_').next().filter(|a| *a != axle);
         for section in iwmsim_core::AXLE_SECTIONS {
             let Some(own) = at(table, &format!("vehicle.{axle}.{section}")) else { continue };
-            let base = at(table, section).unwrap_or_default();
+            let base = under.and_then(|a| at(table, &format!("vehicle.{a}.{section}"))).or_else(|| at(table, section)).unwrap_or_default();
             let default = section.split('.').try_fold(defaults, |d, k| d.get(k));
             let merged = lay_over(&base, &own, default);
             // Back into vehicle.<axle>.<section>, whose tables exist (`own` was read there).

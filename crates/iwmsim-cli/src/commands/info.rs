@@ -87,8 +87,8 @@ pub(crate) fn params(args: ParamsArgs) -> Result<()> {
             println!("  default  {default}");
             println!("  allowed  {}", p.allowed.describe(p.unit));
             println!("  meaning  {}", p.description);
-            if let Some(kind) = p.variant {
-                println!("  kind     applies when the section's kind = \"{kind}\"");
+            if p.variant.is_some() {
+                println!("  kind     applies when the section's kind = {}", p.kinds_text());
             }
             println!("  source   {}", p.source);
         }

@@ -130,6 +130,33 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
             opt(v.front_brake_energy_share, 1.0, 3)
         );
     }
+    if let iwmsim::core::VehicleConfig::Full(f) = &sc.vehicle {
+        let deg = 180.0 / std::f64::consts::PI;
+        println!(
+            "vehicle         full: L {} m, a {:.3} m, h {} m, tracks {}/{} m, I_x {:.0}, I_y {:.0}, I_z {:.0} kg*m^2, anti-roll {:.0}/{:.0} N*m/rad, steer {} deg",
+            f.wheelbase,
+            f.a(),
+            f.cg_height,
+            f.track_front,
+            f.track_rear,
+            f.roll_inertia.unwrap_or(0.0),
+            f.pitch_inertia.unwrap_or(0.0),
+            f.yaw_inertia.unwrap_or(0.0),
+            f.anti_roll_front,
+            f.anti_roll_rear,
+            f.steer_deg
+        );
+        println!(
+            "motion          peak pitch {} deg, peak roll {} deg, peak yaw rate {} deg/s, peak a_y {} m/s^2, lateral deviation {} m, heading change {} deg, front brake energy share {}",
+            opt(v.pitch_at_peak_rad, deg, 3),
+            opt(v.peak_roll_rad, deg, 3),
+            opt(v.peak_yaw_rate_rad_s, deg, 3),
+            opt(v.peak_lateral_accel_m_s2, 1.0, 3),
+            opt(v.lateral_deviation_m, 1.0, 3),
+            opt(v.heading_change_rad, deg, 3),
+            opt(v.front_brake_energy_share, 1.0, 3)
+        );
+    }
     let m = &r.summary.model;
     if let Some(source) = &m.tire_source {
         println!(

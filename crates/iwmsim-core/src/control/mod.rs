@@ -1,5 +1,6 @@
 //! Sampled controllers: the hydraulic brake with its slip-tracking PID ([`brake`]) and the
-//! drive's speed loop and traction control ([`drive`]).
+//! drive's speed loop and traction control ([`drive`]); a vehicle's open-loop steering
+//! ([`steer`]).
 //!
 //! Controllers run outside the derivative, each at its own sample period (an integer number of
 //! integration steps); their outputs are held over the steps in between (zero-order hold). This
@@ -9,9 +10,11 @@
 
 pub mod brake;
 pub mod drive;
+pub mod steer;
 
 pub use brake::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, SlipPid, SlipPidParams};
 pub use drive::{DriveController, DriveDemand, DriveGains, TorqueEnvelope, TractionGains};
+pub use steer::OpenLoopSteer;
 
 use crate::error::Result;
 use crate::params::invalid;

@@ -131,6 +131,23 @@ pub struct VehicleMetrics {
     /// (a vehicle with axles that braked).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub front_brake_energy_share: Option<f64>,
+    /// The yaw rate at the largest |r| in the window, signed (counter-clockwise positive)
+    /// \[rad/s\] (a full vehicle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_yaw_rate_rad_s: Option<f64>,
+    /// The roll at the largest |φ|, signed (left side up positive) \[rad\] (a full vehicle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_roll_rad: Option<f64>,
+    /// Largest |a_y| in the window \[m/s²\] (a full vehicle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_lateral_accel_m_s2: Option<f64>,
+    /// Y at the window's end less Y at its start: how far the centre of mass moved to the left
+    /// of the start's heading \[m\] (a full vehicle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lateral_deviation_m: Option<f64>,
+    /// ψ at the window's end less ψ at its start \[rad\] (a full vehicle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading_change_rad: Option<f64>,
 }
 
 /// A corner's metrics (all SI; `None` where a metric does not apply to the manoeuvre or the
@@ -234,6 +251,9 @@ pub struct Accumulator {
     min_speed: f64,
     distance_speed: f64,
     peak_pitch: f64,
+    peak_yaw_rate: f64,
+    peak_roll: f64,
+    peak_lateral_accel: f64,
 }
 
 impl Accumulator {
@@ -259,11 +279,24 @@ impl Accumulator {
         if s.theta.abs() > self.peak_pitch.abs() {
             self.peak_pitch = s.theta;
         }
+        if s.r.abs() > self.peak_yaw_rate.abs() {
+            self.peak_yaw_rate = s.r;
+        }
+        if s.phi.abs() > self.peak_roll.abs() {
+            self.peak_roll = s.phi;
+        }
+        self.peak_lateral_accel = self.peak_lateral_accel.max(o.lateral_accel.abs());
     }
 
     /// The pitch of the largest |θ| so far, signed \[rad\].
     pub fn peak_pitch(&self) -> f64 {
         self.peak_pitch
+    }
+
+    /// The yaw rate of the largest |r|, the roll of the largest |φ| (both signed) and the
+    /// largest |a_y| so far (\[rad/s\], \[rad\], \[m/s²\]).
+    pub fn peak_plane(&self) -> (f64, f64, f64) {
+        (self.peak_yaw_rate, self.peak_roll, self.peak_lateral_accel)
     }
 
     /// The vehicle's metrics: `v0` the initial speed \[m/s\], `window_distance` the distance

@@ -62,11 +62,26 @@ pub struct ParamInfo {
     pub description: &'static str,
     /// Where the default comes from (a section of the repository's docs, or the paper).
     pub source: &'static str,
-    /// For a key of a tagged section: the `kind` it belongs to.
+    /// For a key of a tagged section: the `kind` it belongs to (several kinds' keys name them
+    /// all, `half|full`).
     pub variant: Option<&'static str>,
 }
 
 impl ParamInfo {
+    /// Whether the key belongs to a section of kind `kind` (every key of an untagged section
+    /// does).
+    pub fn of_kind(&self, kind: Option<&str>) -> bool {
+        match self.variant {
+            None => true,
+            Some(v) => kind.is_some_and(|k| v.split('|').any(|x| x == k)),
+        }
+    }
+
+    /// The kinds it belongs to, in words: `"half" or "full"`.
+    pub fn kinds_text(&self) -> String {
+        self.variant.map_or(String::new(), |v| format!("\"{}\"", v.replace('|', "\" or \"")))
+    }
+
     /// The unit in words for messages: the SI unit, or the meaning of a dimensionless value.
     pub fn unit_text(&self) -> String {
         match self.unit {

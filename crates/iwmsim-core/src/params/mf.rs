@@ -15,7 +15,9 @@ pub(super) const GEOMETRY: &str = "where k_t and R_e come from: file (VERTICAL_S
 /// declared path, or `tire.mf`.
 pub fn is_section(path: &str) -> bool {
     // A vehicle's axle, and the motor section that holds an axle's eccentricity.
-    if matches!(path, "vehicle.front" | "vehicle.rear" | "vehicle.front.motor" | "vehicle.rear.motor") {
+    if let Some(axle) = path.strip_prefix("vehicle.")
+        && super::AXLES.iter().any(|a| axle == *a || axle.strip_prefix(a) == Some(".motor"))
+    {
         return true;
     }
     if let Some(own) = super::axle_key(path) {

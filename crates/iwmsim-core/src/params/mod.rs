@@ -12,53 +12,12 @@
 
 mod info;
 mod mf;
+mod paths;
 
-use crate::error::{Error, Result, readable, readable_text};
 pub use info::{Allowed, ParamInfo};
 pub use mf::is_section;
-
-use mf::mf_param;
-
-/// The metadata of `path`, if it is a declared parameter: one of [`PARAMS`], or a Magic
-/// Formula coefficient `tire.mf.<KEY>` by its property-file name ([`crate::tire::mf::MF_KEYS`]).
-pub fn param(path: &str) -> Option<&'static ParamInfo> {
-    if let Some(own) = axle_key(path) {
-        return param(own);
-    }
-    PARAMS.iter().find(|p| p.path == path).or_else(|| path.strip_prefix("tire.mf.").and_then(mf_param))
-}
-
-/// The sections a vehicle's axle may give of its own (`vehicle.front.quarter_car.k_s`).
-pub const AXLE_SECTIONS: [&str; 4] = ["quarter_car", "suspension", "brake", "motor.eccentricity"];
-
-/// For a key of an axle's own section (`vehicle.rear.suspension.structure`), the scenario's key
-/// it stands for (`suspension.structure`).
-pub fn axle_key(path: &str) -> Option<&str> {
-    let rest = path.strip_prefix("vehicle.front.").or_else(|| path.strip_prefix("vehicle.rear."))?;
-    AXLE_SECTIONS.iter().any(|s| rest.strip_prefix(s).is_some_and(|r| r.is_empty() || r.starts_with('.'))).then_some(rest)
-}
-
-/// An invalid-parameter error naming the field, the value (with the field's unit from the
-/// parameter metadata, an index such as `[2]` ignored for the look-up) and what is allowed.
-pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, expected: impl Into<String>) -> Error {
-    let base = name.split('[').next().unwrap_or(name);
-    let unit = param(base).map(|p| p.unit_text()).unwrap_or_default();
-    Error::InvalidParameter { name: name.into(), value: readable_text(value.to_string()), unit, expected: expected.into() }
-}
-
-/// Checks `value` against the declared range of `path` (an index such as `[2]` ignored for the
-/// look-up).
-pub(crate) fn check(path: &str, value: f64) -> Result<()> {
-    match param(path.split('[').next().unwrap_or(path)) {
-        Some(p) => p.check_as(path, value),
-        None => Err(Error::InvalidParameter {
-            name: path.to_string(),
-            value: readable(value),
-            unit: String::new(),
-            expected: "a declared parameter (an undeclared one is a bug in iwmsim)".into(),
-        }),
-    }
-}
+pub use paths::{AXLE_SECTIONS, AXLES, axle_key, param};
+pub(crate) use paths::{check, invalid};
 
 const fn p(
     path: &'static str,
@@ -265,6 +224,14 @@ pub const PARAMS: &[ParamInfo] = &[
         Range(1e-4, 10.0),
         "wheel speed over which the brake friction torque builds up",
         "docs/MODEL.md §6 (regularisation)",
+    ),
+    p(
+        "tire.lateral_ratio",
+        "k_y",
+        "-",
+        Range(0.1, 2.0),
+        "the friction ellipse's lateral semi-axis over its longitudinal one, in a full vehicle's combined slip (1: a circle)",
+        "docs/MODEL.md §16",
     ),
     // ---- aero
     p("aero.rho", "rho", "kg/m^3", Range(0.0, 10.0), "air density", "docs/MODEL.md §2"),
@@ -698,13 +665,13 @@ pub const PARAMS: &[ParamInfo] = &[
         "vehicle.kind",
         "",
         "",
-        Choice(&["quarter", "half"]),
-        "the vehicle the corners make: the quarter car | the half car (pitch plane)",
+        Choice(&["quarter", "half", "full"]),
+        "the vehicle the corners make: the quarter car | the half car (pitch plane) | the full vehicle (four corners; docs/MODEL.md §16)",
         "docs/MODEL.md §15",
     ),
-    v("half", "vehicle.wheelbase", "L", "m", Range(0.5, 10.0), "wheelbase", "docs/MODEL.md §15"),
+    v("half|full", "vehicle.wheelbase", "L", "m", Range(0.5, 10.0), "wheelbase", "docs/MODEL.md §15"),
     v(
-        "half",
+        "half|full",
         "vehicle.cg_to_front",
         "a",
         "m",
@@ -712,17 +679,94 @@ pub const PARAMS: &[ParamInfo] = &[
         "front axle to the sprung mass's centre of mass",
         "docs/MODEL.md §15",
     ),
-    v("half", "vehicle.cg_height", "h", "m", Range(0.05, 3.0), "height of the sprung mass's centre of mass", "docs/MODEL.md §15"),
+    v("half|full", "vehicle.cg_height", "h", "m", Range(0.05, 3.0), "height of the sprung mass's centre of mass", "docs/MODEL.md §15"),
     v(
-        "half",
+        "half|full",
         "vehicle.pitch_inertia",
         "I_y",
         "kg*m^2",
         Positive,
-        "pitch inertia of the half car's sprung mass about its centre of mass (default: M_s a b)",
+        "pitch inertia of the sprung mass about its centre of mass (default: M_s a b)",
         "docs/MODEL.md §15",
     ),
-    v("half", "vehicle.lock_pitch", "", "", Flag, "hold the pitch at zero", "docs/MODEL.md §15"),
+    v("half|full", "vehicle.lock_pitch", "", "", Flag, "hold the pitch at zero", "docs/MODEL.md §15"),
+    v("full", "vehicle.track_front", "t_f", "m", Range(0.3, 5.0), "front track", "docs/MODEL.md §16"),
+    v("full", "vehicle.track_rear", "t_r", "m", Range(0.3, 5.0), "rear track", "docs/MODEL.md §16"),
+    v(
+        "full",
+        "vehicle.roll_inertia",
+        "I_x",
+        "kg*m^2",
+        Positive,
+        "roll inertia of the sprung mass about its centre of mass (default: M_s (0.4 t)^2, t the mean track)",
+        "docs/MODEL.md §16",
+    ),
+    v(
+        "full",
+        "vehicle.yaw_inertia",
+        "I_z",
+        "kg*m^2",
+        Positive,
+        "yaw inertia of the whole vehicle about its centre of mass (default: M_s a b plus the unsprung masses at their wheels)",
+        "docs/MODEL.md §16",
+    ),
+    v(
+        "full",
+        "vehicle.anti_roll_front",
+        "K_phi,f",
+        "N*m/rad",
+        Range(0.0, 1e7),
+        "the front anti-roll bar's roll stiffness (0: none)",
+        "docs/MODEL.md §16",
+    ),
+    v(
+        "full",
+        "vehicle.anti_roll_rear",
+        "K_phi,r",
+        "N*m/rad",
+        Range(0.0, 1e7),
+        "the rear anti-roll bar's roll stiffness (0: none)",
+        "docs/MODEL.md §16",
+    ),
+    v("full", "vehicle.lock_roll", "", "", Flag, "hold the roll at zero", "docs/MODEL.md §16"),
+    v(
+        "full",
+        "vehicle.roads",
+        "",
+        "",
+        Choice(&["independent", "same"]),
+        "the right wheels' road: their own track of the same class | the left's",
+        "docs/MODEL.md §16",
+    ),
+    v(
+        "full",
+        "vehicle.steer_deg",
+        "delta",
+        "deg",
+        Range(-45.0, 45.0),
+        "the front wheels' steering angle after the ramp, left positive",
+        "docs/MODEL.md §16",
+    ),
+    v(
+        "full",
+        "vehicle.steer_start",
+        "",
+        "s",
+        Range(0.0, 3600.0),
+        "when the steering ramp starts, from the window's start",
+        "docs/MODEL.md §16",
+    ),
+    v(
+        "full",
+        "vehicle.steer_ramp",
+        "",
+        "s",
+        Range(0.0, 3600.0),
+        "how long the ramp to vehicle.steer_deg takes (0: a step)",
+        "docs/MODEL.md §16",
+    ),
+    v("full", "vehicle.left_surface", "", "", Text, "the left wheels' road surface (default: road.surface)", "docs/MODEL.md §16"),
+    v("full", "vehicle.right_surface", "", "", Text, "the right wheels' road surface (default: road.surface)", "docs/MODEL.md §16"),
     p(
         "simulation.integrator",
         "",

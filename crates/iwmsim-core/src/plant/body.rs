@@ -33,7 +33,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::corner::CornerForces;
+use super::corner::{CornerForces, WheelVelocity};
 use crate::error::Result;
 use crate::params::check;
 use crate::suspension::{Mount, StateVar};
@@ -45,11 +45,17 @@ pub struct MountPoint {
     /// x_c — how far the corner's wheel centre lies ahead of the sprung mass's centre of mass
     /// \[m\] (behind it: negative).
     pub x: f64,
+    /// y_c — how far it lies to the left of the centre of mass \[m\] (right: negative; zero for
+    /// a body that does not roll).
+    pub y: f64,
     /// d_c = h − R_c — the height of the sprung mass's centre of mass above the corner's wheel
     /// centre \[m\].
     pub depth: f64,
     /// m_u,c — the corner's unsprung masses \[kg\].
     pub unsprung: f64,
+    /// R_c — the height of its wheel centre above the ground \[m\] (the effective rolling
+    /// radius).
+    pub radius: f64,
 }
 
 /// The pitch of a body with axles (module docs).
@@ -84,6 +90,33 @@ impl Pitch {
     }
 }
 
+/// An anti-roll bar between two corners of an axle: a torsion spring on the difference of
+/// their suspension deflections.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AntiRollBar {
+    /// The left corner's index.
+    pub left: usize,
+    /// The right corner's index.
+    pub right: usize,
+    /// k_bar = K_φ / t² — its stiffness on the difference of the two deflections \[N/m\], of a
+    /// roll stiffness K_φ \[N·m/rad\] over a track t \[m\].
+    pub stiffness: f64,
+}
+
+/// The lateral, yaw and roll motion of a body on four corners (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plane {
+    /// I_z — yaw inertia of the whole vehicle about its centre of mass (sprung and unsprung
+    /// masses) \[kg·m²\].
+    pub yaw_inertia: f64,
+    /// I_x — roll inertia of the sprung mass about its centre of mass \[kg·m²\].
+    pub roll_inertia: f64,
+    /// Hold the roll at zero.
+    pub lock_roll: bool,
+    /// The axles' anti-roll bars.
+    pub bars: Vec<AntiRollBar>,
+}
+
 /// Air drag (docs/MODEL.md §0.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -115,7 +148,7 @@ impl Aero {
 }
 
 /// Number of body states.
-pub const BODY_LEN: usize = 6;
+pub const BODY_LEN: usize = 13;
 
 /// The body's state.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -133,6 +166,22 @@ pub struct BodyState {
     pub theta: f64,
     /// θ̇ — its rate \[rad/s\].
     pub q: f64,
+    /// v_y — lateral velocity of the centre of mass in the body's frame, left positive \[m/s\]
+    /// (zero for a body without [`Plane`]).
+    pub vy: f64,
+    /// ψ — yaw (heading) from the start, counter-clockwise seen from above positive \[rad\].
+    pub psi: f64,
+    /// r = ψ̇ — yaw rate \[rad/s\].
+    pub r: f64,
+    /// φ — roll of the sprung mass, left side up positive (the roll of a left turn) \[rad\].
+    pub phi: f64,
+    /// φ̇ — its rate \[rad/s\].
+    pub p: f64,
+    /// X — the centre of mass's position along the start's heading \[m\] (x, the distance
+    /// travelled along the path, without yaw).
+    pub gx: f64,
+    /// Y — its position to the left of the start's heading: the lateral deviation \[m\].
+    pub gy: f64,
 }
 
 impl BodyState {
@@ -144,12 +193,19 @@ impl BodyState {
         StateVar { name: "vz_b", unit: "m/s", description: "sprung-mass vertical velocity", limit: 1e3 },
         StateVar { name: "pitch", unit: "rad", description: "sprung-mass pitch, nose up positive", limit: 1.0 },
         StateVar { name: "pitch_rate", unit: "rad/s", description: "sprung-mass pitch rate", limit: 1e3 },
+        StateVar { name: "v_y", unit: "m/s", description: "lateral velocity in the body frame, left positive", limit: 1e3 },
+        StateVar { name: "yaw", unit: "rad", description: "yaw (heading), counter-clockwise positive", limit: 1e6 },
+        StateVar { name: "yaw_rate", unit: "rad/s", description: "yaw rate", limit: 1e3 },
+        StateVar { name: "roll", unit: "rad", description: "sprung-mass roll, left side up positive", limit: 1.0 },
+        StateVar { name: "roll_rate", unit: "rad/s", description: "sprung-mass roll rate", limit: 1e3 },
+        StateVar { name: "x_global", unit: "m", description: "position along the start's heading", limit: 1e7 },
+        StateVar { name: "y_global", unit: "m", description: "position left of the start's heading (lateral deviation)", limit: 1e7 },
     ];
 
     /// As a flat vector.
     #[inline(always)]
     pub fn to_array(&self) -> [f64; BODY_LEN] {
-        [self.x, self.v, self.z, self.vz, self.theta, self.q]
+        [self.x, self.v, self.z, self.vz, self.theta, self.q, self.vy, self.psi, self.r, self.phi, self.p, self.gx, self.gy]
     }
 
     /// Whether every state is within its bound in `limits` (false for a NaN).
@@ -161,13 +217,20 @@ impl BodyState {
             & (self.vz.abs() <= limits.vz)
             & (self.theta.abs() <= limits.theta)
             & (self.q.abs() <= limits.q)
+            & (self.vy.abs() <= limits.vy)
+            & (self.psi.abs() <= limits.psi)
+            & (self.r.abs() <= limits.r)
+            & (self.phi.abs() <= limits.phi)
+            & (self.p.abs() <= limits.p)
+            & (self.gx.abs() <= limits.gx)
+            & (self.gy.abs() <= limits.gy)
     }
 
     /// From a flat vector.
     #[inline(always)]
     pub fn from_array(a: &[f64; BODY_LEN]) -> Self {
-        let [x, v, z, vz, theta, q] = *a;
-        Self { x, v, z, vz, theta, q }
+        let [x, v, z, vz, theta, q, vy, psi, r, phi, p, gx, gy] = *a;
+        Self { x, v, z, vz, theta, q, vy, psi, r, phi, p, gx, gy }
     }
 }
 
@@ -182,6 +245,13 @@ pub struct BodyOutputs {
     pub sprung_accel: f64,
     /// θ̈ — pitch acceleration \[rad/s²\] (zero for a body that does not pitch).
     pub pitch_accel: f64,
+    /// a_y — lateral acceleration of the centre of mass, left positive \[m/s²\] (zero for a
+    /// body without [`Plane`]).
+    pub lateral_accel: f64,
+    /// ṙ — yaw acceleration \[rad/s²\].
+    pub yaw_accel: f64,
+    /// φ̈ — roll acceleration \[rad/s²\].
+    pub roll_accel: f64,
 }
 
 /// The body, ready to run.
@@ -195,6 +265,10 @@ pub struct Body {
     /// g sin α: what the slope adds to a wheel carrier's acceleration in the pitch moment.
     g_slope: f64,
     pitch: Option<Pitch>,
+    plane: Option<Plane>,
+    /// (x_G, y_G) — the whole vehicle's centre of mass from the sprung mass's \[m\]: where the
+    /// plane's motion is referred (zero without [`Plane`]).
+    cg: (f64, f64),
 }
 
 impl Body {
@@ -204,7 +278,7 @@ impl Body {
     pub fn new(m_b: f64, unsprung: impl IntoIterator<Item = f64>, aero: Aero, slope: f64) -> Self {
         // Summed in order from m_b: the quarter car's (m_b + m_sa) + m_wa.
         let mass = unsprung.into_iter().fold(m_b, |m, u| m + u);
-        Self { m_b, mass, aero, slope, f_grade: mass * G * slope.sin(), g_slope: G * slope.sin(), pitch: None }
+        Self { m_b, mass, aero, slope, f_grade: mass * G * slope.sin(), g_slope: G * slope.sin(), pitch: None, plane: None, cg: (0.0, 0.0) }
     }
 
     /// The body pitching as `pitch` says (None: it only heaves, every mount at the centre of
@@ -217,6 +291,33 @@ impl Body {
     /// Its pitch, if it has axles.
     pub fn pitch(&self) -> Option<&Pitch> {
         self.pitch.as_ref()
+    }
+
+    /// The body moving in the plane and rolling as `plane` says (None: it moves straight
+    /// ahead). Needs a [`Pitch`], whose mounts carry the corners' places and unsprung masses:
+    /// the plane's motion is that of the whole vehicle's centre of mass, which they place.
+    ///
+    /// # Panics
+    /// With a plane on a body without a pitch.
+    pub fn with_plane(mut self, plane: Option<Plane>) -> Self {
+        if plane.is_some() {
+            let p = self.pitch.as_ref().expect("a body in the plane has its axles (with_pitch first)");
+            let (sx, sy) = p.mounts.iter().fold((0.0, 0.0), |(x, y), m| (x + m.unsprung * m.x, y + m.unsprung * m.y));
+            self.cg = (sx / self.mass, sy / self.mass);
+        }
+        self.plane = plane;
+        self
+    }
+
+    /// (x_G, y_G) — the whole vehicle's centre of mass ahead of and to the left of the sprung
+    /// mass's \[m\] (zero for a body without [`Plane`]).
+    pub fn centre_of_mass(&self) -> (f64, f64) {
+        self.cg
+    }
+
+    /// Its lateral, yaw and roll motion, if it has four corners.
+    pub fn plane(&self) -> Option<&Plane> {
+        self.plane.as_ref()
     }
 
     /// m_b — the sprung mass \[kg\].
@@ -249,12 +350,65 @@ impl Body {
     #[inline(always)]
     pub fn mount(&self, s: &BodyState, c: usize) -> Mount {
         match &self.pitch {
-            None => Mount { z: s.z, vz: s.vz },
+            None => Mount { z: s.z, vz: s.vz, f_bar: 0.0 },
             Some(p) => {
-                let x = p.mounts[c].x;
-                Mount { z: s.z + x * s.theta, vz: s.vz + x * s.q }
+                let m = &p.mounts[c];
+                match self.plane {
+                    None => Mount { z: s.z + m.x * s.theta, vz: s.vz + m.x * s.q, f_bar: 0.0 },
+                    Some(_) => Mount { z: s.z + m.x * s.theta + m.y * s.phi, vz: s.vz + m.x * s.q + m.y * s.p, f_bar: 0.0 },
+                }
             }
         }
+    }
+
+    /// Adds each anti-roll bar's force to the `mounts` of its corners, whose suspension springs
+    /// hold bodies at the heights `upper` \[m\] (in the corners' order; a body without
+    /// [`Plane`] has no bars).
+    #[inline(always)]
+    pub fn add_bars(&self, mounts: &mut [Mount], upper: &[f64]) {
+        if let Some(plane) = &self.plane {
+            for bar in &plane.bars {
+                let (l, r) = (bar.left, bar.right);
+                let f = bar.stiffness * ((mounts[l].z - upper[l]) - (mounts[r].z - upper[r]));
+                mounts[l].f_bar += f;
+                mounts[r].f_bar -= f;
+            }
+        }
+    }
+
+    /// The velocity of corner `c`'s wheel centre at state `s` in the frame of a wheel steered
+    /// by `steer` \[rad\] (left positive), from the speed, lateral velocity and yaw rate of the
+    /// vehicle's centre of mass.
+    /// The wheel centre's own motion from the pitch and the roll rates is left out (docs/MODEL.md
+    /// §16).
+    #[inline(always)]
+    pub fn wheel_velocity(&self, s: &BodyState, c: usize, steer: f64) -> WheelVelocity {
+        let m = self.pitch.as_ref().map_or(MountPoint { x: 0.0, y: 0.0, depth: 0.0, unsprung: 0.0, radius: 0.0 }, |p| p.mounts[c]);
+        let (x, y) = (m.x - self.cg.0, m.y - self.cg.1);
+        let (v_x, v_y) = (s.v - s.r * y, s.vy + s.r * x);
+        let (sin, cos) = steer.sin_cos();
+        WheelVelocity { v_x: v_x * cos + v_y * sin, v_y: v_y * cos - v_x * sin }
+    }
+
+    /// The rates of [`Body::wheel_velocity`]'s components at the body's rates `ds`, the
+    /// steering angle `steer` \[rad\] held: (u̇, ẇ) \[m/s²\].
+    #[inline(always)]
+    pub fn wheel_acceleration(&self, ds: &BodyState, c: usize, steer: f64) -> (f64, f64) {
+        let m = self.pitch.as_ref().map_or(MountPoint { x: 0.0, y: 0.0, depth: 0.0, unsprung: 0.0, radius: 0.0 }, |p| p.mounts[c]);
+        let (x, y) = (m.x - self.cg.0, m.y - self.cg.1);
+        let (a_x, a_y) = (ds.v - ds.r * y, ds.vy + ds.r * x);
+        let (sin, cos) = steer.sin_cos();
+        (a_x * cos + a_y * sin, a_y * cos - a_x * sin)
+    }
+
+    /// Turns a corner's forces `f` from the frame of its wheel, steered by `steer` \[rad\], into
+    /// the body's.
+    #[inline(always)]
+    pub fn to_body_frame(f: &mut CornerForces, steer: f64) {
+        let (sin, cos) = steer.sin_cos();
+        let (x, y) = (f.f_x, f.f_y);
+        f.f_x = x * cos - y * sin;
+        f.f_y = x * sin + y * cos;
     }
 
     /// F_air — air drag at speed `v` \[m/s\] \[N\].
@@ -299,7 +453,50 @@ impl Body {
             }
             _ => 0.0,
         };
-        *ds = BodyState { x: s.v, v: accel, z: s.vz, vz: sprung_accel, theta: s.q, q: pitch_accel };
-        BodyOutputs { f_air, accel, sprung_accel, pitch_accel }
+        let Some(plane) = &self.plane else {
+            *ds = BodyState { x: s.v, v: accel, z: s.vz, vz: sprung_accel, theta: s.q, q: pitch_accel, gx: s.v, ..BodyState::default() };
+            return BodyOutputs { f_air, accel, sprung_accel, pitch_accel, ..BodyOutputs::default() };
+        };
+        // The plane: the lateral force, the yaw moment of every force at its wheel and the roll
+        // moment of the suspension and the lateral forces (module docs).
+        let mounts = self.pitch.as_ref().map_or(&[][..], |p| &p.mounts[..]);
+        let (mut f_y, mut yaw_moment) = (0.0, 0.0);
+        for (f, m) in forces.iter().zip(mounts) {
+            f_y += f.f_y;
+            // With the speed held, what holds it acts at each wheel and balances its
+            // longitudinal force.
+            let f_long = if hold_speed { 0.0 } else { f.f_x + f.f_ul };
+            yaw_moment += (m.x - self.cg.0) * f.f_y - (m.y - self.cg.1) * f_long;
+        }
+        let lateral_accel = f_y / self.mass;
+        let roll_accel = if plane.lock_roll {
+            0.0
+        } else {
+            let mut moment = 0.0;
+            for (f, m) in forces.iter().zip(mounts) {
+                // The carrier, which only slides vertically on the body, also passes the moment
+                // of the lateral force at the ground about the wheel centre, F_y R_c.
+                moment += f.f_z * m.y + (f.f_y - m.unsprung * lateral_accel) * m.depth + f.f_y * m.radius;
+            }
+            moment / plane.roll_inertia
+        };
+        let yaw_accel = yaw_moment / plane.yaw_inertia;
+        let (sin_psi, cos_psi) = s.psi.sin_cos();
+        *ds = BodyState {
+            x: s.v,
+            v: if hold_speed { 0.0 } else { accel + s.vy * s.r },
+            z: s.vz,
+            vz: sprung_accel,
+            theta: s.q,
+            q: pitch_accel,
+            vy: lateral_accel - s.v * s.r,
+            psi: s.r,
+            r: yaw_accel,
+            phi: s.p,
+            p: roll_accel,
+            gx: s.v * cos_psi - s.vy * sin_psi,
+            gy: s.v * sin_psi + s.vy * cos_psi,
+        };
+        BodyOutputs { f_air, accel, sprung_accel, pitch_accel, lateral_accel, yaw_accel, roll_accel }
     }
 }

@@ -24,12 +24,13 @@ use serde::{Deserialize, Serialize};
 use crate::control::Actuator;
 use crate::error::Result;
 use crate::math::fclamp;
+use crate::math::fmax;
 use crate::motor::{MACHINE_SLOTS, Machine, MachineCommand, MotorOutputs};
 use crate::params::check;
 use crate::road::Road;
 use crate::suspension::{CORNER_VERTICAL_LEN, Mount, RoadInput, StateVar, Suspension, VerticalOutputs};
 use crate::tire::relaxation::{Relaxation, RelaxationParams};
-use crate::tire::{Friction, TireGeometry, TireKind, TireLoad, slip_ratio, slip_ratio_slope};
+use crate::tire::{Friction, TireGeometry, TireKind, TireLoad, combined, slip_ratio, slip_ratio_slope};
 use std::collections::BTreeMap;
 
 /// Tire settings beyond the quarter-car stiffness.
@@ -68,6 +69,15 @@ pub struct TireParams {
     pub rolling_v_eps: f64,
     /// ω_ε — wheel speed over which the brake friction torque builds up \[rad/s\] (default: 0.05).
     pub brake_omega_eps: f64,
+    /// k_y — the friction ellipse's lateral semi-axis over its longitudinal one, in the combined
+    /// slip of a vehicle's corner ([`crate::tire::combined`]) \[–\]. Assumption (default: 1, a
+    /// friction circle).
+    #[serde(skip_serializing_if = "is_one")]
+    pub lateral_ratio: f64,
+}
+
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
 }
 
 impl Default for TireParams {
@@ -84,6 +94,7 @@ impl Default for TireParams {
             slip_v_min: 0.1,
             rolling_v_eps: 0.1,
             brake_omega_eps: 0.05,
+            lateral_ratio: 1.0,
         }
     }
 }
@@ -106,6 +117,7 @@ impl TireParams {
             slip_v_min,
             rolling_v_eps,
             brake_omega_eps,
+            lateral_ratio,
         } = self;
         if let Some(f) = file {
             return Err(crate::params::invalid(
@@ -127,6 +139,7 @@ impl TireParams {
             ("slip_v_min", slip_v_min),
             ("rolling_v_eps", rolling_v_eps),
             ("brake_omega_eps", brake_omega_eps),
+            ("lateral_ratio", *lateral_ratio),
         ] {
             check(&format!("{prefix}.{key}"), value)?;
         }
@@ -258,6 +271,18 @@ pub struct Inputs {
     pub motor_torque_cmd: f64,
     /// The machine's command (the SRM's converter states, the map machine's command).
     pub machine: MachineCommand,
+    /// δ — the wheel's steering angle, to the left positive \[rad\] (a vehicle's corner).
+    pub steer: f64,
+}
+
+/// The velocity of a vehicle's wheel centre in the wheel's own frame (along its heading and
+/// to its left), from which its slips come.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WheelVelocity {
+    /// v_x — along the wheel's heading \[m/s\].
+    pub v_x: f64,
+    /// v_y — to its left \[m/s\].
+    pub v_y: f64,
 }
 
 /// The forces a corner puts on the body.
@@ -273,6 +298,10 @@ pub struct CornerForces {
     /// through the stator and the caliper (nose up positive on the body for a positive, driving
     /// torque).
     pub t_w: f64,
+    /// The lateral tyre force, left positive \[N\]: a vehicle's corner's (zero otherwise).
+    /// The corner returns its forces in the wheel's frame; the plant turns them into the
+    /// body's.
+    pub f_y: f64,
 }
 
 /// Everything a corner's derivative computes besides its rates.
@@ -286,6 +315,11 @@ pub struct CornerOutputs {
     pub f_x: f64,
     /// F_roll — rolling resistance \[N\].
     pub f_roll: f64,
+    /// F_y — lateral tire force in the wheel's frame, left positive \[N\] (a vehicle's corner).
+    pub f_y: f64,
+    /// s_y = tan α — lateral slip, the wheel sliding to its left positive \[–\] (a vehicle's
+    /// corner).
+    pub slip_lateral: f64,
     /// The longitudinal UEMF acting on the vehicle \[N\]: F_ul in the `paper` path, 0 otherwise.
     pub f_ul_vehicle: f64,
     /// T_brake — hydraulic brake torque on the wheel \[N·m\].
@@ -437,12 +471,14 @@ impl Corner {
     /// Always inlined: where the outputs are unused (the inner RK4 stages) the compiler drops
     /// their computation. It is the machine's derivative followed by [`Corner::mechanics`].
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub fn derivative(
         &self,
         s: &CornerState,
         mount: Mount,
         x: f64,
         v: f64,
+        lateral: Option<WheelVelocity>,
         u: &Inputs,
         ds: &mut CornerState,
     ) -> (CornerForces, CornerOutputs) {
@@ -453,7 +489,7 @@ impl Corner {
                 MotorOutputs::default()
             }
         };
-        self.derivative_rest(s, mount, x, v, u, motor, ds)
+        self.derivative_rest(s, mount, x, v, lateral, u, motor, ds)
     }
 
     /// What the derivative does after the machine: the energies' rates and [`Corner::mechanics`].
@@ -465,6 +501,7 @@ impl Corner {
         mount: Mount,
         x: f64,
         v: f64,
+        lateral: Option<WheelVelocity>,
         u: &Inputs,
         motor: MotorOutputs,
         ds: &mut CornerState,
@@ -472,7 +509,7 @@ impl Corner {
         ds.energy_electrical = motor.power_electrical;
         ds.energy_copper = motor.power_copper;
         ds.energy_mechanical = motor.power_mechanical;
-        self.mechanics(s, mount, x, v, u, motor, ds)
+        self.mechanics(s, mount, x, v, lateral, u, motor, ds)
     }
 
     /// The mechanical part of the derivative (the wheel, the actuator and the vertical
@@ -486,6 +523,7 @@ impl Corner {
         mount: Mount,
         x: f64,
         v: f64,
+        lateral: Option<WheelVelocity>,
         u: &Inputs,
         motor: MotorOutputs,
         ds: &mut CornerState,
@@ -497,27 +535,35 @@ impl Corner {
         let (f_body, vert) = self.suspension.corner_derivative(&s.vertical, mount, road, motor.f_uv, self.tire.load, self.f_z0, &mut dvert);
         ds.vertical = dvert;
 
-        let w = match &self.relaxation {
-            None => {
+        let (w, f_y, slip_lateral, v) = match (lateral, &self.relaxation) {
+            (None, None) => {
                 ds.slip_transient = 0.0;
-                self.wheel(v, s.omega, s.hydraulic_torque, vert.f_z, motor.torque, u)
+                (self.wheel(v, s.omega, s.hydraulic_torque, vert.f_z, motor.torque, u), 0.0, 0.0, v)
             }
-            Some(r) => {
+            (None, Some(r)) => {
                 let (w, rate) = self.wheel_transient(r, v, s, vert.f_z, motor.torque, u);
                 ds.slip_transient = rate;
-                w
+                (w, 0.0, 0.0, v)
+            }
+            // A vehicle's corner: combined slip (the scenario refuses transient slip there).
+            (Some(wv), _) => {
+                ds.slip_transient = 0.0;
+                let (w, mu_y, slip_y) = self.wheel_combined(wv, s.omega, s.hydraulic_torque, vert.f_z, motor.torque, u);
+                (w, -mu_y * vert.f_z, slip_y, wv.v_x)
             }
         };
         let f_roll = self.rolling_resistance(v, vert.f_z, w.f_x);
         ds.theta = s.omega;
         ds.hydraulic_torque = w.d_hydraulic;
         ds.omega = w.d_omega;
-        let forces = CornerForces { f_z: f_body, f_x: w.f_x - f_roll, f_ul: f_ul_vehicle, t_w: w.wheel_torque };
+        let forces = CornerForces { f_z: f_body, f_x: w.f_x - f_roll, f_ul: f_ul_vehicle, t_w: w.wheel_torque, f_y };
         let outputs = CornerOutputs {
             slip: w.slip,
             mu: w.mu,
             f_x: w.f_x,
             f_roll,
+            f_y,
+            slip_lateral,
             f_ul_vehicle,
             brake_torque: w.brake_torque,
             wheel_torque: w.wheel_torque,
@@ -547,6 +593,45 @@ impl Corner {
         let slip = self.slip(v, omega);
         let mu = self.friction.mu(slip, f_z);
         self.wheel_at(slip, mu, omega, hydraulic_torque, f_z, motor_torque, u)
+    }
+
+    /// The wheel of a vehicle's corner at its velocity `wv`: [`Corner::wheel`] with the
+    /// longitudinal slip λ from `wv.v_x`, the lateral slip `s_y = v_y / max(|v_x|, v_min)` and
+    /// the combined friction ([`combined`]); also returns μ_y and s_y. A Magic Formula tyre
+    /// gives its pure longitudinal force and no lateral one (the scenario refuses it on a
+    /// vehicle that steers).
+    #[inline(always)]
+    pub fn wheel_combined(
+        &self,
+        wv: WheelVelocity,
+        omega: f64,
+        hydraulic_torque: f64,
+        f_z: f64,
+        motor_torque: f64,
+        u: &Inputs,
+    ) -> (Wheel, f64, f64) {
+        let slip = self.slip(wv.v_x, omega);
+        let slip_y = wv.v_y / fmax(wv.v_x.abs(), self.tire.slip_v_min);
+        let (mu_x, mu_y) = match &self.friction {
+            Friction::Burckhardt(b) => combined(b, slip, slip_y, self.tire.lateral_ratio),
+            Friction::MagicFormula(m) => (m.mu_slope(slip, f_z).0, 0.0),
+        };
+        (self.wheel_at(slip, mu_x, omega, hydraulic_torque, f_z, motor_torque, u), mu_y, slip_y)
+    }
+
+    /// (μ_x, ∂μ_x/∂λ, μ_y) of the combined slip at slip λ `slip`, the wheel's lateral speed
+    /// `v_y` \[m/s\] at its speed `v_x` \[m/s\] along its heading and load `f_z` \[N\]
+    /// ([`crate::tire::combined_slope`]; a Magic Formula tyre: its pure longitudinal curve).
+    #[inline(always)]
+    pub(crate) fn combined_slope(&self, slip: f64, v_y: f64, v_x: f64, f_z: f64) -> (f64, f64, f64) {
+        let slip_y = v_y / fmax(v_x.abs(), self.tire.slip_v_min);
+        match &self.friction {
+            Friction::Burckhardt(b) => crate::tire::combined_slope(b, slip, slip_y, self.tire.lateral_ratio),
+            Friction::MagicFormula(m) => {
+                let (mu, d) = m.mu_slope(slip, f_z);
+                (mu, d, 0.0)
+            }
+        }
     }
 
     /// λ — the slip ratio at vehicle speed `v` \[m/s\] and wheel speed `omega` \[rad/s\].

@@ -11,18 +11,21 @@ pub mod body;
 pub mod corner;
 pub mod transient;
 
-pub use body::{Aero, BODY_LEN, Body, BodyOutputs, BodyState, MountPoint, Pitch};
-pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, Inputs, TireParams, Wheel};
+pub use body::{Aero, AntiRollBar, BODY_LEN, Body, BodyOutputs, BodyState, MountPoint, Pitch, Plane};
+pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, Inputs, TireParams, Wheel, WheelVelocity};
 
 use crate::control::Measurements;
 use crate::error::{Error, Result};
+use crate::suspension::Mount;
 
 /// The corners' names of a plant of `n` corners, in the corners' order: none for the quarter
-/// car's one corner, `front` and `rear` for a half car's (their channels' suffixes are
+/// car's one corner, `front` and `rear` for a half car's, `front left` … `rear right` for a
+/// full vehicle's (their channels' suffixes are
 /// [`crate::corner_suffixes`]).
 pub fn corner_names(n: usize) -> &'static [&'static str] {
     match n {
         2 => &["front", "rear"],
+        4 => &["front left", "front right", "rear left", "rear right"],
         _ => &[""],
     }
 }
@@ -33,6 +36,10 @@ pub fn corner_name(n: usize, c: usize) -> &'static str {
     match (n, c) {
         (2, 0) => "front ",
         (2, 1) => "rear ",
+        (4, 0) => "front left ",
+        (4, 1) => "front right ",
+        (4, 2) => "rear left ",
+        (4, 3) => "rear right ",
         _ => "",
     }
 }
@@ -92,24 +99,20 @@ impl<const N: usize> Plant<N> {
 
     /// The state at the start of a run at speed `v0` \[m/s\]: free-rolling wheels, every body in
     /// static equilibrium over the road at x = 0. A body that only heaves sits on its first
-    /// corner's road height; a body that pitches on the line through its corners' road heights
-    /// (exact for two axles; least squares beyond).
+    /// corner's road height; a body that pitches (and rolls) on the line (plane) through its
+    /// corners' road heights (exact for two axles; least squares beyond).
     pub fn initial_state(&mut self, v0: f64) -> PlantState<N> {
         self.ensure_roads(0.0);
         let heights: [f64; N] = std::array::from_fn(|c| self.corners[c].road.sample(self.corners[c].road_position(0.0)).0);
-        let (z, theta) = match self.body.pitch() {
+        let (z, theta, phi) = match self.body.pitch() {
             Some(p) if !p.locked() => {
-                let xs: Vec<f64> = p.mounts().iter().map(|m| m.x).collect();
-                let n = N as f64;
-                let (x_mean, q_mean) = (xs.iter().sum::<f64>() / n, heights.iter().sum::<f64>() / n);
-                let sxx: f64 = xs.iter().map(|x| (x - x_mean).powi(2)).sum();
-                let sxq: f64 = xs.iter().zip(&heights).map(|(x, q)| (x - x_mean) * (q - q_mean)).sum();
-                let theta = if sxx > 0.0 { sxq / sxx } else { 0.0 };
-                (q_mean - theta * x_mean, theta)
+                let rolls = self.body.plane().is_some_and(|q| !q.lock_roll);
+                let (xs, ys): (Vec<f64>, Vec<f64>) = p.mounts().iter().map(|m| (m.x, if rolls { m.y } else { 0.0 })).unzip();
+                fit_plane(&xs, &ys, &heights)
             }
-            _ => (heights[0], 0.0),
+            _ => (heights[0], 0.0, 0.0),
         };
-        let body = BodyState { x: 0.0, v: v0, z, vz: 0.0, theta, q: 0.0 };
+        let body = BodyState { v: v0, z, theta, phi, ..BodyState::default() };
         PlantState { body, corners: std::array::from_fn(|c| self.corners[c].initial_state(v0, self.body.mount(&body, c).z)) }
     }
 
@@ -127,7 +130,12 @@ impl<const N: usize> Plant<N> {
     pub fn measure(&self, c: usize, t: f64, s: &PlantState<N>) -> Measurements {
         let corner = &self.corners[c];
         let cs = &s.corners[c];
-        Measurements { t, v: s.body.v, omega: cs.omega, slip: corner.slip(s.body.v, cs.omega) }
+        // A vehicle's wheel measures its slip from its own speed along its heading.
+        let v_wheel = match self.body.plane() {
+            Some(_) => self.body.wheel_velocity(&s.body, c, 0.0).v_x,
+            None => s.body.v,
+        };
+        Measurements { t, v: s.body.v, omega: cs.omega, slip: corner.slip(v_wheel, cs.omega) }
     }
 
     /// The derivative: writes `ds` and returns the outputs, with each corner's held inputs `u`.
@@ -139,13 +147,36 @@ impl<const N: usize> Plant<N> {
         // loop's AVX2 build (docs/ARCHITECTURE.md).
         let mut forces = [CornerForces::default(); N];
         let mut out = PlantOutputs::default();
+        let mounts = self.mounts(s);
+        let plane = self.body.plane().is_some();
         for c in 0..N {
-            let (corner, mount) = (&self.corners[c], self.body.mount(&s.body, c));
+            let corner = &self.corners[c];
+            let lateral = if plane { Some(self.body.wheel_velocity(&s.body, c, u[c].steer)) } else { None };
             (forces[c], out.corners[c]) =
-                corner.derivative(&s.corners[c], mount, corner.road_position(s.body.x), s.body.v, &u[c], &mut ds.corners[c]);
+                corner.derivative(&s.corners[c], mounts[c], corner.road_position(s.body.x), s.body.v, lateral, &u[c], &mut ds.corners[c]);
+            if plane {
+                Body::to_body_frame(&mut forces[c], u[c].steer);
+            }
         }
         out.body = self.body.rates(&s.body, &forces, u[0].hold_speed, &mut ds.body);
         out
+    }
+
+    /// Every corner's mount at state `s`, with the anti-roll bars' forces.
+    #[inline(always)]
+    pub(crate) fn mounts(&self, s: &PlantState<N>) -> [Mount; N] {
+        let mut mounts = [Mount::default(); N];
+        for (c, m) in mounts.iter_mut().enumerate() {
+            *m = self.body.mount(&s.body, c);
+        }
+        if self.body.plane().is_some() {
+            let mut upper = [0.0; N];
+            for (c, z) in upper.iter_mut().enumerate() {
+                *z = self.corners[c].suspension.corner_upper(&s.corners[c].vertical);
+            }
+            self.body.add_bars(&mut mounts, &upper);
+        }
+        mounts
     }
 
     /// [`Plant::derivative`] with each corner's machine outputs given in `motors` (the multirate
@@ -163,12 +194,18 @@ impl<const N: usize> Plant<N> {
     ) -> PlantOutputs<N> {
         let mut forces = [CornerForces::default(); N];
         let mut out = PlantOutputs::default();
+        let mounts = self.mounts(s);
+        let plane = self.body.plane().is_some();
         for c in 0..N {
             let d = &mut ds.corners[c];
             d.machine = [0.0; crate::motor::MACHINE_SLOTS];
-            let (corner, mount) = (&self.corners[c], self.body.mount(&s.body, c));
+            let corner = &self.corners[c];
+            let lateral = if plane { Some(self.body.wheel_velocity(&s.body, c, u[c].steer)) } else { None };
             (forces[c], out.corners[c]) =
-                corner.derivative_rest(&s.corners[c], mount, corner.road_position(s.body.x), s.body.v, &u[c], motors[c], d);
+                corner.derivative_rest(&s.corners[c], mounts[c], corner.road_position(s.body.x), s.body.v, lateral, &u[c], motors[c], d);
+            if plane {
+                Body::to_body_frame(&mut forces[c], u[c].steer);
+            }
         }
         out.body = self.body.rates(&s.body, &forces, u[0].hold_speed, &mut ds.body);
         out
@@ -229,6 +266,26 @@ impl<const N: usize> Plant<N> {
         }
         Ok(())
     }
+}
+
+/// (z, θ, φ) of the plane `z + x θ + y φ` through the heights `q` at the points (`xs`, `ys`)
+/// by least squares (a line where every y is zero, a level where every x is too).
+fn fit_plane(xs: &[f64], ys: &[f64], q: &[f64]) -> (f64, f64, f64) {
+    let n = xs.len() as f64;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
+    let (xm, ym, qm) = (mean(xs), mean(ys), mean(q));
+    let dot = |a: &[f64], am: f64, b: &[f64], bm: f64| a.iter().zip(b).map(|(a, b)| (a - am) * (b - bm)).sum::<f64>();
+    let (sxx, syy, sxy) = (dot(xs, xm, xs, xm), dot(ys, ym, ys, ym), dot(xs, xm, ys, ym));
+    let (sxq, syq) = (dot(xs, xm, q, qm), dot(ys, ym, q, qm));
+    let det = sxx * syy - sxy * sxy;
+    let (theta, phi) = if syy == 0.0 {
+        (if sxx > 0.0 { sxq / sxx } else { 0.0 }, 0.0)
+    } else if det > 0.0 {
+        ((sxq * syy - syq * sxy) / det, (syq * sxx - sxq * sxy) / det)
+    } else {
+        (0.0, 0.0)
+    };
+    (qm - theta * xm - phi * ym, theta, phi)
 }
 
 /// The divergence bounds of a plant's states ([`Plant::state_limits`]).

@@ -9,8 +9,8 @@ use crate::error::Result;
 use crate::motor::srm::{ChoppingParams, CurrentChopper, Srm, SrmDrive, stability_ratio};
 use crate::motor::{Machine, MachineControl, MachineKind, MapMachine, MotorMode, SrmControl};
 use crate::params::invalid;
-use crate::plant::{Aero, Body, Corner, MountPoint, Pitch, Plant};
-use crate::scenario::{HalfCar, Integrator, Manoeuvre, ResolvedBrake, ResolvedScenario, Scenario, VehicleConfig};
+use crate::plant::{Aero, AntiRollBar, Body, Corner, MountPoint, Pitch, Plane, Plant};
+use crate::scenario::{FULL_CORNERS, FullCar, HalfCar, Integrator, Manoeuvre, ResolvedBrake, ResolvedScenario, Scenario, VehicleConfig};
 use crate::suspension::Suspension;
 use crate::units::{deg_to_rad, kmh_to_ms};
 
@@ -27,6 +27,7 @@ impl ResolvedScenario {
     pub fn build(&self) -> Result<Simulation> {
         match (&self.scenario.vehicle, self.axles.as_slice()) {
             (VehicleConfig::Half(half), [front, rear]) => Ok(Simulation::half(self.build_half(half, front, rear)?)),
+            (VehicleConfig::Full(full), [fl, fr, rl, rr]) => Ok(Simulation::full(self.build_full(full, [fl, fr, rl, rr])?)),
             _ => Ok(Simulation::new(self.build_corner()?)),
         }
     }
@@ -40,8 +41,10 @@ impl ResolvedScenario {
         let inertia = half.pitch_inertia.expect("resolved");
         let mount = |corner: &Corner, x: f64| MountPoint {
             x,
+            y: 0.0,
             depth: half.cg_height - corner.r_e(),
             unsprung: corner.suspension().unsprung_masses().iter().sum(),
+            radius: corner.r_e(),
         };
         let front_corner = f.plant.corners()[0].clone().with_road_ahead(half.wheelbase);
         let rear_corner = r.plant.corners()[0].clone();
@@ -63,6 +66,70 @@ impl ResolvedScenario {
             uemf_stability_ratio: ratio,
             plan: f.plan,
             phases: f.phases,
+            lead_in_key: Some(LeadInKey(Box::new(self.lead_in_key()))),
+        })
+    }
+
+    /// The full vehicle: each corner and its controllers as its quarter car builds them, under
+    /// one body of the whole sprung mass that moves in the plane, yaws, pitches and rolls
+    /// (module `vehicle` of the scenario).
+    fn build_full(&self, full: &FullCar, corners: [&ResolvedScenario; 4]) -> Result<Model<4>> {
+        let s = &self.scenario;
+        let built = corners.map(|c| c.build_corner());
+        let mut models = Vec::with_capacity(4);
+        for m in built {
+            models.push(m?);
+        }
+        let corner = |c: usize| {
+            let corner = models[c].plant.corners()[0].clone();
+            if FULL_CORNERS[c].3 { corner.with_road_ahead(full.wheelbase) } else { corner }
+        };
+        let corners: [Corner; 4] = std::array::from_fn(corner);
+        let mounts: Vec<MountPoint> = (0..4)
+            .map(|c| {
+                let (x, y) = full.place(c);
+                let k = &corners[c];
+                MountPoint {
+                    x,
+                    y,
+                    depth: full.cg_height - k.r_e(),
+                    unsprung: k.suspension().unsprung_masses().iter().sum(),
+                    radius: k.r_e(),
+                }
+            })
+            .collect();
+        let unsprung: Vec<f64> = corners.iter().flat_map(|k| k.suspension().unsprung_masses()).collect();
+        let aero = Aero { area: 4.0 * s.aero.area, ..s.aero };
+        let m_s = 4.0 * s.quarter_car.m_b;
+        let mut bars = Vec::new();
+        for (left, right, k, t) in [(0, 1, full.anti_roll_front, full.track_front), (2, 3, full.anti_roll_rear, full.track_rear)] {
+            if k > 0.0 {
+                bars.push(AntiRollBar { left, right, stiffness: k / (t * t) });
+            }
+        }
+        let plane = Plane {
+            yaw_inertia: full.yaw_inertia.expect("resolved"),
+            roll_inertia: full.roll_inertia.expect("resolved"),
+            lock_roll: full.lock_roll,
+            bars,
+        };
+        let body = Body::new(m_s, unsprung, aero, deg_to_rad(s.road.slope_deg))
+            .with_pitch(Some(Pitch::new(full.pitch_inertia.expect("resolved"), mounts, full.lock_pitch)))
+            .with_plane(Some(plane));
+        let ratio = models.iter().filter_map(|m| m.uemf_stability_ratio).reduce(f64::max);
+        let plan = Plan { steer: Some(full.steering()), ..models[0].plan };
+        let phases = models[0].phases;
+        let mut controls = models.into_iter().map(|m| {
+            let [c] = m.controls;
+            c
+        });
+        let controls: [_; 4] = std::array::from_fn(|_| controls.next().expect("four corners"));
+        Ok(Model {
+            plant: Plant::new(body, corners),
+            controls,
+            uemf_stability_ratio: ratio,
+            plan,
+            phases,
             lead_in_key: Some(LeadInKey(Box::new(self.lead_in_key()))),
         })
     }
@@ -194,6 +261,7 @@ impl ResolvedScenario {
             window,
             v_stop: s.simulation.v_stop,
             t_max: s.simulation.t_max,
+            steer: None,
         };
         let controls = [CornerControl { brake, machine: control, drive }];
         let model = Model {

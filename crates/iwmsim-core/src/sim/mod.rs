@@ -29,6 +29,7 @@
 //! `multirate` (the multirate macro step).
 
 mod build;
+mod flat;
 pub(crate) mod multirate;
 pub mod record;
 mod run;
@@ -93,6 +94,8 @@ pub struct Plan {
     /// Longest window \[s\]; a braking run that has not stopped by then ends with
     /// [`StopReason::TimeLimit`].
     pub t_max: f64,
+    /// The front wheels' steering over the window (a full vehicle's; None: straight ahead).
+    pub steer: Option<crate::control::OpenLoopSteer>,
 }
 
 /// Why a run ended.
@@ -313,6 +316,7 @@ pub struct Simulation {
 enum Models {
     Quarter(Box<Model<1>>),
     Half(Box<Model<2>>),
+    Full(Box<Model<4>>),
 }
 
 /// A run in progress, by its number of corners.
@@ -320,6 +324,7 @@ enum Models {
 enum Runs {
     Quarter(Box<Run<1>>),
     Half(Box<Run<2>>),
+    Full(Box<Run<4>>),
 }
 
 /// `$e` with `$m` bound to the model of whichever number of corners `$x` holds.
@@ -328,6 +333,7 @@ macro_rules! each {
         match $x {
             Models::Quarter($m) => $e,
             Models::Half($m) => $e,
+            Models::Full($m) => $e,
         }
     };
 }
@@ -338,6 +344,7 @@ macro_rules! each_run {
         match $x {
             Runs::Quarter($m) => $e,
             Runs::Half($m) => $e,
+            Runs::Full($m) => $e,
         }
     };
 }
@@ -361,12 +368,17 @@ impl Simulation {
         Self { model: Models::Half(Box::new(model)) }
     }
 
+    /// Wraps a built full vehicle.
+    pub(crate) fn full(model: Model<4>) -> Self {
+        Self { model: Models::Full(Box::new(model)) }
+    }
+
     /// The quarter car's model, if this is one.
     #[cfg(test)]
     pub(crate) fn quarter(&self) -> Option<&Model<1>> {
         match &self.model {
             Models::Quarter(m) => Some(m),
-            Models::Half(_) => None,
+            _ => None,
         }
     }
 
@@ -459,6 +471,12 @@ impl From<Run<1>> for Runs {
 impl From<Run<2>> for Runs {
     fn from(run: Run<2>) -> Self {
         Runs::Half(Box::new(run))
+    }
+}
+
+impl From<Run<4>> for Runs {
+    fn from(run: Run<4>) -> Self {
+        Runs::Full(Box::new(run))
     }
 }
 

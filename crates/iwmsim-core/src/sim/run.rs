@@ -3,6 +3,7 @@
 //! end of a run with its metrics and warnings. The multirate integrator's macro step is in
 //! [`super::multirate`].
 
+use super::flat::{Flat, rk4_plant};
 use super::multirate::SubStep;
 use super::record::{Recorder, Sample, State};
 use super::shared::{LeadInKey, Shared};
@@ -15,7 +16,7 @@ use crate::motor::srm::ChoppingParams;
 use crate::motor::srm::converter::as_input_error;
 use crate::motor::{Machine, MachineControl};
 use crate::params::invalid;
-use crate::plant::{BODY_LEN, CORNER_LEN, Inputs, Plant, PlantOutputs, PlantState, StateLimits};
+use crate::plant::{Inputs, Plant, PlantOutputs, PlantState, StateLimits};
 use crate::series::{Column, corner_suffixes, vehicle_columns};
 
 /// A corner's controllers: its brake, its machine's, and its drive in a driven window.
@@ -180,76 +181,6 @@ pub(crate) struct Run<const N: usize> {
     pub(super) dense: Vec<[f64; 4]>,
     /// Time \[s\] each corner's drive spent saturated at its machine's torque limit.
     saturated_time: [f64; N],
-}
-
-/// RK4 on the plant's states (every component `y_i + a k_i`, then `y_i + h/6 (k1 + 2 (k2 + k3) +
-/// k4)`), as [`crate::integrate::rk4_step_rates`] on the flat vector: the body's and each
-/// corner's components, each by the same operations.
-#[derive(Debug, Clone, Copy)]
-struct Flat<const N: usize> {
-    body: [f64; BODY_LEN],
-    corners: [[f64; CORNER_LEN]; N],
-}
-
-impl<const N: usize> Flat<N> {
-    #[inline(always)]
-    fn of(s: &PlantState<N>) -> Self {
-        let mut corners = [[0.0; CORNER_LEN]; N];
-        for (x, cs) in corners.iter_mut().zip(&s.corners) {
-            *x = cs.to_array();
-        }
-        Self { body: s.body.to_array(), corners }
-    }
-
-    #[inline(always)]
-    fn state(&self) -> PlantState<N> {
-        let mut s = PlantState { body: crate::plant::BodyState::from_array(&self.body), ..PlantState::default() };
-        for (cs, x) in s.corners.iter_mut().zip(&self.corners) {
-            *cs = crate::plant::CornerState::from_array(x);
-        }
-        s
-    }
-}
-
-/// The rates of `plant` with the inputs `u` held at `y`.
-#[inline(always)]
-fn rates<const N: usize>(plant: &Plant<N>, u: &[Inputs; N], y: &Flat<N>) -> Flat<N> {
-    let mut d = PlantState::default();
-    plant.derivative(&y.state(), u, &mut d);
-    Flat::of(&d)
-}
-
-impl<const N: usize> Flat<N> {
-    #[inline(always)]
-    fn plus(&self, a: f64, k: &Self) -> Self {
-        let mut out = *self;
-        for i in 0..BODY_LEN {
-            out.body[i] = self.body[i] + a * k.body[i];
-        }
-        for c in 0..N {
-            for i in 0..CORNER_LEN {
-                out.corners[c][i] = self.corners[c][i] + a * k.corners[c][i];
-            }
-        }
-        out
-    }
-}
-
-/// One RK4 step of `plant` with the inputs `u` held, from `x` with `k1 = f(x)` given.
-#[inline(always)]
-fn rk4_plant<const N: usize>(plant: &Plant<N>, u: &[Inputs; N], x: &mut Flat<N>, h: f64, k1: &Flat<N>) {
-    // A function, not a closure: the compiler may leave a closure out of line in the AVX2 build.
-    let k2 = rates(plant, u, &x.plus(0.5 * h, k1));
-    let k3 = rates(plant, u, &x.plus(0.5 * h, &k2));
-    let k4 = rates(plant, u, &x.plus(h, &k3));
-    for i in 0..BODY_LEN {
-        x.body[i] += h / 6.0 * (k1.body[i] + 2.0 * (k2.body[i] + k3.body[i]) + k4.body[i]);
-    }
-    for c in 0..N {
-        for i in 0..CORNER_LEN {
-            x.corners[c][i] += h / 6.0 * (k1.corners[c][i] + 2.0 * (k2.corners[c][i] + k3.corners[c][i]) + k4.corners[c][i]);
-        }
-    }
 }
 
 impl<const N: usize> Run<N> {
@@ -530,6 +461,13 @@ impl<const N: usize> Run<N> {
         for u in &mut self.u {
             u.hold_speed = hold;
         }
+        if let Some(steer) = plan.steer {
+            // The front wheels (the first two corners) steer in the window.
+            let delta = if in_window { steer.at(t) } else { 0.0 };
+            for u in self.u.iter_mut().take(2) {
+                u.steer = delta;
+            }
+        }
         self.plant.ensure_roads(s.body.x + 4.0 * dt * s.body.v.abs() + 1.0);
         if in_window {
             self.sample_controllers(n - lead, t, &s, braking, driving);
@@ -708,6 +646,13 @@ impl<const N: usize> Run<N> {
             if total > 0.0 {
                 metrics.vehicle.front_brake_energy_share = Some(front / total);
             }
+        }
+        if self.plant.body.plane().is_some() {
+            let (yaw_rate, roll, lateral) = acc.peak_plane();
+            let v = &mut metrics.vehicle;
+            (v.peak_yaw_rate_rad_s, v.peak_roll_rad, v.peak_lateral_accel_m_s2) = (Some(yaw_rate), Some(roll), Some(lateral));
+            v.lateral_deviation_m = Some(self.s.body.gy - self.e_onset.body.gy);
+            v.heading_change_rad = Some(self.s.body.psi - self.e_onset.body.psi);
         }
         if let Some((duration, reached_distance)) = end.reached {
             metrics.vehicle.acceleration_time_s = Some(duration);

@@ -266,6 +266,51 @@ pub enum TireGeometry {
     Scenario,
 }
 
+/// Burckhardt's combined slip (docs/MODEL.md §16): the friction coefficients (μ_x, μ_y)
+/// along and across the wheel at longitudinal slip `slip` (λ, braking positive) and lateral
+/// slip `slip_y` (s_y = v_y / |v_x| = tan α, the wheel sliding left positive), with the
+/// friction ellipse's ratio `ratio` (k_y, the lateral semi-axis over the longitudinal). The
+/// resultant slip `s = √(λ² + s_y²)` takes the curve's μ(s), shared in the slips' direction:
+///
+/// ```text
+/// μ_x = μ(s) λ / s,   μ_y = k_y μ(s) s_y / s     (μ(s)/s → dμ/dλ(0) = c1 c2 − c3 as s → 0)
+/// ```
+///
+/// The forces on the vehicle are `F_x = −μ_x F_z` and `F_y = −μ_y F_z`: the resultant lies on
+/// the ellipse of semi-axes μ(s) F_z and k_y μ(s) F_z. With `slip_y = 0`, μ_x is
+/// [`Burckhardt::mu`] of λ.
+#[inline(always)]
+pub fn combined(b: &Burckhardt, slip: f64, slip_y: f64, ratio: f64) -> (f64, f64) {
+    if slip_y == 0.0 {
+        return (b.mu(slip), 0.0);
+    }
+    let s = (slip * slip + slip_y * slip_y).sqrt();
+    // μ(s)/s, with its limit at s → 0 (the curve's slope at zero slip).
+    let per_slip = if s > 1e-9 { b.mu(s) / s } else { b.c1 * b.c2 - b.c3 };
+    (per_slip * slip, ratio * per_slip * slip_y)
+}
+
+/// [`combined`] with ∂μ_x/∂λ, for the multirate integrator's wheel: (μ_x, ∂μ_x/∂λ, μ_y),
+/// from one exponential ([`Burckhardt::mu_slope`]):
+/// `∂μ_x/∂λ = μ'(s) (λ/s)² + (μ(s)/s) (s_y/s)²`.
+#[inline(always)]
+pub fn combined_slope(b: &Burckhardt, slip: f64, slip_y: f64, ratio: f64) -> (f64, f64, f64) {
+    if slip_y == 0.0 {
+        let (m, d) = b.mu_slope(slip);
+        return (m, d, 0.0);
+    }
+    let s = (slip * slip + slip_y * slip_y).sqrt();
+    let slope0 = b.c1 * b.c2 - b.c3;
+    let (per_slip, d) = if s > 1e-9 {
+        let (m, d) = b.mu_slope(s);
+        (m / s, d)
+    } else {
+        (slope0, slope0)
+    };
+    let (cx, cy) = if s > 1e-9 { (slip / s, slip_y / s) } else { (1.0, 0.0) };
+    (per_slip * slip, d * cx * cx + per_slip * cy * cy, ratio * per_slip * slip_y)
+}
+
 /// The friction curve a corner's wheel uses: `F_x = −μ(λ, F_z) F_z`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Friction {

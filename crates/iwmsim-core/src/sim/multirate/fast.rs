@@ -14,7 +14,7 @@ use crate::metrics::CornerAccumulator;
 use crate::motor::srm::fast::{CurrentUpdate, evaluate_node};
 use crate::motor::srm::{CurrentChopper, Electrics, MAX_PHASES, PhaseSwitch, Srm};
 use crate::motor::{MACHINE_SLOTS, Machine, MachineCommand, MachineControl, MapCommand, MapMachine, MotorOutputs};
-use crate::plant::{Corner, CornerState, Inputs, Wheel};
+use crate::plant::{Corner, CornerState, Inputs, Wheel, WheelVelocity};
 
 /// A machine's part of the fast group (module docs).
 pub(crate) trait FastMachine {
@@ -386,6 +386,7 @@ struct FastLoop {
     torque_prev: f64,
     nodes: Nodes,
     fit_mu: Moments,
+    fit_mu_y: Moments,
     fit_wheel_torque: Moments,
     fit_pull: [Moments; MACHINE_SLOTS],
 }
@@ -396,7 +397,7 @@ struct FastLoop {
 /// way, holds the machine's command at the end into the inputs, and returns the fast state at
 /// the end and the fitted fast quantities the slow group sees.
 #[inline(always)]
-pub(crate) fn fast_group<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
+pub(crate) fn fast_group<F: FastMachine, const WIDE: bool, const TRANSIENT: bool, const LATERAL: bool>(
     corner: &Corner,
     machine: &mut F,
     e: &mut F::Node,
@@ -414,6 +415,7 @@ pub(crate) fn fast_group<F: FastMachine, const WIDE: bool, const TRANSIENT: bool
         torque_prev: f64::NAN,
         nodes: Nodes::default(),
         fit_mu: Moments::default(),
+        fit_mu_y: Moments::default(),
         fit_wheel_torque: Moments::default(),
         fit_pull: [Moments::default(); MACHINE_SLOTS],
     };
@@ -426,7 +428,7 @@ pub(crate) fn fast_group<F: FastMachine, const WIDE: bool, const TRANSIENT: bool
             machine.node::<WIDE>(angle_at(s, start.alpha, j as f64 * dt), &l.y, e);
             machine.correct(e, &mut l.y);
         }
-        if !sub_step::<F, WIDE, TRANSIENT>(corner, machine, start, &mut b, &mut l, j, e) {
+        if !sub_step::<F, WIDE, TRANSIENT, LATERAL>(corner, machine, start, &mut b, &mut l, j, e) {
             break;
         }
     }
@@ -440,6 +442,7 @@ pub(crate) fn fast_group<F: FastMachine, const WIDE: bool, const TRANSIENT: bool
     // Lanes past the machine's pull factors have no nodes: their pull is zero.
     let fit = FastFit {
         mu: l.fit_mu.fit(&l.nodes),
+        mu_y: if LATERAL { l.fit_mu_y.fit(&l.nodes) } else { Linear::default() },
         wheel_torque: l.fit_wheel_torque.fit(&l.nodes),
         pull: std::array::from_fn(|p| if p < F::PULLS { l.fit_pull[p].fit(&l.nodes) } else { Linear::default() }),
     };
@@ -451,7 +454,7 @@ pub(crate) fn fast_group<F: FastMachine, const WIDE: bool, const TRANSIENT: bool
 /// only its share of the fits. Returns whether the fast group goes on.
 #[allow(clippy::needless_range_loop)] // the loops index several per-phase arrays at once
 #[inline(always)]
-fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
+fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool, const LATERAL: bool>(
     corner: &Corner,
     machine: &mut F,
     start: &FastStart<'_>,
@@ -470,12 +473,20 @@ fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
     let weight = if j == 0 || j == k { 0.5 * dt } else { dt };
     let relaxation = if TRANSIENT { corner.relaxation() } else { None };
     if j == k {
-        let wz = match relaxation {
-            Some(r) => corner.transient_node(r, &l.tangent, v_tau, y, f_z_tau, F::torque(e), u).wheel,
-            None => corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, F::torque(e), u),
+        let (wz, mu_y) = match relaxation {
+            Some(r) => (corner.transient_node(r, &l.tangent, v_tau, y, f_z_tau, F::torque(e), u).wheel, 0.0),
+            None if LATERAL => {
+                let wv = WheelVelocity { v_x: v_tau, v_y: trend.lateral_at(tau) };
+                let (w, mu_y, _) = corner.wheel_combined(wv, y[OMEGA], y[HYD], f_z_tau, F::torque(e), u);
+                (w, mu_y)
+            }
+            None => (corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, F::torque(e), u), 0.0),
         };
         l.nodes.add(weight, half);
         l.fit_mu.add(weight, wz.mu, half);
+        if LATERAL {
+            l.fit_mu_y.add(weight, mu_y, half);
+        }
         l.fit_wheel_torque.add(weight, wz.wheel_torque, half);
         let pull = F::pull(e);
         for p in 0..F::PULLS {
@@ -491,6 +502,7 @@ fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
     let pull = F::pull(e);
     // The wheel at the node: with transient slip on the macro step's tangent of the curve,
     // without it the curve itself (and its slope, for the update).
+    let mut mu_y = 0.0;
     let (wa, node) = match relaxation {
         Some(r) => {
             let n = corner.transient_node(r, &l.tangent, v_tau, y, f_z_tau, torque, u);
@@ -498,7 +510,13 @@ fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
         }
         None => {
             let (slip_a, dslip) = corner.slip_slope(v_tau, y[OMEGA]);
-            let (mu_a, mu_slope) = corner.friction.mu_slope(slip_a, f_z_tau);
+            let (mu_a, mu_slope) = if LATERAL {
+                let (mu_x, d, m_y) = corner.combined_slope(slip_a, trend.lateral_at(tau), v_tau, f_z_tau);
+                mu_y = m_y;
+                (mu_x, d)
+            } else {
+                corner.friction.mu_slope(slip_a, f_z_tau)
+            };
             let wa = corner.wheel_at(slip_a, mu_a, y[OMEGA], y[HYD], f_z_tau, torque, u);
             (wa, Node::Kinematic(WheelNode { wheel: wa, dslip, dmu: mu_slope, f_z: f_z_tau }))
         }
@@ -515,6 +533,9 @@ fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool>(
     });
     l.nodes.add(weight, tau - half);
     l.fit_mu.add(weight, wa.mu, tau - half);
+    if LATERAL {
+        l.fit_mu_y.add(weight, mu_y, tau - half);
+    }
     l.fit_wheel_torque.add(weight, wa.wheel_torque, tau - half);
     for p in 0..F::PULLS {
         l.fit_pull[p].add(weight, pull[p], tau - half);

@@ -49,21 +49,34 @@ use super::{Recorder, Sample, StopReason, Window};
 use crate::error::{Error, Result};
 use crate::motor::srm::MAX_PHASES;
 use crate::motor::{Machine, MotorOutputs};
-use crate::plant::{BodyState, CornerForces, Plant, PlantState};
-use crate::suspension::{CORNER_VERTICAL_LEN, RoadInput};
+use crate::plant::{Body, BodyState, CornerForces, Inputs, Plant, PlantState};
+use crate::suspension::{CORNER_VERTICAL_LEN, Mount, RoadInput};
 
 impl<const N: usize> Plant<N> {
     /// The slow group's rates at `c = τ − H/2` into the macro step with each corner's fitted
-    /// fast quantities `fits`: writes `dy`. The same model as [`Plant::derivative`]: for each
-    /// corner the road, the machine's UEMF ([`Machine::uemf`]) at this stage's eccentricity, the
-    /// vertical structure and the tire force F_x = −μ F_z; the body from the corners' forces.
+    /// fast quantities `fits` and the held inputs `u`: writes `dy`. The same model as
+    /// [`Plant::derivative`]: for each corner the road, the machine's UEMF ([`Machine::uemf`]) at
+    /// this stage's eccentricity, the vertical structure (with the anti-roll bars) and the tire
+    /// forces F_x = −μ F_z (and F_y = −μ_y F_z in the plane); the body from the corners' forces.
     #[inline(always)]
-    pub(crate) fn slow_rates(&self, c: f64, y: &Slow<N>, fits: &[FastFit; N], hold_speed: bool, dy: &mut Slow<N>) {
+    pub(crate) fn slow_rates(&self, c: f64, y: &Slow<N>, fits: &[FastFit; N], u: &[Inputs; N], dy: &mut Slow<N>) {
         let body = BodyState::from_array(&y.body);
         let (x, v) = (body.x, body.v);
+        let plane = self.body.plane().is_some();
+        let mut mounts = [Mount::default(); N];
+        for (k, m) in mounts.iter_mut().enumerate() {
+            *m = self.body.mount(&body, k);
+        }
+        if plane {
+            let mut upper = [0.0; N];
+            for (k, z) in upper.iter_mut().enumerate() {
+                *z = self.corners[k].suspension.corner_upper(&y.corners[k]);
+            }
+            self.body.add_bars(&mut mounts, &upper);
+        }
         let mut forces = [CornerForces::default(); N];
         for (k, corner) in self.corners.iter().enumerate() {
-            let (fit, vertical, mount) = (&fits[k], &y.corners[k], self.body.mount(&body, k));
+            let (fit, vertical, mount) = (&fits[k], &y.corners[k], mounts[k]);
             let (q, dq_dx) = corner.road.sample(corner.road_position(x));
             let road = RoadInput { z: q, vz: dq_dx * v };
             let (f_uv, f_ul) = match &corner.machine {
@@ -77,13 +90,24 @@ impl<const N: usize> Plant<N> {
             let (f_body, vert) =
                 corner.suspension.corner_derivative(vertical, mount, road, f_uv, corner.tire.load, corner.static_load(), &mut dvert);
             let f_x = -fit.mu.at(c) * vert.f_z;
-            let f_roll = corner.rolling_resistance(v, vert.f_z, f_x);
             let t_w = fit.wheel_torque.at(c);
-            forces[k] = CornerForces { f_z: f_body, f_x: f_x - f_roll, f_ul: corner.uemf_on_vehicle(f_ul), t_w };
+            forces[k] = if plane {
+                // A vehicle's corner: its wheel's own speed along its heading fades the rolling
+                // resistance in; its forces turn from the wheel's frame into the body's.
+                let v_wheel = self.body.wheel_velocity(&body, k, u[k].steer).v_x;
+                let f_roll = corner.rolling_resistance(v_wheel, vert.f_z, f_x);
+                let f_y = -fit.mu_y.at(c) * vert.f_z;
+                let mut f = CornerForces { f_z: f_body, f_x: f_x - f_roll, f_ul: corner.uemf_on_vehicle(f_ul), t_w, f_y };
+                Body::to_body_frame(&mut f, u[k].steer);
+                f
+            } else {
+                let f_roll = corner.rolling_resistance(v, vert.f_z, f_x);
+                CornerForces { f_z: f_body, f_x: f_x - f_roll, f_ul: corner.uemf_on_vehicle(f_ul), t_w, f_y: 0.0 }
+            };
             dy.corners[k] = dvert;
         }
         let mut db = BodyState::default();
-        self.body.rates(&body, &forces, hold_speed, &mut db);
+        self.body.rates(&body, &forces, u[0].hold_speed, &mut db);
         dy.body = db.to_array();
     }
 }
@@ -187,6 +211,14 @@ impl<const N: usize> Run<N> {
         for u in &mut self.u {
             u.hold_speed = hold;
         }
+        if let Some(steer) = plan.steer {
+            // The front wheels (the first two corners) steer.
+            let delta = steer.at(t);
+            for u in self.u.iter_mut().take(2) {
+                u.steer = delta;
+            }
+        }
+        let plane = self.plant.body.plane().is_some();
         self.plant.ensure_roads(s.body.x + 4.0 * h * s.body.v.abs() + 1.0);
         self.sample_controllers(w, t, &s, braking, driving);
         for (corner, (cs, u)) in self.plant.corners.iter().zip(s.corners.iter_mut().zip(&self.u)) {
@@ -231,16 +263,23 @@ impl<const N: usize> Run<N> {
             for c in 0..N {
                 let f_z = out.corners[c].vertical.f_z;
                 let (df_z, d2f_z) = SlowTrend::load(f_z, fz_prev[c], h_macro);
-                let trend = SlowTrend { v: s.body.v, dv: ds.body.v, f_z, df_z, d2f_z };
+                let trend = if plane {
+                    // A vehicle's corner: its wheel centre's speeds in the wheel's frame.
+                    let wv = plant.body.wheel_velocity(&s.body, c, u[c].steer);
+                    let (dv, dw) = plant.body.wheel_acceleration(&ds.body, c, u[c].steer);
+                    SlowTrend { v: wv.v_x, dv, w: wv.v_y, dw, f_z, df_z, d2f_z }
+                } else {
+                    SlowTrend { v: s.body.v, dv: ds.body.v, w: 0.0, dw: 0.0, f_z, df_z, d2f_z }
+                };
                 let start = FastStart { s: &s.corners[c], w, k, dt, abs: abs[c], trend, alpha: ds.corners[c].omega };
                 let buffers = FastBuffers { u: &mut u[c], acc: &mut corner_acc[c], subs: &mut subs[c], pending: &mut pending[c] };
                 // The tyre's transient slip is a fast group of its own, so that the one without
                 // it stays the same code.
                 let corner = &plant.corners[c];
-                (fast[c], fits[c]) = if corner.relaxation().is_some() {
-                    fast_group::<_, WIDE, true>(corner, &mut machines[c], &mut first[c], &start, buffers)
-                } else {
-                    fast_group::<_, WIDE, false>(corner, &mut machines[c], &mut first[c], &start, buffers)
+                (fast[c], fits[c]) = match (corner.relaxation().is_some(), plane) {
+                    (true, _) => fast_group::<_, WIDE, true, false>(corner, &mut machines[c], &mut first[c], &start, buffers),
+                    (false, false) => fast_group::<_, WIDE, false, false>(corner, &mut machines[c], &mut first[c], &start, buffers),
+                    (false, true) => fast_group::<_, WIDE, false, true>(corner, &mut machines[c], &mut first[c], &start, buffers),
                 };
                 loads[c] = f_z;
             }
@@ -251,11 +290,12 @@ impl<const N: usize> Run<N> {
         // The slow group: RK4 at H with the fitted fast quantities, keeping its stages.
         let y0 = Slow::of(&s);
         let mut ks = [Slow::<N>::default(); 4];
-        plant.slow_rates(-half, &y0, &fits, hold, &mut ks[0]);
+        let held = &self.u;
+        plant.slow_rates(-half, &y0, &fits, held, &mut ks[0]);
         for (stage, (a, c)) in [(half, 0.0), (half, 0.0), (h, half)].into_iter().enumerate() {
             let tmp = y0.plus(a, &ks[stage]);
             let mut d = Slow::default();
-            plant.slow_rates(c, &tmp, &fits, hold, &mut d);
+            plant.slow_rates(c, &tmp, &fits, held, &mut d);
             ks[stage + 1] = d;
         }
         let y1 = y0.rk4(h, &ks);

@@ -83,17 +83,22 @@ impl Nodes {
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct FastFit {
     pub mu: Linear,
+    /// μ_y, the lateral friction coefficient of a vehicle's corner in the plane.
+    pub mu_y: Linear,
     /// T_w, the wheel torque from brake and motor, whose reaction pitches a body with axles.
     pub wheel_torque: Linear,
     pub pull: [Linear; MACHINE_SLOTS],
 }
 
 /// The slow quantities the fast group sees over a macro step: `v(τ) = v + dv τ` and
-/// `F_z(τ) = f_z + τ (df_z + d2f_z τ)`.
+/// `F_z(τ) = f_z + τ (df_z + d2f_z τ)`; for a vehicle's corner in the plane `v` is its wheel
+/// centre's speed along the wheel's heading and `w(τ) = w + dw τ` its speed to the wheel's left.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct SlowTrend {
     pub v: f64,
     pub dv: f64,
+    pub w: f64,
+    pub dw: f64,
     pub f_z: f64,
     pub df_z: f64,
     pub d2f_z: f64,
@@ -111,6 +116,12 @@ impl SlowTrend {
             [Some(p1), None] => ((f_z - p1) / h, 0.0),
             _ => (0.0, 0.0),
         }
+    }
+
+    /// w at `tau` \[s\] into the macro step.
+    #[inline(always)]
+    pub fn lateral_at(&self, tau: f64) -> f64 {
+        self.w + self.dw * tau
     }
 
     /// (v, F_z) at `tau` \[s\] into the macro step; the load stays ≥ 0 (lift-off).
@@ -248,7 +259,7 @@ mod tests {
         let parabola = |t: f64| 5000.0 + 3.0e4 * t - 2.0e8 * t * t;
         let at = |prev: [Option<f64>; 2], f: &dyn Fn(f64) -> f64, h: f64, tau: f64| {
             let (d1, d2) = SlowTrend::load(f(0.0), prev, h);
-            SlowTrend { v: 0.0, dv: 0.0, f_z: f(0.0), df_z: d1, d2f_z: d2 }.at(tau).1
+            SlowTrend { v: 0.0, dv: 0.0, w: 0.0, dw: 0.0, f_z: f(0.0), df_z: d1, d2f_z: d2 }.at(tau).1
         };
         let three = [Some(parabola(-h)), Some(parabola(-2.0 * h))];
         for tau in [0.0, 0.3 * h, h] {

@@ -1,0 +1,318 @@
+//! The full vehicle (`vehicle.kind = "full"`): its reduction to the quarter car, its roll
+//! stiffness and frequency, the steady-state cornering of the linear bicycle model and the
+//! lateral load transfer, each against a closed form; the yaw of a split-μ stop; and its refusal
+//! of a geometry that cannot stand.
+
+use iwmsim_core::plant::{Inputs, Plant, PlantState};
+use iwmsim_core::road::ProfileSpec;
+use iwmsim_core::suspension::Structure;
+use iwmsim_core::units::G;
+use iwmsim_core::*;
+
+fn full(s: &mut Scenario, edit: impl FnOnce(&mut FullCar)) {
+    let mut f = FullCar::default();
+    edit(&mut f);
+    s.vehicle = VehicleConfig::Full(f);
+    s.simulation.integrator = Integrator::Reference;
+}
+
+fn record(s: &Scenario) -> (Outcome, Vec<Sample>) {
+    let mut rec = VecRecorder::default();
+    let out = s.build().expect("valid scenario").run(&mut rec).expect("run completes");
+    (out, rec.samples)
+}
+
+/// A corner's states and main outputs, as one row.
+fn corner_row(c: &CornerSample) -> Vec<f64> {
+    let mut row = c.state.to_array().to_vec();
+    let o = &c.outputs;
+    row.extend([o.slip, o.f_x, o.vertical.f_z, o.vertical.rattle, o.motor.eps_y, o.motor.f_uv, o.motor.torque]);
+    row
+}
+
+/// With its pitch and roll locked, straight ahead on a flat road, the centre of mass midway and
+/// the machines' UEMF and eccentricity on, each of the four corners is the quarter car's: its
+/// states and outputs at every sample within 1e-9 of the quarter car's (relative to the
+/// channel's largest magnitude over the run), for both structures; the car neither yaws nor
+/// drifts sideways.
+#[test]
+fn a_full_car_with_pitch_and_roll_locked_is_four_quarter_cars() {
+    for structure in [Structure::Traditional, Structure::Dvas] {
+        let mut q = Scenario::default();
+        q.suspension.structure = structure;
+        q.simulation.integrator = Integrator::Reference;
+        q.road.profile = ProfileSpec::Flat;
+        q.motor.eccentricity.static_x = 0.4;
+        q.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 60.0, lead_in_s: 0.3 };
+        let mut f = q.clone();
+        full(&mut f, |f| {
+            f.lock_pitch = true;
+            f.lock_roll = true;
+        });
+        let ((qo, qs), (fo, fs)) = (record(&q), record(&f));
+        assert_eq!(qs.len(), fs.len(), "{structure:?}");
+        let close = |a: f64, b: f64, scale: f64, what: &str| {
+            assert!((a - b).abs() <= 1e-9 * scale.max(1e-12), "{structure:?} {what}: {a} vs {b} (scale {scale})");
+        };
+        let quarter_rows: Vec<Vec<f64>> = qs.iter().map(|x| corner_row(&x.corners[0])).collect();
+        let scales: Vec<f64> = (0..quarter_rows[0].len()).map(|i| quarter_rows.iter().map(|r| r[i].abs()).fold(0.0, f64::max)).collect();
+        for (k, (x, y)) in qs.iter().zip(&fs).enumerate() {
+            assert_eq!(x.t, y.t);
+            close(y.body.v, x.body.v, 30.0, "v");
+            close(y.body.z, x.body.z, 1e-3, "z_b");
+            assert_eq!((y.body.theta, y.body.phi, y.body.r, y.body.vy, y.body.gy), (0.0, 0.0, 0.0, 0.0, 0.0), "locked, straight");
+            assert_eq!(y.corners.len(), 4);
+            for corner in &y.corners {
+                assert_eq!(corner.outputs.f_y, 0.0);
+                for (i, (a, b)) in corner_row(corner).iter().zip(&quarter_rows[k]).enumerate() {
+                    close(*a, *b, scales[i], &format!("corner channel {i} at t = {}", x.t));
+                }
+            }
+        }
+        let (dq, df) = (qo.metrics.vehicle.braking_distance_m.unwrap(), fo.metrics.vehicle.braking_distance_m.unwrap());
+        close(df, dq, dq, "braking distance");
+        assert_eq!(fo.metrics.vehicle.lateral_deviation_m, Some(0.0));
+        assert_eq!(fo.metrics.corners.len(), 4);
+        assert!(qo.metrics.corner().uemf_longitudinal_mean_n > 100.0, "the UEMF acts");
+    }
+}
+
+/// The body's roll stiffness, its unsprung masses held, is the springs' and the bars' closed
+/// form, K_φ = Σ_axles (k_s t² / 2 + K_bar), and its roll frequency √(K_φ / I_x): the plant's
+/// roll acceleration per roll angle taken numerically with every corner's states held, within
+/// 1e-6 (the plant is linear in the roll there). Checked with and without anti-roll bars and
+/// with unequal tracks.
+#[test]
+fn the_roll_frequency_is_the_springs_and_bars_closed_form() {
+    for (bar_f, bar_r, t_f, t_r) in [(0.0, 0.0, 1.55, 1.55), (40e3, 20e3, 1.55, 1.55), (25e3, 8e3, 1.60, 1.50)] {
+        let mut s = Scenario::default();
+        s.road.profile = ProfileSpec::Flat;
+        s.motor.enabled = false;
+        full(&mut s, |f| {
+            if bar_f != 40e3 {
+                f.anti_roll_front = bar_f;
+                f.anti_roll_rear = bar_r;
+            }
+            f.track_front = t_f;
+            f.track_rear = t_r;
+            f.cg_to_front = Some(1.2);
+        });
+        let resolved = s.resolve().unwrap();
+        let VehicleConfig::Full(car) = &resolved.vehicle else { unreachable!() };
+        let i_x = car.roll_inertia.unwrap();
+        assert!((i_x - 4.0 * s.quarter_car.m_b * (0.4 * 0.5 * (t_f + t_r)).powi(2)).abs() < 1e-9 * i_x, "the default I_x");
+        let sim = resolved.build().unwrap();
+        let c = sim.corners();
+        let mut plant = Plant::new(sim.body().clone(), [c[0].clone(), c[1].clone(), c[2].clone(), c[3].clone()]);
+        let s0: PlantState<4> = plant.initial_state(20.0);
+        let u = [Inputs { hold_speed: true, ..Inputs::default() }; 4];
+        let roll_accel = |st: &PlantState<4>| {
+            let mut ds = PlantState::default();
+            plant.derivative(st, &u, &mut ds);
+            ds.body.p
+        };
+        let step = 1e-6;
+        let mut st = s0;
+        st.body.phi += step;
+        let k_over_i = -(roll_accel(&st) - roll_accel(&s0)) / step;
+        let k_s = s.quarter_car.k_s;
+        let closed = (k_s * t_f * t_f / 2.0 + bar_f + k_s * t_r * t_r / 2.0 + bar_r) / i_x;
+        assert!((k_over_i - closed).abs() < 1e-6 * closed, "plant {k_over_i} vs closed form {closed} (1/s²)");
+        let f_roll = closed.sqrt() / std::f64::consts::TAU;
+        assert!(f_roll > 1.0 && f_roll < 3.0, "a car's roll frequency: {f_roll} Hz");
+        if bar_f == 40e3 {
+            assert_eq!((car.anti_roll_front, car.anti_roll_rear), (40e3, 20e3), "the default bars");
+        }
+        plant.ensure_roads(1.0);
+    }
+}
+
+/// Steady-state cornering at constant speed (the speed held, the wheels rolling freely) with a
+/// small steering angle, a_y ≈ 0.007 g: the understeer gradient K = (δ − L r / u) / a_y of the
+/// run matches the linear bicycle model's closed form K = m_f / C_f − m_r / C_r from the same
+/// axle cornering stiffnesses C = k_y (dμ/ds)(0) F_z,axle (Burckhardt's slope at zero slip,
+/// c1 c2 − c3, times the ellipse ratio) within 2 %. The front tyres' ellipse ratio is 0.85, the
+/// rear's 1, so that the car understeers (with load-proportional stiffnesses and equal ratios
+/// the bicycle model is neutral); the run gives 0.7 %, the tyre curve's own bend at this slip
+/// (Burckhardt's dry asphalt has lost 0.3 % of its slope). The lateral load transfer over both
+/// axles matches the moment of the lateral acceleration about the ground, Σ ΔF_z t/2 = a_y (m_s h
+/// + Σ m_u R), within 1 % (the run: 1e-7).
+#[test]
+fn steady_cornering_matches_the_bicycle_model() {
+    let mut s = Scenario::default();
+    s.road.profile = ProfileSpec::Flat;
+    s.motor.enabled = false;
+    s.tire.rolling_resistance = 0.0;
+    s.aero.cd = 0.0;
+    let u = 20.0;
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: u * 3.6, duration_s: Some(6.0), distance_m: None, lead_in_s: 0.1 };
+    s.simulation.dt = 1e-4;
+    s.simulation.output_interval = 1e-2;
+    let (l, a, h, delta_deg) = (2.7, 1.2, 0.55, 0.03);
+    let front_ratio = 0.85;
+    full(&mut s, |f| {
+        f.cg_to_front = Some(a);
+        f.cg_height = h;
+        f.steer_deg = delta_deg;
+        f.roads = Tracks::Same;
+        f.front.tire = Some(iwmsim_core::plant::TireParams { lateral_ratio: front_ratio, rolling_resistance: 0.0, ..Default::default() });
+    });
+    let (_, samples) = record(&s);
+    let last = samples.iter().rev().find(|x| x.t <= 5.9).unwrap();
+    let before = samples.iter().rev().find(|x| x.t <= 4.9).unwrap();
+    assert!((last.body.r - before.body.r).abs() < 1e-4 * last.body.r.abs(), "steady: r {} vs {}", last.body.r, before.body.r);
+    let (r, a_y) = (last.body.r, last.body_outputs.lateral_accel);
+    assert!(a_y > 0.05 && a_y < 0.3 * G, "a small left turn: a_y = {a_y}");
+    let delta = delta_deg.to_radians();
+    let k_run = (delta - l * r / u) / a_y;
+    // The closed form from the parameters.
+    let sim = s.build().unwrap();
+    let corners = sim.corners();
+    let b = iwmsim_core::tire::Burckhardt { c1: 1.28, c2: 23.99, c3: 0.52 };
+    let slope = b.c1 * b.c2 - b.c3;
+    let load = |c: usize| corners[c].static_load();
+    let (f_zf, f_zr) = (load(0) + load(1), load(2) + load(3));
+    let (c_f, c_r) = (front_ratio * slope * f_zf, slope * f_zr);
+    let (m_f, m_r) = (f_zf / G, f_zr / G);
+    let k_closed = m_f / c_f - m_r / c_r;
+    assert!(k_closed > 0.0, "understeer by construction");
+    assert!((k_run - k_closed).abs() < 0.02 * k_closed, "understeer gradient {k_run:.4e} vs bicycle {k_closed:.4e} rad/(m/s²)");
+    // Lateral load transfer: a left turn loads the right wheels; each axle's half difference
+    // times its track.
+    let t = 1.55;
+    let moved: f64 = [(0, 1), (2, 3)]
+        .iter()
+        .map(|&(left, right)| 0.5 * (last.corners[right].outputs.vertical.f_z - last.corners[left].outputs.vertical.f_z) * t)
+        .sum();
+    let m_s = sim.body().sprung_mass();
+    let m_u: f64 = corners.iter().map(|c| c.suspension().unsprung_masses().iter().sum::<f64>()).sum();
+    let expected = a_y * (m_s * h + m_u * corners[0].r_e());
+    assert!((moved - expected).abs() < 0.01 * expected, "lateral load transfer {moved} vs {expected} N·m");
+    assert!(last.body.phi > 0.0, "the body rolls out of the turn, left side up: {}", last.body.phi);
+}
+
+/// A split-μ ABS stop, the left wheels on dry asphalt and the right on snow, open loop: the car
+/// yaws to the left (the side that brakes harder: the moment of the brake forces about the
+/// centre of mass, −Σ y_c F_x,c, is positive), and its stopping distance lies between the two
+/// surfaces' straight-line stops.
+#[test]
+fn a_split_mu_stop_yaws_toward_the_grippier_side_and_stops_between_the_surfaces() {
+    let base = |edit: &dyn Fn(&mut FullCar)| {
+        let mut s = Scenario::default();
+        s.road.profile = ProfileSpec::Flat;
+        s.motor.enabled = false;
+        s.simulation.dt = 5e-5;
+        s.simulation.output_interval = 1e-3;
+        s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 50.0, lead_in_s: 0.1 };
+        full(&mut s, |f| {
+            f.roads = Tracks::Same;
+            edit(f);
+        });
+        s
+    };
+    let distance = |s: &Scenario| record(s).0.metrics.vehicle.braking_distance_m.unwrap();
+    let dry = distance(&base(&|_| ()));
+    let snow = distance(&base(&|f| {
+        f.left_surface = Some("snow".into());
+        f.right_surface = Some("snow".into());
+    }));
+    let split = base(&|f| f.right_surface = Some("snow".into()));
+    let (out, samples) = record(&split);
+    let d = out.metrics.vehicle.braking_distance_m.unwrap();
+    assert!(dry < d && d < snow, "split-μ {d} m between dry {dry} m and snow {snow} m");
+    // The brake forces' moment and the yaw rate early in the stop.
+    let early: Vec<&Sample> = samples.iter().filter(|x| x.t > 0.05 && x.t < 0.3).collect();
+    for x in &early {
+        let moment: f64 = (0..4).map(|c| -(if c % 2 == 0 { 0.775 } else { -0.775 }) * x.corners[c].outputs.f_x).sum();
+        assert!(moment > 0.0, "the brake forces yaw the car left at t = {}", x.t);
+    }
+    assert!(early.last().unwrap().body.r > 0.0, "the car yaws left: r = {}", early.last().unwrap().body.r);
+    assert!(out.metrics.vehicle.peak_yaw_rate_rad_s.unwrap() > 0.0);
+    assert!(out.metrics.vehicle.heading_change_rad.unwrap() > 0.0);
+}
+
+/// A negative track, a centre of mass outside the wheelbase, an inertia or a bar out of range,
+/// and a bad value in a corner's own section are refused with the field named; nothing is
+/// built.
+#[test]
+fn a_full_car_that_cannot_stand_is_refused_by_name() {
+    for (edit, field) in [
+        (Box::new(|f: &mut FullCar| f.track_front = -1.5) as Box<dyn Fn(&mut FullCar)>, "vehicle.track_front"),
+        (Box::new(|f: &mut FullCar| f.track_rear = 0.0), "vehicle.track_rear"),
+        (Box::new(|f: &mut FullCar| f.cg_to_front = Some(2.8)), "vehicle.cg_to_front"),
+        (Box::new(|f: &mut FullCar| f.roll_inertia = Some(-1.0)), "vehicle.roll_inertia"),
+        (Box::new(|f: &mut FullCar| f.anti_roll_rear = -10.0), "vehicle.anti_roll_rear"),
+        (Box::new(|f: &mut FullCar| f.steer_deg = 90.0), "vehicle.steer_deg"),
+        (
+            Box::new(|f: &mut FullCar| {
+                f.front_left.quarter_car = Some(iwmsim_core::suspension::QuarterCar { k_s: -5.0, ..Default::default() })
+            }),
+            "vehicle.front_left.quarter_car.k_s",
+        ),
+        (Box::new(|f: &mut FullCar| f.right_surface = Some("lava".into())), "vehicle.right_surface"),
+    ] {
+        let mut s = Scenario::default();
+        full(&mut s, edit);
+        let e = s.build().unwrap_err().to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    }
+}
+
+/// The multirate integrator (the default) on the full vehicle: each wheel's slip from its own
+/// speeds in the wheel's frame, extrapolated over the macro step, and the lateral friction
+/// fitted like the longitudinal. Against the reference integrator (RK4 on every state at dt),
+/// a stop in a 2° left turn from 30 km/h on an ISO-A road of wet cobblestone, both structures,
+/// the UEMF on and the front left motor eccentric (ε_x = 0.4): the braking distance, the peak
+/// yaw rate and the lateral deviation within 1e-5, 1e-4 and 1e-4, each corner's UEMF RMS
+/// within 5e-4 (relative; the runs give 8e-7, 1.5e-5, 4.5e-6 and 8.9e-5 at worst).
+#[test]
+fn the_multirate_full_car_tracks_the_reference() {
+    for structure in [Structure::Traditional, Structure::Dvas] {
+        let mut s = Scenario::default();
+        s.suspension.structure = structure;
+        s.road.surface = "wet_cobblestone".into();
+        s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 30.0, lead_in_s: 0.5 };
+        full(&mut s, |f| {
+            f.steer_deg = 2.0;
+            f.front_left.motor =
+                Some(AxleMotor { eccentricity: iwmsim_core::motor::srm::Eccentricity { static_x: 0.4, ..Default::default() } });
+        });
+        let reference = s.build().unwrap().run(&mut NoRecorder).unwrap();
+        s.simulation.integrator = Integrator::Multirate;
+        let multirate = s.build().unwrap().run(&mut NoRecorder).unwrap();
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        let (r, m) = (&reference.metrics, &multirate.metrics);
+        let d = rel(m.vehicle.braking_distance_m.unwrap(), r.vehicle.braking_distance_m.unwrap());
+        let yaw = rel(m.vehicle.peak_yaw_rate_rad_s.unwrap(), r.vehicle.peak_yaw_rate_rad_s.unwrap());
+        let dev = rel(m.vehicle.lateral_deviation_m.unwrap(), r.vehicle.lateral_deviation_m.unwrap());
+        let uemf: Vec<f64> = m.corners.iter().zip(&r.corners).map(|(a, b)| rel(a.uemf_vertical_rms_n, b.uemf_vertical_rms_n)).collect();
+        assert!(r.vehicle.lateral_deviation_m.unwrap() > 0.1, "the car turns left: {:?}", r.vehicle);
+        assert!(d < 1e-5, "{structure:?}: braking distance {d:e}");
+        assert!(yaw < 1e-4, "{structure:?}: peak yaw rate {yaw:e}");
+        assert!(dev < 1e-4, "{structure:?}: lateral deviation {dev:e}");
+        assert!(uemf.iter().all(|&u| u < 5e-4), "{structure:?}: UEMF RMS {uemf:?}");
+    }
+}
+
+/// One front motor with a longitudinal eccentricity (its own `motor.eccentricity`) gives that
+/// corner alone its UEMF; a corner's own section is laid over its axle's.
+#[test]
+fn a_corner_takes_its_own_sections_over_its_axles() {
+    let mut s = Scenario::default();
+    s.road.profile = ProfileSpec::Flat;
+    s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 30.0, lead_in_s: 0.05 };
+    s.simulation.t_max = 0.05;
+    full(&mut s, |f| {
+        f.front_left.motor =
+            Some(AxleMotor { eccentricity: iwmsim_core::motor::srm::Eccentricity { static_x: 0.4, ..Default::default() } });
+        f.rear.suspension = Some(SuspensionConfig { structure: Structure::Dvas, ..Default::default() });
+    });
+    let resolved = s.resolve().unwrap();
+    let ecc: Vec<f64> = resolved.axles().iter().map(|a| a.motor.eccentricity.static_x).collect();
+    assert_eq!(ecc, [0.4, 0.0, 0.0, 0.0]);
+    let structures: Vec<Structure> = resolved.axles().iter().map(|a| a.suspension.structure).collect();
+    assert_eq!(structures, [Structure::Traditional, Structure::Traditional, Structure::Dvas, Structure::Dvas]);
+    let (out, _) = record(&s);
+    let ul: Vec<f64> = out.metrics.corners.iter().map(|c| c.uemf_longitudinal_mean_n.abs()).collect();
+    assert!(ul[0] > 100.0 && ul[1..].iter().all(|&x| x < 1e-6 * ul[0]), "only the front left motor pulls: {ul:?}");
+}
