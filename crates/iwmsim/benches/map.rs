@@ -3,7 +3,9 @@
 //! 2 s lead-in), each with the SRM at its steps (10 µs, 100 µs macro steps) and with the map at
 //! its own (200 µs, 1 ms, a 1 ms lead-in). A fresh run synthesises its ISO road (1.4 ms for the
 //! stop's 25 m, whatever the machine); `shared` runs take the road from a study's shared cache,
-//! as a sweep's cases and repeated runs do. Run with `cargo bench -p iwmsim --bench map`.
+//! as a sweep's cases and repeated runs do. The `full-` cases are the full vehicle's window, four
+//! corners of the DVAS structure (docs/MODEL.md §16). Run with `cargo bench -p iwmsim --bench
+//! map`.
 
 use iwmsim::core::Shared;
 use iwmsim::{NoRecorder, Override, Simulation, Source, scenario_file, torque_map};
@@ -12,14 +14,17 @@ fn main() {
     divan::main();
 }
 
-const CASES: [&str; 4] = ["srm-window", "map-window", "srm-whole", "map-whole"];
+const CASES: [&str; 6] = ["srm-window", "map-window", "srm-whole", "map-whole", "full-srm-window", "full-map-window"];
 
 fn simulation(case: &str) -> Simulation {
     let mut sets = vec![Override::new("manoeuvre.speed_kmh", 80.0)];
     if case.ends_with("window") {
         sets.push(Override::new("manoeuvre.lead_in_s", 0.0));
     }
-    if case.starts_with("map") {
+    if case.starts_with("full") {
+        sets.extend([Override::new("vehicle.kind", "full"), Override::new("suspension.structure", "dvas")]);
+    }
+    if case.contains("map") {
         let srm = scenario_file::resolve(&Source::Default, &[]).unwrap();
         let file = std::env::temp_dir().join(format!("iwmsim-bench-map-{}.toml", std::process::id()));
         torque_map::write(&torque_map::export(&srm, 1e-5).unwrap(), &file).unwrap();
@@ -41,7 +46,7 @@ fn stop_80kmh_fresh(bencher: divan::Bencher, case: &str) {
 }
 
 /// The windows only: a shared lead-in would be run once and kept.
-#[divan::bench(args = ["srm-window", "map-window"], sample_count = 10)]
+#[divan::bench(args = ["srm-window", "map-window", "full-srm-window", "full-map-window"], sample_count = 10)]
 fn stop_80kmh_shared(bencher: divan::Bencher, case: &str) {
     let sim = simulation(case);
     let shared = Shared::default();

@@ -4,7 +4,8 @@
 //! offset by ε_x = 0.4 of the air gap (its longitudinal UEMF acts on the vehicle, the paper's
 //! path), open loop (no driver), on dry asphalt, wet asphalt and split μ (left dry, right wet).
 //! Prints each run's stopping distance, the heading change, the lateral deviation and the peak
-//! yaw rate, and each corner's mean longitudinal UEMF.
+//! yaw rate, the smallest air-gap margin of the four motors, and each corner's mean
+//! longitudinal UEMF.
 //!
 //! Run: `cargo run --release -p iwmsim --example full_car_study`
 
@@ -12,8 +13,8 @@ use iwmsim::{NoRecorder, Override, Source, scenario_file};
 
 fn main() {
     println!(
-        "{:<12} {:<10} {:<10} {:>9} {:>10} {:>10} {:>12}  per corner: mean F_ul [N]",
-        "structure", "surface", "motors", "stop [m]", "yaw [deg]", "lat. [m]", "r_peak [°/s]"
+        "{:<12} {:<10} {:<10} {:>9} {:>10} {:>10} {:>12} {:>11}  per corner: mean F_ul [N]",
+        "structure", "surface", "motors", "stop [m]", "yaw [deg]", "lat. [m]", "r_peak [°/s]", "margin [mm]"
     );
     let deg = 180.0 / std::f64::consts::PI;
     for structure in ["dvas", "traditional"] {
@@ -41,12 +42,14 @@ fn main() {
                         let num =
                             |x: Option<f64>, scale: f64, digits: usize| x.map_or("-".to_string(), |x| format!("{:.*}", digits, x * scale));
                         let pulls: Vec<String> = out.metrics.corners.iter().map(|c| format!("{:.0}", c.uemf_longitudinal_mean_n)).collect();
+                        let margin = out.metrics.corners.iter().filter_map(|c| c.min_air_gap_m).reduce(f64::min);
                         println!(
-                            "{head} {:>9} {:>10} {:>10} {:>12}  {}",
+                            "{head} {:>9} {:>10} {:>10} {:>12} {:>11}  {}",
                             num(v.braking_distance_m, 1.0, 2),
                             num(v.heading_change_rad, deg, 3),
                             num(v.lateral_deviation_m, 1.0, 3),
                             num(v.peak_yaw_rate_rad_s, deg, 3),
+                            num(margin, 1e3, 3),
                             pulls.join(" / ")
                         );
                     }

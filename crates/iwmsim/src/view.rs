@@ -145,13 +145,20 @@ impl RunFolder {
 }
 
 /// The panels of the dashboard of `run`: speeds, slip, torques, currents, UEMF, air gap, ride;
-/// a vehicle's corner channels one line per corner (the front's and the rear's), and its pitch.
+/// a vehicle's corner channels one line per corner (the front's and the rear's, or the four of a
+/// full vehicle), its pitch, and a full vehicle's yaw rate, roll and lateral deviation.
 fn dashboard_panels(run: &RunFolder, ts: &TimeSeries) -> Vec<Chart> {
     let t = "t [s] (0 at the brake onset)";
     let mut panels = Vec::new();
-    // The corners by their channels' suffix (the quarter car's none, a half car's _f and _r),
-    // each labelled with its name.
-    let n = if ts.get("slip_f").is_some() { 2 } else { 1 };
+    // The corners by their channels' suffix (the quarter car's none, a half car's _f and _r, a
+    // full vehicle's _fl … _rr), each labelled with its name.
+    let n = if ts.get("slip_fl").is_some() {
+        4
+    } else if ts.get("slip_f").is_some() {
+        2
+    } else {
+        1
+    };
     let corners: Vec<(&str, String)> = iwmsim_core::corner_suffixes(n)
         .iter()
         .zip(iwmsim_core::plant::corner_names(n))
@@ -201,6 +208,12 @@ fn dashboard_panels(run: &RunFolder, ts: &TimeSeries) -> Vec<Chart> {
     panels.push(Chart::new("Rattle space and tire deflection", t, "deflection [mm]", rs_td));
     let pitch: Vec<Series> = ts.series("pitch θ", "pitch", 180.0 / std::f64::consts::PI).into_iter().collect();
     panels.push(Chart::new("Body pitch (nose up positive)", t, "pitch [deg]", pitch).legend(Legend::None));
+    let deg = 180.0 / std::f64::consts::PI;
+    let yaw: Vec<Series> =
+        [("yaw rate r [deg/s]", "yaw_rate"), ("roll φ [deg]", "roll")].iter().filter_map(|(l, n)| ts.series(l, n, deg)).collect();
+    panels.push(Chart::new("Yaw rate and roll (left positive)", t, "[deg/s], [deg]", yaw));
+    let lateral: Vec<Series> = ts.series("Y", "y_global", 1.0).into_iter().collect();
+    panels.push(Chart::new("Lateral deviation (left positive)", t, "Y [m]", lateral).legend(Legend::None));
     panels.retain(|c| c.series.iter().any(|s| !s.points.is_empty()));
     panels
 }

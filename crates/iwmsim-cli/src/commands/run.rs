@@ -207,7 +207,9 @@ fn print_summary(sc: &ResolvedScenario, r: &run::RunReport) {
     }
     for (c, name) in o.metrics.corners.iter().zip(names) {
         // "slip" for the quarter car's one corner, "slip (front)" for a vehicle's.
-        let label = |what: &str| format!("{:<16}", if name.is_empty() { what.to_string() } else { format!("{what} ({name})") });
+        // As wide as the longest ("bearing (rear right)") and a space, at least the summary's 16.
+        let width = (names.iter().map(|n| n.len()).max().unwrap_or(0) + 11).max(16);
+        let label = |what: &str| format!("{:<width$}", if name.is_empty() { what.to_string() } else { format!("{what} ({name})") });
         match sc.manoeuvre.kind() {
             "emergency_braking" => println!(
                 "{}peak {:.3}, ABS mean {}, target {}",
