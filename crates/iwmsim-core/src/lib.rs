@@ -69,7 +69,7 @@ pub use error::{Error, Result};
 pub use metrics::Metrics;
 pub use params::{AXLE_SECTIONS, AXLES, Allowed, PARAMS, ParamInfo, axle_key, is_section, param};
 pub use scenario::{
-    AxleConfig, AxleMotor, BrakeConfig, FULL_CORNERS, FullCar, HalfCar, Integrator, Manoeuvre, RIGHT_TRACK_SEED, ResolvedScenario,
+    AxleConfig, AxleMotor, BrakeConfig, Driver, FULL_CORNERS, FullCar, HalfCar, Integrator, Manoeuvre, RIGHT_TRACK_SEED, ResolvedScenario,
     RoadConfig, Scenario, SimulationConfig, SuspensionConfig, Tracks, VehicleConfig,
 };
 pub use series::{Column, Variability, columns, corner_suffixes, vehicle_columns};

@@ -23,7 +23,7 @@ use crate::tire::{Burckhardt, Friction, SURFACES, TireGeometry, TireKind, surfac
 use crate::units::kmh_to_ms;
 
 mod vehicle;
-pub use vehicle::{AxleConfig, AxleMotor, FULL_CORNERS, FullCar, HalfCar, RIGHT_TRACK_SEED, Tracks, VehicleConfig};
+pub use vehicle::{AxleConfig, AxleMotor, Driver, FULL_CORNERS, FullCar, HalfCar, RIGHT_TRACK_SEED, Tracks, VehicleConfig};
 
 /// A complete scenario. Every field has a default (the embedded default scenario: dry asphalt,
 /// ISO-A, 40 km/h emergency braking, traditional structure, paper Table 2).

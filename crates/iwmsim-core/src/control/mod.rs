@@ -14,7 +14,7 @@ pub mod steer;
 
 pub use brake::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, SlipPid, SlipPidParams};
 pub use drive::{DriveController, DriveDemand, DriveGains, TorqueEnvelope, TractionGains};
-pub use steer::OpenLoopSteer;
+pub use steer::{OpenLoopSteer, Path, PathDriver, Steering};
 
 use crate::error::Result;
 use crate::params::invalid;

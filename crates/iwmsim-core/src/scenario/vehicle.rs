@@ -213,6 +213,17 @@ pub enum Tracks {
     Same,
 }
 
+/// Who steers the full vehicle's front wheels.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Driver {
+    /// Nobody: the open-loop angle `steer_deg` (module docs of [`crate::control::steer`]).
+    #[default]
+    None,
+    /// A pure-pursuit driver that holds the path `path_radius` gives.
+    Path,
+}
+
 /// The full vehicle's geometry, inertias, anti-roll bars, steering and corners (module docs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -258,6 +269,14 @@ pub struct FullCar {
     pub steer_start: f64,
     /// How long the ramp from 0 to `steer_deg` takes \[s\] (default: 0, a step).
     pub steer_ramp: f64,
+    /// Who steers (default: none, the open-loop angle).
+    pub driver: Driver,
+    /// The driver's path: 0 the start's heading, a straight line; otherwise the radius of the
+    /// circle through the start, tangent to its heading \[m\] (a left turn positive).
+    pub path_radius: f64,
+    /// T_p — the driver's look-ahead time \[s\] (the look-ahead distance v T_p, at least 2 m).
+    /// Assumption (default: 1).
+    pub driver_lookahead: f64,
     /// The left wheels' road surface (default: the scenario's `road.surface`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub left_surface: Option<String>,
@@ -303,6 +322,9 @@ impl Default for FullCar {
             steer_deg: 0.0,
             steer_start: 0.0,
             steer_ramp: 0.0,
+            driver: Driver::None,
+            path_radius: 0.0,
+            driver_lookahead: 1.0,
             left_surface: None,
             right_surface: None,
             front: AxleConfig::default(),
@@ -342,9 +364,25 @@ impl FullCar {
         (x, if side == "left" { 0.5 * t } else { -0.5 * t })
     }
 
-    /// The front wheels' steering.
-    pub fn steering(&self) -> crate::control::OpenLoopSteer {
-        crate::control::OpenLoopSteer { angle: crate::units::deg_to_rad(self.steer_deg), start: self.steer_start, ramp: self.steer_ramp }
+    /// The front wheels' steering: the open-loop angle, or the driver aiming the rear axle,
+    /// `to_rear` \[m\] behind the vehicle's centre of mass.
+    pub fn steering(&self, to_rear: f64) -> crate::control::Steering {
+        use crate::control::{OpenLoopSteer, Path, PathDriver, Steering};
+        match self.driver {
+            Driver::None => Steering::OpenLoop(OpenLoopSteer {
+                angle: crate::units::deg_to_rad(self.steer_deg),
+                start: self.steer_start,
+                ramp: self.steer_ramp,
+            }),
+            Driver::Path => Steering::Driver(PathDriver {
+                path: if self.path_radius == 0.0 { Path::Line } else { Path::Circle(self.path_radius) },
+                wheelbase: self.wheelbase,
+                to_rear,
+                lookahead_time: self.driver_lookahead,
+                lookahead_min: 2.0,
+                max_angle: crate::units::deg_to_rad(45.0),
+            }),
+        }
     }
 
     /// The full vehicle with its derived defaults filled in, for a sprung mass `m_s` \[kg\] over
@@ -386,6 +424,21 @@ impl FullCar {
             if let Some(value) = value {
                 check(&format!("vehicle.{key}"), value)?;
             }
+        }
+        check("vehicle.driver_lookahead", self.driver_lookahead)?;
+        if !self.path_radius.is_finite() || (self.path_radius != 0.0 && self.path_radius.abs() < 2.0 * self.wheelbase) {
+            return Err(invalid(
+                "vehicle.path_radius",
+                self.path_radius,
+                format!("0 (a straight line) or a radius of at least 2 L = {} m either way", 2.0 * self.wheelbase),
+            ));
+        }
+        if self.driver == Driver::Path && self.steer_deg != 0.0 {
+            return Err(invalid(
+                "vehicle.steer_deg",
+                self.steer_deg,
+                "0 with vehicle.driver = \"path\": the driver steers (or set vehicle.driver = \"none\" for the open-loop angle)",
+            ));
         }
         Ok(())
     }

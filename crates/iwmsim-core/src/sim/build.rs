@@ -117,7 +117,9 @@ impl ResolvedScenario {
             .with_pitch(Some(Pitch::new(full.pitch_inertia.expect("resolved"), mounts, full.lock_pitch)))
             .with_plane(Some(plane));
         let ratio = models.iter().filter_map(|m| m.uemf_stability_ratio).reduce(f64::max);
-        let plan = Plan { steer: Some(full.steering()), ..models[0].plan };
+        // The driver aims the rear axle: its distance behind the vehicle's centre of mass.
+        let to_rear = full.b() + body.centre_of_mass().0;
+        let plan = Plan { steer: Some(full.steering(to_rear)), ..models[0].plan };
         let phases = models[0].phases;
         let mut controls = models.into_iter().map(|m| {
             let [c] = m.controls;

@@ -95,7 +95,7 @@ pub struct Plan {
     /// [`StopReason::TimeLimit`].
     pub t_max: f64,
     /// The front wheels' steering over the window (a full vehicle's; None: straight ahead).
-    pub steer: Option<crate::control::OpenLoopSteer>,
+    pub steer: Option<crate::control::Steering>,
 }
 
 /// Why a run ended.

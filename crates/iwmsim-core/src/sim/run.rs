@@ -463,7 +463,8 @@ impl<const N: usize> Run<N> {
         }
         if let Some(steer) = plan.steer {
             // The front wheels (the first two corners) steer in the window.
-            let delta = if in_window { steer.at(t) } else { 0.0 };
+            let b = &s.body;
+            let delta = if in_window { steer.at(t, b.gx, b.gy, b.psi, b.v) } else { 0.0 };
             for u in self.u.iter_mut().take(2) {
                 u.steer = delta;
             }

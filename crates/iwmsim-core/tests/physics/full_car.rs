@@ -316,3 +316,59 @@ fn a_corner_takes_its_own_sections_over_its_axles() {
     let ul: Vec<f64> = out.metrics.corners.iter().map(|c| c.uemf_longitudinal_mean_n.abs()).collect();
     assert!(ul[0] > 100.0 && ul[1..].iter().all(|&x| x < 1e-6 * ul[0]), "only the front left motor pulls: {ul:?}");
 }
+
+/// The path-following driver (`vehicle.driver = "path"`) holds the straight line against the
+/// pull of an eccentric front motor: in the DVAS car's 80 km/h stop on dry asphalt with the front
+/// left motor at ε_x = 0.4, the lateral deviation at the stop is under a third of the open-loop
+/// car's and the heading change under a tenth (the run: 0.12 against 0.42 m, 0.05° against
+/// 4.6°; the driver, looking 1 s ahead, corrects once the car has drifted).
+#[test]
+fn the_driver_holds_its_line_against_an_eccentric_front_motor() {
+    let run = |driver: Driver| {
+        let mut s = Scenario::default();
+        s.suspension.structure = Structure::Dvas;
+        s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s: 0.3 };
+        full(&mut s, |f| {
+            f.driver = driver;
+            f.front_left.motor =
+                Some(AxleMotor { eccentricity: iwmsim_core::motor::srm::Eccentricity { static_x: 0.4, ..Default::default() } });
+        });
+        s.simulation.integrator = Integrator::Multirate;
+        s.build().unwrap().run(&mut NoRecorder).unwrap().metrics.vehicle
+    };
+    let (open, held) = (run(Driver::None), run(Driver::Path));
+    let (d_open, d_held) = (open.lateral_deviation_m.unwrap(), held.lateral_deviation_m.unwrap());
+    let (h_open, h_held) = (open.heading_change_rad.unwrap(), held.heading_change_rad.unwrap());
+    assert!(d_open < -0.2, "the open-loop car drifts right: {d_open} m");
+    assert!(d_held.abs() < d_open.abs() / 3.0, "deviation {d_held} m held against {d_open} m");
+    assert!(h_held.abs() < 0.1 * h_open.abs(), "heading {h_held} rad held against {h_open} rad");
+}
+
+/// The driver holds a circle: a cruise at a held 10 m/s on a left circle of 50 m radius
+/// (a_y = 2 m/s²); after 12 s the rear axle runs on the circle within 1 % of its radius and the
+/// yaw rate is v / R within 2 % (the run: both within 0.17 %).
+#[test]
+fn the_driver_holds_a_circle() {
+    let (v, r) = (10.0, 50.0);
+    let mut s = Scenario::default();
+    s.road.profile = ProfileSpec::Flat;
+    s.motor.enabled = false;
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: v * 3.6, duration_s: Some(12.0), distance_m: None, lead_in_s: 0.1 };
+    s.simulation.dt = 1e-4;
+    s.simulation.output_interval = 1e-2;
+    full(&mut s, |f| {
+        f.driver = Driver::Path;
+        f.path_radius = r;
+    });
+    let sim = s.build().unwrap();
+    let to_rear = 1.35 + sim.body().centre_of_mass().0;
+    let mut rec = VecRecorder::default();
+    sim.run(&mut rec).unwrap();
+    let last = rec.samples.last().unwrap();
+    let b = &last.body;
+    let (xr, yr) = (b.gx - to_rear * b.psi.cos(), b.gy - to_rear * b.psi.sin());
+    let radius = xr.hypot(yr - r);
+    assert!((radius - r).abs() < 0.01 * r, "the rear axle at {radius} m from the centre");
+    assert!((b.r - v / r).abs() < 0.02 * v / r, "yaw rate {} against v/R = {}", b.r, v / r);
+    assert!(b.psi > 2.0, "most of a lap: ψ = {}", b.psi);
+}

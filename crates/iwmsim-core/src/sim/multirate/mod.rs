@@ -213,7 +213,8 @@ impl<const N: usize> Run<N> {
         }
         if let Some(steer) = plan.steer {
             // The front wheels (the first two corners) steer.
-            let delta = steer.at(t);
+            let b = &s.body;
+            let delta = steer.at(t, b.gx, b.gy, b.psi, b.v);
             for u in self.u.iter_mut().take(2) {
                 u.steer = delta;
             }
