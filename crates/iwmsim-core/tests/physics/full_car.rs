@@ -1,7 +1,8 @@
 //! The full vehicle (`vehicle.kind = "full"`): its reduction to the quarter car, its roll
 //! stiffness and frequency, the steady-state cornering of the linear bicycle model and the
-//! lateral load transfer, each against a closed form; the yaw of a split-μ stop; and its refusal
-//! of a geometry that cannot stand.
+//! lateral load transfer, each against a closed form; the yaw of a split-μ stop; the multirate
+//! integrator against the reference; the path-following driver; each corner's own sections; and
+//! its refusal of a geometry that cannot stand.
 
 use iwmsim_core::plant::{Inputs, Plant, PlantState};
 use iwmsim_core::road::ProfileSpec;
@@ -9,25 +10,13 @@ use iwmsim_core::suspension::Structure;
 use iwmsim_core::units::G;
 use iwmsim_core::*;
 
+use super::{corner_row, record};
+
 fn full(s: &mut Scenario, edit: impl FnOnce(&mut FullCar)) {
     let mut f = FullCar::default();
     edit(&mut f);
     s.vehicle = VehicleConfig::Full(f);
     s.simulation.integrator = Integrator::Reference;
-}
-
-fn record(s: &Scenario) -> (Outcome, Vec<Sample>) {
-    let mut rec = VecRecorder::default();
-    let out = s.build().expect("valid scenario").run(&mut rec).expect("run completes");
-    (out, rec.samples)
-}
-
-/// A corner's states and main outputs, as one row.
-fn corner_row(c: &CornerSample) -> Vec<f64> {
-    let mut row = c.state.to_array().to_vec();
-    let o = &c.outputs;
-    row.extend([o.slip, o.f_x, o.vertical.f_z, o.vertical.rattle, o.motor.eps_y, o.motor.f_uv, o.motor.torque]);
-    row
 }
 
 /// With its pitch and roll locked, straight ahead on a flat road, the centre of mass midway and

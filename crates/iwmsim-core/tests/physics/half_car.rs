@@ -8,17 +8,13 @@ use iwmsim_core::road::ProfileSpec;
 use iwmsim_core::suspension::Structure;
 use iwmsim_core::*;
 
+use super::{corner_row, record};
+
 fn half(s: &mut Scenario, edit: impl FnOnce(&mut HalfCar)) {
     let mut h = HalfCar::default();
     edit(&mut h);
     s.vehicle = VehicleConfig::Half(h);
     s.simulation.integrator = Integrator::Reference;
-}
-
-fn record(s: &Scenario) -> (Outcome, Vec<Sample>) {
-    let mut rec = VecRecorder::default();
-    let out = s.build().expect("valid scenario").run(&mut rec).expect("run completes");
-    (out, rec.samples)
 }
 
 /// With its pitch locked, on a flat road, the centre of mass midway and the machines' UEMF and
@@ -64,14 +60,6 @@ fn a_half_car_with_its_pitch_locked_is_two_quarter_cars() {
         }
         assert!(qo.metrics.corner().uemf_longitudinal_mean_n > 100.0, "the UEMF acts");
     }
-}
-
-/// A corner's states and main outputs, as one row.
-fn corner_row(c: &CornerSample) -> Vec<f64> {
-    let mut row = c.state.to_array().to_vec();
-    let o = &c.outputs;
-    row.extend([o.slip, o.f_x, o.vertical.f_z, o.vertical.rattle, o.motor.eps_y, o.motor.f_uv, o.motor.torque]);
-    row
 }
 
 /// At a steady deceleration a, once the pitch has settled, the front axle's tyre load grows and
