@@ -37,19 +37,30 @@ pub const HEADLINE: [(&str, MetricOf); 15] = [
     ("energy_per_km_wh", |m| m.vehicle.energy_per_km_wh),
 ];
 
-/// A vehicle's metrics beyond [`HEADLINE`] (whose corner metrics are the first corner's, a half
-/// car's front): its pitch and the rear corner's (None for the quarter car, so not compared).
+/// A vehicle's metrics beyond [`HEADLINE`] (whose corner metrics are the first corner's, a
+/// vehicle's front left or front): its pitch and the first rear corner's (the half car's rear,
+/// the full vehicle's rear left; None for the quarter car, so not compared). A full vehicle's
+/// yaw rate and lateral deviation are left out: in a straight stop they are the road's
+/// micrometres, which a relative tolerance cannot judge (the multirate full-car test compares
+/// them in a turn).
 pub const VEHICLE: [(&str, MetricOf); 9] = [
     ("peak_pitch_rad", |m| m.vehicle.peak_pitch_rad),
     ("front_brake_energy_share", |m| m.vehicle.front_brake_energy_share),
-    ("rs_rms_m_r", |m| m.corners.get(1).map(|c| c.rs_rms_m)),
-    ("td_rms_m_r", |m| m.corners.get(1).map(|c| c.td_rms_m)),
-    ("motor_braking_energy_j_r", |m| m.corners.get(1).map(|c| c.motor_braking_energy_j)),
-    ("uemf_vertical_rms_n_r", |m| m.corners.get(1).map(|c| c.uemf_vertical_rms_n)),
-    ("uemf_vertical_peak_n_r", |m| m.corners.get(1).map(|c| c.uemf_vertical_peak_n)),
-    ("uemf_longitudinal_rms_n_r", |m| m.corners.get(1).map(|c| c.uemf_longitudinal_rms_n)),
-    ("min_air_gap_m_r", |m| m.corners.get(1).and_then(|c| c.min_air_gap_m)),
+    ("rs_rms_m_r", |m| rear(m).map(|c| c.rs_rms_m)),
+    ("td_rms_m_r", |m| rear(m).map(|c| c.td_rms_m)),
+    ("motor_braking_energy_j_r", |m| rear(m).map(|c| c.motor_braking_energy_j)),
+    ("uemf_vertical_rms_n_r", |m| rear(m).map(|c| c.uemf_vertical_rms_n)),
+    ("uemf_vertical_peak_n_r", |m| rear(m).map(|c| c.uemf_vertical_peak_n)),
+    ("uemf_longitudinal_rms_n_r", |m| rear(m).map(|c| c.uemf_longitudinal_rms_n)),
+    ("min_air_gap_m_r", |m| rear(m).and_then(|c| c.min_air_gap_m)),
 ];
+
+/// The first rear corner's metrics: the second half of the corners starts with it (none for
+/// the quarter car).
+fn rear(m: &Metrics) -> Option<&iwmsim_core::metrics::CornerMetrics> {
+    let n = m.corners.len();
+    if n > 1 { m.corners.get(n / 2) } else { None }
+}
 
 /// The relative part of the tolerance.
 pub const RELATIVE_TOLERANCE: f64 = 1e-4;
