@@ -383,22 +383,29 @@ impl Body {
     /// §16).
     #[inline(always)]
     pub fn wheel_velocity(&self, s: &BodyState, c: usize, steer: f64) -> WheelVelocity {
-        let m = self.pitch.as_ref().map_or(MountPoint { x: 0.0, y: 0.0, depth: 0.0, unsprung: 0.0, radius: 0.0 }, |p| p.mounts[c]);
-        let (x, y) = (m.x - self.cg.0, m.y - self.cg.1);
-        let (v_x, v_y) = (s.v - s.r * y, s.vy + s.r * x);
-        let (sin, cos) = steer.sin_cos();
-        WheelVelocity { v_x: v_x * cos + v_y * sin, v_y: v_y * cos - v_x * sin }
+        let (v_x, v_y) = self.in_wheel_frame(c, steer, (s.v, s.vy, s.r));
+        WheelVelocity { v_x, v_y }
     }
 
     /// The rates of [`Body::wheel_velocity`]'s components at the body's rates `ds`, the
     /// steering angle `steer` \[rad\] held: (u̇, ẇ) \[m/s²\].
     #[inline(always)]
     pub fn wheel_acceleration(&self, ds: &BodyState, c: usize, steer: f64) -> (f64, f64) {
-        let m = self.pitch.as_ref().map_or(MountPoint { x: 0.0, y: 0.0, depth: 0.0, unsprung: 0.0, radius: 0.0 }, |p| p.mounts[c]);
-        let (x, y) = (m.x - self.cg.0, m.y - self.cg.1);
-        let (a_x, a_y) = (ds.v - ds.r * y, ds.vy + ds.r * x);
+        self.in_wheel_frame(c, steer, (ds.v, ds.vy, ds.r))
+    }
+
+    /// The motion `(u, v, r)` of the vehicle's centre of mass (its speeds along and across the
+    /// body and its yaw rate, or their rates) at corner `c`'s wheel centre, in the frame of the
+    /// wheel steered by `steer` \[rad\].
+    #[inline(always)]
+    fn in_wheel_frame(&self, c: usize, steer: f64, (u, v, r): (f64, f64, f64)) -> (f64, f64) {
+        let (x, y) = match &self.pitch {
+            Some(p) => (p.mounts[c].x - self.cg.0, p.mounts[c].y - self.cg.1),
+            None => (-self.cg.0, -self.cg.1),
+        };
+        let (a, b) = (u - r * y, v + r * x);
         let (sin, cos) = steer.sin_cos();
-        (a_x * cos + a_y * sin, a_y * cos - a_x * sin)
+        (a * cos + b * sin, b * cos - a * sin)
     }
 
     /// Turns a corner's forces `f` from the frame of its wheel, steered by `steer` \[rad\], into

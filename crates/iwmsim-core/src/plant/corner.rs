@@ -611,7 +611,7 @@ impl Corner {
         u: &Inputs,
     ) -> (Wheel, f64, f64) {
         let slip = self.slip(wv.v_x, omega);
-        let slip_y = wv.v_y / fmax(wv.v_x.abs(), self.tire.slip_v_min);
+        let slip_y = self.slip_lateral(wv.v_y, wv.v_x);
         let (mu_x, mu_y) = match &self.friction {
             Friction::Burckhardt(b) => combined(b, slip, slip_y, self.tire.lateral_ratio),
             Friction::MagicFormula(m) => (m.mu_slope(slip, f_z).0, 0.0),
@@ -624,7 +624,7 @@ impl Corner {
     /// ([`crate::tire::combined_slope`]; a Magic Formula tyre: its pure longitudinal curve).
     #[inline(always)]
     pub(crate) fn combined_slope(&self, slip: f64, v_y: f64, v_x: f64, f_z: f64) -> (f64, f64, f64) {
-        let slip_y = v_y / fmax(v_x.abs(), self.tire.slip_v_min);
+        let slip_y = self.slip_lateral(v_y, v_x);
         match &self.friction {
             Friction::Burckhardt(b) => crate::tire::combined_slope(b, slip, slip_y, self.tire.lateral_ratio),
             Friction::MagicFormula(m) => {
@@ -632,6 +632,13 @@ impl Corner {
                 (mu, d, 0.0)
             }
         }
+    }
+
+    /// s_y = tan α — the lateral slip of a wheel centre moving at `v_y` \[m/s\] to the wheel's
+    /// left and `v_x` \[m/s\] along its heading, the denominator floored at v_min (E21).
+    #[inline(always)]
+    pub fn slip_lateral(&self, v_y: f64, v_x: f64) -> f64 {
+        v_y / fmax(v_x.abs(), self.tire.slip_v_min)
     }
 
     /// λ — the slip ratio at vehicle speed `v` \[m/s\] and wheel speed `omega` \[rad/s\].

@@ -16,7 +16,7 @@ pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, I
 
 use crate::control::Measurements;
 use crate::error::{Error, Result};
-use crate::suspension::Mount;
+use crate::suspension::{CORNER_VERTICAL_LEN, Mount};
 
 /// The corners' names of a plant of `n` corners, in the corners' order: none for the quarter
 /// car's one corner, `front` and `rear` for a half car's, `front left` … `rear right` for a
@@ -165,14 +165,26 @@ impl<const N: usize> Plant<N> {
     /// Every corner's mount at state `s`, with the anti-roll bars' forces.
     #[inline(always)]
     pub(crate) fn mounts(&self, s: &PlantState<N>) -> [Mount; N] {
+        let mut vertical = [&s.corners[0].vertical; N];
+        for (v, cs) in vertical.iter_mut().zip(&s.corners) {
+            *v = &cs.vertical;
+        }
+        self.mounts_at(&s.body, &vertical)
+    }
+
+    /// Every corner's mount at the body's state `body` over the corners' vertical slots
+    /// `vertical`, with the anti-roll bars' forces (the bars read the deflections only on a body
+    /// that has them).
+    #[inline(always)]
+    pub(crate) fn mounts_at(&self, body: &BodyState, vertical: &[&[f64; CORNER_VERTICAL_LEN]; N]) -> [Mount; N] {
         let mut mounts = [Mount::default(); N];
         for (c, m) in mounts.iter_mut().enumerate() {
-            *m = self.body.mount(&s.body, c);
+            *m = self.body.mount(body, c);
         }
         if self.body.plane().is_some() {
             let mut upper = [0.0; N];
             for (c, z) in upper.iter_mut().enumerate() {
-                *z = self.corners[c].suspension.corner_upper(&s.corners[c].vertical);
+                *z = self.corners[c].suspension.corner_upper(vertical[c]);
             }
             self.body.add_bars(&mut mounts, &upper);
         }

@@ -10,7 +10,7 @@ use iwmsim_core::suspension::Structure;
 use iwmsim_core::units::G;
 use iwmsim_core::*;
 
-use super::{corner_row, record};
+use super::{each_corner_is_the_quarter_cars, record};
 
 fn full(s: &mut Scenario, edit: impl FnOnce(&mut FullCar)) {
     let mut f = FullCar::default();
@@ -38,31 +38,12 @@ fn a_full_car_with_pitch_and_roll_locked_is_four_quarter_cars() {
             f.lock_pitch = true;
             f.lock_roll = true;
         });
-        let ((qo, qs), (fo, fs)) = (record(&q), record(&f));
-        assert_eq!(qs.len(), fs.len(), "{structure:?}");
-        let close = |a: f64, b: f64, scale: f64, what: &str| {
-            assert!((a - b).abs() <= 1e-9 * scale.max(1e-12), "{structure:?} {what}: {a} vs {b} (scale {scale})");
-        };
-        let quarter_rows: Vec<Vec<f64>> = qs.iter().map(|x| corner_row(&x.corners[0])).collect();
-        let scales: Vec<f64> = (0..quarter_rows[0].len()).map(|i| quarter_rows.iter().map(|r| r[i].abs()).fold(0.0, f64::max)).collect();
-        for (k, (x, y)) in qs.iter().zip(&fs).enumerate() {
-            assert_eq!(x.t, y.t);
-            close(y.body.v, x.body.v, 30.0, "v");
-            close(y.body.z, x.body.z, 1e-3, "z_b");
+        let (_, fo, fs) = each_corner_is_the_quarter_cars(&q, &f, 4, &format!("{structure:?}"));
+        for y in &fs {
             assert_eq!((y.body.theta, y.body.phi, y.body.r, y.body.vy, y.body.gy), (0.0, 0.0, 0.0, 0.0, 0.0), "locked, straight");
-            assert_eq!(y.corners.len(), 4);
-            for corner in &y.corners {
-                assert_eq!(corner.outputs.f_y, 0.0);
-                for (i, (a, b)) in corner_row(corner).iter().zip(&quarter_rows[k]).enumerate() {
-                    close(*a, *b, scales[i], &format!("corner channel {i} at t = {}", x.t));
-                }
-            }
+            assert!(y.corners.iter().all(|c| c.outputs.f_y == 0.0), "no lateral force");
         }
-        let (dq, df) = (qo.metrics.vehicle.braking_distance_m.unwrap(), fo.metrics.vehicle.braking_distance_m.unwrap());
-        close(df, dq, dq, "braking distance");
         assert_eq!(fo.metrics.vehicle.lateral_deviation_m, Some(0.0));
-        assert_eq!(fo.metrics.corners.len(), 4);
-        assert!(qo.metrics.corner().uemf_longitudinal_mean_n > 100.0, "the UEMF acts");
     }
 }
 

@@ -8,7 +8,7 @@ use iwmsim_core::road::ProfileSpec;
 use iwmsim_core::suspension::Structure;
 use iwmsim_core::*;
 
-use super::{corner_row, record};
+use super::each_corner_is_the_quarter_cars;
 
 fn half(s: &mut Scenario, edit: impl FnOnce(&mut HalfCar)) {
     let mut h = HalfCar::default();
@@ -33,32 +33,10 @@ fn a_half_car_with_its_pitch_locked_is_two_quarter_cars() {
         q.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 60.0, lead_in_s: 0.3 };
         let mut h = q.clone();
         half(&mut h, |h| h.lock_pitch = true);
-        let ((qo, qs), (ho, hs)) = (record(&q), record(&h));
-        assert_eq!(qs.len(), hs.len(), "{structure:?}");
-        let close = |a: f64, b: f64, scale: f64, what: &str| {
-            assert!((a - b).abs() <= 1e-9 * scale.max(1e-12), "{structure:?} {what}: {a} vs {b} (scale {scale})");
-        };
-        let quarter_rows: Vec<Vec<f64>> = qs.iter().map(|x| corner_row(&x.corners[0])).collect();
-        let scales: Vec<f64> = (0..quarter_rows[0].len()).map(|i| quarter_rows.iter().map(|r| r[i].abs()).fold(0.0, f64::max)).collect();
-        for (k, (x, y)) in qs.iter().zip(&hs).enumerate() {
-            assert_eq!(x.t, y.t);
-            close(y.body.v, x.body.v, 30.0, "v");
-            close(y.body.z, x.body.z, 1e-3, "z_b");
+        let (_, _, hs) = each_corner_is_the_quarter_cars(&q, &h, 2, &format!("{structure:?}"));
+        for y in &hs {
             assert_eq!(y.body.theta, 0.0, "locked");
-            for corner in &y.corners {
-                for (i, (a, b)) in corner_row(corner).iter().zip(&quarter_rows[k]).enumerate() {
-                    close(*a, *b, scales[i], &format!("corner channel {i} at t = {}", x.t));
-                }
-            }
         }
-        let (dq, dh) = (qo.metrics.vehicle.braking_distance_m.unwrap(), ho.metrics.vehicle.braking_distance_m.unwrap());
-        close(dh, dq, dq, "braking distance");
-        assert_eq!(ho.metrics.corners.len(), 2);
-        for c in &ho.metrics.corners {
-            let qc = qo.metrics.corner();
-            close(c.uemf_vertical_rms_n, qc.uemf_vertical_rms_n, qc.uemf_vertical_rms_n, "UEMF RMS");
-        }
-        assert!(qo.metrics.corner().uemf_longitudinal_mean_n > 100.0, "the UEMF acts");
     }
 }
 

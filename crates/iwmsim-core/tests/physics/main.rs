@@ -28,3 +28,39 @@ fn corner_row(c: &CornerSample) -> Vec<f64> {
     row.extend([o.slip, o.f_x, o.vertical.f_z, o.vertical.rattle, o.motor.eps_y, o.motor.f_uv, o.motor.torque]);
     row
 }
+
+/// Runs the quarter car `q` and the vehicle `v` of `corners` corners built from it (its body held
+/// to heave, on a flat road) and asserts that each of the vehicle's corners is the quarter car's
+/// corner: its states and main outputs at every sample within 1e-9 of the quarter car's
+/// (relative to the channel's largest magnitude over the run), the body's speed and heave, the
+/// braking distance and each corner's UEMF RMS too; and that the UEMF acts. Returns both
+/// outcomes and the vehicle's samples, for the checks of its own kind (`what` names the case).
+fn each_corner_is_the_quarter_cars(q: &Scenario, v: &Scenario, corners: usize, what: &str) -> (Outcome, Outcome, Vec<Sample>) {
+    let ((qo, qs), (vo, vs)) = (record(q), record(v));
+    assert_eq!(qs.len(), vs.len(), "{what}");
+    let close = |a: f64, b: f64, scale: f64, name: &str| {
+        assert!((a - b).abs() <= 1e-9 * scale.max(1e-12), "{what} {name}: {a} vs {b} (scale {scale})");
+    };
+    let quarter_rows: Vec<Vec<f64>> = qs.iter().map(|x| corner_row(&x.corners[0])).collect();
+    let scales: Vec<f64> = (0..quarter_rows[0].len()).map(|i| quarter_rows.iter().map(|r| r[i].abs()).fold(0.0, f64::max)).collect();
+    for (k, (x, y)) in qs.iter().zip(&vs).enumerate() {
+        assert_eq!(x.t, y.t);
+        close(y.body.v, x.body.v, 30.0, "v");
+        close(y.body.z, x.body.z, 1e-3, "z_b");
+        assert_eq!(y.corners.len(), corners);
+        for corner in &y.corners {
+            for (i, (a, b)) in corner_row(corner).iter().zip(&quarter_rows[k]).enumerate() {
+                close(*a, *b, scales[i], &format!("corner channel {i} at t = {}", x.t));
+            }
+        }
+    }
+    let (dq, dv) = (qo.metrics.vehicle.braking_distance_m.unwrap(), vo.metrics.vehicle.braking_distance_m.unwrap());
+    close(dv, dq, dq, "braking distance");
+    assert_eq!(vo.metrics.corners.len(), corners);
+    let qc = qo.metrics.corner();
+    for c in &vo.metrics.corners {
+        close(c.uemf_vertical_rms_n, qc.uemf_vertical_rms_n, qc.uemf_vertical_rms_n, "UEMF RMS");
+    }
+    assert!(qc.uemf_longitudinal_mean_n > 100.0, "the UEMF acts");
+    (qo, vo, vs)
+}

@@ -50,7 +50,7 @@ use crate::error::{Error, Result};
 use crate::motor::srm::MAX_PHASES;
 use crate::motor::{Machine, MotorOutputs};
 use crate::plant::{Body, BodyState, CornerForces, Inputs, Plant, PlantState};
-use crate::suspension::{CORNER_VERTICAL_LEN, Mount, RoadInput};
+use crate::suspension::{CORNER_VERTICAL_LEN, RoadInput};
 
 impl<const N: usize> Plant<N> {
     /// The slow group's rates at `c = τ − H/2` into the macro step with each corner's fitted
@@ -63,17 +63,11 @@ impl<const N: usize> Plant<N> {
         let body = BodyState::from_array(&y.body);
         let (x, v) = (body.x, body.v);
         let plane = self.body.plane().is_some();
-        let mut mounts = [Mount::default(); N];
-        for (k, m) in mounts.iter_mut().enumerate() {
-            *m = self.body.mount(&body, k);
+        let mut vertical = [&y.corners[0]; N];
+        for (v, slots) in vertical.iter_mut().zip(&y.corners) {
+            *v = slots;
         }
-        if plane {
-            let mut upper = [0.0; N];
-            for (k, z) in upper.iter_mut().enumerate() {
-                *z = self.corners[k].suspension.corner_upper(&y.corners[k]);
-            }
-            self.body.add_bars(&mut mounts, &upper);
-        }
+        let mounts = self.mounts_at(&body, &vertical);
         let mut forces = [CornerForces::default(); N];
         for (k, corner) in self.corners.iter().enumerate() {
             let (fit, vertical, mount) = (&fits[k], &y.corners[k], mounts[k]);
