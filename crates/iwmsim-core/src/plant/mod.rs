@@ -125,14 +125,16 @@ impl<const N: usize> Plant<N> {
         }
     }
 
-    /// Measurements available to corner `c`'s controllers at state `s` and time `t`.
+    /// Measurements available to corner `c`'s controllers at state `s` and time `t`, its wheel
+    /// steered by `steer` \[rad\].
     #[inline]
-    pub fn measure(&self, c: usize, t: f64, s: &PlantState<N>) -> Measurements {
+    pub fn measure(&self, c: usize, t: f64, s: &PlantState<N>, steer: f64) -> Measurements {
         let corner = &self.corners[c];
         let cs = &s.corners[c];
-        // A vehicle's wheel measures its slip from its own speed along its heading.
+        // A vehicle's wheel measures its slip from its own speed along its heading, as its
+        // tyre sees it.
         let v_wheel = match self.body.plane() {
-            Some(_) => self.body.wheel_velocity(&s.body, c, 0.0).v_x,
+            Some(_) => self.body.wheel_velocity(&s.body, c, steer).v_x,
             None => s.body.v,
         };
         Measurements { t, v: s.body.v, omega: cs.omega, slip: corner.slip(v_wheel, cs.omega) }

@@ -358,7 +358,7 @@ impl<const N: usize> Run<N> {
     #[inline(always)]
     pub(super) fn sample_controllers(&mut self, w: u64, t: f64, s: &PlantState<N>, braking: bool, driving: bool) {
         for c in 0..N {
-            let m = self.plant.measure(c, t, s);
+            let m = self.plant.measure(c, t, s, self.u[c].steer);
             if braking {
                 let ctl = &mut self.controls[c];
                 if let BrakeController::External(b) = &mut ctl.brake.controller {
