@@ -78,9 +78,20 @@ impl Simulation {
     /// [`Simulation::floquet`] about the chopping `mode`; `None` without an SRM, or for
     /// [`FloquetChopping::Drive`] without a driven window.
     pub fn floquet_with(&self, speed: f64, mode: FloquetChopping) -> Option<Floquet> {
-        let corner = &self.corners()[0];
+        self.floquet_of(0, speed, mode)
+    }
+
+    /// [`Simulation::floquet_with`] of corner `corner`'s machine and structure (a vehicle's
+    /// corners each have their own); `None` also for a corner the plant does not have, and for
+    /// [`FloquetChopping::Drive`] on a vehicle (its drive's feedforward is the whole vehicle's).
+    pub fn floquet_of(&self, corner: usize, speed: f64, mode: FloquetChopping) -> Option<Floquet> {
+        if mode == FloquetChopping::Drive && self.corners().len() > 1 {
+            return None;
+        }
+        let index = corner;
+        let corner = self.corners().get(index)?;
         let srm = corner.machine()?.srm()?;
-        let Some(MachineControl::Srm(control)) = self.machine_control(0) else { return None };
+        let Some(MachineControl::Srm(control)) = self.machine_control(index) else { return None };
         let mut chopper = control.chopper.clone();
         if mode == FloquetChopping::Drive {
             let torque = corner.suspension().car().r_e * self.road_load(speed);

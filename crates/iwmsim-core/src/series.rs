@@ -113,22 +113,8 @@ impl Column {
 
     /// This corner channel for corner `corner`, named with `suffix`.
     fn of_corner(self, corner: usize, suffix: &str) -> Self {
-        Self { corner, name: intern(self.name, suffix), ..self }
+        Self { corner, name: crate::plant::intern(self.name, suffix), ..self }
     }
-}
-
-/// `name` + `suffix` as a name that lives as long as the program: a vehicle's corner channels
-/// are a small, fixed set of names, each made once.
-fn intern(name: &'static str, suffix: &str) -> &'static str {
-    use std::collections::BTreeMap;
-    use std::sync::{Mutex, OnceLock};
-    if suffix.is_empty() {
-        return name;
-    }
-    static NAMES: OnceLock<Mutex<BTreeMap<String, &'static str>>> = OnceLock::new();
-    let full = format!("{name}{suffix}");
-    let mut names = NAMES.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
-    names.entry(full.clone()).or_insert_with(|| Box::leak(full.into_boxed_str()))
 }
 
 const fn c(name: &'static str, unit: &'static str, description: &'static str, f: fn(&Sample) -> f64) -> Column {

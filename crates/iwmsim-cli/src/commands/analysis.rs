@@ -295,11 +295,34 @@ pub(crate) fn modes(args: ModesArgs) -> Result<()> {
         );
         cases.push(("with the UEMF", with));
     }
+    if let (Some(with), false) = (&report.modes_with_uemf, report.corners.is_empty()) {
+        for c in &report.corners {
+            println!(
+                "UEMF stiffness  {:<12} k_e {} at {} km/h ({} of its bearing's {})",
+                c.name,
+                quantity(c.uemf_stiffness, "N/m"),
+                speed_kmh.unwrap_or(0.0),
+                percent_of(c.uemf_stiffness / c.bearing_stiffness),
+                quantity(c.bearing_stiffness, "N/m")
+            );
+        }
+        cases.push(("with the UEMF", with));
+    }
+    let vehicle = !report.corners.is_empty();
     for (case, modes) in cases {
         println!("{} modes, {case}:", report.structure);
-        println!("  {:>4} {:>12} {:>12} {:>9}  shape", "mode", "f_n [Hz]", "f_d [Hz]", "zeta [-]");
+        let what = if vehicle { format!("{:<34}  largest components", "mode") } else { "shape".into() };
+        println!("  {:>4} {:>12} {:>12} {:>9}  {what}", "mode", "f_n [Hz]", "f_d [Hz]", "zeta [-]");
         for (k, m) in modes.iter().enumerate() {
-            let shape: Vec<String> = m.shape.iter().map(|(d, v)| format!("{d} {v:+.3}")).collect();
+            let shape: Vec<String> = if vehicle {
+                // A vehicle has a dozen coordinates: its label and the three that move most.
+                let mut big: Vec<&(&str, f64)> = m.shape.iter().collect();
+                big.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+                let top: Vec<String> = big.iter().take(3).map(|(d, v)| format!("{d} {v:+.3}")).collect();
+                vec![format!("{:<34}  {}", m.label, top.join(", "))]
+            } else {
+                m.shape.iter().map(|(d, v)| format!("{d} {v:+.3}")).collect()
+            };
             println!(
                 "  {:>4} {:>12.4} {:>12.4} {:>9.4}  {}",
                 k + 1,
@@ -323,6 +346,9 @@ pub(crate) fn frf(args: FrfArgs) -> Result<()> {
         Some(out) => out,
         None => iwmsim::linear::frf_default_out(&resolved, speed_kmh, iso_class, uemf, range)?,
     };
+    if !resolved.vehicle.is_quarter() {
+        return vehicle_frf(&resolved, speed_kmh, iso_class, uemf, range, &out, force, json);
+    }
     let report = iwmsim::linear::frf_report(&resolved, speed_kmh, iso_class, uemf, range)?;
     let files = report.write(&out, force)?;
     if json {
@@ -349,6 +375,59 @@ pub(crate) fn frf(args: FrfArgs) -> Result<()> {
     );
     for (name, gain, f) in &report.peaks {
         println!("peak            {name:<14} {} at {}", quantity(*gain, iwmsim::linear::peak_unit(name)), quantity(*f, "Hz"));
+    }
+    println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+    Ok(())
+}
+
+/// `iwmsim frf` on a half car or a full vehicle.
+#[allow(clippy::too_many_arguments)]
+fn vehicle_frf(
+    resolved: &iwmsim::ResolvedScenario,
+    speed_kmh: Option<f64>,
+    iso_class: Option<iwmsim::core::road::IsoClass>,
+    uemf: bool,
+    range: (f64, f64, usize),
+    out: &std::path::Path,
+    force: bool,
+    json: bool,
+) -> Result<()> {
+    let report = iwmsim::linear::vehicle_frf_report(resolved, speed_kmh, iso_class, uemf, range)?;
+    let files = report.write(out, force)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+        return Ok(());
+    }
+    println!(
+        "frf             {}, {} km/h, ISO {:?} (G_d(n0) {}, {}-{} cycles/m), {} tracks",
+        report.kind,
+        report.speed_kmh,
+        report.band.class,
+        quantity(report.band.g_n0, "m³"),
+        report.band.n_min,
+        report.band.n_max,
+        if report.same_track { "the same road under both" } else { "independent left and right" }
+    );
+    if uemf {
+        for c in &report.corners {
+            println!("UEMF stiffness  {:<12} {}", c.name, quantity(c.uemf_stiffness, "N/m"));
+        }
+    }
+    let body: Vec<String> = report
+        .outputs
+        .iter()
+        .zip(&report.rms)
+        .filter(|((n, _), _)| n.ends_with("_accel"))
+        .map(|((n, u), x)| format!("{n} {x:.4} {u}"))
+        .collect();
+    println!("ride RMS        {} (analytic)", body.join(", "));
+    let suffixes = iwmsim::core::corner_suffixes(report.corners.len());
+    for (c, suffix) in report.corners.iter().zip(suffixes) {
+        let get = |name: &str| report.outputs.iter().position(|(n, _)| *n == format!("{name}{suffix}")).map_or(f64::NAN, |k| report.rms[k]);
+        println!("  {:<13} RS {:.3} mm, TD {:.3} mm, eps_y {:.4} mm", c.name, 1e3 * get("rs"), 1e3 * get("td"), 1e3 * get("eps_y"));
+    }
+    for (name, gain, unit, f) in &report.peaks {
+        println!("peak            {name:<22} {} at {}", quantity(*gain, unit), quantity(*f, "Hz"));
     }
     println!("files           {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
     Ok(())

@@ -499,12 +499,20 @@ fn a_half_car_runs_and_what_models_a_quarter_car_refuses_it() {
     assert!(loads[0].as_f64().unwrap() > loads[1].as_f64().unwrap(), "the centre of mass ahead of midway loads the front");
     let o = iwmsim(&["plot", "h"], d);
     assert!(o.status.success(), "{}", stderr(&o));
-    for cmd in [&["modes", "half.toml"][..], &["frf", "half.toml", "--out", "f"][..]] {
-        let o = iwmsim(cmd, d);
-        assert!(!o.status.success(), "{cmd:?}");
-        assert!(stderr(&o).contains("`vehicle.kind` = \"half\"") && stderr(&o).contains("quarter car only"), "{cmd:?}: {}", stderr(&o));
-    }
-    assert!(!d.join("f").exists());
+    let o = iwmsim(&["modes", "half.toml", "--out", "m"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("half car modes") && text.contains("bounce") && text.contains("pitch"), "{text}");
+    let csv = std::fs::read_to_string(d.join("m/modes.csv")).unwrap();
+    assert!(csv.starts_with("case,mode,label,") && csv.contains(",\"bounce\",") && csv.contains("shape_z_wa_r [-]"), "{csv}");
+    let o = iwmsim(&["frf", "half.toml", "--out", "f"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let header = std::fs::read_to_string(d.join("f/frf.csv")).unwrap().lines().next().unwrap().to_string();
+    assert!(header.contains("road_to_pitch_accel_mag [(rad/s2)/m]") && header.contains("force_to_eps_y_f_mag [m/N]"), "{header}");
+    let o = iwmsim(&["fmu", "half.toml", "--out", "h.fmu"], d);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("`vehicle.kind` = \"half\"") && stderr(&o).contains("quarter car only"), "{}", stderr(&o));
+    assert!(!d.join("h.fmu").exists());
     bad("[vehicle]\nkind = \"half\"\ncg_to_front = 3.0\n", &["vehicle.cg_to_front", "inside the wheelbase"]);
 }
 

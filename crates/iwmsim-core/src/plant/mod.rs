@@ -9,10 +9,12 @@
 
 pub mod body;
 pub mod corner;
+pub mod linear;
 pub mod transient;
 
 pub use body::{Aero, AntiRollBar, BODY_LEN, Body, BodyOutputs, BodyState, MountPoint, Pitch, Plane};
 pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, Inputs, TireParams, Wheel, WheelVelocity};
+pub use linear::{LinearCorner, VehicleLinearModel};
 
 use crate::control::Measurements;
 use crate::error::{Error, Result};
@@ -42,6 +44,20 @@ pub fn corner_name(n: usize, c: usize) -> &'static str {
         (4, 3) => "rear right ",
         _ => "",
     }
+}
+
+/// `name` + `suffix` as a name that lives as long as the program: a vehicle's corner channels
+/// and a vehicle's linear coordinates are a small, fixed set of names, each made once.
+pub(crate) fn intern(name: &'static str, suffix: &str) -> &'static str {
+    use std::collections::BTreeMap;
+    use std::sync::{Mutex, OnceLock};
+    if suffix.is_empty() {
+        return name;
+    }
+    static NAMES: OnceLock<Mutex<BTreeMap<String, &'static str>>> = OnceLock::new();
+    let full = format!("{name}{suffix}");
+    let mut names = NAMES.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner());
+    names.entry(full.clone()).or_insert_with(|| Box::leak(full.into_boxed_str()))
 }
 
 /// The state of a plant of `N` corners.

@@ -47,11 +47,18 @@ use crate::error::{Error, Result};
 
 mod report;
 mod ride;
+mod vehicle;
+mod vehicle_frf;
+mod vehicle_report;
+use report::frf_settings;
 pub use report::{
     FRF_DEFAULT_RANGE, FrfReport, ModesReport, PEAKS, frf_default_out, frf_inputs, frf_report, modes_default_out, modes_inputs,
     modes_report, peak_unit, peaks,
 };
 pub use ride::{IsoBand, RMS_PANELS, RideRms, parse_class, ride_rms, ride_rms_panels};
+pub use vehicle::{LinearisedCorner, LinearisedVehicle, linearise_vehicle, vehicle_modes};
+pub use vehicle_frf::{VehicleResponses, outputs as vehicle_outputs, vehicle_response, vehicle_ride_rms, vehicle_ride_rms_panels};
+pub use vehicle_report::{VehicleFrfReport, vehicle_frf_report};
 
 /// The vertical structure of a scenario, linearised, with the UEMF stiffness if asked.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,7 +75,10 @@ pub struct Linearised {
 
 /// The structure of `resolved`, linearised with the tire in contact.
 pub fn linearise(resolved: &ResolvedScenario) -> Result<Linearised> {
-    crate::quarter_car_only(resolved, "the linear analysis (`modes`, `frf`, the linear objectives)")?;
+    crate::quarter_car_only(
+        resolved,
+        "the quarter car's linear model (`optimize`'s linear objectives; a vehicle's is `linear::linearise_vehicle`)",
+    )?;
     let suspension = &resolved.suspension();
     let structure = match suspension.structure() {
         iwmsim_core::suspension::Structure::Traditional => "traditional",
@@ -117,6 +127,9 @@ pub struct Mode {
     pub phase_deg: Vec<(&'static str, f64)>,
     /// The scaled shape's components (re, im), in body order.
     pub components: Vec<(f64, f64)>,
+    /// What moves most, for a vehicle's mode (`bounce`, `pitch`, `roll`, `wheel hop, front
+    /// axle, opposed`, …; [`vehicle_modes`]); empty for the quarter car's.
+    pub label: String,
 }
 
 impl Mode {
@@ -128,28 +141,44 @@ impl Mode {
 
 /// The first-order system matrix A (2n × 2n) of `lm` (module docs).
 pub fn system_matrix(lm: &LinearModel) -> DMatrix<f64> {
-    let n = lm.bodies();
+    system_matrix_of(&lm.m[..lm.bodies()], |i, j| lm.c[i][j], |i, j| lm.k[i][j])
+}
+
+/// The first-order system matrix of the `n` bodies of masses `m`, damping `c` and stiffness `k`.
+fn system_matrix_of(m: &[f64], c: impl Fn(usize, usize) -> f64, k: impl Fn(usize, usize) -> f64) -> DMatrix<f64> {
+    let n = m.len();
     let mut a = DMatrix::zeros(2 * n, 2 * n);
     for i in 0..n {
         a[(i, n + i)] = 1.0;
         for j in 0..n {
-            a[(n + i, j)] = -lm.k[i][j] / lm.m[i];
-            a[(n + i, n + j)] = -lm.c[i][j] / lm.m[i];
+            a[(n + i, j)] = -k(i, j) / m[i];
+            a[(n + i, n + j)] = -c(i, j) / m[i];
         }
     }
     a
 }
 
 /// The eigenvector of `a` for the eigenvalue `lambda`, by inverse iteration with a shift just off
-/// it (three iterations; the shift's relative offset 1e-10 makes each one gain about 10 digits).
-fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
+/// it (three iterations; the shift's relative offset 1e-10 makes each one gain about 10 digits)
+/// from `start`, each iterate made orthogonal to the unit vectors `against` (the eigenvectors
+/// already found for the same, repeated eigenvalue).
+fn eigenvector(
+    a: &DMatrix<f64>,
+    lambda: Complex<f64>,
+    start: DVector<Complex<f64>>,
+    against: &[DVector<Complex<f64>>],
+) -> DVector<Complex<f64>> {
     let n = a.nrows();
     let shift = lambda + Complex::new(1e-10 * lambda.norm().max(1.0), 1e-10 * lambda.norm().max(1.0));
     let b = DMatrix::from_fn(n, n, |i, j| Complex::new(a[(i, j)], 0.0) - if i == j { shift } else { Complex::new(0.0, 0.0) });
     let lu = b.lu();
-    let mut x = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.05 * i as f64));
+    let mut x = start;
     for _ in 0..3 {
-        if let Some(y) = lu.solve(&x) {
+        if let Some(mut y) = lu.solve(&x) {
+            for u in against {
+                let p = u.dotc(&y);
+                y -= u * p;
+            }
             let norm = y.norm();
             if norm.is_finite() && norm > 0.0 {
                 x = y.unscale(norm);
@@ -161,24 +190,44 @@ fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<f64>> 
 
 /// The damped modes of `lm`, by ascending natural frequency (module docs).
 pub fn modes(lm: &LinearModel) -> Vec<Mode> {
-    let n = lm.bodies();
-    let a = system_matrix(lm);
+    modes_of(lm.dofs, system_matrix(lm))
+}
+
+/// The damped modes of the system matrix `a` whose coordinates are `dofs`, by ascending natural
+/// frequency.
+fn modes_of(dofs: &[&'static str], a: DMatrix<f64>) -> Vec<Mode> {
+    let n = dofs.len();
     let eig = a.clone().complex_eigenvalues();
     let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
     let mut out: Vec<Mode> = Vec::new();
-    for lambda in eig.iter() {
-        // One of each conjugate pair: keep Im > 0, and real roots (|Im| at rounding level).
-        let real = lambda.im.abs() <= 1e-9 * scale;
-        if !real && lambda.im < 0.0 {
-            continue;
-        }
-        let lambda = if real { Complex::new(lambda.re, 0.0) } else { *lambda };
-        let v = eigenvector(&a, lambda);
+    // One of each conjugate pair: keep Im > 0, and real roots (|Im| at rounding level).
+    let kept: Vec<Complex<f64>> = eig
+        .iter()
+        .filter(|l| l.im.abs() <= 1e-9 * scale || l.im > 0.0)
+        .map(|l| if l.im.abs() <= 1e-9 * scale { Complex::new(l.re, 0.0) } else { *l })
+        .collect();
+    // A repeated eigenvalue (a symmetric vehicle's: bounce and pitch at one frequency, an axle's
+    // two wheel hops) has as many eigenvectors: each of its modes starts from the heave's unit
+    // vector and is kept orthogonal to those found before it.
+    let repeated = |l: Complex<f64>| kept.iter().filter(|m| (*m - l).norm() <= 1e-8 * scale).count() > 1;
+    let mut found: Vec<(Complex<f64>, DVector<Complex<f64>>)> = Vec::new();
+    for &lambda in &kept {
+        let real = lambda.im == 0.0;
+        let v = if repeated(lambda) {
+            let against: Vec<DVector<Complex<f64>>> =
+                found.iter().filter(|(m, _)| (*m - lambda).norm() <= 1e-8 * scale).map(|(_, v)| v.clone()).collect();
+            let start = DVector::from_fn(2 * n, |i, _| Complex::new(if i == 0 { 1.0 } else { 0.0 }, 0.0));
+            let v = eigenvector(&a, lambda, start, &against);
+            found.push((lambda, v.clone()));
+            v
+        } else {
+            eigenvector(&a, lambda, DVector::from_fn(2 * n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.05 * i as f64)), &[])
+        };
         let largest = (0..n).max_by(|&i, &j| v[i].norm().total_cmp(&v[j].norm())).unwrap_or(0);
         let pivot = v[largest];
         let comps: Vec<Complex<f64>> = (0..n).map(|i| v[i] / pivot).collect();
-        let shape = lm.dofs.iter().zip(&comps).map(|(d, c)| (*d, c.re)).collect();
-        let phase_deg = lm.dofs.iter().zip(&comps).map(|(d, c)| (*d, if c.norm() > 1e-12 { c.arg().to_degrees() } else { 0.0 })).collect();
+        let shape = dofs.iter().zip(&comps).map(|(d, c)| (*d, c.re)).collect();
+        let phase_deg = dofs.iter().zip(&comps).map(|(d, c)| (*d, if c.norm() > 1e-12 { c.arg().to_degrees() } else { 0.0 })).collect();
         let w = lambda.norm();
         out.push(Mode {
             frequency_hz: w / TAU,
@@ -188,6 +237,7 @@ pub fn modes(lm: &LinearModel) -> Vec<Mode> {
             shape,
             phase_deg,
             components: comps.iter().map(|c| (c.re, c.im)).collect(),
+            label: String::new(),
         });
     }
     out.sort_by(|x, y| x.frequency_hz.total_cmp(&y.frequency_hz));

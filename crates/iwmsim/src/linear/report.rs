@@ -11,7 +11,10 @@ use iwmsim_core::units::kmh_to_ms;
 use nalgebra::Complex;
 use serde_json::{Value, json};
 
-use super::{Input, IsoBand, Mode, Outputs, RideRms, frequency_response, linearise, log_grid, modes, peak, ride_rms, uemf_stiffness};
+use super::{
+    Input, IsoBand, LinearisedCorner, Mode, Outputs, RideRms, frequency_response, linearise, linearise_vehicle, log_grid, modes, peak,
+    ride_rms, uemf_stiffness, vehicle_modes,
+};
 use crate::error::{Error, Result};
 use crate::plot::{Chart, Legend, Series, render_panels};
 use crate::write::write_atomic;
@@ -27,8 +30,12 @@ pub struct ModesReport {
     pub speed_kmh: Option<f64>,
     /// k_e at that speed \[N/m\] and the bearing stiffness \[N/m\].
     pub uemf_stiffness: Option<(f64, f64)>,
-    /// The modes with the UEMF stiffness across the bearing.
+    /// The modes with the UEMF stiffness across the bearing (every corner's own, on a
+    /// vehicle).
     pub modes_with_uemf: Option<Vec<Mode>>,
+    /// A vehicle's corners, with their UEMF stiffness at the speed if one was asked (empty for
+    /// the quarter car, whose stiffness is `uemf_stiffness`).
+    pub corners: Vec<LinearisedCorner>,
     /// What the report is of: the resolved scenario and the speed, recorded in the folder's
     /// manifest ([`crate::folder`]).
     pub inputs: Value,
@@ -45,12 +52,38 @@ pub fn modes_default_out(resolved: &ResolvedScenario, speed_kmh: Option<f64>) ->
     Ok(crate::folder::default_dir("modes", &modes_inputs(resolved, speed_kmh), &defaults))
 }
 
-/// The modes of `resolved`'s structure, and with the UEMF stiffness at `speed_kmh` if given.
+/// The modes of `resolved`'s structure (a half car's or a full vehicle's, named by what moves
+/// most), and with the UEMF stiffness at `speed_kmh` if given.
 pub fn modes_report(resolved: &ResolvedScenario, speed_kmh: Option<f64>) -> Result<ModesReport> {
-    let l = linearise(resolved)?;
     let inputs = modes_inputs(resolved, speed_kmh);
-    let mut report =
-        ModesReport { structure: l.structure, modes: modes(&l.model), speed_kmh, uemf_stiffness: None, modes_with_uemf: None, inputs };
+    if !resolved.vehicle.is_quarter() {
+        let l = linearise_vehicle(resolved, None)?;
+        let mut report = ModesReport {
+            structure: l.kind,
+            modes: vehicle_modes(&l),
+            speed_kmh,
+            uemf_stiffness: None,
+            modes_with_uemf: None,
+            corners: l.corners,
+            inputs,
+        };
+        if speed_kmh.is_some() {
+            let with = linearise_vehicle(resolved, speed_kmh)?;
+            report.modes_with_uemf = Some(vehicle_modes(&with));
+            report.corners = with.corners;
+        }
+        return Ok(report);
+    }
+    let l = linearise(resolved)?;
+    let mut report = ModesReport {
+        structure: l.structure,
+        modes: modes(&l.model),
+        speed_kmh,
+        uemf_stiffness: None,
+        modes_with_uemf: None,
+        corners: Vec::new(),
+        inputs,
+    };
     if let Some(v) = speed_kmh {
         let k_e = uemf_stiffness(resolved, v)?;
         report.uemf_stiffness = Some((k_e, l.bearing_stiffness));
@@ -61,14 +94,18 @@ pub fn modes_report(resolved: &ResolvedScenario, speed_kmh: Option<f64>) -> Resu
 
 fn mode_json(m: &Mode) -> Value {
     let map = |v: &[(&str, f64)]| Value::Object(v.iter().map(|(k, x)| (k.to_string(), json!(x))).collect());
-    json!({
+    let mut v = json!({
         "frequency_hz": m.frequency_hz,
         "damped_frequency_hz": m.damped_frequency_hz,
         "damping_ratio": m.damping_ratio,
         "eigenvalue": {"re": m.eigenvalue.0, "im": m.eigenvalue.1},
         "shape": map(&m.shape),
         "phase_deg": map(&m.phase_deg),
-    })
+    });
+    if !m.label.is_empty() {
+        v["label"] = json!(m.label);
+    }
+    v
 }
 
 impl ModesReport {
@@ -82,6 +119,20 @@ impl ModesReport {
             v["bearing_stiffness_n_m"] = json!(k_b);
             v["modes_with_uemf"] = Value::Array(with.iter().map(mode_json).collect());
         }
+        if !self.corners.is_empty() {
+            let with = self.modes_with_uemf.is_some();
+            let corners = self.corners.iter().map(|c| {
+                let mut j = json!({"corner": c.name, "structure": c.structure, "bearing_stiffness_n_m": c.bearing_stiffness});
+                if with {
+                    j["uemf_stiffness_n_m"] = json!(c.uemf_stiffness);
+                }
+                j
+            });
+            v["corners"] = Value::Array(corners.collect());
+            if let (Some(speed), true) = (self.speed_kmh, with) {
+                v["speed_kmh"] = json!(speed);
+            }
+        }
         v
     }
 
@@ -90,8 +141,9 @@ impl ModesReport {
     pub fn write(&self, out: &Path, force: bool) -> Result<Vec<PathBuf>> {
         crate::folder::claim(out, "modes", &self.inputs, force)?;
         let dofs: Vec<&str> = self.modes.first().map(|m| m.shape.iter().map(|s| s.0).collect()).unwrap_or_default();
-        let mut csv =
-            String::from("case,mode,frequency [Hz],damped_frequency [Hz],damping_ratio [-],eigenvalue_re [1/s],eigenvalue_im [1/s]");
+        let labelled = !self.corners.is_empty();
+        let mut csv = String::from(if labelled { "case,mode,label" } else { "case,mode" });
+        csv.push_str(",frequency [Hz],damped_frequency [Hz],damping_ratio [-],eigenvalue_re [1/s],eigenvalue_im [1/s]");
         for d in &dofs {
             let _ = write!(csv, ",shape_{d} [-],phase_{d} [deg]");
         }
@@ -102,16 +154,13 @@ impl ModesReport {
         }
         for (case, modes) in cases {
             for (k, m) in modes.iter().enumerate() {
-                let _ = write!(
-                    csv,
-                    "{case},{},{},{},{},{},{}",
-                    k + 1,
-                    m.frequency_hz,
-                    m.damped_frequency_hz,
-                    m.damping_ratio,
-                    m.eigenvalue.0,
-                    m.eigenvalue.1
-                );
+                let _ = write!(csv, "{case},{}", k + 1);
+                if labelled {
+                    // Quoted (RFC 4180): a label lists its corners with commas.
+                    let _ = write!(csv, ",\"{}\"", m.label.replace('"', "\"\""));
+                }
+                let _ =
+                    write!(csv, ",{},{},{},{},{}", m.frequency_hz, m.damped_frequency_hz, m.damping_ratio, m.eigenvalue.0, m.eigenvalue.1);
                 for (s, p) in m.shape.iter().zip(&m.phase_deg) {
                     let _ = write!(csv, ",{},{}", s.1, p.1);
                 }
@@ -215,16 +264,9 @@ pub fn frf_default_out(
     Ok(crate::folder::default_dir("frf", &frf_inputs(resolved, speed_kmh, class, uemf, range), &defaults))
 }
 
-/// The linear analysis of `resolved` at `speed_kmh` (the scenario's speed if `None`) on the ISO
-/// band of its road (class replaced by `class`), with the UEMF stiffness at that speed if `uemf`,
-/// on `points` log-spaced frequencies from `from` to `to` Hz.
-pub fn frf_report(
-    resolved: &ResolvedScenario,
-    speed_kmh: Option<f64>,
-    class: Option<IsoClass>,
-    uemf: bool,
-    (from, to, points): (f64, f64, usize),
-) -> Result<FrfReport> {
+/// Checks an FRF's frequency range and speed, and returns the speed \[km/h\] (the scenario's
+/// if `None`).
+pub(crate) fn frf_settings(resolved: &ResolvedScenario, speed_kmh: Option<f64>, (from, to, points): (f64, f64, usize)) -> Result<f64> {
     if !(from.is_finite() && to.is_finite() && from > 0.0 && to > from * 1.0001 && to <= 1e5) {
         return Err(Error::Input(format!("invalid frequency range --from-hz {from} --to-hz {to}: expected 0 < from < to <= 100000 Hz")));
     }
@@ -235,6 +277,20 @@ pub fn frf_report(
     if !(speed_kmh.is_finite() && (1.0..=300.0).contains(&speed_kmh)) {
         return Err(Error::Input(format!("invalid --speed-kmh {speed_kmh}: expected a speed in [1, 300] km/h")));
     }
+    Ok(speed_kmh)
+}
+
+/// The linear analysis of `resolved` at `speed_kmh` (the scenario's speed if `None`) on the ISO
+/// band of its road (class replaced by `class`), with the UEMF stiffness at that speed if `uemf`,
+/// on `points` log-spaced frequencies from `from` to `to` Hz.
+pub fn frf_report(
+    resolved: &ResolvedScenario,
+    speed_kmh: Option<f64>,
+    class: Option<IsoClass>,
+    uemf: bool,
+    (from, to, points): (f64, f64, usize),
+) -> Result<FrfReport> {
+    let speed_kmh = frf_settings(resolved, speed_kmh, (from, to, points))?;
     let mut l = linearise(resolved)?;
     if uemf {
         l = l.with_uemf(uemf_stiffness(resolved, speed_kmh)?);
