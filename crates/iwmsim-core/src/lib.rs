@@ -74,6 +74,6 @@ pub use scenario::{
 };
 pub use series::{Column, Variability, columns, corner_suffixes, vehicle_columns};
 pub use sim::{
-    CornerSample, ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, Shared, Simulation, SrmInputs, State, Stepper,
-    StopReason, VecRecorder, Window,
+    CornerInputs, CornerSample, ExternalInputs, InputVar, NoRecorder, Outcome, Plan, Recorder, Sample, Shared, Simulation, SrmInputs,
+    State, Stepper, StopReason, VecRecorder, Window,
 };

@@ -78,9 +78,16 @@ fn overrides(sets: Vec<(String, String)>) -> PyResult<Vec<Override>> {
         .collect()
 }
 
-fn resolve(src: &Source, ovs: &[Override]) -> PyResult<ResolvedScenario> {
-    let resolved = scenario_file::resolve(src, ovs).map_err(to_py)?;
-    iwmsim::quarter_car_only(&resolved, "the Python package").map_err(to_py)?;
+/// The resolved scenario, of any vehicle (`run`, `Simulation`, `modes`, `frf`).
+fn resolve_any(src: &Source, ovs: &[Override]) -> PyResult<ResolvedScenario> {
+    scenario_file::resolve(src, ovs).map_err(to_py)
+}
+
+/// The resolved scenario of a quarter car: what models the quarter car only so far refuses a
+/// vehicle by name.
+fn resolve(src: &Source, ovs: &[Override], what: &str) -> PyResult<ResolvedScenario> {
+    let resolved = resolve_any(src, ovs)?;
+    iwmsim::quarter_car_only(&resolved, what).map_err(to_py)?;
     Ok(resolved)
 }
 
@@ -107,7 +114,7 @@ fn run<'py>(
     sets: Vec<(String, String)>,
     timeseries: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
+    let resolved = resolve_any(&self::source(source)?, &overrides(sets)?)?;
     let sim = resolved.build().map_err(|error| to_py(iwmsim::Error::Scenario { origin: resolved.name.clone(), error }))?;
     let started = std::time::Instant::now();
     let mut rec = VecRecorder::default();
@@ -222,7 +229,7 @@ fn paper<'py>(
     }
     settings.base = overrides(sets)?;
     settings.source = self::source(source)?;
-    resolve(&settings.source, &settings.base)?;
+    resolve(&settings.source, &settings.base, "`paper`")?;
     let out = match out {
         Some(out) => PathBuf::from(out),
         None => settings.default_out_dir().map_err(to_py)?,
@@ -252,7 +259,7 @@ fn srm_map<'py>(
     dt: f64,
     force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
+    let resolved = resolve(&self::source(source)?, &overrides(sets)?, "`srm_map`")?;
     let out = match out {
         Some(out) => PathBuf::from(out),
         None => iwmsim::srm_map::default_out(&resolved, speed_kmh, dt).map_err(to_py)?,
@@ -284,7 +291,7 @@ fn stability<'py>(
     mode: &str,
     force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
+    let resolved = resolve(&self::source(source)?, &overrides(sets)?, "`stability`")?;
     let (range, mode) = ((from_kmh, to_kmh, step_kmh), iwmsim::stability::Mode::parse(mode).map_err(to_py)?);
     let out = match out {
         Some(out) => PathBuf::from(out),
@@ -324,7 +331,7 @@ fn modes(
     speed_kmh: Option<f64>,
     force: bool,
 ) -> PyResult<String> {
-    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
+    let resolved = resolve_any(&self::source(source)?, &overrides(sets)?)?;
     py.detach(|| {
         let out = match out {
             Some(out) => PathBuf::from(out),
@@ -355,7 +362,7 @@ fn frf(
     points: usize,
     force: bool,
 ) -> PyResult<String> {
-    let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
+    let resolved = resolve_any(&self::source(source)?, &overrides(sets)?)?;
     let class = iso_class.map(|c| iwmsim::linear::parse_class(&c)).transpose().map_err(to_py)?;
     py.detach(|| {
         let range = (from_hz, to_hz, points);
@@ -363,6 +370,11 @@ fn frf(
             Some(out) => PathBuf::from(out),
             None => iwmsim::linear::frf_default_out(&resolved, speed_kmh, class, uemf, range)?,
         };
+        if !resolved.vehicle.is_quarter() {
+            let report = iwmsim::linear::vehicle_frf_report(&resolved, speed_kmh, class, uemf, range)?;
+            report.write(&out, force)?;
+            return Ok(report.to_json().to_string());
+        }
         let report = iwmsim::linear::frf_report(&resolved, speed_kmh, class, uemf, range)?;
         report.write(&out, force)?;
         Ok::<_, iwmsim::Error>(report.to_json().to_string())
@@ -438,7 +450,8 @@ fn presets() -> Vec<(String, String)> {
 /// declarations ([`ExternalInputs::all_vars`]).
 #[pyfunction]
 fn input_vars() -> Vec<(&'static str, &'static str, &'static str)> {
-    ExternalInputs::all_vars().map(|v| (v.name, v.unit, v.description)).collect()
+    let vehicles = ExternalInputs::vehicle_vars(2).iter().chain(ExternalInputs::vehicle_vars(4));
+    ExternalInputs::all_vars().chain(vehicles).map(|v| (v.name, v.unit, v.description)).collect()
 }
 
 /// One run in progress, stepped from Python (the library's `Stepper`).
@@ -464,7 +477,7 @@ impl Simulation {
     #[new]
     #[pyo3(signature = (source=None, sets=Vec::new()))]
     fn new(source: Option<(String, String)>, sets: Vec<(String, String)>) -> PyResult<Self> {
-        let resolved = resolve(&self::source(source)?, &overrides(sets)?)?;
+        let resolved = resolve_any(&self::source(source)?, &overrides(sets)?)?;
         let sim = resolved.build().map_err(|error| to_py(iwmsim::Error::Scenario { origin: resolved.name.clone(), error }))?;
         Ok(Self { stepper: Some(sim.start()), columns: sim.columns(), inputs: sim.input_vars(), resolved })
     }

@@ -68,8 +68,7 @@ def test_timeseries_are_numpy_arrays_with_units():
         ({"quarter_car.m_bb": 3.0}, "quarter_car.m_bb"),
         ({"road.profile.height": 0.1}, "road.profile.height"),
         ({"motor.eccentricity.static_x": 40.0}, "motor.eccentricity.static_x"),
-        # The Python package models the quarter car only so far.
-        ({"vehicle.kind": "half"}, "vehicle.kind"),
+        ({"vehicle.kind": "full", "vehicle.track_front": -1.0}, "vehicle.track_front"),
     ],
 )
 def test_a_bad_set_raises_scenario_error_naming_the_field(overrides, field):
@@ -305,8 +304,48 @@ def test_ctrl_c_stops_a_long_run_cleanly(tmp_path):
     assert "interrupted" in out and time.time() - started < 10
 
 
+def test_a_full_vehicle_runs_with_every_corners_channels():
+    r = iwmsim.run(set={"vehicle.kind": "full", "suspension.structure": "dvas", "manoeuvre.speed_kmh": 40.0})
+    assert len(r.metrics["corners"]) == 4 and r.metrics["braking_distance_m"] > 5.0
+    for name in ["slip_fl", "slip_rr", "yaw_rate", "roll"]:
+        assert name in r.timeseries
+
+
+def test_a_vehicles_corners_take_their_own_inputs():
+    """Each corner's own brake command reaches only its corner: the left wheels braked, the
+    right ones rolling, and the car yaws to the left (toward the braked side); an input the
+    model cannot take is refused by name."""
+    sets = {"vehicle.kind": "full", "suspension.structure": "dvas", "brake.controller.kind": "external", "road.profile.kind": "flat", "manoeuvre.speed_kmh": 60.0}
+    sim = iwmsim.Simulation(set=sets)
+    names = [n for n, _, _ in sim.input_vars()]
+    assert {"brake_torque_cmd_fl", "motor_torque_demand_rr", "steer"} <= set(names)
+    sim.advance_to(0.0)
+    sim.inputs = {"brake_torque_cmd_fl": -400.0, "brake_torque_cmd_rl": -400.0}
+    sim.advance_to(0.5)
+    o = sim.outputs
+    assert (o["brake_torque_cmd_fl"], o["brake_torque_cmd_fr"]) == (-400.0, 0.0)
+    assert o["yaw_rate"] > 1e-3
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        sim.inputs = {"steer": 2.0}
+    assert e.value.field == "inputs.steer"
+    half = iwmsim.Simulation(set={"vehicle.kind": "half"})
+    assert "brake_torque_cmd_r" in [n for n, _, _ in half.input_vars()]
+    with pytest.raises(iwmsim.ScenarioError) as e:
+        half.inputs = {"steer": 0.01}  # a half car does not steer: not one of its inputs
+    assert e.value.field == "steer" and "brake_torque_cmd_f" in e.value.allowed
+
+
+def test_a_vehicles_modes_and_frf(tmp_path):
+    m = iwmsim.modes(set={"vehicle.kind": "full"}, out=str(tmp_path / "m"))
+    labels = [mode["label"] for mode in m["modes"]]
+    assert {"bounce", "pitch", "roll"} <= set(labels)
+    f = iwmsim.frf(set={"vehicle.kind": "half"}, out=str(tmp_path / "f"))
+    assert f["kind"] == "half car" and f["rms"]["pitch_accel_rad_s2"] > 0.0
+
+
 @pytest.mark.parametrize(
-    "name, expect", [("abs_controller.py", "braking_distance_m"), ("design_study.py", "knee:"), ("dvas_tradeoff.py", "sma_rms_m_s2")]
+    "name, expect",
+    [("abs_controller.py", "braking_distance_m"), ("design_study.py", "knee:"), ("dvas_tradeoff.py", "sma_rms_m_s2"), ("torque_vectoring.py", "torque vectoring")],
 )
 def test_the_examples_run(name, expect, tmp_path):
     here = os.path.dirname(os.path.abspath(__file__))

@@ -119,6 +119,17 @@ impl DriveController {
         self.external = torque;
     }
 
+    /// The speed loop's integral term \[N·m\].
+    pub(crate) fn integral(&self) -> f64 {
+        self.integral
+    }
+
+    /// Sets the speed loop's integral term \[N·m\] (a vehicle's corners handed back together
+    /// share theirs: [`crate::Stepper::set_inputs`]).
+    pub(crate) fn set_integral(&mut self, integral: f64) {
+        self.integral = integral;
+    }
+
     /// Whether the last sample's demand was past what the machine can give: at or beyond its
     /// largest motoring torque, or beyond its largest generating torque (a speed loop that
     /// cannot hold the speed downhill, the regeneration pinned at its limit).

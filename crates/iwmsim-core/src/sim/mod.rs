@@ -170,6 +170,24 @@ pub struct ExternalInputs {
     pub motor_torque_demand: Option<f64>,
     /// The SRM's command overrides (its current chopper's).
     pub srm: SrmInputs,
+    /// δ — the front wheels' steering angle \[rad\], left positive, replacing the scenario's
+    /// steering (open loop or the driver) from the first step it is set, in the lead-in too; a
+    /// full vehicle's (None: the scenario's).
+    pub steer: Option<f64>,
+    /// A vehicle's corners' own commands, in the corners' order, each replacing the shared one
+    /// at its corner while set ([`ExternalInputs::vehicle_vars`]).
+    pub corners: [CornerInputs; 4],
+}
+
+/// One corner's own commands on a vehicle: while set, each replaces the shared input of the
+/// same name at that corner.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CornerInputs {
+    /// The corner's hydraulic brake torque command \[N·m\] (see
+    /// [`ExternalInputs::brake_torque_cmd`]).
+    pub brake_torque_cmd: Option<f64>,
+    /// The corner's motor torque demand \[N·m\] (see [`ExternalInputs::motor_torque_demand`]).
+    pub motor_torque_demand: Option<f64>,
 }
 
 /// The SRM's inputs: overrides of its current chopper in a braking window (a driven window's
@@ -256,8 +274,32 @@ impl ExternalInputs {
     ];
 
     /// Every input declared, of every machine: [`ExternalInputs::VARS`], then each machine's.
+    /// A vehicle's own are [`ExternalInputs::vehicle_vars`].
     pub fn all_vars() -> impl Iterator<Item = &'static InputVar> {
         Self::VARS.iter().chain(&SrmInputs::VARS)
+    }
+
+    /// The brake torque command at corner `c` \[N·m\]: its own if set, else the shared one.
+    #[inline]
+    pub fn brake_torque_cmd_at(&self, c: usize) -> f64 {
+        self.corners[c].brake_torque_cmd.unwrap_or(self.brake_torque_cmd)
+    }
+
+    /// The motor torque demand at corner `c` \[N·m\]: its own if set, else the shared one.
+    #[inline]
+    pub fn motor_torque_demand_at(&self, c: usize) -> Option<f64> {
+        self.corners[c].motor_torque_demand.or(self.motor_torque_demand)
+    }
+
+    /// A vehicle's own inputs, of a plant of `corners` corners: each corner's brake torque
+    /// command and motor torque demand (named with the corner's suffix, `brake_torque_cmd_fl`),
+    /// and for a full vehicle the steering angle `steer`; none for the quarter car.
+    pub fn vehicle_vars(corners: usize) -> &'static [InputVar] {
+        match corners {
+            2 => &HALF_CAR_VARS,
+            4 => &FULL_VEHICLE_VARS,
+            _ => &[],
+        }
     }
 
     /// The inputs of a model whose machine is `machine`: [`ExternalInputs::VARS`], then the
@@ -270,6 +312,72 @@ impl ExternalInputs {
         Self::VARS.iter().chain(own).collect()
     }
 }
+
+fn corner_brake<const C: usize>(i: &ExternalInputs) -> Option<f64> {
+    i.corners[C].brake_torque_cmd
+}
+
+fn set_corner_brake<const C: usize>(i: &mut ExternalInputs, v: Option<f64>) {
+    i.corners[C].brake_torque_cmd = v;
+}
+
+fn corner_demand<const C: usize>(i: &ExternalInputs) -> Option<f64> {
+    i.corners[C].motor_torque_demand
+}
+
+fn set_corner_demand<const C: usize>(i: &mut ExternalInputs, v: Option<f64>) {
+    i.corners[C].motor_torque_demand = v;
+}
+
+const CORNER_BRAKE: &str = "this corner's hydraulic brake torque command, signed (<= 0 brakes), replacing brake_torque_cmd at the corner while set; used when brake.controller.kind = \"external\"";
+const CORNER_DEMAND: &str = "this corner's motor torque demand in a driven window, replacing motor_torque_demand at the corner while set (the same clamps and traction control)";
+
+/// Corner `C`'s two inputs, named `brake` and `demand`.
+const fn corner_vars<const C: usize>(brake: &'static str, demand: &'static str) -> [InputVar; 2] {
+    [
+        InputVar {
+            name: brake,
+            unit: "N*m",
+            description: CORNER_BRAKE,
+            optional: true,
+            overrides: None,
+            get: corner_brake::<C>,
+            set: set_corner_brake::<C>,
+        },
+        InputVar {
+            name: demand,
+            unit: "N*m",
+            description: CORNER_DEMAND,
+            optional: true,
+            overrides: None,
+            get: corner_demand::<C>,
+            set: set_corner_demand::<C>,
+        },
+    ]
+}
+
+const HALF_CAR_VARS: [InputVar; 4] = {
+    let [a, b] = corner_vars::<0>("brake_torque_cmd_f", "motor_torque_demand_f");
+    let [c, d] = corner_vars::<1>("brake_torque_cmd_r", "motor_torque_demand_r");
+    [a, c, b, d]
+};
+
+const FULL_VEHICLE_VARS: [InputVar; 9] = {
+    let [a, b] = corner_vars::<0>("brake_torque_cmd_fl", "motor_torque_demand_fl");
+    let [c, d] = corner_vars::<1>("brake_torque_cmd_fr", "motor_torque_demand_fr");
+    let [e, f] = corner_vars::<2>("brake_torque_cmd_rl", "motor_torque_demand_rl");
+    let [g, h] = corner_vars::<3>("brake_torque_cmd_rr", "motor_torque_demand_rr");
+    let steer = InputVar {
+        name: "steer",
+        unit: "rad",
+        description: "the front wheels' steering angle, left positive, at most 45 deg, replacing the scenario's steering (open loop or the driver) while set",
+        optional: true,
+        overrides: None,
+        get: |i| i.steer,
+        set: |i, v| i.steer = v,
+    };
+    [a, c, e, g, b, d, f, h, steer]
+};
 
 impl SrmInputs {
     /// The SRM's inputs, declared once.
@@ -430,9 +538,12 @@ impl Simulation {
         each!(&self.model, m => m.columns())
     }
 
-    /// The external inputs of this model, in declaration order ([`ExternalInputs::vars`]).
+    /// The external inputs of this model, in declaration order ([`ExternalInputs::vars`], then a
+    /// vehicle's own, [`ExternalInputs::vehicle_vars`]).
     pub fn input_vars(&self) -> Vec<&'static InputVar> {
-        ExternalInputs::vars(self.corners()[0].machine().map(|m| m.kind()))
+        let mut vars = ExternalInputs::vars(self.corners()[0].machine().map(|m| m.kind()));
+        vars.extend(ExternalInputs::vehicle_vars(self.corners().len()));
+        vars
     }
 
     /// A fresh run at the start of the lead-in.

@@ -265,6 +265,31 @@ impl<const N: usize> Run<N> {
                 return Err(invalid(name, v, "a finite number"));
             }
         }
+        // A vehicle's own inputs: each corner's (named with its suffix) and the steering.
+        let suffixes = corner_suffixes(N);
+        for (c, own) in inputs.corners.iter().enumerate() {
+            for (name, v) in [("brake_torque_cmd", own.brake_torque_cmd), ("motor_torque_demand", own.motor_torque_demand)] {
+                let Some(v) = v else { continue };
+                if N == 1 || c >= N {
+                    return Err(invalid(
+                        &format!("inputs.corners[{c}].{name}"),
+                        v,
+                        format!("unset: a corner's own input needs a vehicle with that corner (this model has {N}); set {name}"),
+                    ));
+                }
+                if !v.is_finite() {
+                    return Err(invalid(&format!("inputs.{name}{}", suffixes[c]), v, "a finite number"));
+                }
+            }
+        }
+        if let Some(d) = inputs.steer {
+            if self.plant.body.plane().is_none() {
+                return Err(invalid("inputs.steer", d, "unset: only a full vehicle (vehicle.kind = \"full\") steers"));
+            }
+            if !(d.is_finite() && d.abs() <= std::f64::consts::FRAC_PI_4) {
+                return Err(invalid("inputs.steer", d, "a steering angle within ±π/4 rad (45°)"));
+            }
+        }
         // The SRM's chopper overrides: a braking window's chopper (a driven window's is
         // commanded by the drive), checked against the scenario's own rules, the error renamed
         // to the input.
@@ -300,9 +325,23 @@ impl<const N: usize> Run<N> {
                 }
             }
         }
-        for (ctl, window) in self.controls.iter_mut().zip(windows) {
+        // A vehicle's corners that hand back to their drives together share their speed loops'
+        // integrals (their mean): the total torque carries on without a bump, a torque
+        // difference between them (torque vectoring) does not outlive the demands.
+        let released: Vec<usize> =
+            (0..N).filter(|&c| self.inputs.motor_torque_demand_at(c).is_some() && inputs.motor_torque_demand_at(c).is_none()).collect();
+        let drives: Vec<f64> = released.iter().filter_map(|&c| self.controls[c].drive.as_ref().map(|d| d.controller.integral())).collect();
+        if drives.len() > 1 {
+            let mean = drives.iter().sum::<f64>() / drives.len() as f64;
+            for &c in &released {
+                if let Some(d) = &mut self.controls[c].drive {
+                    d.controller.set_integral(mean);
+                }
+            }
+        }
+        for (c, (ctl, window)) in self.controls.iter_mut().zip(windows).enumerate() {
             if let Some(d) = &mut ctl.drive {
-                d.controller.set_external_demand(inputs.motor_torque_demand);
+                d.controller.set_external_demand(inputs.motor_torque_demand_at(c));
             }
             if let (Some(MachineControl::Srm(sc)), Some(p)) = (&mut ctl.machine, window) {
                 sc.chopper.controller.set_window(&p);
@@ -362,7 +401,7 @@ impl<const N: usize> Run<N> {
             if braking {
                 let ctl = &mut self.controls[c];
                 if let BrakeController::External(b) = &mut ctl.brake.controller {
-                    b.command = self.inputs.brake_torque_cmd.clamp(-self.plant.corners[c].actuator.torque_max, 0.0);
+                    b.command = self.inputs.brake_torque_cmd_at(c).clamp(-self.plant.corners[c].actuator.torque_max, 0.0);
                 }
                 ctl.brake.tick(w, &m, &mut self.u[c].brake_torque_cmd);
             }
@@ -394,6 +433,18 @@ impl<const N: usize> Run<N> {
             }
             machine.drive(command, m.v, &mut self.u[c].machine);
         }
+    }
+
+    /// The front wheels' steering angle \[rad\] at time `t` with the body in state `b`: the
+    /// input's while set, else the scenario's in the window (zero in the lead-in); None for a
+    /// body that does not steer.
+    #[inline(always)]
+    pub(super) fn steering(&self, in_window: bool, t: f64, b: &crate::plant::BodyState) -> Option<f64> {
+        if let Some(delta) = self.inputs.steer {
+            return Some(delta);
+        }
+        let steer = self.plan.steer?;
+        Some(if in_window { steer.at(t, b.gx, b.gy, b.psi, b.v) } else { 0.0 })
     }
 
     /// The ABS target of corner `c` if its brake is an ABS and the window brakes (`braking`),
@@ -461,10 +512,8 @@ impl<const N: usize> Run<N> {
         for u in &mut self.u {
             u.hold_speed = hold;
         }
-        if let Some(steer) = plan.steer {
-            // The front wheels (the first two corners) steer in the window.
-            let b = &s.body;
-            let delta = if in_window { steer.at(t, b.gx, b.gy, b.psi, b.v) } else { 0.0 };
+        if let Some(delta) = self.steering(in_window, t, &s.body) {
+            // The front wheels (the first two corners) steer.
             for u in self.u.iter_mut().take(2) {
                 u.steer = delta;
             }

@@ -7,6 +7,7 @@ mod full_car;
 mod half_car;
 mod structure;
 mod tire_road;
+mod vehicle_inputs;
 mod vehicle_linear;
 
 use iwmsim_core::*;

@@ -258,7 +258,11 @@ class Simulation:
     ``brake.controller.kind = "external"``; ``road_z`` [m] with ``road.profile.kind =
     "external"``; ``motor_torque_demand`` [N*m] replaces the drive's own demand in a driven
     cruise or an acceleration; with the SRM, ``theta_on_deg``, ``theta_off_deg`` and
-    ``current_limit`` override its braking chopper). ``input_vars()`` lists this simulation's.
+    ``current_limit`` override its braking chopper). A half car's or a full vehicle's corners
+    also take their own ``brake_torque_cmd_fl`` ... and ``motor_torque_demand_fl`` ... (suffixes
+    ``_f``, ``_r`` for a half car), each replacing the shared input at its corner, and a full
+    vehicle ``steer`` [rad], the front wheels' angle (examples/python/torque_vectoring.py).
+    ``input_vars()`` lists this simulation's.
     ``outputs`` has every time-series channel by name; ``time`` and ``done`` say where the run is;
     ``finish()`` returns the metrics.
     """
@@ -364,7 +368,9 @@ def modes(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[M
     """The damped modes of the vertical structure (``iwmsim modes``): ``modes``, a list of
     ``frequency_hz``, ``damped_frequency_hz``, ``damping_ratio``, ``eigenvalue``, ``shape`` and
     ``phase_deg`` (dicts by body); with ``speed_kmh`` also ``modes_with_uemf`` and
-    ``uemf_stiffness_n_m``. Writes ``modes.csv`` and ``modes.json`` into ``out`` (default as the
+    ``uemf_stiffness_n_m``. A half car's or a full vehicle's modes have a ``label`` each
+    (``bounce``, ``pitch``, ``roll``, ``wheel hop, front axle, opposed``, ...) and ``corners``
+    their structures and, with ``speed_kmh``, UEMF stiffnesses. Writes ``modes.csv`` and ``modes.json`` into ``out`` (default as the
     command's: ``out/modes``, or ``out/modes-<hash>`` for other inputs; ``force``: replace the
     modes of other inputs there, as ``--force``)."""
     return json.loads(_call(_native.modes, out, sets=_sets(set), speed_kmh=speed_kmh, force=force, **_source(scenario, preset)))
@@ -383,7 +389,9 @@ def tire(file: str, *, out: Optional[str] = None, force: bool = False) -> dict:
 
 def frf(scenario: Any = None, *, preset: Optional[str] = None, set: Optional[Mapping[str, Any]] = None, out: Optional[str] = None, speed_kmh: Optional[float] = None, iso_class: Optional[str] = None, uemf: bool = False, from_hz: float = 0.1, to_hz: float = 1000.0, points: int = 600, force: bool = False) -> dict:
     """Frequency responses, peaks and the analytic ISO 8608 ride RMS (``iwmsim frf``): ``rms``
-    (``sma_m_s2``, ``rs_m``, ``td_m``, ``eps_y_m``), ``peaks`` and the band. The responses are in
+    (``sma_m_s2``, ``rs_m``, ``td_m``, ``eps_y_m``), ``peaks`` and the band; a half car's or a
+    full vehicle's ``rms`` has the body's ``body_accel_m_s2``, ``pitch_accel_rad_s2``,
+    ``roll_accel_rad_s2`` and each corner's ``rs_fl_m``, ``td_fl_m``, ... (docs/DESIGN-STUDIES.md). The responses are in
     ``frf.csv`` of ``out`` (``pandas.read_csv``), the Bode plots beside it (default as the
     command's: ``out/frf``, or ``out/frf-<hash>`` for other inputs; ``force``: replace the
     responses of other inputs there, as ``--force``)."""

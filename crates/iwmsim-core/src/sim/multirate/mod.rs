@@ -205,10 +205,8 @@ impl<const N: usize> Run<N> {
         for u in &mut self.u {
             u.hold_speed = hold;
         }
-        if let Some(steer) = plan.steer {
+        if let Some(delta) = self.steering(true, t, &s.body) {
             // The front wheels (the first two corners) steer.
-            let b = &s.body;
-            let delta = steer.at(t, b.gx, b.gy, b.psi, b.v);
             for u in self.u.iter_mut().take(2) {
                 u.steer = delta;
             }
