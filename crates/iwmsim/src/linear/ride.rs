@@ -76,10 +76,24 @@ pub const RMS_PANELS: usize = 8192;
 
 /// [`ride_rms`] with `panels` Simpson panels (even).
 pub fn ride_rms_panels(lm: &LinearModel, band: &IsoBand, speed: f64, panels: usize) -> RideRms {
+    let mut sum = [0.0; 4];
+    let h = simpson_in_ln_n(band, panels, |n, g| {
+        let o = frequency_response(lm, Input::Road, n * speed);
+        for (s, x) in sum.iter_mut().zip([o.sma, o.rs, o.td, o.eps_y]) {
+            *s += x.norm_sqr() * g;
+        }
+    });
+    let rms = |s: f64| (s * h / 3.0).sqrt();
+    RideRms { sma_m_s2: rms(sum[0]), rs_m: rms(sum[1]), td_m: rms(sum[2]), eps_y_m: rms(sum[3]) }
+}
+
+/// Simpson's rule in ln n over `band` with `panels` panels (even): calls `add(n, g)` at every
+/// node with `g = G_d(n) n w`, w Simpson's weight (1, 4, 2, …, 4, 1), and returns the panel
+/// width h in ln n, so that `∫ f G_d dn = (h/3) Σ f g`.
+pub(crate) fn simpson_in_ln_n(band: &IsoBand, panels: usize, mut add: impl FnMut(f64, f64)) -> f64 {
     let panels = panels.max(2) & !1;
     let (a, b) = (band.n_min.ln(), band.n_max.ln());
     let h = (b - a) / panels as f64;
-    let mut sum = [0.0; 4];
     for i in 0..=panels {
         let n = (a + h * i as f64).exp();
         let w = if i == 0 || i == panels {
@@ -89,12 +103,7 @@ pub fn ride_rms_panels(lm: &LinearModel, band: &IsoBand, speed: f64, panels: usi
         } else {
             2.0
         };
-        let o = frequency_response(lm, Input::Road, n * speed);
-        let g = band.psd(n) * n * w;
-        for (s, x) in sum.iter_mut().zip([o.sma, o.rs, o.td, o.eps_y]) {
-            *s += x.norm_sqr() * g;
-        }
+        add(n, band.psd(n) * n * w);
     }
-    let rms = |s: f64| (s * h / 3.0).sqrt();
-    RideRms { sma_m_s2: rms(sum[0]), rs_m: rms(sum[1]), td_m: rms(sum[2]), eps_y_m: rms(sum[3]) }
+    h
 }

@@ -35,6 +35,7 @@ use std::f64::consts::TAU;
 
 use nalgebra::{Complex, DMatrix};
 
+use super::ride::simpson_in_ln_n;
 use super::{IsoBand, LinearisedVehicle, RMS_PANELS};
 
 /// The responses of every output to each input at one frequency, in [`outputs`] order.
@@ -120,25 +121,13 @@ pub fn vehicle_ride_rms(v: &LinearisedVehicle, band: &IsoBand, speed: f64, same:
 
 /// [`vehicle_ride_rms`] with `panels` Simpson panels (even).
 pub fn vehicle_ride_rms_panels(v: &LinearisedVehicle, band: &IsoBand, speed: f64, same: bool, panels: usize) -> Vec<f64> {
-    let panels = panels.max(2) & !1;
-    let (a, b) = (band.n_min.ln(), band.n_max.ln());
-    let h = (b - a) / panels as f64;
     let mut sum = vec![0.0; outputs(v).len()];
-    for i in 0..=panels {
-        let n = (a + h * i as f64).exp();
-        let w = if i == 0 || i == panels {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
+    let h = simpson_in_ln_n(band, panels, |n, g| {
         let r = vehicle_response(v, speed, n * speed);
-        let g = band.psd(n) * n * w;
         for (k, s) in sum.iter_mut().enumerate() {
             let power = if same { (r.left[k] + r.right[k]).norm_sqr() } else { r.left[k].norm_sqr() + r.right[k].norm_sqr() };
             *s += power * g;
         }
-    }
+    });
     sum.iter().map(|s| (s * h / 3.0).sqrt()).collect()
 }
