@@ -260,3 +260,34 @@ fn a_merge_refuses_shards_of_edited_bases_stale_records_and_crafted_ones() {
     let (_, rows) = read_table(&d.join("m4/results.csv"));
     assert_eq!(rows.len(), 4);
 }
+
+/// A sweep of a full vehicle: its results table has the vehicle's metrics, then every corner's
+/// with the corner's suffix, each cell the case's own `summary.json` value (one eccentric front
+/// left motor: its UEMF above the others', the car yawing where the healthy one does not).
+/// Sweeping `vehicle.kind` is refused by name before anything is written.
+#[test]
+fn a_vehicle_sweep_has_a_column_per_corner_metric() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = "[set]\n\"vehicle.kind\" = \"full\"\n\"suspension.structure\" = \"dvas\"\n\"manoeuvre.speed_kmh\" = 40.0\n\"manoeuvre.lead_in_s\" = 0.2\n\n[grid]\n\"vehicle.front_left.motor.eccentricity.static_x\" = [0.0, 0.4]\n";
+    std::fs::write(tmp.path().join("v.toml"), spec).unwrap();
+    let o = iwmsim(&["sweep", "v.toml", "--out", "v", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = read_table(&tmp.path().join("v/results.csv"));
+    assert_eq!(rows.len(), 2);
+    let (yaw, fl, fr) = (col(&h, "peak_yaw_rate_rad_s"), col(&h, "uemf_longitudinal_rms_n_fl"), col(&h, "uemf_longitudinal_rms_n_fr"));
+    assert!(col(&h, "braking_distance_m") < fl && col(&h, "min_air_gap_m_rr") > fr, "the vehicle's, then corner by corner: {h:?}");
+    let number = |r: &Vec<String>, k: usize| r[k].parse::<f64>().unwrap();
+    assert!(number(&rows[1], fl) > 2.0 * number(&rows[1], fr), "the eccentric motor pulls: {:?}", rows[1]);
+    assert!(number(&rows[1], yaw).abs() > 10.0 * number(&rows[0], yaw).abs().max(1e-9), "and yaws the car");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("v/cases/c0002/summary.json")).unwrap()).unwrap();
+    for (name, corner) in [("min_air_gap_m", 3), ("uemf_longitudinal_rms_n", 0), ("uemf_vertical_rms_n", 1)] {
+        let suffix = ["_fl", "_fr", "_rl", "_rr"][corner];
+        let cell = number(&rows[1], col(&h, &format!("{name}{suffix}")));
+        assert_eq!(cell, summary["metrics"]["corners"][corner][name].as_f64().unwrap(), "{name}{suffix}");
+    }
+    std::fs::write(tmp.path().join("k.toml"), "[grid]\n\"vehicle.kind\" = [\"half\", \"full\"]\n").unwrap();
+    let o = iwmsim(&["sweep", "k.toml", "--out", "k", "-q"], tmp.path());
+    assert!(!o.status.success() && stderr(&o).contains("`vehicle.kind` is swept"), "{}", stderr(&o));
+    assert!(!tmp.path().join("k").exists());
+}

@@ -91,8 +91,7 @@ pub(super) fn run_case(
     shared: &iwmsim_core::Shared,
 ) -> Result<CaseRecord> {
     let sets = case.sets();
-    let resolved = scenario_file::resolve(base, &case.overrides)
-        .and_then(|r| crate::quarter_car_only(&r, "a sweep (its tables read one corner)").map(|()| r));
+    let resolved = scenario_file::resolve(base, &case.overrides);
     let key = match &resolved {
         Ok(s) => fnv1a(&format!("{}{}", env!("CARGO_PKG_VERSION"), serde_json::to_string(s).unwrap_or_default())),
         Err(e) => fnv1a(&format!("{}{}{:?}", env!("CARGO_PKG_VERSION"), error_chain(e), sets)),

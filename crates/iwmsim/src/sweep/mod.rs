@@ -366,6 +366,11 @@ pub fn expand(spec: &SweepFile) -> Result<Vec<Case>> {
             cases.push(Case { index: cases.len(), values: p.clone(), seed: *seed, overrides });
         }
     }
+    if let Some((path, _)) = cases.first().and_then(|c| c.values.iter().find(|(p, _)| p == "vehicle.kind")) {
+        return Err(Error::Input(format!(
+            "invalid sweep: `{path}` is swept: expected one vehicle per sweep (its results table has one set of corner columns); set it in [set] or run a sweep per vehicle"
+        )));
+    }
     Ok(cases)
 }
 

@@ -9,27 +9,68 @@ use crate::error::{Error, IoContext, Result};
 use crate::summary::CaseRecord;
 use crate::write::write_atomic;
 
-/// A case's metrics as cells under `names` ([`metric_names`], the same serialisation), empty
+/// A case's metrics as cells under `names` ([`table_names`], the same flattening), empty
 /// for a failed case.
 fn metric_cells(metrics: Option<&iwmsim_core::Metrics>, names: &[String]) -> Vec<String> {
-    let metrics = metrics.map_or(serde_json::Value::Null, |m| serde_json::to_value(m).unwrap_or_default());
+    let flat = metrics.map(flat_metrics).unwrap_or_default();
     names
         .iter()
-        .map(|n| match &metrics[n] {
-            serde_json::Value::Number(x) => x.to_string(),
-            serde_json::Value::Null => String::new(),
-            other => other.to_string(),
+        .map(|n| match flat.get(n) {
+            Some(serde_json::Value::Number(x)) => x.to_string(),
+            None | Some(serde_json::Value::Null) => String::new(),
+            Some(other) => other.to_string(),
         })
         .collect()
+}
+
+/// The metrics as one flat table: a quarter car's as `summary.json` has them (the vehicle's and
+/// its corner's side by side); a vehicle's with each corner's metrics under their names and
+/// the corner's suffix (`min_air_gap_m_fl`), after the vehicle's.
+fn flat_metrics(m: &iwmsim_core::Metrics) -> serde_json::Map<String, serde_json::Value> {
+    let Ok(serde_json::Value::Object(mut table)) = serde_json::to_value(m) else { return Default::default() };
+    if let Some(serde_json::Value::Array(corners)) = table.remove("corners") {
+        for (corner, suffix) in corners.into_iter().zip(iwmsim_core::corner_suffixes(m.corners.len())) {
+            if let serde_json::Value::Object(c) = corner {
+                table.extend(c.into_iter().map(|(k, v)| (format!("{k}{suffix}"), v)));
+            }
+        }
+    }
+    table
 }
 
 /// The metric names of a quarter car (the vehicle's and its corner's), in alphabetical order.
 pub fn metric_names() -> Vec<String> {
     let one = iwmsim_core::Metrics { corners: vec![Default::default()], ..Default::default() };
-    match serde_json::to_value(one) {
-        Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
-        _ => Vec::new(),
+    flat_metrics(&one).keys().cloned().collect()
+}
+
+/// The metric names of a results table of `results`: a quarter car's [`metric_names`]; a
+/// vehicle's own metrics that any case has, in alphabetical order, then each corner's with its
+/// suffix, corner by corner (a vehicle's metrics of its kind only, such as the yaw rate, appear
+/// in its summaries alone).
+fn table_names(results: &[CaseRecord]) -> Vec<String> {
+    let runs: Vec<&iwmsim_core::Metrics> = results.iter().filter_map(|r| r.metrics.as_ref()).collect();
+    // Every case of a sweep has the same vehicle (`vehicle.kind` is not swept).
+    let corners = runs.first().map_or(1, |m| m.corners.len());
+    if corners == 1 {
+        return metric_names();
     }
+    let (mut own, mut corner) = (std::collections::BTreeSet::new(), std::collections::BTreeSet::new());
+    for m in runs {
+        if let Ok(serde_json::Value::Object(mut table)) = serde_json::to_value(m) {
+            if let Some(serde_json::Value::Array(cs)) = table.remove("corners") {
+                for c in cs.iter().filter_map(|c| c.as_object()) {
+                    corner.extend(c.keys().cloned());
+                }
+            }
+            own.extend(table.keys().cloned());
+        }
+    }
+    let mut names: Vec<String> = own.into_iter().collect();
+    for suffix in iwmsim_core::corner_suffixes(corners) {
+        names.extend(corner.iter().map(|k| format!("{k}{suffix}")));
+    }
+    names
 }
 
 fn csv_escape(s: &str) -> String {
@@ -39,7 +80,7 @@ fn csv_escape(s: &str) -> String {
 /// Writes the tidy results table: one row per case, in case order.
 pub fn write_results(path: &Path, cases: &[Case], results: &[CaseRecord]) -> Result<()> {
     let paths: Vec<String> = cases.first().map(|c| c.values.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
-    let names = metric_names();
+    let names = table_names(results);
     let mut text = String::from("case");
     for p in &paths {
         text.push(',');
