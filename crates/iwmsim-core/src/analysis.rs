@@ -81,17 +81,16 @@ impl Simulation {
         self.floquet_of(0, speed, mode)
     }
 
-    /// [`Simulation::floquet_with`] of corner `corner`'s machine and structure (a vehicle's
+    /// [`Simulation::floquet_with`] of corner `c`'s machine and structure (a vehicle's
     /// corners each have their own); `None` also for a corner the plant does not have, and for
     /// [`FloquetChopping::Drive`] on a vehicle (its drive's feedforward is the whole vehicle's).
-    pub fn floquet_of(&self, corner: usize, speed: f64, mode: FloquetChopping) -> Option<Floquet> {
+    pub fn floquet_of(&self, c: usize, speed: f64, mode: FloquetChopping) -> Option<Floquet> {
         if mode == FloquetChopping::Drive && self.corners().len() > 1 {
             return None;
         }
-        let index = corner;
-        let corner = self.corners().get(index)?;
+        let corner = self.corners().get(c)?;
         let srm = corner.machine()?.srm()?;
-        let Some(MachineControl::Srm(control)) = self.machine_control(index) else { return None };
+        let Some(MachineControl::Srm(control)) = self.machine_control(c) else { return None };
         let mut chopper = control.chopper.clone();
         if mode == FloquetChopping::Drive {
             let torque = corner.suspension().car().r_e * self.road_load(speed);

@@ -68,6 +68,10 @@ pub struct PathDriver {
     pub max_angle: f64,
 }
 
+/// The front wheels' largest steering angle \[deg\]: the driver's clamp and the bound of the
+/// stepping API's steering input (`vehicle.steer_deg`'s range says the same).
+pub const MAX_STEER_DEG: f64 = 45.0;
+
 impl PathDriver {
     /// δ \[rad\] at the vehicle's centre of mass `(x, y)` \[m\], heading `psi` \[rad\] and speed
     /// `v` \[m/s\].

@@ -1,6 +1,6 @@
 //! The vertical structure of a half car or a full vehicle, linearised with every tire on the
 //! ground and the speed held: `M q̈ + C q̇ + K q = Σ_c e_c (k_t,c + s c_t,c) z_r,c` (docs/MODEL.md
-//! §17).
+//! §12, "A vehicle's modes").
 //!
 //! The coordinates `q` are the body's heave `z_b` (of the sprung mass's centre of mass), its
 //! pitch `pitch` (nose up) and its roll `roll` (left side up), each only where the body has it

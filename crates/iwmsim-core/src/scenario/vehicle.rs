@@ -380,7 +380,7 @@ impl FullCar {
                 to_rear,
                 lookahead_time: self.driver_lookahead,
                 lookahead_min: 2.0,
-                max_angle: crate::units::deg_to_rad(45.0),
+                max_angle: crate::units::deg_to_rad(crate::control::steer::MAX_STEER_DEG),
             }),
         }
     }

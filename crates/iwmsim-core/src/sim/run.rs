@@ -286,8 +286,13 @@ impl<const N: usize> Run<N> {
             if self.plant.body.plane().is_none() {
                 return Err(invalid("inputs.steer", d, "unset: only a full vehicle (vehicle.kind = \"full\") steers"));
             }
-            if !(d.is_finite() && d.abs() <= std::f64::consts::FRAC_PI_4) {
-                return Err(invalid("inputs.steer", d, "a steering angle within ±π/4 rad (45°)"));
+            let max = crate::control::steer::MAX_STEER_DEG;
+            if !(d.is_finite() && d.abs() <= crate::units::deg_to_rad(max)) {
+                return Err(invalid(
+                    "inputs.steer",
+                    d,
+                    format!("a steering angle within ±{:.4} rad ({max}°)", crate::units::deg_to_rad(max)),
+                ));
             }
         }
         // The SRM's chopper overrides: a braking window's chopper (a driven window's is
