@@ -77,8 +77,9 @@ enum Command {
     /// on the cases of docs/MODEL.md §8): every headline metric with the reference's own floor
     /// (its change when the current limit moves by ±1e-5 A) and the tolerance.
     Accuracy(commands::analysis::AccuracyArgs),
-    /// Write the corner of a scenario as an FMI 2.0 Co-Simulation FMU (docs/FMU.md): every
-    /// scalar parameter, the external inputs and every time-series channel as variables.
+    /// Write the model of a scenario (the corner, a half car or a full vehicle) as an FMI 2.0
+    /// Co-Simulation FMU (docs/FMU.md): every scalar parameter, the external inputs (a vehicle's
+    /// for each corner) and every time-series channel as variables.
     Fmu(commands::run::FmuArgs),
     /// Plot one run: a dashboard of speeds, slip, torques, currents, UEMF, air gap and ride on
     /// aligned time axes, or the channels asked for (SVG, 300 dpi PNG and PDF).

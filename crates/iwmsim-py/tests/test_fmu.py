@@ -249,3 +249,32 @@ def test_a_torque_demand_through_the_fmu_drives_the_motor(fmus):
     assert more[1] == pytest.approx(held[0] + 8.0, abs=1e-12) and less[1] == pytest.approx(less[0] - 8.0, abs=1e-12)
     # 8 N*m over 1 s on (M + J/R_e^2) of about 142 kg per N*m/m: about 0.056 m/s either way.
     assert more[2] - held[2] > 0.04 and held[2] - less[2] > 0.04, (held, more, less)
+
+
+def test_a_full_vehicles_fmu_takes_each_corners_inputs_through_fmpy(fmus):
+    """A full vehicle's FMU validates; each corner's brake command and the steering are inputs,
+    the corners' channels outputs; with the left wheels braked through their own inputs it is
+    the Python stepping API's run with the same inputs, bit for bit, and the car yaws to the
+    braked side."""
+    sets = {"vehicle.kind": "full", "suspension.structure": "dvas", "brake.controller.kind": "external", "road.profile.kind": "flat", "manoeuvre.speed_kmh": 60.0}
+    args = [a for k, v in sets.items() for a in ("--set", f"{k}={v}")]
+    cli("fmu", *args, "--out", "full.fmu", "-q", cwd=fmus)
+    assert validate_fmu(str(fmus / "full.fmu")) == []
+    md = read_model_description(str(fmus / "full.fmu"))
+    names = {v.name: v for v in md.modelVariables}
+    assert md.modelName.startswith("iwmsim full vehicle: ")
+    assert all(names[n].causality == "input" for n in ["brake_torque_cmd_fl", "brake_torque_cmd_rr", "motor_torque_demand_rl", "steer"])
+    assert names["steer"].unit == "rad" and names["omega_rr"].causality == "output"
+    fmu = Instance(fmus / "full.fmu", "full")
+    fmu.fmu.setReal([fmu.vr["brake_torque_cmd_fl"], fmu.vr["brake_torque_cmd_rl"]], [-400.0, -400.0])
+    for _ in range(500):
+        assert fmu.step(1e-3)
+    got = fmu.get("yaw_rate", "omega_fl", "omega_fr", "v")
+    fmu.close()
+    sim = iwmsim.Simulation(set=sets)
+    sim.advance_to(0.0)
+    sim.inputs = {"brake_torque_cmd_fl": -400.0, "brake_torque_cmd_rl": -400.0}
+    sim.advance_to(0.5)
+    o = sim.outputs
+    assert got == [o["yaw_rate"], o["omega_fl"], o["omega_fr"], o["v"]]
+    assert got[0] > 1e-3 and got[1] < got[2], "yaws to the braked left side, whose wheels turn slower"

@@ -294,3 +294,72 @@ fn a_magic_formula_tyre_travels_inside_the_fmu() {
     let (r, f) = (window.last().unwrap(), traj.last().unwrap());
     assert_eq!([r.t, r.body.v, r.body.x].map(f64::to_bits), [f[0], f[1], f[2]].map(f64::to_bits));
 }
+
+/// A full vehicle's FMU: each corner's brake command and the steering are inputs, every corner's
+/// channels (suffixed) and the body's yaw are outputs; the instance with the left wheels braked
+/// through their own inputs is the stepping API's run with the same inputs, bit for bit, and the
+/// car yaws to the braked side; a serialised state replays the per-corner inputs; the vehicle
+/// cannot change under the outputs.
+#[test]
+fn a_full_vehicle_fmu_takes_each_corners_inputs() {
+    let sets: [(&str, toml::Value); 5] = [
+        ("vehicle.kind", "full".into()),
+        ("suspension.structure", "dvas".into()),
+        ("road.profile.kind", "flat".into()),
+        ("brake.controller.kind", "external".into()),
+        ("manoeuvre.speed_kmh", 60.0.into()),
+    ];
+    let resolved = resolve(&sets);
+    let vars = ModelVariables::new(&resolved).unwrap();
+    for name in ["brake_torque_cmd_fl", "brake_torque_cmd_rr", "motor_torque_demand_fr", "steer"] {
+        assert_eq!(vars.by_name(name).map(|v| v.causality), Some(Causality::Input), "{name}");
+    }
+    for name in ["omega_fl", "omega_rr", "slip_rl", "yaw_rate", "roll", "pitch"] {
+        assert_eq!(vars.by_name(name).map(|v| v.causality), Some(Causality::Output), "{name}");
+    }
+    let xml = model_description(&resolved, resolved.build().unwrap().plan(), &vars, "{g}").unwrap();
+    assert!(xml.contains(r#"modelName="iwmsim full vehicle: "#), "{}", &xml[..400]);
+
+    let mut s = initialised(slave(&sets));
+    for name in ["brake_torque_cmd_fl", "brake_torque_cmd_rl"] {
+        s.set(vr(&s, name), Value::Real(-400.0)).unwrap();
+    }
+    for _ in 0..400 {
+        s.do_step(s.time(), 1e-3).unwrap();
+    }
+    let sim = resolved.build().unwrap();
+    let mut st = sim.start();
+    let mut inputs = iwmsim_core::ExternalInputs::default();
+    for c in [0, 2] {
+        inputs.corners[c].brake_torque_cmd = Some(-400.0);
+    }
+    st.advance_to(0.0, &mut iwmsim_core::NoRecorder).unwrap();
+    st.set_inputs(inputs).unwrap();
+    st.advance_to(s.time(), &mut iwmsim_core::NoRecorder).unwrap();
+    let sample = st.sample();
+    assert_eq!(real(&mut s, "yaw_rate").to_bits(), sample.body.r.to_bits());
+    assert_eq!(real(&mut s, "omega_fl").to_bits(), sample.corners[0].state.omega.to_bits());
+    assert_eq!(real(&mut s, "omega_fr").to_bits(), sample.corners[1].state.omega.to_bits());
+    assert!(sample.body.r > 1e-3, "the braked left side yaws the car left: {} rad/s", sample.body.r);
+    assert!(real(&mut s, "omega_fl") < real(&mut s, "omega_fr"), "the braked wheel turns slower");
+
+    // The steering and a right wheel's command, then a restored state replays them.
+    s.set(vr(&s, "steer"), Value::Real(0.02)).unwrap();
+    s.set(vr(&s, "brake_torque_cmd_fr"), Value::Real(-300.0)).unwrap();
+    for _ in 0..100 {
+        s.do_step(s.time(), 1e-3).unwrap();
+    }
+    let mut r = s.deserialize(&s.serialize().unwrap()).unwrap();
+    for name in ["v", "yaw_rate", "y_global", "omega_fr", "brake_torque_hyd_fr", "roll"] {
+        assert_eq!(real(&mut s, name).to_bits(), real(&mut r, name).to_bits(), "{name}");
+    }
+
+    // The vehicle cannot change under the outputs (a quarter car's FMU has no `vehicle.kind`).
+    assert!(slave(&[]).variables().by_name("vehicle.kind").is_none());
+    let mut h = slave(&sets);
+    h.set(vr(&h, "vehicle.kind"), Value::String("half".into())).unwrap();
+    h.setup_experiment(0.0).unwrap();
+    h.enter_initialization().unwrap();
+    let err = h.exit_initialization().unwrap_err().to_string();
+    assert!(err.contains("vehicle.kind = \"half\"") && err.contains("generate an FMU"), "{err}");
+}

@@ -469,9 +469,9 @@ fn an_unstable_motor_is_refused_unless_allowed() {
 
 /// A half car runs from a scenario file: every corner's lines on the console, the corner
 /// channels suffixed after the body's and the pitch in the time series, every corner's metrics
-/// and the pitch in the summary, and a dashboard with a line per corner. A command that models
-/// the quarter car only refuses it by name, writing nothing; a geometry that cannot stand is
-/// refused by name by `check` and `run`, writing nothing.
+/// and the pitch in the summary, and a dashboard with a line per corner; `modes`, `frf` and
+/// `fmu` take it; a geometry that cannot stand is refused by name by `check` and `run`, writing
+/// nothing.
 #[test]
 fn a_half_car_runs_and_what_models_a_quarter_car_refuses_it() {
     let tmp = tempfile::tempdir().unwrap();
@@ -510,9 +510,8 @@ fn a_half_car_runs_and_what_models_a_quarter_car_refuses_it() {
     let header = std::fs::read_to_string(d.join("f/frf.csv")).unwrap().lines().next().unwrap().to_string();
     assert!(header.contains("road_to_pitch_accel_mag [(rad/s2)/m]") && header.contains("force_to_eps_y_f_mag [m/N]"), "{header}");
     let o = iwmsim(&["fmu", "half.toml", "--out", "h.fmu"], d);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("`vehicle.kind` = \"half\"") && stderr(&o).contains("quarter car only"), "{}", stderr(&o));
-    assert!(!d.join("h.fmu").exists());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("10 inputs"), "{}", String::from_utf8_lossy(&o.stdout));
     bad("[vehicle]\nkind = \"half\"\ncg_to_front = 3.0\n", &["vehicle.cg_to_front", "inside the wheelbase"]);
 }
 

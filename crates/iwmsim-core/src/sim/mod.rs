@@ -311,6 +311,14 @@ impl ExternalInputs {
         };
         Self::VARS.iter().chain(own).collect()
     }
+
+    /// The inputs of a model of `corners` corners whose machine is `machine`: its machine's
+    /// ([`ExternalInputs::vars`]), then its vehicle's ([`ExternalInputs::vehicle_vars`]).
+    pub fn model_vars(machine: Option<MachineKind>, corners: usize) -> Vec<&'static InputVar> {
+        let mut vars = Self::vars(machine);
+        vars.extend(Self::vehicle_vars(corners));
+        vars
+    }
 }
 
 fn corner_brake<const C: usize>(i: &ExternalInputs) -> Option<f64> {
@@ -538,12 +546,9 @@ impl Simulation {
         each!(&self.model, m => m.columns())
     }
 
-    /// The external inputs of this model, in declaration order ([`ExternalInputs::vars`], then a
-    /// vehicle's own, [`ExternalInputs::vehicle_vars`]).
+    /// The external inputs of this model, in declaration order ([`ExternalInputs::model_vars`]).
     pub fn input_vars(&self) -> Vec<&'static InputVar> {
-        let mut vars = ExternalInputs::vars(self.corners()[0].machine().map(|m| m.kind()));
-        vars.extend(ExternalInputs::vehicle_vars(self.corners().len()));
-        vars
+        ExternalInputs::model_vars(self.corners()[0].machine().map(|m| m.kind()), self.corners().len())
     }
 
     /// A fresh run at the start of the lead-in.

@@ -43,9 +43,10 @@ pub fn model_description(resolved: &ResolvedScenario, plan: &Plan, vars: &ModelV
     let _ = writeln!(
         w,
         r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{guid}" description="{}" version="{version}" generationTool="iwmsim {version}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
-        xml_escape(&format!("iwmsim corner: {}", resolved.name)),
+        xml_escape(&format!("iwmsim {}: {}", super::model_kind(resolved), resolved.name)),
         xml_escape(&format!(
-            "In-wheel-motor EV corner (longitudinal-vertical dynamics, switched reluctance motor with UEMF), after 'Study of Longitudinal-Vertical Dynamics for In-Wheel Motor-Driven Electric Vehicles'. {}",
+            "In-wheel-motor EV {} (longitudinal-vertical dynamics, switched reluctance motor with UEMF), after 'Study of Longitudinal-Vertical Dynamics for In-Wheel Motor-Driven Electric Vehicles'. {}",
+            super::model_kind(resolved),
             resolved.description
         )),
     );

@@ -195,7 +195,6 @@ pub struct FmuReport {
 /// Writes the FMU of `resolved` to `out` (atomically: a failed write leaves no partial file),
 /// packing the shared library `binary`.
 pub fn write_fmu(resolved: &ResolvedScenario, binary: &Path, out: &Path) -> Result<FmuReport> {
-    crate::quarter_car_only(resolved, "the FMU")?;
     let text = scenario_file::to_toml(resolved.scenario())?;
     let vars = ModelVariables::new(resolved)?;
     // The instance reads the scenario back from the archive: it must see the same variables.
@@ -227,6 +226,16 @@ pub fn write_fmu(resolved: &ResolvedScenario, binary: &Path, out: &Path) -> Resu
     })
 }
 
+/// What the FMU models, in its name and description: `corner` (the quarter car), `half car`
+/// or `full vehicle`.
+pub fn model_kind(resolved: &ResolvedScenario) -> &'static str {
+    match resolved.vehicle.corners() {
+        1 => "corner",
+        2 => "half car",
+        _ => "full vehicle",
+    }
+}
+
 /// `documentation/index.html`: how the FMU behaves (its internal step `step` \[s\]) and every
 /// variable.
 fn documentation(resolved: &ResolvedScenario, vars: &ModelVariables, guid: &str, step: f64) -> String {
@@ -235,9 +244,9 @@ fn documentation(resolved: &ResolvedScenario, vars: &ModelVariables, guid: &str,
     let _ = write!(
         h,
         r#"<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>iwmsim corner FMU: {name}</title>
+<html lang="en"><head><meta charset="utf-8"><title>iwmsim {kind} FMU: {name}</title>
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;text-align:left;vertical-align:top}}code{{font-size:95%}}</style></head><body>
-<h1>iwmsim corner FMU: {name}</h1>
+<h1>iwmsim {kind} FMU: {name}</h1>
 <p>{description}</p>
 <p>FMI 2.0 Co-Simulation, model identifier <code>{MODEL_IDENTIFIER}</code>, GUID <code>{guid}</code>, iwmsim {version}.
 The scenario it was generated from, with every default filled in, is <a href="scenario.toml">scenario.toml</a>; the
@@ -255,7 +264,7 @@ keeps stepping instead: set it for masters that take <code>fmi2Discard</code> as
 stop time (Simulink).</li>
 <li><b>Inputs.</b> <code>brake_torque_cmd</code> is used with <code>brake.controller.kind = "external"</code>, <code>road_z</code>
 with <code>road.profile.kind = "external"</code>; <code>theta_on_deg</code>, <code>theta_off_deg</code> and <code>current_limit</code>
-override the chopping controller once set (until then the tunable parameters of the same name apply).</li>
+override the chopping controller once set (until then the tunable parameters of the same name apply).{corners}</li>
 <li><b>States.</b> <code>fmi2GetFMUstate</code>/<code>fmi2SetFMUstate</code> copy the whole run; a serialised state is the
 parameters, the inputs and the journal of the run, replayed on deserialisation (bit for bit the same state).</li>
 </ul>
@@ -263,6 +272,8 @@ parameters, the inputs and the journal of the run, replayed on deserialisation (
 <table><tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th><th>description</th></tr>
 "#,
         name = esc(&resolved.name),
+        kind = model_kind(resolved),
+        corners = corner_inputs(resolved),
         description = esc(&resolved.description),
         version = env!("CARGO_PKG_VERSION"),
     );
@@ -281,6 +292,25 @@ parameters, the inputs and the journal of the run, replayed on deserialisation (
     }
     h.push_str("</table></body></html>\n");
     h
+}
+
+/// The documentation's sentence on a vehicle's own inputs (nothing for the quarter car).
+fn corner_inputs(resolved: &ResolvedScenario) -> String {
+    let vars = iwmsim_core::ExternalInputs::vehicle_vars(resolved.vehicle.corners());
+    if vars.is_empty() {
+        return String::new();
+    }
+    let names: Vec<String> = vars.iter().filter(|v| v.name != "steer").map(|v| format!("<code>{}</code>", v.name)).collect();
+    let steer = if vars.iter().any(|v| v.name == "steer") {
+        " <code>steer</code> replaces the scenario's steering (open loop or driver) while set."
+    } else {
+        ""
+    };
+    format!(
+        " Each corner's own inputs ({}) replace the shared <code>brake_torque_cmd</code> and <code>motor_torque_demand</code> \
+         at that corner while set (a corner's brake command with its brake's <code>kind = \"external\"</code>).{steer}",
+        names.join(", ")
+    )
 }
 
 #[cfg(test)]

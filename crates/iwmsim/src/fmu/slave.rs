@@ -16,7 +16,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 
-use iwmsim_core::{Column, ExternalInputs, NoRecorder, ParamInfo, Sample, Stepper};
+use iwmsim_core::{Column, ExternalInputs, InputVar, NoRecorder, ParamInfo, Sample, Stepper};
 use serde::{Deserialize, Serialize};
 
 use super::variables::{BaseType, Causality, FmiVariability, ModelVariables, Role, Value};
@@ -50,21 +50,28 @@ pub enum StepStatus {
     Ended(f64),
 }
 
-/// Inputs in force, in the journal of a run: every declared input that has a value, by its
-/// name ([`ExternalInputs::all_vars`]).
+/// Inputs in force, in the journal of a run: every input that has a value, by its name
+/// ([`journaled`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct InputsRecord(BTreeMap<String, f64>);
 
+/// One declaration for each of [`ExternalInputs`]'s fields: every machine's inputs and the
+/// full vehicle's (a half car's `_f` and `_r` inputs are the same fields as `_fl` and `_fr`,
+/// and are journaled by those names).
+fn journaled() -> impl Iterator<Item = &'static InputVar> {
+    ExternalInputs::all_vars().chain(ExternalInputs::vehicle_vars(4))
+}
+
 impl From<ExternalInputs> for InputsRecord {
     fn from(e: ExternalInputs) -> Self {
-        Self(ExternalInputs::all_vars().filter_map(|v| v.get(&e).map(|x| (v.name.to_string(), x))).collect())
+        Self(journaled().filter_map(|v| v.get(&e).map(|x| (v.name.to_string(), x))).collect())
     }
 }
 
 impl From<&InputsRecord> for ExternalInputs {
     fn from(r: &InputsRecord) -> Self {
         let mut e = ExternalInputs::default();
-        for v in ExternalInputs::all_vars() {
+        for v in journaled() {
             v.set(&mut e, r.0.get(v.name).copied());
         }
         e
@@ -408,7 +415,8 @@ impl Slave {
         let structure = resolved.columns();
         if structure.len() != self.columns.len() || structure.iter().zip(self.columns.iter()).any(|(a, b)| a.name != b.name) {
             return Err(Error::Input(format!(
-                "suspension.structure = \"{}\" with a {}/{} motor changes the FMU's outputs (the structure's states, the motor's phase channels): generate an FMU of that structure and machine instead",
+                "vehicle.kind = \"{}\", suspension.structure = \"{}\" with a {}/{} motor changes the FMU's outputs (the vehicle's corners, the structure's states, the motor's phase channels): generate an FMU of that vehicle, structure and machine instead",
+                resolved.vehicle.as_str(),
                 resolved.suspension.structure.as_str(),
                 resolved.motor.srm.stator_poles,
                 resolved.motor.srm.rotor_poles

@@ -1,7 +1,9 @@
 //! The FMU's variables, generated from the library's one metadata declaration: every scalar
 //! scenario parameter ([`iwmsim_core::PARAMS`], named by its scenario path, with the resolved
 //! scenario's value as `start`), the external inputs of the model's machine
-//! ([`ExternalInputs::vars`], bound through their declarations' accessors) and every
+//! ([`ExternalInputs::vars`]) and of its vehicle (each corner's brake torque command and motor
+//! torque demand and the steering, [`ExternalInputs::vehicle_vars`]), bound through their
+//! declarations' accessors, and every
 //! time-series channel ([`iwmsim_core::Simulation::columns`], named as in `timeseries.csv`
 //! without the unit).
 //!
@@ -163,10 +165,11 @@ pub struct Variable {
     pub role: Role,
 }
 
-/// The inputs of `resolved`'s model ([`ExternalInputs::vars`] of its machine).
+/// The inputs of `resolved`'s model ([`ExternalInputs::model_vars`] of its machine and its
+/// vehicle).
 pub fn inputs_of(resolved: &ResolvedScenario) -> Vec<&'static InputVar> {
     let motor = &resolved.motor;
-    ExternalInputs::vars(motor.enabled.then_some(motor.kind))
+    ExternalInputs::model_vars(motor.enabled.then_some(motor.kind), resolved.vehicle.corners())
 }
 
 /// The parameters that can change between steps: those an input overrides (the SRM chopper's
