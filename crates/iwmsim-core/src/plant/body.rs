@@ -418,6 +418,31 @@ impl Body {
         f.f_y = x * sin + y * cos;
     }
 
+    /// The pitch moment of corner `m`'s forces `f` (in the body's frame) beyond its
+    /// suspension's, at the longitudinal acceleration `a` \[m/s²\] with the slope's `g sin α`:
+    /// the horizontal force the wheel carrier passes at the wheel centre, `d_c` below the centre
+    /// of mass, less what the carrier's own mass takes, and the wheel torque's reaction, as
+    /// (that force's moment, the torque) \[N·m\] (module docs).
+    #[inline(always)]
+    pub(crate) fn wheel_pitch(f: &CornerForces, m: &MountPoint, a: f64) -> (f64, f64) {
+        ((f.f_x + f.f_ul - m.unsprung * a) * m.depth, f.t_w)
+    }
+
+    /// The roll moment of corner `m`'s forces `f` beyond its suspension's, at the lateral
+    /// acceleration `a_y` \[m/s²\]: the lateral force at the wheel centre less what the carrier's
+    /// mass takes, and the lateral force's moment at the ground about the wheel centre, as (the
+    /// first, the second) \[N·m\].
+    #[inline(always)]
+    pub(crate) fn wheel_roll(f: &CornerForces, m: &MountPoint, a_y: f64) -> (f64, f64) {
+        ((f.f_y - m.unsprung * a_y) * m.depth, f.f_y * m.radius)
+    }
+
+    /// g sin α — what the slope adds to the longitudinal acceleration a wheel carrier's mass
+    /// takes \[m/s²\].
+    pub(crate) fn slope_accel(&self) -> f64 {
+        self.g_slope
+    }
+
     /// F_air — air drag at speed `v` \[m/s\] \[N\].
     #[inline(always)]
     pub fn air_drag(&self, v: f64) -> f64 {
@@ -453,7 +478,8 @@ impl Body {
                     // accelerating frame on the slope.
                     let a = accel + self.g_slope;
                     for (f, m) in forces.iter().zip(&p.mounts) {
-                        moment += f.f_z * m.x + (f.f_x + f.f_ul - m.unsprung * a) * m.depth + f.t_w;
+                        let (depth, torque) = Self::wheel_pitch(f, m, a);
+                        moment += f.f_z * m.x + depth + torque;
                     }
                 }
                 moment / p.inertia
@@ -483,7 +509,8 @@ impl Body {
             for (f, m) in forces.iter().zip(mounts) {
                 // The carrier, which only slides vertically on the body, also passes the moment
                 // of the lateral force at the ground about the wheel centre, F_y R_c.
-                moment += f.f_z * m.y + (f.f_y - m.unsprung * lateral_accel) * m.depth + f.f_y * m.radius;
+                let (depth, contact) = Self::wheel_roll(f, m, lateral_accel);
+                moment += f.f_z * m.y + depth + contact;
             }
             moment / plane.roll_inertia
         };

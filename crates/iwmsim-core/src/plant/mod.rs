@@ -9,11 +9,13 @@
 
 pub mod body;
 pub mod corner;
+pub mod energy;
 pub mod linear;
 pub mod transient;
 
 pub use body::{Aero, AntiRollBar, BODY_LEN, Body, BodyOutputs, BodyState, MountPoint, Pitch, Plane};
 pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, Inputs, TireParams, Wheel, WheelVelocity};
+pub use energy::{PowerFlows, StoredEnergy};
 pub use linear::{LinearCorner, VehicleLinearModel};
 
 use crate::control::Measurements;

@@ -43,7 +43,7 @@ pub(crate) use run::{CornerControl, Model, Run};
 use crate::error::Result;
 use crate::metrics::{Metrics, Warning};
 use crate::motor::{MachineControl, MachineKind};
-use crate::plant::{Body, Corner, Inputs};
+use crate::plant::{Body, Corner, Inputs, PowerFlows, StoredEnergy};
 use crate::series::Column;
 
 /// What the measurement window of a run is.
@@ -625,6 +625,13 @@ impl Stepper {
     /// The inputs held over the last step, per corner (written by the controllers).
     pub fn held_inputs(&self) -> &[Inputs] {
         each_run!(&self.run, r => r.held_inputs())
+    }
+
+    /// The mechanical energy stored at the current state and the power of every force, with
+    /// the inputs held over the last step ([`crate::plant::energy`]): where the speed is free
+    /// (not in the lead-in or an idle cruise), the flows' sum is the rate of the stored energy.
+    pub fn energy(&self) -> (StoredEnergy, PowerFlows) {
+        each_run!(&self.run, r => r.energy())
     }
 
     /// The external inputs in force.

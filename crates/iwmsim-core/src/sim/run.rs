@@ -16,7 +16,7 @@ use crate::motor::srm::ChoppingParams;
 use crate::motor::srm::converter::as_input_error;
 use crate::motor::{Machine, MachineControl};
 use crate::params::invalid;
-use crate::plant::{Inputs, Plant, PlantOutputs, PlantState, StateLimits};
+use crate::plant::{Inputs, Plant, PlantOutputs, PlantState, PowerFlows, StateLimits, StoredEnergy};
 use crate::series::{Column, corner_suffixes, vehicle_columns};
 
 /// A corner's controllers: its brake, its machine's, and its drive in a driven window.
@@ -225,6 +225,12 @@ impl<const N: usize> Run<N> {
     /// The inputs held over the last step, per corner.
     pub fn held_inputs(&self) -> &[Inputs] {
         &self.u
+    }
+
+    /// The stored energy and the power flows at the current state, with the inputs held over
+    /// the last step ([`crate::plant::energy`]).
+    pub fn energy(&self) -> (StoredEnergy, PowerFlows) {
+        (self.plant.stored_energy(&self.s), self.plant.power_flows(&self.s, &self.u))
     }
 
     /// The external inputs in force.

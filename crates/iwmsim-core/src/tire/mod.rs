@@ -233,6 +233,17 @@ pub fn tire_forces(load: TireLoad, f_z0: f64, k_t: f64, c_t: f64, compression: f
     }
 }
 
+/// The tire spring's force \[N\] at compression `d` = z_r − z_w \[m\]: the slope of its potential
+/// (the suspension's stored energy), `k_t d`, saturating at −F_z0 once a `Dynamic` tyre lifts
+/// off. What [`tire_forces`] gives beyond it is the tyre's vertical damping.
+#[inline]
+pub fn tire_spring_force(load: TireLoad, f_z0: f64, k_t: f64, d: f64) -> f64 {
+    match load {
+        TireLoad::Static => k_t * d,
+        TireLoad::Dynamic => fmax(k_t * d, -f_z0),
+    }
+}
+
 /// Which friction model a tyre uses (`tire.kind`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -3,6 +3,7 @@
 #![allow(clippy::field_reassign_with_default)]
 
 mod braking;
+mod energy;
 mod full_car;
 mod half_car;
 mod structure;
