@@ -529,6 +529,25 @@ impl Simulation {
         Ok(d)
     }
 
+    /// The mechanical energy ledger at the current state (`Stepper::energy`): `stored_j`, the
+    /// stored energy's parts and total \[J\], and `power_w`, every force's power into the system
+    /// and their sum \[W\], with the inputs held over the last step.
+    fn energy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (stored, flows) = self.st()?.energy();
+        let (e, p, d) = (PyDict::new(py), PyDict::new(py), PyDict::new(py));
+        for (name, value) in stored.named() {
+            e.set_item(name, value)?;
+        }
+        e.set_item("total", stored.total())?;
+        for (name, value) in flows.named() {
+            p.set_item(name, value)?;
+        }
+        p.set_item("total", flows.total())?;
+        d.set_item("stored_j", e)?;
+        d.set_item("power_w", p)?;
+        Ok(d)
+    }
+
     /// The units of the channels, by name.
     #[getter]
     fn units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

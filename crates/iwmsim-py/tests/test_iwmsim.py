@@ -311,6 +311,29 @@ def test_a_full_vehicle_runs_with_every_corners_channels():
         assert name in r.timeseries
 
 
+def test_the_energy_ledger_balances_a_half_cars_stop():
+    """The stepping API's energy ledger: over the first 0.2 s of a half car's ABS stop on a rough
+    road, the trapezoid integral of the total power over every step equals the change of the
+    stored energy within 1e-3 of the brakes' work (the library's test holds every manoeuvre to
+    1e-3 over the whole window)."""
+    sim = iwmsim.Simulation(set={"vehicle.kind": "half", "suspension.structure": "dvas", "road.profile.class": "C", "manoeuvre.lead_in_s": 0.1})
+    sim.advance_to(0.0)
+    sim.step()
+    ledger = sim.energy()
+    assert set(ledger["power_w"]) >= {"brakes", "tyre_slip", "body_moments", "total"}
+    e0, p0, t0 = ledger["stored_j"]["total"], ledger["power_w"], sim.time
+    work, brakes = 0.0, 0.0
+    while sim.time < 0.2:
+        sim.step()
+        p1 = sim.energy()["power_w"]
+        work += 0.5 * (p0["total"] + p1["total"]) * (sim.time - t0)
+        brakes += 0.5 * (p0["brakes"] + p1["brakes"]) * (sim.time - t0)
+        p0, t0 = p1, sim.time
+    de = sim.energy()["stored_j"]["total"] - e0
+    assert brakes < -1e3, "the brakes work"
+    assert abs(de - work) < 1e-3 * abs(brakes), (de, work, brakes)
+
+
 def test_a_vehicles_corners_take_their_own_inputs():
     """Each corner's own brake command reaches only its corner: the left wheels braked, the
     right ones rolling, and the car yaws to the left (toward the braked side); an input the

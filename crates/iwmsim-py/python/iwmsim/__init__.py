@@ -295,6 +295,16 @@ class Simulation:
         """Every time-series channel at the current state, by name (SI units, ``units``)."""
         return dict(self._sim.outputs)
 
+    def energy(self) -> dict:
+        """The mechanical energy ledger at the current state (docs/MODEL.md §16, "The energy
+        ledger"): ``stored_j``, the stored energy by part (``body``, ``wheels``, ``vertical``,
+        ``slope``) and its ``total`` [J], and ``power_w``, the power of every force into the
+        system (``motors``, ``brakes``, ``tyre_slip``, ``rolling``, ``aero``, ``dampers``,
+        ``tyre_damping``, ``road``, ``uemf``, ``body_moments``) and its ``total`` [W]. Where the
+        speed is free (not the lead-in or an idle cruise) the total power is the rate of the
+        total stored energy."""
+        return {k: dict(v) for k, v in self._sim.energy().items()}
+
     @property
     def inputs(self) -> dict:
         """The external inputs in force; assign a dict (missing keys take their defaults)."""
