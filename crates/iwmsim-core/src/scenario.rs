@@ -418,6 +418,7 @@ impl Scenario {
             BrakeControllerSpec::None => ResolvedBrake::None,
             BrakeControllerSpec::Constant { torque } => ResolvedBrake::Constant { torque: *torque },
             BrakeControllerSpec::External => ResolvedBrake::External,
+            BrakeControllerSpec::LoadProportional { braking_rate } => ResolvedBrake::LoadProportional { rate: *braking_rate },
             BrakeControllerSpec::AbsPid(p) => {
                 let target = p.target_slip.unwrap_or(surface_slip);
                 p.target_slip = Some(target);
@@ -560,6 +561,7 @@ impl Scenario {
         match *controller {
             BrakeControllerSpec::None | BrakeControllerSpec::External => {}
             BrakeControllerSpec::Constant { torque } => check("brake.controller.torque", torque)?,
+            BrakeControllerSpec::LoadProportional { braking_rate } => check("brake.controller.braking_rate", braking_rate)?,
             BrakeControllerSpec::AbsPid(p) => p.validate("brake.controller")?,
         }
         motor.validate("motor")?;
@@ -630,6 +632,8 @@ pub(crate) enum ResolvedBrake {
     Constant { torque: f64 },
     /// Commanded from outside.
     External,
+    /// In proportion to each wheel's tyre load, at braking rate `rate` \[–\].
+    LoadProportional { rate: f64 },
     /// The slip PID with its target slip λ*.
     AbsPid { params: SlipPidParams, target: f64 },
 }

@@ -158,6 +158,15 @@ pub enum BrakeControllerSpec {
     },
     /// Slip-tracking PID ABS (paper Eq. 17).
     AbsPid(SlipPidParams),
+    /// Open-loop braking in proportion to each wheel's tyre load, the ideal brake distribution:
+    /// every wheel commands `z F_z R_e` (clamped to the actuator's limit) from its own load
+    /// `F_z` as it moves, so that every tyre asks the same friction `z` of the road whatever the
+    /// load transfer (docs/MODEL.md §6).
+    LoadProportional {
+        /// z — the braking rate, the deceleration demanded over g \[–\] (default: 0.5).
+        #[serde(default = "default_braking_rate")]
+        braking_rate: f64,
+    },
     /// The command comes from outside, through the stepping API's input `brake_torque_cmd`
     /// (co-simulation, a controller under test), applied at every step from the brake onset.
     External,
@@ -165,6 +174,10 @@ pub enum BrakeControllerSpec {
 
 fn default_constant_torque() -> f64 {
     3000.0
+}
+
+fn default_braking_rate() -> f64 {
+    0.5
 }
 
 impl Default for BrakeControllerSpec {
@@ -254,6 +267,29 @@ impl Controller for ConstantBrake {
     }
 }
 
+/// Load-proportional braking (the ideal distribution): the command `−z F_z R_e`, clamped to
+/// the actuator's limit, from the wheel's tyre load `F_z` that the run writes into it before
+/// each sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadProportionalBrake {
+    /// z — the braking rate \[–\].
+    pub rate: f64,
+    /// R_e — the effective rolling radius \[m\].
+    pub r_e: f64,
+    /// T_max — the actuator's limit \[N·m\].
+    pub torque_max: f64,
+    /// F_z — the tyre load at the sample \[N\].
+    pub load: f64,
+}
+
+impl Controller for LoadProportionalBrake {
+    type Command = f64;
+
+    fn sample(&mut self, _m: &Measurements, command: &mut f64) {
+        *command = -(self.rate * self.load * self.r_e).clamp(0.0, self.torque_max);
+    }
+}
+
 /// A built brake controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum BrakeController {
@@ -263,6 +299,8 @@ pub enum BrakeController {
     Constant(ConstantBrake),
     /// ABS.
     AbsPid(SlipPid),
+    /// In proportion to the tyre load.
+    LoadProportional(LoadProportionalBrake),
     /// An external command, written into it between steps by the stepping API.
     External(ConstantBrake),
 }
@@ -275,6 +313,7 @@ impl Controller for BrakeController {
             BrakeController::None => *command = 0.0,
             BrakeController::Constant(c) => c.sample(m, command),
             BrakeController::AbsPid(c) => c.sample(m, command),
+            BrakeController::LoadProportional(c) => c.sample(m, command),
             BrakeController::External(c) => c.sample(m, command),
         }
     }

@@ -12,7 +12,7 @@ pub mod brake;
 pub mod drive;
 pub mod steer;
 
-pub use brake::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, SlipPid, SlipPidParams};
+pub use brake::{Actuator, BrakeController, BrakeControllerSpec, ConstantBrake, LoadProportionalBrake, SlipPid, SlipPidParams};
 pub use drive::{DriveController, DriveDemand, DriveGains, TorqueEnvelope, TractionGains};
 pub use steer::{OpenLoopSteer, Path, PathDriver, Steering};
 

@@ -240,7 +240,14 @@ pub const PARAMS: &[ParamInfo] = &[
     p("aero.cd", "C_d", "-", Range(0.0, 5.0), "drag coefficient", "docs/MODEL.md §2"),
     p("aero.area", "A", "m^2", Range(0.0, 20.0), "frontal area carried by the corner (2.2/4)", "docs/MODEL.md §2"),
     // ---- brake
-    p("brake.controller.kind", "", "", Choice(&["abs_pid", "constant", "none", "external"]), "hydraulic brake controller", "paper Eq. 17"),
+    p(
+        "brake.controller.kind",
+        "",
+        "",
+        Choice(&["abs_pid", "constant", "load_proportional", "none", "external"]),
+        "hydraulic brake controller",
+        "paper Eq. 17",
+    ),
     v("abs_pid", "brake.controller.kp", "K_P", "N*m", Range(0.0, 1e8), "proportional gain per unit slip", "docs/MODEL.md §6 (tuned)"),
     v("abs_pid", "brake.controller.ki", "K_I", "N*m/s", Range(0.0, 1e10), "integral gain per unit slip", "docs/MODEL.md §6 (tuned)"),
     v("abs_pid", "brake.controller.kd", "K_D", "N*m*s", Range(0.0, 1e6), "derivative gain per unit slip", "docs/MODEL.md §6 (tuned)"),
@@ -300,6 +307,15 @@ pub const PARAMS: &[ParamInfo] = &[
         "docs/MODEL.md §6 (tau ln 2)",
     ),
     v("constant", "brake.controller.torque", "|T|", "N*m", Range(0.0, 1e5), "constant brake torque magnitude from the onset", "-"),
+    v(
+        "load_proportional",
+        "brake.controller.braking_rate",
+        "z",
+        "-",
+        Range(0.01, 2.0),
+        "deceleration demanded over g: each wheel commands z F_z R_e from its own tyre load (the ideal distribution)",
+        "docs/MODEL.md §6",
+    ),
     p("brake.actuator.tau", "tau", "s", Range(0.0, 1.0), "hydraulic actuator lag (0: ideal)", "docs/MODEL.md §6"),
     p("brake.actuator.torque_max", "T_max", "N*m", Range(1.0, 1e5), "largest brake torque magnitude", "docs/MODEL.md §6"),
     // ---- motor

@@ -574,6 +574,16 @@ impl Corner {
         (forces, outputs)
     }
 
+    /// F_z — the tyre's normal load \[N\] at state `s`, the body at `x` \[m\] moving at `v`
+    /// \[m/s\]: what its friction uses (the static load under `tire.load = "static"`).
+    pub fn tire_load(&self, s: &CornerState, x: f64, v: f64) -> f64 {
+        let (q, dq_dx) = self.road.sample(self.road_position(x));
+        let road = RoadInput { z: q, vz: dq_dx * v };
+        let mut dvert = [0.0; CORNER_VERTICAL_LEN];
+        // The tyre's force depends on the tyre's body and the road only (not the mount).
+        self.suspension.corner_derivative(&s.vertical, Mount::default(), road, 0.0, self.tire.load, self.f_z0, &mut dvert).1.f_z
+    }
+
     /// F_roll — rolling resistance \[N\] at speed `v` \[m/s\] under the normal load `f_z` \[N\]
     /// with the tire force `f_x` \[N\]: f_r F_z, faded in over v_roll; with a Magic Formula
     /// tyre the file's rolling resistance moment over the rolling radius, −M_y/R_e.

@@ -4,7 +4,7 @@
 
 use super::shared::LeadInKey;
 use super::{CornerControl, Model, Plan, Simulation, Window};
-use crate::control::{BrakeController, ConstantBrake, DriveController, DriveDemand, Sampled, SlipPid, whole_steps};
+use crate::control::{BrakeController, ConstantBrake, DriveController, DriveDemand, LoadProportionalBrake, Sampled, SlipPid, whole_steps};
 use crate::error::Result;
 use crate::motor::srm::{ChoppingParams, CurrentChopper, Srm, SrmDrive, stability_ratio};
 use crate::motor::{Machine, MachineControl, MachineKind, MapMachine, MotorMode, SrmControl};
@@ -176,6 +176,10 @@ impl ResolvedScenario {
                 (BrakeController::Constant(ConstantBrake { command: -torque.min(torque_max) }), dt, "simulation.dt")
             }
             ResolvedBrake::External => (BrakeController::External(ConstantBrake { command: 0.0 }), dt, "simulation.dt"),
+            ResolvedBrake::LoadProportional { rate } => {
+                let brake = LoadProportionalBrake { rate, r_e: s.quarter_car.r_e, torque_max, load: f_z0 };
+                (BrakeController::LoadProportional(brake), dt, "simulation.dt")
+            }
             ResolvedBrake::AbsPid { params, target } => {
                 // T_ff = μ(λ*) F_z0 R_e: the brake torque that holds the target slip on this surface.
                 let feedforward = self.friction.mu(target, f_z0) * f_z0 * s.quarter_car.r_e;

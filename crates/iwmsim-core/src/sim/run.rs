@@ -411,8 +411,12 @@ impl<const N: usize> Run<N> {
             let m = self.plant.measure(c, t, s, self.u[c].steer);
             if braking {
                 let ctl = &mut self.controls[c];
-                if let BrakeController::External(b) = &mut ctl.brake.controller {
-                    b.command = self.inputs.brake_torque_cmd_at(c).clamp(-self.plant.corners[c].actuator.torque_max, 0.0);
+                match &mut ctl.brake.controller {
+                    BrakeController::External(b) => {
+                        b.command = self.inputs.brake_torque_cmd_at(c).clamp(-self.plant.corners[c].actuator.torque_max, 0.0);
+                    }
+                    BrakeController::LoadProportional(b) => b.load = self.plant.corners[c].tire_load(&s.corners[c], s.body.x, s.body.v),
+                    _ => {}
                 }
                 ctl.brake.tick(w, &m, &mut self.u[c].brake_torque_cmd);
             }

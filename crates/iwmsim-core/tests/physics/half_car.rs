@@ -261,3 +261,77 @@ fn each_axle_may_have_its_own_structure_and_spring() {
         assert!(e.contains(field), "{field}: {e}");
     }
 }
+
+/// The load-proportional brake (`brake.controller.kind = "load_proportional"`, the ideal
+/// distribution): each wheel commands z F_z R_e from its own tyre load as it moves. Once the
+/// pitch has settled in a z = 0.5 stop of a half car (a = 1.2 m; machines, rolling resistance and
+/// air drag off) the front and rear tyres ask the same friction of the road, F_x/F_z = z less
+/// each wheel's own spin-down, J (1 − λ) a / (R² F_z), within 2e-3 (closed form), though the
+/// load transfer has moved about a fifth of the rear's load to the front; the car
+/// decelerates at z Σ F_z / (M + Σ J (1 − λ) / R²) within 0.5 % (closed form: the wheels'
+/// spin-down takes its share of the brake torque; Σ F_z is M g but for the body's remaining
+/// heave). The same total torque split equally between the axles
+/// asks the rear tyres for far more friction than the front's.
+#[test]
+fn the_load_proportional_brake_asks_every_tyre_the_same_friction() {
+    let z = 0.5;
+    let scenario = |controller: BrakeControllerSpec| {
+        let mut s = Scenario::default();
+        s.road.profile = ProfileSpec::Flat;
+        s.motor.enabled = false;
+        s.tire.rolling_resistance = 0.0;
+        s.aero.cd = 0.0;
+        s.suspension.structure = Structure::Dvas;
+        s.brake.controller = controller;
+        s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 80.0, lead_in_s: 0.2 };
+        half(&mut s, |h| h.cg_to_front = Some(1.2));
+        s
+    };
+    for bad in [0.0, 3.0, f64::NAN] {
+        let err = scenario(BrakeControllerSpec::LoadProportional { braking_rate: bad }).build().unwrap_err().to_string();
+        assert!(err.contains("brake.controller.braking_rate"), "{bad}: {err}");
+    }
+    let sim = scenario(BrakeControllerSpec::LoadProportional { braking_rate: z }).build().unwrap();
+    let mut rec = VecRecorder::default();
+    sim.run(&mut rec).unwrap();
+    // Settled: 1.5 s into the stop (about 3.9 s long).
+    let x = rec.samples.iter().find(|x| x.t >= 1.5).unwrap();
+    let usage = |c: usize| x.corners[c].outputs.f_x / x.corners[c].outputs.vertical.f_z;
+    let (front, rear) = (usage(0), usage(1));
+    let loads: Vec<f64> = sim.corners().iter().map(|c| c.static_load()).collect();
+    let moved = x.corners[0].outputs.vertical.f_z - loads[0];
+    assert!(moved > 0.15 * loads[1], "the load transfer {moved} N of the rear's {} N", loads[1]);
+    // J (1 − λ) / R² — what each wheel's spin-down adds to the translating mass.
+    let spin = |c: usize| {
+        let car = sim.corners()[c].suspension().car();
+        car.j_wheel * (1.0 - x.corners[c].outputs.slip.abs()) / (car.r_e * car.r_e)
+    };
+    let m = sim.body().mass();
+    // The tyres' loads sum to M g less what the body's remaining heave takes.
+    let load: f64 = (0..2).map(|c| x.corners[c].outputs.vertical.f_z).sum();
+    let expected = z * load / (m + spin(0) + spin(1));
+    let decel = -x.body_outputs.accel;
+    assert!((decel / expected - 1.0).abs() < 5e-3, "deceleration {decel} against {expected}");
+    // Each tyre asks z of the road less its wheel's spin-down, J (1 − λ) a / (R² F_z): the
+    // same z at both axles up to that.
+    for (c, asked) in [front, rear].into_iter().enumerate() {
+        let closed = -z + spin(c) * decel / x.corners[c].outputs.vertical.f_z;
+        assert!((asked - closed).abs() < 2e-3, "corner {c}: F_x/F_z {asked} against {closed}");
+        eprintln!("corner {c}: F_x/F_z {asked:.5}, closed form {closed:.5}");
+    }
+
+    // The same total torque, half at each axle: the rear tyres asked for far more.
+    let total = -(x.corners[0].state.hydraulic_torque + x.corners[1].state.hydraulic_torque);
+    let (_, equal) = super::record(&scenario(BrakeControllerSpec::Constant { torque: total / 2.0 }));
+    let y = equal.iter().find(|y| y.t >= 1.5).unwrap();
+    let usage = |c: usize| y.corners[c].outputs.f_x / y.corners[c].outputs.vertical.f_z;
+    assert!(usage(1) / usage(0) > 1.3, "an equal split: front {}, rear {}", usage(0), usage(1));
+    eprintln!(
+        "load-proportional: F_x/F_z front {front:.4}, rear {rear:.4}; deceleration {:.4} m/s² ({:+.2e} of the closed form); \
+         the load transfer {moved:.0} N; an equal split: front {:.4}, rear {:.4}",
+        -x.body_outputs.accel,
+        -x.body_outputs.accel / expected - 1.0,
+        usage(0),
+        usage(1)
+    );
+}
