@@ -108,15 +108,17 @@ def run(argv: list[str] | str, cwd: Path, where: str, env: dict, shell: bool = F
 
 def toml_file(lines: list[str], where: str, cwd: Path, env: dict) -> None:
     text = "\n".join(lines) + "\n"
+    # Each snippet its own output folder (a doc may hold several problems or sweeps).
+    line = where.rsplit(":", 1)[-1]
     if re.search(r"^\[\[objective\]\]", text, re.M):
         (cwd / "problems").mkdir(exist_ok=True)
         path = cwd / "problems" / "snippet.toml"  # `scenario = "../scenarios/..."` resolves
         path.write_text(text)
-        run([str(BIN), "optimize", str(path), "-q", "--out", "snippet-optimization"], cwd, where, env)
+        run([str(BIN), "optimize", str(path), "-q", "--out", f"snippet-optimization-{line}"], cwd, where, env)
     elif re.search(r"^\[(grid|zip|sample|set)\]", text, re.M):
         path = cwd / "snippet-sweep.toml"
         path.write_text(text)
-        run([str(BIN), "sweep", str(path), "-q", "--shard", "1/100000", "--out", "snippet-sweep"], cwd, where, env)
+        run([str(BIN), "sweep", str(path), "-q", "--shard", "1/100000", "--out", f"snippet-sweep-{line}"], cwd, where, env)
     elif re.search(r"^\[(vehicle|quarter_car|suspension|road|tire|brake|motor|manoeuvre|simulation|aero)[.\]]", text, re.M):
         # A scenario, or the part of one a section shows: it must resolve and build.
         path = cwd / "snippet-scenario.toml"

@@ -91,7 +91,7 @@ pub fn quarter_car_only(resolved: &ResolvedScenario, what: &str) -> Result<()> {
             value: format!("\"{}\"", resolved.vehicle.as_str()),
             unit: String::new(),
             expected: format!(
-                "\"quarter\" here: {what} models the quarter car only so far (`iwmsim run`, `check`, `plot`, `compare`, `accuracy`, `modes`, `frf`, `sweep` take a vehicle, as do the stepping API in Rust and the Python package's `run`, `Simulation`, `modes`, `frf` and `sweep`; docs/MODEL.md §15)"
+                "\"quarter\" here: {what} models the quarter car only so far (`iwmsim run`, `check`, `plot`, `compare`, `accuracy`, `modes`, `frf`, `sweep`, `fmu` and `optimize` take a vehicle, as do the stepping API in Rust and the Python package's `run`, `Simulation`, `modes`, `frf`, `sweep` and `optimize`; docs/MODEL.md §15)"
             ),
         },
     })

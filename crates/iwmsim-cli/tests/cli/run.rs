@@ -469,9 +469,9 @@ fn an_unstable_motor_is_refused_unless_allowed() {
 
 /// A half car runs from a scenario file: every corner's lines on the console, the corner
 /// channels suffixed after the body's and the pitch in the time series, every corner's metrics
-/// and the pitch in the summary, and a dashboard with a line per corner; `modes`, `frf` and
-/// `fmu` take it; a geometry that cannot stand is refused by name by `check` and `run`, writing
-/// nothing.
+/// and the pitch in the summary, and a dashboard with a line per corner; `modes`, `frf`, `fmu`
+/// and `optimize` take it (a quarter car's figure refused by name, writing nothing); a geometry
+/// that cannot stand is refused by name by `check` and `run`, writing nothing.
 #[test]
 fn a_half_car_runs_and_what_models_a_quarter_car_refuses_it() {
     let tmp = tempfile::tempdir().unwrap();
@@ -512,6 +512,23 @@ fn a_half_car_runs_and_what_models_a_quarter_car_refuses_it() {
     let o = iwmsim(&["fmu", "half.toml", "--out", "h.fmu"], d);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("10 inputs"), "{}", String::from_utf8_lossy(&o.stdout));
+    // `optimize` on the half car: its figures are the runs' metrics, each corner's suffixed.
+    let problem = "scenario = \"half.toml\"\n[set]\n\"manoeuvre.speed_kmh\" = 30.0\n\"manoeuvre.lead_in_s\" = 0.2\n\
+                   [parameters]\n\"vehicle.cg_height\" = [0.4, 0.7]\n[[objective]]\nname = \"stop\"\n\
+                   minimize = { braking_distance_m = 1.0 }\n[[constraint]]\nfigure = \"min_air_gap_m_r\"\nmin = 1e-4\n\
+                   [swarm]\nparticles = 2\niterations = 1\n";
+    std::fs::write(d.join("p.toml"), problem).unwrap();
+    let o = iwmsim(&["optimize", "p.toml", "--out", "opt"], d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let history = std::fs::read_to_string(d.join("opt/history.csv")).unwrap();
+    assert!(history.lines().next().unwrap().contains("min_air_gap_m_r") && history.lines().count() > 2, "{history}");
+    assert!(d.join("opt/best.toml").is_file());
+    // A quarter car's figure is refused by name on a vehicle, before anything is written.
+    std::fs::write(d.join("q.toml"), problem.replace("braking_distance_m", "\"linear.sma_rms_m_s2\"")).unwrap();
+    let o = iwmsim(&["optimize", "q.toml", "--out", "opt2"], d);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("`linear.sma_rms_m_s2` is the quarter car's") && stderr(&o).contains("min_air_gap_m_f`"), "{}", stderr(&o));
+    assert!(!d.join("opt2").exists());
     bad("[vehicle]\nkind = \"half\"\ncg_to_front = 3.0\n", &["vehicle.cg_to_front", "inside the wheelbase"]);
 }
 

@@ -46,9 +46,7 @@ impl Problem {
         if let Some(s) = seed {
             o.push(Override::new("seed", s as i64));
         }
-        let resolved = scenario_file::resolve(&self.base, &o)?;
-        crate::quarter_car_only(&resolved, "`optimize`")?;
-        Ok(resolved)
+        scenario_file::resolve(&self.base, &o)
     }
 
     /// The objective values and violation of a point's figures.
@@ -105,11 +103,13 @@ impl Problem {
                     Some(_) => run_summary(&self.resolve_at(x, *seed)?),
                 })
                 .collect();
-            let runs: Vec<Value> = runs.into_iter().collect::<Result<_>>()?;
+            // A vehicle's corners' metrics by their suffixed names (a quarter car's are flat).
+            let runs: Vec<serde_json::Map<String, Value>> =
+                runs.into_iter().map(|r| r.map(|r| crate::sweep::flat_table(&r["metrics"]))).collect::<Result<_>>()?;
             for f in wanted(Kind::Run) {
                 let mut sum = 0.0;
                 for (s, r) in seeds.iter().zip(&runs) {
-                    let v = &r["metrics"][f.as_str()];
+                    let v = r.get(f.as_str()).unwrap_or(&Value::Null);
                     let seed = s.map_or_else(|| "the scenario's seed".to_string(), |s| format!("seed {s}"));
                     sum += v.as_f64().ok_or_else(|| {
                         Error::Input(format!(

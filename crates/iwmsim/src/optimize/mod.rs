@@ -278,6 +278,8 @@ impl Problem {
             (None, None) => Source::Default,
         };
         let fixed: Vec<Override> = crate::overrides::of_table(&spec.set);
+        // A vehicle's figures are its runs' metrics, each corner's with its suffix.
+        let corners = scenario_file::resolve(&base, &fixed)?.vehicle.corners();
         let (mut paths, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new());
         let mut log = Vec::new();
         for (path, range) in &spec.parameters {
@@ -322,9 +324,15 @@ impl Problem {
                 "method = \"cmaes\" optimises one objective: give one [[objective]], or method = \"pso\" for a Pareto front".into()
             ));
         }
-        let known = figure_names();
+        let known = if corners == 1 { figure_names() } else { crate::sweep::vehicle_metric_names(corners) };
         let mut figures: Vec<String> = Vec::new();
         let mut check = |f: &str, context: String| -> Result<()> {
+            if corners > 1 && kind(f) != Kind::Run && figure_names().iter().any(|k| k == f) {
+                return Err(bad(format!(
+                    "{context}: figure `{f}` is the quarter car's (its linear model, stability or machine map); a vehicle's figures are its runs' metrics, each corner's with its suffix (`{}`)",
+                    if corners == 2 { "min_air_gap_m_f" } else { "min_air_gap_m_fl" }
+                )));
+            }
             if !known.iter().any(|k| k == f) {
                 return Err(bad(format!(
                     "{context}: unknown figure `{f}`{}",

@@ -27,9 +27,17 @@ fn metric_cells(metrics: Option<&iwmsim_core::Metrics>, names: &[String]) -> Vec
 /// its corner's side by side); a vehicle's with each corner's metrics under their names and
 /// the corner's suffix (`min_air_gap_m_fl`), after the vehicle's.
 fn flat_metrics(m: &iwmsim_core::Metrics) -> serde_json::Map<String, serde_json::Value> {
-    let Ok(serde_json::Value::Object(mut table)) = serde_json::to_value(m) else { return Default::default() };
+    serde_json::to_value(m).map(|v| flat_table(&v)).unwrap_or_default()
+}
+
+/// The metrics as `summary.json` writes them (its `metrics` object) as one flat table: a
+/// vehicle's corners' metrics under their names and the corner's suffix (`min_air_gap_m_fl`),
+/// after the vehicle's; a quarter car's as they are.
+pub fn flat_table(metrics: &serde_json::Value) -> serde_json::Map<String, serde_json::Value> {
+    let mut table = metrics.as_object().cloned().unwrap_or_default();
     if let Some(serde_json::Value::Array(corners)) = table.remove("corners") {
-        for (corner, suffix) in corners.into_iter().zip(iwmsim_core::corner_suffixes(m.corners.len())) {
+        let n = corners.len();
+        for (corner, suffix) in corners.into_iter().zip(iwmsim_core::corner_suffixes(n)) {
             if let serde_json::Value::Object(c) = corner {
                 table.extend(c.into_iter().map(|(k, v)| (format!("{k}{suffix}"), v)));
             }
@@ -42,6 +50,33 @@ fn flat_metrics(m: &iwmsim_core::Metrics) -> serde_json::Map<String, serde_json:
 pub fn metric_names() -> Vec<String> {
     let one = iwmsim_core::Metrics { corners: vec![Default::default()], ..Default::default() };
     flat_metrics(&one).keys().cloned().collect()
+}
+
+/// The metric names of a vehicle of `corners` corners, as its results table and `optimize` name
+/// them, in alphabetical order: the vehicle's own (with a half car's pitch and brake share, a
+/// full vehicle's yaw, roll and lateral metrics) and each corner's with its suffix
+/// (`min_air_gap_m_fl`); a quarter car's [`metric_names`].
+pub fn vehicle_metric_names(corners: usize) -> Vec<String> {
+    if corners == 1 {
+        return metric_names();
+    }
+    let mut m = iwmsim_core::Metrics { corners: vec![Default::default(); corners], ..Default::default() };
+    let v = &mut m.vehicle;
+    for metric in [&mut v.peak_pitch_rad, &mut v.pitch_at_peak_rad, &mut v.front_brake_energy_share] {
+        *metric = Some(0.0);
+    }
+    if corners == 4 {
+        for metric in [
+            &mut v.peak_yaw_rate_rad_s,
+            &mut v.peak_roll_rad,
+            &mut v.peak_lateral_accel_m_s2,
+            &mut v.lateral_deviation_m,
+            &mut v.heading_change_rad,
+        ] {
+            *metric = Some(0.0);
+        }
+    }
+    flat_metrics(&m).keys().cloned().collect()
 }
 
 /// The metric names of a results table of `results`: a quarter car's [`metric_names`]; a
