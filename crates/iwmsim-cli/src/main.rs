@@ -103,6 +103,11 @@ enum Command {
     Sweep(commands::study::SweepArgs),
     /// Regenerate the paper's study: Figs. 3, 5, 7–11 and Tables 3–5, with an index page.
     Paper(commands::study::PaperArgs),
+    /// What the quarter car cannot show, as predictions: the half car's load transfer against
+    /// the quarter car (each motor's air gap and UEMF, both structures, five surfaces) and the
+    /// full vehicle's yaw from one eccentric front motor in an ABS stop (dry, wet, split μ; open
+    /// loop and with the driver), with mean ± std over road seeds and an index page.
+    VehicleStudy(commands::study::VehicleStudyArgs),
     /// The SRM's static characteristics (paper Fig. 3) and θ_on/θ_off braking map (Fig. 5) for
     /// the motor of a scenario (the default if none is given), as CSV and SVG/PNG plots.
     SrmMap(commands::analysis::SrmMapArgs),
@@ -183,6 +188,7 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Tire(args) => analysis::tire(args),
         Command::Sweep(args) => study::sweep(args),
         Command::Paper(args) => study::paper(args),
+        Command::VehicleStudy(args) => study::vehicle_study(args),
         Command::Optimize(args) => study::optimize(args),
         Command::Plot(args) => results::plot(args),
         Command::Compare(args) => results::compare(args),

@@ -246,6 +246,47 @@ fn paper<'py>(
     Ok(d)
 }
 
+/// Runs the vehicle study into `out`; returns the report as a dict.
+#[pyfunction]
+#[pyo3(signature = (out=None, seeds=None, quick=false, eccentricity=None, sets=Vec::new(), jobs=None, source=None, force=false))]
+#[allow(clippy::too_many_arguments)]
+fn vehicle_study<'py>(
+    py: Python<'py>,
+    out: Option<String>,
+    seeds: Option<u64>,
+    quick: bool,
+    eccentricity: Option<f64>,
+    sets: Vec<(String, String)>,
+    jobs: Option<usize>,
+    source: Option<(String, String)>,
+    force: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut study = iwmsim::paper::vehicle::VehicleStudy::of(quick);
+    if let Some(s) = seeds {
+        study.seeds = s;
+    }
+    if let Some(e) = eccentricity {
+        study.eccentricity_x = e;
+    }
+    study.base = overrides(sets)?;
+    study.source = self::source(source)?;
+    study.validate().map_err(to_py)?;
+    let out = match out {
+        Some(out) => PathBuf::from(out),
+        None => study.default_out_dir().map_err(to_py)?,
+    };
+    warn_jobs(py, jobs)?;
+    let report = py.detach(|| iwmsim::paper::vehicle::run(&out, &study, jobs, force, &|_, _| true)).map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("index", report.index.display().to_string())?;
+    d.set_item("runs", report.runs)?;
+    d.set_item("seeds", report.seeds)?;
+    d.set_item("files", report.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>())?;
+    d.set_item("failures", report.failures)?;
+    d.set_item("failure_summary", report.failure_summary)?;
+    Ok(d)
+}
+
 /// The motor's Fig. 3 and Fig. 5 into `out`; returns the map's cells and the files.
 #[pyfunction]
 #[pyo3(signature = (out=None, source=None, sets=Vec::new(), speed_kmh=iwmsim::srm_map::DEFAULT_SPEED_KMH, dt=iwmsim::srm_map::DEFAULT_DT, force=false))]
@@ -674,6 +715,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_size, m)?)?;
     m.add_function(wrap_pyfunction!(paper, m)?)?;
+    m.add_function(wrap_pyfunction!(vehicle_study, m)?)?;
     m.add_function(wrap_pyfunction!(srm_map, m)?)?;
     m.add_function(wrap_pyfunction!(stability, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;

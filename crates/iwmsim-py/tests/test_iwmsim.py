@@ -230,6 +230,20 @@ def test_paper_srm_map_and_stability_run_from_python(tmp_path):
     assert p["runs"] == 20 and os.path.exists(p["index"])
 
 
+def test_the_vehicle_study_runs_from_python(tmp_path):
+    """``iwmsim.vehicle_study`` is the command's study: its tables, the runs whose air gap closed
+    named, an override applied to every run, and a bad setting refused by name."""
+    v = iwmsim.vehicle_study(str(tmp_path / "vs"), quick=True, seeds=1, eccentricity=0.3, set={"vehicle.cg_height": 0.5})
+    assert v["runs"] == 20 and os.path.exists(v["index"])
+    assert {os.path.basename(f) for f in v["files"]} == {"load_transfer.csv", "load_transfer.md", "eccentric_motor.csv", "eccentric_motor.md"}
+    assert any("air gap closed" in f for f in v["failures"])
+    index = open(v["index"], encoding="utf-8").read()
+    assert "front left ε_x = 0.3" in index and "`vehicle.cg_height=0.5`" in index and "height of 0.5 m" in index
+    with pytest.raises(iwmsim.ScenarioError, match="eccentricity = 1.5"):
+        iwmsim.vehicle_study(str(tmp_path / "bad"), quick=True, eccentricity=1.5)
+    assert not (tmp_path / "bad").exists()
+
+
 def test_a_machine_preset_runs_with_its_own_phases(tmp_path):
     """The 6/4 preset has three phase channels and brakes with the paper machine's mean torque
     (the presets share its rating); its Fig. 5 optimum is the paper's 28/60 deg on its 90 deg pitch."""

@@ -444,3 +444,98 @@ fn the_drive_s_chopping_has_its_own_band_and_a_cruise_in_it_is_caught() {
     assert!(driven_cruise_in_band(&cruise(50.0)).unwrap().is_none());
     assert!(driven_cruise_in_band(&base).unwrap().is_none(), "a braking stop is not a cruise");
 }
+
+/// The vehicle study (`iwmsim vehicle-study`), quick with one seed: both tables have a row for
+/// every configuration, a value is the direct run's to the bit, the predictions have the signs
+/// the mechanics give (docs/VALIDATION.md §8–§9), a run that closes its air gap is reported by
+/// name, and the folder is guarded: other settings are refused without `force`, a bad setting
+/// is refused by name before anything is written.
+#[test]
+fn the_vehicle_study_writes_its_predictions() {
+    use iwmsim::paper::vehicle::{VehicleStudy, run};
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("vs");
+    let mut study = VehicleStudy::quick();
+    study.seeds = 1;
+    let report = run(&out, &study, None, false, &|_, _| true).unwrap();
+    // Load transfer: 2 structures × 2 surfaces × (a quarter car + 2 half-car corners); the
+    // eccentric motor: the DVAS's 4 cases and the traditional's 2 on each of 2 surfaces.
+    assert_eq!(report.runs, 2 * 2 * 2 + 2 * (4 + 2));
+    // Each line's fields, a quoted field's commas and doubled quotes kept.
+    let fields = |line: &str| -> Vec<String> {
+        let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+        let mut chars = line.chars().peekable();
+        while let Some(ch) = chars.next() {
+            match (ch, quoted) {
+                ('"', true) if chars.peek() == Some(&'"') => cur.push(chars.next().unwrap()),
+                ('"', _) => quoted = !quoted,
+                (',', false) => out.push(std::mem::take(&mut cur)),
+                _ => cur.push(ch),
+            }
+        }
+        out.push(cur);
+        out
+    };
+    let table =
+        |name: &str| -> Vec<Vec<String>> { std::fs::read_to_string(out.join("tables").join(name)).unwrap().lines().map(fields).collect() };
+    let (transfer, yaw) = (table("load_transfer.csv"), table("eccentric_motor.csv"));
+    assert_eq!((transfer.len() - 1, yaw.len() - 1), (12, 12));
+    let col = |t: &[Vec<String>], name: &str| t[0].iter().position(|h| h == name).unwrap_or_else(|| panic!("{name}: {:?}", t[0]));
+    let row = |t: &'_ [Vec<String>], key: &[&str]| -> Vec<String> {
+        t.iter().find(|r| r.iter().zip(key).all(|(a, b)| a == b)).unwrap_or_else(|| panic!("{key:?}")).clone()
+    };
+    let num = |s: &str| s.parse::<f64>().unwrap();
+
+    // The DVAS half car's front margin on dry asphalt is the direct run's, to the bit.
+    let direct = resolve(&[
+        ("suspension.structure", "dvas".into()),
+        ("road.surface", "dry_asphalt".into()),
+        ("vehicle.kind", "half".into()),
+        ("manoeuvre.speed_kmh", 40.0.into()),
+        ("seed", 1.into()),
+    ])
+    .build()
+    .unwrap()
+    .run(&mut NoRecorder)
+    .unwrap();
+    let front = row(&transfer, &["dvas", "dry_asphalt", "half", "front"]);
+    let margin = num(&front[col(&transfer, "air-gap margin seed1 [mm]")]);
+    assert_eq!(margin.to_bits(), (direct.metrics.corners[0].min_air_gap_m.unwrap() * 1e3).to_bits());
+    // The front axle does most of the braking; the body dives (pitch nose down is negative).
+    assert!(num(&front[col(&transfer, "front brake energy share mean [-]")]) > 0.6);
+    assert!(num(&front[col(&transfer, "pitch at peak mean [deg]")]) < -3.0);
+    // The traditional half car's air gap closes in the dry stop, and the table says so.
+    let closed = row(&transfer, &["traditional", "dry_asphalt", "half", "front"]);
+    assert_eq!(closed[col(&transfer, "finished")], "0");
+    assert!(closed.last().unwrap().contains("air gap closed"), "{closed:?}");
+    assert!(report.failure_summary.as_deref().is_some_and(|s| s.contains("load transfer")), "{:?}", report.failure_summary);
+
+    // One eccentric front left motor yaws the open-loop car to the right, far beyond the healthy
+    // car's drift; the driver takes most of the heading back; on split μ the healthy car yaws
+    // toward the dry (left) side.
+    let heading = |surface: &str, motors: &str, driver: &str| {
+        let r = yaw.iter().find(|r| r[0] == "dvas" && r[1] == surface && r[4] == motors && r[5] == driver).unwrap();
+        num(&r[col(&yaw, "heading change mean [deg]")])
+    };
+    let (healthy, eccentric) = (heading("dry asphalt", "healthy", "none"), heading("dry asphalt", "front left ε_x = 0.4", "none"));
+    assert!(eccentric < -2.0 && eccentric.abs() > 10.0 * healthy.abs(), "{healthy} {eccentric}");
+    assert!(heading("dry asphalt", "front left ε_x = 0.4", "path").abs() < 0.2 * eccentric.abs());
+    assert!(heading("split μ", "healthy", "none") > 5.0);
+
+    let index = std::fs::read_to_string(out.join("index.md")).unwrap();
+    assert!(index.contains("predictions of the model, not comparisons") && index.contains("| DVAS | split μ | healthy | path |"));
+    assert!(out.join("index.html").is_file() && out.join("runs/results.csv").is_file());
+
+    // The same settings again: its own folder, re-used. Other settings: refused without force.
+    run(&out, &study, None, false, &|_, _| true).unwrap();
+    let mut other = study.clone();
+    other.seeds = 2;
+    let refused = run(&out, &other, None, false, &|_, _| true).unwrap_err().to_string();
+    assert!(refused.contains("--force"), "{refused}");
+    // A bad setting is refused by name, before anything is written.
+    let mut bad = study.clone();
+    bad.eccentricity_x = 1.2;
+    let refused = run(&tmp.path().join("bad"), &bad, None, false, &|_, _| true).unwrap_err().to_string();
+    assert!(refused.contains("eccentricity = 1.2"), "{refused}");
+    assert!(!tmp.path().join("bad").exists());
+}

@@ -1,5 +1,5 @@
-//! The studies of many runs: `sweep` (and `sweep merge`), `paper` and `optimize`, with the
-//! progress bar they share.
+//! The studies of many runs: `sweep` (and `sweep merge`), `paper`, `vehicle-study` and
+//! `optimize`, with the progress bar they share.
 
 use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
@@ -151,6 +151,86 @@ pub(crate) fn paper(args: PaperArgs) -> Result<()> {
             report.index.display()
         );
         println!("files           {} tables and figures", report.files.len());
+    }
+    let converted = iwmsim::table::convert_dir(&out.join("tables"), format)?;
+    if !quiet && !converted.is_empty() {
+        println!("tables          {} also as .{}", converted.len(), format.extension());
+    }
+    if let Some(summary) = &report.failure_summary {
+        eprintln!("warning: {summary} They are listed in {}.", report.index.display());
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub(crate) struct VehicleStudyArgs {
+    /// Output folder (default: out/vehicle-study; out/vehicle-study-quick with --quick;
+    /// out/vehicle-study-<hash> for other settings).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace a study of other settings in the folder (a re-run with the same settings
+    /// resumes its own without it; another command's folder is refused).
+    #[arg(long)]
+    force: bool,
+    /// Road seeds per configuration (mean ± std over seeds 1..=N) (default: 10, or 2 with
+    /// --quick).
+    #[arg(long)]
+    seeds: Option<u64>,
+    /// A reduced study for a quick look: 2 seeds unless --seeds says otherwise, dry asphalt and
+    /// snow for the load transfer, dry asphalt and split μ for the eccentric motor.
+    #[arg(long)]
+    quick: bool,
+    /// The eccentric front left motor's static eccentricity over the air gap (default: 0.4, the
+    /// paper's static case).
+    #[arg(long)]
+    eccentricity: Option<f64>,
+    /// The scenario every run starts from (default: the embedded one), and overrides applied
+    /// to every run before the study's own (e.g. --set vehicle.cg_height=0.6).
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Table format: csv, parquet or mat (every table of tables/ also as .parquet or .mat).
+    #[arg(long, default_value = "csv", value_parser = parse_format)]
+    format: Format,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// `iwmsim vehicle-study`.
+pub(crate) fn vehicle_study(args: VehicleStudyArgs) -> Result<()> {
+    let VehicleStudyArgs { out, force, seeds, quick, eccentricity, scenario, jobs, format, quiet } = args;
+    let mut study = paper::vehicle::VehicleStudy::of(quick);
+    if let Some(seeds) = seeds {
+        study.seeds = seeds;
+    }
+    if let Some(e) = eccentricity {
+        study.eccentricity_x = e;
+    }
+    study.base = overrides(&scenario.sets)?;
+    study.source = source_of(scenario.scenario, scenario.preset);
+    // Refuse a bad scenario, override or setting before the study starts.
+    study.validate()?;
+    let out = match out {
+        Some(out) => out,
+        None => study.default_out_dir()?,
+    };
+    let bar = ProgressBar::new(quiet);
+    warn_jobs(jobs);
+    let report = paper::vehicle::run(&out, &study, jobs, force, &|done, total| {
+        bar.show(done, total);
+        true
+    })?;
+    if !quiet {
+        println!(
+            "vehicle-study   {} runs ({} seeds) in {:.1} s -> {}",
+            report.runs,
+            report.seeds,
+            report.wall_time_s,
+            report.index.display()
+        );
     }
     let converted = iwmsim::table::convert_dir(&out.join("tables"), format)?;
     if !quiet && !converted.is_empty() {

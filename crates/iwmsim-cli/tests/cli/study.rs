@@ -1,4 +1,4 @@
-//! `paper` and `optimize`: the studies, their files and what they report.
+//! `paper`, `vehicle-study` and `optimize`: the studies, their files and what they report.
 
 use super::*;
 
@@ -140,6 +140,40 @@ fn paper_reports_its_runs_and_choices_honestly() {
     assert!(h.contains(&"road.surface".to_string()) && h.contains(&"eccentricity".to_string()), "{h:?}");
     let o = iwmsim(&["paper", "--set", "quarter_car.m_bb=1", "--out", "q"], tmp.path());
     assert_eq!(o.status.code(), Some(2), "a bad override is refused before the study starts");
+}
+
+/// `iwmsim vehicle-study --quick`: its tables (also as Parquet) and an index that calls its
+/// numbers predictions and lists the runs whose air gap closed; a vehicle's parameters reach its
+/// runs; a bad setting or override, or `vehicle.kind`, is refused by name before anything is
+/// written.
+#[test]
+fn vehicle_study_writes_its_tables_and_says_what_they_are() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A vehicle's own parameters reach its runs (the quarter car has none).
+    let sets = ["--set", "vehicle.cg_height=0.45", "--set", "vehicle.track_front=1.6"];
+    let o = iwmsim(&[&["vehicle-study", "--quick", "--seeds", "1", "--format", "parquet", "--out", "vs"][..], &sets].concat(), tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("vehicle-study   20 runs (1 seeds)"), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(stderr(&o).contains("air gap closed"), "the closed air gaps are reported: {}", stderr(&o));
+    let d = tmp.path().join("vs");
+    for f in ["load_transfer.csv", "load_transfer.md", "load_transfer.parquet", "eccentric_motor.csv", "eccentric_motor.parquet"] {
+        assert!(d.join("tables").join(f).is_file(), "{f}");
+    }
+    let index = std::fs::read_to_string(d.join("index.md")).unwrap();
+    assert!(index.contains("predictions of the model, not comparisons") && index.contains("## Runs that did not finish"), "{index}");
+    assert!(index.contains("at a height of 0.45 m") && index.contains("tracks 1.6 m front"), "{index}");
+    let (h, rows) = read_table(&d.join("runs/results.csv"));
+    assert_eq!(rows.len(), 20);
+    assert!(h.contains(&"vehicle".to_string()) && h.contains(&"min_air_gap_m_fl".to_string()), "{h:?}");
+    for (args, field) in [
+        (&["--eccentricity", "1.5"][..], "eccentricity = 1.5"),
+        (&["--set", "vehicle.cg_height=9"][..], "vehicle.cg_height=9`: 9 m is out of range"),
+        (&["--set", "vehicle.kind=full"][..], "sets `vehicle.kind` itself"),
+    ] {
+        let o = iwmsim(&[&["vehicle-study", "--quick", "--out", "bad"][..], args].concat(), tmp.path());
+        assert!(!o.status.success() && stderr(&o).contains(field), "{field}: {}", stderr(&o));
+        assert!(!tmp.path().join("bad").exists());
+    }
 }
 
 /// `iwmsim optimize` writes a best.toml that `iwmsim run` accepts, and the run's summary gives

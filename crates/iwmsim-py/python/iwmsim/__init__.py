@@ -29,7 +29,7 @@ import numpy as np
 
 from . import _native
 
-__all__ = ["ScenarioError", "Result", "Simulation", "run", "sweep", "params", "presets", "paper", "srm_map", "stability", "modes", "tire", "frf", "optimize", "plot", "compare", "stats", "sensitivity"]
+__all__ = ["ScenarioError", "Result", "Simulation", "run", "sweep", "params", "presets", "paper", "vehicle_study", "srm_map", "stability", "modes", "tire", "frf", "optimize", "plot", "compare", "stats", "sensitivity"]
 
 
 class ScenarioError(ValueError):
@@ -354,6 +354,18 @@ def paper(out: Optional[str] = None, *, scenario: Any = None, preset: Optional[s
     ``files``, ``failures``, ``failure_summary``. ``force`` replaces a study of other settings in
     ``out`` (``--force``; the same settings replace their own without it)."""
     return _call(_native.paper, out, seeds=seeds, speeds=None if speeds is None else [float(v) for v in speeds], quick=quick, sets=_sets(set), jobs=jobs, extended=extended, force=force, **_source(scenario, preset))
+
+
+def vehicle_study(out: Optional[str] = None, *, scenario: Any = None, preset: Optional[str] = None, seeds: Optional[int] = None, quick: bool = False, eccentricity: Optional[float] = None, set: Optional[Mapping[str, Any]] = None, jobs: Optional[int] = None, force: bool = False) -> dict:
+    """Runs the vehicle study into ``out`` (``iwmsim vehicle-study``; default
+    ``out/vehicle-study``, ``out/vehicle-study-quick`` or ``out/vehicle-study-<hash>`` as the
+    command's): the half car's load transfer against the quarter car (each motor's air gap and
+    UEMF, both structures) and the full vehicle's yaw from one eccentric front motor
+    (``eccentricity``, default 0.4) in an ABS stop, as predictions, every run starting from
+    ``scenario`` or ``preset`` with ``set`` applied. Returns the report: ``index``, ``runs``,
+    ``seeds``, ``files`` (the tables), ``failures``, ``failure_summary``. ``force`` replaces a
+    study of other settings in ``out``."""
+    return _call(_native.vehicle_study, out, seeds=seeds, quick=quick, eccentricity=None if eccentricity is None else float(eccentricity), sets=_sets(set), jobs=jobs, force=force, **_source(scenario, preset))
 
 
 def stats(results: str, *, by: Sequence[str] = (), metrics: Sequence[str] = (), out: Optional[str] = None) -> list:

@@ -70,6 +70,18 @@ def paper(
     jobs: Optional[int] = ...,
     force: bool = ...,
 ) -> dict: ...
+def vehicle_study(
+    out: Optional[str] = ...,
+    *,
+    scenario: Any = ...,
+    preset: Optional[str] = ...,
+    seeds: Optional[int] = ...,
+    quick: bool = ...,
+    eccentricity: Optional[float] = ...,
+    set: Optional[Mapping[str, Any]] = ...,
+    jobs: Optional[int] = ...,
+    force: bool = ...,
+) -> dict: ...
 def plot(run_dir: str, *, out: Optional[str] = ..., channels: Optional[Sequence[str]] = ..., lead_in: bool = ...) -> list[str]: ...
 def compare(*runs: str, out: str = ..., lead_in: bool = ...) -> dict: ...
 def stats(results: str, *, by: Sequence[str] = ..., metrics: Sequence[str] = ..., out: Optional[str] = ...) -> list[str]: ...

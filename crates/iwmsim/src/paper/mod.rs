@@ -24,6 +24,7 @@ mod cruise;
 mod ensemble;
 mod series;
 mod tables;
+pub mod vehicle;
 pub use cruise::CruiseStudy;
 pub(crate) use ensemble::metric;
 use ensemble::{Config, Ecc, Ensemble, Stat, configs, ensemble_cases, paper_table3, stat_caption, structure_label};

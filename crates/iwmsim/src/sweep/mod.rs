@@ -28,6 +28,7 @@ mod seeds;
 pub(crate) use case::fnv1a;
 use case::{Landing, run_case};
 pub use lock::FolderLock;
+pub(crate) use results::csv_escape;
 pub use results::{flat_table, merge, metric_names, vehicle_metric_names, write_results};
 pub use seeds::Seeds;
 

@@ -82,12 +82,13 @@ pub fn vehicle_metric_names(corners: usize) -> Vec<String> {
 /// The metric names of a results table of `results`: a quarter car's [`metric_names`]; a
 /// vehicle's own metrics that any case has, in alphabetical order, then each corner's with its
 /// suffix, corner by corner (a vehicle's metrics of its kind only, such as the yaw rate, appear
-/// in its summaries alone).
+/// in its summaries alone). A table of several vehicles (a sweep keeps one, the vehicle study
+/// mixes them) has every case's own metrics, then the corners' of each vehicle in turn, the
+/// quarter car's unsuffixed.
 fn table_names(results: &[CaseRecord]) -> Vec<String> {
     let runs: Vec<&iwmsim_core::Metrics> = results.iter().filter_map(|r| r.metrics.as_ref()).collect();
-    // Every case of a sweep has the same vehicle (`vehicle.kind` is not swept).
-    let corners = runs.first().map_or(1, |m| m.corners.len());
-    if corners == 1 {
+    let vehicles: std::collections::BTreeSet<usize> = runs.iter().map(|m| m.corners.len()).collect();
+    if vehicles.iter().all(|&n| n == 1) {
         return metric_names();
     }
     let (mut own, mut corner) = (std::collections::BTreeSet::new(), std::collections::BTreeSet::new());
@@ -102,13 +103,15 @@ fn table_names(results: &[CaseRecord]) -> Vec<String> {
         }
     }
     let mut names: Vec<String> = own.into_iter().collect();
-    for suffix in iwmsim_core::corner_suffixes(corners) {
-        names.extend(corner.iter().map(|k| format!("{k}{suffix}")));
+    for corners in vehicles {
+        for suffix in iwmsim_core::corner_suffixes(corners) {
+            names.extend(corner.iter().map(|k| format!("{k}{suffix}")));
+        }
     }
     names
 }
 
-fn csv_escape(s: &str) -> String {
+pub(crate) fn csv_escape(s: &str) -> String {
     if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
 }
 
