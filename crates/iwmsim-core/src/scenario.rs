@@ -353,8 +353,19 @@ impl Scenario {
     /// step) and validates every field: the only way to a [`ResolvedScenario`].
     pub fn resolve(&self) -> Result<ResolvedScenario> {
         match &self.vehicle {
-            VehicleConfig::Quarter => self.resolve_corner(),
-            VehicleConfig::Half(half) => self.resolve_half(half),
+            VehicleConfig::Quarter => {
+                vehicle::refuse_lateral_relaxation(&[("tire", Some(&self.tire))], "the quarter car")?;
+                self.resolve_corner()
+            }
+            VehicleConfig::Half(half) => {
+                let tires = [
+                    ("tire", Some(&self.tire)),
+                    ("vehicle.front.tire", half.front.tire.as_ref()),
+                    ("vehicle.rear.tire", half.rear.tire.as_ref()),
+                ];
+                vehicle::refuse_lateral_relaxation(&tires, "the half car")?;
+                self.resolve_half(half)
+            }
             VehicleConfig::Full(full) => self.resolve_full(full),
         }
     }

@@ -193,6 +193,7 @@ pub const PARAMS: &[ParamInfo] = &[
         "speed below which the low-speed damping fades in (default: the file's VXLOW, else 1 m/s)",
         "docs/MODEL.md §3 (transient slip)",
     ),
+    p("tire.relaxation.lateral_length", "sigma_y", "m", Range(1e-3, 10.0), "lateral relaxation length (full vehicle)", "docs/MODEL.md §16"),
     p(
         "tire.relaxation.damping_ratio",
         "zeta",

@@ -128,8 +128,10 @@ impl TireParams {
         }
         let (rolling_resistance, slip_v_min, rolling_v_eps, brake_omega_eps) =
             (*rolling_resistance, *slip_v_min, *rolling_v_eps, *brake_omega_eps);
-        let RelaxationParams { kind: _, length, v_low, damping_ratio } = *relaxation;
-        for (key, value) in [("length", length), ("v_low", v_low), ("damping_ratio", Some(damping_ratio))] {
+        let RelaxationParams { kind: _, length, v_low, damping_ratio, lateral_length } = *relaxation;
+        for (key, value) in
+            [("length", length), ("v_low", v_low), ("damping_ratio", Some(damping_ratio)), ("lateral_length", lateral_length)]
+        {
             if let Some(value) = value {
                 check(&format!("{prefix}.relaxation.{key}"), value)?;
             }
@@ -545,10 +547,13 @@ impl Corner {
                 ds.slip_transient = rate;
                 (w, 0.0, 0.0, v)
             }
-            // A vehicle's corner: combined slip (the scenario refuses transient slip there).
+            // A vehicle's corner: combined slip (the scenario refuses longitudinal transient slip
+            // there), the lateral slip relaxed in the transient slip's slot with a lateral
+            // relaxation length.
             (Some(wv), _) => {
-                ds.slip_transient = 0.0;
-                let (w, mu_y, slip_y) = self.wheel_combined(wv, s.omega, s.hydraulic_torque, vert.f_z, motor.torque, u);
+                let slip_y = self.lateral_slip(wv, s.slip_transient);
+                ds.slip_transient = self.lateral_slip_rate(wv, s.slip_transient);
+                let (w, mu_y) = self.wheel_combined(wv, slip_y, s.omega, s.hydraulic_torque, vert.f_z, motor.torque, u);
                 (w, -mu_y * vert.f_z, slip_y, wv.v_x)
             }
         };
@@ -606,35 +611,57 @@ impl Corner {
     }
 
     /// The wheel of a vehicle's corner at its velocity `wv`: [`Corner::wheel`] with the
-    /// longitudinal slip λ from `wv.v_x`, the lateral slip `s_y = v_y / max(|v_x|, v_min)` and
-    /// the combined friction ([`combined`]); also returns μ_y and s_y. A Magic Formula tyre
-    /// gives its pure longitudinal force and no lateral one (the scenario refuses it on a
-    /// vehicle that steers).
+    /// longitudinal slip λ from `wv.v_x`, the lateral slip `slip_y` ([`Corner::lateral_slip`])
+    /// and the combined friction ([`combined`]); also returns μ_y. A Magic Formula tyre gives its
+    /// pure longitudinal force and no lateral one (the scenario refuses it on a vehicle that
+    /// steers).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn wheel_combined(
         &self,
         wv: WheelVelocity,
+        slip_y: f64,
         omega: f64,
         hydraulic_torque: f64,
         f_z: f64,
         motor_torque: f64,
         u: &Inputs,
-    ) -> (Wheel, f64, f64) {
+    ) -> (Wheel, f64) {
         let slip = self.slip(wv.v_x, omega);
-        let slip_y = self.slip_lateral(wv.v_y, wv.v_x);
         let (mu_x, mu_y) = match &self.friction {
             Friction::Burckhardt(b) => combined(b, slip, slip_y, self.tire.lateral_ratio),
             Friction::MagicFormula(m) => (m.mu_slope(slip, f_z).0, 0.0),
         };
-        (self.wheel_at(slip, mu_x, omega, hydraulic_torque, f_z, motor_torque, u), mu_y, slip_y)
+        (self.wheel_at(slip, mu_x, omega, hydraulic_torque, f_z, motor_torque, u), mu_y)
     }
 
-    /// (μ_x, ∂μ_x/∂λ, μ_y) of the combined slip at slip λ `slip`, the wheel's lateral speed
-    /// `v_y` \[m/s\] at its speed `v_x` \[m/s\] along its heading and load `f_z` \[N\]
-    /// ([`crate::tire::combined_slope`]; a Magic Formula tyre: its pure longitudinal curve).
+    /// The lateral slip the tyre's force follows at the wheel velocity `wv`: the kinematic
+    /// s_y = v_y / max(|v_x|, v_min) ([`Corner::slip_lateral`]), or with a lateral relaxation
+    /// length the relaxed `relaxed` (the state's s_y').
     #[inline(always)]
-    pub(crate) fn combined_slope(&self, slip: f64, v_y: f64, v_x: f64, f_z: f64) -> (f64, f64, f64) {
-        let slip_y = self.slip_lateral(v_y, v_x);
+    pub fn lateral_slip(&self, wv: WheelVelocity, relaxed: f64) -> f64 {
+        match self.tire.relaxation.lateral_length {
+            Some(_) => relaxed,
+            None => self.slip_lateral(wv.v_y, wv.v_x),
+        }
+    }
+
+    /// ṡ_y' = (v_y − |v_x| s_y') / σ_y — the relaxed lateral slip's rate at the wheel velocity
+    /// `wv` from `relaxed` \[1/s\] (zero without a lateral relaxation length): the carcass's
+    /// lateral deflection over σ_y, with no division by the speed.
+    #[inline(always)]
+    pub fn lateral_slip_rate(&self, wv: WheelVelocity, relaxed: f64) -> f64 {
+        match self.tire.relaxation.lateral_length {
+            Some(sigma) => (wv.v_y - wv.v_x.abs() * relaxed) / sigma,
+            None => 0.0,
+        }
+    }
+
+    /// (μ_x, ∂μ_x/∂λ, μ_y) of the combined slip at slip λ `slip`, the lateral slip `slip_y`
+    /// ([`Corner::lateral_slip`]) and load `f_z` \[N\] ([`crate::tire::combined_slope`]; a Magic
+    /// Formula tyre: its pure longitudinal curve).
+    #[inline(always)]
+    pub(crate) fn combined_slope_at(&self, slip: f64, slip_y: f64, f_z: f64) -> (f64, f64, f64) {
         match &self.friction {
             Friction::Burckhardt(b) => crate::tire::combined_slope(b, slip, slip_y, self.tire.lateral_ratio),
             Friction::MagicFormula(m) => {

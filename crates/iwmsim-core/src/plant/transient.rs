@@ -49,7 +49,8 @@ mod tests {
     /// The default corner with transient slip of length `sigma` \[m\] and damping ratio `zeta`.
     fn corner(sigma: f64, zeta: f64) -> Corner {
         let mut s = crate::Scenario::default();
-        s.tire.relaxation = RelaxationParams { kind: RelaxationKind::Length, length: Some(sigma), v_low: None, damping_ratio: zeta };
+        s.tire.relaxation =
+            RelaxationParams { kind: RelaxationKind::Length, length: Some(sigma), damping_ratio: zeta, ..RelaxationParams::default() };
         s.build().unwrap().corners()[0].clone()
     }
 

@@ -86,6 +86,23 @@ pub enum VehicleConfig {
     Full(FullCar),
 }
 
+/// Refuses a lateral relaxation length (`tire.relaxation.lateral_length`) among `tires` (each
+/// under its prefix) on `vehicle`, a vehicle without lateral slip.
+pub(super) fn refuse_lateral_relaxation(tires: &[(&str, Option<&TireParams>)], vehicle: &str) -> Result<()> {
+    for (prefix, tire) in tires {
+        if let Some(length) = tire.and_then(|t| t.relaxation.lateral_length) {
+            return Err(invalid(
+                &format!("{prefix}.relaxation.lateral_length"),
+                length,
+                format!(
+                    "no lateral relaxation length on {vehicle}, which has no lateral slip: it applies to a full vehicle's tyres (vehicle.kind = \"full\")"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The half car's geometry and pitch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -73,11 +73,16 @@ pub struct RelaxationParams {
     /// ζ — the low-speed damping of the wheel on the carcass spring, as a ratio of critical
     /// \[–\] (default: 1).
     pub damping_ratio: f64,
+    /// σ_y — the lateral relaxation length of a full vehicle's tyre \[m\] (None: off, the lateral
+    /// force follows the kinematic slip angle at once): the force follows the relaxed lateral
+    /// slip s_y' of `σ_y ṡ_y' + |v_x| s_y' = v_y` (docs/MODEL.md §16, "Lateral relaxation").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lateral_length: Option<f64>,
 }
 
 impl Default for RelaxationParams {
     fn default() -> Self {
-        Self { kind: RelaxationKind::Off, length: None, v_low: None, damping_ratio: 1.0 }
+        Self { kind: RelaxationKind::Off, length: None, v_low: None, damping_ratio: 1.0, lateral_length: None }
     }
 }
 

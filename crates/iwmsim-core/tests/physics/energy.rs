@@ -148,6 +148,14 @@ fn every_manoeuvre_balances_its_energy() {
             }),
         ),
         (
+            "step steer with the tyres' lateral relaxation (0.5 m), driven, 60 km/h",
+            full(|s, f| {
+                cruise(s, 60.0, 1.0);
+                (f.steer_deg, f.steer_start, f.steer_ramp) = (2.0, 0.3, 0.0);
+                s.tire.relaxation.lateral_length = Some(0.5);
+            }),
+        ),
+        (
             "constant-radius turn with the driver, 36 km/h, R 50 m",
             full(|s, f| {
                 cruise(s, 36.0, 3.0);

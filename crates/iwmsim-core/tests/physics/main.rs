@@ -6,6 +6,7 @@ mod braking;
 mod energy;
 mod full_car;
 mod half_car;
+mod lateral_relaxation;
 mod structure;
 mod tire_road;
 mod vehicle_inputs;

@@ -7,7 +7,9 @@
 //! macro step is chosen by [`Kind`] once per step, as the SRM's phase count was before machines
 //! had an interface, so the SRM's sub-step is the same code.
 
-use super::parts::{E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, Linear, Moments, Nodes, OMEGA, SlowTrend, THETA, slots_mut, slots_of};
+use super::parts::{
+    E_CU, E_ELEC, E_MECH, FAST_LEN, FastFit, HYD, KAPPA, Linear, Moments, Nodes, OMEGA, SlowTrend, THETA, slots_mut, slots_of,
+};
 use super::transient::{Tangent, TransientNode};
 use crate::control::{Sampled, SlipPid};
 use crate::metrics::CornerAccumulator;
@@ -477,8 +479,8 @@ fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool, const LATER
             Some(r) => (corner.transient_node(r, &l.tangent, v_tau, y, f_z_tau, F::torque(e), u).wheel, 0.0),
             None if LATERAL => {
                 let wv = WheelVelocity { v_x: v_tau, v_y: trend.lateral_at(tau) };
-                let (w, mu_y, _) = corner.wheel_combined(wv, y[OMEGA], y[HYD], f_z_tau, F::torque(e), u);
-                (w, mu_y)
+                let slip_y = corner.lateral_slip(wv, y[KAPPA]);
+                corner.wheel_combined(wv, slip_y, y[OMEGA], y[HYD], f_z_tau, F::torque(e), u)
             }
             None => (corner.wheel(v_tau, y[OMEGA], y[HYD], f_z_tau, F::torque(e), u), 0.0),
         };
@@ -511,7 +513,8 @@ fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool, const LATER
         None => {
             let (slip_a, dslip) = corner.slip_slope(v_tau, y[OMEGA]);
             let (mu_a, mu_slope) = if LATERAL {
-                let (mu_x, d, m_y) = corner.combined_slope(slip_a, trend.lateral_at(tau), v_tau, f_z_tau);
+                let slip_y = corner.lateral_slip(WheelVelocity { v_x: v_tau, v_y: trend.lateral_at(tau) }, y[KAPPA]);
+                let (mu_x, d, m_y) = corner.combined_slope_at(slip_a, slip_y, f_z_tau);
                 mu_y = m_y;
                 (mu_x, d)
             } else {
@@ -553,6 +556,12 @@ fn sub_step<F: FastMachine, const WIDE: bool, const TRANSIENT: bool, const LATER
     let torque_mid = if l.torque_prev.is_nan() { torque } else { 1.5 * torque - 0.5 * l.torque_prev };
     l.torque_prev = torque;
     let (v_mid, f_z_mid) = trend.at(tau + 0.5 * dt);
+    if LATERAL && let Some(sigma) = corner.tire().relaxation.lateral_length {
+        // The relaxed lateral slip σ_y ṡ' + |v_x| s' = v_y by the trapezoid rule, the speeds
+        // at the sub-step's middle (second order, A-stable; docs/MODEL.md §16).
+        let a = 0.5 * v_mid.abs() * dt / sigma;
+        y[KAPPA] = (y[KAPPA] * (1.0 - a) + dt * trend.lateral_at(tau + 0.5 * dt) / sigma) / (1.0 + a);
+    }
     match (node, relaxation) {
         (Node::Kinematic(node), _) => corner.advance_wheel(&node, (v_mid, f_z_mid, torque_mid), u, dt, y),
         (Node::Transient(node), Some(r)) => corner.advance_transient(r, &l.tangent, &node, (v_mid, f_z_mid, torque_mid), u, dt, y),
