@@ -236,6 +236,11 @@ fn paper<'py>(
     };
     warn_jobs(py, jobs)?;
     let report = py.detach(|| iwmsim::paper::run(&out, &settings, jobs, force, &|_, _| true)).map_err(to_py)?;
+    study_report(py, report)
+}
+
+/// A study's report (`paper`, `vehicle_study`) as a dict.
+fn study_report(py: Python<'_>, report: iwmsim::paper::PaperReport) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("index", report.index.display().to_string())?;
     d.set_item("runs", report.runs)?;
@@ -277,14 +282,7 @@ fn vehicle_study<'py>(
     };
     warn_jobs(py, jobs)?;
     let report = py.detach(|| iwmsim::paper::vehicle::run(&out, &study, jobs, force, &|_, _| true)).map_err(to_py)?;
-    let d = PyDict::new(py);
-    d.set_item("index", report.index.display().to_string())?;
-    d.set_item("runs", report.runs)?;
-    d.set_item("seeds", report.seeds)?;
-    d.set_item("files", report.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>())?;
-    d.set_item("failures", report.failures)?;
-    d.set_item("failure_summary", report.failure_summary)?;
-    Ok(d)
+    study_report(py, report)
 }
 
 /// The motor's Fig. 3 and Fig. 5 into `out`; returns the map's cells and the files.

@@ -181,7 +181,7 @@ enum Item {
     Text(String),
 }
 
-/// What [`run`] did.
+/// What [`run`] (or the vehicle study's [`vehicle::run`]) did.
 #[derive(Debug, Clone)]
 pub struct PaperReport {
     /// Ensemble runs (configurations × speeds × seeds).

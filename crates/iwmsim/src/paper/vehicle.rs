@@ -20,7 +20,7 @@ use std::time::Instant;
 use iwmsim_core::road::ProfileSpec;
 use iwmsim_core::{Metrics, VehicleConfig};
 
-use super::{Stat, model_choices, stat_caption, trimmed};
+use super::{PaperReport, Stat, model_choices, stat_caption, trimmed};
 use crate::error::{Error, Result};
 use crate::overrides::Override;
 use crate::scenario_file::{self, Source};
@@ -261,25 +261,6 @@ fn plan(study: &VehicleStudy) -> Plan {
     plan
 }
 
-/// What [`run`] did.
-#[derive(Debug, Clone)]
-pub struct VehicleStudyReport {
-    /// Runs (groups × seeds).
-    pub runs: usize,
-    /// Road seeds per configuration.
-    pub seeds: u64,
-    /// Every table written.
-    pub files: Vec<PathBuf>,
-    /// The failed runs, described (left out of the statistics and listed on the index page).
-    pub failures: Vec<String>,
-    /// What the failures mean, in a sentence (None without failures).
-    pub failure_summary: Option<String>,
-    /// The index page.
-    pub index: PathBuf,
-    /// Wall time \[s\].
-    pub wall_time_s: f64,
-}
-
 /// A metric of a run: a column's name and unit, its scale from SI and its digits in Markdown,
 /// and its value (None where it does not apply).
 struct Column {
@@ -322,9 +303,9 @@ const YAW: [Column; 6] = [
 ];
 
 /// Runs the vehicle study into `out` on `jobs` threads (all cores if None), telling `progress`
-/// of each finished run, under the folder policy of [`crate::folder`] (`force` replaces a study
+/// of each finished run (its report, as the paper study's, counts its runs and lists its tables), under the folder policy of [`crate::folder`] (`force` replaces a study
 /// of other settings).
-pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, progress: Progress<'_>) -> Result<VehicleStudyReport> {
+pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, progress: Progress<'_>) -> Result<PaperReport> {
     study.validate()?;
     let started = Instant::now();
     crate::folder::claim(out, "vehicle-study", &study.inputs()?, force)?;
@@ -535,7 +516,7 @@ pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, p
     let _ = writeln!(index, "\nEvery run's metrics: [runs/results.csv](runs/results.csv) (one folder per run under `runs/cases/`).");
     write_atomic(&out.join("index.md"), index.as_bytes())?;
     write_atomic(&out.join("index.html"), crate::html::page("iwmsim: the vehicle study", &index).as_bytes())?;
-    Ok(VehicleStudyReport {
+    Ok(PaperReport {
         runs: results.len(),
         seeds: study.seeds,
         files,
