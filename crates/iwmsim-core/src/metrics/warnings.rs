@@ -64,6 +64,13 @@ pub enum Warning {
         /// The top of the fitted range \[A\].
         fitted_max: f64,
     },
+    /// One of a vehicle's corners' warnings, named by its corner (the quarter car's are bare).
+    AtCorner {
+        /// The corner's name (`front left`, `rear`).
+        corner: &'static str,
+        /// What it is.
+        warning: Box<Warning>,
+    },
 }
 
 impl Warning {
@@ -77,6 +84,7 @@ impl Warning {
             Warning::RolledBack { .. } => "rolled_back",
             Warning::TireBeyondFit { .. } => "tire_beyond_fit",
             Warning::UemfPropulsion { .. } => "uemf_propulsion",
+            Warning::AtCorner { warning, .. } => warning.code(),
         }
     }
 }
@@ -84,6 +92,7 @@ impl Warning {
 impl std::fmt::Display for Warning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
+            Warning::AtCorner { corner, ref warning } => write!(f, "{corner} corner: {warning}"),
             Warning::AcceleratedUnderBraking { v0, peak_speed, f_ul_mean, uemf_work } => write!(
                 f,
                 "the vehicle accelerated under braking, from {v0:.2} to {peak_speed:.2} m/s: the longitudinal UEMF (mean {f_ul_mean:.0} N) \
@@ -199,7 +208,9 @@ pub(crate) fn check(run: RunFacts, m: &Metrics, corners: &[CornerFacts]) -> Vec<
     if v.min_speed_m_s < -0.05 {
         warnings.push(Warning::RolledBack { min_speed: v.min_speed_m_s });
     }
-    for (c, facts) in m.corners.iter().zip(corners) {
+    let names = crate::plant::corner_names(m.corners.len());
+    for (k, (c, facts)) in m.corners.iter().zip(corners).enumerate() {
+        let from = warnings.len();
         if let Some((demand, saturated_s)) = facts.drive
             && run.cruise
             && saturated_s > 0.05 * v.window_duration_s
@@ -228,6 +239,12 @@ pub(crate) fn check(run: RunFacts, m: &Metrics, corners: &[CornerFacts]) -> Vec<
             && peak_current > fitted_max
         {
             warnings.push(Warning::CurrentBeyondFit { peak_current, fitted_max });
+        }
+        // A vehicle's corner names its own (the same check at four corners reads four times).
+        if m.corners.len() > 1 {
+            for w in &mut warnings[from..] {
+                *w = Warning::AtCorner { corner: names[k], warning: Box::new(w.clone()) };
+            }
         }
     }
     warnings

@@ -342,3 +342,21 @@ fn the_driver_holds_a_circle() {
     assert!((b.r - v / r).abs() < 0.02 * v / r, "yaw rate {} against v/R = {}", b.r, v / r);
     assert!(b.psi > 2.0, "most of a lap: ψ = {}", b.psi);
 }
+
+/// A vehicle's corner warnings name their corner, with the quarter car's code: the four drives
+/// of a DVAS full vehicle that cannot hold 36 km/h on the driver's 50 m circle each say which
+/// corner they are.
+#[test]
+fn a_vehicles_warnings_name_their_corner() {
+    let mut s = Scenario::default();
+    s.suspension.structure = Structure::Dvas;
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 36.0, duration_s: Some(3.0), distance_m: None, lead_in_s: 2.0 };
+    s.motor.mode = iwmsim_core::motor::MotorMode::Drive;
+    s.vehicle = VehicleConfig::Full(FullCar { driver: Driver::Path, path_radius: 50.0, ..FullCar::default() });
+    let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
+    let saturated: Vec<String> = o.warnings.iter().filter(|w| w.code() == "drive_saturated").map(|w| w.to_string()).collect();
+    assert_eq!(saturated.len(), 4, "{saturated:?}");
+    for (w, corner) in saturated.iter().zip(["front left", "front right", "rear left", "rear right"]) {
+        assert!(w.starts_with(&format!("{corner} corner: the drive was at the machine's torque limit")), "{w}");
+    }
+}
