@@ -152,6 +152,12 @@ pub(crate) fn paper(args: PaperArgs) -> Result<()> {
         );
         println!("files           {} tables and figures", report.files.len());
     }
+    study_tables(&out, format, quiet, &report)
+}
+
+/// What a study (`paper`, `vehicle-study`) does after its runs: its tables of `out` also in
+/// `format`, and the warning that names its failed runs.
+fn study_tables(out: &Path, format: Format, quiet: bool, report: &paper::PaperReport) -> Result<()> {
     let converted = iwmsim::table::convert_dir(&out.join("tables"), format)?;
     if !quiet && !converted.is_empty() {
         println!("tables          {} also as .{}", converted.len(), format.extension());
@@ -232,14 +238,7 @@ pub(crate) fn vehicle_study(args: VehicleStudyArgs) -> Result<()> {
             report.index.display()
         );
     }
-    let converted = iwmsim::table::convert_dir(&out.join("tables"), format)?;
-    if !quiet && !converted.is_empty() {
-        println!("tables          {} also as .{}", converted.len(), format.extension());
-    }
-    if let Some(summary) = &report.failure_summary {
-        eprintln!("warning: {summary} They are listed in {}.", report.index.display());
-    }
-    Ok(())
+    study_tables(&out, format, quiet, &report)
 }
 
 /// `iwmsim optimize`.

@@ -21,7 +21,7 @@ use iwmsim_core::road::ProfileSpec;
 use iwmsim_core::{Metrics, VehicleConfig};
 
 use super::{PaperReport, Stat, model_choices, stat_caption, trimmed};
-use crate::error::{Error, Result};
+use crate::error::{Error, IoContext, Result};
 use crate::overrides::Override;
 use crate::scenario_file::{self, Source};
 use crate::summary::CaseRecord;
@@ -303,8 +303,8 @@ const YAW: [Column; 6] = [
 ];
 
 /// Runs the vehicle study into `out` on `jobs` threads (all cores if None), telling `progress`
-/// of each finished run (its report, as the paper study's, counts its runs and lists its tables), under the folder policy of [`crate::folder`] (`force` replaces a study
-/// of other settings).
+/// of each finished run, under the folder policy of [`crate::folder`] (`force` replaces a study
+/// of other settings). Its report, as the paper study's, counts its runs and lists its tables.
 pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, progress: Progress<'_>) -> Result<PaperReport> {
     study.validate()?;
     let started = Instant::now();
@@ -314,7 +314,7 @@ pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, p
     let results = sweep::worker_pool(jobs)?.install(|| sweep::run_all_here(&study.source, &plan.cases, &runs, false, progress))?;
     sweep::write_results(&runs.join("results.csv"), &plan.cases, &results)?;
     let tab = out.join("tables");
-    std::fs::create_dir_all(&tab).map_err(|e| Error::Input(format!("cannot create {}: {e}", tab.display())))?;
+    std::fs::create_dir_all(&tab).io("create", &tab)?;
 
     // Each group's runs: (seed, record).
     let mut by_group: Vec<Vec<(u64, &CaseRecord)>> = vec![Vec::new(); plan.groups.len()];
@@ -342,6 +342,16 @@ pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, p
         })
     };
     let finished_cell = |g: usize| format!("{}/{}", finished(g), study.seeds);
+    // A table row's statistics of `cols` at corner `c` (mean, std, seed 1's), then the group's
+    // first failure.
+    let stat_cells = |csv: &mut String, g: usize, cols: &[Column], c: usize| {
+        for col in cols {
+            let st = stat(g, col, c);
+            let _ = write!(csv, ",{},{},{}", st.mean * col.scale, st.std * col.scale, st.first * col.scale);
+        }
+        let first = by_group[g].iter().find(|(_, r)| !r.ok()).and_then(|(_, r)| r.error.as_deref()).unwrap_or("");
+        let _ = writeln!(csv, ",{}", csv_escape(first));
+    };
     // Where no seed finished, the first failure's headline ("the front motor air gap closed at
     // t = 0.209 s") takes the place of the values.
     let headline = |g: usize| -> Option<String> {
@@ -371,12 +381,7 @@ pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, p
             for (g, corners) in [(q, &["-"][..]), (h, &["front", "rear"][..])] {
                 for (c, corner) in corners.iter().enumerate() {
                     let _ = write!(csv, "{structure},{surface},{},{corner},{},{}", plan.groups[g].vehicle, finished(g), study.seeds);
-                    for col in &TRANSFER {
-                        let st = stat(g, col, c);
-                        let _ = write!(csv, ",{},{},{}", st.mean * col.scale, st.std * col.scale, st.first * col.scale);
-                    }
-                    let first = by_group[g].iter().find(|(_, r)| !r.ok()).and_then(|(_, r)| r.error.as_deref()).unwrap_or("");
-                    let _ = writeln!(csv, ",{}", csv_escape(first));
+                    stat_cells(&mut csv, g, &TRANSFER, c);
                 }
             }
             let cell = |g: usize, k: usize, c: usize| stat(g, &TRANSFER[k], c).md(TRANSFER[k].scale, TRANSFER[k].digits);
@@ -431,12 +436,7 @@ pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, p
             finished(g),
             study.seeds
         );
-        for col in &YAW {
-            let st = stat(g, col, 0);
-            let _ = write!(csv, ",{},{},{}", st.mean * col.scale, st.std * col.scale, st.first * col.scale);
-        }
-        let first = by_group[g].iter().find(|(_, r)| !r.ok()).and_then(|(_, r)| r.error.as_deref()).unwrap_or("");
-        let _ = writeln!(csv, ",{}", csv_escape(first));
+        stat_cells(&mut csv, g, &YAW, 0);
         let mut cells: Vec<String> = YAW.iter().map(|col| stat(g, col, 0).md(col.scale, col.digits)).collect();
         if let Some(h) = headline(g) {
             cells[4] = h;
