@@ -254,6 +254,32 @@ pub struct BodyOutputs {
     pub roll_accel: f64,
 }
 
+/// A wheel's steering angle as its sine and cosine, formed once where the angle is held (over a
+/// macro step's stages, over a derivative's uses) rather than at every turn between the wheel's
+/// frame and the body's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heading {
+    sin: f64,
+    cos: f64,
+}
+
+impl Heading {
+    /// The heading of a wheel that does not steer (δ = 0).
+    pub const STRAIGHT: Self = Self { sin: 0.0, cos: 1.0 };
+
+    /// The heading of a wheel steered by `steer` \[rad\] (left positive). A wheel that does not
+    /// steer (δ = +0, the rear wheels, the front ones going straight) skips the library's
+    /// `sin_cos`, whose values there, 0 and 1, are exact (−0 takes the library's, whose sine is −0).
+    #[inline(always)]
+    pub fn of(steer: f64) -> Self {
+        if steer.to_bits() == 0 {
+            return Self::STRAIGHT;
+        }
+        let (sin, cos) = steer.sin_cos();
+        Self { sin, cos }
+    }
+}
+
 /// The body, ready to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
@@ -383,36 +409,42 @@ impl Body {
     /// §16).
     #[inline(always)]
     pub fn wheel_velocity(&self, s: &BodyState, c: usize, steer: f64) -> WheelVelocity {
-        let (v_x, v_y) = self.in_wheel_frame(c, steer, (s.v, s.vy, s.r));
+        self.wheel_velocity_in(s, c, Heading::of(steer))
+    }
+
+    /// [`Body::wheel_velocity`] of a wheel whose steering angle's sine and cosine are formed.
+    #[inline(always)]
+    pub fn wheel_velocity_in(&self, s: &BodyState, c: usize, heading: Heading) -> WheelVelocity {
+        let (v_x, v_y) = self.in_wheel_frame(c, heading, (s.v, s.vy, s.r));
         WheelVelocity { v_x, v_y }
     }
 
     /// The rates of [`Body::wheel_velocity`]'s components at the body's rates `ds`, the
-    /// steering angle `steer` \[rad\] held: (u̇, ẇ) \[m/s²\].
+    /// steering angle `heading` held: (u̇, ẇ) \[m/s²\].
     #[inline(always)]
-    pub fn wheel_acceleration(&self, ds: &BodyState, c: usize, steer: f64) -> (f64, f64) {
-        self.in_wheel_frame(c, steer, (ds.v, ds.vy, ds.r))
+    pub fn wheel_acceleration(&self, ds: &BodyState, c: usize, heading: Heading) -> (f64, f64) {
+        self.in_wheel_frame(c, heading, (ds.v, ds.vy, ds.r))
     }
 
     /// The motion `(u, v, r)` of the vehicle's centre of mass (its speeds along and across the
     /// body and its yaw rate, or their rates) at corner `c`'s wheel centre, in the frame of the
-    /// wheel steered by `steer` \[rad\].
+    /// wheel steered to `heading`.
     #[inline(always)]
-    fn in_wheel_frame(&self, c: usize, steer: f64, (u, v, r): (f64, f64, f64)) -> (f64, f64) {
+    fn in_wheel_frame(&self, c: usize, heading: Heading, (u, v, r): (f64, f64, f64)) -> (f64, f64) {
         let (x, y) = match &self.pitch {
             Some(p) => (p.mounts[c].x - self.cg.0, p.mounts[c].y - self.cg.1),
             None => (-self.cg.0, -self.cg.1),
         };
         let (a, b) = (u - r * y, v + r * x);
-        let (sin, cos) = steer.sin_cos();
+        let Heading { sin, cos } = heading;
         (a * cos + b * sin, b * cos - a * sin)
     }
 
-    /// Turns a corner's forces `f` from the frame of its wheel, steered by `steer` \[rad\], into
-    /// the body's.
+    /// Turns a corner's forces `f` from the frame of its wheel, steered to `heading`, into the
+    /// body's.
     #[inline(always)]
-    pub fn to_body_frame(f: &mut CornerForces, steer: f64) {
-        let (sin, cos) = steer.sin_cos();
+    pub fn to_body_frame(f: &mut CornerForces, heading: Heading) {
+        let Heading { sin, cos } = heading;
         let (x, y) = (f.f_x, f.f_y);
         f.f_x = x * cos - y * sin;
         f.f_y = x * sin + y * cos;

@@ -21,7 +21,7 @@
 //! the roll, so that work is not the tyres' and is booked on its own.
 
 use super::corner::Inputs;
-use super::{Body, CornerForces, Plant, PlantState};
+use super::{Body, CornerForces, Heading, Plant, PlantState};
 use crate::suspension::{DvasState, Suspension, TraditionalState};
 use crate::tire::{tire_forces, tire_spring_force};
 
@@ -200,7 +200,7 @@ impl<const N: usize> Plant<N> {
                 // The corner's forces on the body as the body's equations take them.
                 let mut f = CornerForces { f_x: o.f_x - o.f_roll, f_y: o.f_y, f_ul: o.f_ul_vehicle, t_w: o.wheel_torque, f_z: 0.0 };
                 if plane {
-                    Body::to_body_frame(&mut f, u[c].steer);
+                    Body::to_body_frame(&mut f, Heading::of(u[c].steer));
                 }
                 let (depth, torque) = Body::wheel_pitch(&f, m, out.body.accel + body.slope_accel());
                 let (lateral, contact) = Body::wheel_roll(&f, m, out.body.lateral_accel);

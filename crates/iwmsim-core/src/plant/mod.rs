@@ -13,7 +13,7 @@ pub mod energy;
 pub mod linear;
 pub mod transient;
 
-pub use body::{Aero, AntiRollBar, BODY_LEN, Body, BodyOutputs, BodyState, MountPoint, Pitch, Plane};
+pub use body::{Aero, AntiRollBar, BODY_LEN, Body, BodyOutputs, BodyState, Heading, MountPoint, Pitch, Plane};
 pub use corner::{CORNER_LEN, Corner, CornerForces, CornerOutputs, CornerState, Inputs, TireParams, Wheel, WheelVelocity};
 pub use energy::{PowerFlows, StoredEnergy};
 pub use linear::{LinearCorner, VehicleLinearModel};
@@ -171,11 +171,13 @@ impl<const N: usize> Plant<N> {
         let plane = self.body.plane().is_some();
         for c in 0..N {
             let corner = &self.corners[c];
-            let lateral = if plane { Some(self.body.wheel_velocity(&s.body, c, u[c].steer)) } else { None };
+            // A vehicle's wheel: its steering angle's sine and cosine once for both turns.
+            let heading = if plane { Some(Heading::of(u[c].steer)) } else { None };
+            let lateral = heading.map(|h| self.body.wheel_velocity_in(&s.body, c, h));
             (forces[c], out.corners[c]) =
                 corner.derivative(&s.corners[c], mounts[c], corner.road_position(s.body.x), s.body.v, lateral, &u[c], &mut ds.corners[c]);
-            if plane {
-                Body::to_body_frame(&mut forces[c], u[c].steer);
+            if let Some(h) = heading {
+                Body::to_body_frame(&mut forces[c], h);
             }
         }
         out.body = self.body.rates(&s.body, &forces, u[0].hold_speed, &mut ds.body);
@@ -232,11 +234,13 @@ impl<const N: usize> Plant<N> {
             let d = &mut ds.corners[c];
             d.machine = [0.0; crate::motor::MACHINE_SLOTS];
             let corner = &self.corners[c];
-            let lateral = if plane { Some(self.body.wheel_velocity(&s.body, c, u[c].steer)) } else { None };
+            // A vehicle's wheel: its steering angle's sine and cosine once for both turns.
+            let heading = if plane { Some(Heading::of(u[c].steer)) } else { None };
+            let lateral = heading.map(|h| self.body.wheel_velocity_in(&s.body, c, h));
             (forces[c], out.corners[c]) =
                 corner.derivative_rest(&s.corners[c], mounts[c], corner.road_position(s.body.x), s.body.v, lateral, &u[c], motors[c], d);
-            if plane {
-                Body::to_body_frame(&mut forces[c], u[c].steer);
+            if let Some(h) = heading {
+                Body::to_body_frame(&mut forces[c], h);
             }
         }
         out.body = self.body.rates(&s.body, &forces, u[0].hold_speed, &mut ds.body);

@@ -49,17 +49,18 @@ use super::{Recorder, Sample, StopReason, Window};
 use crate::error::{Error, Result};
 use crate::motor::srm::MAX_PHASES;
 use crate::motor::{Machine, MotorOutputs};
-use crate::plant::{Body, BodyState, CornerForces, Inputs, Plant, PlantState};
+use crate::plant::{Body, BodyState, CornerForces, Heading, Inputs, Plant, PlantState};
 use crate::suspension::{CORNER_VERTICAL_LEN, RoadInput};
 
 impl<const N: usize> Plant<N> {
     /// The slow group's rates at `c = τ − H/2` into the macro step with each corner's fitted
-    /// fast quantities `fits` and the held inputs `u`: writes `dy`. The same model as
+    /// fast quantities `fits`, the held inputs `u` and their steering angles as `headings`
+    /// (formed once per macro step): writes `dy`. The same model as
     /// [`Plant::derivative`]: for each corner the road, the machine's UEMF ([`Machine::uemf`]) at
     /// this stage's eccentricity, the vertical structure (with the anti-roll bars) and the tire
     /// forces F_x = −μ F_z (and F_y = −μ_y F_z in the plane); the body from the corners' forces.
     #[inline(always)]
-    pub(crate) fn slow_rates(&self, c: f64, y: &Slow<N>, fits: &[FastFit; N], u: &[Inputs; N], dy: &mut Slow<N>) {
+    pub(crate) fn slow_rates(&self, c: f64, y: &Slow<N>, fits: &[FastFit; N], u: &[Inputs; N], headings: &[Heading; N], dy: &mut Slow<N>) {
         let body = BodyState::from_array(&y.body);
         let (x, v) = (body.x, body.v);
         let plane = self.body.plane().is_some();
@@ -88,11 +89,11 @@ impl<const N: usize> Plant<N> {
             forces[k] = if plane {
                 // A vehicle's corner: its wheel's own speed along its heading fades the rolling
                 // resistance in; its forces turn from the wheel's frame into the body's.
-                let v_wheel = self.body.wheel_velocity(&body, k, u[k].steer).v_x;
+                let v_wheel = self.body.wheel_velocity_in(&body, k, headings[k]).v_x;
                 let f_roll = corner.rolling_resistance(v_wheel, vert.f_z, f_x);
                 let f_y = -fit.mu_y.at(c) * vert.f_z;
                 let mut f = CornerForces { f_z: f_body, f_x: f_x - f_roll, f_ul: corner.uemf_on_vehicle(f_ul), t_w, f_y };
-                Body::to_body_frame(&mut f, u[k].steer);
+                Body::to_body_frame(&mut f, headings[k]);
                 f
             } else {
                 let f_roll = corner.rolling_resistance(v, vert.f_z, f_x);
@@ -212,6 +213,8 @@ impl<const N: usize> Run<N> {
             }
         }
         let plane = self.plant.body.plane().is_some();
+        // The wheels' steering angles, held over the macro step, as sines and cosines once.
+        let headings: [Heading; N] = std::array::from_fn(|c| if plane { Heading::of(self.u[c].steer) } else { Heading::STRAIGHT });
         self.plant.ensure_roads(s.body.x + 4.0 * h * s.body.v.abs() + 1.0);
         self.sample_controllers(w, t, &s, braking, driving);
         for (corner, (cs, u)) in self.plant.corners.iter().zip(s.corners.iter_mut().zip(&self.u)) {
@@ -258,8 +261,8 @@ impl<const N: usize> Run<N> {
                 let (df_z, d2f_z) = SlowTrend::load(f_z, fz_prev[c], h_macro);
                 let trend = if plane {
                     // A vehicle's corner: its wheel centre's speeds in the wheel's frame.
-                    let wv = plant.body.wheel_velocity(&s.body, c, u[c].steer);
-                    let (dv, dw) = plant.body.wheel_acceleration(&ds.body, c, u[c].steer);
+                    let wv = plant.body.wheel_velocity_in(&s.body, c, headings[c]);
+                    let (dv, dw) = plant.body.wheel_acceleration(&ds.body, c, headings[c]);
                     SlowTrend { v: wv.v_x, dv, w: wv.v_y, dw, f_z, df_z, d2f_z }
                 } else {
                     SlowTrend { v: s.body.v, dv: ds.body.v, w: 0.0, dw: 0.0, f_z, df_z, d2f_z }
@@ -284,11 +287,11 @@ impl<const N: usize> Run<N> {
         let y0 = Slow::of(&s);
         let mut ks = [Slow::<N>::default(); 4];
         let held = &self.u;
-        plant.slow_rates(-half, &y0, &fits, held, &mut ks[0]);
+        plant.slow_rates(-half, &y0, &fits, held, &headings, &mut ks[0]);
         for (stage, (a, c)) in [(half, 0.0), (half, 0.0), (h, half)].into_iter().enumerate() {
             let tmp = y0.plus(a, &ks[stage]);
             let mut d = Slow::default();
-            plant.slow_rates(c, &tmp, &fits, held, &mut d);
+            plant.slow_rates(c, &tmp, &fits, held, &headings, &mut d);
             ks[stage + 1] = d;
         }
         let y1 = y0.rk4(h, &ks);
