@@ -114,6 +114,17 @@ impl Steering {
             Self::Driver(d) => d.steer(x, y, psi, v),
         }
     }
+
+    /// [`Steering::at`] in a run, in the window (`in_window`) or in the lead-in: the open-loop
+    /// angle is zero in the lead-in (a step steer starts from straight running); the driver
+    /// steers from the lead-in's start, so a constant-radius turn's window starts on its circle.
+    #[inline]
+    pub fn in_run(&self, in_window: bool, t: f64, x: f64, y: f64, psi: f64, v: f64) -> f64 {
+        match self {
+            Self::OpenLoop(_) if !in_window => 0.0,
+            _ => self.at(t, x, y, psi, v),
+        }
+    }
 }
 
 #[cfg(test)]

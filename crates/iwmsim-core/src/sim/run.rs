@@ -451,15 +451,11 @@ impl<const N: usize> Run<N> {
     }
 
     /// The front wheels' steering angle \[rad\] at time `t` with the body in state `b`: the
-    /// input's while set, else the scenario's in the window (zero in the lead-in); None for a
-    /// body that does not steer.
+    /// input's while set, else the scenario's ([`crate::control::steer::Steering::in_run`]);
+    /// None for a body that does not steer.
     #[inline(always)]
     pub(super) fn steering(&self, in_window: bool, t: f64, b: &crate::plant::BodyState) -> Option<f64> {
-        if let Some(delta) = self.inputs.steer {
-            return Some(delta);
-        }
-        let steer = self.plan.steer?;
-        Some(if in_window { steer.at(t, b.gx, b.gy, b.psi, b.v) } else { 0.0 })
+        self.inputs.steer.or_else(|| Some(self.plan.steer?.in_run(in_window, t, b.gx, b.gy, b.psi, b.v)))
     }
 
     /// The ABS target of corner `c` if its brake is an ABS and the window brakes (`braking`),

@@ -343,15 +343,73 @@ fn the_driver_holds_a_circle() {
     assert!(b.psi > 2.0, "most of a lap: ψ = {}", b.psi);
 }
 
+/// The driver steers from the lead-in's start, so a constant-radius turn's window starts on its
+/// circle in steady cornering: the DVAS car driven at 36 km/h on a 50 m circle after the 2 s
+/// lead-in (at held speed) has its rear axle within 1 % of the radius and its yaw rate within
+/// 5 % of v / R at the window's start (the run: 0.14 % and 2.4 %), and its drives hold the
+/// speed (the road load is a third of their torque limit) without saturating. A lead-in driven
+/// straight would leave it 20 m past the circle's start, 3.9 m outside it, to turn in with
+/// 0.9 g under a saturated drive.
+#[test]
+fn a_constant_radius_turn_starts_on_its_circle() {
+    let (v, r) = (10.0, 50.0);
+    let mut s = Scenario::default();
+    s.suspension.structure = Structure::Dvas;
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: v * 3.6, duration_s: Some(1.0), distance_m: None, lead_in_s: 2.0 };
+    s.motor.mode = iwmsim_core::motor::MotorMode::Drive;
+    full(&mut s, |f| (f.driver, f.path_radius) = (Driver::Path, r));
+    let sim = s.build().unwrap();
+    let to_rear = 1.35 + sim.body().centre_of_mass().0;
+    let mut rec = VecRecorder::default();
+    let o = sim.run(&mut rec).unwrap();
+    let onset = rec.samples.iter().find(|x| x.t >= 0.0).unwrap();
+    let b = &onset.body;
+    let (xr, yr) = (b.gx - to_rear * b.psi.cos(), b.gy - to_rear * b.psi.sin());
+    let radius = xr.hypot(yr - r);
+    assert!((radius - r).abs() < 0.01 * r, "the rear axle at {radius} m from the centre at the onset");
+    assert!((b.r - v / r).abs() < 0.05 * v / r, "yaw rate {} at the onset against v/R = {}", b.r, v / r);
+    assert!(o.warnings.iter().all(|w| w.code() != "drive_saturated"), "{:?}", o.warnings);
+    assert!(o.metrics.vehicle.min_speed_m_s > 0.99 * v, "min speed {}", o.metrics.vehicle.min_speed_m_s);
+}
+
+/// A lead-in on the driver's circle corners, where the surface forms the lateral forces: its
+/// onset depends on the surface, so a study must not share it across surfaces (a vehicle's
+/// lead-in key keeps its axles' surfaces). Each shared run equals its fresh run to the bit, and
+/// the two surfaces keep a lead-in each.
+#[test]
+fn a_cornering_lead_in_is_not_shared_across_surfaces() {
+    let sim = |surface: &str| {
+        let mut s = Scenario::default();
+        s.suspension.structure = Structure::Dvas;
+        s.road.surface = surface.into();
+        s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 36.0, lead_in_s: 0.5 };
+        full(&mut s, |f| (f.driver, f.path_radius) = (Driver::Path, 30.0));
+        s.build().unwrap()
+    };
+    let (dry, wet) = (sim("dry_asphalt"), sim("wet_cobblestone"));
+    let onset = |sim: &Simulation| {
+        let mut st = sim.start();
+        st.advance_to(0.0, &mut NoRecorder).unwrap();
+        format!("{:?}", st.state())
+    };
+    assert_ne!(onset(&dry), onset(&wet), "the surface reaches the cornering lead-in's state");
+    let alone = [dry.run(&mut NoRecorder).unwrap(), wet.run(&mut NoRecorder).unwrap()];
+    let store = iwmsim_core::Shared::default();
+    assert_eq!(dry.run_shared(&mut NoRecorder, &store).unwrap(), alone[0]);
+    assert_eq!(wet.run_shared(&mut NoRecorder, &store).unwrap(), alone[1]);
+    assert_eq!(store.lead_ins(), 2, "a lead-in per surface");
+}
+
 /// A vehicle's corner warnings name their corner, with the quarter car's code: the four drives
-/// of a DVAS full vehicle that cannot hold 36 km/h on the driver's 50 m circle each say which
-/// corner they are.
+/// of a DVAS full vehicle that cannot hold 36 km/h up a 4° slope on the driver's 50 m circle
+/// each say which corner they are.
 #[test]
 fn a_vehicles_warnings_name_their_corner() {
     let mut s = Scenario::default();
     s.suspension.structure = Structure::Dvas;
     s.manoeuvre = Manoeuvre::Cruise { speed_kmh: 36.0, duration_s: Some(3.0), distance_m: None, lead_in_s: 2.0 };
     s.motor.mode = iwmsim_core::motor::MotorMode::Drive;
+    s.road.slope_deg = 4.0;
     s.vehicle = VehicleConfig::Full(FullCar { driver: Driver::Path, path_radius: 50.0, ..FullCar::default() });
     let o = s.build().unwrap().run(&mut NoRecorder).unwrap();
     let saturated: Vec<String> = o.warnings.iter().filter(|w| w.code() == "drive_saturated").map(|w| w.to_string()).collect();
