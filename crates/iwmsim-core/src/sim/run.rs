@@ -59,12 +59,14 @@ impl<const N: usize> Model<N> {
         vehicle_columns(&structures, self.phases, corner_suffixes(N))
     }
 
-    /// A fresh run at the start of the lead-in, its roads sharing `shared`'s chunks if given.
+    /// A fresh run at the start of the lead-in, its roads sharing `shared`'s chunks if given,
+    /// else a vehicle's a cache of the run's own: each track is synthesised once per run.
     pub fn start_with(&self, shared: Option<&Shared>) -> Run<N> {
         let mut plant = self.plant.clone();
-        if let Some(shared) = shared {
+        let own = (shared.is_none() && N > 1).then(|| std::sync::Arc::new(crate::road::RoadCache::default()));
+        if let Some(cache) = shared.map(Shared::roads).or(own.as_ref()) {
             for c in &mut plant.corners {
-                c.road.share(shared.roads());
+                c.road.share(cache);
             }
         }
         let plan = self.plan;
