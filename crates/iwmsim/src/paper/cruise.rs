@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use iwmsim_core::motor::srm::LongitudinalUemf;
 
-use super::{Config, Ecc, Ensemble, Item, Settings, Stat, ensemble_cases, metric, series_run, stat_caption, structure_label, trimmed};
+use super::{
+    Config, Ecc, Ensemble, Item, Settings, Stat, ensemble_cases, metric, series_run, stat_caption, stat_header, structure_label, trimmed,
+};
 use crate::error::Result;
 use crate::overrides::Override;
 use crate::plot::{Chart, Legend, Series, render, render_panels};
@@ -113,10 +115,7 @@ pub(super) fn run(
 
     // ---- the table
     let resolved = scenario_file::resolve(&settings.source, &[own.clone(), settings.base.clone()].concat())?;
-    let mut csv = String::from("structure,eccentricity,v [km/h],n_seeds");
-    for (_, name, unit, _, _) in METRICS {
-        let _ = write!(csv, ",{name} mean [{unit}],{name} std [{unit}],{name} seed1 [{unit}]");
-    }
+    let mut csv = stat_header("structure,eccentricity,v [km/h],n_seeds", METRICS.iter().map(|(_, name, unit, _, _)| (*name, *unit)));
     csv.push('\n');
     let mut md = String::from(
         "| structure | eccentricity | v [km/h] | SMA [m/s²] | RS [mm] | TD [mm] | F_uv RMS [N] | F_ul RMS [N] | bearing RMS [N] | energy [Wh/km] |\n|---|---|---|---|---|---|---|---|---|---|\n",

@@ -1,6 +1,8 @@
 //! The study's ensemble: its configurations (structure, road, eccentricity), their runs at
 //! every speed and seed, and the statistics over the seeds.
 
+use std::fmt::Write as _;
+
 use crate::overrides::Override;
 use crate::summary::CaseRecord;
 use crate::sweep::Case;
@@ -187,6 +189,16 @@ impl Ensemble {
             .map(|((c, v, s), r)| format!("{} at {v} km/h, seed {s}: {}", c.describe(), r.error.as_deref().unwrap_or("?")))
             .collect()
     }
+}
+
+/// A statistics table's CSV header: `lead` (its key columns), then each `(name, unit)`'s mean,
+/// standard deviation and seed 1's value over the road seeds.
+pub(super) fn stat_header<'a>(lead: &str, columns: impl IntoIterator<Item = (&'a str, &'a str)>) -> String {
+    let mut csv = String::from(lead);
+    for (name, unit) in columns {
+        let _ = write!(csv, ",{name} mean [{unit}],{name} std [{unit}],{name} seed1 [{unit}]");
+    }
+    csv
 }
 
 /// How the random-road values are summarised, in words.

@@ -27,7 +27,7 @@ mod tables;
 pub mod vehicle;
 pub use cruise::CruiseStudy;
 pub(crate) use ensemble::metric;
-use ensemble::{Config, Ecc, Ensemble, Stat, configs, ensemble_cases, paper_table3, stat_caption, structure_label};
+use ensemble::{Config, Ecc, Ensemble, Stat, configs, ensemble_cases, paper_table3, stat_caption, stat_header, structure_label};
 use series::{Beside, FIG7_PANELS, FIG10_PANELS, series_run};
 
 /// Settings of a paper run.

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::{Config, Ecc, Ensemble, Item, Settings, metric, paper_table3, stat_caption};
+use super::{Config, Ecc, Ensemble, Item, Settings, metric, paper_table3, stat_caption, stat_header};
 use crate::error::Result;
 use crate::plot::{Chart, Legend, Series, render};
 use crate::write::write_atomic;
@@ -155,10 +155,10 @@ pub(super) fn ride(ens: &Ensemble, settings: &Settings, tab: &Path, files: &mut 
                 items: &mut Vec<Item>|
      -> Result<()> {
         let mut md = String::new();
-        let mut csv = String::from("part,configuration,v0 [km/h],n_seeds");
-        for (m, unit) in [("S_bra", "m"), ("t_bra", "s"), ("SMA", "m/s^2"), ("RS", "mm"), ("TD", "mm")] {
-            let _ = write!(csv, ",{m} mean [{unit}],{m} std [{unit}],{m} seed1 [{unit}]");
-        }
+        let mut csv = stat_header(
+            "part,configuration,v0 [km/h],n_seeds",
+            [("S_bra", "m"), ("t_bra", "s"), ("SMA", "m/s^2"), ("RS", "mm"), ("TD", "mm")],
+        );
         csv.push_str(",SMA paper [m/s^2],RS paper [mm],TD paper [mm]\n");
         for (part, config, paper) in parts {
             let _ = writeln!(md, "\n**({part}) {}**\n", config.describe());

@@ -20,7 +20,7 @@ use std::time::Instant;
 use iwmsim_core::road::ProfileSpec;
 use iwmsim_core::{Metrics, VehicleConfig};
 
-use super::{PaperReport, Stat, model_choices, stat_caption, trimmed};
+use super::{PaperReport, Stat, model_choices, stat_caption, stat_header, trimmed};
 use crate::error::{Error, IoContext, Result};
 use crate::overrides::Override;
 use crate::scenario_file::{self, Source};
@@ -363,10 +363,7 @@ pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, p
     };
 
     // ---- the load transfer
-    let mut csv = String::from("structure,surface,vehicle,corner,finished,seeds");
-    for col in &TRANSFER {
-        let _ = write!(csv, ",{0} mean [{1}],{0} std [{1}],{0} seed1 [{1}]", col.name, col.unit);
-    }
+    let mut csv = stat_header("structure,surface,vehicle,corner,finished,seeds", TRANSFER.iter().map(|c| (c.name, c.unit)));
     csv.push_str(",first failure\n");
     let mut md = String::from(
         "| structure | surface | finished (quarter, half) | mean decel [m/s²] quarter / half | pitch at peak [deg] | front brake share | quarter car: margin [mm], F_uv RMS [N] | half car front: margin, F_uv RMS | half car rear: margin, F_uv RMS |\n|---|---|---|---|---|---|---|---|---|\n",
@@ -415,10 +412,8 @@ pub fn run(out: &Path, study: &VehicleStudy, jobs: Option<usize>, force: bool, p
     let transfer_md = md;
 
     // ---- one eccentric front motor
-    let mut csv = String::from("structure,surface,left surface,right surface,motors,driver,finished,seeds");
-    for col in &YAW {
-        let _ = write!(csv, ",{0} mean [{1}],{0} std [{1}],{0} seed1 [{1}]", col.name, col.unit);
-    }
+    let mut csv =
+        stat_header("structure,surface,left surface,right surface,motors,driver,finished,seeds", YAW.iter().map(|c| (c.name, c.unit)));
     csv.push_str(",first failure\n");
     let mut md = String::from(
         "| structure | surface | motors | driver | finished | stop [m] | heading change [deg] | lateral deviation [m] | peak yaw rate [deg/s] | smallest air-gap margin [mm] | front left mean F_ul [N] |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
