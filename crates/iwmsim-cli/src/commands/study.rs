@@ -39,6 +39,20 @@ pub(crate) struct SweepArgs {
     quiet: bool,
 }
 
+/// The options the studies (`paper`, `vehicle-study`) share: threads, table format, quietness.
+#[derive(clap::Args)]
+pub(crate) struct StudyOutput {
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Table format: csv, parquet or mat (every table of tables/ also as .parquet or .mat).
+    #[arg(long, default_value = "csv", value_parser = parse_format)]
+    format: Format,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
 #[derive(clap::Args)]
 pub(crate) struct PaperArgs {
     /// Output folder (default: out/paper for the paper's study; out/paper-quick,
@@ -69,15 +83,8 @@ pub(crate) struct PaperArgs {
     /// every run (e.g. --set motor.srm.uemf_scale=1).
     #[command(flatten)]
     scenario: ScenarioArgs,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    jobs: Option<usize>,
-    /// Table format: csv, parquet or mat (every table of tables/ also as .parquet or .mat).
-    #[arg(long, default_value = "csv", value_parser = parse_format)]
-    format: Format,
-    /// Print nothing on success.
-    #[arg(long, short)]
-    quiet: bool,
+    #[command(flatten)]
+    output: StudyOutput,
 }
 
 #[derive(clap::Args)]
@@ -117,7 +124,7 @@ pub(crate) enum SweepAction {
 
 /// `iwmsim paper`.
 pub(crate) fn paper(args: PaperArgs) -> Result<()> {
-    let PaperArgs { out, force, seeds, speeds, quick, extended, scenario, jobs, format, quiet } = args;
+    let PaperArgs { out, force, seeds, speeds, quick, extended, scenario, output: StudyOutput { jobs, format, quiet } } = args;
     let mut settings = paper::Settings::of(quick, extended);
     if let Some(seeds) = seeds {
         settings.seeds = seeds;
@@ -194,20 +201,13 @@ pub(crate) struct VehicleStudyArgs {
     /// to every run before the study's own (e.g. --set vehicle.cg_height=0.6).
     #[command(flatten)]
     scenario: ScenarioArgs,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    jobs: Option<usize>,
-    /// Table format: csv, parquet or mat (every table of tables/ also as .parquet or .mat).
-    #[arg(long, default_value = "csv", value_parser = parse_format)]
-    format: Format,
-    /// Print nothing on success.
-    #[arg(long, short)]
-    quiet: bool,
+    #[command(flatten)]
+    output: StudyOutput,
 }
 
 /// `iwmsim vehicle-study`.
 pub(crate) fn vehicle_study(args: VehicleStudyArgs) -> Result<()> {
-    let VehicleStudyArgs { out, force, seeds, quick, eccentricity, scenario, jobs, format, quiet } = args;
+    let VehicleStudyArgs { out, force, seeds, quick, eccentricity, scenario, output: StudyOutput { jobs, format, quiet } } = args;
     let mut study = paper::vehicle::VehicleStudy::of(quick);
     if let Some(seeds) = seeds {
         study.seeds = seeds;
