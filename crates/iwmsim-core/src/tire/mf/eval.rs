@@ -93,6 +93,19 @@ fn weight(b: f64, c: f64, e: f64, x: f64) -> f64 {
     (c * (bx - e * (bx - bx.atan())).atan()).cos()
 }
 
+/// [`weight`] (to the bit) and its derivative in B: −sin(C atan z) C/(1 + z²) · x (1 − E +
+/// E/(1 + (Bx)²)), z = B x − E (B x − atan(B x)); exactly (1, 0) at x = 0.
+#[inline(always)]
+fn weight_db(b: f64, c: f64, e: f64, x: f64) -> (f64, f64) {
+    if x == 0.0 {
+        return (1.0, 0.0);
+    }
+    let bx = b * x;
+    let z = bx - e * (bx - bx.atan());
+    let (sin, cos) = (c * z.atan()).sin_cos();
+    (cos, -sin * c / (1.0 + z * z) * x * (1.0 - e + e / (1.0 + bx * bx)))
+}
+
 /// x^e, exactly 1 for e = 0 and x for e = 1 without a call to `powf`.
 #[inline(always)]
 fn pow(x: f64, e: f64) -> f64 {
@@ -119,7 +132,7 @@ fn cos_atan(x: f64) -> f64 {
 
 /// What the forces share: the load and pressure increments and the friction scalings.
 #[derive(Debug, Clone, Copy)]
-struct Basic {
+pub(super) struct Basic {
     f_z: f64,
     fz0p: f64,
     dfz: f64,
@@ -132,7 +145,7 @@ struct Basic {
 
 /// The pure lateral force's parts that the aligning moment reuses.
 #[derive(Debug, Clone, Copy)]
-struct Lateral {
+pub(super) struct Lateral {
     f_y0: f64,
     mu_y: f64,
     k_ya: f64,
@@ -143,6 +156,16 @@ struct Lateral {
 }
 
 impl MagicFormula {
+    /// [`MagicFormula::basic`] of an upright tyre at load `f_z` \[N\], pressure `pressure`
+    /// \[Pa\] and tan α `tan_alpha`, its friction independent of the slip speed (LMUV = 0).
+    pub(super) fn basic_upright(&self, f_z: f64, pressure: f64, tan_alpha: f64) -> Basic {
+        let c = &self.c;
+        debug_assert!(c.LMUV == 0.0, "no speed-decaying friction");
+        let fz0p = c.LFZO * c.FNOMIN;
+        let dfz = (f_z - fz0p) / fz0p;
+        Basic { f_z, fz0p, dfz, dpi: c.dpi(pressure), alpha_s: tan_alpha, gamma_s: 0.0, lmux_s: c.LMUX, lmuy_s: c.LMUY }
+    }
+
     fn basic(&self, i: &MfInput) -> Basic {
         let c = &self.c;
         let fz0p = c.LFZO * c.FNOMIN; // (4.E1)
@@ -178,7 +201,7 @@ impl MagicFormula {
 
     /// F_y0 and the parts the aligning moment reuses, at pure side slip (4.E19–4.E30; MF 5.2's
     /// camber terms with γ·LGAY). `gamma_s` is γ* (γ for MF 5.2).
-    fn fy0(&self, b: &Basic, gamma_s: f64) -> Lateral {
+    pub(super) fn fy0(&self, b: &Basic, gamma_s: f64) -> Lateral {
         let c = &self.c;
         let (dfz, dpi, fz0p) = (b.dfz, b.dpi, b.fz0p);
         let mf52 = self.version == MfVersion::Mf52;
@@ -219,25 +242,14 @@ impl MagicFormula {
         if input.f_z <= 0.0 || input.f_z.is_nan() {
             return MfOutput::default();
         }
-        let c = &self.c;
         let b = self.basic(input);
         let (kappa, gs) = (input.kappa, b.gamma_s);
         let (f_x0, mu_x, k_xk) = self.fx0(&b, kappa, input.gamma);
         let lat = self.fy0(&b, gs);
 
-        // Combined slip: F_x = G_xα F_x0 (4.E50–4.E57).
-        let e_xa = (c.REX1 + c.REX2 * b.dfz).min(1.0);
-        let b_xa = (c.RBX1 + c.RBX3 * gs * gs) * cos_atan(c.RBX2 * kappa) * c.LXAL;
-        let g_xa = weight(b_xa, c.RCX1, e_xa, b.alpha_s + c.RHX1) / weight(b_xa, c.RCX1, e_xa, c.RHX1);
-        let f_x = g_xa * f_x0;
-        // F_y = G_yκ F_y0 + S_Vyκ (4.E58–4.E67).
-        let d_vyk = lat.mu_y * b.f_z * (c.RVY1 + c.RVY2 * b.dfz + c.RVY3 * gs) * cos_atan(c.RVY4 * b.alpha_s);
-        let s_vyk = if d_vyk == 0.0 { 0.0 } else { d_vyk * (c.RVY5 * (c.RVY6 * kappa).atan()).sin() * c.LVYKA };
-        let s_hyk = c.RHY1 + c.RHY2 * b.dfz;
-        let e_yk = (c.REY1 + c.REY2 * b.dfz).min(1.0);
-        let b_yk = (c.RBY1 + c.RBY4 * gs * gs) * cos_atan(c.RBY2 * (b.alpha_s - c.RBY3)) * c.LYKA;
-        let g_yk = weight(b_yk, c.RCY1, e_yk, kappa + s_hyk) / weight(b_yk, c.RCY1, e_yk, s_hyk);
-        let f_y = g_yk * lat.f_y0 + s_vyk;
+        // Combined slip: F_x = G_xα F_x0, F_y = G_yκ F_y0 + S_Vyκ.
+        let f_x = self.g_xa(&b, kappa).0 * f_x0;
+        let (f_y, g_yk, s_vyk) = self.fy_combined(&b, &lat, kappa);
 
         let (m_z, trail) = self.mz(input, &b, &lat, (k_xk, f_x, f_y, g_yk, s_vyk));
         MfOutput {
@@ -254,6 +266,39 @@ impl MagicFormula {
             k_ya: lat.k_ya,
             trail,
         }
+    }
+
+    /// G_xα, the longitudinal force's combined-slip weight, and ∂G_xα/∂κ at slip κ
+    /// (4.E50–4.E57).
+    #[inline(always)]
+    pub(super) fn g_xa(&self, b: &Basic, kappa: f64) -> (f64, f64) {
+        let c = &self.c;
+        let gs = b.gamma_s;
+        let e_xa = (c.REX1 + c.REX2 * b.dfz).min(1.0);
+        let u = c.RBX2 * kappa;
+        let b_xa = (c.RBX1 + c.RBX3 * gs * gs) * cos_atan(u) * c.LXAL;
+        let (num, den) = (b.alpha_s + c.RHX1, c.RHX1);
+        let ((w_num, dw_num), (w_den, dw_den)) = (weight_db(b_xa, c.RCX1, e_xa, num), weight_db(b_xa, c.RCX1, e_xa, den));
+        let g = w_num / w_den;
+        // ∂B_xα/∂κ: d cos(atan u)/dκ = −RBX2 u / (1 + u²)^(3/2), u = RBX2 κ.
+        let db = -(c.RBX1 + c.RBX3 * gs * gs) * c.LXAL * c.RBX2 * u * cos_atan(u).powi(3);
+        let dg = (dw_num * w_den - w_num * dw_den) / (w_den * w_den) * db;
+        (g, dg)
+    }
+
+    /// F_y at combined slip κ with its pure-slip parts `lat`, and the G_yκ and S_Vyκ it took
+    /// (4.E58–4.E67).
+    #[inline(always)]
+    pub(super) fn fy_combined(&self, b: &Basic, lat: &Lateral, kappa: f64) -> (f64, f64, f64) {
+        let c = &self.c;
+        let gs = b.gamma_s;
+        let d_vyk = lat.mu_y * b.f_z * (c.RVY1 + c.RVY2 * b.dfz + c.RVY3 * gs) * cos_atan(c.RVY4 * b.alpha_s);
+        let s_vyk = if d_vyk == 0.0 { 0.0 } else { d_vyk * (c.RVY5 * (c.RVY6 * kappa).atan()).sin() * c.LVYKA };
+        let s_hyk = c.RHY1 + c.RHY2 * b.dfz;
+        let e_yk = (c.REY1 + c.REY2 * b.dfz).min(1.0);
+        let b_yk = (c.RBY1 + c.RBY4 * gs * gs) * cos_atan(c.RBY2 * (b.alpha_s - c.RBY3)) * c.LYKA;
+        let g_yk = weight(b_yk, c.RCY1, e_yk, kappa + s_hyk) / weight(b_yk, c.RCY1, e_yk, s_hyk);
+        (g_yk * lat.f_y0 + s_vyk, g_yk, s_vyk)
     }
 
     /// M_z at combined slip and the pneumatic trail (4.E31–4.E49, 4.E71–4.E78; the trail's

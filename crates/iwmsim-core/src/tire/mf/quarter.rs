@@ -26,6 +26,8 @@ pub struct MfLongitudinal {
     v1: f64,
     /// (p/p_0)^QSY8 at the curve's pressure.
     pressure_my: f64,
+    /// The curve's inflation pressure \[Pa\].
+    pressure: f64,
     /// The tyre it came from.
     tire: MagicFormula,
 }
@@ -66,6 +68,7 @@ impl MfLongitudinal {
             v0: c.PVX1 * c.LVX * c.LMUX,
             v1: c.PVX2 * c.LVX * c.LMUX,
             pressure_my: pressure_factor(c, Some(p)),
+            pressure: p,
             tire: tire.clone(),
         })
     }
@@ -120,13 +123,39 @@ impl MfLongitudinal {
     #[inline(always)]
     pub fn mu_slope(&self, slip: f64, f_z: f64) -> (f64, f64) {
         let f_z = f_z.max(1.0);
-        let (kappa, dkappa) = if slip >= 0.0 {
-            (-slip, -1.0)
-        } else {
-            let q = (1.0 + slip).max(DRIVE_FLOOR);
-            (-slip / q, if 1.0 + slip > DRIVE_FLOOR { -1.0 / (q * q) } else { 0.0 })
-        };
+        let (kappa, dkappa) = kappa_of(slip);
         let (force, slope) = self.force_slope(kappa, f_z);
         (-force / f_z, -slope * dkappa / f_z)
+    }
+
+    /// (μ_x, ∂μ_x/∂λ, μ_y) at combined slip, for a vehicle's wheel: the slip ratio λ `slip`
+    /// (as [`MfLongitudinal::mu_slope`]), the lateral slip s_y = tan α `slip_y` (the wheel
+    /// sliding to its left positive) and load `f_z` \[N\], where `F_x = −μ_x F_z` and
+    /// `F_y = −μ_y F_z` in the wheel's frame (x along its heading, y to its left: the ISO frame
+    /// the file is fitted in). `F_x = G_xα(κ, α) F_x0(κ)` with F_x0 this curve's, and
+    /// `F_y = G_yκ(κ, α) F_y0(α) + S_Vyκ` (4.E19–4.E30, 4.E50–4.E67), upright at the curve's
+    /// pressure; ∂μ_x/∂λ holds G_xα's dependence on κ. With s_y = 0 and RHX1 = 0, (μ_x,
+    /// ∂μ_x/∂λ) are [`MfLongitudinal::mu_slope`]'s to the bit.
+    #[inline(always)]
+    pub fn combined_slope(&self, slip: f64, slip_y: f64, f_z: f64) -> (f64, f64, f64) {
+        let f_z = f_z.max(1.0);
+        let (kappa, dkappa) = kappa_of(slip);
+        let (f_x0, df_x0) = self.force_slope(kappa, f_z);
+        let b = self.tire.basic_upright(f_z, self.pressure, slip_y);
+        let (g, dg) = self.tire.g_xa(&b, kappa);
+        let lateral = self.tire.fy0(&b, 0.0);
+        let (f_y, _, _) = self.tire.fy_combined(&b, &lateral, kappa);
+        (-(g * f_x0) / f_z, -(dg * f_x0 + g * df_x0) * dkappa / f_z, -f_y / f_z)
+    }
+}
+
+/// κ and dκ/dλ at the slip ratio λ `slip` ([`MfLongitudinal::mu_slope`]).
+#[inline(always)]
+fn kappa_of(slip: f64) -> (f64, f64) {
+    if slip >= 0.0 {
+        (-slip, -1.0)
+    } else {
+        let q = (1.0 + slip).max(DRIVE_FLOOR);
+        (-slip / q, if 1.0 + slip > DRIVE_FLOOR { -1.0 / (q * q) } else { 0.0 })
     }
 }

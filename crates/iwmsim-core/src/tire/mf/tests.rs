@@ -319,3 +319,39 @@ fn the_corners_curve_is_the_pure_longitudinal_force() {
     let e = MfLongitudinal::new(&speedy, None).unwrap_err();
     assert!(e.key == "LMUV" && e.message.starts_with("LMUV = 0.1"), "{e:?}");
 }
+
+/// A vehicle wheel's combined slip is the full evaluation's: −μ_x F_z and −μ_y F_z are its
+/// combined F_x and F_y at κ of the slip ratio and α = atan s_y, off the nominal load and
+/// pressure, within 1e-12 (α's round trip through atan and tan moves the last bit); ∂μ_x/∂λ at
+/// a held s_y is the central difference of μ_x (G_xα's dependence on κ included).
+#[test]
+fn the_corners_combined_slip_is_the_full_evaluations() {
+    let t = test_tire();
+    let q = MfLongitudinal::new(&t, Some(2.6e5)).unwrap();
+    for f_z in [900.0, 4000.0, 6500.0] {
+        for slip in [-0.6, -0.03, 0.0, 0.02, 0.12, 0.5, 1.0] {
+            for slip_y in [-0.4, -0.05, 0.0, 0.02, 0.15] {
+                let kappa = if slip >= 0.0 { -slip } else { -slip / (1.0 + slip) };
+                let full = at(&t, kappa, f64::atan(slip_y), 0.0, f_z, Some(2.6e5));
+                let (mu_x, dmu, mu_y) = q.combined_slope(slip, slip_y, f_z);
+                let scale = full.f_x.abs().max(full.f_y.abs()).max(1.0);
+                let case = format!("{f_z} N, λ {slip}, s_y {slip_y}");
+                assert!((mu_x * f_z + full.f_x).abs() <= 1e-12 * scale, "{case}: F_x {} vs {}", -mu_x * f_z, full.f_x);
+                assert!((mu_y * f_z + full.f_y).abs() <= 1e-12 * scale, "{case}: F_y {} vs {}", -mu_y * f_z, full.f_y);
+                let h = 1e-7;
+                if slip != 0.0 {
+                    let fd = (q.combined_slope(slip + h, slip_y, f_z).0 - q.combined_slope(slip - h, slip_y, f_z).0) / (2.0 * h);
+                    assert!((dmu - fd).abs() <= 1e-6 * fd.abs().max(1.0), "{case}: ∂μ_x/∂λ {dmu} vs {fd}");
+                }
+            }
+        }
+    }
+    // Straight ahead, a tyre without the shift RHX1 gives the pure curve to the bit, and no
+    // side force without lateral shifts.
+    let s = MfLongitudinal::new(&symmetric_tire(), None).unwrap();
+    for slip in [-0.3, 0.0, 0.05, 0.9] {
+        let (mu_x, dmu, mu_y) = s.combined_slope(slip, 0.0, 3500.0);
+        assert_eq!((mu_x, dmu), s.mu_slope(slip, 3500.0), "λ {slip}");
+        assert_eq!(mu_y, 0.0, "λ {slip}");
+    }
+}
