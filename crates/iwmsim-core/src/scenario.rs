@@ -405,6 +405,16 @@ impl Scenario {
                         ),
                     ));
                 }
+                let ratio = TireParams::default().lateral_ratio;
+                if s.tire.lateral_ratio != ratio {
+                    return Err(invalid(
+                        "tire.lateral_ratio",
+                        s.tire.lateral_ratio,
+                        format!(
+                            "its default {ratio} with tire.kind = \"magic_formula\": Burckhardt's friction ellipse is not used, the file's lateral and combined-slip coefficients act instead (scale them with tire.mf.LMUY, tire.mf.LKY)"
+                        ),
+                    ));
+                }
                 let geometry = *s.tire.geometry.get_or_insert(TireGeometry::File);
                 if let (TireGeometry::File, Some((k_t, r_e))) = (geometry, curve.tire().vertical(s.static_load())) {
                     if r_e <= 0.0 {

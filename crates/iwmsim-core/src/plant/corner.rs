@@ -612,9 +612,8 @@ impl Corner {
 
     /// The wheel of a vehicle's corner at its velocity `wv`: [`Corner::wheel`] with the
     /// longitudinal slip λ from `wv.v_x`, the lateral slip `slip_y` ([`Corner::lateral_slip`])
-    /// and the combined friction ([`combined`]); also returns μ_y. A Magic Formula tyre gives its
-    /// pure longitudinal force and no lateral one (the scenario refuses it on a vehicle that
-    /// steers).
+    /// and the combined friction (Burckhardt's [`combined`], or the Magic Formula's
+    /// [`crate::tire::mf::MfLongitudinal::combined_slope`]); also returns μ_y.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn wheel_combined(
@@ -630,7 +629,10 @@ impl Corner {
         let slip = self.slip(wv.v_x, omega);
         let (mu_x, mu_y) = match &self.friction {
             Friction::Burckhardt(b) => combined(b, slip, slip_y, self.tire.lateral_ratio),
-            Friction::MagicFormula(m) => (m.mu_slope(slip, f_z).0, 0.0),
+            Friction::MagicFormula(m) => {
+                let (mu_x, _, mu_y) = m.combined_slope(slip, slip_y, f_z);
+                (mu_x, mu_y)
+            }
         };
         (self.wheel_at(slip, mu_x, omega, hydraulic_torque, f_z, motor_torque, u), mu_y)
     }
@@ -658,16 +660,13 @@ impl Corner {
     }
 
     /// (μ_x, ∂μ_x/∂λ, μ_y) of the combined slip at slip λ `slip`, the lateral slip `slip_y`
-    /// ([`Corner::lateral_slip`]) and load `f_z` \[N\] ([`crate::tire::combined_slope`]; a Magic
-    /// Formula tyre: its pure longitudinal curve).
+    /// ([`Corner::lateral_slip`]) and load `f_z` \[N\] ([`crate::tire::combined_slope`], or the
+    /// Magic Formula's [`crate::tire::mf::MfLongitudinal::combined_slope`]).
     #[inline(always)]
     pub(crate) fn combined_slope_at(&self, slip: f64, slip_y: f64, f_z: f64) -> (f64, f64, f64) {
         match &self.friction {
             Friction::Burckhardt(b) => crate::tire::combined_slope(b, slip, slip_y, self.tire.lateral_ratio),
-            Friction::MagicFormula(m) => {
-                let (mu, d) = m.mu_slope(slip, f_z);
-                (mu, d, 0.0)
-            }
+            Friction::MagicFormula(m) => m.combined_slope(slip, slip_y, f_z),
         }
     }
 

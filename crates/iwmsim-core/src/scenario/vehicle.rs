@@ -574,14 +574,11 @@ impl Scenario {
                 _ => self.seed,
             };
             let corner = self.resolve_axle(&[(own_axle, axle), (own, name)], surface.as_deref().map(|s| (s, key)), share, 4, seed)?;
-            if corner.scenario.tire.kind != crate::tire::TireKind::Burckhardt || corner.scenario.tire.relaxation.kind != Default::default()
-            {
-                let field =
-                    if corner.scenario.tire.kind != crate::tire::TireKind::Burckhardt { "tire.kind" } else { "tire.relaxation.kind" };
+            if corner.scenario.tire.relaxation.kind != Default::default() {
                 return Err(invalid(
-                    field,
-                    format!("at the {} corner", name.replace('_', " ")),
-                    "tire.kind = \"burckhardt\" without transient slip on the full vehicle: its combined slip (docs/MODEL.md §16) is Burckhardt's so far",
+                    "tire.relaxation.kind",
+                    format!("\"{}\" at the {} corner", corner.scenario.tire.relaxation.kind.as_str(), name.replace('_', " ")),
+                    "\"off\" on the full vehicle: its tyres relax the lateral slip only (tire.relaxation.lateral_length, docs/MODEL.md §16)",
                 ));
             }
             corners.push(corner);

@@ -87,6 +87,9 @@ fn the_flows_are_the_rate_of_the_stored_energy() {
     identity::<1>(&rough(1, Structure::Dvas), "quarter car, DVAS");
     identity::<2>(&rough(2, Structure::Dvas), "half car");
     identity::<4>(&rough(4, Structure::Dvas), "full vehicle");
+    let mut mf = rough(4, Structure::Dvas);
+    super::on_magic_formula(&mut mf, "burckhardt-dry-asphalt");
+    identity::<4>(&mf, "full vehicle, Magic Formula");
 }
 
 /// The ledger of a run's window: (ΔE, each flow's work, the largest magnitude among them)
@@ -165,6 +168,22 @@ fn every_manoeuvre_balances_its_energy() {
         (
             "acceleration under traction control, 20 to 40 km/h",
             full(|s, _| s.manoeuvre = Manoeuvre::Acceleration { speed_kmh: 20.0, target_speed_kmh: 40.0, torque: None, lead_in_s: 0.2 }),
+        ),
+        (
+            "ABS stop in a turn (2° of steering) on the Magic Formula tyre",
+            full(|s, f| {
+                super::on_magic_formula(s, "burckhardt-dry-asphalt");
+                f.steer_deg = 2.0;
+            }),
+        ),
+        (
+            "step steer on the Magic Formula tyre with lateral relaxation (0.5 m), driven, 60 km/h",
+            full(|s, f| {
+                super::on_magic_formula(s, "burckhardt-wet-asphalt");
+                cruise(s, 60.0, 1.0);
+                (f.steer_deg, f.steer_start, f.steer_ramp) = (2.0, 0.3, 0.0);
+                s.tire.relaxation.lateral_length = Some(0.5);
+            }),
         ),
         ("full vehicle, rough slope, eccentric machines, steered, bars", rough(4, Structure::Dvas)),
         (

@@ -10,7 +10,7 @@ use iwmsim_core::suspension::Structure;
 use iwmsim_core::units::G;
 use iwmsim_core::*;
 
-use super::{each_corner_is_the_quarter_cars, record};
+use super::{each_corner_is_the_quarter_cars, on_magic_formula, record, shipped_tyre};
 
 fn full(s: &mut Scenario, edit: impl FnOnce(&mut FullCar)) {
     let mut f = FullCar::default();
@@ -23,11 +23,15 @@ fn full(s: &mut Scenario, edit: impl FnOnce(&mut FullCar)) {
 /// the machines' UEMF and eccentricity on, each of the four corners is the quarter car's: its
 /// states and outputs at every sample within 1e-9 of the quarter car's (relative to the
 /// channel's largest magnitude over the run), for both structures; the car neither yaws nor
-/// drifts sideways.
+/// drifts sideways. The same on the Magic Formula tyre (DVAS): straight ahead its combined slip
+/// is its pure longitudinal curve.
 #[test]
 fn a_full_car_with_pitch_and_roll_locked_is_four_quarter_cars() {
-    for structure in [Structure::Traditional, Structure::Dvas] {
+    for (structure, tyre) in [(Structure::Traditional, None), (Structure::Dvas, None), (Structure::Dvas, Some("burckhardt-dry-asphalt"))] {
         let mut q = Scenario::default();
+        if let Some(name) = tyre {
+            on_magic_formula(&mut q, name);
+        }
         q.suspension.structure = structure;
         q.simulation.integrator = Integrator::Reference;
         q.road.profile = ProfileSpec::Flat;
@@ -38,7 +42,7 @@ fn a_full_car_with_pitch_and_roll_locked_is_four_quarter_cars() {
             f.lock_pitch = true;
             f.lock_roll = true;
         });
-        let (_, fo, fs) = each_corner_is_the_quarter_cars(&q, &f, 4, &format!("{structure:?}"));
+        let (_, fo, fs) = each_corner_is_the_quarter_cars(&q, &f, 4, &format!("{structure:?}, {tyre:?}"));
         for y in &fs {
             assert_eq!((y.body.theta, y.body.phi, y.body.r, y.body.vy, y.body.gy), (0.0, 0.0, 0.0, 0.0, 0.0), "locked, straight");
             assert!(y.corners.iter().all(|c| c.outputs.f_y == 0.0), "no lateral force");
@@ -161,6 +165,57 @@ fn steady_cornering_matches_the_bicycle_model() {
     assert!(last.body.phi > 0.0, "the body rolls out of the turn, left side up: {}", last.body.phi);
 }
 
+/// The steady cornering of [`steady_cornering_matches_the_bicycle_model`] on the Magic Formula
+/// tyre fitted to dry asphalt (its lateral coefficients, not Burckhardt's ellipse): the
+/// understeer gradient matches the bicycle model's closed form within 2 %, the axles' cornering
+/// stiffnesses from the file's K_yα (4.E25) at each wheel's static load, upright at the nominal
+/// pressure: C = −PKY1 F_z0 sin(PKY4 atan(F_z/(PKY2 F_z0))) LKY per wheel, the front tyres'
+/// LKY 0.85 so that the car understeers.
+#[test]
+fn steady_cornering_on_the_magic_formula_matches_the_bicycle_model() {
+    let mut s = Scenario::default();
+    s.road.profile = ProfileSpec::Flat;
+    s.motor.enabled = false;
+    s.aero.cd = 0.0;
+    on_magic_formula(&mut s, "burckhardt-dry-asphalt");
+    let u = 20.0;
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: u * 3.6, duration_s: Some(6.0), distance_m: None, lead_in_s: 0.1 };
+    s.simulation.dt = 1e-4;
+    s.simulation.output_interval = 1e-2;
+    let (l, a, h, delta_deg) = (2.7, 1.2, 0.55, 0.03);
+    let front_lky = 0.85;
+    let mut front_tire = s.tire.clone();
+    front_tire.mf.insert("LKY".into(), front_lky);
+    full(&mut s, |f| {
+        f.cg_to_front = Some(a);
+        f.cg_height = h;
+        f.steer_deg = delta_deg;
+        f.roads = Tracks::Same;
+        f.front.tire = Some(front_tire);
+    });
+    let (_, samples) = record(&s);
+    let last = samples.iter().rev().find(|x| x.t <= 5.9).unwrap();
+    let before = samples.iter().rev().find(|x| x.t <= 4.9).unwrap();
+    assert!((last.body.r - before.body.r).abs() < 1e-4 * last.body.r.abs(), "steady: r {} vs {}", last.body.r, before.body.r);
+    let (r, a_y) = (last.body.r, last.body_outputs.lateral_accel);
+    assert!(a_y > 0.05 && a_y < 0.3 * G, "a small left turn: a_y = {a_y}");
+    assert!(last.corners.iter().all(|c| c.outputs.f_y > 0.0), "every tyre pushes the car into the left turn");
+    let k_run = (delta_deg.to_radians() - l * r / u) / a_y;
+    let mf = shipped_tyre("burckhardt-dry-asphalt");
+    let c = |key: &str| mf[key];
+    let f_z0 = c("FNOMIN");
+    let k_ya = |f_z: f64, lky: f64| -c("PKY1") * f_z0 * (c("PKY4") * (f_z / (c("PKY2") * f_z0)).atan()).sin() * lky;
+    let sim = s.build().unwrap();
+    let corners = sim.corners();
+    let load = |i: usize| corners[i].static_load();
+    let (c_f, c_r) = (k_ya(load(0), front_lky) + k_ya(load(1), front_lky), k_ya(load(2), 1.0) + k_ya(load(3), 1.0));
+    let (m_f, m_r) = ((load(0) + load(1)) / G, (load(2) + load(3)) / G);
+    let k_closed = m_f / c_f - m_r / c_r;
+    eprintln!("understeer gradient {k_run:.4e} against the bicycle model's {k_closed:.4e} rad/(m/s²), a_y {a_y:.3} m/s²");
+    assert!(k_closed > 0.0, "understeer by construction");
+    assert!((k_run - k_closed).abs() < 0.02 * k_closed, "understeer gradient {k_run:.4e} vs bicycle {k_closed:.4e} rad/(m/s²)");
+}
+
 /// A split-μ ABS stop, the left wheels on dry asphalt and the right on snow, open loop: the car
 /// yaws to the left (the side that brakes harder: the moment of the brake forces about the
 /// centre of mass, −Σ y_c F_x,c, is positive), and its stopping distance lies between the two
@@ -226,6 +281,19 @@ fn a_full_car_that_cannot_stand_is_refused_by_name() {
         let e = s.build().unwrap_err().to_string();
         assert!(e.contains(field), "{field}: {e}");
     }
+    // A tyre the full vehicle cannot take: longitudinal transient slip (its state holds the
+    // lateral relaxation), and Burckhardt's ellipse ratio on a Magic Formula tyre.
+    let mut s = Scenario::default();
+    on_magic_formula(&mut s, "burckhardt-dry-asphalt");
+    s.tire.relaxation.kind = iwmsim_core::tire::relaxation::RelaxationKind::Length;
+    s.tire.relaxation.length = Some(0.2);
+    full(&mut s, |_| ());
+    let e = s.build().unwrap_err().to_string();
+    assert!(e.contains("tire.relaxation.kind") && e.contains("\"length\" at the front left corner"), "{e}");
+    s.tire.relaxation = Default::default();
+    s.tire.lateral_ratio = 0.9;
+    let e = s.build().unwrap_err().to_string();
+    assert!(e.contains("tire.lateral_ratio") && e.contains("0.9") && e.contains("LKY"), "{e}");
 }
 
 /// The multirate integrator (the default) on the full vehicle: each wheel's slip from its own
@@ -234,13 +302,18 @@ fn a_full_car_that_cannot_stand_is_refused_by_name() {
 /// a stop in a 2° left turn from 30 km/h on an ISO-A road of wet cobblestone, both structures,
 /// the UEMF on and the front left motor eccentric (ε_x = 0.4): the braking distance, the peak
 /// yaw rate and the lateral deviation within 1e-5, 1e-4 and 1e-4, each corner's UEMF RMS
-/// within 5e-4 (relative; the runs give 8e-7, 1.5e-5, 4.5e-6 and 8.9e-5 at worst).
+/// within 5e-4 (relative; the runs give 5.8e-7, 1.1e-5, 1.5e-6 and 5.3e-5 at worst). The same
+/// with DVAS on the Magic Formula tyre fitted to wet asphalt, its combined slip the file's
+/// (3.4e-8, 4.0e-6, 5.0e-7 and 7.1e-6).
 #[test]
 fn the_multirate_full_car_tracks_the_reference() {
-    for structure in [Structure::Traditional, Structure::Dvas] {
+    for (structure, tyre) in [(Structure::Traditional, None), (Structure::Dvas, None), (Structure::Dvas, Some("burckhardt-wet-asphalt"))] {
         let mut s = Scenario::default();
         s.suspension.structure = structure;
-        s.road.surface = "wet_cobblestone".into();
+        match tyre {
+            Some(name) => on_magic_formula(&mut s, name),
+            None => s.road.surface = "wet_cobblestone".into(),
+        }
         s.manoeuvre = Manoeuvre::EmergencyBraking { speed_kmh: 30.0, lead_in_s: 0.5 };
         full(&mut s, |f| {
             f.steer_deg = 2.0;
@@ -256,11 +329,13 @@ fn the_multirate_full_car_tracks_the_reference() {
         let yaw = rel(m.vehicle.peak_yaw_rate_rad_s.unwrap(), r.vehicle.peak_yaw_rate_rad_s.unwrap());
         let dev = rel(m.vehicle.lateral_deviation_m.unwrap(), r.vehicle.lateral_deviation_m.unwrap());
         let uemf: Vec<f64> = m.corners.iter().zip(&r.corners).map(|(a, b)| rel(a.uemf_vertical_rms_n, b.uemf_vertical_rms_n)).collect();
+        let worst_uemf = uemf.iter().copied().fold(0.0, f64::max);
+        eprintln!("{structure:?}, {tyre:?}: distance {d:.1e}, yaw {yaw:.1e}, deviation {dev:.1e}, UEMF RMS {worst_uemf:.1e}");
         assert!(r.vehicle.lateral_deviation_m.unwrap() > 0.1, "the car turns left: {:?}", r.vehicle);
-        assert!(d < 1e-5, "{structure:?}: braking distance {d:e}");
-        assert!(yaw < 1e-4, "{structure:?}: peak yaw rate {yaw:e}");
-        assert!(dev < 1e-4, "{structure:?}: lateral deviation {dev:e}");
-        assert!(uemf.iter().all(|&u| u < 5e-4), "{structure:?}: UEMF RMS {uemf:?}");
+        assert!(d < 1e-5, "{structure:?}, {tyre:?}: braking distance {d:e}");
+        assert!(yaw < 1e-4, "{structure:?}, {tyre:?}: peak yaw rate {yaw:e}");
+        assert!(dev < 1e-4, "{structure:?}, {tyre:?}: lateral deviation {dev:e}");
+        assert!(uemf.iter().all(|&u| u < 5e-4), "{structure:?}, {tyre:?}: UEMF RMS {uemf:?}");
     }
 }
 

@@ -14,6 +14,30 @@ mod vehicle_linear;
 
 use iwmsim_core::*;
 
+/// The coefficients of a shipped Magic Formula property file (`scenarios/tires/NAME.tir`) as
+/// `tire.mf` takes them: every `KEY = number` line, comments and text values skipped. The
+/// shipped files are in SI units, so their values need no conversion; the iwmsim crate's
+/// reader, which honours `[UNITS]`, reads them to the same numbers.
+fn shipped_tyre(name: &str) -> std::collections::BTreeMap<String, f64> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/tires").join(format!("{name}.tir"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .filter_map(|line| {
+            let line = line.split(['$', '!']).next()?;
+            let (key, value) = line.split_once('=')?;
+            Some((key.trim().to_string(), value.trim().parse::<f64>().ok()?))
+        })
+        .filter(|(key, _)| !matches!(key.as_str(), "FILE_VERSION"))
+        .collect()
+}
+
+/// `s` on the shipped Magic Formula tyre `name` (its geometry, k_t and R_e, from the file).
+fn on_magic_formula(s: &mut Scenario, name: &str) {
+    s.tire.kind = iwmsim_core::tire::TireKind::MagicFormula;
+    s.tire.mf = shipped_tyre(name);
+    s.tire.rolling_resistance = iwmsim_core::plant::TireParams::default().rolling_resistance;
+}
+
 fn run(s: &Scenario) -> Outcome {
     s.build().expect("valid scenario").run(&mut NoRecorder).expect("run completes")
 }
