@@ -16,6 +16,11 @@ fn main() {
 
 const CASES: [&str; 6] = ["srm-window", "map-window", "srm-whole", "map-whole", "full-srm-window", "full-map-window"];
 
+/// The map machine's sub-step: its preset's 200 µs, or the macro step itself (`-1ms-`).
+fn map_dt(case: &str) -> f64 {
+    if case.contains("-1ms-") { 1e-3 } else { 2e-4 }
+}
+
 fn simulation(case: &str) -> Simulation {
     let mut sets = vec![Override::new("manoeuvre.speed_kmh", 80.0)];
     if case.ends_with("window") {
@@ -31,12 +36,15 @@ fn simulation(case: &str) -> Simulation {
         sets.extend([
             Override::new("motor.kind", "map"),
             Override::new("motor.map.file", file.display().to_string().as_str()),
-            Override::new("simulation.dt", 2e-4),
+            Override::new("simulation.dt", map_dt(case)),
             Override::new("simulation.macro_dt", 1e-3),
             Override::new("simulation.lead_in_dt", 1e-3),
         ]);
     }
-    scenario_file::resolve(&Source::Default, &sets).unwrap().build().unwrap()
+    let sim = scenario_file::resolve(&Source::Default, &sets).unwrap().build().unwrap();
+    // The resolved scenario holds the map's tables: the file is no longer needed.
+    std::fs::remove_file(std::env::temp_dir().join(format!("iwmsim-bench-map-{}.toml", std::process::id()))).ok();
+    sim
 }
 
 #[divan::bench(args = CASES, sample_count = 10)]
@@ -46,7 +54,7 @@ fn stop_80kmh_fresh(bencher: divan::Bencher, case: &str) {
 }
 
 /// The windows only: a shared lead-in would be run once and kept.
-#[divan::bench(args = ["srm-window", "map-window", "full-srm-window", "full-map-window"], sample_count = 10)]
+#[divan::bench(args = ["srm-window", "map-window", "full-srm-window", "full-map-window", "full-map-1ms-window"], sample_count = 10)]
 fn stop_80kmh_shared(bencher: divan::Bencher, case: &str) {
     let sim = simulation(case);
     let shared = Shared::default();
