@@ -149,6 +149,32 @@ fn leaving_the_fit_range_is_counted_and_flagged() {
     }
 }
 
+/// A full vehicle in a turn on the Magic Formula tyre counts the time its slip angle spends
+/// outside the file's ALPMIN–ALPMAX: none on the shipped ±45°, some with the range narrowed to
+/// ±0.3° (the 2° steer's front slip angles pass it), the metrics unchanged by the flag.
+#[test]
+fn a_vehicle_leaving_the_slip_angle_range_is_flagged() {
+    let run = |extra: &[&str]| {
+        let base = ["vehicle.kind=full", "suspension.structure=dvas", "vehicle.steer_deg=2", "manoeuvre.speed_kmh=60"];
+        let sets: Vec<Override> = base.iter().chain(extra).map(|s| Override::parse(s).unwrap()).collect();
+        scenario_file::resolve(&Source::Preset("mf-dry-asphalt".into()), &sets).unwrap().build().unwrap().run(&mut NoRecorder).unwrap()
+    };
+    let inside = run(&[]);
+    assert!(inside.warnings.is_empty(), "{:?}", inside.warnings);
+    let narrow = run(&["tire.mf.ALPMIN=-0.005236", "tire.mf.ALPMAX=0.005236"]);
+    let flagged: Vec<_> = narrow.warnings.iter().filter(|w| w.code() == "tire_beyond_fit").collect();
+    assert!(!flagged.is_empty(), "{:?}", narrow.warnings);
+    for w in &flagged {
+        use iwmsim::core::metrics::Warning;
+        let Warning::AtCorner { warning, .. } = w else { panic!("a vehicle's warning names its corner: {w:?}") };
+        let Warning::TireBeyondFit { tally, window_s } = warning.as_ref() else { unreachable!() };
+        assert!(tally.slip_angle_s > 0.0 && tally.slip_angle_s <= *window_s, "{} s of {window_s} s", tally.slip_angle_s);
+        assert!(tally.slip_angle_seen.1 > 0.005236 || tally.slip_angle_seen.0 < -0.005236, "{tally:?}");
+        assert!(w.to_string().contains("the slip angle for"), "{w}");
+    }
+    assert_eq!(narrow.metrics, inside.metrics, "the range is a flag, not a clamp");
+}
+
 /// With the file's geometry (the default) k_t is VERTICAL_STIFFNESS (1 + PFZ1 dpi) and R_e the
 /// effective rolling radius at the static load, R0 − (F_z0/C_z)(DREFF atan(BREFF F_z/F_z0) +
 /// FREFF F_z/F_z0) (Pacejka 2012, A3), here with every term non-zero; `tire.geometry =

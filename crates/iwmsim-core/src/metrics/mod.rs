@@ -327,14 +327,17 @@ impl Accumulator {
 }
 
 /// The range a tyre's fit holds over (a Magic Formula file's `*_RANGE` sections), as the
-/// corner's accumulator checks it: the normal load \[N\] and the slip ratio λ (from the file's
-/// κ range: braking λ = −κ, driving λ = −κ/(1 + κ)).
+/// corner's accumulator checks it: the normal load \[N\], the slip ratio λ (from the file's
+/// κ range: braking λ = −κ, driving λ = −κ/(1 + κ)) and the slip angle α = atan s_y \[rad\]
+/// (a full vehicle's; the quarter car's and the half car's is 0).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct FitRange {
     /// (FZMIN, FZMAX) \[N\].
     pub load: (f64, f64),
     /// The λ range of (KPUMIN, KPUMAX).
     pub slip: (f64, f64),
+    /// (ALPMIN, ALPMAX) \[rad\].
+    pub slip_angle: (f64, f64),
 }
 
 /// How long a window spent outside its tyre's [`FitRange`], and how far it went.
@@ -350,6 +353,10 @@ pub struct FitTally {
     pub load_seen: (f64, f64),
     /// The smallest and the largest slip λ.
     pub slip_seen: (f64, f64),
+    /// Time with the slip angle outside its range \[s\] (macro steps).
+    pub slip_angle_s: f64,
+    /// The smallest and the largest slip angle \[rad\].
+    pub slip_angle_seen: (f64, f64),
 }
 
 /// Running sums for [`CornerMetrics`].
@@ -358,6 +365,8 @@ pub struct CornerAccumulator {
     fit: Option<FitRange>,
     outside_load: f64,
     outside_slip: f64,
+    outside_angle: f64,
+    angle_seen: (f64, f64),
     max_load: f64,
     started: bool,
     rs2: f64,
@@ -401,6 +410,8 @@ impl CornerAccumulator {
             slip_s: self.outside_slip,
             load_seen: (if self.started { self.min_load } else { 0.0 }, self.max_load),
             slip_seen: (self.min_slip, self.peak_slip),
+            slip_angle_s: self.outside_angle,
+            slip_angle_seen: if self.started { self.angle_seen } else { (0.0, 0.0) },
         })
     }
 
@@ -424,6 +435,7 @@ impl CornerAccumulator {
         if !self.started {
             self.started = true;
             self.min_load = f64::INFINITY;
+            self.angle_seen = (f64::INFINITY, f64::NEG_INFINITY);
         }
         let vert = &o.vertical;
         self.rs2 += vert.rattle * vert.rattle * dt;
@@ -440,6 +452,11 @@ impl CornerAccumulator {
             self.max_load = self.max_load.max(vert.f_z);
             if vert.f_z < fit.load.0 || vert.f_z > fit.load.1 {
                 self.outside_load += dt;
+            }
+            let alpha = o.slip_lateral.atan();
+            self.angle_seen = (self.angle_seen.0.min(alpha), self.angle_seen.1.max(alpha));
+            if alpha < fit.slip_angle.0 || alpha > fit.slip_angle.1 {
+                self.outside_angle += dt;
             }
         }
         self.uemf_work += o.f_ul_vehicle * v * dt;

@@ -135,7 +135,7 @@ impl std::fmt::Display for Warning {
                  (motor.drive.current_max, a stronger machine) or the tire more grip"
             ),
             Warning::TireBeyondFit { tally, window_s } => {
-                let FitTally { range, load_s, slip_s, load_seen, slip_seen } = tally;
+                let FitTally { range, load_s, slip_s, load_seen, slip_seen, slip_angle_s, slip_angle_seen } = tally;
                 let mut parts = Vec::new();
                 if load_s > 0.0 {
                     parts.push(format!(
@@ -147,6 +147,15 @@ impl std::fmt::Display for Warning {
                     parts.push(format!(
                         "the slip ratio for {slip_s:.3} s (λ over {:.3}–{:.3}; the file's KPUMIN–KPUMAX is λ {:.3}–{:.3})",
                         slip_seen.0, slip_seen.1, range.slip.0, range.slip.1
+                    ));
+                }
+                if slip_angle_s > 0.0 {
+                    parts.push(format!(
+                        "the slip angle for {slip_angle_s:.3} s (α over {:.2}°–{:.2}°; the file's ALPMIN–ALPMAX is {:.2}°–{:.2}°)",
+                        slip_angle_seen.0.to_degrees(),
+                        slip_angle_seen.1.to_degrees(),
+                        range.slip_angle.0.to_degrees(),
+                        range.slip_angle.1.to_degrees()
                     ));
                 }
                 write!(
@@ -231,7 +240,7 @@ pub(crate) fn check(run: RunFacts, m: &Metrics, corners: &[CornerFacts]) -> Vec<
             warnings.push(Warning::UemfPropulsion { uemf_work: w_ul, motor_work: w_m, f_ul_mean: c.uemf_longitudinal_mean_n });
         }
         if let Some(tally) = facts.tire_fit
-            && (tally.load_s > 0.0 || tally.slip_s > 0.0)
+            && (tally.load_s > 0.0 || tally.slip_s > 0.0 || tally.slip_angle_s > 0.0)
         {
             warnings.push(Warning::TireBeyondFit { tally, window_s: v.window_duration_s });
         }

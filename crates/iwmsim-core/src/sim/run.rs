@@ -89,7 +89,11 @@ impl<const N: usize> Model<N> {
             inputs: ExternalInputs::default(),
             acc: Accumulator::default(),
             corner_acc: std::array::from_fn(|c| {
-                CornerAccumulator::with_fit(self.plant.corners[c].friction.fit_range().map(|(load, slip)| FitRange { load, slip }))
+                CornerAccumulator::with_fit(self.plant.corners[c].friction.fit_range().map(|(load, slip, slip_angle)| FitRange {
+                    load,
+                    slip,
+                    slip_angle,
+                }))
             }),
             x_onset: 0.0,
             e_onset: s,

@@ -370,16 +370,17 @@ impl Friction {
         self.peak(f_z).1
     }
 
-    /// The range the Magic Formula's fit holds over, as (FZMIN, FZMAX) \[N\] and the slip
-    /// ratios λ of (KPUMIN, KPUMAX) (braking λ = −κ, driving λ = −κ/(1 + κ)); `None` for
-    /// Burckhardt's curve, which has none.
-    pub fn fit_range(&self) -> Option<((f64, f64), (f64, f64))> {
+    /// The range the Magic Formula's fit holds over, as (FZMIN, FZMAX) \[N\], the slip
+    /// ratios λ of (KPUMIN, KPUMAX) (braking λ = −κ, driving λ = −κ/(1 + κ)) and (ALPMIN,
+    /// ALPMAX) \[rad\]; `None` for Burckhardt's curve, which has none.
+    #[allow(clippy::type_complexity)]
+    pub fn fit_range(&self) -> Option<((f64, f64), (f64, f64), (f64, f64))> {
         match self {
             Friction::Burckhardt(_) => None,
             Friction::MagicFormula(m) => {
                 let c = &m.tire().c;
                 let lambda = |k: f64| if k <= 0.0 { -k } else { -k / (1.0 + k) };
-                Some(((c.FZMIN, c.FZMAX), (lambda(c.KPUMAX), lambda(c.KPUMIN))))
+                Some(((c.FZMIN, c.FZMAX), (lambda(c.KPUMAX), lambda(c.KPUMIN)), (c.ALPMIN, c.ALPMAX)))
             }
         }
     }
