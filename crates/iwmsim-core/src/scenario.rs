@@ -395,25 +395,25 @@ impl Scenario {
             }
             TireKind::MagicFormula => {
                 let curve = s.magic_formula()?;
-                let f_r = TireParams::default().rolling_resistance;
-                if s.tire.rolling_resistance != f_r {
-                    return Err(invalid(
+                // What Burckhardt's tyre takes and the file replaces: only its default is allowed.
+                let default = TireParams::default();
+                for (field, value, default, instead) in [
+                    (
                         "tire.rolling_resistance",
                         s.tire.rolling_resistance,
-                        format!(
-                            "its default {f_r} with tire.kind = \"magic_formula\": the file's rolling resistance moment M_y (QSY1 to QSY8) acts instead (scale it with tire.mf.LMY)"
-                        ),
-                    ));
-                }
-                let ratio = TireParams::default().lateral_ratio;
-                if s.tire.lateral_ratio != ratio {
-                    return Err(invalid(
+                        default.rolling_resistance,
+                        "the file's rolling resistance moment M_y (QSY1 to QSY8) acts instead (scale it with tire.mf.LMY)",
+                    ),
+                    (
                         "tire.lateral_ratio",
                         s.tire.lateral_ratio,
-                        format!(
-                            "its default {ratio} with tire.kind = \"magic_formula\": Burckhardt's friction ellipse is not used, the file's lateral and combined-slip coefficients act instead (scale them with tire.mf.LMUY, tire.mf.LKY)"
-                        ),
-                    ));
+                        default.lateral_ratio,
+                        "Burckhardt's friction ellipse is not used, the file's lateral and combined-slip coefficients act instead (scale them with tire.mf.LMUY, tire.mf.LKY)",
+                    ),
+                ] {
+                    if value != default {
+                        return Err(invalid(field, value, format!("its default {default} with tire.kind = \"magic_formula\": {instead}")));
+                    }
                 }
                 let geometry = *s.tire.geometry.get_or_insert(TireGeometry::File);
                 if let (TireGeometry::File, Some((k_t, r_e))) = (geometry, curve.tire().vertical(s.static_load())) {

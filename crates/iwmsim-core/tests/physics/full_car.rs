@@ -114,31 +114,10 @@ fn the_roll_frequency_is_the_springs_and_bars_closed_form() {
 #[test]
 fn steady_cornering_matches_the_bicycle_model() {
     let mut s = Scenario::default();
-    s.road.profile = ProfileSpec::Flat;
-    s.motor.enabled = false;
     s.tire.rolling_resistance = 0.0;
-    s.aero.cd = 0.0;
-    let u = 20.0;
-    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: u * 3.6, duration_s: Some(6.0), distance_m: None, lead_in_s: 0.1 };
-    s.simulation.dt = 1e-4;
-    s.simulation.output_interval = 1e-2;
-    let (l, a, h, delta_deg) = (2.7, 1.2, 0.55, 0.03);
     let front_ratio = 0.85;
-    full(&mut s, |f| {
-        f.cg_to_front = Some(a);
-        f.cg_height = h;
-        f.steer_deg = delta_deg;
-        f.roads = Tracks::Same;
-        f.front.tire = Some(iwmsim_core::plant::TireParams { lateral_ratio: front_ratio, rolling_resistance: 0.0, ..Default::default() });
-    });
-    let (_, samples) = record(&s);
-    let last = samples.iter().rev().find(|x| x.t <= 5.9).unwrap();
-    let before = samples.iter().rev().find(|x| x.t <= 4.9).unwrap();
-    assert!((last.body.r - before.body.r).abs() < 1e-4 * last.body.r.abs(), "steady: r {} vs {}", last.body.r, before.body.r);
-    let (r, a_y) = (last.body.r, last.body_outputs.lateral_accel);
-    assert!(a_y > 0.05 && a_y < 0.3 * G, "a small left turn: a_y = {a_y}");
-    let delta = delta_deg.to_radians();
-    let k_run = (delta - l * r / u) / a_y;
+    let front = iwmsim_core::plant::TireParams { lateral_ratio: front_ratio, rolling_resistance: 0.0, ..Default::default() };
+    let (s, last, k_run) = steady_left_turn(s, front);
     // The closed form from the parameters.
     let sim = s.build().unwrap();
     let corners = sim.corners();
@@ -147,10 +126,7 @@ fn steady_cornering_matches_the_bicycle_model() {
     let load = |c: usize| corners[c].static_load();
     let (f_zf, f_zr) = (load(0) + load(1), load(2) + load(3));
     let (c_f, c_r) = (front_ratio * slope * f_zf, slope * f_zr);
-    let (m_f, m_r) = (f_zf / G, f_zr / G);
-    let k_closed = m_f / c_f - m_r / c_r;
-    assert!(k_closed > 0.0, "understeer by construction");
-    assert!((k_run - k_closed).abs() < 0.02 * k_closed, "understeer gradient {k_run:.4e} vs bicycle {k_closed:.4e} rad/(m/s²)");
+    assert_understeer(k_run, f_zf / c_f / G - f_zr / c_r / G);
     // Lateral load transfer: a left turn loads the right wheels; each axle's half difference
     // times its track.
     let t = 1.55;
@@ -160,9 +136,50 @@ fn steady_cornering_matches_the_bicycle_model() {
         .sum();
     let m_s = sim.body().sprung_mass();
     let m_u: f64 = corners.iter().map(|c| c.suspension().unsprung_masses().iter().sum::<f64>()).sum();
-    let expected = a_y * (m_s * h + m_u * corners[0].r_e());
+    let expected = last.body_outputs.lateral_accel * (m_s * STEADY_TURN.2 + m_u * corners[0].r_e());
     assert!((moved - expected).abs() < 0.01 * expected, "lateral load transfer {moved} vs {expected} N·m");
     assert!(last.body.phi > 0.0, "the body rolls out of the turn, left side up: {}", last.body.phi);
+}
+
+/// The steady turn's wheelbase L, centre of mass a behind the front axle, its height h and the
+/// steering angle δ \[m, m, m, °\], and the held speed u \[m/s\].
+const STEADY_TURN: (f64, f64, f64, f64, f64) = (2.7, 1.2, 0.55, 0.03, 20.0);
+
+/// `s` (its tyres set) as the full vehicle of [`STEADY_TURN`] with the front tyres `front`, on a
+/// flat road, the machines off, no drag, cruising at the held speed for 6 s: the scenario, its
+/// last sample before 5.9 s (asserted steady: the yaw rate within 1e-4 of a second earlier's,
+/// a small left turn) and the run's understeer gradient K = (δ − L r / u) / a_y.
+fn steady_left_turn(mut s: Scenario, front: iwmsim_core::plant::TireParams) -> (Scenario, Sample, f64) {
+    let (l, a, h, delta_deg, u) = STEADY_TURN;
+    s.road.profile = ProfileSpec::Flat;
+    s.motor.enabled = false;
+    s.aero.cd = 0.0;
+    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: u * 3.6, duration_s: Some(6.0), distance_m: None, lead_in_s: 0.1 };
+    s.simulation.dt = 1e-4;
+    s.simulation.output_interval = 1e-2;
+    full(&mut s, |f| {
+        f.cg_to_front = Some(a);
+        f.cg_height = h;
+        f.steer_deg = delta_deg;
+        f.roads = Tracks::Same;
+        f.front.tire = Some(front);
+    });
+    let (_, samples) = record(&s);
+    let last = samples.iter().rev().find(|x| x.t <= 5.9).unwrap().clone();
+    let before = samples.iter().rev().find(|x| x.t <= 4.9).unwrap();
+    assert!((last.body.r - before.body.r).abs() < 1e-4 * last.body.r.abs(), "steady: r {} vs {}", last.body.r, before.body.r);
+    let (r, a_y) = (last.body.r, last.body_outputs.lateral_accel);
+    assert!(a_y > 0.05 && a_y < 0.3 * G, "a small left turn: a_y = {a_y}");
+    let k_run = (delta_deg.to_radians() - l * r / u) / a_y;
+    (s, last, k_run)
+}
+
+/// The run's understeer gradient `k_run` against the bicycle model's `k_closed` \[rad/(m/s²)\],
+/// within 2 %.
+fn assert_understeer(k_run: f64, k_closed: f64) {
+    eprintln!("understeer gradient {k_run:.4e} against the bicycle model's {k_closed:.4e} rad/(m/s²)");
+    assert!(k_closed > 0.0, "understeer by construction");
+    assert!((k_run - k_closed).abs() < 0.02 * k_closed, "understeer gradient {k_run:.4e} vs bicycle {k_closed:.4e} rad/(m/s²)");
 }
 
 /// The steady cornering of [`steady_cornering_matches_the_bicycle_model`] on the Magic Formula
@@ -170,50 +187,24 @@ fn steady_cornering_matches_the_bicycle_model() {
 /// understeer gradient matches the bicycle model's closed form within 2 %, the axles' cornering
 /// stiffnesses from the file's K_yα (4.E25) at each wheel's static load, upright at the nominal
 /// pressure: C = −PKY1 F_z0 sin(PKY4 atan(F_z/(PKY2 F_z0))) LKY per wheel, the front tyres'
-/// LKY 0.85 so that the car understeers.
+/// LKY 0.85 so that the car understeers (the run: 0.7 %).
 #[test]
 fn steady_cornering_on_the_magic_formula_matches_the_bicycle_model() {
     let mut s = Scenario::default();
-    s.road.profile = ProfileSpec::Flat;
-    s.motor.enabled = false;
-    s.aero.cd = 0.0;
     on_magic_formula(&mut s, "burckhardt-dry-asphalt");
-    let u = 20.0;
-    s.manoeuvre = Manoeuvre::Cruise { speed_kmh: u * 3.6, duration_s: Some(6.0), distance_m: None, lead_in_s: 0.1 };
-    s.simulation.dt = 1e-4;
-    s.simulation.output_interval = 1e-2;
-    let (l, a, h, delta_deg) = (2.7, 1.2, 0.55, 0.03);
     let front_lky = 0.85;
-    let mut front_tire = s.tire.clone();
-    front_tire.mf.insert("LKY".into(), front_lky);
-    full(&mut s, |f| {
-        f.cg_to_front = Some(a);
-        f.cg_height = h;
-        f.steer_deg = delta_deg;
-        f.roads = Tracks::Same;
-        f.front.tire = Some(front_tire);
-    });
-    let (_, samples) = record(&s);
-    let last = samples.iter().rev().find(|x| x.t <= 5.9).unwrap();
-    let before = samples.iter().rev().find(|x| x.t <= 4.9).unwrap();
-    assert!((last.body.r - before.body.r).abs() < 1e-4 * last.body.r.abs(), "steady: r {} vs {}", last.body.r, before.body.r);
-    let (r, a_y) = (last.body.r, last.body_outputs.lateral_accel);
-    assert!(a_y > 0.05 && a_y < 0.3 * G, "a small left turn: a_y = {a_y}");
+    let mut front = s.tire.clone();
+    front.mf.insert("LKY".into(), front_lky);
+    let (s, last, k_run) = steady_left_turn(s, front);
     assert!(last.corners.iter().all(|c| c.outputs.f_y > 0.0), "every tyre pushes the car into the left turn");
-    let k_run = (delta_deg.to_radians() - l * r / u) / a_y;
     let mf = shipped_tyre("burckhardt-dry-asphalt");
     let c = |key: &str| mf[key];
     let f_z0 = c("FNOMIN");
     let k_ya = |f_z: f64, lky: f64| -c("PKY1") * f_z0 * (c("PKY4") * (f_z / (c("PKY2") * f_z0)).atan()).sin() * lky;
     let sim = s.build().unwrap();
-    let corners = sim.corners();
-    let load = |i: usize| corners[i].static_load();
+    let load = |i: usize| sim.corners()[i].static_load();
     let (c_f, c_r) = (k_ya(load(0), front_lky) + k_ya(load(1), front_lky), k_ya(load(2), 1.0) + k_ya(load(3), 1.0));
-    let (m_f, m_r) = ((load(0) + load(1)) / G, (load(2) + load(3)) / G);
-    let k_closed = m_f / c_f - m_r / c_r;
-    eprintln!("understeer gradient {k_run:.4e} against the bicycle model's {k_closed:.4e} rad/(m/s²), a_y {a_y:.3} m/s²");
-    assert!(k_closed > 0.0, "understeer by construction");
-    assert!((k_run - k_closed).abs() < 0.02 * k_closed, "understeer gradient {k_run:.4e} vs bicycle {k_closed:.4e} rad/(m/s²)");
+    assert_understeer(k_run, (load(0) + load(1)) / G / c_f - (load(2) + load(3)) / G / c_r);
 }
 
 /// A split-μ ABS stop, the left wheels on dry asphalt and the right on snow, open loop: the car
