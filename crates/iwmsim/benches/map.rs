@@ -29,10 +29,10 @@ fn simulation(case: &str) -> Simulation {
     if case.starts_with("full") {
         sets.extend([Override::new("vehicle.kind", "full"), Override::new("suspension.structure", "dvas")]);
     }
-    if case.contains("map") {
+    let map_file = case.contains("map").then(|| std::env::temp_dir().join(format!("iwmsim-bench-map-{}.toml", std::process::id())));
+    if let Some(file) = &map_file {
         let srm = scenario_file::resolve(&Source::Default, &[]).unwrap();
-        let file = std::env::temp_dir().join(format!("iwmsim-bench-map-{}.toml", std::process::id()));
-        torque_map::write(&torque_map::export(&srm, 1e-5).unwrap(), &file).unwrap();
+        torque_map::write(&torque_map::export(&srm, 1e-5).unwrap(), file).unwrap();
         sets.extend([
             Override::new("motor.kind", "map"),
             Override::new("motor.map.file", file.display().to_string().as_str()),
@@ -43,7 +43,9 @@ fn simulation(case: &str) -> Simulation {
     }
     let sim = scenario_file::resolve(&Source::Default, &sets).unwrap().build().unwrap();
     // The resolved scenario holds the map's tables: the file is no longer needed.
-    std::fs::remove_file(std::env::temp_dir().join(format!("iwmsim-bench-map-{}.toml", std::process::id()))).ok();
+    if let Some(file) = map_file {
+        std::fs::remove_file(file).ok();
+    }
     sim
 }
 
