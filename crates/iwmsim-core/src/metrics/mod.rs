@@ -10,6 +10,7 @@
 
 pub mod warnings;
 
+pub use crate::tire::FitRange;
 pub use warnings::Warning;
 
 use serde::{Deserialize, Serialize};
@@ -324,20 +325,6 @@ impl Accumulator {
         }
         m
     }
-}
-
-/// The range a tyre's fit holds over (a Magic Formula file's `*_RANGE` sections), as the
-/// corner's accumulator checks it: the normal load \[N\], the slip ratio λ (from the file's
-/// κ range: braking λ = −κ, driving λ = −κ/(1 + κ)) and the slip angle α = atan s_y \[rad\]
-/// (a full vehicle's; the quarter car's and the half car's is 0).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct FitRange {
-    /// (FZMIN, FZMAX) \[N\].
-    pub load: (f64, f64),
-    /// The λ range of (KPUMIN, KPUMAX).
-    pub slip: (f64, f64),
-    /// (ALPMIN, ALPMAX) \[rad\].
-    pub slip_angle: (f64, f64),
 }
 
 /// How long a window spent outside its tyre's [`FitRange`], and how far it went.

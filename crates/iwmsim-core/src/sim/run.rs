@@ -11,7 +11,7 @@ use super::{ExternalInputs, Outcome, Plan, StopReason, Window};
 use crate::control::{BrakeController, DriveController, Measurements, Sampled};
 use crate::error::{Error, Result};
 use crate::metrics::warnings::{self, CornerFacts, RunFacts};
-use crate::metrics::{Accumulator, BrakingWindow, CornerAccumulator, FitRange, MachineFacts, Metrics, MotorEnergy};
+use crate::metrics::{Accumulator, BrakingWindow, CornerAccumulator, MachineFacts, Metrics, MotorEnergy};
 use crate::motor::srm::ChoppingParams;
 use crate::motor::srm::converter::as_input_error;
 use crate::motor::{Machine, MachineControl};
@@ -88,13 +88,7 @@ impl<const N: usize> Model<N> {
             u: [hold; N],
             inputs: ExternalInputs::default(),
             acc: Accumulator::default(),
-            corner_acc: std::array::from_fn(|c| {
-                CornerAccumulator::with_fit(self.plant.corners[c].friction.fit_range().map(|(load, slip, slip_angle)| FitRange {
-                    load,
-                    slip,
-                    slip_angle,
-                }))
-            }),
+            corner_acc: std::array::from_fn(|c| CornerAccumulator::with_fit(self.plant.corners[c].friction.fit_range())),
             x_onset: 0.0,
             e_onset: s,
             end: None,

@@ -322,6 +322,20 @@ pub fn combined_slope(b: &Burckhardt, slip: f64, slip_y: f64, ratio: f64) -> (f6
     (per_slip * slip, d * cx * cx + per_slip * cy * cy, ratio * per_slip * slip_y)
 }
 
+/// The range a tyre's fit holds over (a Magic Formula file's `*_RANGE` sections), as the
+/// corner's metrics accumulator checks it: the normal load \[N\], the slip ratio λ (from the
+/// file's κ range: braking λ = −κ, driving λ = −κ/(1 + κ)) and the slip angle α = atan s_y
+/// \[rad\] (a full vehicle's; the quarter car's and the half car's is 0).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FitRange {
+    /// (FZMIN, FZMAX) \[N\].
+    pub load: (f64, f64),
+    /// The λ range of (KPUMIN, KPUMAX).
+    pub slip: (f64, f64),
+    /// (ALPMIN, ALPMAX) \[rad\].
+    pub slip_angle: (f64, f64),
+}
+
 /// The friction curve a corner's wheel uses: `F_x = −μ(λ, F_z) F_z`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Friction {
@@ -370,17 +384,15 @@ impl Friction {
         self.peak(f_z).1
     }
 
-    /// The range the Magic Formula's fit holds over, as (FZMIN, FZMAX) \[N\], the slip
-    /// ratios λ of (KPUMIN, KPUMAX) (braking λ = −κ, driving λ = −κ/(1 + κ)) and (ALPMIN,
-    /// ALPMAX) \[rad\]; `None` for Burckhardt's curve, which has none.
-    #[allow(clippy::type_complexity)]
-    pub fn fit_range(&self) -> Option<((f64, f64), (f64, f64), (f64, f64))> {
+    /// The range the Magic Formula's fit holds over ([`FitRange`]); `None` for Burckhardt's
+    /// curve, which has none.
+    pub fn fit_range(&self) -> Option<FitRange> {
         match self {
             Friction::Burckhardt(_) => None,
             Friction::MagicFormula(m) => {
                 let c = &m.tire().c;
                 let lambda = |k: f64| if k <= 0.0 { -k } else { -k / (1.0 + k) };
-                Some(((c.FZMIN, c.FZMAX), (lambda(c.KPUMAX), lambda(c.KPUMIN)), (c.ALPMIN, c.ALPMAX)))
+                Some(FitRange { load: (c.FZMIN, c.FZMAX), slip: (lambda(c.KPUMAX), lambda(c.KPUMIN)), slip_angle: (c.ALPMIN, c.ALPMAX) })
             }
         }
     }
